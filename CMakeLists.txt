@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.18)
+project(snapff VERSION 0.1.0 LANGUAGES C)
+
+# One file builds the C99 core (static, no heap, no globals), its tests and benchmark,
+# and -- when driven by scikit-build-core -- the Python extension.
+option(SNAPFF_TESTS "Build the C tests (CTest)" ON)
+option(SNAPFF_BENCH "Build the C benchmark" ON)
+option(SNAPFF_NATIVE "Tune for this machine's CPU (-march=native)" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+set(SNAPFF_C_WARNINGS -Wall -Wextra -Wpedantic -Werror -Wconversion -Wdouble-promotion
+    -Wshadow -Wstrict-prototypes)
+
+add_library(snapff_core STATIC
+  core/src/status.c core/src/filter.c core/src/plant.c core/src/loop.c)
+target_include_directories(snapff_core PUBLIC core/include)
+set_target_properties(snapff_core PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
+  C_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
+# -ffp-contract=off: no fused multiply-add behind our back, so that the step, block and
+# batch paths stay bit-identical on every compiler and target.
+target_compile_options(snapff_core PRIVATE ${SNAPFF_C_WARNINGS} -O3 -ffp-contract=off)
+if(SNAPFF_NATIVE)
+  target_compile_options(snapff_core PRIVATE -march=native)
+endif()
+find_library(MATH_LIBRARY m)
+if(MATH_LIBRARY)
+  target_link_libraries(snapff_core PUBLIC ${MATH_LIBRARY})
+endif()
+
+if(SKBUILD)
+  enable_language(CXX)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
+    OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
+  find_package(nanobind CONFIG REQUIRED)
+  nanobind_add_module(_core NB_STATIC bindings/core.cpp)
+  target_link_libraries(_core PRIVATE snapff_core)
+  set_target_properties(_core PROPERTIES CXX_STANDARD 17)
+  install(TARGETS _core LIBRARY DESTINATION snapff)
+else()
+  if(SNAPFF_TESTS)
+    enable_testing()
+    add_executable(test_core core/tests/test_core.c)
+    target_link_libraries(test_core PRIVATE snapff_core)
+    set_target_properties(test_core PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+    target_compile_options(test_core PRIVATE ${SNAPFF_C_WARNINGS} -ffp-contract=off)
+    add_test(NAME core COMMAND test_core)
+  endif()
+  if(SNAPFF_BENCH)
+    add_executable(bench_loop core/bench/bench_loop.c)
+    target_link_libraries(bench_loop PRIVATE snapff_core)
+    set_target_properties(bench_loop PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+    # clock_gettime is POSIX, not C99: the benchmark (not the core) asks for it.
+    target_compile_definitions(bench_loop PRIVATE _POSIX_C_SOURCE=199309L)
+    target_compile_options(bench_loop PRIVATE ${SNAPFF_C_WARNINGS} -O2)
+  endif()
+endif()

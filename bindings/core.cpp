@@ -1,0 +1,146 @@
+// Thin nanobind layer over the C core: arrays in, arrays out, no logic of its own.
+// Shapes and contiguity are checked here; values are checked by the core's _init
+// functions (and, with friendlier messages, by the Python layer before it calls in).
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+extern "C" {
+#include "snapff/filter.h"
+#include "snapff/loop.h"
+#include "snapff/plant.h"
+#include "snapff/status.h"
+}
+
+namespace nb = nanobind;
+
+using In1 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using In2 = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+using In3 = nb::ndarray<const double, nb::ndim<3>, nb::c_contig, nb::device::cpu>;
+using Out1 = nb::ndarray<double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using Out2 = nb::ndarray<double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+
+namespace {
+
+void check(sf_status st, const char *what) {
+    if (st != SF_OK)
+        throw nb::value_error((std::string(what) + ": " + sf_status_str(st)).c_str());
+}
+
+void fill_plant(sf_plant_config &cfg, const double *rows, size_t nb) {
+    if (nb < 1 || nb > SF_PLANT_MAX_BLOCKS)
+        throw nb::value_error(("plant has " + std::to_string(nb) + " blocks; the core holds 1.." +
+                               std::to_string(SF_PLANT_MAX_BLOCKS)).c_str());
+    cfg.n_blocks = nb;
+    for (size_t i = 0; i < nb; ++i) {
+        const double *q = rows + 8 * i;
+        cfg.block[i] = sf_block{q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7]};
+    }
+}
+
+void fill_sos(sf_sos_config &cfg, const double *rows, size_t ns) {
+    if (ns < 1 || ns > SF_SOS_MAX_SECTIONS)
+        throw nb::value_error(("controller has " + std::to_string(ns) +
+                               " sections; the core holds 1.." +
+                               std::to_string(SF_SOS_MAX_SECTIONS)).c_str());
+    cfg.n_sections = ns;
+    for (size_t i = 0; i < ns; ++i) {
+        const double *q = rows + 5 * i;
+        cfg.section[i] = sf_biquad{q[0], q[1], q[2], q[3], q[4]};
+    }
+}
+
+double *out_ptr(std::optional<Out2> &a, size_t lanes, size_t n, const char *name) {
+    if (!a) return nullptr;
+    if (a->shape(0) != lanes || a->shape(1) != n)
+        throw nb::value_error((std::string(name) + " has the wrong shape").c_str());
+    return a->data();
+}
+
+// Closed loop: blocks (L, nb, 8), sos (L, ns, 5), r/f/noise (L, N); outputs (L, N) or None.
+void loop_run(In3 blocks, In3 sos, In2 r, In2 f, std::optional<In2> noise, unsigned delay,
+              double quantum, double force_limit, std::optional<Out2> error,
+              std::optional<Out2> measured_error, std::optional<Out2> control,
+              std::optional<Out2> output, std::optional<Out2> open_loop_output) {
+    const size_t lanes = r.shape(0), n = r.shape(1);
+    if (blocks.shape(0) != lanes || sos.shape(0) != lanes || blocks.shape(2) != 8 ||
+        sos.shape(2) != 5)
+        throw nb::value_error("blocks must be (lanes, nb, 8) and sos (lanes, ns, 5)");
+    if (f.shape(0) != lanes || f.shape(1) != n) throw nb::value_error("f has the wrong shape");
+    if (noise && (noise->shape(0) != lanes || noise->shape(1) != n))
+        throw nb::value_error("noise has the wrong shape");
+    std::vector<sf_loop_config> cfg(lanes);
+    for (size_t l = 0; l < lanes; ++l) {
+        fill_plant(cfg[l].plant, blocks.data() + l * blocks.shape(1) * 8, blocks.shape(1));
+        fill_sos(cfg[l].controller, sos.data() + l * sos.shape(1) * 5, sos.shape(1));
+        cfg[l].delay = delay;
+        cfg[l].quantum = quantum;
+        cfg[l].force_limit = force_limit;
+    }
+    sf_loop_signals sig{out_ptr(error, lanes, n, "error"),
+                        out_ptr(measured_error, lanes, n, "measured_error"),
+                        out_ptr(control, lanes, n, "control"), out_ptr(output, lanes, n, "output"),
+                        out_ptr(open_loop_output, lanes, n, "open_loop_output")};
+    const double *pn = noise ? noise->data() : nullptr;
+    if (lanes == 1) {
+        sf_loop lp;
+        check(sf_loop_init(&lp, &cfg[0]), "loop");
+        nb::gil_scoped_release nogil;
+        sf_loop_process(&lp, r.data(), f.data(), pn, n, &sig);
+    } else {
+        sf_status st;
+        {
+            nb::gil_scoped_release nogil;
+            st = sf_loop_batch(cfg.data(), lanes, r.data(), f.data(), pn, n, &sig);
+        }
+        check(st, "loop batch");
+    }
+}
+
+// Open loop: y = P u from rest; blocks (nb, 8).
+void plant_process(nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu> blocks,
+                   In1 u, Out1 y) {
+    if (blocks.shape(1) != 8) throw nb::value_error("blocks must be (nb, 8)");
+    if (y.shape(0) != u.shape(0)) throw nb::value_error("y must have the length of u");
+    sf_plant_config cfg;
+    fill_plant(cfg, blocks.data(), blocks.shape(0));
+    sf_plant p;
+    check(sf_plant_init(&p, &cfg), "plant");
+    nb::gil_scoped_release nogil;
+    sf_plant_process(&p, u.data(), y.data(), u.shape(0));
+}
+
+// Filter x through a cascade of sections from rest; sos (ns, 5).
+void sos_process(nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu> sos, In1 x,
+                 Out1 y) {
+    if (sos.shape(1) != 5) throw nb::value_error("sos must be (ns, 5)");
+    if (y.shape(0) != x.shape(0)) throw nb::value_error("y must have the length of x");
+    sf_sos_config cfg;
+    fill_sos(cfg, sos.data(), sos.shape(0));
+    sf_sos s;
+    check(sf_sos_init(&s, &cfg), "sos");
+    nb::gil_scoped_release nogil;
+    sf_sos_process(&s, x.data(), y.data(), x.shape(0));
+}
+
+}  // namespace
+
+NB_MODULE(_core, m) {
+    m.doc() = "snapff C core (per-sample loops); use the snapff package, not this module.";
+    m.attr("PLANT_MAX_BLOCKS") = SF_PLANT_MAX_BLOCKS;
+    m.attr("SOS_MAX_SECTIONS") = SF_SOS_MAX_SECTIONS;
+    m.attr("LOOP_MAX_DELAY") = SF_LOOP_DELAY_LINE - 1;
+    m.attr("LOOP_LANES") = SF_LOOP_LANES;
+    m.def("loop_run", &loop_run, nb::arg("blocks"), nb::arg("sos"), nb::arg("r"), nb::arg("f"),
+          nb::arg("noise").none(), nb::arg("delay"), nb::arg("quantum"), nb::arg("force_limit"),
+          nb::arg("error").none(), nb::arg("measured_error").none(), nb::arg("control").none(),
+          nb::arg("output").none(), nb::arg("open_loop_output").none());
+    m.def("plant_process", &plant_process, nb::arg("blocks"), nb::arg("u"), nb::arg("y"));
+    m.def("sos_process", &sos_process, nb::arg("sos"), nb::arg("x"), nb::arg("y"));
+    m.def("status_str", [](int s) { return std::string(sf_status_str(static_cast<sf_status>(s))); });
+}

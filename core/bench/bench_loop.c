@@ -1,0 +1,95 @@
+/* Native speed of the closed-loop kernel on the reference axis (rigid body + 3 modes,
+ * a 2-section controller): one loop through sf_loop_process, and many through
+ * sf_loop_batch. Prints the median over repeats, in ns per sample and samples per second. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "snapff/loop.h"
+
+static const double TS = 0.25e-3;
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static int cmp(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static sf_block mode_zoh(double f_hz, double zeta, double g)
+{
+    const double w = 2 * 3.14159265358979323846 * f_hz, s = zeta * w;
+    const double wd = w * sqrt(1 - zeta * zeta), e = exp(-s * TS);
+    const double c = cos(wd * TS), sn = sin(wd * TS);
+    sf_block b;
+    b.a11 = e * (c + s / wd * sn); b.a12 = e * sn / wd;
+    b.a21 = -w * w * e * sn / wd;  b.a22 = e * (c - s / wd * sn);
+    b.b1 = g * (1 - b.a11) / (w * w); b.b2 = g * b.a12;
+    b.c1 = 1; b.c2 = 0;
+    return b;
+}
+
+int main(int argc, char **argv)
+{
+    const size_t n = argc > 1 ? (size_t)atof(argv[1]) : 1000000u;
+    const size_t lanes = 64, nb = n / 16; /* batch: 64 lanes of n/16 samples each */
+    double *r = malloc(sizeof(double) * lanes * nb), *f = malloc(sizeof(double) * lanes * nb);
+    double *e = malloc(sizeof(double) * lanes * nb), *u = malloc(sizeof(double) * lanes * nb);
+    double t_one[7], t_batch[7];
+    sf_loop_config cfg, cfgs[64];
+    sf_loop lp;
+    sf_loop_signals sig;
+    size_t k, rep;
+    if (!r || !f || !e || !u) return 1;
+    memset(&cfg, 0, sizeof cfg);
+    cfg.plant.n_blocks = 4;
+    cfg.plant.block[0].a11 = 1; cfg.plant.block[0].a12 = TS; cfg.plant.block[0].a22 = 1;
+    cfg.plant.block[0].b1 = TS * TS / 20; cfg.plant.block[0].b2 = TS / 10; cfg.plant.block[0].c1 = 1;
+    cfg.plant.block[1] = mode_zoh(600, 0.02, 0.1);
+    cfg.plant.block[2] = mode_zoh(1100, 0.02, -0.1);
+    cfg.plant.block[3] = mode_zoh(2500, 0.02, 0.1);
+    cfg.controller.n_sections = 2;
+    cfg.controller.section[0].b0 = 1.4e6; cfg.controller.section[0].b1 = -1.3e6;
+    cfg.controller.section[0].a1 = -0.6;
+    cfg.controller.section[1].b0 = 0.2; cfg.controller.section[1].b1 = 0.4;
+    cfg.controller.section[1].b2 = 0.2; cfg.controller.section[1].a1 = -0.5;
+    cfg.controller.section[1].a2 = 0.3;
+    cfg.force_limit = (double)INFINITY;
+    for (k = 0; k < lanes; ++k) cfgs[k] = cfg;
+    for (k = 0; k < lanes * nb; ++k) {
+        r[k] = 1e-3 * sin(1e-3 * (double)k);
+        f[k] = 0.1 * cos(3e-4 * (double)k);
+    }
+    memset(&sig, 0, sizeof sig);
+    sig.error = e;
+    sig.control = u;
+    for (rep = 0; rep < 7; ++rep) {
+        double t0;
+        sf_loop_init(&lp, &cfg);
+        t0 = now();
+        sf_loop_process(&lp, r, f, NULL, n < lanes * nb ? n : lanes * nb, &sig);
+        t_one[rep] = now() - t0;
+        t0 = now();
+        sf_loop_batch(cfgs, lanes, r, f, NULL, nb, &sig);
+        t_batch[rep] = now() - t0;
+    }
+    qsort(t_one, 7, sizeof(double), cmp);
+    qsort(t_batch, 7, sizeof(double), cmp);
+    {
+        const double n1 = (double)(n < lanes * nb ? n : lanes * nb), n2 = (double)(lanes * nb);
+        printf("native sf_loop_process  N=%.0e: %6.2f ns/sample  %.3g samples/s (median of 7)\n",
+               n1, 1e9 * t_one[3] / n1, n1 / t_one[3]);
+        printf("native sf_loop_batch %zux%zu: %6.2f ns/sample  %.3g samples/s (median of 7)\n",
+               lanes, nb, 1e9 * t_batch[3] / n2, n2 / t_batch[3]);
+    }
+    free(r); free(f); free(e); free(u);
+    return 0;
+}

@@ -1,0 +1,114 @@
+/**
+ * @file loop.h
+ * @brief Closed-loop servo simulation of the paper's Fig. 1, sample by sample.
+ *
+ * Per sample k (all at the sample time of the discretised plant):
+ *
+ *     y[k]   plant output                                   [m]
+ *     m[k]   = Q(y[k] + n[k])      measurement: noise, then encoder quantisation
+ *     e_m[k] = r[k] - m[k - d]     error the controller sees (d samples of delay)
+ *     u[k]   = sat(C(q) e_m[k] + f[k])   force, held over the sample (ZOH)   [N]
+ *     e[k]   = r[k] - y[k]         true servo error                          [m]
+ *     y_o[k] = (P f)[k]            open-loop response to the feedforward alone
+ *
+ * with Q(v) = q floor(v/q + 1/2) for a quantum q > 0 and sat() a symmetric
+ * force limit. The plant must be strictly proper (it is: a ZOH discretisation),
+ * so there is no algebraic loop even with d = 0.
+ */
+#ifndef SNAPFF_LOOP_H
+#define SNAPFF_LOOP_H
+
+#include <stddef.h>
+#include "snapff/status.h"
+#include "snapff/filter.h"
+#include "snapff/plant.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Delay line length (a power of two); the largest delay is SF_LOOP_DELAY_LINE - 1 samples. */
+#ifndef SF_LOOP_DELAY_LINE
+#define SF_LOOP_DELAY_LINE 64
+#endif
+
+/** Lanes the batch kernel advances together (vectorised across lanes). */
+#ifndef SF_LOOP_LANES
+#define SF_LOOP_LANES 8
+#endif
+
+/** Everything that defines one loop. */
+typedef struct sf_loop_config {
+    sf_plant_config plant;        /**< discrete modal plant, force [N] -> position [m] */
+    sf_sos_config controller;     /**< feedback C(z), error [m] -> force [N] */
+    unsigned delay;               /**< measurement delay [samples], 0 .. SF_LOOP_DELAY_LINE-1 */
+    sf_real quantum;              /**< encoder resolution [m]; 0 = no quantisation */
+    sf_real force_limit;          /**< actuator saturation [N], > 0; +inf = none */
+} sf_loop_config;
+
+/** One loop with its state. Caller-owned; set up with sf_loop_init. */
+typedef struct sf_loop {
+    sf_plant plant;               /**< closed-loop plant */
+    sf_plant open;                /**< the same plant driven by the feedforward alone */
+    sf_sos controller;
+    sf_real line[SF_LOOP_DELAY_LINE];
+    unsigned head;
+    unsigned delay;
+    sf_real quantum;
+    sf_real inv_quantum;
+    sf_real force_limit;
+} sf_loop;
+
+/** What one sample produced. */
+typedef struct sf_loop_out {
+    sf_real error;                /**< r - y [m] */
+    sf_real measured_error;       /**< r - m[k-d], what the controller saw [m] */
+    sf_real control;              /**< u [N] */
+    sf_real output;               /**< y [m] */
+    sf_real open_loop_output;     /**< P f [m] */
+} sf_loop_out;
+
+/** Output arrays of a block run; any may be NULL when not wanted. Length n each. */
+typedef struct sf_loop_signals {
+    sf_real *error;
+    sf_real *measured_error;
+    sf_real *control;
+    sf_real *output;
+    sf_real *open_loop_output;
+} sf_loop_signals;
+
+/**
+ * Check the configuration and start at rest.
+ * @return SF_OK; SF_E_ARG (null, sizes, delay too long); SF_E_LIMITS (quantum < 0,
+ *         force_limit <= 0 or NaN); SF_E_NUMERIC (non-finite coefficient).
+ *         On error *loop is unchanged.
+ */
+sf_status sf_loop_init(sf_loop *loop, const sf_loop_config *cfg);
+
+/** Back to rest: plant, controller and delay line zeroed. */
+void sf_loop_reset(sf_loop *loop);
+
+/** One sample: reference r [m], feedforward force f [N], sensor noise [m]. O(blocks + sections). */
+void sf_loop_step(sf_loop *loop, sf_real r, sf_real f, sf_real noise, sf_loop_out *out);
+
+/**
+ * A block of n samples; noise may be NULL (none). Bit-identical to n calls of sf_loop_step.
+ */
+void sf_loop_process(sf_loop *loop, const sf_real *r, const sf_real *f, const sf_real *noise,
+                     size_t n, const sf_loop_signals *out);
+
+/**
+ * Many independent loops from rest, each with its own configuration and signals:
+ * lane i reads r[i*n .. i*n+n-1] (same for f and noise) and writes its outputs at the
+ * same offsets. Lanes run SF_LOOP_LANES at a time, vectorised across lanes; each lane's
+ * result is bit-identical to sf_loop_process on that lane alone.
+ * @return SF_OK, or the first error of sf_loop_init over the configurations (nothing run).
+ */
+sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real *r,
+                        const sf_real *f, const sf_real *noise, size_t n,
+                        const sf_loop_signals *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

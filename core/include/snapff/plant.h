@@ -1,0 +1,78 @@
+/**
+ * @file plant.h
+ * @brief Discrete plant kept modal: a sum of decoupled 2x2 blocks.
+ *
+ * Each block is x+ = A x + b u, y_i = c x (no feedthrough); the plant output is
+ * the sum of the block outputs. The rigid body is one block
+ * (A = [1 Ts; 0 1], b = [Ts^2/2m; Ts/m], c = [1 0], exact ZOH), every flexible
+ * mode another (its exact ZOH discretisation). Real poles are paired into a
+ * diagonal block. Keeping the blocks apart is what keeps a 500 nm flexible
+ * effect visible next to a 0.08 m rigid-body motion: never expand the sum
+ * into one polynomial.
+ *
+ * The output is computed as y[k+1] = (cA) x[k] + (cb) u[k] with cA and cb
+ * precomputed, so that the part that does not depend on u is off the
+ * feedback loop's critical path.
+ */
+#ifndef SNAPFF_PLANT_H
+#define SNAPFF_PLANT_H
+
+#include <stddef.h>
+#include "snapff/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Capacity in 2x2 blocks (rigid body + modes); override at compile time if needed. */
+#ifndef SF_PLANT_MAX_BLOCKS
+#define SF_PLANT_MAX_BLOCKS 32
+#endif
+
+/** One decoupled block: A = [a11 a12; a21 a22], input vector b [m/N per sample], output row c. */
+typedef struct sf_block {
+    sf_real a11, a12, a21, a22;
+    sf_real b1, b2;
+    sf_real c1, c2;
+} sf_block;
+
+/** The plant's coefficients. Input: force [N]; output: position [m]. */
+typedef struct sf_plant_config {
+    size_t n_blocks;                           /**< 1 .. SF_PLANT_MAX_BLOCKS */
+    sf_block block[SF_PLANT_MAX_BLOCKS];
+} sf_plant_config;
+
+/** A plant with its state. Caller-owned; set up with sf_plant_init. */
+typedef struct sf_plant {
+    sf_plant_config cfg;
+    sf_real ca1[SF_PLANT_MAX_BLOCKS];          /**< c*A, first column */
+    sf_real ca2[SF_PLANT_MAX_BLOCKS];          /**< c*A, second column */
+    sf_real cb;                                /**< sum over blocks of c*b */
+    sf_real x1[SF_PLANT_MAX_BLOCKS];
+    sf_real x2[SF_PLANT_MAX_BLOCKS];
+    sf_real y;                                 /**< output at the current sample [m] */
+} sf_plant;
+
+/**
+ * Check and copy the coefficients, start at rest (all states zero).
+ * @return SF_OK; SF_E_ARG for a null pointer or a block count outside 1..SF_PLANT_MAX_BLOCKS;
+ *         SF_E_NUMERIC for a non-finite coefficient. On error *plant is unchanged.
+ */
+sf_status sf_plant_init(sf_plant *plant, const sf_plant_config *cfg);
+
+/** Back to rest. */
+void sf_plant_reset(sf_plant *plant);
+
+/** Output at the current sample [m]. */
+sf_real sf_plant_output(const sf_plant *plant);
+
+/** Advance one sample with force u [N] held over it (ZOH). O(n_blocks). */
+void sf_plant_step(sf_plant *plant, sf_real u);
+
+/** Open-loop block: y[k] = output at sample k, then step with u[k]. */
+void sf_plant_process(sf_plant *plant, const sf_real *u, sf_real *y, size_t n);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,13 @@
+/* Helpers shared by the core's .c files; not part of the public API. */
+#ifndef SNAPFF_INTERNAL_H
+#define SNAPFF_INTERNAL_H
+
+#include <math.h>
+#include "snapff/status.h"
+
+static inline int sf__finite(sf_real v)
+{
+    return isfinite(v) ? 1 : 0;
+}
+
+#endif

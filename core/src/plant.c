@@ -1,0 +1,68 @@
+#include "snapff/plant.h"
+#include "internal.h"
+
+sf_status sf_plant_init(sf_plant *plant, const sf_plant_config *cfg)
+{
+    size_t i;
+    sf_real cb = 0;
+    if (plant == NULL || cfg == NULL) return SF_E_ARG;
+    if (cfg->n_blocks < 1 || cfg->n_blocks > SF_PLANT_MAX_BLOCKS) return SF_E_ARG;
+    for (i = 0; i < cfg->n_blocks; ++i) {
+        const sf_block *b = &cfg->block[i];
+        if (!sf__finite(b->a11) || !sf__finite(b->a12) || !sf__finite(b->a21) ||
+            !sf__finite(b->a22) || !sf__finite(b->b1) || !sf__finite(b->b2) ||
+            !sf__finite(b->c1) || !sf__finite(b->c2))
+            return SF_E_NUMERIC;
+    }
+    plant->cfg = *cfg;
+    for (i = 0; i < cfg->n_blocks; ++i) {
+        const sf_block *b = &cfg->block[i];
+        plant->ca1[i] = b->c1 * b->a11 + b->c2 * b->a21;
+        plant->ca2[i] = b->c1 * b->a12 + b->c2 * b->a22;
+        cb = cb + (b->c1 * b->b1 + b->c2 * b->b2);
+    }
+    plant->cb = cb;
+    sf_plant_reset(plant);
+    return SF_OK;
+}
+
+void sf_plant_reset(sf_plant *plant)
+{
+    size_t i;
+    for (i = 0; i < SF_PLANT_MAX_BLOCKS; ++i) {
+        plant->x1[i] = 0;
+        plant->x2[i] = 0;
+    }
+    plant->y = 0;
+}
+
+sf_real sf_plant_output(const sf_plant *plant)
+{
+    return plant->y;
+}
+
+void sf_plant_step(sf_plant *plant, sf_real u)
+{
+    /* The order of every operation here is mirrored by the batch kernel in loop.c,
+     * which keeps the two bit-identical. */
+    size_t i;
+    const size_t nb = plant->cfg.n_blocks;
+    sf_real s = 0;
+    for (i = 0; i < nb; ++i) s = s + (plant->ca1[i] * plant->x1[i] + plant->ca2[i] * plant->x2[i]);
+    for (i = 0; i < nb; ++i) {
+        const sf_block *b = &plant->cfg.block[i];
+        const sf_real x1 = plant->x1[i], x2 = plant->x2[i];
+        plant->x1[i] = (b->a11 * x1 + b->a12 * x2) + b->b1 * u;
+        plant->x2[i] = (b->a21 * x1 + b->a22 * x2) + b->b2 * u;
+    }
+    plant->y = s + plant->cb * u;
+}
+
+void sf_plant_process(sf_plant *plant, const sf_real *u, sf_real *y, size_t n)
+{
+    size_t k;
+    for (k = 0; k < n; ++k) {
+        y[k] = plant->y;
+        sf_plant_step(plant, u[k]);
+    }
+}

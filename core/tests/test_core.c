@@ -1,0 +1,326 @@
+/* C tests of the core: closed forms, bit-identity of step / block / batch, and the
+ * "failed call leaves the object unchanged" contract. Table-driven where it helps. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "snapff/filter.h"
+#include "snapff/loop.h"
+#include "snapff/plant.h"
+#include "snapff/status.h"
+
+static int failures = 0;
+static int checks = 0;
+
+#define CHECK(cond, ...)                                                   \
+    do {                                                                   \
+        ++checks;                                                          \
+        if (!(cond)) {                                                     \
+            ++failures;                                                    \
+            printf("FAIL %s:%d: ", __FILE__, __LINE__);                    \
+            printf(__VA_ARGS__);                                           \
+            printf("\n");                                                  \
+        }                                                                  \
+    } while (0)
+
+static const double TS = 0.25e-3; /* [s] */
+
+static sf_block rigid_body(double mass)
+{
+    sf_block b;
+    b.a11 = 1; b.a12 = TS; b.a21 = 0; b.a22 = 1;
+    b.b1 = TS * TS / (2 * mass); b.b2 = TS / mass;
+    b.c1 = 1; b.c2 = 0;
+    return b;
+}
+
+/* Exact ZOH of x'' + 2 z w x' + w^2 x = g u (underdamped), closed form. */
+static sf_block mode_zoh(double f_hz, double zeta, double g)
+{
+    const double w = 2 * 3.14159265358979323846 * f_hz, s = zeta * w;
+    const double wd = w * sqrt(1 - zeta * zeta), e = exp(-s * TS);
+    const double c = cos(wd * TS), sn = sin(wd * TS);
+    sf_block b;
+    b.a11 = e * (c + s / wd * sn); b.a12 = e * sn / wd;
+    b.a21 = -w * w * e * sn / wd;  b.a22 = e * (c - s / wd * sn);
+    b.b1 = g * (1 - b.a11) / (w * w); b.b2 = g * b.a12;
+    b.c1 = 1; b.c2 = 0;
+    return b;
+}
+
+/* The reference axis: 10 kg, modes 600/1100/2500 Hz, gains +1 -1 +1, damping 0.02. */
+static sf_plant_config axis_plant(void)
+{
+    sf_plant_config p;
+    memset(&p, 0, sizeof p);
+    p.n_blocks = 4;
+    p.block[0] = rigid_body(10);
+    p.block[1] = mode_zoh(600, 0.02, 1.0 / 10);
+    p.block[2] = mode_zoh(1100, 0.02, -1.0 / 10);
+    p.block[3] = mode_zoh(2500, 0.02, 1.0 / 10);
+    return p;
+}
+
+/* A PD-like controller: gain * (lead) as one section, plus a first-order low-pass. */
+static sf_sos_config pd_controller(double gain)
+{
+    sf_sos_config c;
+    memset(&c, 0, sizeof c);
+    c.n_sections = 2;
+    c.section[0].b0 = gain * 7.0; c.section[0].b1 = -gain * 6.6; c.section[0].a1 = -0.6;
+    c.section[1].b0 = 0.2; c.section[1].b1 = 0.2; c.section[1].a1 = -0.6;
+    return c;
+}
+
+static void test_status(void)
+{
+    const sf_status all[] = {SF_OK, SF_FINISHED, SF_E_ARG, SF_E_LIMITS, SF_E_NUMERIC};
+    size_t i;
+    for (i = 0; i < sizeof all / sizeof all[0]; ++i)
+        CHECK(sf_status_str(all[i]) != NULL && strlen(sf_status_str(all[i])) > 0, "status %d", (int)all[i]);
+    CHECK(strcmp(sf_status_str((sf_status)42), "unknown status") == 0, "unknown code text");
+}
+
+static void test_sos_first_order(void)
+{
+    /* y[k] = 0.5 x[k] + 0.5 y[k-1]: impulse response 0.5^(k+1). */
+    sf_sos_config c;
+    sf_sos s;
+    int k;
+    memset(&c, 0, sizeof c);
+    c.n_sections = 1;
+    c.section[0].b0 = 0.5; c.section[0].a1 = -0.5;
+    CHECK(sf_sos_init(&s, &c) == SF_OK, "init");
+    for (k = 0; k < 20; ++k) {
+        double y = sf_sos_step(&s, k == 0 ? 1.0 : 0.0);
+        CHECK(y == ldexp(1.0, -(k + 1)), "impulse sample %d: %g", k, y);
+    }
+}
+
+static void test_sos_errors_leave_state(void)
+{
+    sf_sos_config good, bad;
+    sf_sos s, before;
+    memset(&good, 0, sizeof good);
+    good.n_sections = 1; good.section[0].b0 = 1;
+    CHECK(sf_sos_init(&s, &good) == SF_OK, "init");
+    (void)sf_sos_step(&s, 3.0);
+    before = s;
+    bad = good; bad.section[0].a2 = (double)NAN;
+    CHECK(sf_sos_init(&s, &bad) == SF_E_NUMERIC, "NaN coefficient");
+    bad = good; bad.n_sections = 0;
+    CHECK(sf_sos_init(&s, &bad) == SF_E_ARG, "zero sections");
+    bad.n_sections = SF_SOS_MAX_SECTIONS + 1;
+    CHECK(sf_sos_init(&s, &bad) == SF_E_ARG, "too many sections");
+    CHECK(sf_sos_init(NULL, &good) == SF_E_ARG, "null object");
+    CHECK(memcmp(&s, &before, sizeof s) == 0, "object unchanged after failed init");
+}
+
+static void test_plant_rigid_body_closed_form(void)
+{
+    /* Constant force F from rest: x[k] = F Ts^2 k^2 / (2 m). */
+    sf_plant_config c;
+    sf_plant p;
+    int k;
+    const double m = 10, F = 3;
+    memset(&c, 0, sizeof c);
+    c.n_blocks = 1;
+    c.block[0] = rigid_body(m);
+    CHECK(sf_plant_init(&p, &c) == SF_OK, "init");
+    for (k = 0; k <= 4000; ++k) {
+        const double expect = F * TS * TS * (double)k * (double)k / (2 * m);
+        const double y = sf_plant_output(&p);
+        /* rounding of the recursion grows linearly: allow 2 eps per sample */
+        CHECK(fabs(y - expect) <= 2.0 * (k + 1) * 2.2e-16 * fabs(expect), "k=%d y=%.17g expect %.17g", k, y, expect);
+        sf_plant_step(&p, F);
+    }
+}
+
+static void test_plant_mode_static_gain(void)
+{
+    /* A mode driven by a constant force settles at g F / w^2 (the DC gain of the ZOH equals
+     * the continuous one). */
+    sf_plant_config c;
+    sf_plant p;
+    int k;
+    const double w = 2 * 3.14159265358979323846 * 600, g = 0.1, F = 2;
+    memset(&c, 0, sizeof c);
+    c.n_blocks = 1;
+    c.block[0] = mode_zoh(600, 0.02, g);
+    CHECK(sf_plant_init(&p, &c) == SF_OK, "init");
+    for (k = 0; k < 200000; ++k) sf_plant_step(&p, F);
+    CHECK(fabs(sf_plant_output(&p) - g * F / (w * w)) < 1e-12 * g * F / (w * w), "static gain %.17g", sf_plant_output(&p));
+}
+
+static void test_plant_errors_leave_state(void)
+{
+    sf_plant_config good = axis_plant(), bad;
+    sf_plant p, before;
+    CHECK(sf_plant_init(&p, &good) == SF_OK, "init");
+    sf_plant_step(&p, 1.0);
+    before = p;
+    bad = good; bad.block[2].b1 = (double)INFINITY;
+    CHECK(sf_plant_init(&p, &bad) == SF_E_NUMERIC, "inf coefficient");
+    bad = good; bad.n_blocks = SF_PLANT_MAX_BLOCKS + 1;
+    CHECK(sf_plant_init(&p, &bad) == SF_E_ARG, "too many blocks");
+    CHECK(memcmp(&p, &before, sizeof p) == 0, "object unchanged after failed init");
+}
+
+/* Rigid-body plant, acceleration feedforward m a, reference by the same ZOH double
+ * integrator: the servo error stays at rounding level (DESIGN.md). */
+static void test_loop_rigid_body_feedforward(void)
+{
+    enum { N = 3000 };
+    static double r[N], f[N], e[N];
+    sf_loop_config cfg;
+    sf_loop lp;
+    sf_loop_signals sig;
+    double p = 0, v = 0, peak = 0;
+    const double m = 10;
+    int k;
+    memset(&cfg, 0, sizeof cfg);
+    memset(&sig, 0, sizeof sig);
+    cfg.plant.n_blocks = 1;
+    cfg.plant.block[0] = rigid_body(m);
+    cfg.controller = pd_controller(2e5);
+    cfg.force_limit = (double)INFINITY;
+    for (k = 0; k < N; ++k) {
+        /* jerk-free bang-bang with rest before and after: +10, -10 m/s^2 */
+        const double a = (k >= 100 && k < 1100) ? 10.0 : (k >= 1100 && k < 2100) ? -10.0 : 0.0;
+        r[k] = p;
+        f[k] = m * a;
+        p = p + TS * v + TS * TS / 2 * a;
+        v = v + TS * a;
+    }
+    CHECK(sf_loop_init(&lp, &cfg) == SF_OK, "init");
+    sig.error = e;
+    sf_loop_process(&lp, r, f, NULL, N, &sig);
+    for (k = 0; k < N; ++k) peak = fabs(e[k]) > peak ? fabs(e[k]) : peak;
+    CHECK(peak < 1e-12, "peak rigid-body servo error %.3g m", peak);
+    CHECK(r[N - 1] > 0.09, "profile moved (%.4g m)", r[N - 1]);
+}
+
+static double sig_at(const double *a, size_t i) { return a[i]; }
+
+static void make_inputs(double *r, double *f, double *noise, size_t lanes, size_t n)
+{
+    size_t l, k;
+    unsigned s = 12345u;
+    for (l = 0; l < lanes; ++l)
+        for (k = 0; k < n; ++k) {
+            const double t = (double)k * TS;
+            r[l * n + k] = 1e-3 * (double)(l + 1) * sin(2 * 3.14159265358979323846 * 7.0 * t);
+            f[l * n + k] = 0.5 * cos(2 * 3.14159265358979323846 * 13.0 * t) * (double)(l % 3);
+            s = s * 1103515245u + 12345u;
+            noise[l * n + k] = 1e-7 * ((double)(s >> 8) / 16777216.0 - 0.5);
+        }
+}
+
+static void test_loop_step_process_batch_identical(void)
+{
+    enum { LANES = 11, N = 2000 };
+    static double r[LANES * N], f[LANES * N], nz[LANES * N];
+    static double eb[LANES * N], mb[LANES * N], ub[LANES * N], yb[LANES * N], ob[LANES * N];
+    static double ep[N], mp[N], up[N], yp[N], op[N];
+    sf_loop_config cfg[LANES];
+    sf_loop_signals sb = {eb, mb, ub, yb, ob}, sp = {ep, mp, up, yp, op};
+    size_t l, k;
+    int mismatches = 0;
+    make_inputs(r, f, nz, LANES, N);
+    for (l = 0; l < LANES; ++l) {
+        memset(&cfg[l], 0, sizeof cfg[l]);
+        cfg[l].plant = axis_plant();
+        if (l % 4 == 1) cfg[l].plant.n_blocks = 2;      /* variants of different size */
+        cfg[l].controller = pd_controller(1.5e5 + 1e4 * (double)l);
+        if (l % 3 == 2) cfg[l].controller.n_sections = 1;
+        cfg[l].delay = (unsigned)(l % 3);
+        cfg[l].quantum = (l % 2) ? 1e-8 : 0;
+        cfg[l].force_limit = (l == 5) ? 40.0 : (double)INFINITY;
+    }
+    CHECK(sf_loop_batch(cfg, LANES, r, f, nz, N, &sb) == SF_OK, "batch");
+    for (l = 0; l < LANES; ++l) {
+        sf_loop a, b;
+        sf_loop_out o;
+        CHECK(sf_loop_init(&a, &cfg[l]) == SF_OK, "init lane %u", (unsigned)l);
+        b = a;
+        sf_loop_process(&a, r + l * N, f + l * N, nz + l * N, N, &sp);
+        for (k = 0; k < N; ++k) {
+            sf_loop_step(&b, r[l * N + k], f[l * N + k], nz[l * N + k], &o);
+            if (o.error != ep[k] || o.control != up[k] || o.measured_error != mp[k] ||
+                o.output != yp[k] || o.open_loop_output != op[k])
+                ++mismatches;
+            if (sig_at(eb, l * N + k) != ep[k] || ub[l * N + k] != up[k] || mb[l * N + k] != mp[k] ||
+                yb[l * N + k] != yp[k] || ob[l * N + k] != op[k])
+                ++mismatches;
+            if (l == 5) CHECK(fabs(up[k]) <= 40.0, "force limit exceeded: %g", up[k]);
+        }
+    }
+    CHECK(mismatches == 0, "%d samples differ between step, process and batch", mismatches);
+}
+
+static void test_loop_errors_leave_state(void)
+{
+    sf_loop_config good, bad;
+    sf_loop lp, before;
+    sf_loop_out o;
+    memset(&good, 0, sizeof good);
+    good.plant = axis_plant();
+    good.controller = pd_controller(2e5);
+    good.force_limit = (double)INFINITY;
+    CHECK(sf_loop_init(&lp, &good) == SF_OK, "init");
+    sf_loop_step(&lp, 1e-3, 0, 0, &o);
+    before = lp;
+    bad = good; bad.delay = SF_LOOP_DELAY_LINE;
+    CHECK(sf_loop_init(&lp, &bad) == SF_E_ARG, "delay too long");
+    bad = good; bad.quantum = -1e-9;
+    CHECK(sf_loop_init(&lp, &bad) == SF_E_LIMITS, "negative quantum");
+    bad = good; bad.force_limit = 0;
+    CHECK(sf_loop_init(&lp, &bad) == SF_E_LIMITS, "zero force limit");
+    bad = good; bad.force_limit = (double)NAN;
+    CHECK(sf_loop_init(&lp, &bad) == SF_E_LIMITS, "NaN force limit");
+    bad = good; bad.controller.section[1].b1 = (double)NAN;
+    CHECK(sf_loop_init(&lp, &bad) == SF_E_NUMERIC, "NaN controller coefficient");
+    bad = good; bad.plant.n_blocks = 0;
+    CHECK(sf_loop_init(&lp, &bad) == SF_E_ARG, "no plant block");
+    CHECK(memcmp(&lp, &before, sizeof lp) == 0, "object unchanged after failed init");
+    CHECK(sf_loop_batch(&bad, 1, NULL, NULL, NULL, 0, NULL) == SF_E_ARG, "batch null arrays");
+}
+
+static void test_loop_delay_and_quantisation(void)
+{
+    /* With the controller a pure gain of 1 and a constant reference, the measured error
+     * shows the delay (d samples of r - 0) and the quantiser rounds to whole quanta. */
+    sf_loop_config cfg;
+    sf_loop lp;
+    sf_loop_out o;
+    int k;
+    memset(&cfg, 0, sizeof cfg);
+    cfg.plant.n_blocks = 1;
+    cfg.plant.block[0] = rigid_body(10);
+    cfg.controller.n_sections = 1;
+    cfg.controller.section[0].b0 = 1;
+    cfg.delay = 3;
+    cfg.quantum = 1e-6;
+    cfg.force_limit = (double)INFINITY;
+    CHECK(sf_loop_init(&lp, &cfg) == SF_OK, "init");
+    for (k = 0; k < 6; ++k) {
+        sf_loop_step(&lp, 0, 0, 0.7e-6, &o); /* noise 0.7 um rounds to 1 um, seen 3 samples late */
+        CHECK(o.measured_error == (k < 3 ? 0.0 : -1e-6), "k=%d measured error %g", k, o.measured_error);
+    }
+}
+
+int main(void)
+{
+    test_status();
+    test_sos_first_order();
+    test_sos_errors_leave_state();
+    test_plant_rigid_body_closed_form();
+    test_plant_mode_static_gain();
+    test_plant_errors_leave_state();
+    test_loop_rigid_body_feedforward();
+    test_loop_step_process_batch_identical();
+    test_loop_errors_leave_state();
+    test_loop_delay_and_quantisation();
+    printf("%d checks, %d failed\n", checks, failures);
+    return failures == 0 ? 0 : 1;
+}

@@ -1,0 +1,77 @@
+import control
+import numpy as np
+import pytest
+
+import snapff
+from conftest import TS, reference_axis
+
+
+def test_crossover_exact_and_sensitivity_bound(controller, axis):
+    d = axis.discretize(TS)
+    assert abs(controller.frf(80.0) * d.frf(80.0)) == pytest.approx(1.0, abs=1e-12)
+    m = controller.margins
+    assert m.stable
+    assert m.crossover_hz == pytest.approx(80.0, rel=1e-9)
+    assert m.sensitivity_peak_db <= 6.0
+
+
+def test_margins_match_python_control(controller, axis):
+    loop = control.ss(controller.to_control()) * axis.discretize(TS).to_control()
+    m = controller.margins
+    with pytest.warns(UserWarning):  # python-control falls back to its FRD method here
+        _, pm, *_ = control.stability_margins(loop)
+    assert m.phase_margin_deg == pytest.approx(pm, rel=1e-6)
+    # Gain margin and sensitivity peak against a brute-force dense grid of python-control's
+    # frequency response (its stability_margins interpolates too coarsely near resonances).
+    f = np.linspace(1, 1999.99, 400000)
+    lf = control.frequency_response(loop, 2 * np.pi * f).complex.ravel()
+    i = np.flatnonzero((np.diff(np.sign(lf.imag)) != 0) & (lf.real[:-1] < 0))
+    t = lf.imag[i] / (lf.imag[i] - lf.imag[i + 1])
+    mag = np.abs(lf[i] + t * (lf[i + 1] - lf[i]))
+    gm = -20 * np.log10(mag[mag < 1].max())  # the smallest margin
+    assert m.gain_margin_db == pytest.approx(gm, abs=1e-4)
+    s = 1 / np.abs(1 + lf)
+    assert m.sensitivity_peak_db == pytest.approx(20 * np.log10(s.max()), abs=1e-6)
+    assert m.modulus_margin == pytest.approx(1 / s.max(), rel=1e-6)
+
+
+def test_stability_matches_closed_loop_poles(controller, axis):
+    loop = control.ss(controller.to_control()) * axis.discretize(TS).to_control()
+    poles = control.feedback(loop, 1).poles()
+    assert controller.margins.spectral_radius == pytest.approx(np.max(np.abs(poles)), rel=1e-8)
+
+
+def test_controller_to_control_matches_frf(controller):
+    f = np.geomspace(1, 1999, 100)
+    theirs = control.frequency_response(controller.to_control(), 2 * np.pi * f).complex.ravel()
+    np.testing.assert_allclose(controller.frf(f), theirs, rtol=1e-10)
+
+
+def test_controller_from_control_round_trip(controller):
+    back = snapff.Controller.from_control(controller.to_control())
+    f = np.geomspace(1, 1999, 100)
+    # zeros/poles round trip: the low-pass's double zero at z = -1 splits slightly
+    np.testing.assert_allclose(back.frf(f), controller.frf(f), rtol=1e-5)
+
+
+def test_unstable_design_is_an_error():
+    with pytest.raises(snapff.StabilityError, match="unstable"):
+        snapff.pd_lowpass(reference_axis(), 80.0, TS, delay=12)
+
+
+def test_sensitivity_bound_enforced():
+    with pytest.raises(snapff.StabilityError, match="sensitivity peak"):
+        snapff.pd_lowpass(reference_axis(), 80.0, TS, max_sensitivity_db=3.0)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    (dict(crossover_hz=-80), "crossover_hz"),
+    (dict(crossover_hz=3000), "crossover_hz"),
+    (dict(crossover_hz=80, lead_ratio=0.5), "lead_ratio"),
+    (dict(crossover_hz=80, lowpass_hz=2500), "lowpass_hz"),
+    (dict(crossover_hz=80, lowpass_damping=0), "lowpass_damping"),
+    (dict(crossover_hz=80, delay=-1), "delay"),
+])
+def test_bad_design_input_names_field(kwargs, field):
+    with pytest.raises(snapff.InputError, match=field):
+        snapff.pd_lowpass(reference_axis(), ts=TS, **kwargs)
