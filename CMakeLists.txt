@@ -22,6 +22,13 @@ set_target_properties(snapff_core PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED O
 # -ffp-contract=off: no fused multiply-add behind our back, so that the step, block and
 # batch paths stay bit-identical on every compiler and target.
 target_compile_options(snapff_core PRIVATE ${SNAPFF_C_WARNINGS} -O3 -ffp-contract=off)
+# The kernels use GNU vector types only inside static inline functions; GCC's note that
+# passing them by value between non-inlined functions would depend on -mavx is moot.
+include(CheckCCompilerFlag)
+check_c_compiler_flag(-Wno-psabi SNAPFF_HAVE_WNO_PSABI)
+if(SNAPFF_HAVE_WNO_PSABI)
+  target_compile_options(snapff_core PRIVATE -Wno-psabi)
+endif()
 if(SNAPFF_NATIVE)
   target_compile_options(snapff_core PRIVATE -march=native)
 endif()

@@ -66,7 +66,7 @@ double *out_ptr(std::optional<Out2> &a, size_t lanes, size_t n, const char *name
 void loop_run(In3 blocks, In3 sos, In2 r, In2 f, std::optional<In2> noise, unsigned delay,
               double quantum, double force_limit, std::optional<Out2> error,
               std::optional<Out2> measured_error, std::optional<Out2> control,
-              std::optional<Out2> output, std::optional<Out2> open_loop_output) {
+              std::optional<Out2> output, std::optional<Out2> open_loop_error) {
     const size_t lanes = r.shape(0), n = r.shape(1);
     if (blocks.shape(0) != lanes || sos.shape(0) != lanes || blocks.shape(2) != 8 ||
         sos.shape(2) != 5)
@@ -85,7 +85,7 @@ void loop_run(In3 blocks, In3 sos, In2 r, In2 f, std::optional<In2> noise, unsig
     sf_loop_signals sig{out_ptr(error, lanes, n, "error"),
                         out_ptr(measured_error, lanes, n, "measured_error"),
                         out_ptr(control, lanes, n, "control"), out_ptr(output, lanes, n, "output"),
-                        out_ptr(open_loop_output, lanes, n, "open_loop_output")};
+                        out_ptr(open_loop_error, lanes, n, "open_loop_error")};
     const double *pn = noise ? noise->data() : nullptr;
     if (lanes == 1) {
         sf_loop lp;
@@ -139,7 +139,7 @@ NB_MODULE(_core, m) {
     m.def("loop_run", &loop_run, nb::arg("blocks"), nb::arg("sos"), nb::arg("r"), nb::arg("f"),
           nb::arg("noise").none(), nb::arg("delay"), nb::arg("quantum"), nb::arg("force_limit"),
           nb::arg("error").none(), nb::arg("measured_error").none(), nb::arg("control").none(),
-          nb::arg("output").none(), nb::arg("open_loop_output").none());
+          nb::arg("output").none(), nb::arg("open_loop_error").none());
     m.def("plant_process", &plant_process, nb::arg("blocks"), nb::arg("u"), nb::arg("y"));
     m.def("sos_process", &sos_process, nb::arg("sos"), nb::arg("x"), nb::arg("y"));
     m.def("status_str", [](int s) { return std::string(sf_status_str(static_cast<sf_status>(s))); });

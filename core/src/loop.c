@@ -1,5 +1,6 @@
 #include "snapff/loop.h"
 #include "internal.h"
+#include "plant_kernel.h"
 
 #define SF__MASK ((unsigned)SF_LOOP_DELAY_LINE - 1u)
 
@@ -28,11 +29,9 @@ sf_status sf_loop_init(sf_loop *loop, const sf_loop_config *cfg)
     st = check_config(cfg);
     if (st != SF_OK) return st;
     (void)sf_plant_init(&loop->plant, &cfg->plant);
-    (void)sf_plant_init(&loop->open, &cfg->plant);
     (void)sf_sos_init(&loop->controller, &cfg->controller);
     loop->delay = cfg->delay;
     loop->quantum = cfg->quantum;
-    loop->inv_quantum = cfg->quantum > 0 ? 1 / cfg->quantum : 0;
     loop->force_limit = cfg->force_limit;
     sf_loop_reset(loop);
     return SF_OK;
@@ -42,7 +41,8 @@ void sf_loop_reset(sf_loop *loop)
 {
     unsigned i;
     sf_plant_reset(&loop->plant);
-    sf_plant_reset(&loop->open);
+    for (i = 0; i < SF_PLANT_MAX_BLOCKS; ++i) loop->ox1[i] = loop->ox2[i] = 0;
+    loop->oy = 0;
     sf_sos_reset(&loop->controller);
     for (i = 0; i < SF_LOOP_DELAY_LINE; ++i) loop->line[i] = 0;
     loop->head = 0;
@@ -60,89 +60,160 @@ static inline sf_real saturate(sf_real u, sf_real lim)
     return u;
 }
 
-/* The body of one sample; `noisy` selects whether a noise sample is added. */
-static inline void loop_sample(sf_loop *lp, sf_real r, sf_real f, int noisy, sf_real noise,
-                               sf_loop_out *o)
+/* Everything one sample needs, as pointers, so that sf_loop_step (on the struct) and the
+ * block kernel (on local copies the outputs cannot alias) run the same code. */
+typedef struct sample_state {
+    const sf_plant *plant;        /* coefficients */
+    sf_real *x1, *x2, *y;         /* closed-loop plant state */
+    sf_real *ox1, *ox2, *oy;      /* open-loop plant state */
+    const sf_sos_config *ctrl;
+    sf_real *z1, *z2;
+    sf_real *line;
+    unsigned *head;
+    unsigned delay;
+    sf_real quantum, force_limit;
+} sample_state;
+
+SF__INLINE void sample(const sample_state *s, sf_real r, sf_real f, int noisy, sf_real noise,
+                       size_t np, int open_loop, sf_loop_out *o)
 {
-    const sf_real y = lp->plant.y;
+    const sf_real y = *s->y;
     sf_real meas = noisy ? y + noise : y;
-    sf_real em, u;
-    if (lp->quantum > 0) meas = quantise(meas, lp->quantum);
-    lp->line[lp->head] = meas;
-    em = r - lp->line[(lp->head - lp->delay) & SF__MASK];
-    lp->head = (lp->head + 1u) & SF__MASK;
-    u = saturate(sf_sos_step(&lp->controller, em) + f, lp->force_limit);
+    sf_real v, u;
+    size_t i;
+    if (s->quantum > 0) meas = quantise(meas, s->quantum);
+    s->line[*s->head] = meas;
+    v = r - s->line[(*s->head - s->delay) & SF__MASK];
+    *s->head = (*s->head + 1u) & SF__MASK;
+    o->measured_error = v;
+    for (i = 0; i < s->ctrl->n_sections; ++i) { /* = sf_sos_step */
+        const sf_biquad *q = &s->ctrl->section[i];
+        const sf_real out = q->b0 * v + s->z1[i];
+        s->z1[i] = (q->b1 * v - q->a1 * out) + s->z2[i];
+        s->z2[i] = q->b2 * v - q->a2 * out;
+        v = out;
+    }
+    u = saturate(v + f, s->force_limit);
     o->error = r - y;
-    o->measured_error = em;
     o->control = u;
     o->output = y;
-    o->open_loop_output = lp->open.y;
-    sf_plant_step(&lp->plant, u);
-    sf_plant_step(&lp->open, f);
+    *s->y = sf__plant_advance(s->plant, s->x1, s->x2, u, np);
+    if (open_loop) {
+        o->open_loop_error = r - *s->oy;
+        *s->oy = sf__plant_advance(s->plant, s->ox1, s->ox2, f, np);
+    } else {
+        o->open_loop_error = 0;
+    }
+}
+
+static sample_state state_of(sf_loop *lp)
+{
+    sample_state s;
+    s.plant = &lp->plant;
+    s.x1 = lp->plant.x1;
+    s.x2 = lp->plant.x2;
+    s.y = &lp->plant.y;
+    s.ox1 = lp->ox1;
+    s.ox2 = lp->ox2;
+    s.oy = &lp->oy;
+    s.ctrl = &lp->controller.cfg;
+    s.z1 = lp->controller.z1;
+    s.z2 = lp->controller.z2;
+    s.line = lp->line;
+    s.head = &lp->head;
+    s.delay = lp->delay;
+    s.quantum = lp->quantum;
+    s.force_limit = lp->force_limit;
+    return s;
 }
 
 void sf_loop_step(sf_loop *loop, sf_real r, sf_real f, sf_real noise, sf_loop_out *out)
 {
-    loop_sample(loop, r, f, 1, noise, out);
+    const sample_state s = state_of(loop);
+    sample(&s, r, f, 1, noise, loop->plant.n_padded, 1, out);
+}
+
+/* The block kernel for np padded blocks: runs on a local copy of the loop (which the
+ * output arrays cannot alias), specialised on np and on whether the open-loop plant runs
+ * (only when its output is wanted; its state is then left behind, so a later call that
+ * wants it again sees P f of its own samples only -- Python always starts from rest). */
+SF__INLINE void process_np(sf_loop *loop, const sf_real *r, const sf_real *f, const sf_real *noise,
+                           size_t n, const sf_loop_signals *out, size_t np, int open_loop)
+{
+    sf_loop lp = *loop;
+    const sample_state s = state_of(&lp);
+    sf_real *const oe = out->error, *const om = out->measured_error, *const ou = out->control;
+    sf_real *const oy = out->output, *const oo = out->open_loop_error;
+    size_t k;
+    for (k = 0; k < n; ++k) {
+        sf_loop_out o;
+        sample(&s, r[k], f[k], noise != NULL, noise != NULL ? noise[k] : 0, np, open_loop, &o);
+        if (oe) oe[k] = o.error;
+        if (om) om[k] = o.measured_error;
+        if (ou) ou[k] = o.control;
+        if (oy) oy[k] = o.output;
+        if (open_loop) oo[k] = o.open_loop_error;
+    }
+    *loop = lp;
 }
 
 void sf_loop_process(sf_loop *loop, const sf_real *r, const sf_real *f, const sf_real *noise,
                      size_t n, const sf_loop_signals *out)
 {
-    size_t k;
-    sf_loop_out o;
-    for (k = 0; k < n; ++k) {
-        loop_sample(loop, r[k], f[k], noise != NULL, noise != NULL ? noise[k] : 0, &o);
-        if (out->error) out->error[k] = o.error;
-        if (out->measured_error) out->measured_error[k] = o.measured_error;
-        if (out->control) out->control[k] = o.control;
-        if (out->output) out->output[k] = o.output;
-        if (out->open_loop_output) out->open_loop_output[k] = o.open_loop_output;
+    const int ol = out->open_loop_error != NULL;
+    switch (loop->plant.n_padded * 2u + (size_t)ol) {
+    case 8: process_np(loop, r, f, noise, n, out, 4, 0); break;
+    case 9: process_np(loop, r, f, noise, n, out, 4, 1); break;
+    case 16: process_np(loop, r, f, noise, n, out, 8, 0); break;
+    case 17: process_np(loop, r, f, noise, n, out, 8, 1); break;
+    default: process_np(loop, r, f, noise, n, out, loop->plant.n_padded, ol); break;
     }
 }
 
-/* ---- batch: SF_LOOP_LANES loops advanced together, structure of arrays ---------------
- * Every expression below repeats the order of operations of loop_sample, sf_sos_step and
- * sf_plant_step, so each lane is bit-identical to running that loop alone. Lanes beyond
- * the last real one repeat it and write nothing. */
+/* ---- batch ---------------------------------------------------------------------------
+ * With GNU vector extensions, SF_LOOP_LANES loops advance together, one vector element per
+ * loop; every expression repeats the order of operations of sample() and
+ * sf__plant_advance, so each lane is bit-identical to that loop run alone. Lanes beyond
+ * the last real one repeat it and write nothing. Without them, the lanes run one by one. */
+
+#ifdef SF__VECTOR
 
 #define W SF_LOOP_LANES
+typedef sf_real vw __attribute__((vector_size(W * sizeof(sf_real))));
 
 typedef struct lanes {
-    size_t nb, ns;
-    sf_real a11[SF_PLANT_MAX_BLOCKS][W], a12[SF_PLANT_MAX_BLOCKS][W];
-    sf_real a21[SF_PLANT_MAX_BLOCKS][W], a22[SF_PLANT_MAX_BLOCKS][W];
-    sf_real b1[SF_PLANT_MAX_BLOCKS][W], b2[SF_PLANT_MAX_BLOCKS][W];
-    sf_real ca1[SF_PLANT_MAX_BLOCKS][W], ca2[SF_PLANT_MAX_BLOCKS][W], cb[W];
-    sf_real x1[SF_PLANT_MAX_BLOCKS][W], x2[SF_PLANT_MAX_BLOCKS][W], y[W];
-    sf_real o1[SF_PLANT_MAX_BLOCKS][W], o2[SF_PLANT_MAX_BLOCKS][W], yo[W];
-    sf_real sb0[SF_SOS_MAX_SECTIONS][W], sb1[SF_SOS_MAX_SECTIONS][W], sb2[SF_SOS_MAX_SECTIONS][W];
-    sf_real sa1[SF_SOS_MAX_SECTIONS][W], sa2[SF_SOS_MAX_SECTIONS][W];
-    sf_real z1[SF_SOS_MAX_SECTIONS][W], z2[SF_SOS_MAX_SECTIONS][W];
-    sf_real line[SF_LOOP_DELAY_LINE][W];
+    size_t np, ns;
+    vw a11[SF_PLANT_MAX_BLOCKS], a12[SF_PLANT_MAX_BLOCKS], a21[SF_PLANT_MAX_BLOCKS];
+    vw a22[SF_PLANT_MAX_BLOCKS], b1[SF_PLANT_MAX_BLOCKS], b2[SF_PLANT_MAX_BLOCKS];
+    vw ca1[SF_PLANT_MAX_BLOCKS], ca2[SF_PLANT_MAX_BLOCKS], cb;
+    vw x1[SF_PLANT_MAX_BLOCKS], x2[SF_PLANT_MAX_BLOCKS], y;
+    vw o1[SF_PLANT_MAX_BLOCKS], o2[SF_PLANT_MAX_BLOCKS], yo;
+    vw sb0[SF_SOS_MAX_SECTIONS], sb1[SF_SOS_MAX_SECTIONS], sb2[SF_SOS_MAX_SECTIONS];
+    vw sa1[SF_SOS_MAX_SECTIONS], sa2[SF_SOS_MAX_SECTIONS];
+    vw z1[SF_SOS_MAX_SECTIONS], z2[SF_SOS_MAX_SECTIONS];
+    sf_real line[SF_LOOP_DELAY_LINE][W];   /* measurement history, one row per sample */
     unsigned delay[W];
-    sf_real quantum[W], lim[W];
+    vw quantum, lim;
 } lanes;
 
-/* Load lane l from an initialised loop, padding to nb blocks / ns sections: a zero block
- * adds nothing (exactly, it adds +0), a pass-through section (b0 = 1) changes nothing. */
+/* Load lane l from an initialised loop. Blocks beyond its own are zero (sf_plant_init pads
+ * with zero blocks); sections beyond its own pass the signal through (b0 = 1). */
 static void lanes_load(lanes *L, size_t l, const sf_loop *lp)
 {
     size_t i;
-    for (i = 0; i < L->nb; ++i) {
-        const int real = i < lp->plant.cfg.n_blocks;
-        const sf_block *b = &lp->plant.cfg.block[i];
-        L->a11[i][l] = real ? b->a11 : 0;
-        L->a12[i][l] = real ? b->a12 : 0;
-        L->a21[i][l] = real ? b->a21 : 0;
-        L->a22[i][l] = real ? b->a22 : 0;
-        L->b1[i][l] = real ? b->b1 : 0;
-        L->b2[i][l] = real ? b->b2 : 0;
-        L->ca1[i][l] = real ? lp->plant.ca1[i] : 0;
-        L->ca2[i][l] = real ? lp->plant.ca2[i] : 0;
+    const sf_plant *p = &lp->plant;
+    for (i = 0; i < L->np; ++i) {
+        L->a11[i][l] = p->a11[i];
+        L->a12[i][l] = p->a12[i];
+        L->a21[i][l] = p->a21[i];
+        L->a22[i][l] = p->a22[i];
+        L->b1[i][l] = p->b1[i];
+        L->b2[i][l] = p->b2[i];
+        L->ca1[i][l] = p->ca1[i];
+        L->ca2[i][l] = p->ca2[i];
         L->x1[i][l] = L->x2[i][l] = L->o1[i][l] = L->o2[i][l] = 0;
     }
-    L->cb[l] = lp->plant.cb;
+    L->cb[l] = p->cb;
     L->y[l] = L->yo[l] = 0;
     for (i = 0; i < L->ns; ++i) {
         const int real = i < lp->controller.cfg.n_sections;
@@ -160,73 +231,101 @@ static void lanes_load(lanes *L, size_t l, const sf_loop *lp)
     L->lim[l] = lp->force_limit;
 }
 
-/* One plant update for all lanes; `x1`, `x2`, `y` are the state, `u` the held input. */
-#define SF__PLANT_LANES_STEP(L, x1, x2, y, u)                                                 \
-    do {                                                                                     \
-        sf_real s_[W];                                                                       \
-        size_t i_, l_;                                                                       \
-        for (l_ = 0; l_ < W; ++l_) s_[l_] = 0;                                               \
-        for (i_ = 0; i_ < (L)->nb; ++i_)                                                     \
-            for (l_ = 0; l_ < W; ++l_)                                                       \
-                s_[l_] = s_[l_] + ((L)->ca1[i_][l_] * (L)->x1[i_][l_] +                      \
-                                   (L)->ca2[i_][l_] * (L)->x2[i_][l_]);                      \
-        for (i_ = 0; i_ < (L)->nb; ++i_)                                                     \
-            for (l_ = 0; l_ < W; ++l_) {                                                     \
-                const sf_real v1_ = (L)->x1[i_][l_], v2_ = (L)->x2[i_][l_];                  \
-                (L)->x1[i_][l_] = ((L)->a11[i_][l_] * v1_ + (L)->a12[i_][l_] * v2_) +        \
-                                  (L)->b1[i_][l_] * (u)[l_];                                 \
-                (L)->x2[i_][l_] = ((L)->a21[i_][l_] * v1_ + (L)->a22[i_][l_] * v2_) +        \
-                                  (L)->b2[i_][l_] * (u)[l_];                                 \
-            }                                                                                \
-        for (l_ = 0; l_ < W; ++l_) (L)->y[l_] = s_[l_] + (L)->cb[l_] * (u)[l_];              \
+/* sf__plant_advance, one vector element per lane: block g + j adds to partial sum j. */
+SF__INLINE vw lanes_plant(const lanes *restrict L, vw *restrict x1, vw *restrict x2, vw u)
+{
+    vw acc0 = L->cb * 0, acc1 = acc0, acc2 = acc0, acc3 = acc0;
+    size_t g;
+#define SF__LANE_BLOCK(ACC, I)                                                        \
+    do {                                                                              \
+        const vw v1 = x1[I], v2 = x2[I];                                              \
+        ACC = ACC + (L->ca1[I] * v1 + L->ca2[I] * v2);                                \
+        x1[I] = (L->a11[I] * v1 + L->a12[I] * v2) + L->b1[I] * u;                     \
+        x2[I] = (L->a21[I] * v1 + L->a22[I] * v2) + L->b2[I] * u;                     \
     } while (0)
+    for (g = 0; g < L->np; g += 4) {
+        SF__LANE_BLOCK(acc0, g);
+        SF__LANE_BLOCK(acc1, g + 1);
+        SF__LANE_BLOCK(acc2, g + 2);
+        SF__LANE_BLOCK(acc3, g + 3);
+    }
+#undef SF__LANE_BLOCK
+    return ((acc0 + acc1) + (acc2 + acc3)) + L->cb * u;
+}
+
+/* Samples per tile: inputs are transposed into lane-major buffers and outputs back out
+ * per tile, so the per-sample work is all vector operations. */
+#define SF__TILE 32
 
 static void lanes_run(lanes *restrict L, const size_t *off, size_t active,
                       const sf_real *restrict r, const sf_real *restrict f,
                       const sf_real *restrict noise, size_t n, const sf_loop_signals *out)
 {
-    size_t k, i, l;
+    vw rb[SF__TILE], fb[SF__TILE], nb[SF__TILE];
+    vw eb[SF__TILE], mb[SF__TILE], ub[SF__TILE], yb[SF__TILE], ob[SF__TILE];
+    sf_real *const dst[5] = {out->error, out->measured_error, out->control, out->output,
+                             out->open_loop_error};
+    vw *const src[5] = {eb, mb, ub, yb, ob};
+    size_t k0, t, i, l, q;
     unsigned head = 0;
-    int any_quant = 0;
-    sf_real *restrict oe = out->error, *restrict om = out->measured_error;
-    sf_real *restrict ou = out->control, *restrict oy = out->output;
-    sf_real *restrict oo = out->open_loop_output;
-    for (l = 0; l < W; ++l) any_quant |= L->quantum[l] > 0;
-    for (k = 0; k < n; ++k) {
-        sf_real rr[W], ff[W], meas[W], em[W], v[W], u[W];
+    int any_quant = 0, same_delay = 1;
+    const int open_loop = out->open_loop_error != NULL;
+    for (l = 0; l < W; ++l) {
+        any_quant |= L->quantum[l] > 0;
+        same_delay &= L->delay[l] == L->delay[0];
+    }
+    for (k0 = 0; k0 < n; k0 += SF__TILE) {
+        const size_t nt = n - k0 < SF__TILE ? n - k0 : SF__TILE;
         for (l = 0; l < W; ++l) {
-            rr[l] = r[off[l] + k];
-            ff[l] = f[off[l] + k];
-        }
-        if (noise != NULL)
-            for (l = 0; l < W; ++l) meas[l] = L->y[l] + noise[off[l] + k];
-        else
-            for (l = 0; l < W; ++l) meas[l] = L->y[l];
-        if (any_quant)
-            for (l = 0; l < W; ++l)
-                if (L->quantum[l] > 0) meas[l] = quantise(meas[l], L->quantum[l]);
-        for (l = 0; l < W; ++l) L->line[head][l] = meas[l];
-        for (l = 0; l < W; ++l) em[l] = rr[l] - L->line[(head - L->delay[l]) & SF__MASK][l];
-        head = (head + 1u) & SF__MASK;
-        for (l = 0; l < W; ++l) v[l] = em[l];
-        for (i = 0; i < L->ns; ++i)
-            for (l = 0; l < W; ++l) {
-                const sf_real o = L->sb0[i][l] * v[l] + L->z1[i][l];
-                L->z1[i][l] = (L->sb1[i][l] * v[l] - L->sa1[i][l] * o) + L->z2[i][l];
-                L->z2[i][l] = L->sb2[i][l] * v[l] - L->sa2[i][l] * o;
-                v[l] = o;
+            const sf_real *rl = r + off[l] + k0, *fl = f + off[l] + k0;
+            sf_real *rd = (sf_real *)rb + l, *fd = (sf_real *)fb + l, *nd = (sf_real *)nb + l;
+            for (t = 0; t < nt; ++t) {
+                rd[t * W] = rl[t];
+                fd[t * W] = fl[t];
             }
-        for (l = 0; l < W; ++l) u[l] = saturate(v[l] + ff[l], L->lim[l]);
-        for (l = 0; l < active; ++l) {
-            const size_t j = off[l] + k;
-            if (oe) oe[j] = rr[l] - L->y[l];
-            if (om) om[j] = em[l];
-            if (ou) ou[j] = u[l];
-            if (oy) oy[j] = L->y[l];
-            if (oo) oo[j] = L->yo[l];
+            if (noise != NULL)
+                for (t = 0; t < nt; ++t) nd[t * W] = noise[off[l] + k0 + t];
         }
-        SF__PLANT_LANES_STEP(L, x1, x2, y, u);
-        SF__PLANT_LANES_STEP(L, o1, o2, yo, ff);
+        for (t = 0; t < nt; ++t) {
+            vw meas = L->y, v, u;
+            if (noise != NULL) meas = meas + nb[t];
+            if (any_quant)
+                for (l = 0; l < W; ++l)
+                    if (L->quantum[l] > 0) meas[l] = quantise(meas[l], L->quantum[l]);
+            memcpy(L->line[head], &meas, sizeof meas);
+            if (same_delay) {
+                memcpy(&v, L->line[(head - L->delay[0]) & SF__MASK], sizeof v);
+            } else {
+                for (l = 0; l < W; ++l) v[l] = L->line[(head - L->delay[l]) & SF__MASK][l];
+            }
+            head = (head + 1u) & SF__MASK;
+            v = rb[t] - v;
+            mb[t] = v;
+            for (i = 0; i < L->ns; ++i) {
+                const vw o = L->sb0[i] * v + L->z1[i];
+                L->z1[i] = (L->sb1[i] * v - L->sa1[i] * o) + L->z2[i];
+                L->z2[i] = L->sb2[i] * v - L->sa2[i] * o;
+                v = o;
+            }
+            u = v + fb[t];
+            for (l = 0; l < W; ++l) u[l] = saturate(u[l], L->lim[l]);
+            ub[t] = u;
+            eb[t] = rb[t] - L->y;
+            yb[t] = L->y;
+            L->y = lanes_plant(L, L->x1, L->x2, u);
+            if (open_loop) {
+                ob[t] = rb[t] - L->yo;
+                L->yo = lanes_plant(L, L->o1, L->o2, fb[t]);
+            }
+        }
+        for (q = 0; q < 5; ++q) {
+            if (dst[q] == NULL) continue;
+            for (l = 0; l < active; ++l) {
+                sf_real *restrict d = dst[q] + off[l] + k0;
+                const sf_real *restrict from = (const sf_real *)src[q] + l;
+                for (t = 0; t < nt; ++t) d[t] = from[t * W];
+            }
+        }
     }
 }
 
@@ -245,10 +344,11 @@ sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real
     for (g = 0; g < n_lanes; g += W) {
         const size_t active = n_lanes - g < W ? n_lanes - g : W;
         size_t off[W];
-        L.nb = 0;
+        L.np = 0;
         L.ns = 0;
         for (l = 0; l < active; ++l) {
-            if (cfg[g + l].plant.n_blocks > L.nb) L.nb = cfg[g + l].plant.n_blocks;
+            const size_t np = (cfg[g + l].plant.n_blocks + 3u) & ~(size_t)3u;
+            if (np > L.np) L.np = np;
             if (cfg[g + l].controller.n_sections > L.ns) L.ns = cfg[g + l].controller.n_sections;
         }
         for (l = 0; l < W; ++l) {
@@ -261,3 +361,32 @@ sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real
     }
     return SF_OK;
 }
+
+#else /* no vector extensions: one lane after the other */
+
+sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real *r,
+                        const sf_real *f, const sf_real *noise, size_t n,
+                        const sf_loop_signals *out)
+{
+    size_t l;
+    sf_loop lp;
+    if (cfg == NULL || r == NULL || f == NULL || out == NULL) return SF_E_ARG;
+    for (l = 0; l < n_lanes; ++l) {
+        sf_status st = check_config(&cfg[l]);
+        if (st != SF_OK) return st;
+    }
+    for (l = 0; l < n_lanes; ++l) {
+        sf_loop_signals s;
+        const size_t o = l * n;
+        s.error = out->error ? out->error + o : NULL;
+        s.measured_error = out->measured_error ? out->measured_error + o : NULL;
+        s.control = out->control ? out->control + o : NULL;
+        s.output = out->output ? out->output + o : NULL;
+        s.open_loop_error = out->open_loop_error ? out->open_loop_error + o : NULL;
+        (void)sf_loop_init(&lp, &cfg[l]);
+        sf_loop_process(&lp, r + o, f + o, noise != NULL ? noise + o : NULL, n, &s);
+    }
+    return SF_OK;
+}
+
+#endif

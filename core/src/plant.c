@@ -1,9 +1,10 @@
 #include "snapff/plant.h"
 #include "internal.h"
+#include "plant_kernel.h"
 
 sf_status sf_plant_init(sf_plant *plant, const sf_plant_config *cfg)
 {
-    size_t i;
+    size_t i, np;
     sf_real cb = 0;
     if (plant == NULL || cfg == NULL) return SF_E_ARG;
     if (cfg->n_blocks < 1 || cfg->n_blocks > SF_PLANT_MAX_BLOCKS) return SF_E_ARG;
@@ -14,12 +15,21 @@ sf_status sf_plant_init(sf_plant *plant, const sf_plant_config *cfg)
             !sf__finite(b->c1) || !sf__finite(b->c2))
             return SF_E_NUMERIC;
     }
-    plant->cfg = *cfg;
-    for (i = 0; i < cfg->n_blocks; ++i) {
-        const sf_block *b = &cfg->block[i];
-        plant->ca1[i] = b->c1 * b->a11 + b->c2 * b->a21;
-        plant->ca2[i] = b->c1 * b->a12 + b->c2 * b->a22;
-        cb = cb + (b->c1 * b->b1 + b->c2 * b->b2);
+    np = (cfg->n_blocks + 3u) & ~(size_t)3u;
+    plant->n_blocks = cfg->n_blocks;
+    plant->n_padded = np;
+    for (i = 0; i < SF_PLANT_MAX_BLOCKS; ++i) {
+        sf_block b = {0, 0, 0, 0, 0, 0, 0, 0}; /* padding: a zero block adds exactly nothing */
+        if (i < cfg->n_blocks) b = cfg->block[i];
+        plant->a11[i] = b.a11;
+        plant->a12[i] = b.a12;
+        plant->a21[i] = b.a21;
+        plant->a22[i] = b.a22;
+        plant->b1[i] = b.b1;
+        plant->b2[i] = b.b2;
+        plant->ca1[i] = b.c1 * b.a11 + b.c2 * b.a21;
+        plant->ca2[i] = b.c1 * b.a12 + b.c2 * b.a22;
+        cb = cb + (b.c1 * b.b1 + b.c2 * b.b2);
     }
     plant->cb = cb;
     sf_plant_reset(plant);
@@ -43,19 +53,7 @@ sf_real sf_plant_output(const sf_plant *plant)
 
 void sf_plant_step(sf_plant *plant, sf_real u)
 {
-    /* The order of every operation here is mirrored by the batch kernel in loop.c,
-     * which keeps the two bit-identical. */
-    size_t i;
-    const size_t nb = plant->cfg.n_blocks;
-    sf_real s = 0;
-    for (i = 0; i < nb; ++i) s = s + (plant->ca1[i] * plant->x1[i] + plant->ca2[i] * plant->x2[i]);
-    for (i = 0; i < nb; ++i) {
-        const sf_block *b = &plant->cfg.block[i];
-        const sf_real x1 = plant->x1[i], x2 = plant->x2[i];
-        plant->x1[i] = (b->a11 * x1 + b->a12 * x2) + b->b1 * u;
-        plant->x2[i] = (b->a21 * x1 + b->a22 * x2) + b->b2 * u;
-    }
-    plant->y = s + plant->cb * u;
+    plant->y = sf__plant_advance(plant, plant->x1, plant->x2, u, plant->n_padded);
 }
 
 void sf_plant_process(sf_plant *plant, const sf_real *u, sf_real *y, size_t n)

@@ -247,7 +247,7 @@ static void test_loop_step_process_batch_identical(void)
         for (k = 0; k < N; ++k) {
             sf_loop_step(&b, r[l * N + k], f[l * N + k], nz[l * N + k], &o);
             if (o.error != ep[k] || o.control != up[k] || o.measured_error != mp[k] ||
-                o.output != yp[k] || o.open_loop_output != op[k])
+                o.output != yp[k] || o.open_loop_error != op[k])
                 ++mismatches;
             if (sig_at(eb, l * N + k) != ep[k] || ub[l * N + k] != up[k] || mb[l * N + k] != mp[k] ||
                 yb[l * N + k] != yp[k] || ob[l * N + k] != op[k])

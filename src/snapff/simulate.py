@@ -137,7 +137,10 @@ def _signals2d(name, value, n_cases, n, unit):
     return np.ascontiguousarray(a)
 
 
-def _run(plants, controllers, r, f, delay, noise_std, quantum, lim, seed, ts):
+SIGNALS = ("error", "measured_error", "control", "output", "open_loop_error")
+
+
+def _run(plants, controllers, r, f, delay, noise_std, quantum, lim, seed, ts, signals=SIGNALS):
     lanes, n = r.shape
     nb = max(p.blocks.shape[0] for p in plants)
     ns = max(c.sos.shape[0] for c in controllers)
@@ -157,10 +160,17 @@ def _run(plants, controllers, r, f, delay, noise_std, quantum, lim, seed, ts):
     noise = None
     if noise_std > 0:
         noise = noise_std * np.random.default_rng(seed).standard_normal((lanes, n))
-    e, em, u, y, yo = (np.empty((lanes, n)) for _ in range(5))
-    _core.loop_run(blocks, sos, r, f, noise, delay, quantum, lim, e, em, u, y, yo)
+    out = {name: np.empty((lanes, n)) if name in signals else None for name in SIGNALS}
+    # without sensor effects the measured error is the true error, bit for bit: not stored twice
+    ideal = delay == 0 and noise is None and quantum == 0
+    if ideal and out["error"] is not None and out["measured_error"] is not None:
+        _core.loop_run(blocks, sos, r, f, noise, delay, quantum, lim, out["error"], None, out["control"],
+                       out["output"], out["open_loop_error"])
+        out["measured_error"] = out["error"]
+    else:
+        _core.loop_run(blocks, sos, r, f, noise, delay, quantum, lim, *(out[k] for k in SIGNALS))
     time = np.arange(n) * ts
-    return time, e, em, u, y, r - yo
+    return (time, *(out[k] for k in SIGNALS))
 
 
 def simulate(plant, controller, reference, feedforward=None, *, ts: float | None = None, delay: int = 0,
@@ -209,7 +219,7 @@ def simulate(plant, controller, reference, feedforward=None, *, ts: float | None
 
 def simulate_batch(plant, controller, references, feedforwards=None, *, ts: float | None = None,
                    delay: int = 0, noise_std: float = 0.0, seed=None, quantization: float | None = None,
-                   force_limit: float | None = None) -> SimulationResult:
+                   force_limit: float | None = None, signals=SIGNALS) -> SimulationResult:
     """Many closed-loop runs in one call, vectorised across runs in the C core.
 
     ``plant`` and ``controller`` are each one object or a sequence of variants; references
@@ -219,11 +229,20 @@ def simulate_batch(plant, controller, references, feedforwards=None, *, ts: floa
     bit-identical to :func:`simulate` of it alone (without noise; with noise, case i gets
     row i of one seeded (n_cases, N) draw).
 
+    ``signals`` names the outputs to compute (any of "error", "measured_error", "control",
+    "output", "open_loop_error"); the others are None in the result. Leaving out
+    "open_loop_error" skips the open-loop plant altogether, which a tuning sweep that only
+    needs the servo error can use.
+
     Returns
     -------
     SimulationResult
         With arrays of shape (n_cases, N).
     """
+    signals = tuple(signals)
+    for name in signals:
+        if name not in SIGNALS:
+            raise InputError(f"signals contains {name!r}; allowed: {', '.join(SIGNALS)}")
     plants = list(plant) if isinstance(plant, (list, tuple)) else [plant]
     ctrls_in = list(controller) if isinstance(controller, (list, tuple)) else [controller]
     if not plants or not ctrls_in:
@@ -250,5 +269,5 @@ def simulate_batch(plant, controller, references, feedforwards=None, *, ts: floa
     r = _signals2d("references", r_in, n_cases, n, "m")
     f = np.zeros((n_cases, n)) if f_in is None else _signals2d("feedforwards", f_in, n_cases, n, "N")
     opts = _options(delay, noise_std, quantization, force_limit)
-    time, e, em, u, y, eo = _run(dplants, ctrls, r, f, *opts, seed, ts)
+    time, e, em, u, y, eo = _run(dplants, ctrls, r, f, *opts, seed, ts, signals)
     return SimulationResult(time, r, f, e, em, u, y, eo, ts)

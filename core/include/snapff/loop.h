@@ -9,7 +9,7 @@
  *     e_m[k] = r[k] - m[k - d]     error the controller sees (d samples of delay)
  *     u[k]   = sat(C(q) e_m[k] + f[k])   force, held over the sample (ZOH)   [N]
  *     e[k]   = r[k] - y[k]         true servo error                          [m]
- *     y_o[k] = (P f)[k]            open-loop response to the feedforward alone
+ *     e_o[k] = r[k] - (P f)[k]     open-loop error of the feedforward alone (eq. 4)
  *
  * with Q(v) = q floor(v/q + 1/2) for a quantum q > 0 and sat() a symmetric
  * force limit. The plant must be strictly proper (it is: a ZOH discretisation),
@@ -32,9 +32,14 @@ extern "C" {
 #define SF_LOOP_DELAY_LINE 64
 #endif
 
-/** Lanes the batch kernel advances together (vectorised across lanes). */
+/** Lanes the batch kernel advances together, one per element of a hardware vector of
+ *  doubles (wider than the registers spills; AVX-512 measured slower than 4 lanes). */
 #ifndef SF_LOOP_LANES
-#define SF_LOOP_LANES 8
+#if defined(__AVX__)
+#define SF_LOOP_LANES 4
+#else
+#define SF_LOOP_LANES 2
+#endif
 #endif
 
 /** Everything that defines one loop. */
@@ -48,14 +53,15 @@ typedef struct sf_loop_config {
 
 /** One loop with its state. Caller-owned; set up with sf_loop_init. */
 typedef struct sf_loop {
-    sf_plant plant;               /**< closed-loop plant */
-    sf_plant open;                /**< the same plant driven by the feedforward alone */
+    sf_plant plant;               /**< closed-loop plant (coefficients and state) */
+    sf_real ox1[SF_PLANT_MAX_BLOCKS];  /**< state of the same plant driven by f alone */
+    sf_real ox2[SF_PLANT_MAX_BLOCKS];
+    sf_real oy;                   /**< its output, P f [m] */
     sf_sos controller;
     sf_real line[SF_LOOP_DELAY_LINE];
     unsigned head;
     unsigned delay;
     sf_real quantum;
-    sf_real inv_quantum;
     sf_real force_limit;
 } sf_loop;
 
@@ -65,16 +71,17 @@ typedef struct sf_loop_out {
     sf_real measured_error;       /**< r - m[k-d], what the controller saw [m] */
     sf_real control;              /**< u [N] */
     sf_real output;               /**< y [m] */
-    sf_real open_loop_output;     /**< P f [m] */
+    sf_real open_loop_error;      /**< r - P f [m] */
 } sf_loop_out;
 
-/** Output arrays of a block run; any may be NULL when not wanted. Length n each. */
+/** Output arrays of a block run; any may be NULL when not wanted. Length n each.
+ *  With open_loop_error NULL the open-loop plant is not run at all (cheaper). */
 typedef struct sf_loop_signals {
     sf_real *error;
     sf_real *measured_error;
     sf_real *control;
     sf_real *output;
-    sf_real *open_loop_output;
+    sf_real *open_loop_error;
 } sf_loop_signals;
 
 /**

@@ -10,9 +10,16 @@
  * effect visible next to a 0.08 m rigid-body motion: never expand the sum
  * into one polynomial.
  *
- * The output is computed as y[k+1] = (cA) x[k] + (cb) u[k] with cA and cb
- * precomputed, so that the part that does not depend on u is off the
- * feedback loop's critical path.
+ * One sample, in this exact order (the loop and batch kernels repeat it, which keeps
+ * every path bit-identical); blocks are padded with zero blocks to a multiple of 4:
+ *
+ *     t_i  = (cA)_1i x1_i + (cA)_2i x2_i
+ *     p_j  = t_j + t_{j+4} + t_{j+8} + ...     (left to right, j = 0..3)
+ *     x_i <- (A_i x_i) + b_i u                 (a11 x1 + a12 x2, then + b1 u)
+ *     y   <- ((p_0 + p_1) + (p_2 + p_3)) + (cb) u
+ *
+ * with cA = c A and cb = sum_i c_i b_i precomputed: the part that does not depend on u
+ * is off the feedback loop's critical path, and the four partial sums vectorise.
  */
 #ifndef SNAPFF_PLANT_H
 #define SNAPFF_PLANT_H
@@ -24,9 +31,12 @@
 extern "C" {
 #endif
 
-/** Capacity in 2x2 blocks (rigid body + modes); override at compile time if needed. */
+/** Capacity in 2x2 blocks (rigid body + modes); a multiple of 4, override at compile time. */
 #ifndef SF_PLANT_MAX_BLOCKS
 #define SF_PLANT_MAX_BLOCKS 32
+#endif
+#if SF_PLANT_MAX_BLOCKS % 4 != 0
+#error "SF_PLANT_MAX_BLOCKS must be a multiple of 4"
 #endif
 
 /** One decoupled block: A = [a11 a12; a21 a22], input vector b [m/N per sample], output row c. */
@@ -42,14 +52,17 @@ typedef struct sf_plant_config {
     sf_block block[SF_PLANT_MAX_BLOCKS];
 } sf_plant_config;
 
-/** A plant with its state. Caller-owned; set up with sf_plant_init. */
+/** A plant with its state, block coefficients stored as arrays (vectorisable).
+ *  Caller-owned; set up with sf_plant_init. */
 typedef struct sf_plant {
-    sf_plant_config cfg;
-    sf_real ca1[SF_PLANT_MAX_BLOCKS];          /**< c*A, first column */
-    sf_real ca2[SF_PLANT_MAX_BLOCKS];          /**< c*A, second column */
+    size_t n_blocks;                           /**< as configured */
+    size_t n_padded;                           /**< n_blocks rounded up to a multiple of 4 */
+    sf_real a11[SF_PLANT_MAX_BLOCKS], a12[SF_PLANT_MAX_BLOCKS];
+    sf_real a21[SF_PLANT_MAX_BLOCKS], a22[SF_PLANT_MAX_BLOCKS];
+    sf_real b1[SF_PLANT_MAX_BLOCKS], b2[SF_PLANT_MAX_BLOCKS];
+    sf_real ca1[SF_PLANT_MAX_BLOCKS], ca2[SF_PLANT_MAX_BLOCKS]; /**< c*A by columns */
     sf_real cb;                                /**< sum over blocks of c*b */
-    sf_real x1[SF_PLANT_MAX_BLOCKS];
-    sf_real x2[SF_PLANT_MAX_BLOCKS];
+    sf_real x1[SF_PLANT_MAX_BLOCKS], x2[SF_PLANT_MAX_BLOCKS];
     sf_real y;                                 /**< output at the current sample [m] */
 } sf_plant;
 
@@ -66,7 +79,7 @@ void sf_plant_reset(sf_plant *plant);
 /** Output at the current sample [m]. */
 sf_real sf_plant_output(const sf_plant *plant);
 
-/** Advance one sample with force u [N] held over it (ZOH). O(n_blocks). */
+/** Advance one sample with force u [N] held over it (ZOH). O(n_blocks), no checks. */
 void sf_plant_step(sf_plant *plant, sf_real u);
 
 /** Open-loop block: y[k] = output at sample k, then step with u[k]. */

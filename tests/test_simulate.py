@@ -1,0 +1,152 @@
+import control
+import numpy as np
+import pytest
+
+import snapff
+from conftest import TS, bang_bang_acceleration, reference_axis
+
+
+def _python_control_loop(plant, ctrl):
+    """Closed loop from [r, f] to e = r - y, built and simulated by python-control."""
+    p = plant.discretize(TS).to_control()
+    c = control.ss(ctrl.to_control())
+    s = control.feedback(control.ss([], [], [], [[1.0]], dt=TS), p * c)   # S = 1/(1+PC)
+    return s, -(s * p)                                                  # e = S r - S P f
+
+
+def test_simulate_matches_python_control_forced_response():
+    plant = snapff.ModalPlant(10.0, [snapff.Mode(600, 0.02, 1.0)])  # small loop: pc is accurate
+    ctrl = snapff.pd_lowpass(plant, 80.0, TS)
+    rng = np.random.default_rng(3)
+    a = bang_bang_acceleration(n_pre=50, n_acc=300, n_post=300)
+    r = snapff.zoh_position(a, TS)
+    f = 10.0 * a + 0.5 * rng.standard_normal(a.size)   # imperfect feedforward: a real error
+    ours = snapff.simulate(plant, ctrl, r, f)
+    s_r, s_f = _python_control_loop(plant, ctrl)
+    t = np.arange(a.size) * TS
+    e = control.forced_response(s_r, t, r).outputs + control.forced_response(s_f, t, f).outputs
+    peak = np.max(np.abs(e))
+    assert abs(np.max(np.abs(ours.error)) - peak) <= 1e-9 * peak
+    assert np.max(np.abs(ours.error - e)) <= 1e-9 * peak
+
+
+def test_rigid_body_acceleration_feedforward_has_no_servo_error():
+    plant = snapff.ModalPlant(10.0, [])
+    ctrl = snapff.pd_lowpass(reference_axis(), 80.0, TS)
+    a = bang_bang_acceleration()
+    r = snapff.zoh_position(a, TS)
+    res = snapff.simulate(plant, ctrl, r, 10.0 * a)
+    assert r[-1] > 0.01
+    assert np.max(np.abs(res.error)) < 1e-12
+    assert np.max(np.abs(res.open_loop_error)) < 1e-12
+
+
+def test_open_loop_error_is_r_minus_plant_response(axis, controller):
+    a = bang_bang_acceleration()
+    r = snapff.zoh_position(a, TS)
+    res = snapff.simulate(axis, controller, r, 10.0 * a)
+    y = axis.discretize(TS).response(10.0 * a)
+    np.testing.assert_allclose(res.open_loop_error, r - y, rtol=0, atol=1e-15)
+    # eq. 6: during constant acceleration the open-loop error is -sum(k/w^2) a (about 535 nm)
+    pred = -sum(m.gain / m.omega**2 for m in axis.modes) * 10.0
+    mid = 100 + 395  # end of the +a phase: the modes have rung out (7 time constants)
+    assert res.open_loop_error[mid] == pytest.approx(pred, rel=2e-3)
+
+
+def test_batch_equals_single_runs_bit_for_bit(axis, controller):
+    a = bang_bang_acceleration(n_acc=200, n_post=200)
+    rs = np.stack([snapff.zoh_position(a * s, TS) for s in (1.0, -0.5, 2.0)])
+    fs = np.stack([10.0 * a * s for s in (1.0, -0.5, 2.0)])
+    other = snapff.pd_lowpass(axis, 60.0, TS)
+    variants = [axis, snapff.ModalPlant(10.0, axis.modes[:1]), axis]
+    ctrls = [controller, other, controller]
+    batch = snapff.simulate_batch(variants, ctrls, rs, fs, delay=1, quantization=1e-9)
+    assert batch.error.shape == (3, a.size)
+    for i in range(3):
+        one = snapff.simulate(variants[i], ctrls[i], rs[i], fs[i], delay=1, quantization=1e-9)
+        for name in ("error", "measured_error", "control", "output", "open_loop_error"):
+            np.testing.assert_array_equal(getattr(batch, name)[i], getattr(one, name))
+
+
+def test_batch_many_lanes_broadcasts(axis, controller):
+    a = bang_bang_acceleration(n_acc=100, n_post=50)
+    r = snapff.zoh_position(a, TS)
+    many = snapff.simulate_batch(axis, controller, np.stack([r] * 19), 10.0 * a)
+    one = snapff.simulate(axis, controller, r, 10.0 * a)
+    for i in range(19):
+        np.testing.assert_array_equal(many.error[i], one.error)
+
+
+def test_lti_plant_simulates_like_the_modal_plant(axis, controller):
+    a = bang_bang_acceleration()
+    r = snapff.zoh_position(a, TS)
+    ref = snapff.simulate(axis, controller, r, 10.0 * a)
+    peak = np.max(np.abs(ref.error))
+    for lti in (axis.to_control(), axis.discretize(TS).to_control()):
+        res = snapff.simulate(lti, controller, r, 10.0 * a)
+        assert np.max(np.abs(res.error - ref.error)) < 1e-9 * peak
+
+
+def test_noise_is_seeded_and_quantisation_rounds(axis, controller):
+    r = np.zeros(500)
+    one = snapff.simulate(axis, controller, r, noise_std=1e-8, seed=7, quantization=5e-9)
+    two = snapff.simulate(axis, controller, r, noise_std=1e-8, seed=7, quantization=5e-9)
+    three = snapff.simulate(axis, controller, r, noise_std=1e-8, seed=8, quantization=5e-9)
+    np.testing.assert_array_equal(one.error, two.error)
+    assert np.any(one.error != three.error)
+    q = one.measured_error / 5e-9            # r = 0: measured error is minus the measurement
+    np.testing.assert_allclose(q, np.round(q), atol=1e-6)
+    assert np.std(one.measured_error) > 0
+
+
+def test_delay_shifts_the_measurement(axis, controller):
+    r = np.full(50, 1e-6)
+    d0 = snapff.simulate(axis, controller, r)
+    d3 = snapff.simulate(axis, controller, r, delay=3)
+    # the first force equals C's feedthrough times the error in both runs
+    assert d3.control[0] == d0.control[0]
+    # with a delay, the controller sees the initial (zero) position for 3 more samples
+    np.testing.assert_array_equal(d3.measured_error[:4], np.full(4, 1e-6))
+
+
+def test_force_limit_is_respected(axis, controller):
+    a = bang_bang_acceleration()
+    r = snapff.zoh_position(a, TS)
+    res = snapff.simulate(axis, controller, r, 10.0 * a, force_limit=60.0)
+    assert np.max(np.abs(res.control)) <= 60.0
+    assert np.max(np.abs(res.control)) == 60.0   # it did saturate (the move needs 100 N)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    (dict(feedforward=np.zeros(7)), "feedforward"),
+    (dict(delay=64), "delay"),
+    (dict(delay=1.5), "delay"),
+    (dict(noise_std=-1.0), "noise_std"),
+    (dict(quantization=float("nan")), "quantization"),
+    (dict(force_limit=0.0), "force_limit"),
+    (dict(ts=0.0), "ts"),
+])
+def test_bad_simulation_input_names_field(axis, controller, kwargs, field):
+    r = np.zeros(10)
+    with pytest.raises(snapff.InputError, match=field):
+        snapff.simulate(axis, controller, r, **kwargs)
+
+
+def test_bad_reference(axis, controller):
+    with pytest.raises(snapff.InputError, match=r"reference\[2\]"):
+        snapff.simulate(axis, controller, [0.0, 0.0, float("nan")])
+    with pytest.raises(snapff.InputError, match="reference"):
+        snapff.simulate(axis, controller, np.zeros((2, 3)))
+    with pytest.raises(snapff.InputError, match="references has 2 cases"):
+        snapff.simulate_batch([axis] * 3, controller, np.zeros((2, 5)))
+
+
+def test_batch_signal_selection(axis, controller):
+    a = bang_bang_acceleration(n_acc=100, n_post=50)
+    r = snapff.zoh_position(a, TS)
+    full = snapff.simulate_batch(axis, controller, np.stack([r, -r]), 10.0 * a)
+    only = snapff.simulate_batch(axis, controller, np.stack([r, -r]), 10.0 * a, signals=("error",))
+    np.testing.assert_array_equal(only.error, full.error)
+    assert only.open_loop_error is None and only.control is None
+    with pytest.raises(snapff.InputError, match="signals"):
+        snapff.simulate_batch(axis, controller, r, signals=("eror",))
