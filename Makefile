@@ -37,10 +37,11 @@ test-c: $(BIN)/python
 test-py: install
 	$(BIN)/python -m pytest -q
 
+# The C benchmark is built for this CPU, as the Python extension is.
 bench: install
-	cmake -S . -B $(CBUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
-	cmake --build $(CBUILD) -j 2 --target bench_loop
-	./$(CBUILD)/bench_loop 1e6
+	cmake -S . -B build/bench -DCMAKE_BUILD_TYPE=Release -DSNAPFF_NATIVE=ON -DSNAPFF_TESTS=OFF >/dev/null
+	cmake --build build/bench -j 2 --target bench_loop
+	./build/bench/bench_loop 1e6
 	$(BIN)/python bench/bench_simulate.py
 
 clean:

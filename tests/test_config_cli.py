@@ -65,6 +65,7 @@ def test_cli_csv_has_units_and_plot_is_png(tmp_path, capsys):
     data = np.loadtxt(csv, delimiter=",", skiprows=1)
     assert data.shape[1] == 8 and data.shape[0] > 1000
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert csv.stat().st_mode & 0o044  # readable by others, like any file the user writes
 
 
 def test_cli_bad_input_exit_2_one_line(tmp_path):
