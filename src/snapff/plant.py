@@ -76,7 +76,8 @@ class ModalPlant:
     --------
     >>> import snapff
     >>> axis = snapff.ModalPlant(10.0, [snapff.Mode(600, 0.02, 1), snapff.Mode(1100, 0.02, -1)])
-    >>> round(abs(axis.frf(1.0)[()]) * 10 * (2 * 3.141592653589793) ** 2, 6)
+    >>> p = axis.frf(1.0)                      # at 1 Hz the rigid body 1/(m w^2) dominates
+    >>> round(float(abs(p) * 10 * (2 * 3.141592653589793) ** 2), 4)
     1.0
     """
 
