@@ -15,7 +15,8 @@ set(SNAPFF_C_WARNINGS -Wall -Wextra -Wpedantic -Werror -Wconversion -Wdouble-pro
     -Wshadow -Wstrict-prototypes)
 
 add_library(snapff_core STATIC
-  core/src/status.c core/src/filter.c core/src/plant.c core/src/loop.c)
+  core/src/status.c core/src/filter.c core/src/plant.c core/src/loop.c core/src/plan.c
+  core/src/sampler.c)
 target_include_directories(snapff_core PUBLIC core/include)
 set_target_properties(snapff_core PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
   C_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
@@ -55,9 +56,15 @@ else()
     set_target_properties(test_core PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
     target_compile_options(test_core PRIVATE ${SNAPFF_C_WARNINGS} -ffp-contract=off)
     add_test(NAME core COMMAND test_core)
+    add_executable(test_plan core/tests/test_plan.c)
+    target_link_libraries(test_plan PRIVATE snapff_core)
+    set_target_properties(test_plan PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+    target_compile_options(test_plan PRIVATE ${SNAPFF_C_WARNINGS} -ffp-contract=off)
+    add_test(NAME plan COMMAND test_plan)
     # The same tests on the plain-C kernels (what a compiler without GNU vectors gets).
     add_library(snapff_core_plain STATIC
-      core/src/status.c core/src/filter.c core/src/plant.c core/src/loop.c)
+      core/src/status.c core/src/filter.c core/src/plant.c core/src/loop.c core/src/plan.c
+  core/src/sampler.c)
     target_include_directories(snapff_core_plain PUBLIC core/include)
     set_target_properties(snapff_core_plain PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
     target_compile_definitions(snapff_core_plain PRIVATE SF_NO_VECTOR_EXT)
@@ -78,5 +85,10 @@ else()
     # clock_gettime is POSIX, not C99: the benchmark (not the core) asks for it.
     target_compile_definitions(bench_loop PRIVATE _POSIX_C_SOURCE=199309L)
     target_compile_options(bench_loop PRIVATE ${SNAPFF_C_WARNINGS} -O2)
+    add_executable(bench_plan core/bench/bench_plan.c)
+    target_link_libraries(bench_plan PRIVATE snapff_core)
+    set_target_properties(bench_plan PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+    target_compile_definitions(bench_plan PRIVATE _POSIX_C_SOURCE=199309L)
+    target_compile_options(bench_plan PRIVATE ${SNAPFF_C_WARNINGS} -O2)
   endif()
 endif()

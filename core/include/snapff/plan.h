@@ -1,0 +1,101 @@
+/**
+ * @file plan.h
+ * @brief Time-optimal rest-to-rest point-to-point moves on the sample grid.
+ *
+ * The symmetric profile of order 2, 3 or 4: the highest derivative (acceleration, jerk or
+ * snap) is piecewise constant at +-A, every phase lasts a whole number of samples, no bound
+ * is exceeded and the move ends exactly at `distance`. Among all such profiles, the plan
+ * has the fewest samples (grid-optimal, not a rounded continuous solution).
+ *
+ * Phase lengths in samples. 4th order (15 phases): snap nd, jerk nj, acceleration na,
+ * velocity nv, as  +d -  -d | a | -d - +d | v | -d - +d | -a | +d - -d  (snap signs; "-" = 0).
+ * 3rd order (7 phases): jerk nj, acceleration na, velocity nv. 2nd order (3 phases).
+ *
+ * With q1 = nd, q2 = q1 + nj, q3 = q1 + q2 + na, q4 = q1 + q2 + q3 + nv (4th order) the move
+ * takes q1 + q2 + q3 + q4 samples and, with h the sample time,
+ *   peak velocity = x / (q4 h),   peak acceleration = x / (q3 q4 h^2),
+ *   peak jerk = x / (q2 q3 q4 h^3),   snap = x / (q1 q2 q3 q4 h^4);
+ * the search minimises the sum under these products (see plan.c). Lower orders drop q1
+ * (and q2). Bounds hold to a relative 1e-12 (the rounding tolerance of decimal inputs).
+ */
+#ifndef SNAPFF_PLAN_H
+#define SNAPFF_PLAN_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "snapff/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Most phases of a profile (4th order). */
+#define SF_PLAN_MAX_PHASES 15
+
+/** Relative tolerance of the rounding to whole samples (and so of the bounds). */
+#define SF_PLAN_TOLERANCE 1e-12
+
+/** What to plan. j_max = +inf plans 2nd order (then d_max must be +inf too); d_max = +inf 3rd. */
+typedef struct sf_plan_limits {
+    sf_real distance;   /**< signed move [m], finite, nonzero */
+    sf_real v_max;      /**< velocity bound [m/s], finite > 0 */
+    sf_real a_max;      /**< acceleration bound [m/s^2], finite > 0 */
+    sf_real j_max;      /**< jerk bound [m/s^3], > 0, +inf = none (2nd order) */
+    sf_real d_max;      /**< snap bound [m/s^4], > 0, +inf = none (3rd order) */
+    sf_real ts;         /**< sample time [s], finite > 0 */
+} sf_plan_limits;
+
+/** A planned move: phase table and the closed-form state at the start of each phase. */
+typedef struct sf_plan {
+    int order;                            /**< 2, 3 or 4 */
+    int n_phases;                         /**< 3, 7 or 15 */
+    sf_real ts;                           /**< [s] */
+    sf_real distance;                     /**< [m], signed */
+    int64_t total_samples;                /**< samples from start to standstill */
+    int64_t phase_samples[SF_PLAN_MAX_PHASES];
+    int64_t phase_start[SF_PLAN_MAX_PHASES];
+    sf_real p0[SF_PLAN_MAX_PHASES];       /**< position at each phase start [m] */
+    sf_real v0[SF_PLAN_MAX_PHASES];       /**< velocity [m/s] */
+    sf_real a0[SF_PLAN_MAX_PHASES];       /**< acceleration [m/s^2] */
+    sf_real j0[SF_PLAN_MAX_PHASES];       /**< jerk [m/s^3] (constant in 3rd order phases) */
+    sf_real s0[SF_PLAN_MAX_PHASES];       /**< snap [m/s^4] (4th order), constant per phase */
+    sf_real peak_velocity, peak_acceleration, peak_jerk, peak_snap; /**< magnitudes reached */
+    sf_real final_position;               /**< polynomial value at the last sample [m] */
+} sf_plan;
+
+/** One sample of a setpoint. */
+typedef struct sf_setpoint {
+    sf_real position, velocity, acceleration, jerk, snap;
+} sf_setpoint;
+
+/**
+ * Plan a move. O(1) in the common case (a few dozen candidate phase sets; worst case grows
+ * with j_max / (d_max ts) and a_max / (j_max ts)).
+ * @return SF_OK; SF_E_ARG for null pointers or a move too long for 2^53 samples;
+ *         SF_E_LIMITS for a bound or ts that is not positive, NaN, or (v, a, ts) infinite,
+ *         a finite d_max without j_max, or a zero / non-finite distance. *plan unchanged on error.
+ */
+sf_status sf_plan_compute(sf_plan *plan, const sf_plan_limits *limits);
+
+/**
+ * The same profile (same phases) moving `distance` instead: every quantity scales by
+ * distance / src->distance. For axes that must start and stop together on a line.
+ * @return SF_OK, SF_E_ARG (null), SF_E_LIMITS (distance not finite). dst unchanged on error;
+ *         distance 0 gives an axis at rest.
+ */
+sf_status sf_plan_scaled(const sf_plan *src, sf_real distance, sf_plan *dst);
+
+/**
+ * The setpoint at sample k (k < 0: at rest at 0; k >= total_samples: at rest at distance),
+ * from the closed-form polynomial of its phase: no accumulation, O(1).
+ * Phase convention: phase i holds samples [phase_start[i], phase_start[i] + phase_samples[i]).
+ */
+void sf_plan_eval(const sf_plan *plan, int64_t k, sf_setpoint *out);
+
+/** Index of the phase holding sample k, or -1 before the move, n_phases after it. */
+int sf_plan_phase_of(const sf_plan *plan, int64_t k);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,46 @@
+/**
+ * @file sampler.h
+ * @brief Streaming setpoint of a plan, one sample per controller cycle.
+ *
+ * Every sample is the closed-form polynomial of its phase at (k - phase start) ts, so there
+ * is no accumulation and no drift however long it runs. O(1) per sample.
+ */
+#ifndef SNAPFF_SAMPLER_H
+#define SNAPFF_SAMPLER_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "snapff/plan.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** A cursor over a plan. The plan must outlive the sampler. */
+typedef struct sf_sampler {
+    const sf_plan *plan;
+    int64_t k;          /**< next sample index (may start negative: rest before the move) */
+    int phase;          /**< phase holding k (-1 before, n_phases after) */
+} sf_sampler;
+
+/**
+ * Start at sample `start` (negative: that many rest samples before the move).
+ * @return SF_OK, or SF_E_ARG for a null pointer. *sampler unchanged on error.
+ */
+sf_status sf_sampler_init(sf_sampler *sampler, const sf_plan *plan, int64_t start);
+
+/**
+ * The setpoint of the current sample, then advance.
+ * @return SF_OK while the move is on (or before it), SF_FINISHED from the first sample at
+ *         standstill on (the setpoint stays at the target).
+ */
+sf_status sf_sampler_step(sf_sampler *sampler, sf_setpoint *out);
+
+/** n samples into arrays (any may be NULL); equals n calls of sf_sampler_step. */
+void sf_sampler_process(sf_sampler *sampler, size_t n, sf_real *position, sf_real *velocity,
+                        sf_real *acceleration, sf_real *jerk, sf_real *snap);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,215 @@
+/* Planner tests: the paper's sample counts, bounds and endpoint on a sweep, grid optimality
+ * against a brute force over whole-sample phase lengths (written from the phase definition,
+ * not from the planner's products), sampler = eval, and errors that leave the plan alone. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "snapff/plan.h"
+#include "snapff/sampler.h"
+
+static int failures = 0, checks = 0;
+#define CHECK(cond, ...)                                                          \
+    do {                                                                          \
+        ++checks;                                                                 \
+        if (!(cond)) {                                                            \
+            ++failures;                                                           \
+            printf("FAIL %s:%d: ", __FILE__, __LINE__);                           \
+            printf(__VA_ARGS__);                                                  \
+            printf("\n");                                                         \
+        }                                                                         \
+    } while (0)
+
+static sf_plan_limits limits(double x, double v, double a, double j, double d, double ts)
+{
+    sf_plan_limits l;
+    l.distance = x; l.v_max = v; l.a_max = a; l.j_max = j; l.d_max = d; l.ts = ts;
+    return l;
+}
+
+static void test_paper_counts(void)
+{
+    static const struct { double d, j; long n; } cases[] = {
+        {1e6, 2000, 868}, {1e7, 2000, 861}, {1e8, 2000, 861}, {1e12, 2000, 861},
+        {(double)INFINITY, 2000, 860}};
+    size_t i;
+    for (i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+        sf_plan p;
+        sf_plan_limits l = limits(0.08, 0.5, 10, cases[i].j, cases[i].d, 0.25e-3);
+        CHECK(sf_plan_compute(&p, &l) == SF_OK, "plan");
+        CHECK(p.total_samples == cases[i].n, "d=%g: %ld samples, expected %ld", cases[i].d,
+              (long)p.total_samples, cases[i].n);
+    }
+}
+
+/* Brute force: unit-amplitude profile built phase by phase from the highest derivative
+ * (exact polynomial steps), its distance and peaks at the sample instants; the amplitude is
+ * then the largest the bounds allow, and the candidate is feasible if that reaches x. */
+static int feasible(int order, const int *n, double x, const double *bound, double h)
+{
+    static const int pat4[15] = {1, 0, -1, 0, -1, 0, 1, 0, -1, 0, 1, 0, 1, 0, -1};
+    static const int len4[15] = {0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0};
+    static const int pat3[7] = {1, 0, -1, 0, -1, 0, 1};
+    static const int len3[7] = {0, 1, 0, 2, 0, 1, 0};
+    static const int pat2[3] = {1, 0, -1};
+    static const int len2[3] = {0, 1, 0};
+    const int np = order == 4 ? 15 : order == 3 ? 7 : 3;
+    const int *pat = order == 4 ? pat4 : order == 3 ? pat3 : pat2;
+    const int *len = order == 4 ? len4 : order == 3 ? len3 : len2;
+    double st[5] = {0, 0, 0, 0, 0}; /* p v a j s (unit amplitude on the top derivative) */
+    double pk[4] = {0, 0, 0, 0};    /* v a j s */
+    double amp = INFINITY;
+    int i, k, m;
+    for (i = 0; i < np; ++i)
+        for (k = 0; k < n[len[i]]; ++k) {
+            double top = pat[i];
+            if (order == 4) st[4] = top;
+            else if (order == 3) st[3] = top;
+            else st[2] = top;
+            st[0] += h * (st[1] + h * (st[2] / 2 + h * (st[3] / 6 + h * st[4] / 24)));
+            st[1] += h * (st[2] + h * (st[3] / 2 + h * st[4] / 6));
+            if (order >= 3) st[2] += h * (st[3] + h * st[4] / 2);
+            if (order == 4) st[3] += h * st[4];
+            for (m = 0; m < 4; ++m) pk[m] = fmax(pk[m], fabs(st[m + 1]));
+            if (order == 4) pk[3] = 1;
+            if (order == 3) pk[2] = 1;
+        }
+    /* bound[] = v a j d; the amplitude A scales every peak */
+    for (m = 0; m < order; ++m)
+        if (pk[m] > 0) amp = fmin(amp, bound[m] / pk[m]);
+    return amp * st[0] >= x * (1 - 1e-12);
+}
+
+static long brute(int order, double x, const double *bound, double h, long nmax)
+{
+    long best = -1;
+    int n[4], w[4];
+    /* total samples: 4th 8 nd + 4 nj + 2 na + nv; 3rd 4 nj + 2 na + nv; 2nd 2 na + nv */
+    if (order == 4) { w[0] = 8; w[1] = 4; w[2] = 2; w[3] = 1; }
+    else if (order == 3) { w[0] = 4; w[1] = 2; w[2] = 1; w[3] = 0; }
+    else { w[0] = 2; w[1] = 1; w[2] = 0; w[3] = 0; }
+    for (n[0] = 1; w[0] * n[0] <= nmax; ++n[0])
+        for (n[1] = 0; w[0] * n[0] + w[1] * n[1] <= nmax; ++n[1])
+            for (n[2] = 0; w[2] == 0 ? n[2] == 0 : w[0] * n[0] + w[1] * n[1] + w[2] * n[2] <= nmax; ++n[2])
+                for (n[3] = 0; w[3] == 0 ? n[3] == 0 :
+                     w[0] * n[0] + w[1] * n[1] + w[2] * n[2] + w[3] * n[3] <= nmax; ++n[3]) {
+                    const long tot = w[0] * n[0] + w[1] * n[1] + w[2] * n[2] + w[3] * n[3];
+                    if (best >= 0 && tot >= best) continue;
+                    if (feasible(order, n, x, bound, h)) best = tot;
+                }
+    return best;
+}
+
+static unsigned rng = 2024u;
+static double uniform(double lo, double hi)
+{
+    rng = rng * 1664525u + 1013904223u;
+    return lo + (hi - lo) * (double)(rng >> 8) / 16777216.0;
+}
+
+static void test_grid_optimal_against_brute_force(void)
+{
+    int c, order;
+    for (c = 0; c < 300; ++c) {
+        /* small moves: totals of 8 .. ~60 samples, so the brute force stays cheap */
+        const double h = 1e-3;
+        const double x = pow(10, uniform(-7, -4));
+        const double v = x / (h * uniform(3, 25)), a = v / (h * uniform(0.5, 10));
+        const double j = a / (h * uniform(0.3, 6)), d = j / (h * uniform(0.3, 4));
+        const double bound[4] = {v, a, j, d};
+        for (order = 2; order <= 4; ++order) {
+            sf_plan p;
+            sf_plan_limits l = limits(x, v, a, order >= 3 ? j : (double)INFINITY,
+                                      order == 4 ? d : (double)INFINITY, h);
+            long bf;
+            if (sf_plan_compute(&p, &l) != SF_OK) { CHECK(0, "plan failed"); continue; }
+            bf = brute(order, x, bound, h, p.total_samples);
+            CHECK(bf == p.total_samples, "case %d order %d: planner %ld, brute force %ld "
+                  "(x=%.17g v=%.17g a=%.17g j=%.17g d=%.17g)", c, order, (long)p.total_samples, bf,
+                  x, v, a, j, d);
+        }
+    }
+}
+
+static void test_bounds_endpoint_sampler(void)
+{
+    int c;
+    for (c = 0; c < 2000; ++c) {
+        const double h = pow(10, uniform(-5, -2));
+        const double x = (c % 2 ? -1 : 1) * pow(10, uniform(-7, 1));
+        const double v = pow(10, uniform(-3, 1)), a = pow(10, uniform(-1, 3));
+        const double j = pow(10, uniform(1, 5)), d = pow(10, uniform(3, 9));
+        const int order = 2 + c % 3;
+        sf_plan p;
+        sf_plan_limits l = limits(x, v, a, order >= 3 ? j : (double)INFINITY,
+                                  order == 4 ? d : (double)INFINITY, h);
+        sf_sampler sm;
+        sf_setpoint o, e;
+        int64_t k, k0, stride;
+        const double tol = 1 + 1e-12;
+        if (sf_plan_compute(&p, &l) != SF_OK) { CHECK(0, "plan failed case %d", c); continue; }
+        CHECK(fabs(p.final_position - x) <= 1e-12 * fabs(x), "case %d: endpoint %.17g vs %.17g", c,
+              p.final_position, x);
+        CHECK(p.peak_velocity <= v * tol && p.peak_acceleration <= a * tol, "case %d peaks", c);
+        if (order >= 3) CHECK(p.peak_jerk <= j * tol, "case %d jerk %g > %g", c, p.peak_jerk, j);
+        if (order == 4) CHECK(p.peak_snap <= d * tol, "case %d snap %g > %g", c, p.peak_snap, d);
+        /* the streaming sampler over windows spread across the move (all of a short one) */
+        stride = p.total_samples / 16 + 1;
+        for (k0 = -3; k0 < p.total_samples + 3; k0 += stride) {
+            sf_sampler_init(&sm, &p, k0);
+            for (k = k0; k < k0 + 64 && k < p.total_samples + 3; ++k) {
+                sf_sampler_step(&sm, &o);
+                sf_plan_eval(&p, k, &e);
+                CHECK(memcmp(&o, &e, sizeof o) == 0, "case %d k=%ld: sampler differs from eval", c, (long)k);
+                CHECK(fabs(o.velocity) <= v * tol && fabs(o.acceleration) <= a * tol * (1 + 1e-9),
+                      "case %d k=%ld: sample exceeds v or a", c, (long)k);
+                if (order >= 3) CHECK(fabs(o.jerk) <= j * tol * (1 + 1e-9), "case %d sample jerk", c);
+            }
+        }
+        sf_plan_eval(&p, p.total_samples, &e);
+        CHECK(e.position == x && e.velocity == 0, "case %d: rest at the target", c);
+    }
+}
+
+static void test_errors_leave_plan(void)
+{
+    sf_plan p, before;
+    sf_plan_limits good = limits(0.08, 0.5, 10, 2000, 1e6, 0.25e-3), bad;
+    CHECK(sf_plan_compute(&p, &good) == SF_OK, "plan");
+    before = p;
+    bad = good; bad.v_max = 0; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "v 0");
+    bad = good; bad.a_max = -1; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "a < 0");
+    bad = good; bad.j_max = (double)NAN; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "j NaN");
+    bad = good; bad.d_max = 0; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "d 0");
+    bad = good; bad.ts = 0; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "ts 0");
+    bad = good; bad.distance = (double)INFINITY; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "x inf");
+    bad = good; bad.distance = 0; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "x 0");
+    bad = good; bad.j_max = (double)INFINITY; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "d without j");
+    bad = good; bad.v_max = 1e-300; CHECK(sf_plan_compute(&p, &bad) == SF_E_ARG, "too long");
+    CHECK(sf_plan_compute(NULL, &good) == SF_E_ARG, "null");
+    CHECK(memcmp(&p, &before, sizeof p) == 0, "plan unchanged after errors");
+}
+
+static void test_no_drift_far_out(void)
+{
+    /* a very long move: the sample 1e9 steps in is the closed form, not an accumulation */
+    sf_plan p;
+    sf_plan_limits l = limits(1e5, 1e-4, 1e-3, 1e-2, (double)INFINITY, 1e-3);
+    sf_setpoint o;
+    CHECK(sf_plan_compute(&p, &l) == SF_OK, "plan");
+    CHECK(p.total_samples > 1000000000, "long move (%ld samples)", (long)p.total_samples);
+    sf_plan_eval(&p, p.total_samples - 1, &o);
+    CHECK(fabs(o.position - 1e5) < 1e-9 * 1e5, "last sample %.17g", o.position);
+    CHECK(fabs(p.final_position - 1e5) <= 1e-12 * 1e5, "endpoint %.17g", p.final_position);
+}
+
+int main(void)
+{
+    test_paper_counts();
+    test_grid_optimal_against_brute_force();
+    test_bounds_endpoint_sampler();
+    test_errors_leave_plan();
+    test_no_drift_far_out();
+    printf("%d checks, %d failed\n", checks, failures);
+    return failures == 0 ? 0 : 1;
+}
