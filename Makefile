@@ -40,9 +40,11 @@ test-py: install
 # The C benchmark is built for this CPU, as the Python extension is.
 bench: install
 	cmake -S . -B build/bench -DCMAKE_BUILD_TYPE=Release -DSNAPFF_NATIVE=ON -DSNAPFF_TESTS=OFF >/dev/null
-	cmake --build build/bench -j 2 --target bench_loop
+	cmake --build build/bench -j 2 --target bench_loop bench_plan
 	./build/bench/bench_loop 1e6
+	./build/bench/bench_plan
 	$(BIN)/python bench/bench_simulate.py
+	$(BIN)/python bench/bench_plan.py
 
 clean:
 	rm -rf build $(VENV) out

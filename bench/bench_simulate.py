@@ -19,7 +19,6 @@ import numpy as np
 import scipy.signal
 
 import snapff
-from snapff.setpoint import jerk_limited_move
 from snapff.simulate import SIGNALS
 
 TS = 0.25e-3
@@ -32,7 +31,7 @@ def axis():
 
 def signals(n):
     """Back-and-forth Table I moves, tiled to n samples: r by block I, f = m a."""
-    move = jerk_limited_move(0.08, 0.5, 10.0, 2000.0, TS, pre=50, post=200).acceleration
+    move = snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=TS).sample(pre=50, post=200).acceleration
     a = np.resize(np.concatenate([move, -move]), n)
     return snapff.zoh_position(a, TS), 10.0 * a
 

@@ -5,6 +5,8 @@
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
 
+#include <cmath>
+#include <cstdio>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -13,7 +15,9 @@
 extern "C" {
 #include "snapff/filter.h"
 #include "snapff/loop.h"
+#include "snapff/plan.h"
 #include "snapff/plant.h"
+#include "snapff/sampler.h"
 #include "snapff/status.h"
 }
 
@@ -128,6 +132,53 @@ void sos_process(nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device
     sf_sos_process(&s, x.data(), y.data(), x.shape(0));
 }
 
+// ---- planner -------------------------------------------------------------------------
+
+// snapff.InputError, handed over by the Python package at import (ValueError until then).
+PyObject *input_error = PyExc_ValueError;
+
+std::string num(double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+}
+
+[[noreturn]] void raise_input(const std::string &msg) {
+    PyErr_SetString(input_error, msg.c_str());
+    throw nb::python_error();
+}
+
+double positive(const char *name, double v, const char *unit) {
+    if (!(v > 0) || !std::isfinite(v))
+        raise_input(std::string(name) + " = " + num(v) + " is out of range: must be finite and > 0 [" +
+                    unit + "]");
+    return v;
+}
+
+struct Plan {
+    sf_plan p;
+};
+
+void compute(Plan &self, double distance, double v_max, double a_max, std::optional<double> j_max,
+             std::optional<double> d_max, double ts) {
+    if (!std::isfinite(distance) || distance == 0)
+        raise_input("distance = " + num(distance) + " is out of range: must be finite and nonzero [m]");
+    sf_plan_limits lim;
+    lim.distance = distance;
+    lim.v_max = positive("v_max", v_max, "m/s");
+    lim.a_max = positive("a_max", a_max, "m/s^2");
+    lim.j_max = j_max ? positive("j_max", *j_max, "m/s^3") : INFINITY;
+    lim.d_max = d_max ? positive("d_max", *d_max, "m/s^4") : INFINITY;
+    lim.ts = positive("ts", ts, "s");
+    if (d_max && !j_max) raise_input("d_max = " + num(*d_max) + " needs j_max: a snap bound without a jerk bound");
+    sf_status st = sf_plan_compute(&self.p, &lim);
+    if (st != SF_OK)
+        raise_input("move too long: more than 2^53 samples (distance / (v_max ts) = " +
+                    num(std::fabs(distance) / (v_max * ts)) + ")");
+}
+
+nb::object opt(double v) { return std::isfinite(v) ? nb::cast(v) : nb::none(); }
+
 }  // namespace
 
 NB_MODULE(_core, m) {
@@ -143,4 +194,52 @@ NB_MODULE(_core, m) {
     m.def("plant_process", &plant_process, nb::arg("blocks"), nb::arg("u"), nb::arg("y"));
     m.def("sos_process", &sos_process, nb::arg("sos"), nb::arg("x"), nb::arg("y"));
     m.def("status_str", [](int s) { return std::string(sf_status_str(static_cast<sf_status>(s))); });
+    m.def("_set_input_error", [](nb::handle t) {
+        input_error = t.ptr();
+        Py_INCREF(input_error);  // kept for the life of the process
+    });
+
+    nb::class_<Plan>(m, "Plan", "A planned move (C core). Use snapff.plan(); see snapff.Profile.")
+        .def("__init__",
+             [](Plan *self, double distance, double v_max, double a_max, std::optional<double> j_max,
+                std::optional<double> d_max, double ts) {
+                 new (self) Plan();
+                 compute(*self, distance, v_max, a_max, j_max, d_max, ts);
+             },
+             nb::arg("distance"), nb::arg("v_max"), nb::arg("a_max"), nb::arg("j_max").none() = nb::none(),
+             nb::arg("d_max").none() = nb::none(), nb::kw_only(), nb::arg("ts"))
+        .def("compute", &compute, nb::arg("distance"), nb::arg("v_max"), nb::arg("a_max"),
+             nb::arg("j_max").none() = nb::none(), nb::arg("d_max").none() = nb::none(), nb::kw_only(),
+             nb::arg("ts"), "Plan again in place (no allocation): the hot-loop form of snapff.plan.")
+        .def_prop_ro("order", [](const Plan &s) { return s.p.order; })
+        .def_prop_ro("ts", [](const Plan &s) { return s.p.ts; })
+        .def_prop_ro("distance", [](const Plan &s) { return s.p.distance; })
+        .def_prop_ro("total_samples", [](const Plan &s) { return s.p.total_samples; })
+        .def_prop_ro("total_time", [](const Plan &s) { return (double)s.p.total_samples * s.p.ts; })
+        .def_prop_ro("phase_samples", [](const Plan &s) {
+            nb::list l;
+            for (int i = 0; i < s.p.n_phases; ++i) l.append(s.p.phase_samples[i]);
+            return nb::tuple(l);
+        })
+        .def_prop_ro("peak_velocity", [](const Plan &s) { return s.p.peak_velocity; })
+        .def_prop_ro("peak_acceleration", [](const Plan &s) { return s.p.peak_acceleration; })
+        .def_prop_ro("peak_jerk", [](const Plan &s) { return opt(s.p.peak_jerk); })
+        .def_prop_ro("peak_snap", [](const Plan &s) { return opt(s.p.peak_snap); })
+        .def_prop_ro("final_position", [](const Plan &s) { return s.p.final_position; })
+        .def("_scaled_into", [](const Plan &s, double distance, Plan &out) {
+                 if (!std::isfinite(distance)) raise_input("distance = " + num(distance) + " is not finite [m]");
+                 sf_plan_scaled(&s.p, distance, &out.p);
+             }, nb::arg("distance"), nb::arg("out"))
+        .def("_setpoints",
+             [](const Plan &s, int64_t start, Out1 pos, Out1 vel, Out1 acc, Out1 jerk, Out1 snap) {
+                 const size_t n = pos.shape(0);
+                 if (vel.shape(0) != n || acc.shape(0) != n || jerk.shape(0) != n || snap.shape(0) != n)
+                     throw nb::value_error("arrays differ in length");
+                 sf_sampler sm;
+                 sf_sampler_init(&sm, &s.p, start);
+                 nb::gil_scoped_release nogil;
+                 sf_sampler_process(&sm, n, pos.data(), vel.data(), acc.data(), jerk.data(), snap.data());
+             },
+             nb::arg("start"), nb::arg("position"), nb::arg("velocity"), nb::arg("acceleration"),
+             nb::arg("jerk"), nb::arg("snap"));
 }

@@ -1,15 +1,20 @@
 """snapff: jerk-derivative (snap) feedforward for motion systems.
 
-Model an axis (:class:`ModalPlant`, eq. 1 of Boerlage, Tousain and Steinbuch), design PD
-feedback (:func:`pd_lowpass`) and simulate the 2DOF loop (:func:`simulate`) with the
-per-sample work done in the C core that a motion controller embeds.
+Model an axis (:class:`ModalPlant`, eq. 1 of Boerlage, Tousain and Steinbuch), plan its
+setpoint (:func:`plan`), design PD feedback (:func:`pd_lowpass`) and simulate the 2DOF loop
+(:func:`simulate`) with the per-sample work done in the C core that a motion controller
+embeds.
 """
 
 from .errors import (ConfigError, CoreError, InputError, ModelError, SnapffError,
                      StabilityError)
 from .feedback import Controller, Margins, loop_margins, pd_lowpass
 from .plant import DiscretePlant, ModalPlant, Mode, as_discrete
+from . import _core
+from .setpoint import Profile, SampledProfile, Spectrum, plan, plan_axes
 from .simulate import SimulationResult, simulate, simulate_batch, zoh_position
+
+_core._set_input_error(InputError)
 
 __version__ = "0.1.0"
 
@@ -18,4 +23,5 @@ __all__ = [
     "Mode", "ModalPlant", "DiscretePlant", "as_discrete",
     "Controller", "Margins", "pd_lowpass", "loop_margins",
     "simulate", "simulate_batch", "SimulationResult", "zoh_position",
+    "plan", "plan_axes", "Profile", "SampledProfile", "Spectrum",
 ]

@@ -1,11 +1,11 @@
-"""Setpoints for the simulator.
+"""Setpoints: time-optimal point-to-point profiles on the sample grid (C core planner).
 
-For now: a symmetric 7-phase jerk-limited (3rd-order) point-to-point move on the sample
-grid, built as an acceleration sequence a[k] whose position is the ZOH double integral
-(block I of Fig. 8). Its phases are the continuous time-optimal ones rounded up to whole
-samples, then the jerk is scaled so that the endpoint is exact; it respects every bound
-but is not guaranteed grid-optimal. The time-optimal 4th-order planner of the C core
-replaces it (see the planner issue).
+:func:`plan` gives the symmetric profile of order 4 (bounds on velocity, acceleration,
+jerk and snap: 15 phases), 3 (``d_max`` omitted: 7 phases) or 2 (``j_max`` omitted too:
+3 phases). Every phase lasts a whole number of samples, no bound is exceeded (to a
+relative 1e-12, the rounding of decimal inputs), the endpoint is exact, and no other such
+profile reaches the target in fewer samples. Samples are the closed-form polynomial of
+their phase: no drift however long the move.
 """
 
 from __future__ import annotations
@@ -14,89 +14,253 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError, check_int, check_real
-from .simulate import zoh_position
+from . import _core
+from .errors import InputError, check_int
 
-__all__ = ["Setpoint", "jerk_limited_move"]
+__all__ = ["Profile", "SampledProfile", "Spectrum", "plan", "plan_axes"]
 
 
 @dataclass(frozen=True, eq=False)
-class Setpoint:
-    """Sampled setpoint: position [m], velocity [m/s], acceleration [m/s^2] per sample."""
+class SampledProfile:
+    """A profile sampled at k = -pre .. total_samples + post (the last move sample is
+    total_samples - 1; from total_samples on it rests at the target).
 
+    Attributes
+    ----------
+    index : ndarray of int
+        Sample index k relative to the start of the move.
+    time : ndarray
+        k ts [s] (negative before the move).
+    position, velocity, acceleration, jerk, snap : ndarray
+        [m], [m/s], [m/s^2], [m/s^3], [m/s^4].
+    move_start : int
+        Position of k = 0 in the arrays (= pre).
+    ts : float
+        Sample time [s].
+    """
+
+    index: np.ndarray
     time: np.ndarray
     position: np.ndarray
     velocity: np.ndarray
     acceleration: np.ndarray
+    jerk: np.ndarray
+    snap: np.ndarray
+    move_start: int
     ts: float
-    move_start: int      # first sample of the motion (after the rest before it)
-    move_samples: int    # samples from start of motion to standstill
 
 
-def _continuous_phases(x, v, a, j):
-    """Durations (Tj, Ta, Tv) [s] of the continuous time-optimal symmetric 3rd-order move."""
-    def phases(vp):
-        if vp * j < a * a:
-            tj, ta = np.sqrt(vp / j), 0.0
-        else:
-            tj, ta = a / j, vp / a - a / j
-        return tj, ta
+@dataclass(frozen=True, eq=False)
+class Spectrum:
+    """Amplitude spectrum of a sampled profile (the paper's Fig. 3).
 
-    tj, ta = phases(v)
-    if x >= v * (2 * tj + ta):
-        return tj, ta, (x - v * (2 * tj + ta)) / v
-    lo, hi = 0.0, v                       # peak velocity not reached: bisect on it
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        tj, ta = phases(mid)
-        if mid * (2 * tj + ta) > x:
-            hi = mid
-        else:
-            lo = mid
-    tj, ta = phases(lo)
-    return tj, ta, 0.0
-
-
-def jerk_limited_move(distance: float, v_max: float, a_max: float, j_max: float, ts: float, *,
-                      pre: int = 100, post: int = 1000) -> Setpoint:
-    """Rest-to-rest move of ``distance`` [m] within v_max, a_max, j_max, sampled at ``ts``.
-
-    ``pre`` and ``post`` rest samples pad the move (differentiating feedforward filters
-    and the settling after the move need them).
+    Attributes
+    ----------
+    freq_hz : ndarray
+        Frequencies above 0 up to Nyquist [Hz].
+    position : ndarray
+        |R(f)|, continuous-time Fourier transform of the position minus its final step,
+        computed from the acceleration as |A(f)| / (2 pi f)^2 [m/Hz].
+    acceleration : ndarray
+        |A(f)| [m/s^2/Hz].
     """
-    x = check_real("distance", distance, unit="m")
-    if x == 0:
-        raise InputError("distance = 0 is out of range: must be non-zero [m]")
-    v = check_real("v_max", v_max, lo=0, lo_open=True, unit="m/s")
-    a = check_real("a_max", a_max, lo=0, lo_open=True, unit="m/s^2")
-    j = check_real("j_max", j_max, lo=0, lo_open=True, unit="m/s^3")
-    ts = check_real("ts", ts, lo=0, lo_open=True, unit="s")
-    pre = check_int("pre", pre, lo=1, unit="samples")
-    post = check_int("post", post, lo=0, unit="samples")
-    sign, x = np.sign(x), abs(x)
-    tj, ta, tv = _continuous_phases(x, v, a, j)
-    n = [max(1, int(np.ceil(t / ts - 1e-9))) if i == 0 else int(np.ceil(t / ts - 1e-9))
-         for i, t in enumerate((tj, ta, tv))]
-    for _ in range(100000):
-        nj, na, nv = n
-        jerk = np.concatenate([np.ones(nj), np.zeros(na), -np.ones(nj), np.zeros(nv),
-                               -np.ones(nj), np.zeros(na), np.ones(nj)])
-        acc_unit = np.concatenate([[0.0], np.cumsum(jerk) * ts])   # a[k], ends at 0
-        pos_unit = zoh_position(acc_unit, ts)
-        vel_unit = np.concatenate([[0.0], np.cumsum(acc_unit) * ts])[:-1]
-        scale = x / (pos_unit[-1] + ts * vel_unit[-1] + ts * ts / 2 * acc_unit[-1])
-        if scale <= j * (1 + 1e-12) and scale * acc_unit.max() <= a * (1 + 1e-12) and \
-                scale * vel_unit.max() <= v * (1 + 1e-12):
-            break
-        # a bound is exceeded after rounding: lengthen the phase that limits it
-        if scale * vel_unit.max() > v:
-            n[2] += 1
-        elif scale * acc_unit.max() > a:
-            n[1] += 1
-        else:
-            n[2] += 1
-    acc = np.concatenate([np.zeros(pre), sign * scale * acc_unit, np.zeros(post)])
-    pos = zoh_position(acc, ts)
-    vel = np.concatenate([[0.0], np.cumsum(acc) * ts])[:-1]
-    time = np.arange(acc.size) * ts
-    return Setpoint(time, pos, vel, acc, ts, pre, acc_unit.size)
+
+    freq_hz: np.ndarray
+    position: np.ndarray
+    acceleration: np.ndarray
+
+    def plot(self, ax=None, *, scaled: bool = True):
+        """Position spectrum on log axes (scaled to a peak of 1 when ``scaled``)."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(7, 4))
+        y = self.position / self.position.max() if scaled else self.position
+        ax.loglog(self.freq_hz, y)
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel("reference spectrum" + (" (scaled)" if scaled else " [m/Hz]"))
+        ax.grid(True, which="both", alpha=0.3)
+        return ax
+
+
+class Profile(_core.Plan):
+    """A planned move; create it with :func:`plan`.
+
+    Attributes (read-only)
+    ----------------------
+    order : int
+        4, 3 or 2.
+    total_samples : int
+        Samples from the start of the move to standstill.
+    total_time : float
+        total_samples ts [s].
+    phase_samples : tuple of int
+        Length of each of the 15, 7 or 3 phases [samples].
+    peak_velocity, peak_acceleration : float
+        Peaks reached [m/s], [m/s^2].
+    peak_jerk, peak_snap : float or None
+        Peaks reached [m/s^3], [m/s^4]; None where that derivative is unbounded (lower order).
+    final_position : float
+        Closed-form position at the end of the last phase [m].
+    distance, ts : float
+        As planned.
+    """
+
+    def __repr__(self):
+        return (f"Profile(order={self.order}, distance={self.distance!r}, total_samples={self.total_samples}, "
+                f"phase_samples={self.phase_samples})")
+
+    def sample(self, pre: int = 0, post: int = 0) -> SampledProfile:
+        """All signals at k = -pre .. total_samples + post (rest before and after the move).
+
+        Differentiating feedforward filters need rest samples before the motion
+        (DESIGN.md: "pad with rest"), and the settling is seen after it.
+        """
+        pre = check_int("pre", pre, lo=0, unit="samples")
+        post = check_int("post", post, lo=0, unit="samples")
+        n = pre + self.total_samples + 1 + post
+        sig = [np.empty(n) for _ in range(5)]
+        self._setpoints(-pre, *sig)
+        index = np.arange(-pre, n - pre)
+        return SampledProfile(index, index * self.ts, *sig, move_start=pre, ts=self.ts)
+
+    def spectrum(self, *, n_fft: int | None = None) -> Spectrum:
+        """Amplitude spectrum of the move (the paper's Fig. 3), from its acceleration.
+
+        ``n_fft`` (default: 8x the move, a power of two) sets the frequency resolution.
+        """
+        n = self.total_samples + 1
+        n_fft = 1 << int(np.ceil(np.log2(8 * n))) if n_fft is None else check_int("n_fft", n_fft, lo=n)
+        a = self.sample().acceleration
+        spec = np.fft.rfft(a, n_fft) * self.ts
+        f = np.fft.rfftfreq(n_fft, self.ts)[1:]
+        acc = np.abs(spec[1:])
+        return Spectrum(f, acc / (2 * np.pi * f) ** 2, acc)
+
+    def plot(self, *, pre: int = 0, post: int = 0):
+        """Position, velocity, acceleration, jerk and snap against time; returns the figure."""
+        import matplotlib.pyplot as plt
+
+        s = self.sample(pre, post)
+        rows = [("position", "m", s.position), ("velocity", "m/s", s.velocity),
+                ("acceleration", "m/s²", s.acceleration), ("jerk", "m/s³", s.jerk)]
+        if self.order == 4:
+            rows.append(("snap", "m/s⁴", s.snap))
+        fig, axes = plt.subplots(len(rows), 1, sharex=True, figsize=(8, 1.8 * len(rows)))
+        for ax, (name, unit, y) in zip(axes, rows):
+            ax.plot(s.time, y, drawstyle="steps-post" if name in ("snap", "jerk") and self.order < 4 + (name == "jerk") else "default")
+            ax.set_ylabel(f"{name}\n[{unit}]")
+            ax.grid(True, alpha=0.3)
+        axes[-1].set_xlabel("time [s]")
+        axes[0].set_title(f"order {self.order}: {self.total_samples} samples, {self.total_time * 1e3:.2f} ms")
+        fig.tight_layout()
+        return fig
+
+    def as_dict(self) -> dict:
+        """The plan's numbers, as the CLI's JSON prints them."""
+        return {"order": self.order, "total_samples": self.total_samples, "total_time": self.total_time,
+                "phase_samples": list(self.phase_samples), "peak_velocity": self.peak_velocity,
+                "peak_acceleration": self.peak_acceleration, "peak_jerk": self.peak_jerk,
+                "peak_snap": self.peak_snap, "final_position": self.final_position}
+
+
+def plan(distance: float, v_max: float, a_max: float, j_max: float | None = None,
+         d_max: float | None = None, *, ts: float) -> Profile:
+    """Time-optimal rest-to-rest move on the sample grid.
+
+    Parameters
+    ----------
+    distance : float
+        Signed move [m], finite and nonzero.
+    v_max, a_max : float
+        Velocity [m/s] and acceleration [m/s^2] bounds, finite and > 0.
+    j_max : float, optional
+        Jerk bound [m/s^3]; omitted: a 2nd-order (acceleration-limited) profile.
+    d_max : float, optional
+        Snap bound [m/s^4]; omitted: a 3rd-order profile. Needs ``j_max``.
+    ts : float
+        Sample time [s].
+
+    Returns
+    -------
+    Profile
+
+    Raises
+    ------
+    InputError
+        A bound or ts not finite and positive, a zero or infinite distance, d_max without
+        j_max, or a move of more than 2^53 samples.
+
+    Examples
+    --------
+    >>> import snapff
+    >>> snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=0.25e-3).total_samples   # Table I
+    868
+    >>> snapff.plan(0.08, 0.5, 10.0, 2000.0, ts=0.25e-3).total_samples        # 3rd order
+    860
+    """
+    return Profile(distance, v_max, a_max, j_max, d_max, ts=ts)
+
+
+def _per_axis(name, value, n):
+    if value is None:
+        return [None] * n
+    vals = np.broadcast_to(np.asarray(value, dtype=np.float64), (n,)) if np.ndim(value) == 0 else \
+        np.asarray(value, dtype=np.float64)
+    if vals.shape != (n,):
+        raise InputError(f"{name} has {vals.size} values; expected 1 or {n} (one per axis)")
+    return [float(v) for v in vals]
+
+
+def plan_axes(distances, v_max, a_max, j_max=None, d_max=None, *, ts: float) -> tuple:
+    """Several axes on one straight line: every axis starts and stops together.
+
+    Each axis moves ``distances[i] * lambda(t)`` with one shared profile lambda from 0 to 1,
+    planned under the tightest of the axes' bounds taken along the line
+    (``bound_i / |distance_i|``): the slowest axis sets the duration, the others are scaled
+    copies within their own bounds. This is the time-optimal straight-line move.
+
+    Parameters
+    ----------
+    distances : sequence of float
+        Signed move of each axis [m]; zeros are allowed (that axis rests), not all of them.
+    v_max, a_max, j_max, d_max : float or sequence of float
+        Bounds as in :func:`plan`, one value for all axes or one per axis.
+    ts : float
+        Sample time [s].
+
+    Returns
+    -------
+    tuple of Profile
+        One per axis, all with the same ``total_samples`` and ``phase_samples``.
+    """
+    x = np.asarray(distances, dtype=np.float64)
+    if x.ndim != 1 or x.size == 0:
+        raise InputError("distances must be a non-empty 1-D sequence of numbers [m]")
+    if not np.all(np.isfinite(x)):
+        i = int(np.flatnonzero(~np.isfinite(x))[0])
+        raise InputError(f"distances[{i}] = {x[i]!r} is not finite [m]")
+    moving = x != 0
+    if not np.any(moving):
+        raise InputError("distances are all zero: nothing to move [m]")
+    n = x.size
+    bounds = {name: _per_axis(name, val, n) for name, val in
+              (("v_max", v_max), ("a_max", a_max), ("j_max", j_max), ("d_max", d_max))}
+
+    def along(name):
+        vals = bounds[name]
+        if vals[0] is None:
+            return None
+        return min(vals[i] / abs(x[i]) for i in range(n) if moving[i])
+
+    for name, vals in bounds.items():
+        for i, v in enumerate(vals):
+            if v is not None and not (v > 0 and np.isfinite(v)):
+                raise InputError(f"{name}[{i}] = {v!r} is out of range: must be finite and > 0")
+    path = Profile(1.0, along("v_max"), along("a_max"), along("j_max"), along("d_max"), ts=ts)
+    out = []
+    for xi in x:
+        axis = Profile(1.0, 1.0, 1.0, ts=1.0)  # a blank to scale into
+        path._scaled_into(float(xi), axis)
+        out.append(axis)
+    return tuple(out)
