@@ -146,9 +146,10 @@ class Profile(_core.Plan):
                 ("acceleration", "m/s²", s.acceleration), ("jerk", "m/s³", s.jerk)]
         if self.order == 4:
             rows.append(("snap", "m/s⁴", s.snap))
+        top = {4: "snap", 3: "jerk", 2: "acceleration"}[self.order]  # piecewise constant
         fig, axes = plt.subplots(len(rows), 1, sharex=True, figsize=(8, 1.8 * len(rows)))
         for ax, (name, unit, y) in zip(axes, rows):
-            ax.plot(s.time, y, drawstyle="steps-post" if name in ("snap", "jerk") and self.order < 4 + (name == "jerk") else "default")
+            ax.plot(s.time, y, drawstyle="steps-post" if name == top else "default")
             ax.set_ylabel(f"{name}\n[{unit}]")
             ax.grid(True, alpha=0.3)
         axes[-1].set_xlabel("time [s]")
