@@ -16,7 +16,7 @@ set(SNAPFF_C_WARNINGS -Wall -Wextra -Wpedantic -Werror -Wconversion -Wdouble-pro
 
 add_library(snapff_core STATIC
   core/src/status.c core/src/filter.c core/src/plant.c core/src/loop.c core/src/plan.c
-  core/src/sampler.c)
+  core/src/sampler.c core/src/feedforward.c)
 target_include_directories(snapff_core PUBLIC core/include)
 set_target_properties(snapff_core PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
   C_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
@@ -61,10 +61,15 @@ else()
     set_target_properties(test_plan PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
     target_compile_options(test_plan PRIVATE ${SNAPFF_C_WARNINGS} -ffp-contract=off)
     add_test(NAME plan COMMAND test_plan)
+    add_executable(test_feedforward core/tests/test_feedforward.c)
+    target_link_libraries(test_feedforward PRIVATE snapff_core)
+    set_target_properties(test_feedforward PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+    target_compile_options(test_feedforward PRIVATE ${SNAPFF_C_WARNINGS} -ffp-contract=off)
+    add_test(NAME feedforward COMMAND test_feedforward)
     # The same tests on the plain-C kernels (what a compiler without GNU vectors gets).
     add_library(snapff_core_plain STATIC
       core/src/status.c core/src/filter.c core/src/plant.c core/src/loop.c core/src/plan.c
-  core/src/sampler.c)
+  core/src/sampler.c core/src/feedforward.c)
     target_include_directories(snapff_core_plain PUBLIC core/include)
     set_target_properties(snapff_core_plain PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
     target_compile_definitions(snapff_core_plain PRIVATE SF_NO_VECTOR_EXT)

@@ -13,6 +13,7 @@
 #include <vector>
 
 extern "C" {
+#include "snapff/feedforward.h"
 #include "snapff/filter.h"
 #include "snapff/loop.h"
 #include "snapff/plan.h"
@@ -179,6 +180,10 @@ void compute(Plan &self, double distance, double v_max, double a_max, std::optio
 
 nb::object opt(double v) { return std::isfinite(v) ? nb::cast(v) : nb::none(); }
 
+struct FF {
+    sf_ff ff;
+};
+
 }  // namespace
 
 NB_MODULE(_core, m) {
@@ -198,6 +203,39 @@ NB_MODULE(_core, m) {
         input_error = t.ptr();
         Py_INCREF(input_error);  // kept for the life of the process
     });
+
+    nb::class_<FF>(m, "FF", "The Fig. 8 feedforward filter (C core). Use snapff.SnapFeedforward.")
+        .def("__init__",
+             [](FF *self, double mass, double snap_gain, double ts, int snap_source, unsigned delay,
+                double viscous, double coulomb) {
+                 new (self) FF();
+                 sf_ff_config c{mass, snap_gain, ts, static_cast<sf_ff_snap_source>(snap_source), delay,
+                                viscous, coulomb};
+                 check(sf_ff_init(&self->ff, &c), "feedforward");
+             },
+             nb::arg("mass"), nb::arg("snap_gain"), nb::arg("ts"), nb::arg("snap_source"),
+             nb::arg("measurement_delay"), nb::arg("viscous"), nb::arg("coulomb"))
+        .def("reset", [](FF &s) { sf_ff_reset(&s.ff); })
+        .def("step",
+             [](FF &s, double acc, double snap) {
+                 sf_ff_out o;
+                 sf_ff_step(&s.ff, acc, snap, &o);
+                 return nb::make_tuple(o.force, o.position, o.velocity);
+             },
+             nb::arg("acc"), nb::arg("snap") = 0.0)
+        .def("_process",
+             [](FF &s, In1 acc, std::optional<In1> snap, Out1 force, Out1 position, Out1 velocity) {
+                 const size_t n = acc.shape(0);
+                 if ((snap && snap->shape(0) != n) || force.shape(0) != n || position.shape(0) != n ||
+                     velocity.shape(0) != n)
+                     throw nb::value_error("arrays differ in length");
+                 const double *ps = snap ? snap->data() : nullptr;
+                 nb::gil_scoped_release nogil;
+                 sf_ff_process(&s.ff, acc.data(), ps, n, force.data(), position.data(), velocity.data());
+             },
+             nb::arg("acc"), nb::arg("snap").none(), nb::arg("force"), nb::arg("position"),
+             nb::arg("velocity"));
+    m.attr("FF_MAX_DELAY") = SF_FF_DELAY_LINE - 2;
 
     nb::class_<Plan>(m, "Plan", "A planned move (C core). Use snapff.plan(); see snapff.Profile.")
         .def("__init__",

@@ -9,6 +9,8 @@ embeds.
 from .errors import (ConfigError, CoreError, InputError, ModelError, SnapffError,
                      StabilityError)
 from .feedback import Controller, Margins, loop_margins, pd_lowpass
+from .feedforward import (FeedforwardSignals, SnapFeedforward, feedforward_signals, inverse_expansion, predicted_open_loop_error, rigid_body_mass,
+                          snap_gain)
 from .plant import DiscretePlant, ModalPlant, Mode, as_discrete
 from . import _core
 from .setpoint import Profile, SampledProfile, Spectrum, plan, plan_axes
@@ -24,4 +26,6 @@ __all__ = [
     "Controller", "Margins", "pd_lowpass", "loop_margins",
     "simulate", "simulate_batch", "SimulationResult", "zoh_position",
     "plan", "plan_axes", "Profile", "SampledProfile", "Spectrum",
+    "snap_gain", "inverse_expansion", "rigid_body_mass", "predicted_open_loop_error", "SnapFeedforward",
+    "feedforward_signals", "FeedforwardSignals",
 ]

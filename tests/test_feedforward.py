@@ -1,0 +1,130 @@
+"""Snap gain three ways, the Fig. 8 filter against the C core and its claims on the
+reference axis, feedforward signal generators."""
+import control
+import numpy as np
+import pytest
+
+import snapff
+from conftest import TS, reference_axis
+
+
+def random_modal(rng):
+    n = rng.integers(1, 5)
+    freqs = np.sort(rng.uniform(150, 3000, n))
+    return snapff.ModalPlant(rng.uniform(0.5, 50), [
+        snapff.Mode(f, rng.uniform(0.005, 0.1), rng.choice([-1.0, 1.0]) * rng.uniform(0.2, 2)) for f in freqs])
+
+
+def test_snap_gain_eq10_reference_axis():
+    axis = reference_axis()
+    # eq. 10 with its products, written out, against the simplified sum
+    w = [m.omega for m in axis.modes]
+    k = [m.gain for m in axis.modes]
+    num = sum(k[i] * np.prod([w[j] ** 2 for j in range(3) if j != i]) for i in range(3))
+    eq10 = -axis.mass * num / np.prod(np.square(w))
+    assert snapff.snap_gain(axis) == pytest.approx(eq10, rel=1e-14)
+    assert snapff.snap_gain(axis) == pytest.approx(-5.35e-7, rel=1e-3)
+    assert snapff.predicted_open_loop_error(axis, 10.0) == pytest.approx(535e-9, rel=1e-3)
+
+
+def test_lti_expansion_agrees_with_eq10():
+    rng = np.random.default_rng(1)
+    for plant in [reference_axis()] + [random_modal(rng) for _ in range(30)]:
+        m, delta, c3 = snapff.inverse_expansion(plant.to_control())
+        assert m == pytest.approx(plant.mass, rel=1e-9)
+        assert delta == pytest.approx(snapff.snap_gain(plant), rel=1e-9)
+        assert abs(c3) < 1e-9 * abs(delta) * plant.modes[0].omega
+
+
+def test_lti_expansion_matches_a_numerical_inverse():
+    # independent: P^-1(jw) / (jw)^2 - m at low frequency tends to delta (jw)^2 (eq. 9)
+    axis = reference_axis()
+    f = np.array([2.0, 4.0])
+    s = 2j * np.pi * f
+    fstar = 1 / (axis.frf(f) * s**2) - axis.mass
+    est = fstar / s**2
+    assert est.real == pytest.approx([snapff.snap_gain(axis)] * 2, rel=1e-4)
+
+
+def test_expansion_rejects_plants_without_rigid_body():
+    s = control.tf("s")
+    with pytest.raises(snapff.ModelError, match="rigid-body"):
+        snapff.snap_gain(1 / (s**2 + 10 * s + 1e4))
+    with pytest.raises(snapff.ModelError, match="single integrator"):
+        snapff.snap_gain(1 / (s * (s + 10)))
+    with pytest.raises(snapff.ModelError, match="continuous"):
+        snapff.snap_gain(control.tf([1], [1, -2, 1], TS))
+
+
+def test_python_wrapper_is_the_c_filter_bit_for_bit():
+    s = snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=TS).sample(pre=20, post=20)
+    for src in ("difference", "exact"):
+        ff = snapff.SnapFeedforward(10.0, -5.35e-7, TS, snap_source=src, measurement_delay=2, viscous=5, coulomb=1)
+        block = ff.process(s.acceleration, s.snap)
+        ff.reset()
+        steps = np.array([ff.step(a, j) for a, j in zip(s.acceleration, s.snap)]).T
+        for x, y in zip(block, steps):
+            np.testing.assert_array_equal(x, y)
+
+
+def test_rigid_body_zero_servo_error_with_snap_path_delays():
+    rigid = snapff.ModalPlant(10.0, [])
+    ctrl = snapff.pd_lowpass(reference_axis(), 80.0, TS)
+    prof = snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=TS)
+    for kind, src in (("acceleration", "exact"), ("snap", "difference"), ("snap", "exact")):
+        sig = snapff.feedforward_signals(prof, rigid, kind, snap_source=src)   # delta = 0 for a rigid body
+        res = snapff.simulate(rigid, ctrl, sig.reference, sig.force)
+        assert np.max(np.abs(res.error)) < 1e-12
+
+
+@pytest.fixture(scope="module")
+def ratios():
+    axis = reference_axis()
+    ctrl = snapff.pd_lowpass(axis, 80.0, TS)
+    out = {}
+    for order, d_max in ((4, 1e6), (3, None)):
+        prof = snapff.plan(0.08, 0.5, 10.0, 2000.0, d_max, ts=TS)
+        for kind, src in (("acceleration", "exact"), ("snap", "difference"), ("snap", "exact")):
+            sig = snapff.feedforward_signals(prof, axis, kind, snap_source=src)
+            r = snapff.simulate(axis, ctrl, sig.reference, sig.force)
+            out[order, kind, src] = (np.max(np.abs(r.open_loop_error[sig.move])), np.max(np.abs(r.error[sig.move])))
+    return out
+
+
+def test_snap_feedforward_beats_acceleration_feedforward_4th_order(ratios):
+    acc = ratios[4, "acceleration", "exact"]
+    snap = ratios[4, "snap", "difference"]
+    assert acc[0] == pytest.approx(536e-9, rel=0.01)      # eq. 6
+    assert acc[0] / snap[0] >= 10                          # measured: 31.9
+    assert acc[1] / snap[1] >= 8                           # measured: 12.9
+
+
+def test_difference_beats_exact_snap_and_works_in_3rd_order(ratios):
+    # the exact snap acts half a sample early against the held acceleration
+    assert ratios[4, "snap", "difference"][0] < ratios[4, "snap", "exact"][0]
+    acc3 = ratios[3, "acceleration", "exact"]
+    assert acc3[0] / ratios[3, "snap", "difference"][0] >= 5   # measured: 7.6
+    assert ratios[3, "snap", "exact"] == acc3                  # 3rd order: the exact snap is zero
+
+
+def test_measurement_delay_advances_the_feedforward():
+    axis = reference_axis()
+    ctrl = snapff.pd_lowpass(axis, 80.0, TS, delay=2)
+    prof = snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=TS)
+    with_comp = snapff.feedforward_signals(prof, axis, "snap", measurement_delay=2)
+    without = snapff.feedforward_signals(prof, axis, "snap")
+    a = snapff.simulate(axis, ctrl, with_comp.reference, with_comp.force, delay=2)
+    b = snapff.simulate(axis, ctrl, without.reference, without.force, delay=2)
+    assert np.max(np.abs(a.measured_error)) * 20 < np.max(np.abs(b.measured_error))
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    (dict(mass=-1.0), "mass"), (dict(snap_gain=float("nan")), "snap_gain"), (dict(ts=0.0), "ts"),
+    (dict(snap_source="exactly"), "snap_source"), (dict(measurement_delay=99), "measurement_delay"),
+    (dict(viscous=-1.0), "viscous"),
+])
+def test_bad_feedforward_input(kwargs, field):
+    args = dict(mass=10.0, snap_gain=-5e-7, ts=TS)
+    args.update(kwargs)
+    with pytest.raises(snapff.InputError, match=field):
+        snapff.SnapFeedforward(args.pop("mass"), args.pop("snap_gain"), args.pop("ts"), **args)
