@@ -8,7 +8,11 @@ embeds.
 
 from .errors import (ConfigError, CoreError, InputError, ModelError, SnapffError,
                      StabilityError)
+from .analysis import (feedforward_frf, feedforward_inverse, ideal_feedforward, residual_dynamics,
+                       residual_low_frequency)
 from .feedback import Controller, Margins, loop_margins, pd_lowpass
+from .frf import FRF, FrfFit, SnapffWarning, fit_frf, read_frf, write_frf
+from .inversion import dominant_mode, plant_zeros, truncated_inverse_force, zpetc_force
 from .feedforward import (FeedforwardSignals, SnapFeedforward, feedforward_signals, inverse_expansion, predicted_open_loop_error, rigid_body_mass,
                           snap_gain)
 from .plant import DiscretePlant, ModalPlant, Mode, as_discrete
@@ -28,4 +32,7 @@ __all__ = [
     "plan", "plan_axes", "Profile", "SampledProfile", "Spectrum",
     "snap_gain", "inverse_expansion", "rigid_body_mass", "predicted_open_loop_error", "SnapFeedforward",
     "feedforward_signals", "FeedforwardSignals",
+    "FRF", "FrfFit", "SnapffWarning", "fit_frf", "read_frf", "write_frf",
+    "dominant_mode", "plant_zeros", "truncated_inverse_force", "zpetc_force",
+    "feedforward_frf", "ideal_feedforward", "residual_dynamics", "residual_low_frequency", "feedforward_inverse",
 ]

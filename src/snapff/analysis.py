@@ -1,0 +1,86 @@
+"""Frequency-domain analysis of the feedforward (the paper's Figs. 4, 7 and 9).
+
+All responses are of the continuous plant at s = j 2 pi f. With e = r - y and a feedforward
+F, the open-loop error is e_o = (1 - P F) r, so the residual dynamics from the reference
+acceleration are e_o / r'' = (1 - P F) / s^2 (eq. 5 for F = m s^2, up to its sign).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import InputError
+from .feedforward import inverse_expansion
+from .inversion import truncated_inverse_frf
+from .plant import ModalPlant, _check_freqs
+
+__all__ = ["feedforward_frf", "ideal_feedforward", "residual_dynamics", "residual_low_frequency",
+           "feedforward_inverse"]
+
+
+def feedforward_frf(plant, freq_hz, kind: str, *, snap_gain=None, mass=None):
+    """F(j w) of a feedforward kind: "acceleration" m s^2, "snap" m s^2 + delta s^4, "trunc"."""
+    f = _check_freqs(freq_hz)
+    s = 2j * np.pi * f
+    m0, d0, _ = inverse_expansion(plant)
+    m = m0 if mass is None else mass
+    delta = d0 if snap_gain is None else snap_gain
+    if kind == "acceleration":
+        return m * s * s
+    if kind == "snap":
+        return m * s * s + delta * s ** 4
+    if kind == "trunc":
+        return truncated_inverse_frf(plant, f, mass=m)
+    raise InputError(f"kind = {kind!r} is not one of 'acceleration', 'snap', 'trunc'")
+
+
+def ideal_feedforward(plant, freq_hz):
+    """F* = P^-1 / s^2 - m (eq. 8) [kg]: the additive term that would cancel e_o exactly.
+    At low frequency F* -> delta s^2 (eq. 9, Fig. 4)."""
+    f = _check_freqs(freq_hz)
+    s = 2j * np.pi * f
+    m = inverse_expansion(plant)[0]
+    return 1.0 / (plant.frf(f) * s * s) - m
+
+
+def residual_dynamics(plant, freq_hz, kind: str = "acceleration", **kwargs):
+    """e_o / r'' = (1 - P F) / s^2 [s^2] for a feedforward kind (Fig. 7)."""
+    f = _check_freqs(freq_hz)
+    s = 2j * np.pi * f
+    if kind == "acceleration" and isinstance(plant, ModalPlant):
+        # written modally: -sum k / (s^2 + 2 z w s + w^2), no cancellation of 1 - P m s^2
+        return -sum(md.gain / (s * s + 2 * md.damping * md.omega * s + md.omega ** 2) for md in plant.modes)
+    if isinstance(plant, ModalPlant) and kind == "snap" and not kwargs:
+        # 1 - P F with F = m s^2 + delta s^4, P = 1/(m s^2) + G: = -(m s^2 (G - G0) + delta s^4 G)
+        m, delta = plant.mass, inverse_expansion(plant)[1]
+        g = sum(md.gain / (m * (s * s + 2 * md.damping * md.omega * s + md.omega ** 2)) for md in plant.modes)
+        g0 = sum(md.gain / (m * md.omega ** 2) for md in plant.modes)
+        return -(m * (g - g0) + delta * s * s * g)
+    return (1 - plant.frf(f) * feedforward_frf(plant, f, kind, **kwargs)) / (s * s)
+
+
+def residual_low_frequency(plant, kind: str = "acceleration", freq_hz: float = 1.0) -> dict:
+    """The low-frequency residual e_o / r'' of a kind at ``freq_hz``, and its leading term.
+
+    Acceleration feedforward: the constant -sum k / w^2 (eq. 6). Snap feedforward on a
+    ModalPlant: -m G'(0) s with G'(0) = -sum 2 z k / (m w^3): a slope of +20 dB/decade set by
+    the modal damping (undamped modes would give the next, s^2, term).
+    """
+    s = 2j * np.pi * float(freq_hz)
+    value = complex(residual_dynamics(plant, [freq_hz], kind)[0])
+    out = {"freq_hz": float(freq_hz), "value": value, "db": float(20 * np.log10(abs(value)))}
+    if isinstance(plant, ModalPlant):
+        if kind == "acceleration":
+            out["leading_term"] = -sum(md.gain / md.omega ** 2 for md in plant.modes)
+            out["leading_power"] = 0
+        elif kind == "snap":
+            gp = -sum(2 * md.damping * md.gain / md.omega ** 3 for md in plant.modes)   # m G'(0)
+            out["leading_term"] = -gp
+            out["leading_power"] = 1
+            out["leading_value_db"] = float(20 * np.log10(abs(gp * s)))
+    return out
+
+
+def feedforward_inverse(plant, freq_hz, kind: str, **kwargs):
+    """1 / F(j w) [m/N]: the 'plant' each feedforward inverts exactly (Fig. 9)."""
+    return 1.0 / feedforward_frf(plant, freq_hz, kind, **kwargs)
