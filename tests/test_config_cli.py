@@ -33,12 +33,13 @@ def _write(tmp_path, text):
 
 @pytest.mark.parametrize("change, needle", [
     (("mass = 10.0", "mas = 10.0"), "plant.mas: unknown key"),
+    (('snap_source = "difference"', 'snap_source = "guess"'), "feedforward.snap_source"),
     (("mass = 10.0", "mass = -10.0"), "plant.mass = -10.0 is out of range"),
     (("damping = 0.02, gain = -1.0", "damping = 1.5, gain = -1.0"), r"plant.modes\[1\].damping = 1.5"),
     (("freq_hz = 600.0", "freq_hz = 0.0"), r"plant.modes\[0\].freq_hz = 0.0"),
     (("ts = 0.00025", "ts = -0.00025"), "ts = -0.00025 is out of range"),
     (("[feedforward]", "[feedforwrd]"), "unknown section"),
-    (('kind = "acceleration"', 'kind = "magic"'), "feedforward.kind"),
+    (('kind = "snap"', 'kind = "magic"'), "feedforward.kind"),
     (("crossover_hz = 80.0", "crossover_hz = nan"), "feedback.crossover_hz = nan"),
     (("delay = 0", "delay = 0.5"), "simulation.delay"),
 ])
@@ -52,9 +53,10 @@ def test_cli_simulate_json(capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["controller"]["sensitivity_peak_db"] <= 6.0
     assert out["controller"]["crossover_hz"] == pytest.approx(80.0, rel=1e-9)
-    # acceleration feedforward on the reference axis: eq. 6 predicts 535 nm open loop
-    assert 5.2e-7 < out["peak_open_loop_error_during_motion"] < 5.8e-7
-    assert 0 < out["peak_servo_error_during_motion"] < out["peak_open_loop_error_during_motion"]
+    # the bundled axis runs snap feedforward: ~17 nm where acceleration feedforward leaves 536 nm
+    assert out["feedforward"] == "snap" and out["profile_order"] == 4 and out["move_samples"] == 868
+    assert 10e-9 < out["peak_open_loop_error_during_motion"] < 20e-9
+    assert 0 < out["peak_servo_error_during_motion"] < 20e-9
 
 
 def test_cli_csv_has_units_and_plot_is_png(tmp_path, capsys):
@@ -86,3 +88,48 @@ def test_cli_usage_errors_exit_2(capsys):
     assert main(["simulate", "/no/such/file.toml"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert all(line.startswith("snapff") for line in err) and len(err) == 3
+
+
+def test_cli_design_json(capsys):
+    assert main(["design", str(AXIS), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("mass", "snap_gain", "open_loop_peak_error_predicted", "crossover_hz", "sensitivity_peak_db",
+                "phase_margin_deg", "gain_margin_db", "delays_samples", "sign_convention"):
+        assert key in out
+    assert out["mass"] == 10.0
+    assert out["snap_gain"] == pytest.approx(-5.348e-7, rel=1e-3)
+    assert out["open_loop_peak_error_predicted"] == pytest.approx(535e-9, rel=1e-3)
+    assert out["delays_samples"] == {"snap_path": 0, "acceleration_path": 1, "position_path": 1, "measurement": 0}
+    assert "non-negative" in out["sign_convention"]
+
+
+def test_cli_frf_fit_json_on_the_bundled_measurement(capsys):
+    frf = ROOT / "examples" / "xy_table_frf.csv"
+    assert main(["frf-fit", str(frf), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["snap_gain"] == pytest.approx(-5.348e-7, rel=0.02)
+    assert out["mass"] == pytest.approx(10.0, rel=0.01)
+    assert out["band_hz"] == [1.0, 2000.0] and out["snap_gain_std"] > 0
+    assert main(["frf-fit", str(frf), "--band", "1", "80", "--method", "lowfreq", "--json"]) == 0
+    low = json.loads(capsys.readouterr().out)
+    assert low["band_hz"] == [1.0, 80.0] and any("too narrow or too noisy" in n for n in low["notes"])
+
+
+def test_cli_frf_fit_bad_file_exit_2(tmp_path, capsys):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("freq [Hz],real [m/N],imag [m/N]\n" + "\n".join(f"{i},1,{'x' if i == 3 else 0}" for i in range(1, 12)))
+    assert main(["frf-fit", str(bad)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "line 4" in err[0]
+
+
+@pytest.mark.parametrize("kind", ["none", "acceleration", "snap", "trunc", "zpetc"])
+def test_cli_simulate_every_feedforward_kind(tmp_path, capsys, kind):
+    cfg = _write(tmp_path, ('kind = "snap"', f'kind = "{kind}"'))
+    assert main(["simulate", str(cfg), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["feedforward"] == kind
+    if kind == "snap":
+        assert out["peak_open_loop_error_during_motion"] < 20e-9
+    if kind == "acceleration":  # eq. 6 predicts 535 nm
+        assert 5.2e-7 < out["peak_open_loop_error_during_motion"] < 5.5e-7

@@ -48,29 +48,35 @@ def _atomic_write(path: str, write) -> None:
         raise
 
 
-def _simulate(args) -> int:
-    from .config import load_axis
+def _controller(cfg):
     from .feedback import pd_lowpass
-    from .setpoint import plan
-    from .simulate import simulate, zoh_position
 
-    cfg = load_axis(args.axis)
     fb = cfg.feedback
-    ctrl = pd_lowpass(cfg.plant, fb["crossover_hz"], cfg.ts, lead_ratio=fb.get("lead_ratio", 3.0),
+    return pd_lowpass(cfg.plant, fb["crossover_hz"], cfg.ts, lead_ratio=fb.get("lead_ratio", 3.0),
                       lowpass_hz=fb.get("lowpass_hz"), lowpass_damping=fb.get("lowpass_damping", 0.5),
                       delay=cfg.simulation.get("delay", 0), max_sensitivity_db=fb.get("max_sensitivity_db"))
+
+
+def _simulate(args) -> int:
+    from .config import load_axis
+    from .feedforward import feedforward_signals
+    from .setpoint import plan
+    from .simulate import simulate
+
+    cfg = load_axis(args.axis)
+    ctrl = _controller(cfg)
     sp = cfg.setpoint
     prof = plan(sp["distance"], sp["v_max"], sp["a_max"], sp["j_max"], sp.get("d_max"), ts=cfg.ts)
-    move = prof.sample(pre=sp.get("pre_samples", 100), post=sp.get("post_samples", 1000))
-    # position reference through the ZOH double integrator of the acceleration (block I of
-    # Fig. 8): the reference the plant can follow exactly under m a held over each sample
-    reference = zoh_position(move.acceleration, cfg.ts)
-    ff = cfg.plant.mass * move.acceleration if cfg.feedforward == "acceleration" else None
     sim = cfg.simulation
-    res = simulate(cfg.plant, ctrl, reference, ff, delay=sim.get("delay", 0),
+    # the reference is block I of the acceleration (Fig. 8), as the feedforward delays it
+    sig = feedforward_signals(prof, cfg.plant, cfg.feedforward, pre=sp.get("pre_samples", 100),
+                              post=sp.get("post_samples", 1000), snap_source=cfg.snap_source,
+                              measurement_delay=sim.get("delay", 0), snap_gain=cfg.snap_gain)
+    move = prof.sample(pre=sp.get("pre_samples", 100), post=sp.get("post_samples", 1000))
+    res = simulate(cfg.plant, ctrl, sig.reference, sig.force, delay=sim.get("delay", 0),
                    noise_std=sim.get("noise_std", 0.0), seed=sim.get("seed"),
                    quantization=sim.get("quantization"), force_limit=sim.get("force_limit"))
-    motion = slice(move.move_start, move.move_start + prof.total_samples)
+    motion = sig.move
     summary = {
         "axis": cfg.name,
         "samples": int(res.time.size),
@@ -155,6 +161,73 @@ def _plan(args) -> int:
     return 0
 
 
+def _design(args) -> int:
+    from .config import load_axis
+    from .feedforward import SIGN_NOTE, inverse_expansion
+
+    cfg = load_axis(args.axis)
+    ctrl = _controller(cfg)
+    m, delta, _ = inverse_expansion(cfg.plant)
+    delta = delta if cfg.snap_gain is None else cfg.snap_gain
+    a_max = cfg.setpoint["a_max"]
+    lag = 1 if cfg.snap_source == "difference" else 0
+    d = cfg.simulation.get("delay", 0)
+    mg = ctrl.margins
+    out = {
+        "axis": cfg.name,
+        "mass": m,
+        "snap_gain": delta,
+        "open_loop_peak_error_predicted": abs(delta) / m * a_max,
+        "crossover_hz": mg.crossover_hz,
+        "sensitivity_peak_db": mg.sensitivity_peak_db,
+        "phase_margin_deg": mg.phase_margin_deg,
+        "gain_margin_db": mg.gain_margin_db,
+        "modulus_margin": mg.modulus_margin,
+        "snap_source": cfg.snap_source,
+        "delays_samples": {"snap_path": 0, "acceleration_path": lag, "position_path": lag + d,
+                           "measurement": d},
+        "sign_convention": "e = r - y; f = mass * a + snap_gain * snap; " + SIGN_NOTE,
+    }
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(f"axis {cfg.name}: mass {m:.6g} kg, snap gain {delta:.6g} kg s^2 "
+              f"(predicted open-loop peak with acceleration feedforward {out['open_loop_peak_error_predicted'] * 1e9:.1f} nm "
+              f"at {a_max:g} m/s^2)")
+        print(f"  feedback: crossover {mg.crossover_hz:.2f} Hz, sensitivity peak {mg.sensitivity_peak_db:.2f} dB, "
+              f"phase margin {mg.phase_margin_deg:.1f} deg, gain margin {mg.gain_margin_db:.1f} dB")
+        dl = out["delays_samples"]
+        print(f"  Fig. 8 delays [samples]: position {dl['position_path']}, acceleration {dl['acceleration_path']}, "
+              f"snap {dl['snap_path']} (snap from {cfg.snap_source}; measurement delay {d})")
+        if delta < 0:
+            print("  note: " + SIGN_NOTE)
+    return 0
+
+
+def _frf_fit(args) -> int:
+    import warnings
+
+    from .frf import SnapffWarning, fit_frf, read_frf
+
+    frf = read_frf(args.frf)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SnapffWarning)  # reported as notes below
+        fit = fit_frf(frf, None if args.band is None else tuple(args.band), method=args.method)
+    out = fit.as_dict()
+    out["sign_convention"] = "P^-1 = mass s^2 + snap_gain s^4 + ...; snap_gain < 0 for a collocated first mode"
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(f"{args.frf}: mass {fit.mass:.6g} +- {fit.mass_std:.2g} kg, snap gain {fit.snap_gain:.6g} +- "
+              f"{fit.snap_gain_std:.2g} kg s^2 ({fit.method} fit, {fit.band_hz[0]:g} .. {fit.band_hz[1]:g} Hz, "
+              f"rms relative misfit {fit.rms_relative_error:.2g})")
+        for fr, z, k in fit.modes:
+            print(f"  mode {fr:9.2f} Hz  damping {z:.4f}  gain {k:+.4f}")
+        for note in fit.notes:
+            print("  note: " + note)
+    return 0
+
+
 def _build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="snapff", description="Jerk-derivative (snap) feedforward toolkit for motion systems.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -164,6 +237,16 @@ def _build_parser() -> argparse.ArgumentParser:
     s.add_argument("--csv", metavar="FILE", help="write the signals (with units in the header)")
     s.add_argument("--plot", metavar="FILE", help="write a plot of the servo error (PNG, SVG, PDF)")
     s.set_defaults(run=_simulate)
+    d = sub.add_parser("design", help="feedback and feedforward design of an axis file (TOML)")
+    d.add_argument("axis", help="axis file, e.g. examples/xy_table.toml")
+    d.add_argument("--json", action="store_true", help="print one JSON object")
+    d.set_defaults(run=_design)
+    r = sub.add_parser("frf-fit", help="mass and snap gain from a measured FRF (CSV)")
+    r.add_argument("frf", help="CSV: freq [Hz] and real/imag [m/N] or mag [m/N]/phase [deg]")
+    r.add_argument("--band", type=float, nargs=2, metavar=("LO", "HI"), help="frequency band [Hz]")
+    r.add_argument("--method", choices=("modal", "lowfreq"), default="modal", help="fit (default modal)")
+    r.add_argument("--json", action="store_true", help="print one JSON object")
+    r.set_defaults(run=_frf_fit)
     q = sub.add_parser("plan", help="time-optimal point-to-point profile on the sample grid")
     q.add_argument("--distance", type=float, required=True, help="signed move [m]")
     q.add_argument("--v-max", type=float, required=True, help="velocity bound [m/s]")

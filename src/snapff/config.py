@@ -27,13 +27,15 @@ _SCHEMA = {
                  "a_max": (True, "real", _POS, "m/s^2"), "j_max": (True, "real", _POS, "m/s^3"),
                  "d_max": (False, "real", _POS, "m/s^4"), "pre_samples": (False, "int", (1, False), "samples"),
                  "post_samples": (False, "int", _NONNEG, "samples")},
-    "feedforward": {"kind": (False, "str", None, "")},
+    "feedforward": {"kind": (False, "str", None, ""), "snap_source": (False, "str", None, ""),
+                    "snap_gain": (False, "real", None, "kg s^2")},
     "simulation": {"delay": (False, "int", _NONNEG, "samples"), "noise_std": (False, "real", _NONNEG, "m"),
                    "seed": (False, "int", _NONNEG, ""), "quantization": (False, "real", _NONNEG, "m"),
                    "force_limit": (False, "real", _POS, "N")},
 }
 _MODE_KEYS = ("freq_hz", "damping", "gain")
-FEEDFORWARD_KINDS = ("none", "acceleration")
+FEEDFORWARD_KINDS = ("none", "acceleration", "snap", "trunc", "zpetc")
+SNAP_SOURCES = ("difference", "exact")
 
 
 @dataclass(frozen=True)
@@ -46,6 +48,8 @@ class AxisConfig:
     setpoint: dict
     feedforward: str = "acceleration"
     simulation: dict = field(default_factory=dict)
+    snap_source: str = "difference"
+    snap_gain: float | None = None
     name: str = ""
     path: str = ""
 
@@ -103,9 +107,13 @@ def load_axis(path) -> AxisConfig:
     kind = values["feedforward"].get("kind", "acceleration")
     if kind not in FEEDFORWARD_KINDS:
         raise _err(p, "feedforward.kind", f"{kind!r} is not one of {', '.join(FEEDFORWARD_KINDS)}")
+    source = values["feedforward"].get("snap_source", "difference")
+    if source not in SNAP_SOURCES:
+        raise _err(p, "feedforward.snap_source", f"{source!r} is not one of {', '.join(SNAP_SOURCES)}")
     return AxisConfig(plant=plant, ts=ts, feedback=values["feedback"], setpoint=values["setpoint"],
                       feedforward=kind, simulation=values["simulation"],
-                      name=values[""].get("name", p.stem), path=str(p))
+                      name=values[""].get("name", p.stem), path=str(p), snap_source=source,
+                      snap_gain=values["feedforward"].get("snap_gain"))
 
 
 def _value(p, full, spec, val):
