@@ -11,18 +11,7 @@
 
 static const double TS = 0.25e-3;
 
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
+#include "bench_util.h"
 
 static sf_block mode_zoh(double f_hz, double zeta, double g)
 {
@@ -81,8 +70,8 @@ int main(int argc, char **argv)
         sf_loop_batch(cfgs, lanes, r, f, NULL, nb, &sig);
         t_batch[rep] = now() - t0;
     }
-    qsort(t_one, 7, sizeof(double), cmp);
-    qsort(t_batch, 7, sizeof(double), cmp);
+    median(t_one, 7);
+    median(t_batch, 7);
     {
         const double n1 = (double)(n < lanes * nb ? n : lanes * nb), n2 = (double)(lanes * nb);
         printf("native sf_loop_process  N=%.0e: %6.2f ns/sample  %.3g samples/s (median of 7)\n",

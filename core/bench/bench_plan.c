@@ -8,18 +8,7 @@
 #include "snapff/plan.h"
 #include "snapff/sampler.h"
 
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
+#include "bench_util.h"
 
 #define REPS 9
 #define MOVES 4096
@@ -39,8 +28,7 @@ static double median_ns_per_plan(const sf_plan_limits *lim, int n)
         t[r] = (now() - t0) / MOVES * 1e9;
     }
     (void)sink;
-    qsort(t, REPS, sizeof t[0], cmp);
-    return t[REPS / 2];
+    return median(t, REPS);
 }
 
 int main(void)
@@ -82,8 +70,7 @@ int main(void)
             for (b = 0; b < 1000; ++b) sf_sampler_process(&sm, 1000, pos, vel, acc, jrk, snp);
             t[r] = (now() - t0) / 1e6 * 1e9;
         }
-        qsort(t, REPS, sizeof t[0], cmp);
-        printf("native sampler (5 signals), 1e6 samples:            %7.2f ns/sample\n", t[REPS / 2]);
+        printf("native sampler (5 signals), 1e6 samples:            %7.2f ns/sample\n", median(t, REPS));
     }
     return 0;
 }

@@ -22,6 +22,19 @@ static sf_status check_config(const sf_loop_config *cfg)
     return sf_sos_init(&probe_sos, &cfg->controller);
 }
 
+/* The batch's checks: every array and every lane's configuration, before anything runs. */
+static sf_status check_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real *r,
+                             const sf_real *f, const sf_loop_signals *out)
+{
+    size_t l;
+    if (cfg == NULL || r == NULL || f == NULL || out == NULL) return SF_E_ARG;
+    for (l = 0; l < n_lanes; ++l) {
+        const sf_status st = check_config(&cfg[l]);
+        if (st != SF_OK) return st;
+    }
+    return SF_OK;
+}
+
 sf_status sf_loop_init(sf_loop *loop, const sf_loop_config *cfg)
 {
     sf_status st;
@@ -336,11 +349,8 @@ sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real
     size_t g, l;
     sf_loop lp;
     lanes L;
-    if (cfg == NULL || r == NULL || f == NULL || out == NULL) return SF_E_ARG;
-    for (l = 0; l < n_lanes; ++l) {
-        sf_status st = check_config(&cfg[l]);
-        if (st != SF_OK) return st;
-    }
+    const sf_status st = check_batch(cfg, n_lanes, r, f, out);
+    if (st != SF_OK) return st;
     for (g = 0; g < n_lanes; g += W) {
         const size_t active = n_lanes - g < W ? n_lanes - g : W;
         size_t off[W];
@@ -370,11 +380,8 @@ sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real
 {
     size_t l;
     sf_loop lp;
-    if (cfg == NULL || r == NULL || f == NULL || out == NULL) return SF_E_ARG;
-    for (l = 0; l < n_lanes; ++l) {
-        sf_status st = check_config(&cfg[l]);
-        if (st != SF_OK) return st;
-    }
+    const sf_status st = check_batch(cfg, n_lanes, r, f, out);
+    if (st != SF_OK) return st;
     for (l = 0; l < n_lanes; ++l) {
         sf_loop_signals s;
         const size_t o = l * n;

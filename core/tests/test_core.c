@@ -9,19 +9,7 @@
 #include "snapff/plant.h"
 #include "snapff/status.h"
 
-static int failures = 0;
-static int checks = 0;
-
-#define CHECK(cond, ...)                                                   \
-    do {                                                                   \
-        ++checks;                                                          \
-        if (!(cond)) {                                                     \
-            ++failures;                                                    \
-            printf("FAIL %s:%d: ", __FILE__, __LINE__);                    \
-            printf(__VA_ARGS__);                                           \
-            printf("\n");                                                  \
-        }                                                                  \
-    } while (0)
+#include "check.h"
 
 static const double TS = 0.25e-3; /* [s] */
 
@@ -321,6 +309,5 @@ int main(void)
     test_loop_step_process_batch_identical();
     test_loop_errors_leave_state();
     test_loop_delay_and_quantisation();
-    printf("%d checks, %d failed\n", checks, failures);
-    return failures == 0 ? 0 : 1;
+    return check_summary();
 }

@@ -10,17 +10,7 @@
 #include "snapff/plan.h"
 #include "snapff/sampler.h"
 
-static int failures = 0, checks = 0;
-#define CHECK(cond, ...)                                                          \
-    do {                                                                          \
-        ++checks;                                                                 \
-        if (!(cond)) {                                                            \
-            ++failures;                                                           \
-            printf("FAIL %s:%d: ", __FILE__, __LINE__);                           \
-            printf(__VA_ARGS__);                                                  \
-            printf("\n");                                                         \
-        }                                                                         \
-    } while (0)
+#include "check.h"
 
 static const double TS = 0.25e-3;
 
@@ -179,6 +169,5 @@ int main(void)
     test_second_difference_and_delays();
     test_friction_sign();
     test_errors_leave_filter();
-    printf("%d checks, %d failed\n", checks, failures);
-    return failures == 0 ? 0 : 1;
+    return check_summary();
 }

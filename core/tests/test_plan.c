@@ -8,17 +8,7 @@
 #include "snapff/plan.h"
 #include "snapff/sampler.h"
 
-static int failures = 0, checks = 0;
-#define CHECK(cond, ...)                                                          \
-    do {                                                                          \
-        ++checks;                                                                 \
-        if (!(cond)) {                                                            \
-            ++failures;                                                           \
-            printf("FAIL %s:%d: ", __FILE__, __LINE__);                           \
-            printf(__VA_ARGS__);                                                  \
-            printf("\n");                                                         \
-        }                                                                         \
-    } while (0)
+#include "check.h"
 
 static sf_plan_limits limits(double x, double v, double a, double j, double d, double ts)
 {
@@ -210,6 +200,5 @@ int main(void)
     test_bounds_endpoint_sampler();
     test_errors_leave_plan();
     test_no_drift_far_out();
-    printf("%d checks, %d failed\n", checks, failures);
-    return failures == 0 ? 0 : 1;
+    return check_summary();
 }

@@ -57,6 +57,14 @@ def _controller(cfg):
                       delay=cfg.simulation.get("delay", 0), max_sensitivity_db=fb.get("max_sensitivity_db"))
 
 
+def _save_figure(fig, path: str, dpi: int) -> None:
+    """Write a matplotlib figure whole or not at all; the format follows the file's suffix."""
+    import matplotlib.pyplot as plt
+
+    _atomic_write(path, lambda p: fig.savefig(p, dpi=dpi, format=Path(path).suffix[1:] or "png"))
+    plt.close(fig)
+
+
 def _simulate(args) -> int:
     from .config import load_axis
     from .feedforward import feedforward_signals
@@ -111,8 +119,7 @@ def _simulate(args) -> int:
         ax2.set_ylabel("reference acceleration [m/s²]", color="0.4")
         ax.set_title(f"{cfg.name}: {cfg.feedforward} feedforward, PD at {ctrl.margins.crossover_hz:.0f} Hz")
         fig.tight_layout()
-        _atomic_write(args.plot, lambda p: fig.savefig(p, dpi=120, format=Path(args.plot).suffix[1:] or "png"))
-        plt.close(fig)
+        _save_figure(fig, args.plot, 120)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
@@ -141,11 +148,7 @@ def _plan(args) -> int:
     if args.plot:
         import matplotlib
         matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig = prof.plot(pre=args.pre, post=args.post)
-        _atomic_write(args.plot, lambda p: fig.savefig(p, dpi=110, format=Path(args.plot).suffix[1:] or "png"))
-        plt.close(fig)
+        _save_figure(prof.plot(pre=args.pre, post=args.post), args.plot, 110)
     d = prof.as_dict()
     if args.json:
         print(json.dumps(d, indent=2))
