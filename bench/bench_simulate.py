@@ -19,6 +19,8 @@ import numpy as np
 import scipy.signal
 
 import snapff
+
+warnings.simplefilter("ignore")  # python-control's notes on its numerics
 from snapff.simulate import SIGNALS
 
 TS = 0.25e-3
@@ -34,6 +36,20 @@ def signals(n):
     move = snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=TS).sample(pre=50, post=200).acceleration
     a = np.resize(np.concatenate([move, -move]), n)
     return snapff.zoh_position(a, TS), 10.0 * a
+
+
+def peer_loops(plant, ctrl):
+    """The same discrete loop for the peers: minimal S = 1/(1 + C P) (from r) and S P (from f),
+    12 states each; one two-input state space e = S r - S P f, and both as transfer functions."""
+    p = plant.discretize(TS).to_control()
+    c = control.ss(ctrl.to_control())
+    s = control.feedback(control.ss([], [], [], [[1.0]], dt=TS), c * p)
+    sp = control.feedback(p, c)
+    cl = control.append(s, -sp)
+    cl = control.ss(cl.A, cl.B, cl.C.sum(axis=0, keepdims=True), cl.D.sum(axis=0, keepdims=True), TS)
+    tf_s = scipy.signal.ss2tf(s.A, s.B, s.C, s.D)
+    tf_sp = scipy.signal.ss2tf(sp.A, sp.B, sp.C, sp.D)
+    return cl, (tf_s[0][0], tf_s[1]), (tf_sp[0][0], tf_sp[1])
 
 
 def timed(fn, repeats):
@@ -57,15 +73,9 @@ def cpu_name():
 
 
 def main():
-    warnings.simplefilter("ignore")
     plant = axis()
     ctrl = snapff.pd_lowpass(plant, 80.0, TS)
-    p = plant.discretize(TS).to_control()
-    c = control.ss(ctrl.to_control())
-    s = control.feedback(control.ss([], [], [], [[1.0]], dt=TS), p * c)
-    # one two-input system: e = S r - S P f
-    cl = control.append(s, -(s * p))
-    cl = control.ss(cl.A, cl.B, cl.C.sum(axis=0, keepdims=True), cl.D.sum(axis=0, keepdims=True), TS)
+    cl, (b_s, a_s), (b_sp, a_sp) = peer_loops(plant, ctrl)
     print(f"machine: {platform.machine()}, {cpu_name()}, {os.cpu_count()} cores; numpy {np.__version__}, "
           f"scipy {scipy.__version__}, control {control.__version__}")
     print(f"reference axis: rigid body + 3 modes, PD+lead+low-pass (2 sections), ts = {TS * 1e3} ms")
@@ -77,9 +87,7 @@ def main():
         t_pc, pc = timed(lambda: control.forced_response(cl, np.arange(n) * TS, np.vstack([r, f])), peer_reps)
         dl = scipy.signal.dlti(cl.A, cl.B, cl.C, cl.D, dt=TS)
         t_dl, dls = timed(lambda: scipy.signal.dlsim(dl, np.column_stack([r, f])), peer_reps)
-        b1, a1 = scipy.signal.ss2tf(cl.A, cl.B, cl.C, cl.D, input=0)
-        b2, a2 = scipy.signal.ss2tf(cl.A, cl.B, cl.C, cl.D, input=1)
-        t_lf, lf = timed(lambda: scipy.signal.lfilter(b1[0], a1, r) + scipy.signal.lfilter(b2[0], a2, f), reps)
+        t_lf, lf = timed(lambda: scipy.signal.lfilter(b_s, a_s, r) - scipy.signal.lfilter(b_sp, a_sp, f), reps)
         e_pc = pc.outputs.ravel()
         peak = np.max(np.abs(e_pc))
         err = lambda e: np.max(np.abs(e - e_pc)) / peak  # noqa: E731
@@ -101,5 +109,28 @@ def main():
                   f"{t_pc / n * total / t_b:17.1f}x {'(1 core)':>14s}")
 
 
+def accuracy(n=20_000):
+    """Each simulator's error against an extended-precision run of the same loop."""
+    from snapff._reference import longdouble_error
+
+    plant = axis()
+    ctrl = snapff.pd_lowpass(plant, 80.0, TS)
+    cl, _, _ = peer_loops(plant, ctrl)
+    r, f = signals(n)
+    ref = longdouble_error(plant.discretize(TS), ctrl, r, f)
+    peak = float(np.max(np.abs(ref)))
+    t = np.arange(n) * TS
+    got = {
+        "snapff simulate": snapff.simulate(plant, ctrl, r, f).error,
+        "python-control forced_response": control.forced_response(cl, t, np.vstack([r, f])).outputs.ravel(),
+        "scipy dlsim": scipy.signal.dlsim(scipy.signal.dlti(cl.A, cl.B, cl.C, cl.D, dt=TS),
+                                          np.column_stack([r, f]))[1].ravel(),
+    }
+    print(f"\naccuracy against long double arithmetic ({n} samples), max |e - e_ref| / peak:")
+    for name, e in got.items():
+        print(f"  {name:34s} {float(np.max(np.abs(e - ref))) / peak:10.1e}")
+
+
 if __name__ == "__main__":
     main()
+    accuracy()

@@ -150,3 +150,15 @@ def test_batch_signal_selection(axis, controller):
     assert only.open_loop_error is None and only.control is None
     with pytest.raises(snapff.InputError, match="signals"):
         snapff.simulate_batch(axis, controller, r, signals=("eror",))
+
+
+def test_simulate_against_extended_precision(axis, controller):
+    # the reference axis in long double arithmetic, same coefficients: an independent oracle
+    from snapff._reference import longdouble_error
+
+    prof = snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=TS)
+    sig = snapff.feedforward_signals(prof, axis, "acceleration", pre=50, post=100)
+    res = snapff.simulate(axis, controller, sig.reference, sig.force)
+    ref = longdouble_error(axis.discretize(TS), controller, sig.reference, sig.force)
+    peak = float(np.max(np.abs(ref)))
+    assert float(np.max(np.abs(res.error - ref))) <= 1e-9 * peak    # measured: ~2e-10

@@ -1,0 +1,27 @@
+"""An extended-precision closed-loop simulation, as an independent oracle for tests and
+benchmarks: the same discrete coefficients, np.longdouble arithmetic, a plain Python loop
+over the plant blocks and the controller's state space. Slow (tens of microseconds per
+sample); not part of the public API."""
+
+import numpy as np
+
+
+def longdouble_error(dplant, controller, reference, feedforward):
+    """Servo error r - y of the loop of :func:`snapff.simulate` (no sensor effects)."""
+    L = np.longdouble
+    blocks = np.asarray(dplant.blocks).astype(L)
+    ac, bc, cc, dc = (np.asarray(x).astype(L) for x in controller.matrices())
+    x1 = np.zeros(blocks.shape[0], dtype=L)
+    x2 = np.zeros(blocks.shape[0], dtype=L)
+    xc = np.zeros(ac.shape[0], dtype=L)
+    r = np.asarray(reference).astype(L)
+    f = np.asarray(feedforward).astype(L)
+    out = np.empty(r.size, dtype=L)
+    a11, a12, a21, a22, b1, b2, c1, c2 = blocks.T
+    for k in range(r.size):
+        e = r[k] - np.sum(c1 * x1 + c2 * x2)
+        u = cc[0] @ xc + dc[0, 0] * e + f[k]
+        xc = ac @ xc + bc[:, 0] * e
+        x1, x2 = a11 * x1 + a12 * x2 + b1 * u, a21 * x1 + a22 * x2 + b2 * u
+        out[k] = e
+    return out
