@@ -73,6 +73,15 @@ else()
       target_link_libraries(snapff_core_plain PUBLIC ${MATH_LIBRARY})
     endif()
     snapff_c_test(test_core_plain core/tests/test_core.c snapff_core_plain)
+    # SF_SINGLE_PRECISION (float, for single-precision FPUs such as the Cortex-M4F's) must
+    # keep compiling under the same warnings; its numbers are not held to the double tests.
+    add_library(snapff_core_single OBJECT
+      core/src/status.c core/src/filter.c core/src/plant.c core/src/loop.c core/src/plan.c
+      core/src/sampler.c core/src/feedforward.c)
+    target_include_directories(snapff_core_single PUBLIC core/include)
+    set_target_properties(snapff_core_single PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+    target_compile_definitions(snapff_core_single PRIVATE SF_SINGLE_PRECISION)
+    target_compile_options(snapff_core_single PRIVATE ${SNAPFF_C_WARNINGS} -ffp-contract=off -Wno-psabi)
   endif()
   if(SNAPFF_BENCH)
     foreach(bench bench_loop bench_plan)

@@ -10,4 +10,11 @@ static inline int sf__finite(sf_real v)
     return isfinite(v) ? 1 : 0;
 }
 
+/* floor in the core's precision */
+#ifdef SF_SINGLE_PRECISION
+#define sf__floor floorf
+#else
+#define sf__floor floor
+#endif
+
 #endif

@@ -63,7 +63,7 @@ void sf_loop_reset(sf_loop *loop)
 
 static inline sf_real quantise(sf_real v, sf_real q)
 {
-    return q * floor(v / q + (sf_real)0.5);
+    return q * sf__floor(v / q + (sf_real)0.5);
 }
 
 static inline sf_real saturate(sf_real u, sf_real lim)

@@ -344,17 +344,17 @@ sf_status sf_plan_scaled(const sf_plan *src, sf_real distance, sf_plan *dst)
     p = *src;
     p.distance = distance;
     for (i = 0; i < p.n_phases; ++i) {
-        p.p0[i] = (sf_real)(k * p.p0[i]);
-        p.v0[i] = (sf_real)(k * p.v0[i]);
-        p.a0[i] = (sf_real)(k * p.a0[i]);
-        p.j0[i] = (sf_real)(k * p.j0[i]);
-        p.s0[i] = (sf_real)(k * p.s0[i]);
+        p.p0[i] = (sf_real)(k * (double)p.p0[i]);
+        p.v0[i] = (sf_real)(k * (double)p.v0[i]);
+        p.a0[i] = (sf_real)(k * (double)p.a0[i]);
+        p.j0[i] = (sf_real)(k * (double)p.j0[i]);
+        p.s0[i] = (sf_real)(k * (double)p.s0[i]);
     }
-    p.final_position = (sf_real)(k * p.final_position);
-    p.peak_velocity = (sf_real)(fabs(k) * p.peak_velocity);
-    p.peak_acceleration = (sf_real)(fabs(k) * p.peak_acceleration);
-    if (p.order >= 3) p.peak_jerk = (sf_real)(fabs(k) * p.peak_jerk);
-    if (p.order == 4) p.peak_snap = (sf_real)(fabs(k) * p.peak_snap);
+    p.final_position = (sf_real)(k * (double)p.final_position);
+    p.peak_velocity = (sf_real)(fabs(k) * (double)p.peak_velocity);
+    p.peak_acceleration = (sf_real)(fabs(k) * (double)p.peak_acceleration);
+    if (p.order >= 3) p.peak_jerk = (sf_real)(fabs(k) * (double)p.peak_jerk);
+    if (p.order == 4) p.peak_snap = (sf_real)(fabs(k) * (double)p.peak_snap);
     *dst = p;
     return SF_OK;
 }
