@@ -23,13 +23,6 @@ set_target_properties(snapff_core PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED O
 # -ffp-contract=off: no fused multiply-add behind our back, so that the step, block and
 # batch paths stay bit-identical on every compiler and target.
 target_compile_options(snapff_core PRIVATE ${SNAPFF_C_WARNINGS} -O3 -ffp-contract=off)
-# The kernels use GNU vector types only inside static inline functions; GCC's note that
-# passing them by value between non-inlined functions would depend on -mavx is moot.
-include(CheckCCompilerFlag)
-check_c_compiler_flag(-Wno-psabi SNAPFF_HAVE_WNO_PSABI)
-if(SNAPFF_HAVE_WNO_PSABI)
-  target_compile_options(snapff_core PRIVATE -Wno-psabi)
-endif()
 if(SNAPFF_NATIVE)
   target_compile_options(snapff_core PRIVATE -march=native)
 endif()
@@ -61,6 +54,7 @@ else()
     snapff_c_test(test_core core/tests/test_core.c snapff_core)
     snapff_c_test(test_plan core/tests/test_plan.c snapff_core)
     snapff_c_test(test_feedforward core/tests/test_feedforward.c snapff_core)
+    snapff_c_test(example_embed_feedforward examples/c/embed_feedforward.c snapff_core)
     # The same tests on the plain-C kernels (what a compiler without GNU vectors gets).
     add_library(snapff_core_plain STATIC
       core/src/status.c core/src/filter.c core/src/plant.c core/src/loop.c core/src/plan.c
@@ -82,9 +76,6 @@ else()
     set_target_properties(snapff_core_single PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
     target_compile_definitions(snapff_core_single PRIVATE SF_SINGLE_PRECISION)
     target_compile_options(snapff_core_single PRIVATE ${SNAPFF_C_WARNINGS} -ffp-contract=off)
-    if(SNAPFF_HAVE_WNO_PSABI)
-      target_compile_options(snapff_core_single PRIVATE -Wno-psabi)
-    endif()
   endif()
   if(SNAPFF_BENCH)
     foreach(bench bench_loop bench_plan)

@@ -21,8 +21,9 @@
 #if defined(__GNUC__) && !defined(SF_NO_VECTOR_EXT)
 #define SF__VECTOR 1
 typedef sf_real sf__v4 __attribute__((vector_size(4 * sizeof(sf_real))));
-SF__INLINE sf__v4 sf__ld4(const sf_real *p) { sf__v4 v; memcpy(&v, p, sizeof v); return v; }
-SF__INLINE void sf__st4(sf_real *p, sf__v4 v) { memcpy(p, &v, sizeof v); }
+/* unaligned loads and stores of four reals (macros: no vector crosses a function call) */
+#define SF__LD4(v, p) memcpy(&(v), (p), sizeof(v))
+#define SF__ST4(p, v) memcpy((p), &(v), sizeof(v))
 #endif
 
 /* Advance states x1, x2 by one sample with input u; return the next output. `np` is the
@@ -34,10 +35,22 @@ SF__INLINE sf_real sf__plant_advance(const sf_plant *restrict p, sf_real *restri
 #ifdef SF__VECTOR
     sf__v4 acc = {0, 0, 0, 0};
     for (g = 0; g < np; g += 4) {
-        const sf__v4 v1 = sf__ld4(x1 + g), v2 = sf__ld4(x2 + g);
-        acc = acc + (sf__ld4(p->ca1 + g) * v1 + sf__ld4(p->ca2 + g) * v2);
-        sf__st4(x1 + g, (sf__ld4(p->a11 + g) * v1 + sf__ld4(p->a12 + g) * v2) + sf__ld4(p->b1 + g) * u);
-        sf__st4(x2 + g, (sf__ld4(p->a21 + g) * v1 + sf__ld4(p->a22 + g) * v2) + sf__ld4(p->b2 + g) * u);
+        sf__v4 v1, v2, ca1, ca2, a11, a12, a21, a22, b1, b2, n1, n2;
+        SF__LD4(v1, x1 + g);
+        SF__LD4(v2, x2 + g);
+        SF__LD4(ca1, p->ca1 + g);
+        SF__LD4(ca2, p->ca2 + g);
+        SF__LD4(a11, p->a11 + g);
+        SF__LD4(a12, p->a12 + g);
+        SF__LD4(a21, p->a21 + g);
+        SF__LD4(a22, p->a22 + g);
+        SF__LD4(b1, p->b1 + g);
+        SF__LD4(b2, p->b2 + g);
+        acc = acc + (ca1 * v1 + ca2 * v2);
+        n1 = (a11 * v1 + a12 * v2) + b1 * u;
+        n2 = (a21 * v1 + a22 * v2) + b2 * u;
+        SF__ST4(x1 + g, n1);
+        SF__ST4(x2 + g, n2);
     }
     return ((acc[0] + acc[1]) + (acc[2] + acc[3])) + p->cb * u;
 #else
