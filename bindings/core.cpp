@@ -32,9 +32,17 @@ using Out2 = nb::ndarray<double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
 
 namespace {
 
+// snapff.InputError and snapff.CoreError, handed over by the package at import.
+PyObject *input_error = PyExc_ValueError;
+PyObject *core_error = PyExc_RuntimeError;
+
+// The one mapping of core status codes to exceptions: the Python layer checks values
+// first, so a refusal by the core is a bug, raised as snapff.CoreError.
 void check(sf_status st, const char *what) {
-    if (st != SF_OK)
-        throw nb::value_error((std::string(what) + ": " + sf_status_str(st)).c_str());
+    if (st != SF_OK) {
+        PyErr_SetString(core_error, (std::string(what) + ": " + sf_status_str(st)).c_str());
+        throw nb::python_error();
+    }
 }
 
 void fill_plant(sf_plant_config &cfg, const double *rows, size_t nb) {
@@ -135,9 +143,6 @@ void sos_process(nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device
 
 // ---- planner -------------------------------------------------------------------------
 
-// snapff.InputError, handed over by the Python package at import (ValueError until then).
-PyObject *input_error = PyExc_ValueError;
-
 std::string num(double v) {
     char buf[40];
     std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -199,9 +204,11 @@ NB_MODULE(_core, m) {
     m.def("plant_process", &plant_process, nb::arg("blocks"), nb::arg("u"), nb::arg("y"));
     m.def("sos_process", &sos_process, nb::arg("sos"), nb::arg("x"), nb::arg("y"));
     m.def("status_str", [](int s) { return std::string(sf_status_str(static_cast<sf_status>(s))); });
-    m.def("_set_input_error", [](nb::handle t) {
-        input_error = t.ptr();
-        Py_INCREF(input_error);  // kept for the life of the process
+    m.def("_set_errors", [](nb::handle input, nb::handle core) {
+        input_error = input.ptr();
+        core_error = core.ptr();
+        Py_INCREF(input_error);  // both kept for the life of the process
+        Py_INCREF(core_error);
     });
 
     nb::class_<FF>(m, "FF", "The Fig. 8 feedforward filter (C core). Use snapff.SnapFeedforward.")

@@ -162,3 +162,16 @@ def test_simulate_against_extended_precision(axis, controller):
     ref = longdouble_error(axis.discretize(TS), controller, sig.reference, sig.force)
     peak = float(np.max(np.abs(ref)))
     assert float(np.max(np.abs(res.error - ref))) <= 1e-9 * peak    # measured: ~2e-10
+
+
+def test_core_refusals_are_core_errors():
+    # bypassing the Python checks, the core still refuses (and says so as a CoreError)
+    from snapff import _core
+
+    blocks = np.zeros((1, 1, 8))
+    blocks[0, 0, :4] = [1, TS, 0, 1]
+    blocks[0, 0, 4] = np.nan
+    sos = np.array([[[1.0, 0, 0, 0, 0]]])
+    r = np.zeros((1, 4))
+    with pytest.raises(snapff.CoreError, match="non-finite"):
+        _core.loop_run(blocks, sos, r, r, None, 0, 0.0, 1.0, None, None, None, None, None)

@@ -20,7 +20,7 @@ from . import _core
 from .setpoint import Profile, SampledProfile, Spectrum, plan, plan_axes
 from .simulate import SimulationResult, simulate, simulate_batch, zoh_position
 
-_core._set_input_error(InputError)
+_core._set_errors(InputError, CoreError)
 
 __version__ = "0.1.0"
 

@@ -336,17 +336,14 @@ def fit_frf(frf: FRF, band=None, *, method: str = "modal", max_modes: int = 8) -
         r = (phi @ coef - p) * weight
         return np.concatenate([r.real, r.imag])
 
-    def fit(freqs_hz, start=None):
+    def fit(freqs_hz):
         """Modes near freqs_hz (nonlinear: log w and damping each) plus the pseudo-mode."""
         theta0, lo, hi = [], [], []
-        for i, fr in enumerate(freqs_hz):
-            if start is not None and i < len(start) // 2 - 1:
-                theta0 += [start[2 * i], start[2 * i + 1]]
-            else:
-                theta0 += [math.log(2 * np.pi * fr), 0.02]
+        for fr in freqs_hz:
+            theta0 += [math.log(2 * np.pi * fr), 0.02]
             lo += [math.log(2 * np.pi * fr * 0.8), 1e-5]
             hi += [math.log(2 * np.pi * fr * 1.25), 0.5]
-        theta0 += list(start[-2:]) if start is not None else [math.log(whi * 1.5), 0.02]
+        theta0 += [math.log(whi * 1.5), 0.02]
         lo += [math.log(whi * 1.02), 0.0]
         hi += [math.log(whi * 50), 0.5]
         theta0 = np.clip(theta0, lo, hi)
