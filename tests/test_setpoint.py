@@ -95,6 +95,25 @@ def small_case(draw):
     return x, v, a, j, d, ts
 
 
+@st.composite
+def low_snap_case(draw):
+    """A snap bound far below j / ts: the snap phase could last 40 .. 400 samples."""
+    x, v, a, j, d, ts = draw(small_case())
+    return x, v, a, j, j / (ts * draw(st.floats(40, 400))), ts
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(low_snap_case())
+def test_low_snap_bound_grid_optimal_against_brute_force(case):
+    x, v, a, j, d, ts = case
+    p = snapff.plan(x, v, a, j, d, ts=ts)
+    bf = brute_force(4, x, v, a, j, d, ts)
+    if p.total_samples <= NMAX:
+        assert p.total_samples == bf
+    else:                      # then no profile of at most NMAX samples may exist either
+        assert bf is None
+
+
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(small_case(), st.sampled_from([2, 3, 4]))
 def test_grid_optimal_against_brute_force(case, order):

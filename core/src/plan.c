@@ -16,6 +16,7 @@
  * All lengths are held in doubles (exact integers below 2^53). */
 #include "snapff/plan.h"
 #include "internal.h"
+#include "plan_eval.h"
 
 #define TOL SF_PLAN_TOLERANCE
 #define MAX_SAMPLES 9007199254740992.0 /* 2^53 */
@@ -172,6 +173,76 @@ static void scan_last(search *s, double *pre, int npre, double lo, double hi)
     walk(s, pre, npre, S0, m - 1.0, lo, -1.0);
 }
 
+/* The upper end of the q2 scan: above it, no bound depends on q2 (cost only grows). */
+static double q2_top(const search *s, double q1)
+{
+    return dmax(q1, ceil_tol(dmax(s->X[1] / s->X[2], s->X[0] / (q1 * s->X[2]))));
+}
+
+/* All candidates with this q1 (4th order): an incumbent first if there is none, then q2. */
+static void scan_q1(search *s, double q1)
+{
+    double pre[2];
+    const double hi2 = q2_top(s, q1);
+    if (8.0 * q1 > s->best - 0.5) return; /* q2 >= q1, q3 >= 2 q1, q4 >= 4 q1 */
+    pre[0] = q1;
+    if (s->best == INF) {
+        pre[1] = hi2;
+        take(s, pre, 2, q1 + hi2, tail_product(s, pre, 2));
+    }
+    scan_last(s, pre, 2, q1, dmin(hi2, floor((s->best - 0.5) / 4.0) - q1));
+}
+
+/* G(q1) = min over real q2 in [q1, top] of the relaxation: convex in q2 (golden section).
+ * The estimate is at most a hair above the true minimum, far below the half sample the
+ * pruning allows, so it is a safe bound for integer totals. */
+static double relaxed_q1(const search *s, double q1)
+{
+    const double g = 0.6180339887498949;
+    double pre[2], a = q1, b = q2_top(s, q1), c, d, fc, fd;
+    int i;
+    pre[0] = q1;
+    c = b - g * (b - a);
+    d = a + g * (b - a);
+    pre[1] = c;
+    fc = prefix_bound(s, pre, 2);
+    pre[1] = d;
+    fd = prefix_bound(s, pre, 2);
+    for (i = 0; i < 80 && b - a > 1e-9 * b; ++i) {
+        if (fc <= fd) {
+            b = d; d = c; fd = fc;
+            c = b - g * (b - a);
+            pre[1] = c;
+            fc = prefix_bound(s, pre, 2);
+        } else {
+            a = c; c = d; fc = fd;
+            d = a + g * (b - a);
+            pre[1] = d;
+            fd = prefix_bound(s, pre, 2);
+        }
+    }
+    pre[1] = a;
+    fc = dmin(fc, prefix_bound(s, pre, 2)); /* the ends, where the minimum may sit */
+    pre[1] = b;
+    return dmin(dmin(fc, fd), prefix_bound(s, pre, 2));
+}
+
+/* Many q1 (a low snap bound): the relaxation minimised over q2 is convex in q1 (a partial
+ * minimum of a jointly convex problem), so find its minimum over integer q1 and walk out
+ * both ways while it can still beat the best; beyond, every q1 is worse. */
+static void scan_q1_convex(search *s, double hi1)
+{
+    double a = 1.0, b = hi1, m, q;
+    while (a < b) {
+        m = floor((a + b) / 2.0);
+        if (relaxed_q1(s, m + 1.0) >= relaxed_q1(s, m)) b = m; else a = m + 1.0;
+    }
+    m = a;
+    scan_q1(s, m);
+    for (q = m + 1.0; q <= hi1 && relaxed_q1(s, q) <= s->best - 0.5; q += 1.0) scan_q1(s, q);
+    for (q = m - 1.0; q >= 1.0 && relaxed_q1(s, q) <= s->best - 0.5; q -= 1.0) scan_q1(s, q);
+}
+
 static void solve(search *s)
 {
     double pre[2];
@@ -186,22 +257,14 @@ static void solve(search *s)
         scan_last(s, pre, 1, 1.0, hi);
     } else {
         const double hi1 = dmax(1.0, ceil_tol(s->X[0] / s->X[1]));
-        double q1;
-        for (q1 = hi1; q1 >= 1.0; q1 -= 1.0) {
-            /* q2 above max(X2/X3, X1/(q1 X3)) leaves its bounds slack */
-            const double hi2 = dmax(q1, ceil_tol(dmax(s->X[1] / s->X[2], s->X[0] / (q1 * s->X[2]))));
-            if (8.0 * q1 > s->best - 0.5) continue; /* q2 >= q1, q3 >= 2 q1, q4 >= 4 q1 */
-            pre[0] = q1;
-            if (s->best == INF) {
-                pre[1] = hi2;
-                take(s, pre, 2, q1 + hi2, tail_product(s, pre, 2));
-            }
-            scan_last(s, pre, 2, q1, dmin(hi2, floor((s->best - 0.5) / 4.0) - q1));
+        if (hi1 <= 32.0) {
+            double q1;
+            for (q1 = hi1; q1 >= 1.0; q1 -= 1.0) scan_q1(s, q1);
+        } else {
+            scan_q1_convex(s, hi1);
         }
     }
 }
-
-void sf_plan_eval_phase(const sf_plan *plan, int phase, int64_t k, sf_setpoint *out);
 
 static int bad_bound(sf_real v) { return !(v > 0) || !sf__finite(v); }
 

@@ -1,6 +1,5 @@
 #include "snapff/sampler.h"
-
-void sf_plan_eval_phase(const sf_plan *plan, int phase, int64_t k, sf_setpoint *out);
+#include "plan_eval.h"
 
 sf_status sf_sampler_init(sf_sampler *sampler, const sf_plan *plan, int64_t start)
 {

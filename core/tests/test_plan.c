@@ -121,6 +121,26 @@ static void test_grid_optimal_against_brute_force(void)
     }
 }
 
+static void test_low_snap_bound_against_brute_force(void)
+{
+    /* j / (d h) of 40 .. 400 samples: the planner's convex search over the snap phase */
+    int c;
+    for (c = 0; c < 300; ++c) {
+        const double h = 1e-3;
+        const double x = pow(10, uniform(-7, -4));
+        const double v = x / (h * uniform(3, 25)), a = v / (h * uniform(0.5, 10));
+        const double j = a / (h * uniform(0.3, 6)), d = j / (h * uniform(40, 400));
+        const double bound[4] = {v, a, j, d};
+        sf_plan p;
+        sf_plan_limits l = limits(x, v, a, j, d, h);
+        long bf;
+        if (sf_plan_compute(&p, &l) != SF_OK) { CHECK(0, "plan failed"); continue; }
+        bf = brute(4, x, bound, h, p.total_samples);
+        CHECK(bf == p.total_samples, "case %d: planner %ld, brute force %ld (x=%.17g v=%.17g a=%.17g "
+              "j=%.17g d=%.17g)", c, (long)p.total_samples, bf, x, v, a, j, d);
+    }
+}
+
 static void test_bounds_endpoint_sampler(void)
 {
     int c;
@@ -197,6 +217,7 @@ int main(void)
 {
     test_paper_counts();
     test_grid_optimal_against_brute_force();
+    test_low_snap_bound_against_brute_force();
     test_bounds_endpoint_sampler();
     test_errors_leave_plan();
     test_no_drift_far_out();
