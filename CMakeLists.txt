@@ -14,9 +14,9 @@ endif()
 set(SNAPFF_C_WARNINGS -Wall -Wextra -Wpedantic -Werror -Wconversion -Wdouble-promotion
     -Wshadow -Wstrict-prototypes)
 
-add_library(snapff_core STATIC
-  core/src/status.c core/src/filter.c core/src/plant.c core/src/loop.c core/src/plan.c
-  core/src/sampler.c core/src/feedforward.c)
+set(SNAPFF_CORE_SOURCES core/src/status.c core/src/filter.c core/src/plant.c core/src/loop.c
+  core/src/plan.c core/src/sampler.c core/src/feedforward.c)
+add_library(snapff_core STATIC ${SNAPFF_CORE_SOURCES})
 target_include_directories(snapff_core PUBLIC core/include)
 set_target_properties(snapff_core PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
   C_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
@@ -55,27 +55,23 @@ else()
     snapff_c_test(test_plan core/tests/test_plan.c snapff_core)
     snapff_c_test(test_feedforward core/tests/test_feedforward.c snapff_core)
     snapff_c_test(example_embed_feedforward examples/c/embed_feedforward.c snapff_core)
-    # The same tests on the plain-C kernels (what a compiler without GNU vectors gets).
-    add_library(snapff_core_plain STATIC
-      core/src/status.c core/src/filter.c core/src/plant.c core/src/loop.c core/src/plan.c
-  core/src/sampler.c core/src/feedforward.c)
-    target_include_directories(snapff_core_plain PUBLIC core/include)
-    set_target_properties(snapff_core_plain PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
-    target_compile_definitions(snapff_core_plain PRIVATE SF_NO_VECTOR_EXT)
-    target_compile_options(snapff_core_plain PRIVATE ${SNAPFF_C_WARNINGS} -O2 -ffp-contract=off)
-    if(MATH_LIBRARY)
-      target_link_libraries(snapff_core_plain PUBLIC ${MATH_LIBRARY})
-    endif()
+    # Variants of the core, under the same warnings: the plain-C kernels (what a compiler
+    # without GNU vectors gets; the C tests run on them too), and SF_SINGLE_PRECISION (float,
+    # for single-precision FPUs such as the Cortex-M4F's; compiled only, its numbers are not
+    # held to the double tests).
+    function(snapff_core_variant name kind definition)
+      add_library(${name} ${kind} ${SNAPFF_CORE_SOURCES})
+      target_include_directories(${name} PUBLIC core/include)
+      set_target_properties(${name} PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+      target_compile_definitions(${name} PRIVATE ${definition})
+      target_compile_options(${name} PRIVATE ${SNAPFF_C_WARNINGS} -O2 -ffp-contract=off)
+      if(MATH_LIBRARY)
+        target_link_libraries(${name} PUBLIC ${MATH_LIBRARY})
+      endif()
+    endfunction()
+    snapff_core_variant(snapff_core_plain STATIC SF_NO_VECTOR_EXT)
+    snapff_core_variant(snapff_core_single OBJECT SF_SINGLE_PRECISION)
     snapff_c_test(test_core_plain core/tests/test_core.c snapff_core_plain)
-    # SF_SINGLE_PRECISION (float, for single-precision FPUs such as the Cortex-M4F's) must
-    # keep compiling under the same warnings; its numbers are not held to the double tests.
-    add_library(snapff_core_single OBJECT
-      core/src/status.c core/src/filter.c core/src/plant.c core/src/loop.c core/src/plan.c
-      core/src/sampler.c core/src/feedforward.c)
-    target_include_directories(snapff_core_single PUBLIC core/include)
-    set_target_properties(snapff_core_single PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
-    target_compile_definitions(snapff_core_single PRIVATE SF_SINGLE_PRECISION)
-    target_compile_options(snapff_core_single PRIVATE ${SNAPFF_C_WARNINGS} -ffp-contract=off)
   endif()
   if(SNAPFF_BENCH)
     foreach(bench bench_loop bench_plan)

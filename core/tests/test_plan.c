@@ -97,17 +97,18 @@ static double uniform(double lo, double hi)
     return lo + (hi - lo) * (double)(rng >> 8) / 16777216.0;
 }
 
-static void test_grid_optimal_against_brute_force(void)
+/* Small random moves (totals of 8 .. ~70 samples, so the brute force stays cheap) for the
+ * orders order_lo .. 4, with the snap phase set to last snap_lo .. snap_hi samples at most. */
+static void sweep_against_brute_force(int cases, double snap_lo, double snap_hi, int order_lo)
 {
     int c, order;
-    for (c = 0; c < 300; ++c) {
-        /* small moves: totals of 8 .. ~60 samples, so the brute force stays cheap */
+    for (c = 0; c < cases; ++c) {
         const double h = 1e-3;
         const double x = pow(10, uniform(-7, -4));
         const double v = x / (h * uniform(3, 25)), a = v / (h * uniform(0.5, 10));
-        const double j = a / (h * uniform(0.3, 6)), d = j / (h * uniform(0.3, 4));
+        const double j = a / (h * uniform(0.3, 6)), d = j / (h * uniform(snap_lo, snap_hi));
         const double bound[4] = {v, a, j, d};
-        for (order = 2; order <= 4; ++order) {
+        for (order = order_lo; order <= 4; ++order) {
             sf_plan p;
             sf_plan_limits l = limits(x, v, a, order >= 3 ? j : (double)INFINITY,
                                       order == 4 ? d : (double)INFINITY, h);
@@ -121,24 +122,15 @@ static void test_grid_optimal_against_brute_force(void)
     }
 }
 
+static void test_grid_optimal_against_brute_force(void)
+{
+    sweep_against_brute_force(300, 0.3, 4, 2);
+}
+
 static void test_low_snap_bound_against_brute_force(void)
 {
     /* j / (d h) of 40 .. 400 samples: the planner's convex search over the snap phase */
-    int c;
-    for (c = 0; c < 300; ++c) {
-        const double h = 1e-3;
-        const double x = pow(10, uniform(-7, -4));
-        const double v = x / (h * uniform(3, 25)), a = v / (h * uniform(0.5, 10));
-        const double j = a / (h * uniform(0.3, 6)), d = j / (h * uniform(40, 400));
-        const double bound[4] = {v, a, j, d};
-        sf_plan p;
-        sf_plan_limits l = limits(x, v, a, j, d, h);
-        long bf;
-        if (sf_plan_compute(&p, &l) != SF_OK) { CHECK(0, "plan failed"); continue; }
-        bf = brute(4, x, bound, h, p.total_samples);
-        CHECK(bf == p.total_samples, "case %d: planner %ld, brute force %ld (x=%.17g v=%.17g a=%.17g "
-              "j=%.17g d=%.17g)", c, (long)p.total_samples, bf, x, v, a, j, d);
-    }
+    sweep_against_brute_force(300, 40, 400, 4);
 }
 
 static void test_bounds_endpoint_sampler(void)
