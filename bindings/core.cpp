@@ -1,12 +1,13 @@
 // Thin nanobind layer over the C core: arrays in, arrays out, no logic of its own.
-// Shapes and contiguity are checked here; values are checked by the core's _init
-// functions (and, with friendlier messages, by the Python layer before it calls in).
+// Shapes and contiguity are checked here (they are the binding's own business); values are
+// checked once per layer: by the core (its _init / _compute return a status) and by the
+// Python package, which checks before it calls in, or, on the planner's hot path, explains
+// a status the core returned.
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
 
 #include <cmath>
-#include <cstdio>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -32,8 +33,7 @@ using Out2 = nb::ndarray<double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
 
 namespace {
 
-// snapff.InputError and snapff.CoreError, handed over by the package at import.
-PyObject *input_error = PyExc_ValueError;
+// snapff.CoreError, handed over by the package at import.
 PyObject *core_error = PyExc_RuntimeError;
 
 // The one mapping of core status codes to exceptions: the Python layer checks values
@@ -143,44 +143,16 @@ void sos_process(nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device
 
 // ---- planner -------------------------------------------------------------------------
 
-std::string num(double v) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
-}
-
-[[noreturn]] void raise_input(const std::string &msg) {
-    PyErr_SetString(input_error, msg.c_str());
-    throw nb::python_error();
-}
-
-double positive(const char *name, double v, const char *unit) {
-    if (!(v > 0) || !std::isfinite(v))
-        raise_input(std::string(name) + " = " + num(v) + " is out of range: must be finite and > 0 [" +
-                    unit + "]");
-    return v;
-}
-
 struct Plan {
     sf_plan p;
 };
 
-void compute(Plan &self, double distance, double v_max, double a_max, std::optional<double> j_max,
-             std::optional<double> d_max, double ts) {
-    if (!std::isfinite(distance) || distance == 0)
-        raise_input("distance = " + num(distance) + " is out of range: must be finite and nonzero [m]");
-    sf_plan_limits lim;
-    lim.distance = distance;
-    lim.v_max = positive("v_max", v_max, "m/s");
-    lim.a_max = positive("a_max", a_max, "m/s^2");
-    lim.j_max = j_max ? positive("j_max", *j_max, "m/s^3") : INFINITY;
-    lim.d_max = d_max ? positive("d_max", *d_max, "m/s^4") : INFINITY;
-    lim.ts = positive("ts", ts, "s");
-    if (d_max && !j_max) raise_input("d_max = " + num(*d_max) + " needs j_max: a snap bound without a jerk bound");
-    sf_status st = sf_plan_compute(&self.p, &lim);
-    if (st != SF_OK)
-        raise_input("move too long: more than 2^53 samples (distance / (v_max ts) = " +
-                    num(std::fabs(distance) / (v_max * ts)) + ")");
+// No checks here: the core checks every limit and returns its status (0 = planned), which
+// the Python layer turns into a message naming the field.
+int compute(Plan &self, double distance, double v_max, double a_max, double j_max, double d_max,
+            double ts) {
+    const sf_plan_limits lim{distance, v_max, a_max, j_max, d_max, ts};
+    return static_cast<int>(sf_plan_compute(&self.p, &lim));
 }
 
 nb::object opt(double v) { return std::isfinite(v) ? nb::cast(v) : nb::none(); }
@@ -203,12 +175,9 @@ NB_MODULE(_core, m) {
           nb::arg("output").none(), nb::arg("open_loop_error").none());
     m.def("plant_process", &plant_process, nb::arg("blocks"), nb::arg("u"), nb::arg("y"));
     m.def("sos_process", &sos_process, nb::arg("sos"), nb::arg("x"), nb::arg("y"));
-    m.def("status_str", [](int s) { return std::string(sf_status_str(static_cast<sf_status>(s))); });
-    m.def("_set_errors", [](nb::handle input, nb::handle core) {
-        input_error = input.ptr();
+    m.def("set_core_error", [](nb::handle core) {
         core_error = core.ptr();
-        Py_INCREF(input_error);  // both kept for the life of the process
-        Py_INCREF(core_error);
+        Py_INCREF(core_error);  // kept for the life of the process
     });
 
     nb::class_<FF>(m, "FF", "The Fig. 8 feedforward filter (C core). Use snapff.SnapFeedforward.")
@@ -222,6 +191,7 @@ NB_MODULE(_core, m) {
              },
              nb::arg("mass"), nb::arg("snap_gain"), nb::arg("ts"), nb::arg("snap_source"),
              nb::arg("measurement_delay"), nb::arg("viscous"), nb::arg("coulomb"))
+        .def_prop_ro("lag", [](const FF &s) { return s.ff.lag; })
         .def("reset", [](FF &s) { sf_ff_reset(&s.ff); })
         .def("step",
              [](FF &s, double acc, double snap) {
@@ -230,7 +200,7 @@ NB_MODULE(_core, m) {
                  return nb::make_tuple(o.force, o.position, o.velocity);
              },
              nb::arg("acc"), nb::arg("snap") = 0.0)
-        .def("_process",
+        .def("process",
              [](FF &s, In1 acc, std::optional<In1> snap, Out1 force, Out1 position, Out1 velocity) {
                  const size_t n = acc.shape(0);
                  if ((snap && snap->shape(0) != n) || force.shape(0) != n || position.shape(0) != n ||
@@ -245,22 +215,13 @@ NB_MODULE(_core, m) {
     m.attr("FF_MAX_DELAY") = SF_FF_DELAY_LINE - 2;
 
     nb::class_<Plan>(m, "Plan", "A planned move (C core). Use snapff.plan(); see snapff.Profile.")
-        .def("__init__",
-             [](Plan *self, double distance, double v_max, double a_max, std::optional<double> j_max,
-                std::optional<double> d_max, double ts) {
-                 new (self) Plan();
-                 compute(*self, distance, v_max, a_max, j_max, d_max, ts);
-             },
-             nb::arg("distance"), nb::arg("v_max"), nb::arg("a_max"), nb::arg("j_max").none() = nb::none(),
-             nb::arg("d_max").none() = nb::none(), nb::kw_only(), nb::arg("ts"))
-        .def("compute", &compute, nb::arg("distance"), nb::arg("v_max"), nb::arg("a_max"),
-             nb::arg("j_max").none() = nb::none(), nb::arg("d_max").none() = nb::none(), nb::kw_only(),
-             nb::arg("ts"), "Plan again in place (no allocation): the hot-loop form of snapff.plan.")
+        .def(nb::init<>())
+        .def("compute", &compute, nb::arg("distance"), nb::arg("v_max"), nb::arg("a_max"), nb::arg("j_max"),
+             nb::arg("d_max"), nb::arg("ts"), "Plan in place; returns the core's status (0: planned).")
         .def_prop_ro("order", [](const Plan &s) { return s.p.order; })
         .def_prop_ro("ts", [](const Plan &s) { return s.p.ts; })
         .def_prop_ro("distance", [](const Plan &s) { return s.p.distance; })
         .def_prop_ro("total_samples", [](const Plan &s) { return s.p.total_samples; })
-        .def_prop_ro("total_time", [](const Plan &s) { return (double)s.p.total_samples * s.p.ts; })
         .def_prop_ro("phase_samples", [](const Plan &s) {
             nb::list l;
             for (int i = 0; i < s.p.n_phases; ++i) l.append(s.p.phase_samples[i]);
@@ -271,17 +232,18 @@ NB_MODULE(_core, m) {
         .def_prop_ro("peak_jerk", [](const Plan &s) { return opt(s.p.peak_jerk); })
         .def_prop_ro("peak_snap", [](const Plan &s) { return opt(s.p.peak_snap); })
         .def_prop_ro("final_position", [](const Plan &s) { return s.p.final_position; })
-        .def("_scaled_into", [](const Plan &s, double distance, Plan &out) {
-                 if (!std::isfinite(distance)) raise_input("distance = " + num(distance) + " is not finite [m]");
-                 sf_plan_scaled(&s.p, distance, &out.p);
-             }, nb::arg("distance"), nb::arg("out"))
-        .def("_setpoints",
+        .def("scaled_into",
+             [](const Plan &s, double distance, Plan &out) {
+                 return static_cast<int>(sf_plan_scaled(&s.p, distance, &out.p));
+             },
+             nb::arg("distance"), nb::arg("out"))
+        .def("sample_into",
              [](const Plan &s, int64_t start, Out1 pos, Out1 vel, Out1 acc, Out1 jerk, Out1 snap) {
                  const size_t n = pos.shape(0);
                  if (vel.shape(0) != n || acc.shape(0) != n || jerk.shape(0) != n || snap.shape(0) != n)
                      throw nb::value_error("arrays differ in length");
                  sf_sampler sm;
-                 sf_sampler_init(&sm, &s.p, start);
+                 check(sf_sampler_init(&sm, &s.p, start), "sampler");
                  nb::gil_scoped_release nogil;
                  sf_sampler_process(&sm, n, pos.data(), vel.data(), acc.data(), jerk.data(), snap.data());
              },

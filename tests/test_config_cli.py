@@ -21,8 +21,8 @@ def test_reference_axis_file_is_the_design_axis():
     assert [(m.freq_hz, m.damping, m.gain) for m in cfg.plant.modes] == [
         (600.0, 0.02, 1.0), (1100.0, 0.02, -1.0), (2500.0, 0.02, 1.0)]
     assert cfg.ts == 0.25e-3
-    assert cfg.feedback["crossover_hz"] == 80.0
-    assert cfg.setpoint["distance"] == 0.08
+    assert cfg.feedback.crossover_hz == 80.0
+    assert cfg.setpoint.distance == 0.08
 
 
 def _write(tmp_path, text):

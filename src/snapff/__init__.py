@@ -1,38 +1,43 @@
 """snapff: jerk-derivative (snap) feedforward for motion systems.
 
 Model an axis (:class:`ModalPlant`, eq. 1 of Boerlage, Tousain and Steinbuch), plan its
-setpoint (:func:`plan`), design PD feedback (:func:`pd_lowpass`) and simulate the 2DOF loop
+setpoint (:func:`plan`), design PD feedback (:func:`pd_lowpass`) and feedforward
+(:func:`snap_gain`, :func:`feedforward_signals`), and simulate the 2DOF loop
 (:func:`simulate`) with the per-sample work done in the C core that a motion controller
 embeds.
+
+Importing snapff loads numpy and the core only; scipy, python-control and matplotlib are
+imported by the functions that need them.
 """
 
-from .errors import (ConfigError, CoreError, InputError, ModelError, SnapffError,
-                     StabilityError)
+__version__ = "0.1.0"
+
+from . import _core
+from .errors import ConfigError, CoreError, InputError, ModelError, SnapffError, StabilityError
 from .analysis import (feedforward_frf, feedforward_inverse, ideal_feedforward, residual_dynamics,
                        residual_low_frequency)
+from .config import AxisConfig, load_axis
 from .feedback import Controller, Margins, loop_margins, pd_lowpass
+from .feedforward import (FeedforwardSignals, SnapFeedforward, feedforward_signals, inverse_expansion,
+                          predicted_open_loop_error, rigid_body_mass, snap_gain, zoh_position)
 from .frf import FRF, FrfFit, SnapffWarning, fit_frf, read_frf, write_frf
 from .inversion import dominant_mode, plant_zeros, truncated_inverse_force, zpetc_force
-from .feedforward import (FeedforwardSignals, SnapFeedforward, feedforward_signals, inverse_expansion, predicted_open_loop_error, rigid_body_mass,
-                          snap_gain)
 from .plant import DiscretePlant, ModalPlant, Mode, as_discrete
-from . import _core
 from .setpoint import Profile, SampledProfile, Spectrum, plan, plan_axes
-from .simulate import SimulationResult, simulate, simulate_batch, zoh_position
+from .simulate import SimulationResult, Summary, simulate, simulate_batch
 
-_core._set_errors(InputError, CoreError)
-
-__version__ = "0.1.0"
+_core.set_core_error(CoreError)
 
 __all__ = [
     "SnapffError", "InputError", "ConfigError", "ModelError", "StabilityError", "CoreError",
     "Mode", "ModalPlant", "DiscretePlant", "as_discrete",
     "Controller", "Margins", "pd_lowpass", "loop_margins",
-    "simulate", "simulate_batch", "SimulationResult", "zoh_position",
+    "simulate", "simulate_batch", "SimulationResult", "Summary",
     "plan", "plan_axes", "Profile", "SampledProfile", "Spectrum",
-    "snap_gain", "inverse_expansion", "rigid_body_mass", "predicted_open_loop_error", "SnapFeedforward",
-    "feedforward_signals", "FeedforwardSignals",
+    "snap_gain", "inverse_expansion", "rigid_body_mass", "predicted_open_loop_error",
+    "SnapFeedforward", "zoh_position", "feedforward_signals", "FeedforwardSignals",
     "FRF", "FrfFit", "SnapffWarning", "fit_frf", "read_frf", "write_frf",
     "dominant_mode", "plant_zeros", "truncated_inverse_force", "zpetc_force",
     "feedforward_frf", "ideal_feedforward", "residual_dynamics", "residual_low_frequency", "feedforward_inverse",
+    "AxisConfig", "load_axis",
 ]

@@ -12,15 +12,27 @@ import numpy as np
 from .errors import InputError
 from .feedforward import inverse_expansion
 from .inversion import truncated_inverse_frf
-from .plant import ModalPlant, _check_freqs
+from .lti import check_freqs
+from .plant import ModalPlant
 
 __all__ = ["feedforward_frf", "ideal_feedforward", "residual_dynamics", "residual_low_frequency",
            "feedforward_inverse"]
 
 
 def feedforward_frf(plant, freq_hz, kind: str, *, snap_gain=None, mass=None):
-    """F(j w) of a feedforward kind: "acceleration" m s^2, "snap" m s^2 + delta s^4, "trunc"."""
-    f = _check_freqs(freq_hz)
+    """F(j w) of a feedforward kind: "acceleration" m s^2, "snap" m s^2 + delta s^4, "trunc".
+
+    Parameters
+    ----------
+    plant : ModalPlant or continuous LTI
+        Force [N] to position [m].
+    freq_hz : array_like
+        Frequencies [Hz], > 0.
+    kind : {"acceleration", "snap", "trunc"}
+    snap_gain, mass : float, optional
+        Override delta [kg s^2] and m [kg] (default: the plant's, eq. 10).
+    """
+    f = check_freqs(freq_hz)
     s = 2j * np.pi * f
     m0, d0, _ = inverse_expansion(plant)
     m = m0 if mass is None else mass
@@ -36,16 +48,35 @@ def feedforward_frf(plant, freq_hz, kind: str, *, snap_gain=None, mass=None):
 
 def ideal_feedforward(plant, freq_hz):
     """F* = P^-1 / s^2 - m (eq. 8) [kg]: the additive term that would cancel e_o exactly.
-    At low frequency F* -> delta s^2 (eq. 9, Fig. 4)."""
-    f = _check_freqs(freq_hz)
+    At low frequency F* -> delta s^2 (eq. 9, Fig. 4).
+
+    Parameters
+    ----------
+    plant : ModalPlant or continuous LTI
+        Force [N] to position [m].
+    freq_hz : array_like
+        Frequencies [Hz], > 0.
+    """
+    f = check_freqs(freq_hz)
     s = 2j * np.pi * f
     m = inverse_expansion(plant)[0]
     return 1.0 / (plant.frf(f) * s * s) - m
 
 
 def residual_dynamics(plant, freq_hz, kind: str = "acceleration", **kwargs):
-    """e_o / r'' = (1 - P F) / s^2 [s^2] for a feedforward kind (Fig. 7)."""
-    f = _check_freqs(freq_hz)
+    """e_o / r'' = (1 - P F) / s^2 [s^2] for a feedforward kind (Fig. 7).
+
+    Parameters
+    ----------
+    plant : ModalPlant or continuous LTI
+        Force [N] to position [m].
+    freq_hz : array_like
+        Frequencies [Hz], > 0.
+    kind : {"acceleration", "snap", "trunc"}
+    **kwargs
+        ``snap_gain`` and ``mass`` as in :func:`feedforward_frf`.
+    """
+    f = check_freqs(freq_hz)
     s = 2j * np.pi * f
     if kind == "acceleration" and isinstance(plant, ModalPlant):
         # written modally: -sum k / (s^2 + 2 z w s + w^2), no cancellation of 1 - P m s^2
@@ -54,8 +85,7 @@ def residual_dynamics(plant, freq_hz, kind: str = "acceleration", **kwargs):
         # 1 - P F with F = m s^2 + delta s^4, P = 1/(m s^2) + G: = -(m s^2 (G - G0) + delta s^4 G)
         m, delta = plant.mass, inverse_expansion(plant)[1]
         g = sum(md.gain / (m * (s * s + 2 * md.damping * md.omega * s + md.omega ** 2)) for md in plant.modes)
-        g0 = sum(md.gain / (m * md.omega ** 2) for md in plant.modes)
-        return -(m * (g - g0) + delta * s * s * g)
+        return -(m * (g - plant.compliance) + delta * s * s * g)
     return (1 - plant.frf(f) * feedforward_frf(plant, f, kind, **kwargs)) / (s * s)
 
 
@@ -65,13 +95,21 @@ def residual_low_frequency(plant, kind: str = "acceleration", freq_hz: float = 1
     Acceleration feedforward: the constant -sum k / w^2 (eq. 6). Snap feedforward on a
     ModalPlant: -m G'(0) s with G'(0) = -sum 2 z k / (m w^3): a slope of +20 dB/decade set by
     the modal damping (undamped modes would give the next, s^2, term).
+
+    Parameters
+    ----------
+    plant : ModalPlant or continuous LTI
+        Force [N] to position [m].
+    kind : {"acceleration", "snap", "trunc"}
+    freq_hz : float
+        Where to evaluate [Hz].
     """
     s = 2j * np.pi * float(freq_hz)
     value = complex(residual_dynamics(plant, [freq_hz], kind)[0])
     out = {"freq_hz": float(freq_hz), "value": value, "db": float(20 * np.log10(abs(value)))}
     if isinstance(plant, ModalPlant):
         if kind == "acceleration":
-            out["leading_term"] = -sum(md.gain / md.omega ** 2 for md in plant.modes)
+            out["leading_term"] = -plant.mass * plant.compliance
             out["leading_power"] = 0
         elif kind == "snap":
             gp = -sum(2 * md.damping * md.gain / md.omega ** 3 for md in plant.modes)   # m G'(0)
@@ -82,5 +120,16 @@ def residual_low_frequency(plant, kind: str = "acceleration", freq_hz: float = 1
 
 
 def feedforward_inverse(plant, freq_hz, kind: str, **kwargs):
-    """1 / F(j w) [m/N]: the 'plant' each feedforward inverts exactly (Fig. 9)."""
+    """1 / F(j w) [m/N]: the 'plant' each feedforward inverts exactly (Fig. 9).
+
+    Parameters
+    ----------
+    plant : ModalPlant or continuous LTI
+        Force [N] to position [m].
+    freq_hz : array_like
+        Frequencies [Hz], > 0.
+    kind : {"acceleration", "snap", "trunc"}
+    **kwargs
+        ``snap_gain`` and ``mass`` as in :func:`feedforward_frf`.
+    """
     return 1.0 / feedforward_frf(plant, freq_hz, kind, **kwargs)

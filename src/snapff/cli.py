@@ -11,22 +11,32 @@ import json
 import os
 import sys
 import tempfile
+import warnings
 from pathlib import Path
 
 import numpy as np
 
+from . import __version__
+from .config import load_axis
 from .errors import SnapffError
+from .feedforward import SIGN_NOTE, SnapFeedforward, inverse_expansion
+from .frf import SnapffWarning, fit_frf, read_frf
+from .setpoint import plan
 
 __all__ = ["main"]
 
 
 class _UsageError(SnapffError):
-    pass
+    """A command line argparse refused; ``prog`` is the (sub)command it belongs to."""
+
+    def __init__(self, message: str, prog: str = "snapff"):
+        super().__init__(message)
+        self.prog = prog
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, exit 2, no usage dump
-        raise _UsageError(f"{self.prog}: {message}")
+        raise _UsageError(message, self.prog)
 
 
 def _atomic_write(path: str, write) -> None:
@@ -48,15 +58,6 @@ def _atomic_write(path: str, write) -> None:
         raise
 
 
-def _controller(cfg):
-    from .feedback import pd_lowpass
-
-    fb = cfg.feedback
-    return pd_lowpass(cfg.plant, fb["crossover_hz"], cfg.ts, lead_ratio=fb.get("lead_ratio", 3.0),
-                      lowpass_hz=fb.get("lowpass_hz"), lowpass_damping=fb.get("lowpass_damping", 0.5),
-                      delay=cfg.simulation.get("delay", 0), max_sensitivity_db=fb.get("max_sensitivity_db"))
-
-
 def _save_figure(fig, path: str, dpi: int) -> None:
     """Write a matplotlib figure whole or not at all; the format follows the file's suffix."""
     import matplotlib.pyplot as plt
@@ -65,48 +66,24 @@ def _save_figure(fig, path: str, dpi: int) -> None:
     plt.close(fig)
 
 
-def _simulate(args) -> int:
-    from .config import load_axis
-    from .feedforward import feedforward_signals
-    from .setpoint import plan
-    from .simulate import simulate
+def _write_csv(path: str, columns, header: str) -> None:
+    _atomic_write(path, lambda p: np.savetxt(p, np.column_stack(columns), delimiter=",", header=header,
+                                             comments="", fmt="%.17g"))
 
+
+def _simulate(args) -> int:
     cfg = load_axis(args.axis)
-    ctrl = _controller(cfg)
-    sp = cfg.setpoint
-    prof = plan(sp["distance"], sp["v_max"], sp["a_max"], sp["j_max"], sp.get("d_max"), ts=cfg.ts)
-    sim = cfg.simulation
-    # the reference is block I of the acceleration (Fig. 8), as the feedforward delays it
-    sig = feedforward_signals(prof, cfg.plant, cfg.feedforward, pre=sp.get("pre_samples", 100),
-                              post=sp.get("post_samples", 1000), snap_source=cfg.snap_source,
-                              measurement_delay=sim.get("delay", 0), snap_gain=cfg.snap_gain)
-    move = prof.sample(pre=sp.get("pre_samples", 100), post=sp.get("post_samples", 1000))
-    res = simulate(cfg.plant, ctrl, sig.reference, sig.force, delay=sim.get("delay", 0),
-                   noise_std=sim.get("noise_std", 0.0), seed=sim.get("seed"),
-                   quantization=sim.get("quantization"), force_limit=sim.get("force_limit"))
-    motion = sig.move
-    summary = {
-        "axis": cfg.name,
-        "samples": int(res.time.size),
-        "ts": cfg.ts,
-        "feedforward": cfg.feedforward,
-        "move_time": prof.total_time,
-        "move_samples": prof.total_samples,
-        "profile_order": prof.order,
-        "peak_servo_error": float(np.max(np.abs(res.error))),
-        "peak_servo_error_during_motion": float(np.max(np.abs(res.error[motion]))),
-        "peak_open_loop_error_during_motion": float(np.max(np.abs(res.open_loop_error[motion]))),
-        "rms_servo_error": float(np.sqrt(np.mean(res.error ** 2))),
-        "peak_force": float(np.max(np.abs(res.control))),
-        "controller": ctrl.margins.as_dict(),
-    }
+    run = cfg.run()
+    res, prof, ctrl = run.result, run.profile, run.controller
+    summary = {"axis": cfg.name, "samples": int(res.reference.size), "ts": cfg.ts,
+               "feedforward": cfg.feedforward.kind, "move_time": prof.total_time,
+               "move_samples": prof.total_samples, "profile_order": prof.order,
+               **run.summary().as_dict(), "controller": ctrl.margins.as_dict()}
     if args.csv:
-        cols = np.column_stack([res.time, res.reference, res.feedforward, res.error, res.measured_error,
-                                res.control, res.output, res.open_loop_error])
-        header = ("t [s],reference [m],feedforward [N],error [m],measured_error [m],control [N],"
-                  "output [m],open_loop_error [m]")
-        _atomic_write(args.csv, lambda p: np.savetxt(p, cols, delimiter=",", header=header, comments="",
-                                                     fmt="%.17g"))
+        _write_csv(args.csv, [res.time, res.reference, res.feedforward, res.error, res.measured_error, res.control,
+                              res.output, res.open_loop_error],
+                   "t [s],reference [m],feedforward [N],error [m],measured_error [m],control [N],"
+                   "output [m],open_loop_error [m]")
     if args.plot:
         import matplotlib
         matplotlib.use("Agg")
@@ -115,9 +92,9 @@ def _simulate(args) -> int:
         fig, ax = plt.subplots(figsize=(9, 4.5))
         res.plot(ax)
         ax2 = ax.twinx()
-        ax2.plot(res.time, move.acceleration, color="0.6", lw=0.8)
+        ax2.plot(res.time, run.signals.acceleration, color="0.6", lw=0.8)
         ax2.set_ylabel("reference acceleration [m/s²]", color="0.4")
-        ax.set_title(f"{cfg.name}: {cfg.feedforward} feedforward, PD at {ctrl.margins.crossover_hz:.0f} Hz")
+        ax.set_title(f"{cfg.name}: {cfg.feedforward.kind} feedforward, PD at {ctrl.margins.crossover_hz:.0f} Hz")
         fig.tight_layout()
         _save_figure(fig, args.plot, 120)
     if args.json:
@@ -126,7 +103,7 @@ def _simulate(args) -> int:
         c = summary["controller"]
         print(f"axis {cfg.name}: {summary['samples']} samples at ts = {cfg.ts * 1e3:g} ms, "
               f"order-{prof.order} move of {prof.total_samples} samples ({prof.total_time * 1e3:.2f} ms), "
-              f"{cfg.feedforward} feedforward")
+              f"{cfg.feedforward.kind} feedforward")
         print(f"  feedback: crossover {c['crossover_hz']:.2f} Hz, sensitivity peak {c['sensitivity_peak_db']:.2f} dB, "
               f"phase margin {c['phase_margin_deg']:.1f} deg, gain margin {c['gain_margin_db']:.1f} dB")
         print(f"  peak open-loop error during motion {summary['peak_open_loop_error_during_motion'] * 1e9:.1f} nm")
@@ -136,15 +113,11 @@ def _simulate(args) -> int:
 
 
 def _plan(args) -> int:
-    from .setpoint import plan
-
     prof = plan(args.distance, args.v_max, args.a_max, args.j_max, args.d_max, ts=args.ts)
     if args.csv:
         s = prof.sample(pre=args.pre, post=args.post)
-        cols = np.column_stack([s.time, s.position, s.velocity, s.acceleration, s.jerk, s.snap])
-        header = "t [s],pos [m],vel [m/s],acc [m/s^2],jerk [m/s^3],snap [m/s^4]"
-        _atomic_write(args.csv, lambda p: np.savetxt(p, cols, delimiter=",", header=header, comments="",
-                                                     fmt="%.17g"))
+        _write_csv(args.csv, [s.time, s.position, s.velocity, s.acceleration, s.jerk, s.snap],
+                   "t [s],pos [m],vel [m/s],acc [m/s^2],jerk [m/s^3],snap [m/s^4]")
     if args.plot:
         import matplotlib
         matplotlib.use("Agg")
@@ -165,16 +138,14 @@ def _plan(args) -> int:
 
 
 def _design(args) -> int:
-    from .config import load_axis
-    from .feedforward import SIGN_NOTE, inverse_expansion
-
     cfg = load_axis(args.axis)
-    ctrl = _controller(cfg)
+    ctrl = cfg.controller()
     m, delta, _ = inverse_expansion(cfg.plant)
-    delta = delta if cfg.snap_gain is None else cfg.snap_gain
-    a_max = cfg.setpoint["a_max"]
-    lag = 1 if cfg.snap_source == "difference" else 0
-    d = cfg.simulation.get("delay", 0)
+    ff = cfg.feedforward
+    delta = delta if ff.snap_gain is None else ff.snap_gain
+    a_max = cfg.setpoint.a_max
+    d = cfg.simulation.delay
+    lag = SnapFeedforward(m, delta, cfg.ts, snap_source=ff.snap_source, measurement_delay=d).lag
     mg = ctrl.margins
     out = {
         "axis": cfg.name,
@@ -186,7 +157,7 @@ def _design(args) -> int:
         "phase_margin_deg": mg.phase_margin_deg,
         "gain_margin_db": mg.gain_margin_db,
         "modulus_margin": mg.modulus_margin,
-        "snap_source": cfg.snap_source,
+        "snap_source": ff.snap_source,
         "delays_samples": {"snap_path": 0, "acceleration_path": lag, "position_path": lag + d,
                            "measurement": d},
         "sign_convention": "e = r - y; f = mass * a + snap_gain * snap; " + SIGN_NOTE,
@@ -201,17 +172,13 @@ def _design(args) -> int:
               f"phase margin {mg.phase_margin_deg:.1f} deg, gain margin {mg.gain_margin_db:.1f} dB")
         dl = out["delays_samples"]
         print(f"  Fig. 8 delays [samples]: position {dl['position_path']}, acceleration {dl['acceleration_path']}, "
-              f"snap {dl['snap_path']} (snap from {cfg.snap_source}; measurement delay {d})")
+              f"snap {dl['snap_path']} (snap from {ff.snap_source}; measurement delay {d})")
         if delta < 0:
             print("  note: " + SIGN_NOTE)
     return 0
 
 
 def _frf_fit(args) -> int:
-    import warnings
-
-    from .frf import SnapffWarning, fit_frf, read_frf
-
     frf = read_frf(args.frf)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", SnapffWarning)  # reported as notes below
@@ -233,6 +200,7 @@ def _frf_fit(args) -> int:
 
 def _build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="snapff", description="Jerk-derivative (snap) feedforward toolkit for motion systems.")
+    p.add_argument("--version", action="version", version=f"snapff {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     s = sub.add_parser("simulate", help="closed-loop simulation of an axis file (TOML)")
     s.add_argument("axis", help="axis file, e.g. examples/xy_table.toml")
@@ -271,7 +239,7 @@ def main(argv=None) -> int:
         args = _build_parser().parse_args(argv)
         return args.run(args)
     except SnapffError as exc:
-        print(f"snapff: error: {exc}".replace("snapff: error: snapff", "snapff"), file=sys.stderr)
+        print(f"{getattr(exc, 'prog', 'snapff')}: error: {exc}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # pragma: no cover
         return 1

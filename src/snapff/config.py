@@ -1,65 +1,327 @@
-"""Axis configuration files (TOML): the plant, sample time, feedback, setpoint, simulation.
+"""Axis files (TOML): the plant, sample time, feedback, setpoint, feedforward and simulation.
 
-The loader is strict: an unknown key, a missing one or a value out of range is a
-:class:`ConfigError` that names the file, the key and the allowed range.
+Each section is a frozen dataclass that owns its defaults and checks its values, so that the
+file, Python callers and the CLI agree on both. The loader is strict: an unknown key, a
+missing one or a value out of range is a :class:`ConfigError` that names the file, the key
+(with its section) and the allowed range. :meth:`AxisConfig.run` is the whole job: plan the
+move, design the feedback, make the feedforward and simulate the loop.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import ConfigError, InputError, check_int, check_real
+from .feedback import Controller, pd_lowpass
+from .feedforward import KINDS, SNAP_SOURCES, FeedforwardSignals, feedforward_signals
 from .plant import ModalPlant, Mode
+from .setpoint import Profile, plan
+from .simulate import SimulationResult, Summary, simulate
 
-__all__ = ["AxisConfig", "load_axis"]
+__all__ = ["AxisConfig", "FeedbackSpec", "SetpointSpec", "FeedforwardSpec", "SimulationSpec", "AxisRun",
+           "load_axis"]
 
-# section -> key -> (required, kind, lower bound, bound open?, unit); kinds: real, int, str, modes
-_POS, _NONNEG = (0, True), (0, False)
-_SCHEMA = {
-    "": {"name": (False, "str", None, ""), "ts": (True, "real", _POS, "s")},
-    "plant": {"mass": (True, "real", _POS, "kg"), "modes": (False, "modes", None, "")},
-    "feedback": {"crossover_hz": (True, "real", _POS, "Hz"), "lead_ratio": (False, "real", (1, True), ""),
-                 "lowpass_hz": (False, "real", _POS, "Hz"), "lowpass_damping": (False, "real", _POS, ""),
-                 "max_sensitivity_db": (False, "real", _POS, "dB")},
-    "setpoint": {"distance": (True, "real", None, "m"), "v_max": (True, "real", _POS, "m/s"),
-                 "a_max": (True, "real", _POS, "m/s^2"), "j_max": (True, "real", _POS, "m/s^3"),
-                 "d_max": (False, "real", _POS, "m/s^4"), "pre_samples": (False, "int", (1, False), "samples"),
-                 "post_samples": (False, "int", _NONNEG, "samples")},
-    "feedforward": {"kind": (False, "str", None, ""), "snap_source": (False, "str", None, ""),
-                    "snap_gain": (False, "real", None, "kg s^2")},
-    "simulation": {"delay": (False, "int", _NONNEG, "samples"), "noise_std": (False, "real", _NONNEG, "m"),
-                   "seed": (False, "int", _NONNEG, ""), "quantization": (False, "real", _NONNEG, "m"),
-                   "force_limit": (False, "real", _POS, "N")},
-}
-_MODE_KEYS = ("freq_hz", "damping", "gain")
-FEEDFORWARD_KINDS = ("none", "acceleration", "snap", "trunc", "zpetc")
-SNAP_SOURCES = ("difference", "exact")
+
+def _real(obj, name, section, **kw):
+    """Check field ``name`` of a spec in place (frozen: through object.__setattr__)."""
+    value = getattr(obj, name)
+    if value is None:
+        return
+    label = f"{section}.{name}" if section else name
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputError(f"{label} = {value!r} is not a number")
+    object.__setattr__(obj, name, check_real(label, value, **kw))
+
+
+def _int(obj, name, section, **kw):
+    value = getattr(obj, name)
+    if value is not None:
+        object.__setattr__(obj, name, check_int(f"{section}.{name}", value, **kw))
+
+
+def _choice(obj, name, section, allowed):
+    value = getattr(obj, name)
+    if value not in allowed:
+        raise InputError(f"{section}.{name} = {value!r} is not one of {', '.join(allowed)}")
+
+
+@dataclass(frozen=True)
+class FeedbackSpec:
+    """[feedback]: the PD with lead and low-pass of :func:`snapff.pd_lowpass`.
+
+    Parameters
+    ----------
+    crossover_hz : float
+        0 dB crossover [Hz], > 0.
+    lead_ratio : float
+        Lead zero at crossover / ratio, pole at crossover * ratio (> 1).
+    lowpass_hz : float, optional
+        Low-pass corner [Hz] (default 5 x crossover).
+    lowpass_damping : float
+        Low-pass damping, > 0.
+    max_sensitivity_db : float, optional
+        Refuse a design whose sensitivity peak exceeds this [dB].
+    """
+
+    crossover_hz: float
+    lead_ratio: float = 3.0
+    lowpass_hz: float | None = None
+    lowpass_damping: float = 0.5
+    max_sensitivity_db: float | None = None
+
+    def __post_init__(self):
+        _real(self, "crossover_hz", "feedback", lo=0, lo_open=True, unit="Hz")
+        _real(self, "lead_ratio", "feedback", lo=1, lo_open=True)
+        _real(self, "lowpass_hz", "feedback", lo=0, lo_open=True, unit="Hz")
+        _real(self, "lowpass_damping", "feedback", lo=0, lo_open=True)
+        _real(self, "max_sensitivity_db", "feedback", lo=0, lo_open=True, unit="dB")
+
+    def controller(self, plant, ts: float, delay: int = 0) -> Controller:
+        """The designed controller for ``plant`` at sample time ``ts``.
+
+        Parameters
+        ----------
+        plant : ModalPlant or LTI
+            The axis.
+        ts : float
+            Sample time [s].
+        delay : int
+            Measurement delay [samples], included in the margins.
+        """
+        return pd_lowpass(plant, self.crossover_hz, ts, lead_ratio=self.lead_ratio, lowpass_hz=self.lowpass_hz,
+                          lowpass_damping=self.lowpass_damping, delay=delay,
+                          max_sensitivity_db=self.max_sensitivity_db)
+
+
+@dataclass(frozen=True)
+class SetpointSpec:
+    """[setpoint]: the point-to-point move of :func:`snapff.plan`, with rest around it.
+
+    Parameters
+    ----------
+    distance : float
+        Signed move [m], nonzero.
+    v_max, a_max, j_max : float
+        Bounds [m/s], [m/s^2], [m/s^3], > 0.
+    d_max : float, optional
+        Snap bound [m/s^4] (omitted: a 3rd-order profile).
+    pre_samples, post_samples : int
+        Rest before (>= 1, for the differences of Fig. 8) and after the move [samples].
+    """
+
+    distance: float
+    v_max: float
+    a_max: float
+    j_max: float
+    d_max: float | None = None
+    pre_samples: int = 100
+    post_samples: int = 1000
+
+    def __post_init__(self):
+        _real(self, "distance", "setpoint", unit="m")
+        if self.distance == 0:
+            raise InputError("setpoint.distance = 0 is out of range: must be finite and nonzero [m]")
+        for name, unit in (("v_max", "m/s"), ("a_max", "m/s^2"), ("j_max", "m/s^3"), ("d_max", "m/s^4")):
+            _real(self, name, "setpoint", lo=0, lo_open=True, unit=unit)
+        _int(self, "pre_samples", "setpoint", lo=1, unit="samples")
+        _int(self, "post_samples", "setpoint", lo=0, unit="samples")
+
+    def profile(self, ts: float) -> Profile:
+        """The planned move at sample time ``ts`` [s].
+
+        Parameters
+        ----------
+        ts : float
+            Sample time [s].
+        """
+        return plan(self.distance, self.v_max, self.a_max, self.j_max, self.d_max, ts=ts)
+
+
+@dataclass(frozen=True)
+class FeedforwardSpec:
+    """[feedforward]: which feedforward, and where its snap comes from.
+
+    Parameters
+    ----------
+    kind : str
+        One of ``snapff.feedforward.KINDS``.
+    snap_source : str
+        "difference" (Fig. 8's backward differences) or "exact" (the planner's snap).
+    snap_gain : float, optional
+        delta [kg s^2] to use instead of eq. 10's (e.g. a tuned or measured value).
+    """
+
+    kind: str = "acceleration"
+    snap_source: str = "difference"
+    snap_gain: float | None = None
+
+    def __post_init__(self):
+        _choice(self, "kind", "feedforward", KINDS)
+        _choice(self, "snap_source", "feedforward", SNAP_SOURCES)
+        _real(self, "snap_gain", "feedforward", unit="kg s^2")
+
+
+@dataclass(frozen=True)
+class SimulationSpec:
+    """[simulation]: sensor and actuator effects of :func:`snapff.simulate`.
+
+    Parameters
+    ----------
+    delay : int
+        Measurement delay [samples].
+    noise_std : float
+        White sensor noise [m], >= 0.
+    seed : int, optional
+        Seed of the noise.
+    quantization : float, optional
+        Encoder resolution [m].
+    force_limit : float, optional
+        Actuator saturation [N] (inf: none).
+    """
+
+    delay: int = 0
+    noise_std: float = 0.0
+    seed: int | None = None
+    quantization: float | None = None
+    force_limit: float | None = None
+
+    def __post_init__(self):
+        _int(self, "delay", "simulation", lo=0, unit="samples")
+        _real(self, "noise_std", "simulation", lo=0, unit="m")
+        _int(self, "seed", "simulation", lo=0)
+        _real(self, "quantization", "simulation", lo=0, unit="m")
+        _real(self, "force_limit", "simulation", lo=0, lo_open=True, unit="N", allow_inf=True)
+
+    def options(self) -> dict:
+        """The keyword arguments of :func:`snapff.simulate`."""
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True, eq=False)
+class AxisRun:
+    """One simulated move of an axis file: what went in and what came out.
+
+    Attributes
+    ----------
+    config : AxisConfig
+    profile : Profile
+    controller : Controller
+    signals : FeedforwardSignals
+    result : SimulationResult
+    """
+
+    config: "AxisConfig"
+    profile: Profile
+    controller: Controller
+    signals: FeedforwardSignals
+    result: SimulationResult
+
+    def summary(self) -> Summary:
+        """:meth:`SimulationResult.summary` over the move's samples."""
+        return self.result.summary(self.signals.move)
 
 
 @dataclass(frozen=True)
 class AxisConfig:
-    """A loaded axis file; see ``examples/xy_table.toml`` for every key with its unit."""
+    """A loaded axis file; see ``examples/xy_table.toml`` for every key with its unit.
+
+    Parameters
+    ----------
+    plant : ModalPlant
+    ts : float
+        Sample time [s].
+    feedback : FeedbackSpec
+    setpoint : SetpointSpec
+    feedforward : FeedforwardSpec
+    simulation : SimulationSpec
+    name : str
+    path : str
+        The file it came from ("" when built in Python).
+    """
 
     plant: ModalPlant
     ts: float
-    feedback: dict
-    setpoint: dict
-    feedforward: str = "acceleration"
-    simulation: dict = field(default_factory=dict)
-    snap_source: str = "difference"
-    snap_gain: float | None = None
+    feedback: FeedbackSpec
+    setpoint: SetpointSpec
+    feedforward: FeedforwardSpec = FeedforwardSpec()
+    simulation: SimulationSpec = SimulationSpec()
     name: str = ""
     path: str = ""
 
+    def __post_init__(self):
+        _real(self, "ts", "", lo=0, lo_open=True, unit="s")
 
-def _err(path, key, msg):
-    return ConfigError(f"{path}: {key}: {msg}" if key else f"{path}: {msg}")
+    def controller(self) -> Controller:
+        """The [feedback] design on this plant, with the simulation's measurement delay."""
+        return self.feedback.controller(self.plant, self.ts, self.simulation.delay)
+
+    def run(self, kind: str | None = None) -> AxisRun:
+        """Plan, design, make the feedforward and simulate: the job of ``snapff simulate``.
+
+        Parameters
+        ----------
+        kind : str, optional
+            The feedforward kind to use instead of the file's.
+        """
+        ff = self.feedforward if kind is None else dataclasses.replace(self.feedforward, kind=kind)
+        ctrl = self.controller()
+        prof = self.setpoint.profile(self.ts)
+        sig = feedforward_signals(prof, self.plant, ff.kind, pre=self.setpoint.pre_samples,
+                                  post=self.setpoint.post_samples, snap_source=ff.snap_source,
+                                  measurement_delay=self.simulation.delay, snap_gain=ff.snap_gain)
+        res = simulate(self.plant, ctrl, sig.reference, sig.force, **self.simulation.options())
+        return AxisRun(self, prof, ctrl, sig, res)
+
+
+_SECTIONS = {"feedback": FeedbackSpec, "setpoint": SetpointSpec, "feedforward": FeedforwardSpec,
+             "simulation": SimulationSpec}
+_MODE_KEYS = ("freq_hz", "damping", "gain")
+
+
+def _keys(cls) -> tuple:
+    return tuple(f.name for f in dataclasses.fields(cls))
+
+
+def _required(cls) -> tuple:
+    return tuple(f.name for f in dataclasses.fields(cls)
+                 if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING)
+
+
+def _table(path, section, table, allowed, required=()):
+    for key in table:
+        if key not in allowed:
+            raise ConfigError(f"{path}: {section}.{key}: unknown key (allowed: {', '.join(allowed)})")
+    for key in required:
+        if key not in table:
+            raise ConfigError(f"{path}: {section}.{key}: missing (required)")
+
+
+def _modes(path, value):
+    where = "plant.modes"
+    if not isinstance(value, list):
+        raise ConfigError(f"{path}: {where} must be an array of tables {{freq_hz, damping, gain}}")
+    modes = []
+    for i, m in enumerate(value):
+        if not isinstance(m, dict):
+            raise ConfigError(f"{path}: {where}[{i}] must be a table {{freq_hz, damping, gain}}")
+        _table(path, f"{where}[{i}]", m, _MODE_KEYS, _MODE_KEYS[:2])
+        try:
+            modes.append(Mode(m["freq_hz"], m["damping"], m.get("gain", 1.0)))
+        except InputError as exc:
+            raise ConfigError(f"{path}: {where}[{i}].{exc}") from None
+    return tuple(modes)
 
 
 def load_axis(path) -> AxisConfig:
     """Read and check an axis TOML file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
 
     Raises
     ------
@@ -76,79 +338,41 @@ def load_axis(path) -> AxisConfig:
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{p}: not valid TOML: {exc}") from None
 
-    values: dict = {}
-    for key, val in data.items():
-        if isinstance(val, dict):
-            if key not in _SCHEMA or key == "":
-                raise _err(p, key, f"unknown section [{key}] (allowed: "
-                           + ", ".join(s for s in _SCHEMA if s) + ")")
-            continue
-        if key not in _SCHEMA[""]:
-            raise _err(p, key, "unknown key (allowed at top level: " + ", ".join(_SCHEMA[""]) + ")")
-    for section, keys in _SCHEMA.items():
-        table = data if section == "" else data.get(section, {})
-        if section and section not in data and any(spec[0] for spec in keys.values()):
-            raise _err(p, "", f"missing section [{section}]")
-        out = {}
-        for key, val in table.items():
-            full = f"{section}.{key}" if section else key
-            if section == "" and isinstance(val, dict):
-                continue
-            if key not in keys:
-                raise _err(p, full, "unknown key (allowed: " + ", ".join(keys) + ")")
-            out[key] = _value(p, full, keys[key], val)
-        for key, (req, *_) in keys.items():
-            if req and key not in out:
-                raise _err(p, f"{section}.{key}" if section else key, "missing (required)")
-        values[section] = out
-
-    plant = ModalPlant(values["plant"]["mass"], values["plant"].get("modes", ()))
-    ts = values[""]["ts"]
-    kind = values["feedforward"].get("kind", "acceleration")
-    if kind not in FEEDFORWARD_KINDS:
-        raise _err(p, "feedforward.kind", f"{kind!r} is not one of {', '.join(FEEDFORWARD_KINDS)}")
-    source = values["feedforward"].get("snap_source", "difference")
-    if source not in SNAP_SOURCES:
-        raise _err(p, "feedforward.snap_source", f"{source!r} is not one of {', '.join(SNAP_SOURCES)}")
-    return AxisConfig(plant=plant, ts=ts, feedback=values["feedback"], setpoint=values["setpoint"],
-                      feedforward=kind, simulation=values["simulation"],
-                      name=values[""].get("name", p.stem), path=str(p), snap_source=source,
-                      snap_gain=values["feedforward"].get("snap_gain"))
-
-
-def _value(p, full, spec, val):
-    _, kind, bound, unit = spec[0], spec[1], spec[2], spec[3] if len(spec) > 3 else ""
-    lo, lo_open = bound if bound else (None, False)
+    top = {k: v for k, v in data.items() if not isinstance(v, dict)}
+    sections = {k: v for k, v in data.items() if isinstance(v, dict)}
+    for key in top:
+        if key not in ("name", "ts"):
+            raise ConfigError(f"{p}: {key}: unknown key (allowed at top level: name, ts)")
+    for key in sections:
+        if key != "plant" and key not in _SECTIONS:
+            raise ConfigError(f"{p}: {key}: unknown section [{key}] (allowed: plant, "
+                              + ", ".join(_SECTIONS) + ")")
+    for key in ("plant", "feedback", "setpoint"):
+        if key not in sections:
+            raise ConfigError(f"{p}: missing section [{key}]")
+    if "ts" not in top:
+        raise ConfigError(f"{p}: ts: missing (required)")
+    name = top.get("name", p.stem)
+    if not isinstance(name, str):
+        raise ConfigError(f"{p}: name = {name!r} is not a string")
     try:
-        if kind == "real":
-            if isinstance(val, bool) or not isinstance(val, (int, float)):
-                raise InputError(f"{full} = {val!r} is not a number")
-            return check_real(full, val, lo=lo, lo_open=lo_open, unit=unit, allow_inf=full == "simulation.force_limit")
-        if kind == "int":
-            return check_int(full, val, lo=lo, unit=unit)
-        if kind == "str":
-            if not isinstance(val, str):
-                raise InputError(f"{full} = {val!r} is not a string")
-            return val
-        if kind == "modes":
-            if not isinstance(val, list):
-                raise InputError(f"{full} must be an array of tables {{freq_hz, damping, gain}}")
-            modes = []
-            for i, m in enumerate(val):
-                where = f"{full}[{i}]"
-                if not isinstance(m, dict):
-                    raise InputError(f"{where} must be a table {{freq_hz, damping, gain}}")
-                for k in m:
-                    if k not in _MODE_KEYS:
-                        raise InputError(f"{where}.{k}: unknown key (allowed: " + ", ".join(_MODE_KEYS) + ")")
-                for k in _MODE_KEYS[:2]:
-                    if k not in m:
-                        raise InputError(f"{where}.{k}: missing (required)")
-                try:
-                    modes.append(Mode(m["freq_hz"], m["damping"], m.get("gain", 1.0)))
-                except InputError as exc:
-                    raise InputError(f"{where}.{exc}") from None
-            return tuple(modes)
+        plant_table = sections["plant"]
+        _table(p, "plant", plant_table, ("mass", "modes"), ("mass",))
+        modes = _modes(p, plant_table.get("modes", []))
+        mass = plant_table["mass"]
+        if isinstance(mass, bool) or not isinstance(mass, (int, float)):
+            raise InputError(f"plant.mass = {mass!r} is not a number")
+        try:
+            plant = ModalPlant(mass, modes)
+        except InputError as exc:
+            raise InputError(f"plant.{exc}") from None
+        specs = {}
+        for key, cls in _SECTIONS.items():
+            table = sections.get(key, {})
+            _table(p, key, table, _keys(cls), _required(cls))
+            specs[key] = cls(**table)
+        return AxisConfig(plant=plant, ts=top["ts"], name=name, path=str(p), **specs)
     except InputError as exc:
+        if isinstance(exc, ConfigError):
+            raise
         raise ConfigError(f"{p}: {exc}") from None
-    raise AssertionError(kind)  # pragma: no cover

@@ -105,7 +105,20 @@ def check_signal(name: str, value, *, length: int | None = None, unit: str = "")
                          f"(the length of the reference)")
     if a.shape[0] == 0:
         raise InputError(f"{name} is empty; expected at least one sample")
-    if not np.all(np.isfinite(a)):
-        i = int(np.flatnonzero(~np.isfinite(a))[0])
-        raise InputError(f"{name}[{i}] = {a[i]!r} is not finite{_unit(unit)}")
+    check_finite(name, a, unit)
     return a
+
+
+def check_finite(name: str, a: np.ndarray, unit: str = "") -> None:
+    """Raise :class:`InputError` naming the first non-finite entry of the float array ``a``.
+
+    One pass without a temporary: a sum is finite only if every term is (an inf or NaN
+    makes it inf or NaN); only when it is not (or it overflowed) is the array searched.
+    """
+    if math.isfinite(np.add.reduce(a, axis=None)):
+        return
+    bad = ~np.isfinite(a)
+    if bad.any():
+        i = tuple(int(j) for j in np.argwhere(bad)[0])
+        where = ", ".join(map(str, i))
+        raise InputError(f"{name}[{where}] = {float(a[i])!r} is not finite{_unit(unit)}")

@@ -10,9 +10,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.optimize
 
 from .errors import InputError, StabilityError, check_int, check_real
+from .lti import state_space
 from .plant import DiscretePlant, as_discrete
 
 __all__ = ["Controller", "Margins", "pd_lowpass", "loop_margins"]
@@ -90,13 +90,25 @@ class Controller:
     ts: float
     margins: Margins | None = None
     design: dict = field(default_factory=dict)
+    # the rows as the core takes them (b0 b1 b2 a1 a2), made once
+    _core_sos: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        object.__setattr__(self, "sos", _check_sos(self.sos))
+        sos = _check_sos(self.sos)
+        core = np.ascontiguousarray(sos[:, [0, 1, 2, 4, 5]])
+        core.setflags(write=False)
+        object.__setattr__(self, "sos", sos)
+        object.__setattr__(self, "_core_sos", core)
         object.__setattr__(self, "ts", check_real("ts", self.ts, lo=0, lo_open=True, unit="s"))
 
     def frf(self, freq_hz) -> np.ndarray:
-        """C(e^{j w ts}) [N/m] at ``freq_hz``."""
+        """C(e^{j w ts}) [N/m] at ``freq_hz``.
+
+        Parameters
+        ----------
+        freq_hz : array_like
+            Frequencies [Hz], any shape.
+        """
         f = np.asarray(freq_hz, dtype=np.float64)
         zi = np.exp(-2j * np.pi * f * self.ts)
         h = np.ones(f.shape, dtype=complex)
@@ -138,23 +150,37 @@ class Controller:
 
     @classmethod
     def from_control(cls, sys, ts: float | None = None) -> "Controller":
-        """A controller from a discrete python-control or scipy LTI (zeros/poles to sections)."""
+        """A controller from a discrete python-control or scipy LTI (zeros/poles to sections).
+
+        Parameters
+        ----------
+        sys : control.LTI or scipy.signal.dlti
+            Discrete controller, error [m] to force [N].
+        ts : float, optional
+            Expected sample time [s]; must equal the system's dt when given.
+        """
         import scipy.signal as sig
 
-        from .plant import _state_space
-
-        a, b, c, d, dt = _state_space(sys)
+        a, b, c, d, dt = state_space(sys)
         if not dt:
             raise InputError("controller must be discrete (dt > 0); discretise it first, e.g. "
                              "control.sample_system(C, ts, 'tustin')")
-        if ts is not None and not np.isclose(dt, ts, rtol=1e-12, atol=0):
+        if ts is not None and abs(dt - ts) > 1e-12 * abs(ts):
             raise InputError(f"controller sample time dt = {dt!r} s differs from ts = {ts!r} s")
         z, p, k = sig.ss2zpk(a, b.reshape(-1, 1), c.reshape(1, -1), d)
         sos = sig.zpk2sos(z, p, k, pairing="nearest" if len(z) == len(p) else "keep_odd")
         return cls(sos, dt)
 
     def with_margins(self, plant, delay: int = 0) -> "Controller":
-        """A copy with ``margins`` computed on ``plant``."""
+        """A copy with ``margins`` computed on ``plant``.
+
+        Parameters
+        ----------
+        plant : ModalPlant, DiscretePlant or LTI
+            The plant the loop is closed around.
+        delay : int
+            Measurement delay [samples].
+        """
         return Controller(self.sos, self.ts, loop_margins(self, plant, delay), dict(self.design))
 
 
@@ -277,7 +303,23 @@ def _closed_loop_poles(ctrl: Controller, dplant: DiscretePlant, delay: int) -> n
 
 
 def loop_margins(controller: Controller, plant, delay: int = 0) -> Margins:
-    """Margins and stability of the discrete loop ``L = C P z^-delay`` (see :class:`Margins`)."""
+    """Margins and stability of the discrete loop ``L = C P z^-delay`` (see :class:`Margins`).
+
+    Parameters
+    ----------
+    controller : Controller
+        Feedback C(z).
+    plant : ModalPlant, DiscretePlant or LTI
+        The plant, discretised at the controller's sample time.
+    delay : int
+        Measurement delay [samples].
+
+    Returns
+    -------
+    Margins
+    """
+    import scipy.optimize
+
     dplant = as_discrete(plant, controller.ts)
     ts = controller.ts
     nyq = 0.5 / ts

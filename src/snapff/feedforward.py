@@ -1,4 +1,8 @@
-"""Feedforward design (paper sections II-IV) and the Fig. 8 filter.
+"""Feedforward design (paper sections II-IV) and the discrete implementation of Fig. 8.
+
+Everything of Fig. 8 lives here: block I (:func:`zoh_position`), the filter itself
+(:class:`SnapFeedforward`, the C core's), its delays, and the sampled signals of every
+feedforward kind (:func:`feedforward_signals`).
 
 Sign convention: e = r - y. The acceleration feedforward F = m s^2 leaves the open-loop
 error e_o = r - P F r ~= -(sum k_i / w_i^2) r'' at low frequency, and the snap gain that
@@ -18,24 +22,46 @@ import numpy as np
 
 from . import _core
 from .errors import InputError, ModelError, check_int, check_real, check_signal
-from .plant import DiscretePlant, ModalPlant, _decouple, _state_space
+from .inversion import truncated_inverse_force, zpetc_force
+from .lti import split_rigid_body, state_space
+from .plant import DiscretePlant, ModalPlant
 
 __all__ = [
     "snap_gain", "rigid_body_mass", "inverse_expansion", "predicted_open_loop_error",
-    "SnapFeedforward", "SIGN_NOTE", "FeedforwardSignals", "feedforward_signals",
+    "SnapFeedforward", "SIGN_NOTE", "KINDS", "SNAP_SOURCES", "FeedforwardSignals", "feedforward_signals",
+    "zoh_position",
 ]
+
+#: The feedforward kinds :func:`feedforward_signals` makes (and an axis file may name).
+KINDS = ("none", "acceleration", "snap", "trunc", "zpetc")
+#: Where the snap of Fig. 8 comes from: two backward differences of the acceleration, or the planner.
+SNAP_SOURCES = ("difference", "exact")
 
 SIGN_NOTE = ("delta < 0 for a collocated first mode (k_1 > 0): f = m a + delta s; a drive that "
              "accepts only a non-negative snap gain cannot apply it with this sign convention")
 
 
-def inverse_expansion(plant, *, rtol: float = 1e-6):
+def inverse_expansion(plant):
     """Low-frequency expansion of P^-1 = m s^2 + c3 s^3 + delta s^4 + ...: returns (m, delta, c3).
 
     From any continuous LTI with a double integrator at s = 0 (python-control / scipy), or a
     :class:`ModalPlant`. Computed from the modal blocks, without polynomials: with
     P = 1/(m s^2) + c/s + G(s) (G the other blocks), P^-1 = m s^2 - m^2 c s^3
     - m^2 (G(0) - m c^2) s^4 + ..., and G(0) is the sum of the blocks' static gains.
+
+    Parameters
+    ----------
+    plant : ModalPlant or continuous LTI
+        Force [N] to position [m], with a rigid-body double integrator.
+
+    Returns
+    -------
+    mass : float
+        m [kg].
+    snap_gain : float
+        delta [kg s^2].
+    c3 : float
+        The s^3 coefficient [kg s] (zero for eq. 1).
 
     Raises
     ------
@@ -44,42 +70,28 @@ def inverse_expansion(plant, *, rtol: float = 1e-6):
     """
     if isinstance(plant, ModalPlant):
         m = plant.mass
-        g0 = sum(md.gain / (m * md.omega ** 2) for md in plant.modes)
-        return m, -m * m * g0, 0.0
+        return m, -m * m * plant.compliance, 0.0
     if isinstance(plant, DiscretePlant):
         raise ModelError("snap gain needs the continuous plant (a ModalPlant or continuous LTI), "
                          "not a DiscretePlant")
-    a, b, c, d, dt = _state_space(plant)
+    a, b, c, d, dt = state_space(plant)
     if dt:
         raise ModelError(f"snap gain needs a continuous-time plant; got a discrete one (dt = {dt})")
     if np.any(d != 0):
         raise ModelError(f"plant has direct feedthrough D = {d.ravel()[0]!r}; a motion plant is strictly proper")
-    blocks = _decouple(a, b, c, origin=0.0)
-    scale = max(1.0, float(np.max(np.abs(np.linalg.eigvals(a)))))
-    rigid, g0 = [], 0.0
-    for ab, bb, cb in blocks:
-        lam = np.linalg.eigvals(ab)
-        if np.all(np.abs(lam) <= 1e-6 * scale):
-            if ab.shape[0] != 2:
-                raise ModelError("plant has a single integrator at s = 0, not a rigid-body double integrator")
-            n1 = float(cb @ bb)                                              # 1/s term
-            adj = np.array([[-ab[1, 1], ab[0, 1]], [ab[1, 0], -ab[0, 0]]])
-            rigid.append((n1, float(cb @ adj @ bb)))                       # 1/s^2 term
-        else:
-            g0 += float(-cb @ np.linalg.solve(ab, bb))                     # static gain of the block
-    if len(rigid) != 1:
-        raise ModelError("plant has no rigid-body mode (double integrator at s = 0): "
-                         f"found {2 * len(rigid)} poles there")
-    n1, n0 = rigid[0]
-    if not n0 > 0:
-        raise ModelError(f"rigid-body gain 1/m = {n0!r} is not positive")
-    m = 1.0 / n0
-    c1 = n1  # P = 1/(m s^2) + c1/s + G
+    m, c1, others = split_rigid_body(a, b, c)   # P = 1/(m s^2) + c1/s + G
+    g0 = sum(float(-cb @ np.linalg.solve(ab, bb)) for ab, bb, cb in others)   # G(0): the blocks' static gains
     return m, -m * m * (g0 - m * c1 * c1), -m * m * c1
 
 
 def rigid_body_mass(plant) -> float:
-    """m of P^-1 = m s^2 + ... [kg] (see :func:`inverse_expansion`)."""
+    """m of P^-1 = m s^2 + ... [kg] (see :func:`inverse_expansion`).
+
+    Parameters
+    ----------
+    plant : ModalPlant or continuous LTI
+        Force [N] to position [m].
+    """
     return inverse_expansion(plant)[0]
 
 
@@ -89,13 +101,18 @@ def snap_gain(plant) -> float:
     For a :class:`ModalPlant` ``delta = -m sum k_i / w_i^2``; for any continuous LTI with a
     rigid-body mode, the s^4 coefficient of P^-1 (:func:`inverse_expansion`).
 
+    Parameters
+    ----------
+    plant : ModalPlant or continuous LTI
+        Force [N] to position [m], with a rigid-body double integrator.
+
     Examples
     --------
     >>> import snapff
     >>> axis = snapff.ModalPlant(10, [snapff.Mode(600, 0.02, 1), snapff.Mode(1100, 0.02, -1),
     ...                               snapff.Mode(2500, 0.02, 1)])
     >>> f"{snapff.snap_gain(axis):.4g}"
-    '-5.35e-07'
+    '-5.348e-07'
     """
     return inverse_expansion(plant)[1]
 
@@ -105,11 +122,20 @@ def predicted_open_loop_error(plant, a_max: float) -> float:
     (eq. 6): |delta| / m a_max [m]. The error itself is -(sum k/w^2) a: opposite to the
     acceleration for a collocated first mode.
 
+    Parameters
+    ----------
+    plant : ModalPlant or continuous LTI
+        Force [N] to position [m].
+    a_max : float
+        Acceleration [m/s^2], > 0.
+
+    Examples
+    --------
     >>> import snapff
     >>> axis = snapff.ModalPlant(10, [snapff.Mode(600, 0.02, 1), snapff.Mode(1100, 0.02, -1),
     ...                               snapff.Mode(2500, 0.02, 1)])
     >>> round(snapff.predicted_open_loop_error(axis, 10.0) * 1e9, 1)
-    535.0
+    534.8
     """
     a_max = check_real("a_max", a_max, lo=0, lo_open=True, unit="m/s^2")
     m, delta, _ = inverse_expansion(plant)
@@ -141,44 +167,78 @@ class SnapFeedforward:
         Friction feedforward [N s/m], [N] at the reference velocity.
     """
 
-    _SOURCES = {"difference": 0, "exact": 1}
-
     def __init__(self, mass: float, snap_gain: float, ts: float, *, snap_source: str = "difference",
                  measurement_delay: int = 0, viscous: float = 0.0, coulomb: float = 0.0):
         self.mass = check_real("mass", mass, lo=0, unit="kg")
         self.snap_gain = check_real("snap_gain", snap_gain, unit="kg s^2")
         self.ts = check_real("ts", ts, lo=0, lo_open=True, unit="s")
-        if snap_source not in self._SOURCES:
-            raise InputError(f"snap_source = {snap_source!r} is not one of 'difference', 'exact'")
+        if snap_source not in SNAP_SOURCES:
+            raise InputError(f"snap_source = {snap_source!r} is not one of {', '.join(SNAP_SOURCES)}")
         self.snap_source = snap_source
         self.measurement_delay = check_int("measurement_delay", measurement_delay, lo=0,
                                            hi=_core.FF_MAX_DELAY, unit="samples")
         self.viscous = check_real("viscous", viscous, lo=0, unit="N s/m")
         self.coulomb = check_real("coulomb", coulomb, lo=0, unit="N")
-        self._ff = _core.FF(self.mass, self.snap_gain, self.ts, self._SOURCES[snap_source],
+        self._ff = _core.FF(self.mass, self.snap_gain, self.ts, SNAP_SOURCES.index(snap_source),
                             self.measurement_delay, self.viscous, self.coulomb)
 
     @property
     def lag(self) -> int:
         """Samples by which position reference and acceleration term are delayed (the
-        differences'), not counting the measurement delay."""
-        return 1 if self.snap_source == "difference" else 0
+        differences'), not counting the measurement delay: the core's rule, read from it."""
+        return self._ff.lag
 
     def reset(self):
         """Back to rest."""
         self._ff.reset()
 
     def step(self, acc: float, snap: float = 0.0):
-        """One sample: returns (force [N], position reference [m], reference velocity [m/s])."""
+        """One sample: returns (force [N], position reference [m], reference velocity [m/s]).
+
+        Parameters
+        ----------
+        acc : float
+            Acceleration setpoint [m/s^2].
+        snap : float
+            The planner's snap [m/s^4] (used with ``snap_source="exact"`` only).
+        """
         return self._ff.step(acc, snap)
 
     def process(self, acc, snap=None):
-        """A block: arrays (force, position, velocity), bit-identical to calls of :meth:`step`."""
+        """A block: arrays (force, position, velocity), bit-identical to calls of :meth:`step`.
+
+        Parameters
+        ----------
+        acc : array_like, shape (N,)
+            Acceleration setpoint [m/s^2].
+        snap : array_like, shape (N,), optional
+            The planner's snap [m/s^4] (``snap_source="exact"``); zero when omitted.
+        """
         a = check_signal("acc", acc, unit="m/s^2")
         s = None if snap is None else check_signal("snap", snap, length=a.size, unit="m/s^4")
         out = [np.empty_like(a) for _ in range(3)]
-        self._ff._process(a, s, *out)
+        self._ff.process(a, s, *out)
         return tuple(out)
+
+
+def zoh_position(acceleration, ts: float) -> np.ndarray:
+    """Position [m] from sampled acceleration [m/s^2] through the ZOH double integrator.
+
+    ``I(z) = ts^2 (z + 1) / (2 (z - 1)^2)``, the paper's block I: exactly how a rigid body
+    moves under a force m a[k] held over each sample, so it is the position reference that
+    is consistent with acceleration feedforward. Starts at rest at 0; not delayed (the
+    filter's own reference is this, delayed by its lag).
+
+    Parameters
+    ----------
+    acceleration : array_like, shape (N,)
+        Acceleration held over each sample [m/s^2].
+    ts : float
+        Sample time [s].
+    """
+    ts = check_real("ts", ts, lo=0, lo_open=True, unit="s")
+    force, ref, _ = SnapFeedforward(0.0, 0.0, ts, snap_source="exact").process(acceleration)
+    return ref
 
 
 @dataclass(frozen=True, eq=False)
@@ -196,9 +256,11 @@ class FeedforwardSignals:
     force : ndarray
         Feedforward force f[k] [N].
     kind : str
-        "none", "acceleration", "snap", "trunc" or "zpetc".
+        One of :data:`KINDS`.
     move : slice
         The samples of the motion (from its first to its last sample, shifted by the lag).
+    lag : int
+        Samples by which the reference and the acceleration term are delayed (Fig. 8).
     """
 
     time: np.ndarray
@@ -207,9 +269,7 @@ class FeedforwardSignals:
     force: np.ndarray
     kind: str
     move: slice
-
-
-KINDS = ("none", "acceleration", "snap", "trunc", "zpetc")
+    lag: int = 0
 
 
 def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, post: int = 2000,
@@ -248,31 +308,20 @@ def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, p
     m = m0 if mass is None else check_real("mass", mass, lo=0, unit="kg")
     delta = d0 if snap_gain is None else check_real("snap_gain", snap_gain, unit="kg s^2")
     ts = profile.ts
-    move = slice(s.move_start, s.move_start + profile.total_samples)
     if kind in ("none", "acceleration", "snap"):
         src = snap_source if kind == "snap" else "exact"
         ff = SnapFeedforward(m if kind != "none" else 0.0, delta if kind == "snap" else 0.0, ts,
                              snap_source=src, measurement_delay=measurement_delay)
         force, ref, _ = ff.process(s.acceleration, s.snap if src == "exact" else None)
         lag = ff.lag
-        move = slice(move.start + lag, move.stop + lag)
-    elif kind == "trunc":
-        from .inversion import truncated_inverse_force
-        ref = _delayed(_block_i(s.acceleration, ts), measurement_delay)
-        force = truncated_inverse_force(plant, s.acceleration, ts, mass=m)
     else:
-        from .inversion import zpetc_force
-        r = _block_i(s.acceleration, ts)
-        force = zpetc_force(plant, r, ts)
-        ref = _delayed(r, measurement_delay)
-    return FeedforwardSignals(s.time, s.acceleration, ref, force, kind, move)
-
-
-def _block_i(acc, ts):
-    from .simulate import zoh_position
-    return zoh_position(acc, ts)
-
-
-def _delayed(x, d):
-    d = check_int("measurement_delay", d, lo=0, unit="samples")
-    return x if d == 0 else np.concatenate([np.zeros(d), x[:-d]])
+        block_i = SnapFeedforward(0.0, 0.0, ts, snap_source="exact", measurement_delay=measurement_delay)
+        _, ref, _ = block_i.process(s.acceleration)
+        if kind == "trunc":
+            force = truncated_inverse_force(plant, s.acceleration, ts, mass=m)
+        else:
+            force = zpetc_force(plant, zoh_position(s.acceleration, ts), ts)
+        lag = 0
+    start = s.move_start + lag
+    return FeedforwardSignals(s.time, s.acceleration, ref, force, kind,
+                              slice(start, start + profile.total_samples), lag)

@@ -17,7 +17,6 @@
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg
 
 from . import _core
 from .errors import ModelError, check_real, check_signal
@@ -27,7 +26,13 @@ __all__ = ["dominant_mode", "truncated_inverse_force", "truncated_inverse_frf", 
 
 
 def dominant_mode(plant: ModalPlant):
-    """The mode with the largest low-frequency contribution |k| / w^2 (the one F^trunc inverts)."""
+    """The mode with the largest low-frequency contribution |k| / w^2 (the one F^trunc inverts).
+
+    Parameters
+    ----------
+    plant : ModalPlant
+        With at least one mode.
+    """
     if not isinstance(plant, ModalPlant) or not plant.modes:
         raise ModelError("truncated inversion needs a ModalPlant with at least one mode")
     return max(plant.modes, key=lambda m: abs(m.gain) / m.omega ** 2)
@@ -43,7 +48,17 @@ def _trunc_parts(plant, mass=None):
 
 
 def truncated_inverse_frf(plant, freq_hz, mass=None):
-    """F^trunc(j w) [N/m] at ``freq_hz``."""
+    """F^trunc(j w) [N/m] at ``freq_hz``.
+
+    Parameters
+    ----------
+    plant : ModalPlant
+        The model; F^trunc inverts its rigid body and :func:`dominant_mode`.
+    freq_hz : array_like
+        Frequencies [Hz].
+    mass : float, optional
+        The rigid-body mass to use [kg] (default the plant's).
+    """
     m, md = _trunc_parts(plant, mass)
     s = 2j * np.pi * np.asarray(freq_hz, dtype=np.float64)
     w, z, k = md.omega, md.damping, md.gain
@@ -51,7 +66,19 @@ def truncated_inverse_frf(plant, freq_hz, mass=None):
 
 
 def truncated_inverse_force(plant, acceleration, ts: float, mass=None) -> np.ndarray:
-    """Force [N] of F^trunc for a sampled acceleration setpoint (C core biquad)."""
+    """Force [N] of F^trunc for a sampled acceleration setpoint (C core biquad).
+
+    Parameters
+    ----------
+    plant : ModalPlant
+        The model.
+    acceleration : array_like, shape (N,)
+        Acceleration setpoint [m/s^2].
+    ts : float
+        Sample time [s].
+    mass : float, optional
+        The rigid-body mass to use [kg] (default the plant's).
+    """
     m, md = _trunc_parts(plant, mass)
     ts = check_real("ts", ts, lo=0, lo_open=True, unit="s")
     a = check_signal("acceleration", acceleration, unit="m/s^2")
@@ -69,7 +96,15 @@ def truncated_inverse_force(plant, acceleration, ts: float, mass=None) -> np.nda
 
 def plant_zeros(dplant) -> np.ndarray:
     """Finite zeros of a discrete plant (block form), from the Rosenbrock pencil
-    [[A - z I, B], [C, 0]] by a generalised eigenvalue problem (no polynomials)."""
+    [[A - z I, B], [C, 0]] by a generalised eigenvalue problem (no polynomials).
+
+    Parameters
+    ----------
+    dplant : DiscretePlant
+        The discrete plant.
+    """
+    import scipy.linalg
+
     a, b, c, d = dplant.matrices()
     n = a.shape[0]
     M = np.block([[a, b], [c, d]])
@@ -80,7 +115,19 @@ def plant_zeros(dplant) -> np.ndarray:
 
 
 def zpetc_force(plant, reference, ts: float | None = None, *, unit_circle_tol: float = 1e-6) -> np.ndarray:
-    """ZPETC feedforward force [N] for a sampled position reference (at rest at both ends)."""
+    """ZPETC feedforward force [N] for a sampled position reference (at rest at both ends).
+
+    Parameters
+    ----------
+    plant : ModalPlant, DiscretePlant or LTI
+        The model, discretised at ``ts``.
+    reference : array_like, shape (N,)
+        Position reference [m].
+    ts : float, optional
+        Sample time [s] (a discrete plant's when omitted).
+    unit_circle_tol : float
+        Zeros with |z| >= 1 - unit_circle_tol count as unstable (B-).
+    """
     dplant = as_discrete(plant, ts)
     r = check_signal("reference", reference, unit="m")
     zeros = plant_zeros(dplant)

@@ -3,10 +3,12 @@
 The plant is kept modal everywhere: a continuous :class:`ModalPlant`, and a
 :class:`DiscretePlant` that is a sum of decoupled 2x2 blocks, each discretised exactly
 with a zero-order hold. Adding the modes into one high-order polynomial would lose the
-500 nm flexible effect under the rounding of a 0.08 m rigid-body motion (DESIGN.md).
+500 nm flexible effect under the rounding of a 0.08 m rigid-body motion
+(docs/architecture.md, "The plant stays modal").
 
 Any python-control LTI plant (state space or transfer function, continuous or discrete)
-is brought to the same block form by :func:`as_discrete` for simulation.
+is brought to the same block form by :func:`as_discrete` for simulation (the
+decomposition itself is :mod:`snapff.lti`).
 """
 
 from __future__ import annotations
@@ -14,19 +16,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg
 
-from .errors import InputError, ModelError, check_real
+from . import _core
+from .errors import InputError, ModelError, check_real, check_signal
+from .lti import check_freqs, decouple, pack_blocks, second_order_numerator, split_rigid_body, state_space, zoh
 
 __all__ = ["Mode", "ModalPlant", "DiscretePlant", "as_discrete"]
-
-
-def _check_freqs(freq_hz) -> np.ndarray:
-    f = np.asarray(freq_hz, dtype=np.float64)
-    if not np.all(np.isfinite(f)) or np.any(f <= 0):
-        bad = f[~(np.isfinite(f) & (f > 0))].ravel()[0]
-        raise InputError(f"freq_hz contains {bad!r}: frequencies must be finite and > 0 [Hz]")
-    return f
 
 
 @dataclass(frozen=True)
@@ -83,6 +78,8 @@ class ModalPlant:
 
     mass: float
     modes: tuple = field(default_factory=tuple)
+    # discretisations already made, by sample time: a plant is simulated again and again
+    _discrete: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         object.__setattr__(self, "mass", check_real("mass", self.mass, lo=0, lo_open=True, unit="kg"))
@@ -92,10 +89,25 @@ class ModalPlant:
                 raise InputError(f"modes[{i}] = {m!r} is not a snapff.Mode")
         object.__setattr__(self, "modes", modes)
 
+    @property
+    def compliance(self) -> float:
+        """Static compliance of the modes, G(0) = sum k_i / (m w_i^2) [m/N].
+
+        The low-frequency flexibility that acceleration feedforward leaves: the open-loop
+        error is -m G(0) a (eq. 6 with its sign), and eq. 10's snap gain is -m^2 G(0).
+        """
+        return sum(m.gain / m.omega ** 2 for m in self.modes) / self.mass
+
     # -- frequency domain ------------------------------------------------------------
     def frf(self, freq_hz) -> np.ndarray:
-        """Exact modal sum P(j 2 pi f) [m/N] at frequencies ``freq_hz`` (> 0), any shape."""
-        f = _check_freqs(freq_hz)
+        """Exact modal sum P(j 2 pi f) [m/N] at frequencies ``freq_hz``.
+
+        Parameters
+        ----------
+        freq_hz : array_like
+            Frequencies [Hz], finite and > 0, any shape.
+        """
+        f = check_freqs(freq_hz)
         s = 2j * np.pi * f
         p = 1.0 / (self.mass * s * s)
         for m in self.modes:
@@ -108,8 +120,17 @@ class ModalPlant:
         """Exact ZOH discretisation at sample time ``ts`` [s], one 2x2 block per mode.
 
         The rigid body is ``A = [1 ts; 0 1]``, ``b = [ts^2/2m, ts/m]`` in closed form; each
-        mode is discretised on its own (matrix exponential of its 3x3 augmented matrix).
+        mode is discretised on its own. The result is kept: discretising the same plant at
+        the same ``ts`` again returns the same object.
+
+        Parameters
+        ----------
+        ts : float
+            Sample time [s], finite and > 0.
         """
+        cached = self._discrete.get(ts) if type(ts) is float else None
+        if cached is not None:
+            return cached
         ts = check_real("ts", ts, lo=0, lo_open=True, unit="s")
         rows = [[1.0, ts, 0.0, 1.0, ts * ts / (2 * self.mass), ts / self.mass, 1.0, 0.0]]
         labels = ["rigid body"]
@@ -117,10 +138,14 @@ class ModalPlant:
             w = m.omega
             a = np.array([[0.0, 1.0], [-w * w, -2 * m.damping * w]])
             b = np.array([0.0, m.gain / self.mass])
-            ad, bd = _zoh(a, b, ts)
+            ad, bd = zoh(a, b, ts)
             rows.append([ad[0, 0], ad[0, 1], ad[1, 0], ad[1, 1], bd[0], bd[1], 1.0, 0.0])
             labels.append(f"mode {m.freq_hz:g} Hz")
-        return DiscretePlant(np.array(rows), ts, tuple(labels))
+        out = DiscretePlant(np.array(rows), ts, tuple(labels))
+        if len(self._discrete) >= 8:  # a sweep over ts should not grow without bound
+            self._discrete.pop(next(iter(self._discrete)))
+        self._discrete[ts] = out
+        return out
 
     def to_control(self):
         """python-control ``StateSpace`` in modal form; states: position, velocity, then
@@ -158,43 +183,30 @@ class ModalPlant:
             No double integrator at s = 0, a real pole (overdamped mode), a repeated mode,
             a discrete-time system, or a numerator eq. 1 cannot hold.
         """
-        a, b, c, d, dt = _state_space(sys)
+        a, b, c, d, dt = state_space(sys)
         if dt:
             raise ModelError("from_control needs a continuous-time plant (dt = 0); "
                              f"got a discrete one with dt = {dt}")
         if np.any(d != 0):
             raise ModelError(f"plant has direct feedthrough D = {d.ravel()[0]!r}; eq. 1 is strictly proper")
-        blocks = _decouple(a, b, c, origin=0.0)
-        rigid, modes = [], []
-        for ab, bb, cb in blocks:
+        mass, v, others = split_rigid_body(a, b, c)
+        modes = []
+        for ab, bb, cb in others:
             lam = np.linalg.eigvals(ab)
             if ab.shape[0] == 1:
                 raise ModelError(f"plant has a real pole at s = {lam[0].real:.6g} rad/s (an overdamped "
                                  "mode, or damping to the world); eq. 1 has only the rigid body and "
                                  "underdamped modes. Simulate the LTI directly instead.")
-            n1 = float(cb @ bb)
-            adj = np.array([[-ab[1, 1], ab[0, 1]], [ab[1, 0], -ab[0, 0]]])
-            n0 = float(cb @ adj @ bb)
-            if np.all(np.abs(lam) <= _cluster_tol(a)):
-                rigid.append((n1, n0))
-                continue
             if np.all(lam.imag == 0):
                 raise ModelError(f"plant has a pair of real poles at s = {lam.real[0]:.6g}, {lam.real[1]:.6g} "
                                  "rad/s; eq. 1 has only underdamped modes")
             w = float(np.sqrt(np.linalg.det(ab)))
             zeta = float(-np.trace(ab) / (2 * w))
-            modes.append((w, zeta, n1, n0))
-        if len(rigid) != 1:
-            raise ModelError("plant has no double integrator at s = 0 (no rigid-body mode): "
-                             f"found {2 * len(rigid)} poles there, eq. 1 needs exactly 2")
-        n1, n0 = rigid[0]
+            modes.append((w, zeta, *second_order_numerator(ab, bb, cb)))
         w_ref = min([m[0] for m in modes], default=1.0)
-        if not n0 > 0:
-            raise ModelError(f"rigid-body gain 1/m = {n0!r} is not positive: the mass would be negative")
-        if abs(n1) * w_ref > rtol * abs(n0):
-            raise ModelError(f"the rigid-body block has a 1/s term {n1:.3g} (relative {abs(n1) * w_ref / n0:.2g} "
+        if abs(v) * w_ref > rtol / mass:
+            raise ModelError(f"the rigid-body block has a 1/s term {v:.3g} (relative {abs(v) * w_ref * mass:.2g} "
                              f"> rtol = {rtol:g}): a velocity-type mode, not eq. 1")
-        mass = 1.0 / n0
         out = []
         for w, zeta, n1, n0 in sorted(modes):
             if abs(n1) * w > rtol * abs(n0):
@@ -242,7 +254,7 @@ class DiscretePlant:
 
     def frf(self, freq_hz) -> np.ndarray:
         """Frequency response P(e^{j w ts}) [m/N] at ``freq_hz`` (> 0), summed block by block."""
-        f = _check_freqs(freq_hz)
+        f = check_freqs(freq_hz)
         zm1 = np.expm1(2j * np.pi * f * self.ts)  # z - 1, accurate at low frequency
         h = np.zeros(f.shape, dtype=complex)
         for a11, a12, a21, a22, b1, b2, c1, c2 in self.blocks:
@@ -272,183 +284,56 @@ class DiscretePlant:
         return control.ss(*self.matrices(), dt=self.ts)
 
     def response(self, force) -> np.ndarray:
-        """Open-loop position [m] for a sampled force [N] from rest (computed in the C core)."""
-        from . import _core
-        from .errors import check_signal
+        """Open-loop position [m] for a sampled force [N] from rest (computed in the C core).
 
+        Parameters
+        ----------
+        force : array_like, shape (N,)
+            Force held over each sample [N].
+        """
         u = check_signal("force", force, unit="N")
         y = np.empty_like(u)
         _core.plant_process(self.blocks, u, y)
         return y
 
 
-# -- helpers ---------------------------------------------------------------------------
-
-def _zoh(a: np.ndarray, b: np.ndarray, ts: float):
-    """Exact ZOH of x' = a x + b u: expm of the augmented matrix [[a, b], [0, 0]] ts."""
-    n = a.shape[0]
-    m = np.zeros((n + 1, n + 1))
-    m[:n, :n] = a * ts
-    m[:n, n] = b * ts
-    e = scipy.linalg.expm(m)
-    return e[:n, :n], e[:n, n]
-
-
-def _state_space(sys):
-    """(A, B, C, D, dt) of a python-control or scipy.signal LTI (SISO), as float arrays."""
-    try:
-        import control
-    except ImportError:  # pragma: no cover - control is a dependency
-        control = None
-    import scipy.signal as sig
-
-    if isinstance(sys, (sig.lti, sig.dlti)):
-        ss = sys.to_ss()
-        dt = getattr(sys, "dt", None) or 0.0
-        a, b, c, d = ss.A, ss.B, ss.C, ss.D
-    elif control is not None and isinstance(sys, control.LTI):
-        if sys.ninputs != 1 or sys.noutputs != 1:
-            raise ModelError(f"plant must be SISO (force in, position out); got {sys.ninputs} inputs "
-                             f"and {sys.noutputs} outputs")
-        ss = control.ss(sys)
-        dt = sys.dt if sys.dt not in (None, True) else (0.0 if sys.dt is None else True)
-        if dt is True:
-            raise ModelError("plant is discrete with an unspecified sample time (dt=True); give dt")
-        a, b, c, d = ss.A, ss.B, ss.C, ss.D
-    else:
-        raise ModelError(f"plant of type {type(sys).__name__} is not a snapff ModalPlant, DiscretePlant, "
-                         "python-control LTI or scipy.signal LTI")
-    a, b, c, d = (np.atleast_2d(np.asarray(x, dtype=np.float64)) for x in (a, b, c, d))
-    for name, x in (("A", a), ("B", b), ("C", c), ("D", d)):
-        if not np.all(np.isfinite(x)):
-            raise ModelError(f"plant matrix {name} has a non-finite entry")
-    if a.shape[0] == 0:
-        raise ModelError("plant has no states (a static gain cannot be a motion plant)")
-    return a, b.reshape(-1, 1)[:, 0], c.reshape(1, -1)[0], d, float(dt)
-
-
-def _cluster_tol(a: np.ndarray) -> float:
-    """Eigenvalues closer than this are one cluster (a defective pair splits by ~sqrt(eps))."""
-    lam = np.linalg.eigvals(a)
-    return 1e-6 * max(1.0, float(np.max(np.abs(lam))))
-
-
-def _decouple(a, b, c, *, origin: float):
-    """Split (a, b, c) into decoupled real blocks of size 1 or 2.
-
-    Eigenvalues are grouped into clusters: a complex pair with its conjugate, and
-    eigenvalues closer than :func:`_cluster_tol` together (the rigid body's defective
-    double pole at ``origin``: 0 for continuous, 1 for discrete). For each cluster the
-    right invariant subspace R (of A) and the left one L (of A^T) come from ordered real
-    Schur forms; the block is ``(L^T R)^-1 L^T [A R, b]`` and ``c R``: exact, and the blocks
-    are decoupled because L_j^T R_i = 0 for different clusters.
-    """
-    # Balance first (a diagonal similarity, exact in binary): realisations from transfer
-    # functions are scaled over many decades, and the projectors below would inherit that.
-    _, (scale, _) = scipy.linalg.matrix_balance(a, permute=False, separate=True)
-    a = a * (1.0 / scale)[:, None] * scale[None, :]
-    b = b / scale
-    c = c * scale
-    lam = np.linalg.eigvals(a)
-    tol = 1e-6 * max(1.0, float(np.max(np.abs(lam - origin))), abs(origin))
-    n = lam.size
-    cluster = -np.ones(n, dtype=int)
-    k = 0
-    for i in range(n):
-        if cluster[i] >= 0:
-            continue
-        members = [i]
-        cluster[i] = k
-        j = 0
-        while j < len(members):
-            li = lam[members[j]]
-            for q in range(n):
-                if cluster[q] < 0 and (abs(lam[q] - li) <= tol or abs(lam[q] - np.conj(li)) <= tol):
-                    cluster[q] = k
-                    members.append(q)
-            j += 1
-        k += 1
-    blocks = []
-    for cl in range(k):
-        sel = lam[cluster == cl]
-        size = sel.size
-        if size > 2:
-            raise ModelError(f"plant has {size} poles together near {sel[0]:.6g} (a repeated mode or a "
-                             "higher-order integrator); snapff keeps blocks of at most 2 states")
-        others = lam[cluster != cl]
-        spread = float(np.max(np.abs(sel[:, None] - sel[None, :])))
-        gap = float(np.min(np.abs(others[:, None] - sel[None, :]))) if others.size else np.inf
-        rad = min(max(10 * tol, 2 * spread), 0.5 * gap)
-
-        def pick(re, im, sel=sel, rad=rad):
-            return bool(np.min(np.abs(re + 1j * im - sel)) <= rad)
-
-        _, zr, sd = scipy.linalg.schur(a, output="real", sort=pick)
-        _, zl, sd2 = scipy.linalg.schur(a.T, output="real", sort=pick)
-        if sd != size or sd2 != size:
-            raise ModelError("could not separate the plant's poles into modes (clustered poles); "
-                             "give the plant in modal form")
-        r = zr[:, :size]
-        l_ = zl[:, :size]
-        g = l_.T @ r
-        ab = np.linalg.solve(g, l_.T @ a @ r)
-        bb = np.linalg.solve(g, l_.T @ b)
-        cb = c @ r
-        blocks.append((ab, bb, cb))
-    return blocks
-
-
-def _pack(blocks, labels):
-    """2x2 and 1x1 discrete blocks to rows for the core; real poles are paired."""
-    rows, lab, single = [], [], []
-    for (ab, bb, cb), name in zip(blocks, labels):
-        if ab.shape[0] == 2:
-            rows.append([ab[0, 0], ab[0, 1], ab[1, 0], ab[1, 1], bb[0], bb[1], cb[0], cb[1]])
-            lab.append(name)
-        else:
-            single.append((ab[0, 0], bb[0], cb[0], name))
-    for i in range(0, len(single), 2):
-        p = single[i]
-        q = single[i + 1] if i + 1 < len(single) else (0.0, 0.0, 0.0, "")
-        rows.append([p[0], 0.0, 0.0, q[0], p[1], q[1], p[2], q[2]])
-        lab.append(" + ".join(x for x in (p[3], q[3]) if x))
-    return np.array(rows), tuple(lab)
+def _same_ts(what: str, have: float, ts: float) -> None:
+    if abs(have - ts) > 1e-12 * abs(ts):
+        raise InputError(f"{what} sample time {have!r} s differs from ts = {ts!r} s")
 
 
 def as_discrete(plant, ts: float | None = None) -> DiscretePlant:
     """Any supported plant as a :class:`DiscretePlant` at sample time ``ts`` [s].
 
-    ``plant`` is a :class:`ModalPlant`, a :class:`DiscretePlant`, or a python-control /
-    scipy.signal LTI (continuous: decoupled into modal blocks, each discretised exactly by
-    ZOH; discrete: decoupled as it is, and its dt must equal ``ts`` when both are given).
+    Parameters
+    ----------
+    plant : ModalPlant, DiscretePlant, python-control or scipy.signal LTI
+        Continuous plants are decoupled into modal blocks, each discretised exactly by ZOH;
+        discrete ones are decoupled as they are.
+    ts : float, optional
+        Sample time [s]; needed for a continuous plant, and must equal a discrete plant's.
     """
     if isinstance(plant, ModalPlant):
         if ts is None:
             raise InputError("ts is needed to discretise a continuous plant [s]")
         return plant.discretize(ts)
     if isinstance(plant, DiscretePlant):
-        if ts is not None and not np.isclose(plant.ts, ts, rtol=1e-12, atol=0):
-            raise InputError(f"plant sample time {plant.ts!r} s differs from ts = {ts!r} s")
+        if ts is not None:
+            _same_ts("plant", plant.ts, check_real("ts", ts, lo=0, lo_open=True, unit="s"))
         return plant
-    a, b, c, d, dt = _state_space(plant)
+    a, b, c, d, dt = state_space(plant)
     if np.any(d != 0):
         raise ModelError(f"plant has direct feedthrough D = {d.ravel()[0]!r}; it must be strictly "
                          "proper (force cannot move the position within the same sample)")
     if dt:
-        if ts is not None and not np.isclose(dt, ts, rtol=1e-12, atol=0):
-            raise InputError(f"plant sample time dt = {dt!r} s differs from ts = {ts!r} s")
-        ts = dt
-        blocks = _decouple(a, b, c, origin=1.0)
-        labels = [f"poles {np.linalg.eigvals(ab)[0]:.4g}" for ab, _, _ in blocks]
-        rows, lab = _pack(blocks, labels)
-        return DiscretePlant(rows, ts, lab)
-    if ts is None:
-        raise InputError("ts is needed to discretise a continuous plant [s]")
-    ts = check_real("ts", ts, lo=0, lo_open=True, unit="s")
-    out, labels = [], []
-    for ab, bb, cb in _decouple(a, b, c, origin=0.0):
-        ad, bd = _zoh(ab, bb, ts)
-        out.append((ad, bd, cb))
-        labels.append(f"poles {np.linalg.eigvals(ab)[0]:.4g}")
-    rows, lab = _pack(out, labels)
-    return DiscretePlant(rows, ts, lab)
+        if ts is not None:
+            _same_ts("plant", dt, check_real("ts", ts, lo=0, lo_open=True, unit="s"))
+        blocks = decouple(a, b, c, origin=1.0)
+    else:
+        if ts is None:
+            raise InputError("ts is needed to discretise a continuous plant [s]")
+        dt = check_real("ts", ts, lo=0, lo_open=True, unit="s")
+        blocks = [(*zoh(ab, bb, dt), cb) for ab, bb, cb in decouple(a, b, c, origin=0.0)]
+    labels = [f"poles {np.linalg.eigvals(ab)[0]:.4g}" for ab, _, _ in blocks]
+    rows, lab = pack_blocks(blocks, labels)
+    return DiscretePlant(rows, dt, lab)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
-from .errors import InputError, check_int
+from .errors import CoreError, InputError, check_int, check_real
 
 __all__ = ["Profile", "SampledProfile", "Spectrum", "plan", "plan_axes"]
 
@@ -83,8 +83,8 @@ class Spectrum:
         return ax
 
 
-class Profile(_core.Plan):
-    """A planned move; create it with :func:`plan`.
+class Profile:
+    """A planned move; create it with :func:`plan`. It holds the core's plan.
 
     Attributes (read-only)
     ----------------------
@@ -106,6 +106,46 @@ class Profile(_core.Plan):
         As planned.
     """
 
+    __slots__ = ("_plan",)
+
+    order = property(lambda self: self._plan.order)
+    total_samples = property(lambda self: self._plan.total_samples)
+    phase_samples = property(lambda self: self._plan.phase_samples)
+    peak_velocity = property(lambda self: self._plan.peak_velocity)
+    peak_acceleration = property(lambda self: self._plan.peak_acceleration)
+    peak_jerk = property(lambda self: self._plan.peak_jerk)
+    peak_snap = property(lambda self: self._plan.peak_snap)
+    final_position = property(lambda self: self._plan.final_position)
+    distance = property(lambda self: self._plan.distance)
+    ts = property(lambda self: self._plan.ts)
+
+    def __init__(self, distance: float, v_max: float, a_max: float, j_max: float | None = None,
+                 d_max: float | None = None, *, ts: float):
+        self._plan = _core.Plan()
+        self.compute(distance, v_max, a_max, j_max, d_max, ts=ts)
+
+    @property
+    def total_time(self) -> float:
+        """total_samples ts [s]."""
+        return self._plan.total_samples * self._plan.ts
+
+    def compute(self, distance: float, v_max: float, a_max: float, j_max: float | None = None,
+                d_max: float | None = None, *, ts: float) -> None:
+        """Plan again in place, without allocating: the hot-loop form of :func:`plan`.
+
+        Parameters
+        ----------
+        distance, v_max, a_max, j_max, d_max, ts
+            As in :func:`plan`. On error the profile is left as it was.
+        """
+        try:
+            status = self._plan.compute(distance, v_max, a_max, _INF if j_max is None else j_max,
+                                        _INF if d_max is None else d_max, ts)
+        except TypeError:
+            status = -1
+        if status:
+            _explain(status, distance, v_max, a_max, j_max, d_max, ts)
+
     def __repr__(self):
         return (f"Profile(order={self.order}, distance={self.distance!r}, total_samples={self.total_samples}, "
                 f"phase_samples={self.phase_samples})")
@@ -113,21 +153,30 @@ class Profile(_core.Plan):
     def sample(self, pre: int = 0, post: int = 0) -> SampledProfile:
         """All signals at k = -pre .. total_samples + post (rest before and after the move).
 
-        Differentiating feedforward filters need rest samples before the motion
-        (DESIGN.md: "pad with rest"), and the settling is seen after it.
+        Differentiating feedforward filters need rest samples before the motion (without
+        them the first jerk step is lost and the rigid body drifts away), and the settling is
+        seen after it.
+
+        Parameters
+        ----------
+        pre, post : int
+            Rest samples before and after the move [samples], >= 0.
         """
         pre = check_int("pre", pre, lo=0, unit="samples")
         post = check_int("post", post, lo=0, unit="samples")
         n = pre + self.total_samples + 1 + post
         sig = [np.empty(n) for _ in range(5)]
-        self._setpoints(-pre, *sig)
+        self._plan.sample_into(-pre, *sig)
         index = np.arange(-pre, n - pre)
         return SampledProfile(index, index * self.ts, *sig, move_start=pre, ts=self.ts)
 
     def spectrum(self, *, n_fft: int | None = None) -> Spectrum:
         """Amplitude spectrum of the move (the paper's Fig. 3), from its acceleration.
 
-        ``n_fft`` (default: 8x the move, a power of two) sets the frequency resolution.
+        Parameters
+        ----------
+        n_fft : int, optional
+            FFT length (default: 8x the move, a power of two); sets the frequency resolution.
         """
         n = self.total_samples + 1
         n_fft = 1 << int(np.ceil(np.log2(8 * n))) if n_fft is None else check_int("n_fft", n_fft, lo=n)
@@ -138,7 +187,13 @@ class Profile(_core.Plan):
         return Spectrum(f, acc / (2 * np.pi * f) ** 2, acc)
 
     def plot(self, *, pre: int = 0, post: int = 0):
-        """Position, velocity, acceleration, jerk and snap against time; returns the figure."""
+        """Position, velocity, acceleration, jerk and snap against time; returns the figure.
+
+        Parameters
+        ----------
+        pre, post : int
+            Rest samples shown before and after the move [samples].
+        """
         import matplotlib.pyplot as plt
 
         s = self.sample(pre, post)
@@ -200,7 +255,39 @@ def plan(distance: float, v_max: float, a_max: float, j_max: float | None = None
     >>> snapff.plan(0.08, 0.5, 10.0, 2000.0, ts=0.25e-3).total_samples        # 3rd order
     860
     """
-    return Profile(distance, v_max, a_max, j_max, d_max, ts=ts)
+    core = _core.Plan()
+    try:
+        status = core.compute(distance, v_max, a_max, _INF if j_max is None else j_max,
+                              _INF if d_max is None else d_max, ts)
+    except TypeError:
+        status = -1
+    if status:
+        _explain(status, distance, v_max, a_max, j_max, d_max, ts)
+    profile = _new_profile(Profile)
+    profile._plan = core
+    return profile
+
+
+_INF = float("inf")
+_new_profile = object.__new__
+
+
+def _explain(status, distance, v_max, a_max, j_max, d_max, ts):
+    """The core refused a plan: name the field, its value and the allowed range."""
+    check_real("distance", distance, unit="m")
+    if distance == 0:
+        raise InputError(f"distance = {distance!r} is out of range: must be finite and nonzero [m]")
+    for name, value, unit in (("v_max", v_max, "m/s"), ("a_max", a_max, "m/s^2"), ("j_max", j_max, "m/s^3"),
+                              ("d_max", d_max, "m/s^4"), ("ts", ts, "s")):
+        if value is not None:
+            check_real(name, value, lo=0, lo_open=True, unit=unit)
+    if d_max is not None and j_max is None:
+        raise InputError(f"d_max = {d_max!r} needs j_max: a snap bound without a jerk bound")
+    if status == -1:  # SF_E_ARG once the values are fine: the move is too long
+        raise InputError(f"move too long: more than 2^53 samples (distance / (v_max ts) = "
+                         f"{abs(float(distance)) / (float(v_max) * float(ts)):.6g})")
+    raise CoreError(f"the planner refused the move (status {status}) though every value is in range")
+
 
 
 def _per_axis(name, value, n):
@@ -258,10 +345,11 @@ def plan_axes(distances, v_max, a_max, j_max=None, d_max=None, *, ts: float) -> 
         for i, v in enumerate(vals):
             if v is not None and not (v > 0 and np.isfinite(v)):
                 raise InputError(f"{name}[{i}] = {v!r} is out of range: must be finite and > 0")
-    path = Profile(1.0, along("v_max"), along("a_max"), along("j_max"), along("d_max"), ts=ts)
+    path = plan(1.0, along("v_max"), along("a_max"), along("j_max"), along("d_max"), ts=ts)
     out = []
     for xi in x:
-        axis = Profile(1.0, 1.0, 1.0, ts=1.0)  # a blank to scale into
-        path._scaled_into(float(xi), axis)
+        axis = _new_profile(Profile)
+        axis._plan = _core.Plan()
+        path._plan.scaled_into(float(xi), axis._plan)
         out.append(axis)
     return tuple(out)

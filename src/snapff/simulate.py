@@ -4,20 +4,60 @@ Per sample k: y[k] plant output; m[k] = Q(y[k] + n[k]) measured (seeded noise, e
 quantum); the controller sees e_m[k] = r[k] - m[k - delay]; u[k] = sat(C e_m + f[k]) is
 held over the sample (ZOH). Reported: the true servo error e = r - y, the measured error,
 u, y, and the open-loop error r - P f of the feedforward alone.
+
+Only the signals asked for are computed and stored (``signals=``), into arrays the caller
+may pass (``out=``): at ten million samples, five fresh arrays cost more than the loop.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from . import _core
-from .errors import InputError, check_int, check_real, check_signal
+from .errors import InputError, check_finite, check_int, check_real, check_signal
 from .feedback import Controller
-from .plant import DiscretePlant, as_discrete
+from .plant import DiscretePlant, _same_ts, as_discrete
 
-__all__ = ["simulate", "simulate_batch", "SimulationResult", "zoh_position"]
+__all__ = ["simulate", "simulate_batch", "SimulationResult", "Summary", "SIGNALS"]
+
+#: The signals a simulation can return, in the core's order.
+SIGNALS = ("error", "measured_error", "control", "output", "open_loop_error")
+
+
+@dataclass(frozen=True)
+class Summary:
+    """The numbers of one run (per case for a batch), SI units; None where a signal was not kept.
+
+    Attributes
+    ----------
+    peak_servo_error : float
+        max |e| over the run [m].
+    peak_servo_error_during_motion : float
+        max |e| over the move's samples [m].
+    peak_open_loop_error_during_motion : float or None
+        max |r - P f| over the move's samples [m] (eq. 4).
+    rms_servo_error : float
+        sqrt(mean(e^2)) over the run [m].
+    peak_force : float or None
+        max |u| over the run [N].
+    """
+
+    peak_servo_error: float
+    peak_servo_error_during_motion: float
+    peak_open_loop_error_during_motion: float | None
+    rms_servo_error: float
+    peak_force: float | None
+
+    def as_dict(self) -> dict:
+        """The fields as plain floats (lists for a batch), as the CLI's JSON prints them."""
+        return {k: (None if v is None else np.asarray(v).tolist()) for k, v in self.__dict__.items()}
+
+
+def _peak(x, during=slice(None)):
+    return None if x is None else np.max(np.abs(x[..., during]), axis=-1)
 
 
 @dataclass(frozen=True, eq=False)
@@ -26,53 +66,89 @@ class SimulationResult:
 
     Attributes
     ----------
-    time : ndarray
-        Sample instants k ts [s].
     reference, feedforward : ndarray
         r [m] and f [N] as given.
-    error : ndarray
+    error : ndarray or None
         True servo error r - y [m].
-    measured_error : ndarray
-        r - m[k - delay], what the controller saw [m] (equals ``error`` without sensor effects).
-    control : ndarray
+    measured_error : ndarray or None
+        r - m[k - delay], what the controller saw [m] (the same array as ``error`` when there
+        are no sensor effects).
+    control : ndarray or None
         Plant input u [N] (after saturation).
-    output : ndarray
+    output : ndarray or None
         Plant output y [m].
-    open_loop_error : ndarray
+    open_loop_error : ndarray or None
         r - P f [m]: what the feedforward alone leaves (eq. 4).
     ts : float
         Sample time [s].
+    time : ndarray
+        Sample instants k ts [s] (made when first asked for).
     """
 
-    time: np.ndarray
     reference: np.ndarray
     feedforward: np.ndarray
-    error: np.ndarray
-    measured_error: np.ndarray
-    control: np.ndarray
-    output: np.ndarray
-    open_loop_error: np.ndarray
+    error: np.ndarray | None
+    measured_error: np.ndarray | None
+    control: np.ndarray | None
+    output: np.ndarray | None
+    open_loop_error: np.ndarray | None
     ts: float
+
+    @cached_property
+    def time(self) -> np.ndarray:
+        return np.arange(self.reference.shape[-1]) * self.ts
 
     def peak_error(self) -> float | np.ndarray:
         """max |e| over the run [m] (per case for a batch)."""
-        return np.max(np.abs(self.error), axis=-1)
+        return _peak(self.error)
 
     def peak_open_loop_error(self) -> float | np.ndarray:
         """max |r - P f| over the run [m] (per case for a batch)."""
-        return np.max(np.abs(self.open_loop_error), axis=-1)
+        return _peak(self.open_loop_error)
+
+    def summary(self, move: slice | None = None) -> Summary:
+        """Peak and RMS errors and the peak force, the motion-only peaks over ``move``.
+
+        Parameters
+        ----------
+        move : slice, optional
+            The samples of the motion (``FeedforwardSignals.move``); default the whole run.
+        """
+        if self.error is None:
+            raise InputError("summary needs the servo error: simulate with 'error' in signals")
+        during = slice(None) if move is None else move
+        return Summary(
+            peak_servo_error=_peak(self.error),
+            peak_servo_error_during_motion=_peak(self.error, during),
+            peak_open_loop_error_during_motion=_peak(self.open_loop_error, during),
+            rms_servo_error=np.sqrt(np.mean(self.error ** 2, axis=-1)),
+            peak_force=_peak(self.control),
+        )
 
     def plot(self, ax=None, *, scale: float = 1e9, unit: str = "nm"):
-        """Servo error and open-loop error against time; returns the matplotlib axes."""
+        """Servo error and open-loop error against time; returns the matplotlib axes.
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+            Where to draw (a new figure when omitted).
+        scale : float
+            Factor from metres to the plotted unit.
+        unit : str
+            The plotted unit's name.
+        """
         import matplotlib.pyplot as plt
 
         if ax is None:
             _, ax = plt.subplots(figsize=(8, 4))
-        e = np.atleast_2d(self.error)
-        eo = np.atleast_2d(self.open_loop_error)
-        for i in range(e.shape[0]):
-            ax.plot(self.time, eo[i] * scale, "--", lw=0.8, label="open-loop error r - P f" if i == 0 else None)
-            ax.plot(self.time, e[i] * scale, lw=1.2, label="servo error e = r - y" if i == 0 else None)
+        for name, style, label in (("open_loop_error", "--", "open-loop error r - P f"),
+                                   ("error", "-", "servo error e = r - y")):
+            sig = getattr(self, name)
+            if sig is None:
+                continue
+            for i, row in enumerate(np.atleast_2d(sig)):
+                ax.plot(self.time, row * scale, style, lw=0.8 if style == "--" else 1.2,
+                        label=label if i == 0 else None)
         ax.set_xlabel("time [s]")
         ax.set_ylabel(f"error [{unit}]")
         ax.grid(True, alpha=0.3)
@@ -80,30 +156,19 @@ class SimulationResult:
         return ax
 
 
-def zoh_position(acceleration, ts: float) -> np.ndarray:
-    """Position [m] from sampled acceleration [m/s^2] through the ZOH double integrator.
-
-    ``I(z) = ts^2 (z + 1) / (2 (z - 1)^2)``, the paper's block I: exactly how a rigid body
-    moves under a force m a[k] held over each sample, so it is the position reference that
-    is consistent with acceleration feedforward. Starts at rest at 0.
-    """
-    ts = check_real("ts", ts, lo=0, lo_open=True, unit="s")
-    a = check_signal("acceleration", acceleration, unit="m/s^2")
-    block = np.array([[1.0, ts, 0.0, 1.0, ts * ts / 2, ts, 1.0, 0.0]])
-    r = np.empty_like(a)
-    _core.plant_process(block, a, r)
-    return r
-
+# -- checks ----------------------------------------------------------------------------
 
 def _as_controller(controller, ts) -> Controller:
     if isinstance(controller, Controller):
-        if ts is not None and not np.isclose(controller.ts, ts, rtol=1e-12, atol=0):
-            raise InputError(f"controller sample time {controller.ts!r} s differs from ts = {ts!r} s")
+        if ts is not None:
+            _same_ts("controller", controller.ts, ts)
         return controller
     return Controller.from_control(controller, ts)
 
 
-def _ts_of(plant, controller):
+def _ts_of(plant, controller, ts):
+    if ts is not None:
+        return check_real("ts", ts, lo=0, lo_open=True, unit="s")
     if isinstance(controller, Controller):
         return controller.ts
     if isinstance(plant, DiscretePlant):
@@ -111,10 +176,13 @@ def _ts_of(plant, controller):
     dt = getattr(controller, "dt", None)
     if dt not in (None, True, 0):
         return float(dt)
-    return None
+    raise InputError("ts is needed (neither the plant nor the controller is discrete) [s]")
 
 
 def _options(delay, noise_std, quantization, force_limit):
+    if delay == 0 and noise_std == 0 and quantization is None and force_limit is None \
+            and type(delay) is int and not isinstance(noise_std, bool):
+        return 0, 0.0, 0.0, float("inf")
     delay = check_int("delay", delay, lo=0, hi=_core.LOOP_MAX_DELAY, unit="samples")
     noise_std = check_real("noise_std", noise_std, lo=0, unit="m")
     quantum = check_real("quantization", 0.0 if quantization is None else quantization, lo=0, unit="m")
@@ -122,66 +190,89 @@ def _options(delay, noise_std, quantization, force_limit):
     return delay, noise_std, quantum, lim
 
 
+def _signal_names(signals) -> tuple:
+    if signals is SIGNALS:
+        return SIGNALS
+    names = (signals,) if isinstance(signals, str) else tuple(signals)
+    for name in names:
+        if name not in SIGNALS:
+            raise InputError(f"signals contains {name!r}; allowed: {', '.join(SIGNALS)}")
+    if not names:
+        raise InputError(f"signals is empty; name at least one of {', '.join(SIGNALS)}")
+    return names
+
+
+def _outputs(names, out, shape):
+    """One array per wanted signal: the caller's (checked) or a new one; None for the rest."""
+    out = {} if out is None else out
+    for name in out:
+        if name not in names:
+            raise InputError(f"out has an array for {name!r}, which is not among signals {names}")
+    arrays = {}
+    for name in SIGNALS:
+        if name not in names:
+            arrays[name] = None
+            continue
+        a = out.get(name)
+        if a is None:
+            arrays[name] = np.empty(shape)
+            continue
+        if not (isinstance(a, np.ndarray) and a.dtype == np.float64 and a.shape == shape
+                and a.flags.c_contiguous and a.flags.writeable):
+            raise InputError(f"out[{name!r}] must be a writeable C-contiguous float64 array of shape {shape}")
+        arrays[name] = a
+    return arrays
+
+
 def _signals2d(name, value, n_cases, n, unit):
     try:
-        a = np.ascontiguousarray(value, dtype=np.float64)
+        a = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
         raise InputError(f"{name} must be an array of numbers") from None
     if a.ndim == 1:
         a = np.broadcast_to(a, (n_cases, a.shape[0]))
     if a.ndim != 2 or a.shape != (n_cases, n):
         raise InputError(f"{name} has shape {a.shape}; expected ({n_cases}, {n}) (cases, samples)")
-    if not np.all(np.isfinite(a)):
-        i = np.argwhere(~np.isfinite(a))[0]
-        raise InputError(f"{name}[{i[0]}, {i[1]}] = {a[tuple(i)]!r} is not finite [{unit}]")
-    return np.ascontiguousarray(a)
+    a = np.ascontiguousarray(a)
+    check_finite(name, a, unit)
+    return a
 
 
-SIGNALS = ("error", "measured_error", "control", "output", "open_loop_error")
+# -- the run ---------------------------------------------------------------------------
 
-
-def _run(plants, controllers, r, f, delay, noise_std, quantum, lim, seed, ts, signals=SIGNALS):
-    lanes, n = r.shape
-    nb = max(p.blocks.shape[0] for p in plants)
-    ns = max(c.sos.shape[0] for c in controllers)
-    if nb > _core.PLANT_MAX_BLOCKS:
-        raise InputError(f"plant has {nb} blocks; the core holds at most {_core.PLANT_MAX_BLOCKS} "
+def _run(blocks, sos, r, f, options, seed, names, out):
+    """Call the core: blocks (L, nb, 8), sos (L, ns, 5), r and f (L, N)."""
+    delay, noise_std, quantum, lim = options
+    if blocks.shape[1] > _core.PLANT_MAX_BLOCKS:
+        raise InputError(f"plant has {blocks.shape[1]} blocks; the core holds at most {_core.PLANT_MAX_BLOCKS} "
                          "(rigid body + modes, or pairs of real poles)")
-    if ns > _core.SOS_MAX_SECTIONS:
-        raise InputError(f"controller has {ns} sections; the core holds at most {_core.SOS_MAX_SECTIONS}")
-    blocks = np.zeros((lanes, nb, 8))
-    sos = np.zeros((lanes, ns, 5))
-    sos[:, :, 0] = 1.0  # pass-through padding sections
-    for i in range(lanes):
-        pb = plants[i % len(plants)].blocks
-        cs = controllers[i % len(controllers)].sos
-        blocks[i, :pb.shape[0]] = pb
-        sos[i, :cs.shape[0]] = cs[:, [0, 1, 2, 4, 5]]
+    if sos.shape[1] > _core.SOS_MAX_SECTIONS:
+        raise InputError(f"controller has {sos.shape[1]} sections; the core holds at most {_core.SOS_MAX_SECTIONS}")
     noise = None
     if noise_std > 0:
-        noise = noise_std * np.random.default_rng(seed).standard_normal((lanes, n))
-    out = {name: np.empty((lanes, n)) if name in signals else None for name in SIGNALS}
-    # without sensor effects the measured error is the true error, bit for bit: not stored twice
+        noise = noise_std * np.random.default_rng(seed).standard_normal(r.shape)
+    # without sensor effects the measured error is the true error, bit for bit: not computed twice
     ideal = delay == 0 and noise is None and quantum == 0
-    if ideal and out["error"] is not None and out["measured_error"] is not None:
-        _core.loop_run(blocks, sos, r, f, noise, delay, quantum, lim, out["error"], None, out["control"],
-                       out["output"], out["open_loop_error"])
-        out["measured_error"] = out["error"]
-    else:
-        _core.loop_run(blocks, sos, r, f, noise, delay, quantum, lim, *(out[k] for k in SIGNALS))
-    time = np.arange(n) * ts
-    return (time, *(out[k] for k in SIGNALS))
+    share = ideal and "error" in names and "measured_error" in names and "measured_error" not in (out or {})
+    arrays = _outputs(names, out, r.shape)
+    if share:
+        arrays["measured_error"] = None
+    _core.loop_run(blocks, sos, r, f, noise, delay, quantum, lim, *(arrays[k] for k in SIGNALS))
+    if share:
+        arrays["measured_error"] = arrays["error"]
+    return arrays
 
 
 def simulate(plant, controller, reference, feedforward=None, *, ts: float | None = None, delay: int = 0,
              noise_std: float = 0.0, seed=None, quantization: float | None = None,
-             force_limit: float | None = None) -> SimulationResult:
+             force_limit: float | None = None, signals=SIGNALS, out: dict | None = None) -> SimulationResult:
     """Simulate the closed loop of Fig. 1 for a sampled reference and feedforward.
 
     Parameters
     ----------
     plant : ModalPlant, DiscretePlant or LTI
-        Force [N] to position [m]; continuous plants are discretised exactly (ZOH) at ``ts``.
+        Force [N] to position [m]; continuous plants are discretised exactly (ZOH) at ``ts``
+        (a ModalPlant once per sample time: it keeps its discretisation).
     controller : Controller or discrete LTI
         Feedback C(z), error [m] to force [N].
     reference : array_like, shape (N,)
@@ -200,62 +291,79 @@ def simulate(plant, controller, reference, feedforward=None, *, ts: float | None
         Encoder resolution [m]; the measurement is rounded to whole quanta.
     force_limit : float, optional
         Actuator saturation |u| <= force_limit [N].
+    signals : sequence of str
+        The signals to compute (of :data:`SIGNALS`); the others are None in the result.
+        Leaving out "open_loop_error" skips the open-loop plant altogether.
+    out : dict, optional
+        Arrays to write signals into, by name (float64, C-contiguous, shape (N,)); the
+        result holds these very arrays.
 
     Returns
     -------
     SimulationResult
     """
-    ts = _ts_of(plant, controller) if ts is None else check_real("ts", ts, lo=0, lo_open=True, unit="s")
-    if ts is None:
-        raise InputError("ts is needed (neither the plant nor the controller is discrete) [s]")
+    ts = _ts_of(plant, controller, ts)
     ctrl = _as_controller(controller, ts)
     dplant = as_discrete(plant, ctrl.ts)
+    names = _signal_names(signals)
     r = check_signal("reference", reference, unit="m")
     f = np.zeros_like(r) if feedforward is None else check_signal("feedforward", feedforward, length=r.size, unit="N")
-    opts = _options(delay, noise_std, quantization, force_limit)
-    time, e, em, u, y, eo = _run([dplant], [ctrl], r[None, :], f[None, :], *opts, seed, ctrl.ts)
-    return SimulationResult(time, r, f, e[0], em[0], u[0], y[0], eo[0], ctrl.ts)
+    options = _options(delay, noise_std, quantization, force_limit)
+    given = {} if out is None else dict(out)
+    rows = {k: v[None, :] if isinstance(v, np.ndarray) and v.ndim == 1 else v for k, v in given.items()}
+    arrays = _run(dplant.blocks[None], ctrl._core_sos[None], r[None], f[None], options, seed, names, rows)
+    sig = [given[k] if k in given else None if arrays[k] is None else arrays[k][0] for k in SIGNALS]
+    if arrays["measured_error"] is not None and arrays["measured_error"] is arrays["error"]:
+        sig[1] = sig[0]  # the same array as the error (no sensor effects)
+    return SimulationResult(r, f, *sig, ctrl.ts)
 
 
 def simulate_batch(plant, controller, references, feedforwards=None, *, ts: float | None = None,
                    delay: int = 0, noise_std: float = 0.0, seed=None, quantization: float | None = None,
-                   force_limit: float | None = None, signals=SIGNALS) -> SimulationResult:
+                   force_limit: float | None = None, signals=SIGNALS, out: dict | None = None) -> SimulationResult:
     """Many closed-loop runs in one call, vectorised across runs in the C core.
 
-    ``plant`` and ``controller`` are each one object or a sequence of variants; references
-    and feedforwards are (n_cases, N) arrays (a 1-D array is used for every case). The
-    number of cases is the largest of: rows of references, rows of feedforwards, plant
+    The number of cases is the largest of: rows of references, rows of feedforwards, plant
     variants, controller variants; each of these must be 1 or that number. Every case is
     bit-identical to :func:`simulate` of it alone (without noise; with noise, case i gets
     row i of one seeded (n_cases, N) draw).
 
-    ``signals`` names the outputs to compute (any of "error", "measured_error", "control",
-    "output", "open_loop_error"); the others are None in the result. Leaving out
-    "open_loop_error" skips the open-loop plant altogether, which a tuning sweep that only
-    needs the servo error can use.
+    Parameters
+    ----------
+    plant : plant or sequence of plants
+        As in :func:`simulate`; a list or tuple gives one variant per case.
+    controller : Controller or sequence of Controller
+        As in :func:`simulate`; a list or tuple gives one variant per case.
+    references : array_like, shape (n_cases, N) or (N,)
+        Position references [m]; a 1-D array is used for every case.
+    feedforwards : array_like, shape (n_cases, N) or (N,), optional
+        Feedforward forces [N] (zero when omitted).
+    ts, delay, noise_std, seed, quantization, force_limit
+        As in :func:`simulate`, the same for every case.
+    signals : sequence of str
+        The signals to compute (of :data:`SIGNALS`); a tuning sweep that needs only the servo
+        error passes ``("error",)``, which also skips the open-loop plant.
+    out : dict, optional
+        Arrays to write signals into, by name (float64, C-contiguous, shape (n_cases, N)).
 
     Returns
     -------
     SimulationResult
         With arrays of shape (n_cases, N).
     """
-    signals = tuple(signals)
-    for name in signals:
-        if name not in SIGNALS:
-            raise InputError(f"signals contains {name!r}; allowed: {', '.join(SIGNALS)}")
+    names = _signal_names(signals)
     plants = list(plant) if isinstance(plant, (list, tuple)) else [plant]
     ctrls_in = list(controller) if isinstance(controller, (list, tuple)) else [controller]
     if not plants or not ctrls_in:
         raise InputError("plant and controller sequences must not be empty")
-    if ts is None:
-        ts = _ts_of(plants[0], ctrls_in[0])
-        if ts is None:
-            raise InputError("ts is needed (neither the plant nor the controller is discrete) [s]")
-    ts = check_real("ts", ts, lo=0, lo_open=True, unit="s")
+    ts = _ts_of(plants[0], ctrls_in[0], ts)
     ctrls = [_as_controller(c, ts) for c in ctrls_in]
     dplants = [as_discrete(p, ts) for p in plants]
-    r_in = np.asarray(references, dtype=np.float64)
-    f_in = None if feedforwards is None else np.asarray(feedforwards, dtype=np.float64)
+    try:
+        r_in = np.asarray(references, dtype=np.float64)
+        f_in = None if feedforwards is None else np.asarray(feedforwards, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError("references and feedforwards must be arrays of numbers") from None
     n = r_in.shape[-1] if r_in.ndim else 0
     rows = [r_in.shape[0] if r_in.ndim == 2 else 1, len(dplants), len(ctrls)]
     if f_in is not None and f_in.ndim == 2:
@@ -268,6 +376,16 @@ def simulate_batch(plant, controller, references, feedforwards=None, *, ts: floa
         raise InputError("references must have at least one sample")
     r = _signals2d("references", r_in, n_cases, n, "m")
     f = np.zeros((n_cases, n)) if f_in is None else _signals2d("feedforwards", f_in, n_cases, n, "N")
-    opts = _options(delay, noise_std, quantization, force_limit)
-    time, e, em, u, y, eo = _run(dplants, ctrls, r, f, *opts, seed, ts, signals)
-    return SimulationResult(time, r, f, e, em, u, y, eo, ts)
+    options = _options(delay, noise_std, quantization, force_limit)
+    nb = max(p.blocks.shape[0] for p in dplants)
+    ns = max(c.sos.shape[0] for c in ctrls)
+    blocks = np.zeros((n_cases, nb, 8))        # zero blocks add nothing
+    sos = np.zeros((n_cases, ns, 5))
+    sos[:, :, 0] = 1.0                         # pass-through sections
+    for i in range(n_cases):
+        pb = dplants[i % len(dplants)].blocks
+        cs = ctrls[i % len(ctrls)]._core_sos
+        blocks[i, :pb.shape[0]] = pb
+        sos[i, :cs.shape[0]] = cs
+    arrays = _run(blocks, sos, r, f, options, seed, names, out)
+    return SimulationResult(r, f, *(arrays[k] for k in SIGNALS), ts)
