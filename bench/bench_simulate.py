@@ -1,9 +1,11 @@
 """Closed-loop simulation speed on the reference axis, against the peers in the same run.
 
-snapff.simulate (one loop, C core) and snapff.simulate_batch (many loops, one core) versus
-python-control forced_response and scipy dlsim on the same discrete closed loop (state
-space), plus scipy lfilter on the closed loop's transfer functions (fast, but see its error).
-Medians of repeats; ratios are against python-control measured here.
+snapff.simulate (one loop, C core, called from Python) at N = 1e4 .. 1e7 with all signals,
+with the servo error only, and into a caller's array; scipy lfilter on the closed loop's
+minimal transfer functions (the fastest peer, but see its error), python-control
+forced_response and scipy dlsim on the same discrete loop (state space). Then the fixed cost
+of one call, simulate_batch on one core, and the accuracy of each against long-double
+arithmetic. Medians of repeats; ratios against lfilter measured in the same run.
 """
 
 from __future__ import annotations
@@ -21,7 +23,6 @@ import scipy.signal
 import snapff
 
 warnings.simplefilter("ignore")  # python-control's notes on its numerics
-from snapff.simulate import SIGNALS
 
 TS = 0.25e-3
 
@@ -72,6 +73,27 @@ def cpu_name():
     return platform.processor() or "unknown"
 
 
+def fixed_cost(plant, ctrl, cl):
+    """One call on 10 samples: what a call costs beyond its samples (medians of many calls)."""
+    r = np.zeros(10)
+    dplant = plant.discretize(TS)
+    rows = []
+    for label, fn in (("snapff simulate, ModalPlant [python]", lambda: snapff.simulate(plant, ctrl, r, r)),
+                      ("snapff simulate, DiscretePlant [python]", lambda: snapff.simulate(dplant, ctrl, r, r)),
+                      ("python-control forced_response", lambda: control.forced_response(
+                          cl, np.arange(10) * TS, np.vstack([r, r])))):
+        per = []
+        for _ in range(7):
+            t0 = time.perf_counter()
+            for _ in range(200):
+                fn()
+            per.append((time.perf_counter() - t0) / 200)
+        rows.append((label, statistics.median(per)))
+    print("\nfixed cost of one call (10 samples), median of 7 x 200 calls")
+    for label, t in rows:
+        print(f"  {label:44s} {t * 1e6:9.1f} us")
+
+
 def main():
     plant = axis()
     ctrl = snapff.pd_lowpass(plant, 80.0, TS)
@@ -79,34 +101,45 @@ def main():
     print(f"machine: {platform.machine()}, {cpu_name()}, {os.cpu_count()} cores; numpy {np.__version__}, "
           f"scipy {scipy.__version__}, control {control.__version__}")
     print(f"reference axis: rigid body + 3 modes, PD+lead+low-pass (2 sections), ts = {TS * 1e3} ms")
-    for n in (100_000, 1_000_000):
+    print("[python] = called from Python through the binding; peers run in the same process")
+    for n in (10_000, 100_000, 1_000_000, 10_000_000):
         r, f = signals(n)
-        reps = 7 if n <= 100_000 else 5
-        t_sf, res = timed(lambda: snapff.simulate(plant, ctrl, r, f), reps)
-        peer_reps = 3 if n <= 100_000 else 1
-        t_pc, pc = timed(lambda: control.forced_response(cl, np.arange(n) * TS, np.vstack([r, f])), peer_reps)
-        dl = scipy.signal.dlti(cl.A, cl.B, cl.C, cl.D, dt=TS)
-        t_dl, dls = timed(lambda: scipy.signal.dlsim(dl, np.column_stack([r, f])), peer_reps)
+        reps = {10_000: 21, 100_000: 11, 1_000_000: 7, 10_000_000: 3}[n]
+        out = {"error": np.empty(n)}
+        t_all, res = timed(lambda: snapff.simulate(plant, ctrl, r, f), reps)
+        t_err, _ = timed(lambda: snapff.simulate(plant, ctrl, r, f, signals=("error",)), reps)
+        t_out, _ = timed(lambda: snapff.simulate(plant, ctrl, r, f, signals=("error",), out=out), reps)
         t_lf, lf = timed(lambda: scipy.signal.lfilter(b_s, a_s, r) - scipy.signal.lfilter(b_sp, a_sp, f), reps)
-        e_pc = pc.outputs.ravel()
-        peak = np.max(np.abs(e_pc))
-        err = lambda e: np.max(np.abs(e - e_pc)) / peak  # noqa: E731
-        print(f"\nN = {n:.0e} samples (peak servo error {peak * 1e9:.1f} nm)")
-        print(f"  {'':34s} {'samples/s':>10s} {'vs python-control':>18s} {'max rel. diff':>14s}")
-        rows = [("snapff simulate (C core)", t_sf, err(res.error)),
-                ("python-control forced_response", t_pc, 0.0),
-                ("scipy dlsim (state space)", t_dl, err(dls[1].ravel())),
-                ("scipy lfilter (transfer functions)", t_lf, err(lf))]
+        rows = [("snapff simulate, all 5 signals [python]", t_all, res.error),
+                ("snapff simulate, error only [python]", t_err, None),
+                ("snapff simulate, error into out= [python]", t_out, out["error"]),
+                ("scipy lfilter (transfer functions)", t_lf, lf)]
+        e_ref = res.error
+        if n <= 1_000_000:
+            peer_reps = 3 if n <= 100_000 else 1
+            t_pc, pc = timed(lambda: control.forced_response(cl, np.arange(n) * TS, np.vstack([r, f])), peer_reps)
+            dl = scipy.signal.dlti(cl.A, cl.B, cl.C, cl.D, dt=TS)
+            t_dl, dls = timed(lambda: scipy.signal.dlsim(dl, np.column_stack([r, f])), peer_reps)
+            e_ref = pc.outputs.ravel()
+            rows += [("python-control forced_response", t_pc, e_ref), ("scipy dlsim (state space)", t_dl, dls[1].ravel())]
+        peak = np.max(np.abs(e_ref))
+        print(f"\nN = {n:.0e} samples (peak servo error {peak * 1e9:.1f} nm; median of {reps})")
+        print(f"  {'':44s} {'samples/s':>10s} {'vs lfilter':>10s} {'max |diff| / peak':>18s}")
         for name, t, e in rows:
-            print(f"  {name:34s} {n / t:10.3g} {t_pc / t:17.1f}x {e:14.1e}")
-        lanes = 64
-        rb = np.tile(r[: n // 16], (lanes, 1))
-        fb = np.tile(f[: n // 16], (lanes, 1))
-        total = lanes * (n // 16)
-        for label, sig in (("all signals", SIGNALS), ("error only", ("error",))):
-            t_b, _ = timed(lambda: snapff.simulate_batch(plant, ctrl, rb, fb, signals=sig), reps)
-            print(f"  {'snapff simulate_batch, 64, ' + label:34s} {total / t_b:10.3g} "
-                  f"{t_pc / n * total / t_b:17.1f}x {'(1 core)':>14s}")
+            diff = "" if e is None else f"{np.max(np.abs(e - e_ref)) / peak:18.1e}"
+            print(f"  {name:44s} {n / t:10.3g} {t_lf / t:9.2f}x {diff}")
+    fixed_cost(plant, ctrl, cl)
+    r, f = signals(1_000_000)
+    lanes = 64
+    rb = np.tile(r[: 1_000_000 // 16], (lanes, 1))
+    fb = np.tile(f[: 1_000_000 // 16], (lanes, 1))
+    total = rb.size
+    print(f"\nsimulate_batch, {lanes} loops x {rb.shape[1]} samples on one core [python], median of 7")
+    out = {"error": np.empty_like(rb)}
+    for label, kw in (("all signals", {}), ("error only", {"signals": ("error",)}),
+                      ("error only, into out=", {"signals": ("error",), "out": out})):
+        t_b, _ = timed(lambda: snapff.simulate_batch(plant, ctrl, rb, fb, **kw), 7)
+        print(f"  {label:44s} {total / t_b:10.3g} samples/s")
 
 
 def accuracy(n=20_000):

@@ -216,6 +216,17 @@ NB_MODULE(_core, m) {
 
     nb::class_<Plan>(m, "Plan", "A planned move (C core). Use snapff.plan(); see snapff.Profile.")
         .def(nb::init<>())
+        .def_static(
+            "new",
+            [](double distance, double v_max, double a_max, double j_max, double d_max, double ts) -> nb::object {
+                nb::object obj = nb::inst_alloc(nb::type<Plan>());  // planned in place, no copy
+                const int st = compute(*nb::inst_ptr<Plan>(obj), distance, v_max, a_max, j_max, d_max, ts);
+                if (st) return nb::cast(st);
+                nb::inst_mark_ready(obj);
+                return obj;
+            },
+            nb::arg("distance"), nb::arg("v_max"), nb::arg("a_max"), nb::arg("j_max"), nb::arg("d_max"),
+            nb::arg("ts"), "A new plan, or the core's status (an int) when it refuses the limits.")
         .def("compute", &compute, nb::arg("distance"), nb::arg("v_max"), nb::arg("a_max"), nb::arg("j_max"),
              nb::arg("d_max"), nb::arg("ts"), "Plan in place; returns the core's status (0: planned).")
         .def_prop_ro("order", [](const Plan &s) { return s.p.order; })

@@ -2,13 +2,19 @@
 import doctest
 import importlib
 import inspect
+import pkgutil
 
 import pytest
 
 import snapff
 
-# by name: snapff.simulate is also the function of that name
-MODULES = [importlib.import_module(f"snapff.{m}") for m in ("plant", "feedback", "simulate", "setpoint", "config")]
+MODULES = [importlib.import_module(f"snapff.{m.name}") for m in pkgutil.iter_modules(snapff.__path__)
+           if not m.name.startswith("_")]
+
+
+def test_every_module_is_collected():
+    names = {m.__name__.split(".")[-1] for m in MODULES}
+    assert {"plant", "lti", "feedforward", "simulate", "setpoint", "config", "cli", "frf"} <= names
 
 
 @pytest.mark.parametrize("module", MODULES, ids=lambda m: m.__name__)
@@ -17,12 +23,27 @@ def test_docstring_examples(module):
     assert result.failed == 0
 
 
-@pytest.mark.parametrize("name", [n for n in snapff.__all__ if inspect.isfunction(getattr(snapff, n))])
-def test_public_functions_document_every_parameter(name):
-    fn = getattr(snapff, name)
+def _public_callables():
+    """Every public function of the package, and every public method of its public classes."""
+    for name in snapff.__all__:
+        obj = getattr(snapff, name)
+        if inspect.isfunction(obj):
+            yield name, obj
+        elif inspect.isclass(obj) and obj.__module__.startswith("snapff"):
+            for attr, member in vars(obj).items():
+                if attr.startswith("_") or not (inspect.isfunction(member) or isinstance(member, classmethod)):
+                    continue
+                yield f"{name}.{attr}", getattr(obj, attr)
+
+
+@pytest.mark.parametrize("name, fn", list(_public_callables()), ids=lambda x: x if isinstance(x, str) else "")
+def test_public_functions_document_every_parameter(name, fn):
     doc = inspect.getdoc(fn) or ""
     assert doc, f"{name} has no docstring"
     params = [p for p in inspect.signature(fn).parameters if p not in ("self", "cls")]
-    if "Parameters" in doc:
-        missing = [p for p in params if p not in doc]
-        assert not missing, f"{name} does not document {missing}"
+    if not params:
+        return
+    assert "Parameters\n----------" in doc, f"{name} has parameters {params} but no Parameters section"
+    section = doc.split("Parameters\n----------", 1)[1]
+    missing = [p for p in params if p not in section]
+    assert not missing, f"{name} does not document {missing}"

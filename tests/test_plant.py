@@ -85,7 +85,7 @@ def test_as_discrete_of_lti_matches_modal_discretisation():
     f = np.geomspace(1, 1990, 300)
     ref = axis.discretize(TS).frf(f)
     # (not from control.tf(...) of the axis: that expanded polynomial is itself wrong by
-    # orders of magnitude at high frequency -- the reason snapff stays modal, DESIGN.md)
+    # orders of magnitude at high frequency -- the reason snapff stays modal, docs/architecture.md)
     d = snapff.as_discrete(axis.to_control(), TS)
     assert np.max(np.abs(d.frf(f) - ref) / np.abs(ref)) < 1e-9
     d = snapff.as_discrete(axis.discretize(TS).to_control())  # discrete LTI, dt taken from it

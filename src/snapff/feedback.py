@@ -67,6 +67,7 @@ class Margins:
     spectral_radius: float
 
     def as_dict(self) -> dict:
+        """The margins as plain floats (``stable`` a bool), as the CLI's JSON prints them."""
         return {k: (bool(v) if k == "stable" else float(v)) for k, v in self.__dict__.items()}
 
 

@@ -177,6 +177,13 @@ class ModalPlant:
         ``c / (s^2 + 2 zeta w s + w^2)`` with a constant numerator (eq. 1); ``rtol`` is how
         large, relative, a velocity term in a numerator may be before the plant is rejected.
 
+        Parameters
+        ----------
+        sys : control.LTI or scipy.signal.lti
+            Continuous SISO plant, force [N] to position [m].
+        rtol : float
+            Largest relative velocity term a numerator may have.
+
         Raises
         ------
         ModelError
@@ -253,7 +260,13 @@ class DiscretePlant:
         return 2 * self.blocks.shape[0]
 
     def frf(self, freq_hz) -> np.ndarray:
-        """Frequency response P(e^{j w ts}) [m/N] at ``freq_hz`` (> 0), summed block by block."""
+        """Frequency response P(e^{j w ts}) [m/N], summed block by block.
+
+        Parameters
+        ----------
+        freq_hz : array_like
+            Frequencies [Hz], finite and > 0, any shape.
+        """
         f = check_freqs(freq_hz)
         zm1 = np.expm1(2j * np.pi * f * self.ts)  # z - 1, accurate at low frequency
         h = np.zeros(f.shape, dtype=complex)

@@ -70,7 +70,15 @@ class Spectrum:
     acceleration: np.ndarray
 
     def plot(self, ax=None, *, scaled: bool = True):
-        """Position spectrum on log axes (scaled to a peak of 1 when ``scaled``)."""
+        """Position spectrum on log axes; returns the matplotlib axes.
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+            Where to draw (a new figure when omitted).
+        scaled : bool
+            Scale to a peak of 1 (as the paper's Fig. 3).
+        """
         import matplotlib.pyplot as plt
 
         if ax is None:
@@ -255,14 +263,13 @@ def plan(distance: float, v_max: float, a_max: float, j_max: float | None = None
     >>> snapff.plan(0.08, 0.5, 10.0, 2000.0, ts=0.25e-3).total_samples        # 3rd order
     860
     """
-    core = _core.Plan()
     try:
-        status = core.compute(distance, v_max, a_max, _INF if j_max is None else j_max,
-                              _INF if d_max is None else d_max, ts)
+        core = _plan_new(distance, v_max, a_max, _INF if j_max is None else j_max,
+                         _INF if d_max is None else d_max, ts)
     except TypeError:
-        status = -1
-    if status:
-        _explain(status, distance, v_max, a_max, j_max, d_max, ts)
+        core = -1
+    if core.__class__ is int:
+        _explain(core, distance, v_max, a_max, j_max, d_max, ts)
     profile = _new_profile(Profile)
     profile._plan = core
     return profile
@@ -270,6 +277,7 @@ def plan(distance: float, v_max: float, a_max: float, j_max: float | None = None
 
 _INF = float("inf")
 _new_profile = object.__new__
+_plan_new = _core.Plan.new
 
 
 def _explain(status, distance, v_max, a_max, j_max, d_max, ts):
