@@ -67,12 +67,28 @@ class FRF:
 
     @classmethod
     def from_plant(cls, plant, freq_hz) -> "FRF":
-        """The exact response of a model (anything with ``.frf(freq_hz)``) at ``freq_hz``."""
+        """The exact response of a model at ``freq_hz``.
+
+        Parameters
+        ----------
+        plant : ModalPlant, DiscretePlant or anything with ``.frf(freq_hz)``
+            The model.
+        freq_hz : array_like
+            Frequencies [Hz], strictly increasing, > 0.
+        """
         f = np.asarray(freq_hz, dtype=np.float64)
         return cls(f, plant.frf(f))
 
     def with_noise(self, relative: float, seed=None) -> "FRF":
-        """A copy with complex noise: P (1 + relative (n1 + j n2)), n1, n2 standard normal."""
+        """A copy with complex noise: P (1 + relative (n1 + j n2)), n1, n2 standard normal.
+
+        Parameters
+        ----------
+        relative : float
+            Relative noise level (0.01: 1 %).
+        seed : int, optional
+            Seed of the noise.
+        """
         rng = np.random.default_rng(seed)
         n = rng.standard_normal(self.freq_hz.size) + 1j * rng.standard_normal(self.freq_hz.size)
         return FRF(self.freq_hz, self.response * (1 + relative * n))
@@ -108,6 +124,11 @@ def _parse_header(line: str, path):
 
 def read_frf(path) -> FRF:
     """Read an FRF CSV (see the module docstring for the format).
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file.
 
     Raises
     ------
@@ -163,7 +184,17 @@ def read_frf(path) -> FRF:
 
 
 def write_frf(path, frf: FRF, *, form: str = "reim") -> None:
-    """Write ``frf`` as CSV: ``form="reim"`` (real, imag [m/N]) or ``"magphase"`` ([m/N], [deg])."""
+    """Write ``frf`` as CSV.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file to write.
+    frf : FRF
+        The response.
+    form : {"reim", "magphase"}
+        Columns real, imag [m/N], or mag [m/N], phase [deg].
+    """
     if form == "reim":
         data = np.column_stack([frf.freq_hz, frf.response.real, frf.response.imag])
         header = "freq [Hz],real [m/N],imag [m/N]"
@@ -209,6 +240,7 @@ class FrfFit:
     notes: tuple = field(default_factory=tuple)
 
     def as_dict(self) -> dict:
+        """The fit as plain numbers and lists, as the CLI's JSON prints them."""
         return {"mass": self.mass, "snap_gain": self.snap_gain, "mass_std": self.mass_std,
                 "snap_gain_std": self.snap_gain_std, "band_hz": list(self.band_hz), "method": self.method,
                 "modes": [list(m) for m in self.modes], "rms_relative_error": self.rms_relative_error,
