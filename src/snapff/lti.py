@@ -12,6 +12,8 @@ plant given as a 12th-order transfer function keeps its 500 nm flexible effect n
 
 from __future__ import annotations
 
+from sys import modules
+
 import numpy as np
 
 from .errors import InputError, ModelError
@@ -57,14 +59,14 @@ def state_space(sys):
     ModelError
         Not an LTI, not SISO, no states, a non-finite entry, or dt=True (unspecified).
     """
-    import control
-    import scipy.signal as sig
-
-    if isinstance(sys, (sig.lti, sig.dlti)):
+    # an object of a library not yet imported cannot be one of its systems: look, don't import
+    sig = modules.get("scipy.signal")
+    control = modules.get("control")
+    if sig is not None and isinstance(sys, (sig.lti, sig.dlti)):
         ss = sys.to_ss()
         dt = getattr(sys, "dt", None) or 0.0
         a, b, c, d = ss.A, ss.B, ss.C, ss.D
-    elif isinstance(sys, control.LTI):
+    elif control is not None and isinstance(sys, control.LTI):
         if sys.ninputs != 1 or sys.noutputs != 1:
             raise ModelError(f"plant must be SISO (force in, position out); got {sys.ninputs} inputs "
                              f"and {sys.noutputs} outputs")
