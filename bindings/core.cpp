@@ -104,12 +104,12 @@ void loop_run(In3 blocks, In3 sos, In2 r, In2 f, std::optional<In2> noise, unsig
         sf_loop lp;
         check(sf_loop_init(&lp, &cfg[0]), "loop");
         nb::gil_scoped_release nogil;
-        sf_loop_process(&lp, r.data(), f.data(), pn, n, &sig);
+        sf_loop_process(&lp, r.data(), f.data(), pn, &sig, n);
     } else {
         sf_status st;
         {
             nb::gil_scoped_release nogil;
-            st = sf_loop_batch(cfg.data(), lanes, r.data(), f.data(), pn, n, &sig);
+            st = sf_loop_batch(cfg.data(), lanes, r.data(), f.data(), pn, &sig, n);
         }
         check(st, "loop batch");
     }
@@ -238,7 +238,7 @@ NB_MODULE(_core, m) {
                      throw nb::value_error("arrays differ in length");
                  const double *ps = snap ? snap->data() : nullptr;
                  nb::gil_scoped_release nogil;
-                 sf_ff_process(&s.ff, acc.data(), ps, n, force.data(), position.data(), velocity.data());
+                 sf_ff_process(&s.ff, acc.data(), ps, force.data(), position.data(), velocity.data(), n);
              },
              nb::arg("acc"), nb::arg("snap").none(), nb::arg("force"), nb::arg("position"),
              nb::arg("velocity"));
@@ -273,7 +273,7 @@ NB_MODULE(_core, m) {
         .def_prop_ro("final_position", [](const Plan &s) { return s.p.final_position; })
         .def("_scaled_into", [](const Plan &s, double distance, Plan &out) {
                  if (!std::isfinite(distance)) raise_input("distance = " + num(distance) + " is not finite [m]");
-                 sf_plan_scaled(&s.p, distance, &out.p);
+                 sf_plan_scale(&out.p, &s.p, distance);
              }, nb::arg("distance"), nb::arg("out"))
         .def("_setpoints",
              [](const Plan &s, int64_t start, Out1 pos, Out1 vel, Out1 acc, Out1 jerk, Out1 snap) {
@@ -283,7 +283,7 @@ NB_MODULE(_core, m) {
                  sf_sampler sm;
                  sf_sampler_init(&sm, &s.p, start);
                  nb::gil_scoped_release nogil;
-                 sf_sampler_process(&sm, n, pos.data(), vel.data(), acc.data(), jerk.data(), snap.data());
+                 sf_sampler_process(&sm, pos.data(), vel.data(), acc.data(), jerk.data(), snap.data(), n);
              },
              nb::arg("start"), nb::arg("position"), nb::arg("velocity"), nb::arg("acceleration"),
              nb::arg("jerk"), nb::arg("snap"));

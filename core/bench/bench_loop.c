@@ -64,10 +64,10 @@ int main(int argc, char **argv)
         double t0;
         sf_loop_init(&lp, &cfg);
         t0 = now();
-        sf_loop_process(&lp, r, f, NULL, n < lanes * nb ? n : lanes * nb, &sig);
+        sf_loop_process(&lp, r, f, NULL, &sig, n < lanes * nb ? n : lanes * nb);
         t_one[rep] = now() - t0;
         t0 = now();
-        sf_loop_batch(cfgs, lanes, r, f, NULL, nb, &sig);
+        sf_loop_batch(cfgs, lanes, r, f, NULL, &sig, nb);
         t_batch[rep] = now() - t0;
     }
     median(t_one, 7);

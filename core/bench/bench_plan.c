@@ -67,7 +67,7 @@ int main(void)
         for (r = 0; r < REPS; ++r) {
             const double t0 = now();
             sf_sampler_init(&sm, &p, -100);
-            for (b = 0; b < 1000; ++b) sf_sampler_process(&sm, 1000, pos, vel, acc, jrk, snp);
+            for (b = 0; b < 1000; ++b) sf_sampler_process(&sm, pos, vel, acc, jrk, snp, 1000);
             t[r] = (now() - t0) / 1e6 * 1e9;
         }
         printf("native sampler (5 signals), 1e6 samples:            %7.2f ns/sample\n", median(t, REPS));

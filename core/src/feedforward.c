@@ -61,8 +61,8 @@ void sf_ff_step(sf_ff *ff, sf_real acc, sf_real snap, sf_ff_out *out)
     ff->head = (ff->head + 1u) & SF__FF_MASK;
 }
 
-void sf_ff_process(sf_ff *ff, const sf_real *acc, const sf_real *snap, size_t n, sf_real *force,
-                   sf_real *position, sf_real *velocity)
+void sf_ff_process(sf_ff *ff, const sf_real *acc, const sf_real *snap, sf_real *force,
+                   sf_real *position, sf_real *velocity, size_t n)
 {
     size_t k;
     sf_ff_out o;

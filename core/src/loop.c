@@ -151,7 +151,7 @@ void sf_loop_step(sf_loop *loop, sf_real r, sf_real f, sf_real noise, sf_loop_ou
  * (only when its output is wanted; its state is then left behind, so a later call that
  * wants it again sees P f of its own samples only -- Python always starts from rest). */
 SF__INLINE void process_np(sf_loop *loop, const sf_real *r, const sf_real *f, const sf_real *noise,
-                           size_t n, const sf_loop_signals *out, size_t np, int open_loop)
+                           const sf_loop_signals *out, size_t n, size_t np, int open_loop)
 {
     sf_loop lp = *loop;
     const sample_state s = state_of(&lp);
@@ -171,15 +171,15 @@ SF__INLINE void process_np(sf_loop *loop, const sf_real *r, const sf_real *f, co
 }
 
 void sf_loop_process(sf_loop *loop, const sf_real *r, const sf_real *f, const sf_real *noise,
-                     size_t n, const sf_loop_signals *out)
+                     const sf_loop_signals *out, size_t n)
 {
     const int ol = out->open_loop_error != NULL;
     switch (loop->plant.n_padded * 2u + (size_t)ol) {
-    case 8: process_np(loop, r, f, noise, n, out, 4, 0); break;
-    case 9: process_np(loop, r, f, noise, n, out, 4, 1); break;
-    case 16: process_np(loop, r, f, noise, n, out, 8, 0); break;
-    case 17: process_np(loop, r, f, noise, n, out, 8, 1); break;
-    default: process_np(loop, r, f, noise, n, out, loop->plant.n_padded, ol); break;
+    case 8: process_np(loop, r, f, noise, out, n, 4, 0); break;
+    case 9: process_np(loop, r, f, noise, out, n, 4, 1); break;
+    case 16: process_np(loop, r, f, noise, out, n, 8, 0); break;
+    case 17: process_np(loop, r, f, noise, out, n, 8, 1); break;
+    default: process_np(loop, r, f, noise, out, n, loop->plant.n_padded, ol); break;
     }
 }
 
@@ -272,7 +272,7 @@ SF__INLINE vw lanes_plant(const lanes *restrict L, vw *restrict x1, vw *restrict
 
 static void lanes_run(lanes *restrict L, const size_t *off, size_t active,
                       const sf_real *restrict r, const sf_real *restrict f,
-                      const sf_real *restrict noise, size_t n, const sf_loop_signals *out)
+                      const sf_real *restrict noise, const sf_loop_signals *out, size_t n)
 {
     vw rb[SF__TILE], fb[SF__TILE], nb[SF__TILE];
     vw eb[SF__TILE], mb[SF__TILE], ub[SF__TILE], yb[SF__TILE], ob[SF__TILE];
@@ -343,8 +343,8 @@ static void lanes_run(lanes *restrict L, const size_t *off, size_t active,
 }
 
 sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real *r,
-                        const sf_real *f, const sf_real *noise, size_t n,
-                        const sf_loop_signals *out)
+                        const sf_real *f, const sf_real *noise, const sf_loop_signals *out,
+                        size_t n)
 {
     size_t g, l;
     sf_loop lp;
@@ -367,7 +367,7 @@ sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real
             lanes_load(&L, l, &lp);
             off[l] = lane * n;
         }
-        lanes_run(&L, off, active, r, f, noise, n, out);
+        lanes_run(&L, off, active, r, f, noise, out, n);
     }
     return SF_OK;
 }
@@ -375,8 +375,8 @@ sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real
 #else /* no vector extensions: one lane after the other */
 
 sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real *r,
-                        const sf_real *f, const sf_real *noise, size_t n,
-                        const sf_loop_signals *out)
+                        const sf_real *f, const sf_real *noise, const sf_loop_signals *out,
+                        size_t n)
 {
     size_t l;
     sf_loop lp;
@@ -391,7 +391,7 @@ sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real
         s.output = out->output ? out->output + o : NULL;
         s.open_loop_error = out->open_loop_error ? out->open_loop_error + o : NULL;
         (void)sf_loop_init(&lp, &cfg[l]);
-        sf_loop_process(&lp, r + o, f + o, noise != NULL ? noise + o : NULL, n, &s);
+        sf_loop_process(&lp, r + o, f + o, noise != NULL ? noise + o : NULL, &s, n);
     }
     return SF_OK;
 }

@@ -396,7 +396,7 @@ sf_status sf_plan_compute(sf_plan *plan, const sf_plan_limits *lim)
     return SF_OK;
 }
 
-sf_status sf_plan_scaled(const sf_plan *src, sf_real distance, sf_plan *dst)
+sf_status sf_plan_scale(sf_plan *dst, const sf_plan *src, sf_real distance)
 {
     sf_plan p;
     double k;

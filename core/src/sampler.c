@@ -22,8 +22,8 @@ sf_status sf_sampler_step(sf_sampler *sm, sf_setpoint *out)
     return sm->phase >= p->n_phases ? SF_FINISHED : SF_OK;
 }
 
-void sf_sampler_process(sf_sampler *sm, size_t n, sf_real *position, sf_real *velocity,
-                        sf_real *acceleration, sf_real *jerk, sf_real *snap)
+void sf_sampler_process(sf_sampler *sm, sf_real *position, sf_real *velocity,
+                        sf_real *acceleration, sf_real *jerk, sf_real *snap, size_t n)
 {
     size_t i;
     sf_setpoint o;

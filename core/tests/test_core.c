@@ -182,7 +182,7 @@ static void test_loop_rigid_body_feedforward(void)
     }
     CHECK(sf_loop_init(&lp, &cfg) == SF_OK, "init");
     sig.error = e;
-    sf_loop_process(&lp, r, f, NULL, N, &sig);
+    sf_loop_process(&lp, r, f, NULL, &sig, N);
     for (k = 0; k < N; ++k) peak = fabs(e[k]) > peak ? fabs(e[k]) : peak;
     CHECK(peak < 1e-12, "peak rigid-body servo error %.3g m", peak);
     CHECK(r[N - 1] > 0.09, "profile moved (%.4g m)", r[N - 1]);
@@ -225,13 +225,13 @@ static void test_loop_step_process_batch_identical(void)
         cfg[l].quantum = (l % 2) ? 1e-8 : 0;
         cfg[l].force_limit = (l == 5) ? 40.0 : (double)INFINITY;
     }
-    CHECK(sf_loop_batch(cfg, LANES, r, f, nz, N, &sb) == SF_OK, "batch");
+    CHECK(sf_loop_batch(cfg, LANES, r, f, nz, &sb, N) == SF_OK, "batch");
     for (l = 0; l < LANES; ++l) {
         sf_loop a, b;
         sf_loop_out o;
         CHECK(sf_loop_init(&a, &cfg[l]) == SF_OK, "init lane %u", (unsigned)l);
         b = a;
-        sf_loop_process(&a, r + l * N, f + l * N, nz + l * N, N, &sp);
+        sf_loop_process(&a, r + l * N, f + l * N, nz + l * N, &sp, N);
         for (k = 0; k < N; ++k) {
             sf_loop_step(&b, r[l * N + k], f[l * N + k], nz[l * N + k], &o);
             if (o.error != ep[k] || o.control != up[k] || o.measured_error != mp[k] ||
@@ -271,7 +271,7 @@ static void test_loop_errors_leave_state(void)
     bad = good; bad.plant.n_blocks = 0;
     CHECK(sf_loop_init(&lp, &bad) == SF_E_ARG, "no plant block");
     CHECK(memcmp(&lp, &before, sizeof lp) == 0, "object unchanged after failed init");
-    CHECK(sf_loop_batch(&bad, 1, NULL, NULL, NULL, 0, NULL) == SF_E_ARG, "batch null arrays");
+    CHECK(sf_loop_batch(&bad, 1, NULL, NULL, NULL, NULL, 0) == SF_E_ARG, "batch null arrays");
 }
 
 static void test_loop_delay_and_quantisation(void)

@@ -38,7 +38,7 @@ static size_t table1(double *acc, double *snap)
     sf_plan_compute(&p, &l);
     n = (size_t)(PRE + p.total_samples + POST);
     sf_sampler_init(&sm, &p, -PRE);
-    sf_sampler_process(&sm, n, NULL, NULL, acc, NULL, snap);
+    sf_sampler_process(&sm, NULL, NULL, acc, NULL, snap, n);
     return n;
 }
 
@@ -59,7 +59,7 @@ static void test_rigid_body_zero_error(void)
             sf_ff_config c = config(10, 0, (sf_ff_snap_source)src, 0);
             (void)with_snap;
             CHECK(sf_ff_init(&ff, &c) == SF_OK, "init");
-            sf_ff_process(&ff, acc, snap, n, f, r, NULL);
+            sf_ff_process(&ff, acc, snap, f, r, NULL, n);
             memset(&lc, 0, sizeof lc);
             lc.plant.n_blocks = 1;
             lc.plant.block[0].a11 = 1; lc.plant.block[0].a12 = TS; lc.plant.block[0].a22 = 1;
@@ -71,7 +71,7 @@ static void test_rigid_body_zero_error(void)
             CHECK(sf_loop_init(&lp, &lc) == SF_OK, "loop");
             memset(&sig, 0, sizeof sig);
             sig.error = e;
-            sf_loop_process(&lp, r, f, NULL, n, &sig);
+            sf_loop_process(&lp, r, f, NULL, &sig, n);
             for (k = 0; k < n; ++k) peak = fmax(peak, fabs(e[k]));
             CHECK(peak < 1e-12, "source %d: rigid-body servo error %.3g m", src, peak);
             CHECK(fabs(r[n - 1] - 0.08) < 1e-6, "position reference reaches the target (%.9g)", r[n - 1]);
@@ -92,7 +92,7 @@ static void test_step_equals_process(void)
         c.coulomb = 1.5;
         sf_ff_init(&a, &c);
         b = a;
-        sf_ff_process(&a, acc, snap, n, f, r, v);
+        sf_ff_process(&a, acc, snap, f, r, v, n);
         for (k = 0; k < n; ++k) {
             sf_ff_out o;
             sf_ff_step(&b, acc[k], snap[k], &o);

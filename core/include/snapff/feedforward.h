@@ -85,9 +85,11 @@ void sf_ff_reset(sf_ff *ff);
  *  (ignored otherwise). O(1), no checks. */
 void sf_ff_step(sf_ff *ff, sf_real acc, sf_real snap, sf_ff_out *out);
 
-/** A block; snap may be NULL (zero) and any output may be NULL. Equals n calls of step. */
-void sf_ff_process(sf_ff *ff, const sf_real *acc, const sf_real *snap, size_t n, sf_real *force,
-                   sf_real *position, sf_real *velocity);
+/** A block of n samples: inputs acc [m/s^2] and snap [m/s^4] (may be NULL: zero), outputs
+ *  force [N], position [m], velocity [m/s] (any may be NULL). Equals n calls of sf_ff_step:
+ *  O(n), no checks. */
+void sf_ff_process(sf_ff *ff, const sf_real *acc, const sf_real *snap, sf_real *force,
+                   sf_real *position, sf_real *velocity, size_t n);
 
 #ifdef __cplusplus
 }

@@ -99,21 +99,24 @@ void sf_loop_reset(sf_loop *loop);
 void sf_loop_step(sf_loop *loop, sf_real r, sf_real f, sf_real noise, sf_loop_out *out);
 
 /**
- * A block of n samples; noise may be NULL (none). Bit-identical to n calls of sf_loop_step.
+ * A block of n samples: inputs r [m], f [N] and noise [m] (may be NULL: none), outputs into
+ * the arrays of *out. Bit-identical to n calls of sf_loop_step. O(n (blocks + sections)),
+ * no checks.
  */
 void sf_loop_process(sf_loop *loop, const sf_real *r, const sf_real *f, const sf_real *noise,
-                     size_t n, const sf_loop_signals *out);
+                     const sf_loop_signals *out, size_t n);
 
 /**
  * Many independent loops from rest, each with its own configuration and signals:
- * lane i reads r[i*n .. i*n+n-1] (same for f and noise) and writes its outputs at the
- * same offsets. Lanes run SF_LOOP_LANES at a time, vectorised across lanes; each lane's
- * result is bit-identical to sf_loop_process on that lane alone.
+ * lane i reads r[i*n .. i*n+n-1] (same for f and noise; noise may be NULL) and writes its
+ * outputs at the same offsets. Lanes run SF_LOOP_LANES at a time, vectorised across lanes;
+ * each lane's result is bit-identical to sf_loop_process on that lane alone.
+ * O(n_lanes n (blocks + sections)), plus one sf_loop_init per lane.
  * @return SF_OK, or the first error of sf_loop_init over the configurations (nothing run).
  */
 sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real *r,
-                        const sf_real *f, const sf_real *noise, size_t n,
-                        const sf_loop_signals *out);
+                        const sf_real *f, const sf_real *noise, const sf_loop_signals *out,
+                        size_t n);
 
 #ifdef __cplusplus
 }

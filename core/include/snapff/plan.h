@@ -78,12 +78,13 @@ typedef struct sf_setpoint {
 sf_status sf_plan_compute(sf_plan *plan, const sf_plan_limits *limits);
 
 /**
- * The same profile (same phases) moving `distance` instead: every quantity scales by
- * distance / src->distance. For axes that must start and stop together on a line.
+ * Write into dst the profile of src (same phases) moving `distance` [m] instead: every
+ * quantity scales by distance / src->distance. For axes that must start and stop together
+ * on a line. dst may be src. O(phases).
  * @return SF_OK, SF_E_ARG (null), SF_E_LIMITS (distance not finite). dst unchanged on error;
  *         distance 0 gives an axis at rest.
  */
-sf_status sf_plan_scaled(const sf_plan *src, sf_real distance, sf_plan *dst);
+sf_status sf_plan_scale(sf_plan *dst, const sf_plan *src, sf_real distance);
 
 /**
  * The setpoint at sample k (k < 0: at rest at 0; k >= total_samples: at rest at distance),

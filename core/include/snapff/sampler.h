@@ -36,9 +36,10 @@ sf_status sf_sampler_init(sf_sampler *sampler, const sf_plan *plan, int64_t star
  */
 sf_status sf_sampler_step(sf_sampler *sampler, sf_setpoint *out);
 
-/** n samples into arrays (any may be NULL); equals n calls of sf_sampler_step. */
-void sf_sampler_process(sf_sampler *sampler, size_t n, sf_real *position, sf_real *velocity,
-                        sf_real *acceleration, sf_real *jerk, sf_real *snap);
+/** n samples into arrays (any may be NULL): position [m], velocity [m/s], acceleration
+ *  [m/s^2], jerk [m/s^3], snap [m/s^4]. Equals n calls of sf_sampler_step: O(n), no checks. */
+void sf_sampler_process(sf_sampler *sampler, sf_real *position, sf_real *velocity,
+                        sf_real *acceleration, sf_real *jerk, sf_real *snap, size_t n);
 
 #ifdef __cplusplus
 }
