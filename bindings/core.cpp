@@ -52,7 +52,7 @@ void fill_plant(sf_plant_config &cfg, const double *rows, size_t nb) {
     cfg.n_blocks = nb;
     for (size_t i = 0; i < nb; ++i) {
         const double *q = rows + 8 * i;
-        cfg.block[i] = sf_block{q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7]};
+        cfg.block[i] = sf_plant_block{q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7]};
     }
 }
 
@@ -64,7 +64,7 @@ void fill_sos(sf_sos_config &cfg, const double *rows, size_t ns) {
     cfg.n_sections = ns;
     for (size_t i = 0; i < ns; ++i) {
         const double *q = rows + 5 * i;
-        cfg.section[i] = sf_biquad{q[0], q[1], q[2], q[3], q[4]};
+        cfg.section[i] = sf_sos_section{q[0], q[1], q[2], q[3], q[4]};
     }
 }
 

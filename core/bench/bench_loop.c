@@ -13,12 +13,12 @@ static const double TS = 0.25e-3;
 
 #include "bench_util.h"
 
-static sf_block mode_zoh(double f_hz, double zeta, double g)
+static sf_plant_block mode_zoh(double f_hz, double zeta, double g)
 {
     const double w = 2 * 3.14159265358979323846 * f_hz, s = zeta * w;
     const double wd = w * sqrt(1 - zeta * zeta), e = exp(-s * TS);
     const double c = cos(wd * TS), sn = sin(wd * TS);
-    sf_block b;
+    sf_plant_block b;
     b.a11 = e * (c + s / wd * sn); b.a12 = e * sn / wd;
     b.a21 = -w * w * e * sn / wd;  b.a22 = e * (c - s / wd * sn);
     b.b1 = g * (1 - b.a11) / (w * w); b.b2 = g * b.a12;

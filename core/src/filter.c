@@ -7,7 +7,7 @@ sf_status sf_sos_init(sf_sos *sos, const sf_sos_config *cfg)
     if (sos == NULL || cfg == NULL) return SF_E_ARG;
     if (cfg->n_sections < 1 || cfg->n_sections > SF_SOS_MAX_SECTIONS) return SF_E_ARG;
     for (i = 0; i < cfg->n_sections; ++i) {
-        const sf_biquad *s = &cfg->section[i];
+        const sf_sos_section *s = &cfg->section[i];
         if (!sf__finite(s->b0) || !sf__finite(s->b1) || !sf__finite(s->b2) ||
             !sf__finite(s->a1) || !sf__finite(s->a2))
             return SF_E_NUMERIC;
@@ -31,7 +31,7 @@ sf_real sf_sos_step(sf_sos *sos, sf_real x)
     size_t i;
     sf_real v = x;
     for (i = 0; i < sos->cfg.n_sections; ++i) {
-        const sf_biquad *s = &sos->cfg.section[i];
+        const sf_sos_section *s = &sos->cfg.section[i];
         sf_real out = s->b0 * v + sos->z1[i];
         sos->z1[i] = (s->b1 * v - s->a1 * out) + sos->z2[i];
         sos->z2[i] = s->b2 * v - s->a2 * out;

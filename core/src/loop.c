@@ -100,7 +100,7 @@ SF__INLINE void sample(const sample_state *s, sf_real r, sf_real f, int noisy, s
     *s->head = (*s->head + 1u) & SF__MASK;
     o->measured_error = v;
     for (i = 0; i < s->ctrl->n_sections; ++i) { /* = sf_sos_step */
-        const sf_biquad *q = &s->ctrl->section[i];
+        const sf_sos_section *q = &s->ctrl->section[i];
         const sf_real out = q->b0 * v + s->z1[i];
         s->z1[i] = (q->b1 * v - q->a1 * out) + s->z2[i];
         s->z2[i] = q->b2 * v - q->a2 * out;
@@ -230,7 +230,7 @@ static void lanes_load(lanes *L, size_t l, const sf_loop *lp)
     L->y[l] = L->yo[l] = 0;
     for (i = 0; i < L->ns; ++i) {
         const int real = i < lp->controller.cfg.n_sections;
-        const sf_biquad *s = &lp->controller.cfg.section[i];
+        const sf_sos_section *s = &lp->controller.cfg.section[i];
         L->sb0[i][l] = real ? s->b0 : 1;
         L->sb1[i][l] = real ? s->b1 : 0;
         L->sb2[i][l] = real ? s->b2 : 0;

@@ -386,7 +386,7 @@ sf_status sf_plan_compute(sf_plan *plan, const sf_plan_limits *lim)
             P->s0[i] = L == 4 ? (sf_real)top : 0;
         }
         {
-            sf_setpoint end;
+            sf_plan_state end;
             const int last = P->n_phases - 1;
             sf_plan_eval_phase(P, last, P->phase_start[last] + P->phase_samples[last], &end);
             P->final_position = end.position;
@@ -432,7 +432,7 @@ int sf_plan_phase_of(const sf_plan *plan, int64_t k)
     return plan->n_phases; /* not reached */
 }
 
-void sf_plan_eval_phase(const sf_plan *plan, int phase, int64_t k, sf_setpoint *out)
+void sf_plan_eval_phase(const sf_plan *plan, int phase, int64_t k, sf_plan_state *out)
 {
     if (phase < 0) {
         out->position = out->velocity = out->acceleration = out->jerk = out->snap = 0;
@@ -451,7 +451,7 @@ void sf_plan_eval_phase(const sf_plan *plan, int phase, int64_t k, sf_setpoint *
     }
 }
 
-void sf_plan_eval(const sf_plan *plan, int64_t k, sf_setpoint *out)
+void sf_plan_eval(const sf_plan *plan, int64_t k, sf_plan_state *out)
 {
     sf_plan_eval_phase(plan, sf_plan_phase_of(plan, k), k, out);
 }

@@ -4,8 +4,8 @@
 
 #include "snapff/plan.h"
 
-/* The setpoint at sample k from the polynomial of `phase` (-1: rest at 0; n_phases: rest at
+/* The plan state at sample k from the polynomial of `phase` (-1: rest at 0; n_phases: rest at
  * the target). */
-void sf_plan_eval_phase(const sf_plan *plan, int phase, int64_t k, sf_setpoint *out);
+void sf_plan_eval_phase(const sf_plan *plan, int phase, int64_t k, sf_plan_state *out);
 
 #endif

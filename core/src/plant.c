@@ -9,7 +9,7 @@ sf_status sf_plant_init(sf_plant *plant, const sf_plant_config *cfg)
     if (plant == NULL || cfg == NULL) return SF_E_ARG;
     if (cfg->n_blocks < 1 || cfg->n_blocks > SF_PLANT_MAX_BLOCKS) return SF_E_ARG;
     for (i = 0; i < cfg->n_blocks; ++i) {
-        const sf_block *b = &cfg->block[i];
+        const sf_plant_block *b = &cfg->block[i];
         if (!sf__finite(b->a11) || !sf__finite(b->a12) || !sf__finite(b->a21) ||
             !sf__finite(b->a22) || !sf__finite(b->b1) || !sf__finite(b->b2) ||
             !sf__finite(b->c1) || !sf__finite(b->c2))
@@ -19,7 +19,7 @@ sf_status sf_plant_init(sf_plant *plant, const sf_plant_config *cfg)
     plant->n_blocks = cfg->n_blocks;
     plant->n_padded = np;
     for (i = 0; i < SF_PLANT_MAX_BLOCKS; ++i) {
-        sf_block b = {0, 0, 0, 0, 0, 0, 0, 0}; /* padding: a zero block adds exactly nothing */
+        sf_plant_block b = {0, 0, 0, 0, 0, 0, 0, 0}; /* padding: a zero block adds exactly nothing */
         if (i < cfg->n_blocks) b = cfg->block[i];
         plant->a11[i] = b.a11;
         plant->a12[i] = b.a12;

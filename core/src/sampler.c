@@ -10,7 +10,7 @@ sf_status sf_sampler_init(sf_sampler *sampler, const sf_plan *plan, int64_t star
     return SF_OK;
 }
 
-sf_status sf_sampler_step(sf_sampler *sm, sf_setpoint *out)
+sf_status sf_sampler_step(sf_sampler *sm, sf_plan_state *out)
 {
     const sf_plan *p = sm->plan;
     /* move the cursor to the phase holding k (skipping empty phases) */
@@ -26,7 +26,7 @@ void sf_sampler_process(sf_sampler *sm, sf_real *position, sf_real *velocity,
                         sf_real *acceleration, sf_real *jerk, sf_real *snap, size_t n)
 {
     size_t i;
-    sf_setpoint o;
+    sf_plan_state o;
     for (i = 0; i < n; ++i) {
         (void)sf_sampler_step(sm, &o);
         if (position) position[i] = o.position;

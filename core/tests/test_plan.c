@@ -146,7 +146,7 @@ static void test_bounds_endpoint_sampler(void)
         sf_plan_limits l = limits(x, v, a, order >= 3 ? j : (double)INFINITY,
                                   order == 4 ? d : (double)INFINITY, h);
         sf_sampler sm;
-        sf_setpoint o, e;
+        sf_plan_state o, e;
         int64_t k, k0, stride;
         const double tol = 1 + 1e-12;
         if (sf_plan_compute(&p, &l) != SF_OK) { CHECK(0, "plan failed case %d", c); continue; }
@@ -197,7 +197,7 @@ static void test_no_drift_far_out(void)
     /* a very long move: the sample 1e9 steps in is the closed form, not an accumulation */
     sf_plan p;
     sf_plan_limits l = limits(1e5, 1e-4, 1e-3, 1e-2, (double)INFINITY, 1e-3);
-    sf_setpoint o;
+    sf_plan_state o;
     CHECK(sf_plan_compute(&p, &l) == SF_OK, "plan");
     CHECK(p.total_samples > 1000000000, "long move (%ld samples)", (long)p.total_samples);
     sf_plan_eval(&p, p.total_samples - 1, &o);

@@ -19,7 +19,7 @@ int main(void)
     sf_plan plan;
     sf_sampler sampler;
     sf_ff ff;
-    sf_setpoint sp;
+    sf_plan_state sp;
     sf_ff_out out;
     sf_status st;
     double peak_force = 0, last_position = 0;

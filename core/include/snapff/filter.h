@@ -22,14 +22,14 @@ extern "C" {
 #endif
 
 /** One section: numerator b0 b1 b2, denominator 1 a1 a2 (dimensionless z-domain coefficients). */
-typedef struct sf_biquad {
+typedef struct sf_sos_section {
     sf_real b0, b1, b2, a1, a2;
-} sf_biquad;
+} sf_sos_section;
 
 /** Coefficients of a cascade; the overall gain is folded into the sections. */
 typedef struct sf_sos_config {
     size_t n_sections;                         /**< 1 .. SF_SOS_MAX_SECTIONS */
-    sf_biquad section[SF_SOS_MAX_SECTIONS];
+    sf_sos_section section[SF_SOS_MAX_SECTIONS];
 } sf_sos_config;
 
 /** A cascade with its state. Caller-owned; set up with sf_sos_init. */

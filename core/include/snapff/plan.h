@@ -63,10 +63,12 @@ typedef struct sf_plan {
     sf_real final_position;               /**< polynomial value at the last sample [m] */
 } sf_plan;
 
-/** One sample of a setpoint. */
-typedef struct sf_setpoint {
+/** The state of a plan at one sample instant (one sample of what the Python side calls a
+ *  setpoint, a whole profile): position [m], velocity [m/s], acceleration [m/s^2],
+ *  jerk [m/s^3], snap [m/s^4]. */
+typedef struct sf_plan_state {
     sf_real position, velocity, acceleration, jerk, snap;
-} sf_setpoint;
+} sf_plan_state;
 
 /**
  * Plan a move. O(1) in the common case (a few dozen candidate phase sets; worst case grows
@@ -87,11 +89,11 @@ sf_status sf_plan_compute(sf_plan *plan, const sf_plan_limits *limits);
 sf_status sf_plan_scale(sf_plan *dst, const sf_plan *src, sf_real distance);
 
 /**
- * The setpoint at sample k (k < 0: at rest at 0; k >= total_samples: at rest at distance),
+ * The state at sample k (k < 0: at rest at 0; k >= total_samples: at rest at distance),
  * from the closed-form polynomial of its phase: no accumulation, O(1).
  * Phase convention: phase i holds samples [phase_start[i], phase_start[i] + phase_samples[i]).
  */
-void sf_plan_eval(const sf_plan *plan, int64_t k, sf_setpoint *out);
+void sf_plan_eval(const sf_plan *plan, int64_t k, sf_plan_state *out);
 
 /** Index of the phase holding sample k, or -1 before the move, n_phases after it. */
 int sf_plan_phase_of(const sf_plan *plan, int64_t k);

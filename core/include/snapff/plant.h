@@ -40,16 +40,16 @@ extern "C" {
 #endif
 
 /** One decoupled block: A = [a11 a12; a21 a22], input vector b [m/N per sample], output row c. */
-typedef struct sf_block {
+typedef struct sf_plant_block {
     sf_real a11, a12, a21, a22;
     sf_real b1, b2;
     sf_real c1, c2;
-} sf_block;
+} sf_plant_block;
 
 /** The plant's coefficients. Input: force [N]; output: position [m]. */
 typedef struct sf_plant_config {
     size_t n_blocks;                           /**< 1 .. SF_PLANT_MAX_BLOCKS */
-    sf_block block[SF_PLANT_MAX_BLOCKS];
+    sf_plant_block block[SF_PLANT_MAX_BLOCKS];
 } sf_plant_config;
 
 /** A plant with its state, block coefficients stored as arrays (vectorisable).

@@ -1,6 +1,6 @@
 /**
  * @file sampler.h
- * @brief Streaming setpoint of a plan, one sample per controller cycle.
+ * @brief Streaming state of a plan, one sample per controller cycle.
  *
  * Every sample is the closed-form polynomial of its phase at (k - phase start) ts, so there
  * is no accumulation and no drift however long it runs. O(1) per sample.
@@ -30,11 +30,12 @@ typedef struct sf_sampler {
 sf_status sf_sampler_init(sf_sampler *sampler, const sf_plan *plan, int64_t start);
 
 /**
- * The setpoint of the current sample, then advance.
+ * The plan state of the current sample, then advance. O(1) (the cursor moves forward over
+ * at most SF_PLAN_MAX_PHASES phases), no checks.
  * @return SF_OK while the move is on (or before it), SF_FINISHED from the first sample at
- *         standstill on (the setpoint stays at the target).
+ *         standstill on (the state stays at rest at the target).
  */
-sf_status sf_sampler_step(sf_sampler *sampler, sf_setpoint *out);
+sf_status sf_sampler_step(sf_sampler *sampler, sf_plan_state *out);
 
 /** n samples into arrays (any may be NULL): position [m], velocity [m/s], acceleration
  *  [m/s^2], jerk [m/s^3], snap [m/s^4]. Equals n calls of sf_sampler_step: O(n), no checks. */
