@@ -12,10 +12,11 @@ sf_status sf_ff_init(sf_ff *ff, const sf_ff_config *cfg)
     if (ff == NULL || cfg == NULL) return SF_E_ARG;
     if (cfg->snap_source != SF_FF_DIFFERENCE && cfg->snap_source != SF_FF_EXACT) return SF_E_ARG;
     if (cfg->measurement_delay > SF_FF_DELAY_LINE - 2u) return SF_E_ARG;
-    if (!sf__finite(cfg->mass) || !sf__finite(cfg->snap_gain) || !sf__finite(cfg->ts) ||
-        !sf__finite(cfg->viscous) || !sf__finite(cfg->coulomb))
-        return SF_E_NUMERIC;
-    if (!(cfg->ts > 0) || cfg->mass < 0 || cfg->viscous < 0 || cfg->coulomb < 0) return SF_E_LIMITS;
+    if (!(cfg->ts > 0) || !sf__finite(cfg->ts)) return SF_E_LIMITS;
+    if (!(cfg->mass >= 0) || !sf__finite(cfg->mass)) return SF_E_LIMITS; /* also NaN */
+    if (!(cfg->viscous >= 0) || !sf__finite(cfg->viscous)) return SF_E_LIMITS;
+    if (!(cfg->coulomb >= 0) || !sf__finite(cfg->coulomb)) return SF_E_LIMITS;
+    if (!sf__finite(cfg->snap_gain)) return SF_E_NUMERIC;
     ff->cfg = *cfg;
     ff->lag = (cfg->snap_source == SF_FF_DIFFERENCE ? 1u : 0u);
     ff->inv_ts2 = 1 / (cfg->ts * cfg->ts);

@@ -262,6 +262,10 @@ static void test_loop_errors_leave_state(void)
     CHECK(sf_loop_init(&lp, &bad) == SF_E_ARG, "delay too long");
     bad = good; bad.quantum = -1e-9;
     CHECK(sf_loop_init(&lp, &bad) == SF_E_LIMITS, "negative quantum");
+    bad = good; bad.quantum = (double)INFINITY;
+    CHECK(sf_loop_init(&lp, &bad) == SF_E_LIMITS, "infinite quantum");
+    bad = good; bad.quantum = (double)NAN;
+    CHECK(sf_loop_init(&lp, &bad) == SF_E_LIMITS, "NaN quantum");
     bad = good; bad.force_limit = 0;
     CHECK(sf_loop_init(&lp, &bad) == SF_E_LIMITS, "zero force limit");
     bad = good; bad.force_limit = (double)NAN;

@@ -159,6 +159,16 @@ static void test_errors_leave_filter(void)
     bad = good; bad.measurement_delay = SF_FF_DELAY_LINE; CHECK(sf_ff_init(&ff, &bad) == SF_E_ARG, "delay");
     bad = good; bad.snap_source = (sf_ff_snap_source)7; CHECK(sf_ff_init(&ff, &bad) == SF_E_ARG, "source");
     bad = good; bad.coulomb = -1; CHECK(sf_ff_init(&ff, &bad) == SF_E_LIMITS, "coulomb < 0");
+    /* status.h: a physical quantity that is NaN or infinite is SF_E_LIMITS, a non-finite
+     * coefficient (the snap gain) SF_E_NUMERIC */
+    bad = good; bad.ts = (double)NAN; CHECK(sf_ff_init(&ff, &bad) == SF_E_LIMITS, "ts NaN");
+    bad = good; bad.ts = (double)INFINITY; CHECK(sf_ff_init(&ff, &bad) == SF_E_LIMITS, "ts inf");
+    bad = good; bad.mass = (double)INFINITY; CHECK(sf_ff_init(&ff, &bad) == SF_E_LIMITS, "mass inf");
+    bad = good; bad.mass = (double)NAN; CHECK(sf_ff_init(&ff, &bad) == SF_E_LIMITS, "mass NaN");
+    bad = good; bad.viscous = (double)NAN; CHECK(sf_ff_init(&ff, &bad) == SF_E_LIMITS, "viscous NaN");
+    bad = good; bad.coulomb = (double)INFINITY; CHECK(sf_ff_init(&ff, &bad) == SF_E_LIMITS, "coulomb inf");
+    bad = good; bad.snap_gain = (double)-INFINITY; CHECK(sf_ff_init(&ff, &bad) == SF_E_NUMERIC, "delta -inf");
+    CHECK(sf_ff_init(NULL, &good) == SF_E_ARG && sf_ff_init(&ff, NULL) == SF_E_ARG, "null");
     CHECK(memcmp(&ff, &before, sizeof ff) == 0, "filter unchanged after failed init");
 }
 

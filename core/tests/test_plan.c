@@ -184,12 +184,41 @@ static void test_errors_leave_plan(void)
     bad = good; bad.j_max = (double)NAN; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "j NaN");
     bad = good; bad.d_max = 0; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "d 0");
     bad = good; bad.ts = 0; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "ts 0");
+    bad = good; bad.ts = (double)NAN; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "ts NaN");
+    bad = good; bad.ts = (double)INFINITY; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "ts inf");
+    bad = good; bad.v_max = (double)INFINITY; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "v inf");
+    bad = good; bad.a_max = (double)NAN; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "a NaN");
+    bad = good; bad.distance = (double)NAN; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "x NaN");
     bad = good; bad.distance = (double)INFINITY; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "x inf");
     bad = good; bad.distance = 0; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "x 0");
     bad = good; bad.j_max = (double)INFINITY; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "d without j");
     bad = good; bad.v_max = 1e-300; CHECK(sf_plan_compute(&p, &bad) == SF_E_ARG, "too long");
     CHECK(sf_plan_compute(NULL, &good) == SF_E_ARG, "null");
+    CHECK(sf_plan_scale(&p, &before, (double)NAN) == SF_E_LIMITS, "scale to NaN");
+    CHECK(sf_plan_scale(&p, &before, (double)INFINITY) == SF_E_LIMITS, "scale to inf");
+    CHECK(sf_plan_scale(&p, NULL, 1.0) == SF_E_ARG && sf_plan_scale(NULL, &before, 1.0) == SF_E_ARG,
+          "scale null");
     CHECK(memcmp(&p, &before, sizeof p) == 0, "plan unchanged after errors");
+}
+
+static void test_scale(void)
+{
+    /* the same phases moving -0.04 m instead of 0.08 m, into another plan and in place */
+    sf_plan p, q;
+    sf_plan_limits l = limits(0.08, 0.5, 10, 2000, 1e6, 0.25e-3);
+    sf_plan_state a, b;
+    CHECK(sf_plan_compute(&p, &l) == SF_OK, "plan");
+    CHECK(sf_plan_scale(&q, &p, -0.04) == SF_OK, "scale");
+    CHECK(q.total_samples == p.total_samples && q.distance == -0.04, "same phases, new distance");
+    CHECK(q.peak_velocity == 0.5 * p.peak_velocity && q.peak_snap == 0.5 * p.peak_snap, "peaks scale");
+    CHECK(fabs(q.final_position + 0.04) <= 1e-12 * 0.04, "endpoint %.17g", q.final_position);
+    sf_plan_eval(&p, 300, &a);
+    sf_plan_eval(&q, 300, &b);
+    CHECK(b.position == -0.5 * a.position && b.acceleration == -0.5 * a.acceleration, "state scales");
+    CHECK(sf_plan_scale(&p, &p, -0.04) == SF_OK && memcmp(&p, &q, sizeof p) == 0, "in place");
+    CHECK(sf_plan_scale(&q, &p, 0.0) == SF_OK, "scale to 0");
+    sf_plan_eval(&q, 300, &b);
+    CHECK(b.position == 0 && b.velocity == 0 && q.final_position == 0, "distance 0: at rest");
 }
 
 static void test_no_drift_far_out(void)
@@ -212,6 +241,7 @@ int main(void)
     test_low_snap_bound_against_brute_force();
     test_bounds_endpoint_sampler();
     test_errors_leave_plan();
+    test_scale();
     test_no_drift_far_out();
     return check_summary();
 }

@@ -73,12 +73,13 @@ typedef struct sf_ff_out {
 
 /**
  * Check and copy the configuration; start at rest.
- * @return SF_OK; SF_E_ARG (null, unknown snap source, delay too long); SF_E_LIMITS (ts <= 0,
- *         negative mass or friction); SF_E_NUMERIC (a non-finite value). *ff unchanged on error.
+ * @return SF_OK; SF_E_ARG (null, unknown snap source, delay too long); SF_E_LIMITS (ts not
+ *         finite > 0; mass, viscous or coulomb not finite >= 0); SF_E_NUMERIC (snap_gain not
+ *         finite). *ff unchanged on error.
  */
 sf_status sf_ff_init(sf_ff *ff, const sf_ff_config *cfg);
 
-/** Back to rest. */
+/** Back to rest. O(SF_FF_DELAY_LINE). */
 void sf_ff_reset(sf_ff *ff);
 
 /** One sample: acceleration setpoint [m/s^2] and, for SF_FF_EXACT, the snap [m/s^4]

@@ -43,6 +43,7 @@ typedef struct sf_sos {
  * Check and copy the coefficients, zero the state.
  * @return SF_OK; SF_E_ARG for a null pointer or n_sections outside 1..SF_SOS_MAX_SECTIONS;
  *         SF_E_NUMERIC for a non-finite coefficient. On error *sos is unchanged.
+ *         O(SF_SOS_MAX_SECTIONS).
  */
 sf_status sf_sos_init(sf_sos *sos, const sf_sos_config *cfg);
 

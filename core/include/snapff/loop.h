@@ -86,13 +86,14 @@ typedef struct sf_loop_signals {
 
 /**
  * Check the configuration and start at rest.
- * @return SF_OK; SF_E_ARG (null, sizes, delay too long); SF_E_LIMITS (quantum < 0,
- *         force_limit <= 0 or NaN); SF_E_NUMERIC (non-finite coefficient).
- *         On error *loop is unchanged.
+ * @return SF_OK; SF_E_ARG (null, block or section count, delay too long); SF_E_LIMITS
+ *         (quantum not finite >= 0, force_limit not > 0 or NaN); SF_E_NUMERIC (a non-finite
+ *         plant or controller coefficient). On error *loop is unchanged.
+ *         O(blocks + sections + SF_LOOP_DELAY_LINE).
  */
 sf_status sf_loop_init(sf_loop *loop, const sf_loop_config *cfg);
 
-/** Back to rest: plant, controller and delay line zeroed. */
+/** Back to rest: plant, controller and delay line zeroed. O(capacities). */
 void sf_loop_reset(sf_loop *loop);
 
 /** One sample: reference r [m], feedforward force f [N], sensor noise [m]. O(blocks + sections). */
@@ -112,7 +113,8 @@ void sf_loop_process(sf_loop *loop, const sf_real *r, const sf_real *f, const sf
  * outputs at the same offsets. Lanes run SF_LOOP_LANES at a time, vectorised across lanes;
  * each lane's result is bit-identical to sf_loop_process on that lane alone.
  * O(n_lanes n (blocks + sections)), plus one sf_loop_init per lane.
- * @return SF_OK, or the first error of sf_loop_init over the configurations (nothing run).
+ * @return SF_OK; SF_E_ARG for a null cfg, r, f or out; or the first error of sf_loop_init
+ *         over the configurations. On error nothing is run and nothing written.
  */
 sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real *r,
                         const sf_real *f, const sf_real *noise, const sf_loop_signals *out,

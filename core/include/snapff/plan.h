@@ -74,8 +74,9 @@ typedef struct sf_plan_state {
  * Plan a move. O(1) in the common case (a few dozen candidate phase sets; worst case grows
  * with j_max / (d_max ts) and a_max / (j_max ts)).
  * @return SF_OK; SF_E_ARG for null pointers or a move too long for 2^53 samples;
- *         SF_E_LIMITS for a bound or ts that is not positive, NaN, or (v, a, ts) infinite,
- *         a finite d_max without j_max, or a zero / non-finite distance. *plan unchanged on error.
+ *         SF_E_LIMITS for a bound or ts that is not positive or NaN, v_max, a_max or ts
+ *         infinite, a finite d_max without j_max, or a zero / non-finite distance.
+ *         *plan unchanged on error.
  */
 sf_status sf_plan_compute(sf_plan *plan, const sf_plan_limits *limits);
 

@@ -3,8 +3,21 @@
  * @brief Status codes shared by every snapff core object, and the real type.
  *
  * Convention (as in Ruckig): 0 means ok / still working, 1 means finished,
- * negative values are errors grouped by cause. A call that returns an error
- * leaves the object it was given exactly as it was.
+ * negative values are errors grouped by cause, the same cause giving the same code in
+ * every function:
+ *
+ *   SF_E_ARG      a null pointer, a count or size out of range (blocks, sections), a delay
+ *                 longer than its delay line, an unknown enum value, or a result too large
+ *                 to represent (a move of more than 2^53 samples);
+ *   SF_E_LIMITS   a physical quantity out of its range, NaN and infinities included: sample
+ *                 time, motion bounds, distance, mass, friction, encoder quantum, force
+ *                 limit, a mode's frequency or damping;
+ *   SF_E_NUMERIC  a non-finite coefficient, and nothing else: of a plant block (given, or
+ *                 computed by sf_plant_rigid_block / sf_plant_mode_block), of a filter
+ *                 section, the snap gain, a mode's gain.
+ *
+ * A call that returns an error leaves the object it was given exactly as it was. Which
+ * code a call with several faults returns is not specified.
  */
 #ifndef SNAPFF_STATUS_H
 #define SNAPFF_STATUS_H
@@ -24,12 +37,12 @@ typedef double sf_real;
 typedef enum sf_status {
     SF_OK = 0,            /**< done, or still working (streaming objects) */
     SF_FINISHED = 1,      /**< a streaming object has produced its last sample */
-    SF_E_ARG = -1,        /**< null pointer, size out of range or capacity exceeded */
-    SF_E_LIMITS = -2,     /**< a physical bound is non-positive or not finite */
+    SF_E_ARG = -1,        /**< null pointer, size, count or enum out of range */
+    SF_E_LIMITS = -2,     /**< a physical quantity out of its range, or NaN / infinite */
     SF_E_NUMERIC = -3     /**< a coefficient is NaN or infinite */
 } sf_status;
 
-/** Human-readable text of a status code; never NULL. */
+/** Human-readable text of a status code; never NULL. O(1). */
 const char *sf_status_str(sf_status status);
 
 #ifdef __cplusplus
