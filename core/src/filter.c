@@ -1,5 +1,6 @@
 #include "snapff/filter.h"
 #include "internal.h"
+#include "sos_kernel.h"
 
 sf_status sf_sos_init(sf_sos *sos, const sf_sos_config *cfg)
 {
@@ -32,10 +33,7 @@ sf_real sf_sos_step(sf_sos *sos, sf_real x)
     sf_real v = x;
     for (i = 0; i < sos->cfg.n_sections; ++i) {
         const sf_sos_section *s = &sos->cfg.section[i];
-        sf_real out = s->b0 * v + sos->z1[i];
-        sos->z1[i] = (s->b1 * v - s->a1 * out) + sos->z2[i];
-        sos->z2[i] = s->b2 * v - s->a2 * out;
-        v = out;
+        SF__SOS_SECTION(sf_real, v, sos->z1[i], sos->z2[i], s->b0, s->b1, s->b2, s->a1, s->a2);
     }
     return v;
 }

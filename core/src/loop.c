@@ -1,6 +1,7 @@
 #include "snapff/loop.h"
 #include "internal.h"
 #include "plant_kernel.h"
+#include "sos_kernel.h"
 
 #define SF__MASK ((unsigned)SF_LOOP_DELAY_LINE - 1u)
 
@@ -101,10 +102,7 @@ SF__INLINE void sample(const sample_state *s, sf_real r, sf_real f, int noisy, s
     o->measured_error = v;
     for (i = 0; i < s->ctrl->n_sections; ++i) { /* = sf_sos_step */
         const sf_sos_section *q = &s->ctrl->section[i];
-        const sf_real out = q->b0 * v + s->z1[i];
-        s->z1[i] = (q->b1 * v - q->a1 * out) + s->z2[i];
-        s->z2[i] = q->b2 * v - q->a2 * out;
-        v = out;
+        SF__SOS_SECTION(sf_real, v, s->z1[i], s->z2[i], q->b0, q->b1, q->b2, q->a1, q->a2);
     }
     u = saturate(v + f, s->force_limit);
     o->error = r - y;
@@ -314,12 +312,9 @@ static void lanes_run(lanes *restrict L, const size_t *off, size_t active,
             head = (head + 1u) & SF__MASK;
             v = rb[t] - v;
             mb[t] = v;
-            for (i = 0; i < L->ns; ++i) {
-                const vw o = L->sb0[i] * v + L->z1[i];
-                L->z1[i] = (L->sb1[i] * v - L->sa1[i] * o) + L->z2[i];
-                L->z2[i] = L->sb2[i] * v - L->sa2[i] * o;
-                v = o;
-            }
+            for (i = 0; i < L->ns; ++i)
+                SF__SOS_SECTION(vw, v, L->z1[i], L->z2[i], L->sb0[i], L->sb1[i], L->sb2[i],
+                                L->sa1[i], L->sa2[i]);
             u = v + fb[t];
             for (l = 0; l < W; ++l) u[l] = saturate(u[l], L->lim[l]);
             ub[t] = u;
