@@ -268,12 +268,12 @@ static void solve(search *s)
 
 static int bad_bound(sf_real v) { return !(v > 0) || !sf__finite(v); }
 
-sf_status sf_plan_compute(sf_plan *plan, const sf_plan_limits *lim)
+/* Check the limits and set up the search: the order L, the levels' bounds X_1..X_L and the
+ * velocity level C. Writes only *s. */
+static sf_status check(const sf_plan_limits *lim, search *s)
 {
-    search s;
-    double x, h, A = 0, n[4] = {0, 0, 0, 0}, q[4] = {0, 0, 0, 0};
+    double x, h;
     int i, L;
-    if (plan == NULL || lim == NULL) return SF_E_ARG;
     if (!sf__finite(lim->distance) || lim->distance == 0) return SF_E_LIMITS;
     if (bad_bound(lim->v_max) || bad_bound(lim->a_max) || bad_bound(lim->ts)) return SF_E_LIMITS;
     if (!(lim->j_max > 0) || !(lim->d_max > 0)) return SF_E_LIMITS; /* also NaN */
@@ -281,118 +281,141 @@ sf_status sf_plan_compute(sf_plan *plan, const sf_plan_limits *lim)
     L = (double)lim->j_max == INF ? 2 : (double)lim->d_max == INF ? 3 : 4;
     x = fabs((double)lim->distance);
     h = (double)lim->ts;
-    s.L = L;
+    s->L = L;
     {
         const double bound[4] = {(double)lim->d_max, (double)lim->j_max, (double)lim->a_max,
                                  (double)lim->v_max};
         const int first = 4 - L;
         double hp = h; /* h^(L - i), built from the velocity level up */
         for (i = L - 1; i >= 0; --i) {
-            s.X[i] = x / (bound[first + i] * hp);
+            s->X[i] = x / (bound[first + i] * hp);
             hp *= h;
         }
     }
     for (i = 0; i < L; ++i)
-        if (!sf__finite((sf_real)s.X[i])) return SF_E_ARG;
-    s.C = dmax(1.0, ceil_tol(s.X[L - 1]));
-    if (s.C * 8.0 > MAX_SAMPLES) return SF_E_ARG;
-    solve(&s);
-    if (!(s.best < MAX_SAMPLES)) return SF_E_ARG;
-    for (i = 0; i < L; ++i) q[i] = s.q[i];
-    /* phase lengths n[level] from the levels: n_i = q_i - (q_1 + ... + q_{i-1}), n_1 = q_1 */
+        if (!sf__finite((sf_real)s->X[i])) return SF_E_ARG;
+    s->C = dmax(1.0, ceil_tol(s->X[L - 1]));
+    if (s->C * 8.0 > MAX_SAMPLES) return SF_E_ARG;
+    return SF_OK;
+}
+
+/* Peaks from the levels q (fewest roundings): v = x/(q_L h), a = v/(q_{L-1} h), ... */
+static void fill_peaks(sf_plan *P, const double *q, int L, double x, double h)
+{
+    double pk = x / (q[L - 1] * h);
+    P->peak_velocity = (sf_real)pk;
+    pk /= q[L - 2] * h;
+    P->peak_acceleration = (sf_real)pk;
+    if (L >= 3) pk /= q[L - 3] * h;
+    P->peak_jerk = L >= 3 ? (sf_real)pk : (sf_real)INF;
+    if (L == 4) pk /= q[0] * h;
+    P->peak_snap = L == 4 ? (sf_real)pk : (sf_real)INF;
+}
+
+/* The phase table and the closed-form state at every phase start, from the phase lengths
+ * n[level] and the amplitude A of the highest derivative; the peaks must be set. */
+static void fill_phases(sf_plan *P, const sf_plan_limits *lim, const double *n, double A)
+{
+    /* top-derivative sign per phase (snap 4th, jerk 3rd, acceleration 2nd), phase lengths
+     * by level, and the phases after which the lower derivatives are known exactly */
+    static const int pat4[15] = {1, 0, -1, 0, -1, 0, 1, 0, -1, 0, 1, 0, 1, 0, -1};
+    static const int len4[15] = {0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0};
+    static const int pat3[7] = {1, 0, -1, 0, -1, 0, 1};
+    static const int len3[7] = {0, 1, 0, 2, 0, 1, 0};
+    static const int pat2[3] = {1, 0, -1};
+    static const int len2[3] = {0, 1, 0};
+    const int L = P->order;
+    const int *pat = L == 4 ? pat4 : L == 3 ? pat3 : pat2;
+    const int *len = L == 4 ? len4 : L == 3 ? len3 : len2;
+    const int mid = P->n_phases / 2; /* the constant-velocity phase */
+    const double sgn = lim->distance > 0 ? 1.0 : -1.0;
+    const double h = (double)lim->ts;
+    double pp = 0, vv = 0, aa = 0, jj = 0;
+    int64_t start = 0;
+    int i;
+    for (i = 0; i < P->n_phases; ++i) {
+        P->phase_samples[i] = (int64_t)n[len[i]];
+        P->phase_start[i] = start;
+        start += P->phase_samples[i];
+    }
+    /* first half: closed-form state at each phase end */
+    for (i = 0; i < mid; ++i) {
+        const double tau = n[len[i]] * h;
+        const double top = sgn * A * pat[i];
+        const double s4 = L == 4 ? top : 0, j3 = L == 4 ? jj : L == 3 ? top : 0;
+        const double a2 = L == 2 ? top : aa;
+        P->p0[i] = (sf_real)pp;
+        P->v0[i] = (sf_real)vv;
+        P->a0[i] = (sf_real)a2;
+        P->j0[i] = (sf_real)j3;
+        P->s0[i] = (sf_real)s4;
+        pp = pp + tau * (vv + tau * (a2 / 2 + tau * (j3 / 6 + tau * s4 / 24)));
+        vv = vv + tau * (a2 + tau * (j3 / 2 + tau * s4 / 6));
+        aa = a2 + tau * (j3 + tau * s4 / 2);
+        jj = j3 + tau * s4;
+        /* where the structure fixes a value, use it, not its rounded sum */
+        if (L == 4 && (i == 2 || i == 6)) jj = 0;
+        if ((L == 4 && i == 2) || (L == 3 && i == 0)) aa = sgn * (double)P->peak_acceleration;
+        if ((L == 4 && i == 6) || (L == 3 && i == 2)) aa = 0;
+    }
+    /* cruise: exactly the peak velocity, nothing above it */
+    P->p0[mid] = (sf_real)pp;
+    P->v0[mid] = (sf_real)(sgn * (double)P->peak_velocity);
+    P->a0[mid] = P->j0[mid] = P->s0[mid] = 0;
+    /* second half by point symmetry about the midpoint: the start of phase i mirrors the
+     * end of phase n-1-i, which is the start of phase n-i; so the move ends at x */
+    for (i = mid + 1; i < P->n_phases; ++i) {
+        const int m = P->n_phases - i; /* phase whose start mirrors this one's */
+        const double top = sgn * A * pat[i];
+        P->p0[i] = (sf_real)((double)lim->distance - (double)P->p0[m]);
+        P->v0[i] = P->v0[m];
+        P->a0[i] = L == 2 ? (sf_real)top : -P->a0[m];
+        P->j0[i] = L == 4 ? P->j0[m] : L == 3 ? (sf_real)top : 0;
+        P->s0[i] = L == 4 ? (sf_real)top : 0;
+    }
     {
-        double S = 0;
-        for (i = 0; i < L; ++i) {
-            n[i] = q[i] - S;
-            S += q[i];
-        }
+        sf_plan_state end;
+        const int last = P->n_phases - 1;
+        sf_plan_eval_phase(P, last, P->phase_start[last] + P->phase_samples[last], &end);
+        P->final_position = end.position;
+    }
+}
+
+/* Write the plan of a solved search: header, peaks, phases. */
+static void fill(sf_plan *P, const sf_plan_limits *lim, const search *s)
+{
+    const int L = s->L;
+    const double x = fabs((double)lim->distance), h = (double)lim->ts;
+    double A, n[4] = {0, 0, 0, 0}, S = 0;
+    int i;
+    /* phase lengths n[level] from the levels: n_i = q_i - (q_1 + ... + q_{i-1}), n_1 = q_1 */
+    for (i = 0; i < L; ++i) {
+        n[i] = s->q[i] - S;
+        S += s->q[i];
     }
     /* amplitude of the highest derivative: x / (q_1 ... q_L h^L) */
     A = x;
-    for (i = 0; i < L; ++i) A /= q[i] * h;
-
-    /* every check has passed: from here on the plan is written in place */
-    {
-    sf_plan *const P = plan;
+    for (i = 0; i < L; ++i) A /= s->q[i] * h;
     P->order = L;
     P->n_phases = L == 4 ? 15 : L == 3 ? 7 : 3;
     P->ts = lim->ts;
     P->distance = lim->distance;
-    P->total_samples = (int64_t)s.best;
-    /* peaks from the levels (fewest roundings): v = x/(q_L h), a = v/(q_{L-1} h), ... */
-    {
-        double pk = x / (q[L - 1] * h);
-        P->peak_velocity = (sf_real)pk;
-        pk /= q[L - 2] * h;
-        P->peak_acceleration = (sf_real)pk;
-        if (L >= 3) pk /= q[L - 3] * h;
-        P->peak_jerk = L >= 3 ? (sf_real)pk : (sf_real)INF;
-        if (L == 4) pk /= q[0] * h;
-        P->peak_snap = L == 4 ? (sf_real)pk : (sf_real)INF;
-    }
-    {
-        /* top-derivative sign per phase (snap 4th, jerk 3rd, acceleration 2nd), phase lengths
-         * by level, and the phases after which the lower derivatives are known exactly */
-        static const int pat4[15] = {1, 0, -1, 0, -1, 0, 1, 0, -1, 0, 1, 0, 1, 0, -1};
-        static const int len4[15] = {0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0};
-        static const int pat3[7] = {1, 0, -1, 0, -1, 0, 1};
-        static const int len3[7] = {0, 1, 0, 2, 0, 1, 0};
-        static const int pat2[3] = {1, 0, -1};
-        static const int len2[3] = {0, 1, 0};
-        const int *pat = L == 4 ? pat4 : L == 3 ? pat3 : pat2;
-        const int *len = L == 4 ? len4 : L == 3 ? len3 : len2;
-        const int mid = P->n_phases / 2; /* the constant-velocity phase */
-        const double sgn = lim->distance > 0 ? 1.0 : -1.0;
-        double pp = 0, vv = 0, aa = 0, jj = 0;
-        int64_t start = 0;
-        for (i = 0; i < P->n_phases; ++i) {
-            P->phase_samples[i] = (int64_t)n[len[i]];
-            P->phase_start[i] = start;
-            start += P->phase_samples[i];
-        }
-        /* first half: closed-form state at each phase end */
-        for (i = 0; i < mid; ++i) {
-            const double tau = n[len[i]] * h;
-            const double top = sgn * A * pat[i];
-            const double s4 = L == 4 ? top : 0, j3 = L == 4 ? jj : L == 3 ? top : 0;
-            const double a2 = L == 2 ? top : aa;
-            P->p0[i] = (sf_real)pp;
-            P->v0[i] = (sf_real)vv;
-            P->a0[i] = (sf_real)a2;
-            P->j0[i] = (sf_real)j3;
-            P->s0[i] = (sf_real)s4;
-            pp = pp + tau * (vv + tau * (a2 / 2 + tau * (j3 / 6 + tau * s4 / 24)));
-            vv = vv + tau * (a2 + tau * (j3 / 2 + tau * s4 / 6));
-            aa = a2 + tau * (j3 + tau * s4 / 2);
-            jj = j3 + tau * s4;
-            /* where the structure fixes a value, use it, not its rounded sum */
-            if (L == 4 && (i == 2 || i == 6)) jj = 0;
-            if ((L == 4 && i == 2) || (L == 3 && i == 0)) aa = sgn * (double)P->peak_acceleration;
-            if ((L == 4 && i == 6) || (L == 3 && i == 2)) aa = 0;
-        }
-        /* cruise: exactly the peak velocity, nothing above it */
-        P->p0[mid] = (sf_real)pp;
-        P->v0[mid] = (sf_real)(sgn * (double)P->peak_velocity);
-        P->a0[mid] = P->j0[mid] = P->s0[mid] = 0;
-        /* second half by point symmetry about the midpoint: the start of phase i mirrors the
-         * end of phase n-1-i, which is the start of phase n-i; so the move ends at x */
-        for (i = mid + 1; i < P->n_phases; ++i) {
-            const int m = P->n_phases - i; /* phase whose start mirrors this one's */
-            const double top = sgn * A * pat[i];
-            P->p0[i] = (sf_real)((double)lim->distance - (double)P->p0[m]);
-            P->v0[i] = P->v0[m];
-            P->a0[i] = L == 2 ? (sf_real)top : -P->a0[m];
-            P->j0[i] = L == 4 ? P->j0[m] : L == 3 ? (sf_real)top : 0;
-            P->s0[i] = L == 4 ? (sf_real)top : 0;
-        }
-        {
-            sf_plan_state end;
-            const int last = P->n_phases - 1;
-            sf_plan_eval_phase(P, last, P->phase_start[last] + P->phase_samples[last], &end);
-            P->final_position = end.position;
-        }
-    }
-    }
+    P->total_samples = (int64_t)s->best;
+    fill_peaks(P, s->q, L, x, h);
+    fill_phases(P, lim, n, A);
+}
+
+sf_status sf_plan_compute(sf_plan *plan, const sf_plan_limits *lim)
+{
+    search s;
+    sf_status st;
+    if (plan == NULL || lim == NULL) return SF_E_ARG;
+    st = check(lim, &s);
+    if (st != SF_OK) return st;
+    solve(&s);
+    if (!(s.best < MAX_SAMPLES)) return SF_E_ARG;
+    /* every check has passed: from here on the plan is written in place */
+    fill(plan, lim, &s);
     return SF_OK;
 }
 
