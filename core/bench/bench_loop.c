@@ -13,16 +13,11 @@ static const double TS = 0.25e-3;
 
 #include "bench_util.h"
 
-static sf_plant_block mode_zoh(double f_hz, double zeta, double g)
+/* the mode at f_hz [Hz], damping zeta, gain over mass g [1/kg], at TS */
+static sf_plant_block mode(double f_hz, double zeta, double g)
 {
-    const double w = 2 * 3.14159265358979323846 * f_hz, s = zeta * w;
-    const double wd = w * sqrt(1 - zeta * zeta), e = exp(-s * TS);
-    const double c = cos(wd * TS), sn = sin(wd * TS);
     sf_plant_block b;
-    b.a11 = e * (c + s / wd * sn); b.a12 = e * sn / wd;
-    b.a21 = -w * w * e * sn / wd;  b.a22 = e * (c - s / wd * sn);
-    b.b1 = g * (1 - b.a11) / (w * w); b.b2 = g * b.a12;
-    b.c1 = 1; b.c2 = 0;
+    if (sf_plant_mode_block(&b, 2 * 3.14159265358979323846 * f_hz, zeta, g, TS) != SF_OK) exit(1);
     return b;
 }
 
@@ -40,11 +35,10 @@ int main(int argc, char **argv)
     if (!r || !f || !e || !u) return 1;
     memset(&cfg, 0, sizeof cfg);
     cfg.plant.n_blocks = 4;
-    cfg.plant.block[0].a11 = 1; cfg.plant.block[0].a12 = TS; cfg.plant.block[0].a22 = 1;
-    cfg.plant.block[0].b1 = TS * TS / 20; cfg.plant.block[0].b2 = TS / 10; cfg.plant.block[0].c1 = 1;
-    cfg.plant.block[1] = mode_zoh(600, 0.02, 0.1);
-    cfg.plant.block[2] = mode_zoh(1100, 0.02, -0.1);
-    cfg.plant.block[3] = mode_zoh(2500, 0.02, 0.1);
+    if (sf_plant_rigid_block(&cfg.plant.block[0], 10, TS) != SF_OK) return 1;
+    cfg.plant.block[1] = mode(600, 0.02, 0.1);
+    cfg.plant.block[2] = mode(1100, 0.02, -0.1);
+    cfg.plant.block[3] = mode(2500, 0.02, 0.1);
     cfg.controller.n_sections = 2;
     cfg.controller.section[0].b0 = 1.4e6; cfg.controller.section[0].b1 = -1.3e6;
     cfg.controller.section[0].a1 = -0.6;

@@ -1,5 +1,8 @@
-/* C tests of the core: closed forms, bit-identity of step / block / batch, and the
- * "failed call leaves the object unchanged" contract. Table-driven where it helps. */
+/* C tests of the core: the exact ZOH blocks against scipy's expm (reference vectors),
+ * closed forms, bit-identity of step / block / batch, and the "failed call leaves the
+ * object unchanged" contract. Table-driven where it helps.
+ *
+ * Usage: test_core VECTORS_DIR   (the repository's vectors/, written by vectors/generate.py) */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -10,29 +13,26 @@
 #include "snapff/status.h"
 
 #include "check.h"
+#include "vectors.h"
 
 static const double TS = 0.25e-3; /* [s] */
+
+static const double PI = 3.14159265358979323846;
 
 static sf_plant_block rigid_body(double mass)
 {
     sf_plant_block b;
-    b.a11 = 1; b.a12 = TS; b.a21 = 0; b.a22 = 1;
-    b.b1 = TS * TS / (2 * mass); b.b2 = TS / mass;
-    b.c1 = 1; b.c2 = 0;
+    memset(&b, 0, sizeof b);
+    CHECK(sf_plant_rigid_block(&b, mass, TS) == SF_OK, "rigid block, m = %g", mass);
     return b;
 }
 
-/* Exact ZOH of x'' + 2 z w x' + w^2 x = g u (underdamped), closed form. */
-static sf_plant_block mode_zoh(double f_hz, double zeta, double g)
+/* The mode at f_hz [Hz] with damping zeta and gain over mass g [1/kg], at TS. */
+static sf_plant_block mode(double f_hz, double zeta, double g)
 {
-    const double w = 2 * 3.14159265358979323846 * f_hz, s = zeta * w;
-    const double wd = w * sqrt(1 - zeta * zeta), e = exp(-s * TS);
-    const double c = cos(wd * TS), sn = sin(wd * TS);
     sf_plant_block b;
-    b.a11 = e * (c + s / wd * sn); b.a12 = e * sn / wd;
-    b.a21 = -w * w * e * sn / wd;  b.a22 = e * (c - s / wd * sn);
-    b.b1 = g * (1 - b.a11) / (w * w); b.b2 = g * b.a12;
-    b.c1 = 1; b.c2 = 0;
+    memset(&b, 0, sizeof b);
+    CHECK(sf_plant_mode_block(&b, 2 * PI * f_hz, zeta, g, TS) == SF_OK, "mode block, %g Hz", f_hz);
     return b;
 }
 
@@ -43,10 +43,114 @@ static sf_plant_config axis_plant(void)
     memset(&p, 0, sizeof p);
     p.n_blocks = 4;
     p.block[0] = rigid_body(10);
-    p.block[1] = mode_zoh(600, 0.02, 1.0 / 10);
-    p.block[2] = mode_zoh(1100, 0.02, -1.0 / 10);
-    p.block[3] = mode_zoh(2500, 0.02, 1.0 / 10);
+    p.block[1] = mode(600, 0.02, 1.0 / 10);
+    p.block[2] = mode(1100, 0.02, -1.0 / 10);
+    p.block[3] = mode(2500, 0.02, 1.0 / 10);
     return p;
+}
+
+/* Relative error of the ZOH entries against the vectors, each relative to
+ * max(|reference|, ZOH_FLOOR * its natural size): 1 for a11 and a22, ts for a12,
+ * omega^2 ts for a21, |g| ts^2 / 2 for b1, |g| ts for b2. Only a11 and a22 cross zero (at
+ * a zero crossing, every double-precision evaluation, expm's included, is good to an ulp of
+ * 1, not of the entry); a12, a21, b1, b2 are > 0.04 of their natural size over the grid. */
+#define ZOH_FLOOR 1e-2
+#define ZOH_TOLERANCE 1e-13
+
+static void test_mode_block_against_expm(const char *dir)
+{
+    static vec_table t;
+    static const char *const name[6] = {"a11", "a12", "a21", "a22", "b1", "b2"};
+    double worst = 0, worst_strict = 0, worst_abs = 0;
+    int i, k, wi = -1, wk = 0;
+    if (vec_read(&t, dir, "mode_zoh.txt", 10) < 1) {
+        CHECK(0, "mode_zoh.txt");
+        return;
+    }
+    for (i = 0; i < t.rows; ++i) {
+        const double *r = t.v[i];
+        const double w = r[0], z = r[1], g = r[2], ts = r[3];
+        const double size[6] = {1, ts, w * w * ts, 1, fabs(g) * ts * ts / 2, fabs(g) * ts};
+        sf_plant_block b;
+        double got[6];
+        memset(&b, 0, sizeof b);
+        CHECK(sf_plant_mode_block(&b, w, z, g, ts) == SF_OK, "row %d", i);
+        got[0] = b.a11; got[1] = b.a12; got[2] = b.a21; got[3] = b.a22; got[4] = b.b1; got[5] = b.b2;
+        CHECK(b.c1 == 1 && b.c2 == 0, "row %d: c = [1 0]", i);
+        for (k = 0; k < 6; ++k) {
+            const double ref = r[4 + k], d = fabs(got[k] - ref);
+            const double e = d / fmax(fabs(ref), ZOH_FLOOR * size[k]);
+            if (e > worst) { worst = e; wi = i; wk = k; }
+            if (fabs(ref) >= ZOH_FLOOR * size[k]) worst_strict = fmax(worst_strict, d / fabs(ref));
+            worst_abs = fmax(worst_abs, d / size[k]);
+        }
+    }
+    CHECK(worst <= ZOH_TOLERANCE, "mode ZOH vs expm: %.3g relative (%s, row %d: omega %.17g "
+          "damping %.17g ts %.17g)", worst, wi >= 0 ? name[wk] : "-", wi,
+          wi >= 0 ? t.v[wi][0] : 0.0, wi >= 0 ? t.v[wi][1] : 0.0, wi >= 0 ? t.v[wi][3] : 0.0);
+    printf("mode ZOH vs scipy expm, %d cases: worst %.2g relative to max(|entry|, %g natural "
+           "size) (%s), %.2g relative where |entry| >= that, %.2g of the natural size\n",
+           t.rows, worst, ZOH_FLOOR, wi >= 0 ? name[wk] : "-", worst_strict, worst_abs);
+}
+
+static void test_rigid_block_against_expm(const char *dir)
+{
+    static vec_table t;
+    double worst = 0;
+    int i, k;
+    if (vec_read(&t, dir, "rigid_zoh.txt", 8) < 1) {
+        CHECK(0, "rigid_zoh.txt");
+        return;
+    }
+    for (i = 0; i < t.rows; ++i) {
+        const double *r = t.v[i];
+        sf_plant_block b;
+        double got[6];
+        CHECK(sf_plant_rigid_block(&b, r[0], r[1]) == SF_OK, "row %d", i);
+        got[0] = b.a11; got[1] = b.a12; got[2] = b.a21; got[3] = b.a22; got[4] = b.b1; got[5] = b.b2;
+        CHECK(b.c1 == 1 && b.c2 == 0, "row %d: c = [1 0]", i);
+        CHECK(got[0] == 1 && got[1] == r[1] && got[2] == 0 && got[3] == 1, "row %d: A = [1 ts; 0 1]", i);
+        for (k = 0; k < 6; ++k)
+            if (r[2 + k] != 0) worst = fmax(worst, fabs(got[k] - r[2 + k]) / fabs(r[2 + k]));
+    }
+    CHECK(worst <= 4.5e-16, "rigid ZOH vs expm: %.3g relative", worst);
+}
+
+static void test_zoh_block_errors(void)
+{
+    sf_plant_block b, before;
+    const double w = 2 * PI * 600;
+    memset(&b, 0x5a, sizeof b); /* not a block: any write would show */
+    before = b;
+    CHECK(sf_plant_rigid_block(NULL, 10, TS) == SF_E_ARG, "rigid: null");
+    CHECK(sf_plant_rigid_block(&b, 0, TS) == SF_E_LIMITS, "rigid: mass 0");
+    CHECK(sf_plant_rigid_block(&b, -1, TS) == SF_E_LIMITS, "rigid: mass < 0");
+    CHECK(sf_plant_rigid_block(&b, (double)NAN, TS) == SF_E_LIMITS, "rigid: mass NaN");
+    CHECK(sf_plant_rigid_block(&b, (double)INFINITY, TS) == SF_E_LIMITS, "rigid: mass inf");
+    CHECK(sf_plant_rigid_block(&b, 10, 0) == SF_E_LIMITS, "rigid: ts 0");
+    CHECK(sf_plant_rigid_block(&b, 10, (double)NAN) == SF_E_LIMITS, "rigid: ts NaN");
+    CHECK(sf_plant_rigid_block(&b, 10, (double)INFINITY) == SF_E_LIMITS, "rigid: ts inf");
+    CHECK(sf_plant_rigid_block(&b, 1e-300, 1e10) == SF_E_NUMERIC, "rigid: ts / mass overflows");
+    CHECK(sf_plant_mode_block(NULL, w, 0.02, 0.1, TS) == SF_E_ARG, "mode: null");
+    CHECK(sf_plant_mode_block(&b, 0, 0.02, 0.1, TS) == SF_E_LIMITS, "mode: omega 0");
+    CHECK(sf_plant_mode_block(&b, -w, 0.02, 0.1, TS) == SF_E_LIMITS, "mode: omega < 0");
+    CHECK(sf_plant_mode_block(&b, (double)NAN, 0.02, 0.1, TS) == SF_E_LIMITS, "mode: omega NaN");
+    CHECK(sf_plant_mode_block(&b, (double)INFINITY, 0.02, 0.1, TS) == SF_E_LIMITS, "mode: omega inf");
+    CHECK(sf_plant_mode_block(&b, w, -0.01, 0.1, TS) == SF_E_LIMITS, "mode: damping < 0");
+    CHECK(sf_plant_mode_block(&b, w, 1.0, 0.1, TS) == SF_E_LIMITS, "mode: damping 1");
+    CHECK(sf_plant_mode_block(&b, w, (double)NAN, 0.1, TS) == SF_E_LIMITS, "mode: damping NaN");
+    CHECK(sf_plant_mode_block(&b, w, 0.02, 0.1, 0) == SF_E_LIMITS, "mode: ts 0");
+    CHECK(sf_plant_mode_block(&b, w, 0.02, 0.1, (double)INFINITY) == SF_E_LIMITS, "mode: ts inf");
+    CHECK(sf_plant_mode_block(&b, w, 0.02, (double)NAN, TS) == SF_E_NUMERIC, "mode: gain NaN");
+    CHECK(sf_plant_mode_block(&b, w, 0.02, (double)-INFINITY, TS) == SF_E_NUMERIC, "mode: gain inf");
+    CHECK(sf_plant_mode_block(&b, 1e200, 0.02, 0.1, 1e200) == SF_E_NUMERIC, "mode: omega ts overflows");
+    CHECK(memcmp(&b, &before, sizeof b) == 0, "block unchanged after failed calls");
+    /* the limits of the range: no 0/0 at tiny omega ts, none as damping -> 1 */
+    CHECK(sf_plant_mode_block(&b, 1e-200, 0.5, 0.1, 1e-150) == SF_OK && b.a11 == 1 && b.a22 == 1 &&
+          fabs(b.b1 - 0.1 * 1e-300 / 2) <= 2.2e-16 * 0.1 * 1e-300 / 2 &&
+          fabs(b.a12 - 1e-150) <= 2.2e-16 * 1e-150, "mode: omega ts = 1e-350 (b1 %.17g)", b.b1);
+    CHECK(sf_plant_mode_block(&b, w, 1 - 1e-16, 0.1, TS) == SF_OK && b.a12 > 0 && b.b1 > 0,
+          "mode: damping 1 - 1e-16");
 }
 
 /* A PD-like controller: gain * (lead) as one section, plus a first-order low-pass. */
@@ -131,10 +235,10 @@ static void test_plant_mode_static_gain(void)
     sf_plant_config c;
     sf_plant p;
     int k;
-    const double w = 2 * 3.14159265358979323846 * 600, g = 0.1, F = 2;
+    const double w = 2 * PI * 600, g = 0.1, F = 2;
     memset(&c, 0, sizeof c);
     c.n_blocks = 1;
-    c.block[0] = mode_zoh(600, 0.02, g);
+    c.block[0] = mode(600, 0.02, g);
     CHECK(sf_plant_init(&p, &c) == SF_OK, "init");
     for (k = 0; k < 200000; ++k) sf_plant_step(&p, F);
     CHECK(fabs(sf_plant_output(&p) - g * F / (w * w)) < 1e-12 * g * F / (w * w), "static gain %.17g", sf_plant_output(&p));
@@ -155,7 +259,7 @@ static void test_plant_errors_leave_state(void)
 }
 
 /* Rigid-body plant, acceleration feedforward m a, reference by the same ZOH double
- * integrator: the servo error stays at rounding level (DESIGN.md). */
+ * integrator: the servo error stays at rounding level. */
 static void test_loop_rigid_body_feedforward(void)
 {
     enum { N = 3000 };
@@ -197,8 +301,8 @@ static void make_inputs(double *r, double *f, double *noise, size_t lanes, size_
     for (l = 0; l < lanes; ++l)
         for (k = 0; k < n; ++k) {
             const double t = (double)k * TS;
-            r[l * n + k] = 1e-3 * (double)(l + 1) * sin(2 * 3.14159265358979323846 * 7.0 * t);
-            f[l * n + k] = 0.5 * cos(2 * 3.14159265358979323846 * 13.0 * t) * (double)(l % 3);
+            r[l * n + k] = 1e-3 * (double)(l + 1) * sin(2 * PI * 7.0 * t);
+            f[l * n + k] = 0.5 * cos(2 * PI * 13.0 * t) * (double)(l % 3);
             s = s * 1103515245u + 12345u;
             noise[l * n + k] = 1e-7 * ((double)(s >> 8) / 16777216.0 - 0.5);
         }
@@ -301,9 +405,16 @@ static void test_loop_delay_and_quantisation(void)
     }
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    if (argc < 2) {
+        printf("usage: %s VECTORS_DIR\n", argv[0]);
+        return 2;
+    }
     test_status();
+    test_mode_block_against_expm(argv[1]);
+    test_rigid_block_against_expm(argv[1]);
+    test_zoh_block_errors();
     test_sos_first_order();
     test_sos_errors_leave_state();
     test_plant_rigid_body_closed_form();

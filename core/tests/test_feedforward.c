@@ -62,8 +62,7 @@ static void test_rigid_body_zero_error(void)
             sf_ff_process(&ff, acc, snap, f, r, NULL, n);
             memset(&lc, 0, sizeof lc);
             lc.plant.n_blocks = 1;
-            lc.plant.block[0].a11 = 1; lc.plant.block[0].a12 = TS; lc.plant.block[0].a22 = 1;
-            lc.plant.block[0].b1 = TS * TS / 20; lc.plant.block[0].b2 = TS / 10; lc.plant.block[0].c1 = 1;
+            CHECK(sf_plant_rigid_block(&lc.plant.block[0], 10, TS) == SF_OK, "rigid block");
             lc.controller.n_sections = 1;
             lc.controller.section[0].b0 = 3e5; lc.controller.section[0].b1 = -2.8e5;
             lc.controller.section[0].a1 = -0.5;

@@ -1,6 +1,10 @@
-/* Planner tests: the paper's sample counts, bounds and endpoint on a sweep, grid optimality
- * against a brute force over whole-sample phase lengths (written from the phase definition,
- * not from the planner's products), sampler = eval, and errors that leave the plan alone. */
+/* Planner tests: the paper's sample counts, grid optimality against the fewest samples that
+ * Python's brute force found (vectors/plan_optimal.txt) and against a brute force here over
+ * whole-sample phase lengths (written from the phase structure in vectors/plan_phases.txt,
+ * not from the planner's products), bounds and endpoint on a sweep, sampler = eval, and
+ * errors that leave the plan alone.
+ *
+ * Usage: test_plan VECTORS_DIR   (the repository's vectors/, written by vectors/generate.py) */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -9,6 +13,7 @@
 #include "snapff/sampler.h"
 
 #include "check.h"
+#include "vectors.h"
 
 static sf_plan_limits limits(double x, double v, double a, double j, double d, double ts)
 {
@@ -32,20 +37,45 @@ static void test_paper_counts(void)
     }
 }
 
+/* The phases of the profiles of order 2..4: sign of the top derivative and level of the
+ * length (0: n_1 .. order-1: the cruise) of each, and how many phases each level has. */
+typedef struct phase_table {
+    int n;
+    int sign[SF_PLAN_MAX_PHASES], level[SF_PLAN_MAX_PHASES];
+    int weight[4];
+} phase_table;
+static phase_table phases[5];
+
+/* From vectors/plan_phases.txt (order phase sign level); 1 if complete. */
+static int load_phases(const char *dir)
+{
+    static vec_table t;
+    int i, order, ok = 1;
+    if (vec_read(&t, dir, "plan_phases.txt", 4) < 1) return 0;
+    memset(phases, 0, sizeof phases);
+    for (i = 0; i < t.rows; ++i) {
+        const int o = (int)t.v[i][0], k = (int)t.v[i][1], lev = (int)t.v[i][3];
+        if (o < 2 || o > 4 || k != phases[o].n || k >= SF_PLAN_MAX_PHASES || lev < 0 || lev >= o) {
+            ok = 0;
+            continue;
+        }
+        phases[o].sign[k] = (int)t.v[i][2];
+        phases[o].level[k] = lev;
+        phases[o].weight[lev] += 1;
+        phases[o].n += 1;
+    }
+    for (order = 2; order <= 4; ++order) ok = ok && phases[order].n == (1 << order) - 1;
+    return ok;
+}
+
 /* Brute force: unit-amplitude profile built phase by phase from the highest derivative
  * (exact polynomial steps), its distance and peaks at the sample instants; the amplitude is
  * then the largest the bounds allow, and the candidate is feasible if that reaches x. */
 static int feasible(int order, const int *n, double x, const double *bound, double h)
 {
-    static const int pat4[15] = {1, 0, -1, 0, -1, 0, 1, 0, -1, 0, 1, 0, 1, 0, -1};
-    static const int len4[15] = {0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0};
-    static const int pat3[7] = {1, 0, -1, 0, -1, 0, 1};
-    static const int len3[7] = {0, 1, 0, 2, 0, 1, 0};
-    static const int pat2[3] = {1, 0, -1};
-    static const int len2[3] = {0, 1, 0};
-    const int np = order == 4 ? 15 : order == 3 ? 7 : 3;
-    const int *pat = order == 4 ? pat4 : order == 3 ? pat3 : pat2;
-    const int *len = order == 4 ? len4 : order == 3 ? len3 : len2;
+    const phase_table *ph = &phases[order];
+    const int np = ph->n;
+    const int *pat = ph->sign, *len = ph->level;
     double st[5] = {0, 0, 0, 0, 0}; /* p v a j s (unit amplitude on the top derivative) */
     double pk[4] = {0, 0, 0, 0};    /* v a j s */
     double amp = INFINITY;
@@ -73,11 +103,10 @@ static int feasible(int order, const int *n, double x, const double *bound, doub
 static long brute(int order, double x, const double *bound, double h, long nmax)
 {
     long best = -1;
-    int n[4], w[4];
-    /* total samples: 4th 8 nd + 4 nj + 2 na + nv; 3rd 4 nj + 2 na + nv; 2nd 2 na + nv */
-    if (order == 4) { w[0] = 8; w[1] = 4; w[2] = 2; w[3] = 1; }
-    else if (order == 3) { w[0] = 4; w[1] = 2; w[2] = 1; w[3] = 0; }
-    else { w[0] = 2; w[1] = 1; w[2] = 0; w[3] = 0; }
+    int n[4];
+    /* total samples: the phase lengths, weighted by how many phases each level has (4th
+     * order: 8 nd + 4 nj + 2 na + nv); levels the order lacks weigh 0 */
+    const int *w = phases[order].weight;
     for (n[0] = 1; w[0] * n[0] <= nmax; ++n[0])
         for (n[1] = 0; w[0] * n[0] + w[1] * n[1] <= nmax; ++n[1])
             for (n[2] = 0; w[2] == 0 ? n[2] == 0 : w[0] * n[0] + w[1] * n[1] + w[2] * n[2] <= nmax; ++n[2])
@@ -131,6 +160,30 @@ static void test_low_snap_bound_against_brute_force(void)
 {
     /* j / (d h) of 40 .. 400 samples: the planner's convex search over the snap phase */
     sweep_against_brute_force(300, 40, 400, 4);
+}
+
+/* The fewest samples of Python's brute force (vectorised over every candidate up to a
+ * length), for small moves in every order and long snap phases (the convex search). */
+static void test_optimal_vectors(const char *dir)
+{
+    static vec_table t;
+    int i, n_long_snap = 0;
+    if (vec_read(&t, dir, "plan_optimal.txt", 8) < 1) {
+        CHECK(0, "plan_optimal.txt");
+        return;
+    }
+    for (i = 0; i < t.rows; ++i) {
+        const double *r = t.v[i];
+        sf_plan p;
+        sf_plan_limits l = limits(r[1], r[2], r[3], r[4], r[5], r[6]);
+        if (sf_plan_compute(&p, &l) != SF_OK) { CHECK(0, "row %d: plan failed", i); continue; }
+        CHECK(p.order == (int)r[0], "row %d: order %d, expected %g", i, p.order, r[0]);
+        CHECK((double)p.total_samples == r[7], "row %d (order %g): planner %ld samples, brute force %g "
+              "(x=%.17g v=%.17g a=%.17g j=%.17g d=%.17g)", i, r[0], (long)p.total_samples, r[7],
+              r[1], r[2], r[3], r[4], r[5]);
+        n_long_snap += r[0] == 4 && r[4] / (r[5] * r[6]) > 32;
+    }
+    CHECK(t.rows >= 300 && n_long_snap >= 50, "%d cases, %d with a long snap phase", t.rows, n_long_snap);
 }
 
 static void test_bounds_endpoint_sampler(void)
@@ -234,9 +287,18 @@ static void test_no_drift_far_out(void)
     CHECK(fabs(p.final_position - 1e5) <= 1e-12 * 1e5, "endpoint %.17g", p.final_position);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    if (argc < 2) {
+        printf("usage: %s VECTORS_DIR\n", argv[0]);
+        return 2;
+    }
+    if (!load_phases(argv[1])) {
+        printf("FAIL: %s/plan_phases.txt is missing or incomplete\n", argv[1]);
+        return 1;
+    }
     test_paper_counts();
+    test_optimal_vectors(argv[1]);
     test_grid_optimal_against_brute_force();
     test_low_snap_bound_against_brute_force();
     test_bounds_endpoint_sampler();
