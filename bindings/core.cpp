@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -128,6 +129,24 @@ void plant_process(nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::devi
     sf_plant_process(&p, u.data(), y.data(), u.shape(0));
 }
 
+// Exact ZOH blocks: out[0] the rigid body, out[1 + i] mode i of modes (n, 3) = rows of
+// omega [rad/s], damping, gain k (gain_per_mass = k / mass); out (n + 1, 8), rows
+// a11 a12 a21 a22 b1 b2 c1 c2. Returns the sf_status (SF_E_ARG for wrong shapes), never
+// raises; out is written only if every block succeeds.
+int modal_blocks(double mass, In2 modes, double ts, Out2 out) {
+    const size_t n = modes.shape(0);
+    if (modes.shape(1) != 3 || out.shape(0) != n + 1 || out.shape(1) != 8) return SF_E_ARG;
+    std::vector<sf_plant_block> b(n + 1);
+    sf_status st = sf_plant_rigid_block(&b[0], mass, ts);
+    for (size_t i = 0; i < n && st == SF_OK; ++i) {
+        const double *q = modes.data() + 3 * i;
+        st = sf_plant_mode_block(&b[i + 1], q[0], q[1], q[2] / mass, ts);
+    }
+    static_assert(sizeof(sf_plant_block) == 8 * sizeof(double), "a block is one row of 8");
+    if (st == SF_OK) std::memcpy(out.data(), b.data(), (n + 1) * sizeof(sf_plant_block));
+    return st;
+}
+
 // Filter x through a cascade of sections from rest; sos (ns, 5).
 void sos_process(nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu> sos, In1 x,
                  Out1 y) {
@@ -203,6 +222,8 @@ NB_MODULE(_core, m) {
           nb::arg("output").none(), nb::arg("open_loop_error").none());
     m.def("plant_process", &plant_process, nb::arg("blocks"), nb::arg("u"), nb::arg("y"));
     m.def("sos_process", &sos_process, nb::arg("sos"), nb::arg("x"), nb::arg("y"));
+    m.def("modal_blocks", &modal_blocks, nb::arg("mass"), nb::arg("modes"), nb::arg("ts"),
+          nb::arg("out"));
     m.def("status_str", [](int s) { return std::string(sf_status_str(static_cast<sf_status>(s))); });
     m.def("_set_errors", [](nb::handle input, nb::handle core) {
         input_error = input.ptr();
