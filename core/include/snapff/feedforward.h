@@ -47,7 +47,7 @@ typedef struct sf_ff_config {
     sf_real mass;                 /**< K_acc = m_t [kg], finite >= 0 */
     sf_real snap_gain;            /**< K_djerk = delta [kg s^2], finite, any sign */
     sf_real ts;                   /**< sample time [s], finite > 0 */
-    sf_ff_snap_source snap_source;
+    sf_ff_snap_source snap_source; /**< SF_FF_DIFFERENCE or SF_FF_EXACT */
     unsigned measurement_delay;   /**< [samples], 0 .. SF_FF_DELAY_LINE - 2 */
     sf_real viscous;              /**< viscous friction [N s/m], finite >= 0 */
     sf_real coulomb;              /**< Coulomb friction [N], finite >= 0 */
@@ -75,7 +75,7 @@ typedef struct sf_ff_out {
  * Check and copy the configuration; start at rest.
  * @return SF_OK; SF_E_ARG (null, unknown snap source, delay too long); SF_E_LIMITS (ts not
  *         finite > 0; mass, viscous or coulomb not finite >= 0); SF_E_NUMERIC (snap_gain not
- *         finite). *ff unchanged on error.
+ *         finite). *ff unchanged on error. O(SF_FF_DELAY_LINE).
  */
 sf_status sf_ff_init(sf_ff *ff, const sf_ff_config *cfg);
 

@@ -47,13 +47,15 @@ typedef struct sf_sos {
  */
 sf_status sf_sos_init(sf_sos *sos, const sf_sos_config *cfg);
 
-/** Zero the state (the filter at rest). */
+/** Zero the state (the filter at rest). O(SF_SOS_MAX_SECTIONS). */
 void sf_sos_reset(sf_sos *sos);
 
-/** Filter one sample. O(n_sections), no checks. */
+/** Filter one sample: input x and output in the units of the caller's design (in the
+ *  loop: error [m] in, force [N] out). O(n_sections), no checks. */
 sf_real sf_sos_step(sf_sos *sos, sf_real x);
 
-/** Filter a block: y[k] = step(x[k]). x and y may be the same array. */
+/** Filter a block: y[k] = step(x[k]). x and y may be the same array. O(n n_sections), no
+ *  checks. */
 void sf_sos_process(sf_sos *sos, const sf_real *x, sf_real *y, size_t n);
 
 #ifdef __cplusplus

@@ -47,7 +47,7 @@ typedef struct sf_loop_config {
     sf_plant_config plant;        /**< discrete modal plant, force [N] -> position [m] */
     sf_sos_config controller;     /**< feedback C(z), error [m] -> force [N] */
     unsigned delay;               /**< measurement delay [samples], 0 .. SF_LOOP_DELAY_LINE-1 */
-    sf_real quantum;              /**< encoder resolution [m]; 0 = no quantisation */
+    sf_real quantum;              /**< encoder resolution [m], finite >= 0; 0 = no quantisation */
     sf_real force_limit;          /**< actuator saturation [N], > 0; +inf = none */
 } sf_loop_config;
 

@@ -91,12 +91,14 @@ sf_status sf_plan_scale(sf_plan *dst, const sf_plan *src, sf_real distance);
 
 /**
  * The state at sample k (k < 0: at rest at 0; k >= total_samples: at rest at distance),
- * from the closed-form polynomial of its phase: no accumulation, O(1).
+ * from the closed-form polynomial of its phase: no accumulation. O(1) (at most
+ * SF_PLAN_MAX_PHASES comparisons), no checks.
  * Phase convention: phase i holds samples [phase_start[i], phase_start[i] + phase_samples[i]).
  */
 void sf_plan_eval(const sf_plan *plan, int64_t k, sf_plan_state *out);
 
-/** Index of the phase holding sample k, or -1 before the move, n_phases after it. */
+/** Index of the phase holding sample k, or -1 before the move, n_phases after it.
+ *  O(1) (at most SF_PLAN_MAX_PHASES comparisons), no checks. */
 int sf_plan_phase_of(const sf_plan *plan, int64_t k);
 
 #ifdef __cplusplus
