@@ -8,6 +8,7 @@
 #include <nanobind/stl/optional.h>
 
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -52,7 +53,7 @@ void fill_plant(sf_plant_config &cfg, const double *rows, size_t nb) {
     cfg.n_blocks = nb;
     for (size_t i = 0; i < nb; ++i) {
         const double *q = rows + 8 * i;
-        cfg.block[i] = sf_block{q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7]};
+        cfg.block[i] = sf_plant_block{q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7]};
     }
 }
 
@@ -64,7 +65,7 @@ void fill_sos(sf_sos_config &cfg, const double *rows, size_t ns) {
     cfg.n_sections = ns;
     for (size_t i = 0; i < ns; ++i) {
         const double *q = rows + 5 * i;
-        cfg.section[i] = sf_biquad{q[0], q[1], q[2], q[3], q[4]};
+        cfg.section[i] = sf_sos_section{q[0], q[1], q[2], q[3], q[4]};
     }
 }
 
@@ -104,12 +105,12 @@ void loop_run(In3 blocks, In3 sos, In2 r, In2 f, std::optional<In2> noise, unsig
         sf_loop lp;
         check(sf_loop_init(&lp, &cfg[0]), "loop");
         nb::gil_scoped_release nogil;
-        sf_loop_process(&lp, r.data(), f.data(), pn, n, &sig);
+        sf_loop_process(&lp, r.data(), f.data(), pn, &sig, n);
     } else {
         sf_status st;
         {
             nb::gil_scoped_release nogil;
-            st = sf_loop_batch(cfg.data(), lanes, r.data(), f.data(), pn, n, &sig);
+            st = sf_loop_batch(cfg.data(), lanes, r.data(), f.data(), pn, &sig, n);
         }
         check(st, "loop batch");
     }
@@ -126,6 +127,24 @@ void plant_process(nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::devi
     check(sf_plant_init(&p, &cfg), "plant");
     nb::gil_scoped_release nogil;
     sf_plant_process(&p, u.data(), y.data(), u.shape(0));
+}
+
+// Exact ZOH blocks: out[0] the rigid body, out[1 + i] mode i of modes (n, 3) = rows of
+// omega [rad/s], damping, gain k (gain_per_mass = k / mass); out (n + 1, 8), rows
+// a11 a12 a21 a22 b1 b2 c1 c2. Returns the sf_status (SF_E_ARG for wrong shapes), never
+// raises; out is written only if every block succeeds.
+int modal_blocks(double mass, In2 modes, double ts, Out2 out) {
+    const size_t n = modes.shape(0);
+    if (modes.shape(1) != 3 || out.shape(0) != n + 1 || out.shape(1) != 8) return SF_E_ARG;
+    std::vector<sf_plant_block> b(n + 1);
+    sf_status st = sf_plant_rigid_block(&b[0], mass, ts);
+    for (size_t i = 0; i < n && st == SF_OK; ++i) {
+        const double *q = modes.data() + 3 * i;
+        st = sf_plant_mode_block(&b[i + 1], q[0], q[1], q[2] / mass, ts);
+    }
+    static_assert(sizeof(sf_plant_block) == 8 * sizeof(double), "a block is one row of 8");
+    if (st == SF_OK) std::memcpy(out.data(), b.data(), (n + 1) * sizeof(sf_plant_block));
+    return st;
 }
 
 // Filter x through a cascade of sections from rest; sos (ns, 5).
@@ -175,6 +194,8 @@ NB_MODULE(_core, m) {
           nb::arg("output").none(), nb::arg("open_loop_error").none());
     m.def("plant_process", &plant_process, nb::arg("blocks"), nb::arg("u"), nb::arg("y"));
     m.def("sos_process", &sos_process, nb::arg("sos"), nb::arg("x"), nb::arg("y"));
+    m.def("modal_blocks", &modal_blocks, nb::arg("mass"), nb::arg("modes"), nb::arg("ts"),
+          nb::arg("out"));
     m.def("set_core_error", [](nb::handle core) {
         core_error = core.ptr();
         Py_INCREF(core_error);  // kept for the life of the process
@@ -208,7 +229,7 @@ NB_MODULE(_core, m) {
                      throw nb::value_error("arrays differ in length");
                  const double *ps = snap ? snap->data() : nullptr;
                  nb::gil_scoped_release nogil;
-                 sf_ff_process(&s.ff, acc.data(), ps, n, force.data(), position.data(), velocity.data());
+                 sf_ff_process(&s.ff, acc.data(), ps, force.data(), position.data(), velocity.data(), n);
              },
              nb::arg("acc"), nb::arg("snap").none(), nb::arg("force"), nb::arg("position"),
              nb::arg("velocity"));
@@ -245,7 +266,7 @@ NB_MODULE(_core, m) {
         .def_prop_ro("final_position", [](const Plan &s) { return s.p.final_position; })
         .def("scaled_into",
              [](const Plan &s, double distance, Plan &out) {
-                 return static_cast<int>(sf_plan_scaled(&s.p, distance, &out.p));
+                 return static_cast<int>(sf_plan_scale(&out.p, &s.p, distance));
              },
              nb::arg("distance"), nb::arg("out"))
         .def("sample_into",
@@ -256,7 +277,7 @@ NB_MODULE(_core, m) {
                  sf_sampler sm;
                  check(sf_sampler_init(&sm, &s.p, start), "sampler");
                  nb::gil_scoped_release nogil;
-                 sf_sampler_process(&sm, n, pos.data(), vel.data(), acc.data(), jerk.data(), snap.data());
+                 sf_sampler_process(&sm, pos.data(), vel.data(), acc.data(), jerk.data(), snap.data(), n);
              },
              nb::arg("start"), nb::arg("position"), nb::arg("velocity"), nb::arg("acceleration"),
              nb::arg("jerk"), nb::arg("snap"));

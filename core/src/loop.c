@@ -1,6 +1,7 @@
 #include "snapff/loop.h"
 #include "internal.h"
 #include "plant_kernel.h"
+#include "sos_kernel.h"
 
 #define SF__MASK ((unsigned)SF_LOOP_DELAY_LINE - 1u)
 
@@ -100,11 +101,8 @@ SF__INLINE void sample(const sample_state *s, sf_real r, sf_real f, int noisy, s
     *s->head = (*s->head + 1u) & SF__MASK;
     o->measured_error = v;
     for (i = 0; i < s->ctrl->n_sections; ++i) { /* = sf_sos_step */
-        const sf_biquad *q = &s->ctrl->section[i];
-        const sf_real out = q->b0 * v + s->z1[i];
-        s->z1[i] = (q->b1 * v - q->a1 * out) + s->z2[i];
-        s->z2[i] = q->b2 * v - q->a2 * out;
-        v = out;
+        const sf_sos_section *q = &s->ctrl->section[i];
+        SF__SOS_SECTION(sf_real, v, s->z1[i], s->z2[i], q->b0, q->b1, q->b2, q->a1, q->a2);
     }
     u = saturate(v + f, s->force_limit);
     o->error = r - y;
@@ -151,7 +149,7 @@ void sf_loop_step(sf_loop *loop, sf_real r, sf_real f, sf_real noise, sf_loop_ou
  * (only when its output is wanted; its state is then left behind, so a later call that
  * wants it again sees P f of its own samples only -- Python always starts from rest). */
 SF__INLINE void process_np(sf_loop *loop, const sf_real *r, const sf_real *f, const sf_real *noise,
-                           size_t n, const sf_loop_signals *out, size_t np, int open_loop)
+                           const sf_loop_signals *out, size_t n, size_t np, int open_loop)
 {
     sf_loop lp = *loop;
     const sample_state s = state_of(&lp);
@@ -171,15 +169,15 @@ SF__INLINE void process_np(sf_loop *loop, const sf_real *r, const sf_real *f, co
 }
 
 void sf_loop_process(sf_loop *loop, const sf_real *r, const sf_real *f, const sf_real *noise,
-                     size_t n, const sf_loop_signals *out)
+                     const sf_loop_signals *out, size_t n)
 {
     const int ol = out->open_loop_error != NULL;
     switch (loop->plant.n_padded * 2u + (size_t)ol) {
-    case 8: process_np(loop, r, f, noise, n, out, 4, 0); break;
-    case 9: process_np(loop, r, f, noise, n, out, 4, 1); break;
-    case 16: process_np(loop, r, f, noise, n, out, 8, 0); break;
-    case 17: process_np(loop, r, f, noise, n, out, 8, 1); break;
-    default: process_np(loop, r, f, noise, n, out, loop->plant.n_padded, ol); break;
+    case 8: process_np(loop, r, f, noise, out, n, 4, 0); break;
+    case 9: process_np(loop, r, f, noise, out, n, 4, 1); break;
+    case 16: process_np(loop, r, f, noise, out, n, 8, 0); break;
+    case 17: process_np(loop, r, f, noise, out, n, 8, 1); break;
+    default: process_np(loop, r, f, noise, out, n, loop->plant.n_padded, ol); break;
     }
 }
 
@@ -230,7 +228,7 @@ static void lanes_load(lanes *L, size_t l, const sf_loop *lp)
     L->y[l] = L->yo[l] = 0;
     for (i = 0; i < L->ns; ++i) {
         const int real = i < lp->controller.cfg.n_sections;
-        const sf_biquad *s = &lp->controller.cfg.section[i];
+        const sf_sos_section *s = &lp->controller.cfg.section[i];
         L->sb0[i][l] = real ? s->b0 : 1;
         L->sb1[i][l] = real ? s->b1 : 0;
         L->sb2[i][l] = real ? s->b2 : 0;
@@ -272,7 +270,7 @@ SF__INLINE vw lanes_plant(const lanes *restrict L, vw *restrict x1, vw *restrict
 
 static void lanes_run(lanes *restrict L, const size_t *off, size_t active,
                       const sf_real *restrict r, const sf_real *restrict f,
-                      const sf_real *restrict noise, size_t n, const sf_loop_signals *out)
+                      const sf_real *restrict noise, const sf_loop_signals *out, size_t n)
 {
     vw rb[SF__TILE], fb[SF__TILE], nb[SF__TILE];
     vw eb[SF__TILE], mb[SF__TILE], ub[SF__TILE], yb[SF__TILE], ob[SF__TILE];
@@ -314,12 +312,9 @@ static void lanes_run(lanes *restrict L, const size_t *off, size_t active,
             head = (head + 1u) & SF__MASK;
             v = rb[t] - v;
             mb[t] = v;
-            for (i = 0; i < L->ns; ++i) {
-                const vw o = L->sb0[i] * v + L->z1[i];
-                L->z1[i] = (L->sb1[i] * v - L->sa1[i] * o) + L->z2[i];
-                L->z2[i] = L->sb2[i] * v - L->sa2[i] * o;
-                v = o;
-            }
+            for (i = 0; i < L->ns; ++i)
+                SF__SOS_SECTION(vw, v, L->z1[i], L->z2[i], L->sb0[i], L->sb1[i], L->sb2[i],
+                                L->sa1[i], L->sa2[i]);
             u = v + fb[t];
             for (l = 0; l < W; ++l) u[l] = saturate(u[l], L->lim[l]);
             ub[t] = u;
@@ -343,8 +338,8 @@ static void lanes_run(lanes *restrict L, const size_t *off, size_t active,
 }
 
 sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real *r,
-                        const sf_real *f, const sf_real *noise, size_t n,
-                        const sf_loop_signals *out)
+                        const sf_real *f, const sf_real *noise, const sf_loop_signals *out,
+                        size_t n)
 {
     size_t g, l;
     sf_loop lp;
@@ -367,7 +362,7 @@ sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real
             lanes_load(&L, l, &lp);
             off[l] = lane * n;
         }
-        lanes_run(&L, off, active, r, f, noise, n, out);
+        lanes_run(&L, off, active, r, f, noise, out, n);
     }
     return SF_OK;
 }
@@ -375,8 +370,8 @@ sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real
 #else /* no vector extensions: one lane after the other */
 
 sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real *r,
-                        const sf_real *f, const sf_real *noise, size_t n,
-                        const sf_loop_signals *out)
+                        const sf_real *f, const sf_real *noise, const sf_loop_signals *out,
+                        size_t n)
 {
     size_t l;
     sf_loop lp;
@@ -391,7 +386,7 @@ sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real
         s.output = out->output ? out->output + o : NULL;
         s.open_loop_error = out->open_loop_error ? out->open_loop_error + o : NULL;
         (void)sf_loop_init(&lp, &cfg[l]);
-        sf_loop_process(&lp, r + o, f + o, noise != NULL ? noise + o : NULL, n, &s);
+        sf_loop_process(&lp, r + o, f + o, noise != NULL ? noise + o : NULL, &s, n);
     }
     return SF_OK;
 }

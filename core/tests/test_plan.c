@@ -1,6 +1,10 @@
-/* Planner tests: the paper's sample counts, bounds and endpoint on a sweep, grid optimality
- * against a brute force over whole-sample phase lengths (written from the phase definition,
- * not from the planner's products), sampler = eval, and errors that leave the plan alone. */
+/* Planner tests: the paper's sample counts, grid optimality against the fewest samples that
+ * Python's brute force found (vectors/plan_optimal.txt) and against a brute force here over
+ * whole-sample phase lengths (written from the phase structure in vectors/plan_phases.txt,
+ * not from the planner's products), bounds and endpoint on a sweep, sampler = eval, and
+ * errors that leave the plan alone.
+ *
+ * Usage: test_plan VECTORS_DIR   (the repository's vectors/, written by vectors/generate.py) */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -9,6 +13,7 @@
 #include "snapff/sampler.h"
 
 #include "check.h"
+#include "vectors.h"
 
 static sf_plan_limits limits(double x, double v, double a, double j, double d, double ts)
 {
@@ -32,20 +37,45 @@ static void test_paper_counts(void)
     }
 }
 
+/* The phases of the profiles of order 2..4: sign of the top derivative and level of the
+ * length (0: n_1 .. order-1: the cruise) of each, and how many phases each level has. */
+typedef struct phase_table {
+    int n;
+    int sign[SF_PLAN_MAX_PHASES], level[SF_PLAN_MAX_PHASES];
+    int weight[4];
+} phase_table;
+static phase_table phases[5];
+
+/* From vectors/plan_phases.txt (order phase sign level); 1 if complete. */
+static int load_phases(const char *dir)
+{
+    static vec_table t;
+    int i, order, ok = 1;
+    if (vec_read(&t, dir, "plan_phases.txt", 4) < 1) return 0;
+    memset(phases, 0, sizeof phases);
+    for (i = 0; i < t.rows; ++i) {
+        const int o = (int)t.v[i][0], k = (int)t.v[i][1], lev = (int)t.v[i][3];
+        if (o < 2 || o > 4 || k != phases[o].n || k >= SF_PLAN_MAX_PHASES || lev < 0 || lev >= o) {
+            ok = 0;
+            continue;
+        }
+        phases[o].sign[k] = (int)t.v[i][2];
+        phases[o].level[k] = lev;
+        phases[o].weight[lev] += 1;
+        phases[o].n += 1;
+    }
+    for (order = 2; order <= 4; ++order) ok = ok && phases[order].n == (1 << order) - 1;
+    return ok;
+}
+
 /* Brute force: unit-amplitude profile built phase by phase from the highest derivative
  * (exact polynomial steps), its distance and peaks at the sample instants; the amplitude is
  * then the largest the bounds allow, and the candidate is feasible if that reaches x. */
 static int feasible(int order, const int *n, double x, const double *bound, double h)
 {
-    static const int pat4[15] = {1, 0, -1, 0, -1, 0, 1, 0, -1, 0, 1, 0, 1, 0, -1};
-    static const int len4[15] = {0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0};
-    static const int pat3[7] = {1, 0, -1, 0, -1, 0, 1};
-    static const int len3[7] = {0, 1, 0, 2, 0, 1, 0};
-    static const int pat2[3] = {1, 0, -1};
-    static const int len2[3] = {0, 1, 0};
-    const int np = order == 4 ? 15 : order == 3 ? 7 : 3;
-    const int *pat = order == 4 ? pat4 : order == 3 ? pat3 : pat2;
-    const int *len = order == 4 ? len4 : order == 3 ? len3 : len2;
+    const phase_table *ph = &phases[order];
+    const int np = ph->n;
+    const int *pat = ph->sign, *len = ph->level;
     double st[5] = {0, 0, 0, 0, 0}; /* p v a j s (unit amplitude on the top derivative) */
     double pk[4] = {0, 0, 0, 0};    /* v a j s */
     double amp = INFINITY;
@@ -73,11 +103,10 @@ static int feasible(int order, const int *n, double x, const double *bound, doub
 static long brute(int order, double x, const double *bound, double h, long nmax)
 {
     long best = -1;
-    int n[4], w[4];
-    /* total samples: 4th 8 nd + 4 nj + 2 na + nv; 3rd 4 nj + 2 na + nv; 2nd 2 na + nv */
-    if (order == 4) { w[0] = 8; w[1] = 4; w[2] = 2; w[3] = 1; }
-    else if (order == 3) { w[0] = 4; w[1] = 2; w[2] = 1; w[3] = 0; }
-    else { w[0] = 2; w[1] = 1; w[2] = 0; w[3] = 0; }
+    int n[4];
+    /* total samples: the phase lengths, weighted by how many phases each level has (4th
+     * order: 8 nd + 4 nj + 2 na + nv); levels the order lacks weigh 0 */
+    const int *w = phases[order].weight;
     for (n[0] = 1; w[0] * n[0] <= nmax; ++n[0])
         for (n[1] = 0; w[0] * n[0] + w[1] * n[1] <= nmax; ++n[1])
             for (n[2] = 0; w[2] == 0 ? n[2] == 0 : w[0] * n[0] + w[1] * n[1] + w[2] * n[2] <= nmax; ++n[2])
@@ -133,6 +162,30 @@ static void test_low_snap_bound_against_brute_force(void)
     sweep_against_brute_force(300, 40, 400, 4);
 }
 
+/* The fewest samples of Python's brute force (vectorised over every candidate up to a
+ * length), for small moves in every order and long snap phases (the convex search). */
+static void test_optimal_vectors(const char *dir)
+{
+    static vec_table t;
+    int i, n_long_snap = 0;
+    if (vec_read(&t, dir, "plan_optimal.txt", 8) < 1) {
+        CHECK(0, "plan_optimal.txt");
+        return;
+    }
+    for (i = 0; i < t.rows; ++i) {
+        const double *r = t.v[i];
+        sf_plan p;
+        sf_plan_limits l = limits(r[1], r[2], r[3], r[4], r[5], r[6]);
+        if (sf_plan_compute(&p, &l) != SF_OK) { CHECK(0, "row %d: plan failed", i); continue; }
+        CHECK(p.order == (int)r[0], "row %d: order %d, expected %g", i, p.order, r[0]);
+        CHECK((double)p.total_samples == r[7], "row %d (order %g): planner %ld samples, brute force %g "
+              "(x=%.17g v=%.17g a=%.17g j=%.17g d=%.17g)", i, r[0], (long)p.total_samples, r[7],
+              r[1], r[2], r[3], r[4], r[5]);
+        n_long_snap += r[0] == 4 && r[4] / (r[5] * r[6]) > 32;
+    }
+    CHECK(t.rows >= 300 && n_long_snap >= 50, "%d cases, %d with a long snap phase", t.rows, n_long_snap);
+}
+
 static void test_bounds_endpoint_sampler(void)
 {
     int c;
@@ -146,7 +199,7 @@ static void test_bounds_endpoint_sampler(void)
         sf_plan_limits l = limits(x, v, a, order >= 3 ? j : (double)INFINITY,
                                   order == 4 ? d : (double)INFINITY, h);
         sf_sampler sm;
-        sf_setpoint o, e;
+        sf_plan_state o, e;
         int64_t k, k0, stride;
         const double tol = 1 + 1e-12;
         if (sf_plan_compute(&p, &l) != SF_OK) { CHECK(0, "plan failed case %d", c); continue; }
@@ -184,12 +237,41 @@ static void test_errors_leave_plan(void)
     bad = good; bad.j_max = (double)NAN; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "j NaN");
     bad = good; bad.d_max = 0; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "d 0");
     bad = good; bad.ts = 0; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "ts 0");
+    bad = good; bad.ts = (double)NAN; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "ts NaN");
+    bad = good; bad.ts = (double)INFINITY; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "ts inf");
+    bad = good; bad.v_max = (double)INFINITY; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "v inf");
+    bad = good; bad.a_max = (double)NAN; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "a NaN");
+    bad = good; bad.distance = (double)NAN; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "x NaN");
     bad = good; bad.distance = (double)INFINITY; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "x inf");
     bad = good; bad.distance = 0; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "x 0");
     bad = good; bad.j_max = (double)INFINITY; CHECK(sf_plan_compute(&p, &bad) == SF_E_LIMITS, "d without j");
     bad = good; bad.v_max = 1e-300; CHECK(sf_plan_compute(&p, &bad) == SF_E_ARG, "too long");
     CHECK(sf_plan_compute(NULL, &good) == SF_E_ARG, "null");
+    CHECK(sf_plan_scale(&p, &before, (double)NAN) == SF_E_LIMITS, "scale to NaN");
+    CHECK(sf_plan_scale(&p, &before, (double)INFINITY) == SF_E_LIMITS, "scale to inf");
+    CHECK(sf_plan_scale(&p, NULL, 1.0) == SF_E_ARG && sf_plan_scale(NULL, &before, 1.0) == SF_E_ARG,
+          "scale null");
     CHECK(memcmp(&p, &before, sizeof p) == 0, "plan unchanged after errors");
+}
+
+static void test_scale(void)
+{
+    /* the same phases moving -0.04 m instead of 0.08 m, into another plan and in place */
+    sf_plan p, q;
+    sf_plan_limits l = limits(0.08, 0.5, 10, 2000, 1e6, 0.25e-3);
+    sf_plan_state a, b;
+    CHECK(sf_plan_compute(&p, &l) == SF_OK, "plan");
+    CHECK(sf_plan_scale(&q, &p, -0.04) == SF_OK, "scale");
+    CHECK(q.total_samples == p.total_samples && q.distance == -0.04, "same phases, new distance");
+    CHECK(q.peak_velocity == 0.5 * p.peak_velocity && q.peak_snap == 0.5 * p.peak_snap, "peaks scale");
+    CHECK(fabs(q.final_position + 0.04) <= 1e-12 * 0.04, "endpoint %.17g", q.final_position);
+    sf_plan_eval(&p, 300, &a);
+    sf_plan_eval(&q, 300, &b);
+    CHECK(b.position == -0.5 * a.position && b.acceleration == -0.5 * a.acceleration, "state scales");
+    CHECK(sf_plan_scale(&p, &p, -0.04) == SF_OK && memcmp(&p, &q, sizeof p) == 0, "in place");
+    CHECK(sf_plan_scale(&q, &p, 0.0) == SF_OK, "scale to 0");
+    sf_plan_eval(&q, 300, &b);
+    CHECK(b.position == 0 && b.velocity == 0 && q.final_position == 0, "distance 0: at rest");
 }
 
 static void test_no_drift_far_out(void)
@@ -197,7 +279,7 @@ static void test_no_drift_far_out(void)
     /* a very long move: the sample 1e9 steps in is the closed form, not an accumulation */
     sf_plan p;
     sf_plan_limits l = limits(1e5, 1e-4, 1e-3, 1e-2, (double)INFINITY, 1e-3);
-    sf_setpoint o;
+    sf_plan_state o;
     CHECK(sf_plan_compute(&p, &l) == SF_OK, "plan");
     CHECK(p.total_samples > 1000000000, "long move (%ld samples)", (long)p.total_samples);
     sf_plan_eval(&p, p.total_samples - 1, &o);
@@ -205,13 +287,23 @@ static void test_no_drift_far_out(void)
     CHECK(fabs(p.final_position - 1e5) <= 1e-12 * 1e5, "endpoint %.17g", p.final_position);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    if (argc < 2) {
+        printf("usage: %s VECTORS_DIR\n", argv[0]);
+        return 2;
+    }
+    if (!load_phases(argv[1])) {
+        printf("FAIL: %s/plan_phases.txt is missing or incomplete\n", argv[1]);
+        return 1;
+    }
     test_paper_counts();
+    test_optimal_vectors(argv[1]);
     test_grid_optimal_against_brute_force();
     test_low_snap_bound_against_brute_force();
     test_bounds_endpoint_sampler();
     test_errors_leave_plan();
+    test_scale();
     test_no_drift_far_out();
     return check_summary();
 }

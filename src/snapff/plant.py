@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from .errors import InputError, ModelError, check_real, check_signal
+from .errors import CoreError, InputError, ModelError, check_real, check_signal
 from .lti import check_freqs, decouple, pack_blocks, second_order_numerator, split_rigid_body, state_space, zoh
 
 __all__ = ["Mode", "ModalPlant", "DiscretePlant", "as_discrete"]
@@ -119,9 +119,10 @@ class ModalPlant:
     def discretize(self, ts: float) -> "DiscretePlant":
         """Exact ZOH discretisation at sample time ``ts`` [s], one 2x2 block per mode.
 
-        The rigid body is ``A = [1 ts; 0 1]``, ``b = [ts^2/2m, ts/m]`` in closed form; each
-        mode is discretised on its own. The result is kept: discretising the same plant at
-        the same ``ts`` again returns the same object.
+        The rigid body is ``A = [1 ts; 0 1]``, ``b = [ts^2/2m, ts/m]``; each mode is
+        discretised on its own, in closed form by the core (no matrix exponential). The
+        result is kept: discretising the same plant at the same ``ts`` again returns the same
+        object.
 
         Parameters
         ----------
@@ -132,16 +133,13 @@ class ModalPlant:
         if cached is not None:
             return cached
         ts = check_real("ts", ts, lo=0, lo_open=True, unit="s")
-        rows = [[1.0, ts, 0.0, 1.0, ts * ts / (2 * self.mass), ts / self.mass, 1.0, 0.0]]
-        labels = ["rigid body"]
-        for m in self.modes:
-            w = m.omega
-            a = np.array([[0.0, 1.0], [-w * w, -2 * m.damping * w]])
-            b = np.array([0.0, m.gain / self.mass])
-            ad, bd = zoh(a, b, ts)
-            rows.append([ad[0, 0], ad[0, 1], ad[1, 0], ad[1, 1], bd[0], bd[1], 1.0, 0.0])
-            labels.append(f"mode {m.freq_hz:g} Hz")
-        out = DiscretePlant(np.array(rows), ts, tuple(labels))
+        modes = np.array([(m.omega, m.damping, m.gain) for m in self.modes]).reshape(-1, 3)
+        rows = np.empty((modes.shape[0] + 1, 8))
+        status = _core.modal_blocks(self.mass, modes, ts, rows)   # closed-form ZOH, in the core
+        if status:
+            raise CoreError(f"the core could not discretise the plant at ts = {ts!r} s (status {status})")
+        labels = ["rigid body"] + [f"mode {m.freq_hz:g} Hz" for m in self.modes]
+        out = DiscretePlant(rows, ts, tuple(labels))
         if len(self._discrete) >= 8:  # a sweep over ts should not grow without bound
             self._discrete.pop(next(iter(self._discrete)))
         self._discrete[ts] = out

@@ -47,7 +47,7 @@ typedef struct sf_ff_config {
     sf_real mass;                 /**< K_acc = m_t [kg], finite >= 0 */
     sf_real snap_gain;            /**< K_djerk = delta [kg s^2], finite, any sign */
     sf_real ts;                   /**< sample time [s], finite > 0 */
-    sf_ff_snap_source snap_source;
+    sf_ff_snap_source snap_source; /**< SF_FF_DIFFERENCE or SF_FF_EXACT */
     unsigned measurement_delay;   /**< [samples], 0 .. SF_FF_DELAY_LINE - 2 */
     sf_real viscous;              /**< viscous friction [N s/m], finite >= 0 */
     sf_real coulomb;              /**< Coulomb friction [N], finite >= 0 */
@@ -73,21 +73,24 @@ typedef struct sf_ff_out {
 
 /**
  * Check and copy the configuration; start at rest.
- * @return SF_OK; SF_E_ARG (null, unknown snap source, delay too long); SF_E_LIMITS (ts <= 0,
- *         negative mass or friction); SF_E_NUMERIC (a non-finite value). *ff unchanged on error.
+ * @return SF_OK; SF_E_ARG (null, unknown snap source, delay too long); SF_E_LIMITS (ts not
+ *         finite > 0; mass, viscous or coulomb not finite >= 0); SF_E_NUMERIC (snap_gain not
+ *         finite). *ff unchanged on error. O(SF_FF_DELAY_LINE).
  */
 sf_status sf_ff_init(sf_ff *ff, const sf_ff_config *cfg);
 
-/** Back to rest. */
+/** Back to rest. O(SF_FF_DELAY_LINE). */
 void sf_ff_reset(sf_ff *ff);
 
 /** One sample: acceleration setpoint [m/s^2] and, for SF_FF_EXACT, the snap [m/s^4]
  *  (ignored otherwise). O(1), no checks. */
 void sf_ff_step(sf_ff *ff, sf_real acc, sf_real snap, sf_ff_out *out);
 
-/** A block; snap may be NULL (zero) and any output may be NULL. Equals n calls of step. */
-void sf_ff_process(sf_ff *ff, const sf_real *acc, const sf_real *snap, size_t n, sf_real *force,
-                   sf_real *position, sf_real *velocity);
+/** A block of n samples: inputs acc [m/s^2] and snap [m/s^4] (may be NULL: zero), outputs
+ *  force [N], position [m], velocity [m/s] (any may be NULL). Equals n calls of sf_ff_step:
+ *  O(n), no checks. */
+void sf_ff_process(sf_ff *ff, const sf_real *acc, const sf_real *snap, sf_real *force,
+                   sf_real *position, sf_real *velocity, size_t n);
 
 #ifdef __cplusplus
 }

@@ -47,7 +47,7 @@ typedef struct sf_loop_config {
     sf_plant_config plant;        /**< discrete modal plant, force [N] -> position [m] */
     sf_sos_config controller;     /**< feedback C(z), error [m] -> force [N] */
     unsigned delay;               /**< measurement delay [samples], 0 .. SF_LOOP_DELAY_LINE-1 */
-    sf_real quantum;              /**< encoder resolution [m]; 0 = no quantisation */
+    sf_real quantum;              /**< encoder resolution [m], finite >= 0; 0 = no quantisation */
     sf_real force_limit;          /**< actuator saturation [N], > 0; +inf = none */
 } sf_loop_config;
 
@@ -86,34 +86,39 @@ typedef struct sf_loop_signals {
 
 /**
  * Check the configuration and start at rest.
- * @return SF_OK; SF_E_ARG (null, sizes, delay too long); SF_E_LIMITS (quantum < 0,
- *         force_limit <= 0 or NaN); SF_E_NUMERIC (non-finite coefficient).
- *         On error *loop is unchanged.
+ * @return SF_OK; SF_E_ARG (null, block or section count, delay too long); SF_E_LIMITS
+ *         (quantum not finite >= 0, force_limit not > 0 or NaN); SF_E_NUMERIC (a non-finite
+ *         plant or controller coefficient). On error *loop is unchanged.
+ *         O(blocks + sections + SF_LOOP_DELAY_LINE).
  */
 sf_status sf_loop_init(sf_loop *loop, const sf_loop_config *cfg);
 
-/** Back to rest: plant, controller and delay line zeroed. */
+/** Back to rest: plant, controller and delay line zeroed. O(capacities). */
 void sf_loop_reset(sf_loop *loop);
 
 /** One sample: reference r [m], feedforward force f [N], sensor noise [m]. O(blocks + sections). */
 void sf_loop_step(sf_loop *loop, sf_real r, sf_real f, sf_real noise, sf_loop_out *out);
 
 /**
- * A block of n samples; noise may be NULL (none). Bit-identical to n calls of sf_loop_step.
+ * A block of n samples: inputs r [m], f [N] and noise [m] (may be NULL: none), outputs into
+ * the arrays of *out. Bit-identical to n calls of sf_loop_step. O(n (blocks + sections)),
+ * no checks.
  */
 void sf_loop_process(sf_loop *loop, const sf_real *r, const sf_real *f, const sf_real *noise,
-                     size_t n, const sf_loop_signals *out);
+                     const sf_loop_signals *out, size_t n);
 
 /**
  * Many independent loops from rest, each with its own configuration and signals:
- * lane i reads r[i*n .. i*n+n-1] (same for f and noise) and writes its outputs at the
- * same offsets. Lanes run SF_LOOP_LANES at a time, vectorised across lanes; each lane's
- * result is bit-identical to sf_loop_process on that lane alone.
- * @return SF_OK, or the first error of sf_loop_init over the configurations (nothing run).
+ * lane i reads r[i*n .. i*n+n-1] (same for f and noise; noise may be NULL) and writes its
+ * outputs at the same offsets. Lanes run SF_LOOP_LANES at a time, vectorised across lanes;
+ * each lane's result is bit-identical to sf_loop_process on that lane alone.
+ * O(n_lanes n (blocks + sections)), plus one sf_loop_init per lane.
+ * @return SF_OK; SF_E_ARG for a null cfg, r, f or out; or the first error of sf_loop_init
+ *         over the configurations. On error nothing is run and nothing written.
  */
 sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real *r,
-                        const sf_real *f, const sf_real *noise, size_t n,
-                        const sf_loop_signals *out);
+                        const sf_real *f, const sf_real *noise, const sf_loop_signals *out,
+                        size_t n);
 
 #ifdef __cplusplus
 }

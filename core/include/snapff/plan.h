@@ -63,36 +63,42 @@ typedef struct sf_plan {
     sf_real final_position;               /**< polynomial value at the last sample [m] */
 } sf_plan;
 
-/** One sample of a setpoint. */
-typedef struct sf_setpoint {
+/** The state of a plan at one sample instant (one sample of what the Python side calls a
+ *  setpoint, a whole profile): position [m], velocity [m/s], acceleration [m/s^2],
+ *  jerk [m/s^3], snap [m/s^4]. */
+typedef struct sf_plan_state {
     sf_real position, velocity, acceleration, jerk, snap;
-} sf_setpoint;
+} sf_plan_state;
 
 /**
  * Plan a move. O(1) in the common case (a few dozen candidate phase sets; worst case grows
  * with j_max / (d_max ts) and a_max / (j_max ts)).
  * @return SF_OK; SF_E_ARG for null pointers or a move too long for 2^53 samples;
- *         SF_E_LIMITS for a bound or ts that is not positive, NaN, or (v, a, ts) infinite,
- *         a finite d_max without j_max, or a zero / non-finite distance. *plan unchanged on error.
+ *         SF_E_LIMITS for a bound or ts that is not positive or NaN, v_max, a_max or ts
+ *         infinite, a finite d_max without j_max, or a zero / non-finite distance.
+ *         *plan unchanged on error.
  */
 sf_status sf_plan_compute(sf_plan *plan, const sf_plan_limits *limits);
 
 /**
- * The same profile (same phases) moving `distance` instead: every quantity scales by
- * distance / src->distance. For axes that must start and stop together on a line.
+ * Write into dst the profile of src (same phases) moving `distance` [m] instead: every
+ * quantity scales by distance / src->distance. For axes that must start and stop together
+ * on a line. dst may be src. O(phases).
  * @return SF_OK, SF_E_ARG (null), SF_E_LIMITS (distance not finite). dst unchanged on error;
  *         distance 0 gives an axis at rest.
  */
-sf_status sf_plan_scaled(const sf_plan *src, sf_real distance, sf_plan *dst);
+sf_status sf_plan_scale(sf_plan *dst, const sf_plan *src, sf_real distance);
 
 /**
- * The setpoint at sample k (k < 0: at rest at 0; k >= total_samples: at rest at distance),
- * from the closed-form polynomial of its phase: no accumulation, O(1).
+ * The state at sample k (k < 0: at rest at 0; k >= total_samples: at rest at distance),
+ * from the closed-form polynomial of its phase: no accumulation. O(1) (at most
+ * SF_PLAN_MAX_PHASES comparisons), no checks.
  * Phase convention: phase i holds samples [phase_start[i], phase_start[i] + phase_samples[i]).
  */
-void sf_plan_eval(const sf_plan *plan, int64_t k, sf_setpoint *out);
+void sf_plan_eval(const sf_plan *plan, int64_t k, sf_plan_state *out);
 
-/** Index of the phase holding sample k, or -1 before the move, n_phases after it. */
+/** Index of the phase holding sample k, or -1 before the move, n_phases after it.
+ *  O(1) (at most SF_PLAN_MAX_PHASES comparisons), no checks. */
 int sf_plan_phase_of(const sf_plan *plan, int64_t k);
 
 #ifdef __cplusplus
