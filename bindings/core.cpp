@@ -180,6 +180,22 @@ struct FF {
     sf_ff ff;
 };
 
+// The section cascade and the closed loop as objects, for callers (and the property tests)
+// that run them sample by sample.
+struct SOS {
+    sf_sos s;
+};
+
+struct Loop {
+    sf_loop l;
+};
+
+double *opt_out(std::optional<Out1> &a, size_t n) {
+    if (!a) return nullptr;
+    if (a->shape(0) != n) throw nb::value_error("an output differs in length from r");
+    return a->data();
+}
+
 }  // namespace
 
 NB_MODULE(_core, m) {
@@ -234,6 +250,68 @@ NB_MODULE(_core, m) {
              nb::arg("acc"), nb::arg("snap").none(), nb::arg("force"), nb::arg("position"),
              nb::arg("velocity"));
     m.attr("FF_MAX_DELAY") = SF_FF_DELAY_LINE - 2;
+
+    nb::class_<SOS>(m, "SOS", "A cascade of second-order sections (C core), rows b0 b1 b2 a1 a2.")
+        .def("__init__",
+             [](SOS *self, nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu> sos) {
+                 if (sos.shape(1) != 5) throw nb::value_error("sos must be (ns, 5)");
+                 new (self) SOS();
+                 sf_sos_config cfg;
+                 fill_sos(cfg, sos.data(), sos.shape(0));
+                 check(sf_sos_init(&self->s, &cfg), "sos");
+             },
+             nb::arg("sos"))
+        .def("reset", [](SOS &s) { sf_sos_reset(&s.s); })
+        .def("step", [](SOS &s, double x) { return sf_sos_step(&s.s, x); }, nb::arg("x"))
+        .def("process",
+             [](SOS &s, In1 x, Out1 y) {
+                 if (y.shape(0) != x.shape(0)) throw nb::value_error("y must have the length of x");
+                 nb::gil_scoped_release nogil;
+                 sf_sos_process(&s.s, x.data(), y.data(), x.shape(0));
+             },
+             nb::arg("x"), nb::arg("y"));
+
+    nb::class_<Loop>(m, "Loop", "One closed loop (C core): blocks (nb, 8), sos (ns, 5).")
+        .def("__init__",
+             [](Loop *self, nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu> blocks,
+                nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu> sos, unsigned delay,
+                double quantum, double force_limit) {
+                 if (blocks.shape(1) != 8 || sos.shape(1) != 5)
+                     throw nb::value_error("blocks must be (nb, 8) and sos (ns, 5)");
+                 new (self) Loop();
+                 sf_loop_config cfg;
+                 fill_plant(cfg.plant, blocks.data(), blocks.shape(0));
+                 fill_sos(cfg.controller, sos.data(), sos.shape(0));
+                 cfg.delay = delay;
+                 cfg.quantum = quantum;
+                 cfg.force_limit = force_limit;
+                 check(sf_loop_init(&self->l, &cfg), "loop");
+             },
+             nb::arg("blocks"), nb::arg("sos"), nb::arg("delay"), nb::arg("quantum"), nb::arg("force_limit"))
+        .def("reset", [](Loop &s) { sf_loop_reset(&s.l); })
+        .def("step",
+             [](Loop &s, double r, double f, double noise) {
+                 sf_loop_out o;
+                 sf_loop_step(&s.l, r, f, noise, &o);
+                 return nb::make_tuple(o.error, o.measured_error, o.control, o.output, o.open_loop_error);
+             },
+             nb::arg("r"), nb::arg("f"), nb::arg("noise") = 0.0)
+        .def("process",
+             [](Loop &s, In1 r, In1 f, std::optional<In1> noise, std::optional<Out1> error,
+                std::optional<Out1> measured_error, std::optional<Out1> control, std::optional<Out1> output,
+                std::optional<Out1> open_loop_error) {
+                 const size_t n = r.shape(0);
+                 if (f.shape(0) != n || (noise && noise->shape(0) != n))
+                     throw nb::value_error("r, f and noise differ in length");
+                 const sf_loop_signals sig{opt_out(error, n), opt_out(measured_error, n), opt_out(control, n),
+                                           opt_out(output, n), opt_out(open_loop_error, n)};
+                 const double *pn = noise ? noise->data() : nullptr;
+                 nb::gil_scoped_release nogil;
+                 sf_loop_process(&s.l, r.data(), f.data(), pn, &sig, n);
+             },
+             nb::arg("r"), nb::arg("f"), nb::arg("noise").none(), nb::arg("error").none(),
+             nb::arg("measured_error").none(), nb::arg("control").none(), nb::arg("output").none(),
+             nb::arg("open_loop_error").none());
 
     nb::class_<Plan>(m, "Plan", "A planned move (C core). Use snapff.plan(); see snapff.Profile.")
         .def(nb::init<>())

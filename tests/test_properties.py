@@ -6,6 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import snapff
+from snapff.simulate import SIGNALS
 
 TS = 0.25e-3
 signal = st.lists(st.floats(-1e3, 1e3, allow_nan=False), min_size=1, max_size=200).map(np.array)
@@ -30,3 +31,69 @@ def test_feedforward_step_equals_process_and_reset_restarts(acc, mass, snap_gain
         np.testing.assert_array_equal(b, s)
         np.testing.assert_array_equal(b, a)
         np.testing.assert_array_equal(b, f)
+
+
+@st.composite
+def stable_sections(draw):
+    """1..4 sections with poles inside the unit circle (so no test overflows to inf)."""
+    rows = []
+    for _ in range(draw(st.integers(1, 4))):
+        radius, angle = draw(st.floats(0, 0.99)), draw(st.floats(0, np.pi))
+        b = [draw(st.floats(-10, 10)) for _ in range(3)]
+        rows.append(b + [-2 * radius * np.cos(angle), radius * radius])
+    return np.array(rows)
+
+
+@settings(max_examples=60, deadline=None)
+@given(sos=stable_sections(), x=signal)
+def test_sos_step_equals_process_and_reset_restarts(sos, x):
+    f = snapff._core.SOS(sos)
+    block = np.empty_like(x)
+    f.process(x, block)
+    f.reset()
+    steps = np.array([f.step(v) for v in x])
+    f.reset()
+    again = np.empty_like(x)
+    f.process(x, again)
+    from_rest = np.empty_like(x)
+    snapff._core.sos_process(sos, x, from_rest)
+    np.testing.assert_array_equal(block, steps)
+    np.testing.assert_array_equal(block, again)
+    np.testing.assert_array_equal(block, from_rest)
+
+
+def _reference_loop():
+    axis = snapff.ModalPlant(10.0, [snapff.Mode(600, 0.02, 1.0), snapff.Mode(1100, 0.02, -1.0),
+                                    snapff.Mode(2500, 0.02, 1.0)])
+    return axis, snapff.pd_lowpass(axis, 80.0, TS)
+
+
+AXIS, CTRL = _reference_loop()
+
+
+@settings(max_examples=40, deadline=None)
+@given(n=st.integers(1, 300), seed=st.integers(0, 2 ** 32 - 1), delay=st.integers(0, 5),
+       quantum=st.sampled_from([0.0, 1e-9, 1e-7]), limit=st.sampled_from([np.inf, 50.0, 5.0]),
+       noise=st.sampled_from([0.0, 1e-9]))
+def test_loop_step_equals_process_and_simulate(n, seed, delay, quantum, limit, noise):
+    rng = np.random.default_rng(seed)
+    r = np.cumsum(rng.standard_normal(n)) * 1e-4
+    f = rng.standard_normal(n) * 10
+    nz = noise * rng.standard_normal(n)
+    blocks, sos = AXIS.discretize(TS).blocks, CTRL._core_sos
+    loop = snapff._core.Loop(blocks, sos, delay, quantum, limit)
+    block = [np.empty(n) for _ in range(5)]
+    loop.process(r, f, nz, *block)
+    loop.reset()
+    steps = np.array([loop.step(a, b, c) for a, b, c in zip(r, f, nz)]).T
+    loop.reset()
+    again = [np.empty(n) for _ in range(5)]
+    loop.process(r, f, nz, *again)
+    for b, s, a in zip(block, steps, again):
+        np.testing.assert_array_equal(b, s)
+        np.testing.assert_array_equal(b, a)
+    if noise == 0:  # the Python entry point is the same arithmetic
+        res = snapff.simulate(AXIS, CTRL, r, f, delay=delay, quantization=quantum or None,
+                              force_limit=None if np.isinf(limit) else limit)
+        for name, b in zip(SIGNALS, block):
+            np.testing.assert_array_equal(getattr(res, name), b)
