@@ -45,6 +45,8 @@ bench: install
 	./build/bench/bench_plan
 	$(BIN)/python bench/bench_simulate.py
 	$(BIN)/python bench/bench_plan.py
+	$(BIN)/python bench/bench_startup.py
+	$(BIN)/python bench/bench_frf.py
 
 clean:
 	rm -rf build $(VENV) out

@@ -65,7 +65,7 @@ def main():
         except ImportError:
             pass
         rows.append((label, t_in3, t_new3, t_in4, t_new4, t_rk, t_rk_fixed if t_rk else None))
-    print("planner from Python, us per call (median of 7 over the moves)")
+    print("\nplanner from Python [python], us per call (median of 7 over the moves)")
     print(f"  {'':22s} {'3rd in place':>12s} {'3rd new':>8s} {'4th in place':>12s} {'4th new':>8s} "
           f"{'Ruckig':>8s} {'Ruckig*':>8s} {'ratio':>6s}")
     for label, a, b, c, d, e, f in rows:

@@ -56,8 +56,13 @@ class Summary:
         return {k: (None if v is None else np.asarray(v).tolist()) for k, v in self.__dict__.items()}
 
 
+def _scalar(v):
+    """A float for one run, an array (per case) for a batch."""
+    return float(v) if np.ndim(v) == 0 else v
+
+
 def _peak(x, during=slice(None)):
-    return None if x is None else np.max(np.abs(x[..., during]), axis=-1)
+    return None if x is None else _scalar(np.max(np.abs(x[..., during]), axis=-1))
 
 
 @dataclass(frozen=True, eq=False)
@@ -121,7 +126,7 @@ class SimulationResult:
             peak_servo_error=_peak(self.error),
             peak_servo_error_during_motion=_peak(self.error, during),
             peak_open_loop_error_during_motion=_peak(self.open_loop_error, during),
-            rms_servo_error=np.sqrt(np.mean(self.error ** 2, axis=-1)),
+            rms_servo_error=_scalar(np.sqrt(np.mean(self.error ** 2, axis=-1))),
             peak_force=_peak(self.control),
         )
 
