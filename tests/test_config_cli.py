@@ -133,3 +133,36 @@ def test_cli_simulate_every_feedforward_kind(tmp_path, capsys, kind):
         assert out["peak_open_loop_error_during_motion"] < 20e-9
     if kind == "acceleration":  # eq. 6 predicts 535 nm
         assert 5.2e-7 < out["peak_open_loop_error_during_motion"] < 5.5e-7
+
+
+def test_sections_own_their_defaults_and_name_their_section():
+    sp = snapff.config.SetpointSpec(0.08, 0.5, 10.0, 2000.0)
+    assert (sp.d_max, sp.pre_samples, sp.post_samples) == (None, 100, 1000)
+    fb = snapff.config.FeedbackSpec(80.0)
+    assert (fb.lead_ratio, fb.lowpass_hz, fb.lowpass_damping) == (3.0, None, 0.5)
+    assert snapff.config.SimulationSpec().options() == {"delay": 0, "noise_std": 0.0, "seed": None,
+                                                       "quantization": None, "force_limit": None}
+    with pytest.raises(snapff.InputError, match=r"setpoint\.distance = 0"):
+        snapff.config.SetpointSpec(0, 0.5, 10.0, 2000.0)
+    with pytest.raises(snapff.InputError, match=r"feedforward\.kind = 'magic' is not one of none, acceleration"):
+        snapff.config.FeedforwardSpec(kind="magic")
+
+
+def test_axis_run_is_what_the_cli_prints(capsys):
+    run = load_axis(AXIS).run()
+    assert main(["simulate", str(AXIS), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key, value in run.summary().as_dict().items():
+        assert out[key] == value
+    # the summary is the plain definition over the move's samples
+    e, move = run.result.error, run.signals.move
+    assert out["peak_servo_error_during_motion"] == float(np.max(np.abs(e[move])))
+    assert out["rms_servo_error"] == float(np.sqrt(np.mean(e ** 2)))
+    assert run.config.run("acceleration").summary().peak_open_loop_error_during_motion > 500e-9
+
+
+def test_cli_version(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == f"snapff {snapff.__version__}"

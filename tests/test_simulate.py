@@ -175,3 +175,26 @@ def test_core_refusals_are_core_errors():
     r = np.zeros((1, 4))
     with pytest.raises(snapff.CoreError, match="non-finite"):
         _core.loop_run(blocks, sos, r, r, None, 0, 0.0, 1.0, None, None, None, None, None)
+
+
+def test_only_the_signals_asked_for_and_into_the_callers_arrays(axis, controller):
+    a = bang_bang_acceleration()
+    r = snapff.zoh_position(a, TS)
+    full = snapff.simulate(axis, controller, r, 10.0 * a)
+    err = np.full(r.size, np.nan)
+    part = snapff.simulate(axis, controller, r, 10.0 * a, signals=("error",), out={"error": err})
+    assert part.error is err
+    np.testing.assert_array_equal(err, full.error)
+    assert part.control is None and part.open_loop_error is None and part.measured_error is None
+    with pytest.raises(snapff.InputError, match="signals contains 'force'"):
+        snapff.simulate(axis, controller, r, signals=("force",))
+    with pytest.raises(snapff.InputError, match=r"out\['error'\] must be"):
+        snapff.simulate(axis, controller, r, signals=("error",), out={"error": np.empty(3)})
+    batch_out = np.empty((2, r.size))
+    batch = snapff.simulate_batch(axis, controller, np.stack([r, r]), signals=("error",), out={"error": batch_out})
+    assert batch.error is batch_out
+
+
+def test_a_modal_plant_is_discretised_once_per_sample_time(axis):
+    assert axis.discretize(TS) is axis.discretize(TS)
+    assert axis.discretize(TS / 2) is not axis.discretize(TS)
