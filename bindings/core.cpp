@@ -203,7 +203,6 @@ NB_MODULE(_core, m) {
     m.attr("PLANT_MAX_BLOCKS") = SF_PLANT_MAX_BLOCKS;
     m.attr("SOS_MAX_SECTIONS") = SF_SOS_MAX_SECTIONS;
     m.attr("LOOP_MAX_DELAY") = SF_LOOP_DELAY_LINE - 1;
-    m.attr("LOOP_LANES") = SF_LOOP_LANES;
     m.def("loop_run", &loop_run, nb::arg("blocks"), nb::arg("sos"), nb::arg("r"), nb::arg("f"),
           nb::arg("noise").none(), nb::arg("delay"), nb::arg("quantum"), nb::arg("force_limit"),
           nb::arg("error").none(), nb::arg("measured_error").none(), nb::arg("control").none(),
