@@ -323,10 +323,13 @@ NB_MODULE(_core, m) {
                 nb::inst_mark_ready(obj);
                 return obj;
             },
-            nb::arg("distance"), nb::arg("v_max"), nb::arg("a_max"), nb::arg("j_max"), nb::arg("d_max"),
-            nb::arg("ts"), "A new plan, or the core's status (an int) when it refuses the limits.")
-        .def("compute", &compute, nb::arg("distance"), nb::arg("v_max"), nb::arg("a_max"), nb::arg("j_max"),
-             nb::arg("d_max"), nb::arg("ts"), "Plan in place; returns the core's status (0: planned).")
+            nb::arg("distance").noconvert(), nb::arg("v_max").noconvert(), nb::arg("a_max").noconvert(),
+            nb::arg("j_max").noconvert(), nb::arg("d_max").noconvert(), nb::arg("ts").noconvert(),
+            "A new plan, or the core's status (an int) when it refuses the limits. Floats only (no\n"
+            "conversion): the package converts anything else after checking it.")
+        .def("compute", &compute, nb::arg("distance").noconvert(), nb::arg("v_max").noconvert(),
+             nb::arg("a_max").noconvert(), nb::arg("j_max").noconvert(), nb::arg("d_max").noconvert(),
+             nb::arg("ts").noconvert(), "Plan in place; returns the core's status (0: planned). Floats only.")
         .def_prop_ro("order", [](const Plan &s) { return s.p.order; })
         .def_prop_ro("ts", [](const Plan &s) { return s.p.ts; })
         .def_prop_ro("distance", [](const Plan &s) { return s.p.distance; })

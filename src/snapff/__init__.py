@@ -13,7 +13,8 @@ imported by the functions that need them.
 __version__ = "0.1.0"
 
 from . import _core
-from .errors import ConfigError, CoreError, InputError, ModelError, SnapffError, StabilityError
+from .errors import (ConfigError, CoreError, InputError, MemoryLimitError, ModelError, SnapffError, StabilityError,
+                     set_memory_limit)
 from .analysis import (feedforward_frf, feedforward_inverse, ideal_feedforward, residual_dynamics,
                        residual_low_frequency)
 from .config import AxisConfig, load_axis
@@ -29,7 +30,8 @@ from .simulate import SimulationResult, Summary, simulate, simulate_batch
 _core.set_core_error(CoreError)
 
 __all__ = [
-    "SnapffError", "InputError", "ConfigError", "ModelError", "StabilityError", "CoreError",
+    "SnapffError", "InputError", "ConfigError", "ModelError", "StabilityError", "CoreError", "MemoryLimitError",
+    "set_memory_limit",
     "Mode", "ModalPlant", "DiscretePlant", "as_discrete",
     "Controller", "Margins", "pd_lowpass", "loop_margins",
     "simulate", "simulate_batch", "SimulationResult", "Summary",

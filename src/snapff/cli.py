@@ -39,39 +39,86 @@ class _Parser(argparse.ArgumentParser):
         raise _UsageError(message, self.prog)
 
 
-def _atomic_write(path: str, write) -> None:
-    """Write through a temporary file in the same folder, then rename: no partial files."""
-    target = Path(path)
-    if target.parent and not target.parent.exists():
-        raise _UsageError(f"cannot write {path}: folder {target.parent} does not exist")
-    fd, tmp = tempfile.mkstemp(dir=target.parent or ".", prefix=f".{target.name}.", suffix=target.suffix)
-    os.close(fd)
-    try:
-        write(tmp)
+class _Outputs:
+    """The files one command writes: checked before any work is done, written to temporary
+    files beside their targets, and moved into place together once all are written, so a
+    failure leaves none of them (and no partial file)."""
+
+    def __init__(self, csv: str | None = None, plot: str | None = None):
+        self._pending: list[tuple[str, Path]] = []
+        for path in (csv, plot):
+            if path is not None:
+                self._check_path(path)
+        if plot is not None:
+            import matplotlib
+            matplotlib.use("Agg")
+            from matplotlib.figure import Figure
+
+            fmt = Path(plot).suffix[1:].lower()
+            formats = Figure().canvas.get_supported_filetypes()
+            if fmt not in formats:
+                raise _UsageError(f"cannot write {plot}: unknown plot format {fmt or '(no suffix)'!r} "
+                                  f"(allowed: {', '.join(sorted(formats))})")
+
+    @staticmethod
+    def _check_path(path: str) -> None:
+        target = Path(path)
+        if target.is_dir():
+            raise _UsageError(f"cannot write {path}: it is a folder")
+        if not target.parent.is_dir():
+            raise _UsageError(f"cannot write {path}: folder {target.parent} does not exist")
+
+    def write(self, path: str, write) -> None:
+        """Write the file through ``write(temporary_path)``; it appears at ``commit``."""
+        target = Path(path)
+        try:
+            fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=target.suffix)
+        except OSError as exc:
+            raise _UsageError(f"cannot write {path}: {exc.strerror or exc}") from None
+        os.close(fd)
+        self._pending.append((tmp, target))
+        try:
+            write(tmp)
+        except OSError as exc:
+            raise _UsageError(f"cannot write {path}: {exc.strerror or exc}") from None
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a written file should not be private
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
+    def csv(self, path: str, columns, header: str) -> None:
+        self.write(path, lambda p: np.savetxt(p, np.column_stack(columns), delimiter=",", header=header,
+                                              comments="", fmt="%.17g"))
 
-def _save_figure(fig, path: str, dpi: int) -> None:
-    """Write a matplotlib figure whole or not at all; the format follows the file's suffix."""
-    import matplotlib.pyplot as plt
+    def figure(self, path: str, fig, dpi: int) -> None:
+        import matplotlib.pyplot as plt
 
-    _atomic_write(path, lambda p: fig.savefig(p, dpi=dpi, format=Path(path).suffix[1:] or "png"))
-    plt.close(fig)
+        try:
+            self.write(path, lambda p: fig.savefig(p, dpi=dpi, format=Path(path).suffix[1:].lower()))
+        finally:
+            plt.close(fig)
 
+    def commit(self) -> None:
+        for tmp, target in self._pending:
+            os.replace(tmp, target)
+        self._pending = []
 
-def _write_csv(path: str, columns, header: str) -> None:
-    _atomic_write(path, lambda p: np.savetxt(p, np.column_stack(columns), delimiter=",", header=header,
-                                             comments="", fmt="%.17g"))
+    def discard(self) -> None:
+        for tmp, _ in self._pending:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+        self._pending = []
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, *_):
+        if kind is None:
+            self.commit()
+        self.discard()
 
 
 def _simulate(args) -> int:
+    outputs = _Outputs(args.csv, args.plot)
     cfg = load_axis(args.axis)
     run = cfg.run()
     res, prof, ctrl = run.result, run.profile, run.controller
@@ -79,24 +126,8 @@ def _simulate(args) -> int:
                "feedforward": cfg.feedforward.kind, "move_time": prof.total_time,
                "move_samples": prof.total_samples, "profile_order": prof.order,
                **run.summary().as_dict(), "controller": ctrl.margins.as_dict()}
-    if args.csv:
-        _write_csv(args.csv, [res.time, res.reference, res.feedforward, res.error, res.measured_error, res.control,
-                              res.output, res.open_loop_error],
-                   "t [s],reference [m],feedforward [N],error [m],measured_error [m],control [N],"
-                   "output [m],open_loop_error [m]")
-    if args.plot:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(figsize=(9, 4.5))
-        res.plot(ax)
-        ax2 = ax.twinx()
-        ax2.plot(res.time, run.signals.acceleration, color="0.6", lw=0.8)
-        ax2.set_ylabel("reference acceleration [m/s²]", color="0.4")
-        ax.set_title(f"{cfg.name}: {cfg.feedforward.kind} feedforward, PD at {ctrl.margins.crossover_hz:.0f} Hz")
-        fig.tight_layout()
-        _save_figure(fig, args.plot, 120)
+    with outputs:
+        _simulate_files(args, outputs, cfg, run)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
@@ -112,16 +143,38 @@ def _simulate(args) -> int:
     return 0
 
 
-def _plan(args) -> int:
-    prof = plan(args.distance, args.v_max, args.a_max, args.j_max, args.d_max, ts=args.ts)
+def _simulate_files(args, outputs, cfg, run) -> None:
+    res, ctrl = run.result, run.controller
     if args.csv:
-        s = prof.sample(pre=args.pre, post=args.post)
-        _write_csv(args.csv, [s.time, s.position, s.velocity, s.acceleration, s.jerk, s.snap],
-                   "t [s],pos [m],vel [m/s],acc [m/s^2],jerk [m/s^3],snap [m/s^4]")
+        outputs.csv(args.csv, [res.time, res.reference, res.feedforward, res.error, res.measured_error, res.control,
+                              res.output, res.open_loop_error],
+                   "t [s],reference [m],feedforward [N],error [m],measured_error [m],control [N],"
+                   "output [m],open_loop_error [m]")
     if args.plot:
         import matplotlib
         matplotlib.use("Agg")
-        _save_figure(prof.plot(pre=args.pre, post=args.post), args.plot, 110)
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(9, 4.5))
+        res.plot(ax)
+        ax2 = ax.twinx()
+        ax2.plot(res.time, run.signals.acceleration, color="0.6", lw=0.8)
+        ax2.set_ylabel("reference acceleration [m/s²]", color="0.4")
+        ax.set_title(f"{cfg.name}: {cfg.feedforward.kind} feedforward, PD at {ctrl.margins.crossover_hz:.0f} Hz")
+        fig.tight_layout()
+        outputs.figure(args.plot, fig, 120)
+
+
+def _plan(args) -> int:
+    outputs = _Outputs(args.csv, args.plot)
+    prof = plan(args.distance, args.v_max, args.a_max, args.j_max, args.d_max, ts=args.ts)
+    with outputs:
+        if args.csv:
+            s = prof.sample(pre=args.pre, post=args.post)
+            outputs.csv(args.csv, [s.time, s.position, s.velocity, s.acceleration, s.jerk, s.snap],
+                        "t [s],pos [m],vel [m/s],acc [m/s^2],jerk [m/s^3],snap [m/s^4]")
+        if args.plot:
+            outputs.figure(args.plot, prof.plot(pre=args.pre, post=args.post), 110)
     d = prof.as_dict()
     if args.json:
         print(json.dumps(d, indent=2))
@@ -235,14 +288,31 @@ def _build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    parser = _build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if not argv:
+        parser.print_usage(sys.stderr)
+        return 2
     try:
-        args = _build_parser().parse_args(argv)
-        return args.run(args)
+        args = parser.parse_args(argv)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # numpy's notes; what matters is raised
+            return args.run(args)
     except SnapffError as exc:
         print(f"{getattr(exc, 'prog', 'snapff')}: error: {exc}", file=sys.stderr)
         return 2
-    except BrokenPipeError:  # pragma: no cover
+    except MemoryError:
+        print("snapff: error: out of memory (lower the sample count, or raise SNAPFF_MEMORY_LIMIT only "
+              "if the machine has the memory)", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # pragma: no cover - the reader went away
         return 1
+    except OSError as exc:  # a file that cannot be read or written
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"snapff: error: cannot use{where}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -14,6 +14,7 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+from . import _core
 from .errors import ConfigError, InputError, check_int, check_real
 from .feedback import Controller, pd_lowpass
 from .feedforward import KINDS, SNAP_SOURCES, FeedforwardSignals, feedforward_signals
@@ -40,6 +41,17 @@ def _int(obj, name, section, **kw):
     value = getattr(obj, name)
     if value is not None:
         object.__setattr__(obj, name, check_int(f"{section}.{name}", value, **kw))
+
+
+def _in_section(section, names, fn, *args, **kwargs):
+    """Call fn; an InputError about one of ``names`` is re-raised naming its section's key."""
+    try:
+        return fn(*args, **kwargs)
+    except InputError as exc:
+        text = str(exc)
+        if any(text.startswith(f"{name} = ") for name in names):
+            raise type(exc)(f"{section}.{text}") from None
+        raise
 
 
 def _choice(obj, name, section, allowed):
@@ -91,9 +103,10 @@ class FeedbackSpec:
         delay : int
             Measurement delay [samples], included in the margins.
         """
-        return pd_lowpass(plant, self.crossover_hz, ts, lead_ratio=self.lead_ratio, lowpass_hz=self.lowpass_hz,
-                          lowpass_damping=self.lowpass_damping, delay=delay,
-                          max_sensitivity_db=self.max_sensitivity_db)
+        return _in_section("feedback", _keys(FeedbackSpec), pd_lowpass, plant, self.crossover_hz, ts,
+                           lead_ratio=self.lead_ratio, lowpass_hz=self.lowpass_hz,
+                           lowpass_damping=self.lowpass_damping, delay=delay,
+                           max_sensitivity_db=self.max_sensitivity_db)
 
 
 @dataclass(frozen=True)
@@ -137,7 +150,8 @@ class SetpointSpec:
         ts : float
             Sample time [s].
         """
-        return plan(self.distance, self.v_max, self.a_max, self.j_max, self.d_max, ts=ts)
+        return _in_section("setpoint", _keys(SetpointSpec), plan, self.distance, self.v_max, self.a_max,
+                           self.j_max, self.d_max, ts=ts)
 
 
 @dataclass(frozen=True)
@@ -189,7 +203,7 @@ class SimulationSpec:
     force_limit: float | None = None
 
     def __post_init__(self):
-        _int(self, "delay", "simulation", lo=0, unit="samples")
+        _int(self, "delay", "simulation", lo=0, hi=_core.LOOP_MAX_DELAY, unit="samples")
         _real(self, "noise_std", "simulation", lo=0, unit="m")
         _int(self, "seed", "simulation", lo=0)
         _real(self, "quantization", "simulation", lo=0, unit="m")
@@ -330,7 +344,7 @@ def load_axis(path) -> AxisConfig:
     """
     p = Path(path)
     try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
+        data = tomllib.loads(p.read_text(encoding="utf-8-sig"))  # a BOM, as some editors write, is fine
     except FileNotFoundError:
         raise ConfigError(f"{p}: no such file") from None
     except (OSError, UnicodeDecodeError) as exc:

@@ -7,6 +7,7 @@ read on its own says what to fix: ``mass = -1.0 is out of range: must be finite 
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 
@@ -17,6 +18,8 @@ __all__ = [
     "ModelError",
     "StabilityError",
     "CoreError",
+    "MemoryLimitError",
+    "set_memory_limit",
 ]
 
 
@@ -44,22 +47,47 @@ class CoreError(SnapffError, RuntimeError):
     """The C core refused a call that the Python checks let through (a bug: please report)."""
 
 
+class MemoryLimitError(InputError):
+    """A call would allocate more than the memory limit (:func:`set_memory_limit`)."""
+
+
 def _unit(unit: str) -> str:
     return f" [{unit}]" if unit else ""
+
+
+def show(value) -> str:
+    """A value as an error message shows it: numbers plainly (no numpy reprs), arrays by
+    their shape, anything else by a short repr."""
+    if isinstance(value, (bool, np.bool_)):
+        return repr(bool(value))
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    if isinstance(value, np.ndarray):
+        return f"an array of shape {value.shape}"
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+_REAL = (int, float, np.integer, np.floating)
 
 
 def check_real(name: str, value, *, lo=None, hi=None, lo_open=False, hi_open=False,
                unit: str = "", allow_inf: bool = False) -> float:
     """Return ``value`` as a float, or raise :class:`InputError` naming ``name``.
 
+    Only real numbers are taken (not strings, bools, complex numbers or arrays);
     ``lo``/``hi`` bound the value (closed unless ``lo_open``/``hi_open``).
     """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, _REAL):
+        why = ("a complex number; a real one is needed" if isinstance(value, (complex, np.complexfloating))
+               else "not a real number")
+        raise InputError(f"{name} = {show(value)} is {why}{_unit(unit)}")
     try:
         v = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} = {value!r} is not a number") from None
-    if isinstance(value, bool):
-        raise InputError(f"{name} = {value!r} is not a number")
+    except OverflowError:
+        v = math.copysign(math.inf, value)
     rng = []
     if lo is not None:
         rng.append(f"{'>' if lo_open else '>='} {lo:g}")
@@ -73,17 +101,17 @@ def check_real(name: str, value, *, lo=None, hi=None, lo_open=False, hi_open=Fal
     if hi is not None and (v > hi or (hi_open and v == hi)):
         bad = True
     if bad:
-        raise InputError(f"{name} = {value!r} is out of range: {allowed}{_unit(unit)}")
+        raise InputError(f"{name} = {show(value)} is out of range: {allowed}{_unit(unit)}")
     return v
 
 
 def check_int(name: str, value, *, lo=None, hi=None, unit: str = "") -> int:
     """Return ``value`` as an int (whole numbers only), or raise :class:`InputError`."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        if isinstance(value, (float, np.floating)) and float(value).is_integer():
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        if isinstance(value, (float, np.floating)) and math.isfinite(value) and float(value).is_integer():
             value = int(value)
         else:
-            raise InputError(f"{name} = {value!r} must be a whole number{_unit(unit)}")
+            raise InputError(f"{name} = {show(value)} must be a whole number{_unit(unit)}")
     v = int(value)
     if (lo is not None and v < lo) or (hi is not None and v > hi):
         rng = " and ".join(s for s in (f">= {lo}" if lo is not None else "",
@@ -92,12 +120,82 @@ def check_int(name: str, value, *, lo=None, hi=None, unit: str = "") -> int:
     return v
 
 
+def _parse_bytes(text: str) -> int:
+    text = str(text).strip().upper().rstrip("B")
+    scale = {"K": 2 ** 10, "M": 2 ** 20, "G": 2 ** 30, "T": 2 ** 40}.get(text[-1:], 1)
+    number = text[:-1] if text[-1:] in "KMGT" and text[-1:] else text
+    try:
+        value = float(number) * scale
+    except ValueError:
+        raise InputError(f"SNAPFF_MEMORY_LIMIT = {text!r} is not a size (e.g. 8G, 512M, 1e9)") from None
+    if not value > 0:
+        raise InputError(f"SNAPFF_MEMORY_LIMIT = {text!r} must be > 0")
+    return int(value)
+
+
+_memory_limit = [_parse_bytes(os.environ.get("SNAPFF_MEMORY_LIMIT", "4G"))]
+
+
+def set_memory_limit(nbytes) -> int:
+    """Set the most memory one snapff call may allocate for its arrays; returns the old limit.
+
+    The default is 4 GiB, or the environment variable ``SNAPFF_MEMORY_LIMIT`` (``8G``,
+    ``512M``, ``1e9``). A call that would need more raises :class:`MemoryLimitError` before
+    it allocates anything.
+
+    Parameters
+    ----------
+    nbytes : int or str
+        The limit [bytes], or a size such as ``"16G"``.
+    """
+    old = _memory_limit[0]
+    _memory_limit[0] = _parse_bytes(nbytes) if isinstance(nbytes, str) else int(
+        check_real("nbytes", nbytes, lo=0, lo_open=True, unit="bytes"))
+    return old
+
+
+def _size(n: float) -> str:
+    for unit, scale in (("TiB", 2.0 ** 40), ("GiB", 2.0 ** 30), ("MiB", 2.0 ** 20), ("KiB", 2.0 ** 10)):
+        if n >= scale:
+            return f"{n / scale:.3g} {unit}"
+    return f"{n:.0f} bytes"
+
+
+def check_memory(what: str, samples: float, arrays: int = 1, itemsize: int = 8) -> None:
+    """Raise :class:`MemoryLimitError` if ``arrays`` arrays of ``samples`` values would exceed
+    the memory limit; says how much they need.
+
+    Parameters
+    ----------
+    what : str
+        What is being made, for the message ("the simulation's signals").
+    samples : int or float
+        Values per array.
+    arrays : int
+        How many such arrays.
+    itemsize : int
+        Bytes per value.
+    """
+    need = float(samples) * arrays * itemsize
+    if need > _memory_limit[0]:
+        raise MemoryLimitError(
+            f"{what}: {float(samples):.6g} samples x {arrays} arrays need {_size(need)}, more than the memory "
+            f"limit of {_size(_memory_limit[0])} (raise it with snapff.set_memory_limit or SNAPFF_MEMORY_LIMIT)")
+
+
 def check_signal(name: str, value, *, length: int | None = None, unit: str = "") -> np.ndarray:
     """Return a 1-D finite float64 array, or raise :class:`InputError` naming ``name``."""
-    try:
-        a = np.ascontiguousarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be an array of numbers") from None
+    if isinstance(value, np.ndarray) and value.dtype == np.float64 and value.flags.c_contiguous:
+        a = value
+    else:
+        if np.iscomplexobj(value):
+            raise InputError(f"{name} has complex values; a real signal is needed{_unit(unit)}")
+        if isinstance(value, (str, bytes)):
+            raise InputError(f"{name} = {show(value)} is not an array of numbers")
+        try:
+            a = np.ascontiguousarray(value, dtype=np.float64)
+        except (TypeError, ValueError, OverflowError):
+            raise InputError(f"{name} must be an array of numbers") from None
     if a.ndim != 1:
         raise InputError(f"{name} must be 1-D (samples), got shape {a.shape}")
     if length is not None and a.shape[0] != length:

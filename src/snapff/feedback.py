@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import _core
 from .errors import InputError, StabilityError, check_int, check_real
 from .lti import state_space
 from .plant import DiscretePlant, as_discrete
@@ -248,12 +249,23 @@ def pd_lowpass(plant, crossover_hz: float, ts: float | None = None, *, lead_rati
     dplant = as_discrete(plant, ts)
     ts = dplant.ts
     nyq = 0.5 / ts
-    fc = check_real("crossover_hz", crossover_hz, lo=0, lo_open=True, hi=nyq, hi_open=True, unit="Hz")
+    fc = check_real("crossover_hz", crossover_hz, lo=0, lo_open=True, unit="Hz")
+    if not fc < nyq:
+        raise InputError(f"crossover_hz = {fc:g} is not below the Nyquist frequency 0.5 / ts = {nyq:g} Hz "
+                         f"(ts = {ts:g} s): lower the crossover or the sample time")
     r = check_real("lead_ratio", lead_ratio, lo=1, lo_open=True)
-    fl = 5 * fc if lowpass_hz is None else lowpass_hz
-    fl = check_real("lowpass_hz", fl, lo=0, lo_open=True, hi=nyq, hi_open=True, unit="Hz")
+    if lowpass_hz is None:
+        fl = 5 * fc
+        if not fl < nyq:
+            raise InputError(f"the default low-pass, 5 x crossover_hz = {fl:g} Hz, is not below the Nyquist "
+                             f"frequency {nyq:g} Hz (ts = {ts:g} s): give lowpass_hz below it, or lower the crossover")
+    else:
+        fl = check_real("lowpass_hz", lowpass_hz, lo=0, lo_open=True, unit="Hz")
+        if not fl < nyq:
+            raise InputError(f"lowpass_hz = {fl:g} is not below the Nyquist frequency 0.5 / ts = {nyq:g} Hz "
+                             f"(ts = {ts:g} s)")
     zl = check_real("lowpass_damping", lowpass_damping, lo=0, lo_open=True)
-    delay = check_int("delay", delay, lo=0, unit="samples")
+    delay = check_int("delay", delay, lo=0, hi=_core.LOOP_MAX_DELAY, unit="samples")
     if max_sensitivity_db is not None:
         max_sensitivity_db = check_real("max_sensitivity_db", max_sensitivity_db, lo=0, lo_open=True, unit="dB")
     wc, wl = 2 * np.pi * fc, 2 * np.pi * fl
@@ -321,6 +333,9 @@ def loop_margins(controller: Controller, plant, delay: int = 0) -> Margins:
     """
     import scipy.optimize
 
+    if not isinstance(controller, Controller):
+        raise InputError(f"controller = {controller!r:.60} is not a snapff.Controller")
+    delay = check_int("delay", delay, lo=0, hi=_core.LOOP_MAX_DELAY, unit="samples")
     dplant = as_discrete(plant, controller.ts)
     ts = controller.ts
     nyq = 0.5 / ts

@@ -21,10 +21,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
-from .errors import InputError, ModelError, check_int, check_real, check_signal
+from .errors import InputError, ModelError, check_int, check_memory, check_real, check_signal, show
 from .inversion import truncated_inverse_force, zpetc_force
 from .lti import split_rigid_body, state_space
 from .plant import DiscretePlant, ModalPlant
+from .setpoint import Profile
 
 __all__ = [
     "snap_gain", "rigid_body_mass", "inverse_expansion", "predicted_open_loop_error",
@@ -302,7 +303,12 @@ def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, p
     FeedforwardSignals
     """
     if kind not in KINDS:
-        raise InputError(f"kind = {kind!r} is not one of {', '.join(KINDS)}")
+        raise InputError(f"kind = {show(kind)} is not one of {', '.join(KINDS)}")
+    if not isinstance(profile, Profile):
+        raise InputError(f"profile = {show(profile)} is not a snapff.Profile (make one with snapff.plan)")
+    pre = check_int("pre", pre, lo=0, unit="samples")
+    post = check_int("post", post, lo=0, unit="samples")
+    check_memory("the feedforward signals", pre + profile.total_samples + 1 + post, arrays=12)
     s = profile.sample(pre=pre, post=post)
     m0, d0, _ = inverse_expansion(plant)
     m = m0 if mass is None else check_real("mass", mass, lo=0, unit="kg")

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from .errors import CoreError, InputError, ModelError, check_real, check_signal
+from .errors import CoreError, InputError, ModelError, check_real, check_signal, show
 from .lti import check_freqs, decouple, pack_blocks, second_order_numerator, split_rigid_body, state_space, zoh
 
 __all__ = ["Mode", "ModalPlant", "DiscretePlant", "as_discrete"]
@@ -83,10 +83,15 @@ class ModalPlant:
 
     def __post_init__(self):
         object.__setattr__(self, "mass", check_real("mass", self.mass, lo=0, lo_open=True, unit="kg"))
-        modes = tuple(self.modes)
+        if isinstance(self.modes, Mode):
+            raise InputError("modes must be a sequence of snapff.Mode (a list, even of one)")
+        try:
+            modes = tuple(self.modes)
+        except TypeError:
+            raise InputError(f"modes = {show(self.modes)} is not a sequence of snapff.Mode") from None
         for i, m in enumerate(modes):
             if not isinstance(m, Mode):
-                raise InputError(f"modes[{i}] = {m!r} is not a snapff.Mode")
+                raise InputError(f"modes[{i}] = {show(m)} is not a snapff.Mode")
         object.__setattr__(self, "modes", modes)
 
     @property

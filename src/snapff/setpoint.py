@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
-from .errors import CoreError, InputError, check_int, check_real
+from .errors import CoreError, InputError, check_int, check_memory, check_real
 
 __all__ = ["Profile", "SampledProfile", "Spectrum", "plan", "plan_axes"]
 
@@ -149,8 +149,8 @@ class Profile:
         try:
             status = self._plan.compute(distance, v_max, a_max, _INF if j_max is None else j_max,
                                         _INF if d_max is None else d_max, ts)
-        except TypeError:
-            status = -1
+        except TypeError:  # not all floats: check them, then plan with their float values
+            status = self._plan.compute(*_as_floats(distance, v_max, a_max, j_max, d_max, ts))
         if status:
             _explain(status, distance, v_max, a_max, j_max, d_max, ts)
 
@@ -173,6 +173,7 @@ class Profile:
         pre = check_int("pre", pre, lo=0, unit="samples")
         post = check_int("post", post, lo=0, unit="samples")
         n = pre + self.total_samples + 1 + post
+        check_memory(f"sampling the move with pre = {pre} and post = {post}", n, arrays=7)
         sig = [np.empty(n) for _ in range(5)]
         self._plan.sample_into(-pre, *sig)
         index = np.arange(-pre, n - pre)
@@ -188,6 +189,7 @@ class Profile:
         """
         n = self.total_samples + 1
         n_fft = 1 << int(np.ceil(np.log2(8 * n))) if n_fft is None else check_int("n_fft", n_fft, lo=n)
+        check_memory(f"the spectrum with n_fft = {n_fft}", n_fft, arrays=4)
         a = self.sample().acceleration
         spec = np.fft.rfft(a, n_fft) * self.ts
         f = np.fft.rfftfreq(n_fft, self.ts)[1:]
@@ -266,8 +268,8 @@ def plan(distance: float, v_max: float, a_max: float, j_max: float | None = None
     try:
         core = _plan_new(distance, v_max, a_max, _INF if j_max is None else j_max,
                          _INF if d_max is None else d_max, ts)
-    except TypeError:
-        core = -1
+    except TypeError:  # not all floats (ints, numpy scalars, or wrong): check, then plan their values
+        core = _plan_new(*_as_floats(distance, v_max, a_max, j_max, d_max, ts))
     if core.__class__ is int:
         _explain(core, distance, v_max, a_max, j_max, d_max, ts)
     profile = _new_profile(Profile)
@@ -278,6 +280,19 @@ def plan(distance: float, v_max: float, a_max: float, j_max: float | None = None
 _INF = float("inf")
 _new_profile = object.__new__
 _plan_new = _core.Plan.new
+
+
+def _as_floats(distance, v_max, a_max, j_max, d_max, ts):
+    """The limits as the core takes them, each checked to be a real number (inf for an
+    omitted bound); the core checks their ranges."""
+    values = [check_real(name, value, allow_inf=True, unit=unit) if value is not None else _INF
+              for name, value, unit in (("distance", distance, "m"), ("v_max", v_max, "m/s"),
+                                        ("a_max", a_max, "m/s^2"), ("j_max", j_max, "m/s^3"),
+                                        ("d_max", d_max, "m/s^4"), ("ts", ts, "s"))]
+    for name, value in (("distance", distance), ("v_max", v_max), ("a_max", a_max), ("ts", ts)):
+        if value is None:
+            raise InputError(f"{name} = None is not a real number")
+    return values
 
 
 def _explain(status, distance, v_max, a_max, j_max, d_max, ts):

@@ -17,7 +17,7 @@ from functools import cached_property
 import numpy as np
 
 from . import _core
-from .errors import InputError, check_finite, check_int, check_real, check_signal
+from .errors import InputError, check_finite, check_int, check_memory, check_real, check_signal, show
 from .feedback import Controller
 from .plant import DiscretePlant, _same_ts, as_discrete
 
@@ -253,9 +253,14 @@ def _run(blocks, sos, r, f, options, seed, names, out):
                          "(rigid body + modes, or pairs of real poles)")
     if sos.shape[1] > _core.SOS_MAX_SECTIONS:
         raise InputError(f"controller has {sos.shape[1]} sections; the core holds at most {_core.SOS_MAX_SECTIONS}")
+    check_memory("the simulation's signals", r.size, arrays=len(names) + (noise_std > 0) - len(out or {}))
     noise = None
     if noise_std > 0:
-        noise = noise_std * np.random.default_rng(seed).standard_normal(r.shape)
+        try:
+            rng = np.random.default_rng(seed)
+        except (TypeError, ValueError):
+            raise InputError(f"seed = {show(seed)} is not a seed (a whole number >= 0, or None)") from None
+        noise = noise_std * rng.standard_normal(r.shape)
     # without sensor effects the measured error is the true error, bit for bit: not computed twice
     ideal = delay == 0 and noise is None and quantum == 0
     share = ideal and "error" in names and "measured_error" in names and "measured_error" not in (out or {})
@@ -379,6 +384,7 @@ def simulate_batch(plant, controller, references, feedforwards=None, *, ts: floa
             raise InputError(f"{what} has {k} cases; expected 1 or {n_cases}")
     if n < 1:
         raise InputError("references must have at least one sample")
+    check_memory("the batch's references and feedforwards", n_cases * n, arrays=2)
     r = _signals2d("references", r_in, n_cases, n, "m")
     f = np.zeros((n_cases, n)) if f_in is None else _signals2d("feedforwards", f_in, n_cases, n, "N")
     options = _options(delay, noise_std, quantization, force_limit)

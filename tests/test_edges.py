@@ -1,0 +1,106 @@
+"""Bad input at the edges: every one a SnapffError that names the argument, a bounded
+allocation, and whole-or-nothing output files (regression tests of what a hostile user found)."""
+import numpy as np
+import pytest
+
+import snapff
+from conftest import TS, reference_axis
+from snapff.cli import main
+
+AXIS_FILE = "examples/xy_table.toml"
+
+
+@pytest.mark.parametrize("distance", ["0.08", None, np.array([0.08]), 0.08 + 0j, True])
+def test_plan_refuses_what_is_not_a_real_number(distance):
+    with pytest.raises(snapff.InputError, match="distance = .* (not a real number|complex)"):
+        snapff.plan(distance, 0.5, 10.0, 2000.0, ts=TS)
+
+
+def test_wrong_types_are_input_errors_naming_the_argument():
+    axis = reference_axis()
+    with pytest.raises(snapff.InputError, match="modes = None"):
+        snapff.ModalPlant(10, None)
+    with pytest.raises(snapff.InputError, match="freq_hz = .* complex"):
+        snapff.Mode(600 + 1j, 0.02)
+    with pytest.raises(snapff.InputError, match="profile = None is not a snapff.Profile"):
+        snapff.feedforward_signals(None, axis)
+    ctrl = snapff.pd_lowpass(axis, 80.0, TS)
+    with pytest.raises(snapff.InputError, match="seed = 'x'"):
+        snapff.simulate(axis, ctrl, np.zeros(10), noise_std=1e-9, seed="x")
+    with pytest.raises(snapff.InputError, match="reference has complex values"):
+        snapff.simulate(axis, ctrl, np.zeros(10) + 1j)
+    with pytest.raises(snapff.InputError, match="reference = 'abc'"):
+        snapff.simulate(axis, ctrl, "abc")
+
+
+def test_messages_show_numbers_plainly():
+    with pytest.raises(snapff.InputError) as exc:
+        snapff.Mode(np.float64("nan"), 0.02)
+    assert "np.float64" not in str(exc.value) and "freq_hz = nan" in str(exc.value)
+
+
+def test_allocations_are_checked_before_they_are_made():
+    prof = snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=TS)
+    with pytest.raises(snapff.MemoryLimitError, match="need .* GiB, more than the memory limit"):
+        prof.sample(post=10 ** 9)
+    with pytest.raises(snapff.MemoryLimitError, match="n_fft = 1099511627776"):
+        prof.spectrum(n_fft=2 ** 40)
+    old = snapff.set_memory_limit("1M")
+    try:
+        with pytest.raises(snapff.MemoryLimitError, match="memory limit of 1 MiB"):
+            snapff.feedforward_signals(prof, reference_axis(), "snap", post=100_000)
+    finally:
+        snapff.set_memory_limit(old)
+
+
+def test_pd_lowpass_blames_what_the_user_gave():
+    axis = reference_axis()
+    with pytest.raises(snapff.InputError, match=r"the default low-pass, 5 x crossover_hz = 9500 Hz"):
+        snapff.pd_lowpass(axis, 1900, TS)
+    with pytest.raises(snapff.InputError, match=r"crossover_hz = 80 is not below the Nyquist .*\(ts = 1000 s\)"):
+        snapff.pd_lowpass(axis, 80, 1000.0)
+
+
+def _axis_file(tmp_path, old, new, bom=False):
+    text = open(AXIS_FILE, encoding="utf-8").read()
+    assert old in text
+    path = tmp_path / "axis.toml"
+    path.write_bytes((b"\xef\xbb\xbf" if bom else b"") + text.replace(old, new).encode())
+    return str(path)
+
+
+@pytest.mark.parametrize("old, new, needle", [
+    ("ts = 0.00025", "ts = 1e-9", "samples x 12 arrays need"),
+    ("ts = 0.00025", "ts = 1000", "feedback.crossover_hz = 80 is not below the Nyquist"),
+    ("post_samples = 2000", "post_samples = 200000000", "need .* GiB"),
+    ("pre_samples = 200", "pre_samples = 1e11", "need .* GiB"),
+    ("distance = 0.08", "distance = 1e6", "need .* GiB"),
+    ("delay = 0", "delay = 1000000", "simulation.delay = 1000000 is out of range"),
+    ("distance = 0.08", "distance = 0", "setpoint.distance = 0"),
+])
+def test_cli_refuses_absurd_axis_files_in_one_line(tmp_path, capsys, old, new, needle):
+    assert main(["simulate", _axis_file(tmp_path, old, new)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("snapff: error:")
+    assert __import__("re").search(needle, err[0]), err[0]
+
+
+def test_axis_file_with_a_bom_loads(tmp_path):
+    assert snapff.load_axis(_axis_file(tmp_path, "name =", "name =", bom=True)).plant.mass == 10.0
+
+
+def test_cli_writes_all_outputs_or_none(tmp_path, capsys):
+    csv = tmp_path / "a.csv"
+    assert main(["simulate", AXIS_FILE, "--csv", str(csv), "--plot", str(tmp_path / "a.xyz")]) == 2
+    assert "unknown plot format 'xyz'" in capsys.readouterr().err
+    assert not csv.exists() and list(tmp_path.iterdir()) == []
+    assert main(["simulate", AXIS_FILE, "--csv", str(tmp_path)]) == 2
+    assert "it is a folder" in capsys.readouterr().err
+    assert main(["plan", "--distance", "0.08", "--v-max", "0.5", "--a-max", "10", "--ts", "0.00025",
+                 "--csv", str(tmp_path / "no" / "p.csv")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+
+
+def test_cli_without_arguments_prints_usage(capsys):
+    assert main([]) == 2
+    assert capsys.readouterr().err.startswith("usage: snapff")
