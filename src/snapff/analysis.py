@@ -9,14 +9,47 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import InputError
+from .errors import ModelError, check_choice, check_real
 from .feedforward import inverse_expansion
 from .inversion import truncated_inverse_frf
-from .lti import check_freqs
-from .plant import ModalPlant
+from .lti import check_freqs, decouple, state_space
+from .plant import DiscretePlant, ModalPlant
 
 __all__ = ["feedforward_frf", "ideal_feedforward", "residual_dynamics", "residual_low_frequency",
            "feedforward_inverse"]
+
+
+#: The feedforwards the frequency-domain analysis knows.
+ANALYSIS_KINDS = ("acceleration", "snap", "trunc")
+
+
+def plant_frf(plant, freq_hz) -> np.ndarray:
+    """P(j 2 pi f) [m/N] of a continuous plant: a ModalPlant's exact modal sum, or any
+    continuous LTI's C (sI - A)^-1 B + D block by block.
+
+    Parameters
+    ----------
+    plant : ModalPlant or continuous LTI
+        Force [N] to position [m].
+    freq_hz : array_like
+        Frequencies [Hz], > 0.
+    """
+    f = check_freqs(freq_hz)
+    if isinstance(plant, ModalPlant):
+        return plant.frf(f)
+    if isinstance(plant, DiscretePlant):
+        raise ModelError("the analysis needs the continuous plant (a ModalPlant or continuous LTI), "
+                         "not a DiscretePlant")
+    a, b, c, d, dt = state_space(plant)
+    if dt:
+        raise ModelError(f"the analysis needs a continuous-time plant; got a discrete one (dt = {dt})")
+    out = np.full(f.shape, complex(d[0, 0]))
+    for ab, bb, cb in decouple(a, b, c, origin=0.0):
+        eye = np.eye(ab.shape[0])
+        s = 2j * np.pi * f.reshape(-1, 1, 1)
+        x = np.linalg.solve(s * eye - ab, np.broadcast_to(bb.reshape(-1, 1), (f.size, ab.shape[0], 1)))
+        out = out + (x[:, :, 0] @ cb).reshape(f.shape)
+    return out
 
 
 def feedforward_frf(plant, freq_hz, kind: str, *, snap_gain=None, mass=None):
@@ -34,16 +67,17 @@ def feedforward_frf(plant, freq_hz, kind: str, *, snap_gain=None, mass=None):
     """
     f = check_freqs(freq_hz)
     s = 2j * np.pi * f
+    check_choice("kind", kind, ANALYSIS_KINDS)
     m0, d0, _ = inverse_expansion(plant)
-    m = m0 if mass is None else mass
-    delta = d0 if snap_gain is None else snap_gain
+    m = m0 if mass is None else check_real("mass", mass, lo=0, lo_open=True, unit="kg")
+    delta = d0 if snap_gain is None else check_real("snap_gain", snap_gain, unit="kg s^2")
     if kind == "acceleration":
         return m * s * s
     if kind == "snap":
         return m * s * s + delta * s ** 4
     if kind == "trunc":
         return truncated_inverse_frf(plant, f, mass=m)
-    raise InputError(f"kind = {kind!r} is not one of 'acceleration', 'snap', 'trunc'")
+    raise AssertionError(kind)  # pragma: no cover - checked above
 
 
 def ideal_feedforward(plant, freq_hz):
@@ -60,7 +94,7 @@ def ideal_feedforward(plant, freq_hz):
     f = check_freqs(freq_hz)
     s = 2j * np.pi * f
     m = inverse_expansion(plant)[0]
-    return 1.0 / (plant.frf(f) * s * s) - m
+    return 1.0 / (plant_frf(plant, f) * s * s) - m
 
 
 def residual_dynamics(plant, freq_hz, kind: str = "acceleration", **kwargs):
@@ -78,6 +112,7 @@ def residual_dynamics(plant, freq_hz, kind: str = "acceleration", **kwargs):
     """
     f = check_freqs(freq_hz)
     s = 2j * np.pi * f
+    check_choice("kind", kind, ANALYSIS_KINDS)
     if kind == "acceleration" and isinstance(plant, ModalPlant):
         # written modally: -sum k / (s^2 + 2 z w s + w^2), no cancellation of 1 - P m s^2
         return -sum(md.gain / (s * s + 2 * md.damping * md.omega * s + md.omega ** 2) for md in plant.modes)
@@ -86,7 +121,7 @@ def residual_dynamics(plant, freq_hz, kind: str = "acceleration", **kwargs):
         m, delta = plant.mass, inverse_expansion(plant)[1]
         g = sum(md.gain / (m * (s * s + 2 * md.damping * md.omega * s + md.omega ** 2)) for md in plant.modes)
         return -(m * (g - plant.compliance) + delta * s * s * g)
-    return (1 - plant.frf(f) * feedforward_frf(plant, f, kind, **kwargs)) / (s * s)
+    return (1 - plant_frf(plant, f) * feedforward_frf(plant, f, kind, **kwargs)) / (s * s)
 
 
 def residual_low_frequency(plant, kind: str = "acceleration", freq_hz: float = 1.0) -> dict:
@@ -104,7 +139,9 @@ def residual_low_frequency(plant, kind: str = "acceleration", freq_hz: float = 1
     freq_hz : float
         Where to evaluate [Hz].
     """
-    s = 2j * np.pi * float(freq_hz)
+    freq_hz = check_real("freq_hz", freq_hz, lo=0, lo_open=True, unit="Hz")
+    check_choice("kind", kind, ANALYSIS_KINDS)
+    s = 2j * np.pi * freq_hz
     value = complex(residual_dynamics(plant, [freq_hz], kind)[0])
     out = {"freq_hz": float(freq_hz), "value": value, "db": float(20 * np.log10(abs(value)))}
     if isinstance(plant, ModalPlant):

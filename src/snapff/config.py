@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import _core
-from .errors import ConfigError, InputError, check_int, check_real
+from .errors import ConfigError, InputError, check_choice, check_int, check_real
 from .feedback import Controller, pd_lowpass
 from .feedforward import KINDS, SNAP_SOURCES, FeedforwardSignals, feedforward_signals
 from .plant import ModalPlant, Mode
@@ -55,9 +55,7 @@ def _in_section(section, names, fn, *args, **kwargs):
 
 
 def _choice(obj, name, section, allowed):
-    value = getattr(obj, name)
-    if value not in allowed:
-        raise InputError(f"{section}.{name} = {value!r} is not one of {', '.join(allowed)}")
+    check_choice(f"{section}.{name}", getattr(obj, name), allowed)
 
 
 @dataclass(frozen=True)

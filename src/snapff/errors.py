@@ -183,19 +183,32 @@ def check_memory(what: str, samples: float, arrays: int = 1, itemsize: int = 8) 
             f"limit of {_size(_memory_limit[0])} (raise it with snapff.set_memory_limit or SNAPFF_MEMORY_LIMIT)")
 
 
+def check_choice(name: str, value, allowed) -> str:
+    """Return ``value`` if it is one of the strings ``allowed``, else raise :class:`InputError`."""
+    if not isinstance(value, str) or value not in allowed:
+        raise InputError(f"{name} = {show(value)} is not one of {', '.join(allowed)}")
+    return value
+
+
+def as_real_array(name: str, value, unit: str = "") -> np.ndarray:
+    """``value`` as a float64 array of any shape, or :class:`InputError` naming ``name``
+    (strings, complex numbers, None and ragged or non-numeric sequences are refused)."""
+    if isinstance(value, np.ndarray) and value.dtype == np.float64:
+        return value
+    if value is None or isinstance(value, (str, bytes)):
+        raise InputError(f"{name} = {show(value)} is not an array of numbers{_unit(unit)}")
+    if np.iscomplexobj(value):
+        raise InputError(f"{name} has complex values; real ones are needed{_unit(unit)}")
+    try:
+        out = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"{name} = {show(value)} is not an array of numbers{_unit(unit)}") from None
+    return out
+
+
 def check_signal(name: str, value, *, length: int | None = None, unit: str = "") -> np.ndarray:
     """Return a 1-D finite float64 array, or raise :class:`InputError` naming ``name``."""
-    if isinstance(value, np.ndarray) and value.dtype == np.float64 and value.flags.c_contiguous:
-        a = value
-    else:
-        if np.iscomplexobj(value):
-            raise InputError(f"{name} has complex values; a real signal is needed{_unit(unit)}")
-        if isinstance(value, (str, bytes)):
-            raise InputError(f"{name} = {show(value)} is not an array of numbers")
-        try:
-            a = np.ascontiguousarray(value, dtype=np.float64)
-        except (TypeError, ValueError, OverflowError):
-            raise InputError(f"{name} must be an array of numbers") from None
+    a = np.ascontiguousarray(as_real_array(name, value, unit))
     if a.ndim != 1:
         raise InputError(f"{name} must be 1-D (samples), got shape {a.shape}")
     if length is not None and a.shape[0] != length:

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from .errors import InputError, StabilityError, check_int, check_real
+from .errors import InputError, StabilityError, as_real_array, check_int, check_real
 from .lti import state_space
 from .plant import DiscretePlant, as_discrete
 
@@ -20,7 +20,7 @@ __all__ = ["Controller", "Margins", "pd_lowpass", "loop_margins"]
 
 
 def _check_sos(sos) -> np.ndarray:
-    s = np.array(sos, dtype=np.float64, copy=True)
+    s = np.array(as_real_array("sos", sos), copy=True)
     if s.ndim != 2 or s.shape[1] != 6 or s.shape[0] < 1:
         raise InputError(f"sos must have shape (n_sections >= 1, 6) with rows b0 b1 b2 1 a1 a2; got {s.shape}")
     if not np.all(np.isfinite(s)):
@@ -111,7 +111,7 @@ class Controller:
         freq_hz : array_like
             Frequencies [Hz], any shape.
         """
-        f = np.asarray(freq_hz, dtype=np.float64)
+        f = as_real_array("freq_hz", freq_hz, "Hz")
         zi = np.exp(-2j * np.pi * f * self.ts)
         h = np.ones(f.shape, dtype=complex)
         for b0, b1, b2, _, a1, a2 in self.sos:

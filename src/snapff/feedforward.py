@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
-from .errors import InputError, ModelError, check_int, check_memory, check_real, check_signal, show
+from .errors import InputError, ModelError, check_choice, check_int, check_memory, check_real, check_signal, show
 from .inversion import truncated_inverse_force, zpetc_force
 from .lti import split_rigid_body, state_space
 from .plant import DiscretePlant, ModalPlant
@@ -173,9 +173,7 @@ class SnapFeedforward:
         self.mass = check_real("mass", mass, lo=0, unit="kg")
         self.snap_gain = check_real("snap_gain", snap_gain, unit="kg s^2")
         self.ts = check_real("ts", ts, lo=0, lo_open=True, unit="s")
-        if snap_source not in SNAP_SOURCES:
-            raise InputError(f"snap_source = {snap_source!r} is not one of {', '.join(SNAP_SOURCES)}")
-        self.snap_source = snap_source
+        self.snap_source = check_choice("snap_source", snap_source, SNAP_SOURCES)
         self.measurement_delay = check_int("measurement_delay", measurement_delay, lo=0,
                                            hi=_core.FF_MAX_DELAY, unit="samples")
         self.viscous = check_real("viscous", viscous, lo=0, unit="N s/m")
@@ -302,8 +300,8 @@ def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, p
     -------
     FeedforwardSignals
     """
-    if kind not in KINDS:
-        raise InputError(f"kind = {show(kind)} is not one of {', '.join(KINDS)}")
+    check_choice("kind", kind, KINDS)
+    check_choice("snap_source", snap_source, SNAP_SOURCES)
     if not isinstance(profile, Profile):
         raise InputError(f"profile = {show(profile)} is not a snapff.Profile (make one with snapff.plan)")
     pre = check_int("pre", pre, lo=0, unit="samples")

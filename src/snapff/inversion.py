@@ -19,8 +19,9 @@ from __future__ import annotations
 import numpy as np
 
 from . import _core
-from .errors import ModelError, check_real, check_signal
-from .plant import ModalPlant, as_discrete
+from .errors import InputError, ModelError, check_real, check_signal, show
+from .lti import check_freqs
+from .plant import DiscretePlant, ModalPlant, as_discrete
 
 __all__ = ["dominant_mode", "truncated_inverse_force", "truncated_inverse_frf", "plant_zeros", "zpetc_force"]
 
@@ -60,7 +61,7 @@ def truncated_inverse_frf(plant, freq_hz, mass=None):
         The rigid-body mass to use [kg] (default the plant's).
     """
     m, md = _trunc_parts(plant, mass)
-    s = 2j * np.pi * np.asarray(freq_hz, dtype=np.float64)
+    s = 2j * np.pi * check_freqs(freq_hz)
     w, z, k = md.omega, md.damping, md.gain
     return m * s * s * (s * s + 2 * z * w * s + w * w) / ((1 + k) * s * s + 2 * z * w * s + w * w)
 
@@ -105,6 +106,8 @@ def plant_zeros(dplant) -> np.ndarray:
     """
     import scipy.linalg
 
+    if not isinstance(dplant, DiscretePlant):
+        raise InputError(f"dplant = {show(dplant)} is not a snapff.DiscretePlant (see snapff.as_discrete)")
     a, b, c, d = dplant.matrices()
     n = a.shape[0]
     M = np.block([[a, b], [c, d]])

@@ -16,7 +16,7 @@ from sys import modules
 
 import numpy as np
 
-from .errors import InputError, ModelError
+from .errors import InputError, ModelError, as_real_array
 
 __all__ = ["check_freqs", "state_space", "cluster_tol", "decouple", "second_order_numerator", "split_rigid_body",
            "pack_blocks", "zoh"]
@@ -30,7 +30,7 @@ def check_freqs(freq_hz) -> np.ndarray:
     freq_hz : array_like
         Frequencies [Hz], any shape.
     """
-    f = np.asarray(freq_hz, dtype=np.float64)
+    f = as_real_array("freq_hz", freq_hz, "Hz")
     ok = np.isfinite(f) & (f > 0)
     if not np.all(ok):
         bad = float(f[~ok].ravel()[0])

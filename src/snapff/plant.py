@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from .errors import CoreError, InputError, ModelError, check_real, check_signal, show
+from .errors import CoreError, InputError, ModelError, as_real_array, check_real, check_signal, show
 from .lti import check_freqs, decouple, pack_blocks, second_order_numerator, split_rigid_body, state_space, zoh
 
 __all__ = ["Mode", "ModalPlant", "DiscretePlant", "as_discrete"]
@@ -249,7 +249,7 @@ class DiscretePlant:
     labels: tuple = ()
 
     def __post_init__(self):
-        blocks = np.ascontiguousarray(self.blocks, dtype=np.float64)
+        blocks = np.ascontiguousarray(as_real_array("blocks", self.blocks))
         if blocks.ndim != 2 or blocks.shape[1] != 8 or blocks.shape[0] < 1:
             raise InputError(f"blocks must have shape (n_blocks >= 1, 8); got {blocks.shape}")
         if not np.all(np.isfinite(blocks)):

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
-from .errors import CoreError, InputError, check_int, check_memory, check_real
+from .errors import CoreError, InputError, as_real_array, check_int, check_memory, check_real
 
 __all__ = ["Profile", "SampledProfile", "Spectrum", "plan", "plan_axes"]
 
@@ -316,8 +316,8 @@ def _explain(status, distance, v_max, a_max, j_max, d_max, ts):
 def _per_axis(name, value, n):
     if value is None:
         return [None] * n
-    vals = np.broadcast_to(np.asarray(value, dtype=np.float64), (n,)) if np.ndim(value) == 0 else \
-        np.asarray(value, dtype=np.float64)
+    vals = as_real_array(name, value)
+    vals = np.broadcast_to(vals, (n,)) if vals.ndim == 0 else vals
     if vals.shape != (n,):
         raise InputError(f"{name} has {vals.size} values; expected 1 or {n} (one per axis)")
     return [float(v) for v in vals]
@@ -345,7 +345,7 @@ def plan_axes(distances, v_max, a_max, j_max=None, d_max=None, *, ts: float) -> 
     tuple of Profile
         One per axis, all with the same ``total_samples`` and ``phase_samples``.
     """
-    x = np.asarray(distances, dtype=np.float64)
+    x = as_real_array("distances", distances, "m")
     if x.ndim != 1 or x.size == 0:
         raise InputError("distances must be a non-empty 1-D sequence of numbers [m]")
     if not np.all(np.isfinite(x)):

@@ -17,7 +17,7 @@ from functools import cached_property
 import numpy as np
 
 from . import _core
-from .errors import InputError, check_finite, check_int, check_memory, check_real, check_signal, show
+from .errors import InputError, as_real_array, check_finite, check_int, check_memory, check_real, check_signal, show
 from .feedback import Controller
 from .plant import DiscretePlant, _same_ts, as_discrete
 
@@ -198,7 +198,12 @@ def _options(delay, noise_std, quantization, force_limit):
 def _signal_names(signals) -> tuple:
     if signals is SIGNALS:
         return SIGNALS
-    names = (signals,) if isinstance(signals, str) else tuple(signals)
+    if isinstance(signals, str):
+        names = (signals,)
+    elif isinstance(signals, (list, tuple)):
+        names = tuple(signals)
+    else:
+        raise InputError(f"signals = {show(signals)} is not a sequence of names (of {', '.join(SIGNALS)})")
     for name in names:
         if name not in SIGNALS:
             raise InputError(f"signals contains {name!r}; allowed: {', '.join(SIGNALS)}")
@@ -210,6 +215,8 @@ def _signal_names(signals) -> tuple:
 def _outputs(names, out, shape):
     """One array per wanted signal: the caller's (checked) or a new one; None for the rest."""
     out = {} if out is None else out
+    if not isinstance(out, dict):
+        raise InputError(f"out = {show(out)} is not a dict of arrays by signal name")
     for name in out:
         if name not in names:
             raise InputError(f"out has an array for {name!r}, which is not among signals {names}")
@@ -230,10 +237,7 @@ def _outputs(names, out, shape):
 
 
 def _signals2d(name, value, n_cases, n, unit):
-    try:
-        a = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be an array of numbers") from None
+    a = as_real_array(name, value, unit)
     if a.ndim == 1:
         a = np.broadcast_to(a, (n_cases, a.shape[0]))
     if a.ndim != 2 or a.shape != (n_cases, n):
@@ -369,11 +373,8 @@ def simulate_batch(plant, controller, references, feedforwards=None, *, ts: floa
     ts = _ts_of(plants[0], ctrls_in[0], ts)
     ctrls = [_as_controller(c, ts) for c in ctrls_in]
     dplants = [as_discrete(p, ts) for p in plants]
-    try:
-        r_in = np.asarray(references, dtype=np.float64)
-        f_in = None if feedforwards is None else np.asarray(feedforwards, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError("references and feedforwards must be arrays of numbers") from None
+    r_in = as_real_array("references", references, "m")
+    f_in = None if feedforwards is None else as_real_array("feedforwards", feedforwards, "N")
     n = r_in.shape[-1] if r_in.ndim else 0
     rows = [r_in.shape[0] if r_in.ndim == 2 else 1, len(dplants), len(ctrls)]
     if f_in is not None and f_in.ndim == 2:
