@@ -80,7 +80,7 @@ def _axis_file(tmp_path, old, new, bom=False):
 ])
 def test_cli_refuses_absurd_axis_files_in_one_line(tmp_path, capsys, old, new, needle):
     assert main(["simulate", _axis_file(tmp_path, old, new)]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
+    err = [line for line in capsys.readouterr().err.strip().splitlines() if not line.startswith("snapff: note:")]
     assert len(err) == 1 and err[0].startswith("snapff: error:")
     assert __import__("re").search(needle, err[0]), err[0]
 
@@ -104,3 +104,20 @@ def test_cli_writes_all_outputs_or_none(tmp_path, capsys):
 def test_cli_without_arguments_prints_usage(capsys):
     assert main([]) == 2
     assert capsys.readouterr().err.startswith("usage: snapff")
+
+
+def test_suspicious_modes_are_warned_about():
+    with pytest.warns(snapff.SnapffWarning, match="below 1 Hz"):
+        snapff.ModalPlant(10.0, [snapff.Mode(1e-3, 0.02)])
+    low = snapff.ModalPlant(10.0, [snapff.Mode(50.0, 0.02)])
+    with pytest.warns(snapff.SnapffWarning, match="at or below the crossover 80 Hz"):
+        snapff.pd_lowpass(low, 80.0, TS)
+    with pytest.warns(snapff.SnapffWarning, match="above the Nyquist frequency 2000 Hz"):
+        snapff.ModalPlant(10.0, [snapff.Mode(3000.0, 0.02)]).discretize(TS)
+
+
+def test_cli_prints_warnings_as_one_note_line(capsys):
+    assert main(["simulate", AXIS_FILE]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["snapff: note: mode(s) at 2500 Hz lie above the Nyquist frequency 2000 Hz of ts = 0.00025 s: "
+                   "the discretisation is exact, but a controller or a measurement at this rate cannot see them"]

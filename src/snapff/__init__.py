@@ -13,15 +13,15 @@ imported by the functions that need them.
 __version__ = "0.1.0"
 
 from . import _core
-from .errors import (ConfigError, CoreError, InputError, MemoryLimitError, ModelError, SnapffError, StabilityError,
-                     set_memory_limit)
+from .errors import (ConfigError, CoreError, InputError, MemoryLimitError, ModelError, SnapffError, SnapffWarning,
+                     StabilityError, set_memory_limit)
 from .analysis import (feedforward_frf, feedforward_inverse, ideal_feedforward, residual_dynamics,
                        residual_low_frequency)
 from .config import AxisConfig, load_axis
 from .feedback import Controller, Margins, loop_margins, pd_lowpass
 from .feedforward import (FeedforwardSignals, SnapFeedforward, feedforward_signals, inverse_expansion,
                           predicted_open_loop_error, rigid_body_mass, snap_gain, zoh_position)
-from .frf import FRF, FrfFit, SnapffWarning, fit_frf, read_frf, write_frf
+from .frf import FRF, FrfFit, fit_frf, read_frf, write_frf
 from .inversion import dominant_mode, plant_zeros, truncated_inverse_force, zpetc_force
 from .plant import DiscretePlant, ModalPlant, Mode, as_discrete
 from .setpoint import Profile, SampledProfile, Spectrum, plan, plan_axes

@@ -18,9 +18,9 @@ import numpy as np
 
 from . import __version__
 from .config import load_axis
-from .errors import SnapffError
+from .errors import SnapffError, SnapffWarning
 from .feedforward import SIGN_NOTE, SnapFeedforward, inverse_expansion
-from .frf import SnapffWarning, fit_frf, read_frf
+from .frf import fit_frf, read_frf
 from .setpoint import plan
 
 __all__ = ["main"]
@@ -287,6 +287,12 @@ def _build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _note(message, category, *_args, **_kwargs):
+    """A warning as one line on stderr (snapff's own: "note"; anything else by its class)."""
+    kind = "note" if issubclass(category, SnapffWarning) else category.__name__
+    print(f"snapff: {kind}: {message}", file=sys.stderr)
+
+
 def main(argv=None) -> int:
     parser = _build_parser()
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -297,6 +303,8 @@ def main(argv=None) -> int:
         args = parser.parse_args(argv)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # numpy's notes; what matters is raised
+            warnings.simplefilter("always", SnapffWarning)
+            warnings.showwarning = _note
             return args.run(args)
     except SnapffError as exc:
         print(f"{getattr(exc, 'prog', 'snapff')}: error: {exc}", file=sys.stderr)

@@ -19,6 +19,7 @@ __all__ = [
     "StabilityError",
     "CoreError",
     "MemoryLimitError",
+    "SnapffWarning",
     "set_memory_limit",
 ]
 
@@ -45,6 +46,11 @@ class StabilityError(SnapffError, RuntimeError):
 
 class CoreError(SnapffError, RuntimeError):
     """The C core refused a call that the Python checks let through (a bug: please report)."""
+
+
+class SnapffWarning(UserWarning):
+    """Something snapff computed or accepted but does not trust: a noisy or narrow FRF band,
+    a mode above the Nyquist frequency or below the crossover, an implausibly low mode."""
 
 
 class MemoryLimitError(InputError):

@@ -7,14 +7,15 @@ discrete loop gain |C P| is exactly 1 at the crossover frequency.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import _core
-from .errors import InputError, StabilityError, as_real_array, check_int, check_real
+from .errors import InputError, SnapffWarning, StabilityError, as_real_array, check_int, check_real
 from .lti import state_space
-from .plant import DiscretePlant, as_discrete
+from .plant import DiscretePlant, ModalPlant, as_discrete
 
 __all__ = ["Controller", "Margins", "pd_lowpass", "loop_margins"]
 
@@ -268,6 +269,12 @@ def pd_lowpass(plant, crossover_hz: float, ts: float | None = None, *, lead_rati
     delay = check_int("delay", delay, lo=0, hi=_core.LOOP_MAX_DELAY, unit="samples")
     if max_sensitivity_db is not None:
         max_sensitivity_db = check_real("max_sensitivity_db", max_sensitivity_db, lo=0, lo_open=True, unit="dB")
+    if isinstance(plant, ModalPlant):
+        low = [m.freq_hz for m in plant.modes if m.freq_hz <= fc]
+        if low:
+            warnings.warn(f"mode(s) at {', '.join(f'{f:g}' for f in low)} Hz lie at or below the crossover "
+                          f"{fc:g} Hz: a PD on the rigid body assumes the modes well above the bandwidth",
+                          SnapffWarning, stacklevel=2)
     wc, wl = 2 * np.pi * fc, 2 * np.pi * fl
     wz, wp = wc / r, wc * r
     lead = _tustin_first(1 / wz, 1.0, 1 / wp, 1.0, ts)

@@ -32,13 +32,9 @@ import numpy as np
 import scipy.optimize
 import scipy.signal
 
-from .errors import InputError, SnapffError, check_real
+from .errors import InputError, SnapffError, SnapffWarning, check_real
 
 __all__ = ["FRF", "FrfFit", "read_frf", "write_frf", "fit_frf", "SnapffWarning"]
-
-
-class SnapffWarning(UserWarning):
-    """A result snapff could compute but does not trust (too narrow or too noisy a band)."""
 
 
 @dataclass(frozen=True, eq=False)

@@ -13,12 +13,14 @@ decomposition itself is :mod:`snapff.lti`).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import _core
-from .errors import CoreError, InputError, ModelError, as_real_array, check_real, check_signal, show
+from .errors import (CoreError, InputError, ModelError, SnapffWarning, as_real_array, check_real, check_signal,
+                     show)
 from .lti import check_freqs, decouple, pack_blocks, second_order_numerator, split_rigid_body, state_space, zoh
 
 __all__ = ["Mode", "ModalPlant", "DiscretePlant", "as_discrete"]
@@ -93,6 +95,10 @@ class ModalPlant:
             if not isinstance(m, Mode):
                 raise InputError(f"modes[{i}] = {show(m)} is not a snapff.Mode")
         object.__setattr__(self, "modes", modes)
+        for m in modes:
+            if m.freq_hz < 1.0:
+                warnings.warn(f"the mode at {m.freq_hz:g} Hz is below 1 Hz, far below a motion system's "
+                              "resonances: is it given in Hz (not kHz or rad/s)?", SnapffWarning, stacklevel=3)
 
     @property
     def compliance(self) -> float:
@@ -144,6 +150,11 @@ class ModalPlant:
         if status:
             raise CoreError(f"the core could not discretise the plant at ts = {ts!r} s (status {status})")
         labels = ["rigid body"] + [f"mode {m.freq_hz:g} Hz" for m in self.modes]
+        above = [m.freq_hz for m in self.modes if m.freq_hz >= 0.5 / ts]
+        if above:
+            warnings.warn(f"mode(s) at {', '.join(f'{f:g}' for f in above)} Hz lie above the Nyquist frequency "
+                          f"{0.5 / ts:g} Hz of ts = {ts:g} s: the discretisation is exact, but a controller "
+                          "or a measurement at this rate cannot see them", SnapffWarning, stacklevel=2)
         out = DiscretePlant(rows, ts, tuple(labels))
         if len(self._discrete) >= 8:  # a sweep over ts should not grow without bound
             self._discrete.pop(next(iter(self._discrete)))
