@@ -1,11 +1,16 @@
 """FRF files and the m / delta fits, against eq. 10 on the reference axis and random plants."""
+import ast
+import inspect
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import snapff
+import snapff.frf
 from conftest import reference_axis
+from snapff.cli import main
 from snapff.frf import FRF, SnapffWarning, fit_frf, read_frf, write_frf
 
 F = np.arange(1.0, 2001.0, 1.0)  # a measured FRF ends at Nyquist: 2 kHz at ts = 0.25 ms
@@ -110,3 +115,167 @@ def test_bad_frf_files(tmp_path, text, needle):
     path.write_text(text)
     with pytest.raises(snapff.InputError, match=needle):
         read_frf(path)
+
+
+# --- a seeded sweep of eq.-1 plants as an analyser measures them ---------------------------------
+
+def random_measurement(rng):
+    """An eq.-1 plant of 1-4 modes and the lines it is measured at.
+
+    Lines from f_lo = 0.5-2 Hz up to Nyquist of 0.25 ms (2000 Hz) or lower (300-2000 Hz),
+    linearly spaced (step f_lo, at most 2000 lines) or log-spaced (200-1500 lines). The first
+    mode lies log-uniformly between 10 f_lo and the top of the band, each next one 1.3 + Exp(1)
+    times higher (often above the band); dampings 0.005-0.1 (log-uniform); gains of either sign,
+    0.1 <= |k| <= 0.95. Gains are drawn again where the terms of eq. 10 cancel to below 30 % of
+    the sum of their magnitudes: a relative error of a nearly zero delta says nothing.
+    """
+    f_lo = rng.uniform(0.5, 2.0)
+    f_hi = 2000.0 if rng.uniform() < 0.5 else rng.uniform(300, 2000)
+    if rng.uniform() < 0.5:
+        f = np.arange(f_lo, f_hi + 1e-9, f_lo)
+        if f.size > 2000:
+            f = np.linspace(f_lo, f_hi, 2000)
+    else:
+        f = np.geomspace(f_lo, f_hi, int(rng.integers(200, 1500)))
+    freqs = [10 * f_lo * (f_hi / (10 * f_lo)) ** rng.uniform()]
+    for _ in range(int(rng.integers(0, 4))):
+        freqs.append(freqs[-1] * (1.3 + rng.exponential(1.0)))
+    while True:
+        modes = [snapff.Mode(fr, 0.005 * 20 ** rng.uniform(), rng.choice([-1.0, 1.0]) * rng.uniform(0.1, 0.95))
+                 for fr in freqs]
+        terms = np.array([m.gain / m.freq_hz ** 2 for m in modes])
+        if abs(terms.sum()) >= 0.3 * np.abs(terms).sum():
+            return snapff.ModalPlant(2.0 * 10 ** rng.uniform(0, 1.5), modes), f
+
+
+N_SWEEP = 200
+
+
+@pytest.fixture(scope="module")
+def sweep():
+    """(plant, lines, fit) of N_SWEEP random measurements with 1 % complex noise."""
+    rng = np.random.default_rng(2024)
+    out = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SnapffWarning)
+        for i in range(N_SWEEP):
+            plant, f = random_measurement(rng)
+            out.append((plant, f, fit_frf(FRF.from_plant(plant, f).with_noise(0.01, i))))
+    return out
+
+
+def test_sweep_delta_within_two_percent(sweep):
+    low, high = [], []
+    for plant, f, fit in sweep:
+        err = fit.snap_gain / snapff.snap_gain(plant) - 1
+        # first mode up to half the top of the band: within 2 %, modes above the band included
+        (low if plant.modes[0].freq_hz <= f[-1] / 2 else high).append((err, fit.snap_gain_std / abs(fit.snap_gain)))
+    assert len(low) > 0.7 * N_SWEEP
+    assert max(abs(e) for e, _ in low) < 0.02
+    # nearer the top, delta rests on the terms above the band and is uncertain by 1-6 %: what the
+    # fit reports then holds (no gross failure)
+    assert all(abs(e) < max(0.02, 4 * s) for e, s in high)
+
+
+def test_sweep_uncertainty_is_calibrated(sweep):
+    """mass_std and snap_gain_std: at least 95 % of the cases within 2 sigma.
+
+    A calibrated 2 sigma covers 95.4 %, so this is a check at the edge, not with a margin: on
+    2000 cases the fit covers 95-96 % for m and delta; 200 cases vary by about 1.5 % from seed
+    to seed (other seeds than this one give 92.5-98.5 %).
+    """
+    zm = np.array([(fit.mass - plant.mass) / fit.mass_std for plant, _, fit in sweep])
+    zd = np.array([(fit.snap_gain - snapff.snap_gain(plant)) / fit.snap_gain_std for plant, _, fit in sweep])
+    assert np.mean(np.abs(zm) < 2) >= 0.95
+    assert np.mean(np.abs(zd) < 2) >= 0.95
+    # and not by inflating: about as many within 1 sigma as a normal distribution has (68 %)
+    assert 0.6 < np.mean(np.abs(zm) < 1) < 0.8 and 0.6 < np.mean(np.abs(zd) < 1) < 0.8
+
+
+def test_model_weights_remove_the_bias_of_the_relative_residual():
+    """Weighting by 1/|P_measured| favours lines the noise made small and biases m by +2 sigma_rel^2
+    (+2e-4 at 1 % noise, 0.5 sigma here); the fit weighs by its own |P| instead."""
+    axis = reference_axis()
+    errs = [fit_frf(FRF.from_plant(axis, F).with_noise(0.01, 100 + k)).mass / axis.mass - 1 for k in range(40)]
+    # standard error of the mean: 4.2e-4 / sqrt(40) = 6.6e-5
+    assert abs(np.mean(errs)) < 1.3e-4
+
+
+# --- a low non-collocated first mode (the issue's FRFs) --------------------------------------------
+
+def low_noncollocated(f1):
+    return snapff.ModalPlant(10.0, [snapff.Mode(f1, 0.02, -0.9), snapff.Mode(600, 0.02, 1.0),
+                                    snapff.Mode(2500, 0.02, 1.0)])
+
+
+@pytest.mark.parametrize("f1", [20.0, 35.0, 50.0, 80.0])
+def test_low_noncollocated_first_mode(f1):
+    """Past its anti-resonance (at 3.2 f1) P changes sign: the old mass guess over the lowest tenth
+    of the lines was negative (-8.2 kg at 80 Hz) and the FRF was refused."""
+    plant = low_noncollocated(f1)
+    frf = FRF.from_plant(plant, F).with_noise(0.01, int(f1))
+    fit = fit_frf(frf)
+    assert fit.snap_gain == pytest.approx(snapff.snap_gain(plant), rel=0.02)
+    assert fit.mass == pytest.approx(10.0, rel=0.005)
+    # a band of lines below the mode, and the low-frequency fit, take it too
+    assert fit_frf(frf, band=(1, 1000)).snap_gain == pytest.approx(snapff.snap_gain(plant), rel=0.02)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SnapffWarning)
+        low = fit_frf(frf, method="lowfreq")
+        assert fit_frf(frf, band=(1, f1 / 2), method="lowfreq").mass == pytest.approx(10.0, rel=0.02)
+    assert low.mass == pytest.approx(10.0, rel=0.02)
+    if f1 / 5 < 8:   # fewer than 8 lines below a fifth of the mode: the lowest 8, and a note
+        assert low.band_hz == (1.0, 8.0) and any("above the fifth" in n for n in low.notes)
+    else:
+        assert low.band_hz == (1.0, f1 / 5)
+
+
+def test_low_noncollocated_first_mode_through_the_cli(tmp_path, capsys):
+    import json
+
+    path = tmp_path / "low.csv"
+    write_frf(path, FRF.from_plant(low_noncollocated(50.0), F).with_noise(0.01, 3))
+    assert main(["frf-fit", str(path), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["snap_gain"] == pytest.approx(snapff.snap_gain(low_noncollocated(50.0)), rel=0.02)
+    assert main(["frf-fit", str(path), "--method", "lowfreq"]) == 0
+    assert main(["frf-fit", str(path), "--band", "1", "12", "--method", "lowfreq"]) == 0
+    assert main(["frf-fit", str(path), "--band", "1", "1500"]) == 0
+
+
+def test_lowfreq_says_what_it_needs():
+    plant = snapff.ModalPlant(10.0, [snapff.Mode(12.0, 0.02, -0.5)])   # 5 lines below 6 Hz
+    with pytest.raises(snapff.InputError, match="needs 8 lines below half the first resonance"):
+        fit_frf(FRF.from_plant(plant, F), method="lowfreq")
+    assert fit_frf(FRF.from_plant(plant, F)).snap_gain == pytest.approx(snapff.snap_gain(plant), rel=1e-4)
+
+
+@pytest.mark.parametrize("method", ["modal", "lowfreq"])
+def test_no_rigid_body_is_refused(method):
+    flipped = FRF(F, -FRF.from_plant(reference_axis(), F).response)      # a sign error
+    where = r"below 300.5 Hz \(half its first resonance\)" if method == "modal" else "in its band"   # lowfreq: 1 .. 100 Hz
+    with pytest.raises(snapff.SnapffError, match=f"does not look like a rigid body {where}"):
+        fit_frf(flipped, method=method)
+    spring = FRF(F, 1e-6 / (1 - (F / 500.0) ** 2 + 0.04j * F / 500.0))   # a spring-mass: no double integrator
+    with pytest.raises(snapff.SnapffError, match="rigid body"):
+        fit_frf(spring, method=method)
+    with pytest.raises(snapff.SnapffError, match="above half its first resonance"):
+        fit_frf(FRF.from_plant(reference_axis(), F), band=(400, 2000), method=method)
+
+
+# --- module hygiene ----------------------------------------------------------------------------------
+
+def test_frf_does_not_import_scipy_at_module_level():
+    tree = ast.parse(Path(snapff.frf.__file__).read_text())
+    top = [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))]
+    names = [a.name for n in top if isinstance(n, ast.Import) for a in n.names]
+    names += [n.module or "" for n in top if isinstance(n, ast.ImportFrom)]
+    assert not [n for n in names if n.split(".")[0] == "scipy"]
+
+
+@pytest.mark.parametrize("fn", [read_frf, write_frf, fit_frf, FRF.from_plant, FRF.with_noise])
+def test_public_functions_have_a_parameters_section(fn):
+    doc = inspect.getdoc(fn) or ""
+    assert "Parameters\n----------" in doc, fn.__qualname__
+    params = [p for p in inspect.signature(fn).parameters if p not in ("self", "cls")]
+    assert all(p in doc.split("Parameters")[1] for p in params), fn.__qualname__
