@@ -26,8 +26,7 @@ anything = st.one_of(
                      "acceleration", "difference", np.zeros((2, 2)), np.array([np.nan])]),
 )
 
-SKIP = {"write_frf", "set_memory_limit", "load_axis", "read_frf",   # files / global state: tested on their own
-        "FRF", "fit_frf"}  # TEMPORARY: frf.py is being reworked on its own branch
+SKIP = {"write_frf", "set_memory_limit", "load_axis", "read_frf"}   # files / global state: tested on their own
 
 
 def _public():

@@ -121,3 +121,34 @@ def test_cli_prints_warnings_as_one_note_line(capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["snapff: note: mode(s) at 2500 Hz lie above the Nyquist frequency 2000 Hz of ts = 0.00025 s: "
                    "the discretisation is exact, but a controller or a measurement at this rate cannot see them"]
+
+
+def test_frf_reader_and_fit_edges(tmp_path):
+    binary = tmp_path / "b.csv"
+    binary.write_bytes(bytes(range(256)))
+    with pytest.raises(snapff.InputError, match="not a text"):
+        snapff.read_frf(binary)
+    semi = tmp_path / "s.csv"
+    semi.write_text("freq [Hz];real [m/N];imag [m/N]\n" + "".join(f"{i};1;0\n" for i in range(1, 10)))
+    with pytest.raises(snapff.InputError, match="semicolon-separated; use commas"):
+        snapff.read_frf(semi)
+    bundled = "examples/xy_table_frf.csv"
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes(b"\xef\xbb\xbf" + open(bundled, "rb").read())
+    assert snapff.read_frf(bom).freq_hz.size == snapff.read_frf(bundled).freq_hz.size
+    fit = snapff.fit_frf(bundled)                       # a path is read
+    assert fit.mass == pytest.approx(10.0, rel=1e-3)
+    with pytest.raises(snapff.InputError, match="band = 5 must be"):
+        snapff.fit_frf(bundled, band=5)
+    with pytest.raises(snapff.InputError, match="max_modes = -1 is out of range"):
+        snapff.fit_frf(bundled, max_modes=-1)
+    assert main(["frf-fit", str(binary)]) == 2
+
+
+@pytest.mark.parametrize("method", ["modal", "lowfreq"])
+def test_frf_fit_refuses_a_plant_without_rigid_body(method):
+    f = np.geomspace(1, 1000, 200)
+    s = 2j * np.pi * f
+    frf = snapff.FRF(f, 1 / (10 * s * s + 20 * s + 1e5))     # a suspended mass: no double integrator
+    with pytest.raises(snapff.SnapffError, match="does not look like a rigid body"):
+        snapff.fit_frf(frf, method=method)
