@@ -57,6 +57,7 @@ else()
     snapff_c_test(test_core core/tests/test_core.c snapff_core ${SNAPFF_VECTORS})
     snapff_c_test(test_plan core/tests/test_plan.c snapff_core ${SNAPFF_VECTORS})
     snapff_c_test(test_feedforward core/tests/test_feedforward.c snapff_core)
+    snapff_c_test(test_ff_long core/tests/test_ff_long.c snapff_core)
     snapff_c_test(example_embed_feedforward examples/c/embed_feedforward.c snapff_core)
     # Variants of the core, under the same warnings: the plain-C kernels (what a compiler
     # without GNU vectors gets; the C tests run on them too), and SF_SINGLE_PRECISION (float,

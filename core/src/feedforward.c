@@ -7,19 +7,46 @@
 #error "SF_FF_DELAY_LINE must be a power of two"
 #endif
 
+/* Powers of two in the core's precision (exact in float too). Block I's quantum is
+ * q = 2^-70 m/s^2: V counts q ts [m/s], P counts q ts^2 / 2 [m]. */
+#define SF__TWO7 ((sf_real)128.0)
+#define SF__TWO32 ((sf_real)4294967296.0)
+#define SF__TWO63 ((sf_real)9223372036854775808.0)
+#define SF__TWO64 ((sf_real)18446744073709551616.0)
+#define SF__TWO70 ((sf_real)1180591620717411303424.0)
+#define SF__TWO71 ((sf_real)2361183241434822606848.0)
+
 sf_status sf_ff_init(sf_ff *ff, const sf_ff_config *cfg)
 {
+    sf_real ts2, inv_ts2, p_unit, v_unit;
+    int i;
     if (ff == NULL || cfg == NULL) return SF_E_ARG;
     if (cfg->snap_source != SF_FF_DIFFERENCE && cfg->snap_source != SF_FF_EXACT) return SF_E_ARG;
     if (cfg->measurement_delay > SF_FF_DELAY_LINE - 2u) return SF_E_ARG;
-    if (!(cfg->ts > 0) || !sf__finite(cfg->ts)) return SF_E_LIMITS;
+    /* also NaN; the range keeps every constant below finite and normal */
+    if (!(cfg->ts >= (sf_real)SF_FF_TS_MIN && cfg->ts <= (sf_real)SF_FF_TS_MAX)) return SF_E_LIMITS;
     if (!(cfg->mass >= 0) || !sf__finite(cfg->mass)) return SF_E_LIMITS; /* also NaN */
     if (!(cfg->viscous >= 0) || !sf__finite(cfg->viscous)) return SF_E_LIMITS;
     if (!(cfg->coulomb >= 0) || !sf__finite(cfg->coulomb)) return SF_E_LIMITS;
     if (!sf__finite(cfg->snap_gain)) return SF_E_NUMERIC;
+    ts2 = cfg->ts * cfg->ts;
+    inv_ts2 = 1 / ts2;
+    p_unit = ts2 / SF__TWO71;
+    v_unit = cfg->ts / SF__TWO70;
+    /* derived from ts: refused (not silently inf or 0) should the range ever allow it */
+    if (!isnormal(ts2) || !isnormal(inv_ts2) || !isnormal(p_unit) || !isnormal(v_unit) ||
+        !isnormal(p_unit * SF__TWO64 * SF__TWO64))
+        return SF_E_LIMITS;
     ff->cfg = *cfg;
     ff->lag = (cfg->snap_source == SF_FF_DIFFERENCE ? 1u : 0u);
-    ff->inv_ts2 = 1 / (cfg->ts * cfg->ts);
+    ff->inv_ts2 = inv_ts2;
+    for (i = 0; i < 5; ++i) {
+        ff->p_unit[i] = p_unit;
+        p_unit *= SF__TWO32;
+    }
+    ff->v_unit[0] = v_unit;
+    ff->v_unit[1] = v_unit * SF__TWO32;
+    ff->v_unit[2] = v_unit * SF__TWO64;
     sf_ff_reset(ff);
     return SF_OK;
 }
@@ -28,21 +55,100 @@ void sf_ff_reset(sf_ff *ff)
 {
     unsigned i;
     ff->a1 = ff->a2 = 0;
-    ff->p = ff->v = 0;
+    ff->v[0] = ff->v[1] = 0;
+    ff->p[0] = ff->p[1] = ff->p[2] = 0;
+    ff->poison = 0;
     for (i = 0; i < SF_FF_DELAY_LINE; ++i) ff->line_p[i] = ff->line_v[i] = 0;
     ff->head = 0;
+}
+
+/* Block I's integers: V (128 bits) and P (192 bits), two's complement in 64-bit words, least
+ * significant first; plain C99 (uint64_t and carries). */
+
+/* hi 2^64 + lo, times unit[0], as sf_real; hi < 2^63, unit[i] = unit[0] 2^(32 i). Each
+ * conversion is exact in double (the halves of lo have 32 bits; hi is converted once, the
+ * relative rounding of a double), and the terms are positive: a few ulp in all. */
+static sf_real sf__ff_pair(uint64_t hi, uint64_t lo, const sf_real *unit)
+{
+    return (sf_real)(int64_t)hi * unit[2] +
+           ((sf_real)(int64_t)(lo >> 32) * unit[1] + (sf_real)(uint32_t)lo * unit[0]);
+}
+
+/* Block I's velocity [m/s] = V q ts, from magnitude and sign (so that no two words cancel);
+ * within the range the magnitude's top word is below 2^63. */
+static sf_real sf__ff_velocity(const sf_ff *ff)
+{
+    const uint64_t neg = ff->v[1] >> 63, mask = (uint64_t)0 - neg;
+    const uint64_t m0 = (ff->v[0] ^ mask) + neg;
+    const uint64_t m1 = (ff->v[1] ^ mask) + (m0 < neg);
+    const sf_real r = sf__ff_pair(m1, m0, ff->v_unit);
+    return neg ? -r : r;
+}
+
+/* Block I's position [m] = P q ts^2 / 2, likewise, from the two words that hold its top bits:
+ * the low two below 2^127 (|p| < 2^56 ts^2: 7.2e4 m at ts = 1e-6), else the high two (the
+ * lowest word is then below 2^-63 of the value). */
+static sf_real sf__ff_position(const sf_ff *ff)
+{
+    const uint64_t neg = ff->p[2] >> 63, mask = (uint64_t)0 - neg;
+    const uint64_t m0 = (ff->p[0] ^ mask) + neg;
+    const uint64_t c0 = m0 < neg;
+    const uint64_t m1 = (ff->p[1] ^ mask) + c0;
+    const uint64_t m2 = (ff->p[2] ^ mask) + (m1 < c0);
+    const sf_real r = (m2 | (m1 >> 63)) == 0 ? sf__ff_pair(m1, m0, ff->p_unit)
+                                             : sf__ff_pair(m2, m1, ff->p_unit + 2);
+    return neg ? -r : r;
+}
+
+/* Block I over one sample, in integers: A = a / q (truncated towards zero, so A(-a) = -A(a)),
+ * then P += V[k] + V[k+1] and V += A, modulo 2^192 and 2^128 (exact within the range). */
+static void sf__ff_integrate(sf_ff *ff, sf_real acc)
+{
+    const uint64_t neg = acc < 0 ? 1u : 0u, mask = (uint64_t)0 - neg;
+    sf_real m = acc < 0 ? -acc : acc;
+    uint64_t h, l, a0, a1, v0, v1, w0, w1, w2, c;
+    if (!(m < (sf_real)SF_FF_ACC_MAX)) { /* NaN, infinite or too large: poisoned until reset */
+        ff->poison = (sf_real)NAN;
+        m = 0;
+    }
+    /* |A| = m 2^70 = h 2^63 + l with h = floor(m 2^7) < 2^62 and l = (m 2^7 - h) 2^63 < 2^63
+     * (m 2^7 is exact, and so is its fraction) */
+    m = m * SF__TWO7;
+    h = (uint64_t)(int64_t)m;
+    l = (uint64_t)(int64_t)((m - (sf_real)(int64_t)h) * SF__TWO63);
+    /* A in two's complement */
+    a0 = (((h << 63) | l) ^ mask) + neg;
+    a1 = ((h >> 1) ^ mask) + (a0 < neg);
+    /* V[k+1] = V[k] + A */
+    v0 = ff->v[0] + a0;
+    v1 = ff->v[1] + a1 + (v0 < a0);
+    /* W = V[k] + V[k+1] in 192 bits: the top word is the two sign extensions plus the carry */
+    w0 = ff->v[0] + v0;
+    c = w0 < v0;
+    w1 = ff->v[1] + v1;
+    w2 = ((uint64_t)0 - (ff->v[1] >> 63)) + ((uint64_t)0 - (v1 >> 63)) + (w1 < v1);
+    w1 += c;
+    w2 += w1 < c;
+    /* P += W */
+    ff->p[0] += w0;
+    c = ff->p[0] < w0;
+    ff->p[1] += w1;
+    w2 += ff->p[1] < w1;
+    ff->p[1] += c;
+    w2 += ff->p[1] < c;
+    ff->p[2] += w2;
+    ff->v[0] = v0;
+    ff->v[1] = v1;
 }
 
 void sf_ff_step(sf_ff *ff, sf_real acc, sf_real snap, sf_ff_out *out)
 {
     const sf_ff_config *c = &ff->cfg;
     sf_real a_used, s, v_used, f;
-    const sf_real ts = c->ts;
     /* block I: the reference at this sample, then integrate a[k] held over the sample */
-    ff->line_p[ff->head] = ff->p;
-    ff->line_v[ff->head] = ff->v;
-    ff->p = ff->p + ts * ff->v + (ts * ts / 2) * acc;
-    ff->v = ff->v + ts * acc;
+    ff->line_p[ff->head] = sf__ff_position(ff) + ff->poison;
+    ff->line_v[ff->head] = sf__ff_velocity(ff) + ff->poison;
+    sf__ff_integrate(ff, acc);
     if (c->snap_source == SF_FF_DIFFERENCE) {
         s = ((acc - ff->a1) - (ff->a1 - ff->a2)) * ff->inv_ts2;
         a_used = ff->a1; /* delayed one sample to match the differences */

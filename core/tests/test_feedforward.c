@@ -1,6 +1,9 @@
 /* Fig. 8 feedforward: zero rigid-body servo error through the closed loop (both snap
  * sources, with and without the snap path), step == process bit for bit, the second
- * difference of a known sequence, delays, friction, and errors that leave the filter alone. */
+ * difference of a known sequence, delays, friction, block I against its closed form (exact
+ * return after a sequence and its negation, both ends of the integers' range, the ts range),
+ * non-finite inputs, and errors that leave the filter alone. The long runs (moves of 1e6 to
+ * 2e8 samples, 1e8 samples back and forth) are test_ff_long.c. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -144,6 +147,160 @@ static void test_friction_sign(void)
     CHECK(fabs(o.force - (-1.0 + 10 * o.velocity - 2)) < 1e-15 && o.velocity < 0, "moving backwards");
 }
 
+/* Block I of a constant acceleration a from rest: p[n] = a ts^2 n^2 / 2, v[n] = a ts n; the
+ * reference is exact to rounding at any length and any size of the integers (the position
+ * crosses 2^127 units, where the conversion moves to the high words, at ts = 1e-8). Tiny
+ * accelerations (below 2^-18 m/s^2) are truncated to q = 2^-70 m/s^2: at most 2^-71 T^2 m. */
+static void test_block_i_closed_form(void)
+{
+    static const double cases[][3] = {/* ts, a, samples */
+        {0.25e-3, 10, 4000}, {0.25e-3, -3.7, 12345}, {1e-6, 0.123456789, 3000000},
+        {1e-8, 1e6, 2000000}, {1e-8, -1e6, 2000000}, {1e3, 1e-3, 1000}, {1e-3, 5e-6, 10000}};
+    size_t i;
+    for (i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+        const double ts = cases[i][0], a = cases[i][1], n = cases[i][2];
+        sf_ff ff;
+        sf_ff_config c = config(0, 0, SF_FF_EXACT, 0);
+        sf_ff_out o;
+        long k;
+        double p, v, worst = 0;
+        c.ts = ts;
+        CHECK(sf_ff_init(&ff, &c) == SF_OK, "init ts %g", ts);
+        for (k = 0; k < (long)n; ++k) {
+            sf_ff_step(&ff, a, 0, &o);
+            if (k % 997 == 0) { /* the position of sample k holds a[0..k-1] */
+                const double want = a * ts * ts * (double)k * (double)k / 2;
+                if (want != 0) worst = fmax(worst, fabs(o.position - want) / fabs(want));
+                else CHECK(o.position == 0, "k = 0: %g", o.position);
+            }
+        }
+        sf_ff_step(&ff, 0, 0, &o);
+        p = a * ts * ts * n * n / 2;
+        v = a * ts * n;
+        CHECK(fabs(o.position - p) <= 1e-15 * fabs(p), "ts %g a %g: p %.17g, want %.17g", ts, a, o.position, p);
+        CHECK(fabs(o.velocity - v) <= 1e-15 * fabs(v), "ts %g a %g: v %.17g, want %.17g", ts, a, o.velocity, v);
+        CHECK(worst <= 1e-15, "ts %g a %g: worst relative error along the way %.3g", ts, a, worst);
+    }
+    {   /* below 2^-18 m/s^2: truncated towards zero, by less than 2^-71 T^2 m over T */
+        sf_ff ff;
+        sf_ff_config c = config(0, 0, SF_FF_EXACT, 0);
+        sf_ff_out o;
+        const double a = 1e-9, ts = 1e-3, n = 1e5, T = n * ts;
+        long k;
+        c.ts = ts;
+        sf_ff_init(&ff, &c);
+        for (k = 0; k < (long)n; ++k) sf_ff_step(&ff, a, 0, &o);
+        sf_ff_step(&ff, 0, 0, &o);
+        CHECK(o.position <= a * T * T / 2 * (1 + 1e-15) && o.position >= a * T * T / 2 - ldexp(T * T, -71),
+              "a 1e-9 over %g s: error %.3g m, bound %.3g m", T, o.position - a * T * T / 2, ldexp(T * T, -71));
+    }
+}
+
+/* A sequence that sums to zero leaves block I's velocity exactly zero, and the same sequence
+ * negated brings the position exactly back: the state equals a fresh filter's, bit for bit. */
+static void test_exact_return(void)
+{
+    enum { N = 20000 };
+    static double acc[N], neg[N];
+    unsigned seed = 12345u;
+    size_t k;
+    int src;
+    for (k = 0; k < N / 2; ++k) { /* random accelerations of every magnitude, then mirrored */
+        seed = seed * 1103515245u + 12345u;
+        acc[k] = ldexp((double)(seed >> 8) / 16777216.0 - 0.5, (int)(seed % 60u) - 40);
+        acc[N - 1 - k] = -acc[k];
+    }
+    for (k = 0; k < N; ++k) neg[k] = -acc[k];
+    for (src = 0; src < 2; ++src) {
+        sf_ff ff, fresh;
+        sf_ff_config c = config(10, -5.35e-7, (sf_ff_snap_source)src, 2);
+        sf_ff_out o;
+        c.viscous = 3;
+        c.coulomb = 0.5;
+        memset(&ff, 0, sizeof ff);
+        memset(&fresh, 0, sizeof fresh);
+        sf_ff_init(&ff, &c);
+        sf_ff_init(&fresh, &c);
+        sf_ff_process(&ff, acc, NULL, NULL, NULL, NULL, N);
+        CHECK(ff.v[0] == 0 && ff.v[1] == 0, "source %d: velocity words %llx %llx", src,
+              (unsigned long long)ff.v[1], (unsigned long long)ff.v[0]);
+        sf_ff_process(&ff, neg, NULL, NULL, NULL, NULL, N);
+        for (k = 0; k < SF_FF_DELAY_LINE; ++k) sf_ff_step(&ff, 0, 0, &o);
+        CHECK(o.position == 0 && o.velocity == 0 && o.force == 0, "source %d: at rest p %g v %g f %g",
+              src, o.position, o.velocity, o.force);
+        fresh.head = ff.head;
+        CHECK(memcmp(&ff, &fresh, sizeof ff) == 0, "source %d: state back to the start, bit for bit", src);
+    }
+}
+
+/* A non-finite or too large acceleration poisons block I until reset (documented; the core
+ * checks nothing); reset gives back a fresh filter. */
+static void test_non_finite_poisons_until_reset(void)
+{
+    const double bad[] = {(double)NAN, (double)INFINITY, -(double)INFINITY, SF_FF_ACC_MAX, -1e300};
+    size_t i;
+    for (i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
+        sf_ff ff, fresh;
+        sf_ff_config c = config(10, -5e-7, SF_FF_DIFFERENCE, 0);
+        sf_ff_out o;
+        int k, all_nan = 1;
+        memset(&ff, 0, sizeof ff);
+        memset(&fresh, 0, sizeof fresh);
+        sf_ff_init(&ff, &c);
+        sf_ff_init(&fresh, &c);
+        sf_ff_step(&ff, 1.0, 0, &o);
+        sf_ff_step(&ff, bad[i], 0, &o);
+        sf_ff_step(&ff, 0.5, 0, &o); /* the reference of the sample before, delayed by the lag */
+        for (k = 0; k < 100; ++k) {
+            sf_ff_step(&ff, 0.5, 0, &o);
+            all_nan &= isnan(o.position) && isnan(o.velocity);
+        }
+        CHECK(all_nan, "input %g: position and velocity NaN until reset", bad[i]);
+        CHECK(isfinite(o.force), "input %g: the force is finite again once the differences pass", bad[i]);
+        sf_ff_reset(&ff);
+        CHECK(memcmp(&ff, &fresh, sizeof ff) == 0, "input %g: reset gives a fresh filter", bad[i]);
+    }
+    {   /* the largest acceleration held */
+        sf_ff ff;
+        sf_ff_config c = config(0, 0, SF_FF_EXACT, 0);
+        sf_ff_out o;
+        const double a = nextafter(SF_FF_ACC_MAX, 0);
+        sf_ff_init(&ff, &c);
+        sf_ff_step(&ff, -a, 0, &o);
+        sf_ff_step(&ff, 0, 0, &o);
+        CHECK(fabs(o.velocity + a * TS) <= 1e-15 * a * TS && fabs(o.position + a * TS * TS / 2) <= 1e-15 * a * TS * TS / 2,
+              "a = -(2^55 - ulp): v %.17g p %.17g", o.velocity, o.position);
+    }
+}
+
+/* ts: the range SF_FF_TS_MIN .. SF_FF_TS_MAX; outside, 1/ts^2 or ts^2 2^64 would overflow
+ * (1e-300, 1e195) or the units fall below the normal range. */
+static void test_ts_range(void)
+{
+    static const double bad[] = {1e-300, 1e-160, 1e-9, 1e4, 1e160, 1e195, -1e-3, 5e-324};
+    sf_ff ff, before;
+    sf_ff_config c = config(10, -5e-7, SF_FF_DIFFERENCE, 0);
+    sf_ff_out o;
+    size_t i;
+    c.ts = SF_FF_TS_MIN;
+    CHECK(sf_ff_init(&ff, &c) == SF_OK, "ts = SF_FF_TS_MIN accepted");
+    sf_ff_step(&ff, 1, 0, &o);
+    sf_ff_step(&ff, 3, 0, &o); /* second difference 1: the snap is 1 / ts^2 = 1e16 m/s^4 */
+    CHECK(fabs(o.force - (10 - 5e-7 / (c.ts * c.ts))) <= 1e-15 * 5e9, "ts min: force %.17g", o.force);
+    c.ts = SF_FF_TS_MAX;
+    CHECK(sf_ff_init(&ff, &c) == SF_OK, "ts = SF_FF_TS_MAX accepted");
+    sf_ff_step(&ff, 1, 0, &o);
+    sf_ff_step(&ff, 1, 0, &o);
+    sf_ff_step(&ff, 0, 0, &o);
+    CHECK(o.position == 1e6 / 2, "ts max: position %.17g after one sample of 1 m/s^2", o.position);
+    before = ff;
+    for (i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
+        c.ts = bad[i];
+        CHECK(sf_ff_init(&ff, &c) == SF_E_LIMITS, "ts %g refused", bad[i]);
+    }
+    CHECK(memcmp(&ff, &before, sizeof ff) == 0, "filter unchanged after refused ts");
+}
+
 static void test_errors_leave_filter(void)
 {
     sf_ff ff, before;
@@ -177,6 +334,10 @@ int main(void)
     test_step_equals_process();
     test_second_difference_and_delays();
     test_friction_sign();
+    test_block_i_closed_form();
+    test_exact_return();
+    test_non_finite_poisons_until_reset();
+    test_ts_range();
     test_errors_leave_filter();
     return check_summary();
 }

@@ -21,11 +21,33 @@
  *
  * Friction: f += viscous * v_ref + coulomb * sign(v_ref), at the reference velocity of
  * the same (delayed) sample as the acceleration term.
+ *
+ * Block I is exact, so it does not drift. Each a[k] is taken as a whole number of
+ * q = 2^-70 m/s^2 (exact for |a| >= 2^-18 m/s^2 in double, 2^-47 in float; smaller values
+ * are truncated towards zero, by less than q = 8.5e-22 m/s^2, which moves the position of a
+ * move lasting T seconds by less than 2^-71 T^2 m, 1.7e-17 m for T = 200 s), and the
+ * velocity and position are kept as exact integers: V = sum of a / q (128 bits) and
+ * P = 2 p / (ts^2 q) (192 bits), updated P += V[k] + V[k+1], V += a[k] / q, which is I(z)
+ * without rounding. Only the outputs are rounded: p = P ts^2 2^-71 and v = V ts 2^-70, to a
+ * few ulp. So the reference ends on the position the held accelerations reach, however
+ * long the move; and integer addition being associative, accelerations that sum to zero
+ * leave the velocity exactly zero, and such a move followed by the same move negated leaves the
+ * position exactly where it started, bit for bit. The state holds |a| < SF_FF_ACC_MAX = 2^55
+ * m/s^2, |v| < 2^57 ts m/s and |p| < 2^120 ts^2 m (at ts = 1e-8: 1.4e9 m/s, 1.3e20 m).
+ * Cost: about 40 integer operations and 9 conversions per sample.
+ *
+ * Non-finite inputs: the sample functions check nothing. An acceleration that is NaN,
+ * infinite or of magnitude >= SF_FF_ACC_MAX poisons block I until sf_ff_reset: every
+ * position and velocity it reaches is NaN (and so the force, when viscous > 0). A
+ * non-finite acceleration also makes the force non-finite while the acceleration term and
+ * the differences hold it (one sample with SF_FF_EXACT, three with SF_FF_DIFFERENCE); a
+ * non-finite snap (SF_FF_EXACT), the force of its own sample.
  */
 #ifndef SNAPFF_FEEDFORWARD_H
 #define SNAPFF_FEEDFORWARD_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include "snapff/status.h"
 
 #ifdef __cplusplus
@@ -37,6 +59,14 @@ extern "C" {
 #define SF_FF_DELAY_LINE 64
 #endif
 
+/** Range of the sample time [s] that sf_ff_init accepts: 1/ts^2 and block I's output units
+ *  (ts^2 2^-71 .. ts^2 2^57) are finite and normal, in float as in double. */
+#define SF_FF_TS_MIN 1e-8
+#define SF_FF_TS_MAX 1e3
+
+/** Accelerations [m/s^2] of this magnitude or more (2^55) poison block I (see above). */
+#define SF_FF_ACC_MAX 36028797018963968.0
+
 typedef enum sf_ff_snap_source {
     SF_FF_DIFFERENCE = 0, /**< snap from two backward differences of a (Fig. 8) */
     SF_FF_EXACT = 1       /**< snap given with each sample (from the planner) */
@@ -46,7 +76,7 @@ typedef enum sf_ff_snap_source {
 typedef struct sf_ff_config {
     sf_real mass;                 /**< K_acc = m_t [kg], finite >= 0 */
     sf_real snap_gain;            /**< K_djerk = delta [kg s^2], finite, any sign */
-    sf_real ts;                   /**< sample time [s], finite > 0 */
+    sf_real ts;                   /**< sample time [s], SF_FF_TS_MIN .. SF_FF_TS_MAX */
     sf_ff_snap_source snap_source; /**< SF_FF_DIFFERENCE or SF_FF_EXACT */
     unsigned measurement_delay;   /**< [samples], 0 .. SF_FF_DELAY_LINE - 2 */
     sf_real viscous;              /**< viscous friction [N s/m], finite >= 0 */
@@ -58,8 +88,13 @@ typedef struct sf_ff {
     sf_ff_config cfg;
     unsigned lag;                 /**< samples by which position and acceleration are delayed */
     sf_real inv_ts2;              /**< 1 / ts^2 */
+    sf_real p_unit[5];            /**< ts^2 2^(32 i - 71) [m]: the units of P's half-words */
+    sf_real v_unit[3];            /**< ts 2^(32 i - 70) [m/s]: the units of V's half-words */
     sf_real a1, a2;               /**< a[k-1], a[k-2] */
-    sf_real p, v;                 /**< block I state: position and velocity at sample k */
+    uint64_t v[2];                /**< block I velocity at sample k: sum of a / q, 128-bit two's
+                                       complement, least significant word first */
+    uint64_t p[3];                /**< block I position at sample k, 2 p / (ts^2 q): 192 bits */
+    sf_real poison;               /**< 0, or NaN after an input block I cannot hold */
     sf_real line_p[SF_FF_DELAY_LINE], line_v[SF_FF_DELAY_LINE];
     unsigned head;
 } sf_ff;
@@ -73,8 +108,9 @@ typedef struct sf_ff_out {
 
 /**
  * Check and copy the configuration; start at rest.
- * @return SF_OK; SF_E_ARG (null, unknown snap source, delay too long); SF_E_LIMITS (ts not
- *         finite > 0; mass, viscous or coulomb not finite >= 0); SF_E_NUMERIC (snap_gain not
+ * @return SF_OK; SF_E_ARG (null, unknown snap source, delay too long); SF_E_LIMITS (ts NaN
+ *         or outside SF_FF_TS_MIN .. SF_FF_TS_MAX, or a constant derived from it not finite
+ *         and normal; mass, viscous or coulomb not finite >= 0); SF_E_NUMERIC (snap_gain not
  *         finite). *ff unchanged on error. O(SF_FF_DELAY_LINE).
  */
 sf_status sf_ff_init(sf_ff *ff, const sf_ff_config *cfg);
@@ -83,7 +119,7 @@ sf_status sf_ff_init(sf_ff *ff, const sf_ff_config *cfg);
 void sf_ff_reset(sf_ff *ff);
 
 /** One sample: acceleration setpoint [m/s^2] and, for SF_FF_EXACT, the snap [m/s^4]
- *  (ignored otherwise). O(1), no checks. */
+ *  (ignored otherwise). O(1), no checks: a non-finite input poisons the state (see above). */
 void sf_ff_step(sf_ff *ff, sf_real acc, sf_real snap, sf_ff_out *out);
 
 /** A block of n samples: inputs acc [m/s^2] and snap [m/s^4] (may be NULL: zero), outputs
