@@ -249,6 +249,9 @@ NB_MODULE(_core, m) {
              nb::arg("acc"), nb::arg("snap").none(), nb::arg("force"), nb::arg("position"),
              nb::arg("velocity"));
     m.attr("FF_MAX_DELAY") = SF_FF_DELAY_LINE - 2;
+    m.attr("FF_TS_MIN") = SF_FF_TS_MIN;
+    m.attr("FF_TS_MAX") = SF_FF_TS_MAX;
+    m.attr("FF_ACC_MAX") = SF_FF_ACC_MAX;
 
     nb::class_<SOS>(m, "SOS", "A cascade of second-order sections (C core), rows b0 b1 b2 a1 a2.")
         .def("__init__",

@@ -1,5 +1,7 @@
 """Snap gain three ways, the Fig. 8 filter against the C core and its claims on the
 reference axis, feedforward signal generators."""
+import re
+
 import control
 import numpy as np
 import pytest
@@ -128,3 +130,74 @@ def test_bad_feedforward_input(kwargs, field):
     args.update(kwargs)
     with pytest.raises(snapff.InputError, match=field):
         snapff.SnapFeedforward(args.pop("mass"), args.pop("snap_gain"), args.pop("ts"), **args)
+
+
+@pytest.mark.parametrize("ts", [1e-300, 1e195, 1e-9, 2e3, float("inf"), float("nan")])
+def test_feedforward_ts_out_of_the_cores_range(ts):
+    # 1/ts^2 (or ts^2) would overflow: refused before the core, naming ts, value and range
+    lo, hi = snapff.feedforward.TS_RANGE
+    for make in (lambda: snapff.SnapFeedforward(10.0, -5e-7, ts), lambda: snapff.zoh_position([1.0, 0.0], ts)):
+        with pytest.raises(snapff.InputError, match=re.escape(f"ts = {ts!r} is out of range: must be finite and "
+                                                              f">= {lo:g} and <= {hi:g} [s]")):
+            make()
+    for ok in (lo, hi):
+        out = snapff.SnapFeedforward(10.0, -5e-7, ok).process(np.array([1.0, 3.0, 0.0]))
+        assert all(np.all(np.isfinite(x)) for x in out)
+
+
+@pytest.mark.parametrize("args, name", [
+    ((float("nan"), 0.0), "acc"), ((float("inf"), 0.0), "acc"), ((-float("inf"), 0.0), "acc"),
+    ((1e300, 0.0), "acc"), ((1.0, float("nan")), "snap"), ((1.0, float("-inf")), "snap"),
+])
+def test_step_refuses_non_finite_samples_and_keeps_its_state(args, name):
+    s = snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=TS).sample(pre=5, post=5)
+    for src in ("difference", "exact"):
+        ff = snapff.SnapFeedforward(10.0, -5.35e-7, TS, snap_source=src, measurement_delay=1, viscous=5)
+        clean = snapff.SnapFeedforward(10.0, -5.35e-7, TS, snap_source=src, measurement_delay=1, viscous=5)
+        half = s.acceleration.size // 2
+        for a, j in zip(s.acceleration[:half], s.snap[:half]):
+            ff.step(a, j)
+            clean.step(a, j)
+        with pytest.raises(snapff.InputError, match=rf"^{name} = .* (is not finite|is out of range).*unchanged"):
+            ff.step(*args)
+        # the refused sample left no trace: the rest of the move is bit for bit the clean filter's
+        rest = [ff.step(a, j) for a, j in zip(s.acceleration[half:], s.snap[half:])]
+        assert rest == [clean.step(a, j) for a, j in zip(s.acceleration[half:], s.snap[half:])]
+        assert np.isfinite(rest).all()
+
+
+def test_process_refuses_what_step_refuses():
+    ff = snapff.SnapFeedforward(10.0, -5e-7, TS)
+    with pytest.raises(snapff.InputError, match=r"acc\[2\] = 1e\+300 is out of range"):
+        ff.process(np.array([0.0, 1.0, 1e300]))
+    with pytest.raises(snapff.InputError, match=r"acc\[1\] = nan is not finite"):
+        ff.process(np.array([0.0, np.nan]))
+    with pytest.raises(snapff.InputError, match=r"snap\[0\] = inf is not finite"):
+        ff.process(np.array([0.0, 1.0]), np.array([np.inf, 0.0]))
+    np.testing.assert_array_equal(ff.process(np.array([1.0, 0.0]))[1], [0.0, 0.0])   # still at rest
+
+
+def test_block_i_does_not_drift():
+    # 2e6 samples at 1 MHz: the reference ends on the plan (it was 3.6e-11 m off before block I
+    # was exact), and the same move back returns it to 0, bit for bit (3rd order: its sampled
+    # acceleration sums to exactly zero; see core/tests/test_ff_long.c for 4th-order plans)
+    prof = snapff.plan(1.0, 0.5, 10.0, 2000.0, ts=1e-6)
+    a = prof.sample(pre=1, post=100).acceleration
+    there_and_back = np.concatenate([a, -a])
+    r = snapff.zoh_position(there_and_back, 1e-6)
+    assert abs(r[a.size - 1] - 1.0) <= 1e-15
+    assert r[-1] == 0.0
+
+
+def test_block_i_is_the_rigid_body_under_held_acceleration():
+    # p[k] = ts^2 sum_{j<k} (k - j - 1/2) a[j], in exact rational arithmetic: a few ulp, plus
+    # the truncation of accelerations below 2^-18 m/s^2 to the core's q = 2^-70 m/s^2, which
+    # moves the position by less than 2^-71 (k ts)^2 (feedforward.h)
+    from fractions import Fraction
+    rng = np.random.default_rng(7)
+    a = rng.standard_normal(300) * 10.0 ** rng.integers(-6, 3, 300)
+    r = snapff.zoh_position(a, TS)
+    ts = Fraction(TS)
+    for k in (1, 17, 150, 299):
+        exact = ts * ts * sum((Fraction(2 * (k - j) - 1, 2)) * Fraction(a[j]) for j in range(k))
+        assert abs(Fraction(r[k]) - exact) <= abs(exact) * Fraction(1, 2 ** 50) + (k * ts) ** 2 / 2 ** 71

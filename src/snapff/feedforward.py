@@ -16,6 +16,7 @@ non-negative snap gain; snapff reports the signed value and says so.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,7 +30,7 @@ from .plant import DiscretePlant, ModalPlant
 __all__ = [
     "snap_gain", "rigid_body_mass", "inverse_expansion", "predicted_open_loop_error",
     "SnapFeedforward", "SIGN_NOTE", "KINDS", "SNAP_SOURCES", "FeedforwardSignals", "feedforward_signals",
-    "zoh_position",
+    "zoh_position", "TS_RANGE", "ACC_MAX",
 ]
 
 #: The feedforward kinds :func:`feedforward_signals` makes (and an axis file may name).
@@ -142,11 +143,40 @@ def predicted_open_loop_error(plant, a_max: float) -> float:
     return abs(delta) / m * a_max
 
 
+#: The sample times [s] the Fig. 8 filter accepts (the core's range: 1/ts^2, ts^2 and the
+#: output scale stay finite and normal).
+TS_RANGE = (_core.FF_TS_MIN, _core.FF_TS_MAX)
+#: Accelerations [m/s^2] must be below this in magnitude (2^55): block I holds them exactly.
+ACC_MAX = _core.FF_ACC_MAX
+_INF, _NINF, _ACC_MIN = math.inf, -math.inf, -ACC_MAX
+
+
+def _check_ts(ts) -> float:
+    return check_real("ts", ts, lo=TS_RANGE[0], hi=TS_RANGE[1], unit="s")
+
+
+def _bad_sample(name: str, value, unit: str, limit: float = _INF) -> InputError:
+    """The InputError for a sample that failed the caller's range check (state unchanged)."""
+    try:
+        v, why = float(value), "is out of range"
+    except OverflowError:   # an int beyond the floats
+        v, why = (math.inf if value > 0 else -math.inf), "is out of range"
+    else:
+        if not math.isfinite(v):
+            why = "is not finite"
+    return InputError(f"{name} = {v!r} {why}: must be finite"
+                      + (f" and |{name}| < {limit:g}" if limit < _INF else "")
+                      + f" [{unit}]; the filter's state is unchanged")
+
+
 class SnapFeedforward:
     """The discrete feedforward of Fig. 8, running in the C core, sample by sample.
 
     Acceleration setpoint in; out come the force ``K_acc a + K_djerk s`` and the position
-    reference through the ZOH double integrator (block I), delayed to match.
+    reference through the ZOH double integrator (block I), delayed to match. Block I is exact
+    (integers in the core): the reference ends on the position the held accelerations reach
+    however long the move, and a move whose accelerations sum to zero, followed by the same
+    move negated, returns it to its start bit for bit.
 
     Parameters
     ----------
@@ -155,7 +185,7 @@ class SnapFeedforward:
     snap_gain : float
         K_djerk = delta [kg s^2] (any sign; see :data:`SIGN_NOTE`). 0: acceleration feedforward.
     ts : float
-        Sample time [s].
+        Sample time [s], in :data:`TS_RANGE` (1e-8 .. 1e3 s).
     snap_source : {"difference", "exact"}
         "difference": snap from two causal backward differences of the acceleration, with
         the position and acceleration paths delayed one sample (Fig. 8). "exact": the
@@ -171,7 +201,7 @@ class SnapFeedforward:
                  measurement_delay: int = 0, viscous: float = 0.0, coulomb: float = 0.0):
         self.mass = check_real("mass", mass, lo=0, unit="kg")
         self.snap_gain = check_real("snap_gain", snap_gain, unit="kg s^2")
-        self.ts = check_real("ts", ts, lo=0, lo_open=True, unit="s")
+        self.ts = _check_ts(ts)
         if snap_source not in SNAP_SOURCES:
             raise InputError(f"snap_source = {snap_source!r} is not one of {', '.join(SNAP_SOURCES)}")
         self.snap_source = snap_source
@@ -198,11 +228,21 @@ class SnapFeedforward:
         Parameters
         ----------
         acc : float
-            Acceleration setpoint [m/s^2].
+            Acceleration setpoint [m/s^2], finite, ``|acc| <`` :data:`ACC_MAX`.
         snap : float
-            The planner's snap [m/s^4] (used with ``snap_source="exact"`` only).
+            The planner's snap [m/s^4], finite (used with ``snap_source="exact"`` only).
+
+        Raises
+        ------
+        InputError
+            acc or snap not finite (or acc out of range); the state is left as it was.
         """
-        return self._ff.step(acc, snap)
+        # chained comparisons, False for NaN and the infinities (the core checks nothing)
+        if _ACC_MIN < acc < ACC_MAX and _NINF < snap < _INF:
+            return self._ff.step(acc, snap)
+        if not _ACC_MIN < acc < ACC_MAX:
+            raise _bad_sample("acc", acc, "m/s^2", ACC_MAX)
+        raise _bad_sample("snap", snap, "m/s^4")
 
     def process(self, acc, snap=None):
         """A block: arrays (force, position, velocity), bit-identical to calls of :meth:`step`.
@@ -210,11 +250,19 @@ class SnapFeedforward:
         Parameters
         ----------
         acc : array_like, shape (N,)
-            Acceleration setpoint [m/s^2].
+            Acceleration setpoint [m/s^2], finite, ``|acc| <`` :data:`ACC_MAX`.
         snap : array_like, shape (N,), optional
             The planner's snap [m/s^4] (``snap_source="exact"``); zero when omitted.
+
+        Raises
+        ------
+        InputError
+            A sample not finite (or acc out of range); the state is left as it was.
         """
         a = check_signal("acc", acc, unit="m/s^2")
+        if not (a.max() < ACC_MAX and a.min() > -ACC_MAX):
+            i = int(np.argmax(np.abs(a) >= ACC_MAX))
+            raise _bad_sample(f"acc[{i}]", a[i], "m/s^2", ACC_MAX)
         s = None if snap is None else check_signal("snap", snap, length=a.size, unit="m/s^4")
         out = [np.empty_like(a) for _ in range(3)]
         self._ff.process(a, s, *out)
@@ -234,9 +282,9 @@ def zoh_position(acceleration, ts: float) -> np.ndarray:
     acceleration : array_like, shape (N,)
         Acceleration held over each sample [m/s^2].
     ts : float
-        Sample time [s].
+        Sample time [s], in :data:`TS_RANGE`.
     """
-    ts = check_real("ts", ts, lo=0, lo_open=True, unit="s")
+    ts = _check_ts(ts)
     force, ref, _ = SnapFeedforward(0.0, 0.0, ts, snap_source="exact").process(acceleration)
     return ref
 
