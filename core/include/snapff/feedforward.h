@@ -34,7 +34,7 @@
  * leave the velocity exactly zero, and such a move followed by the same move negated leaves the
  * position exactly where it started, bit for bit. The state holds |a| < SF_FF_ACC_MAX = 2^55
  * m/s^2, |v| < 2^57 ts m/s and |p| < 2^120 ts^2 m (at ts = 1e-8: 1.4e9 m/s, 1.3e20 m).
- * Cost: about 40 integer operations and 9 conversions per sample.
+ * Cost: about 60 integer operations and 9 int/float conversions per sample.
  *
  * Non-finite inputs: the sample functions check nothing. An acceleration that is NaN,
  * infinite or of magnitude >= SF_FF_ACC_MAX poisons block I until sf_ff_reset: every
