@@ -57,7 +57,8 @@ def test_pd_lowpass_blames_what_the_user_gave():
     axis = reference_axis()
     with pytest.raises(snapff.InputError, match=r"the default low-pass, 5 x crossover_hz = 9500 Hz"):
         snapff.pd_lowpass(axis, 1900, TS)
-    with pytest.raises(snapff.InputError, match=r"crossover_hz = 80 is not below the Nyquist .*\(ts = 1000 s\)"):
+    with pytest.warns(snapff.SnapffWarning, match="above the Nyquist"), \
+            pytest.raises(snapff.InputError, match=r"crossover_hz = 80 is not below the Nyquist .*\(ts = 1000 s\)"):
         snapff.pd_lowpass(axis, 80, 1000.0)
 
 
