@@ -268,9 +268,7 @@ def _run(blocks, sos, r, f, options, seed, names, out):
     # without sensor effects the measured error is the true error, bit for bit: not computed twice
     ideal = delay == 0 and noise is None and quantum == 0
     share = ideal and "error" in names and "measured_error" in names and "measured_error" not in (out or {})
-    arrays = _outputs(names, out, r.shape)
-    if share:
-        arrays["measured_error"] = None
+    arrays = _outputs(tuple(n for n in names if n != "measured_error") if share else names, out, r.shape)
     _core.loop_run(blocks, sos, r, f, noise, delay, quantum, lim, *(arrays[k] for k in SIGNALS))
     if share:
         arrays["measured_error"] = arrays["error"]
