@@ -1,5 +1,9 @@
 /* Native speed of the planner and the sampler: ns per plan (4th and 3rd order, the paper's
- * move and a sweep of random moves) and ns per sample. Median of repeats. */
+ * move and a sweep of random moves) and ns per sample, medians of repeats; and the planner's
+ * worst case: p50, p99 and max ns over 1e6 random and adversarial inputs (bounds log-uniform
+ * over 1e-30..1e30, ts 1e-9..1 s, distances 1e-12..1e12 m, infinities, denormals, values at
+ * the rounding tolerance, phase lengths up to the sample cap), each input timed as the
+ * least of 3 runs (the machine's other work is not the planner's). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -12,6 +16,125 @@
 
 #define REPS 9
 #define MOVES 4096
+#define SWEEP 1000000
+
+static unsigned long long xs = 0x9E3779B97F4A7C15ull;
+static double u01(void)
+{
+    xs ^= xs << 13;
+    xs ^= xs >> 7;
+    xs ^= xs << 17;
+    return (double)(xs >> 11) / 9007199254740992.0;
+}
+static double log_uniform(double lo, double hi) { return lo * pow(hi / lo, u01()); }
+
+/* One input of the worst-case sweep: a quarter each of wide log-uniform values, bounds set
+ * from phase lengths of 1e-3..1e16 samples, ordinary moves, and special values. */
+static sf_plan_limits sweep_input(long i)
+{
+    static const double special[] = {0x1p-1074, 0x1p-1022, 1e-300, 1e-40, 1e-16, 1.0 - 1e-12, 1.0,
+                                     1.0 + 1e-12, 1e16, 1e20, 1e40, 1e195, 1e300, 1.7976931348623157e308,
+                                     (double)INFINITY};
+    const int nsp = (int)(sizeof special / sizeof special[0]);
+    sf_plan_limits l;
+    const int kind = (int)(i % 4), order = 2 + (int)(u01() * 3.0);
+    if (kind == 0) {
+        l.distance = (u01() < 0.5 ? -1 : 1) * log_uniform(1e-12, 1e12);
+        l.v_max = log_uniform(1e-30, 1e30);
+        l.a_max = log_uniform(1e-30, 1e30);
+        l.j_max = log_uniform(1e-30, 1e30);
+        l.d_max = log_uniform(1e-30, 1e30);
+        l.ts = log_uniform(1e-9, 1);
+    } else if (kind == 1) {
+        const double h = log_uniform(1e-9, 1), x = log_uniform(1e-12, 1e12);
+        l.distance = x;
+        l.ts = h;
+        l.v_max = x / (h * log_uniform(1e-3, 1e16));
+        l.a_max = l.v_max / (h * log_uniform(1e-3, 1e16));
+        l.j_max = l.a_max / (h * log_uniform(1e-3, 1e16));
+        l.d_max = l.j_max / (h * log_uniform(1e-3, 1e16));
+    } else if (kind == 2) {
+        l.distance = (u01() < 0.5 ? -1 : 1) * log_uniform(1e-7, 10);
+        l.v_max = log_uniform(1e-3, 10);
+        l.a_max = log_uniform(0.1, 1e3);
+        l.j_max = log_uniform(1, 1e5);
+        l.d_max = log_uniform(1e2, 1e9);
+        l.ts = log_uniform(1e-5, 1e-2);
+    } else {
+        /* the paper's move with one or two values replaced by special ones, or scaled to
+         * land a phase exactly on a whole number of samples (times 1 +- 1e-12) */
+        const double sc = special[(int)(u01() * nsp) % nsp];
+        l.distance = 0.08;
+        l.v_max = 0.5;
+        l.a_max = 10;
+        l.j_max = 2000;
+        l.d_max = 1e6;
+        l.ts = 0.25e-3;
+        switch ((int)(u01() * 7.0)) {
+        case 0: l.distance *= sc; break;
+        case 1: l.v_max = sc; break;
+        case 2: l.a_max = sc; break;
+        case 3: l.j_max = sc; break;
+        case 4: l.d_max = sc; break;
+        case 5: l.ts = sc; break;
+        default: {
+            /* v and a at a whole number of samples, off by a multiple of the tolerance */
+            static const double off[] = {-2e-12, -1e-12, -5e-13, 0, 5e-13, 1e-12, 2e-12};
+            const double k = floor(log_uniform(1, 1e9)), kk = floor(log_uniform(1, 1e6));
+            l.v_max = l.distance / (l.ts * k) * (1 + off[(int)(u01() * 7.0) % 7]);
+            l.a_max = l.v_max / (l.ts * kk) * (1 + off[(int)(u01() * 7.0) % 7]);
+            break;
+        }
+        }
+        if (u01() < 0.3) l.a_max = special[(int)(u01() * nsp) % nsp];
+    }
+    if (order < 4) l.d_max = (double)INFINITY;
+    if (order < 3) l.j_max = (double)INFINITY;
+    return l;
+}
+
+/* The worst-case sweep: prints p50, p99 and max (and the slowest input). */
+static void worst_case_sweep(void)
+{
+    static double t[SWEEP];
+    sf_plan p;
+    sf_plan_limits slowest = {0, 0, 0, 0, 0, 0};
+    long i, n_ok = 0;
+    int r;
+    volatile int64_t sink = 0;
+    for (i = 0; i < SWEEP; ++i) {
+        const sf_plan_limits l = sweep_input(i);
+        double best = 1e30;
+        for (r = 0; r < 3; ++r) {
+            const double t0 = now();
+            const sf_status st = sf_plan_compute(&p, &l);
+            const double dt = now() - t0;
+            if (dt < best) best = dt;
+            if (r == 0 && st == SF_OK) {
+                ++n_ok;
+                sink += p.total_samples;
+            }
+        }
+        t[i] = best * 1e9;
+        if (i == 0 || t[i] > t[0]) {
+            /* keep the slowest at the front while collecting */
+            const double tmp = t[0];
+            t[0] = t[i];
+            t[i] = tmp;
+            slowest = l;
+        }
+    }
+    (void)sink;
+    {
+        const double worst = t[0];
+        qsort(t, SWEEP, sizeof t[0], cmp_double);
+        printf("native plan, worst case over %d inputs (%ld planned, the rest refused):\n"
+               "  p50 %.0f ns, p99 %.0f ns, max %.0f ns (each the least of 3 runs)\n", SWEEP, n_ok,
+               t[SWEEP / 2], t[SWEEP * 99 / 100], worst);
+        printf("  slowest: distance=%.17g v=%.17g a=%.17g j=%.17g d=%.17g ts=%.17g\n",
+               slowest.distance, slowest.v_max, slowest.a_max, slowest.j_max, slowest.d_max, slowest.ts);
+    }
+}
 
 static double median_ns_per_plan(const sf_plan_limits *lim, int n)
 {
@@ -72,5 +195,6 @@ int main(void)
         }
         printf("native sampler (5 signals), 1e6 samples:            %7.2f ns/sample\n", median(t, REPS));
     }
+    worst_case_sweep();
     return 0;
 }

@@ -2,32 +2,95 @@
  *
  * With q_1..q_L as in plan.h (L = order), the move takes N = q_1 + ... + q_L samples, and the
  * constraints are
- *   ordering:  q_1 >= 1,  q_i >= q_1 + ... + q_{i-1}        (every phase length >= 0)
- *   bounds:    q_i q_{i+1} ... q_L >= X_i                   (X_i = x / (bound_i h^(L-i+1)))
- * The search is exact:
- *   - the last two levels (u = q_{L-1}, w = q_L) are solved in O(1): for fixed u the best w is
- *     max(S + u, C, ceil(Y/u)); the cost u + w is the max of a non-decreasing part and
- *     u + ceil(Y/u), which falls until u(u+1) >= Y and rises after, so its minimum is at the
- *     integer crossing of the two, at that turning point, or at the lower limit of u;
- *   - the levels above are enumerated over the range where a bound still depends on them
- *     (beyond it the cost only grows), pruned by the continuous relaxation, which is convex
- *     in each variable, so the candidates that can still win form an interval around its
- *     minimum.
- * All lengths are held in doubles (exact integers below 2^53). */
+ *   ordering:  q_1 >= 1,  q_i >= Q_{i-1} = q_1 + ... + q_{i-1}   (every phase length >= 0)
+ *   bounds:    P_i = q_i q_{i+1} ... q_L >= Y_i                  (Y_i = X_i (1 - tol),
+ *              X_i = x / (bound_i h^(L-i+1)); the last level: q_L >= C = ceil of Y_L)
+ * The search is exact and takes a bounded number of steps, whatever the inputs:
+ *   - the last two levels (u = q_{L-1}, w = q_L) are solved in O(1) for a given prefix: for
+ *     fixed u the best w is max(S + u, C, ceil(Y/u)); the cost u + w is the max of a
+ *     non-decreasing part and u + ceil(Y/u), which falls until u(u+1) >= Y and rises after,
+ *     so its minimum is at the integer crossing of the two, at that turning point, or at the
+ *     lower limit of u;
+ *   - the levels above take only a few candidate values, from the structure of an optimum.
+ *     Among the optimal profiles take one where no sample can move from level i to level
+ *     i-1 (keeping the sum): that move keeps every ordering except q_i >= Q_{i-1} and every
+ *     bound except P_i >= Y_i, and raises the other products, and it raises Q_{i-1}, so
+ *     repeating it ends. In that optimum every level i >= 2 has a phase n_i = q_i - Q_{i-1}
+ *     of 0 or 1 sample ("chained" to the levels before), or else its bound binds:
+ *     q_i = ceil(Y_i / P_{i+1}), so Y_i <= P_i < Y_i (1 + 1/(Q_{i-1} + 1)) (q_L = C at the
+ *     last level). And every level is as small as the others allow (else the move would be
+ *     shorter): q_k = Q_{k-1} (q_1 = 1), or (q_k - 1) P_{k+1} < Y'_k <= q_k P_{k+1}, with
+ *     Y'_k the largest of Y_i / (q_i ... q_{k-1}), i <= k. Followed from q_k through the
+ *     chained levels after it to the first level m whose bound binds (or to the end), the
+ *     product P_{k+1} is q_k's chain times P_m, and the two inequalities leave q_k an
+ *     interval of at most about 3 integers for each m. So q_k is Q_{k-1} or in one of L+1-k
+ *     such intervals, found by bisection on monotone conditions from a Newton estimate;
+ *     after a chained level the next one is Q_k or Q_k + 1, after a binding one it is
+ *     searched the same way. Some 10 (3rd order) to 60 (4th) prefixes, each O(1).
+ * All lengths are held in doubles, exact integers below SF_PLAN_MAX_SAMPLES; every loop is
+ * bounded by a fixed count (bisections over that range, at most 64 steps). */
+#include <string.h>
+
 #include "snapff/plan.h"
 #include "internal.h"
 #include "plan_eval.h"
 
 #define TOL SF_PLAN_TOLERANCE
-#define MAX_SAMPLES 9007199254740992.0 /* 2^53 */
+#define MAX_SAMPLES SF_PLAN_MAX_SAMPLES
 #define INF ((double)INFINITY)
+/* relative slack on the candidate conditions: their products carry at most 7 roundings
+ * (< 8e-16); at q = 2^51 it widens a range by 5 values at most */
+#define SLACK 1e-15
 
 static double ceil_tol(double z) { return ceil(z * (1.0 - TOL)); }
 static double dmax(double a, double b) { return a > b ? a : b; }
 static double dmin(double a, double b) { return a < b ? a : b; }
 
+/* A condition on integers u that is false below some point and true from it on. */
+typedef int (*upred)(const void *ctx, double u);
+
+/* The smallest integer u in [lo, hi] where p holds (hi + 1 if none; lo, hi integers below
+ * 2^53), starting from a guess: gallop from the guess to a bracket, then bisect. At most
+ * about 2 log2(hi - lo) + 2 evaluations of p; exact for any guess (NaN included). */
+static double first_true(upred p, const void *ctx, double lo, double hi, double guess)
+{
+    double a, b, step;
+    if (!(lo <= hi) || !p(ctx, hi)) return hi + 1.0;
+    if (p(ctx, lo)) return lo;
+    /* from here: p(lo) false, p(hi) true; keep !p(a), p(b), galloping from the guess */
+    guess = floor(guess);
+    if (!(guess > lo)) guess = lo;
+    if (guess > hi) guess = hi;
+    if (guess > lo && p(ctx, guess)) {
+        b = guess;
+        for (step = 1.0; b - step > lo && p(ctx, b - step); step *= 2.0) b -= step;
+        a = dmax(lo, b - step);
+    } else {
+        a = guess;
+        for (step = 1.0; a + step < hi && !p(ctx, a + step); step *= 2.0) a += step;
+        b = dmin(hi, a + step);
+    }
+    while (b - a > 1.0) {
+        const double m = a + floor((b - a) / 2.0);
+        if (p(ctx, m)) b = m; else a = m;
+    }
+    return b;
+}
+
 /* The two innermost levels: u >= ulo, w >= S + u, w >= C, u w >= Y (Y tolerance-scaled). */
 typedef struct tail { double u, w, cost; } tail;
+typedef struct tail_ctx { double S, C, Y; } tail_ctx;
+
+static int turned(const void *ctx, double u)
+{
+    return u * (u + 1.0) >= ((const tail_ctx *)ctx)->Y;
+}
+
+static int crossed(const void *ctx, double u)
+{
+    const tail_ctx *t = (const tail_ctx *)ctx;
+    return u * dmax(t->S + u, t->C) >= t->Y;
+}
 
 static double tail_w(double u, double S, double C, double Y)
 {
@@ -52,15 +115,25 @@ static void tail_try(tail *best, double u, double ulo, double S, double C, doubl
 static tail tail_solve(double S, double ulo, double C, double Y)
 {
     tail best = {0, 0, INF};
+    tail_ctx t;
     double ut, uc;
-    /* turning point: smallest u >= 1 with u (u + 1) >= Y */
+    int i, j;
+    /* u, w <= MAX_SAMPLES, so a larger Y cannot be met (this also rejects NaN) */
+    if (!(Y <= MAX_SAMPLES * MAX_SAMPLES)) return best;
+    t.S = S;
+    t.C = C;
+    t.Y = Y;
+    /* turning point: smallest u >= 1 with u (u + 1) >= Y; the estimate is within a step or
+     * two (up to 2^52), the bisection is a guard */
     ut = dmax(1.0, ceil((sqrt(1.0 + 4.0 * Y) - 1.0) / 2.0));
-    while (ut > 1.0 && (ut - 1.0) * ut >= Y) ut -= 1.0;
-    while (ut * (ut + 1.0) < Y) ut += 1.0;
+    for (i = 0; i < 4 && ut > 1.0 && (ut - 1.0) * ut >= Y; ++i) ut -= 1.0;
+    for (j = 0; j < 4 && ut * (ut + 1.0) < Y; ++j) ut += 1.0;
+    if (i == 4 || j == 4) ut = first_true(turned, &t, 1.0, MAX_SAMPLES, ut);
     /* crossing: smallest u >= 1 with u max(S + u, C) >= Y */
-    uc = dmax(1.0, ceil(dmin((sqrt(S * S + 4.0 * Y) - S) / 2.0, Y / C)));
-    while (uc > 1.0 && (uc - 1.0) * dmax(S + uc - 1.0, C) >= Y) uc -= 1.0;
-    while (uc * dmax(S + uc, C) < Y) uc += 1.0;
+    uc = dmax(1.0, ceil(dmin(2.0 * Y / (sqrt(S * S + 4.0 * Y) + S), Y / C)));
+    for (i = 0; i < 4 && uc > 1.0 && (uc - 1.0) * dmax(S + uc - 1.0, C) >= Y; ++i) uc -= 1.0;
+    for (j = 0; j < 4 && uc * dmax(S + uc, C) < Y; ++j) uc += 1.0;
+    if (i == 4 || j == 4) uc = first_true(crossed, &t, 1.0, MAX_SAMPLES, uc);
     tail_try(&best, ulo, ulo, S, C, Y);
     if (uc <= ut) {
         tail_try(&best, uc - 1.0, ulo, S, C, Y);
@@ -72,39 +145,27 @@ static tail tail_solve(double S, double ulo, double C, double Y)
     return best;
 }
 
-/* Continuous relaxation of the tail: min u + max(S + u, C, Y/u) over real u >= ulo. Below
- * the crossing u_x = min(root of S + u = Y/u, Y/C) the cost is u + Y/u (convex, least at
- * sqrt(Y)); above it, it only grows. So the minimum is at clamp(sqrt(Y), ulo, u_x). */
-static double tail_bound(double S, double ulo, double C, double Y)
-{
-    const double ux = dmin((sqrt(S * S + 4.0 * Y) - S) / 2.0, Y / C);
-    const double u = dmax(ulo, dmin(sqrt(Y), ux));
-    return u + dmax(dmax(S + u, C), Y / u);
-}
-
 typedef struct search {
     double X[4];      /* X_1..X_L (level 1 = highest derivative) */
     int L;
     double C;         /* ceil of X_L: the velocity level */
     double best;      /* best total so far */
     double q[4];      /* its levels */
+    double seen[8][2]; /* the last prefixes taken (the candidate sets overlap) */
+    int n_seen;
 } search;
 
-/* Candidate prefix (q_1..q_{L-2}) given as `pre` (sum S, product-dependent bound Y). */
-static void take(search *s, const double *pre, int npre, double S, double Y)
+/* Continuous relaxation of the tail: min u + max(S + u, C, Y/u) over real u >= ulo. Below
+ * the crossing u_x = min(root of S + u = Y/u, Y/C) the cost is u + Y/u (convex, least at
+ * sqrt(Y)); above it, it only grows. So the minimum is at clamp(sqrt(Y), ulo, u_x). */
+static double tail_bound(double S, double ulo, double C, double Y)
 {
-    const tail t = tail_solve(S, dmax(S, 1.0), s->C, Y * (1.0 - TOL));
-    const double total = S + t.cost;
-    int i;
-    if (total < s->best) {
-        s->best = total;
-        for (i = 0; i < npre; ++i) s->q[i] = pre[i];
-        s->q[npre] = t.u;
-        s->q[npre + 1] = t.w;
-    }
+    const double ux = dmin(2.0 * Y / (sqrt(S * S + 4.0 * Y) + S), Y / C);
+    const double u = dmax(ulo, dmin(sqrt(Y), ux));
+    return u + dmax(dmax(S + u, C), Y / u);
 }
 
-/* Bound that q_L-1 q_L must meet, given the levels above. */
+/* Bound that the product of the levels after the prefix must meet, given the prefix. */
 static double tail_product(const search *s, const double *pre, int npre)
 {
     double Y = s->X[npre], prod = 1.0;
@@ -116,157 +177,204 @@ static double tail_product(const search *s, const double *pre, int npre)
     return Y;
 }
 
-static double prefix_bound(const search *s, const double *pre, int npre)
+/* Of two moves of equal length, the better: the tail's rule for the whole profile, the
+ * larger P_{L-1} = q_{L-1} q_L (lower peak acceleration), then the larger q_{L-1}, then the
+ * larger products above (lower jerk, then snap). */
+static int preferred(const double *q, const double *r, int L)
 {
-    double S = 0;
+    double pq = q[L - 1], pr = r[L - 1];
+    int i;
+    pq *= q[L - 2];
+    pr *= r[L - 2];
+    if (pq != pr) return pq > pr;
+    if (q[L - 2] != r[L - 2]) return q[L - 2] > r[L - 2];
+    for (i = L - 3; i >= 0; --i) {
+        pq *= q[i];
+        pr *= r[i];
+        if (pq != pr) return pq > pr;
+    }
+    return 0;
+}
+
+/* Candidate prefix q_1..q_{L-2} (given as `pre`): the best tail after it. */
+static void take(search *s, const double *pre, int npre)
+{
+    double S = 0, total, q[4], Y;
+    tail t;
     int i;
     for (i = 0; i < npre; ++i) S += pre[i];
-    return S + tail_bound(S, dmax(S, 1.0), s->C, tail_product(s, pre, npre) * (1.0 - TOL));
-}
-
-static void walk(search *s, double *pre, int npre, double S0, double from, double to, double step)
-{
-    double q;
-    for (q = from; step > 0 ? q <= to : q >= to; q += step) {
-        pre[npre - 1] = q;
-        if (prefix_bound(s, pre, npre) > s->best - 0.5) break;
-        take(s, pre, npre, S0 + q, tail_product(s, pre, npre));
+    if (!(S < s->best)) return;
+    for (i = 0; i < s->n_seen && i < 8; ++i)
+        if (s->seen[i][0] == pre[0] && (npre < 2 || s->seen[i][1] == pre[1])) return;
+    s->seen[s->n_seen % 8][0] = npre > 0 ? pre[0] : 0;
+    s->seen[s->n_seen % 8][1] = npre > 1 ? pre[1] : 0;
+    s->n_seen += 1;
+    Y = tail_product(s, pre, npre) * (1.0 - TOL);
+    /* the relaxation is a lower bound (integer totals: a hair of rounding is no matter) */
+    if (S + tail_bound(S, dmax(S, 1.0), s->C, Y) * (1.0 - 1e-12) > s->best + 1e-6) return;
+    t = tail_solve(S, dmax(S, 1.0), s->C, Y);
+    total = S + t.cost;
+    if (total > s->best) return;
+    for (i = 0; i < npre; ++i) q[i] = pre[i];
+    q[npre] = t.u;
+    q[npre + 1] = t.w;
+    if (total < s->best || preferred(q, s->q, s->L)) {
+        s->best = total;
+        for (i = 0; i < s->L; ++i) s->q[i] = q[i];
     }
 }
 
-/* Enumerate the level `npre - 1` (the last of the prefix) over [lo, hi], the others fixed.
- * The relaxation is convex in it, so the values that can still beat the best form an
- * interval around its minimum: find the minimum, then walk out both ways. The minimum is
- * most often at hi (the bound of this level is reached): checked first. */
-static void scan_last(search *s, double *pre, int npre, double lo, double hi)
+/* A candidate q for level k: after it, c chained levels (q_{k+i} = Q_{k+i-1} + e, e 0 or 1),
+ * then a level whose product P_m lies in [Z, Z (1 + 1/(Q_{m-1} + 1))) if `slack` (a binding
+ * bound), or equals Z (the cruise at C, or Z = 1: the chain runs to the end). q is pinned
+ * if (q - 1) P_{k+1} < Yp <= q P_{k+1}, P_{k+1} = (chained levels) P_m. */
+typedef struct chain {
+    double S;   /* Q_{k-1} */
+    double Yp;  /* Y'_k */
+    double Z;
+    int c, slack;
+} chain;
+
+/* `first` times the chained levels after q, each chained phase e samples long */
+static double chain_prod(const chain *ch, double q, double e, double first)
 {
-    const int j = npre - 1;
-    double a = lo, b = hi, m, f_hi, f_below;
-    double S0 = 0;
+    double Q = ch->S + q, p = first;
     int i;
-    for (i = 0; i < j; ++i) S0 += pre[i];
-    if (hi < lo) return;
-    pre[j] = hi;
-    f_hi = prefix_bound(s, pre, npre);
-    if (f_hi <= s->best - 0.5) take(s, pre, npre, S0 + hi, tail_product(s, pre, npre));
-    if (hi == lo) return;
-    pre[j] = hi - 1.0;
-    f_below = prefix_bound(s, pre, npre);
-    if (f_below >= f_hi) {
-        /* the minimum is at hi: everything below only rises */
-        if (f_below <= s->best - 0.5) walk(s, pre, npre, S0, hi - 1.0, lo, -1.0);
-        return;
+    for (i = 0; i < ch->c; ++i) {
+        const double r = Q + e;
+        p *= r;
+        Q += r;
     }
-    /* smallest m in [lo, hi - 1] with f(m + 1) >= f(m): the minimum of a convex sequence */
-    b = hi - 1.0;
-    while (a < b) {
-        double f0, f1;
-        m = floor((a + b) / 2.0);
-        pre[j] = m;
-        f0 = prefix_bound(s, pre, npre);
-        pre[j] = m + 1.0;
-        f1 = prefix_bound(s, pre, npre);
-        if (f1 >= f0) b = m; else a = m + 1.0;
-    }
-    m = a;
-    walk(s, pre, npre, S0, m, hi - 1.0, 1.0);
-    walk(s, pre, npre, S0, m - 1.0, lo, -1.0);
+    return p;
 }
 
-/* The upper end of the q2 scan: above it, no bound depends on q2 (cost only grows). */
-static double q2_top(const search *s, double q1)
+/* q P_{k+1} >= Yp is possible: with chained phases of one sample and P_m at its largest */
+static int chain_reaches(const void *ctx, double q)
 {
-    return dmax(q1, ceil_tol(dmax(s->X[1] / s->X[2], s->X[0] / (q1 * s->X[2]))));
+    const chain *ch = (const chain *)ctx;
+    double z = ch->Z;
+    if (ch->slack) z *= 1.0 + 1.0 / (ch->S + q + 1.0);
+    return chain_prod(ch, q, 1.0, q) * z * (1.0 + SLACK) >= ch->Yp;
 }
 
-/* All candidates with this q1 (4th order): an incumbent first if there is none, then q2. */
-static void scan_q1(search *s, double q1)
+/* (q - 1) P_{k+1} >= Yp for sure: with chained phases of zero samples and P_m = Z */
+static int chain_passes(const void *ctx, double q)
 {
-    double pre[2];
-    const double hi2 = q2_top(s, q1);
-    if (8.0 * q1 > s->best - 0.5) return; /* q2 >= q1, q3 >= 2 q1, q4 >= 4 q1 */
-    pre[0] = q1;
-    if (s->best == INF) {
-        pre[1] = hi2;
-        take(s, pre, 2, q1 + hi2, tail_product(s, pre, 2));
+    const chain *ch = (const chain *)ctx;
+    return chain_prod(ch, q, 0.0, q - 1.0) * ch->Z * (1.0 - SLACK) >= ch->Yp;
+}
+
+/* Estimate of q with q (chained levels, phases of half a sample) Z = Yp: Newton on this
+ * convex increasing product from an upper bound of its root. Only a guess for first_true. */
+static double chain_guess(const chain *ch)
+{
+    double al[4], be[4], K = 1.0, B = 1.0, q, aQ = 1.0, bQ = ch->S;
+    const double rho = ch->Yp / ch->Z;
+    int i, d = ch->c + 1, it;
+    al[0] = 1.0;
+    be[0] = 0.0;
+    for (i = 1; i < d; ++i) {
+        al[i] = aQ;
+        be[i] = bQ + 0.5;
+        K *= al[i];
+        B *= be[i];
+        aQ += al[i];
+        bQ += be[i];
     }
-    scan_last(s, pre, 2, q1, dmin(hi2, floor((s->best - 0.5) / 4.0) - q1));
-}
-
-/* G(q1) = min over real q2 in [q1, top] of the relaxation: convex in q2 (golden section).
- * The estimate is at most a hair above the true minimum, far below the half sample the
- * pruning allows, so it is a safe bound for integer totals. */
-static double relaxed_q1(const search *s, double q1)
-{
-    const double g = 0.6180339887498949;
-    double pre[2], a = q1, b = q2_top(s, q1), c, d, fc, fd;
-    int i;
-    pre[0] = q1;
-    c = b - g * (b - a);
-    d = a + g * (b - a);
-    pre[1] = c;
-    fc = prefix_bound(s, pre, 2);
-    pre[1] = d;
-    fd = prefix_bound(s, pre, 2);
-    for (i = 0; i < 80 && b - a > 1e-9 * b; ++i) {
-        if (fc <= fd) {
-            b = d; d = c; fd = fc;
-            c = b - g * (b - a);
-            pre[1] = c;
-            fc = prefix_bound(s, pre, 2);
-        } else {
-            a = c; c = d; fc = fd;
-            d = a + g * (b - a);
-            pre[1] = d;
-            fd = prefix_bound(s, pre, 2);
+    if (!(rho > 0) || !(rho < INF)) return 1.0;
+    q = rho / K;
+    q = d == 1 ? q : d == 2 ? sqrt(q) : d == 3 ? cbrt(q) : sqrt(sqrt(q));
+    q = dmin(q, rho / B); /* F(q) >= K q^d and F(q) >= q (product of the constant parts) */
+    for (it = 0; it < 12; ++it) {
+        double F = 1.0, G = 0.0, step;
+        for (i = 0; i < d; ++i) {
+            const double f = al[i] * q + be[i];
+            F *= f;
+            G += al[i] / f;
         }
+        if (!(F < INF)) { q *= 0.5; continue; }
+        step = (1.0 - rho / F) / G;
+        q -= step;
+        if (!(fabs(step) > 0.25)) break;
     }
-    pre[1] = a;
-    fc = dmin(fc, prefix_bound(s, pre, 2)); /* the ends, where the minimum may sit */
-    pre[1] = b;
-    return dmin(dmin(fc, fd), prefix_bound(s, pre, 2));
+    return q;
 }
 
-/* Many q1 (a low snap bound): the relaxation minimised over q2 is convex in q1 (a partial
- * minimum of a jointly convex problem), so find its minimum over integer q1 and walk out
- * both ways while it can still beat the best; beyond, every q1 is worse. */
-static void scan_q1_convex(search *s, double hi1)
+static void solve_level(search *s, double *pre, int npre);
+
+/* q_k = q; the next level is searched (after a level whose successor binds) or chained. */
+static void descend(search *s, double *pre, int npre, double q, int chained)
 {
-    double a = 1.0, b = hi1, m, q;
-    while (a < b) {
-        m = floor((a + b) / 2.0);
-        if (relaxed_q1(s, m + 1.0) >= relaxed_q1(s, m)) b = m; else a = m + 1.0;
+    pre[npre] = q;
+    if (npre + 1 == s->L - 2) {
+        take(s, pre, npre + 1);
+    } else if (!chained) {
+        solve_level(s, pre, npre + 1);
+    } else { /* npre + 2 == L - 2 for L <= 4 */
+        double Q = q;
+        int i;
+        for (i = 0; i < npre; ++i) Q += pre[i];
+        pre[npre + 1] = Q;
+        take(s, pre, npre + 2);
+        pre[npre + 1] = Q + 1.0;
+        take(s, pre, npre + 2);
     }
-    m = a;
-    scan_q1(s, m);
-    for (q = m + 1.0; q <= hi1 && relaxed_q1(s, q) <= s->best - 0.5; q += 1.0) scan_q1(s, q);
-    for (q = m - 1.0; q >= 1.0 && relaxed_q1(s, q) <= s->best - 0.5; q -= 1.0) scan_q1(s, q);
+}
+
+/* Every candidate of level k = npre + 1 (k <= L - 2), the levels before it in pre. */
+static void solve_level(search *s, double *pre, int npre)
+{
+    const int k = npre + 1, L = s->L;
+    double S = 0, qlo, qhi, scale = 1.0;
+    chain ch;
+    int i, m;
+    for (i = 0; i < npre; ++i) S += pre[i];
+    qlo = dmax(S, 1.0);
+    for (i = k; i < L; ++i) scale *= 2.0; /* the move is at least 2^(L-k) q_k long */
+    qhi = floor(dmin(MAX_SAMPLES, s->best) / scale);
+    if (qlo > qhi) return;
+    descend(s, pre, npre, qlo, 0);
+    ch.S = S;
+    ch.Yp = tail_product(s, pre, npre) * (1.0 - TOL);
+    for (m = k + 1; m <= L + 1; ++m) {
+        double lo, hi, q;
+        ch.c = m - k - 1;
+        ch.slack = m < L;
+        ch.Z = m < L ? s->X[m - 1] * (1.0 - TOL) : m == L ? s->C : 1.0;
+        if (!(ch.Z > 0)) continue;
+        q = chain_guess(&ch);
+        lo = first_true(chain_reaches, &ch, qlo, qhi, q);
+        if (lo > qhi) continue;
+        /* at most about 3 values (see the top of the file); the limit is a guard only */
+        hi = first_true(chain_passes, &ch, lo, dmin(qhi, lo + 16.0), lo + 2.0) - 1.0;
+        for (q = dmax(lo, qlo + 1.0); q <= hi; q += 1.0) descend(s, pre, npre, q, m > k + 1);
+    }
 }
 
 static void solve(search *s)
 {
-    double pre[2];
-    s->best = INF;
-    if (s->L == 2) {
-        take(s, pre, 0, 0.0, s->X[0]);
-    } else if (s->L == 3) {
-        /* q1 above X1/X2 leaves every bound slack that it enters: cost only grows */
-        const double hi = dmax(1.0, ceil_tol(s->X[0] / s->X[1]));
-        pre[0] = hi;
-        take(s, pre, 1, hi, tail_product(s, pre, 1)); /* an incumbent for the pruning */
-        scan_last(s, pre, 1, 1.0, hi);
-    } else {
-        const double hi1 = dmax(1.0, ceil_tol(s->X[0] / s->X[1]));
-        if (hi1 <= 32.0) {
-            double q1;
-            for (q1 = hi1; q1 >= 1.0; q1 -= 1.0) scan_q1(s, q1);
-        } else {
-            scan_q1_convex(s, hi1);
-        }
-    }
+    double pre[2] = {0, 0};
+    int i;
+    /* the cap is the first incumbent: nothing longer is searched */
+    s->best = MAX_SAMPLES + 1.0;
+    for (i = 0; i < 4; ++i) s->q[i] = 0;
+    s->n_seen = 0;
+    if (s->L == 2) take(s, pre, 0);
+    else solve_level(s, pre, 0);
 }
 
 static int bad_bound(sf_real v) { return !(v > 0) || !sf__finite(v); }
+
+/* x / (bound h^k) with no overflow or underflow on the way (mantissas and exponents apart;
+ * the same roundings as the plain product where that stays in range) */
+static double level_ratio(double x, double bound, double h, int k)
+{
+    int ex, eb, eh, i;
+    const double mx = frexp(x, &ex), mb = frexp(bound, &eb), mh = frexp(h, &eh);
+    double hp = mh;
+    for (i = 1; i < k; ++i) hp *= mh;
+    return ldexp(mx / (mb * hp), ex - eb - k * eh);
+}
 
 /* Check the limits and set up the search: the order L, the levels' bounds X_1..X_L and the
  * velocity level C. Writes only *s. */
@@ -286,16 +394,18 @@ static sf_status check(const sf_plan_limits *lim, search *s)
         const double bound[4] = {(double)lim->d_max, (double)lim->j_max, (double)lim->a_max,
                                  (double)lim->v_max};
         const int first = 4 - L;
-        double hp = h; /* h^(L - i), built from the velocity level up */
-        for (i = L - 1; i >= 0; --i) {
-            s->X[i] = x / (bound[first + i] * hp);
-            hp *= h;
-        }
+        for (i = 0; i < L; ++i) s->X[i] = level_ratio(x, bound[first + i], h, L - i);
     }
-    for (i = 0; i < L; ++i)
-        if (!sf__finite((sf_real)s->X[i])) return SF_E_ARG;
+    /* k levels of sum at most N have a product at most (N/k)^k: so N >= k Y^(1/k) for the
+     * product of the last k levels; beyond the cap, the move is refused at once */
+    for (i = 0; i < L; ++i) {
+        const int k = L - i;
+        const double y = s->X[i] * (1.0 - TOL) / (k == 1 ? 1.0 : k == 2 ? 4.0 : k == 3 ? 27.0 : 256.0);
+        const double root = k == 1 ? y : k == 2 ? sqrt(y) : k == 3 ? cbrt(y) : sqrt(sqrt(y));
+        if (!(root * (double)k <= MAX_SAMPLES)) return SF_E_ARG; /* also NaN */
+    }
     s->C = dmax(1.0, ceil_tol(s->X[L - 1]));
-    if (s->C * 8.0 > MAX_SAMPLES) return SF_E_ARG;
+    if (!(s->C < MAX_SAMPLES)) return SF_E_ARG;
     return SF_OK;
 }
 
@@ -405,17 +515,41 @@ static void fill(sf_plan *P, const sf_plan_limits *lim, const search *s)
     fill_phases(P, lim, n, A);
 }
 
+/* A filled plan is what it claims: every derivative it holds a normal double (no overflow,
+ * no underflow: at ts = 1e195 the acceleration of a 2nd-order move is 1e-390, zero in
+ * double, and the profile would jump), the peaks within the bounds, the first half ending
+ * at half the distance and the last phase at the distance, to the tolerance. */
+static int plan_ok(const sf_plan *P, const sf_plan_limits *lim)
+{
+    const double x = (double)lim->distance, tol = 4.0 * TOL;
+    const double peak[4] = {(double)P->peak_velocity, (double)P->peak_acceleration,
+                            (double)P->peak_jerk, (double)P->peak_snap};
+    const double bound[4] = {(double)lim->v_max, (double)lim->a_max, (double)lim->j_max,
+                             (double)lim->d_max};
+    const int mid = P->n_phases / 2;
+    double half;
+    int i;
+    for (i = 0; i < P->order; ++i)
+        if (!isnormal(peak[i]) || !(peak[i] <= bound[i] * (1.0 + tol))) return 0;
+    /* the middle of the cruise: half the distance (by symmetry the rest follows) */
+    half = (double)P->p0[mid] + (double)P->v0[mid] * (double)P->ts * ((double)P->phase_samples[mid] / 2.0);
+    return fabs(half - x / 2.0) <= tol * fabs(x) && fabs((double)P->final_position - x) <= tol * fabs(x);
+}
+
 sf_status sf_plan_compute(sf_plan *plan, const sf_plan_limits *lim)
 {
     search s;
+    sf_plan P;
     sf_status st;
     if (plan == NULL || lim == NULL) return SF_E_ARG;
     st = check(lim, &s);
     if (st != SF_OK) return st;
     solve(&s);
-    if (!(s.best < MAX_SAMPLES)) return SF_E_ARG;
-    /* every check has passed: from here on the plan is written in place */
-    fill(plan, lim, &s);
+    if (!(s.best <= MAX_SAMPLES)) return SF_E_ARG; /* nothing within the cap */
+    memset(&P, 0, sizeof P); /* the phases past n_phases too: the same input, the same bytes */
+    fill(&P, lim, &s);
+    if (!plan_ok(&P, lim)) return SF_E_LIMITS;
+    *plan = P;
     return SF_OK;
 }
 

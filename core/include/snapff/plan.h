@@ -35,6 +35,9 @@ extern "C" {
 /** Relative tolerance of the rounding to whole samples (and so of the bounds). */
 #define SF_PLAN_TOLERANCE 1e-12
 
+/** Most samples a move may take: 2^52. Longer moves are refused (SF_E_ARG). */
+#define SF_PLAN_MAX_SAMPLES 4503599627370496.0
+
 /** What to plan. j_max = +inf plans 2nd order (then d_max must be +inf too); d_max = +inf 3rd. */
 typedef struct sf_plan_limits {
     sf_real distance;   /**< signed move [m], finite, nonzero */
