@@ -4,6 +4,7 @@ Ruckig's continuous-time optimum as a lower bound."""
 import functools
 import json
 import math
+import time
 
 import numpy as np
 import pytest
@@ -268,3 +269,132 @@ def test_cli_plan_bad_input_exit_2(argv, capsys, tmp_path):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("snapff")
     assert not (tmp_path / "x.csv").exists()
+
+
+# -- every call returns within a bound: the inputs that hung or went wrong ---------------
+
+@pytest.mark.parametrize("extra", [
+    ["--a-max", "1e20", "--j-max", "2000"],                    # hung for ten minutes (3rd order)
+    ["--a-max", "1e16", "--j-max", "2000"],                    # 3rd order hung from 1e16
+    ["--a-max", "1e20", "--j-max", "2000", "--d-max", "1e6"],  # 4th order from 1e20
+    ["--a-max", "1e300", "--j-max", "2000", "--d-max", "1e6"],
+])
+def test_cli_plan_huge_bound_returns_a_plan_quickly(extra, capsys):
+    t0 = time.perf_counter()
+    assert main(["plan", "--distance", "0.5", "--v-max", "0.5", "--ts", "0.00025", "--json"] + extra) == 0
+    assert time.perf_counter() - t0 < 5   # the CLI's start included; the planner takes microseconds
+    out = json.loads(capsys.readouterr().out)
+    assert abs(out["final_position"] - 0.5) <= 4e-12 * 0.5
+    assert out["peak_velocity"] <= 0.5 * TOL and out["peak_jerk"] <= 2000 * TOL
+
+
+def test_cli_plan_tiny_bound_says_how_many_samples(capsys):
+    t0 = time.perf_counter()
+    assert main(["plan", "--distance", "0.5", "--v-max", "0.5", "--a-max", "1e-300", "--j-max", "2000",
+                 "--ts", "0.00025"]) == 2
+    assert time.perf_counter() - t0 < 5
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "samples" in err[0] and "2^52" in err[0] and "1e153.8 samples" in err[0]
+
+
+@pytest.mark.parametrize("args, kwargs, match", [
+    ((0.08, 0.5, 1e-40), {"ts": 2.5e-4}, r"needs at least 1e2\d\.\d samples, more than the planner's cap of 2\^52"),
+    ((0.08, 0.5, 10.0, 2000.0, 1e-300), {"ts": 2.5e-4}, r"cap of 2\^52"),
+    ((0.5, 0.5, 1.0), {"ts": 1e195}, r"ts = 1e\+195 is out of range"),             # ended at twice the distance
+    ((0.5, 0.5, 1.0, 2000.0, 1e6), {"ts": 1e100}, r"ts = 1e\+100 is out of range"),  # snap underflowed
+])
+def test_extreme_plans_refused_quickly_naming_the_cause(args, kwargs, match):
+    t0 = time.perf_counter()
+    with pytest.raises(snapff.InputError, match=match):
+        snapff.plan(*args, **kwargs)
+    assert time.perf_counter() - t0 < 1
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(-12, 12), st.floats(-30, 30), st.floats(-30, 30), st.floats(-30, 30), st.floats(-30, 30),
+       st.floats(-9, 0), st.sampled_from([2, 3, 4]))
+def test_wide_range_plan_holds_or_is_refused(lx, lv, la, lj, ld, lt, order):
+    x, ts = 10.0 ** lx, 10.0 ** lt
+    v, a, j, d = 10.0 ** lv, 10.0 ** la, 10.0 ** lj, 10.0 ** ld
+    try:
+        p = snapff.plan(x, v, a, j if order >= 3 else None, d if order == 4 else None, ts=ts)
+    except snapff.InputError as e:
+        assert "samples" in str(e) or "ts =" in str(e)
+        return
+    assert abs(p.final_position - x) <= 4e-12 * x and p.total_samples <= 2 ** 52
+    assert p.peak_velocity <= v * (1 + 4e-12) and p.peak_acceleration <= a * (1 + 4e-12)
+
+
+# -- grid optimality where brute force cannot go: exact arithmetic -----------------------
+
+def _levels(p):
+    ph = p.phase_samples
+    n = [ph[i] for i in {4: (0, 1, 3, 7), 3: (0, 1, 3), 2: (0, 1)}[p.order]]
+    q = []
+    for ni in n:
+        q.append(ni + sum(q))
+    return q
+
+
+def _exact_best_tail(S, Y, C):
+    """Fewest u + w with u >= max(S, 1), w >= S + u, w >= C, u w >= Y (Y a Fraction), exactly:
+    the cost falls to the crossing of u + ceil(Y/u) with the rest or to its turning point."""
+    ulo = max(S, 1)
+    cost = lambda u: u + max(S + u, C, math.ceil(Y / u))
+    r = math.isqrt(math.ceil(Y))
+    lo, hi = ulo, max(ulo, r + 2)
+    while lo < hi:   # crossing: smallest u with u max(S + u, C) >= Y
+        m = (lo + hi) // 2
+        lo, hi = (lo, m) if m * max(S + m, C) >= Y else (m + 1, hi)
+    cands = {ulo} | set(range(max(ulo, lo - 2), lo + 3)) | set(range(max(ulo, r - 2), r + 3))
+    return min(cost(u) for u in cands)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_grid_optimal_at_scale_exact(seed):
+    """Plans of 1e6 .. 1e15 samples: feasible in exact rational arithmetic (to 1e-14 of the
+    tolerance), and no shorter move among the neighbours and along the directions where many
+    phase sets are nearly as short (q1 + q2 split evenly; in 4th order q2 + q3 too), each with
+    its exact best tail (a shorter one must hold with a margin of 1e-14)."""
+    from fractions import Fraction as F
+    rng = np.random.default_rng(seed)
+    order = 3 + seed % 2
+    g = 6 + 9 * seed / 11                          # 10^6 .. 10^15 samples
+    h, x = 10 ** rng.uniform(-6, -3), 10 ** rng.uniform(-3, 1)
+    r = 10 ** rng.uniform(0, g, 4)
+    v = x / (h * r[3]); a = v / (h * r[2]); j = a / (h * r[1]); d = j / (h * r[0])
+    p = snapff.plan(x, v, a, j, d if order == 4 else None, ts=h)
+    q, N = _levels(p), p.total_samples
+    assert sum(q) == N
+    b = [d, j, a, v][4 - order:]
+    tol = 1 - F(1e-12)
+    Y = [F(x) / (F(b[i]) * F(h) ** (order - i)) * tol for i in range(order)]
+    prod = 1
+    for i in range(order - 1, -1, -1):
+        prod *= q[i]
+        assert prod >= Y[i] * (1 - F(1, 10 ** 14))
+    Ym = [y * (1 + F(1, 10 ** 14)) for y in Y]
+    Cm = math.ceil(Ym[-1])
+    probes = []
+    s12 = q[0] + q[1]
+    for s in range(s12 - 60, s12 + 61):
+        for q1 in (s // 2, (s + 1) // 2, s // 2 - 1):
+            if q1 >= 1:
+                probes.append([q1, s - q1] if order == 4 else [q1])
+    for dq in range(-6, 7):
+        probes.append([q[0] + dq] + ([q[1]] if order == 4 else []))
+        if order == 4:
+            probes.append([q[0], q[1] + dq])
+    if order == 4:
+        s23 = q[1] + q[2]
+        for s in range(s23 - 60, s23 + 61):
+            for e in (0, 1, 2):
+                probes.append([q[0], (s - q[0] - e) // 2])
+    for pr in probes:
+        if pr[0] < 1 or (order == 4 and pr[1] < pr[0]):
+            continue
+        Yt, prod = Ym[order - 2], 1
+        for i in range(order - 3, -1, -1):
+            prod *= pr[i]
+            Yt = max(Yt, Ym[i] / prod)
+        assert sum(pr) + _exact_best_tail(sum(pr), Yt, Cm) >= N, (pr, q)

@@ -2,12 +2,15 @@
  * Python's brute force found (vectors/plan_optimal.txt) and against a brute force here over
  * whole-sample phase lengths (written from the phase structure in vectors/plan_phases.txt,
  * not from the planner's products), bounds and endpoint on a sweep, sampler = eval, and
- * errors that leave the plan alone.
+ * errors that leave the plan alone, and that every call returns within a bound (a plan that
+ * holds, or an error) on a sweep of extreme inputs.
  *
  * Usage: test_plan VECTORS_DIR   (the repository's vectors/, written by vectors/generate.py) */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 
 #include "snapff/plan.h"
 #include "snapff/sampler.h"
@@ -287,6 +290,105 @@ static void test_no_drift_far_out(void)
     CHECK(fabs(p.final_position - 1e5) <= 1e-12 * 1e5, "endpoint %.17g", p.final_position);
 }
 
+
+/* What every returned plan must be, and every refusal: the plan as it was. */
+static void check_call(const sf_plan_limits *l, const char *what, long c)
+{
+    sf_plan p, before;
+    sf_status st;
+    clock_t t0;
+    double cpu;
+    const double tol = 1 + 4 * SF_PLAN_TOLERANCE;
+    memset(&p, 0x5a, sizeof p);
+    before = p;
+    t0 = clock();
+    st = sf_plan_compute(&p, l);
+    cpu = (double)(clock() - t0) / CLOCKS_PER_SEC;
+    /* generous for CI: the worst case is a few microseconds (make bench) */
+    CHECK(cpu < 1e-3, "%s %ld: %.3g s (x=%.17g v=%.17g a=%.17g j=%.17g d=%.17g ts=%.17g)", what, c,
+          cpu, l->distance, l->v_max, l->a_max, l->j_max, l->d_max, l->ts);
+    if (st != SF_OK) {
+        CHECK(st == SF_E_ARG || st == SF_E_LIMITS, "%s %ld: status %d", what, c, (int)st);
+        CHECK(memcmp(&p, &before, sizeof p) == 0, "%s %ld: plan changed on error", what, c);
+        return;
+    }
+    {
+        int64_t sum = 0;
+        int i;
+        for (i = 0; i < p.n_phases; ++i) {
+            CHECK(p.phase_samples[i] >= 0, "%s %ld: negative phase", what, c);
+            sum += p.phase_samples[i];
+        }
+        CHECK(sum == p.total_samples && (double)p.total_samples <= SF_PLAN_MAX_SAMPLES,
+              "%s %ld: %ld samples", what, c, (long)p.total_samples);
+    }
+    CHECK(fabs(p.final_position - l->distance) <= 4 * SF_PLAN_TOLERANCE * fabs(l->distance),
+          "%s %ld: endpoint %.17g vs %.17g (ts=%.17g)", what, c, p.final_position, l->distance, l->ts);
+    CHECK(p.peak_velocity <= l->v_max * tol && p.peak_acceleration <= l->a_max * tol &&
+          (p.order < 3 || p.peak_jerk <= l->j_max * tol) && (p.order < 4 || p.peak_snap <= l->d_max * tol),
+          "%s %ld: a peak above its bound", what, c);
+}
+
+static double log_uniform(double lo, double hi) { return lo * pow(hi / lo, uniform(0, 1)); }
+
+/* The inputs that hung or went wrong (the issue), then a seeded sweep of extreme ones:
+ * log-uniform bounds over 1e-30..1e30, ts 1e-9..1 s, distances 1e-12..1e12 m, phase lengths
+ * up to 1e16 samples, and special values in every field. */
+static void test_every_call_bounded(void)
+{
+    static const double special[] = {0x1p-1074, DBL_MIN, 1e-300, 1e-40, 1e-12, 1.0 - 1e-12, 1.0,
+                                     1.0 + 1e-12, 1e16, 1e20, 1e40, 1e195, 1e300, DBL_MAX,
+                                     (double)INFINITY, (double)NAN, 0.0, -1.0};
+    const int nsp = (int)(sizeof special / sizeof special[0]);
+    const double inf = (double)INFINITY;
+    sf_plan p;
+    sf_plan_limits l;
+    long c;
+    int k;
+    /* the issue's cases: 3rd order from a_max >= 1e16, 4th from >= 1e20, tiny bounds */
+    for (k = 14; k <= 30; ++k) {
+        l = limits(0.5, 0.5, pow(10, k), 2000, inf, 0.00025);
+        CHECK(sf_plan_compute(&p, &l) == SF_OK, "3rd order a_max 1e%d", k);
+        check_call(&l, "3rd order a_max", k);
+        l.d_max = 1e6;
+        CHECK(sf_plan_compute(&p, &l) == SF_OK, "4th order a_max 1e%d", k);
+        check_call(&l, "4th order a_max", k);
+    }
+    l = limits(0.5, 0.5, 1e-300, 2000, inf, 0.00025);
+    CHECK(sf_plan_compute(&p, &l) == SF_E_ARG, "a_max 1e-300: too long");
+    l = limits(0.08, 0.5, 1e-40, inf, inf, 2.5e-4);
+    CHECK(sf_plan_compute(&p, &l) == SF_E_ARG, "a_max 1e-40: too long");
+    /* ts >= 1e195: the profile's derivatives underflow; it used to end at twice the distance */
+    for (k = 0; k < 3; ++k) {
+        l = limits(0.5, 0.5, 1, k >= 1 ? 2000 : inf, k == 2 ? 1e6 : inf, 1e195);
+        CHECK(sf_plan_compute(&p, &l) == SF_E_LIMITS, "ts 1e195, order %d", 2 + k);
+    }
+    l = limits(0.5, 0.5, 1, 2000, 1e6, 1e100);
+    CHECK(sf_plan_compute(&p, &l) == SF_E_LIMITS, "ts 1e100, 4th order: snap underflows");
+    /* the sweep */
+    for (c = 0; c < 40000; ++c) {
+        const int order = 2 + (int)(c % 3), kind = (int)((c / 3) % 3);
+        if (kind == 0) {
+            l = limits((c % 2 ? -1 : 1) * log_uniform(1e-12, 1e12), log_uniform(1e-30, 1e30),
+                       log_uniform(1e-30, 1e30), log_uniform(1e-30, 1e30), log_uniform(1e-30, 1e30),
+                       log_uniform(1e-9, 1));
+        } else if (kind == 1) {
+            const double h = log_uniform(1e-9, 1), x = log_uniform(1e-12, 1e12);
+            const double v = x / (h * log_uniform(1e-3, 1e16)), a = v / (h * log_uniform(1e-3, 1e16));
+            const double j = a / (h * log_uniform(1e-3, 1e16)), d = j / (h * log_uniform(1e-3, 1e16));
+            l = limits(x, v, a, j, d, h);
+        } else {
+            double *field;
+            l = limits(0.08, 0.5, 10, 2000, 1e6, 0.25e-3);
+            field = &l.distance + (int)uniform(0, 5.999);
+            *field = special[(int)uniform(0, nsp - 0.001)] * (uniform(0, 1) < 0.5 ? 1 : *field);
+        }
+        if (order < 4 && kind != 2) l.d_max = inf;
+        if (order < 3 && kind != 2) l.j_max = inf;
+        check_call(&l, "sweep", c);
+    }
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -305,5 +407,6 @@ int main(int argc, char **argv)
     test_errors_leave_plan();
     test_scale();
     test_no_drift_far_out();
+    test_every_call_bounded();
     return check_summary();
 }

@@ -10,6 +10,7 @@ their phase: no drift however long the move.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -253,7 +254,8 @@ def plan(distance: float, v_max: float, a_max: float, j_max: float | None = None
     ------
     InputError
         A bound or ts not finite and positive, a zero or infinite distance, d_max without
-        j_max, or a move of more than 2^53 samples.
+        j_max, a move of more than 2^52 samples, or a ts so large (or bounds so extreme)
+        that the profile's derivatives leave double precision.
 
     Examples
     --------
@@ -276,6 +278,7 @@ def plan(distance: float, v_max: float, a_max: float, j_max: float | None = None
 
 
 _INF = float("inf")
+_MAX_SAMPLES = 2.0 ** 52  # SF_PLAN_MAX_SAMPLES
 _new_profile = object.__new__
 _plan_new = _core.Plan.new
 
@@ -291,11 +294,23 @@ def _explain(status, distance, v_max, a_max, j_max, d_max, ts):
             check_real(name, value, lo=0, lo_open=True, unit=unit)
     if d_max is not None and j_max is None:
         raise InputError(f"d_max = {d_max!r} needs j_max: a snap bound without a jerk bound")
+    bounds = [b for b in (d_max, j_max, a_max, v_max) if b is not None]  # top derivative first
     if status == -1:  # SF_E_ARG once the values are fine: the move is too long
-        raise InputError(f"move too long: more than 2^53 samples (distance / (v_max ts) = "
+        # k levels of at most N samples have a product of at most (N/k)^k, and level k's
+        # product must reach distance / (bound ts^k): so N >= k (distance / (bound ts^k))^(1/k)
+        lx, lt = math.log10(abs(float(distance))), math.log10(float(ts))
+        need = max(math.log10(k) + (lx - math.log10(float(b)) - k * lt) / k
+                   for k, b in zip(range(len(bounds), 0, -1), bounds))
+        raise InputError(f"move too long: it needs at least 1e{need:.1f} samples, more than the planner's "
+                         f"cap of 2^52 = {_MAX_SAMPLES:.4g} (distance / (v_max ts) = "
                          f"{abs(float(distance)) / (float(v_max) * float(ts)):.6g})")
+    if status == -2:  # SF_E_LIMITS with every value in range: the profile is not representable
+        order = len(bounds)
+        scale = math.log10(abs(float(distance))) - order * math.log10(float(ts))
+        raise InputError(f"ts = {ts!r} is out of range for these bounds: the profile's derivatives "
+                         f"(distance / ts^{order} ~ 1e{scale:.0f}) leave the range of double precision; "
+                         f"ts must keep them between 1e-300 and 1e300 [s]")
     raise CoreError(f"the planner refused the move (status {status}) though every value is in range")
-
 
 
 def _per_axis(name, value, n):

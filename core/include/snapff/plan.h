@@ -17,6 +17,19 @@
  *   peak jerk = x / (q2 q3 q4 h^3),   snap = x / (q1 q2 q3 q4 h^4);
  * the search minimises the sum under these products (see plan.c). Lower orders drop q1
  * (and q2). Bounds hold to a relative 1e-12 (the rounding tolerance of decimal inputs).
+ *
+ * Range of the optimality claim: every move the planner accepts, up to SF_PLAN_MAX_SAMPLES
+ * (2^52) samples. The search decides with conditions on exact integers (the levels, their
+ * sums) and products of at most 7 roundings, with a slack of 1e-15 on the conditions that
+ * choose candidates; so a shorter move could be missed only if it met a bound to within
+ * ~1e-15 relative of the tolerance (a tie at the rounding of the inputs themselves).
+ * Checked beyond brute force in exact rational arithmetic (tests/test_setpoint.py:
+ * feasibility, and no shorter move among neighbours and along the directions where many
+ * phase sets are nearly as short) from 1e6 to 1e15 samples. The previous search was not
+ * optimal there when a ratio of bounds passed ~1e12 (scan limits rounded with the
+ * tolerance, walks pruned on relaxations): 8 samples too many at 8.5e5, 2e9 at 7e11.
+ * Equally short profiles: the one with the lower peak acceleration, then the longer
+ * q_{L-1}, then the lower jerk and snap peaks, among those the search examines.
  */
 #ifndef SNAPFF_PLAN_H
 #define SNAPFF_PLAN_H
@@ -74,11 +87,16 @@ typedef struct sf_plan_state {
 } sf_plan_state;
 
 /**
- * Plan a move. O(1) in the common case (a few dozen candidate phase sets; worst case grows
- * with j_max / (d_max ts) and a_max / (j_max ts)).
- * @return SF_OK; SF_E_ARG for null pointers or a move too long for 2^53 samples;
- *         SF_E_LIMITS for a bound or ts that is not positive or NaN, v_max, a_max or ts
- *         infinite, a finite d_max without j_max, or a zero / non-finite distance.
+ * Plan a move. Bounded for every input, finite or not: a few to some 60 candidate phase
+ * sets, each O(1), and bisections of at most 64 steps; a few microseconds at worst (the
+ * sweep of `make bench`), 0.3 to 2 us typical.
+ * @return SF_OK; SF_E_ARG for null pointers or a move of more than SF_PLAN_MAX_SAMPLES
+ *         samples; SF_E_LIMITS for a bound or ts that is not positive or NaN, v_max, a_max
+ *         or ts infinite, a finite d_max without j_max, a zero / non-finite distance, or a
+ *         ts and bounds whose profile double cannot hold (a peak derivative that overflows
+ *         or is not a normal number, e.g. any move at ts >= 1e195: its acceleration
+ *         underflows). A returned plan has its peaks within the bounds (to 4e-12) and its
+ *         middle and final_position at half and all of the distance (to 4e-12 relative).
  *         *plan unchanged on error.
  */
 sf_status sf_plan_compute(sf_plan *plan, const sf_plan_limits *limits);

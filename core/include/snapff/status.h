@@ -8,10 +8,11 @@
  *
  *   SF_E_ARG      a null pointer, a count or size out of range (blocks, sections), a delay
  *                 longer than its delay line, an unknown enum value, or a result too large
- *                 to represent (a move of more than 2^53 samples);
+ *                 to represent (a move of more than SF_PLAN_MAX_SAMPLES = 2^52 samples);
  *   SF_E_LIMITS   a physical quantity out of its range, NaN and infinities included: sample
  *                 time, motion bounds, distance, mass, friction, encoder quantum, force
- *                 limit, a mode's frequency or damping;
+ *                 limit, a mode's frequency or damping; also a sample time and bounds whose
+ *                 move double cannot represent (a peak derivative that under/overflows);
  *   SF_E_NUMERIC  a non-finite coefficient, and nothing else: of a plant block (given, or
  *                 computed by sf_plant_rigid_block / sf_plant_mode_block), of a filter
  *                 section, the snap gain, a mode's gain.
