@@ -281,7 +281,7 @@ static double chain_guess(const chain *ch)
         aQ += al[i];
         bQ += be[i];
     }
-    if (!(rho > 0) || !(rho < INF)) return 1.0;
+    if (!(rho > 1.0) || !(rho < INF)) return 1.0; /* q >= 1 (and no subnormal arithmetic) */
     q = rho / K;
     q = d == 1 ? q : d == 2 ? sqrt(q) : d == 3 ? cbrt(q) : sqrt(sqrt(q));
     q = dmin(q, rho / B); /* F(q) >= K q^d and F(q) >= q (product of the constant parts) */
@@ -382,7 +382,8 @@ static sf_status check(const sf_plan_limits *lim, search *s)
 {
     double x, h;
     int i, L;
-    if (!sf__finite(lim->distance) || lim->distance == 0) return SF_E_LIMITS;
+    /* a subnormal distance has no precision left for the positions of its profile */
+    if (!isnormal((double)lim->distance)) return SF_E_LIMITS;
     if (bad_bound(lim->v_max) || bad_bound(lim->a_max) || bad_bound(lim->ts)) return SF_E_LIMITS;
     if (!(lim->j_max > 0) || !(lim->d_max > 0)) return SF_E_LIMITS; /* also NaN */
     if ((double)lim->j_max == INF && (double)lim->d_max != INF) return SF_E_LIMITS;

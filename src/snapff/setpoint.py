@@ -286,8 +286,9 @@ _plan_new = _core.Plan.new
 def _explain(status, distance, v_max, a_max, j_max, d_max, ts):
     """The core refused a plan: name the field, its value and the allowed range."""
     check_real("distance", distance, unit="m")
-    if distance == 0:
-        raise InputError(f"distance = {distance!r} is out of range: must be finite and nonzero [m]")
+    if abs(float(distance)) < 2.2250738585072014e-308:  # zero or subnormal
+        raise InputError(f"distance = {distance!r} is out of range: must be finite and nonzero, "
+                         f"at least 2.2e-308 in magnitude [m]")
     for name, value, unit in (("v_max", v_max, "m/s"), ("a_max", a_max, "m/s^2"), ("j_max", j_max, "m/s^3"),
                               ("d_max", d_max, "m/s^4"), ("ts", ts, "s")):
         if value is not None:

@@ -53,7 +53,7 @@ extern "C" {
 
 /** What to plan. j_max = +inf plans 2nd order (then d_max must be +inf too); d_max = +inf 3rd. */
 typedef struct sf_plan_limits {
-    sf_real distance;   /**< signed move [m], finite, nonzero */
+    sf_real distance;   /**< signed move [m], finite, nonzero, not subnormal */
     sf_real v_max;      /**< velocity bound [m/s], finite > 0 */
     sf_real a_max;      /**< acceleration bound [m/s^2], finite > 0 */
     sf_real j_max;      /**< jerk bound [m/s^3], > 0, +inf = none (2nd order) */
@@ -92,10 +92,10 @@ typedef struct sf_plan_state {
  * sweep of `make bench`), 0.3 to 2 us typical.
  * @return SF_OK; SF_E_ARG for null pointers or a move of more than SF_PLAN_MAX_SAMPLES
  *         samples; SF_E_LIMITS for a bound or ts that is not positive or NaN, v_max, a_max
- *         or ts infinite, a finite d_max without j_max, a zero / non-finite distance, or a
- *         ts and bounds whose profile double cannot hold (a peak derivative that overflows
- *         or is not a normal number, e.g. any move at ts >= 1e195: its acceleration
- *         underflows). A returned plan has its peaks within the bounds (to 4e-12) and its
+ *         or ts infinite, a finite d_max without j_max, a zero / subnormal / non-finite
+ *         distance, or a ts and bounds whose profile double cannot hold (a peak
+ *         derivative that overflows or is not a normal number, e.g. any move at
+ *         ts >= 1e195: its acceleration underflows). A returned plan has its peaks within the bounds (to 4e-12) and its
  *         middle and final_position at half and all of the distance (to 4e-12 relative).
  *         *plan unchanged on error.
  */
