@@ -1,6 +1,7 @@
 """Every public function and class of snapff, called with arbitrary arguments (also of the
 wrong type), either returns or raises a SnapffError: never a TypeError, AttributeError,
-numpy error or traceback from deep inside (hypothesis)."""
+numpy error or traceback from deep inside (hypothesis). Derandomised, so CI sees the same
+examples every run; run with --hypothesis-seed=random (and derandomize off) to explore."""
 import inspect
 import warnings
 
@@ -39,7 +40,7 @@ def _public():
 
 
 @pytest.mark.parametrize("name, fn", list(_public()), ids=[n for n, _ in _public()])
-@settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck))
+@settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
 @given(data=st.data())
 def test_arbitrary_arguments_give_a_result_or_a_snapff_error(name, fn, data):
     try:

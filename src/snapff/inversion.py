@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _core
-from .errors import InputError, ModelError, check_real, check_signal, show
+from .errors import InputError, ModelError, check_memory, check_real, check_signal, show
 from .lti import check_freqs
 from .plant import DiscretePlant, ModalPlant, as_discrete
 
@@ -133,12 +133,14 @@ def zpetc_force(plant, reference, ts: float | None = None, *, unit_circle_tol: f
     """
     dplant = as_discrete(plant, ts)
     r = check_signal("reference", reference, unit="m")
+    unit_circle_tol = check_real("unit_circle_tol", unit_circle_tol, lo=0, hi=1)
+    check_memory("the ZPETC spectra", 2 * r.size + 64, arrays=8)
     zeros = plant_zeros(dplant)
     bad = zeros[np.abs(zeros) >= 1 - unit_circle_tol]       # B-: on or outside the unit circle
     n = r.size
     n_fft = 1 << int(np.ceil(np.log2(2 * n + 64)))
     d2 = np.zeros(n_fft)
-    d2[:n] = r - 2 * np.concatenate([[0.0], r[:-1]]) + np.concatenate([[0.0, 0.0], r[:-2]])
+    d2[:n] = np.diff(np.concatenate([[0.0, 0.0], r]), 2)     # from rest: r = 0 before the first sample
     # the rest after the move continues: r stays at r[-1]; its second difference is zero there
     freqs = np.fft.rfftfreq(n_fft, dplant.ts)
     zk = np.exp(2j * np.pi * freqs * dplant.ts)
