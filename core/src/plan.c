@@ -590,6 +590,24 @@ int sf_plan_phase_of(const sf_plan *plan, int64_t k)
     return plan->n_phases; /* not reached */
 }
 
+/* The polynomial of phase `phase` at sample k (k may be the phase's end). */
+static void eval_poly(const sf_plan *plan, int phase, int64_t k, sf_plan_state *out)
+{
+    const sf_real t = (sf_real)(k - plan->phase_start[phase]) * plan->ts;
+    const sf_real v = plan->v0[phase], a = plan->a0[phase], j = plan->j0[phase];
+    const sf_real s = plan->s0[phase];
+    out->position = plan->p0[phase] + t * (v + t * (a / 2 + t * (j / 6 + t * s / 24)));
+    out->velocity = v + t * (a + t * (j / 2 + t * s / 6));
+    out->acceleration = a + t * (j + t * s / 2);
+    out->jerk = j + t * s;
+    out->snap = s;
+}
+
+/* The second half is the first, point-mirrored about the midpoint, sample by sample:
+ * p[N - k] = x - p[k], v and jerk even, acceleration and snap odd. Evaluating it that way
+ * (rather than by its own rounded polynomials) makes a[N - k] = -a[k] exactly, so the
+ * accelerations of a move sum to exactly zero and an exact double integrator (block I of
+ * Fig. 8) comes back to rest exactly; the last sample is exactly the distance. */
 void sf_plan_eval_phase(const sf_plan *plan, int phase, int64_t k, sf_plan_state *out)
 {
     if (phase < 0) {
@@ -597,15 +615,33 @@ void sf_plan_eval_phase(const sf_plan *plan, int phase, int64_t k, sf_plan_state
     } else if (phase >= plan->n_phases) {
         out->position = plan->distance;
         out->velocity = out->acceleration = out->jerk = out->snap = 0;
+    } else if (phase > plan->n_phases / 2) {
+        /* the mirrored sample, evaluated in the phase that holds it (as sf_plan_eval does:
+         * the end of phase n - 1 - phase is the start of the next non-empty one), so that the
+         * continuous derivatives are exact negatives (or equals) of the first half's samples */
+        const int mid = plan->n_phases / 2;
+        const int64_t km = plan->total_samples - k;
+        int pm = plan->n_phases - 1 - phase;
+        sf_plan_state m;
+        while (pm < mid && km >= plan->phase_start[pm] + plan->phase_samples[pm]) ++pm;
+        eval_poly(plan, pm, km, &m);
+        out->position = plan->distance - m.position;
+        out->velocity = m.velocity;
+        out->acceleration = -m.acceleration;
+        out->jerk = m.jerk;
+        out->snap = -m.snap;
+        /* the top derivative is constant over a phase and jumps at its ends: the phase's own */
+        if (plan->order == 4) {
+            out->snap = plan->s0[phase];
+        } else if (plan->order == 3) {
+            out->jerk = plan->j0[phase];
+            out->snap = 0;
+        } else {
+            out->acceleration = plan->a0[phase];
+            out->jerk = out->snap = 0;
+        }
     } else {
-        const sf_real t = (sf_real)(k - plan->phase_start[phase]) * plan->ts;
-        const sf_real v = plan->v0[phase], a = plan->a0[phase], j = plan->j0[phase];
-        const sf_real s = plan->s0[phase];
-        out->position = plan->p0[phase] + t * (v + t * (a / 2 + t * (j / 6 + t * s / 24)));
-        out->velocity = v + t * (a + t * (j / 2 + t * s / 6));
-        out->acceleration = a + t * (j + t * s / 2);
-        out->jerk = j + t * s;
-        out->snap = s;
+        eval_poly(plan, phase, k, out);
     }
 }
 

@@ -2,16 +2,20 @@
  *   - moves of 2e6 to 2e8 samples end on the planned position (to 1e-15 relative);
  *   - 1e8 samples of back-and-forth moves (orders 2, 3 and 4): no drift, and at rest after
  *     every return the filter's state is exactly that of a fresh filter, bit for bit;
- *   - 4th-order plans whose sampled acceleration does not sum to exactly zero (the sampler
- *     evaluates the second half's polynomials, which round differently from the first
- *     half's): block I then keeps the rigid body's residual velocity (1e-19 m/s); the same
- *     plans with the second half mirrored from the first come back exactly.
+ *   - 4th-order plans: the sampler evaluates the second half as the point mirror of the first,
+ *     so the sampled accelerations sum to exactly zero and block I comes back exactly (as it
+ *     does when the test mirrors the first half itself);
+ *   - 1e8 samples of the reference axis's Table I move back and forth through sampler, Fig. 8
+ *     and the closed loop (modal plant, PD): the servo error stays that of one move (no
+ *     drift); at rest after the last return the filter's state is exactly the start and the
+ *     loop's states decay below 1e-300 (subnormal: see loop_below).
  * It prints what it measures. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "snapff/feedforward.h"
+#include "snapff/loop.h"
 #include "snapff/plan.h"
 #include "snapff/sampler.h"
 
@@ -177,16 +181,98 @@ static void test_sampler_residual(void)
             printf("%g m at ts %g, %s: velocity at the far end %.3g m/s, position back %.3g m%s\n", x, ts,
                    mirror ? "second half mirrored" : "sampler's own second half", v_far, p_back,
                    at_rest_fresh(&ff) ? ", state exactly the start" : "");
-            if (mirror) {
-                CHECK(v_far == 0 && p_back == 0 && at_rest_fresh(&ff), "%g m at ts %g mirrored: not exact", x, ts);
-            } else {
-                /* the rigid body's residual velocity: it moves the reference 1e-19 m per second */
-                CHECK(fabs(v_far) <= 1e-17 && fabs(p_back) <= 1e-17 * ts * (double)(p.total_samples + REST) * 2,
-                      "%g m at ts %g: residual v %.3g m/s, p %.3g m", x, ts, v_far, p_back);
-                CHECK(o.velocity == 0 && ff.v[0] == 0 && ff.v[1] == 0, "%g m at ts %g: velocity back exactly 0", x, ts);
-            }
+            CHECK(v_far == 0 && p_back == 0 && at_rest_fresh(&ff), "%g m at ts %g, %s: not exact", x, ts,
+                  mirror ? "mirrored" : "sampler");
         }
     }
+}
+
+/* The reference axis (10 kg; 600, 1100, 2500 Hz; damping 0.02; gains +1, -1, +1) with the PD
+ * that snapff.pd_lowpass(axis, 80 Hz, ts = 0.25 ms, lowpass_hz = 400) designs. */
+static void reference_loop(sf_loop *lp, double ts)
+{
+    static const double modes[3][2] = {{600, 1}, {1100, -1}, {2500, 1}};
+    static const sf_sos_section pd[2] = {
+        {6471548.067857044, -6206029.504088126, 0.0, -0.6827997248221488, 0.0},
+        {0.0698557335321984, 0.1397114670643968, 0.0698557335321984, -1.2758616540728207, 0.5552845882016142}};
+    sf_loop_config cfg;
+    int i;
+    memset(&cfg, 0, sizeof cfg);
+    cfg.plant.n_blocks = 4;
+    CHECK(sf_plant_rigid_block(&cfg.plant.block[0], 10, ts) == SF_OK, "rigid block");
+    for (i = 0; i < 3; ++i)
+        CHECK(sf_plant_mode_block(&cfg.plant.block[i + 1], 2 * 3.141592653589793 * modes[i][0], 0.02,
+                                  modes[i][1] / 10, ts) == SF_OK, "mode block");
+    cfg.controller.n_sections = 2;
+    cfg.controller.section[0] = pd[0];
+    cfg.controller.section[1] = pd[1];
+    cfg.force_limit = (double)INFINITY;
+    CHECK(sf_loop_init(lp, &cfg) == SF_OK, "loop init");
+}
+
+/* Every state of the closed loop (not of the open-loop plant that computes r - P f for the
+ * analysis: a free rigid body driven by f alone keeps the rounding of its double sums) is
+ * below `tiny`. A stable loop in IEEE doubles with zero input decays into the subnormal
+ * numbers and may end there in a limit cycle of a few 1e-320 (their spacing is absolute),
+ * so "zero" for the loop means below 1e-300 m; the filter and the sampler are exactly zero. */
+static int loop_below(const sf_loop *lp, double tiny)
+{
+    size_t i;
+    int zero = fabs(lp->plant.y) < tiny;
+    for (i = 0; i < SF_PLANT_MAX_BLOCKS; ++i) zero &= fabs(lp->plant.x1[i]) < tiny && fabs(lp->plant.x2[i]) < tiny;
+    for (i = 0; i < SF_SOS_MAX_SECTIONS; ++i)
+        zero &= fabs(lp->controller.z1[i]) < tiny && fabs(lp->controller.z2[i]) < tiny;
+    for (i = 0; i < SF_LOOP_DELAY_LINE; ++i) zero &= fabs(lp->line[i]) < tiny;
+    return zero;
+}
+
+static void test_loop_back_and_forth(void)
+{
+    const double ts = 2.5e-4;
+    const sf_ff_config c = {10, -5.348e-7, ts, SF_FF_DIFFERENCE, 0, 0, 0}; /* eq. 10's delta */
+    const sf_plan_limits there_l = {0.08, 0.5, 10, 2000, 1e6, ts}, back_l = {-0.08, 0.5, 10, 2000, 1e6, ts};
+    sf_plan there, back;
+    sf_ff ff;
+    sf_loop lp;
+    sf_loop_out lo;
+    double samples = 0, peak = 0, far = 0;
+    long trips = 0;
+    int64_t k;
+    CHECK(sf_plan_compute(&there, &there_l) == SF_OK && sf_plan_compute(&back, &back_l) == SF_OK, "plans");
+    memset(&ff, 0, sizeof ff);
+    sf_ff_init(&ff, &c);
+    reference_loop(&lp, ts);
+    while (samples < 1e8) {
+        const sf_plan *p[2] = {&there, &back};
+        int leg;
+        for (leg = 0; leg < 2; ++leg) {
+            sf_sampler sm;
+            sf_plan_state s;
+            sf_ff_out o;
+            sf_sampler_init(&sm, p[leg], 0);
+            for (k = 0; k < p[leg]->total_samples + REST; ++k) {
+                sf_sampler_step(&sm, &s);
+                sf_ff_step(&ff, s.acceleration, s.snap, &o);
+                sf_loop_step(&lp, o.position, o.force, 0, &lo);
+                peak = fmax(peak, fabs(lo.error));
+            }
+            if (leg == 0) far = fmax(far, fabs(o.position - 0.08));
+            samples += (double)(p[leg]->total_samples + REST);
+        }
+        ++trips;
+    }
+    for (k = 0; k < 200000 && !loop_below(&lp, 1e-300); ++k) {
+        sf_ff_out o;
+        sf_ff_step(&ff, 0, 0, &o);
+        sf_loop_step(&lp, o.position, o.force, 0, &lo);
+    }
+    printf("loop back and forth: %ld trips, %.3g samples; peak servo error %.3g m, reference at the far end "
+           "off by %.2g m at most; every loop state below 1e-300 %ld samples after the last return\n",
+           trips, samples, peak, far, (long)k);
+    CHECK(peak < 30e-9, "servo error %.3g m: more than the single move's 17 nm, the loop drifted", peak);
+    CHECK(far <= 1e-15 * 0.08, "reference off the target by %.3g m", far);
+    CHECK(at_rest_fresh(&ff), "filter state not the start after the last return");
+    CHECK(loop_below(&lp, 1e-300), "loop states not below 1e-300 2e5 samples after the last return");
 }
 
 int main(void)
@@ -194,5 +280,6 @@ int main(void)
     test_end_position();
     test_back_and_forth();
     test_sampler_residual();
+    test_loop_back_and_forth();
     return check_summary();
 }
