@@ -6,6 +6,9 @@ project(snapff VERSION 0.1.0 LANGUAGES C)
 option(SNAPFF_TESTS "Build the C tests (CTest)" ON)
 option(SNAPFF_BENCH "Build the C benchmark" ON)
 option(SNAPFF_NATIVE "Tune for this machine's CPU (-march=native)" OFF)
+option(SNAPFF_FUZZ "Build the libFuzzer targets (clang; scripts/fuzz.sh runs them)" OFF)
+option(SNAPFF_EMBEDDED "Build only the core's static libraries, double and single precision, \
+for a cross compiler (core/embedded/build.sh)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release)
@@ -31,7 +34,48 @@ if(MATH_LIBRARY)
   target_link_libraries(snapff_core PUBLIC ${MATH_LIBRARY})
 endif()
 
-if(SKBUILD)
+# The fuzz targets' names: core/fuzz/fuzz_NAME.c, corpus in core/fuzz/corpus/NAME/, the
+# reproducers of findings in core/fuzz/findings/NAME/.
+set(SNAPFF_FUZZ_TARGETS plan sampler ff sos loop)
+# Findings not fixed yet (core/fuzz/findings/README.md): their replay under SNAPFF_FUZZ_WIDE is
+# a CTest test marked DISABLED until the fix lands; then drop the name here.
+set(SNAPFF_OPEN_FINDINGS plan/bound-tolerance-ulp plan/scale-ratio-overflow plan/slow-ratio
+  plan/subnormal-distance sampler/index-overflow loop/derived-coefficient-overflow
+  loop/batch-padding-nonfinite)
+set(SNAPFF_FUZZ_FLAGS -O1 -g -ffp-contract=off -fno-omit-frame-pointer
+  -fno-sanitize-recover=undefined)
+
+if(SNAPFF_EMBEDDED)
+  # The toolchain file (core/embedded/cortex-m4f.cmake) sets the CPU flags; -fstack-usage
+  # writes each function's stack use next to its object.
+  foreach(variant double single)
+    add_library(snapff_core_m4f_${variant} STATIC ${SNAPFF_CORE_SOURCES})
+    target_include_directories(snapff_core_m4f_${variant} PUBLIC core/include)
+    set_target_properties(snapff_core_m4f_${variant} PROPERTIES C_STANDARD 99
+      C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+    target_compile_options(snapff_core_m4f_${variant} PRIVATE ${SNAPFF_C_WARNINGS} -O2
+      -ffp-contract=off -ffunction-sections -fdata-sections -fstack-usage)
+  endforeach()
+  target_compile_definitions(snapff_core_m4f_single PRIVATE SF_SINGLE_PRECISION)
+elseif(SNAPFF_FUZZ)
+  # libFuzzer with ASan and UBSan, the core compiled with them (and the fuzzer's coverage).
+  add_library(snapff_core_fuzz OBJECT ${SNAPFF_CORE_SOURCES})
+  target_include_directories(snapff_core_fuzz PUBLIC core/include)
+  set_target_properties(snapff_core_fuzz PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+  target_compile_options(snapff_core_fuzz PRIVATE ${SNAPFF_C_WARNINGS} ${SNAPFF_FUZZ_FLAGS}
+    -fsanitize=fuzzer-no-link,address,undefined)
+  foreach(t ${SNAPFF_FUZZ_TARGETS})
+    add_executable(fuzz_${t} core/fuzz/fuzz_${t}.c $<TARGET_OBJECTS:snapff_core_fuzz>)
+    target_include_directories(fuzz_${t} PRIVATE core/include)
+    set_target_properties(fuzz_${t} PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+    target_compile_options(fuzz_${t} PRIVATE ${SNAPFF_C_WARNINGS} ${SNAPFF_FUZZ_FLAGS}
+      -fsanitize=fuzzer,address,undefined)
+    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer,address,undefined)
+    if(MATH_LIBRARY)
+      target_link_libraries(fuzz_${t} PRIVATE ${MATH_LIBRARY})
+    endif()
+  endforeach()
+elseif(SKBUILD)
   enable_language(CXX)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
@@ -75,6 +119,56 @@ else()
     snapff_core_variant(snapff_core_plain STATIC SF_NO_VECTOR_EXT)
     snapff_core_variant(snapff_core_single OBJECT SF_SINGLE_PRECISION)
     snapff_c_test(test_core_plain core/tests/test_core.c snapff_core_plain ${SNAPFF_VECTORS})
+
+    # The fuzz targets' inputs replayed without libFuzzer (core/fuzz/replay.c), under ASan and
+    # UBSan where this compiler has them: the committed corpus and every finding's
+    # reproducer, in the default (restricted) mode; and each finding alone with the
+    # restrictions lifted (SNAPFF_FUZZ_WIDE=1), DISABLED while it is open.
+    include(CheckCSourceCompiles)
+    set(CMAKE_REQUIRED_FLAGS "-fsanitize=address,undefined")
+    set(CMAKE_REQUIRED_LINK_OPTIONS "-fsanitize=address,undefined")
+    check_c_source_compiles("int main(void) { return 0; }" SNAPFF_HAVE_SANITIZERS)
+    unset(CMAKE_REQUIRED_FLAGS)
+    unset(CMAKE_REQUIRED_LINK_OPTIONS)
+    set(replay_sanitize)
+    if(SNAPFF_HAVE_SANITIZERS)
+      set(replay_sanitize -fsanitize=address,undefined)
+    endif()
+    add_library(snapff_core_replay OBJECT ${SNAPFF_CORE_SOURCES})
+    target_include_directories(snapff_core_replay PUBLIC core/include)
+    set_target_properties(snapff_core_replay PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+    # GCC at -O1 with the sanitizers warns that plan.c's solve() may pass `pre` uninitialised
+    # (2nd order, where take() reads none of it): a false positive, silenced for this build.
+    target_compile_options(snapff_core_replay PRIVATE ${SNAPFF_C_WARNINGS} ${SNAPFF_FUZZ_FLAGS}
+      ${replay_sanitize} $<$<C_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+    foreach(t ${SNAPFF_FUZZ_TARGETS})
+      add_executable(replay_${t} core/fuzz/replay.c core/fuzz/fuzz_${t}.c
+        $<TARGET_OBJECTS:snapff_core_replay>)
+      target_include_directories(replay_${t} PRIVATE core/include)
+      set_target_properties(replay_${t} PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+      target_compile_options(replay_${t} PRIVATE ${SNAPFF_C_WARNINGS} ${SNAPFF_FUZZ_FLAGS}
+        ${replay_sanitize})
+      target_link_options(replay_${t} PRIVATE ${replay_sanitize})
+      if(MATH_LIBRARY)
+        target_link_libraries(replay_${t} PRIVATE ${MATH_LIBRARY})
+      endif()
+      file(GLOB corpus CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/core/fuzz/corpus/${t}/*)
+      file(GLOB findings CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/core/fuzz/findings/${t}/*)
+      add_test(NAME fuzz_replay_${t} COMMAND replay_${t} ${corpus} ${findings})
+      foreach(f ${findings})
+        get_filename_component(name ${f} NAME)
+        add_test(NAME finding_${t}_${name} COMMAND replay_${t} ${f})
+        set(env SNAPFF_FUZZ_WIDE=1)
+        if(name STREQUAL "slow-ratio")
+          # not a hang: held to 5 ms of CPU (it takes 9 ms here; the common case some us)
+          list(APPEND env SNAPFF_FUZZ_CPU_LIMIT=0.005)
+        endif()
+        set_tests_properties(finding_${t}_${name} PROPERTIES ENVIRONMENT "${env}")
+        if("${t}/${name}" IN_LIST SNAPFF_OPEN_FINDINGS)
+          set_tests_properties(finding_${t}_${name} PROPERTIES DISABLED TRUE)
+        endif()
+      endforeach()
+    endforeach()
   endif()
   if(SNAPFF_BENCH)
     foreach(bench bench_loop bench_plan)
