@@ -6,7 +6,13 @@ STAMP  := $(VENV)/.installed
 CBUILD := build/c
 SOURCES := CMakeLists.txt pyproject.toml $(shell find core src bindings -type f -not -name '*.pyc')
 
-.PHONY: install demo test test-c test-py bench clean
+# Fuzzing: seconds per C target in `make test`, in `make fuzz`; hypothesis examples per
+# reader test in `make fuzz` (make test uses the tests' own count).
+FUZZ_CI_SECONDS ?= 15
+FUZZ_SECONDS ?= 300
+FUZZ_EXAMPLES ?= 5000
+
+.PHONY: install demo test test-c test-py test-fuzz test-embedded fuzz embedded system bench clean
 
 install: $(STAMP)
 
@@ -27,7 +33,12 @@ demo: install
 	$(BIN)/snapff simulate examples/xy_table.toml --plot out/xy_table_simulate.png
 	@echo "plot: out/xy_table_simulate.png"
 
-test: install test-c test-py
+test: install test-c test-py test-fuzz test-embedded
+
+# The tools of the checks below (clang's libFuzzer, the Arm cross compiler, valgrind): installed
+# when missing, also on a machine whose venv predates them.
+system:
+	./scripts/ensure-system.sh
 
 test-c: $(BIN)/python
 	cmake -S . -B $(CBUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
@@ -36,6 +47,22 @@ test-c: $(BIN)/python
 
 test-py: install
 	$(BIN)/python -m pytest -q
+
+# Each C fuzz target for FUZZ_CI_SECONDS (ASan + UBSan); the corpora and findings are also
+# replayed in test-c.
+test-fuzz: system
+	./scripts/fuzz.sh $(FUZZ_CI_SECONDS)
+
+# The core for a Cortex-M4F (double and single precision): no heap, stdio or exit; sizes.
+test-embedded: system
+	./core/embedded/build.sh
+
+embedded: test-embedded
+
+# Longer: each C target for FUZZ_SECONDS, the readers' hypothesis tests with FUZZ_EXAMPLES.
+fuzz: install system
+	./scripts/fuzz.sh $(FUZZ_SECONDS)
+	SNAPFF_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest -q tests/test_readers_fuzz.py
 
 # The C benchmark is built for this CPU, as the Python extension is.
 bench: install
