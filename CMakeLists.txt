@@ -119,6 +119,15 @@ else()
     snapff_core_variant(snapff_core_plain STATIC SF_NO_VECTOR_EXT)
     snapff_core_variant(snapff_core_single OBJECT SF_SINGLE_PRECISION)
     snapff_c_test(test_core_plain core/tests/test_core.c snapff_core_plain ${SNAPFF_VECTORS})
+    # SF_SINGLE_PRECISION against the double build on the paper's move: single_reference
+    # (double) writes the reference, test_single_precision (float) compares.
+    set(single_ref ${CMAKE_CURRENT_BINARY_DIR}/single_reference.txt)
+    snapff_c_test(single_reference core/tests/single_reference.c snapff_core ${single_ref})
+    snapff_c_test(test_single_precision core/tests/test_single_precision.c snapff_core_single
+      ${single_ref})
+    target_compile_definitions(test_single_precision PRIVATE SF_SINGLE_PRECISION)
+    set_tests_properties(single_reference PROPERTIES FIXTURES_SETUP single_ref)
+    set_tests_properties(test_single_precision PROPERTIES FIXTURES_REQUIRED single_ref)
 
     # The fuzz targets' inputs replayed without libFuzzer (core/fuzz/replay.c), under ASan and
     # UBSan where this compiler has them: the committed corpus and every finding's
