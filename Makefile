@@ -65,11 +65,15 @@ fuzz: install system
 	SNAPFF_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest -q tests/test_readers_fuzz.py
 
 # The C benchmark is built for this CPU, as the Python extension is.
-bench: install
+# bench_rt: one controller cycle (sampler + Fig. 8 + loop step), timed here and counted in
+# instructions by callgrind (scripts/callgrind-rt.sh, a portable build).
+bench: install system
 	cmake -S . -B build/bench -DCMAKE_BUILD_TYPE=Release -DSNAPFF_NATIVE=ON -DSNAPFF_TESTS=OFF >/dev/null
-	cmake --build build/bench -j 2 --target bench_loop bench_plan
+	cmake --build build/bench -j 2 --target bench_loop bench_plan bench_rt
 	./build/bench/bench_loop 1e6
 	./build/bench/bench_plan
+	./build/bench/bench_rt
+	./scripts/callgrind-rt.sh
 	$(BIN)/python bench/bench_simulate.py
 	$(BIN)/python bench/bench_plan.py
 	$(BIN)/python bench/bench_startup.py
