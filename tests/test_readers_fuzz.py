@@ -1,0 +1,366 @@
+"""Fuzzing the readers of user files: snapff.read_frf (FRF CSV) and snapff.load_axis (axis
+TOML). Whatever the file holds, a reader returns its result or raises a SnapffError; any
+other exception is a bug.
+
+With hypothesis, not atheris: hypothesis is already a test dependency, runs inside pytest
+with a fixed budget and a fixed seed (the same examples in CI every time), shrinks a failure
+to a minimal file and can write near-valid files (a CSV header with real column names, TOML
+with the axis file's sections and keys), which reach the readers' checks far more often than
+mutated bytes do; the readers are pure Python over float(), str.split and tomllib, where
+atheris's coverage guidance has little to find that structure does not. (atheris ships wheels
+for some Python versions only, 35 MB, and needs clang's libFuzzer to build elsewhere.)
+
+Examples per test: SNAPFF_FUZZ_EXAMPLES (default 150; `make fuzz` runs 5000).
+
+Open findings (src/snapff is not changed here): each is recognised by `known_finding`, so that
+the property tests keep fuzzing past it, and has a strict-xfail reproducer below that fails
+once the reader is fixed (then drop it from KNOWN_FINDINGS).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import string
+import tomllib
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import snapff
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE_TOML = (ROOT / "examples" / "xy_table.toml").read_bytes()
+EXAMPLE_CSV = (ROOT / "examples" / "xy_table_frf.csv").read_bytes()
+EXAMPLES = int(os.environ.get("SNAPFF_FUZZ_EXAMPLES", "150"))
+
+fuzz = settings(max_examples=EXAMPLES, deadline=None, derandomize=True,
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
+                                       HealthCheck.function_scoped_fixture])
+
+# finding -> (reader, exception type, what it is)
+KNOWN_FINDINGS = {
+    "frf-non-utf8": ("read_frf", UnicodeDecodeError,
+                     "a file that is not UTF-8: read_text's UnicodeDecodeError escapes "
+                     "(load_axis turns the same into a ConfigError)"),
+    "frf-db-overflow": ("read_frf", OverflowError,
+                        "a magnitude in dB above about 6165 (10 ** (mag / 20) overflows a float)"),
+    "axis-huge-int": ("load_axis", OverflowError,
+                      "an integer beyond a float's range (309 digits; tomllib reads any size) for "
+                      "a real value: check_real's float() raises OverflowError"),
+}
+
+
+def known_finding(reader: str, exc: BaseException) -> str | None:
+    """The open finding this exception is, or None."""
+    for name, (who, kind, _) in KNOWN_FINDINGS.items():
+        if who == reader and type(exc) is kind:
+            return name
+    return None
+
+
+def check_reader(reader, path: Path, name: str):
+    """Call the reader: its result, or a SnapffError; anything else fails the test."""
+    try:
+        return reader(path)
+    except snapff.SnapffError:
+        return None
+    except Exception as exc:  # noqa: BLE001 - the point of the test
+        if known_finding(name, exc) is not None:
+            return None
+        raise AssertionError(f"{name} raised {type(exc).__name__}: {exc}\n"
+                             f"file: {path.read_bytes()[:400]!r}") from exc
+
+
+def mutate(data: bytes, edits) -> bytes:
+    """Apply (position, kind, byte) edits: replace, insert or delete one byte."""
+    b = bytearray(data)
+    for pos, kind, value in edits:
+        if not b:
+            b.append(value)
+            continue
+        i = pos % len(b)
+        if kind == 0:
+            b[i] = value
+        elif kind == 1:
+            b.insert(i, value)
+        else:
+            del b[i]
+    return bytes(b)
+
+
+edits = st.lists(st.tuples(st.integers(0, 1 << 20), st.integers(0, 2), st.integers(0, 255)),
+                 min_size=1, max_size=12)
+
+# ---- FRF CSV ---------------------------------------------------------------------------
+
+names = st.sampled_from(["freq", "frequency", "f", "real", "re", "imag", "im", "mag", "magnitude",
+                         "abs", "phase", "angle", "arg", "Freq", "REAL", "x", ""])
+units = st.sampled_from(["[Hz]", "[m/N]", "[dB]", "[deg]", "[rad]", "[hz]", "[M/n]", "", "[",
+                         "[]", "[m]", "[Hz"])
+number_text = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.floats(min_value=1e-3, max_value=1e5).map(repr),
+    st.integers(-10**30, 10**30).map(str),
+    st.sampled_from(["nan", "inf", "-inf", "1e309", "-1e309", "1e5000", "0x10", "1_000", " ",
+                     "", "1e-400", "+", "-", ".", "٣", "1,5"]),
+    st.text(alphabet=string.printable, max_size=6),
+)
+
+
+@st.composite
+def csv_files(draw):
+    cols = draw(st.lists(st.tuples(names, units), min_size=1, max_size=4))
+    if draw(st.booleans()):  # mostly a valid column set
+        cols = [("freq", "[Hz]")] + draw(st.sampled_from([[("real", "[m/N]"), ("imag", "[m/N]")],
+                                                          [("mag", "[m/N]"), ("phase", "[deg]")],
+                                                          [("mag", "[dB]"), ("phase", "[rad]")]]))
+    lines = [",".join(f"{n} {u}".strip() for n, u in cols)]
+    n_rows = draw(st.integers(0, 14))
+    freq = 0.0
+    for _ in range(n_rows):
+        if draw(st.integers(0, 9)) == 0:
+            lines.append(draw(st.sampled_from(["", "# comment", "   ", "#"])))
+            continue
+        freq += draw(st.floats(min_value=-1.0, max_value=1e4, allow_nan=False))
+        row = [repr(freq)] + [draw(number_text) for _ in range(len(cols) - 1)]
+        if draw(st.integers(0, 9)) == 0:
+            row = row[:-1] if draw(st.booleans()) else row + ["1"]
+        lines.append(",".join(row))
+    sep = draw(st.sampled_from(["\n", "\r\n", "\r"]))
+    return sep.join(lines).encode("utf-8")
+
+
+@fuzz
+@given(data=st.binary(max_size=2000))
+def test_read_frf_any_bytes(tmp_path, data):
+    p = tmp_path / "f.csv"
+    p.write_bytes(data)
+    check_reader(snapff.read_frf, p, "read_frf")
+
+
+@fuzz
+@given(text=st.text(max_size=1000))
+def test_read_frf_any_text(tmp_path, text):
+    p = tmp_path / "f.csv"
+    p.write_bytes(text.encode("utf-8", "surrogatepass"))
+    check_reader(snapff.read_frf, p, "read_frf")
+
+
+@fuzz
+@given(data=csv_files())
+def test_read_frf_near_valid(tmp_path, data):
+    p = tmp_path / "f.csv"
+    p.write_bytes(data)
+    result = check_reader(snapff.read_frf, p, "read_frf")
+    if result is not None:
+        assert result.freq_hz.size >= 8 and (result.freq_hz > 0).all()
+        assert all(math.isfinite(abs(z)) for z in result.response)
+
+
+@fuzz
+@given(e=edits)
+def test_read_frf_mutated_example(tmp_path, e):
+    p = tmp_path / "f.csv"
+    p.write_bytes(mutate(EXAMPLE_CSV, e))
+    check_reader(snapff.read_frf, p, "read_frf")
+
+
+# ---- axis TOML -------------------------------------------------------------------------
+
+def toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf") if math.isinf(v) else repr(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, list):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{k} = {toml_value(x)}" for k, x in v.items()) + " }"
+    raise TypeError(v)
+
+
+scalars = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.floats(min_value=1e-6, max_value=1e4),
+    st.integers(-2**63, 2**63 - 1),
+    st.integers(-10, 10**4),
+    st.integers(-10**400, 10**400),
+    st.booleans(),
+    st.text(alphabet=string.ascii_letters + " _-", max_size=8),
+)
+values = st.one_of(scalars, st.lists(scalars, max_size=3))
+
+SECTIONS = {
+    "plant": ["mass", "modes"],
+    "feedback": ["crossover_hz", "lead_ratio", "lowpass_hz", "lowpass_damping", "max_sensitivity_db"],
+    "setpoint": ["distance", "v_max", "a_max", "j_max", "d_max", "pre_samples", "post_samples"],
+    "feedforward": ["kind", "snap_source", "snap_gain"],
+    "simulation": ["delay", "noise_std", "seed", "quantization", "force_limit"],
+}
+CHOICES = {"kind": ["acceleration", "snap", "none", "exact", ""],
+           "snap_source": ["difference", "exact", "x"]}
+
+
+@st.composite
+def modes(draw):
+    out = []
+    for _ in range(draw(st.integers(0, 3))):
+        if draw(st.integers(0, 9)) == 0:
+            out.append(draw(scalars))
+            continue
+        m = {k: draw(scalars) for k in ("freq_hz", "damping", "gain") if draw(st.integers(0, 5))}
+        if draw(st.integers(0, 9)) == 0:
+            m["extra"] = 1
+        out.append(m)
+    return out
+
+
+@st.composite
+def axis_files(draw):
+    lines = []
+    if draw(st.integers(0, 9)):
+        lines.append(f"name = {toml_value(draw(st.one_of(st.text(max_size=5), scalars)))}")
+    if draw(st.integers(0, 9)):
+        lines.append(f"ts = {toml_value(draw(scalars))}")
+    if draw(st.integers(0, 19)) == 0:
+        lines.append("unknown = 1")
+    for section, keys in SECTIONS.items():
+        if draw(st.integers(0, 14)) == 0:
+            continue
+        lines.append(f"[{section}]")
+        for key in keys:
+            if draw(st.integers(0, 3)) == 0:
+                continue
+            if key == "modes":
+                v = draw(st.one_of(modes(), scalars))
+            elif key in CHOICES:
+                v = draw(st.one_of(st.sampled_from(CHOICES[key]), scalars))
+            else:
+                v = draw(values)
+            lines.append(f"{key} = {toml_value(v)}")
+        if draw(st.integers(0, 19)) == 0:
+            lines.append("typo_key = 2")
+    return ("\n".join(lines) + "\n").encode("utf-8")
+
+
+EXAMPLE_AXIS = tomllib.loads(EXAMPLE_TOML.decode("utf-8"))
+
+
+def toml_file(doc: dict) -> bytes:
+    lines = [f"{k} = {toml_value(v)}" for k, v in doc.items() if not isinstance(v, dict)]
+    for k, v in doc.items():
+        if isinstance(v, dict):
+            lines.append(f"[{k}]")
+            lines += [f"{kk} = {toml_value(vv)}" for kk, vv in v.items()]
+    return ("\n".join(lines) + "\n").encode("utf-8")
+
+
+@st.composite
+def axis_edits(draw):
+    """The example axis with one to three values replaced (or removed): past the key checks,
+    into the values' own."""
+    doc = {k: dict(v) if isinstance(v, dict) else v for k, v in EXAMPLE_AXIS.items()}
+    for _ in range(draw(st.integers(1, 3))):
+        section = draw(st.sampled_from([None] + list(SECTIONS)))
+        table = doc if section is None else doc.setdefault(section, {})
+        keys = ["name", "ts"] if section is None else SECTIONS[section]
+        key = draw(st.sampled_from(keys))
+        if draw(st.integers(0, 9)) == 0:
+            table.pop(key, None)
+        elif key == "modes":
+            table[key] = draw(st.one_of(modes(), scalars))
+        elif key in CHOICES:
+            table[key] = draw(st.one_of(st.sampled_from(CHOICES[key]), scalars))
+        else:
+            table[key] = draw(values)
+    return toml_file(doc)
+
+
+@fuzz
+@given(data=axis_edits())
+def test_load_axis_example_edited(tmp_path, data):
+    p = tmp_path / "a.toml"
+    p.write_bytes(data)
+    result = check_reader(snapff.load_axis, p, "load_axis")
+    if result is not None:
+        assert isinstance(result, snapff.AxisConfig) and result.ts > 0
+
+
+@fuzz
+@given(data=st.binary(max_size=2000))
+def test_load_axis_any_bytes(tmp_path, data):
+    p = tmp_path / "a.toml"
+    p.write_bytes(data)
+    check_reader(snapff.load_axis, p, "load_axis")
+
+
+@fuzz
+@given(text=st.text(max_size=1000))
+def test_load_axis_any_text(tmp_path, text):
+    p = tmp_path / "a.toml"
+    p.write_bytes(text.encode("utf-8", "surrogatepass"))
+    check_reader(snapff.load_axis, p, "load_axis")
+
+
+@fuzz
+@given(data=axis_files())
+def test_load_axis_near_valid(tmp_path, data):
+    p = tmp_path / "a.toml"
+    p.write_bytes(data)
+    result = check_reader(snapff.load_axis, p, "load_axis")
+    if result is not None:
+        assert isinstance(result, snapff.AxisConfig) and result.ts > 0
+
+
+@fuzz
+@given(e=edits)
+def test_load_axis_mutated_example(tmp_path, e):
+    p = tmp_path / "a.toml"
+    p.write_bytes(mutate(EXAMPLE_TOML, e))
+    check_reader(snapff.load_axis, p, "load_axis")
+
+
+def test_examples_still_load():
+    """The unmutated examples are read (the mutation tests start from valid files)."""
+    assert snapff.read_frf(ROOT / "examples" / "xy_table_frf.csv").freq_hz.size >= 8
+    assert snapff.load_axis(ROOT / "examples" / "xy_table.toml").ts == 0.00025
+
+
+# ---- the open findings' reproducers: strict xfail, so each fails once it is fixed ----------
+
+@pytest.mark.xfail(strict=True, raises=UnicodeDecodeError, reason="finding frf-non-utf8")
+def test_finding_frf_non_utf8(tmp_path):
+    p = tmp_path / "f.csv"
+    p.write_bytes(b"\x80")
+    with pytest.raises(snapff.SnapffError):
+        snapff.read_frf(p)
+
+
+@pytest.mark.xfail(strict=True, raises=OverflowError, reason="finding frf-db-overflow")
+def test_finding_frf_db_overflow(tmp_path):
+    p = tmp_path / "f.csv"
+    rows = "".join(f"{k},6166.0,0.0\n" for k in range(1, 9))
+    p.write_text("freq [Hz],mag [dB],phase [rad]\n" + rows)
+    with pytest.raises(snapff.SnapffError):
+        snapff.read_frf(p)
+
+
+@pytest.mark.xfail(strict=True, raises=OverflowError, reason="finding axis-huge-int")
+def test_finding_axis_huge_int(tmp_path):
+    p = tmp_path / "a.toml"
+    p.write_bytes(EXAMPLE_TOML.replace(b"ts = 0.00025", b"ts = 1" + b"0" * 400))
+    with pytest.raises(snapff.SnapffError):
+        snapff.load_axis(p)
+
+
+def test_known_findings_have_reproducers():
+    here = Path(__file__).read_text()
+    for name in KNOWN_FINDINGS:
+        assert f"test_finding_{name.replace('-', '_')}" in here, name
