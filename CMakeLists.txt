@@ -40,7 +40,7 @@ set(SNAPFF_FUZZ_TARGETS plan sampler ff sos loop)
 # Findings not fixed yet (core/fuzz/findings/README.md): their replay under SNAPFF_FUZZ_WIDE is
 # a CTest test marked DISABLED until the fix lands; then drop the name here.
 set(SNAPFF_OPEN_FINDINGS plan/bound-tolerance-ulp plan/scale-ratio-overflow plan/slow-ratio
-  plan/subnormal-distance sampler/index-overflow loop/derived-coefficient-overflow
+  plan/slow-ratio-1e7 plan/subnormal-distance sampler/index-overflow loop/derived-coefficient-overflow
   loop/batch-padding-nonfinite)
 set(SNAPFF_FUZZ_FLAGS -O1 -g -ffp-contract=off -fno-omit-frame-pointer
   -fno-sanitize-recover=undefined)
@@ -168,9 +168,10 @@ else()
         get_filename_component(name ${f} NAME)
         add_test(NAME finding_${t}_${name} COMMAND replay_${t} ${f})
         set(env SNAPFF_FUZZ_WIDE=1)
-        if(name STREQUAL "slow-ratio")
-          # not a hang: held to 5 ms of CPU (it takes 9 ms here; the common case some us)
-          list(APPEND env SNAPFF_FUZZ_CPU_LIMIT=0.005)
+        if(name MATCHES "^slow-ratio")
+          # not hangs: held to 1 ms of CPU (they take 2-9 ms in this ASan build; the common
+          # case tens of microseconds)
+          list(APPEND env SNAPFF_FUZZ_CPU_LIMIT=0.001)
         endif()
         set_tests_properties(finding_${t}_${name} PROPERTIES ENVIRONMENT "${env}")
         if("${t}/${name}" IN_LIST SNAPFF_OPEN_FINDINGS)

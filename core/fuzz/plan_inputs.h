@@ -36,15 +36,16 @@ static inline int order_of(const sf_plan_limits *l)
  * bound takes the sum; one limited by the snap alone takes up to 8^(3/4) / 4 = 1.19 times it;
  * the rest is the rounding to whole samples).
  * Within that range the work still grows with the ratios: open finding slow-ratio
- * (core/fuzz/findings/README.md), ratios of 3.3e7 take 6.6 ms natively, 68 ms under the
- * sanitizers. So until the planner's fix lands each ratio is capped at N_CAP = 1e7 (1.2 ms
- * natively at worst seen, well inside FZ_CPU_LIMIT under the sanitizers), 1e9 when wide.
+ * (core/fuzz/findings/README.md): ratios of 3.3e7 take 6.6 ms natively, 68 ms under the
+ * sanitizers on a loaded machine; ratios of 7e6..1e7 1.6 ms natively, 82 ms (slow-ratio-1e7).
+ * So until the planner's fix lands each ratio is capped at N_CAP = 1e6 (0.3 ms natively at
+ * worst seen), 1e9 when wide.
  * WIDEN HERE when the planner's fix lands: N_CAP to N_HI first, then beyond; in the end every
  * contract-valid input must return within FZ_CPU_LIMIT (SF_OK, or SF_E_ARG for a move of
  * more than 2^53 samples), and this function, the caps and SNAPFF_FUZZ_WIDE can go. */
 #define N_LO 1e-6
 #define N_HI 1e9
-#define N_CAP 1e7
+#define N_CAP 1e6
 static inline double n_top(void) { return fz_wide() ? N_HI : N_CAP; }
 
 static inline int in_handled_range(const sf_plan_limits *l)
@@ -88,7 +89,7 @@ static inline double fz_count(fz *z)
     switch (sel % 4u) {
     case 0: {
         const double u = (double)fz_u32(z) / 4294967295.0;
-        return exp(log(N_LO) + u * (log(n_top()) - log(N_LO)));
+        return exp(log(N_LO) + u * (log(N_HI) - log(N_LO))); /* not the cap: reproducers stay valid */
     }
     case 1: return (double)(1u + fz_u16(z));
     case 2: return (double)(1u + fz_u16(z)) * (1.0 + SF_PLAN_TOLERANCE * ((double)(int)(fz_u8(z) % 9u) - 4.0));
