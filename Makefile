@@ -48,10 +48,11 @@ test-c: $(BIN)/python
 test-py: install
 	$(BIN)/python -m pytest -q
 
-# Each C fuzz target for FUZZ_CI_SECONDS (ASan + UBSan); the corpora and findings are also
-# replayed in test-c.
+# Each C fuzz target for FUZZ_CI_SECONDS (ASan + UBSan), with a fixed seed (the same inputs
+# on every run, as far as the time goes; make fuzz draws a new seed); the corpora and
+# findings are also replayed in test-c.
 test-fuzz: system
-	./scripts/fuzz.sh $(FUZZ_CI_SECONDS)
+	FUZZ_SEED=1 ./scripts/fuzz.sh $(FUZZ_CI_SECONDS)
 
 # The core for a Cortex-M4F (double and single precision): no heap, stdio or exit; sizes.
 test-embedded: system

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Build the libFuzzer targets (clang, ASan + UBSan) and run each for SECONDS.
 #
-#   scripts/fuzz.sh SECONDS [TARGET...]   fuzz (default: every target), summary at the end
+#   scripts/fuzz.sh SECONDS [TARGET...]   fuzz (default: every target), summary at the end;
+#                                         FUZZ_SEED=N fixes libFuzzer's seed (make test: 1)
 #   scripts/fuzz.sh merge [TARGET...]     merge the work corpora into core/fuzz/corpus/
 #                                         (only inputs that reach new edges are added)
 #
@@ -57,7 +58,7 @@ printf '%-8s %6s %12s %10s  %s\n' target time executions "exec/s" result | tee -
 for t in "${targets[@]}"; do
   mkdir -p $B/corpus/$t $B/artifacts/$t
   log=$B/fuzz_$t.log
-  $B/fuzz_$t -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=${maxlen[$t]} \
+  $B/fuzz_$t -max_total_time="$seconds" -seed="${FUZZ_SEED:-0}" -timeout=10 -rss_limit_mb=2048 -max_len=${maxlen[$t]} \
     -print_final_stats=1 -artifact_prefix=$B/artifacts/$t/ \
     $B/corpus/$t core/fuzz/corpus/$t >"$log" 2>&1
   rc=$?
