@@ -6,7 +6,13 @@ STAMP  := $(VENV)/.installed
 CBUILD := build/c
 SOURCES := CMakeLists.txt pyproject.toml $(shell find core src bindings -type f -not -name '*.pyc')
 
-.PHONY: install demo test test-c test-py bench clean
+# Fuzzing: seconds per C target in `make test`, in `make fuzz`; hypothesis examples per
+# reader test in `make fuzz` (make test uses the tests' own count).
+FUZZ_CI_SECONDS ?= 15
+FUZZ_SECONDS ?= 300
+FUZZ_EXAMPLES ?= 5000
+
+.PHONY: install demo test test-c test-py test-fuzz test-embedded fuzz embedded system bench clean
 
 install: $(STAMP)
 
@@ -27,7 +33,12 @@ demo: install
 	$(BIN)/snapff simulate examples/xy_table.toml --plot out/xy_table_simulate.png
 	@echo "plot: out/xy_table_simulate.png"
 
-test: install test-c test-py
+test: install test-c test-py test-fuzz test-embedded
+
+# The tools of the checks below (clang's libFuzzer, the Arm cross compiler, valgrind): installed
+# when missing, also on a machine whose venv predates them.
+system:
+	./scripts/ensure-system.sh
 
 test-c: $(BIN)/python
 	cmake -S . -B $(CBUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
@@ -37,12 +48,33 @@ test-c: $(BIN)/python
 test-py: install
 	$(BIN)/python -m pytest -q
 
+# Each C fuzz target for FUZZ_CI_SECONDS (ASan + UBSan), with a fixed seed (the same inputs
+# on every run, as far as the time goes; make fuzz draws a new seed); the corpora and
+# findings are also replayed in test-c.
+test-fuzz: system
+	FUZZ_SEED=1 ./scripts/fuzz.sh $(FUZZ_CI_SECONDS)
+
+# The core for a Cortex-M4F (double and single precision): no heap, stdio or exit; sizes.
+test-embedded: system
+	./core/embedded/build.sh
+
+embedded: test-embedded
+
+# Longer: each C target for FUZZ_SECONDS, the readers' hypothesis tests with FUZZ_EXAMPLES.
+fuzz: install system
+	./scripts/fuzz.sh $(FUZZ_SECONDS)
+	SNAPFF_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest -q tests/test_readers_fuzz.py
+
 # The C benchmark is built for this CPU, as the Python extension is.
-bench: install
+# bench_rt: one controller cycle (sampler + Fig. 8 + loop step), timed here and counted in
+# instructions by callgrind (scripts/callgrind-rt.sh, a portable build).
+bench: install system
 	cmake -S . -B build/bench -DCMAKE_BUILD_TYPE=Release -DSNAPFF_NATIVE=ON -DSNAPFF_TESTS=OFF >/dev/null
-	cmake --build build/bench -j 2 --target bench_loop bench_plan
+	cmake --build build/bench -j 2 --target bench_loop bench_plan bench_rt
 	./build/bench/bench_loop 1e6
 	./build/bench/bench_plan
+	./build/bench/bench_rt
+	./scripts/callgrind-rt.sh
 	$(BIN)/python bench/bench_simulate.py
 	$(BIN)/python bench/bench_plan.py
 	$(BIN)/python bench/bench_startup.py
