@@ -41,16 +41,9 @@ fuzz = settings(max_examples=EXAMPLES, deadline=None, derandomize=True,
                                        HealthCheck.function_scoped_fixture])
 
 # finding -> (reader, exception type, what it is)
-KNOWN_FINDINGS = {
-    "frf-non-utf8": ("read_frf", UnicodeDecodeError,
-                     "a file that is not UTF-8: read_text's UnicodeDecodeError escapes "
-                     "(load_axis turns the same into a ConfigError)"),
-    "frf-db-overflow": ("read_frf", OverflowError,
-                        "a magnitude in dB above about 6165 (10 ** (mag / 20) overflows a float)"),
-    "axis-huge-int": ("load_axis", OverflowError,
-                      "an integer beyond a float's range (309 digits; tomllib reads any size) for "
-                      "a real value: check_real's float() raises OverflowError"),
-}
+# none open: frf-non-utf8, frf-db-overflow and axis-huge-int are fixed; their reproducers
+# below are regression tests now
+KNOWN_FINDINGS: dict = {}
 
 
 def known_finding(reader: str, exc: BaseException) -> str | None:
@@ -333,9 +326,8 @@ def test_examples_still_load():
     assert snapff.load_axis(ROOT / "examples" / "xy_table.toml").ts == 0.00025
 
 
-# ---- the open findings' reproducers: strict xfail, so each fails once it is fixed ----------
+# ---- the findings' reproducers (fixed: regression tests) ------------------------------------
 
-@pytest.mark.xfail(strict=True, raises=UnicodeDecodeError, reason="finding frf-non-utf8")
 def test_finding_frf_non_utf8(tmp_path):
     p = tmp_path / "f.csv"
     p.write_bytes(b"\x80")
@@ -343,7 +335,6 @@ def test_finding_frf_non_utf8(tmp_path):
         snapff.read_frf(p)
 
 
-@pytest.mark.xfail(strict=True, raises=OverflowError, reason="finding frf-db-overflow")
 def test_finding_frf_db_overflow(tmp_path):
     p = tmp_path / "f.csv"
     rows = "".join(f"{k},6166.0,0.0\n" for k in range(1, 9))
@@ -352,7 +343,6 @@ def test_finding_frf_db_overflow(tmp_path):
         snapff.read_frf(p)
 
 
-@pytest.mark.xfail(strict=True, raises=OverflowError, reason="finding axis-huge-int")
 def test_finding_axis_huge_int(tmp_path):
     p = tmp_path / "a.toml"
     p.write_bytes(EXAMPLE_TOML.replace(b"ts = 0.00025", b"ts = 1" + b"0" * 400))

@@ -25,7 +25,7 @@ static int contract_status(const sf_ff_config *c)
 {
     if (c->snap_source != SF_FF_DIFFERENCE && c->snap_source != SF_FF_EXACT) return SF_E_ARG;
     if (c->measurement_delay > SF_FF_DELAY_LINE - 2u) return SF_E_ARG;
-    if (!(c->ts > 0) || !fz_finite(c->ts)) return SF_E_LIMITS;
+    if (!(c->ts >= (sf_real)SF_FF_TS_MIN && c->ts <= (sf_real)SF_FF_TS_MAX)) return SF_E_LIMITS;
     if (!(c->mass >= 0) || !fz_finite(c->mass)) return SF_E_LIMITS;
     if (!(c->viscous >= 0) || !fz_finite(c->viscous)) return SF_E_LIMITS;
     if (!(c->coulomb >= 0) || !fz_finite(c->coulomb)) return SF_E_LIMITS;

@@ -31,6 +31,8 @@
  * bounded by a fixed count (bisections over that range, at most 64 steps). */
 #include <string.h>
 
+#include <float.h>
+
 #include "snapff/plan.h"
 #include "internal.h"
 #include "plan_eval.h"
@@ -522,7 +524,9 @@ static void fill(sf_plan *P, const sf_plan_limits *lim, const search *s)
  * at half the distance and the last phase at the distance, to the tolerance. */
 static int plan_ok(const sf_plan *P, const sf_plan_limits *lim)
 {
-    const double x = (double)lim->distance, tol = 4.0 * TOL;
+    /* a plan held in float (SF_SINGLE_PRECISION) is rounded to float's 6e-8 in every entry */
+    const double tol = sizeof(sf_real) < sizeof(double) ? 64.0 * (double)FLT_EPSILON : 4.0 * TOL;
+    const double x = (double)lim->distance;
     const double peak[4] = {(double)P->peak_velocity, (double)P->peak_acceleration,
                             (double)P->peak_jerk, (double)P->peak_snap};
     const double bound[4] = {(double)lim->v_max, (double)lim->a_max, (double)lim->j_max,

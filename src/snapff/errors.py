@@ -93,7 +93,7 @@ def check_real(name: str, value, *, lo=None, hi=None, lo_open=False, hi_open=Fal
     try:
         v = float(value)
     except OverflowError:
-        v = math.copysign(math.inf, value)
+        v = math.inf if value > 0 else -math.inf
     rng = []
     if lo is not None:
         rng.append(f"{'>' if lo_open else '>='} {lo:g}")

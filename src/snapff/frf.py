@@ -200,7 +200,10 @@ def read_frf(path) -> FRF:
         else:
             mag, mu = vals["mag"]
             ph, pu = vals["phase"]
-            mag = 10 ** (mag / 20) if mu == "db" else mag
+            try:
+                mag = 10 ** (mag / 20) if mu == "db" else mag
+            except OverflowError:
+                raise InputError(f"{p}: line {lineno}: mag = {mag!r} dB is out of range (above 6000 dB)") from None
             if mu != "db" and mag < 0:
                 raise InputError(f"{p}: line {lineno}: mag = {mag!r} must be >= 0 [m/N]")
             z = mag * np.exp(1j * (np.radians(ph) if pu == "deg" else ph))
