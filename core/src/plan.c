@@ -28,7 +28,13 @@
  *     after a chained level the next one is Q_k or Q_k + 1, after a binding one it is
  *     searched the same way. Some 10 (3rd order) to 60 (4th) prefixes, each O(1).
  * All lengths are held in doubles, exact integers below SF_PLAN_MAX_SAMPLES; every loop is
- * bounded by a fixed count (bisections over that range, at most 64 steps). */
+ * bounded by a fixed count (bisections over that range, at most 64 steps).
+ * That search (solve) is also the reference for a faster one (solve_fast) that most moves
+ * take: it finds the same plan -- the same candidates, the same tie-break -- but examines
+ * only the candidates inside windows where a convex lower bound does not rule them out,
+ * around a guess near the relaxation's minimum (see above solve_fast). Where it cannot
+ * show that, solve() runs. */
+#include <float.h>
 #include <string.h>
 
 #include "snapff/plan.h"
@@ -112,7 +118,51 @@ static void tail_try(tail *best, double u, double ulo, double S, double C, doubl
     }
 }
 
+/* tail_try for a u at or past the crossing with Y < 2^52: there u max(S + u, C) >= Y holds
+ * in exact arithmetic (the product is exact, or above 2^53 > Y), so ceil(Y/u) is at most
+ * max(S + u, C) and w is that, with no division */
+static void tail_try_past(tail *best, double u, double ulo, double S, double C)
+{
+    double w, cost;
+    if (u < ulo) return;
+    w = dmax(S + u, C);
+    cost = u + w;
+    if (cost < best->cost || (cost == best->cost && (u * w > best->u * best->w ||
+                                                     (u * w == best->u * best->w && u > best->u)))) {
+        best->u = u;
+        best->w = w;
+        best->cost = cost;
+    }
+}
+
+static tail tail_solve_slow(double S, double ulo, double C, double Y);
+
+/* The tail's best (u, w): the best of the u tried below (tail_solve_slow), by cost, then the
+ * larger u w, then the larger u: a strict order, so the best of a set in any order. Where
+ * Y < 2^52 the same best with fewer tries: past the crossing uc the cost is u + max(S + u,
+ * C), rising by at least 1 a step, so of the tries at or past uc only the least counts, and
+ * uc <= ut exactly when uc = 1 or (uc - 1) uc < Y (both are the first integers where a
+ * monotone condition holds, however they are found). */
 static tail tail_solve(double S, double ulo, double C, double Y)
+{
+    tail best = {0, 0, INF};
+    double uc;
+    if (!(Y < 4503599627370496.0)) return tail_solve_slow(S, ulo, C, Y); /* also NaN */
+    uc = dmax(1.0, ceil(Y / C));
+    if (!(uc * dmax(S + uc, C) >= Y) || (uc > 1.0 && (uc - 1.0) * dmax(S + uc - 1.0, C) >= Y))
+        return tail_solve_slow(S, ulo, C, Y);
+    if (uc > 1.0 && (uc - 1.0) * (uc - 1.0 + 1.0) >= Y) return tail_solve_slow(S, ulo, C, Y); /* uc > ut */
+    if (ulo >= uc) {
+        tail_try_past(&best, ulo, ulo, S, C);
+        return best;
+    }
+    tail_try(&best, ulo, ulo, S, C, Y);
+    tail_try(&best, uc - 1.0, ulo, S, C, Y);
+    tail_try_past(&best, uc, ulo, S, C);
+    return best;
+}
+
+static tail tail_solve_slow(double S, double ulo, double C, double Y)
 {
     tail best = {0, 0, INF};
     tail_ctx t;
@@ -363,15 +413,561 @@ static void solve(search *s)
     else solve_level(s, pre, 0);
 }
 
+/* ---- The fast path: the same result as solve(), from windows around a guess. ----
+ *
+ * solve()'s result is the best of its candidate prefixes C (fewest samples, then
+ * preferred()); take() of a prefix is a fixed function of the prefix. A prefix of C that
+ * solve() leaves out (above a scan limit qhi) is longer than a move it has found. So the
+ * best of a set M of prefixes of C is solve()'s result if M holds every prefix of C whose
+ * move can be as short as that result.
+ *  - The candidates: solve_level() takes a level's lowest value and, for each chain m, the
+ *    values from lo_m, the first where chain_reaches() holds, to hi_m, the last before
+ *    chain_passes() holds. Both conditions are monotone: chain_passes() is a product of
+ *    non-decreasing roundings, chain_reaches() too where no factor falls (no slack); with
+ *    the slack factor 1 + 1/(S + q + 1), which falls, the chain has at most one chained
+ *    level and q < 2^51, so the product rises by at least 1/(q + 2) relative from q to
+ *    q + 1, while the roundings move it by at most 10 ulp (and where 1/(S + q + 1) < 2^-26
+ *    its rounding falls by one ulp at most). That needs the X_i normal and far from
+ *    underflow (X_i >= 2^-900 is checked). So the bisections find the same lo_m and hi_m
+ *    from any guess and in any subrange, chain_passes() holds within c + 5 values of lo_m
+ *    (the guard of 16 never binds), and the candidates of a chain in [a, b] are found by
+ *    bisection in [a, b].
+ *  - Windows: prefix_lb() (the relaxation take() prunes on) bounds a prefix's move from
+ *    below and is convex in each level (the partial minimum of a convex problem); for the
+ *    first level of 4th order, level1_excluded() tests two such bounds of the relaxation
+ *    minimised over the second level. From a value whose bound is at most Theta, a value
+ *    found with a bound above Theta (by take()'s margins) has every value beyond it above
+ *    Theta too. Theta is the move of a prefix near the relaxation's minimum; if the best
+ *    candidate found is at most Theta, every candidate that can tie it was examined.
+ *  - Order: the best of M is the same in any order when preferred() orders the moves that
+ *    tie; two different moves whose compared products round equal are reported (tie) and
+ *    solve() decides.
+ * A second level with no point at most Theta to start a window from is searched whole
+ * (each candidate pruned on its bound). X_i near underflow, a move of more than about 2^32
+ * samples (whose windows span many values), Theta beyond the cap, no candidate at most
+ * Theta or a tie return 0, and solve() runs. */
+
+typedef struct fast {
+    search *s;
+    int tie;         /* two different tying moves that preferred() cannot order */
+    int fail;
+    double theta;    /* the windows' threshold */
+    double cpre[2];  /* the last prefix_total(), reused by ftake() */
+    int cn;
+    tail ct;
+    /* 4th order: the guess (s1, s2), the bounds at s2 and next to it, the last q1 whose
+     * chained pairs were taken */
+    double s1, s2, fq, fl, fr, last_chained;
+} fast;
+
+/* tail_bound() in fewer steps: the minimum of u + max(S + u, C, Y/u) over u >= ulo is at
+ * u = clamp(sqrt(Y), ulo, ux); past the crossing ux the cost is u + max(S + u, C), below it
+ * u + Y/u. The crossing is Y/C where S + Y/C <= C (then u (S + u) <= Y there). Rounding
+ * moves the result by a few ulp, within the margins of above(). */
+static double tail_bound_fast(double S, double ulo, double C, double Y)
+{
+    const double yc = Y / C;
+    const double ux = S + yc <= C ? yc : dmin(yc, 2.0 * Y / (sqrt(S * S + 4.0 * Y) + S));
+    if (ulo >= ux) return ulo + dmax(S + ulo, C);
+    if (ux * ux <= Y) return ux + dmax(S + ux, C);
+    if (ulo * ulo >= Y) return ulo + Y / ulo;
+    return 2.0 * sqrt(Y);
+}
+
+/* take()'s relaxation bound of a prefix */
+static double prefix_lb(const search *s, const double *pre, int npre)
+{
+    double S = 0;
+    int i;
+    for (i = 0; i < npre; ++i) S += pre[i];
+    return S + tail_bound_fast(S, dmax(S, 1.0), s->C, tail_product(s, pre, npre) * (1.0 - TOL));
+}
+
+/* the bound b exceeds t for sure (take()'s margins) */
+static int above(double b, double t) { return b * (1.0 - 1e-12) > t + 1e-6; }
+
+static int same_prefix(const fast *f, const double *pre, int npre)
+{
+    return f->cn == npre && f->cpre[0] == pre[0] && (npre < 2 || f->cpre[1] == pre[1]);
+}
+
+/* take()'s move for a prefix, unrecorded (kept for ftake()) */
+static double prefix_total(fast *f, const double *pre, int npre)
+{
+    const search *s = f->s;
+    double S = 0;
+    int i;
+    for (i = 0; i < npre; ++i) S += pre[i];
+    f->ct = tail_solve(S, dmax(S, 1.0), s->C, tail_product(s, pre, npre) * (1.0 - TOL));
+    f->cn = npre;
+    f->cpre[0] = pre[0];
+    f->cpre[1] = npre > 1 ? pre[1] : 0;
+    return S + f->ct.cost;
+}
+
+/* take() without the memory of seen prefixes, reporting ties preferred() cannot order */
+static void ftake(fast *f, const double *pre, int npre)
+{
+    search *s = f->s;
+    double S = 0, total, q[4] = {0, 0, 0, 0}, Y;
+    tail t;
+    int i;
+    for (i = 0; i < npre; ++i) S += pre[i];
+    if (!(S < s->best)) return;
+    if (same_prefix(f, pre, npre)) {
+        t = f->ct;
+    } else {
+        Y = tail_product(s, pre, npre) * (1.0 - TOL);
+        if (S + tail_bound(S, dmax(S, 1.0), s->C, Y) * (1.0 - 1e-12) > s->best + 1e-6) return;
+        t = tail_solve(S, dmax(S, 1.0), s->C, Y);
+    }
+    total = S + t.cost;
+    if (total > s->best) return;
+    for (i = 0; i < npre; ++i) q[i] = pre[i];
+    q[npre] = t.u;
+    q[npre + 1] = t.w;
+    if (total < s->best || preferred(q, s->q, s->L)) {
+        s->best = total;
+        for (i = 0; i < s->L; ++i) s->q[i] = q[i];
+    } else if (!preferred(s->q, q, s->L)) {
+        for (i = 0; i < s->L; ++i)
+            if (q[i] != s->q[i]) f->tie = 1;
+    }
+}
+
+/* a rough cube root of a positive normal x: a guess only */
+static double rough_cbrt(double x)
+{
+    uint64_t b;
+    double y;
+    int i;
+    memcpy(&b, &x, sizeof b);
+    b = b / 3u + 0x2A9F7893782DA1CEull;
+    memcpy(&y, &b, sizeof y);
+    for (i = 0; i < 2; ++i) y -= (y * y * y - x) / (3.0 * y * y);
+    return y;
+}
+
+/* a guess made whole and kept in [lo, 2^50] */
+static double whole_guess(double e, double lo)
+{
+    e = ceil(e * (1.0 - TOL));
+    return e >= lo ? dmin(e, 1125899906842624.0) : lo; /* also NaN */
+}
+
+/* A guess of the best value of the last prefix level after pre (lo its least): the first
+ * value of the cheapest-looking chain (binding bound, one chained level, all chained). */
+static double guess_last(const search *s, const double *pre, int npre, double lo)
+{
+    const int L = s->L;
+    const double Yp = tail_product(s, pre, npre) * (1.0 - TOL), S = npre > 0 ? lo : 0.0;
+    double e = Yp / (s->X[L - 2] * (1.0 - TOL)), t;
+    /* one chained level, then the cruise at C: q (S + q) C = Yp */
+    if (e * (S + e) * s->C > Yp) {
+        t = 2.0 * Yp / s->C / (sqrt(S * S + 4.0 * Yp / s->C) + S);
+        e = dmin(e, t);
+    }
+    /* all chained: q (S + q) 2 (S + q) = Yp, roughly */
+    if (e * (S + e) * 2.0 * (S + e) > Yp) {
+        t = rough_cbrt(Yp / 2.0) - S * (2.0 / 3.0);
+        if (t > 0) e = dmin(e, t);
+    }
+    return whole_guess(e, lo);
+}
+
+/* Toward the least of the convex sequence f(q) = prefix_lb(pre with q at the last level),
+ * q >= lo, from q, stopping early where f(q) <= stop: a few steps while f falls, then
+ * doubling steps, then a golden-section search between the last three points (on values:
+ * differences of neighbours are lost in the rounding at 1e15, so the steps are h, 2^-24 q
+ * or 1). A guess only (nothing below depends on its being the least), at most about 150
+ * evaluations. The values at q - 1 and q + 1 are left in *fl and *fr (INF below lo). */
+static double least_lb(const search *s, double *pre, int npre, double q, double lo, double stop,
+                       double *fq, double *fl, double *fr)
+{
+    const int j = npre - 1;
+    const double h = dmax(1.0, floor(q * 0x1p-24));
+    double f0, fa, fb, d, x, fx, xp, fp, xn, fn, x0, x2, step;
+    int n;
+#define LB_AT(v) (pre[j] = (v), prefix_lb(s, pre, npre))
+    f0 = LB_AT(q);
+    fb = LB_AT(q + h);
+    fa = q - h >= lo ? LB_AT(q - h) : INF;
+    if (f0 <= stop || !(fb < f0 || fa < f0)) {
+        if (h == 1.0) goto known;
+        if (f0 <= stop) goto neighbours;
+        x0 = dmax(lo, q - h);
+        x2 = q + h;
+        goto golden;
+    }
+    /* falling in direction d: steps of h */
+    d = fb < f0 ? 1.0 : -1.0;
+    xp = q;
+    fp = f0;
+    x = q + d * h;
+    fx = d > 0 ? fb : fa;
+    for (n = 0; n < 4; ++n) {
+        if (fx <= stop) { q = x; f0 = fx; goto neighbours; }
+        xn = x + d * h;
+        fn = xn >= lo ? LB_AT(xn) : INF;
+        if (!(fn < fx)) {
+            q = x;
+            f0 = fx;
+            if (h == 1.0) {
+                fa = d > 0 ? fp : fn;
+                fb = d > 0 ? fn : fp;
+                goto known;
+            }
+            x0 = dmax(lo, x - h);
+            x2 = x + h;
+            goto golden;
+        }
+        xp = x;
+        fp = fx;
+        x = xn;
+        fx = fn;
+    }
+    /* still falling: doubling steps from x until it no longer falls */
+    x0 = xp;
+    for (n = 0, step = 2.0 * h; ; ++n, step *= 2.0) {
+        x2 = x + d * step;
+        if (x2 < lo) x2 = lo;
+        if (x2 > 4503599627370496.0) x2 = 4503599627370496.0;
+        fn = LB_AT(x2);
+        if (fn <= stop) { q = x2; f0 = fn; goto neighbours; }
+        if (!(fn < fx) || x2 == lo || n == 52) break;
+        x0 = x;
+        x = x2;
+        fx = fn;
+    }
+golden:
+    /* the least is between x0 and x2: golden section */
+    {
+        double lo_x = dmin(x0, x2), hi_x = dmax(x0, x2), c, e, fc, fe;
+        c = hi_x - floor(0.6180339887498949 * (hi_x - lo_x));
+        e = lo_x + floor(0.6180339887498949 * (hi_x - lo_x));
+        if (c > e) { const double t = c; c = e; e = t; }
+        fc = LB_AT(c);
+        fe = c == e ? fc : LB_AT(e);
+        for (n = 0; n < 80 && hi_x - lo_x > 3.0 && !(dmin(fc, fe) <= stop); ++n) {
+            if (fc <= fe) {
+                hi_x = e;
+                e = c;
+                fe = fc;
+                c = hi_x - floor(0.6180339887498949 * (hi_x - lo_x));
+                if (c >= e) c = e - 1.0;
+                if (c <= lo_x) c = lo_x;
+                fc = LB_AT(c);
+            } else {
+                lo_x = c;
+                c = e;
+                fc = fe;
+                e = lo_x + floor(0.6180339887498949 * (hi_x - lo_x));
+                if (e <= c) e = c + 1.0;
+                if (e >= hi_x) e = hi_x;
+                fe = LB_AT(e);
+            }
+        }
+        q = dmax(lo, fc <= fe ? c : e);
+        f0 = LB_AT(q);
+    }
+neighbours:
+    fb = LB_AT(q + 1.0);
+    fa = q > lo ? LB_AT(q - 1.0) : INF;
+known:
+    pre[j] = q;
+    *fq = f0;
+    *fl = fa;
+    *fr = fb;
+#undef LB_AT
+    return q;
+}
+
+/* 4th order: a lower bound on take()'s move for every prefix with q_1 = q1, convex in q1.
+ * The relaxation of q2..q4 (A, B, D) that keeps every bound and, of the orderings, only
+ * A >= q1, B >= 2 q1, D >= 4 q1: with P = B D, B + D >= D0 + P/D0 for P <= D0^2 and
+ * 2 sqrt(P) above (D0 = max(4 q1, C)), A >= max(q1, R/P); each piece bounded below by
+ * its value at its lower end where it rises from there, else by AM-GM. */
+static double level1_bound(const search *s, double q1)
+{
+    const double Y3 = s->X[2] * (1.0 - TOL), R = dmax(s->X[1], s->X[0] / q1) * (1.0 - TOL);
+    const double a0 = q1, d0 = dmax(4.0 * q1, s->C);
+    const double P0 = dmax(Y3, 2.0 * q1 * d0), D2 = d0 * d0, P2 = dmax(P0, D2);
+    double l1 = INF, l2;
+    if (P0 < D2) {
+        if (P0 * P0 >= R * d0) l1 = d0 + P0 / d0 + dmax(a0, R / P0);
+        else l1 = d0 + dmax(P0 / d0 + a0, 2.0 * sqrt(R / d0));
+    }
+    if (P2 * P2 * P2 >= R * R) l2 = 2.0 * sqrt(P2) + dmax(a0, R / P2);
+    else l2 = dmax(2.0 * sqrt(P2) + a0, 3.0 * cbrt(R) * (1.0 - 1e-12));
+    return q1 + dmin(l1, l2);
+}
+
+/* 4th order: every prefix with q_1 = q1 has a move above theta for sure. Two convex lower
+ * bounds: level1_bound(), and the relaxation that keeps every ordering and the products
+ * A B D >= R only, whose least is chained, q3 = q1 + A, q4 = 2 (q1 + A) (its KKT
+ * conditions hold there: growing A is worth more per sample than either phase after it),
+ * so it is 4 (q1 + max(q1, A)) with 2 A (q1 + A)^2 = R; above t' when the A that reaches
+ * t', (t' - 4 q1) / 4, is below q1 or short of R. */
+static int level1_excluded(const fast *f, double q1)
+{
+    const search *s = f->s;
+    const double R = dmax(s->X[1], s->X[0] / q1) * (1.0 - TOL);
+    const double t = (f->theta + 1e-6) / (1.0 - 1e-12) * (1.0 + 1e-14);
+    const double A = (t - 4.0 * q1) / 4.0;
+    if (A < q1 || 2.0 * A * (q1 + A) * (q1 + A) * (1.0 + 1e-14) < R) return 1;
+    return above(level1_bound(s, q1), f->theta);
+}
+
+/* Is q excluded (its bound above theta for sure)? level 1 of 4th order (npre == -1), or
+ * the last prefix level after pre */
+typedef struct excl {
+    const fast *f;
+    double pre[2];
+    int npre;
+} excl;
+
+static int excluded(const excl *e, double q)
+{
+    double pre[2];
+    if (e->npre < 0) return level1_excluded(e->f, q);
+    pre[0] = e->pre[0];
+    pre[1] = e->pre[1];
+    pre[e->npre - 1] = q;
+    return above(prefix_lb(e->f->s, pre, e->npre), e->f->theta);
+}
+
+/* The window around q0 (not excluded), within [lo, hi]: *a <= q0 <= *b with a - 1 and
+ * b + 1 excluded (or a == lo, b == hi); by convexity everything beyond is excluded too.
+ * Doubling steps out, then bisection. ex_below / ex_above: whether q0 - 1 / q0 + 1 are
+ * excluded, if known (else -1). */
+static void window(const excl *e, double q0, double lo, double hi, int ex_below, int ex_above,
+                   double *a, double *b)
+{
+    int dir;
+    for (dir = -1; dir <= 1; dir += 2) {
+        const double lim = dir < 0 ? dmin(lo, q0) : dmax(hi, q0);
+        const int known = dir < 0 ? ex_below : ex_above;
+        double in = q0, out = lim, step = 1.0;
+        int n, found = 0;
+        for (n = 0; n < 64 && in != lim; ++n, step *= 2.0) {
+            double c = in + dir * step;
+            if (dir < 0 ? c < lim : c > lim) c = lim;
+            if (n == 0 && known >= 0 ? known : excluded(e, c)) {
+                out = c;
+                found = 1;
+                break;
+            }
+            in = c;
+        }
+        if (found) {
+            /* out excluded, in not: bisect between */
+            while (fabs(out - in) > 1.0) {
+                const double m = in + dir * floor(fabs(out - in) / 2.0);
+                if (excluded(e, m)) out = m; else in = m;
+            }
+        } else {
+            in = lim; /* (reached) */
+        }
+        if (dir < 0) *a = in; else *b = in;
+    }
+}
+
+/* Every candidate of level k = npre + 1 after pre in [a, b] (as solve_level() takes them),
+ * handed to visit(f, q, bit): bit 1 for the lowest value and chain k + 1, bit 2 for the
+ * chains after it. */
+typedef void (*visitor)(fast *f, const double *pre, double q, int bit);
+
+static void candidates(fast *f, const double *pre, int npre, double a, double b, visitor visit)
+{
+    const search *s = f->s;
+    const int k = npre + 1, L = s->L;
+    double S = 0, qlo;
+    chain ch;
+    int i, m, n, done = 0;
+    for (i = 0; i < npre; ++i) S += pre[i];
+    qlo = dmax(S, 1.0);
+    if (a <= qlo && qlo <= b) visit(f, pre, qlo, 1);
+    a = dmax(a, qlo + 1.0);
+    if (a > b) return;
+    ch.S = S;
+    ch.Yp = tail_product(s, pre, npre) * (1.0 - TOL);
+    for (m = k + 1; m <= L + 1 && !done; ++m) {
+        double q;
+        ch.c = m - k - 1;
+        ch.slack = m < L;
+        ch.Z = m < L ? s->X[m - 1] * (1.0 - TOL) : m == L ? s->C : 1.0;
+        if (b - a < 2.0) {
+            /* one or two values: the conditions at each (the same as bisection gives) */
+            q = chain_reaches(&ch, a) ? a : a < b && chain_reaches(&ch, b) ? b : b + 1.0;
+        } else {
+            /* far from a, the Newton guess of solve_level() saves most of the bisection */
+            q = first_true(chain_reaches, &ch, a, b, b - a > 64.0 ? chain_guess(&ch) : a);
+        }
+        for (n = 0; q <= b && !chain_passes(&ch, q); q += 1.0, ++n) {
+            if (n == 16) { f->fail = 1; return; } /* not reached (see above) */
+            visit(f, pre, q, m == k + 1 ? 1 : 2);
+            /* at the last prefix level one chain is as good as another for the one value */
+            done = a == b && k == L - 2;
+        }
+    }
+}
+
+static void visit_take(fast *f, const double *pre, double q, int bit)
+{
+    double p[2];
+    (void)bit;
+    p[0] = pre ? pre[0] : q;
+    p[1] = q;
+    ftake(f, p, f->s->L - 2);
+}
+
+static int fast3(fast *f)
+{
+    search *s = f->s;
+    const double Y1 = s->X[0] * (1.0 - TOL), Y2 = s->X[1] * (1.0 - TOL);
+    double e = Y1 / Y2, t, pre[1], q, fq, fl, fr, a, b;
+    excl ex;
+    t = Y1 / s->C;
+    if (t < e * e) e = sqrt(t);
+    t = Y1 / 2.0;
+    if (t < e * e * e) e = rough_cbrt(t);
+    q = least_lb(s, pre, 1, whole_guess(e, 1.0), 1.0, -INF, &fq, &fl, &fr);
+    pre[0] = q;
+    f->theta = prefix_total(f, pre, 1);
+    if (!(f->theta <= MAX_SAMPLES)) return 0;
+    ex.f = f;
+    ex.npre = 1;
+    ex.pre[0] = ex.pre[1] = 0;
+    window(&ex, q, 1.0, floor(f->theta / 4.0), fl == INF ? 1 : above(fl, f->theta),
+           above(fr, f->theta), &a, &b);
+    candidates(f, NULL, 0, a, b, visit_take);
+    return !f->fail;
+}
+
+/* q1's second level, from q2 = hint; interior: the bound there is at most theta, and the
+ * bounds next to it are fl, fr. Without a point at most theta, every candidate of the level
+ * is examined (each pruned on its bound). */
+static void slice(fast *f, double q1, double hint, int interior, double fq, double fl, double fr)
+{
+    search *s = f->s;
+    double pre[2], q, a, b;
+    excl ex;
+    pre[0] = q1;
+    a = q1;
+    b = floor(f->theta / 4.0);
+    if (!interior) {
+        if (level1_excluded(f, q1)) return;
+        q = least_lb(s, pre, 2, dmax(hint, q1), q1, f->theta, &fq, &fl, &fr);
+        if (!(fq <= f->theta)) {
+            const double m = 1e-12 * fq + 1e-6;
+            /* a least value above theta, its neighbours higher for sure: nothing here */
+            if (above(fq, f->theta) && fr > fq + m && (fl == INF || fl > fq + m)) return;
+            candidates(f, pre, 1, a, b, visit_take);
+            return;
+        }
+    } else {
+        q = hint;
+    }
+    ex.f = f;
+    ex.npre = 2;
+    ex.pre[0] = q1;
+    ex.pre[1] = 0;
+    window(&ex, q, a, b, fl == INF ? 1 : above(fl, f->theta), above(fr, f->theta), &a, &b);
+    candidates(f, pre, 1, a, b, visit_take);
+}
+
+static void visit_level1(fast *f, const double *pre, double q1, int bit)
+{
+    (void)pre;
+    if (f->fail) return;
+    if (bit == 1) {
+        const int in = q1 == f->s1;
+        slice(f, q1, f->s2, in, f->fq, f->fl, f->fr);
+    } else if (q1 != f->last_chained) {
+        double p[2];
+        p[0] = q1;
+        p[1] = q1;
+        ftake(f, p, 2);
+        p[1] = q1 + 1.0;
+        ftake(f, p, 2);
+        f->last_chained = q1;
+    }
+}
+
+static int fast4(fast *f)
+{
+    search *s = f->s;
+    const double Y1 = s->X[0] * (1.0 - TOL), Y2 = s->X[1] * (1.0 - TOL), Y3 = s->X[2] * (1.0 - TOL);
+    double e = Y1 / Y2, t, pre[2], a, b;
+    excl ex;
+    t = Y1 / Y3;
+    if (t < e * e) e = sqrt(t);
+    t = Y1 / (2.0 * s->C);
+    if (t < e * e * e) e = rough_cbrt(t);
+    t = Y1 / 8.0;
+    if (t < e * e * e * e) e = sqrt(sqrt(t));
+    f->s1 = whole_guess(e, 1.0);
+    pre[0] = f->s1;
+    f->s2 = least_lb(s, pre, 2, guess_last(s, pre, 1, f->s1), f->s1, -INF, &f->fq, &f->fl, &f->fr);
+    pre[1] = f->s2;
+    f->last_chained = -1.0;
+    f->theta = prefix_total(f, pre, 2);
+    if (!(f->theta <= MAX_SAMPLES)) return 0;
+    ex.f = f;
+    ex.npre = -1;
+    ex.pre[0] = ex.pre[1] = 0;
+    window(&ex, f->s1, 1.0, floor(f->theta / 8.0), -1, -1, &a, &b);
+    candidates(f, NULL, 0, a, b, visit_level1);
+    return !f->fail;
+}
+
+/* The result of solve() if the fast path can show it (1), else 0 (then s is to be solved). */
+static int solve_fast(search *s)
+{
+    fast f;
+    int i, ok;
+    if (s->L == 2) return 0;
+    /* X_i near underflow; or a move of more than about 2^32 samples (N >= X_i^(1/k) for
+     * the last k levels; below these, N < 2^36): solve() takes those */
+    for (i = 0; i < s->L; ++i) {
+        static const double big[5] = {0, 0x1p32, 0x1p64, 0x1p96, 0x1p128};
+        if (!(s->X[i] >= 0x1p-900 && s->X[i] <= big[s->L - i])) return 0;
+    }
+    s->best = MAX_SAMPLES + 1.0;
+    for (i = 0; i < 4; ++i) s->q[i] = 0;
+    s->n_seen = 0;
+    f.s = s;
+    f.tie = 0;
+    f.fail = 0;
+    f.theta = INF;
+    f.cn = -1;
+    ok = s->L == 3 ? fast3(&f) : fast4(&f);
+    return ok && !f.tie && s->best <= f.theta;
+}
+
 static int bad_bound(sf_real v) { return !(v > 0) || !sf__finite(v); }
 
 /* x / (bound h^k) with no overflow or underflow on the way (mantissas and exponents apart;
- * the same roundings as the plain product where that stays in range) */
+ * the same roundings as the plain product where that stays in range). The plain product
+ * first: where every value it forms is a normal number, scaling by powers of two is exact,
+ * so it rounds exactly as the mantissas do. */
 static double level_ratio(double x, double bound, double h, int k)
 {
     int ex, eb, eh, i;
-    const double mx = frexp(x, &ex), mb = frexp(bound, &eb), mh = frexp(h, &eh);
-    double hp = mh;
+    double hp = h, mx, mb, mh;
+    int normal = 1;
+    for (i = 1; i < k; ++i) {
+        hp *= h;
+        normal = normal && hp >= DBL_MIN && hp <= DBL_MAX;
+    }
+    {
+        const double d = bound * hp, r = x / d;
+        if (normal && d >= DBL_MIN && d <= DBL_MAX && r >= DBL_MIN && r <= DBL_MAX) return r;
+    }
+    mx = frexp(x, &ex);
+    mb = frexp(bound, &eb);
+    mh = frexp(h, &eh);
+    hp = mh;
     for (i = 1; i < k; ++i) hp *= mh;
     return ldexp(mx / (mb * hp), ex - eb - k * eh);
 }
@@ -400,10 +996,16 @@ static sf_status check(const sf_plan_limits *lim, search *s)
     /* k levels of sum at most N have a product at most (N/k)^k: so N >= k Y^(1/k) for the
      * product of the last k levels; beyond the cap, the move is refused at once */
     for (i = 0; i < L; ++i) {
+        /* y = X (1 - tol) / k^k well below (N/k)^k: no root needed (it is then below
+         * 0.99999 N/k however it rounds) */
+        static const double far[5] = {0, 0x1p52 * 0.99999, 0x1p104 * 0.99999, 0x1p156 * 0.99999,
+                                      0x1p208 * 0.99999};
         const int k = L - i;
-        const double y = s->X[i] * (1.0 - TOL) / (k == 1 ? 1.0 : k == 2 ? 4.0 : k == 3 ? 27.0 : 256.0);
-        const double root = k == 1 ? y : k == 2 ? sqrt(y) : k == 3 ? cbrt(y) : sqrt(sqrt(y));
-        if (!(root * (double)k <= MAX_SAMPLES)) return SF_E_ARG; /* also NaN */
+        if (!(s->X[i] * (1.0 - TOL) <= far[k])) {
+            const double y = s->X[i] * (1.0 - TOL) / (k == 1 ? 1.0 : k == 2 ? 4.0 : k == 3 ? 27.0 : 256.0);
+            const double root = k == 1 ? y : k == 2 ? sqrt(y) : k == 3 ? cbrt(y) : sqrt(sqrt(y));
+            if (!(root * (double)k <= MAX_SAMPLES)) return SF_E_ARG; /* also NaN */
+        }
     }
     s->C = dmax(1.0, ceil_tol(s->X[L - 1]));
     if (!(s->C < MAX_SAMPLES)) return SF_E_ARG;
@@ -492,8 +1094,8 @@ static void fill_phases(sf_plan *P, const sf_plan_limits *lim, const double *n, 
     }
 }
 
-/* Write the plan of a solved search: header, peaks, phases. */
-static void fill(sf_plan *P, const sf_plan_limits *lim, const search *s)
+/* Write the plan of a solved search: header, peaks (from pk, filled by fill_peaks), phases. */
+static void fill(sf_plan *P, const sf_plan_limits *lim, const search *s, const sf_plan *pk)
 {
     const int L = s->L;
     const double x = fabs((double)lim->distance), h = (double)lim->ts;
@@ -512,7 +1114,10 @@ static void fill(sf_plan *P, const sf_plan_limits *lim, const search *s)
     P->ts = lim->ts;
     P->distance = lim->distance;
     P->total_samples = (int64_t)s->best;
-    fill_peaks(P, s->q, L, x, h);
+    P->peak_velocity = pk->peak_velocity;
+    P->peak_acceleration = pk->peak_acceleration;
+    P->peak_jerk = pk->peak_jerk;
+    P->peak_snap = pk->peak_snap;
     fill_phases(P, lim, n, A);
 }
 
@@ -520,38 +1125,65 @@ static void fill(sf_plan *P, const sf_plan_limits *lim, const search *s)
  * no underflow: at ts = 1e195 the acceleration of a 2nd-order move is 1e-390, zero in
  * double, and the profile would jump), the peaks within the bounds, the first half ending
  * at half the distance and the last phase at the distance, to the tolerance. */
-static int plan_ok(const sf_plan *P, const sf_plan_limits *lim)
+static int peaks_ok(const sf_plan *P, const sf_plan_limits *lim, int order)
 {
-    const double x = (double)lim->distance, tol = 4.0 * TOL;
+    const double tol = 4.0 * TOL;
     const double peak[4] = {(double)P->peak_velocity, (double)P->peak_acceleration,
                             (double)P->peak_jerk, (double)P->peak_snap};
     const double bound[4] = {(double)lim->v_max, (double)lim->a_max, (double)lim->j_max,
                              (double)lim->d_max};
+    int i;
+    for (i = 0; i < order; ++i)
+        if (!isnormal(peak[i]) || !(peak[i] <= bound[i] * (1.0 + tol))) return 0;
+    return 1;
+}
+
+static int plan_ok(const sf_plan *P, const sf_plan_limits *lim)
+{
+    const double x = (double)lim->distance, tol = 4.0 * TOL;
     const int mid = P->n_phases / 2;
     double half;
-    int i;
-    for (i = 0; i < P->order; ++i)
-        if (!isnormal(peak[i]) || !(peak[i] <= bound[i] * (1.0 + tol))) return 0;
+    /* the peaks: checked before the plan was filled (peaks_ok) */
     /* the middle of the cruise: half the distance (by symmetry the rest follows) */
     half = (double)P->p0[mid] + (double)P->v0[mid] * (double)P->ts * ((double)P->phase_samples[mid] / 2.0);
     return fabs(half - x / 2.0) <= tol * fabs(x) && fabs((double)P->final_position - x) <= tol * fabs(x);
 }
 
-sf_status sf_plan_compute(sf_plan *plan, const sf_plan_limits *lim)
+/* try solve_fast() first (sf_plan_compute), or the full search only (the tests) */
+static sf_status compute(sf_plan *plan, const sf_plan_limits *lim, int use_fast)
 {
     search s;
-    sf_plan P;
+    sf_plan before, peaks;
     sf_status st;
     if (plan == NULL || lim == NULL) return SF_E_ARG;
     st = check(lim, &s);
     if (st != SF_OK) return st;
-    solve(&s);
+    if (!use_fast || !solve_fast(&s)) solve(&s);
     if (!(s.best <= MAX_SAMPLES)) return SF_E_ARG; /* nothing within the cap */
-    memset(&P, 0, sizeof P); /* the phases past n_phases too: the same input, the same bytes */
-    fill(&P, lim, &s);
-    if (!plan_ok(&P, lim)) return SF_E_LIMITS;
-    *plan = P;
+    /* the peaks first: a plan whose peaks fail is refused before its phases are filled
+     * (their arithmetic on subnormal numbers would take microseconds) */
+    fill_peaks(&peaks, s.q, s.L, fabs((double)lim->distance), (double)lim->ts);
+    if (!peaks_ok(&peaks, lim, s.L)) return SF_E_LIMITS;
+    /* filled in place, put back if it does not hold (copying a plan just written would
+     * wait for every store of it) */
+    before = *plan;
+    memset(plan, 0, sizeof *plan); /* the phases past n_phases too: the same input, the same bytes */
+    fill(plan, lim, &s, &peaks);
+    if (!plan_ok(plan, lim)) {
+        *plan = before;
+        return SF_E_LIMITS;
+    }
     return SF_OK;
+}
+
+sf_status sf_plan_compute(sf_plan *plan, const sf_plan_limits *lim)
+{
+    return compute(plan, lim, 1);
+}
+
+sf_status sf__plan_compute_full(sf_plan *plan, const sf_plan_limits *lim)
+{
+    return compute(plan, lim, 0);
 }
 
 sf_status sf_plan_scale(sf_plan *dst, const sf_plan *src, sf_real distance)

@@ -8,4 +8,8 @@
  * the target). */
 void sf_plan_eval_phase(const sf_plan *plan, int phase, int64_t k, sf_plan_state *out);
 
+/* sf_plan_compute() with the full search only, without the fast path that finds the same
+ * plan from a window around a guess: for the tests, which require the two to agree. */
+sf_status sf__plan_compute_full(sf_plan *plan, const sf_plan_limits *limits);
+
 #endif

@@ -3,7 +3,8 @@
  * whole-sample phase lengths (written from the phase structure in vectors/plan_phases.txt,
  * not from the planner's products), bounds and endpoint on a sweep, sampler = eval, and
  * errors that leave the plan alone, and that every call returns within a bound (a plan that
- * holds, or an error) on a sweep of extreme inputs.
+ * holds, or an error) on a sweep of extreme inputs; and that the fast path gives what the
+ * full search gives, byte for byte, on the vectors and a seeded sweep.
  *
  * Usage: test_plan VECTORS_DIR   (the repository's vectors/, written by vectors/generate.py) */
 #include <float.h>
@@ -15,6 +16,7 @@
 #include "snapff/plan.h"
 #include "snapff/sampler.h"
 
+#include "../src/plan_eval.h" /* sf__plan_compute_full: the full search alone */
 #include "check.h"
 #include "vectors.h"
 
@@ -389,6 +391,83 @@ static void test_every_call_bounded(void)
     }
 }
 
+
+/* The fast path (sf_plan_compute) against the full search alone (sf__plan_compute_full):
+ * the same status and the same bytes, on plan_optimal.txt and on a seeded sweep of ordinary
+ * moves, short ones (chains, ties), whole numbers of samples off by multiples of 1e-13
+ * (ties at the tolerance), long ones and wide log-uniform ones. (Checked beyond this on
+ * 1e7 inputs against the search before the fast path.) */
+static int same_as_full(const sf_plan_limits *l)
+{
+    sf_plan a, b;
+    sf_status sa, sb;
+    memset(&a, 0x5a, sizeof a);
+    memset(&b, 0x5a, sizeof b);
+    sa = sf_plan_compute(&a, l);
+    sb = sf__plan_compute_full(&b, l);
+    return sa == sb && memcmp(&a, &b, sizeof a) == 0;
+}
+
+static void test_fast_path_is_the_full_search(const char *dir)
+{
+    static vec_table t;
+    const double inf = (double)INFINITY;
+    long c, bad = 0;
+    int i, order;
+    if (vec_read(&t, dir, "plan_optimal.txt", 8) < 1) {
+        CHECK(0, "plan_optimal.txt");
+        return;
+    }
+    for (i = 0; i < t.rows; ++i) {
+        const double *r = t.v[i];
+        sf_plan_limits l = limits(r[1], r[2], r[3], r[4], r[5], r[6]);
+        CHECK(same_as_full(&l), "row %d: the fast path differs from the full search", i);
+    }
+    rng = 77u;
+    for (c = 0; c < 120000; ++c) {
+        const int kind = (int)(c % 6);
+        sf_plan_limits l;
+        if (kind == 0) { /* ordinary moves */
+            l = limits((c % 2 ? -1 : 1) * log_uniform(1e-7, 10), log_uniform(1e-3, 10),
+                       log_uniform(0.1, 1e3), log_uniform(1, 1e5), log_uniform(1e2, 1e9),
+                       log_uniform(1e-5, 1e-2));
+        } else if (kind == 1) { /* phases of 0.3 .. 1e3 samples */
+            const double h = log_uniform(1e-5, 1e-2), x = log_uniform(1e-6, 1);
+            const double v = x / (h * log_uniform(0.3, 1e4)), a = v / (h * log_uniform(0.3, 1e3));
+            const double j = a / (h * log_uniform(0.3, 1e3));
+            l = limits(x, v, a, j, j / (h * log_uniform(0.3, 1e3)), h);
+        } else if (kind == 2) { /* whole numbers of samples, off by k 1e-13 */
+            const double h = 0.25e-3, x = floor(log_uniform(1, 1e6)) * 1e-6;
+            const double v = x / (h * floor(log_uniform(1, 1e5))) * (1 + 1e-13 * floor(uniform(-20, 21)));
+            const double a = v / (h * floor(log_uniform(1, 1e3))) * (1 + 1e-13 * floor(uniform(-20, 21)));
+            const double j = a / (h * floor(log_uniform(1, 1e3))) * (1 + 1e-13 * floor(uniform(-20, 21)));
+            l = limits(x, v, a, j, j / (h * floor(log_uniform(1, 100))) * (1 + 1e-13 * floor(uniform(-20, 21))), h);
+        } else if (kind == 3) { /* long moves, phases up to 1e12 samples */
+            const double h = log_uniform(1e-6, 1e-2), x = log_uniform(1e-3, 1e3);
+            const double v = x / (h * log_uniform(1, 1e12)), a = v / (h * log_uniform(1, 1e9));
+            const double j = a / (h * log_uniform(1, 1e7));
+            l = limits(x, v, a, j, j / (h * log_uniform(1, 1e5)), h);
+        } else if (kind == 4) { /* the paper's move, bounds around it */
+            l = limits(1e-4 * pow(3000, uniform(0, 1)), 0.5, 10 * pow(4, uniform(-0.5, 0.5)),
+                       2000 * pow(4, uniform(-0.5, 0.5)), log_uniform(1e4, 1e8), 0.25e-3);
+        } else { /* wide log-uniform */
+            l = limits((c % 2 ? -1 : 1) * log_uniform(1e-12, 1e12), log_uniform(1e-30, 1e30),
+                       log_uniform(1e-30, 1e30), log_uniform(1e-30, 1e30), log_uniform(1e-30, 1e30),
+                       log_uniform(1e-9, 1));
+        }
+        order = 3 + (int)((c / 6) % 2);
+        if (order < 4) l.d_max = inf;
+        if (!same_as_full(&l)) {
+            if (bad < 5)
+                CHECK(0, "sweep %ld: the fast path differs from the full search (x=%.17g v=%.17g "
+                      "a=%.17g j=%.17g d=%.17g ts=%.17g)", c, l.distance, l.v_max, l.a_max, l.j_max,
+                      l.d_max, l.ts);
+            ++bad;
+        }
+    }
+    CHECK(bad == 0, "%ld of 120000 differ", bad);
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -408,5 +487,6 @@ int main(int argc, char **argv)
     test_scale();
     test_no_drift_far_out();
     test_every_call_bounded();
+    test_fast_path_is_the_full_search(argv[1]);
     return check_summary();
 }

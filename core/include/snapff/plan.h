@@ -89,7 +89,8 @@ typedef struct sf_plan_state {
 /**
  * Plan a move. Bounded for every input, finite or not: a few to some 60 candidate phase
  * sets, each O(1), and bisections of at most 64 steps; a few microseconds at worst (the
- * sweep of `make bench`), 0.3 to 2 us typical.
+ * sweep of `make bench`). Most moves take a fast path to the same plan (one to a few
+ * candidates in a window around a guess): 0.1 to 0.5 us typical.
  * @return SF_OK; SF_E_ARG for null pointers or a move of more than SF_PLAN_MAX_SAMPLES
  *         samples; SF_E_LIMITS for a bound or ts that is not positive or NaN, v_max, a_max
  *         or ts infinite, a finite d_max without j_max, a zero / subnormal / non-finite
