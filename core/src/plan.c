@@ -148,7 +148,10 @@ static tail tail_solve(double S, double ulo, double C, double Y)
     tail best = {0, 0, INF};
     double uc;
     if (!(Y < 4503599627370496.0)) return tail_solve_slow(S, ulo, C, Y); /* also NaN */
-    uc = dmax(1.0, ceil(Y / C));
+    /* the crossing, as tail_solve_slow() estimates it (its root only where S + u decides) */
+    uc = Y / C;
+    if (S + uc > C) uc = dmin(uc, 2.0 * Y / (sqrt(S * S + 4.0 * Y) + S));
+    uc = dmax(1.0, ceil(uc));
     if (!(uc * dmax(S + uc, C) >= Y) || (uc > 1.0 && (uc - 1.0) * dmax(S + uc - 1.0, C) >= Y))
         return tail_solve_slow(S, ulo, C, Y);
     if (uc > 1.0 && (uc - 1.0) * (uc - 1.0 + 1.0) >= Y) return tail_solve_slow(S, ulo, C, Y); /* uc > ut */
