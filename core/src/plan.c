@@ -431,7 +431,8 @@ static void solve(search *s)
  *    level and q < 2^51, so the product rises by at least 1/(q + 2) relative from q to
  *    q + 1, while the roundings move it by at most 10 ulp (and where 1/(S + q + 1) < 2^-26
  *    its rounding falls by one ulp at most). That needs the X_i normal and far from
- *    underflow (X_i >= 2^-900 is checked). So the bisections find the same lo_m and hi_m
+ *    underflow (X_i >= 2^-900 is checked); with moves of at most about 2^36 samples here,
+ *    q stays far below 2^51. So the bisections find the same lo_m and hi_m
  *    from any guess and in any subrange, chain_passes() holds within c + 5 values of lo_m
  *    (the guard of 16 never binds), and the candidates of a chain in [a, b] are found by
  *    bisection in [a, b].
