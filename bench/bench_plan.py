@@ -18,13 +18,18 @@ TS = 0.25e-3
 N_MOVES = 2000
 
 
-def per_call(fn, args, repeats=7):
+def per_call(stmt, moves, namespace, repeats=7):
+    """Median time [us] of `stmt` per move, run in a plain loop over the moves (as timeit
+    does: no wrapper function between the loop and the call)."""
+    code = compile(f"def run(moves):\n    for x, v, a, j in moves:\n        {stmt}\n", "<bench>", "exec")
+    scope = dict(namespace)
+    exec(code, scope)
+    run = scope["run"]
     ts = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        for a in args:
-            fn(*a)
-        ts.append((time.perf_counter() - t0) / len(args))
+        run(moves)
+        ts.append((time.perf_counter() - t0) / len(moves))
     return statistics.median(ts) * 1e6
 
 
@@ -36,10 +41,11 @@ def main():
     prof = snapff.plan(0.08, 0.5, 10.0, 2000.0, ts=TS)
     rows = []
     for label, ms in (("paper move (Table I)", paper), ("2000 random moves", moves)):
-        t_new3 = per_call(lambda x, v, a, j: snapff.plan(x, v, a, j, ts=TS), ms)
-        t_in3 = per_call(lambda x, v, a, j: prof.compute(x, v, a, j, ts=TS), ms)
-        t_in4 = per_call(lambda x, v, a, j: prof.compute(x, v, a, j, 1e6, ts=TS), ms)
-        t_new4 = per_call(lambda x, v, a, j: snapff.plan(x, v, a, j, 1e6, ts=TS), ms)
+        ns = {"snapff": snapff, "prof": prof, "TS": TS}
+        t_new3 = per_call("snapff.plan(x, v, a, j, ts=TS)", ms, ns)
+        t_in3 = per_call("prof.compute(x, v, a, j, ts=TS)", ms, ns)
+        t_in4 = per_call("prof.compute(x, v, a, j, 1e6, ts=TS)", ms, ns)
+        t_new4 = per_call("snapff.plan(x, v, a, j, 1e6, ts=TS)", ms, ns)
         t_rk = None
         try:
             import ruckig
@@ -49,19 +55,11 @@ def main():
             traj = ruckig.Trajectory(1)
             inp.current_position = [0.0]
 
-            def rk(x, v, a, j):
-                inp.target_position = [x]
-                inp.max_velocity = [v]
-                inp.max_acceleration = [a]
-                inp.max_jerk = [j]
-                otg.calculate(inp, traj)
-
-            def rk_fixed(x, v, a, j):
-                otg.calculate(inp, traj)
-
-            t_rk = per_call(rk, ms)
-            rk(*ms[0])
-            t_rk_fixed = per_call(rk_fixed, ms)
+            set_and_calculate = ("inp.target_position = [x]; inp.max_velocity = [v]; "
+                                 "inp.max_acceleration = [a]; inp.max_jerk = [j]; calculate(inp, traj)")
+            rk = {"inp": inp, "traj": traj, "calculate": otg.calculate}
+            t_rk = per_call(set_and_calculate, ms, rk)
+            t_rk_fixed = per_call("calculate(inp, traj)", ms, rk)  # on the last move's input
         except ImportError:
             pass
         rows.append((label, t_in3, t_new3, t_in4, t_new4, t_rk, t_rk_fixed if t_rk else None))

@@ -21,6 +21,7 @@ import numpy as np
 import scipy.signal
 
 import snapff
+from snapff.simulate import SIGNALS
 
 warnings.simplefilter("ignore")  # python-control's notes on its numerics
 
@@ -106,11 +107,14 @@ def main():
         r, f = signals(n)
         reps = {10_000: 21, 100_000: 11, 1_000_000: 7, 10_000_000: 3}[n]
         out = {"error": np.empty(n)}
+        out_all = {name: np.empty(n) for name in SIGNALS}
         t_all, res = timed(lambda: snapff.simulate(plant, ctrl, r, f), reps)
+        t_all_out, _ = timed(lambda: snapff.simulate(plant, ctrl, r, f, out=out_all), reps)
         t_err, _ = timed(lambda: snapff.simulate(plant, ctrl, r, f, signals=("error",)), reps)
         t_out, _ = timed(lambda: snapff.simulate(plant, ctrl, r, f, signals=("error",), out=out), reps)
         t_lf, lf = timed(lambda: scipy.signal.lfilter(b_s, a_s, r) - scipy.signal.lfilter(b_sp, a_sp, f), reps)
         rows = [("snapff simulate, all 5 signals [python]", t_all, res.error),
+                ("snapff simulate, all 5 into out= [python]", t_all_out, out_all["error"]),
                 ("snapff simulate, error only [python]", t_err, None),
                 ("snapff simulate, error into out= [python]", t_out, out["error"]),
                 ("scipy lfilter (transfer functions)", t_lf, lf)]

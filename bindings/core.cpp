@@ -319,17 +319,29 @@ NB_MODULE(_core, m) {
         .def(nb::init<>())
         .def_static(
             "new",
-            [](double distance, double v_max, double a_max, double j_max, double d_max, double ts) -> nb::object {
-                nb::object obj = nb::inst_alloc(nb::type<Plan>());  // planned in place, no copy
-                const int st = compute(*nb::inst_ptr<Plan>(obj), distance, v_max, a_max, j_max, d_max, ts);
+            [](nb::handle cls, nb::handle slot, double distance, double v_max, double a_max, double j_max,
+               double d_max, double ts) -> nb::object {
+                // snapff.plan's one call: a new instance of the Python class `cls` (Profile)
+                // with the new plan stored through `slot`, the class's member descriptor for
+                // the attribute that holds it; or the core's status (an int).
+                PyTypeObject *type = (PyTypeObject *)cls.ptr();
+                descrsetfunc set = Py_TYPE(slot.ptr())->tp_descr_set;
+                if (!PyType_Check(cls.ptr()) || set == nullptr)
+                    throw nb::type_error("new needs a class and the descriptor of its slot");
+                nb::object plan = nb::inst_alloc(nb::type<Plan>());
+                const int st = compute(*nb::inst_ptr<Plan>(plan), distance, v_max, a_max, j_max, d_max, ts);
                 if (st) return nb::cast(st);
-                nb::inst_mark_ready(obj);
+                nb::inst_mark_ready(plan);
+                nb::object obj = nb::steal(type->tp_alloc(type, 0));
+                if (!obj.is_valid() || set(slot.ptr(), obj.ptr(), plan.ptr()) != 0) throw nb::python_error();
                 return obj;
             },
-            nb::arg("distance").noconvert(), nb::arg("v_max").noconvert(), nb::arg("a_max").noconvert(),
-            nb::arg("j_max").noconvert(), nb::arg("d_max").noconvert(), nb::arg("ts").noconvert(),
-            "A new plan, or the core's status (an int) when it refuses the limits. Floats only (no\n"
-            "conversion): the package converts anything else after checking it.")
+            nb::arg("cls"), nb::arg("slot"), nb::arg("distance").noconvert(), nb::arg("v_max").noconvert(),
+            nb::arg("a_max").noconvert(), nb::arg("j_max").noconvert(), nb::arg("d_max").noconvert(),
+            nb::arg("ts").noconvert(),
+            "A new instance of cls holding a new plan in `slot` (cls's member descriptor), or the\n"
+            "core's status (an int) when it refuses the limits: snapff.plan's single call. Floats\n"
+            "only (no conversion): the package converts anything else after checking it.")
         .def("compute", &compute, nb::arg("distance").noconvert(), nb::arg("v_max").noconvert(),
              nb::arg("a_max").noconvert(), nb::arg("j_max").noconvert(), nb::arg("d_max").noconvert(),
              nb::arg("ts").noconvert(), "Plan in place; returns the core's status (0: planned). Floats only.")

@@ -89,7 +89,7 @@ typedef struct sample_state {
 } sample_state;
 
 SF__INLINE void sample(const sample_state *s, sf_real r, sf_real f, int noisy, sf_real noise,
-                       size_t np, int open_loop, sf_loop_out *o)
+                       size_t np, int open_loop, int direct, sf_loop_out *o)
 {
     const sf_real y = *s->y;
     sf_real meas = noisy ? y + noise : y;
@@ -97,14 +97,17 @@ SF__INLINE void sample(const sample_state *s, sf_real r, sf_real f, int noisy, s
     size_t i;
     if (s->quantum > 0) meas = quantise(meas, s->quantum);
     s->line[*s->head] = meas;
-    v = r - s->line[(*s->head - s->delay) & SF__MASK];
+    /* direct: no delay and no force limit, known to the compiler, so that the measurement
+     * is not read back through the delay line and the force is not clipped at +-inf: the
+     * same values, a shorter chain from one sample to the next */
+    v = r - (direct ? meas : s->line[(*s->head - s->delay) & SF__MASK]);
     *s->head = (*s->head + 1u) & SF__MASK;
     o->measured_error = v;
     for (i = 0; i < s->ctrl->n_sections; ++i) { /* = sf_sos_step */
         const sf_sos_section *q = &s->ctrl->section[i];
         SF__SOS_SECTION(sf_real, v, s->z1[i], s->z2[i], q->b0, q->b1, q->b2, q->a1, q->a2);
     }
-    u = saturate(v + f, s->force_limit);
+    u = direct ? v + f : saturate(v + f, s->force_limit);
     o->error = r - y;
     o->control = u;
     o->output = y;
@@ -141,7 +144,7 @@ static sample_state state_of(sf_loop *lp)
 void sf_loop_step(sf_loop *loop, sf_real r, sf_real f, sf_real noise, sf_loop_out *out)
 {
     const sample_state s = state_of(loop);
-    sample(&s, r, f, 1, noise, loop->plant.n_padded, 1, out);
+    sample(&s, r, f, 1, noise, loop->plant.n_padded, 1, 0, out);
 }
 
 /* The block kernel for np padded blocks: runs on a local copy of the loop (which the
@@ -149,7 +152,7 @@ void sf_loop_step(sf_loop *loop, sf_real r, sf_real f, sf_real noise, sf_loop_ou
  * (only when its output is wanted; its state is then left behind, so a later call that
  * wants it again sees P f of its own samples only -- Python always starts from rest). */
 SF__INLINE void process_np(sf_loop *loop, const sf_real *r, const sf_real *f, const sf_real *noise,
-                           const sf_loop_signals *out, size_t n, size_t np, int open_loop)
+                           const sf_loop_signals *out, size_t n, size_t np, int open_loop, int direct)
 {
     sf_loop lp = *loop;
     const sample_state s = state_of(&lp);
@@ -158,7 +161,7 @@ SF__INLINE void process_np(sf_loop *loop, const sf_real *r, const sf_real *f, co
     size_t k;
     for (k = 0; k < n; ++k) {
         sf_loop_out o;
-        sample(&s, r[k], f[k], noise != NULL, noise != NULL ? noise[k] : 0, np, open_loop, &o);
+        sample(&s, r[k], f[k], noise != NULL, noise != NULL ? noise[k] : 0, np, open_loop, direct, &o);
         if (oe) oe[k] = o.error;
         if (om) om[k] = o.measured_error;
         if (ou) ou[k] = o.control;
@@ -172,12 +175,15 @@ void sf_loop_process(sf_loop *loop, const sf_real *r, const sf_real *f, const sf
                      const sf_loop_signals *out, size_t n)
 {
     const int ol = out->open_loop_error != NULL;
-    switch (loop->plant.n_padded * 2u + (size_t)ol) {
-    case 8: process_np(loop, r, f, noise, out, n, 4, 0); break;
-    case 9: process_np(loop, r, f, noise, out, n, 4, 1); break;
-    case 16: process_np(loop, r, f, noise, out, n, 8, 0); break;
-    case 17: process_np(loop, r, f, noise, out, n, 8, 1); break;
-    default: process_np(loop, r, f, noise, out, n, loop->plant.n_padded, ol); break;
+    const int direct = loop->delay == 0 && !sf__finite(loop->force_limit); /* +inf: no limit */
+    switch (loop->plant.n_padded * 4u + (size_t)ol * 2u + (size_t)direct) {
+    case 17: process_np(loop, r, f, noise, out, n, 4, 0, 1); break;
+    case 19: process_np(loop, r, f, noise, out, n, 4, 1, 1); break;
+    case 33: process_np(loop, r, f, noise, out, n, 8, 0, 1); break;
+    case 35: process_np(loop, r, f, noise, out, n, 8, 1, 1); break;
+    case 16: process_np(loop, r, f, noise, out, n, 4, 0, 0); break;
+    case 18: process_np(loop, r, f, noise, out, n, 4, 1, 0); break;
+    default: process_np(loop, r, f, noise, out, n, loop->plant.n_padded, ol, 0); break;
     }
 }
 
@@ -279,11 +285,12 @@ static void lanes_run(lanes *restrict L, const size_t *off, size_t active,
     vw *const src[5] = {eb, mb, ub, yb, ob};
     size_t k0, t, i, l, q;
     unsigned head = 0;
-    int any_quant = 0, same_delay = 1;
+    int any_quant = 0, same_delay = 1, any_limit = 0;
     const int open_loop = out->open_loop_error != NULL;
     for (l = 0; l < W; ++l) {
         any_quant |= L->quantum[l] > 0;
         same_delay &= L->delay[l] == L->delay[0];
+        any_limit |= sf__finite(L->lim[l]); /* +inf: no limit, nothing to clip */
     }
     for (k0 = 0; k0 < n; k0 += SF__TILE) {
         const size_t nt = n - k0 < SF__TILE ? n - k0 : SF__TILE;
@@ -304,7 +311,9 @@ static void lanes_run(lanes *restrict L, const size_t *off, size_t active,
                 for (l = 0; l < W; ++l)
                     if (L->quantum[l] > 0) meas[l] = quantise(meas[l], L->quantum[l]);
             memcpy(L->line[head], &meas, sizeof meas);
-            if (same_delay) {
+            if (same_delay && L->delay[0] == 0) {
+                v = meas; /* what the line gives back, without the round trip */
+            } else if (same_delay) {
                 memcpy(&v, L->line[(head - L->delay[0]) & SF__MASK], sizeof v);
             } else {
                 for (l = 0; l < W; ++l) v[l] = L->line[(head - L->delay[l]) & SF__MASK][l];
@@ -316,7 +325,8 @@ static void lanes_run(lanes *restrict L, const size_t *off, size_t active,
                 SF__SOS_SECTION(vw, v, L->z1[i], L->z2[i], L->sb0[i], L->sb1[i], L->sb2[i],
                                 L->sa1[i], L->sa2[i]);
             u = v + fb[t];
-            for (l = 0; l < W; ++l) u[l] = saturate(u[l], L->lim[l]);
+            if (any_limit)
+                for (l = 0; l < W; ++l) u[l] = saturate(u[l], L->lim[l]);
             ub[t] = u;
             eb[t] = rb[t] - L->y;
             yb[t] = L->y;

@@ -267,15 +267,14 @@ def plan(distance: float, v_max: float, a_max: float, j_max: float | None = None
     >>> snapff.plan(0.08, 0.5, 10.0, 2000.0, ts=0.25e-3).total_samples        # 3rd order
     860
     """
+    # One call into the binding plans and creates the Profile around the plan.
     try:
-        core = _plan_new(distance, v_max, a_max, _INF if j_max is None else j_max,
-                         _INF if d_max is None else d_max, ts)
+        profile = _plan_new(Profile, _PLAN_SLOT, distance, v_max, a_max, _INF if j_max is None else j_max,
+                            _INF if d_max is None else d_max, ts)
     except TypeError:  # not all floats (ints, numpy scalars, or wrong): check, then plan their values
-        core = _plan_new(*_as_floats(distance, v_max, a_max, j_max, d_max, ts))
-    if core.__class__ is int:
-        _explain(core, distance, v_max, a_max, j_max, d_max, ts)
-    profile = _new_profile(Profile)
-    profile._plan = core
+        profile = _plan_new(Profile, _PLAN_SLOT, *_as_floats(distance, v_max, a_max, j_max, d_max, ts))
+    if profile.__class__ is int:
+        _explain(profile, distance, v_max, a_max, j_max, d_max, ts)
     return profile
 
 
@@ -283,6 +282,7 @@ _INF = float("inf")
 _MAX_SAMPLES = 2.0 ** 52  # SF_PLAN_MAX_SAMPLES
 _new_profile = object.__new__
 _plan_new = _core.Plan.new
+_PLAN_SLOT = Profile.__dict__["_plan"]  # the slot's member descriptor, which the binding sets
 
 
 def _as_floats(distance, v_max, a_max, j_max, d_max, ts):
