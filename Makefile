@@ -70,7 +70,7 @@ fuzz: install system
 # instructions by callgrind (scripts/callgrind-rt.sh, a portable build).
 bench: install system
 	cmake -S . -B build/bench -DCMAKE_BUILD_TYPE=Release -DSNAPFF_NATIVE=ON -DSNAPFF_TESTS=OFF >/dev/null
-	cmake --build build/bench -j 2 --target bench_loop bench_plan bench_rt
+	cmake --build build/bench -j 2 --target bench_loop bench_plan bench_rt >/dev/null
 	./build/bench/bench_loop 1e6
 	./build/bench/bench_plan
 	./build/bench/bench_rt

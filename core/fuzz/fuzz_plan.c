@@ -3,7 +3,7 @@
  *
  * Input: a mode byte, then the values of that mode.
  *   mode 0-4  a move in the handled range, built from its dimensionless sample counts (below)
- *   mode 5-6  decimal bounds (m 10^e, m = 1..1000), as a person types them, if in range
+ *   mode 5-6  decimal bounds (m 10^e, m = 1..1000), as a person types them
  *   mode 7    every field any double (NaN, infinities, subnormals, raw bits): a limit the
  *             contract refuses must give SF_E_LIMITS and leave the plan as it was
  * then bytes that pick the samples to check and a second distance for sf_plan_scale.
@@ -11,7 +11,10 @@
  * Invariants:
  *   - one sf_plan_compute takes at most FZ_CPU_LIMIT of CPU time (else: a hang);
  *   - refused limits: SF_E_LIMITS, the plan byte for byte unchanged;
- *   - in the handled range: SF_OK, and the plan
+ *   - valid limits: SF_OK, or SF_E_ARG (more than SF_PLAN_MAX_SAMPLES samples) or
+ *     SF_E_LIMITS (derivatives leaving double precision) with the plan unchanged; SF_OK in
+ *     the handled range at ordinary magnitudes (plan_inputs.h);
+ *   - every plan returned
  *       has the order the limits ask for, phases that add up to total_samples and are
  *       symmetric, peaks within the bounds (relative SF_PLAN_TOLERANCE), final_position at
  *       the distance (relative SF_PLAN_TOLERANCE);
@@ -21,8 +24,9 @@
  *       at 0, after it at rest at the distance (exactly);
  *       the sampler started at such a sample returns, step by step, bit for bit what
  *       sf_plan_eval returns, and SF_FINISHED exactly from total_samples on;
- *   - sf_plan_scale: a finite distance gives the same phases ending there; a non-finite one
- *     SF_E_LIMITS with the destination unchanged. */
+ *   - sf_plan_scale: a finite distance gives the same phases ending there (or SF_E_LIMITS
+ *     with the destination unchanged when a scaled value would leave double precision, never
+ *     for an ordinary move and distance); a non-finite one SF_E_LIMITS, unchanged. */
 #include "snapff/plan.h"
 #include "snapff/sampler.h"
 
@@ -34,11 +38,6 @@ static const void *current_limits; /* the input being run, for the failure messa
 
 #define TOL SF_PLAN_TOLERANCE
 
-/* The relative tolerance the bounds are held to. Open finding bound-tolerance-ulp
- * (core/fuzz/findings/README.md): a plan can exceed a bound by SF_PLAN_TOLERANCE plus an ulp
- * or two (the rounding to whole samples accepts q >= X (1 - TOL), and X itself is rounded);
- * until fixed, a few ulps more are allowed, unless wide. */
-static double BTOL = TOL;
 
 
 static void fill_pattern(void *p, size_t n)
@@ -68,17 +67,17 @@ static void check_state(const sf_plan *p, const sf_plan_limits *l, int64_t k)
     FZ_CHECK(ph >= 0 && ph < p->n_phases && p->phase_samples[ph] > 0 &&
                  p->phase_start[ph] <= k && k < p->phase_start[ph] + p->phase_samples[ph],
              "k %lld: sf_plan_phase_of gives %d", (long long)k, ph);
-    FZ_CHECK(fabs(s.velocity) <= l->v_max * (1 + BTOL), "k %lld: velocity %.17g > v_max %.17g",
+    FZ_CHECK(fabs(s.velocity) <= l->v_max * (1 + TOL), "k %lld: velocity %.17g > v_max %.17g",
              (long long)k, s.velocity, l->v_max);
-    FZ_CHECK(fabs(s.acceleration) <= l->a_max * (1 + BTOL),
+    FZ_CHECK(fabs(s.acceleration) <= l->a_max * (1 + TOL),
              "k %lld: acceleration %.17g > a_max %.17g", (long long)k, s.acceleration, l->a_max);
-    FZ_CHECK(fabs(s.jerk) <= l->j_max * (1 + BTOL) || (p->order == 2 && s.jerk == 0),
+    FZ_CHECK(fabs(s.jerk) <= l->j_max * (1 + TOL) || (p->order == 2 && s.jerk == 0),
              "k %lld: jerk %.17g > j_max %.17g", (long long)k, s.jerk, l->j_max);
-    FZ_CHECK(fabs(s.snap) <= l->d_max * (1 + BTOL) || (p->order <= 3 && s.snap == 0),
+    FZ_CHECK(fabs(s.snap) <= l->d_max * (1 + TOL) || (p->order <= 3 && s.snap == 0),
              "k %lld: snap %.17g > d_max %.17g", (long long)k, s.snap, l->d_max);
     FZ_CHECK(sgn * s.velocity >= -TOL * l->v_max, "k %lld: velocity %.17g against the move",
              (long long)k, s.velocity);
-    FZ_CHECK(sgn * s.position >= -TOL * x && sgn * s.position <= x * (1 + BTOL),
+    FZ_CHECK(sgn * s.position >= -TOL * x && sgn * s.position <= x * (1 + TOL),
              "k %lld: position %.17g outside [0, distance %.17g]", (long long)k, s.position,
              l->distance);
 }
@@ -119,14 +118,16 @@ static void check_plan(fz *z, const sf_plan *p, const sf_plan_limits *l)
     }
     FZ_CHECK(sum == p->total_samples && sum >= 1, "phases add up to %lld, total %lld", (long long)sum,
              (long long)p->total_samples);
-    FZ_CHECK((double)p->total_samples < N_HI + 64, "%lld samples", (long long)p->total_samples);
-    FZ_CHECK(p->peak_velocity <= l->v_max * (1 + BTOL), "peak velocity %.17g > %.17g", p->peak_velocity, l->v_max);
-    FZ_CHECK(p->peak_acceleration <= l->a_max * (1 + BTOL), "peak acceleration %.17g > %.17g",
+    FZ_CHECK((double)p->total_samples <= SF_PLAN_MAX_SAMPLES, "%lld samples", (long long)p->total_samples);
+    if (in_handled_range(l))
+        FZ_CHECK((double)p->total_samples < N_HI + 64, "%lld samples", (long long)p->total_samples);
+    FZ_CHECK(p->peak_velocity <= l->v_max * (1 + TOL), "peak velocity %.17g > %.17g", p->peak_velocity, l->v_max);
+    FZ_CHECK(p->peak_acceleration <= l->a_max * (1 + TOL), "peak acceleration %.17g > %.17g",
              p->peak_acceleration, l->a_max);
     if (order >= 3)
-        FZ_CHECK(p->peak_jerk <= l->j_max * (1 + BTOL), "peak jerk %.17g > %.17g", p->peak_jerk, l->j_max);
+        FZ_CHECK(p->peak_jerk <= l->j_max * (1 + TOL), "peak jerk %.17g > %.17g", p->peak_jerk, l->j_max);
     if (order == 4)
-        FZ_CHECK(p->peak_snap <= l->d_max * (1 + BTOL), "peak snap %.17g > %.17g", p->peak_snap, l->d_max);
+        FZ_CHECK(p->peak_snap <= l->d_max * (1 + TOL), "peak snap %.17g > %.17g", p->peak_snap, l->d_max);
     FZ_CHECK(fabs(p->final_position - l->distance) <= TOL * x,
              "final position %.17g, distance %.17g (off by %.3g relative)", p->final_position,
              l->distance, fabs(p->final_position - l->distance) / x);
@@ -156,7 +157,7 @@ static void check_plan(fz *z, const sf_plan *p, const sf_plan_limits *l)
         check_sampler(p, p->phase_start[p->n_phases / 2] - 8, 16);
 }
 
-static void check_scale(fz *z, const sf_plan *p)
+static void check_scale(fz *z, const sf_plan *p, const sf_plan_limits *l)
 {
     sf_plan dst, before;
     const double d = fz_u8(z) & 1u ? fz_any(z) : fz_log(z, 1e-9, 1e3) * (fz_u8(z) & 1u ? -1.0 : 1.0);
@@ -169,12 +170,17 @@ static void check_scale(fz *z, const sf_plan *p)
         FZ_CHECK(FZ_SAME(dst, before), "scale to %g: destination changed on error", d);
         return;
     }
-    FZ_CHECK(st == SF_OK, "scale to %.17g: status %d", d, (int)st);
+    if (st != SF_OK) {
+        /* refused only when a scaled quantity would leave double precision: never for an
+         * ordinary move scaled to an ordinary distance, or to 0 */
+        FZ_CHECK(st == SF_E_LIMITS && FZ_SAME(dst, before), "scale to %.17g: status %d, or destination changed",
+                 d, (int)st);
+        FZ_CHECK(!(d == 0 || (fabs(d) >= 1e-9 && fabs(d) <= 1e3 && in_handled_range(l) && ordinary_magnitudes(l))),
+                 "scale to %.17g refused", d);
+        return;
+    }
     FZ_CHECK(dst.distance == d && dst.total_samples == p->total_samples, "scale: header");
-    /* A subnormal target has fewer bits than the tolerance asks for: not checked. Open finding
-     * scale-ratio-overflow (core/fuzz/findings/README.md): when d / src->distance overflows (a
-     * subnormal distance planned), the scaled plan is inf / NaN; skipped unless wide. */
-    if (fabs(d) <= 1e3 && fabs(d) >= 1e-290 && (fz_finite(d / p->distance) || fz_wide())) {
+    if (d != 0) {
         /* k = d / x rounds once more than the plan: two tolerances */
         FZ_CHECK(fabs(dst.final_position - d) <= 2 * TOL * fabs(d), "scale to %.17g: ends at %.17g", d,
                  dst.final_position);
@@ -196,15 +202,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     sf_plan plan, before;
     sf_status st;
     double t0, dt;
-    int valid, handled;
+    int valid;
     if (mode <= 4) from_counts(&z, &l);
     else if (mode <= 6) from_decimals(&z, &l);
     else from_anything(&z, &l);
     valid = contract_valid(&l);
-    handled = valid && in_handled_range(&l);
     current_limits = &l;
-    BTOL = fz_wide() ? TOL : TOL + 16 * DBL_EPSILON;
-    if (valid && !handled && !fz_wide()) return 0; /* see in_handled_range */
 
     fill_pattern(&plan, sizeof plan);
     memcpy(&before, &plan, sizeof before);
@@ -217,16 +220,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         FZ_CHECK(FZ_SAME(plan, before), "plan changed on error");
         return 0;
     }
-    if (st != SF_OK && !handled) { /* wide: a move of more than 2^53 samples */
-        FZ_CHECK(st == SF_E_ARG && FZ_SAME(plan, before), "status %d, or plan changed on error", (int)st);
+    if (st != SF_OK) {
+        /* a valid move is refused only when it needs more than SF_PLAN_MAX_SAMPLES samples
+         * (SF_E_ARG) or its derivatives would leave double precision (SF_E_LIMITS), never in
+         * the handled range at ordinary magnitudes */
+        FZ_CHECK(!(in_handled_range(&l) && ordinary_magnitudes(&l)), "handled limits gave status %d", (int)st);
+        FZ_CHECK((st == SF_E_ARG || st == SF_E_LIMITS) && FZ_SAME(plan, before),
+                 "status %d, or plan changed on error", (int)st);
         return 0;
     }
-    if (!ordinary_magnitudes(&l) && !fz_wide()) return 0; /* see ordinary_magnitudes */
-    FZ_CHECK(st == SF_OK, "handled limits gave status %d", (int)st);
     FZ_CHECK(sf_plan_compute(NULL, &l) == SF_E_ARG && sf_plan_compute(&before, NULL) == SF_E_ARG &&
                  FZ_SAME(plan, plan), "null pointers");
     check_plan(&z, &plan, &l);
-    check_scale(&z, &plan);
+    check_scale(&z, &plan, &l);
     current_limits = NULL;
     return 0;
 }

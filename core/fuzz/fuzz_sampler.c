@@ -7,7 +7,8 @@
  *
  * Invariants:
  *   - sf_sampler_init refuses null pointers with SF_E_ARG and leaves the sampler unchanged;
- *   - every sample, by step or in a block, is bit for bit sf_plan_eval at its index, and a
+ *   - every sample, by step or in a block, is bit for bit sf_plan_eval at its index (which
+ *     stops at INT64_MAX, as the sampler says), and a
  *     step returns SF_FINISHED exactly from total_samples on;
  *   - a block equals as many steps: same outputs, and the cursor ends where the steps end
  *     (byte for byte); outputs left out (NULL) are not written. */
@@ -64,11 +65,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
 
     k0 = pick_start(&z, &plan);
-    /* Open finding sampler-index-overflow (core/fuzz/findings/README.md): the cursor's index
-     * is incremented without a check, so a start within the run of INT64_MAX overflows it
-     * (undefined behaviour, caught by UBSan). Until the sampler says what starts it takes,
-     * such starts are moved down, unless wide. */
-    if (k0 > INT64_MAX - MAX_STEPS && !fz_wide()) k0 = INT64_MAX - MAX_STEPS;
 
     memset(&before, 0x5A, sizeof before);
     memcpy(&a, &before, sizeof a);
@@ -90,7 +86,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             FZ_CHECK(FZ_SAME(sa, se) && FZ_SAME(sb, se), "k %lld: step != eval", (long long)k);
             FZ_CHECK(st == (k >= plan.total_samples ? SF_FINISHED : SF_OK), "k %lld: status %d",
                      (long long)k, (int)st);
-            ++k;
+            if (k < INT64_MAX) ++k; /* as the sampler: its index stops there */
         } else { /* a block on b, steps on a */
             static sf_real out[5][MAX_BLOCK + 1];
             sf_real *arr[5];
@@ -119,7 +115,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                     if (arr[q] != NULL)
                         FZ_CHECK(FZ_SAME(out[q][j], got[q]), "k %lld: block output %d != step",
                                  (long long)k, q);
-                ++k;
+                if (k < INT64_MAX) ++k;
             }
             for (q = 0; q < 5; ++q) {
                 FZ_CHECK(out[q][MAX_BLOCK] == 12345, "block wrote past its end");

@@ -26,31 +26,21 @@ static inline int order_of(const sf_plan_limits *l)
     return l->j_max == inf ? 2 : l->d_max == inf ? 3 : 4;
 }
 
-/* The range the planner is documented to handle today. Its work grows with the ratios of the
- * bounds, and on extreme ratios it does not return (a fix is under way in core/src/plan.c).
- * In samples,
+/* The range where the planner must return a plan (every valid input returns within
+ * FZ_CPU_LIMIT: a plan, SF_E_ARG for a move of more than SF_PLAN_MAX_SAMPLES samples, or
+ * SF_E_LIMITS when its derivatives would leave double precision). In samples,
  *     n_v = |x| / (v_max ts)    n_a = v_max / (a_max ts)
  *     n_j = a_max / (j_max ts)  n_d = j_max / (d_max ts)      (as far as the order has them)
  * each within [1e-6, 1e9] ("bounds within 1e-6 .. 1e9 relative to each other"), and twice
  * their sum below 1e9, so that the move has fewer than 1e9 samples (a move that reaches every
  * bound takes the sum; one limited by the snap alone takes up to 8^(3/4) / 4 = 1.19 times it;
- * the rest is the rounding to whole samples).
- * Within that range the work still grows with the ratios: open finding slow-ratio
- * (core/fuzz/findings/README.md): ratios of 3.3e7 take 6.6 ms natively, 68 ms under the
- * sanitizers on a loaded machine; ratios of 7e6..1e7 1.6 ms natively, 82 ms (slow-ratio-1e7).
- * So until the planner's fix lands each ratio is capped at N_CAP = 1e6 (0.3 ms natively at
- * worst seen), 1e9 when wide.
- * WIDEN HERE when the planner's fix lands: N_CAP to N_HI first, then beyond; in the end every
- * contract-valid input must return within FZ_CPU_LIMIT (SF_OK, or SF_E_ARG for a move of
- * more than 2^53 samples), and this function, the caps and SNAPFF_FUZZ_WIDE can go. */
+ * the rest is the rounding to whole samples). Outside it the plan, when there is one, is
+ * checked all the same. */
 #define N_LO 1e-6
 #define N_HI 1e9
-#define N_CAP 1e6
-static inline double n_top(void) { return fz_wide() ? N_HI : N_CAP; }
 
 static inline int in_handled_range(const sf_plan_limits *l)
 {
-    const double top = n_top();
     const int order = order_of(l);
     const double ts = l->ts;
     double n[4], sum = 0;
@@ -60,18 +50,15 @@ static inline int in_handled_range(const sf_plan_limits *l)
     if (order >= 3) n[k++] = l->a_max / (l->j_max * ts);
     if (order == 4) n[k++] = l->j_max / (l->d_max * ts);
     for (i = 0; i < k; ++i) {
-        if (!(n[i] >= N_LO && n[i] <= top)) return 0;
+        if (!(n[i] >= N_LO && n[i] <= N_HI)) return 0;
         sum += n[i];
     }
     return 2 * sum < N_HI;
 }
 
-/* Magnitudes far from 1: open finding subnormal-distance (core/fuzz/findings/README.md): a
- * distance (or a bound, or a power of ts) near or in the subnormal range loses its precision
- * in the planner's products, and the plan ends far from the distance (a subnormal distance:
- * twice it). Until fixed, the values of a plan are checked only when every finite limit is
- * within 1e-60 .. 1e60 in magnitude (unless wide); the time bound and the sanitizers hold
- * everywhere. */
+/* Every finite limit within 1e-60 .. 1e60 in magnitude: with the handled range, where a plan
+ * is required. Near the subnormals (a distance of 5e-324 m, say) the planner may refuse
+ * (SF_E_LIMITS: its derivatives would leave double precision). */
 static inline int ordinary_magnitudes(const sf_plan_limits *l)
 {
     const double v[6] = {l->distance, l->v_max, l->a_max, l->j_max, l->d_max, l->ts};

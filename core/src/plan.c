@@ -43,7 +43,10 @@
 #include "internal.h"
 #include "plan_eval.h"
 
-#define TOL SF_PLAN_TOLERANCE
+/* The rounding to whole samples accepts q >= X (1 - TOL), so a peak reaches at most
+ * 1 / (1 - TOL) of its bound, plus the roundings of X itself (a few ulp). TOL sits 64 ulp
+ * below SF_PLAN_TOLERANCE so that the bounds hold to SF_PLAN_TOLERANCE with them. */
+#define TOL (SF_PLAN_TOLERANCE - 64 * DBL_EPSILON)
 #define MAX_SAMPLES SF_PLAN_MAX_SAMPLES
 #define INF ((double)INFINITY)
 /* relative slack on the candidate conditions: their products carry at most 7 roundings
@@ -1195,28 +1198,40 @@ sf_status sf__plan_compute_full(sf_plan *plan, const sf_plan_limits *lim)
     return compute(plan, lim, 0);
 }
 
+/* k v into *out; false when a nonzero v does not scale to a normal number (overflow, or
+ * underflow into the subnormals, where the profile would lose its precision) */
+static int scale_one(double k, sf_real v, sf_real *out)
+{
+    *out = (sf_real)(k * (double)v);
+    return v == 0 || k == 0 || isnormal(*out);
+}
+
 sf_status sf_plan_scale(sf_plan *dst, const sf_plan *src, sf_real distance)
 {
     sf_plan p;
     double k;
-    int i;
+    int i, ok = 1;
     if (src == NULL || dst == NULL) return SF_E_ARG;
     if (!sf__finite(distance)) return SF_E_LIMITS;
     k = (double)distance / (double)src->distance;
+    /* a ratio that overflows, is subnormal or underflows to 0 has lost its precision before
+     * any product */
+    if (!isfinite(k) || (distance != 0 && !isnormal(k))) return SF_E_LIMITS;
     p = *src;
     p.distance = distance;
     for (i = 0; i < p.n_phases; ++i) {
-        p.p0[i] = (sf_real)(k * (double)p.p0[i]);
-        p.v0[i] = (sf_real)(k * (double)p.v0[i]);
-        p.a0[i] = (sf_real)(k * (double)p.a0[i]);
-        p.j0[i] = (sf_real)(k * (double)p.j0[i]);
-        p.s0[i] = (sf_real)(k * (double)p.s0[i]);
+        ok &= scale_one(k, src->p0[i], &p.p0[i]);
+        ok &= scale_one(k, src->v0[i], &p.v0[i]);
+        ok &= scale_one(k, src->a0[i], &p.a0[i]);
+        ok &= scale_one(k, src->j0[i], &p.j0[i]);
+        ok &= scale_one(k, src->s0[i], &p.s0[i]);
     }
-    p.final_position = (sf_real)(k * (double)p.final_position);
-    p.peak_velocity = (sf_real)(fabs(k) * (double)p.peak_velocity);
-    p.peak_acceleration = (sf_real)(fabs(k) * (double)p.peak_acceleration);
-    if (p.order >= 3) p.peak_jerk = (sf_real)(fabs(k) * (double)p.peak_jerk);
-    if (p.order == 4) p.peak_snap = (sf_real)(fabs(k) * (double)p.peak_snap);
+    ok &= scale_one(k, src->final_position, &p.final_position);
+    ok &= scale_one(fabs(k), src->peak_velocity, &p.peak_velocity);
+    ok &= scale_one(fabs(k), src->peak_acceleration, &p.peak_acceleration);
+    if (p.order >= 3) ok &= scale_one(fabs(k), src->peak_jerk, &p.peak_jerk);
+    if (p.order == 4) ok &= scale_one(fabs(k), src->peak_snap, &p.peak_snap);
+    if (!ok) return SF_E_LIMITS;
     *dst = p;
     return SF_OK;
 }

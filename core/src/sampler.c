@@ -18,7 +18,9 @@ sf_status sf_sampler_step(sf_sampler *sm, sf_plan_state *out)
            (sm->phase < 0 ? sm->k >= 0 : sm->k >= p->phase_start[sm->phase] + p->phase_samples[sm->phase]))
         ++sm->phase;
     sf_plan_eval_phase(p, sm->phase, sm->k, out);
-    ++sm->k;
+    /* k stops at INT64_MAX: that far past the end (a move has at most 2^52 samples) every
+     * sample is the rest at the target, whatever k */
+    if (sm->k < INT64_MAX) ++sm->k;
     return sm->phase >= p->n_phases ? SF_FINISHED : SF_OK;
 }
 

@@ -279,6 +279,40 @@ static void test_scale(void)
     CHECK(b.position == 0 && b.velocity == 0 && q.final_position == 0, "distance 0: at rest");
 }
 
+/* The fuzz findings on the edges (core/fuzz/findings/), as plain checks. */
+static void test_edges_found_by_fuzzing(void)
+{
+    sf_plan p, q, before;
+    sf_sampler sm;
+    sf_plan_state st;
+    /* bound-tolerance-ulp: the bound holds to SF_PLAN_TOLERANCE itself, rounding included */
+    sf_plan_limits l = limits(1.0004e-9, 1.5516e-8, 2.7443395497195855e-07, INFINITY, INFINITY, 1e-6);
+    CHECK(sf_plan_compute(&p, &l) == SF_OK, "bound-tolerance-ulp: plan");
+    CHECK(p.peak_acceleration <= l.a_max * (1 + SF_PLAN_TOLERANCE), "peak acceleration %.17g over a_max %.17g",
+          p.peak_acceleration, l.a_max);
+    /* scale-ratio-overflow: a ratio that overflows, or a scaled value that leaves double
+     * precision, is refused and the destination left as it was */
+    l = limits(0.08, 0.5, 10, 2000, 1e6, 0.25e-3);
+    CHECK(sf_plan_compute(&p, &l) == SF_OK, "plan");
+    memset(&q, 0x5A, sizeof q);
+    before = q;
+    CHECK(sf_plan_scale(&q, &p, 1e-320) == SF_E_LIMITS && memcmp(&q, &before, sizeof q) == 0,
+          "scale to a subnormal distance: refused, destination unchanged");
+    CHECK(sf_plan_scale(&q, &p, 1e305) == SF_E_LIMITS && memcmp(&q, &before, sizeof q) == 0,
+          "scale that overflows: refused, destination unchanged");
+    /* subnormal-distance: refused, not a plan that ends at twice the distance */
+    l = limits(4.94e-324, 4.94e-324, 4.94e-324, INFINITY, INFINITY, 1.0);
+    before = p;
+    CHECK(sf_plan_compute(&p, &l) == SF_E_LIMITS && memcmp(&p, &before, sizeof p) == 0,
+          "subnormal distance: refused, plan unchanged");
+    /* sampler index-overflow: the cursor stops at INT64_MAX, at rest at the target */
+    CHECK(sf_sampler_init(&sm, &p, INT64_MAX - 1) == SF_OK, "sampler init near INT64_MAX");
+    (void)sf_sampler_step(&sm, &st);
+    CHECK(sf_sampler_step(&sm, &st) == SF_FINISHED && sm.k == INT64_MAX && st.position == p.distance &&
+              st.velocity == 0, "at INT64_MAX: finished, at rest at the target");
+    CHECK(sf_sampler_step(&sm, &st) == SF_FINISHED && sm.k == INT64_MAX, "stays at INT64_MAX");
+}
+
 static void test_no_drift_far_out(void)
 {
     /* a very long move: the sample 1e9 steps in is the closed form, not an accumulation */
@@ -485,6 +519,7 @@ int main(int argc, char **argv)
     test_bounds_endpoint_sampler();
     test_errors_leave_plan();
     test_scale();
+    test_edges_found_by_fuzzing();
     test_no_drift_far_out();
     test_every_call_bounded();
     test_fast_path_is_the_full_search(argv[1]);

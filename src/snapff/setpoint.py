@@ -386,9 +386,11 @@ def plan_axes(distances, v_max, a_max, j_max=None, d_max=None, *, ts: float) -> 
                 raise InputError(f"{name}[{i}] = {v!r} is out of range: must be finite and > 0")
     path = plan(1.0, along("v_max"), along("a_max"), along("j_max"), along("d_max"), ts=ts)
     out = []
-    for xi in x:
+    for i, xi in enumerate(x):
         axis = _new_profile(Profile)
         axis._plan = _core.Plan()
-        path._plan.scaled_into(float(xi), axis._plan)
+        if path._plan.scaled_into(float(xi), axis._plan):
+            raise InputError(f"distances[{i}] = {float(xi)!r} m is too small beside the others: its "
+                             f"scaled profile leaves double precision (ratio {abs(xi) / np.max(np.abs(x)):.3g})")
         out.append(axis)
     return tuple(out)

@@ -45,7 +45,8 @@ extern "C" {
 /** Most phases of a profile (4th order). */
 #define SF_PLAN_MAX_PHASES 15
 
-/** Relative tolerance of the rounding to whole samples (and so of the bounds). */
+/** Relative tolerance of the bounds (every derivative within bound (1 + tolerance), the
+ *  rounding included) and of the end position. */
 #define SF_PLAN_TOLERANCE 1e-12
 
 /** Most samples a move may take: 2^52. Longer moves are refused (SF_E_ARG). */
@@ -106,8 +107,9 @@ sf_status sf_plan_compute(sf_plan *plan, const sf_plan_limits *limits);
  * Write into dst the profile of src (same phases) moving `distance` [m] instead: every
  * quantity scales by distance / src->distance. For axes that must start and stop together
  * on a line. dst may be src. O(phases).
- * @return SF_OK, SF_E_ARG (null), SF_E_LIMITS (distance not finite). dst unchanged on error;
- *         distance 0 gives an axis at rest.
+ * @return SF_OK, SF_E_ARG (null), SF_E_LIMITS (distance not finite, or a scaled quantity
+ *         would leave double precision: overflow, or a nonzero one underflowing into the
+ *         subnormals). dst unchanged on error; distance 0 gives an axis at rest.
  */
 sf_status sf_plan_scale(sf_plan *dst, const sf_plan *src, sf_real distance);
 

@@ -19,12 +19,14 @@ extern "C" {
 /** A cursor over a plan. The plan must outlive the sampler. */
 typedef struct sf_sampler {
     const sf_plan *plan;
-    int64_t k;          /**< next sample index (may start negative: rest before the move) */
+    int64_t k;          /**< next sample index (may start negative: rest before the move);
+                             stays at INT64_MAX once there (rest at the target) */
     int phase;          /**< phase holding k (-1 before, n_phases after) */
 } sf_sampler;
 
 /**
- * Start at sample `start` (negative: that many rest samples before the move).
+ * Start at sample `start` (negative: that many rest samples before the move); any start
+ * from INT64_MIN to INT64_MAX.
  * @return SF_OK, or SF_E_ARG for a null pointer. *sampler unchanged on error.
  */
 sf_status sf_sampler_init(sf_sampler *sampler, const sf_plan *plan, int64_t start);
