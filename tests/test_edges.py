@@ -1,5 +1,7 @@
 """Bad input at the edges: every one a SnapffError that names the argument, a bounded
 allocation, and whole-or-nothing output files (regression tests of what a hostile user found)."""
+import warnings
+
 import numpy as np
 import pytest
 
@@ -153,3 +155,14 @@ def test_frf_fit_refuses_a_plant_without_rigid_body(method):
     frf = snapff.FRF(f, 1 / (10 * s * s + 20 * s + 1e5))     # a suspended mass: no double integrator
     with pytest.raises(snapff.SnapffError, match="does not look like a rigid body"):
         snapff.fit_frf(frf, method=method)
+
+
+def test_plan_axes_refuses_an_axis_too_small_to_scale():
+    """A distance so small beside the others that its scaled profile would be subnormal: a
+    clear error naming it, no warning; an axis of 0 rests."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(snapff.InputError, match=r"distances\[1\] = 1e-320 m"):
+            snapff.plan_axes([1.0, 1e-320], 0.5, 10.0, 2000.0, ts=2.5e-4)
+        axes = snapff.plan_axes([1.0, 0.0], 0.5, 10.0, 2000.0, ts=2.5e-4)
+    assert axes[1].final_position == 0.0 and axes[1].total_samples == axes[0].total_samples

@@ -378,7 +378,7 @@ def plan_axes(distances, v_max, a_max, j_max=None, d_max=None, *, ts: float) -> 
         vals = bounds[name]
         if vals[0] is None:
             return None
-        return min(vals[i] / abs(x[i]) for i in range(n) if moving[i])
+        return min(float(vals[i]) / abs(float(x[i])) for i in range(n) if moving[i])  # inf for a tiny axis
 
     for name, vals in bounds.items():
         for i, v in enumerate(vals):
