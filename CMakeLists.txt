@@ -41,8 +41,7 @@ set(SNAPFF_FUZZ_TARGETS plan sampler ff sos loop)
 # a CTest test marked DISABLED until the fix lands; then drop the name here.
 # plan/slow-ratio and plan/slow-ratio-1e7 are fixed by the bounded planner search and replay as tests
 set(SNAPFF_OPEN_FINDINGS plan/bound-tolerance-ulp plan/scale-ratio-overflow
-  plan/subnormal-distance sampler/index-overflow loop/derived-coefficient-overflow
-  loop/batch-padding-nonfinite)
+  plan/subnormal-distance sampler/index-overflow)
 set(SNAPFF_FUZZ_FLAGS -O1 -g -ffp-contract=off -fno-omit-frame-pointer
   -fno-sanitize-recover=undefined)
 

@@ -11,14 +11,16 @@
  *
  * Invariants:
  *   - init: an error code exactly when the contract of loop.h is broken (one of the codes
- *     that apply), SF_OK otherwise; on error *loop byte for byte unchanged; null pointers
- *     give SF_E_ARG;
+ *     that apply), SF_OK otherwise -- a plant whose derived c A or c b overflows (finite
+ *     coefficients, 1e300 * 1e300) is SF_E_NUMERIC; on error *loop byte for byte unchanged;
+ *     null pointers give SF_E_ARG;
  *   - sf_loop_process over the blocks equals sf_loop_step sample by sample, bit for bit
  *     (every output asked for, and the state after), and writes only what was asked for;
  *     the open-loop error only while every block asked for it (a block without it leaves the
  *     open-loop plant behind, as loop.h says);
  *   - after sf_loop_reset the loop repeats a fresh one, bit for bit;
- *   - sf_loop_batch: each lane bit for bit sf_loop_process of that lane alone from rest (a NaN
+ *   - sf_loop_batch: each lane bit for bit sf_loop_process of that lane alone from rest,
+ *     whatever the other lanes' block and section counts and whatever becomes infinite (a NaN
  *     may come out as another NaN: vector and scalar code may differ in a NaN's sign); an
  *     invalid lane: its error code and not one output written;
  *   - tame configuration with a force limit, tame inputs: every output finite. */
@@ -42,15 +44,32 @@ static int block_finite(const sf_plant_block *b)
            fz_finite(b->b1) && fz_finite(b->b2) && fz_finite(b->c1) && fz_finite(b->c2);
 }
 
+/* The coefficients plant.h derives from finite blocks: each block's c A, and c b summed over
+ * the blocks in order; all finite? */
+static int derived_finite(const sf_plant_config *p)
+{
+    double cb = 0;
+    size_t i;
+    for (i = 0; i < p->n_blocks; ++i) {
+        const sf_plant_block *b = &p->block[i];
+        if (!fz_finite(b->c1 * b->a11 + b->c2 * b->a21) || !fz_finite(b->c1 * b->a12 + b->c2 * b->a22))
+            return 0;
+        cb = cb + (b->c1 * b->b1 + b->c2 * b->b2);
+    }
+    return fz_finite(cb);
+}
+
 /* The faults of a configuration under loop.h's contract (several may apply). */
 static int faults(const sf_loop_config *c)
 {
     int f = 0;
     size_t i;
     if (c->plant.n_blocks < 1 || c->plant.n_blocks > SF_PLANT_MAX_BLOCKS) f |= F_ARG;
-    else
+    else {
         for (i = 0; i < c->plant.n_blocks; ++i)
             if (!block_finite(&c->plant.block[i])) f |= F_NUMERIC;
+        if (f == 0 && !derived_finite(&c->plant)) f |= F_NUMERIC;
+    }
     if (c->controller.n_sections < 1 || c->controller.n_sections > SF_SOS_MAX_SECTIONS) f |= F_ARG;
     else
         for (i = 0; i < c->controller.n_sections; ++i) {
@@ -159,38 +178,6 @@ static int same_but_open_loop(const sf_loop *a, const sf_loop *b)
            FZ_SAME(a->quantum, b->quantum) && FZ_SAME(a->force_limit, b->force_limit);
 }
 
-/* Open finding derived-coefficient-overflow (core/fuzz/findings/README.md): sf_plant_init
- * checks the given block coefficients but not the ones it derives, c A and c b, which can
- * overflow; with c b infinite the batch kernel's zero (c b * 0) is NaN, and a lane returns NaN
- * where sf_loop_process returns an infinity. Until fixed, the batch is compared only for
- * plants whose derived coefficients are finite, unless wide. */
-static int derived_finite(const sf_loop *lp)
-{
-    size_t i;
-    if (!fz_finite(lp->plant.cb)) return 0;
-    for (i = 0; i < lp->plant.n_padded; ++i)
-        if (!fz_finite(lp->plant.ca1[i]) || !fz_finite(lp->plant.ca2[i])) return 0;
-    return 1;
-}
-
-static int all_finite(const sf_real *v, size_t n)
-{
-    size_t i;
-    for (i = 0; i < n; ++i)
-        if (!fz_finite(v[i])) return 0;
-    return 1;
-}
-
-/* every signal the loop holds finite (plant, open-loop plant, controller, delay line) */
-static int state_finite(const sf_loop *lp)
-{
-    return all_finite(lp->plant.x1, SF_PLANT_MAX_BLOCKS) && all_finite(lp->plant.x2, SF_PLANT_MAX_BLOCKS) &&
-           fz_finite(lp->plant.y) && all_finite(lp->ox1, SF_PLANT_MAX_BLOCKS) &&
-           all_finite(lp->ox2, SF_PLANT_MAX_BLOCKS) && fz_finite(lp->oy) &&
-           all_finite(lp->controller.z1, SF_SOS_MAX_SECTIONS) &&
-           all_finite(lp->controller.z2, SF_SOS_MAX_SECTIONS) && all_finite(lp->line, SF_LOOP_DELAY_LINE);
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -206,7 +193,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     const int noisy = (mode & 4u) != 0;
     sf_status st;
     size_t n, k, done, lanes, l;
-    int fl, q, ol_ok = 1, nonfinite = 0, counts_differ = 0;
+    int fl, q, ol_ok = 1;
 
     memset(cfg, 0, sizeof cfg);
     if (wild) wild_config(&z, &cfg[0]);
@@ -284,7 +271,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     FZ_CHECK(sf_loop_init(&a, &cfg[0]) == SF_OK && FZ_SAME(a, b), "reset != fresh init");
 
     /* batch: lanes of variants of the first configuration */
-    if (!derived_finite(&a) && !fz_wide()) return 0;
     lanes = 1u + fz_u8(&z) % MAX_LANES;
     fl = 0;
     for (l = 1; l < lanes; ++l) {
@@ -298,10 +284,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         else if (v == 6) tame_config(&z, &cfg[l]);
         else if (v == 7 && wild) wild_config(&z, &cfg[l]);
         fl |= faults(&cfg[l]);
-        if (fl == 0 && !fz_wide()) { /* see derived_finite */
-            FZ_CHECK(sf_loop_init(&b, &cfg[l]) == SF_OK, "lane %zu: init", l);
-            if (!derived_finite(&b)) return 0;
-        }
     }
     for (l = 1; l < lanes; ++l)
         for (k = 0; k < n; ++k) {
@@ -338,19 +320,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             s1.open_loop_error = s.open_loop_error ? one[4] + l * n : NULL;
             FZ_CHECK(sf_loop_init(&a, &cfg[l]) == SF_OK, "lane %zu: init", l);
             sf_loop_process(&a, r + l * n, f + l * n, noisy ? noise + l * n : NULL, &s1, n);
-            for (q = 0; q < 5; ++q)
-                if (sig_at(&s1, q) != NULL)
-                    for (k = 0; k < n; ++k) nonfinite |= !fz_finite(one[q][l * n + k]);
-            nonfinite |= !state_finite(&a);
-            counts_differ |= cfg[l].plant.n_blocks != cfg[0].plant.n_blocks ||
-                             cfg[l].controller.n_sections != cfg[0].controller.n_sections;
         }
-        /* Open finding batch-padding-nonfinite (core/fuzz/findings/README.md): a lane with
-         * fewer blocks or sections than another of its group runs zero blocks and
-         * pass-through sections, where 0 * inf = NaN once a signal is infinite: it returns NaN
-         * where alone it returns finite (saturated) values. Until fixed, such inputs are not
-         * compared, unless wide. */
-        if (nonfinite && counts_differ && !fz_wide()) return 0;
         for (l = 0; l < lanes; ++l) {
             for (q = 0; q < 5; ++q) {
                 if (sig_at(&s, q) == NULL) {

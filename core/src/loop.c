@@ -190,8 +190,11 @@ void sf_loop_process(sf_loop *loop, const sf_real *r, const sf_real *f, const sf
 /* ---- batch ---------------------------------------------------------------------------
  * With GNU vector extensions, SF_LOOP_LANES loops advance together, one vector element per
  * loop; every expression repeats the order of operations of sample() and
- * sf__plant_advance, so each lane is bit-identical to that loop run alone. Lanes beyond
- * the last real one repeat it and write nothing. Without them, the lanes run one by one. */
+ * sf__plant_advance, so each lane is bit-identical to that loop run alone. The lanes of one
+ * group have the same padded block count and section count: a lane made to run a zero
+ * block or a pass-through section it does not have alone would differ (0 * inf is NaN,
+ * -0 + 0 is +0). Lanes beyond the last of a group repeat it and write nothing. Without
+ * vector extensions, the lanes run one by one. */
 
 #ifdef SF__VECTOR
 
@@ -213,8 +216,8 @@ typedef struct lanes {
     vw quantum, lim;
 } lanes;
 
-/* Load lane l from an initialised loop. Blocks beyond its own are zero (sf_plant_init pads
- * with zero blocks); sections beyond its own pass the signal through (b0 = 1). */
+/* Load lane l from an initialised loop of the group's counts (its blocks up to L->np are
+ * sf_plant_init's zero padding, the same that sf_loop_process runs). */
 static void lanes_load(lanes *L, size_t l, const sf_loop *lp)
 {
     size_t i;
@@ -233,13 +236,12 @@ static void lanes_load(lanes *L, size_t l, const sf_loop *lp)
     L->cb[l] = p->cb;
     L->y[l] = L->yo[l] = 0;
     for (i = 0; i < L->ns; ++i) {
-        const int real = i < lp->controller.cfg.n_sections;
         const sf_sos_section *s = &lp->controller.cfg.section[i];
-        L->sb0[i][l] = real ? s->b0 : 1;
-        L->sb1[i][l] = real ? s->b1 : 0;
-        L->sb2[i][l] = real ? s->b2 : 0;
-        L->sa1[i][l] = real ? s->a1 : 0;
-        L->sa2[i][l] = real ? s->a2 : 0;
+        L->sb0[i][l] = s->b0;
+        L->sb1[i][l] = s->b1;
+        L->sb2[i][l] = s->b2;
+        L->sa1[i][l] = s->a1;
+        L->sa2[i][l] = s->a2;
         L->z1[i][l] = L->z2[i][l] = 0;
     }
     for (i = 0; i < SF_LOOP_DELAY_LINE; ++i) L->line[i][l] = 0;
@@ -248,10 +250,12 @@ static void lanes_load(lanes *L, size_t l, const sf_loop *lp)
     L->lim[l] = lp->force_limit;
 }
 
-/* sf__plant_advance, one vector element per lane: block g + j adds to partial sum j. */
+/* sf__plant_advance, one vector element per lane: block g + j adds to partial sum j, each
+ * sum from +0 as there (not cb * 0: -0 for a negative cb, which turns a sum of -0 terms
+ * into -0 where the scalar kernel gives +0). */
 SF__INLINE vw lanes_plant(const lanes *restrict L, vw *restrict x1, vw *restrict x2, vw u)
 {
-    vw acc0 = L->cb * 0, acc1 = acc0, acc2 = acc0, acc3 = acc0;
+    vw acc0 = {0}, acc1 = acc0, acc2 = acc0, acc3 = acc0;
     size_t g;
 #define SF__LANE_BLOCK(ACC, I)                                                        \
     do {                                                                              \
@@ -347,32 +351,44 @@ static void lanes_run(lanes *restrict L, const size_t *off, size_t active,
     }
 }
 
+/* A lane's group: its padded block count over 4, less 1, and its section count less 1 (a
+ * checked configuration: 0 .. SF_PLANT_MAX_BLOCKS / 4 - 1 and 0 .. SF_SOS_MAX_SECTIONS - 1). */
+static size_t group_np(const sf_loop_config *c) { return (c->plant.n_blocks - 1u) / 4u; }
+static size_t group_ns(const sf_loop_config *c) { return c->controller.n_sections - 1u; }
+
 sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real *r,
                         const sf_real *f, const sf_real *noise, const sf_loop_signals *out,
                         size_t n)
 {
-    size_t g, l;
+    /* the groups already run; with equal counts (the common case) there is one, and its
+     * vectors are the lanes in order, W at a time */
+    unsigned char done[SF_PLANT_MAX_BLOCKS / 4][SF_SOS_MAX_SECTIONS];
+    size_t first, next, l, j;
     sf_loop lp;
     lanes L;
     const sf_status st = check_batch(cfg, n_lanes, r, f, out);
     if (st != SF_OK) return st;
-    for (g = 0; g < n_lanes; g += W) {
-        const size_t active = n_lanes - g < W ? n_lanes - g : W;
-        size_t off[W];
-        L.np = 0;
-        L.ns = 0;
-        for (l = 0; l < active; ++l) {
-            const size_t np = (cfg[g + l].plant.n_blocks + 3u) & ~(size_t)3u;
-            if (np > L.np) L.np = np;
-            if (cfg[g + l].controller.n_sections > L.ns) L.ns = cfg[g + l].controller.n_sections;
+    memset(done, 0, sizeof done);
+    for (first = 0; first < n_lanes; ++first) {
+        const size_t gp = group_np(&cfg[first]), gs = group_ns(&cfg[first]);
+        if (done[gp][gs]) continue;
+        done[gp][gs] = 1;
+        L.np = 4u * (gp + 1u);
+        L.ns = gs + 1u;
+        /* the group's lanes from its first one on (none before it), W to a vector */
+        for (next = first; next < n_lanes;) {
+            size_t lane[W], off[W], active = 0;
+            for (; next < n_lanes && active < W; ++next)
+                if (group_np(&cfg[next]) == gp && group_ns(&cfg[next]) == gs) lane[active++] = next;
+            if (active == 0) break;
+            for (j = 0; j < W; ++j) {
+                l = lane[j < active ? j : active - 1];
+                (void)sf_loop_init(&lp, &cfg[l]);
+                lanes_load(&L, j, &lp);
+                off[j] = l * n;
+            }
+            lanes_run(&L, off, active, r, f, noise, out, n);
         }
-        for (l = 0; l < W; ++l) {
-            const size_t lane = g + (l < active ? l : active - 1);
-            (void)sf_loop_init(&lp, &cfg[lane]);
-            lanes_load(&L, l, &lp);
-            off[l] = lane * n;
-        }
-        lanes_run(&L, off, active, r, f, noise, out, n);
     }
     return SF_OK;
 }

@@ -9,14 +9,27 @@ static int block_finite(const sf_plant_block *b)
            sf__finite(b->c1) && sf__finite(b->c2);
 }
 
+/* The coefficients the kernel derives from a block (plant.h): c A by columns, and c b. */
+static sf_real ca1_of(const sf_plant_block *b) { return b->c1 * b->a11 + b->c2 * b->a21; }
+static sf_real ca2_of(const sf_plant_block *b) { return b->c1 * b->a12 + b->c2 * b->a22; }
+static sf_real cb_of(const sf_plant_block *b) { return b->c1 * b->b1 + b->c2 * b->b2; }
+
 sf_status sf_plant_init(sf_plant *plant, const sf_plant_config *cfg)
 {
     size_t i, np;
-    sf_real cb = 0;
+    sf_real cb = 0, sum = 0;
     if (plant == NULL || cfg == NULL) return SF_E_ARG;
     if (cfg->n_blocks < 1 || cfg->n_blocks > SF_PLANT_MAX_BLOCKS) return SF_E_ARG;
-    for (i = 0; i < cfg->n_blocks; ++i)
-        if (!block_finite(&cfg->block[i])) return SF_E_NUMERIC;
+    /* Finite coefficients can still give an infinite c A or c b (1e300 * 1e300): those are
+     * checked too, all before anything is written. Adding the padding's zeros below cannot
+     * make a finite sum infinite, so the sum over the real blocks decides. */
+    for (i = 0; i < cfg->n_blocks; ++i) {
+        const sf_plant_block *b = &cfg->block[i];
+        if (!block_finite(b) || !sf__finite(ca1_of(b)) || !sf__finite(ca2_of(b)))
+            return SF_E_NUMERIC;
+        sum = sum + cb_of(b);
+    }
+    if (!sf__finite(sum)) return SF_E_NUMERIC;
     np = (cfg->n_blocks + 3u) & ~(size_t)3u;
     plant->n_blocks = cfg->n_blocks;
     plant->n_padded = np;
@@ -29,9 +42,9 @@ sf_status sf_plant_init(sf_plant *plant, const sf_plant_config *cfg)
         plant->a22[i] = b.a22;
         plant->b1[i] = b.b1;
         plant->b2[i] = b.b2;
-        plant->ca1[i] = b.c1 * b.a11 + b.c2 * b.a21;
-        plant->ca2[i] = b.c1 * b.a12 + b.c2 * b.a22;
-        cb = cb + (b.c1 * b.b1 + b.c2 * b.b2);
+        plant->ca1[i] = ca1_of(&b);
+        plant->ca2[i] = ca2_of(&b);
+        cb = cb + cb_of(&b);
     }
     plant->cb = cb;
     sf_plant_reset(plant);

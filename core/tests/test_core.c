@@ -3,6 +3,7 @@
  * object unchanged" contract. Table-driven where it helps.
  *
  * Usage: test_core VECTORS_DIR   (the repository's vectors/, written by vectors/generate.py) */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -258,6 +259,62 @@ static void test_plant_errors_leave_state(void)
     CHECK(memcmp(&p, &before, sizeof p) == 0, "object unchanged after failed init");
 }
 
+/* Finite block coefficients whose derived c A or c b (plant.h) overflows: refused by the
+ * plant, the loop and the batch with SF_E_NUMERIC, nothing changed or written
+ * (finding loop/derived-coefficient-overflow). */
+static void test_derived_coefficient_overflow(void)
+{
+    enum { N = 8 };
+    const sf_plant_config good = axis_plant();
+    sf_plant_config bad[4];
+    sf_loop_config lc;
+    sf_plant p, p_before;
+    sf_loop lp, lp_before;
+    sf_loop_out o;
+    double r[N], f[N], e[N];
+    sf_loop_signals sig;
+    size_t i, k;
+    memset(&sig, 0, sizeof sig);
+    for (i = 0; i < 4; ++i) bad[i] = good;
+    bad[0].block[2].b1 = bad[0].block[2].b2 = -1e300; /* c1 b1 = -1e310 */
+    bad[0].block[2].c1 = 1e10;
+    bad[1].block[1].c2 = 1e200;                       /* (c A)_2 = c2 a22: about 1e200^2 */
+    bad[1].block[1].a22 = 1e200;
+    bad[2].block[3].c1 = 1e200;                       /* (c A)_1 = c1 a11 */
+    bad[2].block[3].a11 = -1e200;
+    bad[3].block[0].b1 = 1.5e308;                     /* each c b finite, their sum not */
+    bad[3].block[3].b1 = 1.5e308;
+    CHECK(sf_plant_init(&p, &good) == SF_OK, "init");
+    sf_plant_step(&p, 1.0);
+    p_before = p;
+    memset(&lc, 0, sizeof lc);
+    lc.plant = good;
+    lc.controller = pd_controller(2e5);
+    lc.force_limit = (double)INFINITY;
+    CHECK(sf_loop_init(&lp, &lc) == SF_OK, "init");
+    sf_loop_step(&lp, 1e-3, 0, 0, &o);
+    lp_before = lp;
+    for (k = 0; k < N; ++k) {
+        r[k] = 1e-3;
+        f[k] = 1.0;
+        e[k] = (double)NAN;
+    }
+    sig.error = e;
+    for (i = 0; i < 4; ++i) {
+        CHECK(sf_plant_init(&p, &bad[i]) == SF_E_NUMERIC, "plant %u: derived overflow", (unsigned)i);
+        lc.plant = bad[i];
+        CHECK(sf_loop_init(&lp, &lc) == SF_E_NUMERIC, "loop %u: derived overflow", (unsigned)i);
+        CHECK(sf_loop_batch(&lc, 1, r, f, NULL, &sig, N) == SF_E_NUMERIC, "batch %u", (unsigned)i);
+    }
+    CHECK(memcmp(&p, &p_before, sizeof p) == 0, "plant unchanged after refused init");
+    CHECK(memcmp(&lp, &lp_before, sizeof lp) == 0, "loop unchanged after refused init");
+    for (k = 0; k < N; ++k) CHECK(isnan(e[k]), "refused batch wrote sample %u", (unsigned)k);
+    /* the largest finite derived coefficient is still accepted */
+    bad[0] = good;
+    bad[0].block[0].b1 = DBL_MAX;
+    CHECK(sf_plant_init(&p, &bad[0]) == SF_OK && p.cb == DBL_MAX, "c b = DBL_MAX accepted");
+}
+
 /* Rigid-body plant, acceleration feedforward m a, reference by the same ZOH double
  * integrator: the servo error stays at rounding level. */
 static void test_loop_rigid_body_feedforward(void)
@@ -350,6 +407,115 @@ static void test_loop_step_process_batch_identical(void)
     CHECK(mismatches == 0, "%d samples differ between step, process and batch", mismatches);
 }
 
+/* bit for bit, or both NaN (vector and scalar code may return different NaNs) */
+static int same_real(double a, double b)
+{
+    return memcmp(&a, &b, sizeof a) == 0 || (isnan(a) && isnan(b));
+}
+
+/* A batch of lanes of different block and section counts, with infinite inputs: each lane
+ * equals that lane run alone, bit for bit (finding loop/batch-padding-nonfinite: a lane used
+ * to run the zero blocks and pass-through sections of its group's larger lanes, where
+ * 0 * inf is NaN). Lanes with a force limit get an infinite reference once (their controller
+ * stays at -inf, their force at the limit: finite outputs again); the others an infinite
+ * force from sample 3 on and no padding blocks of their own (infinite outputs, no NaN). */
+static void test_loop_batch_mixed_counts_nonfinite(void)
+{
+    enum { LANES = 12, N = 40 };
+    static const size_t blocks[LANES] = {4, 5, 8, 1, 12, 3, 4, 9, 8, 5, 4, 1};
+    static const size_t sections[LANES] = {1, 2, 2, 1, 3, 1, 2, 2, 1, 3, 1, 2};
+    static double r[LANES * N], f[LANES * N];
+    static double b[5][LANES * N], a[5][LANES * N];
+    sf_loop_config cfg[LANES];
+    sf_loop_signals sb = {b[0], b[1], b[2], b[3], b[4]};
+    size_t l, k, i, q;
+    int mismatches = 0, nan_alone = 0, finite_alone = 0;
+    for (l = 0; l < LANES; ++l) {
+        const int limited = blocks[l] % 4u != 0;
+        memset(&cfg[l], 0, sizeof cfg[l]);
+        cfg[l].plant.n_blocks = blocks[l];
+        for (i = 0; i < blocks[l]; ++i) {
+            /* a rigid body with a21 > 0: every entry > 0 but c2, so that infinite states stay
+             * infinities of one sign (a21 = 0 would give 0 * inf = NaN) */
+            cfg[l].plant.block[i] = rigid_body(1.0 + (double)(i + l));
+            cfg[l].plant.block[i].a21 = 1e-6;
+        }
+        /* a < 0 and b of one sign: an infinite input gives infinities of one sign, no NaN;
+         * the first section (b < 0) turns -inf into +inf, the force's sign */
+        cfg[l].controller.n_sections = sections[l];
+        for (i = 0; i < sections[l]; ++i) {
+            sf_sos_section *s = &cfg[l].controller.section[i];
+            const double sign = i == 0 ? -1.0 : 1.0;
+            s->b0 = sign * 1e3 * (double)(l + 1); s->b1 = sign * 0.5; s->b2 = sign * 0.25;
+            s->a1 = -0.3; s->a2 = -0.1;
+        }
+        cfg[l].delay = (unsigned)(l % 2);
+        cfg[l].force_limit = limited ? 40.0 : (double)INFINITY;
+        for (k = 0; k < N; ++k) {
+            r[l * N + k] = limited && k == 5 ? (double)INFINITY : 1e-3 * (double)k;
+            f[l * N + k] = !limited && k >= 3 ? (double)INFINITY : 0.5;
+        }
+    }
+    for (q = 0; q < 5; ++q)
+        for (k = 0; k < LANES * N; ++k) b[q][k] = a[q][k] = 42.0;
+    CHECK(sf_loop_batch(cfg, LANES, r, f, NULL, &sb, N) == SF_OK, "batch");
+    for (l = 0; l < LANES; ++l) {
+        sf_loop lp;
+        sf_loop_signals sa = {a[0] + l * N, a[1] + l * N, a[2] + l * N, a[3] + l * N, a[4] + l * N};
+        CHECK(sf_loop_init(&lp, &cfg[l]) == SF_OK, "init lane %u", (unsigned)l);
+        sf_loop_process(&lp, r + l * N, f + l * N, NULL, &sa, N);
+        for (q = 0; q < 5; ++q)
+            for (k = 0; k < N; ++k) {
+                const double vb = b[q][l * N + k], va = a[q][l * N + k];
+                if (!same_real(vb, va) && mismatches++ < 5)
+                    printf("  lane %u sample %u output %u: batch %g, alone %g\n", (unsigned)l,
+                           (unsigned)k, (unsigned)q, vb, va);
+                nan_alone += isnan(va) != 0;
+            }
+        finite_alone += isfinite(a[2][l * N + N - 1]) != 0;
+    }
+    CHECK(mismatches == 0, "%d outputs differ between the batch and the lanes alone", mismatches);
+    CHECK(nan_alone == 0 && finite_alone == 6, "the lanes alone: %d NaN, %d end finite (6)",
+          nan_alone, finite_alone);
+}
+
+/* Equal counts, a plant whose c A and c b are negative: a sum of -0 terms is +0 in the scalar
+ * kernel (its sums start at +0), and so in the batch (whose sums once started at c b * 0 =
+ * -0). */
+static void test_loop_batch_zero_sign(void)
+{
+    enum { LANES = 3, N = 6 };
+    static double r[LANES * N], f[LANES * N], yb[LANES * N], eb[LANES * N], ya[N], ea[N];
+    sf_loop_config cfg[LANES];
+    sf_loop_signals sb, sa;
+    size_t l, i, k;
+    int mismatches = 0;
+    memset(&sb, 0, sizeof sb);
+    memset(&sa, 0, sizeof sa);
+    sb.output = yb; sb.error = eb;
+    sa.output = ya; sa.error = ea;
+    for (l = 0; l < LANES; ++l) {
+        memset(&cfg[l], 0, sizeof cfg[l]);
+        cfg[l].plant.n_blocks = 4;
+        for (i = 0; i < 4; ++i) {
+            sf_plant_block *p = &cfg[l].plant.block[i];
+            p->a11 = 1; p->a12 = TS; p->a22 = 1; p->b1 = 1e-6; p->b2 = 1e-3; p->c1 = -1;
+        }
+        cfg[l].controller.n_sections = 1; /* b0 = 0: the force is +0 throughout */
+        cfg[l].force_limit = (double)INFINITY;
+        for (k = 0; k < N; ++k) r[l * N + k] = l == 1 ? 0.0 : -0.0;
+    }
+    CHECK(sf_loop_batch(cfg, LANES, r, f, NULL, &sb, N) == SF_OK, "batch");
+    for (l = 0; l < LANES; ++l) {
+        sf_loop lp;
+        CHECK(sf_loop_init(&lp, &cfg[l]) == SF_OK, "init lane %u", (unsigned)l);
+        sf_loop_process(&lp, r + l * N, f + l * N, NULL, &sa, N);
+        for (k = 0; k < N; ++k)
+            mismatches += !same_real(yb[l * N + k], ya[k]) || !same_real(eb[l * N + k], ea[k]);
+    }
+    CHECK(mismatches == 0, "%d samples differ in the sign of a zero", mismatches);
+}
+
 static void test_loop_errors_leave_state(void)
 {
     sf_loop_config good, bad;
@@ -420,8 +586,11 @@ int main(int argc, char **argv)
     test_plant_rigid_body_closed_form();
     test_plant_mode_static_gain();
     test_plant_errors_leave_state();
+    test_derived_coefficient_overflow();
     test_loop_rigid_body_feedforward();
     test_loop_step_process_batch_identical();
+    test_loop_batch_mixed_counts_nonfinite();
+    test_loop_batch_zero_sign();
     test_loop_errors_leave_state();
     test_loop_delay_and_quantisation();
     return check_summary();

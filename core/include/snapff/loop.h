@@ -88,7 +88,8 @@ typedef struct sf_loop_signals {
  * Check the configuration and start at rest.
  * @return SF_OK; SF_E_ARG (null, block or section count, delay too long); SF_E_LIMITS
  *         (quantum not finite >= 0, force_limit not > 0 or NaN); SF_E_NUMERIC (a non-finite
- *         plant or controller coefficient). On error *loop is unchanged.
+ *         plant or controller coefficient, the plant's derived c A and c b included: see
+ *         sf_plant_init). On error *loop is unchanged.
  *         O(blocks + sections + SF_LOOP_DELAY_LINE).
  */
 sf_status sf_loop_init(sf_loop *loop, const sf_loop_config *cfg);
@@ -110,8 +111,11 @@ void sf_loop_process(sf_loop *loop, const sf_real *r, const sf_real *f, const sf
 /**
  * Many independent loops from rest, each with its own configuration and signals:
  * lane i reads r[i*n .. i*n+n-1] (same for f and noise; noise may be NULL) and writes its
- * outputs at the same offsets. Lanes run SF_LOOP_LANES at a time, vectorised across lanes;
- * each lane's result is bit-identical to sf_loop_process on that lane alone.
+ * outputs at the same offsets. Lanes run SF_LOOP_LANES at a time, vectorised across lanes,
+ * each vector holding lanes of one padded block count (n_blocks rounded up to 4) and one
+ * section count (a batch of mixed counts fills fewer vectors fully); each lane's result is
+ * bit-identical to sf_loop_process on that lane alone, infinities and signed zeros included
+ * (a NaN may come out as a NaN of another sign or payload).
  * O(n_lanes n (blocks + sections)), plus one sf_loop_init per lane.
  * @return SF_OK; SF_E_ARG for a null cfg, r, f or out; or the first error of sf_loop_init
  *         over the configurations. On error nothing is run and nothing written.

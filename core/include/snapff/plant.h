@@ -71,8 +71,9 @@ typedef struct sf_plant {
 /**
  * Check and copy the coefficients, start at rest (all states zero).
  * @return SF_OK; SF_E_ARG for a null pointer or a block count outside 1..SF_PLANT_MAX_BLOCKS;
- *         SF_E_NUMERIC for a non-finite coefficient. On error *plant is unchanged.
- *         O(SF_PLANT_MAX_BLOCKS).
+ *         SF_E_NUMERIC for a non-finite coefficient, given or derived: finite blocks whose
+ *         c A or c b (of one block, or summed over the blocks) overflows are refused too.
+ *         On error *plant is unchanged. O(SF_PLANT_MAX_BLOCKS).
  */
 sf_status sf_plant_init(sf_plant *plant, const sf_plant_config *cfg);
 
