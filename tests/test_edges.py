@@ -166,3 +166,10 @@ def test_plan_axes_refuses_an_axis_too_small_to_scale():
             snapff.plan_axes([1.0, 1e-320], 0.5, 10.0, 2000.0, ts=2.5e-4)
         axes = snapff.plan_axes([1.0, 0.0], 0.5, 10.0, 2000.0, ts=2.5e-4)
     assert axes[1].final_position == 0.0 and axes[1].total_samples == axes[0].total_samples
+
+
+def test_a_plant_whose_derived_coefficients_overflow_is_an_input_error():
+    """The core refuses c A or c b that overflow (SF_E_NUMERIC); Python says so first."""
+    blocks = np.array([[1.0, 2.5e-4, 0.0, 1.0, -1e300, -1e300, 1e10, 0.0]])
+    with pytest.raises(snapff.InputError, match="c A or c b overflows"):
+        snapff.DiscretePlant(blocks, 2.5e-4)

@@ -265,6 +265,14 @@ class DiscretePlant:
             raise InputError(f"blocks must have shape (n_blocks >= 1, 8); got {blocks.shape}")
         if not np.all(np.isfinite(blocks)):
             raise InputError("blocks contain a non-finite coefficient")
+        a11, a12, a21, a22, b1, b2, c1, c2 = blocks.T
+        with np.errstate(over="ignore", invalid="ignore"):  # the core's derived coefficients
+            derived = np.column_stack([c1 * a11 + c2 * a21, c1 * a12 + c2 * a22, c1 * b1 + c2 * b2])
+            cb = np.sum(derived[:, 2])
+        if not (np.all(np.isfinite(derived)) and np.isfinite(cb)):
+            bad = np.flatnonzero(~np.all(np.isfinite(derived), axis=1))
+            where = f"block {int(bad[0])}" if bad.size else "their sum"
+            raise InputError(f"blocks: c A or c b overflows a double ({where}); scale the plant's units")
         blocks.setflags(write=False)
         object.__setattr__(self, "blocks", blocks)
         object.__setattr__(self, "ts", check_real("ts", self.ts, lo=0, lo_open=True, unit="s"))
