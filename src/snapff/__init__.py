@@ -15,8 +15,8 @@ __version__ = "0.1.0"
 from . import _core
 from .errors import (ConfigError, CoreError, InputError, MemoryLimitError, ModelError, SnapffError, SnapffWarning,
                      StabilityError, set_memory_limit)
-from .analysis import (feedforward_frf, feedforward_inverse, ideal_feedforward, residual_dynamics,
-                       residual_low_frequency)
+from .analysis import (SETTLING_BAND, ErrorSpectrum, error_spectrum, feedforward_frf, feedforward_inverse,
+                       ideal_feedforward, residual_dynamics, residual_low_frequency, settling_time)
 from .config import AxisConfig, load_axis
 from .feedback import Controller, Margins, loop_margins, pd_lowpass
 from .feedforward import (FeedforwardSignals, SnapFeedforward, feedforward_signals, inverse_expansion,
@@ -41,5 +41,6 @@ __all__ = [
     "FRF", "FrfFit", "SnapffWarning", "fit_frf", "read_frf", "write_frf",
     "dominant_mode", "plant_zeros", "truncated_inverse_force", "zpetc_force",
     "feedforward_frf", "ideal_feedforward", "residual_dynamics", "residual_low_frequency", "feedforward_inverse",
+    "settling_time", "error_spectrum", "ErrorSpectrum", "SETTLING_BAND",
     "AxisConfig", "load_axis",
 ]

@@ -1,4 +1,5 @@
-"""Frequency-domain analysis of the feedforward (the paper's Figs. 4, 7 and 9).
+"""Analysis of the feedforward: settling time and error spectra of a run (the paper's
+footnote 1 and Fig. 6), and frequency responses (Figs. 4, 7 and 9).
 
 All responses are of the continuous plant at s = j 2 pi f. With e = r - y and a feedforward
 F, the open-loop error is e_o = (1 - P F) r, so the residual dynamics from the reference
@@ -9,14 +10,109 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import ModelError, check_choice, check_real
+from dataclasses import dataclass
+
+from .errors import InputError, ModelError, check_choice, check_int, check_real, check_signal
 from .feedforward import inverse_expansion
 from .inversion import truncated_inverse_frf
 from .lti import check_freqs, decouple, state_space
 from .plant import DiscretePlant, ModalPlant
 
-__all__ = ["feedforward_frf", "ideal_feedforward", "residual_dynamics", "residual_low_frequency",
-           "feedforward_inverse"]
+__all__ = ["settling_time", "error_spectrum", "ErrorSpectrum", "SETTLING_BAND", "feedforward_frf",
+           "ideal_feedforward", "residual_dynamics", "residual_low_frequency", "feedforward_inverse"]
+
+#: The default settling band [m]: |e| within 10 nm.
+SETTLING_BAND = 10e-9
+
+
+def settling_time(error, ts: float, start: int, stop: int | None = None, *,
+                  band: float = SETTLING_BAND) -> float | None:
+    """Time from sample ``start`` until ``|error|`` stays within ``band`` up to ``stop`` [s].
+
+    The paper's footnote 1: the settling time is the interval *after* the acceleration (or
+    deceleration) after which the servo error stays within bounds. ``start`` is then the
+    first sample after that phase, ``stop`` the end of the window that must be in the band
+    (the start of the deceleration when settling at constant velocity, the end of the
+    record after the move). The first sample k >= start from which every sample up to
+    ``stop`` is within the band gives (k - start) ts; 0 when the error is in the band from
+    ``start`` on.
+
+    Parameters
+    ----------
+    error : array_like, shape (N,)
+        Servo error [m], finite.
+    ts : float
+        Sample time [s].
+    start : int
+        First sample of the window [samples], 0 <= start < stop.
+    stop : int, optional
+        One past the window's last sample [samples], <= N (default N).
+    band : float
+        Half-width of the band [m], > 0.
+
+    Returns
+    -------
+    float or None
+        The settling time [s], or None when the error is still outside the band at the
+        window's last sample: it does not settle there (no number is made up).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> e = 100e-9 * np.exp(-np.arange(1000) * 1e-3 / 0.01)     # 100 nm, tau = 10 ms
+    >>> round(settling_time(e, 1e-3, 0), 3)         # tau ln(10) = 23.0 ms; on the 1 ms grid
+    0.024
+    >>> settling_time(np.full(100, 20e-9), 1e-3, 0) is None
+    True
+    """
+    e = check_signal("error", error, unit="m")
+    ts = check_real("ts", ts, lo=0, lo_open=True, unit="s")
+    band = check_real("band", band, lo=0, lo_open=True, unit="m")
+    stop = e.size if stop is None else check_int("stop", stop, lo=1, hi=e.size, unit="samples")
+    start = check_int("start", start, lo=0, hi=stop - 1, unit="samples")
+    outside = np.flatnonzero(np.abs(e[start:stop]) > band)
+    if outside.size == 0:
+        return 0.0
+    last = int(outside[-1])
+    if start + last == stop - 1:
+        return None
+    return (last + 1) * ts
+
+
+@dataclass(frozen=True, eq=False)
+class ErrorSpectrum:
+    """Amplitude spectrum of an error signal (the paper's Fig. 6).
+
+    Attributes
+    ----------
+    freq_hz : ndarray
+        Frequencies above 0 up to Nyquist [Hz].
+    amplitude : ndarray
+        |E(f)|: the continuous-time Fourier transform estimated as ts times the DFT [m/Hz].
+    """
+
+    freq_hz: np.ndarray
+    amplitude: np.ndarray
+
+
+def error_spectrum(error, ts: float, *, n_fft: int | None = None) -> ErrorSpectrum:
+    """|E(f)| of a sampled error, as ts times its DFT (zero-padded to ``n_fft``).
+
+    Parameters
+    ----------
+    error : array_like, shape (N,)
+        The signal [m] (e.g. the open-loop error over the move), finite.
+    ts : float
+        Sample time [s].
+    n_fft : int, optional
+        FFT length, >= N (default: 8 N rounded up to a power of two).
+    """
+    e = check_signal("error", error, unit="m")
+    ts = check_real("ts", ts, lo=0, lo_open=True, unit="s")
+    n_fft = 1 << int(np.ceil(np.log2(8 * e.size))) if n_fft is None else \
+        check_int("n_fft", n_fft, lo=e.size, hi=1 << 30)
+    spec = np.abs(np.fft.rfft(e, n_fft)) * ts
+    return ErrorSpectrum(np.fft.rfftfreq(n_fft, ts)[1:], spec[1:])
 
 
 #: The feedforwards the frequency-domain analysis knows.

@@ -7,8 +7,10 @@ not at all.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
+import shutil
 import sys
 import tempfile
 import warnings
@@ -17,9 +19,10 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .analysis import SETTLING_BAND
 from .config import load_axis
 from .errors import SnapffError, SnapffWarning
-from .feedforward import SIGN_NOTE, SnapFeedforward, inverse_expansion
+from .feedforward import KINDS, SIGN_NOTE, SnapFeedforward, inverse_expansion
 from .frf import fit_frf, read_frf
 from .setpoint import plan
 
@@ -117,15 +120,73 @@ class _Outputs:
         self.discard()
 
 
+class _OutputDir:
+    """A folder of outputs written whole or not at all: the files go into a temporary
+    folder beside it, which replaces it (a new folder) or whose files are moved into it
+    (an existing one) once every file is written; on failure nothing of it remains."""
+
+    def __init__(self, path: str):
+        self.target = Path(path)
+        if self.target.exists() and not self.target.is_dir():
+            raise _UsageError(f"cannot write into {path}: it is a file")
+        parent = self.target.resolve().parent
+        if not parent.is_dir():
+            raise _UsageError(f"cannot write into {path}: folder {parent} does not exist")
+        try:
+            self.tmp = Path(tempfile.mkdtemp(dir=parent, prefix=f".{self.target.name}."))
+        except OSError as exc:
+            raise _UsageError(f"cannot write into {path}: {exc.strerror or exc}") from None
+
+    def path(self, name: str) -> Path:
+        """Where to write the file ``name`` now (in the temporary folder)."""
+        return self.tmp / name
+
+    def commit(self) -> None:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(self.tmp, 0o777 & ~umask)  # mkdtemp makes 0700
+        if not self.target.exists():
+            os.replace(self.tmp, self.target)
+            return
+        for item in sorted(self.tmp.iterdir()):
+            dest = self.target / item.name
+            if dest.is_dir() and not dest.is_symlink():
+                shutil.rmtree(dest)
+            os.replace(item, dest)
+        self.tmp.rmdir()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, *_):
+        try:
+            if kind is None:
+                self.commit()
+        finally:
+            shutil.rmtree(self.tmp, ignore_errors=True)
+
+
+def _band(args) -> float:
+    band = SETTLING_BAND if args.settling_band is None else args.settling_band
+    if not (0 < band < float("inf")):
+        raise _UsageError(f"--settling-band = {band!r} is out of range: must be finite and > 0 [m]")
+    return band
+
+
+def _settling_text(t, recorded_s) -> str:
+    return f"{t * 1e3:.2f} ms" if t is not None else f"not within the {recorded_s * 1e3:.0f} ms recorded"
+
+
 def _simulate(args) -> int:
     outputs = _Outputs(args.csv, args.plot)
     cfg = load_axis(args.axis)
-    run = cfg.run()
+    run = cfg.run(args.feedforward)
     res, prof, ctrl = run.result, run.profile, run.controller
+    kind = run.signals.kind
     summary = {"axis": cfg.name, "samples": int(res.reference.size), "ts": cfg.ts,
-               "feedforward": cfg.feedforward.kind, "move_time": prof.total_time,
+               "feedforward": kind, "move_time": prof.total_time,
                "move_samples": prof.total_samples, "profile_order": prof.order,
-               **run.summary().as_dict(), "controller": ctrl.margins.as_dict()}
+               **run.summary(_band(args)).as_dict(), "controller": ctrl.margins.as_dict()}
     with outputs:
         _simulate_files(args, outputs, cfg, run)
     if args.json:
@@ -134,12 +195,42 @@ def _simulate(args) -> int:
         c = summary["controller"]
         print(f"axis {cfg.name}: {summary['samples']} samples at ts = {cfg.ts * 1e3:g} ms, "
               f"order-{prof.order} move of {prof.total_samples} samples ({prof.total_time * 1e3:.2f} ms), "
-              f"{cfg.feedforward.kind} feedforward")
+              f"{kind} feedforward")
         print(f"  feedback: crossover {c['crossover_hz']:.2f} Hz, sensitivity peak {c['sensitivity_peak_db']:.2f} dB, "
               f"phase margin {c['phase_margin_deg']:.1f} deg, gain margin {c['gain_margin_db']:.1f} dB")
         print(f"  peak open-loop error during motion {summary['peak_open_loop_error_during_motion'] * 1e9:.1f} nm")
         print(f"  peak servo error during motion     {summary['peak_servo_error_during_motion'] * 1e9:.1f} nm")
         print(f"  peak force {summary['peak_force']:.1f} N")
+        recorded = (res.reference.size - run.signals.move.stop) * cfg.ts
+        print(f"  settling to {summary['settling_band'] * 1e9:g} nm after the move: "
+              f"{_settling_text(summary['settling_time'], recorded)}")
+    return 0
+
+
+def _compare(args) -> int:
+    from .compare import compare
+
+    band = _band(args)
+    out = _OutputDir(args.out) if args.out else contextlib.nullcontext()
+    with out:
+        cmp = compare(load_axis(args.axis), band=band)
+        if args.out:
+            import matplotlib
+            matplotlib.use("Agg")
+            import matplotlib.pyplot as plt
+
+            cols, header = cmp.traces()
+            np.savetxt(out.path("traces.csv"), np.column_stack(cols), delimiter=",", header=header,
+                       comments="", fmt="%.17g")
+            fig = cmp.plot()
+            fig.savefig(out.path("compare.png"), dpi=120)
+            plt.close(fig)
+    if args.json:
+        print(json.dumps(cmp.as_dict(), indent=2))
+    else:
+        print(cmp.table())
+        if args.out:
+            print(f"wrote {args.out}/traces.csv and {args.out}/compare.png")
     return 0
 
 
@@ -260,7 +351,18 @@ def _build_parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     s.add_argument("--csv", metavar="FILE", help="write the signals (with units in the header)")
     s.add_argument("--plot", metavar="FILE", help="write a plot of the servo error (PNG, SVG, PDF)")
+    s.add_argument("--feedforward", choices=KINDS, help="feedforward kind instead of the file's")
+    s.add_argument("--settling-band", type=float, metavar="M",
+                   help=f"settling band [m] (default {SETTLING_BAND:g})")
     s.set_defaults(run=_simulate)
+
+    c = sub.add_parser("compare", help="every feedforward on the axis file's move, in one table")
+    c.add_argument("axis", help="axis file, e.g. examples/xy_table.toml")
+    c.add_argument("--json", action="store_true", help="print the comparison as one JSON object")
+    c.add_argument("--out", metavar="DIR", help="write traces.csv and compare.png into DIR")
+    c.add_argument("--settling-band", type=float, metavar="M",
+                   help=f"settling band [m] (default {SETTLING_BAND:g})")
+    c.set_defaults(run=_compare)
     d = sub.add_parser("design", help="feedback and feedforward design of an axis file (TOML)")
     d.add_argument("axis", help="axis file, e.g. examples/xy_table.toml")
     d.add_argument("--json", action="store_true", help="print one JSON object")

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import _core
+from .analysis import SETTLING_BAND
 from .errors import ConfigError, InputError, check_choice, check_int, check_real
 from .feedback import Controller, pd_lowpass
 from .feedforward import KINDS, SNAP_SOURCES, FeedforwardSignals, feedforward_signals
@@ -231,9 +232,15 @@ class AxisRun:
     signals: FeedforwardSignals
     result: SimulationResult
 
-    def summary(self) -> Summary:
-        """:meth:`SimulationResult.summary` over the move's samples."""
-        return self.result.summary(self.signals.move)
+    def summary(self, band: float = SETTLING_BAND) -> Summary:
+        """:meth:`SimulationResult.summary` over the move's samples, with its settling times.
+
+        Parameters
+        ----------
+        band : float
+            Settling band [m], > 0 (default 10 nm).
+        """
+        return self.result.summary(self.signals.move, cruise=self.signals.cruise, band=band)
 
 
 @dataclass(frozen=True)
@@ -270,15 +277,21 @@ class AxisConfig:
         """The [feedback] design on this plant, with the simulation's measurement delay."""
         return self.feedback.controller(self.plant, self.ts, self.simulation.delay)
 
-    def run(self, kind: str | None = None) -> AxisRun:
+    def run(self, kind: str | None = None, snap_source: str | None = None) -> AxisRun:
         """Plan, design, make the feedforward and simulate: the job of ``snapff simulate``.
 
         Parameters
         ----------
         kind : str, optional
-            The feedforward kind to use instead of the file's.
+            The feedforward kind to use instead of the file's (of ``KINDS``).
+        snap_source : str, optional
+            The snap source to use instead of the file's ("difference" or "exact").
         """
-        ff = self.feedforward if kind is None else dataclasses.replace(self.feedforward, kind=kind)
+        ff = self.feedforward
+        if kind is not None:
+            ff = dataclasses.replace(ff, kind=kind)
+        if snap_source is not None:
+            ff = dataclasses.replace(ff, snap_source=snap_source)
         ctrl = self.controller()
         prof = self.setpoint.profile(self.ts)
         sig = feedforward_signals(prof, self.plant, ff.kind, pre=self.setpoint.pre_samples,

@@ -308,6 +308,10 @@ class FeedforwardSignals:
         The samples of the motion (from its first to its last sample, shifted by the lag).
     lag : int
         Samples by which the reference and the acceleration term are delayed (Fig. 8).
+    cruise : slice
+        The constant-velocity samples of the move (shifted by the lag; empty when the move
+        never cruises; None when not known): from the end of the acceleration to the start of
+        the deceleration.
     """
 
     time: np.ndarray
@@ -317,6 +321,7 @@ class FeedforwardSignals:
     kind: str
     move: slice
     lag: int = 0
+    cruise: slice | None = None
 
 
 def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, post: int = 2000,
@@ -375,5 +380,8 @@ def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, p
             force = zpetc_force(plant, zoh_position(s.acceleration, ts), ts)
         lag = 0
     start = s.move_start + lag
+    phases = profile.phase_samples
+    accel = start + sum(phases[: len(phases) // 2])   # the middle phase is the cruise
     return FeedforwardSignals(s.time, s.acceleration, ref, force, kind,
-                              slice(start, start + profile.total_samples), lag)
+                              slice(start, start + profile.total_samples), lag,
+                              slice(accel, accel + phases[len(phases) // 2]))

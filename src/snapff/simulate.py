@@ -17,6 +17,7 @@ from functools import cached_property
 import numpy as np
 
 from . import _core
+from .analysis import SETTLING_BAND, settling_time
 from .errors import InputError, as_real_array, check_finite, check_int, check_memory, check_real, check_signal, show
 from .feedback import Controller
 from .plant import DiscretePlant, _same_ts, as_discrete
@@ -29,7 +30,7 @@ SIGNALS = ("error", "measured_error", "control", "output", "open_loop_error")
 
 @dataclass(frozen=True)
 class Summary:
-    """The numbers of one run (per case for a batch), SI units; None where a signal was not kept.
+    """The numbers of one run (per case for a batch), SI units.
 
     Attributes
     ----------
@@ -38,11 +39,21 @@ class Summary:
     peak_servo_error_during_motion : float
         max |e| over the move's samples [m].
     peak_open_loop_error_during_motion : float or None
-        max |r - P f| over the move's samples [m] (eq. 4).
+        max |r - P f| over the move's samples [m] (eq. 4); None when not simulated.
     rms_servo_error : float
         sqrt(mean(e^2)) over the run [m].
     peak_force : float or None
-        max |u| over the run [N].
+        max |u| over the run [N]; None when not simulated.
+    settling_time : float or None
+        After the deceleration: from the move's end until |e| stays within the band to the
+        end of the run [s] (footnote 1 of the paper). None: it does not settle within the
+        run (or no move was given).
+    settling_time_after_acceleration : float or None
+        From the end of the acceleration until |e| stays within the band for the rest of the
+        constant-velocity phase [s]. None: it does not settle before the deceleration (or
+        the move has no constant-velocity phase, or none was given).
+    settling_band : float
+        The band [m] (default 10 nm).
     """
 
     peak_servo_error: float
@@ -50,6 +61,9 @@ class Summary:
     peak_open_loop_error_during_motion: float | None
     rms_servo_error: float
     peak_force: float | None
+    settling_time: float | None = None
+    settling_time_after_acceleration: float | None = None
+    settling_band: float = SETTLING_BAND
 
     def as_dict(self) -> dict:
         """The fields as plain floats (lists for a batch), as the CLI's JSON prints them."""
@@ -111,23 +125,44 @@ class SimulationResult:
         """max |r - P f| over the run [m] (per case for a batch)."""
         return _peak(self.open_loop_error)
 
-    def summary(self, move: slice | None = None) -> Summary:
-        """Peak and RMS errors and the peak force, the motion-only peaks over ``move``.
+    def summary(self, move: slice | None = None, *, cruise: slice | None = None,
+                band: float = SETTLING_BAND) -> Summary:
+        """Peak and RMS errors, the peak force, the motion-only peaks over ``move`` and the
+        settling times (after the deceleration and, given ``cruise``, after the acceleration).
 
         Parameters
         ----------
         move : slice, optional
-            The samples of the motion (``FeedforwardSignals.move``); default the whole run.
+            The samples of the motion (``FeedforwardSignals.move``); default the whole run
+            (and then no settling time).
+        cruise : slice, optional
+            The constant-velocity samples (``FeedforwardSignals.cruise``), for the settling
+            after the acceleration.
+        band : float
+            Settling band [m], > 0.
         """
         if self.error is None:
             raise InputError("summary needs the servo error: simulate with 'error' in signals")
+        band = check_real("band", band, lo=0, lo_open=True, unit="m")
         during = slice(None) if move is None else move
+        rows = np.atleast_2d(self.error)
+        n = rows.shape[-1]
+
+        def settling(window):
+            if window is None or not (0 <= window.start < window.stop <= n):
+                return None
+            t = [settling_time(row, self.ts, window.start, window.stop, band=band) for row in rows]
+            return t[0] if self.error.ndim == 1 else t
+
         return Summary(
             peak_servo_error=_peak(self.error),
             peak_servo_error_during_motion=_peak(self.error, during),
             peak_open_loop_error_during_motion=_peak(self.open_loop_error, during),
             rms_servo_error=_scalar(np.sqrt(np.mean(self.error ** 2, axis=-1))),
             peak_force=_peak(self.control),
+            settling_time=None if move is None else settling(slice(move.stop, n)),
+            settling_time_after_acceleration=settling(cruise),
+            settling_band=band,
         )
 
     def plot(self, ax=None, *, scale: float = 1e9, unit: str = "nm"):
