@@ -100,6 +100,28 @@ class ModalPlant:
                 warnings.warn(f"the mode at {m.freq_hz:g} Hz is below 1 Hz, far below a motion system's "
                               "resonances: is it given in Hz (not kHz or rad/s)?", SnapffWarning, stacklevel=3)
 
+    def scaled(self, mass: float = 1.0, freq: float = 1.0, damping: float = 1.0) -> "ModalPlant":
+        """The same plant with its mass, every mode frequency and every damping scaled: a
+        machine that differs from its model (the modal gains stay).
+
+        Parameters
+        ----------
+        mass, freq, damping : float
+            Factors on m [kg], on each f_i [Hz] and on each zeta_i, > 0 (the damping stays
+            below 1).
+
+        Examples
+        --------
+        >>> import snapff
+        >>> model = snapff.ModalPlant(10.0, [snapff.Mode(600, 0.02, 1.0)])
+        >>> model.scaled(mass=1.05, freq=0.85, damping=2.0)
+        ModalPlant(mass=10.5, modes=(Mode(freq_hz=510.0, damping=0.04, gain=1.0),))
+        """
+        mass = check_real("mass", mass, lo=0, lo_open=True)
+        freq = check_real("freq", freq, lo=0, lo_open=True)
+        damping = check_real("damping", damping, lo=0, lo_open=True)
+        return ModalPlant(self.mass * mass, [Mode(m.freq_hz * freq, m.damping * damping, m.gain) for m in self.modes])
+
     @property
     def compliance(self) -> float:
         """Static compliance of the modes, G(0) = sum k_i / (m w_i^2) [m/N].

@@ -1,0 +1,445 @@
+"""The paper's example reproduced on the reference axis: every number it claims, next to
+snapff's, and every figure (Figs. 2-9), as ``snapff reproduce`` writes them.
+
+:func:`reproduce` runs the example once (the feedforward variants of
+:func:`snapff.compare.compare`, a simulated "measured" machine, the frequency responses) and
+returns a :class:`Reproduction`: ``numbers`` (what goes into results.json), ``claims`` (each
+figure's claim from the paper beside snapff's number) and one matplotlib figure per paper
+figure. The paper's own figures are not copied: each is drawn from snapff's results, in the
+paper's line styles where its captions name them (thin, thick, dashed).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import resources
+
+import numpy as np
+
+from .analysis import (SETTLING_BAND, error_spectrum, feedforward_inverse, ideal_feedforward, plant_frf,
+                       residual_dynamics, residual_low_frequency)
+from .compare import Comparison, compare
+from .config import AxisConfig, load_axis
+from .feedforward import SnapFeedforward, feedforward_signals, inverse_expansion, predicted_open_loop_error
+from .inversion import dominant_mode
+from .simulate import simulate
+
+__all__ = ["reproduce", "Reproduction", "Claim", "reference_axis", "MACHINE", "FIGURES"]
+
+#: How the simulated "measured" machine of Fig. 2 differs from the model: mass +5 %, every
+#: mode frequency -15 %, damping doubled, and 1 nm RMS sensor noise.
+MACHINE = {"mass": 1.05, "freq": 0.85, "damping": 2.0, "noise_std": 1e-9, "seed": 7}
+
+#: The figures, by file stem, with the paper's caption (shortened).
+FIGURES = {
+    "fig2": "Fig. 2. Servo error during the point-to-point move with acceleration feedforward and PD",
+    "fig3": "Fig. 3. Spectrum of the reference (scaled) and frequency response of the plant",
+    "fig4": "Fig. 4. Ideal additive feedforward F* and its approximation delta s^2",
+    "fig5": "Fig. 5. Area A: reaching constant velocity",
+    "fig6": "Fig. 6. Spectrum of the open-loop servo error, acceleration vs jerk-derivative feedforward",
+    "fig7": "Fig. 7. Residual dynamics e_o / r'', delta and the low-frequency effect of F^trunc",
+    "fig8": "Fig. 8. The discrete implementation of jerk-derivative feedforward, as snapff runs it",
+    "fig9": "Fig. 9. Plant and inverses of the feedforward controllers",
+}
+
+THIN, THICK = 0.9, 2.2          # the paper's "solid thin" and "solid thick"
+
+
+def reference_axis() -> AxisConfig:
+    """The reference axis every example uses (the axis file shipped with snapff, also
+    ``examples/xy_table.toml`` in the source tree)."""
+    return load_axis(resources.files("snapff").joinpath("reference_axis.toml"))
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One statement of the paper beside snapff's number.
+
+    Attributes
+    ----------
+    figure : str
+        Where the paper makes it ("fig5", "eq. 6", ...).
+    paper : str
+        What the paper says.
+    snapff : str
+        What snapff finds, with its number.
+    holds : bool
+        Whether snapff's number supports the claim.
+    """
+
+    figure: str
+    paper: str
+    snapff: str
+    holds: bool
+
+
+@dataclass(frozen=True, eq=False)
+class Reproduction:
+    """What :func:`reproduce` found.
+
+    Attributes
+    ----------
+    config : AxisConfig
+    comparison : Comparison
+        Every feedforward variant on the axis's move.
+    numbers : dict
+        Every number, SI units (results.json).
+    claims : list of Claim
+    figures : dict of str to matplotlib Figure
+        By file stem (:data:`FIGURES`).
+    """
+
+    config: AxisConfig
+    comparison: Comparison
+    numbers: dict
+    claims: list
+    figures: dict
+
+
+def _freqs(ts: float, n: int = 2000) -> np.ndarray:
+    return np.logspace(0, np.log10(0.5 / ts), n)
+
+
+def _area_a(run) -> tuple[float, float]:
+    """Area A of Fig. 2 [s from the start of the move]: from the start of the last jerk
+    phase of the acceleration to 25 ms into the constant velocity."""
+    phases = run.profile.phase_samples
+    mid = len(phases) // 2
+    ts = run.config.ts
+    end_acc = sum(phases[:mid]) * ts
+    last_jerk = sum(phases[: max(mid - 3, 0)]) * ts if run.profile.order == 4 else sum(phases[: mid - 1]) * ts
+    return last_jerk - 5e-3, end_acc + 25e-3
+
+
+def _machine_run(cfg: AxisConfig, acc_run):
+    """Acceleration feedforward designed on the model, applied to the machine."""
+    machine = cfg.plant.scaled(MACHINE["mass"], MACHINE["freq"], MACHINE["damping"])
+    opts = cfg.simulation.options()
+    opts.update(noise_std=MACHINE["noise_std"], seed=MACHINE["seed"])
+    sig = acc_run.signals
+    return machine, simulate(machine, acc_run.controller, sig.reference, sig.force, **opts)
+
+
+def reproduce(config: AxisConfig | None = None, *, band: float = SETTLING_BAND, progress=None) -> Reproduction:
+    """Run the paper's example and draw its figures.
+
+    Parameters
+    ----------
+    config : AxisConfig, optional
+        The axis (default :func:`reference_axis`). Its move should be the paper's Table I
+        for the claims to be the paper's.
+    band : float
+        Settling band [m] (default 10 nm).
+    progress : callable, optional
+        Called as ``progress(step, total, what)`` before each step.
+
+    Returns
+    -------
+    Reproduction
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    cfg = reference_axis() if config is None else config
+    steps = ["simulating every feedforward"] + [f"drawing {FIGURES[k].split('.')[0]}. {k[3:]}" for k in FIGURES]
+    tell = progress or (lambda *_: None)
+    tell(0, len(steps), steps[0])
+    cmp = compare(cfg, band=band)
+    numbers, claims = _numbers(cfg, cmp)
+    draw = {"fig2": _fig2, "fig3": _fig3, "fig4": _fig4, "fig5": _fig5, "fig6": _fig6, "fig7": _fig7,
+            "fig8": _fig8, "fig9": _fig9}
+    figures = {}
+    for i, name in enumerate(FIGURES, start=1):
+        tell(i, len(steps), steps[i])
+        figures[name] = draw[name](cfg, cmp, numbers)
+    tell(len(steps), len(steps), "done")
+    return Reproduction(cfg, cmp, numbers, claims, figures)
+
+
+# -- the numbers ---------------------------------------------------------------------------
+
+def _signed_peak(x: np.ndarray) -> float:
+    return float(x[np.argmax(np.abs(x))])
+
+
+def _numbers(cfg: AxisConfig, cmp: Comparison) -> tuple[dict, list]:
+    plant, ts = cfg.plant, cfg.ts
+    acc, snap = cmp.runs["acceleration"], cmp.runs["snap"]
+    s = cmp.summaries
+    m, delta, _ = inverse_expansion(plant)
+    a_max = cfg.setpoint.a_max
+    eq6 = -plant.compliance * plant.mass * a_max / plant.mass if False else -plant.compliance * a_max
+    eo = acc.result.open_loop_error[acc.signals.move]
+    a_move = acc.signals.acceleration[acc.signals.move]
+    k_peak = int(np.argmax(np.abs(eo)))
+    margins = acc.controller.margins
+    lf_acc = residual_low_frequency(plant, "acceleration", 1.0)
+    lf_snap = residual_low_frequency(plant, "snap", 1.0)
+    lf_trunc = residual_low_frequency(plant, "trunc", 1.0)
+    ratio_ol = s["acceleration"].peak_open_loop_error_during_motion / s["snap"].peak_open_loop_error_during_motion
+    ratio_cl = s["acceleration"].peak_servo_error_during_motion / s["snap"].peak_servo_error_during_motion
+    machine, mres = _machine_run(cfg, acc)
+    numbers = {
+        "axis": cfg.name,
+        "plant": {"mass": plant.mass, "modes": [{"freq_hz": md.freq_hz, "damping": md.damping, "gain": md.gain}
+                                                 for md in plant.modes]},
+        "ts": ts,
+        "move": {"order": acc.profile.order, "samples": acc.profile.total_samples,
+                 "time": acc.profile.total_time, "phase_samples": list(acc.profile.phase_samples),
+                 "distance": cfg.setpoint.distance, "v_max": cfg.setpoint.v_max, "a_max": a_max,
+                 "j_max": cfg.setpoint.j_max, "d_max": cfg.setpoint.d_max},
+        "feedback": margins.as_dict(),
+        "eq6": {
+            "predicted_open_loop_error": eq6,
+            "predicted_magnitude": predicted_open_loop_error(plant, a_max),
+            "simulated_peak_open_loop_error": _signed_peak(eo),
+            "acceleration_at_that_sample": float(a_move[k_peak]),
+            "relative_difference": abs(abs(_signed_peak(eo)) - abs(eq6)) / abs(eq6),
+            "sign_note": ("e_o / r'' = -sum k_i / (s^2 + 2 zeta_i w_i s + w_i^2) with e = r - y: eq. 5 as printed "
+                          "drops the minus; the open-loop error is opposite to the acceleration for a "
+                          "collocated first mode (k_1 > 0)"),
+        },
+        "eq10_snap_gain": delta,
+        "mass": m,
+        "ratios": {"open_loop_acceleration_over_snap": ratio_ol, "closed_loop_acceleration_over_snap": ratio_cl},
+        "variants": cmp.as_dict()["variants"],
+        "settling_band": cmp.band,
+        "low_frequency_residual": {
+            "freq_hz": 1.0,
+            "acceleration_db": lf_acc["db"], "snap_db": lf_snap["db"], "trunc_db": lf_trunc["db"],
+            "snap_leading_power": lf_snap.get("leading_power"),
+            "paper_snap_db": -280.0,
+            "why_different": ("with damped modes the residual after snap feedforward is -m G'(0) s, first "
+                              "order in s (a +20 dB/decade slope set by the modal damping), so it has no "
+                              "flat level; the paper's -280 dB flat level is not reachable with zeta = "
+                              f"{plant.modes[0].damping:g}; undamped modes would leave the s^2 term"),
+        },
+        "trunc_mode_hz": dominant_mode(plant).freq_hz,
+        "machine": {**MACHINE, "peak_servo_error_during_motion": float(np.max(np.abs(mres.error[acc.signals.move])))},
+    }
+    sa, ss = s["acceleration"], s["snap"]
+    crossover, peak_db = margins.crossover_hz, margins.sensitivity_peak_db
+
+    def ms(t):
+        return "does not settle" if t is None else f"{t * 1e3:.2f} ms"
+
+    settles = ss.settling_time is not None and (sa.settling_time is None or ss.settling_time < sa.settling_time)
+    claims = [
+        Claim("eq. 6", "maximum open-loop servo error during motion approximately 500 nm (a = 10 m/s^2)",
+              f"eq. 6: {eq6 * 1e9:.1f} nm; simulated peak {_signed_peak(eo) * 1e9:.1f} nm "
+              f"({numbers['eq6']['relative_difference'] * 100:.2f} % from eq. 6)",
+              numbers["eq6"]["relative_difference"] < 0.01),
+        Claim("eq. 5", "e_o / r'' = +sum k_i / (s^2 + 2 zeta_i w_i s + w_i^2)",
+              f"the sign is minus: at the peak e_o = {_signed_peak(eo) * 1e9:.1f} nm while "
+              f"a = {a_move[k_peak]:.2f} m/s^2 (opposite signs, first mode collocated)",
+              bool(np.sign(_signed_peak(eo)) == -np.sign(a_move[k_peak]) * np.sign(plant.modes[0].gain))),
+        Claim("fig2", "PD feedback: 0 dB crossing at 80 Hz, 6 dB sensitivity peak",
+              f"crossover {crossover:.2f} Hz, sensitivity peak {peak_db:.2f} dB",
+              abs(crossover - 80.0) < 0.5 and peak_db <= 6.0),
+        Claim("fig5", "the servo error is reduced significantly (jerk-derivative vs acceleration feedforward)",
+              f"peak servo error during motion {sa.peak_servo_error_during_motion * 1e9:.1f} nm -> "
+              f"{ss.peak_servo_error_during_motion * 1e9:.1f} nm ({ratio_cl:.1f}x)", ratio_cl >= 12),
+        Claim("fig6", "jerk-derivative feedforward significantly improves low-frequency tracking",
+              f"peak open-loop error {sa.peak_open_loop_error_during_motion * 1e9:.1f} nm -> "
+              f"{ss.peak_open_loop_error_during_motion * 1e9:.1f} nm ({ratio_ol:.1f}x)", ratio_ol >= 30),
+        Claim("footnote 1", "residual errors in the jerk phases increase the settling time",
+              f"settling to {cmp.band * 1e9:g} nm after the move: acceleration {ms(sa.settling_time)}, "
+              f"snap {ms(ss.settling_time)}; at constant velocity: acceleration "
+              f"{ms(sa.settling_time_after_acceleration)}, snap {ms(ss.settling_time_after_acceleration)}",
+              settles),
+        Claim("fig7", "after jerk-derivative feedforward the residual dynamics are about -280 dB at low frequency",
+              f"{lf_snap['db']:.0f} dB at 1 Hz, rising 20 dB/decade (damped modes: first order in s); "
+              f"acceleration feedforward leaves {lf_acc['db']:.0f} dB (eq. 6), F^trunc {lf_trunc['db']:.0f} dB",
+              False),
+        Claim("fig9", "F^trunc compensates the inverted mode only; jerk-derivative feedforward all modes at "
+              "low frequency",
+              f"open-loop peak: F^trunc {s['trunc'].peak_open_loop_error_during_motion * 1e9:.1f} nm, snap "
+              f"{ss.peak_open_loop_error_during_motion * 1e9:.1f} nm",
+              ss.peak_open_loop_error_during_motion < s["trunc"].peak_open_loop_error_during_motion),
+    ]
+    return numbers, claims
+
+
+# -- the figures ---------------------------------------------------------------------------
+
+def _ms_axis(run):
+    return (np.arange(run.result.error.size) - run.signals.move.start) * run.config.ts * 1e3
+
+
+def _fig2(cfg, cmp, numbers):
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Rectangle
+
+    acc = cmp.runs["acceleration"]
+    _, mres = _machine_run(cfg, acc)
+    t = _ms_axis(acc)
+    fig, ax = plt.subplots(figsize=(10, 5))
+    ax.plot(t, mres.error * 1e9, "k-", lw=THICK,
+            label="\"measured\": a simulated machine, not the model (mass +5 %, modes -15 %, damping x2, 1 nm noise)")
+    ax.plot(t, acc.result.error * 1e9, "k-", lw=THIN, label="simulated: the model")
+    a = acc.signals.acceleration
+    scale = np.max(np.abs(acc.result.error)) / np.max(np.abs(a))
+    ax.plot(t, a * scale * 1e9, "k--", lw=THIN, label=f"acceleration of the reference, scaled ({scale * 1e9:.3g} nm per m/s²)")
+    t0, t1 = (x * 1e3 for x in _area_a(acc))
+    lim = 1.15 * max(np.max(np.abs(mres.error)), np.max(np.abs(acc.result.error))) * 1e9
+    ax.add_patch(Rectangle((t0, -lim * 0.95), t1 - t0, 1.9 * lim, fill=False, ls=":", lw=1.2))
+    ax.text(t0 + 1, lim * 0.85, "A", fontsize=13, fontweight="bold", va="top")
+    ax.set_xlim(-20, acc.profile.total_time * 1e3 + 60)
+    ax.set_ylim(-lim, lim)
+    ax.set_xlabel("time from the start of the move [ms]")
+    ax.set_ylabel("servo error [nm]")
+    ax.set_title("Fig. 2: servo error, acceleration feedforward and PD at "
+                 f"{numbers['feedback']['crossover_hz']:.0f} Hz (Table I move)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="lower left", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def _fig3(cfg, cmp, numbers):
+    import matplotlib.pyplot as plt
+
+    run = cmp.runs["acceleration"]
+    spec = run.profile.spectrum()
+    f = _freqs(cfg.ts)
+    p = np.abs(plant_frf(cfg.plant, f))
+    keep = (spec.freq_hz >= f[0]) & (spec.freq_hz <= f[-1])
+    ref = spec.position[keep]
+    scale = p[0] / np.interp(f[0], spec.freq_hz[keep], ref)
+    fig, ax = plt.subplots(figsize=(9, 5))
+    ax.loglog(f, p, "k-", lw=THICK, label="plant |P(j2πf)| [m/N]")
+    ax.loglog(spec.freq_hz[keep], ref * scale, "k-", lw=THIN,
+              label=f"reference position spectrum |R(f)| [m/Hz], scaled x{scale:.3g}")
+    for md in cfg.plant.modes:
+        ax.axvline(md.freq_hz, color="0.6", lw=0.8, ls=":")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("magnitude")
+    ax.set_title("Fig. 3: the reference's energy lies far below the plant's modes (dotted)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="lower left", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def _fig4(cfg, cmp, numbers):
+    import matplotlib.pyplot as plt
+
+    f = _freqs(cfg.ts)
+    s = 2j * np.pi * f
+    fstar = ideal_feedforward(cfg.plant, f)
+    delta = numbers["eq10_snap_gain"]
+    approx = delta * s * s
+    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(9, 6.5))
+    ax1.loglog(f, np.abs(fstar), "k-", lw=THIN, label="F* = P⁻¹/s² − m (eq. 8)")
+    ax1.loglog(f, np.abs(approx), "k--", lw=THICK, label=f"δ s², δ = {delta:.4g} kg s² (eq. 10)")
+    ax1.set_ylabel("|F*| [kg]")
+    ax1.legend(loc="upper left", fontsize=9)
+    ax2.semilogx(f, np.degrees(np.angle(fstar)), "k-", lw=THIN)
+    ax2.semilogx(f, np.degrees(np.angle(approx)), "k--", lw=THICK)
+    ax2.set_ylabel("phase [deg]")
+    ax2.set_yticks([-180, -90, 0, 90, 180])
+    ax2.set_xlabel("frequency [Hz]")
+    ax1.set_title("Fig. 4: ideal additive feedforward and its low-frequency approximation")
+    for ax in (ax1, ax2):
+        ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def _fig5(cfg, cmp, numbers):
+    import matplotlib.pyplot as plt
+
+    acc, snap = cmp.runs["acceleration"], cmp.runs["snap"]
+    t0, t1 = _area_a(acc)
+    t = _ms_axis(acc)
+    win = (t >= t0 * 1e3) & (t <= t1 * 1e3)
+    eo = acc.result.open_loop_error
+    scale = np.max(np.abs(acc.result.error[win])) / np.max(np.abs(eo[win]))
+    fig, ax = plt.subplots(figsize=(9, 5))
+    ax.plot(t[win], eo[win] * scale * 1e9, "k--", lw=THIN, label=f"open-loop error, acceleration FF, scaled x{scale:.2f}")
+    ax.plot(t[win], acc.result.error[win] * 1e9, "k-", lw=THIN, label="servo error, acceleration feedforward")
+    ts_ = _ms_axis(snap)
+    win_s = (ts_ >= t0 * 1e3) & (ts_ <= t1 * 1e3)
+    ax.plot(ts_[win_s], snap.result.error[win_s] * 1e9, "k-", lw=THICK, label="servo error, jerk-derivative (snap) feedforward")
+    end_acc = sum(acc.profile.phase_samples[: len(acc.profile.phase_samples) // 2]) * cfg.ts * 1e3
+    ax.axvline(end_acc, color="0.5", lw=0.8, ls=":")
+    ax.text(end_acc, ax.get_ylim()[1] * 0.92, " constant velocity", color="0.4", fontsize=8)
+    ax.set_xlabel("time from the start of the move [ms]")
+    ax.set_ylabel("servo error [nm]")
+    r = numbers["ratios"]["closed_loop_acceleration_over_snap"]
+    ax.set_title(f"Fig. 5: area A, reaching constant velocity (peak servo error {r:.1f}x smaller with snap)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="lower right", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def _fig6(cfg, cmp, numbers):
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(9, 5))
+    for name, lw, label in (("acceleration", THIN, "acceleration feedforward"),
+                            ("snap", THICK, "jerk-derivative (snap) feedforward")):
+        run = cmp.runs[name]
+        sp = error_spectrum(run.result.open_loop_error[run.signals.move], cfg.ts)
+        ax.loglog(sp.freq_hz, sp.amplitude, "k-", lw=lw, label=label)
+    ax.set_xlim(1, 0.5 / cfg.ts)
+    ax.set_ylim(ax.get_ylim()[1] * 1e-6, None)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("|E_o(f)| [m/Hz]")
+    ax.set_title("Fig. 6: spectrum of the open-loop servo error during the move")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="lower left", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def _fig7(cfg, cmp, numbers):
+    import matplotlib.pyplot as plt
+
+    f = _freqs(cfg.ts)
+    plant = cfg.plant
+    fig, ax = plt.subplots(figsize=(9, 5.5))
+    ax.loglog(f, np.abs(residual_dynamics(plant, f, "acceleration")), "k-", lw=THIN,
+              label="residual dynamics e_o/r'' with acceleration feedforward (eq. 5)")
+    ax.loglog(f, np.full(f.shape, abs(numbers["eq10_snap_gain"] / numbers["mass"])), "k--", lw=THICK,
+              label="|δ| / m: its low-frequency level (eq. 6)")
+    ax.loglog(f, np.abs(residual_dynamics(plant, f, "trunc")), "k:", lw=1.4,
+              label=f"with F^trunc ({numbers['trunc_mode_hz']:.0f} Hz mode inverted): the others remain")
+    ax.loglog(f, np.abs(residual_dynamics(plant, f, "snap")), "0.5", lw=THIN,
+              label="with snap feedforward: damping-limited, +20 dB/decade")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("|e_o / r''| [s²]")
+    ax.set_title("Fig. 7: residual dynamics from the reference acceleration")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def _fig8(cfg, cmp, numbers):
+    from .figures import draw_fig8
+
+    ff = SnapFeedforward(numbers["mass"], numbers["eq10_snap_gain"], cfg.ts,
+                         snap_source=cfg.feedforward.snap_source, measurement_delay=cfg.simulation.delay)
+    return draw_fig8(ff).figure
+
+
+def _fig9(cfg, cmp, numbers):
+    import matplotlib.pyplot as plt
+
+    f = _freqs(cfg.ts)
+    plant = cfg.plant
+    fig, ax = plt.subplots(figsize=(9, 5.5))
+    ax.loglog(f, np.abs(plant_frf(plant, f)), "k-", lw=THIN, label="plant P")
+    ax.loglog(f, np.abs(feedforward_inverse(plant, f, "trunc")), "k--", lw=THIN,
+              label=f"1 / F^trunc (mode inversion, {numbers['trunc_mode_hz']:.0f} Hz)")
+    ax.loglog(f, np.abs(feedforward_inverse(plant, f, "snap")), "k-", lw=THICK,
+              label="1 / (m s² + δ s⁴) (jerk-derivative feedforward)")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("magnitude [m/N]")
+    ax.set_title("Fig. 9: plant and the inverses of the feedforward controllers")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="lower left", fontsize=9)
+    fig.tight_layout()
+    return fig
