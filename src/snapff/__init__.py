@@ -21,6 +21,7 @@ from .config import AxisConfig, load_axis
 from .feedback import Controller, Margins, loop_margins, pd_lowpass
 from .feedforward import (FeedforwardSignals, SnapFeedforward, feedforward_signals, inverse_expansion,
                           predicted_open_loop_error, rigid_body_mass, snap_gain, zoh_position)
+from .figures import diagram_numbers, draw_fig8
 from .frf import FRF, FrfFit, fit_frf, read_frf, write_frf
 from .inversion import dominant_mode, plant_zeros, truncated_inverse_force, zpetc_force
 from .plant import DiscretePlant, ModalPlant, Mode, as_discrete
@@ -42,4 +43,5 @@ __all__ = [
     "dominant_mode", "plant_zeros", "truncated_inverse_force", "zpetc_force",
     "feedforward_frf", "ideal_feedforward", "residual_dynamics", "residual_low_frequency", "feedforward_inverse",
     "AxisConfig", "load_axis",
+    "draw_fig8", "diagram_numbers",
 ]
