@@ -11,8 +11,13 @@ paper's line styles where its captions name them (thin, thick, dashed).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import base64
+import html
+import io
+import json
+from dataclasses import asdict, dataclass
 from importlib import resources
+from pathlib import Path
 
 import numpy as np
 
@@ -26,9 +31,11 @@ from .simulate import simulate
 
 __all__ = ["reproduce", "Reproduction", "Claim", "reference_axis", "MACHINE", "FIGURES"]
 
-#: How the simulated "measured" machine of Fig. 2 differs from the model: mass +5 %, every
-#: mode frequency -15 %, damping doubled, and 1 nm RMS sensor noise.
-MACHINE = {"mass": 1.05, "freq": 0.85, "damping": 2.0, "noise_std": 1e-9, "seed": 7}
+#: How the simulated "measured" machine of Fig. 2 differs from the model: every mode
+#: frequency -15 %, damping doubled, and 1 nm RMS sensor noise. Its mass is the model's: the
+#: paper's practice tunes the acceleration feedforward (the mass) first, and with PD feedback
+#: alone a mass error shows as a constant error during the acceleration that hides the rest.
+MACHINE = {"mass": 1.0, "freq": 0.85, "damping": 2.0, "noise_std": 1e-9, "seed": 7}
 
 #: The figures, by file stem, with the paper's caption (shortened).
 FIGURES = {
@@ -94,6 +101,36 @@ class Reproduction:
     numbers: dict
     claims: list
     figures: dict
+
+    def results(self) -> dict:
+        """results.json: every number, and each claim with snapff's number."""
+        return {**self.numbers, "claims": [asdict(c) for c in self.claims]}
+
+    def write(self, folder, *, dpi: int = 150) -> list:
+        """Write figN.png, results.json and report.html into ``folder`` (which must exist);
+        returns the paths written.
+
+        Parameters
+        ----------
+        folder : str or Path
+            An existing folder.
+        dpi : int
+            Resolution of the PNGs.
+        """
+        import matplotlib.pyplot as plt
+
+        folder = Path(folder)
+        written, pngs = [], {}
+        for name, fig in self.figures.items():
+            buf = io.BytesIO()
+            fig.savefig(buf, format="png", dpi=dpi)
+            pngs[name] = buf.getvalue()
+            (folder / f"{name}.png").write_bytes(pngs[name])
+            written.append(folder / f"{name}.png")
+            plt.close(fig)
+        (folder / "results.json").write_text(json.dumps(self.results(), indent=2) + "\n")
+        (folder / "report.html").write_text(_html(self, pngs), encoding="utf-8")
+        return written + [folder / "results.json", folder / "report.html"]
 
 
 def _freqs(ts: float, n: int = 2000) -> np.ndarray:
@@ -168,7 +205,7 @@ def _numbers(cfg: AxisConfig, cmp: Comparison) -> tuple[dict, list]:
     s = cmp.summaries
     m, delta, _ = inverse_expansion(plant)
     a_max = cfg.setpoint.a_max
-    eq6 = -plant.compliance * plant.mass * a_max / plant.mass if False else -plant.compliance * a_max
+    eq6 = -plant.mass * plant.compliance * a_max          # eq. 6 with its sign: -(sum k_i / w_i^2) a
     eo = acc.result.open_loop_error[acc.signals.move]
     a_move = acc.signals.acceleration[acc.signals.move]
     k_peak = int(np.argmax(np.abs(eo)))
@@ -260,6 +297,68 @@ def _numbers(cfg: AxisConfig, cmp: Comparison) -> tuple[dict, list]:
     return numbers, claims
 
 
+# -- the report ----------------------------------------------------------------------------
+
+_CSS = """
+body { font-family: sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em; color: #222; }
+h1 { font-size: 1.6em; } h2 { font-size: 1.2em; margin-top: 2em; border-bottom: 1px solid #ccc; }
+table { border-collapse: collapse; margin: 1em 0; font-size: 0.92em; }
+th, td { border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: left; vertical-align: top; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; }
+img { max-width: 100%; border: 1px solid #eee; }
+.holds { color: #1a7f37; font-weight: bold; } .differs { color: #b35900; font-weight: bold; }
+.claim { background: #f6f8fa; padding: 0.6em 1em; margin: 0.6em 0; }
+.small { color: #666; font-size: 0.88em; }
+"""
+
+
+def _claim_html(c: Claim) -> str:
+    mark = '<span class="holds">holds</span>' if c.holds else '<span class="differs">differs</span>'
+    return (f'<div class="claim"><b>Paper ({html.escape(c.figure)}):</b> {html.escape(c.paper)}<br>'
+            f'<b>snapff:</b> {html.escape(c.snapff)} &mdash; {mark}</div>')
+
+
+def _html(rep: Reproduction, pngs: dict) -> str:
+    n = rep.numbers
+    by_figure: dict = {}
+    for c in rep.claims:
+        by_figure.setdefault(c.figure, []).append(c)
+    rows = []
+    for name, v in n["variants"].items():
+        settle = "does not settle" if v["settling_time"] is None else f"{v['settling_time'] * 1e3:.2f}"
+        ratio = v["ratio_to_acceleration"]
+        ol = v["peak_open_loop_error_during_motion"]
+        rows.append(f"<tr><td>{html.escape(name)}</td><td class=num>{v['peak_servo_error_during_motion'] * 1e9:.1f}</td>"
+                    f"<td class=num>{v['rms_servo_error'] * 1e9:.1f}</td>"
+                    f"<td class=num>{'-' if ol is None else f'{ol * 1e9:.1f}'}</td><td class=num>{settle}</td>"
+                    f"<td class=num>{v['peak_force']:.1f}</td>"
+                    f"<td class=num>{'-' if ratio is None else f'{ratio:.3g}x'}</td></tr>")
+    general = [c for key in ("eq. 6", "eq. 5", "footnote 1") for c in by_figure.get(key, [])]
+    parts = [f"<!DOCTYPE html><html lang=en><head><meta charset=utf-8>"
+             f"<title>snapff: the paper reproduced on {html.escape(n['axis'])}</title><style>{_CSS}</style></head><body>",
+             f"<h1>Jerk derivative feedforward, reproduced</h1>",
+             f"<p>Boerlage, Tousain and Steinbuch, <i>Jerk derivative feedforward control for motion systems</i>: "
+             f"its example on the axis <b>{html.escape(n['axis'])}</b> (m = {n['plant']['mass']:g} kg, modes at "
+             f"{', '.join(f'{m_['freq_hz']:g}' for m_ in n['plant']['modes'])} Hz, T<sub>s</sub> = {n['ts'] * 1e3:g} ms), "
+             f"the Table I move ({n['move']['samples']} samples, order {n['move']['order']}). Every number below is "
+             f"in results.json beside this page; every figure is drawn by snapff from its own results.</p>",
+             "<h2>The paper's numbers</h2>", *(_claim_html(c) for c in general),
+             f"<p>&delta; from eq. 10: {n['eq10_snap_gain']:.4g} kg s&sup2;. Settling band {n['settling_band'] * 1e9:g} nm.</p>",
+             "<table><tr><th>feedforward</th><th>peak in motion [nm]</th><th>RMS [nm]</th><th>open-loop peak [nm]</th>"
+             "<th>settling after the move [ms]</th><th>peak force [N]</th><th>acceleration / this</th></tr>",
+             *rows, "</table>"]
+    for name, caption in FIGURES.items():
+        b64 = base64.b64encode(pngs[name]).decode("ascii")
+        parts.append(f"<h2>{html.escape(caption)}</h2>")
+        parts.extend(_claim_html(c) for c in by_figure.get(name, []))
+        if name == "fig7":
+            parts.append(f"<p class=small>Why it differs: {html.escape(n['low_frequency_residual']['why_different'])}.</p>")
+        parts.append(f'<img src="data:image/png;base64,{b64}" alt="{html.escape(caption)}">')
+    parts.append("<p class=small>Written by snapff reproduce. Self-contained: no network, figures embedded.</p>"
+                 "</body></html>\n")
+    return "\n".join(parts)
+
+
 # -- the figures ---------------------------------------------------------------------------
 
 def _ms_axis(run):
@@ -275,7 +374,8 @@ def _fig2(cfg, cmp, numbers):
     t = _ms_axis(acc)
     fig, ax = plt.subplots(figsize=(10, 5))
     ax.plot(t, mres.error * 1e9, "k-", lw=THICK,
-            label="\"measured\": a simulated machine, not the model (mass +5 %, modes -15 %, damping x2, 1 nm noise)")
+            label="\"measured\": a simulated machine that differs from the model "
+                  "(modes -15 %, damping x2, 1 nm noise; mass tuned)")
     ax.plot(t, acc.result.error * 1e9, "k-", lw=THIN, label="simulated: the model")
     a = acc.signals.acceleration
     scale = np.max(np.abs(acc.result.error)) / np.max(np.abs(a))
@@ -312,6 +412,7 @@ def _fig3(cfg, cmp, numbers):
               label=f"reference position spectrum |R(f)| [m/Hz], scaled x{scale:.3g}")
     for md in cfg.plant.modes:
         ax.axvline(md.freq_hz, color="0.6", lw=0.8, ls=":")
+    ax.set_ylim(np.min(p) * 1e-4, np.max(p) * 10)   # the spectrum's notches go far below
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("magnitude")
     ax.set_title("Fig. 3: the reference's energy lies far below the plant's modes (dotted)")
@@ -334,10 +435,10 @@ def _fig4(cfg, cmp, numbers):
     ax1.loglog(f, np.abs(approx), "k--", lw=THICK, label=f"δ s², δ = {delta:.4g} kg s² (eq. 10)")
     ax1.set_ylabel("|F*| [kg]")
     ax1.legend(loc="upper left", fontsize=9)
-    ax2.semilogx(f, np.degrees(np.angle(fstar)), "k-", lw=THIN)
-    ax2.semilogx(f, np.degrees(np.angle(approx)), "k--", lw=THICK)
+    ax2.semilogx(f, np.degrees(np.unwrap(np.angle(fstar))), "k-", lw=THIN)
+    ax2.semilogx(f, np.degrees(np.unwrap(np.angle(approx))), "k--", lw=THICK)
     ax2.set_ylabel("phase [deg]")
-    ax2.set_yticks([-180, -90, 0, 90, 180])
+    ax2.set_yticks([-360, -270, -180, -90, 0, 90])
     ax2.set_xlabel("frequency [Hz]")
     ax1.set_title("Fig. 4: ideal additive feedforward and its low-frequency approximation")
     for ax in (ax1, ax2):
