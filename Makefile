@@ -35,8 +35,9 @@ demo: install
 
 test: install test-c test-py test-fuzz test-embedded
 
-# The tools of the checks below (clang's libFuzzer, the Arm cross compiler, valgrind): installed
-# when missing, also on a machine whose venv predates them.
+# The tools of the checks below (clang's libFuzzer, the Arm cross compiler, valgrind, chromium
+# and chromedriver for the browser tests): installed when missing, also on a machine whose venv
+# predates them.
 system:
 	./scripts/ensure-system.sh
 
@@ -45,7 +46,7 @@ test-c: $(BIN)/python
 	cmake --build $(CBUILD) -j 2
 	ctest --test-dir $(CBUILD) --output-on-failure
 
-test-py: install
+test-py: install system
 	$(BIN)/python -m pytest -q
 
 # Each C fuzz target for FUZZ_CI_SECONDS (ASan + UBSan), with a fixed seed (the same inputs

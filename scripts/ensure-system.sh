@@ -2,7 +2,8 @@
 # System packages snapff needs to build: a C and C++ compiler, CMake, make and Python's venv;
 # and those its checks need (make test, make fuzz, make bench): clang with libFuzzer and its
 # sanitizer runtimes (the fuzz targets), the Arm cross compiler with newlib (the Cortex-M4F
-# build of the core) and valgrind (the instruction count per sample).
+# build of the core), valgrind (the instruction count per sample) and Chromium with its
+# WebDriver (the browser tests: headless, offline, Debian's chromium and chromium-driver).
 # Installs what is missing with apt-get (Debian/Ubuntu, as root); elsewhere says what to install.
 # A build package missing stops here; a check's tool that cannot be installed is reported, and
 # the step that needs it then says it skips (it never skips where apt-get can install it).
@@ -32,6 +33,8 @@ command -v clang >/dev/null 2>&1 || want+=(clang)
 command -v arm-none-eabi-gcc >/dev/null 2>&1 || want+=(gcc-arm-none-eabi)
 [ -e /usr/lib/arm-none-eabi/include/math.h ] || want+=(libnewlib-arm-none-eabi)
 command -v valgrind >/dev/null 2>&1 || want+=(valgrind)
+command -v chromium >/dev/null 2>&1 || want+=(chromium)
+command -v chromedriver >/dev/null 2>&1 || want+=(chromium-driver)
 
 can_apt=0
 if command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then can_apt=1; fi
@@ -66,6 +69,8 @@ fuzzer_links || missing+=("clang with libFuzzer (clang, libclang-rt-N-dev)")
 command -v arm-none-eabi-gcc >/dev/null 2>&1 && [ -e /usr/lib/arm-none-eabi/include/math.h ] ||
   missing+=("gcc-arm-none-eabi, libnewlib-arm-none-eabi")
 command -v valgrind >/dev/null 2>&1 || missing+=(valgrind)
+command -v chromium >/dev/null 2>&1 && command -v chromedriver >/dev/null 2>&1 ||
+  missing+=("chromium, chromium-driver")
 if [ ${#missing[@]} -gt 0 ]; then
   echo "warning: not installed: ${missing[*]}; the checks that need them will skip" >&2
 fi

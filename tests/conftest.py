@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 import snapff
+from browser import browser  # noqa: F401  (the fixture: a headless, offline Chromium; tests/browser.py)
 
 TS = 0.25e-3
 
