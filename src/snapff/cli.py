@@ -234,6 +234,46 @@ def _compare(args) -> int:
     return 0
 
 
+class _Progress:
+    """A one-line progress bar on stderr, for commands that take more than a second; off
+    when stderr is not a terminal, or with --quiet."""
+
+    def __init__(self, label: str, enabled: bool):
+        self.label = label
+        self.enabled = enabled and sys.stderr.isatty()
+
+    def __call__(self, step: int, total: int, what: str) -> None:
+        if not self.enabled:
+            return
+        width = 24
+        done = width * step // max(total, 1)
+        end = "\n" if step >= total else ""
+        sys.stderr.write(f"\r{self.label} [{'#' * done}{'.' * (width - done)}] {step}/{total} {what:<34s}{end}")
+        sys.stderr.flush()
+
+
+def _reproduce(args) -> int:
+    from .paper import reproduce, reference_axis
+
+    out = _OutputDir(args.out) if args.out else contextlib.nullcontext()
+    band = _band(args)
+    with out:
+        cfg = load_axis(args.axis) if args.axis else reference_axis()
+        rep = reproduce(cfg, band=band, progress=_Progress("snapff reproduce", not args.quiet))
+        if args.out:
+            rep.write(out.tmp)
+    if args.json:
+        print(json.dumps(rep.results(), indent=2))
+        return 0
+    width = max(len(c.figure) for c in rep.claims)
+    print(f"the paper's example on {cfg.name}:")
+    for c in rep.claims:
+        print(f"  {c.figure:<{width}s}  {'holds  ' if c.holds else 'differs'}  {c.snapff}")
+    if args.out:
+        print(f"report: {Path(args.out) / 'report.html'} (figures fig2.png .. fig9.png, numbers in results.json)")
+    return 0
+
+
 def _simulate_files(args, outputs, cfg, run) -> None:
     res, ctrl = run.result, run.controller
     if args.csv:
@@ -363,6 +403,14 @@ def _build_parser() -> argparse.ArgumentParser:
     c.add_argument("--settling-band", type=float, metavar="M",
                    help=f"settling band [m] (default {SETTLING_BAND:g})")
     c.set_defaults(run=_compare)
+    rp = sub.add_parser("reproduce", help="the paper's example: every figure, results.json and report.html")
+    rp.add_argument("axis", nargs="?", help="axis file (default: the reference axis shipped with snapff)")
+    rp.add_argument("--out", metavar="DIR", help="write fig2.png .. fig9.png, results.json, report.html into DIR")
+    rp.add_argument("--json", action="store_true", help="print results.json to stdout")
+    rp.add_argument("--quiet", action="store_true", help="no progress bar")
+    rp.add_argument("--settling-band", type=float, metavar="M",
+                    help=f"settling band [m] (default {SETTLING_BAND:g})")
+    rp.set_defaults(run=_reproduce)
     d = sub.add_parser("design", help="feedback and feedforward design of an axis file (TOML)")
     d.add_argument("axis", help="axis file, e.g. examples/xy_table.toml")
     d.add_argument("--json", action="store_true", help="print one JSON object")

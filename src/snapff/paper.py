@@ -15,6 +15,7 @@ import base64
 import html
 import io
 import json
+import warnings
 from dataclasses import asdict, dataclass
 from importlib import resources
 from pathlib import Path
@@ -25,6 +26,7 @@ from .analysis import (SETTLING_BAND, error_spectrum, feedforward_inverse, ideal
                        residual_dynamics, residual_low_frequency)
 from .compare import Comparison, compare
 from .config import AxisConfig, load_axis
+from .errors import SnapffWarning
 from .feedforward import SnapFeedforward, feedforward_signals, inverse_expansion, predicted_open_loop_error
 from .inversion import dominant_mode
 from .simulate import simulate
@@ -154,7 +156,9 @@ def _machine_run(cfg: AxisConfig, acc_run):
     opts = cfg.simulation.options()
     opts.update(noise_std=MACHINE["noise_std"], seed=MACHINE["seed"])
     sig = acc_run.signals
-    return machine, simulate(machine, acc_run.controller, sig.reference, sig.force, **opts)
+    with warnings.catch_warnings():  # its modes move, as a machine's do: the notes are the model's
+        warnings.simplefilter("ignore", SnapffWarning)
+        return simulate(machine, acc_run.controller, sig.reference, sig.force, **opts)
 
 
 def reproduce(config: AxisConfig | None = None, *, band: float = SETTLING_BAND, progress=None) -> Reproduction:
@@ -182,13 +186,14 @@ def reproduce(config: AxisConfig | None = None, *, band: float = SETTLING_BAND, 
     tell = progress or (lambda *_: None)
     tell(0, len(steps), steps[0])
     cmp = compare(cfg, band=band)
-    numbers, claims = _numbers(cfg, cmp)
+    machine = _machine_run(cfg, cmp.runs["acceleration"])
+    numbers, claims = _numbers(cfg, cmp, machine)
     draw = {"fig2": _fig2, "fig3": _fig3, "fig4": _fig4, "fig5": _fig5, "fig6": _fig6, "fig7": _fig7,
             "fig8": _fig8, "fig9": _fig9}
     figures = {}
     for i, name in enumerate(FIGURES, start=1):
         tell(i, len(steps), steps[i])
-        figures[name] = draw[name](cfg, cmp, numbers)
+        figures[name] = draw[name](cfg, cmp, numbers, machine)
     tell(len(steps), len(steps), "done")
     return Reproduction(cfg, cmp, numbers, claims, figures)
 
@@ -199,7 +204,7 @@ def _signed_peak(x: np.ndarray) -> float:
     return float(x[np.argmax(np.abs(x))])
 
 
-def _numbers(cfg: AxisConfig, cmp: Comparison) -> tuple[dict, list]:
+def _numbers(cfg: AxisConfig, cmp: Comparison, mres) -> tuple[dict, list]:
     plant, ts = cfg.plant, cfg.ts
     acc, snap = cmp.runs["acceleration"], cmp.runs["snap"]
     s = cmp.summaries
@@ -215,7 +220,6 @@ def _numbers(cfg: AxisConfig, cmp: Comparison) -> tuple[dict, list]:
     lf_trunc = residual_low_frequency(plant, "trunc", 1.0)
     ratio_ol = s["acceleration"].peak_open_loop_error_during_motion / s["snap"].peak_open_loop_error_during_motion
     ratio_cl = s["acceleration"].peak_servo_error_during_motion / s["snap"].peak_servo_error_during_motion
-    machine, mres = _machine_run(cfg, acc)
     numbers = {
         "axis": cfg.name,
         "plant": {"mass": plant.mass, "modes": [{"freq_hz": md.freq_hz, "damping": md.damping, "gain": md.gain}
@@ -334,12 +338,13 @@ def _html(rep: Reproduction, pngs: dict) -> str:
                     f"<td class=num>{v['peak_force']:.1f}</td>"
                     f"<td class=num>{'-' if ratio is None else f'{ratio:.3g}x'}</td></tr>")
     general = [c for key in ("eq. 6", "eq. 5", "footnote 1") for c in by_figure.get(key, [])]
+    modes = ", ".join(f"{md['freq_hz']:g}" for md in n["plant"]["modes"])
     parts = [f"<!DOCTYPE html><html lang=en><head><meta charset=utf-8>"
              f"<title>snapff: the paper reproduced on {html.escape(n['axis'])}</title><style>{_CSS}</style></head><body>",
              f"<h1>Jerk derivative feedforward, reproduced</h1>",
              f"<p>Boerlage, Tousain and Steinbuch, <i>Jerk derivative feedforward control for motion systems</i>: "
              f"its example on the axis <b>{html.escape(n['axis'])}</b> (m = {n['plant']['mass']:g} kg, modes at "
-             f"{', '.join(f'{m_['freq_hz']:g}' for m_ in n['plant']['modes'])} Hz, T<sub>s</sub> = {n['ts'] * 1e3:g} ms), "
+             f"{modes} Hz, T<sub>s</sub> = {n['ts'] * 1e3:g} ms), "
              f"the Table I move ({n['move']['samples']} samples, order {n['move']['order']}). Every number below is "
              f"in results.json beside this page; every figure is drawn by snapff from its own results.</p>",
              "<h2>The paper's numbers</h2>", *(_claim_html(c) for c in general),
@@ -365,12 +370,12 @@ def _ms_axis(run):
     return (np.arange(run.result.error.size) - run.signals.move.start) * run.config.ts * 1e3
 
 
-def _fig2(cfg, cmp, numbers):
+def _fig2(cfg, cmp, numbers, machine):
     import matplotlib.pyplot as plt
     from matplotlib.patches import Rectangle
 
     acc = cmp.runs["acceleration"]
-    _, mres = _machine_run(cfg, acc)
+    mres = machine
     t = _ms_axis(acc)
     fig, ax = plt.subplots(figsize=(10, 5))
     ax.plot(t, mres.error * 1e9, "k-", lw=THICK,
@@ -396,7 +401,7 @@ def _fig2(cfg, cmp, numbers):
     return fig
 
 
-def _fig3(cfg, cmp, numbers):
+def _fig3(cfg, cmp, numbers, machine):
     import matplotlib.pyplot as plt
 
     run = cmp.runs["acceleration"]
@@ -422,7 +427,7 @@ def _fig3(cfg, cmp, numbers):
     return fig
 
 
-def _fig4(cfg, cmp, numbers):
+def _fig4(cfg, cmp, numbers, machine):
     import matplotlib.pyplot as plt
 
     f = _freqs(cfg.ts)
@@ -447,7 +452,7 @@ def _fig4(cfg, cmp, numbers):
     return fig
 
 
-def _fig5(cfg, cmp, numbers):
+def _fig5(cfg, cmp, numbers, machine):
     import matplotlib.pyplot as plt
 
     acc, snap = cmp.runs["acceleration"], cmp.runs["snap"]
@@ -475,7 +480,7 @@ def _fig5(cfg, cmp, numbers):
     return fig
 
 
-def _fig6(cfg, cmp, numbers):
+def _fig6(cfg, cmp, numbers, machine):
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(9, 5))
@@ -495,7 +500,7 @@ def _fig6(cfg, cmp, numbers):
     return fig
 
 
-def _fig7(cfg, cmp, numbers):
+def _fig7(cfg, cmp, numbers, machine):
     import matplotlib.pyplot as plt
 
     f = _freqs(cfg.ts)
@@ -518,7 +523,7 @@ def _fig7(cfg, cmp, numbers):
     return fig
 
 
-def _fig8(cfg, cmp, numbers):
+def _fig8(cfg, cmp, numbers, machine):
     from .figures import draw_fig8
 
     ff = SnapFeedforward(numbers["mass"], numbers["eq10_snap_gain"], cfg.ts,
@@ -526,7 +531,7 @@ def _fig8(cfg, cmp, numbers):
     return draw_fig8(ff).figure
 
 
-def _fig9(cfg, cmp, numbers):
+def _fig9(cfg, cmp, numbers, machine):
     import matplotlib.pyplot as plt
 
     f = _freqs(cfg.ts)
