@@ -377,7 +377,7 @@ def _fig2(cfg, cmp, numbers, machine):
     acc = cmp.runs["acceleration"]
     mres = machine
     t = _ms_axis(acc)
-    fig, ax = plt.subplots(figsize=(10, 5))
+    fig, ax = plt.subplots(figsize=(10, 6))
     ax.plot(t, mres.error * 1e9, "k-", lw=THICK,
             label="\"measured\": a simulated machine that differs from the model "
                   "(modes -15 %, damping x2, 1 nm noise; mass tuned)")
@@ -396,7 +396,7 @@ def _fig2(cfg, cmp, numbers, machine):
     ax.set_title("Fig. 2: servo error, acceleration feedforward and PD at "
                  f"{numbers['feedback']['crossover_hz']:.0f} Hz (Table I move)")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="lower left", fontsize=8)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=9, frameon=False)
     fig.tight_layout()
     return fig
 
@@ -422,7 +422,7 @@ def _fig3(cfg, cmp, numbers, machine):
     ax.set_ylabel("magnitude")
     ax.set_title("Fig. 3: the reference's energy lies far below the plant's modes (dotted)")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="lower left", fontsize=9)
+    ax.legend(loc="upper right", fontsize=9)
     fig.tight_layout()
     return fig
 
