@@ -87,3 +87,33 @@ def test_reproduce_bad_axis_files_exit_2_and_leave_nothing(tmp_path, change, nee
     lines = [ln for ln in proc.stderr.splitlines() if "note:" not in ln]
     assert proc.returncode == 2 and len(lines) == 1 and needle.lower() in lines[0].lower(), proc.stderr
     assert not out.exists() and not list(tmp_path.glob(".never.*"))
+
+
+class _Terminal:
+    """A stand-in for a terminal's stderr."""
+
+    def __init__(self, tty):
+        self.tty, self.text = tty, ""
+
+    def isatty(self):
+        return self.tty
+
+    def write(self, s):
+        self.text += s
+
+    def flush(self):
+        pass
+
+
+@pytest.mark.parametrize("tty, quiet, shown", [(True, False, True), (True, True, False), (False, False, False)])
+def test_progress_bar_only_on_a_terminal_and_not_quiet(monkeypatch, tty, quiet, shown):
+    from snapff.cli import _Progress
+
+    term = _Terminal(tty)
+    monkeypatch.setattr(sys, "stderr", term)
+    bar = _Progress("snapff reproduce", not quiet)
+    for i in range(4):
+        bar(i, 3, f"step {i}")
+    assert bool(term.text) == shown
+    if shown:
+        assert "\r" in term.text and "3/3" in term.text and term.text.endswith("\n")
