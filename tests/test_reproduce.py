@@ -76,6 +76,7 @@ def test_reproduce_json_and_errors():
     (("crossover_hz = 80.0", "crossover_hz = 80.0\nbogus = 1"), "unknown key"),
     (("[plant]", "[plant"), "TOML"),
     (("crossover_hz = 80.0", "crossover_hz = 3000.0"), "crossover"),
+    (("crossover_hz = 80.0", "crossover_hz = 700.0"), "unstable closed loop"),
 ])
 def test_reproduce_bad_axis_files_exit_2_and_leave_nothing(tmp_path, change, needle):
     text = open("examples/xy_table.toml").read()
