@@ -1,0 +1,379 @@
+"""Tuning the mass and delta on the machine from measured servo errors (the paper's
+section V: "delta may be tuned to cancel residual servo errors during jerk phase").
+
+The feedforward of Fig. 8 is f = m a_d + delta s_d, with a_d the (delayed) acceleration
+setpoint and s_d its snap by backward differences; the position reference does not depend
+on (m, delta). The loop is linear, so the servo error of one move is affine in (m, delta):
+
+    e(m, delta) = e(m_k, delta_k) + (m - m_k) phi_m + (delta - delta_k) phi_delta,
+
+with phi the machine's error response to a unit of each feedforward term (-S P a_d and
+-S P s_d). The tuner wants the (m, delta) that minimise the error energy sum e^2 of the
+move on the machine, whose phi it does not know.
+
+**Instrumental variables.** The model's responses Z = [z_m, z_delta] (the same regressors,
+computed on the model) serve as instruments: each update solves Z^T e(m, delta) = 0 for
+the parameters,
+
+    theta_{k+1} = theta_k - M^-1 Z^T e_k,     M = Z^T Phi (2 x 2),
+
+where e_k is the measured error of trial k. Z is computed, not measured, so it is
+independent of the sensor noise: E[Z^T n] = 0 and the update is unbiased under noise (the
+noise enters only through Z^T n, a projection on two directions). M starts as Z^T Z (the
+model) and is re-estimated from the trials themselves: Z^T (e_j - e_0) = M (theta_j -
+theta_0), a 2 x 2 fit of noise-reduced projections, which makes the fixed point the
+machine's and not the model's. Its solution, Z^T e = 0, is the machine's least-squares
+optimum up to the part of the residual error that Z and Phi weight differently; on the
+reference axis with modes 15 % low and damping doubled that is 2e-7 in m and 8e-4 in delta.
+
+The uncertainty of a step is that of Z^T n: cov = M^-1 C M^-T, with C from the noise's
+autocovariance, estimated on the rest samples before the move (where the measured error is
+the filtered sensor noise alone). Steps are bounded (a trust region on each parameter), and
+a trace that does not belong to the move (another length, a NaN, an error the model's
+regressors do not explain at all) is refused with nothing updated.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputError, check_int, check_real, check_signal, show
+from .feedback import Controller
+from .feedforward import FeedforwardSignals, SnapFeedforward, inverse_expansion
+from .plant import ModalPlant
+from .setpoint import Profile
+from .simulate import simulate
+
+__all__ = ["Tuner", "TuningStep", "tune", "reference_machine", "MACHINE_ERRORS"]
+
+#: The simulated machine to tune against: the model with its mass +5 %, every mode
+#: frequency -15 %, damping doubled, and 1 nm RMS sensor noise.
+MACHINE_ERRORS = {"mass": 1.05, "freq": 0.85, "damping": 2.0, "noise_std": 1e-9}
+
+
+def reference_machine(model: ModalPlant) -> ModalPlant:
+    """The machine of :data:`MACHINE_ERRORS` for a model (its noise is the simulation's).
+
+    Parameters
+    ----------
+    model : ModalPlant
+        The model the machine differs from.
+    """
+    if not isinstance(model, ModalPlant):
+        raise InputError(f"model = {show(model)} is not a snapff.ModalPlant")
+    e = MACHINE_ERRORS
+    return model.scaled(e["mass"], e["freq"], e["damping"])
+
+
+@dataclass(frozen=True)
+class TuningStep:
+    """The result of one update (or of a one-shot estimate).
+
+    Attributes
+    ----------
+    mass, snap_gain : float
+        The new m [kg] and delta [kg s^2].
+    mass_std, snap_gain_std : float
+        Their standard deviations from the sensor noise [kg], [kg s^2] (0 without noise).
+    predicted_peak_error : float
+        Peak servo error during the move predicted at the new values [m] (the measured
+        error moved along the model's regressors).
+    converged : bool
+        The step was within twice its uncertainty, or within ``rtol`` of the values.
+    trial : int
+        Which trial this step used (1 for the first).
+    measured_peak_error : float
+        Peak measured error during the move of that trial [m].
+    fit : float
+        Share of that trial's error energy during the move that the model's regressors
+        explain (1: all of it).
+    noise_std : float
+        RMS of the measured error before the move [m]: the sensor noise through the loop.
+    limited : bool
+        The step was cut to the trust region.
+    """
+
+    mass: float
+    snap_gain: float
+    mass_std: float
+    snap_gain_std: float
+    predicted_peak_error: float
+    converged: bool
+    trial: int = 1
+    measured_peak_error: float = 0.0
+    fit: float = 1.0
+    noise_std: float = 0.0
+    limited: bool = False
+
+    def as_dict(self) -> dict:
+        """The fields as plain numbers, as ``snapff tune --json`` prints them."""
+        return {k: (bool(v) if isinstance(v, (bool, np.bool_)) else v) for k, v in self.__dict__.items()}
+
+
+@dataclass(eq=False)
+class _Regressors:
+    """What the tuner knows of the move: the feedforward's two terms, the reference, and
+    the model's responses to each (its instruments)."""
+
+    a_d: np.ndarray
+    s_d: np.ndarray
+    reference: np.ndarray
+    z: np.ndarray            # (N, 2): the model's error per unit m, per unit delta
+    c: np.ndarray            # the model's error with no feedforward
+    move: slice
+    scale: np.ndarray        # typical size of (m, delta), for the trust region and the fit
+    time: np.ndarray
+    acceleration: np.ndarray
+    lag: int
+
+
+def _regressors(plant, controller, profile, pre, post, delay) -> _Regressors:
+    if not isinstance(profile, Profile):
+        raise InputError(f"profile = {show(profile)} is not a snapff.Profile (make one with snapff.plan)")
+    pre = check_int("pre", pre, lo=16, unit="samples")
+    post = check_int("post", post, lo=0, unit="samples")
+    s = profile.sample(pre=pre, post=post)
+    ts = profile.ts
+
+    def terms(m, d):
+        ff = SnapFeedforward(m, d, ts, measurement_delay=delay)
+        return ff.process(s.acceleration)[:2], ff.lag
+
+    (a_d, ref), lag = terms(1.0, 0.0)
+    (s_d, _), _ = terms(0.0, 1.0)
+    zero = np.zeros_like(ref)
+    opts = {"delay": delay, "signals": ("error",)}
+    c = simulate(plant, controller, ref, zero, ts=ts, **opts).error
+    z = np.column_stack([simulate(plant, controller, zero, a_d, ts=ts, **opts).error,
+                         simulate(plant, controller, zero, s_d, ts=ts, **opts).error])
+    m0, d0, _ = inverse_expansion(plant)
+    scale = np.array([m0, abs(d0) if d0 != 0 else m0 * ts * ts])
+    start = s.move_start + lag
+    return _Regressors(a_d, s_d, ref, z, c, slice(start, start + profile.total_samples), scale, s.time,
+                       s.acceleration, lag)
+
+
+def _noise_cov(error: np.ndarray, pre: int, z: np.ndarray) -> tuple[np.ndarray, float]:
+    """cov(Z^T n) [2 x 2] for a stationary noise whose autocovariance is estimated on the
+    first ``pre`` samples (rest before the move), and the noise's RMS there."""
+    rest = error[:pre] - np.mean(error[:pre])
+    rms = float(np.sqrt(np.mean(rest ** 2)))
+    if rms == 0.0:
+        return np.zeros((2, 2)), 0.0
+    lags = min(32, pre // 4)
+    # the biased estimate with a Bartlett taper: a non-negative spectrum, so C stays >= 0
+    acov = np.array([np.dot(rest[: rest.size - k], rest[k:]) / rest.size * (1 - k / (lags + 1))
+                     for k in range(lags + 1)])
+    c = acov[0] * (z.T @ z)
+    for k in range(1, lags + 1):
+        cross = z[:-k].T @ z[k:]
+        c += acov[k] * (cross + cross.T)
+    return c, rms
+
+
+class Tuner:
+    """Iterative tuning of m and delta over trials of one move (instrumental variables).
+
+    Parameters
+    ----------
+    plant : ModalPlant or LTI
+        The model (its responses are the instruments; it need not be right).
+    controller : Controller
+        The feedback running on the machine.
+    profile : Profile
+        The move every trial repeats.
+    mass : float, optional
+        Starting m [kg] (default the model's).
+    snap_gain : float
+        Starting delta [kg s^2] (0: acceleration feedforward).
+    pre, post : int
+        Rest samples before (>= 16: the noise is measured there) and after the move.
+    delay : int
+        Measurement delay of the loop [samples].
+    max_step : float
+        Trust region: no step moves m by more than ``max_step`` times the model's mass, or
+        delta by more than 8 ``max_step`` times the model's eq. 10 value (default: 25 % of
+        the mass, twice delta).
+    rtol : float
+        Converged when both steps are within twice their uncertainty or within ``rtol``
+        (relative) of the values.
+    max_unexplained : float
+        A trial whose error during the move leaves more than this many times the energy of
+        a modest feedforward change (1 % of m, 25 % of delta) unexplained by the regressors
+        (beyond its noise) is not of this move: refused. Traces of this move on machines far
+        from the model leave 0.01 or less; other moves 1.4 and more.
+
+    Examples
+    --------
+    >>> import snapff
+    >>> model = snapff.ModalPlant(10.0, [snapff.Mode(600, 0.02, 1.0)])
+    >>> ctrl = snapff.pd_lowpass(model, 80.0, 0.25e-3, lowpass_hz=400.0)
+    >>> move = snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=0.25e-3)
+    >>> tuner = snapff.Tuner(model, ctrl, move)
+    >>> sig = tuner.feedforward()
+    >>> e = snapff.simulate(model, ctrl, sig.reference, sig.force).measured_error
+    >>> step = tuner.update(e)                 # on a machine equal to the model:
+    >>> round(step.mass, 6), step.snap_gain < 0
+    (10.0, True)
+    """
+
+    def __init__(self, plant, controller, profile, mass: float | None = None, snap_gain: float = 0.0, *,
+                 pre: int = 200, post: int = 2000, delay: int = 0, max_step: float = 0.25,
+                 rtol: float = 1e-3, max_unexplained: float = 0.2):
+        if not isinstance(controller, Controller):
+            raise InputError(f"controller = {show(controller)} is not a snapff.Controller (see snapff.pd_lowpass)")
+        self.plant, self.controller, self.profile = plant, controller, profile
+        self.delay = check_int("delay", delay, lo=0, unit="samples")
+        self._r = _regressors(plant, controller, profile, pre, post, self.delay)
+        self.pre = pre
+        m0 = self._r.scale[0]
+        self.mass = m0 if mass is None else check_real("mass", mass, lo=0, unit="kg")
+        self.snap_gain = check_real("snap_gain", snap_gain, unit="kg s^2")
+        self.max_step = check_real("max_step", max_step, lo=0, lo_open=True)
+        self.rtol = check_real("rtol", rtol, lo=0, lo_open=True)
+        self.max_unexplained = check_real("max_unexplained", max_unexplained, lo=0, lo_open=True)
+        self.history: list[TuningStep] = []
+        self._trials: list[tuple[np.ndarray, np.ndarray]] = []   # (theta, Z^T e) per trial
+        self._m0 = self._r.z.T @ self._r.z                       # M of the model
+
+    @property
+    def samples(self) -> int:
+        """Samples of each trial's error trace."""
+        return self._r.reference.size
+
+    def feedforward(self) -> FeedforwardSignals:
+        """The reference and force of the next trial, at the current (m, delta) (Fig. 8)."""
+        r = self._r
+        return FeedforwardSignals(r.time, r.acceleration, r.reference, self.mass * r.a_d + self.snap_gain * r.s_d,
+                                  "snap", r.move, r.lag)
+
+    def _check(self, error) -> np.ndarray:
+        return check_signal("error", error, length=self.samples, unit="m")
+
+    def _fit(self, e: np.ndarray) -> tuple[float, float]:
+        """(share of e's energy during the move that [c, z_m, z_delta] explain, the energy
+        they leave unexplained [m^2 samples])."""
+        mv = self._r.move
+        basis = np.column_stack([self._r.c[mv], self._r.z[mv]])
+        basis = basis / np.linalg.norm(basis, axis=0)
+        target = e[mv]
+        energy = float(target @ target)
+        resid = target - basis @ np.linalg.lstsq(basis, target, rcond=None)[0]
+        unexplained = float(resid @ resid)
+        return (1.0 if energy == 0.0 else 1.0 - unexplained / energy), unexplained
+
+    def _typical_energy(self) -> float:
+        """The error energy during the move of a modest change of the feedforward: 1 % of
+        the mass and 25 % of delta. A trace of this move leaves far less than this
+        unexplained by the regressors (its error is their combination, plus the machine's
+        residual dynamics); a trace of another move leaves more."""
+        r, mv = self._r, self._r.move
+        return float(np.sum((r.z[mv, 0] * 0.01 * r.scale[0]) ** 2 + (r.z[mv, 1] * 0.25 * r.scale[1]) ** 2))
+
+    def _scaled_m(self) -> np.ndarray:
+        """M = Z^T Phi in scaled parameters, from the model and the trials so far."""
+        sc = self._r.scale
+        m_model = self._m0 * sc                       # columns scaled: d(theta / scale)
+        if len(self._trials) < 2:
+            return m_model
+        th0, y0 = self._trials[0]
+        d = np.column_stack([(th - th0) / sc for th, _ in self._trials[1:]])
+        y = np.column_stack([yk - y0 for _, yk in self._trials[1:]])
+        resid = y - m_model @ d
+        lam = 1e-6 * float(np.trace(d @ d.T)) + 1e-300
+        return m_model + resid @ d.T @ np.linalg.inv(d @ d.T + lam * np.eye(2))
+
+    def update(self, error) -> TuningStep:
+        """Take the measured servo error of the trial run with :meth:`feedforward` and move
+        (m, delta) towards the machine's optimum.
+
+        Parameters
+        ----------
+        error : array_like, shape (samples,)
+            The measured servo error of that trial [m] (what the controller saw), finite.
+
+        Returns
+        -------
+        TuningStep
+            The new values; the tuner's ``mass`` and ``snap_gain`` are set to them.
+
+        Raises
+        ------
+        InputError
+            The trace has another length, is not finite, or is not of this move (more than
+            ``max_unexplained`` left unexplained); nothing is updated.
+        """
+        e = self._check(error)
+        fit, unexplained = self._fit(e)
+        cov_zn, noise = _noise_cov(e, self.pre, self._r.z)
+        excess = (unexplained - noise ** 2 * (self._r.move.stop - self._r.move.start)) / self._typical_energy()
+        if excess > self.max_unexplained:
+            raise InputError(f"error: {excess:.3g} times the energy of a 25 % change of delta is left unexplained by "
+                             f"this move's regressors (at most {self.max_unexplained:g}): not a trace of this move")
+        theta = np.array([self.mass, self.snap_gain])
+        zt_e = self._r.z.T @ e
+        trials = self._trials + [(theta, zt_e)]
+        saved, self._trials = self._trials, trials
+        try:
+            m_scaled = self._scaled_m()
+        finally:
+            self._trials = saved
+        sc = self._r.scale
+        try:
+            step_scaled = -np.linalg.solve(m_scaled, zt_e)
+        except np.linalg.LinAlgError:
+            raise InputError("the trials do not determine (m, delta): the regressors are singular") from None
+        limit = self.max_step * np.array([1.0, 8.0])
+        biggest = float(np.max(np.abs(step_scaled) / limit))
+        limited = biggest > 1.0
+        if limited:
+            step_scaled = step_scaled / biggest
+        step = step_scaled * sc
+        minv = np.linalg.inv(m_scaled)
+        cov = (minv @ cov_zn @ minv.T) * np.outer(sc, sc)
+        std = np.sqrt(np.maximum(np.diag(cov), 0.0))
+        new = theta + step
+        if new[0] < 0:
+            raise InputError(f"the step would make the mass negative ({new[0]:.4g} kg): not a trace of this move?")
+        converged = bool(np.all((np.abs(step) <= 2 * std) | (np.abs(step) <= self.rtol * np.abs(new))))
+        mv = self._r.move
+        predicted = e + self._r.z @ step
+        out = TuningStep(float(new[0]), float(new[1]), float(std[0]), float(std[1]),
+                         float(np.max(np.abs(predicted[mv]))), converged and not limited, len(self._trials) + 1,
+                         float(np.max(np.abs(e[mv]))), fit, noise, limited)
+        self._trials = trials
+        self.mass, self.snap_gain = out.mass, out.snap_gain
+        self.history.append(out)
+        return out
+
+
+def tune(plant, controller, profile, error, *, mass: float | None = None, snap_gain: float = 0.0,
+         pre: int = 200, post: int = 2000, delay: int = 0) -> TuningStep:
+    """One-shot estimate of (m, delta) from one measured trace: the least-squares fit of the
+    error on the model's regressors, from the (m, delta) that produced it.
+
+    Parameters
+    ----------
+    plant : ModalPlant or LTI
+        The model.
+    controller : Controller
+        The feedback that ran.
+    profile : Profile
+        The move of the trace.
+    error : array_like
+        Its measured servo error [m], pre + total_samples + 1 + post samples.
+    mass, snap_gain : float
+        The m [kg] and delta [kg s^2] the trace was run with (default the model's m, 0).
+    pre, post : int
+        Rest samples before and after the move in the trace.
+    delay : int
+        Measurement delay [samples].
+
+    Returns
+    -------
+    TuningStep
+    """
+    tuner = Tuner(plant, controller, profile, mass, snap_gain, pre=pre, post=post, delay=delay, max_step=1e12)
+    return tuner.update(error)

@@ -1,0 +1,119 @@
+"""Tuning m and delta from measured servo errors (snapff.Tuner, snapff.tune), checked against
+the optimum found independently: least squares on noise-free simulations of the machine."""
+import numpy as np
+import pytest
+
+import snapff
+from conftest import TS, reference_axis
+from snapff.tuning import MACHINE_ERRORS, reference_machine
+
+pytestmark = pytest.mark.filterwarnings("ignore:mode.s. at .* above the Nyquist:snapff.SnapffWarning")
+
+MODEL = reference_axis()
+CTRL = snapff.pd_lowpass(MODEL, 80.0, TS, lowpass_hz=400.0)
+MOVE = snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=TS)
+PRE, POST = 200, 2000
+
+
+def terms():
+    """Independent of the tuner: Fig. 8's two feedforward terms and the reference."""
+    acc = MOVE.sample(pre=PRE, post=POST).acceleration
+    f_m, ref, _ = snapff.SnapFeedforward(1.0, 0.0, TS).process(acc)
+    f_d, _, _ = snapff.SnapFeedforward(0.0, 1.0, TS).process(acc)
+    return ref, f_m, f_d
+
+
+REF, F_M, F_D = terms()
+MOTION = slice(PRE + 1, PRE + 1 + MOVE.total_samples)   # the move, delayed one sample as Fig. 8 delays it
+
+
+def true_error(machine, m, d):
+    return snapff.simulate(machine, CTRL, REF, m * F_M + d * F_D, signals=("error",)).error
+
+
+def optimum(machine):
+    """(m, delta) minimising sum e^2 of the move on the machine: e is affine in them."""
+    c = true_error(machine, 0.0, 0.0)
+    phi = np.column_stack([true_error(machine, 1.0, 0.0) - c, true_error(machine, 0.0, 1.0) - c])
+    theta = -np.linalg.lstsq(phi, c, rcond=None)[0]
+    return theta, np.max(np.abs((c + phi @ theta)[MOTION]))
+
+
+def trial(tuner, machine, noise, seed):
+    sig = tuner.feedforward()
+    return snapff.simulate(machine, CTRL, sig.reference, sig.force, noise_std=noise, seed=seed).measured_error
+
+
+def test_the_tuner_reaches_the_machines_optimum_in_three_trials():
+    machine = reference_machine(MODEL)
+    (m_opt, d_opt), peak_opt = optimum(machine)
+    tuner = snapff.Tuner(MODEL, CTRL, MOVE)
+    assert (tuner.mass, tuner.snap_gain) == (MODEL.mass, 0.0)
+    for k in range(3):
+        step = tuner.update(trial(tuner, machine, MACHINE_ERRORS["noise_std"], seed=k + 1))
+    assert step.mass == pytest.approx(m_opt, rel=0.005)
+    assert step.snap_gain == pytest.approx(d_opt, rel=0.02)
+    peak = np.max(np.abs(true_error(machine, step.mass, step.snap_gain)[MOTION]))
+    assert peak <= 1.10 * peak_opt
+    # the optimum is not the machine's eq. 10 value: the doubled damping and the move's
+    # high-frequency content move it by about 4 %
+    assert 0.02 < abs(d_opt / snapff.snap_gain(machine) - 1) < 0.07
+    assert step.noise_std > 0 and step.mass_std > 0 and step.snap_gain_std > 0
+
+
+def test_with_ten_times_the_noise_it_is_unbiased_over_seeds():
+    machine = reference_machine(MODEL)
+    (m_opt, d_opt), _ = optimum(machine)
+    z = []
+    for seed in range(10):
+        tuner = snapff.Tuner(MODEL, CTRL, MOVE)
+        for k in range(6):
+            step = tuner.update(trial(tuner, machine, 10 * MACHINE_ERRORS["noise_std"], seed=100 * seed + k))
+        z.append([(step.mass - m_opt) / step.mass_std, (step.snap_gain - d_opt) / step.snap_gain_std])
+        assert step.snap_gain == pytest.approx(d_opt, rel=0.05)
+    z = np.array(z)
+    assert np.all(np.abs(z) < 4)                       # each inside its stated uncertainty
+    assert np.all(np.abs(z.mean(axis=0)) < 3 / np.sqrt(len(z)) + 0.5)   # no bias beyond the method's
+    assert 0.3 < np.std(z[:, 1]) < 2.0                 # and the stated uncertainty is the spread
+
+
+def test_one_shot_on_a_machine_equal_to_its_model_is_exact():
+    (m_opt, d_opt), _ = optimum(MODEL)
+    e = snapff.simulate(MODEL, CTRL, REF, MODEL.mass * F_M).measured_error
+    step = snapff.tune(MODEL, CTRL, MOVE, e, mass=MODEL.mass, snap_gain=0.0)
+    assert step.mass == pytest.approx(m_opt, rel=1e-6) and step.snap_gain == pytest.approx(d_opt, rel=1e-6)
+    assert step.mass_std == 0.0 and step.snap_gain_std == 0.0      # no noise, no uncertainty
+
+
+@pytest.mark.parametrize("machine", [
+    MODEL.scaled(0.9, 1.2, 0.5),                                                     # lighter, stiffer
+    snapff.ModalPlant(10.4, list(MODEL.modes) + [snapff.Mode(350, 0.05, 0.3)]),      # a mode the model lacks
+    snapff.ModalPlant(10.0, [snapff.Mode(520, 0.03, 1.2), snapff.Mode(1300, 0.02, -0.7)]),  # other modes
+], ids=["scaled", "extra-mode", "other-modes"])
+def test_other_wrong_machines(machine):
+    (m_opt, d_opt), peak_opt = optimum(machine)
+    tuner = snapff.Tuner(MODEL, CTRL, MOVE)
+    for k in range(5):
+        step = tuner.update(trial(tuner, machine, 1e-9, seed=k + 1))
+    assert step.mass == pytest.approx(m_opt, rel=0.005) and step.snap_gain == pytest.approx(d_opt, rel=0.02)
+    assert np.max(np.abs(true_error(machine, step.mass, step.snap_gain)[MOTION])) <= 1.10 * peak_opt
+
+
+def test_traces_that_do_not_belong_are_refused_with_nothing_updated():
+    machine = reference_machine(MODEL)
+    tuner = snapff.Tuner(MODEL, CTRL, MOVE)
+    tuner.update(trial(tuner, machine, 1e-9, seed=1))
+    before = (tuner.mass, tuner.snap_gain, len(tuner.history))
+    good = trial(tuner, machine, 1e-9, seed=2)
+    other = snapff.plan(0.05, 0.5, 10.0, 2000.0, 1e6, ts=TS)
+    sig = snapff.feedforward_signals(other, MODEL, "acceleration", pre=PRE, post=tuner.samples - PRE - 1 - other.total_samples)
+    wrong_move = snapff.simulate(machine, CTRL, sig.reference, sig.force, noise_std=1e-9, seed=3).measured_error
+    nan = good.copy()
+    nan[500] = np.nan
+    for bad, needle in ((good[:-1], "samples"), (good[:PRE + 100], "samples"), (nan, "not finite"),
+                        (wrong_move, "not a trace of this move")):
+        with pytest.raises(snapff.InputError, match=needle):
+            tuner.update(bad)
+        assert (tuner.mass, tuner.snap_gain, len(tuner.history)) == before
+    tuner.update(good)                                   # and it goes on from where it was
+    assert len(tuner.history) == 2
