@@ -274,6 +274,84 @@ def _reproduce(args) -> int:
     return 0
 
 
+def _tune(args) -> int:
+    from .tuning import Tuner, demo
+
+    cfg = load_axis(args.axis) if args.axis else None
+    if cfg is None:
+        from .paper import reference_axis
+        cfg = reference_axis()
+    plot = _Outputs(plot=args.plot) if args.plot else contextlib.nullcontext()
+    ctrl, prof = cfg.controller(), cfg.setpoint.profile(cfg.ts)
+    pre, post = cfg.setpoint.pre_samples, cfg.setpoint.post_samples
+    if args.demo == bool(args.trace):
+        raise _UsageError("give --trace FILE (one or more) or --demo", "snapff tune")
+    with plot:
+        if args.demo:
+            run = demo(cfg.plant, ctrl, prof, pre=pre, post=post, trials=args.trials)
+            step = run.steps[-1]
+            if args.plot:
+                import matplotlib.pyplot as plt
+
+                fig, ax = plt.subplots(figsize=(10, 5))
+                run.plot(ax)
+                fig.tight_layout()
+                plot.figure(args.plot, fig, 120)
+            report = run.table()
+        else:
+            tuner = Tuner(cfg.plant, ctrl, prof, pre=pre, post=post, delay=cfg.simulation.delay)
+            for path in args.trace:
+                step = _tune_trace(tuner, cfg, path)
+            report = None
+    out = {"axis": cfg.name, **step.as_dict()}
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    if report:
+        print(report)
+    print(f"mass      {step.mass:.6g} +- {step.mass_std:.2g} kg")
+    print(f"snap_gain {step.snap_gain:.6g} +- {step.snap_gain_std:.2g} kg s^2")
+    print(f"predicted peak servo error during the move: {step.predicted_peak_error * 1e9:.1f} nm "
+          f"(the last trial: {step.measured_peak_error * 1e9:.1f} nm){'; converged' if step.converged else ''}")
+    return 0
+
+
+def _tune_trace(tuner, cfg, path):
+    """One recorded trial into the tuner: checked against the axis file's move, run with
+    the (m, delta) its feedforward column shows (else the axis file's)."""
+    from .trace import read_trace
+
+    tr = read_trace(path)
+    if abs(tr.ts - cfg.ts) > 1e-9 * cfg.ts:
+        raise _UsageError(f"{path}: sample time {tr.ts * 1e3:g} ms, the axis file's is {cfg.ts * 1e3:g} ms")
+    ref = tuner.feedforward().reference
+    if tr.reference.size != ref.size:
+        raise _UsageError(f"{path}: {tr.reference.size} samples; the axis file's move with its rest samples "
+                          f"has {ref.size}")
+    off = np.abs(tr.reference - ref)
+    k = int(np.argmax(off))
+    if off[k] > 1e-9 * abs(cfg.setpoint.distance) + 1e-12:
+        raise _UsageError(f"{path}: not this axis file's move: its reference differs by {off[k]:.3g} m at "
+                          f"t = {tr.time[k]:.6g} s")
+    if tr.feedforward is not None:
+        basis = np.column_stack([tuner._r.a_d, tuner._r.s_d])
+        coef, *_ = np.linalg.lstsq(basis, tr.feedforward, rcond=None)
+        resid = np.max(np.abs(tr.feedforward - basis @ coef))
+        if resid > 1e-6 * max(np.max(np.abs(tr.feedforward)), 1e-300):
+            raise _UsageError(f"{path}: its feedforward is not m a + delta s of this move "
+                              f"(off by {resid:.3g} N at best)")
+        mass, snap_gain = float(coef[0]), float(coef[1])
+    else:
+        mass, _ = tuner._r.scale[0], None
+        ff = cfg.feedforward
+        snap_gain = 0.0 if ff.kind != "snap" else (ff.snap_gain if ff.snap_gain is not None
+                                                    else inverse_expansion(cfg.plant)[1])
+    try:
+        return tuner.update(tr.error, mass=mass, snap_gain=snap_gain)
+    except SnapffError as exc:
+        raise _UsageError(f"{path}: {exc}") from None
+
+
 def _simulate_files(args, outputs, cfg, run) -> None:
     res, ctrl = run.result, run.controller
     if args.csv:
@@ -411,6 +489,16 @@ def _build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--settling-band", type=float, metavar="M",
                     help=f"settling band [m] (default {SETTLING_BAND:g})")
     rp.set_defaults(run=_reproduce)
+    t = sub.add_parser("tune", help="mass and snap gain from measured servo errors (trace CSVs), or --demo")
+    t.add_argument("axis", nargs="?", help="axis file (default: the reference axis shipped with snapff)")
+    t.add_argument("--trace", action="append", metavar="FILE",
+                   help="a measured move (CSV: time [s], reference [m], error [m], optional feedforward [N]); "
+                        "several: the trials in order")
+    t.add_argument("--demo", action="store_true", help="tune against a simulated machine unlike the model")
+    t.add_argument("--trials", type=int, default=5, help="trials of --demo (default 5)")
+    t.add_argument("--plot", metavar="FILE", help="with --demo: the servo error of each trial")
+    t.add_argument("--json", action="store_true", help="print one JSON object")
+    t.set_defaults(run=_tune)
     d = sub.add_parser("design", help="feedback and feedforward design of an axis file (TOML)")
     d.add_argument("axis", help="axis file, e.g. examples/xy_table.toml")
     d.add_argument("--json", action="store_true", help="print one JSON object")

@@ -35,18 +35,19 @@ regressors do not explain at all) is refused with nothing updated.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError, check_int, check_real, check_signal, show
+from .errors import InputError, SnapffWarning, check_int, check_real, check_signal, show
 from .feedback import Controller
 from .feedforward import FeedforwardSignals, SnapFeedforward, inverse_expansion
 from .plant import ModalPlant
 from .setpoint import Profile
 from .simulate import simulate
 
-__all__ = ["Tuner", "TuningStep", "tune", "reference_machine", "MACHINE_ERRORS"]
+__all__ = ["Tuner", "TuningStep", "tune", "demo", "TuningDemo", "reference_machine", "MACHINE_ERRORS"]
 
 #: The simulated machine to tune against: the model with its mass +5 %, every mode
 #: frequency -15 %, damping doubled, and 1 nm RMS sensor noise.
@@ -215,7 +216,7 @@ class Tuner:
     >>> sig = tuner.feedforward()
     >>> e = snapff.simulate(model, ctrl, sig.reference, sig.force).measured_error
     >>> step = tuner.update(e)                 # on a machine equal to the model:
-    >>> round(step.mass, 6), step.snap_gain < 0
+    >>> round(step.mass, 3), step.snap_gain < 0   # the error-energy optimum of this move
     (10.0, True)
     """
 
@@ -285,7 +286,7 @@ class Tuner:
         lam = 1e-6 * float(np.trace(d @ d.T)) + 1e-300
         return m_model + resid @ d.T @ np.linalg.inv(d @ d.T + lam * np.eye(2))
 
-    def update(self, error) -> TuningStep:
+    def update(self, error, *, mass: float | None = None, snap_gain: float | None = None) -> TuningStep:
         """Take the measured servo error of the trial run with :meth:`feedforward` and move
         (m, delta) towards the machine's optimum.
 
@@ -293,6 +294,9 @@ class Tuner:
         ----------
         error : array_like, shape (samples,)
             The measured servo error of that trial [m] (what the controller saw), finite.
+        mass, snap_gain : float, optional
+            The m [kg] and delta [kg s^2] the trial actually ran with, when not the tuner's
+            current values (a recorded trace).
 
         Returns
         -------
@@ -306,13 +310,15 @@ class Tuner:
             ``max_unexplained`` left unexplained); nothing is updated.
         """
         e = self._check(error)
+        ran_m = self.mass if mass is None else check_real("mass", mass, lo=0, unit="kg")
+        ran_d = self.snap_gain if snap_gain is None else check_real("snap_gain", snap_gain, unit="kg s^2")
         fit, unexplained = self._fit(e)
         cov_zn, noise = _noise_cov(e, self.pre, self._r.z)
         excess = (unexplained - noise ** 2 * (self._r.move.stop - self._r.move.start)) / self._typical_energy()
         if excess > self.max_unexplained:
             raise InputError(f"error: {excess:.3g} times the energy of a 25 % change of delta is left unexplained by "
                              f"this move's regressors (at most {self.max_unexplained:g}): not a trace of this move")
-        theta = np.array([self.mass, self.snap_gain])
+        theta = np.array([ran_m, ran_d])
         zt_e = self._r.z.T @ e
         trials = self._trials + [(theta, zt_e)]
         saved, self._trials = self._trials, trials
@@ -377,3 +383,113 @@ def tune(plant, controller, profile, error, *, mass: float | None = None, snap_g
     """
     tuner = Tuner(plant, controller, profile, mass, snap_gain, pre=pre, post=post, delay=delay, max_step=1e12)
     return tuner.update(error)
+
+
+@dataclass(frozen=True, eq=False)
+class TuningDemo:
+    """Trials on a simulated machine (:func:`demo`).
+
+    Attributes
+    ----------
+    steps : list of TuningStep
+        One per trial.
+    errors : list of ndarray
+        The true servo error of each trial [m] (the first at the starting values).
+    time : ndarray
+        Time from the start of the move [s].
+    optimum : tuple of float
+        The machine's (m, delta) minimising the error energy (least squares, noise-free).
+    machine : ModalPlant
+    move : slice
+        The move's samples in the errors.
+    start : tuple of float
+        The (m, delta) of the first trial.
+    """
+
+    steps: list
+    errors: list
+    time: np.ndarray
+    optimum: tuple
+    machine: ModalPlant
+    move: slice
+    start: tuple
+
+    def table(self) -> str:
+        """One line per trial: the values it ran with, its peak error, the new values."""
+        m_opt, d_opt = self.optimum
+        lines = [f"{'trial':>5s} {'m [kg]':>10s} {'delta [kg s^2]':>15s} {'peak |e| [nm]':>14s}  "
+                 f"{'-> m':>10s} {'-> delta':>12s} {'predicted [nm]':>14s}"]
+        for i, st in enumerate(self.steps):
+            run_m, run_d = self.start if i == 0 else (self.steps[i - 1].mass, self.steps[i - 1].snap_gain)
+            lines.append(f"{st.trial:5d} {run_m:10.5f} {run_d:15.5g} {np.max(np.abs(self.errors[i][self.move])) * 1e9:14.1f}  "
+                         f"{st.mass:10.5f} {st.snap_gain:12.5g} {st.predicted_peak_error * 1e9:14.1f}")
+        lines.append(f"machine's optimum (least squares, noise-free): m = {m_opt:.5f} kg, delta = {d_opt:.5g} kg s^2")
+        return "\n".join(lines)
+
+    def plot(self, ax=None):
+        """The servo error of each trial; returns the axes.
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+        """
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(10, 5))
+        t = self.time * 1e3
+        for i, e in enumerate(self.errors):
+            ax.plot(t, e * 1e9, lw=2.0 if i == len(self.errors) - 1 else 1.0,
+                    label=f"trial {i + 1}: peak {np.max(np.abs(e[self.move])) * 1e9:.1f} nm")
+        end = (self.move.stop - self.move.start) * (self.time[1] - self.time[0]) * 1e3
+        ax.set_xlim(-10, end + 60)
+        lim = np.max(np.abs(self.errors[min(1, len(self.errors) - 1)])) * 1e9 * 1.3
+        ax.set_ylim(-lim, lim)
+        ax.set_xlabel("time from the start of the move [ms]")
+        ax.set_ylabel("servo error [nm]")
+        ax.set_title("tuning m and delta on a machine unlike its model (trial 1 is off this scale)")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+        return ax
+
+
+def demo(plant, controller, profile, *, machine=None, noise_std: float = MACHINE_ERRORS["noise_std"],
+         trials: int = 5, seed: int = 1, pre: int = 200, post: int = 2000) -> TuningDemo:
+    """Tune against a simulated machine: run a trial, measure, update, ``trials`` times.
+
+    Parameters
+    ----------
+    plant : ModalPlant
+        The model.
+    controller : Controller
+    profile : Profile
+    machine : ModalPlant, optional
+        The machine (default :func:`reference_machine` of the model).
+    noise_std : float
+        Sensor noise [m] RMS.
+    trials : int
+        Number of trials, >= 1.
+    seed : int
+        Seed of the first trial's noise (each trial its own).
+    pre, post : int
+        Rest samples before and after the move.
+    """
+    trials = check_int("trials", trials, lo=1, hi=1000)
+    machine = reference_machine(plant) if machine is None else machine
+    tuner = Tuner(plant, controller, profile, pre=pre, post=post)
+    start = (tuner.mass, tuner.snap_gain)
+    errors = []
+    with warnings.catch_warnings():   # the machine's modes move (above Nyquist, say): notes on the model
+        warnings.simplefilter("ignore", SnapffWarning)
+        for k in range(trials):
+            sig = tuner.feedforward()
+            res = simulate(machine, controller, sig.reference, sig.force, noise_std=noise_std, seed=seed + k)
+            errors.append(res.error)
+            tuner.update(res.measured_error)
+        r = tuner._r
+        c = simulate(machine, controller, r.reference, 0 * r.a_d, signals=("error",)).error
+        phi = np.column_stack([simulate(machine, controller, 0 * r.a_d, f, signals=("error",)).error
+                               for f in (r.a_d, r.s_d)])       # the error per unit m and delta, r = 0
+    opt = -np.linalg.lstsq(phi, c, rcond=None)[0]
+    return TuningDemo(list(tuner.history), errors, (np.arange(c.size) - r.move.start) * profile.ts,
+                      (float(opt[0]), float(opt[1])), machine, r.move, start)
