@@ -270,7 +270,8 @@ def _reproduce(args) -> int:
     for c in rep.claims:
         print(f"  {c.figure:<{width}s}  {'holds  ' if c.holds else 'differs'}  {c.snapff}")
     if args.out:
-        print(f"report: {Path(args.out) / 'report.html'} (figures fig2.png .. fig9.png, numbers in results.json)")
+        print(f"report: {Path(args.out) / 'report.html'} (figures fig2.png .. fig9.png and tuning.png, numbers in "
+              "results.json)")
     return 0
 
 
@@ -483,7 +484,7 @@ def _build_parser() -> argparse.ArgumentParser:
     c.set_defaults(run=_compare)
     rp = sub.add_parser("reproduce", help="the paper's example: every figure, results.json and report.html")
     rp.add_argument("axis", nargs="?", help="axis file (default: the reference axis shipped with snapff)")
-    rp.add_argument("--out", metavar="DIR", help="write fig2.png .. fig9.png, results.json, report.html into DIR")
+    rp.add_argument("--out", metavar="DIR", help="write fig2.png .. fig9.png, tuning.png, results.json, report.html into DIR")
     rp.add_argument("--json", action="store_true", help="print results.json to stdout")
     rp.add_argument("--quiet", action="store_true", help="no progress bar")
     rp.add_argument("--settling-band", type=float, metavar="M",

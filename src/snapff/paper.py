@@ -30,6 +30,8 @@ from .errors import SnapffWarning
 from .feedforward import SnapFeedforward, feedforward_signals, inverse_expansion, predicted_open_loop_error
 from .inversion import dominant_mode
 from .simulate import simulate
+from .tuning import MACHINE_ERRORS
+from .tuning import demo as tuning_demo
 
 __all__ = ["reproduce", "Reproduction", "Claim", "reference_axis", "MACHINE", "FIGURES"]
 
@@ -49,6 +51,7 @@ FIGURES = {
     "fig7": "Fig. 7. Residual dynamics e_o / r'', delta and the low-frequency effect of F^trunc",
     "fig8": "Fig. 8. The discrete implementation of jerk-derivative feedforward, as snapff runs it",
     "fig9": "Fig. 9. Plant and inverses of the feedforward controllers",
+    "tuning": "Section V. Tuning m and delta on the machine from its servo errors",
 }
 
 THIN, THICK = 0.9, 2.2          # the paper's "solid thin" and "solid thick"
@@ -182,18 +185,23 @@ def reproduce(config: AxisConfig | None = None, *, band: float = SETTLING_BAND, 
 
     matplotlib.use("Agg")
     cfg = reference_axis() if config is None else config
-    steps = ["simulating every feedforward"] + [f"drawing {FIGURES[k].split('.')[0]}. {k[3:]}" for k in FIGURES]
+    steps = ["simulating every feedforward"] + [f"drawing {k}" for k in FIGURES]
     tell = progress or (lambda *_: None)
     tell(0, len(steps), steps[0])
     cmp = compare(cfg, band=band)
     machine = _machine_run(cfg, cmp.runs["acceleration"])
     numbers, claims = _numbers(cfg, cmp, machine)
+    tuned = tuning_demo(cfg.plant, cmp.runs["acceleration"].controller, cmp.runs["acceleration"].profile,
+                        pre=cfg.setpoint.pre_samples, post=cfg.setpoint.post_samples)
+    numbers["tuning"], claim = _tuning_numbers(tuned)
+    claims.append(claim)
+    machine = {"fig2": machine, "tuning": tuned}
     draw = {"fig2": _fig2, "fig3": _fig3, "fig4": _fig4, "fig5": _fig5, "fig6": _fig6, "fig7": _fig7,
-            "fig8": _fig8, "fig9": _fig9}
+            "fig8": _fig8, "fig9": _fig9, "tuning": _tuning_figure}
     figures = {}
     for i, name in enumerate(FIGURES, start=1):
         tell(i, len(steps), steps[i])
-        figures[name] = draw[name](cfg, cmp, numbers, machine)
+        figures[name] = draw[name](cfg, cmp, numbers, machine[name] if name in machine else None)
     tell(len(steps), len(steps), "done")
     return Reproduction(cfg, cmp, numbers, claims, figures)
 
@@ -299,6 +307,26 @@ def _numbers(cfg: AxisConfig, cmp: Comparison, mres) -> tuple[dict, list]:
               ss.peak_open_loop_error_during_motion < s["trunc"].peak_open_loop_error_during_motion),
     ]
     return numbers, claims
+
+
+def _tuning_numbers(run) -> tuple[dict, "Claim"]:
+    m_opt, d_opt = run.optimum
+    trials = [{"trial": st.trial, "mass": st.mass, "snap_gain": st.snap_gain, "mass_std": st.mass_std,
+               "snap_gain_std": st.snap_gain_std, "peak_servo_error_during_motion":
+               float(np.max(np.abs(run.errors[i][run.move]))), "converged": st.converged}
+              for i, st in enumerate(run.steps)]
+    third = run.steps[min(2, len(run.steps) - 1)]
+    numbers = {"machine": {**MACHINE_ERRORS, "eq10_snap_gain": inverse_expansion(run.machine)[1]},
+               "start": {"mass": run.start[0], "snap_gain": run.start[1]},
+               "optimum": {"mass": m_opt, "snap_gain": d_opt}, "trials": trials}
+    ok = abs(third.mass / m_opt - 1) < 0.005 and abs(third.snap_gain / d_opt - 1) < 0.02
+    claim = Claim("tuning", "delta may be tuned online, monitoring the servo error, as the mass is tuned today",
+                  f"on a machine with mass +5 %, modes -15 %, damping x2 and 1 nm noise, from the model's mass and "
+                  f"delta = 0: after 3 trials m = {third.mass:.5f} kg ({third.mass / m_opt - 1:+.1e} from the "
+                  f"machine's optimum), delta = {third.snap_gain:.4g} kg s^2 ({third.snap_gain / d_opt - 1:+.1e}); "
+                  f"the optimum delta is {d_opt / numbers['machine']['eq10_snap_gain'] - 1:+.1%} from the machine's "
+                  "eq. 10 value", ok)
+    return numbers, claim
 
 
 # -- the report ----------------------------------------------------------------------------
@@ -529,6 +557,15 @@ def _fig8(cfg, cmp, numbers, machine):
     ff = SnapFeedforward(numbers["mass"], numbers["eq10_snap_gain"], cfg.ts,
                          snap_source=cfg.feedforward.snap_source, measurement_delay=cfg.simulation.delay)
     return draw_fig8(ff).figure
+
+
+def _tuning_figure(cfg, cmp, numbers, run):
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(10, 5.5))
+    run.plot(ax)
+    fig.tight_layout()
+    return fig
 
 
 def _fig9(cfg, cmp, numbers, machine):
