@@ -117,3 +117,23 @@ def test_traces_that_do_not_belong_are_refused_with_nothing_updated():
         assert (tuner.mass, tuner.snap_gain, len(tuner.history)) == before
     tuner.update(good)                                   # and it goes on from where it was
     assert len(tuner.history) == 2
+
+
+def test_from_trials_alone_without_a_model():
+    """Three trials far apart determine the machine's responses; the noise's bias in them
+    (errors in variables) is removed, so over seeds the estimate centres on the optimum."""
+    machine = reference_machine(MODEL)
+    (m_opt, d_opt), _ = optimum(machine)
+    points = [(10.0, 0.0), (10.5, -5e-7), (10.2, -9e-7)]
+    z = []
+    for seed in range(8):
+        errors = [snapff.simulate(machine, CTRL, REF, m * F_M + d * F_D, noise_std=1e-8, seed=10 * seed + i).measured_error
+                  for i, (m, d) in enumerate(points)]
+        step = snapff.tune_from_trials(MOVE, errors, [p[0] for p in points], [p[1] for p in points], pre=PRE)
+        assert step.mass == pytest.approx(m_opt, rel=0.005) and step.snap_gain == pytest.approx(d_opt, rel=0.02)
+        z.append((step.snap_gain - d_opt) / step.snap_gain_std)
+    assert abs(np.mean(z)) < 1.5 and np.max(np.abs(z)) < 5
+    with pytest.raises(snapff.InputError, match="one line"):
+        snapff.tune_from_trials(MOVE, errors, [10.0, 10.5, 11.0], [0.0, -5e-7, -1e-6], pre=PRE)
+    with pytest.raises(snapff.InputError, match="n_trials >= 3"):
+        snapff.tune_from_trials(MOVE, errors[:2], [10.0, 10.5], [0.0, -5e-7], pre=PRE)

@@ -27,7 +27,7 @@ from .inversion import dominant_mode, plant_zeros, truncated_inverse_force, zpet
 from .plant import DiscretePlant, ModalPlant, Mode, as_discrete
 from .setpoint import Profile, SampledProfile, Spectrum, plan, plan_axes
 from .simulate import SimulationResult, Summary, simulate, simulate_batch
-from .tuning import Tuner, TuningStep, tune
+from .tuning import Tuner, TuningStep, tune, tune_from_trials
 
 _core.set_core_error(CoreError)
 
@@ -44,7 +44,7 @@ __all__ = [
     "dominant_mode", "plant_zeros", "truncated_inverse_force", "zpetc_force",
     "feedforward_frf", "ideal_feedforward", "residual_dynamics", "residual_low_frequency", "feedforward_inverse",
     "settling_time", "error_spectrum", "ErrorSpectrum", "SETTLING_BAND",
-    "Tuner", "TuningStep", "tune",
+    "Tuner", "TuningStep", "tune", "tune_from_trials",
     "AxisConfig", "load_axis",
     "draw_fig8", "diagram_numbers",
 ]

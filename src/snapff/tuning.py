@@ -47,7 +47,7 @@ from .plant import ModalPlant
 from .setpoint import Profile
 from .simulate import simulate
 
-__all__ = ["Tuner", "TuningStep", "tune", "demo", "TuningDemo", "reference_machine", "MACHINE_ERRORS"]
+__all__ = ["Tuner", "TuningStep", "tune", "tune_from_trials", "demo", "TuningDemo", "reference_machine", "MACHINE_ERRORS"]
 
 #: The simulated machine to tune against: the model with its mass +5 %, every mode
 #: frequency -15 %, damping doubled, and 1 nm RMS sensor noise.
@@ -383,6 +383,82 @@ def tune(plant, controller, profile, error, *, mass: float | None = None, snap_g
     """
     tuner = Tuner(plant, controller, profile, mass, snap_gain, pre=pre, post=post, delay=delay, max_step=1e12)
     return tuner.update(error)
+
+
+def tune_from_trials(profile, errors, masses, snap_gains, *, pre: int = 200) -> TuningStep:
+    """(m, delta) from trials alone, without a model: for when the model is poor.
+
+    Each sample of the error is affine in (m, delta), so trials at three or more values
+    that are not on one line determine, sample by sample, the error with no feedforward c
+    and its response to each parameter Phi (least squares over the trials). The optimum
+    minimises |c + Phi theta|^2. The noise in Phi would bias that (errors in variables:
+    E[Phi^T Phi] holds the noise's variance); it is removed with the noise variance
+    measured before the move, so the estimate is consistent. Trials far apart (a step of
+    the order of delta itself) keep the noise small beside the signal.
+
+    Parameters
+    ----------
+    profile : Profile
+        The move the trials ran.
+    errors : array_like, shape (n_trials, samples)
+        Measured servo error of each trial [m].
+    masses, snap_gains : array_like, shape (n_trials,)
+        The m [kg] and delta [kg s^2] each trial ran with.
+    pre : int
+        Rest samples before the move in each trace (>= 16: the noise is measured there).
+
+    Returns
+    -------
+    TuningStep
+        ``trial`` is the number of trials used; ``fit`` the share of the trials' energy the
+        affine model explains; ``converged`` is False (no iteration).
+    """
+    if not isinstance(profile, Profile):
+        raise InputError(f"profile = {show(profile)} is not a snapff.Profile (make one with snapff.plan)")
+    e = np.asarray(errors, dtype=float)
+    if e.ndim != 2 or e.shape[0] < 3:
+        raise InputError(f"errors must be (n_trials >= 3, samples); got shape {e.shape}")
+    if not np.all(np.isfinite(e)):
+        k = int(np.argwhere(~np.isfinite(e))[0][0])
+        raise InputError(f"errors[{k}] is not finite")
+    k_trials, n = e.shape
+    pre = check_int("pre", pre, lo=16, hi=n - profile.total_samples - 1, unit="samples")
+    m = np.array([check_real(f"masses[{i}]", v, lo=0, unit="kg") for i, v in enumerate(np.ravel(masses))])
+    d = np.array([check_real(f"snap_gains[{i}]", v, unit="kg s^2") for i, v in enumerate(np.ravel(snap_gains))])
+    if m.size != k_trials or d.size != k_trials:
+        raise InputError(f"masses and snap_gains need one value per trial ({k_trials})")
+    sc = np.array([max(np.max(np.abs(m)), 1e-300), max(np.max(np.abs(d)), 1e-300)])
+    x = np.column_stack([np.ones(k_trials), m / sc[0], d / sc[1]])
+    if np.linalg.matrix_rank(x) < 3:
+        raise InputError("the trials' (m, delta) lie on one line: they do not determine both responses")
+    xtx_inv = np.linalg.inv(x.T @ x)
+    coef = xtx_inv @ x.T @ e                 # (3, samples): c, and Phi in scaled parameters
+    c, phi = coef[0], coef[1:].T
+    resid = e - x @ coef
+    fit = float(1 - np.sum(resid ** 2) / np.sum(e ** 2)) if np.any(e) else 1.0
+    var = float(np.mean([np.var(row[:pre]) for row in e]))          # the noise, before the move
+    a = phi.T @ phi - n * var * xtx_inv[1:, 1:]
+    b = phi.T @ c - n * var * xtx_inv[1:, 0]
+    theta_s = -np.linalg.solve(a, b)
+    # first order: d theta = -A^-1 sum_t (phi_t x*^T + e*_t J) db_t, db_t the noise of
+    # (c_t, phi_t) with covariance var (X^T X)^-1, e* = c + Phi theta the residual error
+    xs = np.r_[1.0, theta_s]
+    gain = float(xs @ xtx_inv @ xs)             # the residual error's noise, relative to a trial's
+    cov_zn, noise = _noise_cov(e[-1], pre, phi)  # sum phi phi^T weighted by the noise's autocovariance
+    e_star = c + phi @ theta_s
+    q_j = xtx_inv[1:, :]                         # J Q
+    cross = np.outer(phi.T @ e_star, xs @ q_j.T)
+    middle = gain * cov_zn + var * (cross + cross.T + float(e_star @ e_star) * xtx_inv[1:, 1:])
+    ainv = np.linalg.inv(a)
+    cov = (ainv @ middle @ ainv.T) * np.outer(sc, sc)
+    std = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    theta = theta_s * sc
+    move_start = pre + 1
+    predicted = c + phi @ theta_s
+    mv = slice(move_start, move_start + profile.total_samples)
+    return TuningStep(float(theta[0]), float(theta[1]), float(std[0]), float(std[1]),
+                      float(np.max(np.abs(predicted[mv]))), False, k_trials,
+                      float(np.max(np.abs(e[-1][mv]))), fit, noise, False)
 
 
 @dataclass(frozen=True, eq=False)
