@@ -253,12 +253,12 @@ class _Progress:
 
 
 def _reproduce(args) -> int:
-    from .paper import reproduce, reference_axis
+    from .paper import reproduce
 
     out = _OutputDir(args.out) if args.out else contextlib.nullcontext()
     band = _band(args)
     with out:
-        cfg = load_axis(args.axis) if args.axis else reference_axis()
+        cfg = _axis(args)
         rep = reproduce(cfg, band=band, progress=_Progress("snapff reproduce", not args.quiet))
         if args.out:
             rep.write(out.tmp)
@@ -278,10 +278,7 @@ def _reproduce(args) -> int:
 def _tune(args) -> int:
     from .tuning import Tuner, demo
 
-    cfg = load_axis(args.axis) if args.axis else None
-    if cfg is None:
-        from .paper import reference_axis
-        cfg = reference_axis()
+    cfg = _axis(args)
     plot = _Outputs(plot=args.plot) if args.plot else contextlib.nullcontext()
     ctrl, prof = cfg.controller(), cfg.setpoint.profile(cfg.ts)
     pre, post = cfg.setpoint.pre_samples, cfg.setpoint.post_samples
@@ -461,6 +458,22 @@ def _frf_fit(args) -> int:
     return 0
 
 
+def _band_option(p) -> None:
+    p.add_argument("--settling-band", type=float, metavar="M", help=f"settling band [m] (default {SETTLING_BAND:g})")
+
+
+def _axis_argument(p) -> None:
+    p.add_argument("axis", nargs="?", help="axis file (default: the reference axis shipped with snapff)")
+
+
+def _axis(args):
+    """The axis file named, or the packaged reference axis."""
+    if args.axis:
+        return load_axis(args.axis)
+    from .paper import reference_axis
+    return reference_axis()
+
+
 def _build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="snapff", description="Jerk-derivative (snap) feedforward toolkit for motion systems.")
     p.add_argument("--version", action="version", version=f"snapff {__version__}")
@@ -471,27 +484,24 @@ def _build_parser() -> argparse.ArgumentParser:
     s.add_argument("--csv", metavar="FILE", help="write the signals (with units in the header)")
     s.add_argument("--plot", metavar="FILE", help="write a plot of the servo error (PNG, SVG, PDF)")
     s.add_argument("--feedforward", choices=KINDS, help="feedforward kind instead of the file's")
-    s.add_argument("--settling-band", type=float, metavar="M",
-                   help=f"settling band [m] (default {SETTLING_BAND:g})")
+    _band_option(s)
     s.set_defaults(run=_simulate)
 
     c = sub.add_parser("compare", help="every feedforward on the axis file's move, in one table")
     c.add_argument("axis", help="axis file, e.g. examples/xy_table.toml")
     c.add_argument("--json", action="store_true", help="print the comparison as one JSON object")
     c.add_argument("--out", metavar="DIR", help="write traces.csv and compare.png into DIR")
-    c.add_argument("--settling-band", type=float, metavar="M",
-                   help=f"settling band [m] (default {SETTLING_BAND:g})")
+    _band_option(c)
     c.set_defaults(run=_compare)
     rp = sub.add_parser("reproduce", help="the paper's example: every figure, results.json and report.html")
-    rp.add_argument("axis", nargs="?", help="axis file (default: the reference axis shipped with snapff)")
+    _axis_argument(rp)
     rp.add_argument("--out", metavar="DIR", help="write fig2.png .. fig9.png, tuning.png, results.json, report.html into DIR")
     rp.add_argument("--json", action="store_true", help="print results.json to stdout")
     rp.add_argument("--quiet", action="store_true", help="no progress bar")
-    rp.add_argument("--settling-band", type=float, metavar="M",
-                    help=f"settling band [m] (default {SETTLING_BAND:g})")
+    _band_option(rp)
     rp.set_defaults(run=_reproduce)
     t = sub.add_parser("tune", help="mass and snap gain from measured servo errors (trace CSVs), or --demo")
-    t.add_argument("axis", nargs="?", help="axis file (default: the reference axis shipped with snapff)")
+    _axis_argument(t)
     t.add_argument("--trace", action="append", metavar="FILE",
                    help="a measured move (CSV: time [s], reference [m], error [m], optional feedforward [N]); "
                         "several: the trials in order")

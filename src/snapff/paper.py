@@ -394,6 +394,17 @@ def _html(rep: Reproduction, pngs: dict) -> str:
 
 # -- the figures ---------------------------------------------------------------------------
 
+def _finish(fig, ax, xlabel, ylabel, title, legend="lower left", log=False):
+    """Labels, grid and legend of one of the figures; returns the figure."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, which="both" if log else "major", alpha=0.3)
+    ax.legend(loc=legend, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
 def _ms_axis(run):
     return (np.arange(run.result.error.size) - run.signals.move.start) * run.config.ts * 1e3
 
@@ -446,13 +457,8 @@ def _fig3(cfg, cmp, numbers, machine):
     for md in cfg.plant.modes:
         ax.axvline(md.freq_hz, color="0.6", lw=0.8, ls=":")
     ax.set_ylim(np.min(p) * 1e-4, np.max(p) * 10)   # the spectrum's notches go far below
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("magnitude")
-    ax.set_title("Fig. 3: the reference's energy lies far below the plant's modes (dotted)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="upper right", fontsize=9)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, "frequency [Hz]", "magnitude",
+                   "Fig. 3: the reference's energy lies far below the plant's modes (dotted)", "upper right", log=True)
 
 
 def _fig4(cfg, cmp, numbers, machine):
@@ -498,14 +504,10 @@ def _fig5(cfg, cmp, numbers, machine):
     end_acc = sum(acc.profile.phase_samples[: len(acc.profile.phase_samples) // 2]) * cfg.ts * 1e3
     ax.axvline(end_acc, color="0.5", lw=0.8, ls=":")
     ax.text(end_acc, ax.get_ylim()[1] * 0.92, " constant velocity", color="0.4", fontsize=8)
-    ax.set_xlabel("time from the start of the move [ms]")
-    ax.set_ylabel("servo error [nm]")
     r = numbers["ratios"]["closed_loop_acceleration_over_snap"]
-    ax.set_title(f"Fig. 5: area A, reaching constant velocity (peak servo error {r:.1f}x smaller with snap)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="lower right", fontsize=9)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, "time from the start of the move [ms]", "servo error [nm]",
+                   f"Fig. 5: area A, reaching constant velocity (peak servo error {r:.1f}x smaller with snap)",
+                   "lower right")
 
 
 def _fig6(cfg, cmp, numbers, machine):
@@ -519,13 +521,8 @@ def _fig6(cfg, cmp, numbers, machine):
         ax.loglog(sp.freq_hz, sp.amplitude, "k-", lw=lw, label=label)
     ax.set_xlim(1, 0.5 / cfg.ts)
     ax.set_ylim(ax.get_ylim()[1] * 1e-6, None)
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("|E_o(f)| [m/Hz]")
-    ax.set_title("Fig. 6: spectrum of the open-loop servo error during the move")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="lower left", fontsize=9)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, "frequency [Hz]", "|E_o(f)| [m/Hz]",
+                   "Fig. 6: spectrum of the open-loop servo error during the move", log=True)
 
 
 def _fig7(cfg, cmp, numbers, machine):
@@ -542,13 +539,8 @@ def _fig7(cfg, cmp, numbers, machine):
               label=f"with F^trunc ({numbers['trunc_mode_hz']:.0f} Hz mode inverted): the others remain")
     ax.loglog(f, np.abs(residual_dynamics(plant, f, "snap")), "0.5", lw=THIN,
               label="with snap feedforward: damping-limited, +20 dB/decade")
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("|e_o / r''| [s²]")
-    ax.set_title("Fig. 7: residual dynamics from the reference acceleration")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="lower right", fontsize=8)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, "frequency [Hz]", "|e_o / r''| [s²]",
+                   "Fig. 7: residual dynamics from the reference acceleration", "lower right", log=True)
 
 
 def _fig8(cfg, cmp, numbers, machine):
@@ -579,10 +571,5 @@ def _fig9(cfg, cmp, numbers, machine):
               label=f"1 / F^trunc (mode inversion, {numbers['trunc_mode_hz']:.0f} Hz)")
     ax.loglog(f, np.abs(feedforward_inverse(plant, f, "snap")), "k-", lw=THICK,
               label="1 / (m s² + δ s⁴) (jerk-derivative feedforward)")
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("magnitude [m/N]")
-    ax.set_title("Fig. 9: plant and the inverses of the feedforward controllers")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="lower left", fontsize=9)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, "frequency [Hz]", "magnitude [m/N]",
+                   "Fig. 9: plant and the inverses of the feedforward controllers", log=True)
