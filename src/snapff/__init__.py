@@ -27,6 +27,7 @@ from .inversion import dominant_mode, plant_zeros, truncated_inverse_force, zpet
 from .plant import DiscretePlant, ModalPlant, Mode, as_discrete
 from .setpoint import Profile, SampledProfile, Spectrum, plan, plan_axes
 from .simulate import SimulationResult, Summary, simulate, simulate_batch
+from .trace import Trace, read_trace, write_trace
 
 _core.set_core_error(CoreError)
 
@@ -40,6 +41,7 @@ __all__ = [
     "snap_gain", "inverse_expansion", "rigid_body_mass", "predicted_open_loop_error",
     "SnapFeedforward", "zoh_position", "feedforward_signals", "FeedforwardSignals",
     "FRF", "FrfFit", "SnapffWarning", "fit_frf", "read_frf", "write_frf",
+    "Trace", "read_trace", "write_trace",
     "dominant_mode", "plant_zeros", "truncated_inverse_force", "zpetc_force",
     "feedforward_frf", "ideal_feedforward", "residual_dynamics", "residual_low_frequency", "feedforward_inverse",
     "settling_time", "error_spectrum", "ErrorSpectrum", "SETTLING_BAND",

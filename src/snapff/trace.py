@@ -1,0 +1,420 @@
+"""Measured traces of one point-to-point move: read/write CSV, as motion-controller scopes export them.
+
+A trace is what a scope records while the axis makes one move: the position reference, the
+measured servo error r - y_measured (what the controller saw, not the true error) and, when
+recorded, the actuator force and the feedforward force that was applied. It is the input for
+tuning the feedforward from measured servo errors.
+
+A CSV (UTF-8, a BOM is fine, ``,`` between values) has a header line naming its columns with
+their units in brackets, then one line per sample; lines starting with ``#`` are comments,
+anywhere in the file, and blank lines are skipped:
+
+    # snapff trace: one move, SI units
+    time [s],reference [m],error [m],force [N],feedforward [N]
+    0,0,0,0,0
+    0.00025,1.0416666666666666e-13,-3.2e-15,0.0125,0.0125
+    ...
+
+Columns (names case-insensitive, spaces around names and units ignored; any order):
+
+- ``time`` [s], [ms] or [us] -- required; strictly increasing and uniformly sampled: the
+  sample time ts is the median step, and every step must be within 1e-6 (relative) of it,
+  so a gap (a missing sample) or jitter is refused, naming the line;
+- ``reference`` [m], [mm], [um] or [nm] -- required: the position reference r;
+- ``error`` [m], [mm], [um] or [nm] -- required: the measured servo error r - y_measured;
+- ``force`` [N] -- optional: the actuator force (control effort);
+- ``feedforward`` [N] -- optional: the feedforward force that was applied.
+
+(``µ`` may stand for ``u``.) Every value must be a finite number; a trace needs at least 8
+samples. Everything is converted to SI. An unknown column or unit, a column given twice, a
+missing required column, a non-number, NaN or inf, a time that does not increase or is not
+uniform raise :class:`InputError` naming the file, the line, the column and what is allowed.
+
+:func:`write_trace` writes SI units to full precision (17 digits), so reading the file back
+gives the same arrays bit for bit; it writes a temporary file beside the target and moves it
+into place, so a failed write leaves neither a partial file nor the temporary one.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import secrets
+import stat
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError, as_real_array, check_finite, show
+
+__all__ = ["Trace", "read_trace", "write_trace", "MIN_SAMPLES", "JITTER"]
+
+#: The fewest samples a trace may have.
+MIN_SAMPLES = 8
+#: The largest relative deviation of a time step from the sample time.
+JITTER = 1e-6
+
+# column -> its units, each with the divisor to SI (powers of ten, exact in binary, so a
+# value in ms or nm is one correctly rounded division away from its SI value)
+_UNITS = {
+    "time": {"s": 1.0, "ms": 1e3, "us": 1e6},
+    "reference": {"m": 1.0, "mm": 1e3, "um": 1e6, "nm": 1e9},
+    "error": {"m": 1.0, "mm": 1e3, "um": 1e6, "nm": 1e9},
+    "force": {"n": 1.0},
+    "feedforward": {"n": 1.0},
+}
+_SI = {"time": "s", "reference": "m", "error": "m", "force": "N", "feedforward": "N"}
+_REQUIRED = ("time", "reference", "error")
+_ORDER = ("time", "reference", "error", "force", "feedforward")
+_ALLOWED = "time [s|ms|us], reference [m|mm|um|nm], error [m|mm|um|nm], force [N], feedforward [N]"
+_EXAMPLE_HEADER = "time [s],reference [m],error [m]"
+_COMMENT = "# snapff trace: one move, SI units"
+_LINE_BREAK = re.compile(r"\r\n|\r|\n")
+
+
+def _seconds(x: float, ts: float) -> str:
+    """A time [s] in the unit that suits the sample time ts (s, ms or us), to 10 digits."""
+    unit, scale = ("s", 1.0) if ts >= 0.1 else ("ms", 1e3) if ts >= 1e-4 else ("us", 1e6)
+    return f"{x * scale:.10g} {unit}"
+
+
+def _time_problem(t: np.ndarray):
+    """The first step of ``t`` (finite, 1-D, >= 2 samples) that breaks the sampling, as
+    (index of the later sample, what is wrong), or None; and the sample time."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        dt = np.diff(t)
+    bad = np.flatnonzero(~(dt > 0))
+    if bad.size:
+        i = int(bad[0]) + 1
+        return (i, "does not increase"), None
+    ts = float(np.median(dt))
+    if not math.isfinite(ts):
+        i = int(np.flatnonzero(~np.isfinite(dt))[0]) + 1
+        return (i, f"time step is too large to represent (time {float(t[i - 1])!r} s to {float(t[i])!r} s)"), None
+    with np.errstate(over="ignore", invalid="ignore"):
+        off = ~(np.abs(dt - ts) <= JITTER * ts)
+    bad = np.flatnonzero(off)
+    if bad.size:
+        i = int(bad[0]) + 1
+        return (i, f"time step {_seconds(float(dt[i - 1]), ts)}, the trace's sample time is {_seconds(ts, ts)} "
+                   f"(a gap or jitter: every step must be within {JITTER:g} of it, relative)"), ts
+    return None, ts
+
+
+def _signal(name: str, value, n: int | None) -> np.ndarray:
+    unit = _SI[name]
+    a = as_real_array(name, value, unit)
+    if a.ndim != 1:
+        raise InputError(f"{name} must be 1-D (samples), got shape {a.shape}")
+    if n is not None and a.shape[0] != n:
+        raise InputError(f"{name} has {a.shape[0]} samples; expected {n} (the length of time)")
+    with np.errstate(over="ignore"):                 # its sum of huge finite values may overflow
+        check_finite(name, a, unit)
+    a = np.array(a, dtype=np.float64, order="C")     # the trace's own copy, read-only: it stays valid
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class Trace:
+    """One measured move, SI units; checked on construction as strictly as a file is read.
+
+    Attributes
+    ----------
+    time : ndarray
+        Sample instants [s], strictly increasing and uniform (every step within 1e-6 of ts).
+    reference : ndarray
+        Position reference r [m].
+    error : ndarray
+        Measured servo error r - y_measured [m], what the scope records.
+    force : ndarray or None
+        Actuator force (control effort) [N], when recorded.
+    feedforward : ndarray or None
+        Feedforward force that was applied [N], when recorded.
+    path : str
+        The file it was read from; "" when built in Python.
+    ts : float
+        Sample time [s]: the median step of ``time``, computed (not given), so that a trace
+        read back from its file equals the written one in every array and in ts.
+
+    The arrays are the trace's own read-only copies (at least 8 samples, one length, finite).
+    """
+
+    time: np.ndarray
+    reference: np.ndarray
+    error: np.ndarray
+    force: np.ndarray | None = None
+    feedforward: np.ndarray | None = None
+    path: str = ""
+    ts: float = field(init=False)
+
+    def __post_init__(self):
+        t = _signal("time", self.time, None)
+        n = t.shape[0]
+        if n < MIN_SAMPLES:
+            raise InputError(f"a trace has {n} samples; at least {MIN_SAMPLES} are needed")
+        arrays = {"time": t}
+        for name in _ORDER[1:]:
+            value = getattr(self, name)
+            if value is None and name in _REQUIRED:
+                raise InputError(f"{name} = None; a trace needs time, reference and error")
+            arrays[name] = None if value is None else _signal(name, value, n)
+        if not isinstance(self.path, str):
+            raise InputError(f"path = {show(self.path)} is not a str (\"\" when built in Python)")
+        problem, ts = _time_problem(t)
+        if problem is not None:
+            i, what = problem
+            if what == "does not increase":
+                what = (f"time[{i}] = {float(t[i])!r} s does not increase: must be > "
+                        f"time[{i - 1}] = {float(t[i - 1])!r} s")
+            else:
+                what = f"time[{i}]: {what}"
+            raise InputError(what)
+        for name, a in arrays.items():
+            object.__setattr__(self, name, a)
+        object.__setattr__(self, "ts", ts)
+
+    def __len__(self) -> int:
+        return self.time.shape[0]
+
+    @classmethod
+    def from_simulation(cls, result, feedforward=None) -> "Trace":
+        """The trace a scope would record of a simulated move.
+
+        The error is the MEASURED error (``result.measured_error``: r - m[k - delay], with the
+        simulation's noise, quantisation and delay), the force the plant input
+        (``result.control``); time is k ts from 0.
+
+        Parameters
+        ----------
+        result : SimulationResult
+            One run of :func:`snapff.simulate` (not a batch), with ``measured_error`` and
+            ``control`` among its signals.
+        feedforward : array_like, shape (N,), optional
+            The feedforward column [N]; default ``result.feedforward``, the force that was
+            applied.
+
+        Returns
+        -------
+        Trace
+        """
+        from .simulate import SimulationResult
+
+        if not isinstance(result, SimulationResult):
+            raise InputError(f"result = {show(result)} is not a snapff.SimulationResult")
+        if np.ndim(result.reference) != 1:
+            raise InputError(f"result is a batch of {np.shape(result.reference)[0]} runs; a trace holds one "
+                             "move: simulate that case alone")
+        for name in ("measured_error", "control"):
+            if getattr(result, name) is None:
+                raise InputError(f"result has no {name}: it was not simulated (simulate with {name!r} in "
+                                 "signals)")
+        ff = result.feedforward if feedforward is None else feedforward
+        n = result.reference.shape[0]
+        trace = cls(np.arange(n) * result.ts, result.reference, result.measured_error, result.control, ff)
+        if not abs(trace.ts - result.ts) <= JITTER * result.ts:   # a defect of arange, not of the input
+            raise InputError(f"the trace's sample time {trace.ts!r} s differs from result.ts = {result.ts!r} s")
+        return trace
+
+
+def _header(line: str, lineno: int, p):
+    if "," not in line:
+        for sep, what in ((";", "semicolon"), ("\t", "tab")):
+            if sep in line:
+                raise InputError(f"{p}: line {lineno}: the columns are {what}-separated; use commas "
+                                 f"({_EXAMPLE_HEADER})")
+    cols = []
+    for raw in line.split(","):
+        text = raw.strip()
+        name, bracket, unit = text.partition("[")
+        name = name.strip().lower()
+        if name not in _UNITS:
+            try:
+                float(text)
+                hint = ("; the first line that is not a comment must be the header, "
+                        f"such as {_EXAMPLE_HEADER}")
+            except ValueError:
+                hint = ""
+            raise InputError(f"{p}: line {lineno}: unknown column {text!r} (allowed: {_ALLOWED}){hint}")
+        allowed = ", ".join(f"[{u if u != 'n' else 'N'}]" for u in _UNITS[name])
+        if not bracket:
+            raise InputError(f"{p}: line {lineno}: column {text!r} needs its unit in brackets, one of {allowed}")
+        u = unit.strip()
+        if not u.endswith("]") or "[" in u or "]" in u[:-1]:
+            raise InputError(f"{p}: line {lineno}: column {text!r}: the unit must be one of {allowed}, "
+                             "in brackets and last")
+        u = u[:-1].strip().lower().replace("\u00b5", "u").replace("\u03bc", "u")
+        if u not in _UNITS[name]:
+            raise InputError(f"{p}: line {lineno}: column {text!r}: unknown unit [{unit.strip()[:-1].strip()}] "
+                             f"for {name} (allowed: {allowed})")
+        first = next((c[2] for c in cols if c[0] == name), None)
+        if first is not None:
+            raise InputError(f"{p}: line {lineno}: column {name} appears twice (as {first!r} and {text!r}); "
+                             f"each of {_ALLOWED} may appear once")
+        cols.append((name, u, text))
+    missing = [c for c in _REQUIRED if c not in [k for k, _, _ in cols]]
+    if missing:
+        raise InputError(f"{p}: line {lineno}: no column {' and no column '.join(missing)}; a trace needs time, "
+                         f"reference and error (allowed: {_ALLOWED})")
+    return cols
+
+
+def read_trace(path) -> Trace:
+    """Read a trace CSV (see the module docstring for the format), converted to SI.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file.
+
+    Returns
+    -------
+    Trace
+        With ``path`` the file's name.
+
+    Raises
+    ------
+    InputError
+        The file cannot be read or is not UTF-8 (naming the line); a ``;``- or tab-separated
+        file; an unknown column or unit, a column given twice, a missing required column; a
+        line with too many or too few values; a non-number, NaN or inf (naming the line and
+        the column); a time that does not increase, a gap or jitter (naming the line); fewer
+        than 8 samples.
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError(f"path = {show(path)} is not a file name")
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise InputError(f"{p}: cannot read: {exc.strerror or exc}") from None
+    except ValueError as exc:                         # a NUL in the name
+        raise InputError(f"{show(str(path))} is not a file name: {exc}") from None
+    try:
+        text = data.decode("utf-8-sig")               # a BOM, as spreadsheets write, is fine
+    except UnicodeDecodeError as exc:
+        line = len(_LINE_BREAK.split(data[:exc.start].decode("utf-8", "replace")))
+        raise InputError(f"{p}: line {line}: not a text (UTF-8) file: byte {exc.start} "
+                         f"(0x{data[exc.start]:02x}) cannot be decoded") from None
+    # line numbers as an editor counts them: only CR, LF and CRLF end a line
+    content = [(i + 1, ln) for i, ln in enumerate(_LINE_BREAK.split(text))
+               if ln.strip() and not ln.lstrip().startswith("#")]
+    if not content:
+        raise InputError(f"{p}: empty file: no header line ({_EXAMPLE_HEADER})")
+    head_line, head = content[0]
+    cols = _header(head, head_line, p)
+    ncol = len(cols)
+    values = []
+    lines = []
+    t_col = [k for k, _, _ in cols].index("time")
+    t_unit = cols[t_col][1]
+    prev = None
+    for lineno, ln in content[1:]:
+        parts = ln.split(",")
+        if len(parts) != ncol:
+            raise InputError(f"{p}: line {lineno}: {len(parts)} values, expected {ncol} "
+                             f"({', '.join(c[2] for c in cols)})")
+        row = []
+        for (key, unit, _), txt in zip(cols, parts):
+            try:
+                v = float(txt)
+            except ValueError:
+                raise InputError(f"{p}: line {lineno}: {key} = {txt.strip()!r} is not a number "
+                                 "(every value must be a finite number)") from None
+            if not math.isfinite(v):
+                raise InputError(f"{p}: line {lineno}: {key} = {txt.strip()} is not finite "
+                                 "(every value must be a finite number)")
+            row.append(v)
+        t = row[t_col]
+        if prev is not None and not t > prev[0]:
+            raise InputError(f"{p}: line {lineno}: time = {parts[t_col].strip()} {t_unit} does not increase: "
+                             f"must be > {prev[1]} {t_unit} (line {prev[2]})")
+        prev = (t, parts[t_col].strip(), lineno)
+        values.append(row)
+        lines.append(lineno)
+    if len(values) < MIN_SAMPLES:
+        raise InputError(f"{p}: {len(values)} samples (data lines); at least {MIN_SAMPLES} are needed")
+    table = np.array(values, dtype=np.float64)
+    arrays = {}
+    for j, (key, unit, _) in enumerate(cols):
+        a = table[:, j]
+        scale = _UNITS[key][unit]
+        arrays[key] = a / scale if scale != 1.0 else a.copy()
+    problem, _ = _time_problem(arrays["time"])
+    if problem is not None:
+        i, what = problem
+        if what == "does not increase":               # two times that differ only below the last bit of SI
+            what = f"time does not increase once converted to s (line {lines[i - 1]} has the same time)"
+        raise InputError(f"{p}: line {lines[i]}: {what}")
+    return Trace(arrays["time"], arrays["reference"], arrays["error"], arrays.get("force"),
+                 arrays.get("feedforward"), path=str(p))
+
+
+def write_trace(path, trace: Trace) -> None:
+    """Write a trace as CSV in SI units, every value to full precision (17 digits), atomically.
+
+    The first line is the comment ``# snapff trace: one move, SI units``, then the header
+    (``time [s],reference [m],error [m]`` and ``force [N]``, ``feedforward [N]`` when the
+    trace has them). The file is written beside the target under a temporary name and moved
+    into place (``os.replace``): a failure leaves the target as it was and no temporary file.
+    An existing target keeps its permissions; a symbolic link is written through.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write (replaced if it exists).
+    trace : Trace
+        The trace to write; :func:`read_trace` gives it back bit for bit.
+
+    Raises
+    ------
+    InputError
+        ``trace`` is not a Trace, or the file cannot be written (naming why).
+    """
+    if not isinstance(trace, Trace):
+        raise InputError(f"trace = {show(trace)} is not a snapff.Trace")
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError(f"path = {show(path)} is not a file name")
+    names = [k for k in _ORDER if getattr(trace, k) is not None]
+    header = ",".join(f"{k} [{_SI[k]}]" for k in names)
+    data = np.column_stack([getattr(trace, k) for k in names])
+    try:
+        target = Path(os.path.realpath(path))
+    except ValueError as exc:
+        raise InputError(f"{show(str(path))} is not a file name: {exc}") from None
+    if target.is_dir():
+        raise InputError(f"{path}: cannot write: it is a folder")
+    try:
+        mode = stat.S_IMODE(os.stat(target).st_mode)
+    except OSError:
+        mode = None
+    tmp = None
+    try:
+        for _ in range(100):
+            tmp = target.parent / f".{target.name}.{secrets.token_hex(4)}.tmp"
+            try:   # 0o666 less the umask, as any new file; mkstemp would make it private (0600)
+                fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+                break
+            except FileExistsError:
+                tmp = None
+        else:
+            raise FileExistsError(f"no free temporary name beside {target}")
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
+            f.write(_COMMENT + "\n")
+            np.savetxt(f, data, delimiter=",", header=header, comments="", fmt="%.17g")
+            f.flush()
+            os.fsync(f.fileno())
+        if mode is not None:
+            os.chmod(tmp, mode)
+        os.replace(tmp, target)
+        tmp = None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot write: {exc.strerror or exc}") from None
+    finally:
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
