@@ -1,6 +1,6 @@
-"""Fuzzing the readers of user files: snapff.read_frf (FRF CSV) and snapff.load_axis (axis
-TOML). Whatever the file holds, a reader returns its result or raises a SnapffError; any
-other exception is a bug.
+"""Fuzzing the readers of user files: snapff.read_frf (FRF CSV), snapff.read_trace (trace CSV)
+and snapff.load_axis (axis TOML). Whatever the file holds, a reader returns its result or
+raises a SnapffError; any other exception is a bug.
 
 With hypothesis, not atheris: hypothesis is already a test dependency, runs inside pytest
 with a fixed budget and a fixed seed (the same examples in CI every time), shrinks a failure
@@ -19,9 +19,11 @@ once the reader is fixed (then drop it from KNOWN_FINDINGS).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import string
+import tempfile
 import tomllib
 from pathlib import Path
 
@@ -159,6 +161,148 @@ def test_read_frf_mutated_example(tmp_path, e):
     p = tmp_path / "f.csv"
     p.write_bytes(mutate(EXAMPLE_CSV, e))
     check_reader(snapff.read_frf, p, "read_frf")
+
+
+# ---- trace CSV -------------------------------------------------------------------------
+
+def _example_traces() -> list:
+    """Two example trace files, cut from a real simulation of the reference axis (64 samples of
+    the move, with sensor noise): as write_trace writes it (SI, 17 digits), and as a scope
+    might (a BOM, comments, CRLF, ms / um / nm, columns in another order)."""
+    cfg = snapff.load_axis(ROOT / "examples" / "xy_table.toml")
+    cfg = dataclasses.replace(cfg, simulation=dataclasses.replace(cfg.simulation, noise_std=1e-9, seed=3))
+    full = snapff.Trace.from_simulation(cfg.run("acceleration").result)
+    cut = slice(300, 364)
+    trace = snapff.Trace(full.time[cut], full.reference[cut], full.error[cut], full.force[cut],
+                         full.feedforward[cut])
+    with tempfile.TemporaryDirectory() as d:
+        p = Path(d) / "t.csv"
+        snapff.write_trace(p, trace)
+        si = p.read_bytes()
+    lines = ["# scope export", "Error [nm], time [ms],reference [um],force [N]"]
+    for k in range(len(trace)):
+        lines.append(f"{float(trace.error[k]) * 1e9!r},{float(trace.time[k]) * 1e3!r},"
+                     f"{float(trace.reference[k]) * 1e6!r},{float(trace.force[k])!r}")
+        if k == 20:
+            lines.append("# trigger")
+    scope = ("\ufeff" + "\r\n".join(lines) + "\r\n").encode("utf-8")
+    return [si, scope]
+
+
+EXAMPLE_TRACES = _example_traces()
+
+trace_names = st.sampled_from(["time", "reference", "error", "force", "feedforward", "TIME", " Error ", "t",
+                               "ref", "position", ""])
+trace_units = st.sampled_from(["[s]", "[ms]", "[us]", "[µs]", "[m]", "[mm]", "[um]", "[nm]", "[N]", "[n]",
+                               "[kN]", "[MS]", "", "[", "[]", "[s", "[s]]", "[m] x"])
+TRACE_SETS = [
+    [("time", "[s]"), ("reference", "[m]"), ("error", "[m]")],
+    [("time", "[ms]"), ("reference", "[mm]"), ("error", "[nm]"), ("force", "[N]")],
+    [("error", "[um]"), ("time", "[us]"), ("feedforward", "[N]"), ("reference", "[nm]"), ("force", "[N]")],
+]
+TIME_SCALE = {"[s]": 1.0, "[ms]": 1e3, "[us]": 1e6, "[µs]": 1e6, "[MS]": 1e3}
+
+
+@st.composite
+def trace_files(draw):
+    """Half the files are clean (a valid column set, finite values, uniform time) but for at most
+    one defect; the others mix real and wrong column names and units with any values."""
+    clean = draw(st.booleans())
+    if clean:
+        cols = list(draw(st.sampled_from(TRACE_SETS)))
+        defect = draw(st.sampled_from([None] * 6 + ["jitter", "small jitter", "gap", "back", "same", "count",
+                                                      "value", "column"]))
+        if defect == "column":
+            cols.append(draw(st.tuples(trace_names, trace_units)))
+        n_rows = draw(st.integers(6, 24))
+    else:
+        cols = draw(st.lists(st.tuples(trace_names, trace_units), min_size=1, max_size=6))
+        if draw(st.integers(0, 3)):  # mostly a valid column set
+            cols = list(draw(st.sampled_from(TRACE_SETS)))
+            if draw(st.integers(0, 9)) == 0:
+                cols.append(draw(st.tuples(trace_names, trace_units)))
+        defect = None
+        n_rows = draw(st.integers(0, 20))
+    lines = [",".join(f"{n} {u}".strip() for n, u in cols)]
+    if draw(st.integers(0, 9)) == 0:
+        lines.insert(0, "# snapff trace: one move, SI units")
+    t_at = next((i for i, (n, _) in enumerate(cols) if n.strip().lower() == "time"), 0)
+    ts = draw(st.sampled_from([0.25e-3, 1e-4, 1.0, 3e-7])) * TIME_SCALE.get(cols[t_at][1], 1.0)
+    t = draw(st.sampled_from([0.0, -1.0, 1e3, 12.345]))
+    at = draw(st.integers(0, max(n_rows - 1, 0)))
+    steps = {"jitter": 1 + 1e-5, "small jitter": 1 + 1e-7, "gap": 2.0, "same": 0.0, "back": -1.0}
+    for k in range(n_rows):
+        if draw(st.integers(0, 9)) == 0:
+            lines.append(draw(st.sampled_from(["", "# comment", "   ", "#", " # indented"])))
+        if clean:
+            t += ts * (steps.get(defect, 1.0) if k == at else 1.0)
+        else:   # mostly one sample; sometimes jitter, a gap, a step back
+            t += ts * draw(st.sampled_from([1.0] * 15 + list(steps.values())))
+        row = []
+        for i in range(len(cols)):
+            if i == t_at:
+                row.append(repr(t))
+            elif clean and not (defect == "value" and k == at):
+                row.append(repr(draw(st.floats(allow_nan=False, allow_infinity=False))))
+            elif draw(st.integers(0, 5)):
+                row.append(repr(draw(st.floats(allow_nan=False, allow_infinity=False))))
+            else:
+                row.append(draw(number_text))
+        if (defect == "count" and k == at) or (not clean and draw(st.integers(0, 14)) == 0):
+            row = row[:-1] if draw(st.booleans()) else row + ["1"]
+        lines.append(",".join(row))
+    sep = draw(st.sampled_from(["\n", "\r\n", "\r"]))
+    text = sep.join(lines)
+    if draw(st.integers(0, 9)) == 0:
+        text = "\ufeff" + text
+    if not clean and draw(st.integers(0, 19)) == 0:
+        text = text.replace(",", ";")
+    return text.encode("utf-8")
+
+
+def check_trace(result):
+    """A trace the reader returned holds what it promises."""
+    if result is None:
+        return
+    assert isinstance(result, snapff.Trace)
+    n = len(result)
+    assert n >= 8 and result.ts > 0 and math.isfinite(result.ts)
+    for a in (result.time, result.reference, result.error, result.force, result.feedforward):
+        assert a is None or (a.shape == (n,) and all(math.isfinite(x) for x in a))
+    steps = [b - a for a, b in zip(result.time[:-1], result.time[1:])]
+    assert all(abs(d - result.ts) <= 1e-6 * result.ts for d in steps)
+
+
+@fuzz
+@given(data=st.binary(max_size=2000))
+def test_read_trace_any_bytes(tmp_path, data):
+    p = tmp_path / "t.csv"
+    p.write_bytes(data)
+    check_trace(check_reader(snapff.read_trace, p, "read_trace"))
+
+
+@fuzz
+@given(text=st.text(max_size=1000))
+def test_read_trace_any_text(tmp_path, text):
+    p = tmp_path / "t.csv"
+    p.write_bytes(text.encode("utf-8", "surrogatepass"))
+    check_trace(check_reader(snapff.read_trace, p, "read_trace"))
+
+
+@fuzz
+@given(data=trace_files())
+def test_read_trace_near_valid(tmp_path, data):
+    p = tmp_path / "t.csv"
+    p.write_bytes(data)
+    check_trace(check_reader(snapff.read_trace, p, "read_trace"))
+
+
+@fuzz
+@given(which=st.sampled_from(range(len(EXAMPLE_TRACES))), e=edits)
+def test_read_trace_mutated_example(tmp_path, which, e):
+    p = tmp_path / "t.csv"
+    p.write_bytes(mutate(EXAMPLE_TRACES[which], e))
+    check_trace(check_reader(snapff.read_trace, p, "read_trace"))
 
 
 # ---- axis TOML -------------------------------------------------------------------------
@@ -324,6 +468,21 @@ def test_examples_still_load():
     """The unmutated examples are read (the mutation tests start from valid files)."""
     assert snapff.read_frf(ROOT / "examples" / "xy_table_frf.csv").freq_hz.size >= 8
     assert snapff.load_axis(ROOT / "examples" / "xy_table.toml").ts == 0.00025
+
+
+def test_example_traces_are_read(tmp_path):
+    """Both example traces are valid and hold the same move (the mutation tests start from them)."""
+    traces = []
+    for i, data in enumerate(EXAMPLE_TRACES):
+        p = tmp_path / f"t{i}.csv"
+        p.write_bytes(data)
+        traces.append(snapff.read_trace(p))
+        check_trace(traces[-1])
+    si, scope = traces
+    assert len(si) == len(scope) == 64 and si.feedforward is not None and scope.feedforward is None
+    for k in ("time", "reference", "error", "force"):
+        a, b = getattr(si, k), getattr(scope, k)
+        assert all(abs(x - y) <= 1e-15 * abs(x) for x, y in zip(a, b)), k
 
 
 # ---- the findings' reproducers (fixed: regression tests) ------------------------------------

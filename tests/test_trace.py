@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
 
 import snapff
 import snapff.trace
@@ -107,6 +109,25 @@ def test_round_trip_of_awkward_values(tmp_path):
     assert np.signbit(back.error[1])
 
 
+finite = st.floats(allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=100, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(n=st.integers(8, 40), t0=finite, ts=st.floats(1e-300, 1e300), data=st.data(),
+       optional=st.sampled_from([(False, False), (True, False), (False, True), (True, True)]))
+def test_round_trip_of_any_values(tmp_path, n, t0, ts, data, optional):
+    t = t0 + np.arange(n) * ts
+    columns = [data.draw(st.lists(finite, min_size=n, max_size=n)) for _ in range(4)]
+    try:
+        tr = Trace(t, columns[0], columns[1], columns[2] if optional[0] else None,
+                   columns[3] if optional[1] else None)
+    except InputError:                      # t0 + k ts not uniform to 1e-6 (t0 far larger than ts)
+        assume(False)
+    write_trace(tmp_path / "h.csv", tr)
+    assert_same(tr, read_trace(tmp_path / "h.csv"))
+
+
 def test_optional_columns_one_without_the_other(tmp_path, trace):
     only_ff = dataclasses.replace(trace, force=None)
     write_trace(tmp_path / "ff.csv", only_ff)
@@ -200,7 +221,8 @@ ROWS = si_rows()
      r"line 9: time step 0.2500035 ms, the trace's sample time is 0.25 ms \(a gap or jitter: every step "
      r"must be within 1e-06 of it"),
     (["time [s],reference [m],error [furlong]"] + ROWS[1:],
-     r"line 1: column 'error \[furlong\]': unknown unit \[furlong\] for error \(allowed: \[m\], \[mm\], \[um\], \[nm\]\)"),
+     r"line 1: column 'error \[furlong\]': unknown unit \[furlong\] for error "
+     r"\(allowed: \[m\], \[mm\], \[um\], \[nm\]\)"),
     (["time [min],reference [m],error [m]"] + ROWS[1:], r"line 1: column 'time \[min\]': unknown unit \[min\] "
                                                         r"for time \(allowed: \[s\], \[ms\], \[us\]\)"),
     (["time [s],reference [m],error [m],force [kN]"] + [r + ",0" for r in ROWS[1:]],
