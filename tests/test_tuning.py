@@ -137,3 +137,53 @@ def test_from_trials_alone_without_a_model():
         snapff.tune_from_trials(MOVE, errors, [10.0, 10.5, 11.0], [0.0, -5e-7, -1e-6], pre=PRE)
     with pytest.raises(snapff.InputError, match="n_trials >= 3"):
         snapff.tune_from_trials(MOVE, errors[:2], [10.0, 10.5], [0.0, -5e-7], pre=PRE)
+
+
+def test_cli_tune_from_trace_files(tmp_path, capsys):
+    """Trials recorded as trace files (with their feedforward column) tune like the Tuner."""
+    import json
+
+    from snapff.cli import main
+
+    cfg = snapff.load_axis("examples/xy_table.toml")
+    machine = reference_machine(cfg.plant)
+    ctrl = cfg.controller()
+    tuner = snapff.Tuner(cfg.plant, ctrl, cfg.setpoint.profile(cfg.ts))
+    paths = []
+    for k in range(3):
+        sig = tuner.feedforward()
+        res = snapff.simulate(machine, ctrl, sig.reference, sig.force, noise_std=1e-9, seed=k + 1)
+        path = tmp_path / f"trial{k + 1}.csv"
+        snapff.write_trace(path, snapff.Trace.from_simulation(res))
+        paths.append(path)
+        expect = tuner.update(res.measured_error)
+    argv = ["tune", "examples/xy_table.toml", "--json"] + [a for p in paths for a in ("--trace", str(p))]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("mass", "snap_gain", "mass_std", "snap_gain_std", "predicted_peak_error", "converged"):
+        assert key in out
+    assert out["mass"] == pytest.approx(expect.mass, rel=1e-12)
+    assert out["snap_gain"] == pytest.approx(expect.snap_gain, rel=1e-9)
+
+
+def test_cli_tune_refuses_traces_of_another_move(tmp_path, capsys):
+    from snapff.cli import main
+
+    cfg = snapff.load_axis("examples/xy_table.toml")
+    other = snapff.plan(0.05, 0.5, 10.0, 2000.0, 1e6, ts=cfg.ts)
+    n = cfg.setpoint.pre_samples + cfg.setpoint.profile(cfg.ts).total_samples + 1 + cfg.setpoint.post_samples
+    sig = snapff.feedforward_signals(other, cfg.plant, "acceleration", pre=cfg.setpoint.pre_samples,
+                                     post=n - cfg.setpoint.pre_samples - 1 - other.total_samples)
+    res = snapff.simulate(cfg.plant, cfg.controller(), sig.reference, sig.force)
+    path = tmp_path / "other.csv"
+    snapff.write_trace(path, snapff.Trace.from_simulation(res))
+    short = tmp_path / "short.csv"
+    short.write_text("\n".join(path.read_text().splitlines()[:300]) + "\n")
+    nan = tmp_path / "nan.csv"
+    lines = path.read_text().splitlines()
+    lines[400] = lines[400].replace(lines[400].split(",")[2], "nan", 1)
+    nan.write_text("\n".join(lines) + "\n")
+    for bad, needle in ((path, "not this axis file's move"), (short, "samples"), (nan, "line 401")):
+        assert main(["tune", "examples/xy_table.toml", "--trace", str(bad)]) == 2
+        err = [ln for ln in capsys.readouterr().err.splitlines() if "note:" not in ln]
+        assert len(err) == 1 and needle in err[0], err
