@@ -28,12 +28,13 @@ $(STAMP): $(BIN)/python $(SOURCES)
 	$(BIN)/pip install -q --no-build-isolation ".[test,bench]"
 	touch $@
 
-# The reference axis with snap feedforward, then the paper's example figure by figure
-# (results/report.html, with fig2.png .. fig9.png and results.json).
+# The reference axis with snap feedforward, tuning m and delta on a simulated machine, then
+# the paper's example figure by figure (results/report.html, fig2.png .. fig9.png, results.json).
 demo: install
 	mkdir -p out
 	$(BIN)/snapff simulate examples/xy_table.toml --plot out/xy_table_simulate.png
 	@echo "plot: out/xy_table_simulate.png"
+	$(BIN)/snapff tune --demo --plot out/tune_demo.png
 	$(BIN)/snapff reproduce --out results
 
 test: install test-c test-py test-fuzz test-embedded
