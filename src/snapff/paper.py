@@ -319,13 +319,15 @@ def _tuning_numbers(run) -> tuple[dict, "Claim"]:
     numbers = {"machine": {**MACHINE_ERRORS, "eq10_snap_gain": inverse_expansion(run.machine)[1]},
                "start": {"mass": run.start[0], "snap_gain": run.start[1]},
                "optimum": {"mass": m_opt, "snap_gain": d_opt}, "trials": trials}
-    ok = abs(third.mass / m_opt - 1) < 0.005 and abs(third.snap_gain / d_opt - 1) < 0.02
+    peak3, peak_opt = run.tuned_peak_errors[min(2, len(run.steps) - 1)], run.optimum_peak_error
+    numbers["optimum"]["peak_servo_error_during_motion"] = peak_opt
+    ok = peak3 <= 1.10 * peak_opt
     claim = Claim("tuning", "delta may be tuned online, monitoring the servo error, as the mass is tuned today",
                   f"on a machine with mass +5 %, modes -15 %, damping x2 and 1 nm noise, from the model's mass and "
                   f"delta = 0: after 3 trials m = {third.mass:.5f} kg ({third.mass / m_opt - 1:+.1e} from the "
-                  f"machine's optimum), delta = {third.snap_gain:.4g} kg s^2 ({third.snap_gain / d_opt - 1:+.1e}); "
-                  f"the optimum delta is {d_opt / numbers['machine']['eq10_snap_gain'] - 1:+.1%} from the machine's "
-                  "eq. 10 value", ok)
+                  f"machine's optimum), delta = {third.snap_gain:.4g} kg s^2 ({third.snap_gain / d_opt - 1:+.1e}), "
+                  f"peak servo error {peak3 * 1e9:.1f} nm (optimum {peak_opt * 1e9:.1f} nm); the optimum delta is "
+                  f"{d_opt / numbers['machine']['eq10_snap_gain'] - 1:+.1%} from the machine's eq. 10 value", ok)
     return numbers, claim
 
 

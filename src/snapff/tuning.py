@@ -25,6 +25,9 @@ theta_0), a 2 x 2 fit of noise-reduced projections, which makes the fixed point 
 machine's and not the model's. Its solution, Z^T e = 0, is the machine's least-squares
 optimum up to the part of the residual error that Z and Phi weight differently; on the
 reference axis with modes 15 % low and damping doubled that is 2e-7 in m and 8e-4 in delta.
+A move that excites the modes hard (a 3rd-order profile: snap impulses) leaves a large
+residual, and delta can then land some 10 % from the energy optimum, along a direction in
+which the error hardly changes (energy +4 %, the same peak, on that machine).
 
 The uncertainty of a step is that of Z^T n: cov = M^-1 C M^-T, with C from the noise's
 autocovariance, estimated on the rest samples before the move (where the measured error is
@@ -475,6 +478,10 @@ class TuningDemo:
         Time from the start of the move [s].
     optimum : tuple of float
         The machine's (m, delta) minimising the error energy (least squares, noise-free).
+    optimum_peak_error : float
+        The peak servo error during the move at that optimum [m].
+    tuned_peak_errors : list of float
+        The peak servo error during the move, without noise, at each step's new values [m].
     machine : ModalPlant
     move : slice
         The move's samples in the errors.
@@ -486,6 +493,8 @@ class TuningDemo:
     errors: list
     time: np.ndarray
     optimum: tuple
+    optimum_peak_error: float
+    tuned_peak_errors: list
     machine: ModalPlant
     move: slice
     start: tuple
@@ -499,7 +508,9 @@ class TuningDemo:
             run_m, run_d = self.start if i == 0 else (self.steps[i - 1].mass, self.steps[i - 1].snap_gain)
             lines.append(f"{st.trial:5d} {run_m:10.5f} {run_d:15.5g} {np.max(np.abs(self.errors[i][self.move])) * 1e9:14.1f}  "
                          f"{st.mass:10.5f} {st.snap_gain:12.5g} {st.predicted_peak_error * 1e9:14.1f}")
-        lines.append(f"machine's optimum (least squares, noise-free): m = {m_opt:.5f} kg, delta = {d_opt:.5g} kg s^2")
+        lines.append(f"machine's optimum (least squares, noise-free): m = {m_opt:.5f} kg, delta = {d_opt:.5g} kg s^2, "
+                     f"peak |e| {self.optimum_peak_error * 1e9:.1f} nm; at the last values "
+                     f"{self.tuned_peak_errors[-1] * 1e9:.1f} nm without noise")
         return "\n".join(lines)
 
     def plot(self, ax=None):
@@ -567,5 +578,10 @@ def demo(plant, controller, profile, *, machine=None, noise_std: float = MACHINE
         phi = np.column_stack([simulate(machine, controller, 0 * r.a_d, f, signals=("error",)).error
                                for f in (r.a_d, r.s_d)])       # the error per unit m and delta, r = 0
     opt = -np.linalg.lstsq(phi, c, rcond=None)[0]
+
+    def peak(theta):   # the error is affine in (m, delta): no simulation needed
+        return float(np.max(np.abs((c + phi @ theta)[r.move])))
+
+    tuned = [peak(np.array([st.mass, st.snap_gain])) for st in tuner.history]
     return TuningDemo(list(tuner.history), errors, (np.arange(c.size) - r.move.start) * profile.ts,
-                      (float(opt[0]), float(opt[1])), machine, r.move, start)
+                      (float(opt[0]), float(opt[1])), peak(opt), tuned, machine, r.move, start)
