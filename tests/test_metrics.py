@@ -125,3 +125,34 @@ def test_cli_compare_failure_leaves_no_output(tmp_path, capsys):
     assert not out.exists() and not list(tmp_path.glob(".never.*"))
     assert main(["compare", AXIS, "--settling-band", "-1"]) == 2
     assert "--settling-band = -1.0" in capsys.readouterr().err
+
+
+def test_with_a_measurement_delay_the_summary_is_the_plants_tracking_error(tmp_path):
+    """The loop's reference is delayed by the measurement delay to match the measurement;
+    the servo error reported is r[k + d] - y[k], not the 125 um the delayed r would show."""
+    text = open(AXIS).read().replace("delay = 0 ", "delay = 1 ").replace("max_sensitivity_db = 6.0", "max_sensitivity_db = 8.0")
+    path = tmp_path / "delay1.toml"
+    path.write_text(text)
+    cfg = snapff.load_axis(path)
+    assert cfg.simulation.delay == 1
+    run = cfg.run("acceleration")
+    s = run.summary()
+    y, r = run.result.output, run.result.reference
+    independent = np.max(np.abs((r[1:] - y[:-1])[run.signals.move]))
+    assert s.peak_servo_error_during_motion == pytest.approx(independent, rel=1e-12)
+    assert 150e-9 < s.peak_servo_error_during_motion < 400e-9
+    cmp = compare(cfg)
+    assert cmp.ratio_to_acceleration("snap") > 8
+
+
+def test_compare_leaves_out_what_does_not_apply(tmp_path):
+    third = tmp_path / "third.toml"
+    third.write_text("\n".join(ln for ln in open(AXIS).read().splitlines() if not ln.startswith("d_max")))
+    assert "snap_exact" not in compare(snapff.load_axis(third)).summaries
+    rigid = tmp_path / "rigid.toml"
+    text = open(AXIS).read()
+    start, end = text.index("modes = ["), text.index("]", text.index("modes = [")) + 1
+    rigid.write_text(text[:start] + "modes = []" + text[end:])
+    names = list(compare(snapff.load_axis(rigid)).summaries)
+    assert "trunc" not in names and "snap" in names
+    assert main(["reproduce", str(rigid), "--quiet"]) == 2

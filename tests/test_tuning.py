@@ -187,3 +187,31 @@ def test_cli_tune_refuses_traces_of_another_move(tmp_path, capsys):
         assert main(["tune", "examples/xy_table.toml", "--trace", str(bad)]) == 2
         err = [ln for ln in capsys.readouterr().err.splitlines() if "note:" not in ln]
         assert len(err) == 1 and needle in err[0], err
+
+
+def test_a_trace_recorded_as_y_minus_r_is_refused_at_the_second_trial():
+    machine = reference_machine(MODEL)
+    tuner = snapff.Tuner(MODEL, CTRL, MOVE)
+    tuner.update(-trial(tuner, machine, 1e-9, seed=1))      # one trace cannot tell (a mass error can look so)
+    with pytest.raises(snapff.InputError, match="y - r"):
+        tuner.update(-trial(tuner, machine, 1e-9, seed=2))
+    assert len(tuner.history) == 1
+
+
+def test_cli_tune_trace_without_feedforward_needs_the_values_it_ran_with(tmp_path, capsys):
+    from snapff.cli import main
+
+    cfg = snapff.load_axis("examples/xy_table.toml")
+    tuner = snapff.Tuner(cfg.plant, cfg.controller(), cfg.setpoint.profile(cfg.ts))
+    sig = tuner.feedforward()
+    res = snapff.simulate(reference_machine(cfg.plant), cfg.controller(), sig.reference, sig.force,
+                          noise_std=1e-9, seed=1)
+    tr = snapff.Trace.from_simulation(res)
+    bare = snapff.Trace(tr.time, tr.reference + 0.25, tr.error)     # no feedforward; an absolute position
+    path = tmp_path / "bare.csv"
+    snapff.write_trace(path, bare)
+    assert main(["tune", "--trace", str(path)]) == 2
+    assert "give --mass and --snap-gain" in capsys.readouterr().err
+    assert main(["tune", "--trace", str(path), "--mass", "10", "--snap-gain", "0", "--json"]) == 0
+    out = __import__("json").loads(capsys.readouterr().out)
+    assert out["mass"] == pytest.approx(tuner.update(res.measured_error).mass, rel=1e-12)

@@ -29,6 +29,7 @@ from .setpoint import Profile, SampledProfile, Spectrum, plan, plan_axes
 from .simulate import SimulationResult, Summary, simulate, simulate_batch
 from .trace import Trace, read_trace, write_trace
 from .tuning import Tuner, TuningStep, tune, tune_from_trials
+from . import compare, paper   # snapff compare and snapff reproduce, as modules: snapff.compare.compare(cfg)
 
 _core.set_core_error(CoreError)
 

@@ -12,7 +12,7 @@ import numpy as np
 
 from dataclasses import dataclass
 
-from .errors import InputError, ModelError, check_choice, check_int, check_real, check_signal
+from .errors import ModelError, check_choice, check_int, check_memory, check_real, check_signal
 from .feedforward import inverse_expansion
 from .inversion import truncated_inverse_frf
 from .lti import check_freqs, decouple, state_space
@@ -111,6 +111,7 @@ def error_spectrum(error, ts: float, *, n_fft: int | None = None) -> ErrorSpectr
     ts = check_real("ts", ts, lo=0, lo_open=True, unit="s")
     n_fft = 1 << int(np.ceil(np.log2(8 * e.size))) if n_fft is None else \
         check_int("n_fft", n_fft, lo=e.size, hi=1 << 30)
+    check_memory(f"the spectrum with n_fft = {n_fft}", n_fft, arrays=4)
     spec = np.abs(np.fft.rfft(e, n_fft)) * ts
     return ErrorSpectrum(np.fft.rfftfreq(n_fft, ts)[1:], spec[1:])
 

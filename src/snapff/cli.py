@@ -278,15 +278,20 @@ def _reproduce(args) -> int:
 def _tune(args) -> int:
     from .tuning import Tuner, demo
 
+    if args.demo == bool(args.trace):
+        raise _UsageError("give --trace FILE (one or more) or --demo", "snapff tune")
+    if args.trace and (args.plot or args.trials is not None):
+        raise _UsageError("--plot and --trials go with --demo", "snapff tune")
+    if args.demo and (args.mass is not None or args.snap_gain is not None):
+        raise _UsageError("--mass and --snap-gain go with --trace", "snapff tune")
     cfg = _axis(args)
     plot = _Outputs(plot=args.plot) if args.plot else contextlib.nullcontext()
     ctrl, prof = cfg.controller(), cfg.setpoint.profile(cfg.ts)
-    pre, post = cfg.setpoint.pre_samples, cfg.setpoint.post_samples
-    if args.demo == bool(args.trace):
-        raise _UsageError("give --trace FILE (one or more) or --demo", "snapff tune")
+    pre, post, delay = cfg.setpoint.pre_samples, cfg.setpoint.post_samples, cfg.simulation.delay
     with plot:
         if args.demo:
-            run = demo(cfg.plant, ctrl, prof, pre=pre, post=post, trials=args.trials)
+            run = demo(cfg.plant, ctrl, prof, pre=pre, post=post, delay=delay,
+                       trials=5 if args.trials is None else args.trials)
             step = run.steps[-1]
             if args.plot:
                 import matplotlib.pyplot as plt
@@ -297,26 +302,29 @@ def _tune(args) -> int:
                 plot.figure(args.plot, fig, 120)
             report = run.table()
         else:
-            tuner = Tuner(cfg.plant, ctrl, prof, pre=pre, post=post, delay=cfg.simulation.delay)
+            tuner = Tuner(cfg.plant, ctrl, prof, pre=pre, post=post, delay=delay)
+            lines = []
             for path in args.trace:
-                step = _tune_trace(tuner, cfg, path)
-            report = None
+                step, ran = _tune_trace(tuner, cfg, path, args)
+                lines.append(f"{path}: ran with m = {ran[0]:.6g} kg, delta = {ran[1]:.6g} kg s^2 ({ran[2]}); "
+                             f"peak measured error {step.measured_peak_error * 1e9:.1f} nm")
+            report = "\n".join(lines)
     out = {"axis": cfg.name, **step.as_dict()}
     if args.json:
         print(json.dumps(out, indent=2))
         return 0
-    if report:
-        print(report)
-    print(f"mass      {step.mass:.6g} +- {step.mass_std:.2g} kg")
+    print(report)
+    print(f"mass      {step.mass:.6g} +- {step.mass_std:.2g} kg (+- from the sensor noise alone)")
     print(f"snap_gain {step.snap_gain:.6g} +- {step.snap_gain_std:.2g} kg s^2")
-    print(f"predicted peak servo error during the move: {step.predicted_peak_error * 1e9:.1f} nm "
-          f"(the last trial: {step.measured_peak_error * 1e9:.1f} nm){'; converged' if step.converged else ''}")
+    print(f"predicted peak servo error during the move: {step.predicted_peak_error * 1e9:.1f} nm"
+          f"{'; converged' if step.converged else ''}")
     return 0
 
 
-def _tune_trace(tuner, cfg, path):
-    """One recorded trial into the tuner: checked against the axis file's move, run with
-    the (m, delta) its feedforward column shows (else the axis file's)."""
+def _tune_trace(tuner, cfg, path, args):
+    """One recorded trial into the tuner: checked against the axis file's move (up to a
+    constant offset of the position), run with the (m, delta) its feedforward column shows
+    or those given on the command line. Returns the step and (m, delta, where from)."""
     from .trace import read_trace
 
     tr = read_trace(path)
@@ -326,26 +334,25 @@ def _tune_trace(tuner, cfg, path):
     if tr.reference.size != ref.size:
         raise _UsageError(f"{path}: {tr.reference.size} samples; the axis file's move with its rest samples "
                           f"has {ref.size}")
-    off = np.abs(tr.reference - ref)
+    off = np.abs((tr.reference - tr.reference[0]) - ref)
     k = int(np.argmax(off))
     if off[k] > 1e-9 * abs(cfg.setpoint.distance) + 1e-12:
         raise _UsageError(f"{path}: not this axis file's move: its reference differs by {off[k]:.3g} m at "
                           f"t = {tr.time[k]:.6g} s")
     if tr.feedforward is not None:
-        basis = np.column_stack([tuner._r.a_d, tuner._r.s_d])
-        coef, *_ = np.linalg.lstsq(basis, tr.feedforward, rcond=None)
-        resid = np.max(np.abs(tr.feedforward - basis @ coef))
-        if resid > 1e-6 * max(np.max(np.abs(tr.feedforward)), 1e-300):
+        if args.mass is not None or args.snap_gain is not None:
+            raise _UsageError(f"{path} records its feedforward: --mass and --snap-gain are for traces without one")
+        mass, snap_gain, misfit = tuner.parameters_of(tr.feedforward)
+        if misfit > 1e-6 * max(float(np.max(np.abs(tr.feedforward))), 1e-300):
             raise _UsageError(f"{path}: its feedforward is not m a + delta s of this move "
-                              f"(off by {resid:.3g} N at best)")
-        mass, snap_gain = float(coef[0]), float(coef[1])
+                              f"(off by {misfit:.3g} N at best)")
+        where = "from its feedforward column"
+    elif args.mass is None or args.snap_gain is None:
+        raise _UsageError(f"{path} has no feedforward column: give --mass and --snap-gain, the values it ran with")
     else:
-        mass, _ = tuner._r.scale[0], None
-        ff = cfg.feedforward
-        snap_gain = 0.0 if ff.kind != "snap" else (ff.snap_gain if ff.snap_gain is not None
-                                                    else inverse_expansion(cfg.plant)[1])
+        mass, snap_gain, where = args.mass, args.snap_gain, "as given"
     try:
-        return tuner.update(tr.error, mass=mass, snap_gain=snap_gain)
+        return tuner.update(tr.error, mass=mass, snap_gain=snap_gain), (mass, snap_gain, where)
     except SnapffError as exc:
         raise _UsageError(f"{path}: {exc}") from None
 
@@ -506,7 +513,10 @@ def _build_parser() -> argparse.ArgumentParser:
                    help="a measured move (CSV: time [s], reference [m], error [m], optional feedforward [N]); "
                         "several: the trials in order")
     t.add_argument("--demo", action="store_true", help="tune against a simulated machine unlike the model")
-    t.add_argument("--trials", type=int, default=5, help="trials of --demo (default 5)")
+    t.add_argument("--mass", type=float, help="with --trace, for traces without a feedforward column: m [kg] "
+                   "they ran with")
+    t.add_argument("--snap-gain", type=float, help="likewise delta [kg s^2] (0 for acceleration feedforward)")
+    t.add_argument("--trials", type=int, help="trials of --demo (default 5)")
     t.add_argument("--plot", metavar="FILE", help="with --demo: the servo error of each trial")
     t.add_argument("--json", action="store_true", help="print one JSON object")
     t.set_defaults(run=_tune)

@@ -15,6 +15,7 @@ import numpy as np
 from .analysis import SETTLING_BAND
 from .config import AxisConfig, AxisRun
 from .errors import InputError, check_real, show
+from .plant import ModalPlant
 from .simulate import Summary
 
 __all__ = ["VARIANTS", "Comparison", "compare"]
@@ -114,7 +115,7 @@ class Comparison:
         names = ["t [s]"]
         for name, run in runs:
             r = run.result
-            cols += [r.reference, r.error, r.open_loop_error, r.feedforward]
+            cols += [r.reference, run.servo_error, run.open_loop_error, r.feedforward]
             names += [f"{name} reference [m]", f"{name} error [m]", f"{name} open_loop_error [m]",
                       f"{name} feedforward [N]"]
         return cols, ",".join(names)
@@ -135,9 +136,9 @@ class Comparison:
             color = COLORS[name]
             width = 1.8 if name == "snap" else 1.0
             if name != "none":
-                t = (np.arange(r.error.size) - sig.move.start) * ts * 1e3
-                ax1.plot(t, r.error * 1e9, color=color, lw=width, label=f"{name}: {DESCRIPTIONS[name]}")
-            tail = np.maximum.accumulate(np.abs(r.error[sig.move.stop:])[::-1])[::-1]
+                t = (np.arange(r.reference.size) - sig.move.start) * ts * 1e3
+                ax1.plot(t, run.servo_error * 1e9, color=color, lw=width, label=name)
+            tail = np.maximum.accumulate(np.abs(run.servo_error[sig.move.stop:])[::-1])[::-1]
             after = np.arange(tail.size) * ts * 1e3
             ax2.semilogy(after, np.maximum(tail, 1e-13) * 1e9, color=color, lw=width, label=name)
             settle = self.summaries[name].settling_time
@@ -173,7 +174,8 @@ def compare(config: AxisConfig, variants=None, *, band: float = SETTLING_BAND) -
     config : AxisConfig
         The axis (:func:`snapff.load_axis`).
     variants : sequence of str, optional
-        Names of :data:`VARIANTS` (default all, in that order).
+        Names of :data:`VARIANTS` (default all, in that order, but "snap_exact" for a
+        3rd-order move, whose planner snap is zero, and "trunc" for a plant without modes).
     band : float
         Settling band [m], > 0.
 
@@ -184,7 +186,14 @@ def compare(config: AxisConfig, variants=None, *, band: float = SETTLING_BAND) -
     if not isinstance(config, AxisConfig):
         raise InputError(f"config = {show(config)} is not an AxisConfig (load one with snapff.load_axis)")
     band = check_real("band", band, lo=0, lo_open=True, unit="m")
-    names = list(VARIANTS) if variants is None else list(variants)
+    if variants is None:
+        names = list(VARIANTS)
+        if config.setpoint.d_max is None:
+            names.remove("snap_exact")   # a 3rd-order move: the planner's snap is 0, "snap" covers it
+        if isinstance(config.plant, ModalPlant) and not config.plant.modes:
+            names.remove("trunc")        # no mode to invert
+    else:
+        names = list(variants)
     for name in names:
         if name not in VARIANTS:
             raise InputError(f"variants contains {name!r}; allowed: {', '.join(VARIANTS)}")

@@ -14,6 +14,8 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from . import _core
 from .analysis import SETTLING_BAND
 from .errors import ConfigError, InputError, check_choice, check_int, check_real
@@ -240,7 +242,19 @@ class AxisRun:
         band : float
             Settling band [m], > 0 (default 10 nm).
         """
-        return self.result.summary(self.signals.move, cruise=self.signals.cruise, band=band)
+        return self.result.summary(self.signals.move, cruise=self.signals.cruise, band=band,
+                                   advance=self.config.simulation.delay)
+
+    @property
+    def servo_error(self) -> np.ndarray:
+        """The plant's tracking error r[k + delay] - y[k] [m] (the loop's reference is delayed
+        by the measurement delay to match the measurement)."""
+        return self.result.aligned_errors(self.config.simulation.delay)[0]
+
+    @property
+    def open_loop_error(self) -> np.ndarray:
+        """The open-loop error of the feedforward alone, aligned as :attr:`servo_error` [m]."""
+        return self.result.aligned_errors(self.config.simulation.delay)[1]
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,7 @@ from .analysis import (SETTLING_BAND, error_spectrum, feedforward_inverse, ideal
                        residual_dynamics, residual_low_frequency)
 from .compare import Comparison, compare
 from .config import AxisConfig, load_axis
-from .errors import SnapffWarning
+from .errors import InputError, SnapffWarning
 from .feedforward import SnapFeedforward, feedforward_signals, inverse_expansion, predicted_open_loop_error
 from .inversion import dominant_mode
 from .simulate import simulate
@@ -153,15 +153,17 @@ def _area_a(run) -> tuple[float, float]:
     return last_jerk - 5e-3, end_acc + 25e-3
 
 
-def _machine_run(cfg: AxisConfig, acc_run):
-    """Acceleration feedforward designed on the model, applied to the machine."""
+def _machine_run(cfg: AxisConfig, acc_run) -> np.ndarray:
+    """The servo error [m] of the acceleration feedforward designed on the model, applied
+    to the machine of :data:`MACHINE`."""
     machine = cfg.plant.scaled(MACHINE["mass"], MACHINE["freq"], MACHINE["damping"])
     opts = cfg.simulation.options()
     opts.update(noise_std=MACHINE["noise_std"], seed=MACHINE["seed"])
     sig = acc_run.signals
     with warnings.catch_warnings():  # its modes move, as a machine's do: the notes are the model's
         warnings.simplefilter("ignore", SnapffWarning)
-        return simulate(machine, acc_run.controller, sig.reference, sig.force, **opts)
+        res = simulate(machine, acc_run.controller, sig.reference, sig.force, **opts)
+    return res.aligned_errors(cfg.simulation.delay)[0]
 
 
 def reproduce(config: AxisConfig | None = None, *, band: float = SETTLING_BAND, progress=None) -> Reproduction:
@@ -185,23 +187,26 @@ def reproduce(config: AxisConfig | None = None, *, band: float = SETTLING_BAND, 
 
     matplotlib.use("Agg")
     cfg = reference_axis() if config is None else config
+    if not cfg.plant.modes:
+        raise InputError(f"{cfg.name or 'the axis'}: plant.modes is empty; the paper's example needs at least "
+                         "one flexible mode (its subject is what they leave)")
     steps = ["simulating every feedforward"] + [f"drawing {k}" for k in FIGURES]
     tell = progress or (lambda *_: None)
     tell(0, len(steps), steps[0])
     cmp = compare(cfg, band=band)
-    machine = _machine_run(cfg, cmp.runs["acceleration"])
-    numbers, claims = _numbers(cfg, cmp, machine)
+    measured = _machine_run(cfg, cmp.runs["acceleration"])
+    numbers, claims = _numbers(cfg, cmp, measured)
     tuned = tuning_demo(cfg.plant, cmp.runs["acceleration"].controller, cmp.runs["acceleration"].profile,
                         pre=cfg.setpoint.pre_samples, post=cfg.setpoint.post_samples)
     numbers["tuning"], claim = _tuning_numbers(tuned)
     claims.append(claim)
-    machine = {"fig2": machine, "tuning": tuned}
+    extra = {"fig2": measured, "tuning": tuned}   # what a figure needs beyond the comparison
     draw = {"fig2": _fig2, "fig3": _fig3, "fig4": _fig4, "fig5": _fig5, "fig6": _fig6, "fig7": _fig7,
             "fig8": _fig8, "fig9": _fig9, "tuning": _tuning_figure}
     figures = {}
     for i, name in enumerate(FIGURES, start=1):
         tell(i, len(steps), steps[i])
-        figures[name] = draw[name](cfg, cmp, numbers, machine[name] if name in machine else None)
+        figures[name] = draw[name](cfg, cmp, numbers, extra.get(name))
     tell(len(steps), len(steps), "done")
     return Reproduction(cfg, cmp, numbers, claims, figures)
 
@@ -219,7 +224,7 @@ def _numbers(cfg: AxisConfig, cmp: Comparison, mres) -> tuple[dict, list]:
     m, delta, _ = inverse_expansion(plant)
     a_max = cfg.setpoint.a_max
     eq6 = -plant.mass * plant.compliance * a_max          # eq. 6 with its sign: -(sum k_i / w_i^2) a
-    eo = acc.result.open_loop_error[acc.signals.move]
+    eo = acc.open_loop_error[acc.signals.move]
     a_move = acc.signals.acceleration[acc.signals.move]
     k_peak = int(np.argmax(np.abs(eo)))
     margins = acc.controller.margins
@@ -264,7 +269,7 @@ def _numbers(cfg: AxisConfig, cmp: Comparison, mres) -> tuple[dict, list]:
                               f"{plant.modes[0].damping:g}; undamped modes would leave the s^2 term"),
         },
         "trunc_mode_hz": dominant_mode(plant).freq_hz,
-        "machine": {**MACHINE, "peak_servo_error_during_motion": float(np.max(np.abs(mres.error[acc.signals.move])))},
+        "machine": {**MACHINE, "peak_servo_error_during_motion": float(np.max(np.abs(mres[acc.signals.move])))},
     }
     sa, ss = s["acceleration"], s["snap"]
     crossover, peak_db = margins.crossover_hz, margins.sensitivity_peak_db
@@ -279,9 +284,9 @@ def _numbers(cfg: AxisConfig, cmp: Comparison, mres) -> tuple[dict, list]:
               f"({numbers['eq6']['relative_difference'] * 100:.2f} % from eq. 6)",
               numbers["eq6"]["relative_difference"] < 0.01),
         Claim("eq. 5", "e_o / r'' = +sum k_i / (s^2 + 2 zeta_i w_i s + w_i^2)",
-              f"the sign is minus: at the peak e_o = {_signed_peak(eo) * 1e9:.1f} nm while "
-              f"a = {a_move[k_peak]:.2f} m/s^2 (opposite signs, first mode collocated)",
-              bool(np.sign(_signed_peak(eo)) == -np.sign(a_move[k_peak]) * np.sign(plant.modes[0].gain))),
+              f"the sign is minus (e = r - y): at the peak e_o = {_signed_peak(eo) * 1e9:.1f} nm while "
+              f"a = {a_move[k_peak]:.2f} m/s^2, opposite signs where sum k_i / w_i^2 > 0",
+              bool(np.sign(_signed_peak(eo)) == np.sign(a_move[k_peak]) * np.sign(plant.compliance))),
         Claim("fig2", "PD feedback: 0 dB crossing at 80 Hz, 6 dB sensitivity peak",
               f"crossover {crossover:.2f} Hz, sensitivity peak {peak_db:.2f} dB",
               abs(crossover - 80.0) < 0.5 and peak_db <= 6.0),
@@ -299,7 +304,7 @@ def _numbers(cfg: AxisConfig, cmp: Comparison, mres) -> tuple[dict, list]:
         Claim("fig7", "after jerk-derivative feedforward the residual dynamics are about -280 dB at low frequency",
               f"{lf_snap['db']:.0f} dB at 1 Hz, rising 20 dB/decade (damped modes: first order in s); "
               f"acceleration feedforward leaves {lf_acc['db']:.0f} dB (eq. 6), F^trunc {lf_trunc['db']:.0f} dB",
-              False),
+              lf_snap["db"] <= -270.0),
         Claim("fig9", "F^trunc compensates the inverted mode only; jerk-derivative feedforward all modes at "
               "low frequency",
               f"open-loop peak: F^trunc {s['trunc'].peak_open_loop_error_during_motion * 1e9:.1f} nm, snap "
@@ -311,9 +316,11 @@ def _numbers(cfg: AxisConfig, cmp: Comparison, mres) -> tuple[dict, list]:
 
 def _tuning_numbers(run) -> tuple[dict, "Claim"]:
     m_opt, d_opt = run.optimum
-    trials = [{"trial": st.trial, "mass": st.mass, "snap_gain": st.snap_gain, "mass_std": st.mass_std,
-               "snap_gain_std": st.snap_gain_std, "peak_servo_error_during_motion":
-               float(np.max(np.abs(run.errors[i][run.move]))), "converged": st.converged}
+    ran = [run.start] + [(st.mass, st.snap_gain) for st in run.steps[:-1]]
+    trials = [{"trial": st.trial, "ran_with_mass": ran[i][0], "ran_with_snap_gain": ran[i][1],
+               "peak_servo_error_during_motion": float(np.max(np.abs(run.errors[i][run.move]))),
+               "next_mass": st.mass, "next_snap_gain": st.snap_gain, "next_mass_std": st.mass_std,
+               "next_snap_gain_std": st.snap_gain_std, "converged": st.converged}
               for i, st in enumerate(run.steps)]
     third = run.steps[min(2, len(run.steps) - 1)]
     numbers = {"machine": {**MACHINE_ERRORS, "eq10_snap_gain": inverse_expansion(run.machine)[1]},
@@ -408,7 +415,7 @@ def _finish(fig, ax, xlabel, ylabel, title, legend="lower left", log=False):
 
 
 def _ms_axis(run):
-    return (np.arange(run.result.error.size) - run.signals.move.start) * run.config.ts * 1e3
+    return (np.arange(run.servo_error.size) - run.signals.move.start) * run.config.ts * 1e3
 
 
 def _fig2(cfg, cmp, numbers, machine):
@@ -416,18 +423,18 @@ def _fig2(cfg, cmp, numbers, machine):
     from matplotlib.patches import Rectangle
 
     acc = cmp.runs["acceleration"]
-    mres = machine
+    mres = machine          # the "measured" machine's servo error
     t = _ms_axis(acc)
     fig, ax = plt.subplots(figsize=(10, 6))
-    ax.plot(t, mres.error * 1e9, "k-", lw=THICK,
+    ax.plot(t, mres * 1e9, "k-", lw=THICK,
             label="\"measured\": a simulated machine that differs from the model "
                   "(modes -15 %, damping x2, 1 nm noise; mass tuned)")
-    ax.plot(t, acc.result.error * 1e9, "k-", lw=THIN, label="simulated: the model")
+    ax.plot(t, acc.servo_error * 1e9, "k-", lw=THIN, label="simulated: the model")
     a = acc.signals.acceleration
-    scale = np.max(np.abs(acc.result.error)) / np.max(np.abs(a))
+    scale = np.max(np.abs(acc.servo_error)) / np.max(np.abs(a))
     ax.plot(t, a * scale * 1e9, "k--", lw=THIN, label=f"acceleration of the reference, scaled ({scale * 1e9:.3g} nm per m/s²)")
     t0, t1 = (x * 1e3 for x in _area_a(acc))
-    lim = 1.15 * max(np.max(np.abs(mres.error)), np.max(np.abs(acc.result.error))) * 1e9
+    lim = 1.15 * max(np.max(np.abs(mres)), np.max(np.abs(acc.servo_error))) * 1e9
     ax.add_patch(Rectangle((t0, -lim * 0.95), t1 - t0, 1.9 * lim, fill=False, ls=":", lw=1.2))
     ax.text(t0 + 1, lim * 0.85, "A", fontsize=13, fontweight="bold", va="top")
     ax.set_xlim(-20, acc.profile.total_time * 1e3 + 60)
@@ -457,7 +464,8 @@ def _fig3(cfg, cmp, numbers, machine):
     ax.loglog(spec.freq_hz[keep], ref * scale, "k-", lw=THIN,
               label=f"reference position spectrum |R(f)| [m/Hz], scaled x{scale:.3g}")
     for md in cfg.plant.modes:
-        ax.axvline(md.freq_hz, color="0.6", lw=0.8, ls=":")
+        if md.freq_hz <= f[-1]:
+            ax.axvline(md.freq_hz, color="0.6", lw=0.8, ls=":")
     ax.set_ylim(np.min(p) * 1e-4, np.max(p) * 10)   # the spectrum's notches go far below
     return _finish(fig, ax, "frequency [Hz]", "magnitude",
                    "Fig. 3: the reference's energy lies far below the plant's modes (dotted)", "upper right", log=True)
@@ -495,14 +503,14 @@ def _fig5(cfg, cmp, numbers, machine):
     t0, t1 = _area_a(acc)
     t = _ms_axis(acc)
     win = (t >= t0 * 1e3) & (t <= t1 * 1e3)
-    eo = acc.result.open_loop_error
-    scale = np.max(np.abs(acc.result.error[win])) / np.max(np.abs(eo[win]))
+    eo = acc.open_loop_error
+    scale = np.max(np.abs(acc.servo_error[win])) / np.max(np.abs(eo[win]))
     fig, ax = plt.subplots(figsize=(9, 5))
     ax.plot(t[win], eo[win] * scale * 1e9, "k--", lw=THIN, label=f"open-loop error, acceleration FF, scaled x{scale:.2f}")
-    ax.plot(t[win], acc.result.error[win] * 1e9, "k-", lw=THIN, label="servo error, acceleration feedforward")
+    ax.plot(t[win], acc.servo_error[win] * 1e9, "k-", lw=THIN, label="servo error, acceleration feedforward")
     ts_ = _ms_axis(snap)
     win_s = (ts_ >= t0 * 1e3) & (ts_ <= t1 * 1e3)
-    ax.plot(ts_[win_s], snap.result.error[win_s] * 1e9, "k-", lw=THICK, label="servo error, jerk-derivative (snap) feedforward")
+    ax.plot(ts_[win_s], snap.servo_error[win_s] * 1e9, "k-", lw=THICK, label="servo error, jerk-derivative (snap) feedforward")
     end_acc = sum(acc.profile.phase_samples[: len(acc.profile.phase_samples) // 2]) * cfg.ts * 1e3
     ax.axvline(end_acc, color="0.5", lw=0.8, ls=":")
     ax.text(end_acc, ax.get_ylim()[1] * 0.92, " constant velocity", color="0.4", fontsize=8)
@@ -516,11 +524,12 @@ def _fig6(cfg, cmp, numbers, machine):
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(9, 5))
-    for name, lw, label in (("acceleration", THIN, "acceleration feedforward"),
-                            ("snap", THICK, "jerk-derivative (snap) feedforward")):
+    for name, lw, color, label in (("acceleration", THIN, "k", "acceleration feedforward"),
+                                   ("snap", THICK, "tab:red", "jerk-derivative (snap) feedforward: far lower below "
+                                    "200 Hz, at the price of more near the modes")):
         run = cmp.runs[name]
-        sp = error_spectrum(run.result.open_loop_error[run.signals.move], cfg.ts)
-        ax.loglog(sp.freq_hz, sp.amplitude, "k-", lw=lw, label=label)
+        sp = error_spectrum(run.open_loop_error[run.signals.move], cfg.ts)
+        ax.loglog(sp.freq_hz, sp.amplitude, "-", color=color, lw=lw, label=label, alpha=0.85)
     ax.set_xlim(1, 0.5 / cfg.ts)
     ax.set_ylim(ax.get_ylim()[1] * 1e-6, None)
     return _finish(fig, ax, "frequency [Hz]", "|E_o(f)| [m/Hz]",

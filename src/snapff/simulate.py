@@ -125,8 +125,32 @@ class SimulationResult:
         """max |r - P f| over the run [m] (per case for a batch)."""
         return _peak(self.open_loop_error)
 
+    def aligned_errors(self, advance: int = 0) -> tuple:
+        """(servo error, open-loop error) against the reference advanced by ``advance``
+        samples [m]: r[k + advance] - y[k]. With a measurement delay d the loop's reference
+        is delayed by d to match the delayed measurement (``feedforward_signals`` does so),
+        so the plant's true tracking error is the one with ``advance = d``; 0 gives
+        ``error`` and ``open_loop_error`` themselves. The last ``advance`` samples hold the
+        final reference.
+
+        Parameters
+        ----------
+        advance : int
+            Samples, 0 <= advance < N.
+        """
+        n = self.reference.shape[-1]
+        advance = check_int("advance", advance, lo=0, hi=n - 1, unit="samples")
+        if advance == 0:
+            return self.error, self.open_loop_error
+        r = np.concatenate([self.reference[..., advance:],
+                            np.repeat(self.reference[..., -1:], advance, axis=-1)], axis=-1)
+        shift = r - self.reference
+        err = None if self.error is None else self.error + shift
+        ol = None if self.open_loop_error is None else self.open_loop_error + shift
+        return err, ol
+
     def summary(self, move: slice | None = None, *, cruise: slice | None = None,
-                band: float = SETTLING_BAND) -> Summary:
+                band: float = SETTLING_BAND, advance: int = 0) -> Summary:
         """Peak and RMS errors, the peak force, the motion-only peaks over ``move`` and the
         settling times (after the deceleration and, given ``cruise``, after the acceleration).
 
@@ -140,25 +164,29 @@ class SimulationResult:
             after the acceleration.
         band : float
             Settling band [m], > 0.
+        advance : int
+            The measurement delay [samples]: errors against the reference advanced by it
+            (:meth:`aligned_errors`), the plant's true tracking error.
         """
         if self.error is None:
             raise InputError("summary needs the servo error: simulate with 'error' in signals")
         band = check_real("band", band, lo=0, lo_open=True, unit="m")
+        error, open_loop = self.aligned_errors(advance)
         during = slice(None) if move is None else move
-        rows = np.atleast_2d(self.error)
+        rows = np.atleast_2d(error)
         n = rows.shape[-1]
 
         def settling(window):
             if window is None or not (0 <= window.start < window.stop <= n):
                 return None
             t = [settling_time(row, self.ts, window.start, window.stop, band=band) for row in rows]
-            return t[0] if self.error.ndim == 1 else t
+            return t[0] if error.ndim == 1 else t
 
         return Summary(
-            peak_servo_error=_peak(self.error),
-            peak_servo_error_during_motion=_peak(self.error, during),
-            peak_open_loop_error_during_motion=_peak(self.open_loop_error, during),
-            rms_servo_error=_scalar(np.sqrt(np.mean(self.error ** 2, axis=-1))),
+            peak_servo_error=_peak(error),
+            peak_servo_error_during_motion=_peak(error, during),
+            peak_open_loop_error_during_motion=_peak(open_loop, during),
+            rms_servo_error=_scalar(np.sqrt(np.mean(error ** 2, axis=-1))),
             peak_force=_peak(self.control),
             settling_time=None if move is None else settling(slice(move.stop, n)),
             settling_time_after_acceleration=settling(cruise),

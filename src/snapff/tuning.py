@@ -80,7 +80,10 @@ class TuningStep:
     mass, snap_gain : float
         The new m [kg] and delta [kg s^2].
     mass_std, snap_gain_std : float
-        Their standard deviations from the sensor noise [kg], [kg s^2] (0 without noise).
+        Their standard deviations from the sensor noise alone [kg], [kg s^2] (0 without
+        noise). A model unlike the machine adds a bias that they do not cover: one shot
+        (:func:`tune`) lands a few % from the machine's optimum in delta; the iteration
+        removes it up to the small gap between Z^T e = 0 and the least-squares optimum.
     predicted_peak_error : float
         Peak servo error during the move predicted at the new values [m] (the measured
         error moved along the model's regressors).
@@ -253,20 +256,36 @@ class Tuner:
         return FeedforwardSignals(r.time, r.acceleration, r.reference, self.mass * r.a_d + self.snap_gain * r.s_d,
                                   "snap", r.move, r.lag)
 
+    def parameters_of(self, feedforward) -> tuple[float, float, float]:
+        """(m, delta, worst misfit [N]) of a recorded feedforward force: the least-squares
+        fit of it as m a_d + delta s_d of this move (Fig. 8's two terms).
+
+        Parameters
+        ----------
+        feedforward : array_like, shape (samples,)
+            The feedforward force a trial ran with [N].
+        """
+        f = check_signal("feedforward", feedforward, length=self.samples, unit="N")
+        basis = np.column_stack([self._r.a_d, self._r.s_d])
+        coef = np.linalg.lstsq(basis, f, rcond=None)[0]
+        return float(coef[0]), float(coef[1]), float(np.max(np.abs(f - basis @ coef)))
+
     def _check(self, error) -> np.ndarray:
         return check_signal("error", error, length=self.samples, unit="m")
 
-    def _fit(self, e: np.ndarray) -> tuple[float, float]:
+    def _fit(self, e: np.ndarray) -> tuple[float, float, float]:
         """(share of e's energy during the move that [c, z_m, z_delta] explain, the energy
-        they leave unexplained [m^2 samples])."""
+        they leave unexplained [m^2 samples], the coefficient of c: about 1 for e = r - y,
+        -1 for a trace recorded as y - r)."""
         mv = self._r.move
         basis = np.column_stack([self._r.c[mv], self._r.z[mv]])
-        basis = basis / np.linalg.norm(basis, axis=0)
+        norms = np.linalg.norm(basis, axis=0)
         target = e[mv]
         energy = float(target @ target)
-        resid = target - basis @ np.linalg.lstsq(basis, target, rcond=None)[0]
+        coef = np.linalg.lstsq(basis / norms, target, rcond=None)[0]
+        resid = target - (basis / norms) @ coef
         unexplained = float(resid @ resid)
-        return (1.0 if energy == 0.0 else 1.0 - unexplained / energy), unexplained
+        return (1.0 if energy == 0.0 else 1.0 - unexplained / energy), unexplained, float(coef[0] / norms[0])
 
     def _typical_energy(self) -> float:
         """The error energy during the move of a modest change of the feedforward: 1 % of
@@ -315,7 +334,7 @@ class Tuner:
         e = self._check(error)
         ran_m = self.mass if mass is None else check_real("mass", mass, lo=0, unit="kg")
         ran_d = self.snap_gain if snap_gain is None else check_real("snap_gain", snap_gain, unit="kg s^2")
-        fit, unexplained = self._fit(e)
+        fit, unexplained, _ = self._fit(e)
         cov_zn, noise = _noise_cov(e, self.pre, self._r.z)
         excess = (unexplained - noise ** 2 * (self._r.move.stop - self._r.move.start)) / self._typical_energy()
         if excess > self.max_unexplained:
@@ -323,6 +342,17 @@ class Tuner:
                              f"this move's regressors (at most {self.max_unexplained:g}): not a trace of this move")
         theta = np.array([ran_m, ran_d])
         zt_e = self._r.z.T @ e
+        if self._trials:
+            # the change of the error since the first trial against what the model predicts for
+            # the change of (m, delta): opposite means a trace of y - r (or another sign convention)
+            th0, y0 = self._trials[0]
+            d = (theta - th0) / self._r.scale
+            if np.any(d):
+                seen, expected = zt_e - y0, (self._m0 * self._r.scale) @ d
+                if float(seen @ expected) < 0:
+                    raise InputError("error: it changed opposite to what the model predicts for the change of "
+                                     "(m, delta) since the first trial: recorded as y - r? snapff's servo error "
+                                     "is e = r - y")
         trials = self._trials + [(theta, zt_e)]
         saved, self._trials = self._trials, trials
         try:
@@ -418,9 +448,15 @@ def tune_from_trials(profile, errors, masses, snap_gains, *, pre: int = 200) -> 
     """
     if not isinstance(profile, Profile):
         raise InputError(f"profile = {show(profile)} is not a snapff.Profile (make one with snapff.plan)")
-    e = np.asarray(errors, dtype=float)
+    try:
+        e = np.asarray(errors, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"errors = {show(errors)} is not an array of numbers (n_trials, samples)") from None
     if e.ndim != 2 or e.shape[0] < 3:
         raise InputError(f"errors must be (n_trials >= 3, samples); got shape {e.shape}")
+    if e.shape[1] < profile.total_samples + 1 + 16:
+        raise InputError(f"errors have {e.shape[1]} samples; the move needs {profile.total_samples + 1} and at "
+                         "least 16 rest samples before it")
     if not np.all(np.isfinite(e)):
         k = int(np.argwhere(~np.isfinite(e))[0][0])
         raise InputError(f"errors[{k}] is not finite")
@@ -442,6 +478,9 @@ def tune_from_trials(profile, errors, masses, snap_gains, *, pre: int = 200) -> 
     var = float(np.mean([np.var(row[:pre]) for row in e]))          # the noise, before the move
     a = phi.T @ phi - n * var * xtx_inv[1:, 1:]
     b = phi.T @ c - n * var * xtx_inv[1:, 0]
+    if not (np.all(np.isfinite(a)) and abs(np.linalg.det(a)) > 1e-12 * max(float(np.max(np.abs(a))), 1e-300) ** 2):
+        raise InputError("the trials do not determine (m, delta): their errors do not change with them "
+                         "(beyond the noise)")
     theta_s = -np.linalg.solve(a, b)
     # first order: d theta = -A^-1 sum_t (phi_t x*^T + e*_t J) db_t, db_t the noise of
     # (c_t, phi_t) with covariance var (X^T X)^-1, e* = c + Phi theta the residual error
@@ -541,7 +580,7 @@ class TuningDemo:
 
 
 def demo(plant, controller, profile, *, machine=None, noise_std: float = MACHINE_ERRORS["noise_std"],
-         trials: int = 5, seed: int = 1, pre: int = 200, post: int = 2000) -> TuningDemo:
+         trials: int = 5, seed: int = 1, pre: int = 200, post: int = 2000, delay: int = 0) -> TuningDemo:
     """Tune against a simulated machine: run a trial, measure, update, ``trials`` times.
 
     Parameters
@@ -560,23 +599,30 @@ def demo(plant, controller, profile, *, machine=None, noise_std: float = MACHINE
         Seed of the first trial's noise (each trial its own).
     pre, post : int
         Rest samples before and after the move.
+    delay : int
+        Measurement delay of the loop [samples].
     """
     trials = check_int("trials", trials, lo=1, hi=1000)
     machine = reference_machine(plant) if machine is None else machine
-    tuner = Tuner(plant, controller, profile, pre=pre, post=post)
+    tuner = Tuner(plant, controller, profile, pre=pre, post=post, delay=delay)
     start = (tuner.mass, tuner.snap_gain)
     errors = []
     with warnings.catch_warnings():   # the machine's modes move (above Nyquist, say): notes on the model
         warnings.simplefilter("ignore", SnapffWarning)
         for k in range(trials):
             sig = tuner.feedforward()
-            res = simulate(machine, controller, sig.reference, sig.force, noise_std=noise_std, seed=seed + k)
-            errors.append(res.error)
+            res = simulate(machine, controller, sig.reference, sig.force, noise_std=noise_std, seed=seed + k,
+                           delay=delay)
+            errors.append(res.aligned_errors(delay)[0])
             tuner.update(res.measured_error)
         r = tuner._r
-        c = simulate(machine, controller, r.reference, 0 * r.a_d, signals=("error",)).error
-        phi = np.column_stack([simulate(machine, controller, 0 * r.a_d, f, signals=("error",)).error
-                               for f in (r.a_d, r.s_d)])       # the error per unit m and delta, r = 0
+        opts = {"signals": ("error",), "delay": delay}
+
+        def true_error(ref, force):
+            return simulate(machine, controller, ref, force, **opts).aligned_errors(delay)[0]
+
+        c = true_error(r.reference, 0 * r.a_d)
+        phi = np.column_stack([true_error(0 * r.reference, f) for f in (r.a_d, r.s_d)])   # per unit m, delta
     opt = -np.linalg.lstsq(phi, c, rcond=None)[0]
 
     def peak(theta):   # the error is affine in (m, delta): no simulation needed
