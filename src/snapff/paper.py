@@ -533,7 +533,7 @@ def _fig6(cfg, cmp, numbers, machine):
     ax.set_xlim(1, 0.5 / cfg.ts)
     ax.set_ylim(ax.get_ylim()[1] * 1e-6, None)
     return _finish(fig, ax, "frequency [Hz]", "|E_o(f)| [m/Hz]",
-                   "Fig. 6: spectrum of the open-loop servo error during the move", log=True)
+                   "Fig. 6: spectrum of the open-loop servo error during the move", "upper right", log=True)
 
 
 def _fig7(cfg, cmp, numbers, machine):
