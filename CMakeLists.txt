@@ -84,6 +84,13 @@ elseif(SKBUILD)
   target_link_libraries(_core PRIVATE snapff_core)
   set_target_properties(_core PROPERTIES CXX_STANDARD 17)
   install(TARGETS _core LIBRARY DESTINATION snapff)
+  # The page of `snapff page`: the core compiled to WebAssembly and uPlot from the npm registry,
+  # shipped in snapff/web/ beside the page's own sources (web/build.sh; without the toolchain it
+  # writes UNAVAILABLE with the reason instead, and the package builds without the page).
+  set(SNAPFF_WEB_OUT ${CMAKE_BINARY_DIR}/web)
+  add_custom_target(snapff_web ALL COMMAND ${CMAKE_SOURCE_DIR}/web/build.sh ${SNAPFF_WEB_OUT}
+    COMMENT "snapff page: WebAssembly of the core, and uPlot (web/build.sh)" VERBATIM)
+  install(DIRECTORY ${SNAPFF_WEB_OUT}/ DESTINATION snapff/web)
 else()
   if(SNAPFF_TESTS)
     enable_testing()

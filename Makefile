@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 CBUILD := build/c
-SOURCES := CMakeLists.txt pyproject.toml $(shell find core src bindings -type f -not -name '*.pyc')
+SOURCES := CMakeLists.txt pyproject.toml $(shell find core src bindings web -type f -not -name '*.pyc')
 
 # Fuzzing: seconds per C target in `make test`, in `make fuzz`; hypothesis examples per
 # reader test in `make fuzz` (make test uses the tests' own count).
@@ -12,7 +12,7 @@ FUZZ_CI_SECONDS ?= 15
 FUZZ_SECONDS ?= 300
 FUZZ_EXAMPLES ?= 5000
 
-.PHONY: install demo test test-c test-py test-fuzz test-embedded fuzz embedded system bench clean
+.PHONY: install demo page test test-c test-py test-fuzz test-embedded fuzz embedded system bench clean
 
 install: $(STAMP)
 
@@ -35,6 +35,12 @@ demo: install
 	$(BIN)/snapff simulate examples/xy_table.toml --plot out/xy_table_simulate.png
 	@echo "plot: out/xy_table_simulate.png"
 	$(BIN)/snapff reproduce --out results
+
+# The tuning bench in the browser for the reference axis: out/page/index.html (open it from the
+# file system; no server, no network).
+page: install
+	$(BIN)/snapff page --out out/page
+	@echo "page: out/page/index.html"
 
 test: install test-c test-py test-fuzz test-embedded
 

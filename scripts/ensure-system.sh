@@ -3,7 +3,9 @@
 # and those its checks need (make test, make fuzz, make bench): clang with libFuzzer and its
 # sanitizer runtimes (the fuzz targets), the Arm cross compiler with newlib (the Cortex-M4F
 # build of the core), valgrind (the instruction count per sample) and Chromium with its
-# WebDriver (the browser tests: headless, offline, Debian's chromium and chromium-driver).
+# WebDriver (the browser tests: headless, offline, Debian's chromium and chromium-driver), and
+# the page's WebAssembly build (web/build.sh: clang for wasm32 with lld, wasi-libc and the
+# wasm32 compiler builtins, and npm for uPlot).
 # Installs what is missing with apt-get (Debian/Ubuntu, as root); elsewhere says what to install.
 # A build package missing stops here; a check's tool that cannot be installed is reported, and
 # the step that needs it then says it skips (it never skips where apt-get can install it).
@@ -28,8 +30,22 @@ fuzzer_links() {
   rm -rf "$dir"
   return $rc
 }
+# clang links a C file with libm for wasm32-wasi (web/build.sh's probe)?
+wasm_links() {
+  command -v clang >/dev/null 2>&1 || return 1
+  local dir rc
+  dir=$(mktemp -d)
+  printf '#include <math.h>\ndouble f(double x) { return sin(x) + exp(x); }\n' >"$dir/t.c"
+  clang --target=wasm32-wasi --sysroot=/usr -O2 -nostartfiles -Wl,--no-entry -Wl,--export=f \
+    -o "$dir/t.wasm" "$dir/t.c" -lm >/dev/null 2>&1 && rc=0 || rc=1
+  rm -rf "$dir"
+  return $rc
+}
 want=()
 command -v clang >/dev/null 2>&1 || want+=(clang)
+command -v wasm-ld >/dev/null 2>&1 || want+=(lld)
+[ -e /usr/lib/wasm32-wasi/libm.a ] || want+=(wasi-libc)
+command -v npm >/dev/null 2>&1 || want+=(npm)
 command -v arm-none-eabi-gcc >/dev/null 2>&1 || want+=(gcc-arm-none-eabi)
 [ -e /usr/lib/arm-none-eabi/include/math.h ] || want+=(libnewlib-arm-none-eabi)
 command -v valgrind >/dev/null 2>&1 || want+=(valgrind)
@@ -64,6 +80,12 @@ if ! fuzzer_links && command -v clang >/dev/null 2>&1 && [ $can_apt = 1 ]; then
   apt_install "libclang-rt-$major-dev" || echo "warning: could not install libclang-rt-$major-dev" >&2
 fi
 
+if ! wasm_links && command -v clang >/dev/null 2>&1 && [ $can_apt = 1 ]; then
+  major=$(clang -dumpversion | cut -d. -f1)
+  echo "installing system packages for the page: libclang-rt-$major-dev-wasm32"
+  apt_install "libclang-rt-$major-dev-wasm32" || echo "warning: could not install libclang-rt-$major-dev-wasm32" >&2
+fi
+
 missing=()
 fuzzer_links || missing+=("clang with libFuzzer (clang, libclang-rt-N-dev)")
 command -v arm-none-eabi-gcc >/dev/null 2>&1 && [ -e /usr/lib/arm-none-eabi/include/math.h ] ||
@@ -71,6 +93,8 @@ command -v arm-none-eabi-gcc >/dev/null 2>&1 && [ -e /usr/lib/arm-none-eabi/incl
 command -v valgrind >/dev/null 2>&1 || missing+=(valgrind)
 command -v chromium >/dev/null 2>&1 && command -v chromedriver >/dev/null 2>&1 ||
   missing+=("chromium, chromium-driver")
+wasm_links || missing+=("clang for wasm32 (clang, lld, wasi-libc, libclang-rt-N-dev-wasm32; the page)")
+command -v npm >/dev/null 2>&1 || missing+=("npm (the page's uPlot)")
 if [ ${#missing[@]} -gt 0 ]; then
   echo "warning: not installed: ${missing[*]}; the checks that need them will skip" >&2
 fi
