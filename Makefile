@@ -39,6 +39,7 @@ demo: install
 # The tuning bench in the browser for the reference axis: out/page/index.html (open it from the
 # file system; no server, no network).
 page: install
+	mkdir -p out
 	$(BIN)/snapff page --out out/page
 	@echo "page: out/page/index.html"
 

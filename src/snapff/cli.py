@@ -353,6 +353,24 @@ def _tune_trace(tuner, cfg, path):
         raise _UsageError(f"{path}: {exc}") from None
 
 
+def _page(args) -> int:
+    from .page import PageUnavailable, page_html
+
+    cfg = load_axis(args.axis) if args.axis else None
+    if cfg is None:
+        from .paper import reference_axis
+        cfg = reference_axis()
+    try:
+        html = page_html(cfg)        # before the folder: a refusal leaves nothing behind
+    except PageUnavailable as exc:
+        raise _UsageError(str(exc), "snapff page") from None
+    with _OutputDir(args.out) as out:
+        out.path("index.html").write_text(html, encoding="utf-8")
+    print(f"wrote {Path(args.out) / 'index.html'} ({len(html.encode()) / 1024:.0f} kB; {cfg.name}): open it in a "
+          "browser, from the file system (no server, no network)")
+    return 0
+
+
 def _simulate_files(args, outputs, cfg, run) -> None:
     res, ctrl = run.result, run.controller
     if args.csv:
@@ -406,6 +424,7 @@ def _design(args) -> int:
     m, delta, _ = inverse_expansion(cfg.plant)
     ff = cfg.feedforward
     delta = delta if ff.snap_gain is None else ff.snap_gain
+    m = m if ff.mass is None else ff.mass
     a_max = cfg.setpoint.a_max
     d = cfg.simulation.delay
     lag = SnapFeedforward(m, delta, cfg.ts, snap_source=ff.snap_source, measurement_delay=d).lag
@@ -500,6 +519,10 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("--plot", metavar="FILE", help="with --demo: the servo error of each trial")
     t.add_argument("--json", action="store_true", help="print one JSON object")
     t.set_defaults(run=_tune)
+    pg = sub.add_parser("page", help="the tuning bench in the browser: one self-contained index.html")
+    pg.add_argument("axis", nargs="?", help="axis file (default: the reference axis shipped with snapff)")
+    pg.add_argument("--out", metavar="DIR", required=True, help="write index.html into DIR")
+    pg.set_defaults(run=_page)
     d = sub.add_parser("design", help="feedback and feedforward design of an axis file (TOML)")
     d.add_argument("axis", help="axis file, e.g. examples/xy_table.toml")
     d.add_argument("--json", action="store_true", help="print one JSON object")

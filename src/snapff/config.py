@@ -23,8 +23,8 @@ from .plant import ModalPlant, Mode
 from .setpoint import Profile, plan
 from .simulate import SimulationResult, Summary, simulate
 
-__all__ = ["AxisConfig", "FeedbackSpec", "SetpointSpec", "FeedforwardSpec", "SimulationSpec", "AxisRun",
-           "load_axis"]
+__all__ = ["AxisConfig", "FeedbackSpec", "SetpointSpec", "FeedforwardSpec", "SimulationSpec", "MachineSpec",
+           "AxisRun", "load_axis"]
 
 
 def _real(obj, name, section, **kw):
@@ -165,16 +165,20 @@ class FeedforwardSpec:
         "difference" (Fig. 8's backward differences) or "exact" (the planner's snap).
     snap_gain : float, optional
         delta [kg s^2] to use instead of eq. 10's (e.g. a tuned or measured value).
+    mass : float, optional
+        m [kg] of the feedforward, instead of the plant's (e.g. a tuned or measured value), >= 0.
     """
 
     kind: str = "acceleration"
     snap_source: str = "difference"
     snap_gain: float | None = None
+    mass: float | None = None
 
     def __post_init__(self):
         _choice(self, "kind", "feedforward", KINDS)
         _choice(self, "snap_source", "feedforward", SNAP_SOURCES)
         _real(self, "snap_gain", "feedforward", unit="kg s^2")
+        _real(self, "mass", "feedforward", lo=0, unit="kg")
 
 
 @dataclass(frozen=True)
@@ -211,6 +215,47 @@ class SimulationSpec:
     def options(self) -> dict:
         """The keyword arguments of :func:`snapff.simulate`."""
         return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class MachineSpec:
+    """[machine]: the machine simulated, when it differs from the model of [plant].
+
+    The feedback and the feedforward are designed on [plant] (the model); the loop is
+    simulated on the model with its mass, every mode frequency and every damping scaled
+    (:meth:`ModalPlant.scaled`): "what if the machine is 3 % heavier, its modes 15 % lower".
+    The defaults, all 1, simulate the model itself.
+
+    Parameters
+    ----------
+    mass_scale, freq_scale, damping_scale : float
+        Factors on m, on each mode frequency and on each damping, > 0 (every scaled damping
+        must stay below 1).
+    """
+
+    mass_scale: float = 1.0
+    freq_scale: float = 1.0
+    damping_scale: float = 1.0
+
+    def __post_init__(self):
+        for name in ("mass_scale", "freq_scale", "damping_scale"):
+            _real(self, name, "machine", lo=0, lo_open=True)
+
+    def plant(self, model: ModalPlant) -> ModalPlant:
+        """The machine of ``model``: the model itself when every factor is 1.
+
+        Parameters
+        ----------
+        model : ModalPlant
+            The model of [plant].
+        """
+        if self.mass_scale == 1 and self.freq_scale == 1 and self.damping_scale == 1:
+            return model
+        worst = max((m.damping for m in model.modes), default=0.0) * self.damping_scale
+        if not worst < 1:
+            raise InputError(f"machine.damping_scale = {self.damping_scale!r} is out of range: the model's "
+                             f"largest damping times it, {worst:g}, must stay below 1")
+        return model.scaled(self.mass_scale, self.freq_scale, self.damping_scale)
 
 
 @dataclass(frozen=True, eq=False)
@@ -256,6 +301,9 @@ class AxisConfig:
     setpoint : SetpointSpec
     feedforward : FeedforwardSpec
     simulation : SimulationSpec
+    machine : MachineSpec
+        The machine simulated, when it differs from the model ``plant`` (which the feedback
+        and the feedforward are designed on).
     name : str
     path : str
         The file it came from ("" when built in Python).
@@ -267,11 +315,14 @@ class AxisConfig:
     setpoint: SetpointSpec
     feedforward: FeedforwardSpec = FeedforwardSpec()
     simulation: SimulationSpec = SimulationSpec()
+    machine: MachineSpec = MachineSpec()
     name: str = ""
     path: str = ""
 
     def __post_init__(self):
         _real(self, "ts", "", lo=0, lo_open=True, unit="s")
+        if isinstance(self.plant, ModalPlant):
+            self.machine.plant(self.plant)  # a scaled damping of 1 or more: refused here, not at run()
 
     def controller(self) -> Controller:
         """The [feedback] design on this plant, with the simulation's measurement delay."""
@@ -296,13 +347,15 @@ class AxisConfig:
         prof = self.setpoint.profile(self.ts)
         sig = feedforward_signals(prof, self.plant, ff.kind, pre=self.setpoint.pre_samples,
                                   post=self.setpoint.post_samples, snap_source=ff.snap_source,
-                                  measurement_delay=self.simulation.delay, snap_gain=ff.snap_gain)
-        res = simulate(self.plant, ctrl, sig.reference, sig.force, **self.simulation.options())
+                                  measurement_delay=self.simulation.delay, snap_gain=ff.snap_gain,
+                                  mass=ff.mass)
+        res = simulate(self.machine.plant(self.plant), ctrl, sig.reference, sig.force,
+                       **self.simulation.options())
         return AxisRun(self, prof, ctrl, sig, res)
 
 
 _SECTIONS = {"feedback": FeedbackSpec, "setpoint": SetpointSpec, "feedforward": FeedforwardSpec,
-             "simulation": SimulationSpec}
+             "simulation": SimulationSpec, "machine": MachineSpec}
 _MODE_KEYS = ("freq_hz", "damping", "gain")
 
 

@@ -1,0 +1,481 @@
+// snapff page: the tuning bench. Every number is computed here, in this page, by snapff's C core
+// compiled to WebAssembly (web/snapff_page.c calls it); this script only reads the inputs,
+// checks them (the messages of snapff's Python layer), draws and formats.
+"use strict";
+
+(function () {
+  const AXIS = JSON.parse(document.getElementById("axis-data").textContent);
+  const MAX_MODES = 8;
+  // web/snapff_page.c's input and output layouts (checked against its counts at start-up)
+  const IN = {
+    TS: 0, MASS: 1, N_MODES: 2, MODE_FREQ: 3, MODE_DAMP: 3 + MAX_MODES, MODE_GAIN: 3 + 2 * MAX_MODES,
+    DISTANCE: 27, V_MAX: 28, A_MAX: 29, J_MAX: 30, D_MAX: 31, PRE: 32, POST: 33,
+    CROSSOVER: 34, LEAD: 35, LOWPASS_HZ: 36, LOWPASS_DAMPING: 37, MAX_SENS: 38,
+    KIND: 39, SNAP_SOURCE: 40, FF_MASS: 41, FF_SNAP_GAIN: 42,
+    MASS_SCALE: 43, FREQ_SCALE: 44, DAMPING_SCALE: 45,
+    NOISE: 46, SEED: 47, DELAY: 48, QUANTUM: 49, FORCE_LIMIT: 50, COUNT: 51,
+  };
+  const OUT = {
+    STAGE: 0, CORE_STATUS: 1, SAMPLES: 2, MOVE_SAMPLES: 3, ORDER: 4, PRE: 5, GAIN: 6,
+    SENS_DB: 7, SENS_HZ: 8, MODEL_STABLE: 9, MACHINE_STABLE: 10, DELTA_MODEL: 11,
+    DELTA_MACHINE: 12, MACHINE_MASS: 13, SOS: 15, KIND: 25, STRIDE: 7, COUNT: 46,
+  };
+  const K = { PEAK_MOTION: 0, PEAK_OPEN_LOOP: 1, PEAK_FORCE: 2, SETTLING: 3, RMS: 4, LAG: 5, MOVE_START: 6 };
+  const KINDS = ["none", "acceleration", "snap"];
+  const STAGE = {
+    OK: 0, INPUT: 1, PLAN: 2, TOO_LONG: 3, MODEL: 4, MACHINE: 5, NYQUIST: 6, UNSTABLE: 7,
+    SENSITIVITY: 8, FEEDFORWARD: 9, LOOP: 10,
+  };
+  const CORE_CODE = { "-1": "SF_E_ARG", "-2": "SF_E_LIMITS", "-3": "SF_E_NUMERIC" };
+
+  const $ = (id) => document.getElementById(id);
+  let wasm = null;          // the module's exports
+  let plots = null;         // {error, force} uPlot charts
+  let last = null;          // the last good result (what the plots and numbers show)
+  let lastLatency = null;
+
+  // ---- the inputs -----------------------------------------------------------------------
+  // key: the page's id; toml: the axis file's key it becomes; unit shown and in messages.
+  const sp = AXIS.setpoint, fb = AXIS.feedback, ff = AXIS.feedforward, sim = AXIS.simulation, mc = AXIS.machine;
+  const FIELDS = [
+    { id: "distance", toml: "setpoint.distance", unit: "m", value: sp.distance, check: "nonzero" },
+    { id: "v_max", toml: "setpoint.v_max", unit: "m/s", value: sp.v_max, check: "positive" },
+    { id: "a_max", toml: "setpoint.a_max", unit: "m/s^2", value: sp.a_max, check: "positive" },
+    { id: "j_max", toml: "setpoint.j_max", unit: "m/s^3", value: sp.j_max, check: "positive" },
+    { id: "d_max", toml: "setpoint.d_max", unit: "m/s^4", value: sp.d_max, check: "positive", optional: true,
+      empty: "none: 3rd order" },
+    { id: "crossover_hz", toml: "feedback.crossover_hz", unit: "Hz", value: fb.crossover_hz, check: "positive",
+      slider: [10, 300, 1] },
+    { id: "max_sensitivity_db", toml: "feedback.max_sensitivity_db", unit: "dB", value: fb.max_sensitivity_db,
+      check: "positive", optional: true, empty: "none" },
+    { id: "ff_mass", toml: "feedforward.mass", unit: "kg", value: ff.mass, check: "nonnegative" },
+    { id: "ff_snap_gain", toml: "feedforward.snap_gain", unit: "kg s^2", value: ff.snap_gain, check: "finite" },
+    { id: "mass_error", toml: "machine.mass_scale", unit: "%", value: (mc.mass_scale - 1) * 100, check: "mass_error",
+      slider: [-20, 20, 0.5] },
+    { id: "freq_scale", toml: "machine.freq_scale", unit: "x", value: mc.freq_scale, check: "positive",
+      slider: [0.5, 1.5, 0.01] },
+    { id: "damping_scale", toml: "machine.damping_scale", unit: "x", value: mc.damping_scale, check: "damping",
+      slider: [0.25, 5, 0.05] },
+    { id: "noise_nm", toml: "simulation.noise_std", unit: "nm", value: sim.noise_std * 1e9, check: "nonnegative",
+      slider: [0, 5, 0.1] },
+  ];
+  const byId = Object.fromEntries(FIELDS.map((f) => [f.id, f]));
+
+  function show(x) { return typeof x === "number" ? fmtRepr(x) : JSON.stringify(x); }
+  // Python's repr of a float (shortest round trip), so that messages and the axis file agree
+  function fmtRepr(x) {
+    if (x === Infinity) return "inf";
+    if (x === -Infinity) return "-inf";
+    if (Number.isNaN(x)) return "nan";
+    let s = String(x);
+    if (/e/.test(s)) {
+      let [m, e] = s.split("e");
+      const sign = e[0] === "-" ? "-" : "+";
+      e = e.replace(/^[+-]/, "");
+      s = m + "e" + sign + (e.length < 2 ? "0" + e : e);
+    } else if (Number.isInteger(x)) {
+      s = x.toFixed(1);
+    }
+    return s;
+  }
+  function fmtG(x) { return String(Number(x.toPrecision(6))); } // Python's :g
+
+  // Parse and check one field; returns {value} or {error}. Messages as snapff's check_real.
+  function parseField(f, text) {
+    const t = text.trim();
+    if (t === "") {
+      if (f.optional) return { value: null };
+      return { error: `${f.toml} is empty: a number is needed [${f.unit}]` };
+    }
+    if (!/^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$/.test(t) && !/^[+-]?(inf|infinity|nan)$/i.test(t))
+      return { error: `${f.toml} = '${t}' is not a number [${f.unit}]` };
+    const v = /^[+-]?inf/i.test(t) ? (t[0] === "-" ? -Infinity : Infinity) : /nan/i.test(t) ? NaN : Number(t);
+    const bad = (rule) => ({ error: `${f.toml} = ${show(v)} is out of range: must be ${rule} [${f.unit}]` });
+    switch (f.check) {
+      case "nonzero": if (!Number.isFinite(v) || Math.abs(v) < 2.2250738585072014e-308) return bad("finite and nonzero"); break;
+      case "positive": if (!Number.isFinite(v) || !(v > 0)) return bad("finite and > 0"); break;
+      case "nonnegative": if (!Number.isFinite(v) || !(v >= 0)) return bad("finite and >= 0"); break;
+      case "finite": if (!Number.isFinite(v)) return bad("finite"); break;
+      case "mass_error":
+        if (!Number.isFinite(v) || !(v > -100))
+          return { error: `mass error = ${show(v)} % is out of range: must be finite and > -100 % (the machine's mass m (1 + error / 100) must stay > 0)` };
+        break;
+      case "damping": {
+        if (!Number.isFinite(v) || !(v > 0)) return bad("finite and > 0");
+        const worst = Math.max(0, ...AXIS.plant.modes.map((m) => m.damping)) * v;
+        if (!(worst < 1))
+          return { error: `machine.damping_scale = ${show(v)} is out of range: the model's largest damping times it, ${fmtG(worst)}, must stay below 1 [x]` };
+        break;
+      }
+    }
+    return { value: v };
+  }
+
+  // ---- the form -------------------------------------------------------------------------
+  function buildForm() {
+    for (const f of FIELDS) {
+      const row = document.querySelector(`[data-field="${f.id}"]`);
+      const input = row.querySelector("input.num");
+      input.id = f.id;
+      input.value = f.value === null || f.value === undefined ? "" : String(f.value);
+      if (f.optional) input.placeholder = f.empty;
+      input.addEventListener("input", () => { syncSlider(f); update("input:" + f.id); });
+      if (f.slider) {
+        const s = row.querySelector("input[type=range]");
+        [s.min, s.max, s.step] = f.slider.map(String);
+        s.value = String(f.value);
+        s.addEventListener("input", () => { input.value = s.value; update("slider:" + f.id); });
+      }
+    }
+    $("kind").value = ff.kind;
+    $("kind").addEventListener("change", () => update("kind"));
+    $("ff-model").addEventListener("click", () => setDesigned("model"));
+    $("ff-machine").addEventListener("click", () => setDesigned("machine"));
+    $("copy-toml").addEventListener("click", openToml);
+    $("toml-close").addEventListener("click", () => { $("toml-panel").hidden = true; });
+    $("toml-copy").addEventListener("click", copyToml);
+    $("reset").addEventListener("click", () => {
+      for (const f of FIELDS) {
+        $(f.id).value = f.value === null || f.value === undefined ? "" : String(f.value);
+        syncSlider(f);
+      }
+      $("kind").value = ff.kind;
+      update("reset");
+    });
+  }
+  function syncSlider(f) {
+    if (!f.slider) return;
+    const v = Number($(f.id).value);
+    if (Number.isFinite(v)) document.querySelector(`[data-field="${f.id}"] input[type=range]`).value = String(v);
+  }
+  function setDesigned(which) {
+    if (!last) return;
+    const m = which === "model" ? AXIS.plant.mass : last.machineMass;
+    const d = which === "model" ? last.deltaModel : last.deltaMachine;
+    $("ff_mass").value = String(m);
+    $("ff_snap_gain").value = String(d);
+    update("designed:" + which);
+  }
+
+  // ---- a run ---------------------------------------------------------------------------
+  function settingsFromForm() {
+    const errors = {};
+    const v = {};
+    for (const f of FIELDS) {
+      const r = parseField(f, $(f.id).value);
+      if (r.error) errors[f.id] = r.error; else v[f.id] = r.value;
+    }
+    v.kind = $("kind").value;
+    if (!KINDS.includes(v.kind)) errors.kind = `feedforward.kind = '${v.kind}' is not one of ${KINDS.join(", ")}`;
+    const nyq = 0.5 / AXIS.ts;
+    if (!errors.crossover_hz && !(v.crossover_hz < nyq))
+      errors.crossover_hz = `feedback.crossover_hz = ${fmtG(v.crossover_hz)} is not below the Nyquist frequency 0.5 / ts = ${fmtG(nyq)} Hz (ts = ${fmtG(AXIS.ts)} s): lower the crossover or the sample time`;
+    if (!errors.crossover_hz && fb.lowpass_hz === null && !(5 * v.crossover_hz < nyq))
+      errors.crossover_hz = `the default low-pass, 5 x crossover_hz = ${fmtG(5 * v.crossover_hz)} Hz, is not below the Nyquist frequency ${fmtG(nyq)} Hz (ts = ${fmtG(AXIS.ts)} s): lower the crossover`;
+    return { v, errors };
+  }
+
+  function writeInputs(v) {
+    const a = new Float64Array(wasm.memory.buffer, wasm.page_input(), IN.COUNT);
+    const modes = AXIS.plant.modes;
+    a.fill(0);
+    a[IN.TS] = AXIS.ts;
+    a[IN.MASS] = AXIS.plant.mass;
+    a[IN.N_MODES] = modes.length;
+    modes.forEach((m, i) => { a[IN.MODE_FREQ + i] = m.freq_hz; a[IN.MODE_DAMP + i] = m.damping; a[IN.MODE_GAIN + i] = m.gain; });
+    a[IN.DISTANCE] = v.distance; a[IN.V_MAX] = v.v_max; a[IN.A_MAX] = v.a_max; a[IN.J_MAX] = v.j_max;
+    a[IN.D_MAX] = v.d_max === null ? Infinity : v.d_max;
+    a[IN.PRE] = sp.pre_samples; a[IN.POST] = sp.post_samples;
+    a[IN.CROSSOVER] = v.crossover_hz; a[IN.LEAD] = fb.lead_ratio;
+    a[IN.LOWPASS_HZ] = fb.lowpass_hz === null ? 5 * v.crossover_hz : fb.lowpass_hz;
+    a[IN.LOWPASS_DAMPING] = fb.lowpass_damping;
+    a[IN.MAX_SENS] = v.max_sensitivity_db === null ? NaN : v.max_sensitivity_db;
+    a[IN.KIND] = KINDS.indexOf(v.kind);
+    a[IN.SNAP_SOURCE] = ff.snap_source === "exact" ? 1 : 0;
+    a[IN.FF_MASS] = v.ff_mass; a[IN.FF_SNAP_GAIN] = v.ff_snap_gain;
+    a[IN.MASS_SCALE] = massScale(v); a[IN.FREQ_SCALE] = v.freq_scale; a[IN.DAMPING_SCALE] = v.damping_scale;
+    a[IN.NOISE] = noiseStd(v); a[IN.SEED] = sim.seed === null ? 0 : sim.seed;
+    a[IN.DELAY] = sim.delay; a[IN.QUANTUM] = sim.quantization === null ? 0 : sim.quantization;
+    a[IN.FORCE_LIMIT] = sim.force_limit === null ? Infinity : sim.force_limit;
+  }
+  const massScale = (v) => 1 + v.mass_error / 100;
+  const noiseStd = (v) => v.noise_nm * 1e-9;
+
+  function coreText(status) {
+    const p = wasm.page_status_text(status);
+    const bytes = new Uint8Array(wasm.memory.buffer, p);
+    let n = 0;
+    while (bytes[n] !== 0 && n < 200) n++;
+    return `${new TextDecoder().decode(bytes.subarray(0, n))} (${CORE_CODE[status] || status})`;
+  }
+
+  // The stage where the core (or the design) refused, as a message beside one field.
+  function stageError(stage, o, v) {
+    const st = o[OUT.CORE_STATUS];
+    switch (stage) {
+      case STAGE.PLAN: return ["distance", `the planner refused the move: ${coreText(st)}` +
+        (st === -1 ? ": it would take more than 2^52 samples" : ": ts and these bounds give a profile double precision cannot hold")];
+      case STAGE.TOO_LONG: return ["distance", `the move with its rest takes ${o[OUT.SAMPLES] || (o[OUT.MOVE_SAMPLES] + sp.pre_samples + sp.post_samples + 1)} samples; this page simulates at most ${wasm.page_max_samples()} (shorten the move or raise the bounds)`];
+      case STAGE.MODEL: return ["ff_mass", `the core could not discretise the model: ${coreText(st)}`];
+      case STAGE.MACHINE: return ["freq_scale", `the core could not discretise the machine: ${coreText(st)}`];
+      case STAGE.NYQUIST: return ["crossover_hz", `feedback: the crossover or the low-pass is not below the Nyquist frequency ${fmtG(0.5 / AXIS.ts)} Hz`];
+      case STAGE.UNSTABLE: return ["crossover_hz", `PD design at crossover ${fmtG(v.crossover_hz)} Hz gives an unstable closed loop (a root of its characteristic polynomial on or outside the unit circle); lower the crossover or move the low-pass up`];
+      case STAGE.SENSITIVITY: return ["crossover_hz", `sensitivity peak ${o[OUT.SENS_DB].toFixed(2)} dB at ${o[OUT.SENS_HZ].toFixed(1)} Hz exceeds max_sensitivity_db = ${fmtG(v.max_sensitivity_db)} dB`];
+      case STAGE.FEEDFORWARD: return ["ff_mass", `the core refused the feedforward: ${coreText(st)}`];
+      case STAGE.LOOP: return ["crossover_hz", `the core refused the loop: ${coreText(st)}`];
+      default: return ["distance", `the page's run stopped at stage ${stage}: ${coreText(st)}`];
+    }
+  }
+
+  function run(v) {
+    writeInputs(v);
+    const stage = wasm.page_run();
+    const o = new Float64Array(wasm.memory.buffer, wasm.page_output(), OUT.COUNT).slice();
+    if (stage !== STAGE.OK) return { stage, o };
+    const n = o[OUT.SAMPLES], pre = o[OUT.PRE];
+    const arr = (ptr) => new Float64Array(wasm.memory.buffer, ptr, n);
+    const t = new Float64Array(n);
+    for (let k = 0; k < n; k++) t[k] = (k - pre) * AXIS.ts * 1e3;
+    const sel = KINDS.indexOf(v.kind);
+    const nm = (p) => { const a = arr(p), b = new Float64Array(n); for (let k = 0; k < n; k++) b[k] = a[k] * 1e9; return b; };
+    const kinds = KINDS.map((_, i) => {
+      const b = OUT.KIND + i * OUT.STRIDE;
+      return {
+        peakMotion: o[b + K.PEAK_MOTION], peakOpenLoop: o[b + K.PEAK_OPEN_LOOP], peakForce: o[b + K.PEAK_FORCE],
+        settling: o[b + K.SETTLING] < 0 ? null : o[b + K.SETTLING], rms: o[b + K.RMS],
+      };
+    });
+    return {
+      stage, o, v, kinds, sel,
+      samples: n, moveSamples: o[OUT.MOVE_SAMPLES], order: o[OUT.ORDER],
+      gain: o[OUT.GAIN], sensDb: o[OUT.SENS_DB], sensHz: o[OUT.SENS_HZ],
+      machineStable: o[OUT.MACHINE_STABLE] === 1,
+      deltaModel: o[OUT.DELTA_MODEL], deltaMachine: o[OUT.DELTA_MACHINE], machineMass: o[OUT.MACHINE_MASS],
+      series: {
+        t, errAcc: nm(wasm.page_error(1)), errSnap: nm(wasm.page_error(2)), errNone: nm(wasm.page_error(0)),
+        control: arr(wasm.page_control(sel)).slice(), force: arr(wasm.page_force(sel)).slice(),
+      },
+    };
+  }
+
+  function update(reason) {
+    const t0 = performance.now();
+    try {
+      const { v, errors } = settingsFromForm();
+      let result = null;
+      if (Object.keys(errors).length === 0) {
+        result = run(v);
+        if (result.stage !== STAGE.OK) {
+          const [field, msg] = stageError(result.stage, result.o, v);
+          errors[field] = msg;
+        }
+      }
+      showErrors(errors);
+      if (Object.keys(errors).length === 0) {
+        last = result;
+        draw(result);
+        showNumbers(result);
+        document.body.classList.remove("stale");
+      } else {
+        document.body.classList.add("stale");
+      }
+      const ms = performance.now() - t0;
+      lastLatency = ms;
+      $("status").textContent = (Object.keys(errors).length ? "input refused (showing the last good result); " : "") +
+        `updated in ${ms.toFixed(1)} ms (${reason})`;
+      document.body.dataset.updates = String(Number(document.body.dataset.updates || 0) + 1);
+    } catch (e) {
+      // not for the console: the page says what went wrong and keeps the last result
+      $("status").textContent = `internal error: ${e && e.message ? e.message : e}`;
+      document.body.dataset.internalError = String(e && e.message ? e.message : e);
+    }
+  }
+
+  function showErrors(errors) {
+    for (const row of document.querySelectorAll("[data-field]")) {
+      const msg = errors[row.dataset.field];
+      const box = row.querySelector(".msg");
+      box.textContent = msg || "";
+      box.hidden = !msg;
+      row.classList.toggle("bad", Boolean(msg));
+    }
+  }
+
+  // ---- numbers ---------------------------------------------------------------------------
+  function setNum(id, value, text) {
+    const el = $(id);
+    el.textContent = text;
+    el.dataset.value = value === null ? "none" : String(value);
+  }
+  const nmText = (x) => (x >= 1e-6 ? `${(x * 1e6).toPrecision(4)} µm` : `${(x * 1e9).toPrecision(4)} nm`);
+  const msText = (x) => (x === null ? "does not settle" : `${(x * 1e3).toFixed(2)} ms`);
+
+  function showNumbers(r) {
+    const s = r.kinds[r.sel], acc = r.kinds[1], snap = r.kinds[2];
+    setNum("n-samples", r.moveSamples, `${r.moveSamples}`);
+    $("n-samples-sub").textContent = `${(r.moveSamples * AXIS.ts * 1e3).toFixed(2)} ms, order ${r.order}; ${r.samples} simulated`;
+    setNum("n-peak", s.peakMotion, nmText(s.peakMotion));
+    $("n-peak-sub").textContent = `${r.v.kind} feedforward; open loop ${nmText(s.peakOpenLoop)}`;
+    setNum("n-settling", s.settling, msText(s.settling));
+    $("n-settling-sub").textContent = `to 10 nm after the move, ${r.v.kind}`;
+    const ratio = acc.peakMotion / snap.peakMotion;
+    setNum("n-ratio", ratio, `${ratio.toPrecision(3)}×`);
+    $("n-ratio-sub").textContent = `acceleration ${nmText(acc.peakMotion)} / snap ${nmText(snap.peakMotion)}`;
+    setNum("n-delta", r.deltaModel, r.deltaModel.toExponential(4));
+    $("n-delta-sub").textContent = `kg s², eq. 10 on the model; the machine's ${r.deltaMachine.toExponential(4)}`;
+    setNum("n-sens", r.sensDb, `${r.sensDb.toFixed(2)} dB`);
+    $("n-sens-sub").textContent = `at ${r.sensHz.toFixed(1)} Hz, on the model; machine loop ${r.machineStable ? "stable" : "UNSTABLE"}`;
+    $("machine-warning").hidden = r.machineStable;
+    // the table: every kind
+    const rows = KINDS.map((k, i) => {
+      const q = r.kinds[i];
+      return `<tr class="${i === r.sel ? "sel" : ""}"><th>${k}</th><td data-value="${q.peakMotion}">${nmText(q.peakMotion)}</td>` +
+        `<td data-value="${q.peakOpenLoop}">${nmText(q.peakOpenLoop)}</td>` +
+        `<td data-value="${q.settling === null ? "none" : q.settling}">${msText(q.settling)}</td>` +
+        `<td data-value="${q.peakForce}">${q.peakForce.toFixed(1)} N</td></tr>`;
+    });
+    $("kinds-body").innerHTML = rows.join("");
+  }
+
+  // ---- plots ------------------------------------------------------------------------------
+  function plotWidth(id) { return Math.max(280, $(id).clientWidth - 4); }
+  function makePlots(r) {
+    const axes = (ylabel) => [
+      { label: "time from the start of the move [ms]", stroke: "#333", grid: { stroke: "#e6e6e6" }, ticks: { stroke: "#ccc" } },
+      { label: ylabel, stroke: "#333", size: 64, grid: { stroke: "#e6e6e6" }, ticks: { stroke: "#ccc" } },
+    ];
+    const common = { height: 260, cursor: { drag: { x: true, y: false } }, legend: { live: true } };
+    const error = new uPlot({
+      ...common, width: plotWidth("plot-error"), title: "servo error e = r − y, acceleration vs snap feedforward",
+      scales: { x: { time: false } },
+      axes: axes("servo error [nm]"),
+      series: [
+        { label: "t [ms]", value: (u, x) => (x == null ? "" : x.toFixed(2)) },
+        { label: "acceleration [nm]", stroke: "#d9822b", width: 1.5, value: (u, y) => (y == null ? "" : y.toFixed(2)) },
+        { label: "snap [nm]", stroke: "#1f5fbf", width: 1.5, value: (u, y) => (y == null ? "" : y.toFixed(2)) },
+      ],
+    }, [r.series.t, r.series.errAcc, r.series.errSnap], $("plot-error"));
+    const force = new uPlot({
+      ...common, width: plotWidth("plot-force"), title: "force",
+      scales: { x: { time: false } },
+      axes: axes("force [N]"),
+      series: [
+        { label: "t [ms]", value: (u, x) => (x == null ? "" : x.toFixed(2)) },
+        { label: "u, feedback + feedforward [N]", stroke: "#2a7d3c", width: 1.5, value: (u, y) => (y == null ? "" : y.toFixed(3)) },
+        { label: "feedforward f [N]", stroke: "#999", width: 1, dash: [4, 3], value: (u, y) => (y == null ? "" : y.toFixed(3)) },
+      ],
+    }, [r.series.t, r.series.control, r.series.force], $("plot-force"));
+    return { error, force };
+  }
+  function draw(r) {
+    if (!plots) { plots = makePlots(r); return; }
+    plots.error.setData([r.series.t, r.series.errAcc, r.series.errSnap]);
+    plots.force.setData([r.series.t, r.series.control, r.series.force]);
+    plots.force.series[1].label = `u (${r.v.kind}) [N]`;
+    const legend = document.querySelectorAll("#plot-force .u-legend .u-series")[1];
+    if (legend) legend.querySelector(".u-label").textContent = `u, ${r.v.kind} feedforward [N]`;
+  }
+  function resize() {
+    if (!plots) return;
+    plots.error.setSize({ width: plotWidth("plot-error"), height: 260 });
+    plots.force.setSize({ width: plotWidth("plot-force"), height: 260 });
+  }
+
+  // ---- the axis file ---------------------------------------------------------------------
+  function tomlNum(x) { return fmtRepr(x); }
+  function tomlText() {
+    const r = settingsFromForm();
+    if (Object.keys(r.errors).length) return null;
+    const v = r.v;
+    const L = [];
+    const kv = (k, x) => L.push(`${k} = ${typeof x === "string" ? JSON.stringify(x) : tomlNum(x)}`);
+    const ki = (k, x) => L.push(`${k} = ${String(x)}`);   // whole numbers: TOML integers
+    L.push(`# axis file from snapff page (${AXIS.name}): the page's settings. \`snapff simulate FILE\``);
+    L.push("# reproduces the page's numbers (with sensor noise: its statistics, not its samples).");
+    kv("name", AXIS.name); kv("ts", AXIS.ts);
+    L.push("", "[plant]"); kv("mass", AXIS.plant.mass);
+    L.push("modes = [");
+    for (const m of AXIS.plant.modes)
+      L.push(`  { freq_hz = ${tomlNum(m.freq_hz)}, damping = ${tomlNum(m.damping)}, gain = ${tomlNum(m.gain)} },`);
+    L.push("]");
+    L.push("", "[feedback]"); kv("crossover_hz", v.crossover_hz); kv("lead_ratio", fb.lead_ratio);
+    if (fb.lowpass_hz !== null) kv("lowpass_hz", fb.lowpass_hz);
+    kv("lowpass_damping", fb.lowpass_damping);
+    if (v.max_sensitivity_db !== null) kv("max_sensitivity_db", v.max_sensitivity_db);
+    L.push("", "[setpoint]");
+    kv("distance", v.distance); kv("v_max", v.v_max); kv("a_max", v.a_max); kv("j_max", v.j_max);
+    if (v.d_max !== null) kv("d_max", v.d_max);
+    ki("pre_samples", sp.pre_samples); ki("post_samples", sp.post_samples);
+    L.push("", "[feedforward]"); kv("kind", v.kind); kv("snap_source", ff.snap_source);
+    kv("mass", v.ff_mass); kv("snap_gain", v.ff_snap_gain);
+    L.push("", "[simulation]"); ki("delay", sim.delay); kv("noise_std", noiseStd(v));
+    if (sim.seed !== null) ki("seed", sim.seed);
+    if (sim.quantization !== null) kv("quantization", sim.quantization);
+    if (sim.force_limit !== null) kv("force_limit", sim.force_limit);
+    L.push("", "[machine]"); kv("mass_scale", massScale(v)); kv("freq_scale", v.freq_scale); kv("damping_scale", v.damping_scale);
+    return L.join("\n") + "\n";
+  }
+  function openToml() {
+    const text = tomlText();
+    if (text === null) { $("status").textContent = "fix the refused inputs first: the axis file is made from valid settings"; return; }
+    $("toml-text").value = text;
+    $("toml-download").href = URL.createObjectURL(new Blob([text], { type: "application/toml" }));
+    $("toml-download").download = `${AXIS.name}_page.toml`;
+    $("toml-panel").hidden = false;
+    copyToml();
+  }
+  function copyToml() {
+    const text = $("toml-text").value;
+    const done = (ok) => { $("toml-note").textContent = ok ? "copied to the clipboard" : "select the text and copy it (the clipboard is not available here)"; };
+    try {
+      if (navigator.clipboard && window.isSecureContext) navigator.clipboard.writeText(text).then(() => done(true), () => done(false));
+      else done(false);
+    } catch (e) { done(false); }
+  }
+
+  // ---- start -------------------------------------------------------------------------------
+  async function start() {
+    const b64 = document.getElementById("wasm-data").textContent.trim();
+    const bin = atob(b64);
+    const bytes = new Uint8Array(bin.length);
+    for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
+    const { instance } = await WebAssembly.instantiate(bytes, {});
+    wasm = instance.exports;
+    if (wasm.page_input_count() !== IN.COUNT || wasm.page_output_count() !== OUT.COUNT)
+      throw new Error("page.js and snapff_page.wasm disagree on their layout: rebuild the package");
+    buildForm();
+    $("fixed").textContent = fixedText();
+    update("load");
+    window.addEventListener("resize", resize);
+    document.body.dataset.ready = "1";
+  }
+  function fixedText() {
+    const m = AXIS.plant.modes.map((q) => `${fmtG(q.freq_hz)} Hz (ζ ${fmtG(q.damping)}, k ${fmtG(q.gain)})`).join(", ");
+    return `${AXIS.name}: ts = ${fmtG(AXIS.ts * 1e3)} ms; model m = ${fmtG(AXIS.plant.mass)} kg, modes ${m || "none"}; ` +
+      `PD lead ratio ${fmtG(fb.lead_ratio)}, low-pass ${fb.lowpass_hz === null ? "5 × crossover" : fmtG(fb.lowpass_hz) + " Hz"} ` +
+      `(ζ ${fmtG(fb.lowpass_damping)}); rest ${sp.pre_samples} + ${sp.post_samples} samples; snap from ${ff.snap_source}; ` +
+      `delay ${sim.delay} samples`;
+  }
+
+  // for tests and the benchmark: the numbers in full precision, and a timed update
+  window.snapffPage = {
+    result: () => (last ? {
+      moveSamples: last.moveSamples, samples: last.samples, kinds: last.kinds, gain: last.gain,
+      sensDb: last.sensDb, deltaModel: last.deltaModel, deltaMachine: last.deltaMachine,
+      machineStable: last.machineStable, sos: Array.from(last.o.slice(OUT.SOS, OUT.SOS + 10)),
+    } : null),
+    toml: () => tomlText(),
+    latency: () => lastLatency,
+    // the design alone at a crossover (the model loop): its stage, for the stability sweep
+    designStage: (fc) => {
+      const { v } = settingsFromForm();
+      v.crossover_hz = fc; v.max_sensitivity_db = null;
+      const r = run(v);
+      return { stage: r.stage, sensDb: r.o[OUT.SENS_DB], gain: r.o[OUT.GAIN] };
+    },
+  };
+  start().catch((e) => {
+    $("status").textContent = `the page could not start: ${e && e.message ? e.message : e}`;
+    document.body.dataset.internalError = String(e && e.message ? e.message : e);
+  });
+})();
