@@ -1,0 +1,296 @@
+"""snapff page: the page in headless Chromium (offline, from file:) against snapff in Python.
+
+The page runs the same C core compiled to WebAssembly, so its numbers must be Python's to
+1e-9 relative (in practice they are equal to the last bit or two: only libm's sin/cos/exp
+differ between wasi-libc and glibc). The page shows rounded numbers and keeps each one's
+full value in its ``data-value`` attribute, which is what is read here.
+"""
+import dataclasses
+import json
+import math
+import subprocess
+import sys
+import warnings
+
+import pytest
+
+import snapff
+import snapff.page
+from snapff import cli
+from snapff.config import MachineSpec, load_axis
+from snapff.page import assets_unavailable
+from snapff.paper import reference_axis
+
+from browser import console_errors, open_file, png_is_not_blank, screenshot
+
+REL = 1e-9
+KINDS = ("none", "acceleration", "snap")
+FIELDS = ("distance", "v_max", "a_max", "j_max", "d_max", "crossover_hz", "max_sensitivity_db", "ff_mass",
+          "ff_snap_gain", "mass_error", "freq_scale", "damping_scale", "noise_nm")
+# settings the page is driven to (field -> text typed), with the kind
+CASES = [
+    ({}, "snap"),
+    ({"mass_error": "3", "freq_scale": "0.85", "damping_scale": "2"}, "snap"),
+    ({"crossover_hz": "60", "d_max": "", "ff_snap_gain": "-4.9e-7", "ff_mass": "10.2"}, "acceleration"),
+    ({"distance": "-0.02", "v_max": "0.3", "a_max": "15", "j_max": "5000", "d_max": "3e6", "freq_scale": "1.15"},
+     "none"),
+]
+
+pytestmark = pytest.mark.skipif(assets_unavailable() is not None, reason=str(assets_unavailable()))
+
+
+@pytest.fixture(scope="module")
+def page(tmp_path_factory):
+    out = tmp_path_factory.mktemp("page") / "page"
+    assert cli.main(["page", "--out", str(out)]) == 0
+    return out / "index.html"
+
+
+def _open(browser, page):
+    open_file(browser, page)
+    browser.execute_async_script("""
+      const done = arguments[arguments.length - 1];
+      const t0 = Date.now();
+      (function wait() {
+        if (document.body.dataset.ready || document.body.dataset.internalError || Date.now() - t0 > 8000) done();
+        else setTimeout(wait, 20);
+      })();""")
+    assert browser.execute_script("return document.body.dataset.internalError || ''") == ""
+    assert browser.execute_script("return document.body.dataset.ready") == "1"
+
+
+_SET = """
+  const [values, kind] = arguments;
+  for (const [id, text] of Object.entries(values)) {
+    const el = document.getElementById(id);
+    el.value = text;
+    el.dispatchEvent(new Event('input', {bubbles: true}));
+  }
+  if (kind !== null) {
+    const k = document.getElementById('kind');
+    k.value = kind;
+    k.dispatchEvent(new Event('change', {bubbles: true}));
+  }
+"""
+
+_READ = """
+  const num = (id) => document.getElementById(id).dataset.value;
+  const rows = Array.from(document.querySelectorAll('#kinds-body tr'), (tr) =>
+    Array.from(tr.querySelectorAll('td'), (td) => td.dataset.value));
+  const msgs = {};
+  for (const row of document.querySelectorAll('[data-field]')) {
+    const m = row.querySelector('.msg');
+    if (!m.hidden) msgs[row.dataset.field] = m.textContent;
+  }
+  return {samples: num('n-samples'), peak: num('n-peak'), settling: num('n-settling'), ratio: num('n-ratio'),
+          delta: num('n-delta'), sens: num('n-sens'), rows, msgs,
+          internal: document.body.dataset.internalError || ''};
+"""
+
+
+def _value(text):
+    return None if text == "none" else float(text)
+
+
+def _close(page_value, python_value, what):
+    if python_value is None or page_value is None:
+        assert page_value == python_value, what
+    else:
+        assert page_value == pytest.approx(python_value, rel=REL, abs=0), what
+
+
+def _python_config(base, values, kind):
+    """The axis file the page's settings mean, built in Python from the reference axis."""
+    def num(key, default):
+        text = values.get(key)
+        return default if text is None else (None if text == "" else float(text))
+
+    sp = dataclasses.replace(base.setpoint, distance=num("distance", base.setpoint.distance),
+                             v_max=num("v_max", base.setpoint.v_max), a_max=num("a_max", base.setpoint.a_max),
+                             j_max=num("j_max", base.setpoint.j_max), d_max=num("d_max", base.setpoint.d_max))
+    fb = dataclasses.replace(base.feedback, crossover_hz=num("crossover_hz", base.feedback.crossover_hz))
+    m, delta, _ = snapff.inverse_expansion(base.plant)
+    ff = dataclasses.replace(base.feedforward, kind=kind, mass=num("ff_mass", m),
+                             snap_gain=num("ff_snap_gain", delta))
+    mc = MachineSpec(1 + num("mass_error", 0.0) / 100, num("freq_scale", 1.0), num("damping_scale", 1.0))
+    return dataclasses.replace(base, setpoint=sp, feedback=fb, feedforward=ff, machine=mc)
+
+
+def test_page_numbers_are_pythons(browser, page, tmp_path):
+    """Drive the page through several settings; every number is Python's to 1e-9 relative."""
+    _open(browser, page)
+    base = reference_axis()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", snapff.SnapffWarning)
+        state = {}
+        for values, kind in CASES:  # each case changes some fields; the others stay as they were
+            state.update(values)
+            browser.execute_script(_SET, values, kind)
+            got = browser.execute_script(_READ)
+            assert got["msgs"] == {} and got["internal"] == "", (values, got)
+            cfg = _python_config(base, state, kind)
+            runs = {k: cfg.run(k) for k in KINDS}
+            sums = {k: r.summary() for k, r in runs.items()}
+            assert int(got["samples"]) == runs[kind].profile.total_samples
+            for i, k in enumerate(KINDS):
+                peak, open_loop, settling, force = map(_value, got["rows"][i])
+                s = sums[k]
+                _close(peak, s.peak_servo_error_during_motion, (values, k, "peak"))
+                _close(open_loop, s.peak_open_loop_error_during_motion, (values, k, "open loop"))
+                _close(settling, s.settling_time, (values, k, "settling"))
+                _close(force, s.peak_force, (values, k, "force"))
+            _close(_value(got["peak"]), sums[kind].peak_servo_error_during_motion, "shown peak")
+            _close(_value(got["settling"]), sums[kind].settling_time, "shown settling")
+            ratio = sums["acceleration"].peak_servo_error_during_motion / sums["snap"].peak_servo_error_during_motion
+            _close(_value(got["ratio"]), ratio, "ratio")
+            assert _value(got["delta"]) == pytest.approx(snapff.snap_gain(cfg.plant), rel=REL, abs=0)
+            ctrl = runs[kind].controller
+            _close(_value(got["sens"]), ctrl.margins.sensitivity_peak_db, "sensitivity peak")
+            design = browser.execute_script("return window.snapffPage.result()")
+            assert design["gain"] == pytest.approx(ctrl.design["gain"], rel=REL, abs=0)
+            assert design["sos"] == pytest.approx(list(ctrl._core_sos.ravel()), rel=REL, abs=1e-300)
+
+    assert console_errors(browser) == []
+    shot = screenshot(browser, tmp_path / "page.png")
+    assert png_is_not_blank(shot)
+    for plot in ("plot-error", "plot-force"):
+        element = browser.find_element("id", plot)
+        path = tmp_path / f"{plot}.png"
+        element.screenshot(str(path))
+        assert png_is_not_blank(path, min_std=0.02), plot
+
+
+BAD = {  # field -> (typed, words the message must hold)
+    "distance": ("0", "setpoint.distance = 0.0 is out of range"),
+    "v_max": ("-1", "setpoint.v_max = -1.0 is out of range: must be finite and > 0 [m/s]"),
+    "a_max": ("abc", "setpoint.a_max = 'abc' is not a number"),
+    "j_max": ("", "setpoint.j_max is empty"),
+    "d_max": ("-5", "setpoint.d_max = -5.0 is out of range"),
+    "crossover_hz": ("150", "gives an unstable closed loop"),
+    "max_sensitivity_db": ("0", "feedback.max_sensitivity_db = 0.0 is out of range"),
+    "ff_mass": ("-2", "feedforward.mass = -2.0 is out of range: must be finite and >= 0 [kg]"),
+    "ff_snap_gain": ("inf", "feedforward.snap_gain = inf is out of range: must be finite"),
+    "mass_error": ("-100", "mass error = -100.0 % is out of range"),
+    "freq_scale": ("0", "machine.freq_scale = 0.0 is out of range"),
+    "damping_scale": ("60", "machine.damping_scale = 60.0 is out of range: the model's largest damping"),
+    "noise_nm": ("-1", "simulation.noise_std = -1.0 is out of range"),
+}
+
+
+def test_bad_input_round_trip_and_stability(browser, page, tmp_path):
+    """Bad input in each field: its message beside it, the last good numbers kept, nothing on
+    the console. The copied axis file reproduces the page's peak error under snapff simulate.
+    The page's stability verdict (Schur-Cohn) is Python's (eigenvalues) over a sweep."""
+    assert set(BAD) == set(FIELDS)
+    _open(browser, page)
+    good = browser.execute_script(_READ)
+    for field, (text, words) in BAD.items():
+        before = browser.execute_script(f"return document.getElementById('{field}').value")
+        browser.execute_script(_SET, {field: text}, None)
+        got = browser.execute_script(_READ)
+        assert list(got["msgs"]) == [field], (field, got["msgs"])
+        assert words in got["msgs"][field], (field, got["msgs"][field])
+        assert got["internal"] == ""
+        assert (got["peak"], got["rows"]) == (good["peak"], good["rows"]), field  # the last good result stays
+        assert browser.execute_script("return document.body.classList.contains('stale')")
+        browser.execute_script(_SET, {field: before}, None)
+        assert browser.execute_script(_READ)["msgs"] == {}
+    # sensitivity above the axis file's 6 dB: refused with Python's message
+    browser.execute_script(_SET, {"crossover_hz": "90"}, None)
+    msg = browser.execute_script(_READ)["msgs"]["crossover_hz"]
+    assert "sensitivity peak 6.00 dB" in msg and "exceeds max_sensitivity_db = 6 dB" in msg
+    browser.execute_script(_SET, {"crossover_hz": "80"}, None)
+    assert console_errors(browser) == []
+
+    # the axis file round trip, on a machine unlike the model
+    settings = {"mass_error": "-4", "freq_scale": "0.9", "damping_scale": "1.5", "crossover_hz": "70",
+                "ff_snap_gain": "-5.1e-7", "d_max": "2e6"}
+    for kind in KINDS:
+        browser.execute_script(_SET, settings, kind)
+        browser.find_element("id", "copy-toml").click()
+        text = browser.execute_script("return document.getElementById('toml-text').value")
+        shown = _value(browser.execute_script(_READ)["peak"])
+        axis = tmp_path / f"copied_{kind}.toml"
+        axis.write_text(text, encoding="utf-8")
+        assert load_axis(axis).feedforward.kind == kind
+        out = subprocess.run([sys.executable, "-m", "snapff.cli", "simulate", str(axis), "--json"],
+                             capture_output=True, text=True, check=True)
+        peak = json.loads(out.stdout)["peak_servo_error_during_motion"]
+        assert shown == pytest.approx(peak, rel=REL, abs=0), kind
+        browser.find_element("id", "toml-close").click()
+
+    # stability and the sensitivity peak of the model's loop over a sweep of crossovers
+    base = reference_axis()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", snapff.SnapffWarning)
+        for fc in (20, 45, 80, 100, 120, 135, 150, 250, 400, 600, 900):
+            got = browser.execute_script("return window.snapffPage.designStage(arguments[0])", fc)
+            try:
+                ctrl = snapff.pd_lowpass(base.plant, fc, base.ts, lowpass_hz=base.feedback.lowpass_hz)
+                assert got["stage"] == 0, fc
+                assert got["sensDb"] == pytest.approx(ctrl.margins.sensitivity_peak_db, rel=REL, abs=0), fc
+            except snapff.StabilityError:
+                assert got["stage"] == 7, fc
+            except snapff.InputError:  # above Nyquist: refused before the design
+                assert got["stage"] != 0, fc
+    assert console_errors(browser) == []
+
+
+def test_cli_page(tmp_path, capsys):
+    out = tmp_path / "p"
+    assert cli.main(["page", str(reference_axis().path), "--out", str(out)]) == 0
+    html = (out / "index.html").read_text(encoding="utf-8")
+    assert "uPlot" in html and "MIT License" in html and "xy_table" in html
+    assert "http://" not in html.replace("https://github.com/leeoniya/uPlot", "")  # nothing to fetch
+    assert "wrote" in capsys.readouterr().out
+    # a file where the folder should be, a missing axis, too many modes: exit 2, one line
+    (tmp_path / "f").write_text("x")
+    for argv, words in ((["page", "--out", str(tmp_path / "f")], "it is a file"),
+                        (["page", str(tmp_path / "none.toml"), "--out", str(tmp_path / "q")], "no such file")):
+        assert cli.main(argv) == 2
+        err = capsys.readouterr().err
+        assert words in err and err.count("\n") == 1
+    text = reference_axis().path
+    body = open(text, encoding="utf-8").read()
+    modes = ",\n".join(f"  {{ freq_hz = {600 + 100 * i}.0, damping = 0.02, gain = 1.0 }}" for i in range(9))
+    start, stop = body.index("modes = ["), body.index("]", body.index("modes = ["))
+    many = tmp_path / "many.toml"
+    many.write_text(body[:start] + "modes = [\n" + modes + "\n" + body[stop:], encoding="utf-8")
+    assert cli.main(["page", str(many), "--out", str(tmp_path / "m")]) == 2
+    assert "plant.modes has 9 modes; the page holds at most 8" in capsys.readouterr().err
+    assert not (tmp_path / "m").exists()
+
+
+def test_cli_page_unavailable(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(snapff.page, "assets_unavailable", lambda: "built without clang for wasm32")
+    assert cli.main(["page", "--out", str(tmp_path / "p")]) == 2
+    assert "built without clang for wasm32" in capsys.readouterr().err
+    assert not (tmp_path / "p").exists()
+
+
+def test_machine_section(tmp_path):
+    """[machine] and [feedforward] mass: the model designs, the machine is simulated."""
+    body = open(reference_axis().path, encoding="utf-8").read()
+    path = tmp_path / "m.toml"
+    path.write_text(body + "\n[machine]\nmass_scale = 1.05\nfreq_scale = 0.85\ndamping_scale = 2.0\n",
+                    encoding="utf-8")
+    cfg = load_axis(path)
+    assert cfg.machine == MachineSpec(1.05, 0.85, 2.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", snapff.SnapffWarning)
+        run = cfg.run()
+        machine = cfg.plant.scaled(1.05, 0.85, 2.0)
+        sig = run.signals
+        direct = snapff.simulate(machine, cfg.controller(), sig.reference, sig.force)
+    assert (run.result.error == direct.error).all()
+    for text, words in (("mass_scale = 0", "machine.mass_scale = 0 is out of range"),
+                        ("damping_scale = 50.0", "machine.damping_scale = 50.0 is out of range"),
+                        ("speed = 1", "machine.speed: unknown key")):
+        path.write_text(body + f"\n[machine]\n{text}\n", encoding="utf-8")
+        with pytest.raises(snapff.ConfigError, match=words.replace(".", r"\.")):
+            load_axis(path)
+    path.write_text(body.replace('snap_source = "difference"', 'snap_source = "difference"\nmass = 9.5'),
+                    encoding="utf-8")
+    cfg = load_axis(path)
+    assert cfg.feedforward.mass == 9.5
+    assert math.isclose(cfg.run("acceleration").signals.force.max(), 9.5 * 10.0, rel_tol=1e-12)
