@@ -90,6 +90,7 @@ bench: install system
 	$(BIN)/python bench/bench_plan.py
 	$(BIN)/python bench/bench_startup.py
 	$(BIN)/python bench/bench_frf.py
+	$(BIN)/python bench/bench_page.py
 
 clean:
 	rm -rf build $(VENV) out

@@ -321,8 +321,8 @@
     const ratio = acc.peakMotion / snap.peakMotion;
     setNum("n-ratio", ratio, `${ratio.toPrecision(3)}×`);
     $("n-ratio-sub").textContent = `acceleration ${nmText(acc.peakMotion)} / snap ${nmText(snap.peakMotion)}`;
-    setNum("n-delta", r.deltaModel, r.deltaModel.toExponential(4));
-    $("n-delta-sub").textContent = `kg s², eq. 10 on the model; the machine's ${r.deltaMachine.toExponential(4)}`;
+    setNum("n-delta", r.deltaModel, `${r.deltaModel.toExponential(3)}`);
+    $("n-delta-sub").textContent = `kg s², on the model; the machine's ${r.deltaMachine.toExponential(3)} kg s²`;
     setNum("n-sens", r.sensDb, `${r.sensDb.toFixed(2)} dB`);
     $("n-sens-sub").textContent = `at ${r.sensHz.toFixed(1)} Hz, on the model; machine loop ${r.machineStable ? "stable" : "UNSTABLE"}`;
     $("machine-warning").hidden = r.machineStable;
@@ -356,7 +356,7 @@
       ],
     }, [r.series.t, r.series.errAcc, r.series.errSnap], $("plot-error"));
     const force = new uPlot({
-      ...common, width: plotWidth("plot-force"), title: "force",
+      ...common, width: plotWidth("plot-force"), title: "force on the machine, feedback + feedforward, and the feedforward alone",
       scales: { x: { time: false } },
       axes: axes("force [N]"),
       series: [
