@@ -307,7 +307,8 @@
     el.textContent = text;
     el.dataset.value = value === null ? "none" : String(value);
   }
-  const nmText = (x) => (x >= 1e-6 ? `${(x * 1e6).toPrecision(4)} µm` : `${(x * 1e9).toPrecision(4)} nm`);
+  const nmText = (x) => (x >= 1e-3 ? `${(x * 1e3).toPrecision(4)} mm` : x >= 1e-6 ? `${(x * 1e6).toPrecision(4)} µm`
+    : `${(x * 1e9).toPrecision(4)} nm`);
   const msText = (x) => (x === null ? "does not settle" : `${(x * 1e3).toFixed(2)} ms`);
 
   function showNumbers(r) {
