@@ -294,3 +294,24 @@ def test_machine_section(tmp_path):
     cfg = load_axis(path)
     assert cfg.feedforward.mass == 9.5
     assert math.isclose(cfg.run("acceleration").signals.force.max(), 9.5 * 10.0, rel_tol=1e-12)
+
+
+def test_page_with_a_measurement_delay_reports_the_tracking_error(browser, tmp_path):
+    """With delay = 1 in the axis file the page's errors are r[k + 1] - y[k], as Python's."""
+    text = open("examples/xy_table.toml").read().replace("delay = 0 ", "delay = 1 ").replace(
+        "max_sensitivity_db = 6.0", "max_sensitivity_db = 8.0")
+    axis = tmp_path / "delay1.toml"
+    axis.write_text(text)
+    assert cli.main(["page", str(axis), "--out", str(tmp_path / "page")]) == 0
+    _open(browser, tmp_path / "page" / "index.html")
+    got = browser.execute_script(_READ)
+    cfg = load_axis(axis)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", snapff.SnapffWarning)
+        for i, k in enumerate(KINDS):
+            s = cfg.run(k).summary()
+            peak, open_loop, settling, force = map(_value, got["rows"][i])
+            _close(peak, s.peak_servo_error_during_motion, (k, "peak"))
+            _close(open_loop, s.peak_open_loop_error_during_motion, (k, "open loop"))
+            _close(settling, s.settling_time, (k, "settling"))
+    assert 150e-9 < _value(got["rows"][1][0]) < 400e-9      # not the 125 um of the delayed reference

@@ -522,6 +522,16 @@ EXPORT(page_run) int page_run(void)
         out.open_loop_error = sig_open_loop;
         sf_loop_reset(&page_loop);
         sf_loop_process(&page_loop, sig_ref, sig_force[i], page_in[IN_NOISE_STD] > 0 ? sig_noise : NULL, &out, n);
+        if (delay > 0) {
+            /* the loop's reference is delayed by the measurement delay to match the measurement;
+             * the plant's tracking error is r[k + delay] - y[k] (Python: SimulationResult.aligned_errors) */
+            size_t j;
+            for (j = 0; j < n; ++j) {
+                const double ahead = sig_ref[j + delay < n ? j + delay : n - 1] - sig_ref[j];
+                sig_error[i][j] += ahead;
+                sig_open_loop[j] += ahead;
+            }
+        }
         start = (size_t)pre + ff.lag;
         stop = start + (size_t)page_plan.total_samples;
         k_out[K_PEAK_OPEN_LOOP] = peak(sig_open_loop, start, stop);
