@@ -51,7 +51,7 @@ class Summary:
     settling_time_after_acceleration : float or None
         From the end of the acceleration until |e| stays within the band for the rest of the
         constant-velocity phase [s]. None: it does not settle before the deceleration (or
-        the move has no constant-velocity phase, or none was given).
+        the move has no constant-velocity phase of 4 samples or more, or none was given).
     settling_band : float
         The band [m] (default 10 nm).
     """
@@ -176,8 +176,8 @@ class SimulationResult:
         rows = np.atleast_2d(error)
         n = rows.shape[-1]
 
-        def settling(window):
-            if window is None or not (0 <= window.start < window.stop <= n):
+        def settling(window):   # a window of fewer than 4 samples has nothing to settle in
+            if window is None or not (0 <= window.start and window.start + 4 <= window.stop <= n):
                 return None
             t = [settling_time(row, self.ts, window.start, window.stop, band=band) for row in rows]
             return t[0] if error.ndim == 1 else t
