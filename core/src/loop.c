@@ -88,6 +88,32 @@ typedef struct sample_state {
     sf_real quantum, force_limit;
 } sample_state;
 
+/* SF__FLUSH on every state (sos_kernel.h): so that a loop at rest comes back to exactly
+ * zero. The schedule (every time the delay line's head wraps) is the loop's own sample
+ * count, the same for steps, blocks and the batch's lanes. */
+#if defined(__GNUC__)
+#define SF__RARELY(c) __builtin_expect(!!(c), 0)
+#define SF__NOINLINE __attribute__((noinline))
+#else
+#define SF__RARELY(c) (c)
+#define SF__NOINLINE
+#endif
+
+SF__INLINE void flush_states(const sample_state *s, size_t np)
+{
+    size_t i;
+    for (i = 0; i < np; ++i) {
+        SF__FLUSH(s->x1[i]);
+        SF__FLUSH(s->x2[i]);
+        SF__FLUSH(s->ox1[i]);
+        SF__FLUSH(s->ox2[i]);
+    }
+    for (i = 0; i < s->ctrl->n_sections; ++i) {
+        SF__FLUSH(s->z1[i]);
+        SF__FLUSH(s->z2[i]);
+    }
+}
+
 SF__INLINE void sample(const sample_state *s, sf_real r, sf_real f, int noisy, sf_real noise,
                        size_t np, int open_loop, int direct, sf_loop_out *o)
 {
@@ -145,6 +171,7 @@ void sf_loop_step(sf_loop *loop, sf_real r, sf_real f, sf_real noise, sf_loop_ou
 {
     const sample_state s = state_of(loop);
     sample(&s, r, f, 1, noise, loop->plant.n_padded, 1, 0, out);
+    if (loop->head == 0) flush_states(&s, loop->plant.n_padded); /* once every SF_LOOP_DELAY_LINE samples */
 }
 
 /* The block kernel for np padded blocks: runs on a local copy of the loop (which the
@@ -158,15 +185,20 @@ SF__INLINE void process_np(sf_loop *loop, const sf_real *r, const sf_real *f, co
     const sample_state s = state_of(&lp);
     sf_real *const oe = out->error, *const om = out->measured_error, *const ou = out->control;
     sf_real *const oy = out->output, *const oo = out->open_loop_error;
-    size_t k;
-    for (k = 0; k < n; ++k) {
-        sf_loop_out o;
-        sample(&s, r[k], f[k], noise != NULL, noise != NULL ? noise[k] : 0, np, open_loop, direct, &o);
-        if (oe) oe[k] = o.error;
-        if (om) om[k] = o.measured_error;
-        if (ou) ou[k] = o.control;
-        if (oy) oy[k] = o.output;
-        if (open_loop) oo[k] = o.open_loop_error;
+    size_t k = 0;
+    while (k < n) {
+        /* up to the sample after which the head wraps, then the flush sf_loop_step does there */
+        const size_t to_wrap = SF_LOOP_DELAY_LINE - lp.head, stop = n - k < to_wrap ? n : k + to_wrap;
+        for (; k < stop; ++k) {
+            sf_loop_out o;
+            sample(&s, r[k], f[k], noise != NULL, noise != NULL ? noise[k] : 0, np, open_loop, direct, &o);
+            if (oe) oe[k] = o.error;
+            if (om) om[k] = o.measured_error;
+            if (ou) ou[k] = o.control;
+            if (oy) oy[k] = o.output;
+            if (open_loop) oo[k] = o.open_loop_error;
+        }
+        if (lp.head == 0) flush_states(&s, np);
     }
     *loop = lp;
 }
@@ -274,6 +306,24 @@ SF__INLINE vw lanes_plant(const lanes *restrict L, vw *restrict x1, vw *restrict
     return ((acc0 + acc1) + (acc2 + acc3)) + L->cb * u;
 }
 
+/* flush_states for every lane */
+static SF__NOINLINE void lanes_flush(lanes *L)
+{
+    size_t i, l;
+    for (i = 0; i < L->np; ++i)
+        for (l = 0; l < W; ++l) {
+            SF__FLUSH(L->x1[i][l]);
+            SF__FLUSH(L->x2[i][l]);
+            SF__FLUSH(L->o1[i][l]);
+            SF__FLUSH(L->o2[i][l]);
+        }
+    for (i = 0; i < L->ns; ++i)
+        for (l = 0; l < W; ++l) {
+            SF__FLUSH(L->z1[i][l]);
+            SF__FLUSH(L->z2[i][l]);
+        }
+}
+
 /* Samples per tile: inputs are transposed into lane-major buffers and outputs back out
  * per tile, so the per-sample work is all vector operations. */
 #define SF__TILE 32
@@ -339,6 +389,7 @@ static void lanes_run(lanes *restrict L, const size_t *off, size_t active,
                 ob[t] = rb[t] - L->yo;
                 L->yo = lanes_plant(L, L->o1, L->o2, fb[t]);
             }
+            if (SF__RARELY(head == 0)) lanes_flush(L); /* as flush_states, on the same samples */
         }
         for (q = 0; q < 5; ++q) {
             if (dst[q] == NULL) continue;

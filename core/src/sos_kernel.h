@@ -16,6 +16,20 @@
 #ifndef SNAPFF_SOS_KERNEL_H
 #define SNAPFF_SOS_KERNEL_H
 
+#include <float.h>
+#include "snapff/status.h"
+
+/* A state whose magnitude is below the smallest normal number, set to +0. A decaying state
+ * otherwise ends in a limit cycle among the subnormals (a x rounds back to the same
+ * subnormal for |a| < 1), and a loop at rest would never come back to exactly zero; the
+ * loop flushes its states so once every SF_LOOP_DELAY_LINE samples (loop.c). */
+#ifdef SF_SINGLE_PRECISION
+#define SF__TINY FLT_MIN
+#else
+#define SF__TINY DBL_MIN
+#endif
+#define SF__FLUSH(X) ((X) = ((X) < SF__TINY && (X) > -SF__TINY) ? (sf_real)0 : (X))
+
 #define SF__SOS_SECTION(T, V, Z1, Z2, B0, B1, B2, A1, A2)                                \
     do {                                                                              \
         const T sf__out = (B0) * (V) + (Z1);                                          \

@@ -8,7 +8,7 @@
  *   - 1e8 samples of the reference axis's Table I move back and forth through sampler, Fig. 8
  *     and the closed loop (modal plant, PD): the servo error stays that of one move (no
  *     drift); at rest after the last return the filter's state is exactly the start and the
- *     loop's states decay below 1e-300 (subnormal: see loop_below).
+ *     loop's states come back to exactly zero (see loop_at_zero).
  * It prints what it measures. */
 #include <math.h>
 #include <stdio.h>
@@ -210,19 +210,15 @@ static void reference_loop(sf_loop *lp, double ts)
     CHECK(sf_loop_init(lp, &cfg) == SF_OK, "loop init");
 }
 
-/* Every state of the closed loop (not of the open-loop plant that computes r - P f for the
- * analysis: a free rigid body driven by f alone keeps the rounding of its double sums) is
- * below `tiny`. A stable loop in IEEE doubles with zero input decays into the subnormal
- * numbers and may end there in a limit cycle of a few 1e-320 (their spacing is absolute),
- * so "zero" for the loop means below 1e-300 m; the filter and the sampler are exactly zero. */
-static int loop_below(const sf_loop *lp, double tiny)
+/* Every state of the loop exactly zero (the loop flushes states below the smallest normal
+ * number, so that a decay does not end in a limit cycle among the subnormals). */
+static int loop_at_zero(const sf_loop *lp)
 {
     size_t i;
-    int zero = fabs(lp->plant.y) < tiny;
-    for (i = 0; i < SF_PLANT_MAX_BLOCKS; ++i) zero &= fabs(lp->plant.x1[i]) < tiny && fabs(lp->plant.x2[i]) < tiny;
-    for (i = 0; i < SF_SOS_MAX_SECTIONS; ++i)
-        zero &= fabs(lp->controller.z1[i]) < tiny && fabs(lp->controller.z2[i]) < tiny;
-    for (i = 0; i < SF_LOOP_DELAY_LINE; ++i) zero &= fabs(lp->line[i]) < tiny;
+    int zero = lp->plant.y == 0;
+    for (i = 0; i < SF_PLANT_MAX_BLOCKS; ++i) zero &= lp->plant.x1[i] == 0 && lp->plant.x2[i] == 0;
+    for (i = 0; i < SF_SOS_MAX_SECTIONS; ++i) zero &= lp->controller.z1[i] == 0 && lp->controller.z2[i] == 0;
+    for (i = 0; i < SF_LOOP_DELAY_LINE; ++i) zero &= lp->line[i] == 0;
     return zero;
 }
 
@@ -261,18 +257,18 @@ static void test_loop_back_and_forth(void)
         }
         ++trips;
     }
-    for (k = 0; k < 200000 && !loop_below(&lp, 1e-300); ++k) {
+    for (k = 0; k < 200000 && !loop_at_zero(&lp); ++k) {
         sf_ff_out o;
         sf_ff_step(&ff, 0, 0, &o);
         sf_loop_step(&lp, o.position, o.force, 0, &lo);
     }
     printf("loop back and forth: %ld trips, %.3g samples; peak servo error %.3g m, reference at the far end "
-           "off by %.2g m at most; every loop state below 1e-300 %ld samples after the last return\n",
+           "off by %.2g m at most; every loop state exactly zero %ld samples after the last return\n",
            trips, samples, peak, far, (long)k);
     CHECK(peak < 30e-9, "servo error %.3g m: more than the single move's 17 nm, the loop drifted", peak);
     CHECK(far <= 1e-15 * 0.08, "reference off the target by %.3g m", far);
     CHECK(at_rest_fresh(&ff), "filter state not the start after the last return");
-    CHECK(loop_below(&lp, 1e-300), "loop states not below 1e-300 2e5 samples after the last return");
+    CHECK(loop_at_zero(&lp), "loop states not exactly zero 2e5 samples after the last return");
 }
 
 int main(void)
