@@ -97,7 +97,11 @@ sf_status sf_loop_init(sf_loop *loop, const sf_loop_config *cfg);
 /** Back to rest: plant, controller and delay line zeroed. O(capacities). */
 void sf_loop_reset(sf_loop *loop);
 
-/** One sample: reference r [m], feedforward force f [N], sensor noise [m]. O(blocks + sections). */
+/** One sample: reference r [m], feedforward force f [N], sensor noise [m]. O(blocks + sections).
+ *  Once every SF_LOOP_DELAY_LINE samples (when the delay line's head wraps) every plant and
+ *  controller state below the smallest normal number is set to +0, in steps, blocks and the
+ *  batch alike: a loop left at rest comes back to exactly zero, not to a limit cycle among
+ *  the subnormals. */
 void sf_loop_step(sf_loop *loop, sf_real r, sf_real f, sf_real noise, sf_loop_out *out);
 
 /**
