@@ -315,65 +315,76 @@ NB_MODULE(_core, m) {
              nb::arg("measured_error").none(), nb::arg("control").none(), nb::arg("output").none(),
              nb::arg("open_loop_error").none());
 
-    nb::class_<Plan>(m, "Plan", "A planned move (C core). Use snapff.plan(); see snapff.Profile.")
+    // snapff.Profile derives from PlanBase, which holds the core's plan inline (one object,
+    // one allocation) and has as members only Profile's public read-only attributes; what
+    // the package does with a plan goes through the module functions plan_* below.
+    nb::class_<Plan>(m, "PlanBase", "The core's plan, inline: the base of snapff.Profile (see there).")
         .def(nb::init<>())
-        .def_static(
-            "new",
-            [](nb::handle cls, nb::handle slot, double distance, double v_max, double a_max, double j_max,
-               double d_max, double ts) -> nb::object {
-                // snapff.plan's one call: a new instance of the Python class `cls` (Profile)
-                // with the new plan stored through `slot`, the class's member descriptor for
-                // the attribute that holds it; or the core's status (an int).
-                PyTypeObject *type = (PyTypeObject *)cls.ptr();
-                descrsetfunc set = Py_TYPE(slot.ptr())->tp_descr_set;
-                if (!PyType_Check(cls.ptr()) || set == nullptr)
-                    throw nb::type_error("new needs a class and the descriptor of its slot");
-                nb::object plan = nb::inst_alloc(nb::type<Plan>());
-                const int st = compute(*nb::inst_ptr<Plan>(plan), distance, v_max, a_max, j_max, d_max, ts);
-                if (st) return nb::cast(st);
-                nb::inst_mark_ready(plan);
-                nb::object obj = nb::steal(type->tp_alloc(type, 0));
-                if (!obj.is_valid() || set(slot.ptr(), obj.ptr(), plan.ptr()) != 0) throw nb::python_error();
-                return obj;
-            },
-            nb::arg("cls"), nb::arg("slot"), nb::arg("distance").noconvert(), nb::arg("v_max").noconvert(),
-            nb::arg("a_max").noconvert(), nb::arg("j_max").noconvert(), nb::arg("d_max").noconvert(),
-            nb::arg("ts").noconvert(),
-            "A new instance of cls holding a new plan in `slot` (cls's member descriptor), or the\n"
-            "core's status (an int) when it refuses the limits: snapff.plan's single call. Floats\n"
-            "only (no conversion): the package converts anything else after checking it.")
-        .def("compute", &compute, nb::arg("distance").noconvert(), nb::arg("v_max").noconvert(),
-             nb::arg("a_max").noconvert(), nb::arg("j_max").noconvert(), nb::arg("d_max").noconvert(),
-             nb::arg("ts").noconvert(), "Plan in place; returns the core's status (0: planned). Floats only.")
-        .def_prop_ro("order", [](const Plan &s) { return s.p.order; })
-        .def_prop_ro("ts", [](const Plan &s) { return s.p.ts; })
-        .def_prop_ro("distance", [](const Plan &s) { return s.p.distance; })
-        .def_prop_ro("total_samples", [](const Plan &s) { return s.p.total_samples; })
+        .def_prop_ro("order", [](const Plan &s) { return s.p.order; }, "4, 3 or 2.")
+        .def_prop_ro("ts", [](const Plan &s) { return s.p.ts; }, "Sample time [s].")
+        .def_prop_ro("distance", [](const Plan &s) { return s.p.distance; }, "Signed move [m].")
+        .def_prop_ro("total_samples", [](const Plan &s) { return s.p.total_samples; },
+                     "Samples from the start of the move to standstill.")
         .def_prop_ro("phase_samples", [](const Plan &s) {
             nb::list l;
             for (int i = 0; i < s.p.n_phases; ++i) l.append(s.p.phase_samples[i]);
             return nb::tuple(l);
-        })
-        .def_prop_ro("peak_velocity", [](const Plan &s) { return s.p.peak_velocity; })
-        .def_prop_ro("peak_acceleration", [](const Plan &s) { return s.p.peak_acceleration; })
-        .def_prop_ro("peak_jerk", [](const Plan &s) { return opt(s.p.peak_jerk); })
-        .def_prop_ro("peak_snap", [](const Plan &s) { return opt(s.p.peak_snap); })
-        .def_prop_ro("final_position", [](const Plan &s) { return s.p.final_position; })
-        .def("scaled_into",
-             [](const Plan &s, double distance, Plan &out) {
-                 return static_cast<int>(sf_plan_scale(&out.p, &s.p, distance));
-             },
-             nb::arg("distance"), nb::arg("out"))
-        .def("sample_into",
-             [](const Plan &s, int64_t start, Out1 pos, Out1 vel, Out1 acc, Out1 jerk, Out1 snap) {
-                 const size_t n = pos.shape(0);
-                 if (vel.shape(0) != n || acc.shape(0) != n || jerk.shape(0) != n || snap.shape(0) != n)
-                     throw nb::value_error("arrays differ in length");
-                 sf_sampler sm;
-                 check(sf_sampler_init(&sm, &s.p, start), "sampler");
-                 nb::gil_scoped_release nogil;
-                 sf_sampler_process(&sm, pos.data(), vel.data(), acc.data(), jerk.data(), snap.data(), n);
-             },
-             nb::arg("start"), nb::arg("position"), nb::arg("velocity"), nb::arg("acceleration"),
-             nb::arg("jerk"), nb::arg("snap"));
+        }, "Length of each of the 15, 7 or 3 phases [samples].")
+        .def_prop_ro("peak_velocity", [](const Plan &s) { return s.p.peak_velocity; }, "Peak velocity [m/s].")
+        .def_prop_ro("peak_acceleration", [](const Plan &s) { return s.p.peak_acceleration; },
+                     "Peak acceleration [m/s^2].")
+        .def_prop_ro("peak_jerk", [](const Plan &s) { return opt(s.p.peak_jerk); },
+                     "Peak jerk [m/s^3]; None in 2nd order.")
+        .def_prop_ro("peak_snap", [](const Plan &s) { return opt(s.p.peak_snap); },
+                     "Peak snap [m/s^4]; None below 4th order.")
+        .def_prop_ro("final_position", [](const Plan &s) { return s.p.final_position; },
+                     "Closed-form position at the end of the last phase [m].");
+
+    m.def(
+        "plan_new",
+        [](nb::handle cls, double distance, double v_max, double a_max, double j_max, double d_max,
+           double ts) -> nb::object {
+            // snapff.plan's one call: a new instance of cls (Profile, a PlanBase) planned in
+            // place, or the core's status (an int) when it refuses the limits
+            if (!nb::type_check(cls) || !PyType_IsSubtype((PyTypeObject *)cls.ptr(), (PyTypeObject *)nb::type<Plan>().ptr()))
+                throw nb::type_error("plan_new needs a subclass of PlanBase");
+            nb::object obj = nb::inst_alloc(cls);
+            const int st = compute(*nb::inst_ptr<Plan>(obj), distance, v_max, a_max, j_max, d_max, ts);
+            if (st) return nb::cast(st);
+            nb::inst_mark_ready(obj);
+            return obj;
+        },
+        nb::arg("cls"), nb::arg("distance").noconvert(), nb::arg("v_max").noconvert(), nb::arg("a_max").noconvert(),
+        nb::arg("j_max").noconvert(), nb::arg("d_max").noconvert(), nb::arg("ts").noconvert(),
+        "A new instance of cls (a PlanBase) holding a new plan, or the core's status (an int) when\n"
+        "it refuses the limits: snapff.plan's single call. Floats only (no conversion): the package\n"
+        "converts anything else after checking it.");
+    m.def("plan_compute", &compute, nb::arg("plan"), nb::arg("distance").noconvert(), nb::arg("v_max").noconvert(),
+          nb::arg("a_max").noconvert(), nb::arg("j_max").noconvert(), nb::arg("d_max").noconvert(),
+          nb::arg("ts").noconvert(), "Plan in place; returns the core's status (0: planned). Floats only.");
+    m.def(
+        "plan_scaled",
+        [](nb::handle cls, const Plan &src, double distance) -> nb::object {
+            // a new instance of cls with src's phases moving `distance`, or the status
+            nb::object obj = nb::inst_alloc(cls);
+            const int st = static_cast<int>(sf_plan_scale(&nb::inst_ptr<Plan>(obj)->p, &src.p, distance));
+            if (st) return nb::cast(st);
+            nb::inst_mark_ready(obj);
+            return obj;
+        },
+        nb::arg("cls"), nb::arg("src"), nb::arg("distance"),
+        "A new instance of cls with src's phases moving `distance` instead, or the core's status.");
+    m.def(
+        "plan_sample_into",
+        [](const Plan &s, int64_t start, Out1 pos, Out1 vel, Out1 acc, Out1 jerk, Out1 snap) {
+            const size_t n = pos.shape(0);
+            if (vel.shape(0) != n || acc.shape(0) != n || jerk.shape(0) != n || snap.shape(0) != n)
+                throw nb::value_error("arrays differ in length");
+            sf_sampler sm;
+            check(sf_sampler_init(&sm, &s.p, start), "sampler");
+            nb::gil_scoped_release nogil;
+            sf_sampler_process(&sm, pos.data(), vel.data(), acc.data(), jerk.data(), snap.data(), n);
+        },
+        nb::arg("plan"), nb::arg("start"), nb::arg("position"), nb::arg("velocity"), nb::arg("acceleration"),
+        nb::arg("jerk"), nb::arg("snap"));
 }

@@ -92,8 +92,9 @@ class Spectrum:
         return ax
 
 
-class Profile:
-    """A planned move; create it with :func:`plan`. It holds the core's plan.
+class Profile(_core.PlanBase):
+    """A planned move; create it with :func:`plan`. It holds the core's plan (inline: its
+    base class, whose members are the read-only attributes below).
 
     Attributes (read-only)
     ----------------------
@@ -115,28 +116,17 @@ class Profile:
         As planned.
     """
 
-    __slots__ = ("_plan",)
-
-    order = property(lambda self: self._plan.order)
-    total_samples = property(lambda self: self._plan.total_samples)
-    phase_samples = property(lambda self: self._plan.phase_samples)
-    peak_velocity = property(lambda self: self._plan.peak_velocity)
-    peak_acceleration = property(lambda self: self._plan.peak_acceleration)
-    peak_jerk = property(lambda self: self._plan.peak_jerk)
-    peak_snap = property(lambda self: self._plan.peak_snap)
-    final_position = property(lambda self: self._plan.final_position)
-    distance = property(lambda self: self._plan.distance)
-    ts = property(lambda self: self._plan.ts)
+    __slots__ = ()
 
     def __init__(self, distance: float, v_max: float, a_max: float, j_max: float | None = None,
                  d_max: float | None = None, *, ts: float):
-        self._plan = _core.Plan()
+        super().__init__()
         self.compute(distance, v_max, a_max, j_max, d_max, ts=ts)
 
     @property
     def total_time(self) -> float:
         """total_samples ts [s]."""
-        return self._plan.total_samples * self._plan.ts
+        return self.total_samples * self.ts
 
     def compute(self, distance: float, v_max: float, a_max: float, j_max: float | None = None,
                 d_max: float | None = None, *, ts: float) -> None:
@@ -148,10 +138,10 @@ class Profile:
             As in :func:`plan`. On error the profile is left as it was.
         """
         try:
-            status = self._plan.compute(distance, v_max, a_max, _INF if j_max is None else j_max,
-                                        _INF if d_max is None else d_max, ts)
+            status = _plan_compute(self, distance, v_max, a_max, _INF if j_max is None else j_max,
+                                   _INF if d_max is None else d_max, ts)
         except TypeError:  # not all floats: check them, then plan with their float values
-            status = self._plan.compute(*_as_floats(distance, v_max, a_max, j_max, d_max, ts))
+            status = _plan_compute(self, *_as_floats(distance, v_max, a_max, j_max, d_max, ts))
         if status:
             _explain(status, distance, v_max, a_max, j_max, d_max, ts)
 
@@ -176,7 +166,7 @@ class Profile:
         n = pre + self.total_samples + 1 + post
         check_memory(f"sampling the move with pre = {pre} and post = {post}", n, arrays=7)
         sig = [np.empty(n) for _ in range(5)]
-        self._plan.sample_into(-pre, *sig)
+        _core.plan_sample_into(self, -pre, *sig)
         index = np.arange(-pre, n - pre)
         return SampledProfile(index, index * self.ts, *sig, move_start=pre, ts=self.ts)
 
@@ -269,10 +259,10 @@ def plan(distance: float, v_max: float, a_max: float, j_max: float | None = None
     """
     # One call into the binding plans and creates the Profile around the plan.
     try:
-        profile = _plan_new(Profile, _PLAN_SLOT, distance, v_max, a_max, _INF if j_max is None else j_max,
+        profile = _plan_new(Profile, distance, v_max, a_max, _INF if j_max is None else j_max,
                             _INF if d_max is None else d_max, ts)
     except TypeError:  # not all floats (ints, numpy scalars, or wrong): check, then plan their values
-        profile = _plan_new(Profile, _PLAN_SLOT, *_as_floats(distance, v_max, a_max, j_max, d_max, ts))
+        profile = _plan_new(Profile, *_as_floats(distance, v_max, a_max, j_max, d_max, ts))
     if profile.__class__ is int:
         _explain(profile, distance, v_max, a_max, j_max, d_max, ts)
     return profile
@@ -280,9 +270,8 @@ def plan(distance: float, v_max: float, a_max: float, j_max: float | None = None
 
 _INF = float("inf")
 _MAX_SAMPLES = 2.0 ** 52  # SF_PLAN_MAX_SAMPLES
-_new_profile = object.__new__
-_plan_new = _core.Plan.new
-_PLAN_SLOT = Profile.__dict__["_plan"]  # the slot's member descriptor, which the binding sets
+_plan_new = _core.plan_new
+_plan_compute = _core.plan_compute
 
 
 def _as_floats(distance, v_max, a_max, j_max, d_max, ts):
@@ -387,9 +376,8 @@ def plan_axes(distances, v_max, a_max, j_max=None, d_max=None, *, ts: float) -> 
     path = plan(1.0, along("v_max"), along("a_max"), along("j_max"), along("d_max"), ts=ts)
     out = []
     for i, xi in enumerate(x):
-        axis = _new_profile(Profile)
-        axis._plan = _core.Plan()
-        if path._plan.scaled_into(float(xi), axis._plan):
+        axis = _core.plan_scaled(Profile, path, float(xi))
+        if axis.__class__ is int:
             raise InputError(f"distances[{i}] = {float(xi)!r} m is too small beside the others: its "
                              f"scaled profile leaves double precision (ratio {abs(xi) / np.max(np.abs(x)):.3g})")
         out.append(axis)
