@@ -13,14 +13,6 @@ static const double TS = 0.25e-3;
 
 #include "bench_util.h"
 
-/* the mode at f_hz [Hz], damping zeta, gain over mass g [1/kg], at TS */
-static sf_plant_block mode(double f_hz, double zeta, double g)
-{
-    sf_plant_block b;
-    if (sf_plant_mode_block(&b, 2 * 3.14159265358979323846 * f_hz, zeta, g, TS) != SF_OK) exit(1);
-    return b;
-}
-
 int main(int argc, char **argv)
 {
     const size_t n = argc > 1 ? (size_t)atof(argv[1]) : 1000000u;
@@ -33,19 +25,7 @@ int main(int argc, char **argv)
     sf_loop_signals sig;
     size_t k, rep;
     if (!r || !f || !e || !u) return 1;
-    memset(&cfg, 0, sizeof cfg);
-    cfg.plant.n_blocks = 4;
-    if (sf_plant_rigid_block(&cfg.plant.block[0], 10, TS) != SF_OK) return 1;
-    cfg.plant.block[1] = mode(600, 0.02, 0.1);
-    cfg.plant.block[2] = mode(1100, 0.02, -0.1);
-    cfg.plant.block[3] = mode(2500, 0.02, 0.1);
-    cfg.controller.n_sections = 2;
-    cfg.controller.section[0].b0 = 1.4e6; cfg.controller.section[0].b1 = -1.3e6;
-    cfg.controller.section[0].a1 = -0.6;
-    cfg.controller.section[1].b0 = 0.2; cfg.controller.section[1].b1 = 0.4;
-    cfg.controller.section[1].b2 = 0.2; cfg.controller.section[1].a1 = -0.5;
-    cfg.controller.section[1].a2 = 0.3;
-    cfg.force_limit = (double)INFINITY;
+    bench_loop_config(&cfg, TS);
     for (k = 0; k < lanes; ++k) cfgs[k] = cfg;
     for (k = 0; k < lanes * nb; ++k) {
         r[k] = 1e-3 * sin(1e-3 * (double)k);

@@ -41,31 +41,12 @@ typedef struct rt {
     double sink;
 } rt;
 
-static sf_plant_block mode(double f_hz, double zeta, double g)
-{
-    sf_plant_block b;
-    if (sf_plant_mode_block(&b, 2 * 3.14159265358979323846 * f_hz, zeta, g, TS) != SF_OK) exit(1);
-    return b;
-}
-
 static void setup(rt *c)
 {
     const sf_plan_limits lim = {0.08, 0.5, 10.0, 2000.0, 1e6, 0.25e-3};
     const sf_ff_config ff = {10.0, -5.348065e-7, 0.25e-3, SF_FF_DIFFERENCE, 0, 0.0, 0.0};
     sf_loop_config cfg;
-    memset(&cfg, 0, sizeof cfg);
-    cfg.plant.n_blocks = 4;
-    if (sf_plant_rigid_block(&cfg.plant.block[0], 10, TS) != SF_OK) exit(1);
-    cfg.plant.block[1] = mode(600, 0.02, 0.1);
-    cfg.plant.block[2] = mode(1100, 0.02, -0.1);
-    cfg.plant.block[3] = mode(2500, 0.02, 0.1);
-    cfg.controller.n_sections = 2;
-    cfg.controller.section[0].b0 = 1.4e6; cfg.controller.section[0].b1 = -1.3e6;
-    cfg.controller.section[0].a1 = -0.6;
-    cfg.controller.section[1].b0 = 0.2; cfg.controller.section[1].b1 = 0.4;
-    cfg.controller.section[1].b2 = 0.2; cfg.controller.section[1].a1 = -0.5;
-    cfg.controller.section[1].a2 = 0.3;
-    cfg.force_limit = (double)INFINITY;
+    bench_loop_config(&cfg, TS);
     if (sf_plan_compute(&c->plan, &lim) != SF_OK || sf_ff_init(&c->ff, &ff) != SF_OK ||
         sf_loop_init(&c->loop, &cfg) != SF_OK)
         exit(1);
