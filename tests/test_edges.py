@@ -173,3 +173,11 @@ def test_a_plant_whose_derived_coefficients_overflow_is_an_input_error():
     blocks = np.array([[1.0, 2.5e-4, 0.0, 1.0, -1e300, -1e300, 1e10, 0.0]])
     with pytest.raises(snapff.InputError, match="c A or c b overflows"):
         snapff.DiscretePlant(blocks, 2.5e-4)
+
+
+def test_frf_header_errors_name_the_header_line(tmp_path):
+    """After comment lines the header is not line 1: the message names its real line."""
+    path = tmp_path / "frf.csv"
+    path.write_text("# measured 2026-12-15\n# axis x\nfreq [Hz],real [m/N],bogus [m/N]\n1,2,3\n")
+    with pytest.raises(snapff.InputError, match=r"line 3: unknown column 'bogus \[m/N\]'"):
+        snapff.read_frf(path)

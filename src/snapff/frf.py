@@ -39,13 +39,13 @@ not needed.
 from __future__ import annotations
 
 import math
-import os
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ._csv import content_lines
 from .errors import (InputError, SnapffError, SnapffWarning, as_real_array, check_choice, check_int, check_real,
                      show)
 
@@ -116,9 +116,9 @@ _COLUMNS = {"freq": ("freq", "frequency", "f"), "real": ("real", "re"), "imag": 
 _UNITS = {"freq": ("hz",), "real": ("m/n",), "imag": ("m/n",), "mag": ("m/n", "db"), "phase": ("deg", "rad")}
 
 
-def _parse_header(line: str, path):
+def _parse_header(line: str, path, lineno: int = 1):
     if ";" in line and "," not in line:
-        raise InputError(f"{path}: line 1: the columns are semicolon-separated; use commas "
+        raise InputError(f"{path}: line {lineno}: the columns are semicolon-separated; use commas "
                          "(freq [Hz],real [m/N],imag [m/N])")
     cols = []
     for raw in line.split(","):
@@ -128,17 +128,17 @@ def _parse_header(line: str, path):
         unit = unit.rstrip("]").strip().lower() if unit else ""
         key = next((k for k, names in _COLUMNS.items() if name in names), None)
         if key is None:
-            raise InputError(f"{path}: line 1: unknown column {text!r} (allowed: freq [Hz], real [m/N], "
+            raise InputError(f"{path}: line {lineno}: unknown column {text!r} (allowed: freq [Hz], real [m/N], "
                              "imag [m/N], mag [m/N] or [dB], phase [deg] or [rad])")
         if unit not in _UNITS[key]:
-            raise InputError(f"{path}: line 1: column {text!r} needs a unit in brackets, one of "
+            raise InputError(f"{path}: line {lineno}: column {text!r} needs a unit in brackets, one of "
                              + ", ".join(f"[{u}]" for u in _UNITS[key]))
         cols.append((key, unit))
     keys = [k for k, _ in cols]
     if len(set(keys)) != len(keys):
-        raise InputError(f"{path}: line 1: a column appears twice")
+        raise InputError(f"{path}: line {lineno}: a column appears twice")
     if sorted(keys) not in (sorted(["freq", "real", "imag"]), sorted(["freq", "mag", "phase"])):
-        raise InputError(f"{path}: line 1: columns {keys} must be freq + real + imag, or freq + mag + phase")
+        raise InputError(f"{path}: line {lineno}: columns {keys} must be freq + real + imag, or freq + mag + phase")
     return cols
 
 
@@ -160,20 +160,9 @@ def read_frf(path) -> FRF:
         Unknown or unit-less columns, a non-numeric or NaN value (naming the line), too few
         points, frequencies not strictly increasing.
     """
-    if not isinstance(path, (str, os.PathLike)):
-        raise InputError(f"path = {show(path)} is not a file name")
-    p = Path(path)
-    try:
-        lines = p.read_text(encoding="utf-8-sig").splitlines()   # a BOM, as spreadsheets write, is fine
-    except OSError as exc:
-        raise InputError(f"{p}: cannot read: {exc.strerror or exc}") from None
-    except UnicodeDecodeError as exc:
-        raise InputError(f"{p}: not a text (UTF-8) file: byte {exc.start} cannot be decoded") from None
-    content = [(i + 1, ln) for i, ln in enumerate(lines) if ln.strip() and not ln.lstrip().startswith("#")]
-    if not content:
-        raise InputError(f"{p}: empty file")
-    _, head = content[0]
-    cols = _parse_header(head, p)
+    p, content = content_lines(path, "freq [Hz],real [m/N],imag [m/N]")
+    head_line, head = content[0]
+    cols = _parse_header(head, p, head_line)
     rows = []
     prev_f = -math.inf
     for lineno, ln in content[1:]:

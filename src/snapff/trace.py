@@ -39,7 +39,6 @@ from __future__ import annotations
 
 import math
 import os
-import re
 import secrets
 import stat
 from dataclasses import dataclass, field
@@ -47,6 +46,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._csv import content_lines
 from .errors import InputError, as_real_array, check_finite, show
 
 __all__ = ["Trace", "read_trace", "write_trace", "MIN_SAMPLES", "JITTER"]
@@ -71,7 +71,6 @@ _ORDER = ("time", "reference", "error", "force", "feedforward")
 _ALLOWED = "time [s|ms|us], reference [m|mm|um|nm], error [m|mm|um|nm], force [N], feedforward [N]"
 _EXAMPLE_HEADER = "time [s],reference [m],error [m]"
 _COMMENT = "# snapff trace: one move, SI units"
-_LINE_BREAK = re.compile(r"\r\n|\r|\n")
 
 
 def _seconds(x: float, ts: float) -> str:
@@ -283,26 +282,7 @@ def read_trace(path) -> Trace:
         the column); a time that does not increase, a gap or jitter (naming the line); fewer
         than 8 samples.
     """
-    if not isinstance(path, (str, os.PathLike)):
-        raise InputError(f"path = {show(path)} is not a file name")
-    p = Path(path)
-    try:
-        data = p.read_bytes()
-    except OSError as exc:
-        raise InputError(f"{p}: cannot read: {exc.strerror or exc}") from None
-    except ValueError as exc:                         # a NUL in the name
-        raise InputError(f"{show(str(path))} is not a file name: {exc}") from None
-    try:
-        text = data.decode("utf-8-sig")               # a BOM, as spreadsheets write, is fine
-    except UnicodeDecodeError as exc:
-        line = len(_LINE_BREAK.split(data[:exc.start].decode("utf-8", "replace")))
-        raise InputError(f"{p}: line {line}: not a text (UTF-8) file: byte {exc.start} "
-                         f"(0x{data[exc.start]:02x}) cannot be decoded") from None
-    # line numbers as an editor counts them: only CR, LF and CRLF end a line
-    content = [(i + 1, ln) for i, ln in enumerate(_LINE_BREAK.split(text))
-               if ln.strip() and not ln.lstrip().startswith("#")]
-    if not content:
-        raise InputError(f"{p}: empty file: no header line ({_EXAMPLE_HEADER})")
+    p, content = content_lines(path, _EXAMPLE_HEADER)
     head_line, head = content[0]
     cols = _header(head, head_line, p)
     ncol = len(cols)
