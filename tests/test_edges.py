@@ -181,3 +181,18 @@ def test_frf_header_errors_name_the_header_line(tmp_path):
     path.write_text("# measured 2026-12-15\n# axis x\nfreq [Hz],real [m/N],bogus [m/N]\n1,2,3\n")
     with pytest.raises(snapff.InputError, match=r"line 3: unknown column 'bogus \[m/N\]'"):
         snapff.read_frf(path)
+
+
+def test_write_frf_is_whole_or_nothing(tmp_path, monkeypatch):
+    frf = snapff.read_frf("examples/xy_table_frf.csv")
+    target = tmp_path / "frf.csv"
+    target.write_text("the old file\n")
+
+    def full_disk(f, *args, **kwargs):
+        f.write("freq [Hz],real")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(np, "savetxt", full_disk)
+    with pytest.raises(snapff.InputError, match="cannot write: No space left on device"):
+        snapff.write_frf(target, frf)
+    assert target.read_text() == "the old file\n" and sorted(p.name for p in tmp_path.iterdir()) == ["frf.csv"]

@@ -38,15 +38,11 @@ into place, so a failed write leaves neither a partial file nor the temporary on
 from __future__ import annotations
 
 import math
-import os
-import secrets
-import stat
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
-from ._csv import content_lines
+from ._csv import content_lines, write_atomic
 from .errors import InputError, as_real_array, check_finite, show
 
 __all__ = ["Trace", "read_trace", "write_trace", "MIN_SAMPLES", "JITTER"]
@@ -355,46 +351,12 @@ def write_trace(path, trace: Trace) -> None:
     """
     if not isinstance(trace, Trace):
         raise InputError(f"trace = {show(trace)} is not a snapff.Trace")
-    if not isinstance(path, (str, os.PathLike)):
-        raise InputError(f"path = {show(path)} is not a file name")
     names = [k for k in _ORDER if getattr(trace, k) is not None]
     header = ",".join(f"{k} [{_SI[k]}]" for k in names)
     data = np.column_stack([getattr(trace, k) for k in names])
-    try:
-        target = Path(os.path.realpath(path))
-    except ValueError as exc:
-        raise InputError(f"{show(str(path))} is not a file name: {exc}") from None
-    if target.is_dir():
-        raise InputError(f"{path}: cannot write: it is a folder")
-    try:
-        mode = stat.S_IMODE(os.stat(target).st_mode)
-    except OSError:
-        mode = None
-    tmp = None
-    try:
-        for _ in range(100):
-            tmp = target.parent / f".{target.name}.{secrets.token_hex(4)}.tmp"
-            try:   # 0o666 less the umask, as any new file; mkstemp would make it private (0600)
-                fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-                break
-            except FileExistsError:
-                tmp = None
-        else:
-            raise FileExistsError(f"no free temporary name beside {target}")
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(_COMMENT + "\n")
-            np.savetxt(f, data, delimiter=",", header=header, comments="", fmt="%.17g")
-            f.flush()
-            os.fsync(f.fileno())
-        if mode is not None:
-            os.chmod(tmp, mode)
-        os.replace(tmp, target)
-        tmp = None
-    except OSError as exc:
-        raise InputError(f"{path}: cannot write: {exc.strerror or exc}") from None
-    finally:
-        if tmp is not None:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
+
+    def write(f):
+        f.write(_COMMENT + "\n")
+        np.savetxt(f, data, delimiter=",", header=header, comments="", fmt="%.17g")
+
+    write_atomic(path, write)
