@@ -30,7 +30,7 @@ static double median(double *t, size_t n)
 }
 
 /* The mode at f_hz [Hz], damping zeta, gain over mass g [1/kg], at ts; exits on error. */
-static sf_plant_block bench_mode(double f_hz, double zeta, double g, double ts)
+static inline sf_plant_block bench_mode(double f_hz, double zeta, double g, double ts)
 {
     sf_plant_block b;
     if (sf_plant_mode_block(&b, 2 * 3.14159265358979323846 * f_hz, zeta, g, ts) != SF_OK) exit(1);
@@ -40,7 +40,7 @@ static sf_plant_block bench_mode(double f_hz, double zeta, double g, double ts)
 /* The benchmarks' loop: the reference axis (10 kg rigid body, modes at 600, 1100 and 2500 Hz)
  * under a 2-section PD-like controller (fixed sections, so that runs stay comparable), no
  * force limit, no delay. */
-static void bench_loop_config(sf_loop_config *cfg, double ts)
+static inline void bench_loop_config(sf_loop_config *cfg, double ts)
 {
     memset(cfg, 0, sizeof *cfg);
     cfg->plant.n_blocks = 4;
