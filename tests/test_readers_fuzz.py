@@ -129,22 +129,6 @@ def csv_files(draw):
 
 
 @fuzz
-@given(data=st.binary(max_size=2000))
-def test_read_frf_any_bytes(tmp_path, data):
-    p = tmp_path / "f.csv"
-    p.write_bytes(data)
-    check_reader(snapff.read_frf, p, "read_frf")
-
-
-@fuzz
-@given(text=st.text(max_size=1000))
-def test_read_frf_any_text(tmp_path, text):
-    p = tmp_path / "f.csv"
-    p.write_bytes(text.encode("utf-8", "surrogatepass"))
-    check_reader(snapff.read_frf, p, "read_frf")
-
-
-@fuzz
 @given(data=csv_files())
 def test_read_frf_near_valid(tmp_path, data):
     p = tmp_path / "f.csv"
@@ -271,22 +255,6 @@ def check_trace(result):
         assert a is None or (a.shape == (n,) and all(math.isfinite(x) for x in a))
     steps = [b - a for a, b in zip(result.time[:-1], result.time[1:])]
     assert all(abs(d - result.ts) <= 1e-6 * result.ts for d in steps)
-
-
-@fuzz
-@given(data=st.binary(max_size=2000))
-def test_read_trace_any_bytes(tmp_path, data):
-    p = tmp_path / "t.csv"
-    p.write_bytes(data)
-    check_trace(check_reader(snapff.read_trace, p, "read_trace"))
-
-
-@fuzz
-@given(text=st.text(max_size=1000))
-def test_read_trace_any_text(tmp_path, text):
-    p = tmp_path / "t.csv"
-    p.write_bytes(text.encode("utf-8", "surrogatepass"))
-    check_trace(check_reader(snapff.read_trace, p, "read_trace"))
 
 
 @fuzz
@@ -431,22 +399,6 @@ def test_load_axis_example_edited(tmp_path, data):
 
 
 @fuzz
-@given(data=st.binary(max_size=2000))
-def test_load_axis_any_bytes(tmp_path, data):
-    p = tmp_path / "a.toml"
-    p.write_bytes(data)
-    check_reader(snapff.load_axis, p, "load_axis")
-
-
-@fuzz
-@given(text=st.text(max_size=1000))
-def test_load_axis_any_text(tmp_path, text):
-    p = tmp_path / "a.toml"
-    p.write_bytes(text.encode("utf-8", "surrogatepass"))
-    check_reader(snapff.load_axis, p, "load_axis")
-
-
-@fuzz
 @given(data=axis_files())
 def test_load_axis_near_valid(tmp_path, data):
     p = tmp_path / "a.toml"
@@ -462,6 +414,28 @@ def test_load_axis_mutated_example(tmp_path, e):
     p = tmp_path / "a.toml"
     p.write_bytes(mutate(EXAMPLE_TOML, e))
     check_reader(snapff.load_axis, p, "load_axis")
+
+
+# every reader, by name, with a file name of its kind
+READERS = [("read_frf", "f.csv"), ("read_trace", "t.csv"), ("load_axis", "a.toml")]
+
+
+@pytest.mark.parametrize("name, filename", READERS)
+@fuzz
+@given(data=st.binary(max_size=2000))
+def test_any_bytes(tmp_path, name, filename, data):
+    p = tmp_path / filename
+    p.write_bytes(data)
+    check_reader(getattr(snapff, name), p, name)
+
+
+@pytest.mark.parametrize("name, filename", READERS)
+@fuzz
+@given(text=st.text(max_size=1000))
+def test_any_text(tmp_path, name, filename, text):
+    p = tmp_path / filename
+    p.write_bytes(text.encode("utf-8", "surrogatepass"))
+    check_reader(getattr(snapff, name), p, name)
 
 
 def test_examples_still_load():

@@ -18,24 +18,12 @@
 #define MOVES 4096
 #define SWEEP 1000000
 
-static unsigned long long xs = 0x9E3779B97F4A7C15ull;
-static double u01(void)
-{
-    xs ^= xs << 13;
-    xs ^= xs >> 7;
-    xs ^= xs << 17;
-    return (double)(xs >> 11) / 9007199254740992.0;
-}
-static double log_uniform(double lo, double hi) { return lo * pow(hi / lo, u01()); }
+#include "../tests/plan_random.h"
 
 /* One input of the worst-case sweep: a quarter each of wide log-uniform values, bounds set
  * from phase lengths of 1e-3..1e16 samples, ordinary moves, and special values. */
 static sf_plan_limits sweep_input(long i)
 {
-    static const double special[] = {0x1p-1074, 0x1p-1022, 1e-300, 1e-40, 1e-16, 1.0 - 1e-12, 1.0,
-                                     1.0 + 1e-12, 1e16, 1e20, 1e40, 1e195, 1e300, 1.7976931348623157e308,
-                                     (double)INFINITY};
-    const int nsp = (int)(sizeof special / sizeof special[0]);
     sf_plan_limits l;
     const int kind = (int)(i % 4), order = 2 + (int)(u01() * 3.0);
     if (kind == 0) {
@@ -63,7 +51,7 @@ static sf_plan_limits sweep_input(long i)
     } else {
         /* the paper's move with one or two values replaced by special ones, or scaled to
          * land a phase exactly on a whole number of samples (times 1 +- 1e-12) */
-        const double sc = special[(int)(u01() * nsp) % nsp];
+        const double sc = any_special();
         l.distance = 0.08;
         l.v_max = 0.5;
         l.a_max = 10;
@@ -86,7 +74,7 @@ static sf_plan_limits sweep_input(long i)
             break;
         }
         }
-        if (u01() < 0.3) l.a_max = special[(int)(u01() * nsp) % nsp];
+        if (u01() < 0.3) l.a_max = any_special();
     }
     if (order < 4) l.d_max = (double)INFINITY;
     if (order < 3) l.j_max = (double)INFINITY;

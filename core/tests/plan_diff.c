@@ -15,61 +15,49 @@
 
 sf_status ref_sf_plan_compute(sf_plan *plan, const sf_plan_limits *limits);
 
-static unsigned long long xs = 0x9E3779B97F4A7C15ull;
-static double u01(void)
-{
-    xs ^= xs << 13;
-    xs ^= xs >> 7;
-    xs ^= xs << 17;
-    return (double)(xs >> 11) / 9007199254740992.0;
-}
-static double lu(double lo, double hi) { return lo * pow(hi / lo, u01()); }
+#include "plan_random.h"
 
 static sf_plan_limits gen(long i)
 {
-    static const double special[] = {0x1p-1074, 0x1p-1022, 1e-300, 1e-40, 1e-16, 1.0 - 1e-12, 1.0,
-                                     1.0 + 1e-12, 1e16, 1e20, 1e40, 1e195, 1e300, 1.7976931348623157e308,
-                                     (double)INFINITY};
-    const int nsp = (int)(sizeof special / sizeof special[0]);
     sf_plan_limits l;
     const int kind = (int)(i % 8), order = 2 + (int)(u01() * 3.0);
     l.distance = 0.08; l.v_max = 0.5; l.a_max = 10; l.j_max = 2000; l.d_max = 1e6; l.ts = 0.25e-3;
     if (kind == 0) { /* wide log-uniform */
-        l.distance = (u01() < 0.5 ? -1 : 1) * lu(1e-12, 1e12);
-        l.v_max = lu(1e-30, 1e30); l.a_max = lu(1e-30, 1e30); l.j_max = lu(1e-30, 1e30);
-        l.d_max = lu(1e-30, 1e30); l.ts = lu(1e-9, 1);
+        l.distance = (u01() < 0.5 ? -1 : 1) * log_uniform(1e-12, 1e12);
+        l.v_max = log_uniform(1e-30, 1e30); l.a_max = log_uniform(1e-30, 1e30); l.j_max = log_uniform(1e-30, 1e30);
+        l.d_max = log_uniform(1e-30, 1e30); l.ts = log_uniform(1e-9, 1);
     } else if (kind == 1) { /* phase lengths 1e-3 .. 1e16 samples */
-        const double h = lu(1e-9, 1), x = lu(1e-12, 1e12);
+        const double h = log_uniform(1e-9, 1), x = log_uniform(1e-12, 1e12);
         l.distance = x; l.ts = h;
-        l.v_max = x / (h * lu(1e-3, 1e16)); l.a_max = l.v_max / (h * lu(1e-3, 1e16));
-        l.j_max = l.a_max / (h * lu(1e-3, 1e16)); l.d_max = l.j_max / (h * lu(1e-3, 1e16));
+        l.v_max = x / (h * log_uniform(1e-3, 1e16)); l.a_max = l.v_max / (h * log_uniform(1e-3, 1e16));
+        l.j_max = l.a_max / (h * log_uniform(1e-3, 1e16)); l.d_max = l.j_max / (h * log_uniform(1e-3, 1e16));
     } else if (kind == 2) { /* ordinary machine moves */
-        l.distance = (u01() < 0.5 ? -1 : 1) * lu(1e-7, 10);
-        l.v_max = lu(1e-3, 10); l.a_max = lu(0.1, 1e3); l.j_max = lu(1, 1e5); l.d_max = lu(1e2, 1e9);
-        l.ts = lu(1e-5, 1e-2);
+        l.distance = (u01() < 0.5 ? -1 : 1) * log_uniform(1e-7, 10);
+        l.v_max = log_uniform(1e-3, 10); l.a_max = log_uniform(0.1, 1e3); l.j_max = log_uniform(1, 1e5); l.d_max = log_uniform(1e2, 1e9);
+        l.ts = log_uniform(1e-5, 1e-2);
     } else if (kind == 3) { /* the bench's random moves */
         l.distance = 1e-4 * pow(3000, u01()); l.a_max = 10 * pow(4, u01() - 0.5);
-        l.j_max = 2000 * pow(4, u01() - 0.5); l.d_max = lu(1e4, 1e8);
+        l.j_max = 2000 * pow(4, u01() - 0.5); l.d_max = log_uniform(1e4, 1e8);
     } else if (kind == 4) { /* phase lengths 0.3 .. 1e4 samples: many ties and chains */
-        const double h = lu(1e-5, 1e-2), x = lu(1e-6, 1);
+        const double h = log_uniform(1e-5, 1e-2), x = log_uniform(1e-6, 1);
         l.distance = x; l.ts = h;
-        l.v_max = x / (h * lu(0.3, 1e4)); l.a_max = l.v_max / (h * lu(0.3, 1e3));
-        l.j_max = l.a_max / (h * lu(0.3, 1e3)); l.d_max = l.j_max / (h * lu(0.3, 1e3));
+        l.v_max = x / (h * log_uniform(0.3, 1e4)); l.a_max = l.v_max / (h * log_uniform(0.3, 1e3));
+        l.j_max = l.a_max / (h * log_uniform(0.3, 1e3)); l.d_max = l.j_max / (h * log_uniform(0.3, 1e3));
     } else if (kind == 5) { /* whole numbers of samples times 1 +- k 1e-13 (ties at the tolerance) */
-        const double h = 0.25e-3, x = floor(lu(1, 1e6)) * 1e-6;
-        const double k1 = floor(lu(1, 1e5)), k2 = floor(lu(1, 1e3)), k3 = floor(lu(1, 1e3)), k4 = floor(lu(1, 100));
+        const double h = 0.25e-3, x = floor(log_uniform(1, 1e6)) * 1e-6;
+        const double k1 = floor(log_uniform(1, 1e5)), k2 = floor(log_uniform(1, 1e3)), k3 = floor(log_uniform(1, 1e3)), k4 = floor(log_uniform(1, 100));
         const double o1 = 1 + 1e-13 * floor(u01() * 41 - 20), o2 = 1 + 1e-13 * floor(u01() * 41 - 20);
         const double o3 = 1 + 1e-13 * floor(u01() * 41 - 20), o4 = 1 + 1e-13 * floor(u01() * 41 - 20);
         l.distance = x; l.ts = h;
         l.v_max = x / (h * k1) * o1; l.a_max = l.v_max / (h * k2) * o2;
         l.j_max = l.a_max / (h * k3) * o3; l.d_max = l.j_max / (h * k4) * o4;
     } else if (kind == 6) { /* long moves: phase lengths up to 1e15 */
-        const double h = lu(1e-6, 1e-2), x = lu(1e-3, 1e3);
+        const double h = log_uniform(1e-6, 1e-2), x = log_uniform(1e-3, 1e3);
         l.distance = x; l.ts = h;
-        l.v_max = x / (h * lu(1, 1e15)); l.a_max = l.v_max / (h * lu(1, 1e10));
-        l.j_max = l.a_max / (h * lu(1, 1e8)); l.d_max = l.j_max / (h * lu(1, 1e6));
+        l.v_max = x / (h * log_uniform(1, 1e15)); l.a_max = l.v_max / (h * log_uniform(1, 1e10));
+        l.j_max = l.a_max / (h * log_uniform(1, 1e8)); l.d_max = l.j_max / (h * log_uniform(1, 1e6));
     } else { /* the paper's move with special values */
-        const double sc = special[(int)(u01() * nsp) % nsp];
+        const double sc = any_special();
         switch ((int)(u01() * 7.0)) {
         case 0: l.distance *= sc; break;
         case 1: l.v_max = sc; break;
@@ -79,7 +67,7 @@ static sf_plan_limits gen(long i)
         case 5: l.ts = sc; break;
         default: {
             static const double off[] = {-2e-12, -1e-12, -5e-13, 0, 5e-13, 1e-12, 2e-12};
-            const double k = floor(lu(1, 1e9)), kk = floor(lu(1, 1e6));
+            const double k = floor(log_uniform(1, 1e9)), kk = floor(log_uniform(1, 1e6));
             l.v_max = l.distance / (l.ts * k) * (1 + off[(int)(u01() * 7.0) % 7]);
             l.a_max = l.v_max / (l.ts * kk) * (1 + off[(int)(u01() * 7.0) % 7]);
             break;
