@@ -161,20 +161,208 @@ void sos_process(nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device
 }
 
 // ---- planner -------------------------------------------------------------------------
+// PlanBase is a plain CPython type, not a nanobind class, holding the core's plan inline:
+// a Profile (its Python subclass) is then created and freed as a plain object, without
+// nanobind's instance registry. It and snapff.plan (plan_function below) are the planner's
+// hot path from Python; every check of the values is the core's or the package's.
 
-struct Plan {
+struct PlanObject {
+    PyObject_HEAD
     sf_plan p;
 };
 
-// No checks here: the core checks every limit and returns its status (0 = planned), which
-// the Python layer turns into a message naming the field.
-int compute(Plan &self, double distance, double v_max, double a_max, double j_max, double d_max,
-            double ts) {
-    const sf_plan_limits lim{distance, v_max, a_max, j_max, d_max, ts};
-    return static_cast<int>(sf_plan_compute(&self.p, &lim));
+PyTypeObject *plan_type = nullptr;  // PlanBase, created at import
+
+const sf_plan &plan_in(PyObject *self) { return reinterpret_cast<PlanObject *>(self)->p; }
+
+// The plan inside a PlanBase instance.
+sf_plan &plan_of(nb::handle h) {
+    if (!PyObject_TypeCheck(h.ptr(), plan_type)) throw nb::type_error("expected a Profile (a PlanBase)");
+    return reinterpret_cast<PlanObject *>(h.ptr())->p;
 }
 
-nb::object opt(double v) { return std::isfinite(v) ? nb::cast(v) : nb::none(); }
+// cls as a subclass of PlanBase.
+PyTypeObject *plan_subclass(nb::handle cls) {
+    if (!PyType_Check(cls.ptr()) || !PyType_IsSubtype(reinterpret_cast<PyTypeObject *>(cls.ptr()), plan_type))
+        throw nb::type_error("expected a subclass of PlanBase");
+    return reinterpret_cast<PyTypeObject *>(cls.ptr());
+}
+
+// No checks here: the core checks every limit and returns its status (0 = planned), which
+// the Python layer turns into a message naming the field.
+int compute(sf_plan &plan, double distance, double v_max, double a_max, double j_max, double d_max,
+            double ts) {
+    const sf_plan_limits lim{distance, v_max, a_max, j_max, d_max, ts};
+    return static_cast<int>(sf_plan_compute(&plan, &lim));
+}
+
+PyObject *real_or_none(double v) {
+    if (std::isfinite(v)) return PyFloat_FromDouble(v);
+    Py_RETURN_NONE;
+}
+
+PyObject *get_order(PyObject *s, void *) { return PyLong_FromLong(plan_in(s).order); }
+PyObject *get_ts(PyObject *s, void *) { return PyFloat_FromDouble(plan_in(s).ts); }
+PyObject *get_distance(PyObject *s, void *) { return PyFloat_FromDouble(plan_in(s).distance); }
+PyObject *get_total_samples(PyObject *s, void *) { return PyLong_FromLongLong(plan_in(s).total_samples); }
+PyObject *get_phase_samples(PyObject *s, void *) {
+    const sf_plan &p = plan_in(s);
+    PyObject *t = PyTuple_New(p.n_phases);
+    for (int i = 0; t && i < p.n_phases; ++i) {
+        PyObject *n = PyLong_FromLongLong(p.phase_samples[i]);
+        if (!n) {
+            Py_DECREF(t);
+            return nullptr;
+        }
+        PyTuple_SET_ITEM(t, i, n);
+    }
+    return t;
+}
+PyObject *get_peak_velocity(PyObject *s, void *) { return PyFloat_FromDouble(plan_in(s).peak_velocity); }
+PyObject *get_peak_acceleration(PyObject *s, void *) { return PyFloat_FromDouble(plan_in(s).peak_acceleration); }
+PyObject *get_peak_jerk(PyObject *s, void *) { return real_or_none(plan_in(s).peak_jerk); }
+PyObject *get_peak_snap(PyObject *s, void *) { return real_or_none(plan_in(s).peak_snap); }
+PyObject *get_final_position(PyObject *s, void *) { return PyFloat_FromDouble(plan_in(s).final_position); }
+
+PyGetSetDef plan_getset[] = {
+    {"order", get_order, nullptr, "4, 3 or 2.", nullptr},
+    {"ts", get_ts, nullptr, "Sample time [s].", nullptr},
+    {"distance", get_distance, nullptr, "Signed move [m].", nullptr},
+    {"total_samples", get_total_samples, nullptr, "Samples from the start of the move to standstill.", nullptr},
+    {"phase_samples", get_phase_samples, nullptr, "Length of each of the 15, 7 or 3 phases [samples].", nullptr},
+    {"peak_velocity", get_peak_velocity, nullptr, "Peak velocity [m/s].", nullptr},
+    {"peak_acceleration", get_peak_acceleration, nullptr, "Peak acceleration [m/s^2].", nullptr},
+    {"peak_jerk", get_peak_jerk, nullptr, "Peak jerk [m/s^3]; None in 2nd order.", nullptr},
+    {"peak_snap", get_peak_snap, nullptr, "Peak snap [m/s^4]; None below 4th order.", nullptr},
+    {"final_position", get_final_position, nullptr, "Closed-form position at the end of the last phase [m].",
+     nullptr},
+    {nullptr, nullptr, nullptr, nullptr, nullptr},
+};
+
+PyType_Slot plan_slots[] = {
+    {Py_tp_doc, (void *)"The core's plan, inline: the base of snapff.Profile (see there)."},
+    {Py_tp_getset, plan_getset},
+    {Py_tp_new, (void *)PyType_GenericNew},  // a zeroed plan; Profile.__init__ plans it
+    {0, nullptr},
+};
+
+PyType_Spec plan_spec = {"snapff._core.PlanBase", sizeof(PlanObject), 0, Py_TPFLAGS_DEFAULT | Py_TPFLAGS_BASETYPE,
+                         plan_slots};
+
+// A new, zeroed instance of cls (a PlanBase subclass).
+nb::object plan_alloc(PyTypeObject *cls) {
+    PyObject *obj = cls->tp_alloc(cls, 0);
+    if (!obj) throw nb::python_error();
+    return nb::steal(obj);
+}
+
+// snapff.plan itself, a builtin: plan(distance, v_max, a_max[, j_max[, d_max]], ts=ts) with
+// Python floats (None for an omitted bound) plans here in one call. Every other call, and
+// every move the core refuses, goes as it came to `checked`, the package's Python version
+// with the same signature, which converts, checks and names the field in its message.
+// cls and checked are set once, at import (plan_function), and held for the life of the process.
+struct PlanFunction {
+    PyTypeObject *cls = nullptr;
+    PyObject *checked = nullptr;
+    std::string doc;
+    PyMethodDef def{};
+} plan_function;
+
+PyObject *plan_fast(PyObject * /* the _core module */, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames) {
+    double v[6] = {0, 0, 0, INFINITY, INFINITY, 0};  // the limits in sf_plan_limits' order
+    bool fast = nargs >= 3 && nargs <= 5 && kwnames && PyTuple_GET_SIZE(kwnames) == 1 &&
+                PyUnicode_CompareWithASCIIString(PyTuple_GET_ITEM(kwnames, 0), "ts") == 0;
+    for (Py_ssize_t i = 0; fast && i <= nargs; ++i) {  // args[nargs] is ts
+        PyObject *const a = args[i];
+        if (PyFloat_CheckExact(a))
+            v[i == nargs ? 5 : i] = PyFloat_AS_DOUBLE(a);
+        else if (!(a == Py_None && i >= 3 && i < nargs))
+            fast = false;
+    }
+    if (fast) {
+        const sf_plan_limits lim{v[0], v[1], v[2], v[3], v[4], v[5]};
+        PyTypeObject *const tp = plan_function.cls;
+        PyObject *const obj = tp->tp_alloc(tp, 0);
+        if (!obj || sf_plan_compute(&reinterpret_cast<PlanObject *>(obj)->p, &lim) == SF_OK) return obj;
+        Py_DECREF(obj);
+    }
+    return PyObject_Vectorcall(plan_function.checked, args, static_cast<size_t>(nargs), kwnames);
+}
+
+void add_planner(nb::module_ &m) {
+    plan_type = reinterpret_cast<PyTypeObject *>(PyType_FromSpec(&plan_spec));
+    if (!plan_type) throw nb::python_error();
+    m.attr("PlanBase") = nb::handle(reinterpret_cast<PyObject *>(plan_type));  // the module holds it
+
+    m.def(
+        "plan_function",
+        [m](nb::handle cls, nb::handle checked) -> nb::object {
+            PlanFunction &f = plan_function;
+            if (f.cls) throw std::runtime_error("plan_function: snapff.plan exists already");
+            f.cls = plan_subclass(cls);
+            f.checked = checked.ptr();
+            Py_INCREF(cls.ptr());
+            Py_INCREF(f.checked);
+            // the signature line makes inspect.signature and help() show plan's parameters
+            f.doc = std::string("plan(distance, v_max, a_max, j_max=None, d_max=None, *, ts)\n--\n\n") +
+                    nb::str(checked.attr("__doc__")).c_str();
+            f.def = {"plan", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)(void)>(plan_fast)),
+                     METH_FASTCALL | METH_KEYWORDS, f.doc.c_str()};
+            nb::object module = checked.attr("__module__");
+            PyObject *fn = PyCFunction_NewEx(&f.def, m.ptr(), module.ptr());
+            if (!fn) throw nb::python_error();
+            return nb::steal(fn);
+        },
+        nb::arg("cls"), nb::arg("checked"),
+        "snapff.plan: a builtin that plans Python floats into a new cls (a PlanBase subclass) in one\n"
+        "call and passes every other call, and every refusal, to checked (same signature, same\n"
+        "docstring).");
+    m.def(
+        "plan_new",
+        [](nb::handle cls, double distance, double v_max, double a_max, double j_max, double d_max,
+           double ts) -> nb::object {
+            nb::object obj = plan_alloc(plan_subclass(cls));
+            const int st = compute(plan_of(obj), distance, v_max, a_max, j_max, d_max, ts);
+            return st ? nb::cast(st) : obj;
+        },
+        nb::arg("cls"), nb::arg("distance").noconvert(), nb::arg("v_max").noconvert(), nb::arg("a_max").noconvert(),
+        nb::arg("j_max").noconvert(), nb::arg("d_max").noconvert(), nb::arg("ts").noconvert(),
+        "A new instance of cls (a PlanBase subclass) holding a new plan, or the core's status (an\n"
+        "int) when it refuses the limits. Floats only (no conversion): the package converts anything\n"
+        "else after checking it.");
+    m.def(
+        "plan_compute",
+        [](nb::handle plan, double distance, double v_max, double a_max, double j_max, double d_max, double ts) {
+            return compute(plan_of(plan), distance, v_max, a_max, j_max, d_max, ts);
+        },
+        nb::arg("plan"), nb::arg("distance").noconvert(), nb::arg("v_max").noconvert(), nb::arg("a_max").noconvert(),
+        nb::arg("j_max").noconvert(), nb::arg("d_max").noconvert(), nb::arg("ts").noconvert(),
+        "Plan in place; returns the core's status (0: planned). Floats only.");
+    m.def(
+        "plan_scaled",
+        [](nb::handle cls, nb::handle src, double distance) -> nb::object {
+            // a new instance of cls with src's phases moving `distance`, or the status
+            const sf_plan &from = plan_of(src);
+            nb::object obj = plan_alloc(plan_subclass(cls));
+            const int st = static_cast<int>(sf_plan_scale(&plan_of(obj), &from, distance));
+            return st ? nb::cast(st) : obj;
+        },
+        nb::arg("cls"), nb::arg("src"), nb::arg("distance"),
+        "A new instance of cls with src's phases moving `distance` instead, or the core's status.");
+    m.def(
+        "plan_sample_into",
+        [](nb::handle plan, int64_t start, Out1 pos, Out1 vel, Out1 acc, Out1 jerk, Out1 snap) {
+            const size_t n = pos.shape(0);
+            if (vel.shape(0) != n || acc.shape(0) != n || jerk.shape(0) != n || snap.shape(0) != n)
+                throw nb::value_error("arrays differ in length");
+            sf_sampler sm;
+            check(sf_sampler_init(&sm, &plan_of(plan), start), "sampler");
+            nb::gil_scoped_release nogil;
+            sf_sampler_process(&sm, pos.data(), vel.data(), acc.data(), jerk.data(), snap.data(), n);
+        },
+        nb::arg("plan"), nb::arg("start"), nb::arg("position"), nb::arg("velocity"), nb::arg("acceleration"),
+        nb::arg("jerk"), nb::arg("snap"));
+}
 
 struct FF {
     sf_ff ff;
@@ -315,76 +503,5 @@ NB_MODULE(_core, m) {
              nb::arg("measured_error").none(), nb::arg("control").none(), nb::arg("output").none(),
              nb::arg("open_loop_error").none());
 
-    // snapff.Profile derives from PlanBase, which holds the core's plan inline (one object,
-    // one allocation) and has as members only Profile's public read-only attributes; what
-    // the package does with a plan goes through the module functions plan_* below.
-    nb::class_<Plan>(m, "PlanBase", "The core's plan, inline: the base of snapff.Profile (see there).")
-        .def(nb::init<>())
-        .def_prop_ro("order", [](const Plan &s) { return s.p.order; }, "4, 3 or 2.")
-        .def_prop_ro("ts", [](const Plan &s) { return s.p.ts; }, "Sample time [s].")
-        .def_prop_ro("distance", [](const Plan &s) { return s.p.distance; }, "Signed move [m].")
-        .def_prop_ro("total_samples", [](const Plan &s) { return s.p.total_samples; },
-                     "Samples from the start of the move to standstill.")
-        .def_prop_ro("phase_samples", [](const Plan &s) {
-            nb::list l;
-            for (int i = 0; i < s.p.n_phases; ++i) l.append(s.p.phase_samples[i]);
-            return nb::tuple(l);
-        }, "Length of each of the 15, 7 or 3 phases [samples].")
-        .def_prop_ro("peak_velocity", [](const Plan &s) { return s.p.peak_velocity; }, "Peak velocity [m/s].")
-        .def_prop_ro("peak_acceleration", [](const Plan &s) { return s.p.peak_acceleration; },
-                     "Peak acceleration [m/s^2].")
-        .def_prop_ro("peak_jerk", [](const Plan &s) { return opt(s.p.peak_jerk); },
-                     "Peak jerk [m/s^3]; None in 2nd order.")
-        .def_prop_ro("peak_snap", [](const Plan &s) { return opt(s.p.peak_snap); },
-                     "Peak snap [m/s^4]; None below 4th order.")
-        .def_prop_ro("final_position", [](const Plan &s) { return s.p.final_position; },
-                     "Closed-form position at the end of the last phase [m].");
-
-    m.def(
-        "plan_new",
-        [](nb::handle cls, double distance, double v_max, double a_max, double j_max, double d_max,
-           double ts) -> nb::object {
-            // snapff.plan's one call: a new instance of cls (Profile, a PlanBase) planned in
-            // place, or the core's status (an int) when it refuses the limits
-            if (!nb::type_check(cls) || !PyType_IsSubtype((PyTypeObject *)cls.ptr(), (PyTypeObject *)nb::type<Plan>().ptr()))
-                throw nb::type_error("plan_new needs a subclass of PlanBase");
-            nb::object obj = nb::inst_alloc(cls);
-            const int st = compute(*nb::inst_ptr<Plan>(obj), distance, v_max, a_max, j_max, d_max, ts);
-            if (st) return nb::cast(st);
-            nb::inst_mark_ready(obj);
-            return obj;
-        },
-        nb::arg("cls"), nb::arg("distance").noconvert(), nb::arg("v_max").noconvert(), nb::arg("a_max").noconvert(),
-        nb::arg("j_max").noconvert(), nb::arg("d_max").noconvert(), nb::arg("ts").noconvert(),
-        "A new instance of cls (a PlanBase) holding a new plan, or the core's status (an int) when\n"
-        "it refuses the limits: snapff.plan's single call. Floats only (no conversion): the package\n"
-        "converts anything else after checking it.");
-    m.def("plan_compute", &compute, nb::arg("plan"), nb::arg("distance").noconvert(), nb::arg("v_max").noconvert(),
-          nb::arg("a_max").noconvert(), nb::arg("j_max").noconvert(), nb::arg("d_max").noconvert(),
-          nb::arg("ts").noconvert(), "Plan in place; returns the core's status (0: planned). Floats only.");
-    m.def(
-        "plan_scaled",
-        [](nb::handle cls, const Plan &src, double distance) -> nb::object {
-            // a new instance of cls with src's phases moving `distance`, or the status
-            nb::object obj = nb::inst_alloc(cls);
-            const int st = static_cast<int>(sf_plan_scale(&nb::inst_ptr<Plan>(obj)->p, &src.p, distance));
-            if (st) return nb::cast(st);
-            nb::inst_mark_ready(obj);
-            return obj;
-        },
-        nb::arg("cls"), nb::arg("src"), nb::arg("distance"),
-        "A new instance of cls with src's phases moving `distance` instead, or the core's status.");
-    m.def(
-        "plan_sample_into",
-        [](const Plan &s, int64_t start, Out1 pos, Out1 vel, Out1 acc, Out1 jerk, Out1 snap) {
-            const size_t n = pos.shape(0);
-            if (vel.shape(0) != n || acc.shape(0) != n || jerk.shape(0) != n || snap.shape(0) != n)
-                throw nb::value_error("arrays differ in length");
-            sf_sampler sm;
-            check(sf_sampler_init(&sm, &s.p, start), "sampler");
-            nb::gil_scoped_release nogil;
-            sf_sampler_process(&sm, pos.data(), vel.data(), acc.data(), jerk.data(), snap.data(), n);
-        },
-        nb::arg("plan"), nb::arg("start"), nb::arg("position"), nb::arg("velocity"), nb::arg("acceleration"),
-        nb::arg("jerk"), nb::arg("snap"));
+    add_planner(m);
 }

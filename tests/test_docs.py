@@ -27,7 +27,7 @@ def _public_callables():
     """Every public function of the package, and every public method of its public classes."""
     for name in snapff.__all__:
         obj = getattr(snapff, name)
-        if inspect.isfunction(obj):
+        if inspect.isfunction(obj) or inspect.isbuiltin(obj):  # snapff.plan is a builtin
             yield name, obj
         elif inspect.isclass(obj) and obj.__module__.startswith("snapff"):
             for attr, member in vars(obj).items():

@@ -398,3 +398,93 @@ def test_grid_optimal_at_scale_exact(seed):
             prod *= pr[i]
             Yt = max(Yt, Ym[i] / prod)
         assert sum(pr) + _exact_best_tail(sum(pr), Yt, Cm) >= N, (pr, q)
+
+
+# snapff.plan is a builtin with a native fast path for Python floats; every other call and
+# every refusal runs setpoint._plan. Both must give the same profile or the same error.
+def _outcome(fn, args, kwargs):
+    try:
+        p = fn(*args, **kwargs)
+    except Exception as e:  # noqa: BLE001 -- the error itself is compared
+        return type(e), str(e)
+    return type(p), (p.order, p.ts, p.distance, p.total_samples, p.phase_samples, p.peak_velocity,
+                     p.peak_acceleration, p.peak_jerk, p.peak_snap, p.final_position)
+
+
+_IN_RANGE = st.floats(1e-3, 1e4)  # plannable moves: the fast path's success
+_ANY = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-3, 10 ** 6), st.none(),
+                 st.just("1.0"), _IN_RANGE.map(np.float64))
+
+
+@st.composite
+def plan_call(draw):
+    """Arguments for plan: mostly the fast path's form (3 to 5 Python floats, None for an
+    omitted bound, ts by keyword), else any value or form."""
+    n = draw(st.integers(3, 5) if draw(st.integers(0, 9)) else st.sampled_from([2, 6]))
+    args = [draw(_ANY) if draw(st.integers(0, 9)) == 0 else
+            None if i >= 3 and draw(st.integers(0, 5)) == 0 else draw(_IN_RANGE) for i in range(n)]
+    ts = draw(_ANY) if draw(st.integers(0, 9)) == 0 else draw(st.floats(1e-5, 1e-2))
+    how = draw(st.sampled_from(["ts"] * 6 + ["keyword-order", "positional-ts", "no-ts"]))
+    kwargs = {"ts": ts}
+    if how == "keyword-order" and len(args) >= 4:  # j_max by keyword: not the fast path's form
+        kwargs["j_max"] = args.pop(3)
+        args = args[:3]
+    elif how == "positional-ts":
+        args, kwargs = args + [ts], {}
+    elif how == "no-ts":
+        kwargs = {}
+    return args, kwargs
+
+
+@settings(max_examples=400, deadline=None)
+@given(plan_call())
+def test_plan_fast_path_equals_checked_path(call):
+    from snapff.setpoint import _plan
+
+    args, kwargs = call
+    assert _outcome(snapff.plan, args, kwargs) == _outcome(_plan, args, kwargs)
+
+
+def test_plan_fast_path_holds_no_references():
+    import gc
+    import sys
+
+    from snapff.setpoint import Profile, _plan
+
+    calls = [((0.08, 0.5, 10.0, 2000.0, 1e6), {"ts": TS}), ((0.08, 0.5, 10.0), {"ts": TS}),
+             ((0.08, 0.5, 10.0, None, None), {"ts": TS}), ((0.08, 0.5, 10), {"ts": TS}),  # int: slow path
+             ((0.0, 0.5, 10.0), {"ts": TS}), ((0.08, 0.5, 10.0), {})]                   # refusals
+    for args, kwargs in calls * 3:  # warm up
+        try:
+            snapff.plan(*args, **kwargs)
+        except (snapff.InputError, TypeError):
+            pass
+    gc.collect()
+    before = sys.getrefcount(Profile), sys.getrefcount(_plan), len(gc.get_objects())
+    for _ in range(2000):
+        for args, kwargs in calls:
+            try:
+                snapff.plan(*args, **kwargs)
+            except (snapff.InputError, TypeError):
+                pass
+    gc.collect()
+    after = sys.getrefcount(Profile), sys.getrefcount(_plan), len(gc.get_objects())
+    assert after[:2] == before[:2]
+    assert abs(after[2] - before[2]) < 50
+
+
+def test_plan_is_documented_like_a_function():
+    import inspect
+
+    from snapff import _core
+    from snapff.setpoint import _plan
+
+    assert snapff.plan.__module__ == "snapff.setpoint" and snapff.plan.__name__ == "plan"
+    assert inspect.signature(snapff.plan) == inspect.signature(_plan).replace(
+        parameters=[p.replace(annotation=inspect.Parameter.empty) for p in inspect.signature(_plan).parameters.values()],
+        return_annotation=inspect.Signature.empty)
+    assert inspect.getdoc(snapff.plan) == inspect.getdoc(_plan)
+    with pytest.raises(RuntimeError, match="exists already"):
+        _core.plan_function(snapff.Profile, _plan)
+    with pytest.raises(TypeError):
+        _core.plan_compute(object(), 0.08, 0.5, 10.0, 2000.0, 1e6, TS)

@@ -221,8 +221,8 @@ class Profile(_core.PlanBase):
                 "peak_snap": self.peak_snap, "final_position": self.final_position}
 
 
-def plan(distance: float, v_max: float, a_max: float, j_max: float | None = None,
-         d_max: float | None = None, *, ts: float) -> Profile:
+def _plan(distance: float, v_max: float, a_max: float, j_max: float | None = None,
+          d_max: float | None = None, *, ts: float) -> Profile:
     """Time-optimal rest-to-rest move on the sample grid.
 
     Parameters
@@ -257,7 +257,8 @@ def plan(distance: float, v_max: float, a_max: float, j_max: float | None = None
     >>> snapff.plan(0.08, 0.5, 10.0, 2000.0, ts=0.25e-3).total_samples        # 3rd order
     860
     """
-    # One call into the binding plans and creates the Profile around the plan.
+    # snapff.plan below is this function with a native fast path for Python floats; this is
+    # the path of every other call and of every refusal. One call plans and creates the Profile.
     try:
         profile = _plan_new(Profile, distance, v_max, a_max, _INF if j_max is None else j_max,
                             _INF if d_max is None else d_max, ts)
@@ -272,6 +273,11 @@ _INF = float("inf")
 _MAX_SAMPLES = 2.0 ** 52  # SF_PLAN_MAX_SAMPLES
 _plan_new = _core.plan_new
 _plan_compute = _core.plan_compute
+
+# snapff.plan: _plan as a builtin of the binding (same signature and docstring). A call with
+# Python floats (None for an omitted bound) and ts by keyword plans in one native call, with
+# no Python frame; any other call, and any move the core refuses, runs _plan as it is.
+plan = _core.plan_function(Profile, _plan)
 
 
 def _as_floats(distance, v_max, a_max, j_max, d_max, ts):
