@@ -41,11 +41,11 @@ def main():
     prof = snapff.plan(0.08, 0.5, 10.0, 2000.0, ts=TS)
     rows = []
     for label, ms in (("paper move (Table I)", paper), ("2000 random moves", moves)):
-        ns = {"snapff": snapff, "prof": prof, "TS": TS}
-        t_new3 = per_call("snapff.plan(x, v, a, j, ts=TS)", ms, ns)
+        ns = {"plan": snapff.plan, "prof": prof, "TS": TS}  # names bound once, as for Ruckig's
+        t_new3 = per_call("plan(x, v, a, j, ts=TS)", ms, ns)
         t_in3 = per_call("prof.compute(x, v, a, j, ts=TS)", ms, ns)
         t_in4 = per_call("prof.compute(x, v, a, j, 1e6, ts=TS)", ms, ns)
-        t_new4 = per_call("snapff.plan(x, v, a, j, 1e6, ts=TS)", ms, ns)
+        t_new4 = per_call("plan(x, v, a, j, 1e6, ts=TS)", ms, ns)
         t_rk = None
         try:
             import ruckig

@@ -1035,8 +1035,11 @@ static void fill_peaks(sf_plan *P, const double *q, int L, double x, double h)
 }
 
 /* The phase table and the closed-form state at every phase start, from the phase lengths
- * n[level] and the amplitude A of the highest derivative; the peaks must be set. */
-static void fill_phases(sf_plan *P, const sf_plan_limits *lim, const double *n, double A)
+ * n[level] and the amplitude A of the highest derivative; the peaks and P->order must be
+ * set. Inline, so that fill_phases() below has one copy per order with its tests of L
+ * folded away (the same arithmetic in each). */
+static inline void fill_phases_order(sf_plan *P, const sf_plan_limits *lim, const double *n, double A,
+                                     const int L)
 {
     /* top-derivative sign per phase (snap 4th, jerk 3rd, acceleration 2nd), phase lengths
      * by level, and the phases after which the lower derivatives are known exactly */
@@ -1046,7 +1049,6 @@ static void fill_phases(sf_plan *P, const sf_plan_limits *lim, const double *n, 
     static const int len3[7] = {0, 1, 0, 2, 0, 1, 0};
     static const int pat2[3] = {1, 0, -1};
     static const int len2[3] = {0, 1, 0};
-    const int L = P->order;
     const int *pat = L == 4 ? pat4 : L == 3 ? pat3 : pat2;
     const int *len = L == 4 ? len4 : L == 3 ? len3 : len2;
     const int mid = P->n_phases / 2; /* the constant-velocity phase */
@@ -1101,6 +1103,13 @@ static void fill_phases(sf_plan *P, const sf_plan_limits *lim, const double *n, 
         sf_plan_eval_phase(P, last, P->phase_start[last] + P->phase_samples[last], &end);
         P->final_position = end.position;
     }
+}
+
+static void fill_phases(sf_plan *P, const sf_plan_limits *lim, const double *n, double A)
+{
+    if (P->order == 4) fill_phases_order(P, lim, n, A, 4);
+    else if (P->order == 3) fill_phases_order(P, lim, n, A, 3);
+    else fill_phases_order(P, lim, n, A, 2);
 }
 
 /* Write the plan of a solved search: header, peaks (from pk, filled by fill_peaks), phases. */
@@ -1161,6 +1170,11 @@ static int plan_ok(const sf_plan *P, const sf_plan_limits *lim)
     return fabs(half - x / 2.0) <= tol * fabs(x) && fabs((double)P->final_position - x) <= tol * fabs(x);
 }
 
+/* sf_plan has no padding: then a 4th-order fill writes every byte of it */
+#define PLAN_PACKED                                                                                \
+    (sizeof(sf_plan) == 2 * sizeof(int) + sizeof(int64_t) * (1 + 2 * SF_PLAN_MAX_PHASES) +         \
+                            sizeof(sf_real) * (2 + 5 * SF_PLAN_MAX_PHASES + 5))
+
 /* try solve_fast() first (sf_plan_compute), or the full search only (the tests) */
 static sf_status compute(sf_plan *plan, const sf_plan_limits *lim, int use_fast)
 {
@@ -1177,9 +1191,10 @@ static sf_status compute(sf_plan *plan, const sf_plan_limits *lim, int use_fast)
     fill_peaks(&peaks, s.q, s.L, fabs((double)lim->distance), (double)lim->ts);
     if (!peaks_ok(&peaks, lim, s.L)) return SF_E_LIMITS;
     /* filled in place, put back if it does not hold (copying a plan just written would
-     * wait for every store of it) */
+     * wait for every store of it); zeroed first where the fill leaves bytes unwritten (the
+     * phases past n_phases, padding): the same input, the same bytes */
     before = *plan;
-    memset(plan, 0, sizeof *plan); /* the phases past n_phases too: the same input, the same bytes */
+    if (s.L < 4 || !PLAN_PACKED) memset(plan, 0, sizeof *plan);
     fill(plan, lim, &s, &peaks);
     if (!plan_ok(plan, lim)) {
         *plan = before;

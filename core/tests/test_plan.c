@@ -207,7 +207,13 @@ static void test_bounds_endpoint_sampler(void)
         sf_plan_state o, e;
         int64_t k, k0, stride;
         const double tol = 1 + 1e-12;
+        sf_plan other;
+        memset(&p, 0, sizeof p);
+        memset(&other, 0xA5, sizeof other);
         if (sf_plan_compute(&p, &l) != SF_OK) { CHECK(0, "plan failed case %d", c); continue; }
+        /* every byte of the plan is written, whatever the target held before */
+        CHECK(sf_plan_compute(&other, &l) == SF_OK && memcmp(&p, &other, sizeof p) == 0,
+              "case %d (order %d): the plan depends on the target's previous bytes", c, order);
         CHECK(fabs(p.final_position - x) <= 1e-12 * fabs(x), "case %d: endpoint %.17g vs %.17g", c,
               p.final_position, x);
         CHECK(p.peak_velocity <= v * tol && p.peak_acceleration <= a * tol, "case %d peaks", c);
