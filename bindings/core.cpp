@@ -7,6 +7,7 @@
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <optional>
@@ -256,37 +257,72 @@ nb::object plan_alloc(PyTypeObject *cls) {
     return nb::steal(obj);
 }
 
-// snapff.plan itself, a builtin: plan(distance, v_max, a_max[, j_max[, d_max]], ts=ts) with
-// Python floats (None for an omitted bound) plans here in one call. Every other call, and
-// every move the core refuses, goes as it came to `checked`, the package's Python version
-// with the same signature, which converts, checks and names the field in its message.
-// cls and checked are set once, at import (plan_function), and held for the life of the process.
-struct PlanFunction {
-    PyTypeObject *cls = nullptr;
+// snapff.plan and Profile.compute are builtins with a fast path: a call
+//   plan(distance, v_max, a_max[, j_max[, d_max]], ts=ts)
+//   profile.compute(distance, v_max, a_max[, j_max[, d_max]], ts=ts)
+// with Python floats (None for an omitted bound) plans here in one call. Every other call,
+// and every move the core refuses, goes as it came to `checked`, the package's Python
+// version with the same signature, which converts, checks and names the field in its
+// message. Each is made once, at import, and held for the life of the process.
+struct FastPath {
     PyObject *checked = nullptr;
     std::string doc;
     PyMethodDef def{};
-} plan_function;
+};
+FastPath plan_path, compute_path;
+PyTypeObject *plan_class = nullptr;  // what snapff.plan returns: snapff.Profile
 
-PyObject *plan_fast(PyObject * /* the _core module */, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames) {
-    double v[6] = {0, 0, 0, INFINITY, INFINITY, 0};  // the limits in sf_plan_limits' order
-    bool fast = nargs >= 3 && nargs <= 5 && kwnames && PyTuple_GET_SIZE(kwnames) == 1 &&
-                PyUnicode_CompareWithASCIIString(PyTuple_GET_ITEM(kwnames, 0), "ts") == 0;
-    for (Py_ssize_t i = 0; fast && i <= nargs; ++i) {  // args[nargs] is ts
+// The limits of a call in the fast path's form, or false.
+bool fast_limits(PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames, sf_plan_limits &lim) {
+    double v[6] = {0, 0, 0, INFINITY, INFINITY, 0};  // in sf_plan_limits' order
+    if (!(nargs >= 3 && nargs <= 5 && kwnames && PyTuple_GET_SIZE(kwnames) == 1 &&
+          PyUnicode_CompareWithASCIIString(PyTuple_GET_ITEM(kwnames, 0), "ts") == 0))
+        return false;
+    for (Py_ssize_t i = 0; i <= nargs; ++i) {  // args[nargs] is ts
         PyObject *const a = args[i];
         if (PyFloat_CheckExact(a))
             v[i == nargs ? 5 : i] = PyFloat_AS_DOUBLE(a);
         else if (!(a == Py_None && i >= 3 && i < nargs))
-            fast = false;
+            return false;
     }
-    if (fast) {
-        const sf_plan_limits lim{v[0], v[1], v[2], v[3], v[4], v[5]};
-        PyTypeObject *const tp = plan_function.cls;
-        PyObject *const obj = tp->tp_alloc(tp, 0);
+    lim = sf_plan_limits{v[0], v[1], v[2], v[3], v[4], v[5]};
+    return true;
+}
+
+PyObject *plan_fast(PyObject * /* the _core module */, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames) {
+    sf_plan_limits lim;
+    if (fast_limits(args, nargs, kwnames, lim)) {
+        PyObject *const obj = plan_class->tp_alloc(plan_class, 0);
         if (!obj || sf_plan_compute(&reinterpret_cast<PlanObject *>(obj)->p, &lim) == SF_OK) return obj;
         Py_DECREF(obj);
     }
-    return PyObject_Vectorcall(plan_function.checked, args, static_cast<size_t>(nargs), kwnames);
+    return PyObject_Vectorcall(plan_path.checked, args, static_cast<size_t>(nargs), kwnames);
+}
+
+PyObject *compute_fast(PyObject *self, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames) {
+    sf_plan_limits lim;
+    if (fast_limits(args, nargs, kwnames, lim) &&
+        sf_plan_compute(&reinterpret_cast<PlanObject *>(self)->p, &lim) == SF_OK)
+        Py_RETURN_NONE;
+    // checked(self, *args, **kwargs): self before the arguments
+    const Py_ssize_t nkw = kwnames ? PyTuple_GET_SIZE(kwnames) : 0;
+    std::vector<PyObject *> all(static_cast<size_t>(1 + nargs + nkw));
+    all[0] = self;
+    std::copy(args, args + nargs + nkw, all.begin() + 1);
+    return PyObject_Vectorcall(compute_path.checked, all.data(), static_cast<size_t>(1 + nargs), kwnames);
+}
+
+// Fill a FastPath from checked: its docstring under the signature line that makes
+// inspect.signature and help() show the parameters.
+using FastCall = PyObject *(*)(PyObject *, PyObject *const *, Py_ssize_t, PyObject *);  // METH_FASTCALL | METH_KEYWORDS
+
+PyMethodDef *fast_path(FastPath &f, nb::handle checked, const char *name, const char *signature, FastCall fn) {
+    if (f.checked) throw std::runtime_error(std::string(name) + ": made already");
+    f.checked = checked.inc_ref().ptr();
+    f.doc = std::string(name) + signature + "\n--\n\n" + nb::str(checked.attr("__doc__")).c_str();
+    f.def = {name, reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)(void)>(fn)), METH_FASTCALL | METH_KEYWORDS,
+             f.doc.c_str()};
+    return &f.def;
 }
 
 void add_planner(nb::module_ &m) {
@@ -297,25 +333,32 @@ void add_planner(nb::module_ &m) {
     m.def(
         "plan_function",
         [m](nb::handle cls, nb::handle checked) -> nb::object {
-            PlanFunction &f = plan_function;
-            if (f.cls) throw std::runtime_error("plan_function: snapff.plan exists already");
-            f.cls = plan_subclass(cls);
-            f.checked = checked.ptr();
-            Py_INCREF(cls.ptr());
-            Py_INCREF(f.checked);
-            // the signature line makes inspect.signature and help() show plan's parameters
-            f.doc = std::string("plan(distance, v_max, a_max, j_max=None, d_max=None, *, ts)\n--\n\n") +
-                    nb::str(checked.attr("__doc__")).c_str();
-            f.def = {"plan", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)(void)>(plan_fast)),
-                     METH_FASTCALL | METH_KEYWORDS, f.doc.c_str()};
+            PyTypeObject *const tp = plan_subclass(cls);
+            PyMethodDef *def =
+                fast_path(plan_path, checked, "plan", "(distance, v_max, a_max, j_max=None, d_max=None, *, ts)", plan_fast);
+            plan_class = tp;
+            Py_INCREF(tp);
             nb::object module = checked.attr("__module__");
-            PyObject *fn = PyCFunction_NewEx(&f.def, m.ptr(), module.ptr());
+            PyObject *fn = PyCFunction_NewEx(def, m.ptr(), module.ptr());
             if (!fn) throw nb::python_error();
             return nb::steal(fn);
         },
         nb::arg("cls"), nb::arg("checked"),
         "snapff.plan: a builtin that plans Python floats into a new cls (a PlanBase subclass) in one\n"
         "call and passes every other call, and every refusal, to checked (same signature, same\n"
+        "docstring).");
+    m.def(
+        "compute_method",
+        [](nb::handle checked) -> nb::object {
+            PyMethodDef *def = fast_path(compute_path, checked, "compute",
+                                         "($self, distance, v_max, a_max, j_max=None, d_max=None, *, ts)", compute_fast);
+            PyObject *fn = PyDescr_NewMethod(plan_type, def);
+            if (!fn) throw nb::python_error();
+            return nb::steal(fn);
+        },
+        nb::arg("checked"),
+        "Profile.compute: a method of PlanBase that plans Python floats in place in one call and\n"
+        "passes every other call, and every refusal, to checked(self, ...) (same signature, same\n"
         "docstring).");
     m.def(
         "plan_new",

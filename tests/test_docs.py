@@ -3,6 +3,7 @@ import doctest
 import importlib
 import inspect
 import pkgutil
+import types
 
 import pytest
 
@@ -31,7 +32,8 @@ def _public_callables():
             yield name, obj
         elif inspect.isclass(obj) and obj.__module__.startswith("snapff"):
             for attr, member in vars(obj).items():
-                if attr.startswith("_") or not (inspect.isfunction(member) or isinstance(member, classmethod)):
+                if attr.startswith("_") or not (inspect.isfunction(member) or isinstance(member, classmethod)
+                                                or isinstance(member, types.MethodDescriptorType)):  # Profile.compute
                     continue
                 yield f"{name}.{attr}", getattr(obj, attr)
 

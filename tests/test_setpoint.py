@@ -445,6 +445,23 @@ def test_plan_fast_path_equals_checked_path(call):
     assert _outcome(snapff.plan, args, kwargs) == _outcome(_plan, args, kwargs)
 
 
+@settings(max_examples=300, deadline=None)
+@given(plan_call())
+def test_compute_fast_path_equals_checked_path(call):
+    from snapff.setpoint import _compute
+
+    args, kwargs = call
+
+    def in_place(method):
+        def run(*a, **k):
+            p = snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=TS)  # a refusal leaves this plan
+            method(p, *a, **k)
+            return p
+        return run
+
+    assert _outcome(in_place(snapff.Profile.compute), args, kwargs) == _outcome(in_place(_compute), args, kwargs)
+
+
 def test_plan_fast_path_holds_no_references():
     import gc
     import sys
@@ -454,37 +471,46 @@ def test_plan_fast_path_holds_no_references():
     calls = [((0.08, 0.5, 10.0, 2000.0, 1e6), {"ts": TS}), ((0.08, 0.5, 10.0), {"ts": TS}),
              ((0.08, 0.5, 10.0, None, None), {"ts": TS}), ((0.08, 0.5, 10), {"ts": TS}),  # int: slow path
              ((0.0, 0.5, 10.0), {"ts": TS}), ((0.08, 0.5, 10.0), {})]                   # refusals
-    for args, kwargs in calls * 3:  # warm up
-        try:
-            snapff.plan(*args, **kwargs)
-        except (snapff.InputError, TypeError):
-            pass
-    gc.collect()
-    before = sys.getrefcount(Profile), sys.getrefcount(_plan), len(gc.get_objects())
-    for _ in range(2000):
+    prof = snapff.plan(0.08, 0.5, 10.0, ts=TS)
+
+    def run_all():
         for args, kwargs in calls:
-            try:
-                snapff.plan(*args, **kwargs)
-            except (snapff.InputError, TypeError):
-                pass
+            for fn in (snapff.plan, prof.compute):
+                try:
+                    fn(*args, **kwargs)
+                except (snapff.InputError, TypeError):
+                    pass
+
+    for _ in range(3):  # warm up
+        run_all()
     gc.collect()
-    after = sys.getrefcount(Profile), sys.getrefcount(_plan), len(gc.get_objects())
-    assert after[:2] == before[:2]
-    assert abs(after[2] - before[2]) < 50
+    counts = lambda: (sys.getrefcount(Profile), sys.getrefcount(_plan), sys.getrefcount(prof),  # noqa: E731
+                      sys.getrefcount(TS), len(gc.get_objects()))
+    before = counts()
+    for _ in range(2000):
+        run_all()
+    gc.collect()
+    after = counts()
+    assert after[:4] == before[:4]
+    assert abs(after[4] - before[4]) < 50
 
 
 def test_plan_is_documented_like_a_function():
     import inspect
 
     from snapff import _core
-    from snapff.setpoint import _plan
+    from snapff.setpoint import _compute, _plan
 
     assert snapff.plan.__module__ == "snapff.setpoint" and snapff.plan.__name__ == "plan"
     assert inspect.signature(snapff.plan) == inspect.signature(_plan).replace(
         parameters=[p.replace(annotation=inspect.Parameter.empty) for p in inspect.signature(_plan).parameters.values()],
         return_annotation=inspect.Signature.empty)
     assert inspect.getdoc(snapff.plan) == inspect.getdoc(_plan)
-    with pytest.raises(RuntimeError, match="exists already"):
+    assert inspect.getdoc(snapff.Profile.compute) == inspect.getdoc(_compute)
+    assert list(inspect.signature(snapff.Profile.compute).parameters) == list(inspect.signature(_compute).parameters)
+    with pytest.raises(RuntimeError, match="made already"):
         _core.plan_function(snapff.Profile, _plan)
+    with pytest.raises(RuntimeError, match="made already"):
+        _core.compute_method(_compute)
     with pytest.raises(TypeError):
         _core.plan_compute(object(), 0.08, 0.5, 10.0, 2000.0, 1e6, TS)

@@ -145,6 +145,10 @@ class Profile(_core.PlanBase):
         if status:
             _explain(status, distance, v_max, a_max, j_max, d_max, ts)
 
+    # compute is replaced below by the binding's builtin with the same signature and docstring
+    # (as snapff.plan is): Python floats plan in place in one native call, with no Python frame;
+    # this method is the path of every other call and of every refusal.
+
     def __repr__(self):
         return (f"Profile(order={self.order}, distance={self.distance!r}, total_samples={self.total_samples}, "
                 f"phase_samples={self.phase_samples})")
@@ -219,6 +223,10 @@ class Profile(_core.PlanBase):
                 "phase_samples": list(self.phase_samples), "peak_velocity": self.peak_velocity,
                 "peak_acceleration": self.peak_acceleration, "peak_jerk": self.peak_jerk,
                 "peak_snap": self.peak_snap, "final_position": self.final_position}
+
+
+_compute = Profile.compute
+Profile.compute = _core.compute_method(_compute)
 
 
 def _plan(distance: float, v_max: float, a_max: float, j_max: float | None = None,
