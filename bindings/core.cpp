@@ -260,7 +260,7 @@ nb::object plan_alloc(PyTypeObject *cls) {
 // snapff.plan and Profile.compute are builtins with a fast path: a call
 //   plan(distance, v_max, a_max[, j_max[, d_max]], ts=ts)
 //   profile.compute(distance, v_max, a_max[, j_max[, d_max]], ts=ts)
-// with Python floats (None for an omitted bound) plans here in one call. Every other call,
+// with Python floats or ints (None for an omitted bound) plans here in one call. Every other call,
 // and every move the core refuses, goes as it came to `checked`, the package's Python
 // version with the same signature, which converts, checks and names the field in its
 // message. Each is made once, at import, and held for the life of the process.
@@ -272,7 +272,8 @@ struct FastPath {
 FastPath plan_path, compute_path;
 PyTypeObject *plan_class = nullptr;  // what snapff.plan returns: snapff.Profile
 
-// The limits of a call in the fast path's form, or false.
+// The limits of a call in the fast path's form (Python floats and ints, not bools; numpy.float64
+// is a float), or false.
 bool fast_limits(PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames, sf_plan_limits &lim) {
     double v[6] = {0, 0, 0, INFINITY, INFINITY, 0};  // in sf_plan_limits' order
     if (!(nargs >= 3 && nargs <= 5 && kwnames && PyTuple_GET_SIZE(kwnames) == 1 &&
@@ -280,10 +281,18 @@ bool fast_limits(PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames, sf_
         return false;
     for (Py_ssize_t i = 0; i <= nargs; ++i) {  // args[nargs] is ts
         PyObject *const a = args[i];
-        if (PyFloat_CheckExact(a))
-            v[i == nargs ? 5 : i] = PyFloat_AS_DOUBLE(a);
-        else if (!(a == Py_None && i >= 3 && i < nargs))
+        double &to = v[i == nargs ? 5 : i];
+        if (PyFloat_CheckExact(a) || (PyFloat_Check(a) && !PyType_HasFeature(Py_TYPE(a), Py_TPFLAGS_HEAPTYPE))) {
+            to = PyFloat_AS_DOUBLE(a);  // a float, or a C float subclass (numpy.float64) holding its value
+        } else if (PyLong_CheckExact(a)) {  // as float(a) rounds it; an overflow takes the slow path
+            to = PyLong_AsDouble(a);
+            if (to == -1.0 && PyErr_Occurred()) {
+                PyErr_Clear();
+                return false;
+            }
+        } else if (!(a == Py_None && i >= 3 && i < nargs)) {
             return false;
+        }
     }
     lim = sf_plan_limits{v[0], v[1], v[2], v[3], v[4], v[5]};
     return true;
@@ -344,7 +353,7 @@ void add_planner(nb::module_ &m) {
             return nb::steal(fn);
         },
         nb::arg("cls"), nb::arg("checked"),
-        "snapff.plan: a builtin that plans Python floats into a new cls (a PlanBase subclass) in one\n"
+        "snapff.plan: a builtin that plans Python floats and ints into a new cls (a PlanBase subclass) in one\n"
         "call and passes every other call, and every refusal, to checked (same signature, same\n"
         "docstring).");
     m.def(
@@ -357,7 +366,7 @@ void add_planner(nb::module_ &m) {
             return nb::steal(fn);
         },
         nb::arg("checked"),
-        "Profile.compute: a method of PlanBase that plans Python floats in place in one call and\n"
+        "Profile.compute: a method of PlanBase that plans Python floats and ints in place in one call and\n"
         "passes every other call, and every refusal, to checked(self, ...) (same signature, same\n"
         "docstring).");
     m.def(

@@ -400,7 +400,7 @@ def test_grid_optimal_at_scale_exact(seed):
         assert sum(pr) + _exact_best_tail(sum(pr), Yt, Cm) >= N, (pr, q)
 
 
-# snapff.plan is a builtin with a native fast path for Python floats; every other call and
+# snapff.plan is a builtin with a native fast path for Python floats and ints; every other call and
 # every refusal runs setpoint._plan. Both must give the same profile or the same error.
 def _outcome(fn, args, kwargs):
     try:
@@ -412,8 +412,13 @@ def _outcome(fn, args, kwargs):
 
 
 _IN_RANGE = st.floats(1e-3, 1e4)  # plannable moves: the fast path's success
+class _Float(float):
+    """A float subclass defined in Python: not the fast path's."""
+
+
 _ANY = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-3, 10 ** 6), st.none(),
-                 st.just("1.0"), _IN_RANGE.map(np.float64))
+                 st.just("1.0"), _IN_RANGE.map(np.float64), _IN_RANGE.map(np.float32), st.integers(1, 99).map(np.int64),
+                 st.booleans(), _IN_RANGE.map(_Float), st.just(10 ** 400), st.just(-(10 ** 400)))
 
 
 @st.composite
@@ -469,7 +474,9 @@ def test_plan_fast_path_holds_no_references():
     from snapff.setpoint import Profile, _plan
 
     calls = [((0.08, 0.5, 10.0, 2000.0, 1e6), {"ts": TS}), ((0.08, 0.5, 10.0), {"ts": TS}),
-             ((0.08, 0.5, 10.0, None, None), {"ts": TS}), ((0.08, 0.5, 10), {"ts": TS}),  # int: slow path
+             ((0.08, 0.5, 10.0, None, None), {"ts": TS}), ((0.08, 0.5, 10), {"ts": TS}),
+             ((np.float64(0.08), 0.5, 10.0), {"ts": TS}), ((np.int64(8), 0.5, 10.0), {"ts": TS}),  # slow path
+             ((0.08, 0.5, 10 ** 400), {"ts": TS}),                                   # int overflow: slow path
              ((0.0, 0.5, 10.0), {"ts": TS}), ((0.08, 0.5, 10.0), {})]                   # refusals
     prof = snapff.plan(0.08, 0.5, 10.0, ts=TS)
 

@@ -94,19 +94,19 @@ def check_real(name: str, value, *, lo=None, hi=None, lo_open=False, hi_open=Fal
         v = float(value)
     except OverflowError:
         v = math.inf if value > 0 else -math.inf
-    rng = []
-    if lo is not None:
-        rng.append(f"{'>' if lo_open else '>='} {lo:g}")
-    if hi is not None:
-        rng.append(f"{'<' if hi_open else '<='} {hi:g}")
-    allowed = "must be " + ("a number" if allow_inf else "finite") + (
-        " and " + " and ".join(rng) if rng else "")
     bad = math.isnan(v) or (math.isinf(v) and not allow_inf)
     if lo is not None and (v < lo or (lo_open and v == lo)):
         bad = True
     if hi is not None and (v > hi or (hi_open and v == hi)):
         bad = True
     if bad:
+        rng = []
+        if lo is not None:
+            rng.append(f"{'>' if lo_open else '>='} {lo:g}")
+        if hi is not None:
+            rng.append(f"{'<' if hi_open else '<='} {hi:g}")
+        allowed = "must be " + ("a number" if allow_inf else "finite") + (
+            " and " + " and ".join(rng) if rng else "")
         raise InputError(f"{name} = {show(value)} is out of range: {allowed}{_unit(unit)}")
     return v
 

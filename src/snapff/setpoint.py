@@ -137,16 +137,14 @@ class Profile(_core.PlanBase):
         distance, v_max, a_max, j_max, d_max, ts
             As in :func:`plan`. On error the profile is left as it was.
         """
-        try:
-            status = _plan_compute(self, distance, v_max, a_max, _INF if j_max is None else j_max,
-                                   _INF if d_max is None else d_max, ts)
-        except TypeError:  # not all floats: check them, then plan with their float values
-            status = _plan_compute(self, *_as_floats(distance, v_max, a_max, j_max, d_max, ts))
+        # (the binding's fast path has taken every call of floats that plans: check the values,
+        # then plan their float values; a refusal of the core is explained)
+        status = _plan_compute(self, *_as_floats(distance, v_max, a_max, j_max, d_max, ts))
         if status:
             _explain(status, distance, v_max, a_max, j_max, d_max, ts)
 
     # compute is replaced below by the binding's builtin with the same signature and docstring
-    # (as snapff.plan is): Python floats plan in place in one native call, with no Python frame;
+    # (as snapff.plan is): Python floats and ints plan in place in one native call, with no Python frame;
     # this method is the path of every other call and of every refusal.
 
     def __repr__(self):
@@ -265,13 +263,10 @@ def _plan(distance: float, v_max: float, a_max: float, j_max: float | None = Non
     >>> snapff.plan(0.08, 0.5, 10.0, 2000.0, ts=0.25e-3).total_samples        # 3rd order
     860
     """
-    # snapff.plan below is this function with a native fast path for Python floats; this is
-    # the path of every other call and of every refusal. One call plans and creates the Profile.
-    try:
-        profile = _plan_new(Profile, distance, v_max, a_max, _INF if j_max is None else j_max,
-                            _INF if d_max is None else d_max, ts)
-    except TypeError:  # not all floats (ints, numpy scalars, or wrong): check, then plan their values
-        profile = _plan_new(Profile, *_as_floats(distance, v_max, a_max, j_max, d_max, ts))
+    # snapff.plan below is this function with a native fast path for Python numbers; this is
+    # the path of every other call and of every refusal: check the values, then plan their
+    # float values in one call that creates the Profile; a refusal of the core is explained.
+    profile = _plan_new(Profile, *_as_floats(distance, v_max, a_max, j_max, d_max, ts))
     if profile.__class__ is int:
         _explain(profile, distance, v_max, a_max, j_max, d_max, ts)
     return profile
@@ -283,8 +278,8 @@ _plan_new = _core.plan_new
 _plan_compute = _core.plan_compute
 
 # snapff.plan: _plan as a builtin of the binding (same signature and docstring). A call with
-# Python floats (None for an omitted bound) and ts by keyword plans in one native call, with
-# no Python frame; any other call, and any move the core refuses, runs _plan as it is.
+# Python floats or ints (None for an omitted bound) and ts by keyword plans in one native
+# call, with no Python frame; any other call, and any move the core refuses, runs _plan.
 plan = _core.plan_function(Profile, _plan)
 
 
