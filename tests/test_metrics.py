@@ -156,3 +156,32 @@ def test_compare_leaves_out_what_does_not_apply(tmp_path):
     names = list(compare(snapff.load_axis(rigid)).summaries)
     assert "trunc" not in names and "snap" in names
     assert main(["reproduce", str(rigid), "--quiet"]) == 2
+
+
+@pytest.mark.parametrize("post, word", [(2, "no window"), (20, "never")])
+def test_compare_table_tells_no_window_from_never(tmp_path, post, word):
+    """With fewer than 4 samples after the move there is no settling time to give ("no
+    window"); 20 samples (5 ms) are too few for acceleration feedforward to settle to 10 nm
+    ("never"); the table's legend says which."""
+    path = tmp_path / "short.toml"
+    path.write_text(open(AXIS).read().replace("post_samples = 2000", f"post_samples = {post}"))
+    cmp = compare(snapff.load_axis(path))
+    assert cmp.summaries["acceleration"].settling_time is None
+    rows = {line.split()[0]: line for line in cmp.table().splitlines()}
+    assert word in rows["acceleration"]
+    other = "never" if word == "no window" else "no window"
+    assert other not in cmp.table()
+    assert cmp.table().splitlines()[-1].startswith(f"{word}:")
+
+
+def test_report_says_no_window_for_a_run_that_ends_with_the_move(tmp_path):
+    from snapff.paper import _html, reproduce
+
+    path = tmp_path / "short.toml"
+    path.write_text(open(AXIS).read().replace("post_samples = 2000", "post_samples = 2"))
+    rep = reproduce(snapff.load_axis(path))
+    assert rep.numbers["samples_after_move"] < 4
+    claim = next(c for c in rep.claims if c.figure == "footnote 1")
+    assert "acceleration no window" in claim.snapff and "does not settle" not in claim.snapff
+    page = _html(rep, {name: b"" for name in rep.figures})
+    assert "no window" in page and "does not settle" not in page

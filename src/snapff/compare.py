@@ -78,18 +78,42 @@ class Comparison:
         return (self.summaries["acceleration"].peak_servo_error_during_motion
                 / self.summaries[name].peak_servo_error_during_motion)
 
+    @property
+    def samples_after_move(self) -> int:
+        """Samples recorded after the move: the window of the settling time (fewer than 4:
+        no settling time is given, see :meth:`SimulationResult.summary`)."""
+        record = self.runs[next(iter(self.runs))]
+        return int(record.result.reference.size - record.signals.move.stop)
+
+    def settling_text(self, name: str) -> str:
+        """The settling time of a variant as the table shows it: milliseconds, "never" (still
+        outside the band at the end of the run) or "no window" (fewer than 4 samples after
+        the move).
+
+        Parameters
+        ----------
+        name : str
+            A variant of :attr:`runs`.
+        """
+        t = self.summaries[name].settling_time
+        if t is not None:
+            return f"{t * 1e3:.2f}"
+        return "no window" if self.samples_after_move < 4 else "never"
+
     def as_dict(self) -> dict:
-        """``{"axis": ..., "settling_band": ..., "variants": {name: {summary keys...,
-        "ratio_to_acceleration": ...}}}``, SI units, as ``snapff compare --json`` prints it."""
-        return {"axis": self.config.name, "settling_band": self.band,
+        """``{"axis": ..., "settling_band": ..., "samples_after_move": ..., "variants": {name:
+        {summary keys..., "ratio_to_acceleration": ...}}}``, SI units, as ``snapff compare
+        --json`` prints it."""
+        return {"axis": self.config.name, "settling_band": self.band, "samples_after_move": self.samples_after_move,
                 "variants": {name: {**s.as_dict(), "ratio_to_acceleration": self.ratio_to_acceleration(name)}
                              for name, s in self.summaries.items()}}
 
     def table(self) -> str:
         """One row per variant: peak in motion, RMS, open-loop peak, settling time, peak
         force and the ratio to acceleration feedforward."""
-        record = self.runs[next(iter(self.runs))]
-        after = (record.result.reference.size - record.signals.move.stop) * self.config.ts
+        n_after = self.samples_after_move
+        after = n_after * self.config.ts
+        no_window = n_after < 4
         head = (f"{'feedforward':14s} {'peak in motion':>14s} {'RMS':>9s} {'open loop':>10s} "
                 f"{'settling':>9s} {'peak force':>10s} {'acc/this':>8s}")
         lines = [f"axis {self.config.name}: settling to {self.band * 1e9:g} nm after the move "
@@ -98,12 +122,15 @@ class Comparison:
         for name, s in self.summaries.items():
             ol = "-" if s.peak_open_loop_error_during_motion is None else \
                 f"{s.peak_open_loop_error_during_motion * 1e9:.1f}"
-            settle = "never" if s.settling_time is None else f"{s.settling_time * 1e3:.2f}"
+            settle = self.settling_text(name)
             ratio = self.ratio_to_acceleration(name)
             lines.append(f"{name:14s} {s.peak_servo_error_during_motion * 1e9:14.1f} {s.rms_servo_error * 1e9:9.1f} "
                          f"{ol:>10s} {settle:>9s} {s.peak_force:10.1f} "
                          f"{'-' if ratio is None else f'{ratio:.3g}x':>8s}")
-        if any(s.settling_time is None for s in self.summaries.values()):
+        if no_window:
+            lines.append(f"no window: {n_after} samples after the move, fewer than the 4 a settling time needs "
+                         f"(raise post_samples in the axis file's [setpoint])")
+        elif any(s.settling_time is None for s in self.summaries.values()):
             lines.append("never: still outside the band at the end of the run")
         return "\n".join(lines)
 

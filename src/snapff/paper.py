@@ -258,6 +258,7 @@ def _numbers(cfg: AxisConfig, cmp: Comparison, mres) -> tuple[dict, list]:
         "ratios": {"open_loop_acceleration_over_snap": ratio_ol, "closed_loop_acceleration_over_snap": ratio_cl},
         "variants": cmp.as_dict()["variants"],
         "settling_band": cmp.band,
+        "samples_after_move": cmp.samples_after_move,
         "low_frequency_residual": {
             "freq_hz": 1.0,
             "acceleration_db": lf_acc["db"], "snap_db": lf_snap["db"], "trunc_db": lf_trunc["db"],
@@ -274,8 +275,13 @@ def _numbers(cfg: AxisConfig, cmp: Comparison, mres) -> tuple[dict, list]:
     sa, ss = s["acceleration"], s["snap"]
     crossover, peak_db = margins.crossover_hz, margins.sensitivity_peak_db
 
-    def ms(t):
-        return "does not settle" if t is None else f"{t * 1e3:.2f} ms"
+    cruise = acc.signals.cruise
+    cruise_samples = 0 if cruise is None else cruise.stop - cruise.start
+
+    def ms(t, window_samples):  # a window of fewer than 4 samples gives no settling time
+        if t is not None:
+            return f"{t * 1e3:.2f} ms"
+        return "no window (fewer than 4 samples)" if window_samples < 4 else "does not settle"
 
     settles = ss.settling_time is not None and (sa.settling_time is None or ss.settling_time < sa.settling_time)
     claims = [
@@ -297,9 +303,10 @@ def _numbers(cfg: AxisConfig, cmp: Comparison, mres) -> tuple[dict, list]:
               f"peak open-loop error {sa.peak_open_loop_error_during_motion * 1e9:.1f} nm -> "
               f"{ss.peak_open_loop_error_during_motion * 1e9:.1f} nm ({ratio_ol:.1f}x)", ratio_ol >= 30),
         Claim("footnote 1", "residual errors in the jerk phases increase the settling time",
-              f"settling to {cmp.band * 1e9:g} nm after the move: acceleration {ms(sa.settling_time)}, "
-              f"snap {ms(ss.settling_time)}; at constant velocity: acceleration "
-              f"{ms(sa.settling_time_after_acceleration)}, snap {ms(ss.settling_time_after_acceleration)}",
+              f"settling to {cmp.band * 1e9:g} nm after the move: acceleration "
+              f"{ms(sa.settling_time, cmp.samples_after_move)}, snap {ms(ss.settling_time, cmp.samples_after_move)}; "
+              f"at constant velocity: acceleration {ms(sa.settling_time_after_acceleration, cruise_samples)}, "
+              f"snap {ms(ss.settling_time_after_acceleration, cruise_samples)}",
               settles),
         Claim("fig7", "after jerk-derivative feedforward the residual dynamics are about -280 dB at low frequency",
               f"{lf_snap['db']:.0f} dB at 1 Hz, rising 20 dB/decade (damped modes: first order in s); "
@@ -366,7 +373,8 @@ def _html(rep: Reproduction, pngs: dict) -> str:
         by_figure.setdefault(c.figure, []).append(c)
     rows = []
     for name, v in n["variants"].items():
-        settle = "does not settle" if v["settling_time"] is None else f"{v['settling_time'] * 1e3:.2f}"
+        settle = (f"{v['settling_time'] * 1e3:.2f}" if v["settling_time"] is not None else
+                  "no window" if n["samples_after_move"] < 4 else "does not settle")
         ratio = v["ratio_to_acceleration"]
         ol = v["peak_open_loop_error_during_motion"]
         rows.append(f"<tr><td>{html.escape(name)}</td><td class=num>{v['peak_servo_error_during_motion'] * 1e9:.1f}</td>"
