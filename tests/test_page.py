@@ -116,6 +116,21 @@ def _python_config(base, values, kind):
     return dataclasses.replace(base, setpoint=sp, feedback=fb, feedforward=ff, machine=mc)
 
 
+def _margins_match(got, margins, what):
+    """The page's loop_margins of the model's loop against Python's: the crossings refined
+    to the last bits in both (bisection / brentq), the largest pole |z| from a Schur-Cohn
+    bisection against eigenvalues."""
+    assert got["crossoverHz"] == pytest.approx(margins.crossover_hz, rel=1e-12, abs=0), what
+    assert got["pmHz"] == pytest.approx(margins.phase_margin_hz, rel=1e-12, abs=0), what
+    assert got["pmDeg"] == pytest.approx(margins.phase_margin_deg, rel=1e-9, abs=0), what
+    if math.isinf(margins.gain_margin_db):
+        assert got["gmDb"] is None or math.isinf(got["gmDb"]), what
+    else:
+        assert got["gmDb"] == pytest.approx(margins.gain_margin_db, rel=1e-9, abs=0), what
+        assert got["gmHz"] == pytest.approx(margins.gain_margin_hz, rel=1e-12, abs=0), what
+    assert got["modelRho"] == pytest.approx(margins.spectral_radius, rel=1e-9, abs=0), what
+
+
 def test_page_numbers_are_pythons(browser, page, tmp_path):
     """Drive the page through several settings; every number is Python's to 1e-9 relative."""
     _open(browser, page)
@@ -147,6 +162,9 @@ def test_page_numbers_are_pythons(browser, page, tmp_path):
             ctrl = runs[kind].controller
             _close(_value(got["sens"]), ctrl.margins.sensitivity_peak_db, "sensitivity peak")
             design = browser.execute_script("return window.snapffPage.result()")
+            _margins_match(design, ctrl.margins, values)
+            machine = snapff.loop_margins(ctrl, cfg.machine.plant(cfg.plant), cfg.simulation.delay)
+            assert design["machineRho"] == pytest.approx(machine.spectral_radius, rel=1e-9, abs=0), values
             assert design["gain"] == pytest.approx(ctrl.design["gain"], rel=REL, abs=0)
             assert design["sos"] == pytest.approx(list(ctrl._core_sos.ravel()), rel=REL, abs=1e-300)
 
@@ -229,6 +247,7 @@ def test_bad_input_round_trip_and_stability(browser, page, tmp_path):
                 ctrl = snapff.pd_lowpass(base.plant, fc, base.ts, lowpass_hz=base.feedback.lowpass_hz)
                 assert got["stage"] == 0, fc
                 assert got["sensDb"] == pytest.approx(ctrl.margins.sensitivity_peak_db, rel=REL, abs=0), fc
+                _margins_match(got, ctrl.margins, fc)
             except snapff.StabilityError:
                 assert got["stage"] == 7, fc
             except snapff.InputError:  # above Nyquist: refused before the design

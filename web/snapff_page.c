@@ -14,8 +14,11 @@
  *     that makes |C P| = 1 at the crossover (the same operations, in the same order);
  *   - the sensitivity peak of loop_margins (the same 40000-point grid, refined by golden
  *     section where Python uses a bounded Brent search: the same maximum to ~1e-12);
- *   - closed-loop stability: Python takes the eigenvalues of the loop's state matrix; here
- *     the Schur-Cohn test of its characteristic polynomial (no LAPACK in the page);
+ *   - the phase and gain margins of loop_margins (its grid and crossing rules, each crossing
+ *     refined by bisection where Python uses brentq);
+ *   - closed-loop stability and the largest pole |z|: Python takes the eigenvalues of the
+ *     loop's state matrix; here the Schur-Cohn test of its characteristic polynomial, and for
+ *     the largest |z| a bisection on the radius r of that test on q(r w) (no LAPACK in the page);
  *   - eq. 10, delta = -m sum k_i / w_i^2 (src/snapff/feedforward.py inverse_expansion);
  *   - settling_time (src/snapff/analysis.py) and the peaks of SimulationResult.summary.
  * The sensor noise is the page's own (xoshiro256** and Box-Muller), not numpy's: with noise,
@@ -61,7 +64,10 @@ enum {
     OUT_KIND = OUT_SOS + 10,
     K_PEAK_MOTION = 0, K_PEAK_OPEN_LOOP, K_PEAK_FORCE, K_SETTLING, K_RMS, K_LAG, K_MOVE_START,
     KIND_STRIDE,
-    OUT_COUNT = OUT_KIND + PAGE_KINDS * KIND_STRIDE
+    /* loop_margins of the model's loop, and the largest closed-loop pole |z| of model and machine */
+    OUT_CROSSOVER_HZ = OUT_KIND + PAGE_KINDS * KIND_STRIDE, OUT_PM_DEG, OUT_PM_HZ, OUT_GM_DB, OUT_GM_HZ,
+    OUT_MODEL_RHO, OUT_MACHINE_RHO,
+    OUT_COUNT
 };
 
 /* Where a run stopped (OUT_STAGE); page.js names the field for each. */
@@ -179,11 +185,38 @@ static cpx delay_frf(double f, double ts, unsigned delay)
     return (cpx){cos(y), sin(y)};
 }
 
+/* The loop L = C P z^-d at f [Hz]. */
+static cpx loop_frf(const sf_sos_config *c, const sf_plant_config *p, double f, double ts, unsigned d)
+{
+    return c_mul(c_mul(sos_frf(c, f, ts), plant_frf(p, f, ts)), delay_frf(f, ts, d));
+}
+
 static double sensitivity(const sf_sos_config *c, const sf_plant_config *p, double f, double ts, unsigned d)
 {
-    cpx l = c_mul(c_mul(sos_frf(c, f, ts), plant_frf(p, f, ts)), delay_frf(f, ts, d));
+    cpx l = loop_frf(c, p, f, ts, d);
     l.re += 1.0;
     return 1.0 / c_abs(l);
+}
+
+/* The root of |L| - 1 (what 0) or of Im L (what 1) between f_lo and f_hi [Hz], where it
+ * changes sign: bisection in log f to the last bit (Python: brentq in log f to 1e-14). */
+static double loop_root(const sf_sos_config *c, const sf_plant_config *p, double ts, unsigned d, int what,
+                        double f_lo, double f_hi)
+{
+    double a = log(f_lo), b = log(f_hi);
+    cpx la = loop_frf(c, p, f_lo, ts, d);
+    const double ga = what ? la.im : c_abs(la) - 1.0;
+    int i;
+    for (i = 0; i < 200; ++i) {
+        const double m = 0.5 * (a + b);
+        cpx lm;
+        double gm;
+        if (!(m > a && m < b)) break;
+        lm = loop_frf(c, p, exp(m), ts, d);
+        gm = what ? lm.im : c_abs(lm) - 1.0;
+        if ((gm < 0) == (ga < 0)) a = m; else b = m;
+    }
+    return exp(0.5 * (a + b));
 }
 
 /* feedback.py _tustin_first / _tustin_second, into a section (a0 = 1 dropped). */
@@ -221,11 +254,11 @@ static int poly_mul(double *c, const double *a, int na, const double *b, int nb)
     return na + nb;
 }
 
-/* 1 when every root of the characteristic polynomial of the loop lies inside the unit circle. */
-static int loop_stable(const sf_sos_config *c, const sf_plant_config *p, unsigned delay)
+/* The characteristic polynomial q of the loop, in z^-1 (q[0] = 1); returns its degree. */
+static int char_poly(const sf_sos_config *c, const sf_plant_config *p, unsigned delay, double *q)
 {
-    double den[POLY_MAX], num[POLY_MAX], part[POLY_MAX], q[POLY_MAX], tmp[POLY_MAX];
-    int nden = 0, nnum = 0, n, m, i;
+    double den[POLY_MAX], num[POLY_MAX], part[POLY_MAX];
+    int nden = 0, nnum = 0, n, i;
     size_t b, j;
     den[0] = 1;
     /* plant: sum of c adj(zI - A) b / det(zI - A) over the blocks, in z^-1 */
@@ -258,7 +291,16 @@ static int loop_stable(const sf_sos_config *c, const sf_plant_config *p, unsigne
     /* q = den + z^-d num */
     n = nden > nnum + (int)delay ? nden : nnum + (int)delay;
     for (i = 0; i <= n; ++i) q[i] = (i <= nden ? den[i] : 0) + (i >= (int)delay && i - (int)delay <= nnum ? num[i - (int)delay] : 0);
-    /* Schur-Cohn (Levinson step-down): stable iff every reflection coefficient |k| < 1 */
+    return n;
+}
+
+/* 1 when every root z of q (degree n, in z^-1) has |z| < r: Schur-Cohn (Levinson step-down)
+ * on q(r w), whose coefficients are q_i r^-i: stable iff every reflection coefficient |k| < 1. */
+static int roots_within(const double *q0, int n, double r)
+{
+    double q[POLY_MAX], tmp[POLY_MAX];
+    int m, i;
+    for (i = 0; i <= n; ++i) q[i] = q0[i] * pow(r, -i);
     for (m = n; m >= 1; --m) {
         double k = q[m] / q[0];
         if (!(fabs(k) < 1)) return 0;
@@ -266,6 +308,30 @@ static int loop_stable(const sf_sos_config *c, const sf_plant_config *p, unsigne
         memcpy(q, tmp, (size_t)m * sizeof(double));
     }
     return 1;
+}
+
+/* 1 when every closed-loop pole lies inside the unit circle. */
+static int loop_stable(const sf_sos_config *c, const sf_plant_config *p, unsigned delay)
+{
+    double q[POLY_MAX];
+    const int n = char_poly(c, p, delay, q);
+    return roots_within(q, n, 1.0);
+}
+
+/* The largest |closed-loop pole| (Margins.spectral_radius): the least r that holds every
+ * root, by bisection from the Cauchy bound 1 + max |q_i / q_0|. */
+static double loop_spectral_radius(const sf_sos_config *c, const sf_plant_config *p, unsigned delay)
+{
+    double q[POLY_MAX], lo = 0, hi = 0;
+    const int n = char_poly(c, p, delay, q);
+    int i;
+    for (i = 1; i <= n; ++i) hi = fabs(q[i] / q[0]) > hi ? fabs(q[i] / q[0]) : hi;
+    hi += 1.0;
+    for (i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
+        const double m = 0.5 * (lo + hi);
+        if (roots_within(q, n, m)) hi = m; else lo = m;
+    }
+    return hi;
 }
 
 /* ---- noise: the page's own generator ----------------------------------------------------- */
@@ -327,6 +393,7 @@ static double design_key[IN_COUNT];
 static int design_valid;
 static sf_sos_config design_sos;
 static double design_gain, design_sens_db, design_sens_hz;
+static double design_crossover_hz, design_pm_deg, design_pm_hz, design_gm_db, design_gm_hz, design_rho;
 static int design_stable, design_stage;
 
 static int same_design_inputs(void)
@@ -368,14 +435,40 @@ static int design(const sf_plant_config *model, double ts, unsigned delay)
     c.section[0].b0 *= k; c.section[0].b1 *= k; c.section[0].b2 *= k;
     design_sos = c;
     design_gain = k;
-    /* sensitivity peak: the grid of loop_margins, then the best point refined */
+    /* sensitivity peak: the grid of loop_margins, then the best point refined; and on the
+     * same grid, where |L| crosses 1 (phase margins) and Im L changes sign with Re L < 0
+     * (gain margins), each refined (loop_margins' rules) */
     lo = log(nyq * 1e-5); hi = log(nyq * (1 - 1e-9));
     best = 0; s_best = -1;
-    for (i = 0; i < PAGE_GRID; ++i) {
-        double s;
-        grid_f[i] = exp(lo + (hi - lo) * i / (PAGE_GRID - 1));
-        s = sensitivity(&c, model, grid_f[i], ts, delay);
-        if (s > s_best) { s_best = s; best = i; }
+    design_crossover_hz = (double)NAN;
+    design_pm_deg = (double)INFINITY; design_pm_hz = (double)NAN;
+    design_gm_db = (double)INFINITY; design_gm_hz = (double)NAN;
+    {
+        cpx prev = {0, 0};
+        for (i = 0; i < PAGE_GRID; ++i) {
+            double s;
+            cpx l;
+            grid_f[i] = exp(lo + (hi - lo) * i / (PAGE_GRID - 1));
+            l = loop_frf(&c, model, grid_f[i], ts, delay);
+            s = 1.0 / c_abs(c_add(l, (cpx){1.0, 0.0}));
+            if (s > s_best) { s_best = s; best = i; }
+            if (i > 0 && (c_abs(prev) > 1.0) != (c_abs(l) > 1.0) && c_abs(prev) != 1.0 && c_abs(l) != 1.0) {
+                const double fx = loop_root(&c, model, ts, delay, 0, grid_f[i - 1], grid_f[i]);
+                const cpx lx = loop_frf(&c, model, fx, ts, delay);
+                const double pm = atan2(-lx.im, -lx.re) * (180.0 / pi); /* angle(-L) [deg] */
+                if (design_crossover_hz != design_crossover_hz) design_crossover_hz = fx;
+                if (pm < design_pm_deg) { design_pm_deg = pm; design_pm_hz = fx; }
+            }
+            if (i > 0 && (prev.im > 0) != (l.im > 0) && prev.im != 0 && l.im != 0 && prev.re < 0) {
+                const double fx = loop_root(&c, model, ts, delay, 1, grid_f[i - 1], grid_f[i]);
+                const cpx lx = loop_frf(&c, model, fx, ts, delay);
+                if (lx.re < 0 && c_abs(lx) < 1) {
+                    const double gm = -20 * log10(c_abs(lx));
+                    if (gm < design_gm_db) { design_gm_db = gm; design_gm_hz = fx; }
+                }
+            }
+            prev = l;
+        }
     }
     f_best = grid_f[best];
     a = grid_f[best > 0 ? best - 1 : 0];
@@ -394,6 +487,7 @@ static int design(const sf_plant_config *model, double ts, unsigned delay)
     design_sens_db = 20 * log10(s_best);
     design_sens_hz = f_best;
     design_stable = loop_stable(&c, model, delay);
+    design_rho = loop_spectral_radius(&c, model, delay);
     return design_stable ? STAGE_OK : STAGE_UNSTABLE;
 }
 
@@ -473,6 +567,12 @@ EXPORT(page_run) int page_run(void)
     page_out[OUT_SENS_DB] = design_sens_db;
     page_out[OUT_SENS_HZ] = design_sens_hz;
     page_out[OUT_MODEL_STABLE] = design_stable;
+    page_out[OUT_CROSSOVER_HZ] = design_crossover_hz;
+    page_out[OUT_PM_DEG] = design_pm_deg;
+    page_out[OUT_PM_HZ] = design_pm_hz;
+    page_out[OUT_GM_DB] = design_gm_db;
+    page_out[OUT_GM_HZ] = design_gm_hz;
+    page_out[OUT_MODEL_RHO] = design_rho;
     for (i = 0; i < 2; ++i) {
         page_out[OUT_SOS + 5 * i + 0] = design_sos.section[i].b0;
         page_out[OUT_SOS + 5 * i + 1] = design_sos.section[i].b1;
@@ -484,6 +584,7 @@ EXPORT(page_run) int page_run(void)
     if (page_in[IN_MAX_SENS_DB] == page_in[IN_MAX_SENS_DB] && design_sens_db > page_in[IN_MAX_SENS_DB])
         return fail(STAGE_SENSITIVITY, SF_OK);
     page_out[OUT_MACHINE_STABLE] = loop_stable(&design_sos, &machine, delay);
+    page_out[OUT_MACHINE_RHO] = loop_spectral_radius(&design_sos, &machine, delay);
     /* the setpoint, from rest pre samples before the move */
     sf_sampler_init(&smp, &page_plan, -pre);
     sf_sampler_process(&smp, NULL, NULL, sig_acc, NULL, sig_snap, n);

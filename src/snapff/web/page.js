@@ -18,7 +18,8 @@
   const OUT = {
     STAGE: 0, CORE_STATUS: 1, SAMPLES: 2, MOVE_SAMPLES: 3, ORDER: 4, PRE: 5, GAIN: 6,
     SENS_DB: 7, SENS_HZ: 8, MODEL_STABLE: 9, MACHINE_STABLE: 10, DELTA_MODEL: 11,
-    DELTA_MACHINE: 12, MACHINE_MASS: 13, SOS: 15, KIND: 25, STRIDE: 7, COUNT: 46,
+    DELTA_MACHINE: 12, MACHINE_MASS: 13, SOS: 15, KIND: 25, STRIDE: 7,
+    CROSSOVER_HZ: 46, PM_DEG: 47, PM_HZ: 48, GM_DB: 49, GM_HZ: 50, MODEL_RHO: 51, MACHINE_RHO: 52, COUNT: 53,
   };
   const K = { PEAK_MOTION: 0, PEAK_OPEN_LOOP: 1, PEAK_FORCE: 2, SETTLING: 3, RMS: 4, LAG: 5, MOVE_START: 6 };
   const KINDS = ["none", "acceleration", "snap"];
@@ -250,6 +251,8 @@
       samples: n, moveSamples: o[OUT.MOVE_SAMPLES], order: o[OUT.ORDER],
       gain: o[OUT.GAIN], sensDb: o[OUT.SENS_DB], sensHz: o[OUT.SENS_HZ],
       machineStable: o[OUT.MACHINE_STABLE] === 1,
+      crossoverHz: o[OUT.CROSSOVER_HZ], pmDeg: o[OUT.PM_DEG], pmHz: o[OUT.PM_HZ], gmDb: o[OUT.GM_DB], gmHz: o[OUT.GM_HZ],
+      modelRho: o[OUT.MODEL_RHO], machineRho: o[OUT.MACHINE_RHO],
       deltaModel: o[OUT.DELTA_MODEL], deltaMachine: o[OUT.DELTA_MACHINE], machineMass: o[OUT.MACHINE_MASS],
       series: {
         t, errAcc: nm(wasm.page_error(1)), errSnap: nm(wasm.page_error(2)), errNone: nm(wasm.page_error(0)),
@@ -326,6 +329,21 @@
     $("n-delta-sub").textContent = `kg s², on the model; the machine's ${r.deltaMachine.toExponential(3)} kg s²`;
     setNum("n-sens", r.sensDb, `${r.sensDb.toFixed(2)} dB`);
     $("n-sens-sub").textContent = `at ${r.sensHz.toFixed(1)} Hz, on the model; machine loop ${r.machineStable ? "stable" : "UNSTABLE"}`;
+    // margins of the model's loop (loop_margins); inf: no crossing of that kind
+    const deg = (x) => (Number.isFinite(x) ? `${x.toFixed(1)}°` : "∞");
+    const db = (x) => (Number.isFinite(x) ? `${x.toFixed(1)} dB` : "∞");
+    setNum("n-margins", r.pmDeg, deg(r.pmDeg));
+    $("n-margins").dataset.gm = String(r.gmDb);
+    $("n-margins-sub").textContent = `at ${r.pmHz.toFixed(1)} Hz (crossover ${r.crossoverHz.toFixed(2)} Hz); gain margin ` +
+      (Number.isFinite(r.gmDb) ? `${db(r.gmDb)} at ${r.gmHz.toFixed(1)} Hz` : "∞ (no −180° crossing below |L| = 1)") +
+      "; on the model";
+    // the slowest closed-loop pole on the machine: how long the loop rings
+    const tau = (rho) => (rho < 1 ? -AXIS.ts / Math.log(rho) : Infinity);
+    setNum("n-pole", r.machineRho, `|z| ${r.machineRho.toFixed(5)}`);
+    $("n-pole").dataset.model = String(r.modelRho);
+    $("n-pole-sub").textContent = (r.machineRho < 1
+      ? `on the machine: it decays with τ = ${(tau(r.machineRho) * 1e3).toPrecision(3)} ms`
+      : "on the machine: on or outside the unit circle, it does not decay") + `; model ${r.modelRho.toFixed(5)}`;
     $("machine-warning").hidden = r.machineStable;
     // the table: every kind
     const rows = KINDS.map((k, i) => {
@@ -464,6 +482,8 @@
       moveSamples: last.moveSamples, samples: last.samples, kinds: last.kinds, gain: last.gain,
       sensDb: last.sensDb, deltaModel: last.deltaModel, deltaMachine: last.deltaMachine,
       machineStable: last.machineStable, sos: Array.from(last.o.slice(OUT.SOS, OUT.SOS + 10)),
+      crossoverHz: last.crossoverHz, pmDeg: last.pmDeg, pmHz: last.pmHz, gmDb: last.gmDb, gmHz: last.gmHz,
+      modelRho: last.modelRho, machineRho: last.machineRho,
     } : null),
     toml: () => tomlText(),
     latency: () => lastLatency,
@@ -472,7 +492,10 @@
       const { v } = settingsFromForm();
       v.crossover_hz = fc; v.max_sensitivity_db = null;
       const r = run(v);
-      return { stage: r.stage, sensDb: r.o[OUT.SENS_DB], gain: r.o[OUT.GAIN] };
+      return {
+        stage: r.stage, sensDb: r.o[OUT.SENS_DB], gain: r.o[OUT.GAIN], crossoverHz: r.o[OUT.CROSSOVER_HZ],
+        pmDeg: r.o[OUT.PM_DEG], pmHz: r.o[OUT.PM_HZ], gmDb: r.o[OUT.GM_DB], gmHz: r.o[OUT.GM_HZ], modelRho: r.o[OUT.MODEL_RHO],
+      };
     },
   };
   start().catch((e) => {
