@@ -58,22 +58,7 @@ static sf_plan_limits sweep_input(long i)
         l.j_max = 2000;
         l.d_max = 1e6;
         l.ts = 0.25e-3;
-        switch ((int)(u01() * 7.0)) {
-        case 0: l.distance *= sc; break;
-        case 1: l.v_max = sc; break;
-        case 2: l.a_max = sc; break;
-        case 3: l.j_max = sc; break;
-        case 4: l.d_max = sc; break;
-        case 5: l.ts = sc; break;
-        default: {
-            /* v and a at a whole number of samples, off by a multiple of the tolerance */
-            static const double off[] = {-2e-12, -1e-12, -5e-13, 0, 5e-13, 1e-12, 2e-12};
-            const double k = floor(log_uniform(1, 1e9)), kk = floor(log_uniform(1, 1e6));
-            l.v_max = l.distance / (l.ts * k) * (1 + off[(int)(u01() * 7.0) % 7]);
-            l.a_max = l.v_max / (l.ts * kk) * (1 + off[(int)(u01() * 7.0) % 7]);
-            break;
-        }
-        }
+        with_special(&l, sc);
         if (u01() < 0.3) l.a_max = any_special();
     }
     if (order < 4) l.d_max = (double)INFINITY;

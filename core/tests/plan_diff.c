@@ -58,21 +58,7 @@ static sf_plan_limits gen(long i)
         l.j_max = l.a_max / (h * log_uniform(1, 1e8)); l.d_max = l.j_max / (h * log_uniform(1, 1e6));
     } else { /* the paper's move with special values */
         const double sc = any_special();
-        switch ((int)(u01() * 7.0)) {
-        case 0: l.distance *= sc; break;
-        case 1: l.v_max = sc; break;
-        case 2: l.a_max = sc; break;
-        case 3: l.j_max = sc; break;
-        case 4: l.d_max = sc; break;
-        case 5: l.ts = sc; break;
-        default: {
-            static const double off[] = {-2e-12, -1e-12, -5e-13, 0, 5e-13, 1e-12, 2e-12};
-            const double k = floor(log_uniform(1, 1e9)), kk = floor(log_uniform(1, 1e6));
-            l.v_max = l.distance / (l.ts * k) * (1 + off[(int)(u01() * 7.0) % 7]);
-            l.a_max = l.v_max / (l.ts * kk) * (1 + off[(int)(u01() * 7.0) % 7]);
-            break;
-        }
-        }
+        with_special(&l, sc);
     }
     if (order < 4) l.d_max = (double)INFINITY;
     if (order < 3) l.j_max = (double)INFINITY;
