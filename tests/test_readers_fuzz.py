@@ -26,6 +26,7 @@ import string
 import tempfile
 import tomllib
 from pathlib import Path
+from unittest import mock
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -257,12 +258,30 @@ def check_trace(result):
     assert all(abs(d - result.ts) <= 1e-6 * result.ts for d in steps)
 
 
+def same_both_ways(path: Path):
+    """read_trace with numpy's one-call table reader (trace._table_fast) and without it (line
+    by line with float()) give the same trace, bit for bit, or the same error."""
+    def outcome():
+        try:
+            r = snapff.read_trace(path)
+        except snapff.SnapffError as exc:
+            return str(exc)
+        return [None if getattr(r, k) is None else getattr(r, k).tobytes()
+                for k in ("time", "reference", "error", "force", "feedforward")]
+
+    fast = outcome()
+    with mock.patch.object(snapff.trace, "_table_fast", lambda *args: None):
+        slow = outcome()
+    assert fast == slow, path.read_bytes()[:400]
+
+
 @fuzz
 @given(data=trace_files())
 def test_read_trace_near_valid(tmp_path, data):
     p = tmp_path / "t.csv"
     p.write_bytes(data)
     check_trace(check_reader(snapff.read_trace, p, "read_trace"))
+    same_both_ways(p)
 
 
 @fuzz
@@ -271,6 +290,7 @@ def test_read_trace_mutated_example(tmp_path, which, e):
     p = tmp_path / "t.csv"
     p.write_bytes(mutate(EXAMPLE_TRACES[which], e))
     check_trace(check_reader(snapff.read_trace, p, "read_trace"))
+    same_both_ways(p)
 
 
 # ---- axis TOML -------------------------------------------------------------------------

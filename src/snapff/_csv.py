@@ -44,7 +44,7 @@ def content_lines(path, example_header: str) -> tuple[Path, list]:
         raise InputError(f"{p}: line {line}: not a text (UTF-8) file: byte {exc.start} "
                          f"(0x{data[exc.start]:02x}) cannot be decoded") from None
     content = [(i + 1, ln) for i, ln in enumerate(LINE_BREAK.split(text))
-               if ln.strip() and not ln.lstrip().startswith("#")]
+               if (start := ln.lstrip()) and start[0] != "#"]    # not blank, not a comment
     if not content:
         raise InputError(f"{p}: empty file: no header line ({example_header})")
     return p, content

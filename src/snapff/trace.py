@@ -38,6 +38,7 @@ into place, so a failed write leaves neither a partial file nor the temporary on
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -281,10 +282,55 @@ def read_trace(path) -> Trace:
     p, content = content_lines(path, _EXAMPLE_HEADER)
     head_line, head = content[0]
     cols = _header(head, head_line, p)
+    t_col = [k for k, _, _ in cols].index("time")
+    table = _table_fast([ln for _, ln in content[1:]], len(cols), t_col)
+    if table is None:  # a fault somewhere, or a number only float() reads: line by line
+        table = _table_by_line(p, content, cols, t_col)
+    lines = [lineno for lineno, _ in content[1:]]
+    arrays = {}
+    for j, (key, unit, _) in enumerate(cols):
+        a = table[:, j]
+        scale = _UNITS[key][unit]
+        arrays[key] = a / scale if scale != 1.0 else a.copy()
+    problem, _ = _time_problem(arrays["time"])
+    if problem is not None:
+        i, what = problem
+        if what == "does not increase":               # two times that differ only below the last bit of SI
+            what = f"time does not increase once converted to s (line {lines[i - 1]} has the same time)"
+        raise InputError(f"{p}: line {lines[i]}: {what}")
+    return Trace(arrays["time"], arrays["reference"], arrays["error"], arrays.get("force"),
+                 arrays.get("feedforward"), path=str(p))
+
+
+#: What the one-call reader takes: decimal numbers, commas, spaces and tabs (numpy's reader and
+#: float() differ outside it, e.g. on '1_0', non-ASCII digits and some control characters).
+_NOT_PLAIN = re.compile(r"[^0-9eE+\-., \t\n]")
+
+
+def _table_fast(rows, ncol, t_col):
+    """The data lines as a table in one call of numpy's C reader, or None unless it holds
+    just what the line-by-line reader would give: plain decimal text, ncol finite numbers on
+    every line, at least MIN_SAMPLES lines, the time increasing (both readers round decimal
+    text correctly). Anything else goes to the line-by-line reader, which names the fault or
+    reads it."""
+    if len(rows) < MIN_SAMPLES:
+        return None
+    if _NOT_PLAIN.search("\n".join(rows)):
+        return None
+    try:
+        table = np.loadtxt(rows, delimiter=",", comments=None, dtype=np.float64, ndmin=2)
+    except ValueError:
+        return None
+    if table.shape != (len(rows), ncol) or not np.isfinite(table).all() or not np.all(np.diff(table[:, t_col]) > 0):
+        return None
+    return table
+
+
+def _table_by_line(p, content, cols, t_col):
+    """The data lines as a table, read one by one with float(); every fault raised with its
+    line and column."""
     ncol = len(cols)
     values = []
-    lines = []
-    t_col = [k for k, _, _ in cols].index("time")
     t_unit = cols[t_col][1]
     prev = None
     for lineno, ln in content[1:]:
@@ -309,23 +355,9 @@ def read_trace(path) -> Trace:
                              f"must be > {prev[1]} {t_unit} (line {prev[2]})")
         prev = (t, parts[t_col].strip(), lineno)
         values.append(row)
-        lines.append(lineno)
     if len(values) < MIN_SAMPLES:
         raise InputError(f"{p}: {len(values)} samples (data lines); at least {MIN_SAMPLES} are needed")
-    table = np.array(values, dtype=np.float64)
-    arrays = {}
-    for j, (key, unit, _) in enumerate(cols):
-        a = table[:, j]
-        scale = _UNITS[key][unit]
-        arrays[key] = a / scale if scale != 1.0 else a.copy()
-    problem, _ = _time_problem(arrays["time"])
-    if problem is not None:
-        i, what = problem
-        if what == "does not increase":               # two times that differ only below the last bit of SI
-            what = f"time does not increase once converted to s (line {lines[i - 1]} has the same time)"
-        raise InputError(f"{p}: line {lines[i]}: {what}")
-    return Trace(arrays["time"], arrays["reference"], arrays["error"], arrays.get("force"),
-                 arrays.get("feedforward"), path=str(p))
+    return np.array(values, dtype=np.float64)
 
 
 def write_trace(path, trace: Trace) -> None:
