@@ -260,20 +260,27 @@ nb::object plan_alloc(PyTypeObject *cls) {
 // snapff.plan and Profile.compute are builtins with a fast path: a call
 //   plan(distance, v_max, a_max[, j_max[, d_max]], ts=ts)
 //   profile.compute(distance, v_max, a_max[, j_max[, d_max]], ts=ts)
-// with Python floats or ints (None for an omitted bound) plans here in one call. Every other call,
-// and every move the core refuses, goes as it came to `checked`, the package's Python
-// version with the same signature, which converts, checks and names the field in its
-// message. Each is made once, at import, and held for the life of the process.
+// with Python floats or ints (None for an omitted bound) plans here in one call. Every other
+// call (any other keyword, other number types), and every move the core refuses, goes as it
+// came to `checked`, the package's Python version with the same signature, which converts,
+// checks and names the field in its message.
+//
+// Each is made at import (plan_function, compute_method). A FastPath holds the function's
+// definition, which CPython reads for as long as the function exists, so it is never freed;
+// making one again (importlib.reload of snapff.setpoint) makes a new FastPath, and the
+// functions of every generation call the newest `checked`.
 struct FastPath {
-    PyObject *checked = nullptr;
+    PyObject *checked = nullptr;  // a strong reference
     std::string doc;
     PyMethodDef def{};
 };
-FastPath plan_path, compute_path;
-PyTypeObject *plan_class = nullptr;  // what snapff.plan returns: snapff.Profile
+FastPath *plan_path = nullptr, *compute_path = nullptr;
+PyTypeObject *plan_class = nullptr;  // what snapff.plan returns: snapff.Profile (a strong reference)
 
-// The limits of a call in the fast path's form (Python floats and ints, not bools; numpy.float64
-// is a float), or false.
+// The limits of a call in the fast path's form, or false: Python floats and ints (not bools,
+// an int too large for a double neither), and the float subclasses defined in C (numpy.float64),
+// whose value is the float's own; a subclass defined in Python (a heap type) may override
+// __float__, which the checked path's float() would call, so it takes that path.
 bool fast_limits(PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames, sf_plan_limits &lim) {
     double v[6] = {0, 0, 0, INFINITY, INFINITY, 0};  // in sf_plan_limits' order
     if (!(nargs >= 3 && nargs <= 5 && kwnames && PyTuple_GET_SIZE(kwnames) == 1 &&
@@ -283,7 +290,7 @@ bool fast_limits(PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames, sf_
         PyObject *const a = args[i];
         double &to = v[i == nargs ? 5 : i];
         if (PyFloat_CheckExact(a) || (PyFloat_Check(a) && !PyType_HasFeature(Py_TYPE(a), Py_TPFLAGS_HEAPTYPE))) {
-            to = PyFloat_AS_DOUBLE(a);  // a float, or a C float subclass (numpy.float64) holding its value
+            to = PyFloat_AS_DOUBLE(a);
         } else if (PyLong_CheckExact(a)) {  // as float(a) rounds it; an overflow takes the slow path
             to = PyLong_AsDouble(a);
             if (to == -1.0 && PyErr_Occurred()) {
@@ -305,7 +312,7 @@ PyObject *plan_fast(PyObject * /* the _core module */, PyObject *const *args, Py
         if (!obj || sf_plan_compute(&reinterpret_cast<PlanObject *>(obj)->p, &lim) == SF_OK) return obj;
         Py_DECREF(obj);
     }
-    return PyObject_Vectorcall(plan_path.checked, args, static_cast<size_t>(nargs), kwnames);
+    return PyObject_Vectorcall(plan_path->checked, args, static_cast<size_t>(nargs), kwnames);
 }
 
 PyObject *compute_fast(PyObject *self, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames) {
@@ -313,25 +320,34 @@ PyObject *compute_fast(PyObject *self, PyObject *const *args, Py_ssize_t nargs, 
     if (fast_limits(args, nargs, kwnames, lim) &&
         sf_plan_compute(&reinterpret_cast<PlanObject *>(self)->p, &lim) == SF_OK)
         Py_RETURN_NONE;
-    // checked(self, *args, **kwargs): self before the arguments
-    const Py_ssize_t nkw = kwnames ? PyTuple_GET_SIZE(kwnames) : 0;
-    std::vector<PyObject *> all(static_cast<size_t>(1 + nargs + nkw));
+    // checked(self, *args, **kwargs): self before the arguments (on the stack for the usual
+    // few, else on the heap; no C++ exception may leave a function CPython calls)
+    const Py_ssize_t n = 1 + nargs + (kwnames ? PyTuple_GET_SIZE(kwnames) : 0);
+    PyObject *few[16];
+    PyObject **all = n <= 16 ? few : static_cast<PyObject **>(PyMem_Malloc(static_cast<size_t>(n) * sizeof(PyObject *)));
+    if (!all) return PyErr_NoMemory();
     all[0] = self;
-    std::copy(args, args + nargs + nkw, all.begin() + 1);
-    return PyObject_Vectorcall(compute_path.checked, all.data(), static_cast<size_t>(1 + nargs), kwnames);
+    std::copy(args, args + (n - 1), all + 1);
+    PyObject *const result = PyObject_Vectorcall(compute_path->checked, all, static_cast<size_t>(1 + nargs), kwnames);
+    if (all != few) PyMem_Free(all);
+    return result;
 }
 
-// Fill a FastPath from checked: its docstring under the signature line that makes
-// inspect.signature and help() show the parameters.
 using FastCall = PyObject *(*)(PyObject *, PyObject *const *, Py_ssize_t, PyObject *);  // METH_FASTCALL | METH_KEYWORDS
 
-PyMethodDef *fast_path(FastPath &f, nb::handle checked, const char *name, const char *signature, FastCall fn) {
-    if (f.checked) throw std::runtime_error(std::string(name) + ": made already");
-    f.checked = checked.inc_ref().ptr();
-    f.doc = std::string(name) + signature + "\n--\n\n" + nb::str(checked.attr("__doc__")).c_str();
-    f.def = {name, reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)(void)>(fn)), METH_FASTCALL | METH_KEYWORDS,
-             f.doc.c_str()};
-    return &f.def;
+// A new FastPath for checked, the newest of its name: its docstring (none under python -OO)
+// under the signature line that makes inspect.signature and help() show the parameters.
+PyMethodDef *fast_path(FastPath *&newest, nb::handle checked, const char *name, const char *signature, FastCall fn) {
+    nb::object doc = checked.attr("__doc__");
+    auto *f = new FastPath;
+    f->doc = std::string(name) + signature + "\n--\n\n";
+    if (PyUnicode_Check(doc.ptr())) f->doc += nb::str(doc).c_str();
+    f->def = {name, reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)(void)>(fn)), METH_FASTCALL | METH_KEYWORDS,
+              f->doc.c_str()};
+    f->checked = checked.inc_ref().ptr();
+    if (newest) Py_CLEAR(newest->checked);  // its definition stays: a function made from it may live on
+    newest = f;
+    return &f->def;
 }
 
 void add_planner(nb::module_ &m) {
@@ -343,11 +359,12 @@ void add_planner(nb::module_ &m) {
         "plan_function",
         [m](nb::handle cls, nb::handle checked) -> nb::object {
             PyTypeObject *const tp = plan_subclass(cls);
+            nb::object module = checked.attr("__module__");
             PyMethodDef *def =
                 fast_path(plan_path, checked, "plan", "(distance, v_max, a_max, j_max=None, d_max=None, *, ts)", plan_fast);
-            plan_class = tp;
             Py_INCREF(tp);
-            nb::object module = checked.attr("__module__");
+            Py_XDECREF(reinterpret_cast<PyObject *>(plan_class));
+            plan_class = tp;
             PyObject *fn = PyCFunction_NewEx(def, m.ptr(), module.ptr());
             if (!fn) throw nb::python_error();
             return nb::steal(fn);
@@ -358,17 +375,18 @@ void add_planner(nb::module_ &m) {
         "docstring).");
     m.def(
         "compute_method",
-        [](nb::handle checked) -> nb::object {
+        [](nb::handle cls, nb::handle checked) -> nb::object {
+            PyTypeObject *const tp = plan_subclass(cls);
             PyMethodDef *def = fast_path(compute_path, checked, "compute",
                                          "($self, distance, v_max, a_max, j_max=None, d_max=None, *, ts)", compute_fast);
-            PyObject *fn = PyDescr_NewMethod(plan_type, def);
+            PyObject *fn = PyDescr_NewMethod(tp, def);  // a method of cls, as a def in its class body
             if (!fn) throw nb::python_error();
             return nb::steal(fn);
         },
-        nb::arg("checked"),
-        "Profile.compute: a method of PlanBase that plans Python floats and ints in place in one call and\n"
-        "passes every other call, and every refusal, to checked(self, ...) (same signature, same\n"
-        "docstring).");
+        nb::arg("cls"), nb::arg("checked"),
+        "Profile.compute: a method of cls (a PlanBase subclass) that plans Python floats and ints in\n"
+        "place in one call and passes every other call, and every refusal, to checked(self, ...)\n"
+        "(same signature, same docstring).");
     m.def(
         "plan_new",
         [](nb::handle cls, double distance, double v_max, double a_max, double j_max, double d_max,

@@ -418,7 +418,8 @@ class _Float(float):
 
 _ANY = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-3, 10 ** 6), st.none(),
                  st.just("1.0"), _IN_RANGE.map(np.float64), _IN_RANGE.map(np.float32), st.integers(1, 99).map(np.int64),
-                 st.booleans(), _IN_RANGE.map(_Float), st.just(10 ** 400), st.just(-(10 ** 400)))
+                 st.booleans(), _IN_RANGE.map(_Float), st.just(10 ** 400), st.just(-(10 ** 400)),
+                 st.just(10 ** 5000))  # more digits than str() of an int gives: the message says "about 10^5000"
 
 
 @st.composite
@@ -515,9 +516,30 @@ def test_plan_is_documented_like_a_function():
     assert inspect.getdoc(snapff.plan) == inspect.getdoc(_plan)
     assert inspect.getdoc(snapff.Profile.compute) == inspect.getdoc(_compute)
     assert list(inspect.signature(snapff.Profile.compute).parameters) == list(inspect.signature(_compute).parameters)
-    with pytest.raises(RuntimeError, match="made already"):
-        _core.plan_function(snapff.Profile, _plan)
-    with pytest.raises(RuntimeError, match="made already"):
-        _core.compute_method(_compute)
+    assert snapff.Profile.compute.__qualname__ == "Profile.compute"
+    with pytest.raises(TypeError, match=r"^plan\(\) missing 1 required keyword-only argument: 'ts'"):
+        snapff.plan(0.08, 0.5, 10.0)
+    with pytest.raises(TypeError, match=r"^Profile\.compute\(\) missing 1 required keyword-only argument: 'ts'"):
+        snapff.plan(0.08, 0.5, 10.0, ts=TS).compute(0.08, 0.5, 10.0)
     with pytest.raises(TypeError):
         _core.plan_compute(object(), 0.08, 0.5, 10.0, 2000.0, 1e6, TS)
+
+
+def test_plan_builtins_survive_reload_and_docstrings_stripped():
+    """Made again (importlib.reload), the builtins of every generation keep working; under
+    python -OO (no docstrings) snapff imports and plans."""
+    import subprocess
+    import sys
+
+    code = ("import importlib, pickle, snapff, snapff.setpoint as sp\n"
+            "old = snapff.plan\n"
+            "importlib.reload(sp)\n"
+            "p = sp.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=0.25e-3)\n"
+            "q = old(0.08, 0.5, 10.0, 2000.0, 1e6, ts=0.25e-3)\n"
+            "p.compute(0.08, 0.5, 10.0, 2000.0, ts=0.25e-3)\n"
+            "assert isinstance(p, sp.Profile) and p.total_samples == 860 and q.total_samples == 868\n"
+            "assert pickle.loads(pickle.dumps(sp.Profile.compute)) is sp.Profile.compute\n"
+            "print('ok')\n")
+    for flags in ([], ["-OO"]):
+        out = subprocess.run([sys.executable, *flags, "-X", "dev", "-c", code], capture_output=True, text=True)
+        assert out.returncode == 0 and out.stdout.strip() == "ok", (flags, out.stderr[-2000:])

@@ -14,8 +14,8 @@
  *     that makes |C P| = 1 at the crossover (the same operations, in the same order);
  *   - the sensitivity peak of loop_margins (the same 40000-point grid, refined by golden
  *     section where Python uses a bounded Brent search: the same maximum to ~1e-12);
- *   - the phase and gain margins of loop_margins (its grid and crossing rules, each crossing
- *     refined by bisection where Python uses brentq);
+ *   - the phase and gain margins of loop_margins (its grid and crossing rules for strict sign
+ *     changes, each crossing refined by bisection where Python uses brentq);
  *   - closed-loop stability and the largest pole |z|: Python takes the eigenvalues of the
  *     loop's state matrix; here the Schur-Cohn test of its characteristic polynomial, and for
  *     the largest |z| a bisection on the radius r of that test on q(r w) (no LAPACK in the page);
@@ -319,7 +319,11 @@ static int loop_stable(const sf_sos_config *c, const sf_plant_config *p, unsigne
 }
 
 /* The largest |closed-loop pole| (Margins.spectral_radius): the least r that holds every
- * root, by bisection from the Cauchy bound 1 + max |q_i / q_0|. */
+ * root, by bisection, on the side of 1 that loop_stable() gives (so the two agree), up to the
+ * Cauchy bound 1 + max |q_i / q_0|. Accurate to about 1e-10 for poles apart from each other;
+ * a cluster of lightly damped poles is ill-conditioned in the polynomial form, as for any
+ * root finder on it (three modes 0.2 Hz apart at zeta 0.002: 1e-4), where Python's
+ * eigenvalues of the state matrix are not. */
 static double loop_spectral_radius(const sf_sos_config *c, const sf_plant_config *p, unsigned delay)
 {
     double q[POLY_MAX], lo = 0, hi = 0;
@@ -327,6 +331,7 @@ static double loop_spectral_radius(const sf_sos_config *c, const sf_plant_config
     int i;
     for (i = 1; i <= n; ++i) hi = fabs(q[i] / q[0]) > hi ? fabs(q[i] / q[0]) : hi;
     hi += 1.0;
+    if (roots_within(q, n, 1.0)) hi = 1.0; else lo = 1.0;
     for (i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
         const double m = 0.5 * (lo + hi);
         if (roots_within(q, n, m)) hi = m; else lo = m;
@@ -436,8 +441,10 @@ static int design(const sf_plant_config *model, double ts, unsigned delay)
     design_sos = c;
     design_gain = k;
     /* sensitivity peak: the grid of loop_margins, then the best point refined; and on the
-     * same grid, where |L| crosses 1 (phase margins) and Im L changes sign with Re L < 0
-     * (gain margins), each refined (loop_margins' rules) */
+     * same grid, where |L| - 1 changes sign (phase margins) and Im L changes sign with
+     * Re L < 0 at the left point (gain margins), each refined: loop_margins' rules, but for
+     * strict sign changes only (a grid point exactly on |L| = 1 or Im L = 0, which Python
+     * counts, is not) */
     lo = log(nyq * 1e-5); hi = log(nyq * (1 - 1e-9));
     best = 0; s_best = -1;
     design_crossover_hz = (double)NAN;

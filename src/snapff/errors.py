@@ -67,7 +67,10 @@ def show(value) -> str:
     if isinstance(value, (bool, np.bool_)):
         return repr(bool(value))
     if isinstance(value, (int, np.integer)):
-        return str(int(value))
+        v = int(value)
+        if v.bit_length() > 10_000:  # str() refuses ints of more than 4300 digits
+            return f"an int of about 10^{v.bit_length() * 0.30103:.0f}"
+        return str(v)
     if isinstance(value, (float, np.floating)):
         return repr(float(value))
     if isinstance(value, np.ndarray):

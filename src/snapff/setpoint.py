@@ -224,7 +224,7 @@ class Profile(_core.PlanBase):
 
 
 _compute = Profile.compute
-Profile.compute = _core.compute_method(_compute)
+Profile.compute = _core.compute_method(Profile, _compute)
 
 
 def _plan(distance: float, v_max: float, a_max: float, j_max: float | None = None,
@@ -280,6 +280,7 @@ _plan_compute = _core.plan_compute
 # snapff.plan: _plan as a builtin of the binding (same signature and docstring). A call with
 # Python floats or ints (None for an omitted bound) and ts by keyword plans in one native
 # call, with no Python frame; any other call, and any move the core refuses, runs _plan.
+_plan.__name__ = _plan.__qualname__ = "plan"  # its TypeErrors name plan(), as the user called it
 plan = _core.plan_function(Profile, _plan)
 
 

@@ -334,7 +334,9 @@
     const db = (x) => (Number.isFinite(x) ? `${x.toFixed(1)} dB` : "∞");
     setNum("n-margins", r.pmDeg, deg(r.pmDeg));
     $("n-margins").dataset.gm = String(r.gmDb);
-    $("n-margins-sub").textContent = `at ${r.pmHz.toFixed(1)} Hz (crossover ${r.crossoverHz.toFixed(2)} Hz); gain margin ` +
+    $("n-margins-sub").textContent = (Number.isFinite(r.pmDeg)
+      ? `at ${r.pmHz.toFixed(1)} Hz (crossover ${r.crossoverHz.toFixed(2)} Hz)` : "no crossover of |L| = 1 on the grid") +
+      "; gain margin " +
       (Number.isFinite(r.gmDb) ? `${db(r.gmDb)} at ${r.gmHz.toFixed(1)} Hz` : "∞ (no −180° crossing below |L| = 1)") +
       "; on the model";
     // the slowest closed-loop pole on the machine: how long the loop rings
