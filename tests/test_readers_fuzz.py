@@ -408,32 +408,31 @@ def axis_edits(draw):
     return toml_file(doc)
 
 
-@fuzz
-@given(data=axis_edits())
-def test_load_axis_example_edited(tmp_path, data):
+def check_axis_file(tmp_path: Path, data: bytes):
+    """load_axis on the bytes: an AxisConfig with a positive ts, or a SnapffError."""
     p = tmp_path / "a.toml"
     p.write_bytes(data)
     result = check_reader(snapff.load_axis, p, "load_axis")
     if result is not None:
         assert isinstance(result, snapff.AxisConfig) and result.ts > 0
+
+
+@fuzz
+@given(data=axis_edits())
+def test_load_axis_example_edited(tmp_path, data):
+    check_axis_file(tmp_path, data)
 
 
 @fuzz
 @given(data=axis_files())
 def test_load_axis_near_valid(tmp_path, data):
-    p = tmp_path / "a.toml"
-    p.write_bytes(data)
-    result = check_reader(snapff.load_axis, p, "load_axis")
-    if result is not None:
-        assert isinstance(result, snapff.AxisConfig) and result.ts > 0
+    check_axis_file(tmp_path, data)
 
 
 @fuzz
 @given(e=edits)
 def test_load_axis_mutated_example(tmp_path, e):
-    p = tmp_path / "a.toml"
-    p.write_bytes(mutate(EXAMPLE_TOML, e))
-    check_reader(snapff.load_axis, p, "load_axis")
+    check_axis_file(tmp_path, mutate(EXAMPLE_TOML, e))
 
 
 # every reader, by name, with a file name of its kind
