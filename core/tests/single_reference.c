@@ -5,35 +5,20 @@
  * Usage: single_reference FILE */
 #include <stdio.h>
 
-#include "snapff/feedforward.h"
-#include "snapff/plan.h"
-#include "snapff/sampler.h"
-
 #include "single_case.h"
 
 int main(int argc, char **argv)
 {
-    sf_plan plan;
-    sf_sampler sm;
-    sf_ff diff, exact;
-    sf_ff_config cfg = SINGLE_CASE_FF;
-    const sf_plan_limits lim = SINGLE_CASE_LIMITS;
+    single_case c;
     FILE *out;
-    long k, n;
+    long k;
     if (argc != 2 || (out = fopen(argv[1], "w")) == NULL) return 2;
-    if (sf_plan_compute(&plan, &lim) != SF_OK) return 1;
-    if (sf_ff_init(&diff, &cfg) != SF_OK) return 1;
-    cfg.snap_source = SF_FF_EXACT;
-    if (sf_ff_init(&exact, &cfg) != SF_OK) return 1;
-    sf_sampler_init(&sm, &plan, -SINGLE_CASE_PRE);
-    n = (long)plan.total_samples + SINGLE_CASE_PRE + SINGLE_CASE_POST;
-    fprintf(out, "%ld %.17g %ld\n", (long)plan.total_samples, plan.final_position, n);
-    for (k = 0; k < n; ++k) {
+    if (single_case_init(&c) != SF_OK) return 1;
+    fprintf(out, "%ld %.17g %ld\n", (long)c.plan.total_samples, c.plan.final_position, c.n);
+    for (k = 0; k < c.n; ++k) {
         sf_plan_state s;
         sf_ff_out a, b;
-        sf_sampler_step(&sm, &s);
-        sf_ff_step(&diff, s.acceleration, s.snap, &a);
-        sf_ff_step(&exact, s.acceleration, s.snap, &b);
+        single_case_step(&c, &s, &a, &b);
         fprintf(out, "%.17g %.17g %.17g %.17g %.17g\n", s.position, a.force, a.position, b.force,
                 b.position);
     }

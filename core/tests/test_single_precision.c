@@ -9,23 +9,19 @@
 #include <math.h>
 #include <stdio.h>
 
-#include "snapff/feedforward.h"
-#include "snapff/plan.h"
-#include "snapff/sampler.h"
-
 #include "check.h"
 #include "single_case.h"
 
 /* Measured (x86-64 SSE, IEEE float; the Cortex-M4F's FPU rounds the same way), with the bound
- * held here, about 5x the measurement:
+ * held here:
  *   |final_position - distance|              1.8e-9 m                (bound 1e-8 m)
- *   sampler position vs double               8.2e-9 m                (bound 5e-8 m)
+ *   sampler position vs double               6.3e-9 m                (bound 5e-8 m)
  *   force vs double, difference snap         1.1e-7 of the peak      (bound 1e-6)
  *   force vs double, exact snap              8.8e-8 of the peak      (bound 1e-6)
- *   position reference vs double (both)      5.0e-7 m                (bound 2.5e-6 m)
- * The position reference is block I's float sum: it ends 0.5 um short of 0.08 m and stays
- * there (a float near 0.08 has an ulp of 7.5e-9 m; the residual velocity, 1.9e-8 m/s, no
- * longer moves it). */
+ *   position reference vs double (both)      7.0e-9 m                (bound 2.5e-6 m)
+ * Block I sums in exact integers (feedforward.h), so its float position reference is within
+ * about one float ulp near 0.08 m (7.5e-9 m) of the double build's; the bound dates from the
+ * float sum it replaced, which ended 0.5 um short. */
 #define END_BOUND 1e-8
 #define SAMPLER_BOUND 5e-8
 #define FORCE_DIFF_BOUND 1e-6
@@ -34,11 +30,7 @@
 
 int main(int argc, char **argv)
 {
-    sf_plan plan;
-    sf_sampler sm;
-    sf_ff diff, exact;
-    sf_ff_config cfg = SINGLE_CASE_FF;
-    const sf_plan_limits lim = SINGLE_CASE_LIMITS;
+    single_case c;
     FILE *in;
     long total_d, n_d, k;
     double final_d, peak_f = 0, e_sampler = 0, e_fd = 0, e_fe = 0, e_pd = 0, e_pe = 0, e_end;
@@ -48,17 +40,13 @@ int main(int argc, char **argv)
     }
     CHECK(sizeof(sf_real) == sizeof(float), "built without SF_SINGLE_PRECISION");
     CHECK(fscanf(in, "%ld %lf %ld", &total_d, &final_d, &n_d) == 3, "reference header");
-    CHECK(sf_plan_compute(&plan, &lim) == SF_OK, "plan");
-    CHECK(plan.total_samples == total_d && total_d == 868, "%ld samples in single, %ld in double",
-          (long)plan.total_samples, total_d);
-    e_end = fabs((double)plan.final_position - 0.08);
+    CHECK(single_case_init(&c) == SF_OK, "plan, Fig. 8 filters and sampler");
+    CHECK(c.plan.total_samples == total_d && total_d == 868, "%ld samples in single, %ld in double",
+          (long)c.plan.total_samples, total_d);
+    e_end = fabs((double)c.plan.final_position - 0.08);
     CHECK(e_end <= END_BOUND, "final position %.9g, distance 0.08 (off %.3g m)",
-          (double)plan.final_position, e_end);
-    CHECK(sf_ff_init(&diff, &cfg) == SF_OK, "ff init");
-    cfg.snap_source = SF_FF_EXACT;
-    CHECK(sf_ff_init(&exact, &cfg) == SF_OK, "ff init");
-    sf_sampler_init(&sm, &plan, -SINGLE_CASE_PRE);
-    CHECK(n_d == (long)plan.total_samples + SINGLE_CASE_PRE + SINGLE_CASE_POST, "reference length");
+          (double)c.plan.final_position, e_end);
+    CHECK(n_d == c.n, "reference length");
     for (k = 0; k < n_d; ++k) {
         double ref[5];
         sf_plan_state s;
@@ -67,9 +55,7 @@ int main(int argc, char **argv)
             CHECK(0, "reference sample %ld", k);
             break;
         }
-        sf_sampler_step(&sm, &s);
-        sf_ff_step(&diff, s.acceleration, s.snap, &a);
-        sf_ff_step(&exact, s.acceleration, s.snap, &b);
+        single_case_step(&c, &s, &a, &b);
         e_sampler = fmax(e_sampler, fabs((double)s.position - ref[0]));
         e_fd = fmax(e_fd, fabs((double)a.force - ref[1]));
         e_pd = fmax(e_pd, fabs((double)a.position - ref[2]));
