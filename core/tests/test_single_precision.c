@@ -18,15 +18,15 @@
  *   sampler position vs double               6.3e-9 m                (bound 5e-8 m)
  *   force vs double, difference snap         1.1e-7 of the peak      (bound 1e-6)
  *   force vs double, exact snap              8.8e-8 of the peak      (bound 1e-6)
- *   position reference vs double (both)      7.0e-9 m                (bound 2.5e-6 m)
+ *   position reference vs double (both)      7.0e-9 m                (bound 5e-8 m)
  * Block I sums in exact integers (feedforward.h), so its float position reference is within
- * about one float ulp near 0.08 m (7.5e-9 m) of the double build's; the bound dates from the
- * float sum it replaced, which ended 0.5 um short. */
+ * about one float ulp near 0.08 m (7.5e-9 m) of the double build's (the float sum it replaced
+ * ended 0.5 um short). */
 #define END_BOUND 1e-8
 #define SAMPLER_BOUND 5e-8
 #define FORCE_DIFF_BOUND 1e-6
 #define FORCE_EXACT_BOUND 1e-6
-#define POSITION_BOUND 2.5e-6
+#define POSITION_BOUND 5e-8
 
 int main(int argc, char **argv)
 {
