@@ -199,20 +199,34 @@ def check_choice(name: str, value, allowed) -> str:
     return value
 
 
+#: What an array of each refused dtype kind holds, for the message of :func:`as_real_array`.
+_NOT_NUMBERS = {"b": "bools (True/False)", "M": "dates (datetime64)", "m": "time spans (timedelta64)",
+                "O": "Python objects (dtype object)", "U": "strings", "S": "bytes", "V": "records (a structured dtype)"}
+
+
 def as_real_array(name: str, value, unit: str = "") -> np.ndarray:
-    """``value`` as a float64 array of any shape, or :class:`InputError` naming ``name``
-    (strings, complex numbers, None and ragged or non-numeric sequences are refused)."""
-    if isinstance(value, np.ndarray) and value.dtype == np.float64:
+    """``value`` as a float64 array of any shape, or :class:`InputError` naming ``name``.
+
+    Only arrays of real numbers are taken: floats and integers. Refused: strings, complex
+    numbers, None, ragged or non-numeric sequences, and arrays of bools, dates
+    (datetime64, timedelta64) or Python objects (dtype object), which numpy would convert to
+    floats without a word (True to 1.0, a date to its day count).
+    """
+    if isinstance(value, np.ndarray) and value.dtype == np.float64:   # the hot path: as it is
         return value
     if value is None or isinstance(value, (str, bytes)):
         raise InputError(f"{name} = {show(value)} is not an array of numbers{_unit(unit)}")
-    if np.iscomplexobj(value):
-        raise InputError(f"{name} has complex values; real ones are needed{_unit(unit)}")
     try:
-        out = np.asarray(value, dtype=np.float64)
+        raw = value if isinstance(value, np.ndarray) else np.asarray(value)
     except (TypeError, ValueError, OverflowError):
         raise InputError(f"{name} = {show(value)} is not an array of numbers{_unit(unit)}") from None
-    return out
+    kind = raw.dtype.kind
+    if kind == "c":
+        raise InputError(f"{name} has complex values; real ones are needed{_unit(unit)}")
+    if kind not in "fiu":
+        what = _NOT_NUMBERS.get(kind, f"values of dtype {raw.dtype}")
+        raise InputError(f"{name} is an array of {what}, not of numbers{_unit(unit)}: give floats or ints")
+    return raw.astype(np.float64, copy=False)
 
 
 def check_signal(name: str, value, *, length: int | None = None, unit: str = "") -> np.ndarray:

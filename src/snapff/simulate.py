@@ -275,8 +275,25 @@ def _signal_names(signals) -> tuple:
     return names
 
 
-def _outputs(names, out, shape):
-    """One array per wanted signal: the caller's (checked) or a new one; None for the rest."""
+def _no_aliases(out, inputs):
+    """Refuse caller's arrays that share memory with each other or with an input: the core
+    would write two signals into one place (the last written wins, and the result would
+    show it under both names) or overwrite the reference or force it reads."""
+    given = [(f"out[{name!r}]", a) for name, a in out.items() if isinstance(a, np.ndarray)]
+    for i, (label, a) in enumerate(given):
+        for other, b in given[:i]:
+            if np.shares_memory(a, b):
+                raise InputError(f"{other} and {label} share memory (the same array, or overlapping views): "
+                                 "each signal needs an array of its own")
+        for other, b in (inputs or {}).items():
+            if np.shares_memory(a, b):
+                raise InputError(f"{label} shares memory with {other}: the run would overwrite its own input; "
+                                 "give it an array of its own")
+
+
+def _outputs(names, out, shape, inputs=None):
+    """One array per wanted signal: the caller's (checked) or a new one; None for the rest.
+    ``inputs`` (name: array) are what the run reads, which no output may overlap."""
     out = {} if out is None else out
     if not isinstance(out, dict):
         raise InputError(f"out = {show(out)} is not a dict of arrays by signal name")
@@ -296,6 +313,7 @@ def _outputs(names, out, shape):
                 and a.flags.c_contiguous and a.flags.writeable):
             raise InputError(f"out[{name!r}] must be a writeable C-contiguous float64 array of shape {shape}")
         arrays[name] = a
+    _no_aliases({name: a for name, a in out.items() if a is not None}, inputs)   # checked arrays: quick
     return arrays
 
 
@@ -312,8 +330,8 @@ def _signals2d(name, value, n_cases, n, unit):
 
 # -- the run ---------------------------------------------------------------------------
 
-def _run(blocks, sos, r, f, options, seed, names, out):
-    """Call the core: blocks (L, nb, 8), sos (L, ns, 5), r and f (L, N)."""
+def _run(blocks, sos, r, f, options, seed, names, out, inputs=("reference", "feedforward")):
+    """Call the core: blocks (L, nb, 8), sos (L, ns, 5), r and f (L, N) (named ``inputs``)."""
     delay, noise_std, quantum, lim = options
     if blocks.shape[1] > _core.PLANT_MAX_BLOCKS:
         raise InputError(f"plant has {blocks.shape[1]} blocks; the core holds at most {_core.PLANT_MAX_BLOCKS} "
@@ -331,7 +349,8 @@ def _run(blocks, sos, r, f, options, seed, names, out):
     # without sensor effects the measured error is the true error, bit for bit: not computed twice
     ideal = delay == 0 and noise is None and quantum == 0
     share = ideal and "error" in names and "measured_error" in names and "measured_error" not in (out or {})
-    arrays = _outputs(tuple(n for n in names if n != "measured_error") if share else names, out, r.shape)
+    arrays = _outputs(tuple(n for n in names if n != "measured_error") if share else names, out, r.shape,
+                      dict(zip(inputs, (r, f))))
     _core.loop_run(blocks, sos, r, f, noise, delay, quantum, lim, *(arrays[k] for k in SIGNALS))
     if share:
         arrays["measured_error"] = arrays["error"]
@@ -460,5 +479,5 @@ def simulate_batch(plant, controller, references, feedforwards=None, *, ts: floa
         cs = ctrls[i % len(ctrls)]._core_sos
         blocks[i, :pb.shape[0]] = pb
         sos[i, :cs.shape[0]] = cs
-    arrays = _run(blocks, sos, r, f, options, seed, names, out)
+    arrays = _run(blocks, sos, r, f, options, seed, names, out, ("references", "feedforwards"))
     return SimulationResult(r, f, *(arrays[k] for k in SIGNALS), ts)
