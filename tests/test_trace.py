@@ -389,7 +389,7 @@ def test_a_failing_write_leaves_the_old_file(tmp_path, monkeypatch):
 
 
 def test_cannot_write(tmp_path):
-    with pytest.raises(InputError, match=r"cannot write: No such file or directory"):
+    with pytest.raises(InputError, match=r"cannot write: folder .*no does not exist"):
         write_trace(tmp_path / "no" / "t.csv", small_trace())
     with pytest.raises(InputError, match=r"cannot write: it is a folder"):
         write_trace(tmp_path, small_trace())

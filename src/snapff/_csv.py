@@ -1,14 +1,12 @@
 """CSV files of measured data (FRF, traces): reading their text as the readers need it (UTF-8
 with an optional BOM, line numbers as an editor counts them, comments and blank lines left
-out) and writing them atomically. Every failure is an InputError that names the file (and
-the line)."""
+out). Every failure is an InputError that names the file (and the line). Writing is
+``_output.write_file``'s."""
 
 from __future__ import annotations
 
 import os
 import re
-import secrets
-import stat
 from pathlib import Path
 
 from .errors import InputError, show
@@ -48,58 +46,3 @@ def content_lines(path, example_header: str) -> tuple[Path, list]:
     if not content:
         raise InputError(f"{p}: empty file: no header line ({example_header})")
     return p, content
-
-
-def write_atomic(path, write) -> None:
-    """Write a text file through ``write(file)``, atomically: under a temporary name beside
-    the target, then moved into place (``os.replace``), so a failure leaves the target as it
-    was and no temporary file. A new file gets 0o666 less the umask (as any new file; mkstemp
-    would make it private); an existing target keeps its permissions; a symbolic link is
-    written through.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        The file to write (replaced if it exists).
-    write : callable
-        Called with the open text file (UTF-8, "\\n" line ends).
-    """
-    if not isinstance(path, (str, os.PathLike)):
-        raise InputError(f"path = {show(path)} is not a file name")
-    try:
-        target = Path(os.path.realpath(path))
-    except ValueError as exc:
-        raise InputError(f"{show(str(path))} is not a file name: {exc}") from None
-    if target.is_dir():
-        raise InputError(f"{path}: cannot write: it is a folder")
-    try:
-        mode = stat.S_IMODE(os.stat(target).st_mode)
-    except OSError:
-        mode = None
-    tmp = None
-    try:
-        for _ in range(100):
-            tmp = target.parent / f".{target.name}.{secrets.token_hex(4)}.tmp"
-            try:
-                fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-                break
-            except FileExistsError:
-                tmp = None
-        else:
-            raise FileExistsError(f"no free temporary name beside {target}")
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            write(f)
-            f.flush()
-            os.fsync(f.fileno())
-        if mode is not None:
-            os.chmod(tmp, mode)
-        os.replace(tmp, target)
-        tmp = None
-    except OSError as exc:
-        raise InputError(f"{path}: cannot write: {exc.strerror or exc}") from None
-    finally:
-        if tmp is not None:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass

@@ -10,9 +10,7 @@ import argparse
 import contextlib
 import json
 import os
-import shutil
 import sys
-import tempfile
 import warnings
 from pathlib import Path
 
@@ -24,6 +22,7 @@ from .config import load_axis
 from .errors import SnapffError, SnapffWarning
 from .feedforward import KINDS, SIGN_NOTE, SnapFeedforward, inverse_expansion
 from .frf import fit_frf, read_frf
+from ._output import OutputFolder, OutputSet
 from .setpoint import plan
 
 __all__ = ["main"]
@@ -42,16 +41,16 @@ class _Parser(argparse.ArgumentParser):
         raise _UsageError(message, self.prog)
 
 
-class _Outputs:
-    """The files one command writes: checked before any work is done, written to temporary
-    files beside their targets, and moved into place together once all are written, so a
-    failure leaves none of them (and no partial file)."""
+class _Outputs(OutputSet):
+    """The files one command writes (``--csv``, ``--plot``): checked before any work is done
+    and committed together once all are written (``_output``'s rules: a failure leaves
+    none of them, a link is followed, a FIFO or device is written through)."""
 
     def __init__(self, csv: str | None = None, plot: str | None = None):
-        self._pending: list[tuple[str, Path]] = []
-        for path in (csv, plot):
+        super().__init__()
+        for field, path in (("--csv", csv), ("--plot", plot)):
             if path is not None:
-                self._check_path(path)
+                self.declare(path, field=field)
         if plot is not None:
             import matplotlib
             matplotlib.use("Agg")
@@ -63,107 +62,17 @@ class _Outputs:
                 raise _UsageError(f"cannot write {plot}: unknown plot format {fmt or '(no suffix)'!r} "
                                   f"(allowed: {', '.join(sorted(formats))})")
 
-    @staticmethod
-    def _check_path(path: str) -> None:
-        target = Path(path)
-        if target.is_dir():
-            raise _UsageError(f"cannot write {path}: it is a folder")
-        if not target.parent.is_dir():
-            raise _UsageError(f"cannot write {path}: folder {target.parent} does not exist")
-
-    def write(self, path: str, write) -> None:
-        """Write the file through ``write(temporary_path)``; it appears at ``commit``."""
-        target = Path(path)
-        try:
-            fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=target.suffix)
-        except OSError as exc:
-            raise _UsageError(f"cannot write {path}: {exc.strerror or exc}") from None
-        os.close(fd)
-        self._pending.append((tmp, target))
-        try:
-            write(tmp)
-        except OSError as exc:
-            raise _UsageError(f"cannot write {path}: {exc.strerror or exc}") from None
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a written file should not be private
-
     def csv(self, path: str, columns, header: str) -> None:
-        self.write(path, lambda p: np.savetxt(p, np.column_stack(columns), delimiter=",", header=header,
+        self.write(path, lambda f: np.savetxt(f, np.column_stack(columns), delimiter=",", header=header,
                                               comments="", fmt="%.17g"))
 
     def figure(self, path: str, fig, dpi: int) -> None:
         import matplotlib.pyplot as plt
 
         try:
-            self.write(path, lambda p: fig.savefig(p, dpi=dpi, format=Path(path).suffix[1:].lower()))
+            self.write(path, lambda f: fig.savefig(f, dpi=dpi, format=Path(path).suffix[1:].lower()), text=False)
         finally:
             plt.close(fig)
-
-    def commit(self) -> None:
-        for tmp, target in self._pending:
-            os.replace(tmp, target)
-        self._pending = []
-
-    def discard(self) -> None:
-        for tmp, _ in self._pending:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-        self._pending = []
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, kind, *_):
-        if kind is None:
-            self.commit()
-        self.discard()
-
-
-class _OutputDir:
-    """A folder of outputs written whole or not at all: the files go into a temporary
-    folder beside it, which replaces it (a new folder) or whose files are moved into it
-    (an existing one) once every file is written; on failure nothing of it remains."""
-
-    def __init__(self, path: str):
-        self.target = Path(path)
-        if self.target.exists() and not self.target.is_dir():
-            raise _UsageError(f"cannot write into {path}: it is a file")
-        parent = self.target.resolve().parent
-        if not parent.is_dir():
-            raise _UsageError(f"cannot write into {path}: folder {parent} does not exist")
-        try:
-            self.tmp = Path(tempfile.mkdtemp(dir=parent, prefix=f".{self.target.name}."))
-        except OSError as exc:
-            raise _UsageError(f"cannot write into {path}: {exc.strerror or exc}") from None
-
-    def path(self, name: str) -> Path:
-        """Where to write the file ``name`` now (in the temporary folder)."""
-        return self.tmp / name
-
-    def commit(self) -> None:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(self.tmp, 0o777 & ~umask)  # mkdtemp makes 0700
-        if not self.target.exists():
-            os.replace(self.tmp, self.target)
-            return
-        for item in sorted(self.tmp.iterdir()):
-            dest = self.target / item.name
-            if dest.is_dir() and not dest.is_symlink():
-                shutil.rmtree(dest)
-            os.replace(item, dest)
-        self.tmp.rmdir()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, kind, *_):
-        try:
-            if kind is None:
-                self.commit()
-        finally:
-            shutil.rmtree(self.tmp, ignore_errors=True)
 
 
 def _band(args) -> float:
@@ -211,10 +120,10 @@ def _compare(args) -> int:
     from .compare import compare
 
     band = _band(args)
-    out = _OutputDir(args.out) if args.out else contextlib.nullcontext()
+    out = OutputFolder(args.out) if args.out is not None else contextlib.nullcontext()
     with out:
         cmp = compare(load_axis(args.axis), band=band)
-        if args.out:
+        if args.out is not None:
             import matplotlib
             matplotlib.use("Agg")
             import matplotlib.pyplot as plt
@@ -229,7 +138,7 @@ def _compare(args) -> int:
         print(json.dumps(cmp.as_dict(), indent=2))
     else:
         print(cmp.table())
-        if args.out:
+        if args.out is not None:
             print(f"wrote {args.out}/traces.csv and {args.out}/compare.png")
     return 0
 
@@ -255,13 +164,13 @@ class _Progress:
 def _reproduce(args) -> int:
     from .paper import reproduce
 
-    out = _OutputDir(args.out) if args.out else contextlib.nullcontext()
+    out = OutputFolder(args.out) if args.out is not None else contextlib.nullcontext()
     band = _band(args)
     with out:
         cfg = _axis(args)
         rep = reproduce(cfg, band=band, progress=_Progress("snapff reproduce", not args.quiet))
-        if args.out:
-            rep.write(out.tmp)
+        if args.out is not None:
+            rep.write_files(out.tmp)
     if args.json:
         print(json.dumps(rep.results(), indent=2))
         return 0
@@ -269,7 +178,7 @@ def _reproduce(args) -> int:
     print(f"the paper's example on {cfg.name}:")
     for c in rep.claims:
         print(f"  {c.figure:<{width}s}  {'holds  ' if c.holds else 'differs'}  {c.snapff}")
-    if args.out:
+    if args.out is not None:
         print(f"report: {Path(args.out) / 'report.html'} (figures fig2.png .. fig9.png and tuning.png, numbers in "
               "results.json)")
     return 0
@@ -368,7 +277,7 @@ def _page(args) -> int:
         html = page_html(cfg)        # before the folder: a refusal leaves nothing behind
     except PageUnavailable as exc:
         raise _UsageError(str(exc), "snapff page") from None
-    with _OutputDir(args.out) as out:
+    with OutputFolder(args.out) as out:
         out.path("index.html").write_text(html, encoding="utf-8")
     print(f"wrote {Path(args.out) / 'index.html'} ({len(html.encode()) / 1024:.0f} kB; {cfg.name}): open it in a "
           "browser, from the file system (no server, no network)")
@@ -569,25 +478,43 @@ def _build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _note(message, category, *_args, **_kwargs):
-    """A warning as one line on stderr (snapff's own: "note"; anything else by its class)."""
-    kind = "note" if issubclass(category, SnapffWarning) else category.__name__
-    print(f"snapff: {kind}: {message}", file=sys.stderr)
+class _Notes:
+    """Warnings during a command, each shown once, on stderr, after the command succeeded
+    (on an error only the error's line is printed)."""
+
+    def __init__(self):
+        self.lines: list[str] = []
+
+    def __call__(self, message, category, *_args, **_kwargs):
+        kind = "note" if issubclass(category, SnapffWarning) else category.__name__
+        line = f"snapff: {kind}: {message}"
+        if line not in self.lines:
+            self.lines.append(line)
+
+    def show(self) -> None:
+        for line in self.lines:
+            print(line, file=sys.stderr)
 
 
 def main(argv=None) -> int:
+    """The command: exit code 0, or 2 with one line on stderr for bad input, or 128 + the
+    signal's number (one line) when SIGINT or SIGTERM interrupted it (the console script
+    ``snapff_cli.main`` installs the handler for SIGTERM before snapff is imported)."""
     parser = _build_parser()
     argv = sys.argv[1:] if argv is None else list(argv)
     if not argv:
         parser.print_usage(sys.stderr)
         return 2
+    notes = _Notes()
     try:
         args = parser.parse_args(argv)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # numpy's notes; what matters is raised
             warnings.simplefilter("always", SnapffWarning)
-            warnings.showwarning = _note
-            return args.run(args)
+            warnings.showwarning = notes
+            rc = args.run(args)
+        notes.show()
+        return rc
     except SnapffError as exc:
         print(f"{getattr(exc, 'prog', 'snapff')}: error: {exc}", file=sys.stderr)
         return 2
@@ -601,9 +528,11 @@ def main(argv=None) -> int:
         where = f" {exc.filename}" if exc.filename else ""
         print(f"snapff: error: cannot use{where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        return 130
+    except KeyboardInterrupt as exc:   # Ctrl-C, or SIGTERM through snapff_cli's handler
+        from snapff_cli import interrupted
+        return interrupted(exc)
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    from snapff_cli import main as _entry
+    sys.exit(_entry())

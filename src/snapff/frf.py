@@ -45,7 +45,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._csv import content_lines, write_atomic
+from ._csv import content_lines
+from ._output import write_file
 from .errors import (InputError, SnapffError, SnapffWarning, as_real_array, check_choice, check_int, check_real,
                      show)
 
@@ -209,7 +210,8 @@ def write_frf(path, frf: FRF, *, form: str = "reim") -> None:
     Parameters
     ----------
     path : str or os.PathLike
-        The file to write (replaced if it exists), atomically: a failure leaves no file.
+        The file to write (replaced if it exists), atomically: a failure leaves no file. A
+        symbolic link is followed; a FIFO or device is written through, never replaced.
     frf : FRF
         The response to write.
     form : {"reim", "magphase"}
@@ -223,7 +225,7 @@ def write_frf(path, frf: FRF, *, form: str = "reim") -> None:
         header = "freq [Hz],mag [m/N],phase [deg]"
     else:
         raise InputError(f"form = {form!r} is not one of 'reim', 'magphase'")
-    write_atomic(path, lambda f: np.savetxt(f, data, delimiter=",", header=header, comments="", fmt="%.17g"))
+    write_file(path, lambda f: np.savetxt(f, data, delimiter=",", header=header, comments="", fmt="%.17g"))
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,7 @@ from .analysis import (SETTLING_BAND, error_spectrum, feedforward_inverse, ideal
 from .compare import Comparison, compare
 from .config import AxisConfig, load_axis
 from .errors import InputError, SnapffWarning
+from ._output import OutputFolder
 from .feedforward import SnapFeedforward, feedforward_signals, inverse_expansion, predicted_open_loop_error
 from .inversion import dominant_mode
 from .simulate import simulate
@@ -112,30 +113,37 @@ class Reproduction:
         return {**self.numbers, "claims": [asdict(c) for c in self.claims]}
 
     def write(self, folder, *, dpi: int = 150) -> list:
-        """Write figN.png, results.json and report.html into ``folder`` (which must exist);
-        returns the paths written.
+        """Write figN.png, results.json and report.html into ``folder`` (made if missing),
+        whole or not at all: other files in it stay, and on failure the old ones stay as they
+        were. Returns the paths written.
 
         Parameters
         ----------
         folder : str or Path
-            An existing folder.
+            The folder.
         dpi : int
             Resolution of the PNGs.
         """
+        with OutputFolder(folder, field="folder") as out:
+            names = self.write_files(out.tmp, dpi=dpi)
+        return [Path(folder) / n for n in names]
+
+    def write_files(self, folder: Path, *, dpi: int = 150) -> list:
+        """Write the report's files into the existing (new, empty) ``folder`` directly;
+        returns their names. :meth:`write` is the safe way to write them."""
         import matplotlib.pyplot as plt
 
-        folder = Path(folder)
-        written, pngs = [], {}
+        names, pngs = [], {}
         for name, fig in self.figures.items():
             buf = io.BytesIO()
             fig.savefig(buf, format="png", dpi=dpi)
             pngs[name] = buf.getvalue()
             (folder / f"{name}.png").write_bytes(pngs[name])
-            written.append(folder / f"{name}.png")
+            names.append(f"{name}.png")
             plt.close(fig)
         (folder / "results.json").write_text(json.dumps(self.results(), indent=2) + "\n")
         (folder / "report.html").write_text(_html(self, pngs), encoding="utf-8")
-        return written + [folder / "results.json", folder / "report.html"]
+        return names + ["results.json", "report.html"]
 
 
 def _freqs(ts: float, n: int = 2000) -> np.ndarray:

@@ -43,7 +43,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._csv import content_lines, write_atomic
+from ._csv import content_lines
+from ._output import write_file
 from .errors import InputError, as_real_array, check_finite, show
 
 __all__ = ["Trace", "read_trace", "write_trace", "MIN_SAMPLES", "JITTER"]
@@ -367,7 +368,8 @@ def write_trace(path, trace: Trace) -> None:
     (``time [s],reference [m],error [m]`` and ``force [N]``, ``feedforward [N]`` when the
     trace has them). The file is written beside the target under a temporary name and moved
     into place (``os.replace``): a failure leaves the target as it was and no temporary file.
-    An existing target keeps its permissions; a symbolic link is written through.
+    An existing target keeps its permissions; a symbolic link is followed to the file it
+    points to; a FIFO or device (``/dev/stdout``) is written through, never replaced.
 
     Parameters
     ----------
@@ -391,4 +393,4 @@ def write_trace(path, trace: Trace) -> None:
         f.write(_COMMENT + "\n")
         np.savetxt(f, data, delimiter=",", header=header, comments="", fmt="%.17g")
 
-    write_atomic(path, write)
+    write_file(path, write)
