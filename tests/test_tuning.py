@@ -189,10 +189,16 @@ def test_cli_tune_refuses_traces_of_another_move(tmp_path, capsys):
         assert len(err) == 1 and needle in err[0], err
 
 
-def test_a_trace_recorded_as_y_minus_r_is_refused_at_the_second_trial():
+def test_a_trace_recorded_as_y_minus_r_is_refused():
     machine = reference_machine(MODEL)
     tuner = snapff.Tuner(MODEL, CTRL, MOVE)
-    tuner.update(-trial(tuner, machine, 1e-9, seed=1))      # one trace cannot tell (a mass error can look so)
+    with pytest.raises(snapff.InputError, match="opposite sign to the model's eq. 10 value .*y - r"):
+        tuner.update(-trial(tuner, machine, 1e-9, seed=1))   # the machine's delta of the other sign
+    assert tuner.history == []
+    # without that check (a machine unlike its model), the change between trials tells it
+    tuner = snapff.Tuner(MODEL, CTRL, MOVE, check_sign=False)
+    with pytest.warns(snapff.SnapffWarning, match="opposite sign to the model's eq. 10"):
+        tuner.update(-trial(tuner, machine, 1e-9, seed=1))
     with pytest.raises(snapff.InputError, match="y - r"):
         tuner.update(-trial(tuner, machine, 1e-9, seed=2))
     assert len(tuner.history) == 1

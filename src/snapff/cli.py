@@ -211,7 +211,8 @@ def _tune(args) -> int:
                 plot.figure(args.plot, fig, 120)
             report = run.table()
         else:
-            tuner = Tuner(cfg.plant, ctrl, prof, pre=pre, post=post, delay=delay)
+            tuner = Tuner(cfg.plant, ctrl, prof, pre=pre, post=post, delay=delay,
+                          max_mass_offset=args.max_mass_offset, check_sign=not args.no_sign_check)
             lines = []
             for path in args.trace:
                 step, ran = _tune_trace(tuner, cfg, path, args)
@@ -444,6 +445,12 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("--mass", type=float, help="with --trace, for traces without a feedforward column: m [kg] "
                    "they ran with")
     t.add_argument("--snap-gain", type=float, help="likewise delta [kg s^2] (0 for acceleration feedforward)")
+    t.add_argument("--max-mass-offset", type=float, default=0.5, metavar="SHARE",
+                   help="with --trace: how far the machine's mass may be from the model's before a trace is "
+                        "refused as wrong (default 0.5: 50 %%)")
+    t.add_argument("--no-sign-check", action="store_true",
+                   help="with --trace: accept a machine delta of the other sign than eq. 10's (a machine whose "
+                        "dominant mode is unlike the model's)")
     t.add_argument("--trials", type=int, help="trials of --demo (default 5)")
     t.add_argument("--plot", metavar="FILE", help="with --demo: the servo error of each trial")
     t.add_argument("--json", action="store_true", help="print one JSON object")

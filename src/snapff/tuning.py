@@ -100,6 +100,9 @@ class TuningStep:
         RMS of the measured error before the move [m]: the sensor noise through the loop.
     limited : bool
         The step was cut to the trust region.
+    shift : int
+        Samples the trace was late (positive) or early against the move, estimated from the
+        trace and corrected before the update (a scope's trigger offset; 0: none).
     """
 
     mass: float
@@ -113,6 +116,7 @@ class TuningStep:
     fit: float = 1.0
     noise_std: float = 0.0
     limited: bool = False
+    shift: int = 0
 
     def as_dict(self) -> dict:
         """The fields as plain numbers, as ``snapff tune --json`` prints them."""
@@ -162,11 +166,37 @@ def _regressors(plant, controller, profile, pre, post, delay) -> _Regressors:
                        s.acceleration, lag)
 
 
+def _noise_rms(error: np.ndarray, pre: int) -> float:
+    """RMS of the error over the first ``pre`` samples (rest before the move: the noise), its
+    mean removed."""
+    rest = error[:pre] - np.mean(error[:pre])
+    return float(np.sqrt(np.mean(rest ** 2)))
+
+
+def _unexplained(x: np.ndarray, basis: np.ndarray) -> float:
+    """The energy of ``x`` (relative to its peak squared) that the columns of ``basis`` leave
+    unexplained (least squares)."""
+    x = x / np.max(np.abs(x))
+    coef, *_ = np.linalg.lstsq(basis, x, rcond=None)
+    resid = x - basis @ coef
+    return float(resid @ resid)
+
+
+def _moved(e: np.ndarray, k: int) -> np.ndarray:
+    """``e`` moved ``k`` samples earlier (k > 0: a trace that came k samples late), the ends
+    held at their first and last values (the rest before and after the move)."""
+    if k == 0:
+        return e
+    if k > 0:
+        return np.concatenate([e[k:], np.full(k, e[-1])])
+    return np.concatenate([np.full(-k, e[0]), e[:k]])
+
+
 def _noise_cov(error: np.ndarray, pre: int, z: np.ndarray) -> tuple[np.ndarray, float]:
     """cov(Z^T n) [2 x 2] for a stationary noise whose autocovariance is estimated on the
     first ``pre`` samples (rest before the move), and the noise's RMS there."""
     rest = error[:pre] - np.mean(error[:pre])
-    rms = float(np.sqrt(np.mean(rest ** 2)))
+    rms = _noise_rms(error, pre)
     if rms == 0.0:
         return np.zeros((2, 2)), 0.0
     lags = min(32, pre // 4)
@@ -207,10 +237,28 @@ class Tuner:
         Converged when both steps are within twice their uncertainty or within ``rtol``
         (relative) of the values.
     max_unexplained : float
-        A trial whose error during the move leaves more than this many times the energy of
-        a modest feedforward change (1 % of m, 25 % of delta) unexplained by the regressors
-        (beyond its noise) is not of this move: refused. Traces of this move on machines far
-        from the model leave 0.01 or less; other moves 1.4 and more.
+        A trial whose error during the move leaves more than this share of its energy
+        unexplained by the model's error and regressors (beyond its noise) is not of this
+        move: refused. Traces of this move on machines far from the model (mass +60 %,
+        modes -15 %, damping doubled) leave 0.004 or less; another move 0.5.
+    max_mass_offset : float
+        How far the machine's mass may be from the model's, as a share of it, before a trial
+        is refused (default 50 %). Each trial's error, at the (m, delta) it ran with, shows
+        the machine's mass (the model's error plus its regressors at the offset that explains
+        the trace); an offset beyond this is more often a wrong trace (a feedforward column
+        or mass off by a factor, an error recorded as y - r or in other units) than a machine
+        that far from its model. If the machine is that far, widen this, or give the model
+        a mass nearer the machine's.
+    max_shift : int
+        Largest time shift between trace and move that is looked for [samples]. The shift
+        that explains the trace best is estimated (the trace moved sample by sample against
+        the model's errors); when it explains it clearly better than none (4 times less
+        energy unexplained), the trace is moved by it, with a warning, and the step says so.
+    check_sign : bool
+        Refuse a trial whose error shows the machine's delta with the opposite sign to the
+        model's eq. 10 value (the sign of an error recorded as y - r) while its mass agrees
+        with the model's (within 15 %). Set False for a machine whose dominant mode is not
+        the model's.
 
     Examples
     --------
@@ -228,7 +276,8 @@ class Tuner:
 
     def __init__(self, plant, controller, profile, mass: float | None = None, snap_gain: float = 0.0, *,
                  pre: int = 200, post: int = 2000, delay: int = 0, max_step: float = 0.25,
-                 rtol: float = 1e-3, max_unexplained: float = 0.2):
+                 rtol: float = 1e-3, max_unexplained: float = 0.05, max_mass_offset: float = 0.5,
+                 max_shift: int = 10, check_sign: bool = True):
         if not isinstance(controller, Controller):
             raise InputError(f"controller = {show(controller)} is not a snapff.Controller (see snapff.pd_lowpass)")
         self.plant, self.controller, self.profile = plant, controller, profile
@@ -236,14 +285,21 @@ class Tuner:
         self._r = _regressors(plant, controller, profile, pre, post, self.delay)
         self.pre = pre
         m0 = self._r.scale[0]
-        self.mass = m0 if mass is None else check_real("mass", mass, lo=0, unit="kg")
-        self.snap_gain = check_real("snap_gain", snap_gain, unit="kg s^2")
+        self.mass = m0 if mass is None else check_real("mass", mass, lo=0, hi=1e6 * m0, unit="kg")
+        self.snap_gain = check_real("snap_gain", snap_gain, lo=-1e6 * self._r.scale[1], hi=1e6 * self._r.scale[1],
+                                    unit="kg s^2")
         self.max_step = check_real("max_step", max_step, lo=0, lo_open=True)
         self.rtol = check_real("rtol", rtol, lo=0, lo_open=True)
-        self.max_unexplained = check_real("max_unexplained", max_unexplained, lo=0, lo_open=True)
+        self.max_unexplained = check_real("max_unexplained", max_unexplained, lo=0, lo_open=True, hi=1)
+        self.max_mass_offset = check_real("max_mass_offset", max_mass_offset, lo=0, lo_open=True, hi=1e6)
+        self.max_shift = check_int("max_shift", max_shift, lo=0, hi=max(0, pre // 2), unit="samples")
+        if not isinstance(check_sign, bool):
+            raise InputError(f"check_sign = {show(check_sign)} is not True or False")
+        self.check_sign = check_sign
         self.history: list[TuningStep] = []
         self._trials: list[tuple[np.ndarray, np.ndarray]] = []   # (theta, Z^T e) per trial
         self._m0 = self._r.z.T @ self._r.z                       # M of the model
+        self._d0 = float(inverse_expansion(plant)[1])             # eq. 10's delta of the model
 
     @property
     def samples(self) -> int:
@@ -273,25 +329,98 @@ class Tuner:
     def _check(self, error) -> np.ndarray:
         return check_signal("error", error, length=self.samples, unit="m")
 
-    def _fit(self, e: np.ndarray) -> tuple[float, float, float]:
-        """(share of e's energy during the move that [c, z_m, z_delta] explain, the energy
-        they leave unexplained [m^2 samples], the coefficient of c: about 1 for e = r - y,
-        -1 for a trace recorded as y - r)."""
-        mv = self._r.move
-        basis = np.column_stack([self._r.c[mv], self._r.z[mv]])
-        norms = np.linalg.norm(basis, axis=0)
-        target = e[mv]
-        energy = float(target @ target)
-        coef = np.linalg.lstsq(basis / norms, target, rcond=None)[0]
-        resid = target - (basis / norms) @ coef
-        unexplained = float(resid @ resid)
-        return (1.0 if energy == 0.0 else 1.0 - unexplained / energy), unexplained, float(coef[0] / norms[0])
+    def _explain(self, e: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, float, float]:
+        """What the model makes of the error ``e`` of a trial run at ``theta`` = (m, delta):
+        the model's error at other values, c + Z beta, fitted to it over the move. Returns
+        (the machine-minus-model offset theta - beta in units of the model's (m, delta), the
+        energy left unexplained, e's energy), both energies relative to e's peak squared (so
+        that no value of e can overflow them)."""
+        r, mv = self._r, self._r.move
+        x = e[mv]
+        peak = float(np.max(np.abs(x)))
+        zs = r.z[mv] * r.scale / peak                     # per unit of the scaled parameters
+        target = (x - r.c[mv]) / peak
+        beta, *_ = np.linalg.lstsq(zs, target, rcond=None)
+        resid = target - zs @ beta
+        return theta / r.scale - beta, float(resid @ resid), float(np.sum((x / peak) ** 2))
+
+    def _examine(self, e: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, int, float, float]:
+        """Check a trial's error before it is believed; returns (the error, moved by the shift
+        found, the shift [samples], the share of its energy the model explains, the offset of
+        the machine's mass from the model's as a share of it). Raises InputError naming the
+        likely cause for a trace that is not of this move, not in metres, recorded with the
+        other sign, or from values other than those stated."""
+        r, mv = self._r, self._r.move
+        peak = float(np.max(np.abs(e[mv])))
+        without = float(np.max(np.abs(r.c[mv])))         # the model's peak error with no feedforward
+        if peak == 0.0:
+            raise InputError("error is exactly 0 during the move: not a measured servo error")
+        if peak > 100 * without:
+            raise InputError(f"error: its peak during the move, {peak:.3g} m, is {peak / without:.3g} times the model's "
+                             f"error with no feedforward at all ({without:.3g} m): not in metres, not a servo error "
+                             "(r - y), or a loop that is unstable")
+        # the time shift: the trace moved sample by sample against the model's errors. A
+        # machine heavier or lighter than the model also looks like a delay (its loop is slower
+        # or faster), so the search also fits the error's change with the machine's mass
+        n_noise = (mv.stop - mv.start) * _noise_rms(e, self.pre) ** 2
+        basis = np.column_stack([r.c[mv], r.z[mv]] + self._mass_response(theta))
+        basis /= np.linalg.norm(basis, axis=0)
+        left = {k: _unexplained(_moved(e, k)[mv], basis) for k in range(-self.max_shift, self.max_shift + 1)}
+        best = min(left, key=left.get)
+        shift = best if left[0] > 2 * left[best] else 0
+        e = _moved(e, shift)
+        offset, unexplained, energy = self._explain(e, theta)
+        peak = float(np.max(np.abs(e[mv])))
+        noise = n_noise / peak ** 2                       # the noise's energy over the move, relative
+        share = (unexplained - noise) / energy
+        # a trial near the optimum is mostly what the model cannot explain (the machine's own
+        # residual dynamics), so a large share alone says nothing: it must also be more than
+        # a modest change of the feedforward makes, and clearly above the noise
+        floor = 0.2 * self._typical_energy() / peak ** 2
+        if share > self.max_unexplained and unexplained > max(4 * noise, floor):
+            raise InputError(f"error: {share:.1%} of its energy during the move is not explained by this move's "
+                             f"model (at most {self.max_unexplained:.1%}): not a trace of this move")
+        dm, dd = (float(v) for v in offset)
+        m_model, d_model = r.scale[0], self._d0
+        machine = m_model * (1 + dm)
+        if machine <= 0:
+            raise InputError(f"error: at m = {theta[0]:.6g} kg it implies a machine of mass {machine:.3g} kg (the model's "
+                             f"is {m_model:.6g} kg), which no machine has: recorded as y - r? snapff's servo error is "
+                             "e = r - y")
+        if abs(dm) > self.max_mass_offset:
+            raise InputError(f"error: at m = {theta[0]:.6g} kg it implies a machine of mass {machine:.3g} kg, "
+                             f"{dm:+.0%} from the model's {m_model:.6g} kg (at most +-{self.max_mass_offset:.0%}): "
+                             "a wrong trace (the mass or feedforward column it ran with off by a factor, the error "
+                             "in other units or of the other sign) or a machine that far from its model (then "
+                             "widen max_mass_offset / --max-mass-offset, or give the model a mass nearer the machine's)")
+        if self.check_sign and d_model != 0 and abs(dm) < 0.15:
+            machine_d = d_model + dd * abs(d_model)
+            if machine_d * d_model < 0 and abs(machine_d) > 0.5 * abs(d_model):
+                raise InputError(f"error: at delta = {theta[1]:.4g} kg s^2 it implies a machine delta of {machine_d:.3g} "
+                                 f"kg s^2, the opposite sign to the model's eq. 10 value {d_model:.4g}: recorded as "
+                                 "y - r? snapff's servo error is e = r - y (check_sign=False for a machine whose "
+                                 "dominant mode is unlike the model's)")
+        if shift:
+            warnings.warn(f"the trace is {abs(shift)} sample(s) {'late' if shift > 0 else 'early'} against the move (a "
+                          "trigger offset?): moved back before the update", SnapffWarning, stacklevel=3)
+        return e, shift, 1.0 - max(share, 0.0), dm
+
+    def _mass_response(self, theta: np.ndarray) -> list:
+        """[the change of the model's error at ``theta`` when its mass is 1 % more], for a
+        ModalPlant model ([] for another: no search then sees a machine's mass)."""
+        if not isinstance(self.plant, ModalPlant):
+            return []
+        r = self._r
+        f = theta[0] * r.a_d + theta[1] * r.s_d
+        opts = {"ts": self.profile.ts, "delay": self.delay, "signals": ("error",)}
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SnapffWarning)
+            heavier = simulate(self.plant.scaled(1.01), self.controller, r.reference, f, **opts).error
+        return [(heavier - (r.c + r.z @ theta))[r.move]]
 
     def _typical_energy(self) -> float:
         """The error energy during the move of a modest change of the feedforward: 1 % of
-        the mass and 25 % of delta. A trace of this move leaves far less than this
-        unexplained by the regressors (its error is their combination, plus the machine's
-        residual dynamics); a trace of another move leaves more."""
+        the mass and 25 % of delta [m^2 samples]."""
         r, mv = self._r, self._r.move
         return float(np.sum((r.z[mv, 0] * 0.01 * r.scale[0]) ** 2 + (r.z[mv, 1] * 0.25 * r.scale[1]) ** 2))
 
@@ -328,19 +457,26 @@ class Tuner:
         Raises
         ------
         InputError
-            The trace has another length, is not finite, or is not of this move (more than
-            ``max_unexplained`` left unexplained); nothing is updated.
+            The trace has another length or is not finite; or it is not believable as a trace
+            of this move run at the stated values: more than ``max_unexplained`` of it left
+            unexplained, a machine mass more than ``max_mass_offset`` from the model's (or
+            negative), delta of the other sign (``check_sign``), a peak beyond any servo error
+            of the move. The message names the likely cause. Nothing is updated.
+
+        Warns
+        -----
+        SnapffWarning
+            The trace was shifted against the move (and moved back: ``step.shift``), or the new
+            delta has the opposite sign to the model's eq. 10 value.
         """
         e = self._check(error)
-        ran_m = self.mass if mass is None else check_real("mass", mass, lo=0, unit="kg")
-        ran_d = self.snap_gain if snap_gain is None else check_real("snap_gain", snap_gain, unit="kg s^2")
-        fit, unexplained, _ = self._fit(e)
-        cov_zn, noise = _noise_cov(e, self.pre, self._r.z)
-        excess = (unexplained - noise ** 2 * (self._r.move.stop - self._r.move.start)) / self._typical_energy()
-        if excess > self.max_unexplained:
-            raise InputError(f"error: {excess:.3g} times the energy of a 25 % change of delta is left unexplained by "
-                             f"this move's regressors (at most {self.max_unexplained:g}): not a trace of this move")
+        r = self._r
+        ran_m = self.mass if mass is None else check_real("mass", mass, lo=0, hi=1e6 * r.scale[0], unit="kg")
+        ran_d = self.snap_gain if snap_gain is None else check_real(
+            "snap_gain", snap_gain, lo=-1e6 * r.scale[1], hi=1e6 * r.scale[1], unit="kg s^2")
         theta = np.array([ran_m, ran_d])
+        e, shift, fit, dm = self._examine(e, theta)
+        cov_zn, noise = _noise_cov(e, self.pre, self._r.z)
         zt_e = self._r.z.T @ e
         if self._trials:
             # the change of the error since the first trial against what the model predicts for
@@ -374,14 +510,21 @@ class Tuner:
         cov = (minv @ cov_zn @ minv.T) * np.outer(sc, sc)
         std = np.sqrt(np.maximum(np.diag(cov), 0.0))
         new = theta + step
-        if new[0] < 0:
-            raise InputError(f"the step would make the mass negative ({new[0]:.4g} kg): not a trace of this move?")
-        converged = bool(np.all((np.abs(step) <= 2 * std) | (np.abs(step) <= self.rtol * np.abs(new))))
         mv = self._r.move
         predicted = e + self._r.z @ step
+        if not (np.all(np.isfinite(new)) and np.all(np.isfinite(std)) and np.all(np.isfinite(predicted[mv]))):
+            raise InputError("error: the update is not finite (an error far larger than this move makes?)")
+        if new[0] <= 0:
+            raise InputError(f"the step would make the mass {new[0]:.4g} kg, which no machine has: not a trace of "
+                             "this move at the stated values?")
+        if self._d0 != 0 and new[1] * self._d0 < 0 and abs(dm) < 0.15:   # (far off in m, delta moves a lot)
+            warnings.warn(f"the new delta {new[1]:.4g} kg s^2 has the opposite sign to the model's eq. 10 value "
+                          f"{self._d0:.4g}: an error recorded as y - r, or a machine whose dominant mode is unlike "
+                          "the model's", SnapffWarning, stacklevel=2)
+        converged = bool(np.all((np.abs(step) <= 2 * std) | (np.abs(step) <= self.rtol * np.abs(new))))
         out = TuningStep(float(new[0]), float(new[1]), float(std[0]), float(std[1]),
                          float(np.max(np.abs(predicted[mv]))), converged and not limited, len(self._trials) + 1,
-                         float(np.max(np.abs(e[mv]))), fit, noise, limited)
+                         float(np.max(np.abs(e[mv]))), fit, noise, limited, shift)
         self._trials = trials
         self.mass, self.snap_gain = out.mass, out.snap_gain
         self.history.append(out)

@@ -1,0 +1,160 @@
+"""The tuner checks its data before it believes it: traces of another scale, sign, time or
+move are refused (or, for a time shift, moved back) with the likely cause named, and a
+machine far from its model is told apart from a wrong trace (regression tests of what a
+hostile user found)."""
+import json
+import warnings
+
+import numpy as np
+import pytest
+
+import snapff
+from snapff.cli import main
+from snapff.tuning import reference_machine
+from test_tuning import CTRL, MODEL, MOVE, optimum, trial, true_error
+
+pytestmark = pytest.mark.filterwarnings("ignore:mode.s. at .* above the Nyquist:snapff.SnapffWarning")
+
+MACHINE = reference_machine(MODEL)
+D0 = snapff.inverse_expansion(MODEL)[1]
+
+
+def tuner(**kw):
+    return snapff.Tuner(MODEL, CTRL, MOVE, **kw)
+
+
+@pytest.mark.parametrize("scale", [1e200, 1e300, 1e6, -1e6])
+def test_an_error_beyond_any_servo_error_of_the_move_is_refused(scale):
+    t = tuner()
+    with pytest.raises(snapff.InputError, match="not in metres"):
+        t.update(scale * trial(t, MACHINE, 1e-9, 1))
+    with pytest.raises(snapff.InputError, match="not in metres"):
+        snapff.tune(MODEL, CTRL, MOVE, scale * trial(t, MACHINE, 1e-9, 1))
+    assert t.history == []
+
+
+def test_an_error_of_zeros_is_refused():
+    with pytest.raises(snapff.InputError, match="exactly 0 during the move"):
+        tuner().update(np.zeros(tuner().samples))
+
+
+@pytest.mark.parametrize("machine_d", [1.0, 0.0])
+def test_a_sign_flipped_trace_on_its_own_is_refused(machine_d):
+    t = tuner(snap_gain=machine_d * D0)
+    with pytest.raises(snapff.InputError, match="y - r"):
+        t.update(-trial(t, MACHINE, 1e-9, 1) if machine_d == 0 else -trial(tuner(), MACHINE, 1e-9, 1),
+                 snap_gain=0.0 if machine_d else None)
+
+
+@pytest.mark.parametrize("shift", [1, 2, 3, 5, -1, -3])
+def test_a_shifted_trace_is_moved_back_and_tunes_as_the_aligned_one(shift):
+    t = tuner()
+    e = trial(t, MACHINE, 1e-9, 1)
+    aligned = tuner().update(e)
+    shifted = np.roll(e, shift)
+    with pytest.warns(snapff.SnapffWarning, match=f"{abs(shift)} sample.s. {'late' if shift > 0 else 'early'}"):
+        step = t.update(shifted)
+    assert step.shift == shift
+    assert step.mass == pytest.approx(aligned.mass, rel=1e-6)
+    assert step.snap_gain == pytest.approx(aligned.snap_gain, rel=2e-3)
+    assert step.predicted_peak_error == pytest.approx(aligned.predicted_peak_error, rel=0.05)
+
+
+def test_an_aligned_trace_is_not_shifted():
+    for machine in (MODEL, MACHINE, MODEL.scaled(1.3, 1.0, 1.0), MODEL.scaled(1.0, 0.85, 2.0)):
+        t = tuner()
+        with warnings.catch_warnings():
+            warnings.filterwarnings("error", "the trace is", snapff.SnapffWarning)
+            assert t.update(trial(t, machine, 1e-9, 1)).shift == 0
+
+
+@pytest.mark.parametrize("factor", [2.0, 3.0, 0.3])
+def test_a_feedforward_column_off_by_a_factor_is_refused(factor):
+    t = tuner(snap_gain=D0)
+    e = trial(t, MACHINE, 1e-9, 1)
+    with pytest.raises(snapff.InputError, match="implies a machine of mass .* off by a factor"):
+        t.update(e, mass=factor * MODEL.mass, snap_gain=factor * D0)
+    assert t.history == []
+
+
+def converge(t, machine, trials=6):
+    for k in range(trials):
+        step = t.update(trial(t, machine, 1e-9, k + 1))
+    return step
+
+
+@pytest.mark.parametrize("machine, start", [
+    (MODEL.scaled(1.3, 1.0, 1.0), {}),                         # 30 % heavier than the model
+    (MODEL.scaled(1.3, 0.85, 2.0), {}),
+    (MACHINE, {"mass": 0.0}),                                  # the first trial without feedforward
+    (MODEL.scaled(1.3, 1.0, 1.0), {"mass": 0.0}),
+])
+def test_a_machine_far_from_the_model_is_tuned_not_refused(machine, start):
+    (m_opt, d_opt), _ = optimum(machine)
+    step = converge(tuner(**start), machine)
+    assert step.mass == pytest.approx(m_opt, rel=1e-3)
+    assert step.snap_gain == pytest.approx(d_opt, rel=0.05)
+
+
+def test_a_machine_beyond_the_tolerance_is_refused_with_the_way_on():
+    heavy = MODEL.scaled(1.8, 1.0, 1.0)
+    t = tuner()
+    with pytest.raises(snapff.InputError, match=r"\+8\d% from the model's .*widen max_mass_offset"):
+        t.update(trial(t, heavy, 1e-9, 1))
+    (m_opt, _), _ = optimum(heavy)
+    assert converge(tuner(max_mass_offset=1.0), heavy, 8).mass == pytest.approx(m_opt, rel=1e-3)
+    nearer = snapff.Tuner(MODEL.scaled(1.7, 1.0, 1.0), CTRL, MOVE)      # or a model nearer the machine
+    assert converge(nearer, heavy, 6).mass == pytest.approx(m_opt, rel=1e-3)
+
+
+def test_a_trace_of_another_move_is_refused():
+    other = snapff.Tuner(MODEL, CTRL, snapff.plan(0.05, 0.4, 8.0, 2000.0, 1e6, ts=MOVE.ts))
+    e = trial(other, MACHINE, 1e-9, 1)
+    e = np.resize(e, tuner().samples)
+    with pytest.raises(snapff.InputError, match="not a trace of this move"):
+        tuner().update(e)
+
+
+@pytest.mark.parametrize("kw", [{"mass": -1.0}, {"mass": 1e300}, {"snap_gain": 1e300}, {"max_mass_offset": 0.0},
+                                {"max_shift": -1}, {"check_sign": 1}])
+def test_bad_tuner_options_are_refused(kw):
+    with pytest.raises(snapff.InputError, match=next(iter(kw))):
+        tuner(**kw)
+
+
+def test_a_stated_mass_at_or_below_zero_or_absurd_is_refused():
+    t = tuner()
+    e = trial(t, MACHINE, 1e-9, 1)
+    for m in (-1.0, 1e300, float("nan")):
+        with pytest.raises(snapff.InputError, match="mass"):
+            t.update(e, mass=m)
+
+
+def _bad_json(text):
+    def refuse(name):
+        raise AssertionError(f"{name} in JSON")
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_cli_tune_refuses_an_absurd_trace_and_prints_valid_json_otherwise(tmp_path, capsys):
+    cfg = snapff.load_axis("examples/xy_table.toml")
+    t = snapff.Tuner(cfg.plant, cfg.controller(), cfg.setpoint.profile(cfg.ts))
+    sig = t.feedforward()
+    res = snapff.simulate(reference_machine(cfg.plant), cfg.controller(), sig.reference, sig.force,
+                          noise_std=1e-9, seed=1)
+    good = snapff.Trace.from_simulation(res)
+    path = tmp_path / "t.csv"
+    snapff.write_trace(path, good)
+    assert main(["tune", "--trace", str(path), "--json"]) == 0
+    _bad_json(capsys.readouterr().out)
+    snapff.write_trace(path, snapff.Trace(good.time, good.reference, good.error * 0 + 1e300, good.force,
+                                          good.feedforward))
+    assert main(["tune", "--trace", str(path), "--json"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not in metres" in err[0]
+    snapff.write_trace(path, snapff.Trace(good.time, good.reference, good.error, good.force, 2 * good.feedforward))
+    assert main(["tune", "--trace", str(path)]) == 2
+    assert "off by a factor" in capsys.readouterr().err
+    snapff.write_trace(path, snapff.Trace(good.time, good.reference, good.error, good.force, good.feedforward))
+    assert main(["tune", "--trace", str(path), "--max-mass-offset", "0.01"]) == 2
+    assert "at most +-1%" in capsys.readouterr().err
