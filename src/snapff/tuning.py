@@ -31,9 +31,20 @@ which the error hardly changes (energy +4 %, the same peak, on that machine).
 
 The uncertainty of a step is that of Z^T n: cov = M^-1 C M^-T, with C from the noise's
 autocovariance, estimated on the rest samples before the move (where the measured error is
-the filtered sensor noise alone). Steps are bounded (a trust region on each parameter), and
-a trace that does not belong to the move (another length, a NaN, an error the model's
-regressors do not explain at all) is refused with nothing updated.
+the filtered sensor noise alone). Steps are bounded (a trust region on each parameter).
+
+**A trace is checked before it is believed** (``Tuner._examine``). The model's error at
+other values, c + Z beta, fitted to the trace, says what machine the trace shows: its mass
+(the model's plus the offset beta implies at the stated values) and its delta. A trace is
+refused, with the likely cause named, when that machine cannot be (a negative mass: an error
+recorded as y - r), is further from the model than ``max_mass_offset`` (a feedforward column
+or the error off by a factor, other units; or a machine that far, for which the tolerance is
+widened), has delta of the other sign than eq. 10 while its mass agrees (y - r), peaks above
+100 times the move's error with no feedforward (not metres), or leaves much of itself
+unexplained (another move). A time shift between trace and move (a scope's trigger offset)
+is found by moving the trace sample by sample against the model's errors and its response
+to a heavier machine (which looks like a delay otherwise), and moved back with a warning.
+Nothing is updated by a refused trace.
 """
 
 from __future__ import annotations
