@@ -158,3 +158,70 @@ def test_cli_tune_refuses_an_absurd_trace_and_prints_valid_json_otherwise(tmp_pa
     snapff.write_trace(path, snapff.Trace(good.time, good.reference, good.error, good.force, good.feedforward))
     assert main(["tune", "--trace", str(path), "--max-mass-offset", "0.01"]) == 2
     assert "at most +-1%" in capsys.readouterr().err
+
+
+# -- tune_from_trials ---------------------------------------------------------------------
+
+from test_tuning import F_D, F_M, REF   # noqa: E402
+
+
+def trials(ms, ds, seed, noise=1e-9, machine=MACHINE):
+    return np.array([snapff.simulate(machine, CTRL, REF, m * F_M + d * F_D, noise_std=noise,
+                                     seed=1000 * seed + i).measured_error for i, (m, d) in enumerate(zip(ms, ds))])
+
+
+@pytest.mark.parametrize("ms, ds", [([10, 10.5, 10], [0, 0, 1.5 * D0]),          # steps of the order of delta
+                                    ([10, 10.2, 10], [D0, D0, 1.3 * D0]),        # smaller ones
+                                    ([10, 10.5, 10, 10.3], [0, 0, 1.5 * D0, D0])])
+def test_tune_from_trials_sigma_covers_the_error_over_seeds(ms, ds):
+    (m_opt, d_opt), _ = optimum(MACHINE)
+    z = []
+    for seed in range(60):
+        st = snapff.tune_from_trials(MOVE, trials(ms, ds, seed), ms, ds)
+        z.append(((st.mass - m_opt) / st.mass_std, (st.snap_gain - d_opt) / st.snap_gain_std))
+    z = np.array(z)
+    assert np.all(np.std(z, axis=0) < 1.35), np.std(z, axis=0)       # not too small (60 seeds: +-10 %)
+    assert np.all(np.std(z, axis=0) > 0.3), np.std(z, axis=0)        # nor needlessly large
+    assert np.all(np.mean(np.abs(z) < 2, axis=0) >= 0.85)
+
+
+def test_tune_from_trials_refuses_trials_that_cannot_determine_the_parameters():
+    ms, ds = [10, 10.5, 10], [0, 0, 1.5 * D0]
+    n = trials(ms, ds, 0).shape[1]
+    with pytest.raises(snapff.InputError, match="differ between trials before the move"):
+        snapff.tune_from_trials(MOVE, np.array([np.full(n, v) for v in (1e-6, 2e-6, -3e-6)]), ms, ds)
+    with pytest.raises(snapff.InputError, match="do not determine"):            # constant, all the same
+        snapff.tune_from_trials(MOVE, np.full((3, n), 1e-6), ms, ds)
+    one = trials(ms, ds, 0)[0]
+    with pytest.raises(snapff.InputError, match="do not determine"):            # three identical rows
+        snapff.tune_from_trials(MOVE, np.stack([one, one, one]), ms, ds)
+    tiny_m, tiny_d = [10, 10.001, 10], [D0, D0, 1.002 * D0]
+    with pytest.raises(snapff.InputError, match="only .* times its noise"):     # steps drowned in the noise
+        snapff.tune_from_trials(MOVE, trials(tiny_m, tiny_d, 0), tiny_m, tiny_d)
+    with pytest.raises(snapff.InputError, match="errors are exactly 0"):
+        snapff.tune_from_trials(MOVE, np.zeros((3, n)), ms, ds)
+    with pytest.raises(snapff.InputError, match="one line"):
+        snapff.tune_from_trials(MOVE, trials(ms, ds, 0), [10, 10, 10], [0, 0, 0])
+
+
+def test_tune_from_trials_refuses_what_is_not_real():
+    ms, ds = [10, 10.5, 10], [0, 0, 1.5 * D0]
+    e = trials(ms, ds, 0)
+    with pytest.raises(snapff.InputError, match="errors has complex values"):
+        snapff.tune_from_trials(MOVE, e + 1e-12j, ms, ds)
+    with pytest.raises(snapff.InputError, match="errors is an array of bools"):
+        snapff.tune_from_trials(MOVE, e > 0, ms, ds)
+    flipped = snapff.tune_from_trials(MOVE, -e, ms, ds)      # y - r: the same optimum of |e|^2
+    assert flipped.mass == pytest.approx(snapff.tune_from_trials(MOVE, e, ms, ds).mass, rel=1e-12)
+    st = snapff.tune_from_trials(MOVE, e * 1e290, ms, ds)                        # scaled: no overflow
+    assert np.isfinite([st.mass, st.mass_std, st.snap_gain_std, st.predicted_peak_error]).all()
+
+
+def test_tune_from_trials_checks_memory_before_it_allocates():
+    e = np.broadcast_to(np.zeros(1), (4, 10 ** 9))   # a view: no memory of its own
+    old = snapff.set_memory_limit(1 << 30)
+    try:
+        with pytest.raises(snapff.MemoryLimitError, match="tune_from_trials"):
+            snapff.tune_from_trials(MOVE, e, [10, 10.5, 10, 10], [0, 0, D0, 0])
+    finally:
+        snapff.set_memory_limit(old)

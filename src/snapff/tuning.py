@@ -54,7 +54,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError, SnapffWarning, check_int, check_real, check_signal, show
+from .errors import InputError, SnapffWarning, as_real_array, check_int, check_memory, check_real, check_signal, show
 from .feedback import Controller
 from .feedforward import FeedforwardSignals, SnapFeedforward, inverse_expansion
 from .plant import ModalPlant
@@ -572,6 +572,23 @@ def tune(plant, controller, profile, error, *, mass: float | None = None, snap_g
     return tuner.update(error)
 
 
+def _acov(rows: np.ndarray, lags: int) -> np.ndarray:
+    """The noise's autocovariance r(0..lags), averaged over rows (each its mean removed),
+    biased and with a Bartlett taper: a non-negative spectrum."""
+    rest = rows - rows.mean(axis=1, keepdims=True)
+    n = rest.shape[1]
+    return np.array([np.mean(np.sum(rest[:, : n - k] * rest[:, k:], axis=1)) / n * (1 - k / (lags + 1))
+                     for k in range(lags + 1)])
+
+
+def _colored(u: np.ndarray, v: np.ndarray, acov: np.ndarray) -> np.ndarray:
+    """sum over samples t, s of r(t - s) u_t v_s^T, for u (N, p), v (N, q) and r = acov."""
+    out = acov[0] * (u.T @ v)
+    for k in range(1, acov.size):
+        out += acov[k] * (u[:-k].T @ v[k:] + u[k:].T @ v[:-k])
+    return out
+
+
 def tune_from_trials(profile, errors, masses, snap_gains, *, pre: int = 200) -> TuningStep:
     """(m, delta) from trials alone, without a model: for when the model is poor.
 
@@ -583,12 +600,17 @@ def tune_from_trials(profile, errors, masses, snap_gains, *, pre: int = 200) -> 
     measured before the move, so the estimate is consistent. Trials far apart (a step of
     the order of delta itself) keep the noise small beside the signal.
 
+    The standard deviations are those of the estimate to first order in the noise, with
+    the noise's autocovariance (measured before the move, averaged over the trials): the
+    noise of c and of Phi both, through the optimum's condition Phi^T (c + Phi theta) = 0.
+    Over seeds they cover the error of the estimate (tests/test_tuner_checks.py).
+
     Parameters
     ----------
     profile : Profile
         The move the trials ran.
     errors : array_like, shape (n_trials, samples)
-        Measured servo error of each trial [m].
+        Measured servo error of each trial [m], real and finite.
     masses, snap_gains : array_like, shape (n_trials,)
         The m [kg] and delta [kg s^2] each trial ran with.
     pre : int
@@ -599,15 +621,27 @@ def tune_from_trials(profile, errors, masses, snap_gains, *, pre: int = 200) -> 
     TuningStep
         ``trial`` is the number of trials used; ``fit`` the share of the trials' energy the
         affine model explains; ``converged`` is False (no iteration).
+
+    Raises
+    ------
+    InputError
+        Errors that are not real numbers, not finite, too short, or that cannot determine
+        (m, delta): trials whose (m, delta) lie on one line, or whose errors do not change
+        with (m, delta) clearly beyond the noise (identical or constant rows, steps too
+        small for the noise), or differ before the move, where the feedforward is zero.
+        A result of m <= 0.
+    MemoryLimitError
+        The trials would need more memory than the limit.
     """
     if not isinstance(profile, Profile):
         raise InputError(f"profile = {show(profile)} is not a snapff.Profile (make one with snapff.plan)")
-    try:
-        e = np.asarray(errors, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"errors = {show(errors)} is not an array of numbers (n_trials, samples)") from None
+    shape = np.shape(errors) if isinstance(errors, np.ndarray) else None
+    if shape is not None and len(shape) == 2:
+        check_memory("tune_from_trials", shape[0] * shape[1], arrays=8)
+    e = as_real_array("errors", errors, "m")
     if e.ndim != 2 or e.shape[0] < 3:
         raise InputError(f"errors must be (n_trials >= 3, samples); got shape {e.shape}")
+    check_memory("tune_from_trials", e.size, arrays=8)
     if e.shape[1] < profile.total_samples + 1 + 16:
         raise InputError(f"errors have {e.shape[1]} samples; the move needs {profile.total_samples + 1} and at "
                          "least 16 rest samples before it")
@@ -620,41 +654,61 @@ def tune_from_trials(profile, errors, masses, snap_gains, *, pre: int = 200) -> 
     d = np.array([check_real(f"snap_gains[{i}]", v, unit="kg s^2") for i, v in enumerate(np.ravel(snap_gains))])
     if m.size != k_trials or d.size != k_trials:
         raise InputError(f"masses and snap_gains need one value per trial ({k_trials})")
+    peak = float(np.max(np.abs(e)))
+    if peak == 0.0:
+        raise InputError("errors are exactly 0: not measured servo errors")
+    e = e / peak                                   # in units of the largest error: no overflow below
     sc = np.array([max(np.max(np.abs(m)), 1e-300), max(np.max(np.abs(d)), 1e-300)])
     x = np.column_stack([np.ones(k_trials), m / sc[0], d / sc[1]])
     if np.linalg.matrix_rank(x) < 3:
         raise InputError("the trials' (m, delta) lie on one line: they do not determine both responses")
-    xtx_inv = np.linalg.inv(x.T @ x)
-    coef = xtx_inv @ x.T @ e                 # (3, samples): c, and Phi in scaled parameters
+    q = np.linalg.inv(x.T @ x)
+    coef = q @ x.T @ e                             # (3, samples): c, and Phi in scaled parameters
     c, phi = coef[0], coef[1:].T
     resid = e - x @ coef
-    fit = float(1 - np.sum(resid ** 2) / np.sum(e ** 2)) if np.any(e) else 1.0
-    var = float(np.mean([np.var(row[:pre]) for row in e]))          # the noise, before the move
-    a = phi.T @ phi - n * var * xtx_inv[1:, 1:]
-    b = phi.T @ c - n * var * xtx_inv[1:, 0]
-    if not (np.all(np.isfinite(a)) and abs(np.linalg.det(a)) > 1e-12 * max(float(np.max(np.abs(a))), 1e-300) ** 2):
-        raise InputError("the trials do not determine (m, delta): their errors do not change with them "
-                         "(beyond the noise)")
+    fit = float(1 - np.sum(resid ** 2) / np.sum(e ** 2))
+    acov = _acov(e[:, :pre], min(100, pre // 2))
+    var = float(acov[0])
+    # before the move the feedforward is zero: the trials' errors there differ by their noise only
+    spread = float(np.max(np.abs(phi[:pre])))
+    if spread > 8 * np.sqrt(var * float(np.max(np.diag(q)[1:]))) and spread > 1e-9:
+        raise InputError("errors differ between trials before the move, where the feedforward is zero and they "
+                         "can differ by their noise only: offsets, or not the same move in every row")
+    a = phi.T @ phi - n * var * q[1:, 1:]
+    b = phi.T @ c - n * var * q[1:, 0]
+    noise_in_phi = n * var * q[1:, 1:]
+    # how far the responses stand above their own noise in the weakest direction
+    evals = np.linalg.eigvals(np.linalg.solve(noise_in_phi, phi.T @ phi)).real if var > 0 else None
+    if not np.all(np.isfinite(a)) or abs(np.linalg.det(a)) <= 1e-12 * max(float(np.max(np.abs(a))), 1e-300) ** 2:
+        raise InputError("the trials do not determine (m, delta): their errors do not change with them")
+    if evals is not None and float(np.min(evals)) < 4.0:
+        raise InputError(f"the trials do not determine (m, delta): in the direction their errors change least, "
+                         f"the change is only {np.sqrt(max(float(np.min(evals)), 0.0)):.2g} times its noise (at least "
+                         "2 is needed): larger steps of m and delta between trials, or more trials")
     theta_s = -np.linalg.solve(a, b)
-    # first order: d theta = -A^-1 sum_t (phi_t x*^T + e*_t J) db_t, db_t the noise of
-    # (c_t, phi_t) with covariance var (X^T X)^-1, e* = c + Phi theta the residual error
+    # first order in the noise: d theta = -A^-1 dg, dg = sum_t (e*_t J + phi_t x*^T) dbeta_t,
+    # dbeta_t the noise of (c_t, phi_t): cov(dbeta_t, dbeta_s) = r(t - s) Q
     xs = np.r_[1.0, theta_s]
-    gain = float(xs @ xtx_inv @ xs)             # the residual error's noise, relative to a trial's
-    cov_zn, noise = _noise_cov(e[-1], pre, phi)  # sum phi phi^T weighted by the noise's autocovariance
     e_star = c + phi @ theta_s
-    q_j = xtx_inv[1:, :]                         # J Q
-    cross = np.outer(phi.T @ e_star, xs @ q_j.T)
-    middle = gain * cov_zn + var * (cross + cross.T + float(e_star @ e_star) * xtx_inv[1:, 1:])
+    qj = q[1:, :]                                  # J Q: the rows of Q for Phi
+    s_pp = _colored(phi, phi, acov)
+    s_ep = _colored(e_star[:, None], phi, acov)    # (1, 2)
+    s_ee = float(_colored(e_star[:, None], e_star[:, None], acov)[0, 0])
+    middle = (float(xs @ q @ xs) * s_pp + s_ee * q[1:, 1:] + np.outer(qj @ xs, s_ep[0]) + np.outer(s_ep[0], qj @ xs))
     ainv = np.linalg.inv(a)
     cov = (ainv @ middle @ ainv.T) * np.outer(sc, sc)
     std = np.sqrt(np.maximum(np.diag(cov), 0.0))
     theta = theta_s * sc
+    if not (np.all(np.isfinite(theta)) and np.all(np.isfinite(std))):
+        raise InputError("the trials do not determine (m, delta): the estimate is not finite")
+    if theta[0] <= 0:
+        raise InputError(f"the trials give m = {theta[0]:.4g} kg, which no machine has: not trials of this move, "
+                         "or errors recorded as y - r?")
     move_start = pre + 1
-    predicted = c + phi @ theta_s
     mv = slice(move_start, move_start + profile.total_samples)
     return TuningStep(float(theta[0]), float(theta[1]), float(std[0]), float(std[1]),
-                      float(np.max(np.abs(predicted[mv]))), False, k_trials,
-                      float(np.max(np.abs(e[-1][mv]))), fit, noise, False)
+                      float(np.max(np.abs(e_star[mv]))) * peak, False, k_trials,
+                      float(np.max(np.abs(e[-1][mv]))) * peak, fit, float(np.sqrt(var)) * peak, False)
 
 
 @dataclass(frozen=True, eq=False)
