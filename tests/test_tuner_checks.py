@@ -225,3 +225,27 @@ def test_tune_from_trials_checks_memory_before_it_allocates():
             snapff.tune_from_trials(MOVE, e, [10, 10.5, 10, 10], [0, 0, D0, 0])
     finally:
         snapff.set_memory_limit(old)
+
+
+@pytest.mark.parametrize("shift", [3, -2])
+def test_cli_tune_moves_a_shifted_trace_back(tmp_path, capsys, shift):
+    cfg = snapff.load_axis("examples/xy_table.toml")
+    t = snapff.Tuner(cfg.plant, cfg.controller(), cfg.setpoint.profile(cfg.ts))
+    sig = t.feedforward()
+    res = snapff.simulate(reference_machine(cfg.plant), cfg.controller(), sig.reference, sig.force,
+                          noise_std=1e-9, seed=1)
+    good = snapff.Trace.from_simulation(res)
+    aligned, shifted = tmp_path / "a.csv", tmp_path / "s.csv"
+    snapff.write_trace(aligned, good)
+    late = (lambda v: np.r_[np.full(shift, v[0]), v[:-shift]]) if shift > 0 else (lambda v: np.r_[v[-shift:], np.full(-shift, v[-1])])
+    snapff.write_trace(shifted, snapff.Trace(good.time, *(late(v) for v in
+                                                          (good.reference, good.error, good.force, good.feedforward))))
+    assert main(["tune", "--trace", str(aligned), "--json"]) == 0
+    want = json.loads(capsys.readouterr().out)
+    assert main(["tune", "--trace", str(shifted), "--json"]) == 0
+    out = capsys.readouterr()
+    got = json.loads(out.out)
+    assert f"{abs(shift)} sample(s) {'late' if shift > 0 else 'early'}" in out.err
+    assert out.err.count("snapff: note") == 1 + out.err.count("Nyquist")
+    assert got["mass"] == pytest.approx(want["mass"], rel=1e-9)
+    assert got["snap_gain"] == pytest.approx(want["snap_gain"], rel=1e-6)

@@ -244,11 +244,26 @@ def _tune_trace(tuner, cfg, path, args):
     if tr.reference.size != ref.size:
         raise _UsageError(f"{path}: {tr.reference.size} samples; the axis file's move with its rest samples "
                           f"has {ref.size}")
-    off = np.abs((tr.reference - tr.reference[0]) - ref)
-    k = int(np.argmax(off))
-    if off[k] > 1e-9 * abs(cfg.setpoint.distance) + 1e-12:
-        raise _UsageError(f"{path}: not this axis file's move: its reference differs by {off[k]:.3g} m at "
-                          f"t = {tr.time[k]:.6g} s")
+    # the reference (up to a constant offset) is the axis file's move, perhaps a few samples
+    # late or early (a scope's trigger offset): then every column is moved back by as much
+    from .tuning import _moved
+
+    def misfit(shift):
+        moved = _moved(tr.reference, shift)
+        off = np.abs((moved - moved[0]) - ref)
+        return float(np.max(off)), int(np.argmax(off))
+
+    fits = {k: misfit(k) for k in range(-tuner.max_shift, tuner.max_shift + 1)}
+    shift = min(fits, key=lambda k: (fits[k][0], abs(k)))
+    worst, k = fits[shift] if fits[shift][0] < fits[0][0] else fits[0]
+    if worst > 1e-9 * abs(cfg.setpoint.distance) + 1e-12:
+        raise _UsageError(f"{path}: not this axis file's move: its reference differs by {fits[0][0]:.3g} m at "
+                          f"t = {tr.time[fits[0][1]]:.6g} s")
+    if worst < fits[0][0] and shift != 0:
+        warnings.warn(f"{path}: {abs(shift)} sample(s) {'late' if shift > 0 else 'early'} against the axis file's "
+                      "move (a trigger offset?): every column moved back", SnapffWarning, stacklevel=2)
+        tr = type(tr)(tr.time, *(None if v is None else _moved(v, shift)
+                                 for v in (tr.reference, tr.error, tr.force, tr.feedforward)), path=tr.path)
     if tr.feedforward is not None:
         if args.mass is not None or args.snap_gain is not None:
             raise _UsageError(f"{path} records its feedforward: --mass and --snap-gain are for traces without one")
