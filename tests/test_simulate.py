@@ -41,12 +41,28 @@ def test_rigid_body_acceleration_feedforward_has_no_servo_error():
     assert np.max(np.abs(res.open_loop_error)) < 1e-12
 
 
+def long_double_open_loop_error(plant, r, f):
+    """r - P f with the plant's ZOH blocks run in long double (numpy's, 64-bit significand
+    on x86): an independent reference."""
+    b = np.asarray(plant.discretize(TS).blocks, dtype=np.longdouble)
+    x1, x2 = np.zeros(b.shape[0], np.longdouble), np.zeros(b.shape[0], np.longdouble)
+    y = np.zeros(r.size, np.longdouble)
+    for k, u in enumerate(np.asarray(f, np.longdouble)):
+        y[k] = np.sum(b[:, 6] * x1 + b[:, 7] * x2)
+        x1, x2 = b[:, 0] * x1 + b[:, 1] * x2 + b[:, 4] * u, b[:, 2] * x1 + b[:, 3] * x2 + b[:, 5] * u
+    return np.asarray(r, np.longdouble) - y
+
+
 def test_open_loop_error_is_r_minus_plant_response(axis, controller):
     a = bang_bang_acceleration()
     r = snapff.zoh_position(a, TS)
     res = snapff.simulate(axis, controller, r, 10.0 * a)
+    ref = long_double_open_loop_error(axis, r, 10.0 * a)
+    # the rigid body's part from the second difference of r: no cancellation against the
+    # 0.08 m position (r - y in doubles is 1.2e-15 off here)
+    assert float(np.max(np.abs(res.open_loop_error - ref))) < 1e-17
     y = axis.discretize(TS).response(10.0 * a)
-    np.testing.assert_allclose(res.open_loop_error, r - y, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(res.open_loop_error, r - y, rtol=0, atol=2e-15)
     # eq. 6: during constant acceleration the open-loop error is -sum(k/w^2) a (about 535 nm)
     pred = -sum(m.gain / m.omega**2 for m in axis.modes) * 10.0
     mid = 100 + 395  # end of the +a phase: the modes have rung out (7 time constants)
@@ -198,3 +214,27 @@ def test_only_the_signals_asked_for_and_into_the_callers_arrays(axis, controller
 def test_a_modal_plant_is_discretised_once_per_sample_time(axis):
     assert axis.discretize(TS) is axis.discretize(TS)
     assert axis.discretize(TS / 2) is not axis.discretize(TS)
+
+
+def test_a_long_move_keeps_its_open_loop_error():
+    """500 m over 1000 s (4e6 samples): the rigid body's open-loop error stays what it is on a
+    short move (r - y in doubles drifted to -44.5 nm here; the reference's Fig. 6 ratio of
+    31.9x fell to 8.8x)."""
+    prof = snapff.plan(500.0, 0.5, 10.0, 2000.0, 1e6, ts=TS)
+    rigid = snapff.ModalPlant(10.0, [])
+    ctrl = snapff.pd_lowpass(reference_axis(), 80.0, TS, lowpass_hz=400.0)
+    sig = snapff.feedforward_signals(prof, rigid, "acceleration", pre=100, post=100)
+    res = snapff.simulate(rigid, ctrl, sig.reference, sig.force, signals=("open_loop_error",))
+    assert sig.reference.size > 4_000_000
+    assert float(np.max(np.abs(res.open_loop_error))) < 1e-12 * 500.0     # exactly 0 up to rounding
+    axis = reference_axis()
+    peaks = {}
+    for kind in ("acceleration", "snap"):
+        sig = snapff.feedforward_signals(prof, axis, kind, pre=100, post=100)
+        res = snapff.simulate(axis, ctrl, sig.reference, sig.force, signals=("error", "open_loop_error"))
+        peaks[kind] = res.summary(move=sig.move).peak_open_loop_error_during_motion
+    short = snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=TS)
+    sig = snapff.feedforward_signals(short, axis, "snap", pre=100, post=100)
+    want = snapff.simulate(axis, ctrl, sig.reference, sig.force).summary(move=sig.move)
+    assert peaks["snap"] == pytest.approx(want.peak_open_loop_error_during_motion, rel=1e-6)
+    assert peaks["acceleration"] / peaks["snap"] > 30

@@ -1,6 +1,7 @@
 #include "snapff/loop.h"
 #include "internal.h"
 #include "plant_kernel.h"
+#include "rigid_kernel.h"
 #include "sos_kernel.h"
 
 #define SF__MASK ((unsigned)SF_LOOP_DELAY_LINE - 1u)
@@ -36,6 +37,14 @@ static sf_status check_batch(const sf_loop_config *cfg, size_t n_lanes, const sf
     return SF_OK;
 }
 
+/* Whether the plant's first block is a rigid body as sf_plant_rigid_block makes it (A =
+ * [1 a12; 0 1], c = [1 0]), which the open-loop plant runs in double length. */
+static int rigid_first(const sf_plant_config *p)
+{
+    const sf_plant_block *b = &p->block[0];
+    return b->a11 == 1 && b->a21 == 0 && b->a22 == 1 && b->c1 == 1 && b->c2 == 0;
+}
+
 sf_status sf_loop_init(sf_loop *loop, const sf_loop_config *cfg)
 {
     sf_status st;
@@ -47,6 +56,13 @@ sf_status sf_loop_init(sf_loop *loop, const sf_loop_config *cfg)
     loop->delay = cfg->delay;
     loop->quantum = cfg->quantum;
     loop->force_limit = cfg->force_limit;
+    {
+        const sf_plant *p = &loop->plant;
+        const int rigid = rigid_first(&cfg->plant);
+        loop->rc[0] = rigid ? p->b1[0] : 0;
+        loop->rc[1] = rigid ? p->a12[0] * p->b2[0] - p->b1[0] : 0;
+        loop->rigid = rigid;
+    }
     sf_loop_reset(loop);
     return SF_OK;
 }
@@ -57,6 +73,9 @@ void sf_loop_reset(sf_loop *loop)
     sf_plant_reset(&loop->plant);
     for (i = 0; i < SF_PLANT_MAX_BLOCKS; ++i) loop->ox1[i] = loop->ox2[i] = 0;
     loop->oy = 0;
+    for (i = 0; i < 4; ++i) loop->re[i] = 0;
+    loop->ru[0] = loop->ru[1] = 0;
+    loop->started = 0;
     sf_sos_reset(&loop->controller);
     for (i = 0; i < SF_LOOP_DELAY_LINE; ++i) loop->line[i] = 0;
     loop->head = 0;
@@ -80,6 +99,9 @@ typedef struct sample_state {
     const sf_plant *plant;        /* coefficients */
     sf_real *x1, *x2, *y;         /* closed-loop plant state */
     sf_real *ox1, *ox2, *oy;      /* open-loop plant state */
+    sf_real *re, *ru;             /* its rigid body's open-loop error (rigid_kernel.h) */
+    const sf_real *rc;
+    int rigid, *started;
     const sf_sos_config *ctrl;
     sf_real *z1, *z2;
     sf_real *line;
@@ -108,6 +130,9 @@ SF__INLINE void flush_states(const sample_state *s, size_t np)
         SF__FLUSH(s->ox1[i]);
         SF__FLUSH(s->ox2[i]);
     }
+    SF__FLUSH(s->re[0]);
+    SF__FLUSH(s->re[1]);
+    SF__FLUSH(s->re[3]);
     for (i = 0; i < s->ctrl->n_sections; ++i) {
         SF__FLUSH(s->z1[i]);
         SF__FLUSH(s->z2[i]);
@@ -138,7 +163,21 @@ SF__INLINE void sample(const sample_state *s, sf_real r, sf_real f, int noisy, s
     o->control = u;
     o->output = y;
     *s->y = sf__plant_advance(s->plant, s->x1, s->x2, u, np);
-    if (open_loop) {
+    if (open_loop && s->rigid) { /* a loop constant */
+        sf_real e_rigid;
+        if (!*s->started) { /* the reference held at r before the start, the plant at rest */
+            s->re[0] = s->re[1] = s->re[2] = r;
+            *s->started = 1;
+        }
+        SF__RIGID_ERROR(sf_real, r, s->ru[0], s->ru[1], s->rc[0], s->rc[1], s->re[0], s->re[1],
+                        s->re[2], s->re[3], e_rigid);
+        o->open_loop_error = e_rigid - *s->oy;
+        *s->oy = sf__plant_advance(s->plant, s->ox1, s->ox2, f, np) - s->rc[0] * f; /* the modes' */
+        s->ox1[0] = 0;
+        s->ox2[0] = 0;
+        s->ru[1] = s->ru[0];
+        s->ru[0] = f;
+    } else if (open_loop) {
         o->open_loop_error = r - *s->oy;
         *s->oy = sf__plant_advance(s->plant, s->ox1, s->ox2, f, np);
     } else {
@@ -156,6 +195,11 @@ static sample_state state_of(sf_loop *lp)
     s.ox1 = lp->ox1;
     s.ox2 = lp->ox2;
     s.oy = &lp->oy;
+    s.re = lp->re;
+    s.ru = lp->ru;
+    s.rc = lp->rc;
+    s.rigid = lp->rigid;
+    s.started = &lp->started;
     s.ctrl = &lp->controller.cfg;
     s.z1 = lp->controller.z1;
     s.z2 = lp->controller.z2;
@@ -240,6 +284,8 @@ typedef struct lanes {
     vw ca1[SF_PLANT_MAX_BLOCKS], ca2[SF_PLANT_MAX_BLOCKS], cb;
     vw x1[SF_PLANT_MAX_BLOCKS], x2[SF_PLANT_MAX_BLOCKS], y;
     vw o1[SF_PLANT_MAX_BLOCKS], o2[SF_PLANT_MAX_BLOCKS], yo;
+    vw re1, re2, rr1, rd1, ru1, ru2, rb1, rc2;   /* the rigid body's open-loop error */
+    int rigid;
     vw sb0[SF_SOS_MAX_SECTIONS], sb1[SF_SOS_MAX_SECTIONS], sb2[SF_SOS_MAX_SECTIONS];
     vw sa1[SF_SOS_MAX_SECTIONS], sa2[SF_SOS_MAX_SECTIONS];
     vw z1[SF_SOS_MAX_SECTIONS], z2[SF_SOS_MAX_SECTIONS];
@@ -267,6 +313,10 @@ static void lanes_load(lanes *L, size_t l, const sf_loop *lp)
     }
     L->cb[l] = p->cb;
     L->y[l] = L->yo[l] = 0;
+    L->re1[l] = L->re2[l] = L->rr1[l] = L->rd1[l] = L->ru1[l] = L->ru2[l] = 0;
+    L->rb1[l] = lp->rc[0];
+    L->rc2[l] = lp->rc[1];
+
     for (i = 0; i < L->ns; ++i) {
         const sf_sos_section *s = &lp->controller.cfg.section[i];
         L->sb0[i][l] = s->b0;
@@ -322,6 +372,11 @@ static SF__NOINLINE void lanes_flush(lanes *L)
             SF__FLUSH(L->z1[i][l]);
             SF__FLUSH(L->z2[i][l]);
         }
+    for (l = 0; l < W; ++l) {
+        SF__FLUSH(L->re1[l]);
+        SF__FLUSH(L->re2[l]);
+        SF__FLUSH(L->rd1[l]);
+    }
 }
 
 /* Samples per tile: inputs are transposed into lane-major buffers and outputs back out
@@ -385,7 +440,19 @@ static void lanes_run(lanes *restrict L, const size_t *off, size_t active,
             eb[t] = rb[t] - L->y;
             yb[t] = L->y;
             L->y = lanes_plant(L, L->x1, L->x2, u);
-            if (open_loop) {
+            if (open_loop && L->rigid) { /* every lane of the group has one (group_rigid) */
+                const vw zero = {0};
+                vw e_rigid;
+                if (k0 == 0 && t == 0) L->re1 = L->re2 = L->rr1 = rb[0]; /* as sample() */
+                SF__RIGID_ERROR(vw, rb[t], L->ru1, L->ru2, L->rb1, L->rc2, L->re1, L->re2, L->rr1,
+                                L->rd1, e_rigid);
+                ob[t] = e_rigid - L->yo;
+                L->yo = lanes_plant(L, L->o1, L->o2, fb[t]) - L->rb1 * fb[t];
+                L->o1[0] = zero;
+                L->o2[0] = zero;
+                L->ru2 = L->ru1;
+                L->ru1 = fb[t];
+            } else if (open_loop) {
                 ob[t] = rb[t] - L->yo;
                 L->yo = lanes_plant(L, L->o1, L->o2, fb[t]);
             }
@@ -406,6 +473,8 @@ static void lanes_run(lanes *restrict L, const size_t *off, size_t active,
  * checked configuration: 0 .. SF_PLANT_MAX_BLOCKS / 4 - 1 and 0 .. SF_SOS_MAX_SECTIONS - 1). */
 static size_t group_np(const sf_loop_config *c) { return (c->plant.n_blocks - 1u) / 4u; }
 static size_t group_ns(const sf_loop_config *c) { return c->controller.n_sections - 1u; }
+/* ... and whether its first block is a rigid body */
+static int group_rigid(const sf_loop_config *c) { return rigid_first(&c->plant); }
 
 sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real *r,
                         const sf_real *f, const sf_real *noise, const sf_loop_signals *out,
@@ -413,7 +482,7 @@ sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real
 {
     /* the groups already run; with equal counts (the common case) there is one, and its
      * vectors are the lanes in order, W at a time */
-    unsigned char done[SF_PLANT_MAX_BLOCKS / 4][SF_SOS_MAX_SECTIONS];
+    unsigned char done[SF_PLANT_MAX_BLOCKS / 4][SF_SOS_MAX_SECTIONS][2];
     size_t first, next, l, j;
     sf_loop lp;
     lanes L;
@@ -422,15 +491,18 @@ sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real
     memset(done, 0, sizeof done);
     for (first = 0; first < n_lanes; ++first) {
         const size_t gp = group_np(&cfg[first]), gs = group_ns(&cfg[first]);
-        if (done[gp][gs]) continue;
-        done[gp][gs] = 1;
+        const int gr = group_rigid(&cfg[first]);
+        if (done[gp][gs][gr]) continue;
+        done[gp][gs][gr] = 1;
         L.np = 4u * (gp + 1u);
         L.ns = gs + 1u;
+        L.rigid = gr;
         /* the group's lanes from its first one on (none before it), W to a vector */
         for (next = first; next < n_lanes;) {
             size_t lane[W], off[W], active = 0;
             for (; next < n_lanes && active < W; ++next)
-                if (group_np(&cfg[next]) == gp && group_ns(&cfg[next]) == gs) lane[active++] = next;
+                if (group_np(&cfg[next]) == gp && group_ns(&cfg[next]) == gs && group_rigid(&cfg[next]) == gr)
+                    lane[active++] = next;
             if (active == 0) break;
             for (j = 0; j < W; ++j) {
                 l = lane[j < active ? j : active - 1];

@@ -271,8 +271,108 @@ static void test_loop_back_and_forth(void)
     CHECK(loop_at_zero(&lp), "loop states not exactly zero 2e5 samples after the last return");
 }
 
+/* The open-loop error r - P f over a move of 1e8 samples (12.5 km at 0.5 m/s, the reference
+ * axis, acceleration feedforward), against the plant run beside it in more precision: its
+ * rigid body in double-double arithmetic (hi + lo, about 106 bits: a long double rigid body
+ * drifts by 6e-9 m here itself; __float128 finds the same 1.8e-13 m as double-double but takes a
+ * minute), its modes in long double. The loop's rigid-body part comes from the second
+ * difference of r and does not drift with the position, as r minus a double-precision
+ * position does (printed beside it). */
+typedef struct { double hi, lo; } dd;
+
+static dd dd_norm(double hi, double lo)
+{
+    dd r;
+    r.hi = hi + lo;
+    r.lo = lo - (r.hi - hi);
+    return r;
+}
+
+static dd dd_add(dd a, dd b) /* Knuth's two-sum of the high parts, then the low parts */
+{
+    const double s = a.hi + b.hi, bb = s - a.hi;
+    return dd_norm(s, ((a.hi - (s - bb)) + (b.hi - bb)) + (a.lo + b.lo));
+}
+
+static dd dd_mul(dd a, double b) /* Dekker's exact product of a.hi and b (no FMA: -ffp-contract=off) */
+{
+    const double p = a.hi * b, sp = 134217729.0;
+    const double ta = sp * a.hi, ah = ta - (ta - a.hi), al = a.hi - ah;
+    const double tb = sp * b, bh = tb - (tb - b), bl = b - bh;
+    return dd_norm(p, ((((ah * bh - p) + ah * bl) + al * bh) + al * bl) + a.lo * b);
+}
+
+static dd dd_of(double v)
+{
+    dd r;
+    r.hi = v;
+    r.lo = 0;
+    return r;
+}
+
+static void test_open_loop_long(void)
+{
+    const double ts = 2.5e-4;
+    const sf_ff_config c = {10, 0, ts, SF_FF_DIFFERENCE, 0, 0, 0};
+    const sf_plan_limits l = {12500, 0.5, 10, 2000, 1e6, ts};
+    sf_plan p;
+    sf_ff ff;
+    sf_loop lp;
+    sf_loop_out lo;
+    sf_sampler sm;
+    sf_plant naive;
+    long double x1[SF_PLANT_MAX_BLOCKS] = {0}, x2[SF_PLANT_MAX_BLOCKS] = {0}, y_modes = 0;
+    dd q1 = {0, 0}, q2 = {0, 0}, y_rigid = {0, 0}; /* the rigid body (block 0) */
+    double worst = 0, worst_naive = 0, peak = 0, peak_r = 0;
+    int64_t k;
+    size_t i;
+    CHECK(sf_plan_compute(&p, &l) == SF_OK, "plan");
+    memset(&ff, 0, sizeof ff);
+    sf_ff_init(&ff, &c);
+    reference_loop(&lp, ts);
+    naive = lp.plant;
+    sf_plant_reset(&naive);
+    sf_sampler_init(&sm, &p, 0);
+    for (k = 0; k < p.total_samples + REST; ++k) {
+        sf_plan_state s;
+        sf_ff_out o;
+        long double next = 0;
+        const sf_plant *pl = &lp.plant;
+        long double want;
+        sf_sampler_step(&sm, &s);
+        sf_ff_step(&ff, s.acceleration, s.snap, &o);
+        sf_loop_step(&lp, o.position, o.force, 0, &lo);
+        /* r - y_rigid: the high parts agree in their leading digits (exact), then the low part */
+        want = ((long double)(o.position - y_rigid.hi) - (long double)y_rigid.lo) - y_modes;
+        worst = fmax(worst, fabs((double)((long double)lo.open_loop_error - want)));
+        worst_naive = fmax(worst_naive, fabs((double)((long double)(o.position - sf_plant_output(&naive)) - want)));
+        peak = fmax(peak, fabs(lo.open_loop_error));
+        peak_r = fmax(peak_r, fabs(o.position));
+        sf_plant_step(&naive, o.force);
+        y_rigid = dd_add(dd_add(q1, dd_mul(q2, pl->a12[0])), dd_mul(dd_of(o.force), pl->b1[0])); /* c = [1 0] */
+        q1 = y_rigid;
+        q2 = dd_add(q2, dd_mul(dd_of(o.force), pl->b2[0]));
+        for (i = 1; i < pl->n_blocks; ++i) { /* as sf__plant_advance, in long double */
+            const long double v1 = x1[i], v2 = x2[i];
+            next += (long double)pl->ca1[i] * v1 + (long double)pl->ca2[i] * v2;
+            x1[i] = (long double)pl->a11[i] * v1 + (long double)pl->a12[i] * v2 + (long double)pl->b1[i] * o.force;
+            x2[i] = (long double)pl->a21[i] * v1 + (long double)pl->a22[i] * v2 + (long double)pl->b2[i] * o.force;
+        }
+        y_modes = next + ((long double)pl->cb - (long double)pl->b1[0]) * o.force; /* the modes' c b */
+    }
+    printf("open loop, %.3g samples to %.0f m: peak open-loop error %.3g m; off the plant in double-double by "
+           "%.2g m at most (r - y in double: %.2g m)\n", (double)(p.total_samples + REST), peak_r, peak,
+           worst, worst_naive);
+    CHECK(p.total_samples > 100000000 - 1000000, "a move of 1e8 samples (%.3g)", (double)p.total_samples);
+    CHECK(worst <= 1e-12 * peak_r, "open-loop error %.3g m off the reference plant (1e-12 of %.0f m)", worst,
+          peak_r);
+    CHECK(worst <= 1e-6 * peak, "open-loop error %.3g m off the reference plant: 1e-6 of its peak %.3g m",
+          worst, peak);
+}
+
 int main(void)
 {
+    test_open_loop_long();
     test_end_position();
     test_back_and_forth();
     test_sampler_residual();

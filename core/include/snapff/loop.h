@@ -56,7 +56,15 @@ typedef struct sf_loop {
     sf_plant plant;               /**< closed-loop plant (coefficients and state) */
     sf_real ox1[SF_PLANT_MAX_BLOCKS];  /**< state of the same plant driven by f alone */
     sf_real ox2[SF_PLANT_MAX_BLOCKS];
-    sf_real oy;                   /**< its output, P f [m] */
+    sf_real oy;                   /**< its output, P f [m] (less the rigid body's, below) */
+    /** The open-loop error of the rigid body, when the plant's first block is one as
+     *  sf_plant_rigid_block makes it (A = [1 a12; 0 1], c = [1 0]): computed from the
+     *  second difference of r, not as r minus a position, so that it does not drift on long
+     *  moves (ox1[0], ox2[0] stay zero and oy is the modes' output then). State e[k-1],
+     *  e[k-2], r[k-1], r[k-1] - r[k-2], f[k-1], f[k-2]; coefficients b1, a12 b2 - b1. */
+    sf_real re[4], ru[2], rc[2];
+    int rigid;                    /**< the first block is a rigid body */
+    int started;                  /**< a sample has run since sf_loop_reset */
     sf_sos controller;
     sf_real line[SF_LOOP_DELAY_LINE];
     unsigned head;
