@@ -63,3 +63,53 @@ def test_separate_output_arrays_are_filled(axis, controller):
     ref = snapff.simulate(axis, controller, r, f)
     assert np.array_equal(e, ref.error) and np.array_equal(u, ref.control)
     assert res.error is e
+
+
+# -- memory for the whole command -------------------------------------------------------
+
+import tracemalloc  # noqa: E402
+
+from snapff.cli import main  # noqa: E402
+
+
+@pytest.fixture
+def long_axis(tmp_path):
+    """The reference axis with a 200 m move: 1.6e6 samples."""
+    text = open("examples/xy_table.toml").read().replace("distance = 0.08", "distance = 200.0")
+    path = tmp_path / "long.toml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("command", [["simulate"], ["compare"], ["reproduce", "--quiet"], ["tune", "--demo"]])
+def test_a_command_is_refused_with_its_memory_before_it_starts(long_axis, command, capsys):
+    old = snapff.set_memory_limit("200M")
+    try:
+        tracemalloc.start()
+        rc = main([command[0], str(long_axis)] + command[1:])
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+    finally:
+        snapff.set_memory_limit(old)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1, err
+    assert "samples x" in err[0] and "more than the memory limit of 200 MiB" in err[0]
+    assert peak < 20e6                       # refused before the work, not at the limit
+
+
+def test_a_bad_memory_limit_is_an_error_of_the_call_not_of_import():
+    import subprocess
+    import sys
+
+    env = {"SNAPFF_MEMORY_LIMIT": "lots", "PATH": "/usr/bin:/bin"}
+    ok = subprocess.run([sys.executable, "-c", "import snapff; print('imported')"], capture_output=True, text=True,
+                        env=env)
+    assert ok.returncode == 0 and "imported" in ok.stdout, ok.stderr
+    bad = subprocess.run([sys.executable, "-m", "snapff.cli", "simulate", "examples/xy_table.toml"],
+                         capture_output=True, text=True, env=env)
+    assert bad.returncode == 2 and "Traceback" not in bad.stderr
+    assert bad.stderr.strip().splitlines()[-1] == \
+        "snapff: error: SNAPFF_MEMORY_LIMIT = 'lots' is not a size (e.g. 8G, 512M, 1e9)"
+    for text in ("inf", "nan", "-1G", "0"):
+        with pytest.raises(snapff.InputError, match="SNAPFF_MEMORY_LIMIT|nbytes"):
+            snapff.errors._parse_bytes(text)

@@ -18,7 +18,7 @@ import numpy as np
 
 from . import __version__
 from .analysis import SETTLING_BAND
-from .config import load_axis
+from .config import MEMORY_ARRAYS, load_axis
 from .errors import SnapffError, SnapffWarning
 from .feedforward import KINDS, SIGN_NOTE, SnapFeedforward, inverse_expansion
 from .frf import fit_frf, read_frf
@@ -194,13 +194,15 @@ def _tune(args) -> int:
     if args.demo and (args.mass is not None or args.snap_gain is not None):
         raise _UsageError("--mass and --snap-gain go with --trace", "snapff tune")
     cfg = _axis(args)
+    trials = 5 if args.trials is None else args.trials
+    cfg.check_memory("snapff tune", MEMORY_ARRAYS["tune"] + 5 * max(0, trials - 5))   # 5 arrays a trial
     plot = _Outputs(plot=args.plot) if args.plot else contextlib.nullcontext()
     ctrl, prof = cfg.controller(), cfg.setpoint.profile(cfg.ts)
     pre, post, delay = cfg.setpoint.pre_samples, cfg.setpoint.post_samples, cfg.simulation.delay
     with plot:
         if args.demo:
             run = demo(cfg.plant, ctrl, prof, pre=pre, post=post, delay=delay,
-                       trials=5 if args.trials is None else args.trials)
+                       trials=trials)
             step = run.steps[-1]
             if args.plot:
                 import matplotlib.pyplot as plt

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .analysis import SETTLING_BAND
-from .config import AxisConfig, AxisRun
+from .config import MEMORY_ARRAYS, AxisConfig, AxisRun
 from .errors import InputError, check_real, show
 from .plant import ModalPlant
 from .simulate import Summary
@@ -213,6 +213,7 @@ def compare(config: AxisConfig, variants=None, *, band: float = SETTLING_BAND) -
     if not isinstance(config, AxisConfig):
         raise InputError(f"config = {show(config)} is not an AxisConfig (load one with snapff.load_axis)")
     band = check_real("band", band, lo=0, lo_open=True, unit="m")
+    config.check_memory("snapff compare", MEMORY_ARRAYS["compare"])
     if variants is None:
         names = list(VARIANTS)
         if config.setpoint.d_max is None:

@@ -18,7 +18,7 @@ import numpy as np
 
 from . import _core
 from .analysis import SETTLING_BAND
-from .errors import ConfigError, InputError, check_choice, check_int, check_real
+from .errors import ConfigError, InputError, check_choice, check_int, check_memory, check_real
 from .feedback import Controller, pd_lowpass
 from .feedforward import KINDS, SNAP_SOURCES, FeedforwardSignals, feedforward_signals
 from .plant import ModalPlant, Mode
@@ -302,6 +302,12 @@ class AxisRun:
         return self.result.aligned_errors(self.config.simulation.delay)[1]
 
 
+#: Arrays of 8 bytes per sample of the move each job holds at its peak, with some margin:
+#: measured with tracemalloc on a 1.6e5-sample move (simulate 28, compare 96, the tuning demo
+#: 45, reproduce 273 with its figures). The jobs check them before they start.
+MEMORY_ARRAYS = {"simulate": 40, "compare": 120, "tune": 60, "reproduce": 320}
+
+
 @dataclass(frozen=True)
 class AxisConfig:
     """A loaded axis file; see ``examples/xy_table.toml`` for every key with its unit.
@@ -338,6 +344,23 @@ class AxisConfig:
         if isinstance(self.plant, ModalPlant):
             self.machine.plant(self.plant)  # a scaled damping of 1 or more: refused here, not at run()
 
+    def check_memory(self, what: str, arrays: int) -> Profile:
+        """Raise MemoryLimitError, naming the figure, if a job that holds ``arrays`` arrays of
+        8 bytes per sample of this file's move (with its rest samples) would exceed the memory
+        limit; before the job allocates anything. Returns the move's profile.
+
+        Parameters
+        ----------
+        what : str
+            The job, for the message ("snapff compare").
+        arrays : int
+            Arrays per sample the job holds at its peak (measured: docs/reliability.md).
+        """
+        prof = self.setpoint.profile(self.ts)
+        n = prof.total_samples + 1 + self.setpoint.pre_samples + self.setpoint.post_samples
+        check_memory(f"{what} on the move of {self.name or 'this axis'}", n, arrays=arrays)
+        return prof
+
     def controller(self) -> Controller:
         """The [feedback] design on this plant, with the simulation's measurement delay."""
         return self.feedback.controller(self.plant, self.ts, self.simulation.delay)
@@ -357,8 +380,8 @@ class AxisConfig:
             ff = dataclasses.replace(ff, kind=kind)
         if snap_source is not None:
             ff = dataclasses.replace(ff, snap_source=snap_source)
+        prof = self.check_memory("simulating", MEMORY_ARRAYS["simulate"])
         ctrl = self.controller()
-        prof = self.setpoint.profile(self.ts)
         sig = feedforward_signals(prof, self.plant, ff.kind, pre=self.setpoint.pre_samples,
                                   post=self.setpoint.post_samples, snap_source=ff.snap_source,
                                   measurement_delay=self.simulation.delay, snap_gain=ff.snap_gain,

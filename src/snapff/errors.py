@@ -129,20 +129,29 @@ def check_int(name: str, value, *, lo=None, hi=None, unit: str = "") -> int:
     return v
 
 
-def _parse_bytes(text: str) -> int:
-    text = str(text).strip().upper().rstrip("B")
+def _parse_bytes(text: str, name: str = "SNAPFF_MEMORY_LIMIT") -> int:
+    given = str(text)
+    text = given.strip().upper().rstrip("B")
     scale = {"K": 2 ** 10, "M": 2 ** 20, "G": 2 ** 30, "T": 2 ** 40}.get(text[-1:], 1)
     number = text[:-1] if text[-1:] in "KMGT" and text[-1:] else text
     try:
         value = float(number) * scale
     except ValueError:
-        raise InputError(f"SNAPFF_MEMORY_LIMIT = {text!r} is not a size (e.g. 8G, 512M, 1e9)") from None
-    if not value > 0:
-        raise InputError(f"SNAPFF_MEMORY_LIMIT = {text!r} must be > 0")
+        raise InputError(f"{name} = {given!r} is not a size (e.g. 8G, 512M, 1e9)") from None
+    if not (value > 0 and math.isfinite(value)):
+        raise InputError(f"{name} = {given!r} is out of range: must be a finite size > 0 (e.g. 8G, 512M, 1e9)")
     return int(value)
 
 
-_memory_limit = [_parse_bytes(os.environ.get("SNAPFF_MEMORY_LIMIT", "4G"))]
+#: The limit [bytes]; None until first needed, then read from SNAPFF_MEMORY_LIMIT (default
+#: 4G), so that a bad value is an error of the call that needs it, not of ``import snapff``.
+_memory_limit = [None]
+
+
+def _limit() -> int:
+    if _memory_limit[0] is None:
+        _memory_limit[0] = _parse_bytes(os.environ.get("SNAPFF_MEMORY_LIMIT", "4G"))
+    return _memory_limit[0]
 
 
 def set_memory_limit(nbytes) -> int:
@@ -157,9 +166,13 @@ def set_memory_limit(nbytes) -> int:
     nbytes : int or str
         The limit [bytes], or a size such as ``"16G"``.
     """
-    old = _memory_limit[0]
-    _memory_limit[0] = _parse_bytes(nbytes) if isinstance(nbytes, str) else int(
-        check_real("nbytes", nbytes, lo=0, lo_open=True, unit="bytes"))
+    new = _parse_bytes(nbytes, "nbytes") if isinstance(nbytes, str) else int(
+        check_real("nbytes", nbytes, lo=0, lo_open=True, hi=2.0 ** 62, unit="bytes"))
+    try:
+        old = _limit()
+    except InputError:                 # a bad SNAPFF_MEMORY_LIMIT: replaced by this one
+        old = new
+    _memory_limit[0] = new
     return old
 
 
@@ -186,10 +199,11 @@ def check_memory(what: str, samples: float, arrays: int = 1, itemsize: int = 8) 
         Bytes per value.
     """
     need = float(samples) * arrays * itemsize
-    if need > _memory_limit[0]:
+    limit = _limit()
+    if need > limit:
         raise MemoryLimitError(
             f"{what}: {float(samples):.6g} samples x {arrays} arrays need {_size(need)}, more than the memory "
-            f"limit of {_size(_memory_limit[0])} (raise it with snapff.set_memory_limit or SNAPFF_MEMORY_LIMIT)")
+            f"limit of {_size(limit)} (raise it with snapff.set_memory_limit or SNAPFF_MEMORY_LIMIT)")
 
 
 def check_choice(name: str, value, allowed) -> str:

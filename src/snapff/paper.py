@@ -25,7 +25,7 @@ import numpy as np
 from .analysis import (SETTLING_BAND, error_spectrum, feedforward_inverse, ideal_feedforward, plant_frf,
                        residual_dynamics, residual_low_frequency)
 from .compare import Comparison, compare
-from .config import AxisConfig, load_axis
+from .config import MEMORY_ARRAYS, AxisConfig, load_axis
 from .errors import InputError, SnapffWarning
 from ._output import OutputFolder
 from .feedforward import SnapFeedforward, feedforward_signals, inverse_expansion, predicted_open_loop_error
@@ -195,6 +195,7 @@ def reproduce(config: AxisConfig | None = None, *, band: float = SETTLING_BAND, 
 
     matplotlib.use("Agg")
     cfg = reference_axis() if config is None else config
+    cfg.check_memory("snapff reproduce", MEMORY_ARRAYS["reproduce"])
     if not cfg.plant.modes:
         raise InputError(f"{cfg.name or 'the axis'}: plant.modes is empty; the paper's example needs at least "
                          "one flexible mode (its subject is what they leave)")
