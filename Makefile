@@ -92,6 +92,7 @@ bench: install system
 	$(BIN)/python bench/bench_startup.py
 	$(BIN)/python bench/bench_frf.py
 	$(BIN)/python bench/bench_page.py
+	$(BIN)/python bench/bench_trace.py
 
 clean:
 	rm -rf build $(VENV) out

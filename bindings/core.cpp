@@ -456,8 +456,11 @@ double *opt_out(std::optional<Out1> &a, size_t n) {
 
 }  // namespace
 
+void register_table(nb::module_ &m);  // bindings/table.cpp: the CSV readers' fast path
+
 NB_MODULE(_core, m) {
     m.doc() = "snapff C core (per-sample loops); use the snapff package, not this module.";
+    register_table(m);
     m.attr("PLANT_MAX_BLOCKS") = SF_PLANT_MAX_BLOCKS;
     m.attr("SOS_MAX_SECTIONS") = SF_SOS_MAX_SECTIONS;
     m.attr("LOOP_MAX_DELAY") = SF_LOOP_DELAY_LINE - 1;

@@ -259,8 +259,9 @@ def check_trace(result):
 
 
 def same_both_ways(path: Path):
-    """read_trace with numpy's one-call table reader (trace._table_fast) and without it (line
-    by line with float()) give the same trace, bit for bit, or the same error."""
+    """read_trace with the compiled table reader (bindings/table.cpp, through
+    trace.native_table) and without it (line by line with float()) give the same trace, bit
+    for bit, or the same error."""
     def outcome():
         try:
             r = snapff.read_trace(path)
@@ -270,7 +271,7 @@ def same_both_ways(path: Path):
                 for k in ("time", "reference", "error", "force", "feedforward")]
 
     fast = outcome()
-    with mock.patch.object(snapff.trace, "_table_fast", lambda *args: None):
+    with mock.patch.object(snapff.trace, "native_table", lambda *args: None):
         slow = outcome()
     assert fast == slow, path.read_bytes()[:400]
 

@@ -417,3 +417,48 @@ def test_permissions_and_links(tmp_path):
     assert link.is_symlink() and read_trace(link).force is not None
     assert read_trace(tmp_path / "new.csv").force is not None
     assert leftovers(tmp_path) == ["link.csv", "new.csv"]
+
+
+# -- the compiled fast path (bindings/table.cpp) --------------------------------------
+
+from unittest import mock  # noqa: E402
+
+import snapff.trace  # noqa: E402
+
+
+@pytest.mark.parametrize("token", ["+1e-9", "+-1e-9", "1.", ".5e-9", "-.5e-9", "1E+05", "1.e-9", "inf", "nan",
+                                   "-inf", "1e400", "1e-400", "4.9e-324", "0x10", " 2e-9 ", "\t2e-9\t", "1_0",
+                                   "\uff11", "1e", "1e+", ".", "-", "+", "", "1,5", "1 2", "--1", "0e0", "-0"])
+def test_the_fast_reader_reads_what_float_reads(tmp_path, token):
+    lines = ["time [s],reference [m],error [m]"] + [f"{k * 1e-3!r},0,{1e-9 * k!r}" for k in range(20)]
+    lines[5] = f"0.004,0,{token}"
+    path = tmp_path / "t.csv"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+    def outcome():
+        try:
+            tr = snapff.read_trace(path)
+        except snapff.SnapffError as exc:
+            return str(exc)
+        return [a.tobytes() for a in (tr.time, tr.reference, tr.error)]
+
+    fast = outcome()
+    with mock.patch.object(snapff.trace, "native_table", lambda *args: None):
+        slow = outcome()
+    assert fast == slow
+
+
+def test_a_long_trace_is_read_in_about_twice_its_data(tmp_path):
+    import tracemalloc
+
+    n = 200_000
+    t = np.arange(n) * 2.5e-4
+    path = tmp_path / "long.csv"
+    snapff.write_trace(path, snapff.Trace(t, np.sin(t), 1e-9 * np.cos(t)))
+    with mock.patch.object(snapff.trace, "_table_by_line", side_effect=AssertionError("the slow path")):
+        tracemalloc.start()
+        tr = snapff.read_trace(path)
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+    assert len(tr) == n and tr.time[-1] == t[-1]
+    assert peak <= 3 * (3 * n * 8)            # the three columns, once; plus the checks' temporaries

@@ -9,6 +9,8 @@ import os
 import re
 from pathlib import Path
 
+import numpy as np
+
 from .errors import InputError, show
 
 #: Only CR, LF and CRLF end a line (not the form feeds and separators str.splitlines knows),
@@ -46,3 +48,65 @@ def content_lines(path, example_header: str) -> tuple[Path, list]:
     if not content:
         raise InputError(f"{p}: empty file: no header line ({example_header})")
     return p, content
+
+
+def head_line(path) -> tuple[int, str, int] | None:
+    """(line number, text, byte offset after it) of the file's first line that is neither
+    blank nor a comment (the header), reading only as far as it; None if it cannot tell (a
+    file it cannot read or decode there, or no such line): :func:`content_lines` then reads
+    the whole file and names the fault.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    """
+    try:
+        with open(path, "rb") as f:
+            data = b""
+            while True:
+                chunk = f.read(1 << 16)
+                data += chunk
+                pos, lineno = 0, 1
+                for m in re.finditer(rb"\r\n|\r|\n", data):
+                    if m.end() == len(data) and chunk and m.group() == b"\r":
+                        break                           # perhaps CR LF across the read: read on
+                    raw = data[pos:m.start()]
+                    text = raw.decode("utf-8-sig" if pos == 0 else "utf-8")
+                    if (start := text.lstrip()) and start[0] != "#":
+                        return lineno, text, m.end()
+                    pos, lineno = m.end(), lineno + 1
+                if not chunk or len(data) > 1 << 24:     # no header in 16 MiB: let the slow path say
+                    return None
+    except (OSError, ValueError, UnicodeDecodeError):
+        return None
+
+
+def native_table(path, offset: int, ncol: int, what: str):
+    """The data lines after ``offset`` as a float64 table of shape (ncol, rows), one
+    contiguous row per column of the file, read by the core's binding (bindings/table.cpp)
+    when every line is ``ncol`` plain decimal numbers; None
+    otherwise (the line-by-line reader then reads the file and names any fault). The memory
+    of the table is checked before it is allocated.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    offset : int
+        Byte offset of the first data line.
+    ncol : int
+        Values per line.
+    what : str
+        For the memory message ("the trace").
+    """
+    from . import _core
+    from .errors import check_memory
+
+    name = os.fsencode(path)
+    rows = _core.table_rows(name, offset)
+    if rows < 0:
+        return None
+    check_memory(f"{what} {os.fsdecode(name)}", rows * ncol)
+    table = np.empty((ncol, rows))
+    filled = _core.table_fill(name, offset, table)
+    return None if filled < 0 else table[:, :filled]

@@ -38,12 +38,14 @@ into place, so a failed write leaves neither a partial file nor the temporary on
 from __future__ import annotations
 
 import math
+import os
 import re
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
-from ._csv import content_lines
+from ._csv import content_lines, head_line, native_table
 from ._output import write_file
 from .errors import InputError, as_real_array, check_finite, show
 
@@ -100,8 +102,18 @@ def _time_problem(t: np.ndarray):
     return None, ts
 
 
+class _Owned(np.ndarray):
+    """A column the reader made and gives away (a view of its table, nothing else refers to
+    it): the Trace takes it as its own without the copy it makes of a caller's array."""
+
+
 def _signal(name: str, value, n: int | None) -> np.ndarray:
     unit = _SI[name]
+    if type(value) is _Owned:
+        a = value.view(np.ndarray)
+        if a.ndim == 1 and a.flags.c_contiguous and (n is None or a.shape[0] == n):
+            a.setflags(write=False)
+            return a
     a = as_real_array(name, value, unit)
     if a.ndim != 1:
         raise InputError(f"{name} must be 1-D (samples), got shape {a.shape}")
@@ -280,20 +292,49 @@ def read_trace(path) -> Trace:
         the column); a time that does not increase, a gap or jitter (naming the line); fewer
         than 8 samples.
     """
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError(f"path = {show(path)} is not a file name")
+    # the fast path: the header, then every data line read in compiled code (bindings/table.cpp)
+    found = head_line(path)
+    if found is not None:
+        p = Path(path)
+        cols = _header(found[1], found[0], p)
+        t_col = [k for k, _, _ in cols].index("time")
+        table = native_table(path, found[2], len(cols), "the trace")   # (columns, rows)
+        if table is not None and _plain_table_ok(table, t_col):
+            try:
+                return _trace_of(p, cols, table, None)
+            except InputError:                      # the line-by-line reader names the line
+                pass
+    # anything else line by line, which reads what float() reads and names every fault
     p, content = content_lines(path, _EXAMPLE_HEADER)
-    head_line, head = content[0]
-    cols = _header(head, head_line, p)
+    head_line_no, head = content[0]
+    cols = _header(head, head_line_no, p)
     t_col = [k for k, _, _ in cols].index("time")
-    table = _table_fast([ln for _, ln in content[1:]], len(cols), t_col)
-    if table is None:  # a fault somewhere, or a number only float() reads: line by line
-        table = _table_by_line(p, content, cols, t_col)
-    lines = [lineno for lineno, _ in content[1:]]
+    table = np.ascontiguousarray(_table_by_line(p, content, cols, t_col).T)
+    return _trace_of(p, cols, table, [lineno for lineno, _ in content[1:]])
+
+
+def _plain_table_ok(table, t_col) -> bool:
+    """What the line-by-line reader would take without a word (table: columns, rows): at least
+    MIN_SAMPLES rows, all finite, the time increasing."""
+    return (table.shape[1] >= MIN_SAMPLES and all(bool(np.isfinite(c).all()) for c in table)
+            and bool(np.all(table[t_col, 1:] > table[t_col, :-1])))
+
+
+def _trace_of(p, cols, table, lines):
+    """The Trace of a table (columns, rows) read under the header ``cols``, in SI (each
+    column converted in place: the table is the caller's to give away); a time that does not
+    increase once converted raises naming its line (``lines``: the data lines' numbers), or,
+    without them (the fast path), an InputError without it (Trace's own check)."""
     arrays = {}
     for j, (key, unit, _) in enumerate(cols):
-        a = table[:, j]
+        a = table[j]
         scale = _UNITS[key][unit]
-        arrays[key] = a / scale if scale != 1.0 else a.copy()
-    problem, _ = _time_problem(arrays["time"])
+        if scale != 1.0:
+            np.divide(a, scale, out=a)               # the same as a / scale, bit for bit
+        arrays[key] = a.view(_Owned)
+    problem, _ = _time_problem(arrays["time"]) if lines is not None else (None, None)  # else Trace checks
     if problem is not None:
         i, what = problem
         if what == "does not increase":               # two times that differ only below the last bit of SI
@@ -301,30 +342,6 @@ def read_trace(path) -> Trace:
         raise InputError(f"{p}: line {lines[i]}: {what}")
     return Trace(arrays["time"], arrays["reference"], arrays["error"], arrays.get("force"),
                  arrays.get("feedforward"), path=str(p))
-
-
-#: What the one-call reader takes: decimal numbers, commas, spaces and tabs (numpy's reader and
-#: float() differ outside it, e.g. on '1_0', non-ASCII digits and some control characters).
-_NOT_PLAIN = re.compile(r"[^0-9eE+\-., \t\n]")
-
-
-def _table_fast(rows, ncol, t_col):
-    """The data lines as a table in one call of numpy's C reader, or None unless it holds
-    just what the line-by-line reader would give: plain decimal text, ncol finite numbers on
-    every line, at least MIN_SAMPLES lines, the time increasing (both readers round decimal
-    text correctly). Anything else goes to the line-by-line reader, which names the fault or
-    reads it."""
-    if len(rows) < MIN_SAMPLES:
-        return None
-    if _NOT_PLAIN.search("\n".join(rows)):
-        return None
-    try:
-        table = np.loadtxt(rows, delimiter=",", comments=None, dtype=np.float64, ndmin=2)
-    except ValueError:
-        return None
-    if table.shape != (len(rows), ncol) or not np.isfinite(table).all() or not np.all(np.diff(table[:, t_col]) > 0):
-        return None
-    return table
 
 
 def _table_by_line(p, content, cols, t_col):
