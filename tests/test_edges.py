@@ -73,7 +73,7 @@ def _axis_file(tmp_path, old, new, bom=False):
 
 
 @pytest.mark.parametrize("old, new, needle", [
-    ("ts = 0.00025", "ts = 1e-9", "samples x 12 arrays need"),
+    ("ts = 0.00025", "ts = 1e-9", "samples x 40 arrays need"),
     ("ts = 0.00025", "ts = 1000", "feedback.crossover_hz = 80 is not below the Nyquist"),
     ("post_samples = 2000", "post_samples = 200000000", "need .* GiB"),
     ("pre_samples = 200", "pre_samples = 1e11", "need .* GiB"),

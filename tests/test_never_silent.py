@@ -113,3 +113,42 @@ def test_a_bad_memory_limit_is_an_error_of_the_call_not_of_import():
     for text in ("inf", "nan", "-1G", "0"):
         with pytest.raises(snapff.InputError, match="SNAPFF_MEMORY_LIMIT|nbytes"):
             snapff.errors._parse_bytes(text)
+
+
+# -- absurd but finite ---------------------------------------------------------------------
+
+@pytest.mark.parametrize("freq", [6e-298, 1e-200])
+def test_a_mode_whose_compliance_overflows_is_refused_naming_it(freq):
+    with pytest.raises(snapff.InputError, match=r"modes\[1\].freq_hz = .* is out of range"):
+        snapff.ModalPlant(10.0, [snapff.Mode(600, 0.02, 1.0), snapff.Mode(freq, 0.02, 1.0)])
+
+
+def test_the_reference_axis_scaled_by_1e_minus_300_is_refused():
+    with pytest.raises(snapff.InputError, match="freq_hz = .* is out of range"):
+        snapff.ModalPlant(10.0, [snapff.Mode(600, 0.02, 1.0)]).scaled(freq=1e-300)
+
+
+@pytest.mark.parametrize("extra, field", [("mass = 1e300", "rms_servo_error"), ("snap_gain = 1e308", "snap_gain")])
+def test_absurd_feedforward_gains_give_finite_results_or_a_named_refusal(tmp_path, capsys, extra, field):
+    import json
+
+    text = open("examples/xy_table.toml").read().replace('snap_source = "difference"',
+                                                          'snap_source = "difference"\n' + extra)
+    path = tmp_path / "a.toml"
+    path.write_text(text)
+    rc = main(["simulate", str(path), "--json"])
+    out = capsys.readouterr()
+    if rc == 0:
+        values = json.loads(out.out, parse_constant=lambda c: pytest.fail(f"{c} in the JSON"))
+        assert np.isfinite(values[field])
+    else:
+        assert rc == 2 and field in out.err and "out of range" in out.err
+
+
+def test_a_simulation_that_overflows_is_an_error_not_infinities(axis, controller):
+    r = np.zeros(400)
+    f = np.full(400, 1e307)
+    with pytest.raises(snapff.InputError, match="the simulation overflows: .* not finite from sample"):
+        snapff.simulate(snapff.ModalPlant(1e-300, []), controller, r, f)
+    res = snapff.simulate(axis, controller, r, np.full(400, 1e200))
+    assert np.isfinite(res.summary().rms_servo_error)

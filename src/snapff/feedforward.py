@@ -379,6 +379,11 @@ def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, p
         else:
             force = zpetc_force(plant, zoh_position(s.acceleration, ts), ts)
         lag = 0
+    if not np.isfinite(force).all():                  # absurd but finite gains: named, not inf
+        k = int(np.flatnonzero(~np.isfinite(force))[0])
+        raise InputError(f"mass = {show(m)} kg, snap_gain = {show(delta)} kg s^2 are out of range for this move: "
+                         f"the feedforward force overflows (not finite from sample {k}); m a and delta s must be "
+                         "finite numbers of newtons")
     start = s.move_start + lag
     phases = profile.phase_samples
     accel = start + sum(phases[: len(phases) // 2])   # the middle phase is the cruise

@@ -13,6 +13,7 @@ decomposition itself is :mod:`snapff.lti`).
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass, field
 
@@ -95,6 +96,19 @@ class ModalPlant:
             if not isinstance(m, Mode):
                 raise InputError(f"modes[{i}] = {show(m)} is not a snapff.Mode")
         object.__setattr__(self, "modes", modes)
+        # eq. 10 and everything after it use k / w^2 and m^2 sum k / (m w^2): absurd but finite
+        # values that overflow them are refused here, naming the field, not met as inf later
+        total = 0.0
+        for i, m in enumerate(modes):
+            w2 = m.omega * m.omega
+            each = m.gain / w2 if w2 > 0 else math.inf
+            if not (math.isfinite(w2) and w2 > 0 and math.isfinite(each)):
+                raise InputError(f"modes[{i}].freq_hz = {show(m.freq_hz)} is out of range: its static "
+                                 f"compliance k / w^2 = {show(m.gain)} / {show(w2)} is not a finite number")
+            total += each
+        if not (math.isfinite(total) and math.isfinite(self.mass * total) and math.isfinite(total / self.mass)):
+            raise InputError(f"mass = {show(self.mass)} with these modes is out of range: the static compliance "
+                             "sum k / (m w^2) and eq. 10's delta = -m sum k / w^2 are not finite numbers")
         for m in modes:
             if m.freq_hz < 1.0:
                 warnings.warn(f"the mode at {m.freq_hz:g} Hz is below 1 Hz, far below a motion system's "

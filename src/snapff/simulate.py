@@ -186,7 +186,7 @@ class SimulationResult:
             peak_servo_error=_peak(error),
             peak_servo_error_during_motion=_peak(error, during),
             peak_open_loop_error_during_motion=_peak(open_loop, during),
-            rms_servo_error=_scalar(np.sqrt(np.mean(error ** 2, axis=-1))),
+            rms_servo_error=_scalar(_rms(error)),
             peak_force=_peak(self.control),
             settling_time=None if move is None else settling(slice(move.stop, n)),
             settling_time_after_acceleration=settling(cruise),
@@ -330,6 +330,30 @@ def _signals2d(name, value, n_cases, n, unit):
 
 # -- the run ---------------------------------------------------------------------------
 
+def _rms(e: np.ndarray) -> np.ndarray:
+    """sqrt(mean(e^2)) along the last axis; where e^2 overflows, scaled by the peak, so that
+    no finite e gives inf."""
+    with np.errstate(over="ignore"):
+        plain = np.sqrt(np.mean(e ** 2, axis=-1))
+    if np.all(np.isfinite(plain)):
+        return plain
+    peak = np.max(np.abs(e), axis=-1, keepdims=True)
+    scale = np.where(peak > 0, peak, 1.0)
+    return (np.sqrt(np.mean((e / scale) ** 2, axis=-1, keepdims=True)) * scale)[..., 0]
+
+
+def _finite_run(arrays, r, f) -> None:
+    """Raise if a signal of the run overflowed (inf or NaN from finite inputs): a loop that is
+    unstable, or a reference or force so large that the loop's sums overflow. Results are
+    finite numbers or an error, never infinities in a summary."""
+    for name, a in arrays.items():
+        if a is not None and not np.isfinite(a).all():
+            k = int(np.flatnonzero(~np.isfinite(a.reshape(-1)))[0]) % a.shape[-1]
+            raise InputError(f"the simulation overflows: {name} is not finite from sample {k} on (an unstable loop, "
+                             f"or inputs too large: peak |reference| {show(float(np.max(np.abs(r))))} m, peak "
+                             f"|feedforward| {show(float(np.max(np.abs(f))))} N)")
+
+
 def _run(blocks, sos, r, f, options, seed, names, out, inputs=("reference", "feedforward")):
     """Call the core: blocks (L, nb, 8), sos (L, ns, 5), r and f (L, N) (named ``inputs``)."""
     delay, noise_std, quantum, lim = options
@@ -352,6 +376,7 @@ def _run(blocks, sos, r, f, options, seed, names, out, inputs=("reference", "fee
     arrays = _outputs(tuple(n for n in names if n != "measured_error") if share else names, out, r.shape,
                       dict(zip(inputs, (r, f))))
     _core.loop_run(blocks, sos, r, f, noise, delay, quantum, lim, *(arrays[k] for k in SIGNALS))
+    _finite_run(arrays, r, f)
     if share:
         arrays["measured_error"] = arrays["error"]
     return arrays
