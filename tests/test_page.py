@@ -334,3 +334,28 @@ def test_page_with_a_measurement_delay_reports_the_tracking_error(browser, tmp_p
             _close(open_loop, s.peak_open_loop_error_during_motion, (k, "open loop"))
             _close(settling, s.settling_time, (k, "settling"))
     assert 150e-9 < _value(got["rows"][1][0]) < 400e-9      # not the 125 um of the delayed reference
+
+
+@pytest.mark.parametrize("values, field", [
+    ({"ff_mass": "1e308"}, "ff_mass"),
+    ({"ff_snap_gain": "1e308"}, "ff_snap_gain"),
+    ({"ff_snap_gain": "-1e308"}, "ff_snap_gain"),
+    ({"freq_scale": "1e-300"}, "freq_scale"),
+    ({"freq_scale": "1e-160"}, "freq_scale"),
+])
+def test_the_page_never_shows_nan_or_infinity(browser, page, values, field):
+    """Absurd but finite settings: refused beside their field, the last good numbers kept,
+    never NaN, Infinity or a fresh-looking 'updated' result of them."""
+    _open(browser, page)
+    good = browser.execute_script(_READ)
+    browser.execute_script(_SET, values, None)
+    got = browser.execute_script(_READ)
+    assert list(got["msgs"]) == [field], got["msgs"]
+    assert "out of range" in got["msgs"][field]
+    assert (got["peak"], got["rows"]) == (good["peak"], good["rows"])
+    assert browser.execute_script("return document.body.classList.contains('stale')")
+    status = browser.execute_script("return document.getElementById('status').textContent")
+    assert status.startswith("input refused")
+    shown = browser.execute_script("return document.querySelector('main, body').innerText")
+    assert "NaN" not in shown and "Infinity" not in shown
+    assert console_errors(browser) == []

@@ -168,6 +168,16 @@
     }
     v.kind = $("kind").value;
     if (!KINDS.includes(v.kind)) errors.kind = `feedforward.kind = '${v.kind}' is not one of ${KINDS.join(", ")}`;
+    if (!errors.freq_scale) {  // as ModalPlant refuses it: each mode's k / w^2 a finite number
+      for (const m of AXIS.plant.modes) {
+        const w = 2 * Math.PI * m.freq_hz * v.freq_scale;
+        if (!(w * w > 0 && Number.isFinite(m.gain / (w * w)))) {
+          errors.freq_scale = `machine.freq_scale = ${show(v.freq_scale)} is out of range: the machine's mode at ` +
+            `${fmtG(m.freq_hz * v.freq_scale)} Hz has a static compliance k / w^2 that is not a finite number [x]`;
+          break;
+        }
+      }
+    }
     const nyq = 0.5 / AXIS.ts;
     if (!errors.crossover_hz && !(v.crossover_hz < nyq))
       errors.crossover_hz = `feedback.crossover_hz = ${fmtG(v.crossover_hz)} is not below the Nyquist frequency 0.5 / ts = ${fmtG(nyq)} Hz (ts = ${fmtG(AXIS.ts)} s): lower the crossover or the sample time`;
@@ -261,6 +271,33 @@
     };
   }
 
+  // A result the page would show as NaN or Infinity (absurd but finite inputs overflow the
+  // arithmetic: a designed m or delta of 1e308, mode frequencies scaled by 1e-300) is refused
+  // like an input: [field, message], blaming the setting farthest (by orders of magnitude)
+  // from the axis file's; null when every number shown is finite. The margins' infinities
+  // (no crossover) are not results but "none", and shown as such.
+  function notFinite(r, v) {
+    const numbers = [r.sensDb, r.sensHz, r.modelRho, r.machineRho, r.deltaModel, r.deltaMachine, r.machineMass,
+      r.gain, ...r.kinds.flatMap((q) => [q.peakMotion, q.peakOpenLoop, q.peakForce, q.rms,
+        q.settling === null ? 0 : q.settling])];
+    let finite = numbers.every(Number.isFinite);
+    for (const a of Object.values(r.series)) {
+      if (!finite) break;
+      for (let k = 0; k < a.length; k++) if (!Number.isFinite(a[k])) { finite = false; break; }
+    }
+    if (finite) return null;
+    let worst = null, score = -1;
+    for (const f of FIELDS) {
+      const x = v[f.id], ref = f.value;
+      if (typeof x !== "number" || typeof ref !== "number" || !Number.isFinite(x)) continue;
+      const s = x === ref ? 0 : Math.abs(Math.log10(Math.abs(x) || 1e-320) - Math.log10(Math.abs(ref) || 1e-320));
+      if (s > score) { score = s; worst = f; }
+    }
+    worst = worst || byId.ff_mass;
+    return [worst.id, `${worst.toml} = ${show(v[worst.id])} is out of range: the results overflow (they would not be ` +
+      `finite numbers) [${worst.unit}]`];
+  }
+
   function update(reason) {
     const t0 = performance.now();
     try {
@@ -271,6 +308,9 @@
         if (result.stage !== STAGE.OK) {
           const [field, msg] = stageError(result.stage, result.o, v);
           errors[field] = msg;
+        } else {
+          const bad = notFinite(result, v);
+          if (bad) errors[bad[0]] = bad[1];
         }
       }
       showErrors(errors);
