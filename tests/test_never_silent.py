@@ -152,3 +152,16 @@ def test_a_simulation_that_overflows_is_an_error_not_infinities(axis, controller
         snapff.simulate(snapff.ModalPlant(1e-300, []), controller, r, f)
     res = snapff.simulate(axis, controller, r, np.full(400, 1e200))
     assert np.isfinite(res.summary().rms_servo_error)
+
+
+def test_simulate_says_when_the_machine_loop_is_unstable(tmp_path, capsys):
+    text = open("examples/xy_table.toml").read()
+    unstable = tmp_path / "unstable.toml"
+    unstable.write_text(text + "\n[machine]\nmass_scale = 0.1\n")
+    assert main(["simulate", str(unstable)]) == 0
+    err = capsys.readouterr().err
+    assert err.count("the [machine] loop is unstable") == 1 and "|z| = 1.12" in err
+    stable = tmp_path / "stable.toml"
+    stable.write_text(text + "\n[machine]\nmass_scale = 0.9\n")
+    assert main(["simulate", str(stable)]) == 0
+    assert "unstable" not in capsys.readouterr().err

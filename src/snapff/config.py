@@ -10,6 +10,7 @@ move, design the feedback, make the feedforward and simulate the loop.
 from __future__ import annotations
 
 import dataclasses
+import warnings
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,8 +19,8 @@ import numpy as np
 
 from . import _core
 from .analysis import SETTLING_BAND
-from .errors import ConfigError, InputError, check_choice, check_int, check_memory, check_real
-from .feedback import Controller, pd_lowpass
+from .errors import ConfigError, InputError, SnapffWarning, check_choice, check_int, check_memory, check_real
+from .feedback import Controller, loop_margins, pd_lowpass
 from .feedforward import KINDS, SNAP_SOURCES, FeedforwardSignals, feedforward_signals
 from .plant import ModalPlant, Mode
 from .setpoint import Profile, plan
@@ -386,8 +387,15 @@ class AxisConfig:
                                   post=self.setpoint.post_samples, snap_source=ff.snap_source,
                                   measurement_delay=self.simulation.delay, snap_gain=ff.snap_gain,
                                   mass=ff.mass)
-        res = simulate(self.machine.plant(self.plant), ctrl, sig.reference, sig.force,
-                       **self.simulation.options())
+        machine = self.machine.plant(self.plant)
+        res = simulate(machine, ctrl, sig.reference, sig.force, **self.simulation.options())
+        if machine is not self.plant:
+            # the design is stable on the model (pd_lowpass checks): on a machine unlike it, say so
+            rho = loop_margins(ctrl, machine, self.simulation.delay).spectral_radius
+            if not rho < 1:
+                warnings.warn(f"the [machine] loop is unstable: the feedback designed on the model has a closed-loop "
+                              f"pole at |z| = {rho:.6g} >= 1 on the machine, so its errors grow without bound "
+                              "(the model's margins are not the machine's)", SnapffWarning, stacklevel=2)
         return AxisRun(self, prof, ctrl, sig, res)
 
 
