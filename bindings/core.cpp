@@ -409,6 +409,19 @@ void add_planner(nb::module_ &m) {
         nb::arg("j_max").noconvert(), nb::arg("d_max").noconvert(), nb::arg("ts").noconvert(),
         "Plan in place; returns the core's status (0: planned). Floats only.");
     m.def(
+        "plan_state",
+        [](nb::handle plan) { return nb::bytes(reinterpret_cast<const char *>(&plan_of(plan)), sizeof(sf_plan)); },
+        nb::arg("plan"), "The plan's bytes, for pickling (this build's layout).");
+    m.def(
+        "plan_restore",
+        [](nb::handle cls, nb::bytes state) -> nb::object {
+            if (state.size() != sizeof(sf_plan)) throw nb::value_error("not a plan of this build of snapff");
+            nb::object obj = plan_alloc(plan_subclass(cls));
+            std::memcpy(&plan_of(obj), state.c_str(), sizeof(sf_plan));
+            return obj;
+        },
+        nb::arg("cls"), nb::arg("state"), "A new instance of cls holding the plan of plan_state's bytes.");
+    m.def(
         "plan_scaled",
         [](nb::handle cls, nb::handle src, double distance) -> nb::object {
             // a new instance of cls with src's phases moving `distance`, or the status
@@ -490,6 +503,14 @@ NB_MODULE(_core, m) {
              nb::arg("measurement_delay"), nb::arg("viscous"), nb::arg("coulomb"))
         .def_prop_ro("lag", [](const FF &s) { return s.ff.lag; })
         .def("reset", [](FF &s) { sf_ff_reset(&s.ff); })
+        .def("state", [](const FF &s) { return nb::bytes(reinterpret_cast<const char *>(&s.ff), sizeof(sf_ff)); },
+             "The filter's bytes (configuration and state), for pickling (this build's layout).")
+        .def("set_state",
+             [](FF &s, nb::bytes state) {
+                 if (state.size() != sizeof(sf_ff)) throw nb::value_error("not a filter of this build of snapff");
+                 std::memcpy(&s.ff, state.c_str(), sizeof(sf_ff));
+             },
+             nb::arg("state"))
         .def("step",
              [](FF &s, double acc, double snap) {
                  sf_ff_out o;

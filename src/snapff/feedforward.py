@@ -17,6 +17,7 @@ non-negative snap gain; snapff reports the signed value and says so.
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -196,6 +197,12 @@ class SnapFeedforward:
         much more than the force (the feedforward is advanced relative to the measurement).
     viscous, coulomb : float
         Friction feedforward [N s/m], [N] at the reference velocity.
+
+    Notes
+    -----
+    One filter is one axis's state, sample after sample: a call from a second thread while
+    one runs (``process`` releases the GIL) is refused with an InputError, never interleaved.
+    Give each thread its own filter. It pickles with its state (mid-move too).
     """
 
     def __init__(self, mass: float, snap_gain: float, ts: float, *, snap_source: str = "difference",
@@ -210,6 +217,30 @@ class SnapFeedforward:
         self.coulomb = check_real("coulomb", coulomb, lo=0, unit="N")
         self._ff = _core.FF(self.mass, self.snap_gain, self.ts, SNAP_SOURCES.index(snap_source),
                             self.measurement_delay, self.viscous, self.coulomb)
+        self._busy = threading.Lock()   # one caller at a time: the core's state is not shared
+
+    def _enter(self) -> None:
+        if not self._busy.acquire(blocking=False):
+            raise InputError("this SnapFeedforward is running in another thread: its state is one axis's, sample "
+                             "after sample; give each thread its own (copy.deepcopy or a new one)")
+
+    def __getstate__(self):
+        """Pickled with the core's filter (its settings and its state, mid-move too)."""
+        state = {k: v for k, v in self.__dict__.items() if k not in ("_ff", "_busy")}
+        state["_ff"] = self._ff.state()
+        return state
+
+    def __setstate__(self, state):
+        state = dict(state)
+        core = state.pop("_ff")
+        self.__dict__.update(state)
+        self._ff = _core.FF(self.mass, self.snap_gain, self.ts, SNAP_SOURCES.index(self.snap_source),
+                            self.measurement_delay, self.viscous, self.coulomb)
+        try:
+            self._ff.set_state(core)
+        except ValueError as exc:
+            raise InputError(f"cannot unpickle the SnapFeedforward: {exc}") from None
+        self._busy = threading.Lock()
 
     @property
     def lag(self) -> int:
@@ -219,7 +250,11 @@ class SnapFeedforward:
 
     def reset(self):
         """Back to rest."""
-        self._ff.reset()
+        self._enter()
+        try:
+            self._ff.reset()
+        finally:
+            self._busy.release()
 
     def step(self, acc: float, snap: float = 0.0):
         """One sample: returns (force [N], position reference [m], reference velocity [m/s]).
@@ -238,7 +273,11 @@ class SnapFeedforward:
         """
         # chained comparisons, False for NaN and the infinities (the core checks nothing)
         if _ACC_MIN < acc < ACC_MAX and _NINF < snap < _INF:
-            return self._ff.step(acc, snap)
+            self._enter()
+            try:
+                return self._ff.step(acc, snap)
+            finally:
+                self._busy.release()
         if not _ACC_MIN < acc < ACC_MAX:
             raise _bad_sample("acc", acc, "m/s^2", ACC_MAX)
         raise _bad_sample("snap", snap, "m/s^4")
@@ -264,7 +303,11 @@ class SnapFeedforward:
             raise _bad_sample(f"acc[{i}]", a[i], "m/s^2", ACC_MAX)
         s = None if snap is None else check_signal("snap", snap, length=a.size, unit="m/s^4")
         out = [np.empty_like(a) for _ in range(3)]
-        self._ff.process(a, s, *out)
+        self._enter()
+        try:
+            self._ff.process(a, s, *out)      # the GIL is released: the lock keeps other threads out
+        finally:
+            self._busy.release()
         return tuple(out)
 
 

@@ -92,6 +92,14 @@ class Spectrum:
         return ax
 
 
+def _restore_profile(cls, state: bytes):
+    """A Profile from Profile.__reduce__'s bytes."""
+    try:
+        return _core.plan_restore(cls, state)
+    except ValueError as exc:
+        raise InputError(f"cannot unpickle the Profile: {exc}") from None
+
+
 class Profile(_core.PlanBase):
     """A planned move; create it with :func:`plan`. It holds the core's plan (inline: its
     base class, whose members are the read-only attributes below).
@@ -127,6 +135,10 @@ class Profile(_core.PlanBase):
     def total_time(self) -> float:
         """total_samples ts [s]."""
         return self.total_samples * self.ts
+
+    def __reduce__(self):
+        """Pickled as the core's plan (its bytes): unpickled bit for bit, without planning again."""
+        return _restore_profile, (type(self), _core.plan_state(self))
 
     def compute(self, distance: float, v_max: float, a_max: float, j_max: float | None = None,
                 d_max: float | None = None, *, ts: float) -> None:

@@ -49,6 +49,7 @@ Nothing is updated by a refused trace.
 
 from __future__ import annotations
 
+import threading
 import warnings
 from dataclasses import dataclass
 
@@ -308,9 +309,17 @@ class Tuner:
             raise InputError(f"check_sign = {show(check_sign)} is not True or False")
         self.check_sign = check_sign
         self.history: list[TuningStep] = []
+        self._busy = threading.Lock()   # one update at a time: the trials are one sequence
         self._trials: list[tuple[np.ndarray, np.ndarray]] = []   # (theta, Z^T e) per trial
         self._m0 = self._r.z.T @ self._r.z                       # M of the model
         self._d0 = float(inverse_expansion(plant)[1])             # eq. 10's delta of the model
+
+    def __getstate__(self):
+        return {k: v for k, v in self.__dict__.items() if k != "_busy"}
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._busy = threading.Lock()
 
     @property
     def samples(self) -> int:
@@ -480,6 +489,15 @@ class Tuner:
             The trace was shifted against the move (and moved back: ``step.shift``), or the new
             delta has the opposite sign to the model's eq. 10 value.
         """
+        if not self._busy.acquire(blocking=False):
+            raise InputError("this Tuner is updating in another thread: its trials are one sequence, one after the "
+                             "other")
+        try:
+            return self._update(error, mass, snap_gain)
+        finally:
+            self._busy.release()
+
+    def _update(self, error, mass, snap_gain) -> TuningStep:
         e = self._check(error)
         r = self._r
         ran_m = self.mass if mass is None else check_real("mass", mass, lo=0, hi=1e6 * r.scale[0], unit="kg")
