@@ -165,3 +165,24 @@ def test_simulate_says_when_the_machine_loop_is_unstable(tmp_path, capsys):
     stable.write_text(text + "\n[machine]\nmass_scale = 0.9\n")
     assert main(["simulate", str(stable)]) == 0
     assert "unstable" not in capsys.readouterr().err
+
+
+def test_too_short_a_rest_for_tuning_is_blamed_on_the_axis_files_key(tmp_path, capsys):
+    path = tmp_path / "pre1.toml"
+    path.write_text(open("examples/xy_table.toml").read().replace("pre_samples = 200 ", "pre_samples = 1 "))
+    for cmd in (["tune", str(path), "--demo"], ["reproduce", str(path), "--quiet"]):
+        assert main(cmd) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "setpoint.pre_samples = 1 is out of range for tuning: must be >= 16" in err[0], err
+
+
+def test_reproduce_says_when_its_own_tuning_demonstration_is_refused(monkeypatch):
+    import snapff.paper
+
+    def refuse(*args, **kwargs):
+        raise snapff.InputError("error: 9% of its energy during the move is not explained: not a trace of this move")
+
+    monkeypatch.setattr(snapff.paper, "tuning_demo", refuse)
+    with pytest.raises(snapff.InputError, match="the report's tuning demonstration .* cannot run on this axis: the "
+                                                "tuner refused its own simulated trial"):
+        snapff.paper.reproduce(progress=None)

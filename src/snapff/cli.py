@@ -99,7 +99,7 @@ def _simulate(args) -> int:
     with outputs:
         _simulate_files(args, outputs, cfg, run)
     if args.json:
-        print(json.dumps(summary, indent=2))
+        print(_json(summary))
     else:
         c = summary["controller"]
         print(f"axis {cfg.name}: {summary['samples']} samples at ts = {cfg.ts * 1e3:g} ms, "
@@ -135,7 +135,7 @@ def _compare(args) -> int:
             fig.savefig(out.path("compare.png"), dpi=120)
             plt.close(fig)
     if args.json:
-        print(json.dumps(cmp.as_dict(), indent=2))
+        print(_json(cmp.as_dict()))
     else:
         print(cmp.table())
         if args.out is not None:
@@ -172,7 +172,7 @@ def _reproduce(args) -> int:
         if args.out is not None:
             rep.write_files(out.tmp)
     if args.json:
-        print(json.dumps(rep.results(), indent=2))
+        print(_json(rep.results()))
         return 0
     width = max(len(c.figure) for c in rep.claims)
     print(f"the paper's example on {cfg.name}:")
@@ -194,6 +194,7 @@ def _tune(args) -> int:
     if args.demo and (args.mass is not None or args.snap_gain is not None):
         raise _UsageError("--mass and --snap-gain go with --trace", "snapff tune")
     cfg = _axis(args)
+    cfg.check_tuning()
     trials = 5 if args.trials is None else args.trials
     cfg.check_memory("snapff tune", MEMORY_ARRAYS["tune"] + 5 * max(0, trials - 5))   # 5 arrays a trial
     plot = _Outputs(plot=args.plot) if args.plot else contextlib.nullcontext()
@@ -223,7 +224,7 @@ def _tune(args) -> int:
             report = "\n".join(lines)
     out = {"axis": cfg.name, **step.as_dict()}
     if args.json:
-        print(json.dumps(out, indent=2))
+        print(_json(out))
         return 0
     print(report)
     print(f"mass      {step.mass:.6g} +- {step.mass_std:.2g} kg (+- from the sensor noise alone)")
@@ -336,7 +337,7 @@ def _plan(args) -> int:
             outputs.figure(args.plot, prof.plot(pre=args.pre, post=args.post), 110)
     d = prof.as_dict()
     if args.json:
-        print(json.dumps(d, indent=2))
+        print(_json(d))
     else:
         print(f"order {d['order']}: {d['total_samples']} samples = {d['total_time'] * 1e3:.3f} ms; "
               f"phases {d['phase_samples']}")
@@ -376,7 +377,7 @@ def _design(args) -> int:
         "sign_convention": "e = r - y; f = mass * a + snap_gain * snap; " + SIGN_NOTE,
     }
     if args.json:
-        print(json.dumps(out, indent=2))
+        print(_json(out))
     else:
         print(f"axis {cfg.name}: mass {m:.6g} kg, snap gain {delta:.6g} kg s^2 "
               f"(predicted open-loop peak with acceleration feedforward {out['open_loop_peak_error_predicted'] * 1e9:.1f} nm "
@@ -399,7 +400,7 @@ def _frf_fit(args) -> int:
     out = fit.as_dict()
     out["sign_convention"] = "P^-1 = mass s^2 + snap_gain s^4 + ...; snap_gain < 0 for a collocated first mode"
     if args.json:
-        print(json.dumps(out, indent=2))
+        print(_json(out))
     else:
         print(f"{args.frf}: mass {fit.mass:.6g} +- {fit.mass_std:.2g} kg, snap gain {fit.snap_gain:.6g} +- "
               f"{fit.snap_gain_std:.2g} kg s^2 ({fit.method} fit, {fit.band_hz[0]:g} .. {fit.band_hz[1]:g} Hz, "
@@ -500,6 +501,18 @@ def _build_parser() -> argparse.ArgumentParser:
     q.add_argument("--post", type=int, default=0, help="rest samples after the move in --csv/--plot")
     q.set_defaults(run=_plan)
     return p
+
+
+def _json(obj) -> str:
+    """The command's JSON; valid JSON always: a result that is not a finite number is an
+    error here, never NaN or Infinity in the output."""
+    try:
+        return json.dumps(obj, indent=2, allow_nan=False)
+    except ValueError:
+        bad = [k for k, v in (obj.items() if isinstance(obj, dict) else ())
+               if isinstance(v, float) and not np.isfinite(v)]
+        raise SnapffError(f"a result is not a finite number ({', '.join(bad) or 'in a nested value'}): "
+                          "not printed") from None
 
 
 class _Notes:

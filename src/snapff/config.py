@@ -362,6 +362,13 @@ class AxisConfig:
         check_memory(f"{what} on the move of {self.name or 'this axis'}", n, arrays=arrays)
         return prof
 
+    def check_tuning(self) -> None:
+        """Refuse, naming the axis file's key, a move the tuner cannot take: it measures the
+        sensor noise on the rest before the move, at least 16 samples (``Tuner``'s ``pre``)."""
+        if self.setpoint.pre_samples < 16:
+            raise ConfigError(f"setpoint.pre_samples = {self.setpoint.pre_samples} is out of range for tuning: must "
+                              "be >= 16 [samples] (the tuner measures the sensor noise on the rest before the move)")
+
     def controller(self) -> Controller:
         """The [feedback] design on this plant, with the simulation's measurement delay."""
         return self.feedback.controller(self.plant, self.ts, self.simulation.delay)

@@ -263,8 +263,9 @@ def check_finite(name: str, a: np.ndarray, unit: str = "") -> None:
     One pass without a temporary: a sum is finite only if every term is (an inf or NaN
     makes it inf or NaN); only when it is not (or it overflowed) is the array searched.
     """
-    if math.isfinite(np.add.reduce(a, axis=None)):
-        return
+    with np.errstate(over="ignore", invalid="ignore"):   # a sum of huge finite values may overflow
+        if math.isfinite(np.add.reduce(a, axis=None)):
+            return
     bad = ~np.isfinite(a)
     if bad.any():
         i = tuple(int(j) for j in np.argwhere(bad)[0])

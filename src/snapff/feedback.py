@@ -7,6 +7,7 @@ discrete loop gain |C P| is exactly 1 at the crossover frequency.
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass, field
 
@@ -69,8 +70,10 @@ class Margins:
     spectral_radius: float
 
     def as_dict(self) -> dict:
-        """The margins as plain floats (``stable`` a bool), as the CLI's JSON prints them."""
-        return {k: (bool(v) if k == "stable" else float(v)) for k, v in self.__dict__.items()}
+        """The margins as plain floats (``stable`` a bool), as the CLI's JSON prints them; an
+        infinite margin (no crossing) is None (JSON null: JSON has no infinity)."""
+        return {k: (bool(v) if k == "stable" else (float(v) if math.isfinite(v) else None))
+                for k, v in self.__dict__.items()}
 
 
 @dataclass(frozen=True, eq=False)

@@ -26,7 +26,7 @@ from .analysis import (SETTLING_BAND, error_spectrum, feedforward_inverse, ideal
                        residual_dynamics, residual_low_frequency)
 from .compare import Comparison, compare
 from .config import MEMORY_ARRAYS, AxisConfig, load_axis
-from .errors import InputError, SnapffWarning
+from .errors import InputError, SnapffError, SnapffWarning
 from ._output import OutputFolder
 from .feedforward import SnapFeedforward, feedforward_signals, inverse_expansion, predicted_open_loop_error
 from .inversion import dominant_mode
@@ -174,6 +174,13 @@ def _machine_run(cfg: AxisConfig, acc_run) -> np.ndarray:
     return res.aligned_errors(cfg.simulation.delay)[0]
 
 
+def _machine_text() -> str:
+    """The tuning demonstration's machine, in words (tuning.MACHINE_ERRORS)."""
+    e = MACHINE_ERRORS
+    return (f"mass x {e['mass']:g}, mode frequencies x {e['freq']:g}, damping x {e['damping']:g}, "
+            f"{e['noise_std'] * 1e9:g} nm noise")
+
+
 def reproduce(config: AxisConfig | None = None, *, band: float = SETTLING_BAND, progress=None) -> Reproduction:
     """Run the paper's example and draw its figures.
 
@@ -196,6 +203,7 @@ def reproduce(config: AxisConfig | None = None, *, band: float = SETTLING_BAND, 
     matplotlib.use("Agg")
     cfg = reference_axis() if config is None else config
     cfg.check_memory("snapff reproduce", MEMORY_ARRAYS["reproduce"])
+    cfg.check_tuning()                      # the report tunes m and delta on a simulated machine
     if not cfg.plant.modes:
         raise InputError(f"{cfg.name or 'the axis'}: plant.modes is empty; the paper's example needs at least "
                          "one flexible mode (its subject is what they leave)")
@@ -205,8 +213,13 @@ def reproduce(config: AxisConfig | None = None, *, band: float = SETTLING_BAND, 
     cmp = compare(cfg, band=band)
     measured = _machine_run(cfg, cmp.runs["acceleration"])
     numbers, claims = _numbers(cfg, cmp, measured)
-    tuned = tuning_demo(cfg.plant, cmp.runs["acceleration"].controller, cmp.runs["acceleration"].profile,
-                        pre=cfg.setpoint.pre_samples, post=cfg.setpoint.post_samples)
+    try:
+        tuned = tuning_demo(cfg.plant, cmp.runs["acceleration"].controller, cmp.runs["acceleration"].profile,
+                            pre=cfg.setpoint.pre_samples, post=cfg.setpoint.post_samples)
+    except SnapffError as exc:   # not the user's trace: the demonstration's own simulated machine
+        raise InputError(f"{cfg.name or 'the axis'}: the report's tuning demonstration (snapff's simulated machine, "
+                         f"{_machine_text()}, tuned from the model) cannot run on this axis: the tuner refused "
+                         f"its own simulated trial ({exc}); the axis's other results are unaffected") from None
     numbers["tuning"], claim = _tuning_numbers(tuned)
     claims.append(claim)
     extra = {"fig2": measured, "tuning": tuned}   # what a figure needs beyond the comparison
