@@ -280,3 +280,19 @@ def test_notes_once_per_command_and_none_before_an_error(tmp_path, capsys):
     assert err.count("above the Nyquist") == 1, err
     assert main(["compare", AXIS_FILE, "--settling-band", "-1"]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_a_file_that_cannot_be_written_into_a_folder_is_named_by_the_users_path(tmp_path, monkeypatch):
+    out = tmp_path / "cmp"
+    real_savetxt = np.savetxt
+
+    def full(path, *args, **kwargs):
+        raise OSError(28, "No space left on device", str(path))
+
+    monkeypatch.setattr(np, "savetxt", full)
+    with pytest.raises(snapff.InputError) as exc:
+        with _output.OutputFolder(out) as folder:
+            np.savetxt(folder.path("traces.csv"), np.zeros(3))
+    assert str(exc.value) == f"cannot write {out / 'traces.csv'}: No space left on device"
+    assert list(tmp_path.iterdir()) == []
+    monkeypatch.setattr(np, "savetxt", real_savetxt)

@@ -367,11 +367,17 @@ class OutputFolder:
     def __enter__(self):
         return self
 
-    def __exit__(self, kind, *_):
+    def __exit__(self, kind, exc, _tb):
         try:
             if kind is None:
                 self.commit()
-        except OSError as exc:
-            raise InputError(f"cannot write into {self.shown}: {_why(exc)}") from None
+            elif issubclass(kind, OSError) and exc.filename is not None:
+                # a file of the block that could not be written: named by the user's path, not the
+                # temporary folder's (which is gone when this message is read)
+                where = os.path.relpath(os.fsdecode(exc.filename), self.tmp)
+                shown = self.shown if where == "." or where.startswith("..") else os.path.join(self.shown, where)
+                raise InputError(f"cannot write {shown}: {_why(exc)}") from None
+        except OSError as err:
+            raise InputError(f"cannot write into {self.shown}: {_why(err)}") from None
         finally:
             self.discard()
