@@ -136,13 +136,17 @@ def _bad_json(text):
     return json.loads(text, parse_constant=refuse)
 
 
-def test_cli_tune_refuses_an_absurd_trace_and_prints_valid_json_otherwise(tmp_path, capsys):
+def machine_trace():
+    """A trace as a scope records it: the axis file's first trial on the reference machine."""
     cfg = snapff.load_axis("examples/xy_table.toml")
-    t = snapff.Tuner(cfg.plant, cfg.controller(), cfg.setpoint.profile(cfg.ts))
-    sig = t.feedforward()
+    sig = snapff.Tuner(cfg.plant, cfg.controller(), cfg.setpoint.profile(cfg.ts)).feedforward()
     res = snapff.simulate(reference_machine(cfg.plant), cfg.controller(), sig.reference, sig.force,
                           noise_std=1e-9, seed=1)
-    good = snapff.Trace.from_simulation(res)
+    return snapff.Trace.from_simulation(res)
+
+
+def test_cli_tune_refuses_an_absurd_trace_and_prints_valid_json_otherwise(tmp_path, capsys):
+    good = machine_trace()
     path = tmp_path / "t.csv"
     snapff.write_trace(path, good)
     assert main(["tune", "--trace", str(path), "--json"]) == 0
@@ -229,12 +233,7 @@ def test_tune_from_trials_checks_memory_before_it_allocates():
 
 @pytest.mark.parametrize("shift", [3, -2])
 def test_cli_tune_moves_a_shifted_trace_back(tmp_path, capsys, shift):
-    cfg = snapff.load_axis("examples/xy_table.toml")
-    t = snapff.Tuner(cfg.plant, cfg.controller(), cfg.setpoint.profile(cfg.ts))
-    sig = t.feedforward()
-    res = snapff.simulate(reference_machine(cfg.plant), cfg.controller(), sig.reference, sig.force,
-                          noise_std=1e-9, seed=1)
-    good = snapff.Trace.from_simulation(res)
+    good = machine_trace()
     aligned, shifted = tmp_path / "a.csv", tmp_path / "s.csv"
     snapff.write_trace(aligned, good)
     late = (lambda v: np.r_[np.full(shift, v[0]), v[:-shift]]) if shift > 0 else (lambda v: np.r_[v[-shift:], np.full(-shift, v[-1])])
