@@ -49,3 +49,19 @@ def test_public_functions_document_every_parameter(name, fn):
     section = doc.split("Parameters\n----------", 1)[1]
     missing = [p for p in params if p not in section]
     assert not missing, f"{name} does not document {missing}"
+
+
+def test_the_python_version_is_one_in_readme_pyproject_and_code():
+    """pyproject.toml, the README and the code agree on the oldest Python: 3.11 (tomllib)."""
+    import re
+    import sys
+    import tomllib
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    wanted = tomllib.loads((root / "pyproject.toml").read_text())["project"]["requires-python"]
+    assert wanted == ">=3.11"
+    assert "Python ≥ 3.11" in (root / "README.md").read_text(encoding="utf-8")
+    assert sys.version_info >= (3, 11)
+    uses = [p.name for p in (root / "src" / "snapff").glob("*.py") if re.search(r"^import tomllib", p.read_text(), re.M)]
+    assert uses == ["config.py"]       # the 3.11 module the requirement is for
