@@ -12,9 +12,8 @@ for some Python versions only, 35 MB, and needs clang's libFuzzer to build elsew
 
 Examples per test: SNAPFF_FUZZ_EXAMPLES (default 150; `make fuzz` runs 5000).
 
-Open findings (src/snapff is not changed here): each is recognised by `known_finding`, so that
-the property tests keep fuzzing past it, and has a strict-xfail reproducer below that fails
-once the reader is fixed (then drop it from KNOWN_FINDINGS).
+What the fuzzing found (frf-non-utf8, frf-db-overflow, axis-huge-int) is fixed; each has a
+regression test below (test_finding_*).
 """
 
 from __future__ import annotations
@@ -43,20 +42,6 @@ fuzz = settings(max_examples=EXAMPLES, deadline=None, derandomize=True,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
                                        HealthCheck.function_scoped_fixture])
 
-# finding -> (reader, exception type, what it is)
-# none open: frf-non-utf8, frf-db-overflow and axis-huge-int are fixed; their reproducers
-# below are regression tests now
-KNOWN_FINDINGS: dict = {}
-
-
-def known_finding(reader: str, exc: BaseException) -> str | None:
-    """The open finding this exception is, or None."""
-    for name, (who, kind, _) in KNOWN_FINDINGS.items():
-        if who == reader and type(exc) is kind:
-            return name
-    return None
-
-
 def check_reader(reader, path: Path, name: str):
     """Call the reader: its result, or a SnapffError; anything else fails the test."""
     try:
@@ -64,8 +49,6 @@ def check_reader(reader, path: Path, name: str):
     except snapff.SnapffError:
         return None
     except Exception as exc:  # noqa: BLE001 - the point of the test
-        if known_finding(name, exc) is not None:
-            return None
         raise AssertionError(f"{name} raised {type(exc).__name__}: {exc}\n"
                              f"file: {path.read_bytes()[:400]!r}") from exc
 
@@ -501,9 +484,3 @@ def test_finding_axis_huge_int(tmp_path):
     p.write_bytes(EXAMPLE_TOML.replace(b"ts = 0.00025", b"ts = 1" + b"0" * 400))
     with pytest.raises(snapff.SnapffError):
         snapff.load_axis(p)
-
-
-def test_known_findings_have_reproducers():
-    here = Path(__file__).read_text()
-    for name in KNOWN_FINDINGS:
-        assert f"test_finding_{name.replace('-', '_')}" in here, name

@@ -25,15 +25,36 @@ def test_results_hold_the_papers_numbers(report):
     eq6 = r["eq6"]
     assert eq6["relative_difference"] < 0.01                                   # within 1 % of eq. 6
     assert eq6["predicted_open_loop_error"] == pytest.approx(-534.8e-9, rel=1e-3)
-    assert r["feedback"]["sensitivity_peak_db"] <= 6.0
+    assert r["feedback"]["sensitivity_peak_db"] == pytest.approx(5.47, abs=0.005)
     assert r["feedback"]["crossover_hz"] == pytest.approx(80.0, rel=1e-6)
     assert r["ratios"]["open_loop_acceleration_over_snap"] >= 30
     assert r["ratios"]["closed_loop_acceleration_over_snap"] >= 12
     v = r["variants"]
     assert v["snap"]["settling_time"] < v["acceleration"]["settling_time"]
     assert r["eq10_snap_gain"] == pytest.approx(-5.348e-7, rel=1e-3)
-    assert {c["figure"] for c in r["claims"]} >= {"eq. 6", "eq. 5", "fig2", "fig5", "fig6", "fig7", "fig9"}
-    assert all(isinstance(c["holds"], bool) for c in r["claims"])
+    # which of the paper's claims hold on the reference axis: a claim that flips fails here
+    assert {c["figure"]: c["holds"] for c in r["claims"]} == {
+        "eq. 6": True,        # 536.3 nm rounds to the paper's approximately 500 nm
+        "eq. 5": False,       # the sign as printed
+        "fig2": False,        # 80.00 Hz, but a 5.47 dB peak: not the paper's 6 dB
+        "fig5": True,         # 12.9x >= SIGNIFICANT
+        "fig6": True,         # 31.9x
+        "footnote 1": True,
+        "fig7": False,        # -228 dB at 1 Hz with damped modes, not -280 dB
+        "fig9": True,
+        "tuning": True,
+    }
+
+
+def test_a_claim_is_judged_by_the_papers_number_as_it_rounds():
+    from snapff.paper import PAPER, SIGNIFICANT, _near
+
+    assert _near("open_loop_peak", 536.3e-9) and _near("open_loop_peak", 450e-9)
+    assert not _near("open_loop_peak", 551e-9) and not _near("open_loop_peak", 449e-9)
+    assert _near("sensitivity_peak_db", 5.5) and not _near("sensitivity_peak_db", 5.47)
+    assert _near("crossover_hz", 80.4) and not _near("crossover_hz", 80.6)
+    assert _near("residual_db", -276.0) and not _near("residual_db", -228.0)
+    assert PAPER["open_loop_peak"]["value"] == 500e-9 and SIGNIFICANT == 10.0
 
 
 @pytest.mark.parametrize("name", list(FIGURES))

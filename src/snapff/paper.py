@@ -34,7 +34,30 @@ from .simulate import simulate
 from .tuning import MACHINE_ERRORS
 from .tuning import demo as tuning_demo
 
-__all__ = ["reproduce", "Reproduction", "Claim", "reference_axis", "MACHINE", "FIGURES"]
+__all__ = ["reproduce", "Reproduction", "Claim", "reference_axis", "MACHINE", "FIGURES", "PAPER", "SIGNIFICANT"]
+
+#: The paper's own numbers, as it states them, and how closely a claim must come to them:
+#: the rounding of the figure as printed (one significant figure of "approximately 500 nm"
+#: and of "6 dB", two of "80 Hz" and of "-280 dB"). A claim about one of these holds when
+#: snapff's number rounds to the paper's.
+PAPER = {
+    "open_loop_peak": {"value": 500e-9, "within": 50e-9, "unit": "m", "text": "approximately 500 nm (eq. 6)"},
+    "crossover_hz": {"value": 80.0, "within": 0.5, "unit": "Hz", "text": "0 dB crossing at 80 Hz"},
+    "sensitivity_peak_db": {"value": 6.0, "within": 0.5, "unit": "dB", "text": "6 dB S peak"},
+    "residual_db": {"value": -280.0, "within": 5.0, "unit": "dB", "text": "-280 dB in low frequency regions"},
+}
+
+#: What "significantly" means where the paper says no number ("the servo error is reduced
+#: significantly", "a significant improvement of low frequency tracking"): an order of
+#: magnitude, the least change that an engineer reading a log-scale error plot (the paper's
+#: Figs. 5 and 6) would not call a refinement.
+SIGNIFICANT = 10.0
+
+
+def _near(key: str, value: float) -> bool:
+    """Whether ``value`` rounds to the paper's number ``PAPER[key]``."""
+    p = PAPER[key]
+    return abs(value - p["value"]) <= p["within"]
 
 #: How the simulated "measured" machine of Fig. 2 differs from the model: every mode
 #: frequency -15 %, damping doubled, and 1 nm RMS sensor noise. Its mass is the model's: the
@@ -308,22 +331,26 @@ def _numbers(cfg: AxisConfig, cmp: Comparison, mres) -> tuple[dict, list]:
     settles = ss.settling_time is not None and (sa.settling_time is None or ss.settling_time < sa.settling_time)
     claims = [
         Claim("eq. 6", "maximum open-loop servo error during motion approximately 500 nm (a = 10 m/s^2)",
-              f"eq. 6: {eq6 * 1e9:.1f} nm; simulated peak {_signed_peak(eo) * 1e9:.1f} nm "
-              f"({numbers['eq6']['relative_difference'] * 100:.2f} % from eq. 6)",
-              numbers["eq6"]["relative_difference"] < 0.01),
+              f"simulated peak {_signed_peak(eo) * 1e9:.1f} nm, "
+              f"{abs(_signed_peak(eo)) / PAPER['open_loop_peak']['value'] - 1:+.1%} from the paper's 500 nm; "
+              f"eq. 6: {eq6 * 1e9:.1f} nm ({numbers['eq6']['relative_difference'] * 100:.2f} % from the simulation)",
+              _near("open_loop_peak", abs(_signed_peak(eo)))),
         Claim("eq. 5", "e_o / r'' = +sum k_i / (s^2 + 2 zeta_i w_i s + w_i^2)",
               f"the sign is minus (e = r - y): at the peak e_o = {_signed_peak(eo) * 1e9:.1f} nm while "
               f"a = {a_move[k_peak]:.2f} m/s^2, opposite signs where sum k_i / w_i^2 > 0",
               bool(np.sign(_signed_peak(eo)) == np.sign(a_move[k_peak]) * np.sign(plant.compliance))),
         Claim("fig2", "PD feedback: 0 dB crossing at 80 Hz, 6 dB sensitivity peak",
-              f"crossover {crossover:.2f} Hz, sensitivity peak {peak_db:.2f} dB",
-              abs(crossover - 80.0) < 0.5 and peak_db <= 6.0),
+              f"crossover {crossover:.2f} Hz, sensitivity peak {peak_db:.2f} dB ({peak_db - 6.0:+.2f} dB from the "
+              "paper's 6 dB)",
+              _near("crossover_hz", crossover) and _near("sensitivity_peak_db", peak_db)),
         Claim("fig5", "the servo error is reduced significantly (jerk-derivative vs acceleration feedforward)",
               f"peak servo error during motion {sa.peak_servo_error_during_motion * 1e9:.1f} nm -> "
-              f"{ss.peak_servo_error_during_motion * 1e9:.1f} nm ({ratio_cl:.1f}x)", ratio_cl >= 12),
+              f"{ss.peak_servo_error_during_motion * 1e9:.1f} nm ({ratio_cl:.1f}x; significant: >= {SIGNIFICANT:g}x)",
+              ratio_cl >= SIGNIFICANT),
         Claim("fig6", "jerk-derivative feedforward significantly improves low-frequency tracking",
               f"peak open-loop error {sa.peak_open_loop_error_during_motion * 1e9:.1f} nm -> "
-              f"{ss.peak_open_loop_error_during_motion * 1e9:.1f} nm ({ratio_ol:.1f}x)", ratio_ol >= 30),
+              f"{ss.peak_open_loop_error_during_motion * 1e9:.1f} nm ({ratio_ol:.1f}x; significant: >= {SIGNIFICANT:g}x)",
+              ratio_ol >= SIGNIFICANT),
         Claim("footnote 1", "residual errors in the jerk phases increase the settling time",
               f"settling to {cmp.band * 1e9:g} nm after the move: acceleration "
               f"{ms(sa.settling_time, cmp.samples_after_move)}, snap {ms(ss.settling_time, cmp.samples_after_move)}; "
@@ -333,7 +360,7 @@ def _numbers(cfg: AxisConfig, cmp: Comparison, mres) -> tuple[dict, list]:
         Claim("fig7", "after jerk-derivative feedforward the residual dynamics are about -280 dB at low frequency",
               f"{lf_snap['db']:.0f} dB at 1 Hz, rising 20 dB/decade (damped modes: first order in s); "
               f"acceleration feedforward leaves {lf_acc['db']:.0f} dB (eq. 6), F^trunc {lf_trunc['db']:.0f} dB",
-              lf_snap["db"] <= -270.0),
+              _near("residual_db", lf_snap["db"])),
         Claim("fig9", "F^trunc compensates the inverted mode only; jerk-derivative feedforward all modes at "
               "low frequency",
               f"open-loop peak: F^trunc {s['trunc'].peak_open_loop_error_during_motion * 1e9:.1f} nm, snap "
