@@ -112,7 +112,7 @@ def test_a_bad_memory_limit_is_an_error_of_the_call_not_of_import():
         "snapff: error: SNAPFF_MEMORY_LIMIT = 'lots' is not a size (e.g. 8G, 512M, 1e9)"
     for text in ("inf", "nan", "-1G", "0"):
         with pytest.raises(snapff.InputError, match="SNAPFF_MEMORY_LIMIT|nbytes"):
-            snapff.errors._parse_bytes(text)
+            snapff.memory._parse_bytes(text)
 
 
 # -- absurd but finite ---------------------------------------------------------------------

@@ -14,7 +14,8 @@ __version__ = "0.1.0"
 
 from . import _core
 from .errors import (ConfigError, CoreError, InputError, MemoryLimitError, ModelError, SnapffError, SnapffWarning,
-                     StabilityError, set_memory_limit)
+                     StabilityError)
+from .memory import set_memory_limit
 from .analysis import (SETTLING_BAND, ErrorSpectrum, error_spectrum, feedforward_frf, feedforward_inverse,
                        ideal_feedforward, residual_dynamics, residual_low_frequency, settling_time)
 from .config import AxisConfig, load_axis

@@ -11,7 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError, show
+from .checks import show
+from .errors import InputError
 
 #: Only CR, LF and CRLF end a line (not the form feeds and separators str.splitlines knows),
 #: so that line numbers are an editor's.
@@ -100,7 +101,7 @@ def native_table(path, offset: int, ncol: int, what: str):
         For the memory message ("the trace").
     """
     from . import _core
-    from .errors import check_memory
+    from .memory import check_memory
 
     name = os.fsencode(path)
     rows = _core.table_rows(name, offset)

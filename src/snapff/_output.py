@@ -34,7 +34,8 @@ import tempfile
 import threading
 from pathlib import Path
 
-from .errors import InputError, show
+from .checks import show
+from .errors import InputError
 
 __all__ = ["OutputSet", "OutputFolder", "write_file"]
 

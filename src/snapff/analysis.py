@@ -12,7 +12,9 @@ import numpy as np
 
 from dataclasses import dataclass
 
-from .errors import ModelError, check_choice, check_int, check_memory, check_real, check_signal
+from .checks import check_choice, check_int, check_real, check_signal
+from .errors import ModelError
+from .memory import check_memory
 from .feedforward import inverse_expansion
 from .inversion import truncated_inverse_frf
 from .lti import check_freqs, decouple, state_space

@@ -14,7 +14,8 @@ import numpy as np
 
 from .analysis import SETTLING_BAND
 from .config import MEMORY_ARRAYS, AxisConfig, AxisRun
-from .errors import InputError, check_real, show
+from .checks import check_real, show
+from .errors import InputError
 from .plant import ModalPlant
 from .simulate import Summary
 

@@ -19,7 +19,9 @@ import numpy as np
 
 from . import _core
 from .analysis import SETTLING_BAND
-from .errors import ConfigError, InputError, SnapffWarning, check_choice, check_int, check_memory, check_real
+from .checks import check_choice, check_int, check_real
+from .errors import ConfigError, InputError, SnapffWarning
+from .memory import check_memory
 from .feedback import Controller, loop_margins, pd_lowpass
 from .feedforward import KINDS, SNAP_SOURCES, FeedforwardSignals, feedforward_signals
 from .plant import ModalPlant, Mode

@@ -14,7 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from .errors import InputError, SnapffWarning, StabilityError, as_real_array, check_int, check_real
+from .checks import as_real_array, check_int, check_real
+from .errors import InputError, SnapffWarning, StabilityError
 from .lti import state_space
 from .plant import DiscretePlant, ModalPlant, as_discrete
 

@@ -23,7 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
-from .errors import InputError, ModelError, check_choice, check_int, check_memory, check_real, check_signal, show
+from .checks import check_choice, check_int, check_real, check_signal, show
+from .errors import InputError, ModelError
+from .memory import check_memory
 from .inversion import truncated_inverse_force, zpetc_force
 from .lti import split_rigid_body, state_space
 from .plant import DiscretePlant, ModalPlant

@@ -12,7 +12,8 @@ matplotlib is imported by :func:`draw_fig8` only, when it is called.
 
 from __future__ import annotations
 
-from .errors import InputError, show
+from .checks import show
+from .errors import InputError
 from .feedforward import SnapFeedforward
 
 __all__ = ["diagram_numbers", "draw_fig8"]

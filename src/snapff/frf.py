@@ -47,8 +47,8 @@ import numpy as np
 
 from ._csv import content_lines
 from ._output import write_file
-from .errors import (InputError, SnapffError, SnapffWarning, as_real_array, check_choice, check_int, check_real,
-                     show)
+from .checks import as_real_array, check_choice, check_int, check_real, show
+from .errors import InputError, SnapffError, SnapffWarning
 
 __all__ = ["FRF", "FrfFit", "read_frf", "write_frf", "fit_frf", "SnapffWarning"]
 

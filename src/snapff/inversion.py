@@ -19,7 +19,9 @@ from __future__ import annotations
 import numpy as np
 
 from . import _core
-from .errors import InputError, ModelError, check_memory, check_real, check_signal, show
+from .checks import check_real, check_signal, show
+from .errors import InputError, ModelError
+from .memory import check_memory
 from .lti import check_freqs
 from .plant import DiscretePlant, ModalPlant, as_discrete
 

@@ -16,7 +16,8 @@ from sys import modules
 
 import numpy as np
 
-from .errors import InputError, ModelError, as_real_array
+from .checks import as_real_array
+from .errors import InputError, ModelError
 
 __all__ = ["check_freqs", "state_space", "cluster_tol", "decouple", "second_order_numerator", "split_rigid_body",
            "pack_blocks", "zoh"]

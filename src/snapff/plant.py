@@ -20,8 +20,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from .errors import (CoreError, InputError, ModelError, SnapffWarning, as_real_array, check_real, check_signal,
-                     show)
+from .checks import as_real_array, check_real, check_signal, show
+from .errors import CoreError, InputError, ModelError, SnapffWarning
 from .lti import check_freqs, decouple, pack_blocks, second_order_numerator, split_rigid_body, state_space, zoh
 
 __all__ = ["Mode", "ModalPlant", "DiscretePlant", "as_discrete"]

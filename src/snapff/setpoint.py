@@ -16,7 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
-from .errors import CoreError, InputError, as_real_array, check_int, check_memory, check_real
+from .checks import as_real_array, check_int, check_real
+from .errors import CoreError, InputError
+from .memory import check_memory
 
 __all__ = ["Profile", "SampledProfile", "Spectrum", "plan", "plan_axes"]
 

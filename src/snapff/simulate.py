@@ -18,7 +18,9 @@ import numpy as np
 
 from . import _core
 from .analysis import SETTLING_BAND, settling_time
-from .errors import InputError, as_real_array, check_finite, check_int, check_memory, check_real, check_signal, show
+from .checks import as_real_array, check_finite, check_int, check_real, check_signal, show
+from .errors import InputError
+from .memory import check_memory
 from .feedback import Controller
 from .plant import DiscretePlant, _same_ts, as_discrete
 

@@ -47,7 +47,8 @@ import numpy as np
 
 from ._csv import content_lines, head_line, native_table
 from ._output import write_file
-from .errors import InputError, as_real_array, check_finite, show
+from .checks import as_real_array, check_finite, show
+from .errors import InputError
 
 __all__ = ["Trace", "read_trace", "write_trace", "MIN_SAMPLES", "JITTER"]
 

@@ -55,7 +55,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError, SnapffWarning, as_real_array, check_int, check_memory, check_real, check_signal, show
+from .checks import as_real_array, check_int, check_real, check_signal, show
+from .errors import InputError, SnapffWarning
+from .memory import check_memory
 from .feedback import Controller
 from .feedforward import FeedforwardSignals, SnapFeedforward, inverse_expansion
 from .plant import ModalPlant
