@@ -19,7 +19,7 @@ import snapff.page
 from snapff import cli
 from snapff.config import MachineSpec, load_axis
 from snapff.page import assets_unavailable
-from snapff.paper import reference_axis
+from snapff.config import reference_axis
 
 from browser import console_errors, open_file, png_is_not_blank, screenshot
 

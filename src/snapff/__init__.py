@@ -18,7 +18,7 @@ from .errors import (ConfigError, CoreError, InputError, MemoryLimitError, Model
 from .memory import set_memory_limit
 from .analysis import (SETTLING_BAND, ErrorSpectrum, error_spectrum, feedforward_frf, feedforward_inverse,
                        ideal_feedforward, residual_dynamics, residual_low_frequency, settling_time)
-from .config import AxisConfig, load_axis
+from .config import AxisConfig, load_axis, reference_axis
 from .feedback import Controller, Margins, loop_margins, pd_lowpass
 from .feedforward import (FeedforwardSignals, SnapFeedforward, feedforward_signals, inverse_expansion,
                           predicted_open_loop_error, rigid_body_mass, snap_gain, zoh_position)
@@ -49,6 +49,6 @@ __all__ = [
     "feedforward_frf", "ideal_feedforward", "residual_dynamics", "residual_low_frequency", "feedforward_inverse",
     "settling_time", "error_spectrum", "ErrorSpectrum", "SETTLING_BAND",
     "Tuner", "TuningStep", "tune", "tune_from_trials",
-    "AxisConfig", "load_axis",
+    "AxisConfig", "load_axis", "reference_axis",
     "draw_fig8", "diagram_numbers",
 ]

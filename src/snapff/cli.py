@@ -290,7 +290,7 @@ def _page(args) -> int:
 
     cfg = load_axis(args.axis) if args.axis else None
     if cfg is None:
-        from .paper import reference_axis
+        from .config import reference_axis
         cfg = reference_axis()
     try:
         html = page_html(cfg)        # before the folder: a refusal leaves nothing behind
@@ -424,7 +424,7 @@ def _axis(args):
     """The axis file named, or the packaged reference axis."""
     if args.axis:
         return load_axis(args.axis)
-    from .paper import reference_axis
+    from .config import reference_axis
     return reference_axis()
 
 

@@ -29,7 +29,7 @@ from .setpoint import Profile, plan
 from .simulate import SimulationResult, Summary, simulate
 
 __all__ = ["AxisConfig", "FeedbackSpec", "SetpointSpec", "FeedforwardSpec", "SimulationSpec", "MachineSpec",
-           "AxisRun", "load_axis"]
+           "AxisRun", "load_axis", "reference_axis"]
 
 
 def _real(obj, name, section, **kw):
@@ -508,3 +508,11 @@ def load_axis(path) -> AxisConfig:
         if isinstance(exc, ConfigError):
             raise
         raise ConfigError(f"{p}: {exc}") from None
+
+
+def reference_axis() -> AxisConfig:
+    """The reference axis every example uses: the axis file shipped with snapff
+    (``reference_axis.toml`` in the package, ``examples/xy_table.toml`` in the source tree)."""
+    from importlib import resources
+
+    return load_axis(resources.files("snapff").joinpath("reference_axis.toml"))

@@ -17,7 +17,6 @@ import io
 import json
 import warnings
 from dataclasses import asdict, dataclass
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +24,7 @@ import numpy as np
 from .analysis import (SETTLING_BAND, error_spectrum, feedforward_inverse, ideal_feedforward, plant_frf,
                        residual_dynamics, residual_low_frequency)
 from .compare import Comparison, compare
-from .config import MEMORY_ARRAYS, AxisConfig, load_axis
+from .config import MEMORY_ARRAYS, AxisConfig, reference_axis
 from .errors import InputError, SnapffError, SnapffWarning
 from ._output import OutputFolder
 from .feedforward import SnapFeedforward, feedforward_signals, inverse_expansion, predicted_open_loop_error
@@ -34,7 +33,7 @@ from .simulate import simulate
 from .tuning import MACHINE_ERRORS
 from .tuning import demo as tuning_demo
 
-__all__ = ["reproduce", "Reproduction", "Claim", "reference_axis", "MACHINE", "FIGURES", "PAPER", "SIGNIFICANT"]
+__all__ = ["reproduce", "Reproduction", "Claim", "MACHINE", "FIGURES", "PAPER", "SIGNIFICANT"]
 
 #: The paper's own numbers, as it states them, and how closely a claim must come to them:
 #: the rounding of the figure as printed (one significant figure of "approximately 500 nm"
@@ -79,12 +78,6 @@ FIGURES = {
 }
 
 THIN, THICK = 0.9, 2.2          # the paper's "solid thin" and "solid thick"
-
-
-def reference_axis() -> AxisConfig:
-    """The reference axis every example uses (the axis file shipped with snapff, also
-    ``examples/xy_table.toml`` in the source tree)."""
-    return load_axis(resources.files("snapff").joinpath("reference_axis.toml"))
 
 
 @dataclass(frozen=True)
