@@ -11,7 +11,9 @@ import snapff
 import snapff.frf
 from conftest import reference_axis
 from snapff.cli import main
-from snapff.frf import FRF, SnapffWarning, fit_frf, read_frf, write_frf
+from snapff import SnapffWarning
+from snapff.fit import fit_frf
+from snapff.frf import FRF, read_frf, write_frf
 
 F = np.arange(1.0, 2001.0, 1.0)  # a measured FRF ends at Nyquist: 2 kHz at ts = 0.25 ms
 
@@ -265,8 +267,9 @@ def test_no_rigid_body_is_refused(method):
 
 # --- module hygiene ----------------------------------------------------------------------------------
 
-def test_frf_does_not_import_scipy_at_module_level():
-    tree = ast.parse(Path(snapff.frf.__file__).read_text())
+@pytest.mark.parametrize("module", [snapff.frf, snapff.fit])
+def test_frf_and_fit_do_not_import_scipy_at_module_level(module):
+    tree = ast.parse(Path(module.__file__).read_text())
     top = [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))]
     names = [a.name for n in top if isinstance(n, ast.Import) for a in n.names]
     names += [n.module or "" for n in top if isinstance(n, ast.ImportFrom)]

@@ -23,7 +23,8 @@ from .feedback import Controller, Margins, loop_margins, pd_lowpass
 from .feedforward import (FeedforwardSignals, SnapFeedforward, feedforward_signals, inverse_expansion,
                           predicted_open_loop_error, rigid_body_mass, snap_gain, zoh_position)
 from .figures import diagram_numbers, draw_fig8
-from .frf import FRF, FrfFit, fit_frf, read_frf, write_frf
+from .fit import FrfFit, fit_frf
+from .frf import FRF, read_frf, write_frf
 from .inversion import dominant_mode, plant_zeros, truncated_inverse_force, zpetc_force
 from .plant import DiscretePlant, ModalPlant, Mode, as_discrete
 from .setpoint import Profile, SampledProfile, Spectrum, plan, plan_axes

@@ -21,7 +21,8 @@ from .analysis import SETTLING_BAND
 from .config import MEMORY_ARRAYS, load_axis
 from .errors import SnapffError, SnapffWarning
 from .feedforward import KINDS, SIGN_NOTE, SnapFeedforward, inverse_expansion
-from .frf import fit_frf, read_frf
+from .fit import fit_frf
+from .frf import read_frf
 from ._output import OutputFolder, OutputSet
 from .setpoint import plan
 
