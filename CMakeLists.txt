@@ -81,6 +81,7 @@ elseif(SKBUILD)
     OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
   find_package(nanobind CONFIG REQUIRED)
   nanobind_add_module(_core NB_STATIC bindings/core.cpp bindings/table.cpp)
+  target_include_directories(_core PRIVATE web)  # page_limits.h: the page's capacities, exported
   target_link_libraries(_core PRIVATE snapff_core)
   set_target_properties(_core PROPERTIES CXX_STANDARD 17)
   install(TARGETS _core LIBRARY DESTINATION snapff)

@@ -23,6 +23,7 @@ extern "C" {
 #include "snapff/plant.h"
 #include "snapff/sampler.h"
 #include "snapff/status.h"
+#include "page_limits.h"
 }
 
 namespace nb = nanobind;
@@ -477,6 +478,8 @@ NB_MODULE(_core, m) {
     m.attr("PLANT_MAX_BLOCKS") = SF_PLANT_MAX_BLOCKS;
     m.attr("SOS_MAX_SECTIONS") = SF_SOS_MAX_SECTIONS;
     m.attr("LOOP_MAX_DELAY") = SF_LOOP_DELAY_LINE - 1;
+    m.attr("MAX_DELAY") = SF_MAX_DELAY;  // the measurement delay every part holds (status.h)
+    m.attr("PAGE_MAX_MODES") = PAGE_MAX_MODES;  // web/page_limits.h
     m.def("loop_run", &loop_run, nb::arg("blocks"), nb::arg("sos"), nb::arg("r"), nb::arg("f"),
           nb::arg("noise").none(), nb::arg("delay"), nb::arg("quantum"), nb::arg("force_limit"),
           nb::arg("error").none(), nb::arg("measured_error").none(), nb::arg("control").none(),

@@ -33,12 +33,12 @@
 #include "snapff/plan.h"
 #include "snapff/sampler.h"
 #include "snapff/status.h"
+#include "page_limits.h"
 
 #define EXPORT(name) __attribute__((export_name(#name)))
 
 /* Longest record the page simulates (rest + move + rest) [samples]. */
 #define PAGE_MAX_SAMPLES 262144
-#define PAGE_MAX_MODES 8
 #define PAGE_GRID 40000          /* frequency points of the sensitivity peak, as Python's */
 #define PAGE_KINDS 3             /* none, acceleration, snap */
 
@@ -92,6 +92,7 @@ EXPORT(page_output) double *page_output(void) { return page_out; }
 EXPORT(page_input_count) int page_input_count(void) { return IN_COUNT; }
 EXPORT(page_output_count) int page_output_count(void) { return OUT_COUNT; }
 EXPORT(page_max_samples) int page_max_samples(void) { return PAGE_MAX_SAMPLES; }
+EXPORT(page_max_modes) int page_max_modes(void) { return PAGE_MAX_MODES; }
 EXPORT(page_acceleration) double *page_acceleration(void) { return sig_acc; }
 EXPORT(page_reference) double *page_reference(void) { return sig_ref_shown; }
 EXPORT(page_force) double *page_force(int kind) { return sig_force[kind]; }
@@ -530,7 +531,7 @@ EXPORT(page_run) int page_run(void)
 
     memset(page_out, 0, sizeof page_out);
     if (n_modes < 0 || n_modes > PAGE_MAX_MODES || kind_sel < 0 || kind_sel >= PAGE_KINDS ||
-        delay > SF_FF_DELAY_LINE - 2u || pre < 1 || post < 0)
+        delay > SF_MAX_DELAY || pre < 1 || post < 0)
         return fail(STAGE_INPUT, SF_E_ARG);
     /* the move */
     lim.distance = page_in[IN_DISTANCE]; lim.v_max = page_in[IN_V_MAX]; lim.a_max = page_in[IN_A_MAX];

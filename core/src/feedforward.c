@@ -1,6 +1,9 @@
 #include "snapff/feedforward.h"
 #include "internal.h"
 
+/* the filter's delay line holds SF_MAX_DELAY (status.h): a C99 compile-time check */
+typedef char sf__ff_holds_max_delay[SF_FF_DELAY_LINE - 2 >= SF_MAX_DELAY ? 1 : -1];
+
 #define SF__FF_MASK ((unsigned)SF_FF_DELAY_LINE - 1u)
 
 #if (SF_FF_DELAY_LINE & (SF_FF_DELAY_LINE - 1)) != 0

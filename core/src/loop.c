@@ -2,6 +2,9 @@
 #include "internal.h"
 #include "plant_kernel.h"
 #include "rigid_kernel.h"
+
+/* the loop's delay line holds SF_MAX_DELAY (status.h): a C99 compile-time check */
+typedef char sf__loop_holds_max_delay[SF_LOOP_DELAY_LINE - 1 >= SF_MAX_DELAY ? 1 : -1];
 #include "sos_kernel.h"
 
 #define SF__MASK ((unsigned)SF_LOOP_DELAY_LINE - 1u)

@@ -211,7 +211,7 @@ class SimulationSpec:
     force_limit: float | None = None
 
     def __post_init__(self):
-        _int(self, "delay", "simulation", lo=0, hi=_core.LOOP_MAX_DELAY, unit="samples")
+        _int(self, "delay", "simulation", lo=0, hi=_core.MAX_DELAY, unit="samples")
         _real(self, "noise_std", "simulation", lo=0, unit="m")
         _int(self, "seed", "simulation", lo=0)
         _real(self, "quantization", "simulation", lo=0, unit="m")

@@ -270,7 +270,7 @@ def pd_lowpass(plant, crossover_hz: float, ts: float | None = None, *, lead_rati
             raise InputError(f"lowpass_hz = {fl:g} is not below the Nyquist frequency 0.5 / ts = {nyq:g} Hz "
                              f"(ts = {ts:g} s)")
     zl = check_real("lowpass_damping", lowpass_damping, lo=0, lo_open=True)
-    delay = check_int("delay", delay, lo=0, hi=_core.LOOP_MAX_DELAY, unit="samples")
+    delay = check_int("delay", delay, lo=0, hi=_core.MAX_DELAY, unit="samples")
     if max_sensitivity_db is not None:
         max_sensitivity_db = check_real("max_sensitivity_db", max_sensitivity_db, lo=0, lo_open=True, unit="dB")
     if isinstance(plant, ModalPlant):
@@ -346,7 +346,7 @@ def loop_margins(controller: Controller, plant, delay: int = 0) -> Margins:
 
     if not isinstance(controller, Controller):
         raise InputError(f"controller = {controller!r:.60} is not a snapff.Controller")
-    delay = check_int("delay", delay, lo=0, hi=_core.LOOP_MAX_DELAY, unit="samples")
+    delay = check_int("delay", delay, lo=0, hi=_core.MAX_DELAY, unit="samples")
     dplant = as_discrete(plant, controller.ts)
     ts = controller.ts
     nyq = 0.5 / ts

@@ -214,7 +214,7 @@ class SnapFeedforward:
         self.ts = _check_ts(ts)
         self.snap_source = check_choice("snap_source", snap_source, SNAP_SOURCES)
         self.measurement_delay = check_int("measurement_delay", measurement_delay, lo=0,
-                                           hi=_core.FF_MAX_DELAY, unit="samples")
+                                           hi=_core.MAX_DELAY, unit="samples")
         self.viscous = check_real("viscous", viscous, lo=0, unit="N s/m")
         self.coulomb = check_real("coulomb", coulomb, lo=0, unit="N")
         self._ff = _core.FF(self.mass, self.snap_gain, self.ts, SNAP_SOURCES.index(snap_source),

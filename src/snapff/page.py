@@ -27,10 +27,10 @@ __all__ = ["PageUnavailable", "page_html", "write_page", "assets_unavailable", "
 
 #: The feedforward kinds the page runs (an axis file's trunc or zpetc opens as snap).
 PAGE_KINDS = ("none", "acceleration", "snap")
-#: Most flexible modes the page's shim holds (web/snapff_page.c PAGE_MAX_MODES).
-PAGE_MAX_MODES = 8
-#: Longest measurement delay of the page's feedforward [samples] (the core's SF_FF_DELAY_LINE - 2).
-PAGE_MAX_DELAY = 62
+#: Most flexible modes the page's shim holds (web/page_limits.h, through the binding).
+PAGE_MAX_MODES = _core.PAGE_MAX_MODES
+#: Longest measurement delay [samples]: the core's SF_MAX_DELAY, as everywhere.
+PAGE_MAX_DELAY = _core.MAX_DELAY
 
 _ASSETS = ("snapff_page.wasm", "uPlot.iife.min.js", "uPlot.min.css", "uPlot.LICENSE", "uPlot.VERSION")
 
@@ -92,7 +92,7 @@ def _axis_json(cfg: AxisConfig) -> dict:
         "simulation": {"delay": sim.delay, "noise_std": sim.noise_std, "seed": sim.seed,
                        "quantization": sim.quantization, "force_limit": sim.force_limit},
         "machine": {"mass_scale": mc.mass_scale, "freq_scale": mc.freq_scale, "damping_scale": mc.damping_scale},
-        "core": {"loop_max_delay": _core.LOOP_MAX_DELAY},
+        "core": {"max_delay": _core.MAX_DELAY, "max_modes": PAGE_MAX_MODES},
     }
 
 

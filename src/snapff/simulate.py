@@ -253,7 +253,7 @@ def _options(delay, noise_std, quantization, force_limit):
     if delay == 0 and noise_std == 0 and quantization is None and force_limit is None \
             and type(delay) is int and not isinstance(noise_std, bool):
         return 0, 0.0, 0.0, float("inf")
-    delay = check_int("delay", delay, lo=0, hi=_core.LOOP_MAX_DELAY, unit="samples")
+    delay = check_int("delay", delay, lo=0, hi=_core.MAX_DELAY, unit="samples")
     noise_std = check_real("noise_std", noise_std, lo=0, unit="m")
     quantum = check_real("quantization", 0.0 if quantization is None else quantization, lo=0, unit="m")
     lim = float("inf") if force_limit is None else check_real("force_limit", force_limit, lo=0, lo_open=True, unit="N")

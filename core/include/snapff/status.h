@@ -27,6 +27,12 @@
 extern "C" {
 #endif
 
+/** The longest measurement delay [samples] every part of the core holds: the loop's delay
+ *  line (SF_LOOP_DELAY_LINE - 1) and the Fig. 8 filter's (SF_FF_DELAY_LINE - 2, its lag
+ *  takes one more) both hold it. One meaning of "delay" for the C, Python and TOML sides:
+ *  the samples by which the measurement lags. */
+#define SF_MAX_DELAY 62
+
 /** Floating-point type of the core. Define SF_SINGLE_PRECISION for float (FPU-only MCUs). */
 #ifdef SF_SINGLE_PRECISION
 typedef float sf_real;

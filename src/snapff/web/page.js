@@ -5,15 +5,16 @@
 
 (function () {
   const AXIS = JSON.parse(document.getElementById("axis-data").textContent);
-  const MAX_MODES = 8;
+  const MAX_MODES = AXIS.core.max_modes;   // web/page_limits.h, by way of page.py (checked at start-up)
   // web/snapff_page.c's input and output layouts (checked against its counts at start-up)
+  const B = 3 + 3 * MAX_MODES;   // the first input after the modes' frequencies, dampings and gains
   const IN = {
     TS: 0, MASS: 1, N_MODES: 2, MODE_FREQ: 3, MODE_DAMP: 3 + MAX_MODES, MODE_GAIN: 3 + 2 * MAX_MODES,
-    DISTANCE: 27, V_MAX: 28, A_MAX: 29, J_MAX: 30, D_MAX: 31, PRE: 32, POST: 33,
-    CROSSOVER: 34, LEAD: 35, LOWPASS_HZ: 36, LOWPASS_DAMPING: 37, MAX_SENS: 38,
-    KIND: 39, SNAP_SOURCE: 40, FF_MASS: 41, FF_SNAP_GAIN: 42,
-    MASS_SCALE: 43, FREQ_SCALE: 44, DAMPING_SCALE: 45,
-    NOISE: 46, SEED: 47, DELAY: 48, QUANTUM: 49, FORCE_LIMIT: 50, COUNT: 51,
+    DISTANCE: B, V_MAX: B + 1, A_MAX: B + 2, J_MAX: B + 3, D_MAX: B + 4, PRE: B + 5, POST: B + 6,
+    CROSSOVER: B + 7, LEAD: B + 8, LOWPASS_HZ: B + 9, LOWPASS_DAMPING: B + 10, MAX_SENS: B + 11,
+    KIND: B + 12, SNAP_SOURCE: B + 13, FF_MASS: B + 14, FF_SNAP_GAIN: B + 15,
+    MASS_SCALE: B + 16, FREQ_SCALE: B + 17, DAMPING_SCALE: B + 18,
+    NOISE: B + 19, SEED: B + 20, DELAY: B + 21, QUANTUM: B + 22, FORCE_LIMIT: B + 23, COUNT: B + 24,
   };
   const OUT = {
     STAGE: 0, CORE_STATUS: 1, SAMPLES: 2, MOVE_SAMPLES: 3, ORDER: 4, PRE: 5, GAIN: 6,
@@ -502,7 +503,8 @@
     for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
     const { instance } = await WebAssembly.instantiate(bytes, {});
     wasm = instance.exports;
-    if (wasm.page_input_count() !== IN.COUNT || wasm.page_output_count() !== OUT.COUNT)
+    if (wasm.page_input_count() !== IN.COUNT || wasm.page_output_count() !== OUT.COUNT ||
+        wasm.page_max_modes() !== MAX_MODES)
       throw new Error("page.js and snapff_page.wasm disagree on their layout: rebuild the package");
     buildForm();
     $("fixed").textContent = fixedText();
