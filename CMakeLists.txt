@@ -80,7 +80,7 @@ elseif(SKBUILD)
   execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
     OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
   find_package(nanobind CONFIG REQUIRED)
-  nanobind_add_module(_core NB_STATIC bindings/core.cpp bindings/table.cpp)
+  nanobind_add_module(_core NB_STATIC bindings/core.cpp bindings/planner.cpp bindings/table.cpp)
   target_include_directories(_core PRIVATE web)  # page_limits.h: the page's capacities, exported
   target_link_libraries(_core PRIVATE snapff_core)
   set_target_properties(_core PROPERTIES CXX_STANDARD 17)

@@ -13,8 +13,7 @@
 //
 // The file is read in blocks (a few MiB whatever its size), twice: once to count its line
 // ends (fast: the caller allocates the table once, with room for every line), once to fill.
-#include <nanobind/nanobind.h>
-#include <nanobind/ndarray.h>
+#include "common.h"
 
 #include <algorithm>
 #include <charconv>
@@ -24,7 +23,7 @@
 #include <system_error>
 #include <vector>
 
-namespace nb = nanobind;
+namespace snapff_binding {
 
 namespace {
 
@@ -178,3 +177,5 @@ void register_table(nb::module_ &m) {
     m.def("table_fill", &table_fill, nb::arg("path"), nb::arg("offset"), nb::arg("out"),
           "Fill out (ncol, rows) with the data lines of plain numbers: the lines filled, or -1.");
 }
+
+}  // namespace snapff_binding

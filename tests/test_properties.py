@@ -46,20 +46,16 @@ def stable_sections(draw):
 
 @settings(max_examples=60, deadline=None)
 @given(sos=stable_sections(), x=signal)
-def test_sos_step_equals_process_and_reset_restarts(sos, x):
-    f = snapff._core.SOS(sos)
-    block = np.empty_like(x)
-    f.process(x, block)
-    f.reset()
-    steps = np.array([f.step(v) for v in x])
-    f.reset()
-    again = np.empty_like(x)
-    f.process(x, again)
-    from_rest = np.empty_like(x)
-    snapff._core.sos_process(sos, x, from_rest)
-    np.testing.assert_array_equal(block, steps)
-    np.testing.assert_array_equal(block, again)
-    np.testing.assert_array_equal(block, from_rest)
+def test_sos_process_is_scipys_sosfilt(sos, x):
+    """The core's section cascade (rows b0 b1 b2 a1 a2) against scipy's sosfilt; its step,
+    block and batch forms are held bit-identical by the C tests (test_core)."""
+    import scipy.signal
+
+    y = np.empty_like(x)
+    snapff._core.sos_process(sos, x, y)
+    ref = scipy.signal.sosfilt(np.column_stack([sos[:, :3], np.ones(len(sos)), sos[:, 3:]]), x)
+    scale = max(1.0, float(np.max(np.abs(ref))))
+    np.testing.assert_allclose(y, ref, rtol=0, atol=1e-12 * scale)
 
 
 def _reference_loop():
@@ -73,27 +69,17 @@ AXIS, CTRL = _reference_loop()
 
 @settings(max_examples=40, deadline=None)
 @given(n=st.integers(1, 300), seed=st.integers(0, 2 ** 32 - 1), delay=st.integers(0, 5),
-       quantum=st.sampled_from([0.0, 1e-9, 1e-7]), limit=st.sampled_from([np.inf, 50.0, 5.0]),
-       noise=st.sampled_from([0.0, 1e-9]))
-def test_loop_step_equals_process_and_simulate(n, seed, delay, quantum, limit, noise):
+       quantum=st.sampled_from([0.0, 1e-9, 1e-7]), limit=st.sampled_from([np.inf, 50.0, 5.0]))
+def test_simulate_equals_the_batch_and_itself(n, seed, delay, quantum, limit):
+    """One loop through simulate and the same loop as a lane of simulate_batch, bit for bit,
+    and twice the same (the core's step and block forms: test_core)."""
     rng = np.random.default_rng(seed)
     r = np.cumsum(rng.standard_normal(n)) * 1e-4
     f = rng.standard_normal(n) * 10
-    nz = noise * rng.standard_normal(n)
-    blocks, sos = AXIS.discretize(TS).blocks, CTRL._core_sos
-    loop = snapff._core.Loop(blocks, sos, delay, quantum, limit)
-    block = [np.empty(n) for _ in range(5)]
-    loop.process(r, f, nz, *block)
-    loop.reset()
-    steps = np.array([loop.step(a, b, c) for a, b, c in zip(r, f, nz)]).T
-    loop.reset()
-    again = [np.empty(n) for _ in range(5)]
-    loop.process(r, f, nz, *again)
-    for b, s, a in zip(block, steps, again):
-        np.testing.assert_array_equal(b, s)
-        np.testing.assert_array_equal(b, a)
-    if noise == 0:  # the Python entry point is the same arithmetic
-        res = snapff.simulate(AXIS, CTRL, r, f, delay=delay, quantization=quantum or None,
-                              force_limit=None if np.isinf(limit) else limit)
-        for name, b in zip(SIGNALS, block):
-            np.testing.assert_array_equal(getattr(res, name), b)
+    opts = {"delay": delay, "quantization": quantum or None, "force_limit": None if np.isinf(limit) else limit}
+    one = snapff.simulate(AXIS, CTRL, r, f, **opts)
+    again = snapff.simulate(AXIS, CTRL, r, f, **opts)
+    batch = snapff.simulate_batch(AXIS, CTRL, np.stack([r, r]), np.stack([f, -f]), **opts)
+    for name in SIGNALS:
+        np.testing.assert_array_equal(getattr(one, name), getattr(again, name))
+        np.testing.assert_array_equal(getattr(one, name), getattr(batch, name)[0])
