@@ -248,3 +248,17 @@ def test_cli_tune_moves_a_shifted_trace_back(tmp_path, capsys, shift):
     assert out.err.count("snapff: note") == 1 + out.err.count("Nyquist")
     assert got["mass"] == pytest.approx(want["mass"], rel=1e-9)
     assert got["snap_gain"] == pytest.approx(want["snap_gain"], rel=1e-6)
+
+
+def test_update_trace_matches_a_trace_to_the_move_as_the_cli_does():
+    cfg = snapff.load_axis("examples/xy_table.toml")
+    t = snapff.Tuner(cfg.plant, cfg.controller(), cfg.setpoint.profile(cfg.ts))
+    good = machine_trace()
+    step, (m, d, where) = t.update_trace(good)
+    assert where == "from its feedforward column" and m == pytest.approx(cfg.plant.mass, rel=1e-9)
+    bare = snapff.Trace(good.time, good.reference + 0.3, good.error)           # no column, an offset
+    with pytest.raises(snapff.InputError, match="give mass and snap_gain"):
+        snapff.Tuner(cfg.plant, cfg.controller(), cfg.setpoint.profile(cfg.ts)).update_trace(bare)
+    other = snapff.Trace(good.time, 2 * good.reference, good.error)
+    with pytest.raises(snapff.InputError, match="not a trace of this move"):
+        t.update_trace(other, mass=10.0, snap_gain=0.0)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from .checks import check_choice, check_int, check_real, check_signal
 from .errors import ModelError
 from .memory import check_memory
-from .feedforward import inverse_expansion
+from .feedforward import feedforward_gains, inverse_expansion
 from .inversion import truncated_inverse_frf
 from .lti import check_freqs, decouple, state_space
 from .plant import DiscretePlant, ModalPlant
@@ -167,9 +167,7 @@ def feedforward_frf(plant, freq_hz, kind: str, *, snap_gain=None, mass=None):
     f = check_freqs(freq_hz)
     s = 2j * np.pi * f
     check_choice("kind", kind, ANALYSIS_KINDS)
-    m0, d0, _ = inverse_expansion(plant)
-    m = m0 if mass is None else check_real("mass", mass, lo=0, lo_open=True, unit="kg")
-    delta = d0 if snap_gain is None else check_real("snap_gain", snap_gain, unit="kg s^2")
+    m, delta = feedforward_gains(plant, mass, snap_gain)
     if kind == "acceleration":
         return m * s * s
     if kind == "snap":

@@ -20,7 +20,7 @@ from . import __version__
 from .analysis import SETTLING_BAND
 from .config import MEMORY_ARRAYS, load_axis
 from .errors import SnapffError, SnapffWarning
-from .feedforward import KINDS, SIGN_NOTE, SnapFeedforward, inverse_expansion
+from .feedforward import KINDS, SIGN_NOTE
 from .fit import fit_frf
 from .frf import read_frf
 from ._output import OutputFolder, OutputSet
@@ -219,7 +219,7 @@ def _tune(args) -> int:
                           max_mass_offset=args.max_mass_offset, check_sign=not args.no_sign_check)
             lines = []
             for path in args.trace:
-                step, ran = _tune_trace(tuner, cfg, path, args)
+                step, ran = _tune_trace(tuner, path, args)
                 lines.append(f"{path}: ran with m = {ran[0]:.6g} kg, delta = {ran[1]:.6g} kg s^2 ({ran[2]}); "
                              f"peak measured error {step.measured_peak_error * 1e9:.1f} nm")
             report = "\n".join(lines)
@@ -235,55 +235,18 @@ def _tune(args) -> int:
     return 0
 
 
-def _tune_trace(tuner, cfg, path, args):
-    """One recorded trial into the tuner: checked against the axis file's move (up to a
-    constant offset of the position), run with the (m, delta) its feedforward column shows
-    or those given on the command line. Returns the step and (m, delta, where from)."""
+def _tune_trace(tuner, path, args):
+    """One recorded trial into the tuner (Tuner.update_trace: checked against the axis file's
+    move); returns the step and (m, delta, where from)."""
     from .trace import read_trace
 
     tr = read_trace(path)
-    if abs(tr.ts - cfg.ts) > 1e-9 * cfg.ts:
-        raise _UsageError(f"{path}: sample time {tr.ts * 1e3:g} ms, the axis file's is {cfg.ts * 1e3:g} ms")
-    ref = tuner.feedforward().reference
-    if tr.reference.size != ref.size:
-        raise _UsageError(f"{path}: {tr.reference.size} samples; the axis file's move with its rest samples "
-                          f"has {ref.size}")
-    # the reference (up to a constant offset) is the axis file's move, perhaps a few samples
-    # late or early (a scope's trigger offset): then every column is moved back by as much
-    from .tuning import _moved
-
-    def misfit(shift):
-        moved = _moved(tr.reference, shift)
-        off = np.abs((moved - moved[0]) - ref)
-        return float(np.max(off)), int(np.argmax(off))
-
-    fits = {k: misfit(k) for k in range(-tuner.max_shift, tuner.max_shift + 1)}
-    shift = min(fits, key=lambda k: (fits[k][0], abs(k)))
-    worst, k = fits[shift] if fits[shift][0] < fits[0][0] else fits[0]
-    if worst > 1e-9 * abs(cfg.setpoint.distance) + 1e-12:
-        raise _UsageError(f"{path}: not this axis file's move: its reference differs by {fits[0][0]:.3g} m at "
-                          f"t = {tr.time[fits[0][1]]:.6g} s")
-    if worst < fits[0][0] and shift != 0:
-        warnings.warn(f"{path}: {abs(shift)} sample(s) {'late' if shift > 0 else 'early'} against the axis file's "
-                      "move (a trigger offset?): every column moved back", SnapffWarning, stacklevel=2)
-        tr = type(tr)(tr.time, *(None if v is None else _moved(v, shift)
-                                 for v in (tr.reference, tr.error, tr.force, tr.feedforward)), path=tr.path)
-    if tr.feedforward is not None:
-        if args.mass is not None or args.snap_gain is not None:
-            raise _UsageError(f"{path} records its feedforward: --mass and --snap-gain are for traces without one")
-        mass, snap_gain, misfit = tuner.parameters_of(tr.feedforward)
-        if misfit > 1e-6 * max(float(np.max(np.abs(tr.feedforward))), 1e-300):
-            raise _UsageError(f"{path}: its feedforward is not m a + delta s of this move "
-                              f"(off by {misfit:.3g} N at best)")
-        where = "from its feedforward column"
-    elif args.mass is None or args.snap_gain is None:
-        raise _UsageError(f"{path} has no feedforward column: give --mass and --snap-gain, the values it ran with")
-    else:
-        mass, snap_gain, where = args.mass, args.snap_gain, "as given"
     try:
-        return tuner.update(tr.error, mass=mass, snap_gain=snap_gain), (mass, snap_gain, where)
+        return tuner.update_trace(tr, mass=args.mass, snap_gain=args.snap_gain)
     except SnapffError as exc:
-        raise _UsageError(f"{path}: {exc}") from None
+        text = str(exc).replace("mass and snap_gain", "--mass and --snap-gain").replace(
+            "a trace of this move", "this axis file's move")
+        raise _UsageError(f"{path}: {text}") from None
 
 
 def _page(args) -> int:
@@ -353,43 +316,21 @@ def _plan(args) -> int:
 
 def _design(args) -> int:
     cfg = load_axis(args.axis)
-    ctrl = cfg.controller()
-    m, delta, _ = inverse_expansion(cfg.plant)
-    ff = cfg.feedforward
-    delta = delta if ff.snap_gain is None else ff.snap_gain
-    m = m if ff.mass is None else ff.mass
-    a_max = cfg.setpoint.a_max
-    d = cfg.simulation.delay
-    lag = SnapFeedforward(m, delta, cfg.ts, snap_source=ff.snap_source, measurement_delay=d).lag
-    mg = ctrl.margins
-    out = {
-        "axis": cfg.name,
-        "mass": m,
-        "snap_gain": delta,
-        "open_loop_peak_error_predicted": abs(delta) / m * a_max,
-        "crossover_hz": mg.crossover_hz,
-        "sensitivity_peak_db": mg.sensitivity_peak_db,
-        "phase_margin_deg": mg.phase_margin_deg,
-        "gain_margin_db": mg.gain_margin_db,
-        "modulus_margin": mg.modulus_margin,
-        "snap_source": ff.snap_source,
-        "delays_samples": {"snap_path": 0, "acceleration_path": lag, "position_path": lag + d,
-                           "measurement": d},
-        "sign_convention": "e = r - y; f = mass * a + snap_gain * snap; " + SIGN_NOTE,
-    }
+    out = cfg.design()
     if args.json:
         print(_json(out))
-    else:
-        print(f"axis {cfg.name}: mass {m:.6g} kg, snap gain {delta:.6g} kg s^2 "
-              f"(predicted open-loop peak with acceleration feedforward {out['open_loop_peak_error_predicted'] * 1e9:.1f} nm "
-              f"at {a_max:g} m/s^2)")
-        print(f"  feedback: crossover {mg.crossover_hz:.2f} Hz, sensitivity peak {mg.sensitivity_peak_db:.2f} dB, "
-              f"phase margin {mg.phase_margin_deg:.1f} deg, gain margin {mg.gain_margin_db:.1f} dB")
-        dl = out["delays_samples"]
-        print(f"  Fig. 8 delays [samples]: position {dl['position_path']}, acceleration {dl['acceleration_path']}, "
-              f"snap {dl['snap_path']} (snap from {ff.snap_source}; measurement delay {d})")
-        if delta < 0:
-            print("  note: " + SIGN_NOTE)
+        return 0
+    gm = "none" if out["gain_margin_db"] is None else f"{out['gain_margin_db']:.1f} dB"
+    print(f"axis {cfg.name}: mass {out['mass']:.6g} kg, snap gain {out['snap_gain']:.6g} kg s^2 "
+          f"(predicted open-loop peak with acceleration feedforward {out['open_loop_peak_error_predicted'] * 1e9:.1f} nm "
+          f"at {cfg.setpoint.a_max:g} m/s^2)")
+    print(f"  feedback: crossover {out['crossover_hz']:.2f} Hz, sensitivity peak {out['sensitivity_peak_db']:.2f} dB, "
+          f"phase margin {out['phase_margin_deg']:.1f} deg, gain margin {gm}")
+    dl = out["delays_samples"]
+    print(f"  Fig. 8 delays [samples]: position {dl['position_path']}, acceleration {dl['acceleration_path']}, "
+          f"snap {dl['snap_path']} (snap from {out['snap_source']}; measurement delay {dl['measurement']})")
+    if out["snap_gain"] < 0:
+        print("  note: " + SIGN_NOTE)
     return 0
 
 

@@ -10,6 +10,7 @@ move, design the feedback, make the feedforward and simulate the loop.
 from __future__ import annotations
 
 import dataclasses
+import math
 import warnings
 import tomllib
 from dataclasses import dataclass
@@ -23,7 +24,8 @@ from .checks import check_choice, check_int, check_real
 from .errors import ConfigError, InputError, SnapffWarning
 from .memory import check_memory
 from .feedback import Controller, loop_margins, pd_lowpass
-from .feedforward import KINDS, SNAP_SOURCES, FeedforwardSignals, feedforward_signals
+from .feedforward import (KINDS, SIGN_NOTE, SNAP_SOURCES, FeedforwardSignals, SnapFeedforward, feedforward_gains,
+                          feedforward_signals, predicted_open_loop_error)
 from .plant import ModalPlant, Mode
 from .setpoint import Profile, plan
 from .simulate import SimulationResult, Summary, simulate
@@ -370,6 +372,35 @@ class AxisConfig:
         if self.setpoint.pre_samples < 16:
             raise ConfigError(f"setpoint.pre_samples = {self.setpoint.pre_samples} is out of range for tuning: must "
                               "be >= 16 [samples] (the tuner measures the sensor noise on the rest before the move)")
+
+    def feedforward_gains(self) -> tuple[float, float]:
+        """(m [kg], delta [kg s^2]): [feedforward]'s mass and snap_gain where given, else the
+        [plant]'s design (its mass, eq. 10's delta)."""
+        return feedforward_gains(self.plant, self.feedforward.mass, self.feedforward.snap_gain)
+
+    def design(self) -> dict:
+        """What ``snapff design`` prints: the feedforward's gains and the delays of its Fig. 8
+        paths, the feedback's margins, and eq. 6's open-loop peak error with acceleration
+        feedforward on [plant]."""
+        ctrl = self.controller()
+        m, delta = self.feedforward_gains()
+        ff, d = self.feedforward, self.simulation.delay
+        lag = SnapFeedforward(m, delta, self.ts, snap_source=ff.snap_source, measurement_delay=d).lag
+        mg = ctrl.margins
+        return {
+            "axis": self.name,
+            "mass": m,
+            "snap_gain": delta,
+            "open_loop_peak_error_predicted": predicted_open_loop_error(self.plant, self.setpoint.a_max),
+            "crossover_hz": mg.crossover_hz,
+            "sensitivity_peak_db": mg.sensitivity_peak_db,
+            "phase_margin_deg": mg.phase_margin_deg,
+            "gain_margin_db": mg.gain_margin_db if math.isfinite(mg.gain_margin_db) else None,
+            "modulus_margin": mg.modulus_margin,
+            "snap_source": ff.snap_source,
+            "delays_samples": {"snap_path": 0, "acceleration_path": lag, "position_path": lag + d, "measurement": d},
+            "sign_convention": "e = r - y; f = mass * a + snap_gain * snap; " + SIGN_NOTE,
+        }
 
     def controller(self) -> Controller:
         """The [feedback] design on this plant, with the simulation's measurement delay."""

@@ -122,6 +122,26 @@ def snap_gain(plant) -> float:
     return inverse_expansion(plant)[1]
 
 
+def feedforward_gains(plant, mass=None, snap_gain=None) -> tuple[float, float]:
+    """(m [kg], delta [kg s^2]) of the feedforward: the plant's (its mass and eq. 10's delta)
+    unless given. The one place every caller (the signals, the frequency responses, the axis
+    file, the page, the tuner) resolves them, with one set of checks.
+
+    Parameters
+    ----------
+    plant : ModalPlant or continuous LTI
+        The model the gains are designed from.
+    mass : float, optional
+        m [kg] instead of the plant's, finite >= 0 (0: no acceleration feedforward).
+    snap_gain : float, optional
+        delta [kg s^2] instead of eq. 10's, finite, any sign.
+    """
+    m0, d0, _ = inverse_expansion(plant)
+    m = m0 if mass is None else check_real("mass", mass, lo=0, unit="kg")
+    delta = d0 if snap_gain is None else check_real("snap_gain", snap_gain, unit="kg s^2")
+    return m, delta
+
+
 def predicted_open_loop_error(plant, a_max: float) -> float:
     """Peak open-loop error during constant acceleration with acceleration feedforward
     (eq. 6): |delta| / m a_max [m]. The error itself is -(sum k/w^2) a: opposite to the
@@ -406,9 +426,7 @@ def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, p
     post = check_int("post", post, lo=0, unit="samples")
     check_memory("the feedforward signals", pre + profile.total_samples + 1 + post, arrays=12)
     s = profile.sample(pre=pre, post=post)
-    m0, d0, _ = inverse_expansion(plant)
-    m = m0 if mass is None else check_real("mass", mass, lo=0, unit="kg")
-    delta = d0 if snap_gain is None else check_real("snap_gain", snap_gain, unit="kg s^2")
+    m, delta = feedforward_gains(plant, mass, snap_gain)
     ts = profile.ts
     if kind in ("none", "acceleration", "snap"):
         src = snap_source if kind == "snap" else "exact"

@@ -20,7 +20,6 @@ from pathlib import Path
 from . import __version__, _core
 from .config import AxisConfig
 from .errors import InputError, SnapffError
-from .feedforward import inverse_expansion
 from .plant import ModalPlant
 
 __all__ = ["PageUnavailable", "page_html", "write_page", "assets_unavailable", "PAGE_KINDS", "PAGE_MAX_MODES"]
@@ -75,7 +74,7 @@ def _axis_json(cfg: AxisConfig) -> dict:
     if cfg.simulation.delay > PAGE_MAX_DELAY:
         raise InputError(f"simulation.delay = {cfg.simulation.delay} is out of range for the page: must be "
                          f"<= {PAGE_MAX_DELAY} [samples]")
-    m, delta, _ = inverse_expansion(plant)
+    m, delta = cfg.feedforward_gains()
     fb, sp, ff, sim, mc = cfg.feedback, cfg.setpoint, cfg.feedforward, cfg.simulation, cfg.machine
     return {
         "name": cfg.name or "axis",
@@ -87,8 +86,7 @@ def _axis_json(cfg: AxisConfig) -> dict:
         "setpoint": {"distance": sp.distance, "v_max": sp.v_max, "a_max": sp.a_max, "j_max": sp.j_max,
                      "d_max": sp.d_max, "pre_samples": sp.pre_samples, "post_samples": sp.post_samples},
         "feedforward": {"kind": ff.kind if ff.kind in PAGE_KINDS else "snap", "snap_source": ff.snap_source,
-                        "mass": m if ff.mass is None else ff.mass,
-                        "snap_gain": delta if ff.snap_gain is None else ff.snap_gain},
+                        "mass": m, "snap_gain": delta},
         "simulation": {"delay": sim.delay, "noise_std": sim.noise_std, "seed": sim.seed,
                        "quantization": sim.quantization, "force_limit": sim.force_limit},
         "machine": {"mass_scale": mc.mass_scale, "freq_scale": mc.freq_scale, "damping_scale": mc.damping_scale},

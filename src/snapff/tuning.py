@@ -348,6 +348,70 @@ class Tuner:
         coef = np.linalg.lstsq(basis, f, rcond=None)[0]
         return float(coef[0]), float(coef[1]), float(np.max(np.abs(f - basis @ coef)))
 
+    def update_trace(self, trace, *, mass: float | None = None, snap_gain: float | None = None):
+        """Take a recorded trial (a :class:`~snapff.Trace`, as a scope exported it) and update:
+        :meth:`update` on its error, after checking that it is a trace of this move.
+
+        Its sample time must be the move's; its reference, up to a constant offset (an
+        absolute position), the move's, perhaps a few samples late or early (a scope's trigger
+        offset: every column is then moved back, with a warning). The (m, delta) it ran with
+        are fitted to its feedforward column (Fig. 8's two terms, to 1e-6 of its peak), or are
+        ``mass`` and ``snap_gain`` for a trace without one.
+
+        Parameters
+        ----------
+        trace : Trace
+            The trial.
+        mass, snap_gain : float, optional
+            The m [kg] and delta [kg s^2] it ran with; only for a trace without a feedforward
+            column, and then both.
+
+        Returns
+        -------
+        (TuningStep, (m, delta, where))
+            The step, and the values the trial ran with and where they came from.
+        """
+        from .trace import Trace
+
+        if not isinstance(trace, Trace):
+            raise InputError(f"trace = {show(trace)} is not a snapff.Trace")
+        ts = self.profile.ts
+        if abs(trace.ts - ts) > 1e-9 * ts:
+            raise InputError(f"sample time {trace.ts * 1e3:g} ms, the move's is {ts * 1e3:g} ms")
+        ref = self._r.reference
+        if trace.reference.size != ref.size:
+            raise InputError(f"{trace.reference.size} samples; the move with its rest samples has {ref.size}")
+
+        def misfit(shift):
+            moved = _moved(trace.reference, shift)
+            off = np.abs((moved - moved[0]) - ref)
+            return float(np.max(off)), int(np.argmax(off))
+
+        fits = {k: misfit(k) for k in range(-self.max_shift, self.max_shift + 1)}
+        shift = min(fits, key=lambda k: (fits[k][0], abs(k)))
+        worst = fits[shift][0] if fits[shift][0] < fits[0][0] else fits[0][0]
+        if worst > 1e-9 * abs(self.profile.distance) + 1e-12:
+            raise InputError(f"not a trace of this move: its reference differs by {fits[0][0]:.3g} m at "
+                             f"t = {trace.time[fits[0][1]]:.6g} s")
+        if worst < fits[0][0] and shift != 0:
+            warnings.warn(f"{trace.path or 'the trace'}: {abs(shift)} sample(s) {'late' if shift > 0 else 'early'} "
+                          "against the move (a trigger offset?): every column moved back", SnapffWarning, stacklevel=2)
+            trace = type(trace)(trace.time, *(None if v is None else _moved(v, shift)
+                                              for v in (trace.reference, trace.error, trace.force, trace.feedforward)),
+                                path=trace.path)
+        if trace.feedforward is not None:
+            if mass is not None or snap_gain is not None:
+                raise InputError("the trace records its feedforward: mass and snap_gain are for traces without one")
+            mass, snap_gain, off = self.parameters_of(trace.feedforward)
+            if off > 1e-6 * max(float(np.max(np.abs(trace.feedforward))), 1e-300):
+                raise InputError(f"its feedforward is not m a + delta s of this move (off by {off:.3g} N at best)")
+            where = "from its feedforward column"
+        elif mass is None or snap_gain is None:
+            raise InputError("the trace has no feedforward column: give mass and snap_gain, the values it ran with")
+        else:
+            where = "as given"
+        return self.update(trace.error, mass=mass, snap_gain=snap_gain), (mass, snap_gain, where)
+
     def _check(self, error) -> np.ndarray:
         return check_signal("error", error, length=self.samples, unit="m")
 
