@@ -19,7 +19,9 @@ set(SNAPFF_C_WARNINGS -Wall -Wextra -Wpedantic -Werror -Wconversion -Wdouble-pro
 
 set(SNAPFF_CORE_SOURCES core/src/status.c core/src/filter.c core/src/plant.c core/src/loop.c
   core/src/plan.c core/src/sampler.c core/src/feedforward.c)
-add_library(snapff_core STATIC ${SNAPFF_CORE_SOURCES})
+# the seeded sensor noise (noise.c) is the simulations', not a controller's: beside the
+# per-sample set the embedded build checks
+add_library(snapff_core STATIC ${SNAPFF_CORE_SOURCES} core/src/noise.c)
 target_include_directories(snapff_core PUBLIC core/include)
 set_target_properties(snapff_core PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
   C_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)

@@ -10,6 +10,7 @@ extern "C" {
 #include "snapff/feedforward.h"
 #include "snapff/filter.h"
 #include "snapff/loop.h"
+#include "snapff/noise.h"
 #include "snapff/plan.h"
 #include "snapff/plant.h"
 #include "snapff/sampler.h"

@@ -170,6 +170,16 @@ NB_MODULE(_core, m) {
           nb::arg("noise").none(), nb::arg("delay"), nb::arg("quantum"), nb::arg("force_limit"),
           nb::arg("error").none(), nb::arg("measured_error").none(), nb::arg("control").none(),
           nb::arg("output").none(), nb::arg("open_loop_error").none());
+    m.def(
+        "noise_fill",
+        [](uint64_t seed, double std, Out1 out) {
+            sf_noise g;
+            sf_noise_seed(&g, seed);
+            nb::gil_scoped_release nogil;
+            sf_noise_fill(&g, std, out.data(), out.shape(0));
+        },
+        nb::arg("seed"), nb::arg("std"), nb::arg("out"),
+        "White Gaussian noise of standard deviation std from seed into out (snapff/noise.h).");
     m.def("plant_process", &plant_process, nb::arg("blocks"), nb::arg("u"), nb::arg("y"));
     m.def("sos_process", &sos_process, nb::arg("sos"), nb::arg("x"), nb::arg("y"));
     m.def("modal_blocks", &modal_blocks, nb::arg("mass"), nb::arg("modes"), nb::arg("ts"),

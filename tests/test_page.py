@@ -34,6 +34,9 @@ CASES = [
     ({"crossover_hz": "60", "d_max": "", "ff_snap_gain": "-4.9e-7", "ff_mass": "10.2"}, "acceleration"),
     ({"distance": "-0.02", "v_max": "0.3", "a_max": "15", "j_max": "5000", "d_max": "3e6", "freq_scale": "1.15"},
      "none"),
+    # sensor noise: the page draws the samples snapff simulate draws (the core's generator)
+    ({"distance": "0.08", "v_max": "0.5", "a_max": "10", "j_max": "2000", "d_max": "1e6", "freq_scale": "0.9",
+      "noise_nm": "2"}, "snap"),
 ]
 
 pytestmark = pytest.mark.skipif(assets_unavailable() is not None, reason=str(assets_unavailable()))
@@ -113,7 +116,8 @@ def _python_config(base, values, kind):
     ff = dataclasses.replace(base.feedforward, kind=kind, mass=num("ff_mass", m),
                              snap_gain=num("ff_snap_gain", delta))
     mc = MachineSpec(1 + num("mass_error", 0.0) / 100, num("freq_scale", 1.0), num("damping_scale", 1.0))
-    return dataclasses.replace(base, setpoint=sp, feedback=fb, feedforward=ff, machine=mc)
+    sim = dataclasses.replace(base.simulation, noise_std=num("noise_nm", base.simulation.noise_std * 1e9) * 1e-9)
+    return dataclasses.replace(base, setpoint=sp, feedback=fb, feedforward=ff, machine=mc, simulation=sim)
 
 
 def _margins_match(got, margins, what):

@@ -238,3 +238,21 @@ def test_a_long_move_keeps_its_open_loop_error():
     want = snapff.simulate(axis, ctrl, sig.reference, sig.force).summary(move=sig.move)
     assert peaks["snap"] == pytest.approx(want.peak_open_loop_error_during_motion, rel=1e-6)
     assert peaks["acceleration"] / peaks["snap"] > 30
+
+
+def test_the_noise_is_the_cores_seeded_generator(axis, controller):
+    """simulate's noise is the core's generator (snapff/noise.h, the page's too): the same
+    seed draws the same samples; white and of the asked standard deviation."""
+    r = np.zeros(200_000)
+    a = snapff.simulate(axis, controller, r, noise_std=1e-9, seed=42, signals=("measured_error", "error"))
+    b = snapff.simulate(axis, controller, r, noise_std=1e-9, seed=42, signals=("measured_error", "error"))
+    assert np.array_equal(a.measured_error, b.measured_error)
+    n = a.error - a.measured_error                          # the noise itself (no delay, no quantum)
+    want = np.empty(r.size)
+    snapff._core.noise_fill(42, 1e-9, want)
+    np.testing.assert_allclose(n, want, rtol=0, atol=1e-24)
+    assert np.std(want) == pytest.approx(1e-9, rel=0.01)
+    assert abs(np.corrcoef(want[:-1], want[1:])[0, 1]) < 0.01
+    for bad in (-1, 2 ** 64, 1.5, True, "7"):
+        with pytest.raises(snapff.InputError, match="seed = .* is not a seed"):
+            snapff.simulate(axis, controller, r[:10], noise_std=1e-9, seed=bad)

@@ -21,8 +21,8 @@
  *     the largest |z| a bisection on the radius r of that test on q(r w) (no LAPACK in the page);
  *   - eq. 10, delta = -m sum k_i / w_i^2 (src/snapff/feedforward.py inverse_expansion);
  *   - settling_time (src/snapff/analysis.py) and the peaks of SimulationResult.summary.
- * The sensor noise is the page's own (xoshiro256** and Box-Muller), not numpy's: with noise,
- * the page and `snapff simulate` agree in distribution, not sample by sample.
+ * The sensor noise is the core's generator (snapff/noise.h), the one snapff simulate draws:
+ * with noise too the page and `snapff simulate` agree sample by sample.
  */
 #include <math.h>
 #include <stdint.h>
@@ -30,6 +30,7 @@
 
 #include "snapff/feedforward.h"
 #include "snapff/loop.h"
+#include "snapff/noise.h"
 #include "snapff/plan.h"
 #include "snapff/sampler.h"
 #include "snapff/status.h"
@@ -340,36 +341,13 @@ static double loop_spectral_radius(const sf_sos_config *c, const sf_plant_config
     return hi;
 }
 
-/* ---- noise: the page's own generator ----------------------------------------------------- */
-
-static uint64_t rng_s[4];
-static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-static uint64_t splitmix(uint64_t *x)
-{
-    uint64_t z = (*x += 0x9E3779B97F4A7C15u);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9u;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBu;
-    return z ^ (z >> 31);
-}
-static uint64_t xoshiro(void)
-{
-    const uint64_t r = rotl(rng_s[1] * 5, 7) * 9, t = rng_s[1] << 17;
-    rng_s[2] ^= rng_s[0]; rng_s[3] ^= rng_s[1]; rng_s[1] ^= rng_s[2]; rng_s[0] ^= rng_s[3];
-    rng_s[2] ^= t; rng_s[3] = rotl(rng_s[3], 45);
-    return r;
-}
-static double uniform(void) { return (double)((xoshiro() >> 11) + 1) * 0x1.0p-53; } /* (0, 1] */
+/* ---- noise: the core's generator (snapff/noise.h), as snapff simulate draws it ----------- */
 
 static void make_noise(double *out, size_t n, double std, uint64_t seed)
 {
-    size_t i;
-    uint64_t x = seed;
-    for (i = 0; i < 4; ++i) rng_s[i] = splitmix(&x);
-    for (i = 0; i < n; i += 2) {
-        const double r = sqrt(-2 * log(uniform())), t = 2 * 3.141592653589793 * uniform();
-        out[i] = std * r * cos(t);
-        if (i + 1 < n) out[i + 1] = std * r * sin(t);
-    }
+    sf_noise g;
+    sf_noise_seed(&g, seed);
+    sf_noise_fill(&g, std, out, n);
 }
 
 /* ---- metrics (SimulationResult.summary, settling_time) ----------------------------------- */

@@ -344,6 +344,17 @@ def _rms(e: np.ndarray) -> np.ndarray:
     return (np.sqrt(np.mean((e / scale) ** 2, axis=-1, keepdims=True)) * scale)[..., 0]
 
 
+def _seed(seed) -> int:
+    """The core generator's seed: a whole number 0 .. 2^64 - 1, or None for a fresh one."""
+    if seed is None:
+        import secrets
+
+        return secrets.randbits(64)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) < 2 ** 64:
+        raise InputError(f"seed = {show(seed)} is not a seed (a whole number 0 .. 2^64 - 1, or None)")
+    return int(seed)
+
+
 def _finite_run(arrays, r, f) -> None:
     """Raise if a signal of the run overflowed (inf or NaN from finite inputs): a loop that is
     unstable, or a reference or force so large that the loop's sums overflow. Results are
@@ -367,11 +378,8 @@ def _run(blocks, sos, r, f, options, seed, names, out, inputs=("reference", "fee
     check_memory("the simulation's signals", r.size, arrays=len(names) + (noise_std > 0) - len(out or {}))
     noise = None
     if noise_std > 0:
-        try:
-            rng = np.random.default_rng(seed)
-        except (TypeError, ValueError):
-            raise InputError(f"seed = {show(seed)} is not a seed (a whole number >= 0, or None)") from None
-        noise = noise_std * rng.standard_normal(r.shape)
+        noise = np.empty(r.shape)
+        _core.noise_fill(_seed(seed), noise_std, noise.reshape(-1))   # the page's generator too
     # without sensor effects the measured error is the true error, bit for bit: not computed twice
     ideal = delay == 0 and noise is None and quantum == 0
     share = ideal and "error" in names and "measured_error" in names and "measured_error" not in (out or {})
@@ -406,8 +414,9 @@ def simulate(plant, controller, reference, feedforward=None, *, ts: float | None
         Measurement delay [samples], 0 .. 63.
     noise_std : float
         Standard deviation of white sensor noise [m] (0 = none), drawn from ``seed``.
-    seed : int or numpy Generator seed, optional
-        Seed of the noise, for a repeatable run.
+    seed : int, optional
+        Seed of the noise, 0 .. 2^64 - 1, for a repeatable run (the core's generator,
+        snapff/noise.h: the page draws the same samples from the same seed); None: a fresh one.
     quantization : float, optional
         Encoder resolution [m]; the measurement is rounded to whole quanta.
     force_limit : float, optional
