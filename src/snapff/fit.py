@@ -27,7 +27,10 @@ the FRF is refused (a sign or unit error; no double integrator).
   noise this method is much less precise than the modal one.
 
 Nothing here calls threaded BLAS on arrays over the lines (module notes below), and scipy is
-not needed.
+not needed. The bounded Levenberg-Marquardt is our own, not scipy.optimize.least_squares,
+because it is measurably better here: on the same residual and Jacobian both find the same m
+and delta (to the digits shown) and ours takes 1.4-1.8x less time for a whole fit
+(bench/bench_fit_solver.py: 58 vs 103 ms on the bundled measurement), without importing scipy.
 """
 
 from __future__ import annotations
