@@ -28,7 +28,8 @@ static PyObject *core_error = PyExc_RuntimeError;
 
 void check(sf_status st, const char *what) {
     if (st != SF_OK) {
-        PyErr_SetString(core_error, (std::string(what) + ": " + sf_status_str(st)).c_str());
+        PyErr_SetString(core_error,
+                        (std::string(what) + ": " + sf_status_str(st) + " (" + sf_status_name(st) + ")").c_str());
         throw nb::python_error();
     }
 }
@@ -164,7 +165,10 @@ NB_MODULE(_core, m) {
     m.attr("PLANT_MAX_BLOCKS") = SF_PLANT_MAX_BLOCKS;
     m.attr("SOS_MAX_SECTIONS") = SF_SOS_MAX_SECTIONS;
     m.attr("LOOP_MAX_DELAY") = SF_LOOP_DELAY_LINE - 1;
-    m.attr("MAX_DELAY") = SF_MAX_DELAY;  // the measurement delay every part holds (status.h)
+    m.attr("MAX_DELAY") = SF_MAX_DELAY;
+    m.attr("E_ARG") = static_cast<int>(SF_E_ARG);  // the status codes (status.h)
+    m.attr("E_LIMITS") = static_cast<int>(SF_E_LIMITS);
+    m.attr("E_NUMERIC") = static_cast<int>(SF_E_NUMERIC);  // the measurement delay every part holds (status.h)
     m.attr("PAGE_MAX_MODES") = PAGE_MAX_MODES;  // web/page_limits.h
     m.def("loop_run", &loop_run, nb::arg("blocks"), nb::arg("sos"), nb::arg("r"), nb::arg("f"),
           nb::arg("noise").none(), nb::arg("delay"), nb::arg("quantum"), nb::arg("force_limit"),

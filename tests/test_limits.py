@@ -33,3 +33,10 @@ def test_the_page_holds_the_modes_its_shim_holds():
 
     assert page.PAGE_MAX_MODES == _core.PAGE_MAX_MODES == 8
     assert page.PAGE_MAX_DELAY == _core.MAX_DELAY
+
+
+def test_the_status_codes_and_their_names_are_the_cores():
+    assert (_core.E_ARG, _core.E_LIMITS, _core.E_NUMERIC) == (-1, -2, -3)
+    with pytest.raises(snapff.CoreError, match=r"\(SF_E_NUMERIC\)"):   # the core's own name in the message
+        blocks = np.array([[1.0, 1e-3, 0, 1.0, np.nan, 0.0, 1.0, 0.0]])
+        _core.plant_process(blocks, np.zeros(4), np.zeros(4))

@@ -10,7 +10,7 @@ from snapff import _core
 
 VECTORS = Path(__file__).resolve().parents[1] / "vectors"
 
-SF_OK, SF_E_ARG, SF_E_LIMITS, SF_E_NUMERIC = 0, -1, -2, -3
+SF_OK, SF_E_ARG, SF_E_LIMITS, SF_E_NUMERIC = 0, _core.E_ARG, _core.E_LIMITS, _core.E_NUMERIC   # status.h
 
 
 def test_committed_vectors_are_current(tmp_path):

@@ -101,6 +101,7 @@ EXPORT(page_error) double *page_error(int kind) { return sig_error[kind]; }
 EXPORT(page_control) double *page_control(int kind) { return sig_control[kind]; }
 
 /* The core's own text for a status (status.c), for the page's messages. */
+EXPORT(page_status_name) const char *page_status_name(int status) { return sf_status_name((sf_status)status); }
 EXPORT(page_status_text) const char *page_status_text(int status)
 {
     return sf_status_str((sf_status)status);

@@ -11,3 +11,15 @@ const char *sf_status_str(sf_status status)
     }
     return "unknown status";
 }
+
+const char *sf_status_name(sf_status status)
+{
+    switch (status) {
+    case SF_OK: return "SF_OK";
+    case SF_FINISHED: return "SF_FINISHED";
+    case SF_E_ARG: return "SF_E_ARG";
+    case SF_E_LIMITS: return "SF_E_LIMITS";
+    case SF_E_NUMERIC: return "SF_E_NUMERIC";
+    }
+    return "SF_UNKNOWN";
+}

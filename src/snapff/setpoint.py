@@ -324,7 +324,7 @@ def _explain(status, distance, v_max, a_max, j_max, d_max, ts):
     if d_max is not None and j_max is None:
         raise InputError(f"d_max = {d_max!r} needs j_max: a snap bound without a jerk bound")
     bounds = [b for b in (d_max, j_max, a_max, v_max) if b is not None]  # top derivative first
-    if status == -1:  # SF_E_ARG once the values are fine: the move is too long
+    if status == _core.E_ARG:  # once the values are fine: the move is too long
         # k levels of at most N samples have a product of at most (N/k)^k, and level k's
         # product must reach distance / (bound ts^k): so N >= k (distance / (bound ts^k))^(1/k)
         lx, lt = math.log10(abs(float(distance))), math.log10(float(ts))
@@ -333,7 +333,7 @@ def _explain(status, distance, v_max, a_max, j_max, d_max, ts):
         raise InputError(f"move too long: it needs at least 1e{need:.1f} samples, more than the planner's "
                          f"cap of 2^52 = {_MAX_SAMPLES:.4g} (distance / (v_max ts) = "
                          f"{abs(float(distance)) / (float(v_max) * float(ts)):.6g})")
-    if status == -2:  # SF_E_LIMITS with every value in range: the profile is not representable
+    if status == _core.E_LIMITS:  # with every value in range: the profile is not representable
         order = len(bounds)
         scale = math.log10(abs(float(distance))) - order * math.log10(float(ts))
         raise InputError(f"ts = {ts!r} is out of range for these bounds: the profile's derivatives "

@@ -52,6 +52,9 @@ typedef enum sf_status {
 /** Human-readable text of a status code; never NULL. O(1). */
 const char *sf_status_str(sf_status status);
 
+/** The code's name, as in this header ("SF_E_ARG", ...; "SF_UNKNOWN" for another value). O(1). */
+const char *sf_status_name(sf_status status);
+
 #ifdef __cplusplus
 }
 #endif

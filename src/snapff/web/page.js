@@ -28,7 +28,6 @@
     OK: 0, INPUT: 1, PLAN: 2, TOO_LONG: 3, MODEL: 4, MACHINE: 5, NYQUIST: 6, UNSTABLE: 7,
     SENSITIVITY: 8, FEEDFORWARD: 9, LOOP: 10,
   };
-  const CORE_CODE = { "-1": "SF_E_ARG", "-2": "SF_E_LIMITS", "-3": "SF_E_NUMERIC" };
 
   const $ = (id) => document.getElementById(id);
   let wasm = null;          // the module's exports
@@ -213,13 +212,14 @@
   const massScale = (v) => 1 + v.mass_error / 100;
   const noiseStd = (v) => v.noise_nm * 1e-9;
 
-  function coreText(status) {
-    const p = wasm.page_status_text(status);
+  function cString(p) {  // a C string of the module's memory
     const bytes = new Uint8Array(wasm.memory.buffer, p);
     let n = 0;
     while (bytes[n] !== 0 && n < 200) n++;
-    return `${new TextDecoder().decode(bytes.subarray(0, n))} (${CORE_CODE[status] || status})`;
+    return new TextDecoder().decode(bytes.subarray(0, n));
   }
+  // the core's own text and name of a status (status.h), not a copy of them here
+  const coreText = (status) => `${cString(wasm.page_status_text(status))} (${cString(wasm.page_status_name(status))})`;
 
   // The stage where the core (or the design) refused, as a message beside one field.
   function stageError(stage, o, v) {
