@@ -1,7 +1,7 @@
 """snapff page: the page in headless Chromium (offline, from file:) against snapff in Python.
 
 The page runs the same C core compiled to WebAssembly, so its numbers must be Python's to
-1e-9 relative (in practice they are equal to the last bit or two: only libm's sin/cos/exp
+1e-12 relative, with sensor noise too (the core's one generator) (in practice they are equal to the last bit or two: only libm's sin/cos/exp
 differ between wasi-libc and glibc). The page shows rounded numbers and keeps each one's
 full value in its ``data-value`` attribute, which is what is read here.
 """
@@ -23,7 +23,7 @@ from snapff.config import reference_axis
 
 from browser import console_errors, open_file, png_is_not_blank, screenshot
 
-REL = 1e-9
+REL = 1e-12
 KINDS = ("none", "acceleration", "snap")
 FIELDS = ("distance", "v_max", "a_max", "j_max", "d_max", "crossover_hz", "max_sensitivity_db", "ff_mass",
           "ff_snap_gain", "mass_error", "freq_scale", "damping_scale", "noise_nm")
@@ -136,7 +136,7 @@ def _margins_match(got, margins, what):
 
 
 def test_page_numbers_are_pythons(browser, page, tmp_path):
-    """Drive the page through several settings; every number is Python's to 1e-9 relative."""
+    """Drive the page through several settings; every number is Python's to 1e-12 relative."""
     _open(browser, page)
     base = reference_axis()
     with warnings.catch_warnings():
