@@ -70,7 +70,7 @@ double *out_ptr(std::optional<Out2> &a, size_t lanes, size_t n, const char *name
 
 // Closed loop: blocks (L, nb, 8), sos (L, ns, 5), r/f/noise (L, N); outputs (L, N) or None.
 void loop_run(In3 blocks, In3 sos, In2 r, In2 f, std::optional<In2> noise, unsigned delay,
-              double quantum, double force_limit, std::optional<Out2> error,
+              double quantization, double force_limit, std::optional<Out2> error,
               std::optional<Out2> measured_error, std::optional<Out2> control,
               std::optional<Out2> output, std::optional<Out2> open_loop_error) {
     const size_t lanes = r.shape(0), n = r.shape(1);
@@ -85,7 +85,7 @@ void loop_run(In3 blocks, In3 sos, In2 r, In2 f, std::optional<In2> noise, unsig
         fill_plant(cfg[l].plant, blocks.data() + l * blocks.shape(1) * 8, blocks.shape(1));
         fill_sos(cfg[l].controller, sos.data() + l * sos.shape(1) * 5, sos.shape(1));
         cfg[l].delay = delay;
-        cfg[l].quantum = quantum;
+        cfg[l].quantization = quantization;
         cfg[l].force_limit = force_limit;
     }
     sf_loop_signals sig{out_ptr(error, lanes, n, "error"),
@@ -171,7 +171,7 @@ NB_MODULE(_core, m) {
     m.attr("E_NUMERIC") = static_cast<int>(SF_E_NUMERIC);  // the measurement delay every part holds (status.h)
     m.attr("PAGE_MAX_MODES") = PAGE_MAX_MODES;  // web/page_limits.h
     m.def("loop_run", &loop_run, nb::arg("blocks"), nb::arg("sos"), nb::arg("r"), nb::arg("f"),
-          nb::arg("noise").none(), nb::arg("delay"), nb::arg("quantum"), nb::arg("force_limit"),
+          nb::arg("noise").none(), nb::arg("delay"), nb::arg("quantization"), nb::arg("force_limit"),
           nb::arg("error").none(), nb::arg("measured_error").none(), nb::arg("control").none(),
           nb::arg("output").none(), nb::arg("open_loop_error").none());
     m.def(

@@ -580,7 +580,7 @@ EXPORT(page_run) int page_run(void)
     lc.plant = machine;
     lc.controller = design_sos;
     lc.delay = delay;
-    lc.quantum = page_in[IN_QUANTUM];
+    lc.quantization = page_in[IN_QUANTUM];
     lc.force_limit = page_in[IN_FORCE_LIMIT];
     st = sf_loop_init(&page_loop, &lc);
     if (st != SF_OK) return fail(STAGE_LOOP, st);

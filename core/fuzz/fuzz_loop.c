@@ -2,11 +2,11 @@
  * sf_loop_batch), and through it the plant (sf_plant_*) and the cascade.
  *
  * Input: a mode byte; the loop's configuration: wild (any counts, any doubles for every
- * coefficient, quantum and force limit, any delay) or tame (1..32 blocks with |A| row sums
- * <= 1.01 and bounded b, c; stable controller sections; delay 0..63; quantum 0 or
+ * coefficient, quantization and force limit, any delay) or tame (1..32 blocks with |A| row sums
+ * <= 1.01 and bounded b, c; stable controller sections; delay 0..63; quantization 0 or
  * 1e-12..1e-3 m; a finite force limit, or none); up to 256 samples of r, f and noise (tame:
  * bounded; or any doubles); the cut into blocks with the outputs wanted; 1..5 batch lanes,
- * each the first configuration, a variant of it (delay, quantum, force limit, block count) or
+ * each the first configuration, a variant of it (delay, quantization, force limit, block count) or
  * another configuration, and in wild mode possibly an invalid one.
  *
  * Invariants:
@@ -79,7 +79,7 @@ static int faults(const sf_loop_config *c)
                 f |= F_NUMERIC;
         }
     if (c->delay > SF_LOOP_DELAY_LINE - 1u) f |= F_ARG;
-    if (!(c->quantum >= 0) || !fz_finite(c->quantum)) f |= F_LIMITS;
+    if (!(c->quantization >= 0) || !fz_finite(c->quantization)) f |= F_LIMITS;
     if (!(c->force_limit > 0)) f |= F_LIMITS;
     return f;
 }
@@ -104,7 +104,7 @@ static void wild_config(fz *z, sf_loop_config *c)
         s->b0 = fz_any(z); s->b1 = fz_any(z); s->b2 = fz_any(z); s->a1 = fz_any(z); s->a2 = fz_any(z);
     }
     c->delay = fz_u8(z) & 1u ? fz_u32(z) : fz_u8(z) % (SF_LOOP_DELAY_LINE + 1u);
-    c->quantum = fz_any(z);
+    c->quantization = fz_any(z);
     c->force_limit = fz_any(z);
 }
 
@@ -141,7 +141,7 @@ static void tame_config(fz *z, sf_loop_config *c)
         s->b2 = fz_lin(z, -1e3, 1e3);
     }
     c->delay = fz_u8(z) % SF_LOOP_DELAY_LINE;
-    c->quantum = fz_u8(z) & 1u ? 0.0 : fz_log(z, 1e-12, 1e-3);
+    c->quantization = fz_u8(z) & 1u ? 0.0 : fz_log(z, 1e-12, 1e-3);
     c->force_limit = fz_u8(z) % 4u == 0 ? (double)INFINITY : fz_log(z, 1e-3, 1e6);
 }
 
@@ -175,7 +175,7 @@ static int same_but_open_loop(const sf_loop *a, const sf_loop *b)
 {
     return FZ_SAME_STATE(a->plant, b->plant) && FZ_SAME_STATE(a->controller, b->controller) &&
            FZ_SAME_STATE(a->line, b->line) && a->head == b->head && a->delay == b->delay &&
-           FZ_SAME(a->quantum, b->quantum) && FZ_SAME(a->force_limit, b->force_limit);
+           FZ_SAME(a->quantization, b->quantization) && FZ_SAME(a->force_limit, b->force_limit);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
@@ -204,8 +204,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     memcpy(&a, &before, sizeof a);
     st = sf_loop_init(&a, &cfg[0]);
     FZ_CHECK(status_fits(st, fl), "init gave %d, faults %d (blocks %zu sections %zu delay %u "
-             "quantum %g limit %g)", (int)st, fl, cfg[0].plant.n_blocks, cfg[0].controller.n_sections,
-             cfg[0].delay, cfg[0].quantum, cfg[0].force_limit);
+             "quantization %g limit %g)", (int)st, fl, cfg[0].plant.n_blocks, cfg[0].controller.n_sections,
+             cfg[0].delay, cfg[0].quantization, cfg[0].force_limit);
     FZ_CHECK(sf_loop_init(NULL, &cfg[0]) == SF_E_ARG, "null loop");
     if (st != SF_OK) {
         FZ_CHECK(FZ_SAME(a, before), "init error %d changed the loop", (int)st);
@@ -277,7 +277,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         const unsigned v = fz_u8(&z) % 8u;
         cfg[l] = cfg[0];
         if (v == 1) cfg[l].delay = fz_u8(&z) % SF_LOOP_DELAY_LINE;
-        else if (v == 2) cfg[l].quantum = fz_u8(&z) & 1u ? 0.0 : fz_log(&z, 1e-12, 1e-3);
+        else if (v == 2) cfg[l].quantization = fz_u8(&z) & 1u ? 0.0 : fz_log(&z, 1e-12, 1e-3);
         else if (v == 3) cfg[l].force_limit = fz_u8(&z) & 1u ? (double)INFINITY : fz_log(&z, 1e-3, 1e6);
         else if (v == 4 && cfg[l].plant.n_blocks > 1) cfg[l].plant.n_blocks -= 1u + fz_u8(&z) % (cfg[l].plant.n_blocks - 1u);
         else if (v == 5 && cfg[l].controller.n_sections > 1) cfg[l].controller.n_sections -= 1u;

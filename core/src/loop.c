@@ -20,7 +20,7 @@ static sf_status check_config(const sf_loop_config *cfg)
     sf_status st;
     if (cfg == NULL) return SF_E_ARG;
     if (cfg->delay > SF__MASK) return SF_E_ARG;
-    if (!(cfg->quantum >= 0) || !sf__finite(cfg->quantum)) return SF_E_LIMITS;
+    if (!(cfg->quantization >= 0) || !sf__finite(cfg->quantization)) return SF_E_LIMITS;
     if (!(cfg->force_limit > 0)) return SF_E_LIMITS; /* also rejects NaN; +inf means none */
     st = sf_plant_init(&probe_plant, &cfg->plant);
     if (st != SF_OK) return st;
@@ -57,7 +57,7 @@ sf_status sf_loop_init(sf_loop *loop, const sf_loop_config *cfg)
     (void)sf_plant_init(&loop->plant, &cfg->plant);
     (void)sf_sos_init(&loop->controller, &cfg->controller);
     loop->delay = cfg->delay;
-    loop->quantum = cfg->quantum;
+    loop->quantization = cfg->quantization;
     loop->force_limit = cfg->force_limit;
     {
         const sf_plant *p = &loop->plant;
@@ -110,7 +110,7 @@ typedef struct sample_state {
     sf_real *line;
     unsigned *head;
     unsigned delay;
-    sf_real quantum, force_limit;
+    sf_real quantization, force_limit;
 } sample_state;
 
 /* SF__FLUSH on every state (sos_kernel.h): so that a loop at rest comes back to exactly
@@ -149,7 +149,7 @@ SF__INLINE void sample(const sample_state *s, sf_real r, sf_real f, int noisy, s
     sf_real meas = noisy ? y + noise : y;
     sf_real v, u;
     size_t i;
-    if (s->quantum > 0) meas = quantise(meas, s->quantum);
+    if (s->quantization > 0) meas = quantise(meas, s->quantization);
     s->line[*s->head] = meas;
     /* direct: no delay and no force limit, known to the compiler, so that the measurement
      * is not read back through the delay line and the force is not clipped at +-inf: the
@@ -209,7 +209,7 @@ static sample_state state_of(sf_loop *lp)
     s.line = lp->line;
     s.head = &lp->head;
     s.delay = lp->delay;
-    s.quantum = lp->quantum;
+    s.quantization = lp->quantization;
     s.force_limit = lp->force_limit;
     return s;
 }
@@ -294,7 +294,7 @@ typedef struct lanes {
     vw z1[SF_SOS_MAX_SECTIONS], z2[SF_SOS_MAX_SECTIONS];
     sf_real line[SF_LOOP_DELAY_LINE][W];   /* measurement history, one row per sample */
     unsigned delay[W];
-    vw quantum, lim;
+    vw quantization, lim;
 } lanes;
 
 /* Load lane l from an initialised loop of the group's counts (its blocks up to L->np are
@@ -331,7 +331,7 @@ static void lanes_load(lanes *L, size_t l, const sf_loop *lp)
     }
     for (i = 0; i < SF_LOOP_DELAY_LINE; ++i) L->line[i][l] = 0;
     L->delay[l] = lp->delay;
-    L->quantum[l] = lp->quantum;
+    L->quantization[l] = lp->quantization;
     L->lim[l] = lp->force_limit;
 }
 
@@ -400,7 +400,7 @@ static void lanes_run(lanes *restrict L, const size_t *off, size_t active,
     int any_quant = 0, same_delay = 1, any_limit = 0;
     const int open_loop = out->open_loop_error != NULL;
     for (l = 0; l < W; ++l) {
-        any_quant |= L->quantum[l] > 0;
+        any_quant |= L->quantization[l] > 0;
         same_delay &= L->delay[l] == L->delay[0];
         any_limit |= sf__finite(L->lim[l]); /* +inf: no limit, nothing to clip */
     }
@@ -421,7 +421,7 @@ static void lanes_run(lanes *restrict L, const size_t *off, size_t active,
             if (noise != NULL) meas = meas + nb[t];
             if (any_quant)
                 for (l = 0; l < W; ++l)
-                    if (L->quantum[l] > 0) meas[l] = quantise(meas[l], L->quantum[l]);
+                    if (L->quantization[l] > 0) meas[l] = quantise(meas[l], L->quantization[l]);
             memcpy(L->line[head], &meas, sizeof meas);
             if (same_delay && L->delay[0] == 0) {
                 v = meas; /* what the line gives back, without the round trip */

@@ -383,7 +383,7 @@ static void test_loop_step_process_batch_identical(void)
         cfg[l].controller = pd_controller(1.5e5 + 1e4 * (double)l);
         if (l % 3 == 2) cfg[l].controller.n_sections = 1;
         cfg[l].delay = (unsigned)(l % 3);
-        cfg[l].quantum = (l % 2) ? 1e-8 : 0;
+        cfg[l].quantization = (l % 2) ? 1e-8 : 0;
         cfg[l].force_limit = (l == 5) ? 40.0 : (double)INFINITY;
     }
     CHECK(sf_loop_batch(cfg, LANES, r, f, nz, &sb, N) == SF_OK, "batch");
@@ -530,12 +530,12 @@ static void test_loop_errors_leave_state(void)
     before = lp;
     bad = good; bad.delay = SF_LOOP_DELAY_LINE;
     CHECK(sf_loop_init(&lp, &bad) == SF_E_ARG, "delay too long");
-    bad = good; bad.quantum = -1e-9;
-    CHECK(sf_loop_init(&lp, &bad) == SF_E_LIMITS, "negative quantum");
-    bad = good; bad.quantum = (double)INFINITY;
-    CHECK(sf_loop_init(&lp, &bad) == SF_E_LIMITS, "infinite quantum");
-    bad = good; bad.quantum = (double)NAN;
-    CHECK(sf_loop_init(&lp, &bad) == SF_E_LIMITS, "NaN quantum");
+    bad = good; bad.quantization = -1e-9;
+    CHECK(sf_loop_init(&lp, &bad) == SF_E_LIMITS, "negative quantization");
+    bad = good; bad.quantization = (double)INFINITY;
+    CHECK(sf_loop_init(&lp, &bad) == SF_E_LIMITS, "infinite quantization");
+    bad = good; bad.quantization = (double)NAN;
+    CHECK(sf_loop_init(&lp, &bad) == SF_E_LIMITS, "NaN quantization");
     bad = good; bad.force_limit = 0;
     CHECK(sf_loop_init(&lp, &bad) == SF_E_LIMITS, "zero force limit");
     bad = good; bad.force_limit = (double)NAN;
@@ -562,7 +562,7 @@ static void test_loop_delay_and_quantisation(void)
     cfg.controller.n_sections = 1;
     cfg.controller.section[0].b0 = 1;
     cfg.delay = 3;
-    cfg.quantum = 1e-6;
+    cfg.quantization = 1e-6;
     cfg.force_limit = (double)INFINITY;
     CHECK(sf_loop_init(&lp, &cfg) == SF_OK, "init");
     for (k = 0; k < 6; ++k) {

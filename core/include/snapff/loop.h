@@ -47,7 +47,7 @@ typedef struct sf_loop_config {
     sf_plant_config plant;        /**< discrete modal plant, force [N] -> position [m] */
     sf_sos_config controller;     /**< feedback C(z), error [m] -> force [N] */
     unsigned delay;               /**< measurement delay [samples], 0 .. SF_LOOP_DELAY_LINE-1 */
-    sf_real quantum;              /**< encoder resolution [m], finite >= 0; 0 = no quantisation */
+    sf_real quantization;              /**< encoder resolution [m], finite >= 0; 0 = no quantisation */
     sf_real force_limit;          /**< actuator saturation [N], > 0; +inf = none */
 } sf_loop_config;
 
@@ -69,7 +69,7 @@ typedef struct sf_loop {
     sf_real line[SF_LOOP_DELAY_LINE];
     unsigned head;
     unsigned delay;
-    sf_real quantum;
+    sf_real quantization;
     sf_real force_limit;
 } sf_loop;
 
@@ -95,7 +95,7 @@ typedef struct sf_loop_signals {
 /**
  * Check the configuration and start at rest.
  * @return SF_OK; SF_E_ARG (null, block or section count, delay too long); SF_E_LIMITS
- *         (quantum not finite >= 0, force_limit not > 0 or NaN); SF_E_NUMERIC (a non-finite
+ *         (quantization not finite >= 0, force_limit not > 0 or NaN); SF_E_NUMERIC (a non-finite
  *         plant or controller coefficient, the plant's derived c A and c b included: see
  *         sf_plant_init). On error *loop is unchanged.
  *         O(blocks + sections + SF_LOOP_DELAY_LINE).
