@@ -25,8 +25,24 @@ class Interrupted(KeyboardInterrupt):
 
 def _raise(signum, _frame):
     global received
-    received = signum
-    raise Interrupted(signum)
+    if signum != signal.SIGALRM:
+        received = signum
+    elif received is None:            # not ours (only _unraisable arms the timer)
+        return
+    raise Interrupted(received)
+
+
+def _unraisable(info) -> None:
+    """An interruption raised where Python cannot raise it (a weakref callback of the import
+    machinery, a __del__): not printed, but raised again 5 ms later, in the code that runs
+    then (SIGALRM, whose handler is _raise), so that the command still stops."""
+    if isinstance(info.exc_value, Interrupted):
+        signal.setitimer(signal.ITIMER_REAL, 0.005)
+        return
+    _default_unraisable(info)
+
+
+_default_unraisable = sys.unraisablehook
 
 
 def interrupted(exc: KeyboardInterrupt) -> int:
@@ -37,12 +53,14 @@ def interrupted(exc: KeyboardInterrupt) -> int:
 
 
 def main() -> int:
-    for s in (signal.SIGINT, signal.SIGTERM):
+    for s in (signal.SIGINT, signal.SIGTERM, signal.SIGALRM):
         signal.signal(s, _raise)
+    sys.unraisablehook = _unraisable
     try:
         from snapff.cli import main as command
         rc = command()
-        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})  # from here: too late
+        signal.setitimer(signal.ITIMER_REAL, 0)                                      # no re-raise pending
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM, signal.SIGALRM})  # too late
     except BaseException:
         # the interruption itself, before the command could catch it, or what it became on the
         # way (an extension module's import turns it into an ImportError)
