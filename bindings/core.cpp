@@ -152,9 +152,22 @@ void sos_process(nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device
     sf_sos_process(&s, x.data(), y.data(), x.shape(0));
 }
 
+// A filter's state is one axis's, sample after sample. process() releases the GIL, so a call
+// from another thread meanwhile (step, reset, process: they hold the GIL while they check)
+// would run on the same state; it is refused with FilterBusy instead. busy is read and
+// written with the GIL held only.
 struct FF {
     sf_ff ff;
+    bool busy = false;
 };
+
+struct FilterBusy : std::exception {
+    const char *what() const noexcept override { return "the filter is running in another thread"; }
+};
+
+void not_busy(const FF &s) {
+    if (s.busy) throw FilterBusy();
+}
 
 }  // namespace
 
@@ -193,6 +206,7 @@ NB_MODULE(_core, m) {
         Py_INCREF(core_error);  // kept for the life of the process
     });
 
+    nb::exception<FilterBusy>(m, "FilterBusy", PyExc_RuntimeError);
     nb::class_<FF>(m, "FF", "The Fig. 8 feedforward filter (C core). Use snapff.SnapFeedforward.")
         .def("__init__",
              [](FF *self, double mass, double snap_gain, double ts, int snap_source, unsigned delay,
@@ -205,17 +219,23 @@ NB_MODULE(_core, m) {
              nb::arg("mass"), nb::arg("snap_gain"), nb::arg("ts"), nb::arg("snap_source"),
              nb::arg("measurement_delay"), nb::arg("viscous"), nb::arg("coulomb"))
         .def_prop_ro("lag", [](const FF &s) { return s.ff.lag; })
-        .def("reset", [](FF &s) { sf_ff_reset(&s.ff); })
-        .def("state", [](const FF &s) { return nb::bytes(reinterpret_cast<const char *>(&s.ff), sizeof(sf_ff)); },
+        .def("reset", [](FF &s) { not_busy(s); sf_ff_reset(&s.ff); })
+        .def("state",
+             [](const FF &s) {
+                 not_busy(s);
+                 return nb::bytes(reinterpret_cast<const char *>(&s.ff), sizeof(sf_ff));
+             },
              "The filter's bytes (configuration and state), for pickling (this build's layout).")
         .def("set_state",
              [](FF &s, nb::bytes state) {
+                 not_busy(s);
                  if (state.size() != sizeof(sf_ff)) throw nb::value_error("not a filter of this build of snapff");
                  std::memcpy(&s.ff, state.c_str(), sizeof(sf_ff));
              },
              nb::arg("state"))
         .def("step",
              [](FF &s, double acc, double snap) {
+                 not_busy(s);
                  sf_ff_out o;
                  sf_ff_step(&s.ff, acc, snap, &o);
                  return nb::make_tuple(o.force, o.position, o.velocity);
@@ -228,8 +248,13 @@ NB_MODULE(_core, m) {
                      velocity.shape(0) != n)
                      throw nb::value_error("arrays differ in length");
                  const double *ps = snap ? snap->data() : nullptr;
-                 nb::gil_scoped_release nogil;
-                 sf_ff_process(&s.ff, acc.data(), ps, force.data(), position.data(), velocity.data(), n);
+                 not_busy(s);
+                 s.busy = true;  // with the GIL: no other call can be between its check and here
+                 {
+                     nb::gil_scoped_release nogil;
+                     sf_ff_process(&s.ff, acc.data(), ps, force.data(), position.data(), velocity.data(), n);
+                 }
+                 s.busy = false;
              },
              nb::arg("acc"), nb::arg("snap").none(), nb::arg("force"), nb::arg("position"),
              nb::arg("velocity"));

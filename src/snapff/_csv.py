@@ -11,8 +11,10 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _core
 from .checks import show
 from .errors import InputError
+from .memory import check_memory
 
 #: Only CR, LF and CRLF end a line (not the form feeds and separators str.splitlines knows),
 #: so that line numbers are an editor's.
@@ -100,9 +102,6 @@ def native_table(path, offset: int, ncol: int, what: str):
     what : str
         For the memory message ("the trace").
     """
-    from . import _core
-    from .memory import check_memory
-
     name = os.fsencode(path)
     rows = _core.table_rows(name, offset)
     if rows < 0:

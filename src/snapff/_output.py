@@ -162,7 +162,8 @@ class OutputSet:
     """
 
     def __init__(self):
-        self._targets: dict[str, _Target] = {}
+        self._targets: dict[str, _Target] = {}   # by the file written (links followed)
+        self._declared: dict[str, _Target] = {}  # by the name given to declare
         self._staged: list[_Staged] = []
 
     def declare(self, path, shown: str | None = None, field: str = "path") -> _Target:
@@ -172,13 +173,14 @@ class OutputSet:
         if key in self._targets and not t.through:
             raise InputError(f"{t.shown}: given twice (as {self._targets[key].shown} too)")
         self._targets[key] = t
+        self._declared[os.fspath(path)] = t
         return t
 
     def write(self, path, write, *, text: bool = True, shown: str | None = None) -> None:
         """Write the output ``path`` through ``write(file)`` (a UTF-8 text file with "\\n" line
         ends, or a binary one with ``text=False``); it appears at :meth:`commit`."""
-        t = _Target(path, shown)
-        t = self._targets.get(str(t.real), t)
+        name = os.fspath(path) if isinstance(path, (str, os.PathLike)) else None
+        t = self._declared.get(name) or _Target(path, shown)   # declared: checked already, not again
         try:
             if t.through:
                 staged = _Staged(t, spool=tempfile.TemporaryFile())

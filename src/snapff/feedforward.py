@@ -17,7 +17,6 @@ non-negative snap gain; snapff reports the signed value and says so.
 from __future__ import annotations
 
 import math
-import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -237,18 +236,16 @@ class SnapFeedforward:
                                            hi=_core.MAX_DELAY, unit="samples")
         self.viscous = check_real("viscous", viscous, lo=0, unit="N s/m")
         self.coulomb = check_real("coulomb", coulomb, lo=0, unit="N")
-        self._ff = _core.FF(self.mass, self.snap_gain, self.ts, SNAP_SOURCES.index(snap_source),
-                            self.measurement_delay, self.viscous, self.coulomb)
-        self._busy = threading.Lock()   # one caller at a time: the core's state is not shared
+        self._ff = self._core_filter()
 
-    def _enter(self) -> None:
-        if not self._busy.acquire(blocking=False):
-            raise InputError("this SnapFeedforward is running in another thread: its state is one axis's, sample "
-                             "after sample; give each thread its own (copy.deepcopy or a new one)")
+    def _core_filter(self):
+        """The core's filter of these settings, at rest."""
+        return _core.FF(self.mass, self.snap_gain, self.ts, SNAP_SOURCES.index(self.snap_source),
+                        self.measurement_delay, self.viscous, self.coulomb)
 
     def __getstate__(self):
         """Pickled with the core's filter (its settings and its state, mid-move too)."""
-        state = {k: v for k, v in self.__dict__.items() if k not in ("_ff", "_busy")}
+        state = {k: v for k, v in self.__dict__.items() if k != "_ff"}
         state["_ff"] = self._ff.state()
         return state
 
@@ -256,13 +253,11 @@ class SnapFeedforward:
         state = dict(state)
         core = state.pop("_ff")
         self.__dict__.update(state)
-        self._ff = _core.FF(self.mass, self.snap_gain, self.ts, SNAP_SOURCES.index(self.snap_source),
-                            self.measurement_delay, self.viscous, self.coulomb)
+        self._ff = self._core_filter()
         try:
             self._ff.set_state(core)
         except ValueError as exc:
             raise InputError(f"cannot unpickle the SnapFeedforward: {exc}") from None
-        self._busy = threading.Lock()
 
     @property
     def lag(self) -> int:
@@ -272,11 +267,10 @@ class SnapFeedforward:
 
     def reset(self):
         """Back to rest."""
-        self._enter()
         try:
             self._ff.reset()
-        finally:
-            self._busy.release()
+        except _core.FilterBusy:
+            raise _busy() from None
 
     def step(self, acc: float, snap: float = 0.0):
         """One sample: returns (force [N], position reference [m], reference velocity [m/s]).
@@ -295,11 +289,10 @@ class SnapFeedforward:
         """
         # chained comparisons, False for NaN and the infinities (the core checks nothing)
         if _ACC_MIN < acc < ACC_MAX and _NINF < snap < _INF:
-            self._enter()
             try:
                 return self._ff.step(acc, snap)
-            finally:
-                self._busy.release()
+            except _core.FilterBusy:
+                raise _busy() from None
         if not _ACC_MIN < acc < ACC_MAX:
             raise _bad_sample("acc", acc, "m/s^2", ACC_MAX)
         raise _bad_sample("snap", snap, "m/s^4")
@@ -325,12 +318,16 @@ class SnapFeedforward:
             raise _bad_sample(f"acc[{i}]", a[i], "m/s^2", ACC_MAX)
         s = None if snap is None else check_signal("snap", snap, length=a.size, unit="m/s^4")
         out = [np.empty_like(a) for _ in range(3)]
-        self._enter()
         try:
-            self._ff.process(a, s, *out)      # the GIL is released: the lock keeps other threads out
-        finally:
-            self._busy.release()
+            self._ff.process(a, s, *out)      # releases the GIL; the core's filter refuses other threads meanwhile
+        except _core.FilterBusy:
+            raise _busy() from None
         return tuple(out)
+
+
+def _busy() -> InputError:
+    return InputError("this SnapFeedforward is running in another thread: its state is one axis's, sample after "
+                      "sample; give each thread its own (copy.deepcopy or a new one)")
 
 
 def zoh_position(acceleration, ts: float) -> np.ndarray:

@@ -11,6 +11,8 @@ may pass (``out=``): at ten million samples, five fresh arrays cost more than th
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -360,7 +362,12 @@ def _finite_run(arrays, r, f) -> None:
     unstable, or a reference or force so large that the loop's sums overflow. Results are
     finite numbers or an error, never infinities in a summary."""
     for name, a in arrays.items():
-        if a is not None and not np.isfinite(a).all():
+        # one pass without a temporary (checks.check_finite's test): the sum is finite only
+        # if every term is, or it overflowed; only then is the array searched
+        with np.errstate(over="ignore", invalid="ignore"):
+            if a is None or math.isfinite(np.add.reduce(a, axis=None)):
+                continue
+        if not np.isfinite(a).all():
             k = int(np.flatnonzero(~np.isfinite(a.reshape(-1)))[0]) % a.shape[-1]
             raise InputError(f"the simulation overflows: {name} is not finite from sample {k} on (an unstable loop, "
                              f"or inputs too large: peak |reference| {show(float(np.max(np.abs(r))))} m, peak "

@@ -300,9 +300,8 @@ def read_trace(path) -> Trace:
     if found is not None:
         p = Path(path)
         cols = _header(found[1], found[0], p)
-        t_col = [k for k, _, _ in cols].index("time")
         table = native_table(path, found[2], len(cols), "the trace")   # (columns, rows)
-        if table is not None and _plain_table_ok(table, t_col):
+        if table is not None and _plain_table_ok(table):
             try:
                 return _trace_of(p, cols, table, None)
             except InputError:                      # the line-by-line reader names the line
@@ -316,11 +315,10 @@ def read_trace(path) -> Trace:
     return _trace_of(p, cols, table, [lineno for lineno, _ in content[1:]])
 
 
-def _plain_table_ok(table, t_col) -> bool:
+def _plain_table_ok(table) -> bool:
     """What the line-by-line reader would take without a word (table: columns, rows): at least
-    MIN_SAMPLES rows, all finite, the time increasing."""
-    return (table.shape[1] >= MIN_SAMPLES and all(bool(np.isfinite(c).all()) for c in table)
-            and bool(np.all(table[t_col, 1:] > table[t_col, :-1])))
+    MIN_SAMPLES rows, all finite. (The time is checked once, by the Trace made of it.)"""
+    return table.shape[1] >= MIN_SAMPLES and all(bool(np.isfinite(c).all()) for c in table)
 
 
 def _trace_of(p, cols, table, lines):

@@ -196,6 +196,11 @@ def _unexplained(x: np.ndarray, basis: np.ndarray) -> float:
     return float(resid @ resid)
 
 
+def _shift_text(k: int) -> str:
+    """'3 sample(s) late' (k > 0) or early: how a trace stands against its move."""
+    return f"{abs(k)} sample(s) {'late' if k > 0 else 'early'}"
+
+
 def _moved(e: np.ndarray, k: int) -> np.ndarray:
     """``e`` moved ``k`` samples earlier (k > 0: a trace that came k samples late), the ends
     held at their first and last values (the rest before and after the move)."""
@@ -206,22 +211,30 @@ def _moved(e: np.ndarray, k: int) -> np.ndarray:
     return np.concatenate([np.full(-k, e[0]), e[:k]])
 
 
+def _acov(rows: np.ndarray, lags: int) -> np.ndarray:
+    """The noise's autocovariance r(0..lags), averaged over rows (each its mean removed),
+    biased and with a Bartlett taper: a non-negative spectrum."""
+    rest = rows - rows.mean(axis=1, keepdims=True)
+    n = rest.shape[1]
+    return np.array([np.mean(np.sum(rest[:, : n - k] * rest[:, k:], axis=1)) / n * (1 - k / (lags + 1))
+                     for k in range(lags + 1)])
+
+
+def _colored(u: np.ndarray, v: np.ndarray, acov: np.ndarray) -> np.ndarray:
+    """sum over samples t, s of r(t - s) u_t v_s^T, for u (N, p), v (N, q) and r = acov."""
+    out = acov[0] * (u.T @ v)
+    for k in range(1, acov.size):
+        out += acov[k] * (u[:-k].T @ v[k:] + u[k:].T @ v[:-k])
+    return out
+
+
 def _noise_cov(error: np.ndarray, pre: int, z: np.ndarray) -> tuple[np.ndarray, float]:
     """cov(Z^T n) [2 x 2] for a stationary noise whose autocovariance is estimated on the
     first ``pre`` samples (rest before the move), and the noise's RMS there."""
-    rest = error[:pre] - np.mean(error[:pre])
     rms = _noise_rms(error, pre)
     if rms == 0.0:
         return np.zeros((2, 2)), 0.0
-    lags = min(32, pre // 4)
-    # the biased estimate with a Bartlett taper: a non-negative spectrum, so C stays >= 0
-    acov = np.array([np.dot(rest[: rest.size - k], rest[k:]) / rest.size * (1 - k / (lags + 1))
-                     for k in range(lags + 1)])
-    c = acov[0] * (z.T @ z)
-    for k in range(1, lags + 1):
-        cross = z[:-k].T @ z[k:]
-        c += acov[k] * (cross + cross.T)
-    return c, rms
+    return _colored(z, z, _acov(error[None, :pre], min(32, pre // 4))), rms
 
 
 class Tuner:
@@ -266,8 +279,8 @@ class Tuner:
     max_shift : int
         Largest time shift between trace and move that is looked for [samples]. The shift
         that explains the trace best is estimated (the trace moved sample by sample against
-        the model's errors); when it explains it clearly better than none (4 times less
-        energy unexplained), the trace is moved by it, with a warning, and the step says so.
+        the model's errors); when it explains it clearly better than none (half the
+        energy unexplained, or less), the trace is moved by it, with a warning, and the step says so.
     check_sign : bool
         Refuse a trial whose error shows the machine's delta with the opposite sign to the
         model's eq. 10 value (the sign of an error recorded as y - r) while its mass agrees
@@ -394,8 +407,8 @@ class Tuner:
             raise InputError(f"not a trace of this move: its reference differs by {fits[0][0]:.3g} m at "
                              f"t = {trace.time[fits[0][1]]:.6g} s")
         if worst < fits[0][0] and shift != 0:
-            warnings.warn(f"{trace.path or 'the trace'}: {abs(shift)} sample(s) {'late' if shift > 0 else 'early'} "
-                          "against the move (a trigger offset?): every column moved back", SnapffWarning, stacklevel=2)
+            warnings.warn(f"{trace.path or 'the trace'}: {_shift_text(shift)} against the move (a trigger offset?): "
+                          "every column moved back", SnapffWarning, stacklevel=2)
             trace = type(trace)(trace.time, *(None if v is None else _moved(v, shift)
                                               for v in (trace.reference, trace.error, trace.force, trace.feedforward)),
                                 path=trace.path)
@@ -487,8 +500,8 @@ class Tuner:
                                  "y - r? snapff's servo error is e = r - y (check_sign=False for a machine whose "
                                  "dominant mode is unlike the model's)")
         if shift:
-            warnings.warn(f"the trace is {abs(shift)} sample(s) {'late' if shift > 0 else 'early'} against the move (a "
-                          "trigger offset?): moved back before the update", SnapffWarning, stacklevel=3)
+            warnings.warn(f"the trace is {_shift_text(shift)} against the move (a trigger offset?): moved back before "
+                          "the update", SnapffWarning, stacklevel=3)
         return e, shift, 1.0 - max(share, 0.0), dm
 
     def _mass_response(self, theta: np.ndarray) -> list:
@@ -656,23 +669,6 @@ def tune(plant, controller, profile, error, *, mass: float | None = None, snap_g
     return tuner.update(error)
 
 
-def _acov(rows: np.ndarray, lags: int) -> np.ndarray:
-    """The noise's autocovariance r(0..lags), averaged over rows (each its mean removed),
-    biased and with a Bartlett taper: a non-negative spectrum."""
-    rest = rows - rows.mean(axis=1, keepdims=True)
-    n = rest.shape[1]
-    return np.array([np.mean(np.sum(rest[:, : n - k] * rest[:, k:], axis=1)) / n * (1 - k / (lags + 1))
-                     for k in range(lags + 1)])
-
-
-def _colored(u: np.ndarray, v: np.ndarray, acov: np.ndarray) -> np.ndarray:
-    """sum over samples t, s of r(t - s) u_t v_s^T, for u (N, p), v (N, q) and r = acov."""
-    out = acov[0] * (u.T @ v)
-    for k in range(1, acov.size):
-        out += acov[k] * (u[:-k].T @ v[k:] + u[k:].T @ v[:-k])
-    return out
-
-
 def tune_from_trials(profile, errors, masses, snap_gains, *, pre: int = 200) -> TuningStep:
     """(m, delta) from trials alone, without a model: for when the model is poor.
 
@@ -719,13 +715,13 @@ def tune_from_trials(profile, errors, masses, snap_gains, *, pre: int = 200) -> 
     """
     if not isinstance(profile, Profile):
         raise InputError(f"profile = {show(profile)} is not a snapff.Profile (make one with snapff.plan)")
-    shape = np.shape(errors) if isinstance(errors, np.ndarray) else None
-    if shape is not None and len(shape) == 2:
-        check_memory("tune_from_trials", shape[0] * shape[1], arrays=8)
+    if isinstance(errors, np.ndarray):               # before anything is made of it
+        check_memory("tune_from_trials", errors.size, arrays=8)
     e = as_real_array("errors", errors, "m")
+    if not isinstance(errors, np.ndarray):           # a list: its array is made, the work not yet
+        check_memory("tune_from_trials", e.size, arrays=8)
     if e.ndim != 2 or e.shape[0] < 3:
         raise InputError(f"errors must be (n_trials >= 3, samples); got shape {e.shape}")
-    check_memory("tune_from_trials", e.size, arrays=8)
     if e.shape[1] < profile.total_samples + 1 + 16:
         raise InputError(f"errors have {e.shape[1]} samples; the move needs {profile.total_samples + 1} and at "
                          "least 16 rest samples before it")
