@@ -35,6 +35,18 @@ find_library(MATH_LIBRARY m)
 if(MATH_LIBRARY)
   target_link_libraries(snapff_core PUBLIC ${MATH_LIBRARY})
 endif()
+# The design library (design.h): the feedback design, margins, closed-loop poles and the
+# metrics of a run, shared by the Python package and the page. Set-up and analysis code in
+# double precision, not a controller's per-sample set: its own target, outside the embedded
+# build.
+set(SNAPFF_DESIGN_SOURCES core/src/design.c core/src/eig.c)
+if(NOT SNAPFF_EMBEDDED)
+  add_library(snapff_design STATIC ${SNAPFF_DESIGN_SOURCES})
+  target_link_libraries(snapff_design PUBLIC snapff_core)
+  set_target_properties(snapff_design PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
+    C_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(snapff_design PRIVATE ${SNAPFF_C_WARNINGS} -O2 -ffp-contract=off)
+endif()
 
 # The fuzz targets' names: core/fuzz/fuzz_NAME.c, corpus in core/fuzz/corpus/NAME/, the
 # reproducers of findings in core/fuzz/findings/NAME/.
@@ -82,9 +94,10 @@ elseif(SKBUILD)
   execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
     OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
   find_package(nanobind CONFIG REQUIRED)
-  nanobind_add_module(_core NB_STATIC bindings/core.cpp bindings/planner.cpp bindings/table.cpp)
+  nanobind_add_module(_core NB_STATIC bindings/core.cpp bindings/planner.cpp bindings/table.cpp
+    bindings/design.cpp)
   target_include_directories(_core PRIVATE web)  # page_limits.h: the page's capacities, exported
-  target_link_libraries(_core PRIVATE snapff_core)
+  target_link_libraries(_core PRIVATE snapff_design snapff_core)
   set_target_properties(_core PROPERTIES CXX_STANDARD 17)
   install(TARGETS _core LIBRARY DESTINATION snapff)
   # The page of `snapff page`: the core compiled to WebAssembly and uPlot from the npm registry,
@@ -111,6 +124,7 @@ else()
     snapff_c_test(test_plan core/tests/test_plan.c snapff_core ${SNAPFF_VECTORS})
     snapff_c_test(test_feedforward core/tests/test_feedforward.c snapff_core)
     snapff_c_test(test_ff_long core/tests/test_ff_long.c snapff_core)
+    snapff_c_test(test_design core/tests/test_design.c snapff_design)
     snapff_c_test(example_embed_feedforward examples/c/embed_feedforward.c snapff_core)
     # Variants of the core, under the same warnings: the plain-C kernels (what a compiler
     # without GNU vectors gets; the C tests run on them too), and SF_SINGLE_PRECISION (float,

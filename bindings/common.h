@@ -33,6 +33,7 @@ void check(sf_status st, const char *what);
 
 void add_planner(nb::module_ &m);      // planner.cpp: the planner's fast path
 void register_table(nb::module_ &m);   // table.cpp: the CSV readers' fast path
+void add_design(nb::module_ &m);       // design.cpp: the design library (design.h)
 
 }  // namespace snapff_binding
 

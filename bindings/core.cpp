@@ -264,4 +264,5 @@ NB_MODULE(_core, m) {
     m.attr("FF_ACC_MAX") = SF_FF_ACC_MAX;
 
     add_planner(m);
+    add_design(m);
 }

@@ -157,7 +157,8 @@ def test_axis_run_is_what_the_cli_prints(capsys):
     # the summary is the plain definition over the move's samples
     e, move = run.result.error, run.signals.move
     assert out["peak_servo_error_during_motion"] == float(np.max(np.abs(e[move])))
-    assert out["rms_servo_error"] == float(np.sqrt(np.mean(e ** 2)))
+    # (the core sums the squares in order, numpy pairwise: the last bit may differ)
+    assert out["rms_servo_error"] == pytest.approx(float(np.sqrt(np.mean(e ** 2))), rel=1e-14)
     assert run.config.run("acceleration").summary().peak_open_loop_error_during_motion > 500e-9
 
 

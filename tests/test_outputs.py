@@ -269,7 +269,9 @@ def test_an_early_interrupt_is_one_line_and_not_exit_0(tmp_path, after):
     rc, err = _interrupt(["reproduce", "--out", "res", "--quiet"], tmp_path, signal.SIGINT, after)
     assert rc == 130, err
     assert "Traceback" not in err, err
-    assert len(err.strip().splitlines()) <= 1, err
+    # the interruption is one line (the command's notes, printed before it, aside)
+    lines = [ln for ln in err.strip().splitlines() if not ln.startswith("snapff: note:")]
+    assert len(lines) <= 1, err
     assert list(tmp_path.iterdir()) == []
 
 

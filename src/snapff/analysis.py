@@ -12,6 +12,7 @@ import numpy as np
 
 from dataclasses import dataclass
 
+from . import _core
 from .checks import check_choice, check_int, check_real, check_signal
 from .errors import ModelError
 from .memory import check_memory
@@ -72,13 +73,8 @@ def settling_time(error, ts: float, start: int, stop: int | None = None, *,
     band = check_real("band", band, lo=0, lo_open=True, unit="m")
     stop = e.size if stop is None else check_int("stop", stop, lo=1, hi=e.size, unit="samples")
     start = check_int("start", start, lo=0, hi=stop - 1, unit="samples")
-    outside = np.flatnonzero(np.abs(e[start:stop]) > band)
-    if outside.size == 0:
-        return 0.0
-    last = int(outside[-1])
-    if start + last == stop - 1:
-        return None
-    return (last + 1) * ts
+    k = _core.settling_index(e, start, stop, band)     # design.h: sf_settling_index
+    return None if k < 0 else (k - start) * ts
 
 
 @dataclass(frozen=True, eq=False)

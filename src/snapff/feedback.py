@@ -3,6 +3,11 @@
 ``C(s) = K (1 + s/wz) / (1 + s/wp) * wl^2 / (s^2 + 2 zl wl s + wl^2)``, wz = wc/r, wp = wc r,
 each factor Tustin-discretised into one second-order section, and K set so that the
 discrete loop gain |C P| is exactly 1 at the crossover frequency.
+
+The computations are the core's design library (``core/include/snapff/design.h``), the one
+the page runs too: the design, the controller's frequency response, the margins and the
+closed-loop poles (eigenvalues of the loop's state matrix). This module checks the inputs,
+names what is wrong and wraps the results.
 """
 
 from __future__ import annotations
@@ -15,11 +20,11 @@ import numpy as np
 
 from . import _core
 from .checks import as_real_array, check_int, check_real
-from .errors import InputError, SnapffWarning, StabilityError
+from .errors import CoreError, InputError, SnapffWarning, StabilityError
 from .lti import state_space
 from .plant import DiscretePlant, ModalPlant, as_discrete
 
-__all__ = ["Controller", "Margins", "pd_lowpass", "loop_margins"]
+__all__ = ["Controller", "Margins", "pd_lowpass", "loop_margins", "closed_loop_poles"]
 
 
 def _check_sos(sos) -> np.ndarray:
@@ -117,11 +122,10 @@ class Controller:
             Frequencies [Hz], any shape.
         """
         f = as_real_array("freq_hz", freq_hz, "Hz")
-        zi = np.exp(-2j * np.pi * f * self.ts)
-        h = np.ones(f.shape, dtype=complex)
-        for b0, b1, b2, _, a1, a2 in self.sos:
-            h = h * (b0 + b1 * zi + b2 * zi * zi) / (1 + a1 * zi + a2 * zi * zi)
-        return h
+        flat = np.ascontiguousarray(f, dtype=np.float64).ravel()
+        h = np.empty(flat.size, dtype=complex)
+        _core.sos_frf(self._core_sos, flat, self.ts, h.view(np.float64))
+        return h.reshape(f.shape)
 
     def matrices(self):
         """State space (A, B, C, D) of the cascade (transposed direct form II per section)."""
@@ -189,24 +193,6 @@ class Controller:
             Measurement delay [samples].
         """
         return Controller(self.sos, self.ts, loop_margins(self, plant, delay), dict(self.design))
-
-
-def _tustin_first(b1s, b0s, a1s, a0s, ts):
-    """(b1 s + b0)/(a1 s + a0) -> z-domain [b0 b1 0 1 a1 0] by s = (2/ts)(z-1)/(z+1)."""
-    k = 2.0 / ts
-    nb0, nb1 = b1s * k + b0s, -b1s * k + b0s
-    na0, na1 = a1s * k + a0s, -a1s * k + a0s
-    return [nb0 / na0, nb1 / na0, 0.0, 1.0, na1 / na0, 0.0]
-
-
-def _tustin_second(b, a, ts):
-    """(b2 s^2 + b1 s + b0)/(a2 s^2 + a1 s + a0) by Tustin, as one section row."""
-    k = 2.0 / ts
-    def disc(c2, c1, c0):
-        return (c2 * k * k + c1 * k + c0, 2 * c0 - 2 * c2 * k * k, c2 * k * k - c1 * k + c0)
-    nb = disc(*b)
-    na = disc(*a)
-    return [nb[0] / na[0], nb[1] / na[0], nb[2] / na[0], 1.0, na[1] / na[0], na[2] / na[0]]
 
 
 def pd_lowpass(plant, crossover_hz: float, ts: float | None = None, *, lead_ratio: float = 3.0,
@@ -279,15 +265,13 @@ def pd_lowpass(plant, crossover_hz: float, ts: float | None = None, *, lead_rati
             warnings.warn(f"mode(s) at {', '.join(f'{f:g}' for f in low)} Hz lie at or below the crossover "
                           f"{fc:g} Hz: a PD on the rigid body assumes the modes well above the bandwidth",
                           SnapffWarning, stacklevel=2)
-    wc, wl = 2 * np.pi * fc, 2 * np.pi * fl
-    wz, wp = wc / r, wc * r
-    lead = _tustin_first(1 / wz, 1.0, 1 / wp, 1.0, ts)
-    low = _tustin_second((0.0, 0.0, wl * wl), (1.0, 2 * zl * wl, wl * wl), ts)
-    unit = Controller(np.array([lead, low]), ts)
-    l0 = unit.frf(fc) * dplant.frf(fc) * np.exp(-2j * np.pi * fc * ts * delay)
-    k = 1.0 / abs(l0)
-    sos = np.array([lead, low])
-    sos[0, :3] *= k
+    _check_capacity(dplant)
+    try:
+        rows, k = _core.design_pd(dplant.blocks, ts, fc, r, fl, zl, delay)
+    except CoreError as exc:   # the plant's response at the crossover is zero or not finite
+        raise StabilityError(f"no finite PD gain at crossover {fc:g} Hz: the plant's response there "
+                             f"is zero or not finite ({exc})") from None
+    sos = np.array([[b0, b1, b2, 1.0, a1, a2] for b0, b1, b2, a1, a2 in rows])
     design = dict(crossover_hz=fc, lead_ratio=r, lowpass_hz=fl, lowpass_damping=zl, delay=delay, gain=k)
     ctrl = Controller(sos, ts, None, design)
     m = loop_margins(ctrl, dplant, delay)
@@ -301,29 +285,44 @@ def pd_lowpass(plant, crossover_hz: float, ts: float | None = None, *, lead_rati
     return Controller(sos, ts, m, design)
 
 
-def _closed_loop_poles(ctrl: Controller, dplant: DiscretePlant, delay: int) -> np.ndarray:
-    """Poles of the loop with r = 0: plant, controller and a ``delay``-sample measurement line."""
-    ap, bp, cp, _ = dplant.matrices()
-    ac, bc, cc, dc = ctrl.matrices()
-    npl, nc = ap.shape[0], ac.shape[0]
-    n = npl + nc + delay
-    a = np.zeros((n, n))
-    a[:npl, :npl] = ap
-    a[npl:npl + nc, npl:npl + nc] = ac
-    meas = np.zeros((1, n))            # the measurement the controller sees, as a row
-    if delay == 0:
-        meas[0, :npl] = cp[0]
-    else:
-        a[npl + nc, :npl] = cp[0]      # w1+ = y, w2+ = w1, ..., the controller sees w_d
-        for i in range(1, delay):
-            a[npl + nc + i, npl + nc + i - 1] = 1.0
-        meas[0, n - 1] = 1.0
-    u_row = np.zeros((1, n))           # u = C_c x_c + D_c e_m with e_m = -meas
-    u_row[0, npl:npl + nc] = cc[0]
-    u_row -= dc[0, 0] * meas
-    a[:npl, :] += bp @ u_row
-    a[npl:npl + nc, :] -= bc @ meas
-    return np.linalg.eigvals(a)
+def _check_capacity(dplant: DiscretePlant, controller: "Controller | None" = None) -> None:
+    """The loop must be one the core simulates: at most its blocks and sections."""
+    nb = dplant.blocks.shape[0]
+    if nb > _core.PLANT_MAX_BLOCKS:
+        raise InputError(f"the plant has {nb} blocks (rigid body and modes); the core's loop holds at most "
+                         f"{_core.PLANT_MAX_BLOCKS} (SF_PLANT_MAX_BLOCKS)")
+    if controller is not None and controller.sos.shape[0] > _core.SOS_MAX_SECTIONS:
+        raise InputError(f"the controller has {controller.sos.shape[0]} sections; the core's loop holds at most "
+                         f"{_core.SOS_MAX_SECTIONS} (SF_SOS_MAX_SECTIONS)")
+
+
+def closed_loop_poles(controller: Controller, plant, delay: int = 0) -> np.ndarray:
+    """The closed-loop poles of the loop ``L = C P z^-delay``: the eigenvalues of its state
+    matrix (plant, controller and a ``delay``-sample measurement line, r = 0), computed by the
+    core (balancing, Hessenberg reduction, Francis QR; no characteristic polynomial).
+
+    Parameters
+    ----------
+    controller : Controller
+        Feedback C(z).
+    plant : ModalPlant, DiscretePlant or LTI
+        The plant, discretised at the controller's sample time.
+    delay : int
+        Measurement delay [samples].
+
+    Returns
+    -------
+    ndarray of complex, shape (2 n_blocks + 2 n_sections + delay,)
+    """
+    if not isinstance(controller, Controller):
+        raise InputError(f"controller = {controller!r:.60} is not a snapff.Controller")
+    delay = check_int("delay", delay, lo=0, hi=_core.MAX_DELAY, unit="samples")
+    dplant = as_discrete(plant, controller.ts)
+    _check_capacity(dplant, controller)
+    n = 2 * dplant.blocks.shape[0] + 2 * controller.sos.shape[0] + delay
+    out = np.empty(n, dtype=complex)
+    _core.loop_poles(dplant.blocks, controller._core_sos, delay, controller.ts, out.view(np.float64))
+    return out
 
 
 def loop_margins(controller: Controller, plant, delay: int = 0) -> Margins:
@@ -342,59 +341,9 @@ def loop_margins(controller: Controller, plant, delay: int = 0) -> Margins:
     -------
     Margins
     """
-    import scipy.optimize
-
     if not isinstance(controller, Controller):
         raise InputError(f"controller = {controller!r:.60} is not a snapff.Controller")
     delay = check_int("delay", delay, lo=0, hi=_core.MAX_DELAY, unit="samples")
     dplant = as_discrete(plant, controller.ts)
-    ts = controller.ts
-    nyq = 0.5 / ts
-
-    def loop(f):
-        f = np.asarray(f, dtype=np.float64)
-        return controller.frf(f) * dplant.frf(f) * np.exp(-2j * np.pi * f * ts * delay)
-
-    f = np.geomspace(nyq * 1e-5, nyq * (1 - 1e-9), 40000)
-    lg = loop(f)
-    mag = np.abs(lg)
-
-    def refine(fun, i):
-        return scipy.optimize.brentq(lambda x: fun(np.exp(x)), np.log(f[i]), np.log(f[i + 1]), xtol=1e-14, rtol=1e-15)
-
-    cross = np.flatnonzero(np.diff(np.sign(mag - 1.0)) != 0)
-    fcs = [float(np.exp(refine(lambda x: abs(loop(x)) - 1.0, i))) for i in cross]
-    pms = [(float(np.degrees(np.angle(-loop(x)))), x) for x in fcs]
-    if pms:
-        pm, pm_f = min(pms, key=lambda t: t[0])
-    else:
-        pm, pm_f = float("inf"), float("nan")
-    im = lg.imag
-    phase_x = np.flatnonzero((np.diff(np.sign(im)) != 0) & (lg.real[:-1] < 0))
-    gms = []
-    for i in phase_x:
-        x = float(np.exp(refine(lambda y: loop(y).imag, i)))
-        lx = loop(x)
-        if lx.real < 0 and abs(lx) < 1:
-            gms.append((-20 * np.log10(abs(lx)), x))
-    gm, gm_f = min(gms) if gms else (float("inf"), float("nan"))
-    s = 1.0 / np.abs(1.0 + lg)
-    i = int(np.argmax(s))
-    lo, hi = f[max(i - 1, 0)], f[min(i + 1, f.size - 1)]
-    res = scipy.optimize.minimize_scalar(lambda x: -1.0 / abs(1.0 + loop(x)), bounds=(lo, hi), method="bounded",
-                                         options={"xatol": 1e-9 * hi})
-    s_peak, s_f = (-res.fun, res.x) if -res.fun > s[i] else (s[i], f[i])
-    poles = _closed_loop_poles(controller, dplant, delay)
-    rho = float(np.max(np.abs(poles)))
-    return Margins(
-        crossover_hz=fcs[0] if fcs else float("nan"),
-        sensitivity_peak_db=float(20 * np.log10(s_peak)),
-        sensitivity_peak_hz=float(s_f),
-        modulus_margin=float(1.0 / s_peak),
-        gain_margin_db=float(gm),
-        gain_margin_hz=float(gm_f),
-        phase_margin_deg=float(pm),
-        phase_margin_hz=float(pm_f),
-        stable=bool(rho < 1.0),
-        spectral_radius=rho,
-    )
+    _check_capacity(dplant, controller)
+    return Margins(**_core.loop_margins(dplant.blocks, controller._core_sos, delay, controller.ts))

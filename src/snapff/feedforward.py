@@ -73,8 +73,7 @@ def inverse_expansion(plant):
         No rigid-body double integrator, a discrete plant, or a second pole at s = 0.
     """
     if isinstance(plant, ModalPlant):
-        m = plant.mass
-        return m, -m * m * plant.compliance, 0.0
+        return plant.mass, plant.snap_gain, 0.0
     if isinstance(plant, DiscretePlant):
         raise ModelError("snap gain needs the continuous plant (a ModalPlant or continuous LTI), "
                          "not a DiscretePlant")

@@ -143,7 +143,14 @@ class ModalPlant:
         The low-frequency flexibility that acceleration feedforward leaves: the open-loop
         error is -m G(0) a (eq. 6 with its sign), and eq. 10's snap gain is -m^2 G(0).
         """
-        return sum(m.gain / m.omega ** 2 for m in self.modes) / self.mass
+        return self.snap_gain / -(self.mass * self.mass)
+
+    @property
+    def snap_gain(self) -> float:
+        """Eq. 10, delta = -m sum k_i / w_i^2 [kg s^2]: the snap feedforward gain of this model
+        (computed by the core's design library, as the page computes it)."""
+        return _core.snap_gain(self.mass, np.array([m.freq_hz for m in self.modes], dtype=float),
+                               np.array([m.gain for m in self.modes], dtype=float))
 
     # -- frequency domain ------------------------------------------------------------
     def frf(self, freq_hz) -> np.ndarray:
@@ -318,7 +325,8 @@ class DiscretePlant:
         return 2 * self.blocks.shape[0]
 
     def frf(self, freq_hz) -> np.ndarray:
-        """Frequency response P(e^{j w ts}) [m/N], summed block by block.
+        """Frequency response P(e^{j w ts}) [m/N], summed block by block (in the core, with
+        z - 1 formed as expm1(j w ts): accurate at low frequency).
 
         Parameters
         ----------
@@ -326,14 +334,10 @@ class DiscretePlant:
             Frequencies [Hz], finite and > 0, any shape.
         """
         f = check_freqs(freq_hz)
-        zm1 = np.expm1(2j * np.pi * f * self.ts)  # z - 1, accurate at low frequency
-        h = np.zeros(f.shape, dtype=complex)
-        for a11, a12, a21, a22, b1, b2, c1, c2 in self.blocks:
-            d11 = zm1 + (1.0 - a11)
-            d22 = zm1 + (1.0 - a22)
-            det = d11 * d22 - a12 * a21
-            h = h + (c1 * (d22 * b1 + a12 * b2) + c2 * (a21 * b1 + d11 * b2)) / det
-        return h
+        flat = np.ascontiguousarray(f, dtype=np.float64).ravel()
+        h = np.empty(flat.size, dtype=complex)
+        _core.plant_frf(self.blocks, flat, self.ts, h.view(np.float64))   # design.h: sf_plant_frf
+        return h.reshape(f.shape)
 
     def matrices(self):
         """Block-diagonal ``(A, B, C, D)`` of the whole plant."""

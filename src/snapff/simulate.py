@@ -79,8 +79,23 @@ def _scalar(v):
     return float(v) if np.ndim(v) == 0 else v
 
 
+def _rows(x: np.ndarray):
+    """The runs of a signal (N,) or (n_cases, N), each contiguous, as the core reads them."""
+    return [np.ascontiguousarray(row, dtype=np.float64) for row in np.atleast_2d(x)]
+
+
+def _per_run(x: np.ndarray, values: list):
+    return values[0] if x.ndim == 1 else np.array(values)
+
+
 def _peak(x, during=slice(None)):
-    return None if x is None else _scalar(np.max(np.abs(x[..., during]), axis=-1))
+    """max |x| over ``during`` (per run), the core's sf_peak_abs."""
+    if x is None:
+        return None
+    part = x[..., during]
+    if part.shape[-1] == 0:
+        raise InputError("the peak of no samples: the window is empty")
+    return _scalar(_per_run(part, [_core.peak_abs(row) for row in _rows(part)]))
 
 
 @dataclass(frozen=True, eq=False)
@@ -146,12 +161,15 @@ class SimulationResult:
         advance = check_int("advance", advance, lo=0, hi=n - 1, unit="samples")
         if advance == 0:
             return self.error, self.open_loop_error
-        r = np.concatenate([self.reference[..., advance:],
-                            np.repeat(self.reference[..., -1:], advance, axis=-1)], axis=-1)
-        shift = r - self.reference
-        err = None if self.error is None else self.error + shift
-        ol = None if self.open_loop_error is None else self.open_loop_error + shift
-        return err, ol
+        def advanced(x):          # design.h: sf_advance_errors, run by run
+            if x is None:
+                return None
+            out = np.array(np.atleast_2d(x), dtype=np.float64, order="C")
+            for r, row in zip(np.broadcast_to(np.atleast_2d(self.reference), out.shape), out):
+                _core.advance_errors(np.ascontiguousarray(r, dtype=np.float64), advance, row)
+            return out.reshape(x.shape)
+
+        return advanced(self.error), advanced(self.open_loop_error)
 
     def summary(self, move: slice | None = None, *, cruise: slice | None = None,
                 band: float = SETTLING_BAND, advance: int = 0) -> Summary:
@@ -334,16 +352,10 @@ def _signals2d(name, value, n_cases, n, unit):
 
 # -- the run ---------------------------------------------------------------------------
 
-def _rms(e: np.ndarray) -> np.ndarray:
-    """sqrt(mean(e^2)) along the last axis; where e^2 overflows, scaled by the peak, so that
-    no finite e gives inf."""
-    with np.errstate(over="ignore"):
-        plain = np.sqrt(np.mean(e ** 2, axis=-1))
-    if np.all(np.isfinite(plain)):
-        return plain
-    peak = np.max(np.abs(e), axis=-1, keepdims=True)
-    scale = np.where(peak > 0, peak, 1.0)
-    return (np.sqrt(np.mean((e / scale) ** 2, axis=-1, keepdims=True)) * scale)[..., 0]
+def _rms(e: np.ndarray):
+    """sqrt(mean(e^2)) along the last axis (per run), the core's sf_rms: scaled by the peak
+    where e^2 would overflow, so that no finite e gives inf."""
+    return _per_run(e, [_core.rms(row) for row in _rows(e)])
 
 
 def _seed(seed) -> int:
