@@ -75,3 +75,45 @@ def test_sensitivity_bound_enforced():
 def test_bad_design_input_names_field(kwargs, field):
     with pytest.raises(snapff.InputError, match=field):
         snapff.pd_lowpass(reference_axis(), ts=TS, **kwargs)
+
+
+def test_closed_loop_poles_are_numpys_eigenvalues_on_clustered_modes():
+    """The core's poles (balancing, Hessenberg, Francis QR) against numpy's eigenvalues of the
+    same loop assembled independently, for clustered lightly damped modes, with delays."""
+    from conftest import CLUSTERED_MODES, closed_loop_matrix
+
+    plant = snapff.ModalPlant(10.0, [snapff.Mode(*m) for m in CLUSTERED_MODES])
+    rigid = snapff.ModalPlant(10.0, [])
+    for fc, delay in ((60.0, 0), (80.0, 1), (100.0, 3), (40.0, 12), (80.0, 62)):
+        ctrl = snapff.pd_lowpass(rigid, fc, TS, lowpass_hz=400.0)   # stable or not on the modes
+        want = np.linalg.eigvals(closed_loop_matrix(ctrl, plant.discretize(TS), delay))
+        got = snapff.closed_loop_poles(ctrl, plant, delay)
+        assert got.shape == want.shape
+        assert snapff.loop_margins(ctrl, plant, delay).spectral_radius == pytest.approx(
+            np.max(np.abs(want)), rel=0, abs=1e-9), (fc, delay)
+        # every pole of the plant's modes (|z| near 1) matches one of numpy's
+        for z in want[np.abs(want) > 0.5]:
+            assert np.min(np.abs(got - z)) < 1e-9, (fc, delay, z)
+
+
+def test_closed_loop_poles_on_random_loops():
+    """Random modal plants and designs: the core's spectral radius is numpy's to 1e-12."""
+    from conftest import closed_loop_matrix
+
+    rng = np.random.default_rng(7)
+    for _ in range(40):
+        modes = [snapff.Mode(float(rng.uniform(300, 1900)), float(rng.uniform(0.001, 0.2)),
+                             float(rng.choice([-1, 1]) * rng.uniform(0.1, 1))) for _ in range(rng.integers(0, 6))]
+        plant = snapff.ModalPlant(float(rng.uniform(1, 50)), modes)
+        delay = int(rng.integers(0, 4))
+        ctrl = snapff.Controller(snapff.pd_lowpass(snapff.ModalPlant(plant.mass, []), 50.0, TS,
+                                                   lowpass_hz=300.0).sos, TS)
+        want = np.max(np.abs(np.linalg.eigvals(closed_loop_matrix(ctrl, plant.discretize(TS), delay))))
+        assert snapff.loop_margins(ctrl, plant, delay).spectral_radius == pytest.approx(want, rel=1e-12)
+
+
+def test_margins_refuse_a_loop_larger_than_the_core_holds():
+    plant = snapff.ModalPlant(10.0, [snapff.Mode(600 + 10 * i, 0.02, 1.0) for i in range(40)])
+    ctrl = snapff.pd_lowpass(snapff.ModalPlant(10.0, []), 80.0, TS)
+    with pytest.raises(snapff.InputError, match="holds at most 32"):
+        snapff.loop_margins(ctrl, plant)

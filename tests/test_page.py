@@ -12,6 +12,8 @@ import subprocess
 import sys
 import warnings
 
+import numpy as np
+
 import pytest
 
 import snapff
@@ -121,18 +123,18 @@ def _python_config(base, values, kind):
 
 
 def _margins_match(got, margins, what):
-    """The page's loop_margins of the model's loop against Python's: the crossings refined
-    to the last bits in both (bisection / brentq), the largest pole |z| from a Schur-Cohn
-    bisection against eigenvalues."""
-    assert got["crossoverHz"] == pytest.approx(margins.crossover_hz, rel=1e-12, abs=0), what
-    assert got["pmHz"] == pytest.approx(margins.phase_margin_hz, rel=1e-12, abs=0), what
-    assert got["pmDeg"] == pytest.approx(margins.phase_margin_deg, rel=1e-9, abs=0), what
+    """The page's loop_margins of the model's loop against Python's: both run the core's design
+    library (design.h), so they agree to the last bits the two C libraries' exp, sin and cos
+    leave (wasi-libc in the page, the system's libm under Python)."""
+    assert got["crossoverHz"] == pytest.approx(margins.crossover_hz, rel=REL, abs=0), what
+    assert got["pmHz"] == pytest.approx(margins.phase_margin_hz, rel=REL, abs=0), what
+    assert got["pmDeg"] == pytest.approx(margins.phase_margin_deg, rel=REL, abs=0), what
     if math.isinf(margins.gain_margin_db):
         assert got["gmDb"] is None or math.isinf(got["gmDb"]), what
     else:
-        assert got["gmDb"] == pytest.approx(margins.gain_margin_db, rel=1e-9, abs=0), what
-        assert got["gmHz"] == pytest.approx(margins.gain_margin_hz, rel=1e-12, abs=0), what
-    assert got["modelRho"] == pytest.approx(margins.spectral_radius, rel=1e-9, abs=0), what
+        assert got["gmDb"] == pytest.approx(margins.gain_margin_db, rel=REL, abs=0), what
+        assert got["gmHz"] == pytest.approx(margins.gain_margin_hz, rel=REL, abs=0), what
+    assert got["modelRho"] == pytest.approx(margins.spectral_radius, rel=REL, abs=0), what
 
 
 def test_page_numbers_are_pythons(browser, page, tmp_path):
@@ -168,7 +170,7 @@ def test_page_numbers_are_pythons(browser, page, tmp_path):
             design = browser.execute_script("return window.snapffPage.result()")
             _margins_match(design, ctrl.margins, values)
             machine = snapff.loop_margins(ctrl, cfg.machine.plant(cfg.plant), cfg.simulation.delay)
-            assert design["machineRho"] == pytest.approx(machine.spectral_radius, rel=1e-9, abs=0), values
+            assert design["machineRho"] == pytest.approx(machine.spectral_radius, rel=REL, abs=0), values
             assert design["gain"] == pytest.approx(ctrl.design["gain"], rel=REL, abs=0)
             assert design["sos"] == pytest.approx(list(ctrl._core_sos.ravel()), rel=REL, abs=1e-300)
 
@@ -202,7 +204,7 @@ BAD = {  # field -> (typed, words the message must hold)
 def test_bad_input_round_trip_and_stability(browser, page, tmp_path):
     """Bad input in each field: its message beside it, the last good numbers kept, nothing on
     the console. The copied axis file reproduces the page's peak error under snapff simulate.
-    The page's stability verdict (Schur-Cohn) is Python's (eigenvalues) over a sweep."""
+    The page's stability verdict and margins are Python's (the same design library) over a sweep."""
     assert set(BAD) == set(FIELDS)
     _open(browser, page)
     good = browser.execute_script(_READ)
@@ -362,4 +364,32 @@ def test_the_page_never_shows_nan_or_infinity(browser, page, values, field):
     assert status.startswith("input refused")
     shown = browser.execute_script("return document.querySelector('main, body').innerText")
     assert "NaN" not in shown and "Infinity" not in shown
+    assert console_errors(browser) == []
+
+
+def test_page_pole_on_clustered_modes_is_numpys(browser, tmp_path):
+    """Three modes 0.2 Hz apart at zeta = 0.002: the page's largest closed-loop pole (the core's
+    eigenvalues, design.h) is numpy's eigenvalue of the loop's state matrix to 1e-9, and
+    Python's to 1e-12 (the same code)."""
+    from conftest import CLUSTERED_MODES, closed_loop_matrix
+
+    body = open(reference_axis().path, encoding="utf-8").read()
+    modes = ",\n".join(f"  {{ freq_hz = {f!r}, damping = {z!r}, gain = {k!r} }}" for f, z, k in CLUSTERED_MODES)
+    start, stop = body.index("modes = ["), body.index("]", body.index("modes = ["))
+    axis = tmp_path / "clustered.toml"
+    axis.write_text(body[:start] + "modes = [\n" + modes + "\n" + body[stop:], encoding="utf-8")
+    assert cli.main(["page", str(axis), "--out", str(tmp_path / "p")]) == 0
+    _open(browser, tmp_path / "p" / "index.html")
+    cfg = load_axis(axis)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", snapff.SnapffWarning)
+        for fc in (10.0, 20.0):
+            got = browser.execute_script("return window.snapffPage.designStage(arguments[0])", fc)
+            ctrl = snapff.pd_lowpass(cfg.plant, fc, cfg.ts, lowpass_hz=cfg.feedback.lowpass_hz,
+                                     delay=cfg.simulation.delay)
+            a = closed_loop_matrix(ctrl, cfg.plant.discretize(cfg.ts), cfg.simulation.delay)
+            want = float(np.max(np.abs(np.linalg.eigvals(a))))
+            assert got["stage"] == 0, fc
+            assert abs(got["modelRho"] - want) < 1e-9, (fc, got["modelRho"], want)
+            assert got["modelRho"] == pytest.approx(ctrl.margins.spectral_radius, rel=REL, abs=0), fc
     assert console_errors(browser) == []

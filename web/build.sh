@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The assets of `snapff page`, into the folder OUT (CMake runs this when it builds the Python
 # package, which ships OUT's files in snapff/web/):
-#   snapff_page.wasm  the C core (core/src/*.c) and the page's shim (web/snapff_page.c), built by
+#   snapff_page.wasm  the C core and its design library (core/src/*.c) and the page's shim (web/snapff_page.c), built by
 #                     clang for wasm32-wasi with wasm-ld, libm from wasi-libc: no imports, no
 #                     heap; the same sources and flags (-std=c99 -ffp-contract=off) as the
 #                     Python extension.

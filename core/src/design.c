@@ -288,6 +288,32 @@ sf_status sf_design_poles(const sf_loop_model *loop, double *work, size_t work_l
     return poles(loop, sf_design_order(loop), work, re, im);
 }
 
+/* The largest |pole| of a checked loop of order n, with n (n + 3) doubles of work. */
+static sf_status radius(const sf_loop_model *loop, size_t n, double *work, double *rho)
+{
+    double *re = work + n * (n + 1), *im = re + n, r = 0;
+    size_t i;
+    const sf_status st = poles(loop, n, work, re, im);
+    if (st != SF_OK) return st;
+    for (i = 0; i < n; ++i) {
+        const double a = hypot(re[i], im[i]);
+        if (a > r) r = a;
+    }
+    *rho = r;
+    return SF_OK;
+}
+
+sf_status sf_design_spectral_radius(const sf_loop_model *loop, double *work, size_t work_len, double *rho)
+{
+    sf_status st = check_loop(loop);
+    size_t need;
+    if (st != SF_OK) return st;
+    if (!work || !rho) return SF_E_ARG;
+    need = sf_design_work_len(loop);
+    if (need == 0 || work_len < need) return SF_E_ARG;
+    return radius(loop, sf_design_order(loop), work, rho);
+}
+
 /* ---- margins ----------------------------------------------------------------------------- */
 
 static double grid_point(double lo, double hi, int i)
@@ -331,23 +357,16 @@ sf_status sf_design_margins(const sf_loop_model *loop, double *work, size_t work
     sf_margins m;
     sf_complex prev = {0, 0};
     double lo, hi, s_best = -1, f_best = 0, a, b, rho = 0;
-    double *re, *im;
     sf_status st = check_loop(loop);
-    size_t n, i;
+    size_t n;
     int k, best = 0;
     if (st != SF_OK) return st;
     if (!work || !out) return SF_E_ARG;
     n = sf_design_order(loop);
     if (sf_design_work_len(loop) == 0 || work_len < sf_design_work_len(loop)) return SF_E_ARG;
-    /* the poles first (the only step that can fail): re, im after the eigenvalue workspace */
-    re = work + n * (n + 1);
-    im = re + n;
-    st = poles(loop, n, work, re, im);
+    /* the poles first (the only step that can fail) */
+    st = radius(loop, n, work, &rho);
     if (st != SF_OK) return st;
-    for (i = 0; i < n; ++i) {
-        const double r = hypot(re[i], im[i]);
-        if (r > rho || r != r) rho = r;
-    }
     m.spectral_radius = rho;
     m.stable = rho < 1.0;
     /* the grid: sensitivity peak, |L| = 1 crossings (phase margins), Im L sign changes with

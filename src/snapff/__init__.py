@@ -19,7 +19,7 @@ from .memory import set_memory_limit
 from .analysis import (SETTLING_BAND, ErrorSpectrum, error_spectrum, feedforward_frf, feedforward_inverse,
                        ideal_feedforward, residual_dynamics, residual_low_frequency, settling_time)
 from .config import AxisConfig, load_axis, reference_axis
-from .feedback import Controller, Margins, loop_margins, pd_lowpass
+from .feedback import Controller, Margins, closed_loop_poles, loop_margins, pd_lowpass
 from .feedforward import (FeedforwardSignals, SnapFeedforward, feedforward_signals, inverse_expansion,
                           predicted_open_loop_error, rigid_body_mass, snap_gain, zoh_position)
 from .figures import diagram_numbers, draw_fig8
@@ -39,7 +39,7 @@ __all__ = [
     "SnapffError", "InputError", "ConfigError", "ModelError", "StabilityError", "CoreError", "MemoryLimitError",
     "set_memory_limit",
     "Mode", "ModalPlant", "DiscretePlant", "as_discrete",
-    "Controller", "Margins", "pd_lowpass", "loop_margins",
+    "Controller", "Margins", "pd_lowpass", "loop_margins", "closed_loop_poles",
     "simulate", "simulate_batch", "SimulationResult", "Summary",
     "plan", "plan_axes", "Profile", "SampledProfile", "Spectrum",
     "snap_gain", "inverse_expansion", "rigid_body_mass", "predicted_open_loop_error",

@@ -136,6 +136,13 @@ size_t sf_design_work_len(const sf_loop_model *loop);
 sf_status sf_design_poles(const sf_loop_model *loop, double *work, size_t work_len, double *re, double *im);
 
 /**
+ * The largest |closed-loop pole| (the poles as sf_design_poles): the loop is stable when it is
+ * below 1. work as for sf_design_poles.
+ * @return as sf_design_poles; *rho unchanged on error. O(n^3).
+ */
+sf_status sf_design_spectral_radius(const sf_loop_model *loop, double *work, size_t work_len, double *rho);
+
+/**
  * Margins and stability of the loop (see sf_margins). The crossings are found on the grid
  * of SF_MARGIN_GRID points and refined by bisection in log f to the last bit; the
  * sensitivity peak is the grid's largest, refined by golden-section search between its
