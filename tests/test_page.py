@@ -393,3 +393,73 @@ def test_page_pole_on_clustered_modes_is_numpys(browser, tmp_path):
             assert abs(got["modelRho"] - want) < 1e-9, (fc, got["modelRho"], want)
             assert got["modelRho"] == pytest.approx(ctrl.margins.spectral_radius, rel=REL, abs=0), fc
     assert console_errors(browser) == []
+
+
+def test_page_refuses_with_pythons_words(browser, page):
+    """The page checks a field against the range load_axis checks (snapff.config.RULES) and
+    refuses with the same template (snapff.messages): its message is Python's, word for word."""
+    base = reference_axis()
+    sp, ff, mc = base.setpoint, base.feedforward, base.machine
+
+    def python_message(make):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", snapff.SnapffWarning)
+            with pytest.raises(snapff.SnapffError) as exc:
+                make()
+        return str(exc.value)
+
+    cases = {
+        ("distance", "0"): lambda: dataclasses.replace(sp, distance=0.0),
+        ("v_max", "-1"): lambda: dataclasses.replace(sp, v_max=-1.0),
+        ("d_max", "nan"): lambda: dataclasses.replace(sp, d_max=math.nan),
+        ("max_sensitivity_db", "0"): lambda: dataclasses.replace(base.feedback, max_sensitivity_db=0.0),
+        ("ff_mass", "-2"): lambda: dataclasses.replace(ff, mass=-2.0),
+        ("ff_snap_gain", "-inf"): lambda: dataclasses.replace(ff, snap_gain=-math.inf),
+        ("freq_scale", "0"): lambda: dataclasses.replace(mc, freq_scale=0.0),
+        ("damping_scale", "60"): lambda: MachineSpec(1.0, 1.0, 60.0).plant(base.plant),
+        ("crossover_hz", "150"): lambda: snapff.pd_lowpass(base.plant, 150.0, base.ts,
+                                                           lowpass_hz=base.feedback.lowpass_hz,
+                                                           delay=base.simulation.delay),
+        ("crossover_hz", "90"): lambda: snapff.pd_lowpass(base.plant, 90.0, base.ts,
+                                                          lowpass_hz=base.feedback.lowpass_hz,
+                                                          delay=base.simulation.delay,
+                                                          max_sensitivity_db=base.feedback.max_sensitivity_db),
+    }
+    _open(browser, page)
+    for (field, typed), make in cases.items():
+        before = browser.execute_script(f"return document.getElementById('{field}').value")
+        browser.execute_script(_SET, {field: typed}, None)
+        got = browser.execute_script(_READ)["msgs"]
+        assert got == {field: python_message(make)}, (field, typed)
+        browser.execute_script(_SET, {field: before}, None)
+    # above Nyquist: pd_lowpass names its argument, the page the axis file's key
+    browser.execute_script(_SET, {"crossover_hz": "2500"}, None)
+    want = python_message(lambda: snapff.pd_lowpass(base.plant, 2500.0, base.ts))
+    assert browser.execute_script(_READ)["msgs"] == {"crossover_hz": "feedback." + want}
+    assert console_errors(browser) == []
+
+
+def test_page_formats_numbers_as_python():
+    """page.js's pyG is Python's format(x, '.{p}g') (node runs the page's own function)."""
+    import shutil
+    node = shutil.which("node")
+    if node is None:
+        pytest.skip("no node to run page.js's formatter")
+    src = (snapff.page._web() / "page.js").read_text(encoding="utf-8")
+    start = src.index("  function pyG(x, p) {")
+    stop = src.index("\n  }\n", start) + 4
+    values = [0.0, -0.0, 1.0, 2000.0, 1e6, 123456.0, 1234567.0, 0.0001, 0.00012345678, 1e-5, -3.5e-7,
+              9.9999995, 999999.5, 1e21, 5e-324, 1.7976931348623157e308, math.inf, -math.inf, math.nan, 80.00000000000003]
+    precisions = [1, 3, 6, 10, 17]
+    xs = ", ".join(_js_number(v) for v in values)
+    script = src[start:stop] + f"\nconsole.log(JSON.stringify({precisions}.flatMap((p) => [{xs}].map((x) => pyG(x, p)))));"
+    out = subprocess.run([node, "-e", script], capture_output=True, text=True, check=True).stdout
+    assert json.loads(out) == [format(v, f".{p}g") for p in precisions for v in values]
+
+
+def _js_number(v):
+    if math.isnan(v):
+        return "NaN"
+    if math.isinf(v):
+        return "Infinity" if v > 0 else "-Infinity"
+    return "-0" if v == 0 and math.copysign(1, v) < 0 else repr(v)

@@ -8,11 +8,11 @@ import math
 
 import numpy as np
 
+from . import messages
 from .errors import InputError
 
 
-def _unit(unit: str) -> str:
-    return f" [{unit}]" if unit else ""
+_unit = messages.unit_text
 
 
 def show(value) -> str:
@@ -37,11 +37,12 @@ _REAL = (int, float, np.integer, np.floating)
 
 
 def check_real(name: str, value, *, lo=None, hi=None, lo_open=False, hi_open=False,
-               unit: str = "", allow_inf: bool = False) -> float:
+               unit: str = "", allow_inf: bool = False, nonzero: bool = False) -> float:
     """Return ``value`` as a float, or raise :class:`InputError` naming ``name``.
 
     Only real numbers are taken (not strings, bools, complex numbers or arrays);
-    ``lo``/``hi`` bound the value (closed unless ``lo_open``/``hi_open``).
+    ``lo``/``hi`` bound the value (closed unless ``lo_open``/``hi_open``), ``nonzero`` refuses
+    0. The message is :data:`snapff.messages.OUT_OF_RANGE`, the page's too.
     """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, _REAL):
         why = ("a complex number; a real one is needed" if isinstance(value, (complex, np.complexfloating))
@@ -51,21 +52,25 @@ def check_real(name: str, value, *, lo=None, hi=None, lo_open=False, hi_open=Fal
         v = float(value)
     except OverflowError:
         v = math.inf if value > 0 else -math.inf
-    bad = math.isnan(v) or (math.isinf(v) and not allow_inf)
-    if lo is not None and (v < lo or (lo_open and v == lo)):
-        bad = True
-    if hi is not None and (v > hi or (hi_open and v == hi)):
-        bad = True
-    if bad:
-        rng = []
-        if lo is not None:
-            rng.append(f"{'>' if lo_open else '>='} {lo:g}")
-        if hi is not None:
-            rng.append(f"{'<' if hi_open else '<='} {hi:g}")
-        allowed = "must be " + ("a number" if allow_inf else "finite") + (
-            " and " + " and ".join(rng) if rng else "")
-        raise InputError(f"{name} = {show(value)} is out of range: {allowed}{_unit(unit)}")
+    if not in_range(v, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, allow_inf=allow_inf, nonzero=nonzero):
+        raise InputError(messages.OUT_OF_RANGE.format(
+            name=name, value=show(value), unit=_unit(unit),
+            allowed=messages.allowed(lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, allow_inf=allow_inf,
+                                     nonzero=nonzero)))
     return v
+
+
+def in_range(v: float, *, lo=None, hi=None, lo_open=False, hi_open=False, allow_inf=False,
+             nonzero=False) -> bool:
+    """Whether the float ``v`` is within the range :func:`check_real` takes (page.js applies the
+    same rule to the same bounds)."""
+    if math.isnan(v) or (math.isinf(v) and not allow_inf) or (nonzero and v == 0):
+        return False
+    if lo is not None and (v < lo or (lo_open and v == lo)):
+        return False
+    if hi is not None and (v > hi or (hi_open and v == hi)):
+        return False
+    return True
 
 
 def check_int(name: str, value, *, lo=None, hi=None, unit: str = "") -> int:

@@ -18,9 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _core
+from . import _core, messages
 from .analysis import SETTLING_BAND
-from .checks import check_choice, check_int, check_real
+from .checks import check_choice, check_int, check_real, show
 from .errors import ConfigError, InputError, SnapffWarning
 from .memory import check_memory
 from .feedback import Controller, loop_margins, pd_lowpass
@@ -34,15 +34,41 @@ __all__ = ["AxisConfig", "FeedbackSpec", "SetpointSpec", "FeedforwardSpec", "Sim
            "AxisRun", "load_axis", "reference_axis"]
 
 
-def _real(obj, name, section, **kw):
-    """Check field ``name`` of a spec in place (frozen: through object.__setattr__)."""
+#: The range of every real-valued key of an axis file (the arguments of check_real), by
+#: "section.key": what load_axis checks, and what the page checks the same fields against.
+RULES = {
+    "ts": dict(lo=0, lo_open=True, unit="s"),
+    "feedback.crossover_hz": dict(lo=0, lo_open=True, unit="Hz"),
+    "feedback.lead_ratio": dict(lo=1, lo_open=True),
+    "feedback.lowpass_hz": dict(lo=0, lo_open=True, unit="Hz"),
+    "feedback.lowpass_damping": dict(lo=0, lo_open=True),
+    "feedback.max_sensitivity_db": dict(lo=0, lo_open=True, unit="dB"),
+    "setpoint.distance": dict(nonzero=True, unit="m"),
+    "setpoint.v_max": dict(lo=0, lo_open=True, unit="m/s"),
+    "setpoint.a_max": dict(lo=0, lo_open=True, unit="m/s^2"),
+    "setpoint.j_max": dict(lo=0, lo_open=True, unit="m/s^3"),
+    "setpoint.d_max": dict(lo=0, lo_open=True, unit="m/s^4"),
+    "feedforward.snap_gain": dict(unit="kg s^2"),
+    "feedforward.mass": dict(lo=0, unit="kg"),
+    "simulation.noise_std": dict(lo=0, unit="m"),
+    "simulation.quantization": dict(lo=0, unit="m"),
+    "simulation.force_limit": dict(lo=0, lo_open=True, unit="N", allow_inf=True),
+    "machine.mass_scale": dict(lo=0, lo_open=True),
+    "machine.freq_scale": dict(lo=0, lo_open=True),
+    "machine.damping_scale": dict(lo=0, lo_open=True),
+}
+
+
+def _real(obj, name, section):
+    """Check field ``name`` of a spec in place (frozen: through object.__setattr__), against
+    its range in :data:`RULES`."""
     value = getattr(obj, name)
     if value is None:
         return
     label = f"{section}.{name}" if section else name
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise InputError(f"{label} = {value!r} is not a number")
-    object.__setattr__(obj, name, check_real(label, value, **kw))
+    object.__setattr__(obj, name, check_real(label, value, **RULES[label]))
 
 
 def _int(obj, name, section, **kw):
@@ -91,11 +117,11 @@ class FeedbackSpec:
     max_sensitivity_db: float | None = None
 
     def __post_init__(self):
-        _real(self, "crossover_hz", "feedback", lo=0, lo_open=True, unit="Hz")
-        _real(self, "lead_ratio", "feedback", lo=1, lo_open=True)
-        _real(self, "lowpass_hz", "feedback", lo=0, lo_open=True, unit="Hz")
-        _real(self, "lowpass_damping", "feedback", lo=0, lo_open=True)
-        _real(self, "max_sensitivity_db", "feedback", lo=0, lo_open=True, unit="dB")
+        _real(self, "crossover_hz", "feedback")
+        _real(self, "lead_ratio", "feedback")
+        _real(self, "lowpass_hz", "feedback")
+        _real(self, "lowpass_damping", "feedback")
+        _real(self, "max_sensitivity_db", "feedback")
 
     def controller(self, plant, ts: float, delay: int = 0) -> Controller:
         """The designed controller for ``plant`` at sample time ``ts``.
@@ -140,11 +166,9 @@ class SetpointSpec:
     post_samples: int = 1000
 
     def __post_init__(self):
-        _real(self, "distance", "setpoint", unit="m")
-        if self.distance == 0:
-            raise InputError("setpoint.distance = 0 is out of range: must be finite and nonzero [m]")
-        for name, unit in (("v_max", "m/s"), ("a_max", "m/s^2"), ("j_max", "m/s^3"), ("d_max", "m/s^4")):
-            _real(self, name, "setpoint", lo=0, lo_open=True, unit=unit)
+        _real(self, "distance", "setpoint")
+        for name in ("v_max", "a_max", "j_max", "d_max"):
+            _real(self, name, "setpoint")
         _int(self, "pre_samples", "setpoint", lo=1, unit="samples")
         _int(self, "post_samples", "setpoint", lo=0, unit="samples")
 
@@ -184,8 +208,8 @@ class FeedforwardSpec:
     def __post_init__(self):
         _choice(self, "kind", "feedforward", KINDS)
         _choice(self, "snap_source", "feedforward", SNAP_SOURCES)
-        _real(self, "snap_gain", "feedforward", unit="kg s^2")
-        _real(self, "mass", "feedforward", lo=0, unit="kg")
+        _real(self, "snap_gain", "feedforward")
+        _real(self, "mass", "feedforward")
 
 
 @dataclass(frozen=True)
@@ -214,10 +238,10 @@ class SimulationSpec:
 
     def __post_init__(self):
         _int(self, "delay", "simulation", lo=0, hi=_core.MAX_DELAY, unit="samples")
-        _real(self, "noise_std", "simulation", lo=0, unit="m")
+        _real(self, "noise_std", "simulation")
         _int(self, "seed", "simulation", lo=0)
-        _real(self, "quantization", "simulation", lo=0, unit="m")
-        _real(self, "force_limit", "simulation", lo=0, lo_open=True, unit="N", allow_inf=True)
+        _real(self, "quantization", "simulation")
+        _real(self, "force_limit", "simulation")
 
     def options(self) -> dict:
         """The keyword arguments of :func:`snapff.simulate`."""
@@ -246,7 +270,7 @@ class MachineSpec:
 
     def __post_init__(self):
         for name in ("mass_scale", "freq_scale", "damping_scale"):
-            _real(self, name, "machine", lo=0, lo_open=True)
+            _real(self, name, "machine")
 
     def plant(self, model: ModalPlant) -> ModalPlant:
         """The machine of ``model``: the model itself when every factor is 1.
@@ -260,8 +284,8 @@ class MachineSpec:
             return model
         worst = max((m.damping for m in model.modes), default=0.0) * self.damping_scale
         if not worst < 1:
-            raise InputError(f"machine.damping_scale = {self.damping_scale!r} is out of range: the model's "
-                             f"largest damping times it, {worst:g}, must stay below 1")
+            raise InputError(messages.DAMPING_SCALE.format(name="machine.damping_scale", value=show(self.damping_scale),
+                                                           worst=worst, unit=""))
         return model.scaled(self.mass_scale, self.freq_scale, self.damping_scale)
 
 
@@ -345,7 +369,7 @@ class AxisConfig:
     path: str = ""
 
     def __post_init__(self):
-        _real(self, "ts", "", lo=0, lo_open=True, unit="s")
+        _real(self, "ts", "")
         if isinstance(self.plant, ModalPlant):
             self.machine.plant(self.plant)  # a scaled damping of 1 or more: refused here, not at run()
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _core
+from . import _core, messages
 from .checks import as_real_array, check_int, check_real
 from .errors import CoreError, InputError, SnapffWarning, StabilityError
 from .lti import state_space
@@ -242,19 +242,16 @@ def pd_lowpass(plant, crossover_hz: float, ts: float | None = None, *, lead_rati
     nyq = 0.5 / ts
     fc = check_real("crossover_hz", crossover_hz, lo=0, lo_open=True, unit="Hz")
     if not fc < nyq:
-        raise InputError(f"crossover_hz = {fc:g} is not below the Nyquist frequency 0.5 / ts = {nyq:g} Hz "
-                         f"(ts = {ts:g} s): lower the crossover or the sample time")
+        raise InputError(messages.NYQUIST.format(name="crossover_hz", freq=fc, nyq=nyq, ts=ts))
     r = check_real("lead_ratio", lead_ratio, lo=1, lo_open=True)
     if lowpass_hz is None:
         fl = 5 * fc
         if not fl < nyq:
-            raise InputError(f"the default low-pass, 5 x crossover_hz = {fl:g} Hz, is not below the Nyquist "
-                             f"frequency {nyq:g} Hz (ts = {ts:g} s): give lowpass_hz below it, or lower the crossover")
+            raise InputError(messages.DEFAULT_LOWPASS.format(freq=fl, nyq=nyq, ts=ts))
     else:
         fl = check_real("lowpass_hz", lowpass_hz, lo=0, lo_open=True, unit="Hz")
         if not fl < nyq:
-            raise InputError(f"lowpass_hz = {fl:g} is not below the Nyquist frequency 0.5 / ts = {nyq:g} Hz "
-                             f"(ts = {ts:g} s)")
+            raise InputError(messages.NYQUIST_LOWPASS.format(name="lowpass_hz", freq=fl, nyq=nyq, ts=ts))
     zl = check_real("lowpass_damping", lowpass_damping, lo=0, lo_open=True)
     delay = check_int("delay", delay, lo=0, hi=_core.MAX_DELAY, unit="samples")
     if max_sensitivity_db is not None:
@@ -276,12 +273,10 @@ def pd_lowpass(plant, crossover_hz: float, ts: float | None = None, *, lead_rati
     ctrl = Controller(sos, ts, None, design)
     m = loop_margins(ctrl, dplant, delay)
     if not m.stable:
-        raise StabilityError(f"PD design at crossover {fc:g} Hz gives an unstable closed loop "
-                             f"(largest pole |z| = {m.spectral_radius:.6g} >= 1); lower the crossover "
-                             "or move the low-pass up")
+        raise StabilityError(messages.UNSTABLE.format(fc=fc, rho=m.spectral_radius))
     if max_sensitivity_db is not None and m.sensitivity_peak_db > max_sensitivity_db:
-        raise StabilityError(f"sensitivity peak {m.sensitivity_peak_db:.2f} dB at {m.sensitivity_peak_hz:.1f} Hz "
-                             f"exceeds max_sensitivity_db = {max_sensitivity_db:g} dB")
+        raise StabilityError(messages.SENSITIVITY.format(db=m.sensitivity_peak_db, hz=m.sensitivity_peak_hz,
+                                                         limit=max_sensitivity_db))
     return Controller(sos, ts, m, design)
 
 

@@ -17,8 +17,8 @@ import re
 from importlib import resources
 from pathlib import Path
 
-from . import __version__, _core
-from .config import AxisConfig
+from . import __version__, _core, messages
+from .config import RULES, AxisConfig
 from .errors import InputError, SnapffError
 from .plant import ModalPlant
 
@@ -91,6 +91,10 @@ def _axis_json(cfg: AxisConfig) -> dict:
                        "quantization": sim.quantization, "force_limit": sim.force_limit},
         "machine": {"mass_scale": mc.mass_scale, "freq_scale": mc.freq_scale, "damping_scale": mc.damping_scale},
         "core": {"max_delay": _core.MAX_DELAY, "max_modes": PAGE_MAX_MODES},
+        # the ranges load_axis checks and the words it refuses with: page.js checks by them
+        "rules": {key: {**rule, "unit": rule.get("unit", ""), "allowed": messages.allowed(
+            **{k: v for k, v in rule.items() if k != "unit"})} for key, rule in RULES.items()},
+        "messages": messages.TEMPLATES,
     }
 
 

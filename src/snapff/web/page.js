@@ -1,6 +1,7 @@
 // snapff page: the tuning bench. Every number is computed here, in this page, by snapff's C core
 // compiled to WebAssembly (web/snapff_page.c calls it); this script only reads the inputs,
-// checks them (the messages of snapff's Python layer), draws and formats.
+// checks them against the axis file's ranges (snapff.config.RULES) with snapff's own message
+// templates (snapff.messages), both handed over by `snapff page`, draws and formats.
 "use strict";
 
 (function () {
@@ -36,30 +37,30 @@
   let lastLatency = null;
 
   // ---- the inputs -----------------------------------------------------------------------
-  // key: the page's id; toml: the axis file's key it becomes; unit shown and in messages.
+  // id: the page's; toml: the axis file's key it becomes, whose range (AXIS.rules, from
+  // snapff.config.RULES) it is checked against; unit: the rule's, unless the page shows the
+  // value in another one (noise in nm, the mass as an error in %).
   const sp = AXIS.setpoint, fb = AXIS.feedback, ff = AXIS.feedforward, sim = AXIS.simulation, mc = AXIS.machine;
+  const RULES = AXIS.rules, MSG = AXIS.messages;
   const FIELDS = [
-    { id: "distance", toml: "setpoint.distance", unit: "m", value: sp.distance, check: "nonzero" },
-    { id: "v_max", toml: "setpoint.v_max", unit: "m/s", value: sp.v_max, check: "positive" },
-    { id: "a_max", toml: "setpoint.a_max", unit: "m/s^2", value: sp.a_max, check: "positive" },
-    { id: "j_max", toml: "setpoint.j_max", unit: "m/s^3", value: sp.j_max, check: "positive" },
-    { id: "d_max", toml: "setpoint.d_max", unit: "m/s^4", value: sp.d_max, check: "positive", optional: true,
-      empty: "none: 3rd order" },
-    { id: "crossover_hz", toml: "feedback.crossover_hz", unit: "Hz", value: fb.crossover_hz, check: "positive",
-      slider: [10, 300, 1] },
-    { id: "max_sensitivity_db", toml: "feedback.max_sensitivity_db", unit: "dB", value: fb.max_sensitivity_db,
-      check: "positive", optional: true, empty: "none" },
-    { id: "ff_mass", toml: "feedforward.mass", unit: "kg", value: ff.mass, check: "nonnegative" },
-    { id: "ff_snap_gain", toml: "feedforward.snap_gain", unit: "kg s^2", value: ff.snap_gain, check: "finite" },
-    { id: "mass_error", toml: "machine.mass_scale", unit: "%", value: (mc.mass_scale - 1) * 100, check: "mass_error",
-      slider: [-20, 20, 0.5] },
-    { id: "freq_scale", toml: "machine.freq_scale", unit: "x", value: mc.freq_scale, check: "positive",
-      slider: [0.5, 1.5, 0.01] },
-    { id: "damping_scale", toml: "machine.damping_scale", unit: "x", value: mc.damping_scale, check: "damping",
-      slider: [0.25, 5, 0.05] },
-    { id: "noise_nm", toml: "simulation.noise_std", unit: "nm", value: sim.noise_std * 1e9, check: "nonnegative",
+    { id: "distance", toml: "setpoint.distance", value: sp.distance },
+    { id: "v_max", toml: "setpoint.v_max", value: sp.v_max },
+    { id: "a_max", toml: "setpoint.a_max", value: sp.a_max },
+    { id: "j_max", toml: "setpoint.j_max", value: sp.j_max },
+    { id: "d_max", toml: "setpoint.d_max", value: sp.d_max, optional: true, empty: "none: 3rd order" },
+    { id: "crossover_hz", toml: "feedback.crossover_hz", value: fb.crossover_hz, slider: [10, 300, 1] },
+    { id: "max_sensitivity_db", toml: "feedback.max_sensitivity_db", value: fb.max_sensitivity_db, optional: true,
+      empty: "none" },
+    { id: "ff_mass", toml: "feedforward.mass", value: ff.mass },
+    { id: "ff_snap_gain", toml: "feedforward.snap_gain", value: ff.snap_gain },
+    { id: "mass_error", toml: "machine.mass_scale", unit: "%", value: (mc.mass_scale - 1) * 100,
+      toRule: (v) => 1 + v / 100, slider: [-20, 20, 0.5] },
+    { id: "freq_scale", toml: "machine.freq_scale", value: mc.freq_scale, slider: [0.5, 1.5, 0.01] },
+    { id: "damping_scale", toml: "machine.damping_scale", value: mc.damping_scale, slider: [0.25, 5, 0.05] },
+    { id: "noise_nm", toml: "simulation.noise_std", unit: "nm", value: sim.noise_std * 1e9, toRule: (v) => v * 1e-9,
       slider: [0, 5, 0.1] },
   ];
+  for (const f of FIELDS) if (f.unit === undefined) f.unit = RULES[f.toml].unit || "";
   const byId = Object.fromEntries(FIELDS.map((f) => [f.id, f]));
 
   function show(x) { return typeof x === "number" ? fmtRepr(x) : JSON.stringify(x); }
@@ -79,35 +80,58 @@
     }
     return s;
   }
-  function fmtG(x) { return String(Number(x.toPrecision(6))); } // Python's :g
+  // Python's format(x, ".{p}g"): p significant digits, trailing zeros dropped, an exponent
+  // (two digits at least) below 1e-4 or from 10^p on
+  function pyG(x, p) {
+    if (!Number.isFinite(x)) return Number.isNaN(x) ? "nan" : x > 0 ? "inf" : "-inf";
+    if (x === 0) return Object.is(x, -0) ? "-0" : "0";
+    p = Math.max(p, 1);
+    const [mant, ex] = x.toExponential(p - 1).split("e");
+    const e = Number(ex);
+    const strip = (t) => (t.includes(".") ? t.replace(/0+$/, "").replace(/\.$/, "") : t);
+    if (e >= -4 && e < p) return strip(x.toFixed(p - 1 - e));
+    return strip(mant) + "e" + (e < 0 ? "-" : "+") + String(Math.abs(e)).padStart(2, "0");
+  }
+  function fmtG(x) { return pyG(x, 6); } // Python's :g
+  // str.format of one of snapff.messages' templates: {name}, {name:g}, {name:.Ng}, {name:.Nf}
+  function fill(template, values) {
+    return template.replace(/\{(\w+)(?::([^}]*))?\}/g, (_, key, spec) => {
+      const x = values[key];
+      if (x === undefined) throw new Error(`message field ${key} missing`);
+      if (spec === undefined) return typeof x === "number" ? show(x) : String(x);
+      const m = /^(?:\.(\d+))?([gf])$/.exec(spec);
+      if (!m) throw new Error(`message format {${key}:${spec}} unknown`);
+      const p = m[1] === undefined ? 6 : Number(m[1]);
+      return m[2] === "f" ? x.toFixed(p) : pyG(x, p);
+    });
+  }
+  const unitText = (u) => (u ? ` [${u}]` : "");
+  // snapff.checks.in_range: the same test on the same bounds
+  function inRange(v, r) {
+    if (Number.isNaN(v) || (!Number.isFinite(v) && !r.allow_inf) || (r.nonzero && v === 0)) return false;
+    if (r.lo !== undefined && r.lo !== null && (v < r.lo || (r.lo_open && v === r.lo))) return false;
+    if (r.hi !== undefined && r.hi !== null && (v > r.hi || (r.hi_open && v === r.hi))) return false;
+    return true;
+  }
 
-  // Parse and check one field; returns {value} or {error}. Messages as snapff's check_real.
+  // Parse and check one field; returns {value} or {error}, in snapff.checks.check_real's words.
   function parseField(f, text) {
-    const t = text.trim();
+    const t = text.trim(), unit = unitText(f.unit);
     if (t === "") {
       if (f.optional) return { value: null };
-      return { error: `${f.toml} is empty: a number is needed [${f.unit}]` };
+      return { error: fill(MSG.EMPTY, { name: f.toml, unit }) };
     }
     if (!/^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$/.test(t) && !/^[+-]?(inf|infinity|nan)$/i.test(t))
-      return { error: `${f.toml} = '${t}' is not a number [${f.unit}]` };
+      return { error: fill(MSG.NOT_A_NUMBER, { name: f.toml, text: t, unit }) };
     const v = /^[+-]?inf/i.test(t) ? (t[0] === "-" ? -Infinity : Infinity) : /nan/i.test(t) ? NaN : Number(t);
-    const bad = (rule) => ({ error: `${f.toml} = ${show(v)} is out of range: must be ${rule} [${f.unit}]` });
-    switch (f.check) {
-      case "nonzero": if (!Number.isFinite(v) || Math.abs(v) < 2.2250738585072014e-308) return bad("finite and nonzero"); break;
-      case "positive": if (!Number.isFinite(v) || !(v > 0)) return bad("finite and > 0"); break;
-      case "nonnegative": if (!Number.isFinite(v) || !(v >= 0)) return bad("finite and >= 0"); break;
-      case "finite": if (!Number.isFinite(v)) return bad("finite"); break;
-      case "mass_error":
-        if (!Number.isFinite(v) || !(v > -100))
-          return { error: `mass error = ${show(v)} % is out of range: must be finite and > -100 % (the machine's mass m (1 + error / 100) must stay > 0)` };
-        break;
-      case "damping": {
-        if (!Number.isFinite(v) || !(v > 0)) return bad("finite and > 0");
-        const worst = Math.max(0, ...AXIS.plant.modes.map((m) => m.damping)) * v;
-        if (!(worst < 1))
-          return { error: `machine.damping_scale = ${show(v)} is out of range: the model's largest damping times it, ${fmtG(worst)}, must stay below 1 [x]` };
-        break;
-      }
+    const rule = RULES[f.toml];
+    if (!Number.isFinite(v) || !inRange(f.toRule ? f.toRule(v) : v, rule)) {
+      if (f.id === "mass_error") return { error: fill(MSG.MASS_ERROR, { value: show(v) }) };
+      return { error: fill(MSG.OUT_OF_RANGE, { name: f.toml, value: show(v), allowed: rule.allowed, unit }) };
+    }
+    if (f.id === "damping_scale") {   // as MachineSpec.plant refuses it
+      const worst = Math.max(0, ...AXIS.plant.modes.map((m) => m.damping)) * v;
+      if (!(worst < 1)) return { error: fill(MSG.DAMPING_SCALE, { name: f.toml, value: show(v), worst, unit: "" }) };
     }
     return { value: v };
   }
@@ -172,17 +196,17 @@
       for (const m of AXIS.plant.modes) {
         const w = 2 * Math.PI * m.freq_hz * v.freq_scale;
         if (!(w * w > 0 && Number.isFinite(m.gain / (w * w)))) {
-          errors.freq_scale = `machine.freq_scale = ${show(v.freq_scale)} is out of range: the machine's mode at ` +
-            `${fmtG(m.freq_hz * v.freq_scale)} Hz has a static compliance k / w^2 that is not a finite number [x]`;
+          errors.freq_scale = fill(MSG.MODE_COMPLIANCE, { name: "machine.freq_scale", value: show(v.freq_scale),
+            freq: m.freq_hz * v.freq_scale, unit: "" });
           break;
         }
       }
     }
     const nyq = 0.5 / AXIS.ts;
     if (!errors.crossover_hz && !(v.crossover_hz < nyq))
-      errors.crossover_hz = `feedback.crossover_hz = ${fmtG(v.crossover_hz)} is not below the Nyquist frequency 0.5 / ts = ${fmtG(nyq)} Hz (ts = ${fmtG(AXIS.ts)} s): lower the crossover or the sample time`;
+      errors.crossover_hz = fill(MSG.NYQUIST, { name: "feedback.crossover_hz", freq: v.crossover_hz, nyq, ts: AXIS.ts });
     if (!errors.crossover_hz && fb.lowpass_hz === null && !(5 * v.crossover_hz < nyq))
-      errors.crossover_hz = `the default low-pass, 5 x crossover_hz = ${fmtG(5 * v.crossover_hz)} Hz, is not below the Nyquist frequency ${fmtG(nyq)} Hz (ts = ${fmtG(AXIS.ts)} s): lower the crossover`;
+      errors.crossover_hz = fill(MSG.DEFAULT_LOWPASS, { freq: 5 * v.crossover_hz, nyq, ts: AXIS.ts });
     return { v, errors };
   }
 
@@ -230,9 +254,11 @@
       case STAGE.TOO_LONG: return ["distance", `the move with its rest takes ${o[OUT.SAMPLES] || (o[OUT.MOVE_SAMPLES] + sp.pre_samples + sp.post_samples + 1)} samples; this page simulates at most ${wasm.page_max_samples()} (shorten the move or raise the bounds)`];
       case STAGE.MODEL: return ["ff_mass", `the core could not discretise the model: ${coreText(st)}`];
       case STAGE.MACHINE: return ["freq_scale", `the core could not discretise the machine: ${coreText(st)}`];
-      case STAGE.NYQUIST: return ["crossover_hz", `feedback: the crossover or the low-pass is not below the Nyquist frequency ${fmtG(0.5 / AXIS.ts)} Hz`];
-      case STAGE.UNSTABLE: return ["crossover_hz", `PD design at crossover ${fmtG(v.crossover_hz)} Hz gives an unstable closed loop (a root of its characteristic polynomial on or outside the unit circle); lower the crossover or move the low-pass up`];
-      case STAGE.SENSITIVITY: return ["crossover_hz", `sensitivity peak ${o[OUT.SENS_DB].toFixed(2)} dB at ${o[OUT.SENS_HZ].toFixed(1)} Hz exceeds max_sensitivity_db = ${fmtG(v.max_sensitivity_db)} dB`];
+      case STAGE.NYQUIST: return ["crossover_hz", fill(MSG.NYQUIST_LOWPASS, { name: "feedback.lowpass_hz",
+        freq: fb.lowpass_hz === null ? 5 * v.crossover_hz : fb.lowpass_hz, nyq: 0.5 / AXIS.ts, ts: AXIS.ts })];
+      case STAGE.UNSTABLE: return ["crossover_hz", fill(MSG.UNSTABLE, { fc: v.crossover_hz, rho: o[OUT.MODEL_RHO] })];
+      case STAGE.SENSITIVITY: return ["crossover_hz", fill(MSG.SENSITIVITY, { db: o[OUT.SENS_DB], hz: o[OUT.SENS_HZ],
+        limit: v.max_sensitivity_db })];
       case STAGE.FEEDFORWARD: return ["ff_mass", `the core refused the feedforward: ${coreText(st)}`];
       case STAGE.LOOP: return ["crossover_hz", `the core refused the loop: ${coreText(st)}`];
       default: return ["distance", `the page's run stopped at stage ${stage}: ${coreText(st)}`];
@@ -295,8 +321,7 @@
       if (s > score) { score = s; worst = f; }
     }
     worst = worst || byId.ff_mass;
-    return [worst.id, `${worst.toml} = ${show(v[worst.id])} is out of range: the results overflow (they would not be ` +
-      `finite numbers) [${worst.unit}]`];
+    return [worst.id, fill(MSG.OVERFLOW, { name: worst.toml, value: show(v[worst.id]), unit: unitText(worst.unit) })];
   }
 
   function update(reason) {
