@@ -42,28 +42,24 @@ void check_out(const In1 &f, const Out1 &out) {
 
 void add_design(nb::module_ &m) {
     m.attr("MARGIN_GRID") = SF_MARGIN_GRID;
-    m.def(
-        "plant_frf",
-        [](Rows blocks, In1 f, double ts, Out1 out) {
+    // the responses at each frequency of f, on the rows the core reads in place
+    auto frf = [](auto respond) {
+        return [respond](Rows rows, In1 f, double ts, Out1 out) {
             check_out(f, out);
-            const sf_plant_block *b = blocks_of(blocks);
-            const size_t nb_ = blocks.shape(0);
             sf_complex *h = reinterpret_cast<sf_complex *>(out.data());
+            const auto of = respond(rows);
             nb::gil_scoped_release nogil;
-            for (size_t i = 0; i < f.shape(0); ++i) h[i] = sf_plant_frf(b, nb_, f.data()[i], ts);
-        },
-        nb::arg("blocks"), nb::arg("f"), nb::arg("ts"), nb::arg("out"));
-    m.def(
-        "sos_frf",
-        [](Rows sos, In1 f, double ts, Out1 out) {
-            check_out(f, out);
-            const sf_sos_section *s = sections_of(sos);
-            const size_t ns = sos.shape(0);
-            sf_complex *h = reinterpret_cast<sf_complex *>(out.data());
-            nb::gil_scoped_release nogil;
-            for (size_t i = 0; i < f.shape(0); ++i) h[i] = sf_sos_frf(s, ns, f.data()[i], ts);
-        },
-        nb::arg("sos"), nb::arg("f"), nb::arg("ts"), nb::arg("out"));
+            for (size_t i = 0; i < f.shape(0); ++i) h[i] = of(f.data()[i], ts);
+        };
+    };
+    m.def("plant_frf", frf([](const Rows &b) {
+              return [p = blocks_of(b), n = b.shape(0)](double fi, double ts) { return sf_plant_frf(p, n, fi, ts); };
+          }),
+          nb::arg("blocks"), nb::arg("f"), nb::arg("ts"), nb::arg("out"), "P at f [Hz] into out (sf_plant_frf).");
+    m.def("sos_frf", frf([](const Rows &s) {
+              return [p = sections_of(s), n = s.shape(0)](double fi, double ts) { return sf_sos_frf(p, n, fi, ts); };
+          }),
+          nb::arg("sos"), nb::arg("f"), nb::arg("ts"), nb::arg("out"), "C at f [Hz] into out (sf_sos_frf).");
     m.def(
         "design_pd",
         [](Rows blocks, double ts, double crossover_hz, double lead_ratio, double lowpass_hz,

@@ -108,13 +108,11 @@ static double tail_w(double u, double S, double C, double Y)
     return dmax(dmax(S + u, C), ceil(Y / u));
 }
 
-static void tail_try(tail *best, double u, double ulo, double S, double C, double Y)
+/* The tail (u, w) kept when it costs less than the best, or as much with (ties) the larger
+ * product u w (lower peaks), then the larger u. */
+static void tail_keep(tail *best, double u, double w)
 {
-    double w, cost;
-    if (u < ulo) return;
-    w = tail_w(u, S, C, Y);
-    cost = u + w;
-    /* ties: the larger product u w (lower peaks), then the larger u */
+    const double cost = u + w;
     if (cost < best->cost || (cost == best->cost && (u * w > best->u * best->w ||
                                                      (u * w == best->u * best->w && u > best->u)))) {
         best->u = u;
@@ -123,21 +121,19 @@ static void tail_try(tail *best, double u, double ulo, double S, double C, doubl
     }
 }
 
+static void tail_try(tail *best, double u, double ulo, double S, double C, double Y)
+{
+    if (u < ulo) return;
+    tail_keep(best, u, tail_w(u, S, C, Y));
+}
+
 /* tail_try for a u at or past the crossing with Y < 2^52: there u max(S + u, C) >= Y holds
  * in exact arithmetic (the product is exact, or above 2^53 > Y), so ceil(Y/u) is at most
  * max(S + u, C) and w is that, with no division */
 static void tail_try_past(tail *best, double u, double ulo, double S, double C)
 {
-    double w, cost;
     if (u < ulo) return;
-    w = dmax(S + u, C);
-    cost = u + w;
-    if (cost < best->cost || (cost == best->cost && (u * w > best->u * best->w ||
-                                                     (u * w == best->u * best->w && u > best->u)))) {
-        best->u = u;
-        best->w = w;
-        best->cost = cost;
-    }
+    tail_keep(best, u, dmax(S + u, C));
 }
 
 static tail tail_solve_slow(double S, double ulo, double C, double Y);
@@ -254,10 +250,44 @@ static int preferred(const double *q, const double *r, int L)
     return 0;
 }
 
+/* The best tail after a prefix of sum S into *t; 0 when the relaxation's lower bound on it
+ * already exceeds the best so far. */
+static int best_tail(const search *s, const double *pre, int npre, double S, tail *t)
+{
+    const double Y = tail_product(s, pre, npre) * (1.0 - TOL);
+    /* the relaxation is a lower bound (integer totals: a hair of rounding is no matter) */
+    if (S + tail_bound(S, dmax(S, 1.0), s->C, Y) * (1.0 - 1e-12) > s->best + 1e-6) return 0;
+    *t = tail_solve(S, dmax(S, 1.0), s->C, Y);
+    return 1;
+}
+
+/* The candidate prefix + tail t against the best so far: taken when its total S + t.cost is
+ * lower, or as low and preferred(). Returns 1 for a candidate as low that differs from the
+ * best where preferred() orders neither before the other (a tie), else 0. */
+static int offer(search *s, const double *pre, int npre, double S, tail t)
+{
+    const double total = S + t.cost;
+    double q[4] = {0, 0, 0, 0};
+    int i;
+    if (total > s->best) return 0;
+    for (i = 0; i < npre; ++i) q[i] = pre[i];
+    q[npre] = t.u;
+    q[npre + 1] = t.w;
+    if (total < s->best || preferred(q, s->q, s->L)) {
+        s->best = total;
+        for (i = 0; i < s->L; ++i) s->q[i] = q[i];
+        return 0;
+    }
+    if (!preferred(s->q, q, s->L))
+        for (i = 0; i < s->L; ++i)
+            if (q[i] != s->q[i]) return 1;
+    return 0;
+}
+
 /* Candidate prefix q_1..q_{L-2} (given as `pre`): the best tail after it. */
 static void take(search *s, const double *pre, int npre)
 {
-    double S = 0, total, q[4], Y;
+    double S = 0;
     tail t;
     int i;
     for (i = 0; i < npre; ++i) S += pre[i];
@@ -267,19 +297,7 @@ static void take(search *s, const double *pre, int npre)
     s->seen[s->n_seen % 8][0] = npre > 0 ? pre[0] : 0;
     s->seen[s->n_seen % 8][1] = npre > 1 ? pre[1] : 0;
     s->n_seen += 1;
-    Y = tail_product(s, pre, npre) * (1.0 - TOL);
-    /* the relaxation is a lower bound (integer totals: a hair of rounding is no matter) */
-    if (S + tail_bound(S, dmax(S, 1.0), s->C, Y) * (1.0 - 1e-12) > s->best + 1e-6) return;
-    t = tail_solve(S, dmax(S, 1.0), s->C, Y);
-    total = S + t.cost;
-    if (total > s->best) return;
-    for (i = 0; i < npre; ++i) q[i] = pre[i];
-    q[npre] = t.u;
-    q[npre + 1] = t.w;
-    if (total < s->best || preferred(q, s->q, s->L)) {
-        s->best = total;
-        for (i = 0; i < s->L; ++i) s->q[i] = q[i];
-    }
+    if (best_tail(s, pre, npre, S, &t)) offer(s, pre, npre, S, t);
 }
 
 /* A candidate q for level k: after it, c chained levels (q_{k+i} = Q_{k+i-1} + e, e 0 or 1),
@@ -518,30 +536,16 @@ static double prefix_total(fast *f, const double *pre, int npre)
 static void ftake(fast *f, const double *pre, int npre)
 {
     search *s = f->s;
-    double S = 0, total, q[4] = {0, 0, 0, 0}, Y;
+    double S = 0;
     tail t;
     int i;
     for (i = 0; i < npre; ++i) S += pre[i];
     if (!(S < s->best)) return;
-    if (same_prefix(f, pre, npre)) {
+    if (same_prefix(f, pre, npre))
         t = f->ct;
-    } else {
-        Y = tail_product(s, pre, npre) * (1.0 - TOL);
-        if (S + tail_bound(S, dmax(S, 1.0), s->C, Y) * (1.0 - 1e-12) > s->best + 1e-6) return;
-        t = tail_solve(S, dmax(S, 1.0), s->C, Y);
-    }
-    total = S + t.cost;
-    if (total > s->best) return;
-    for (i = 0; i < npre; ++i) q[i] = pre[i];
-    q[npre] = t.u;
-    q[npre + 1] = t.w;
-    if (total < s->best || preferred(q, s->q, s->L)) {
-        s->best = total;
-        for (i = 0; i < s->L; ++i) s->q[i] = q[i];
-    } else if (!preferred(s->q, q, s->L)) {
-        for (i = 0; i < s->L; ++i)
-            if (q[i] != s->q[i]) f->tie = 1;
-    }
+    else if (!best_tail(s, pre, npre, S, &t))
+        return;
+    if (offer(s, pre, npre, S, t)) f->tie = 1;
 }
 
 /* a rough cube root of a positive normal x: a guess only */

@@ -14,12 +14,11 @@ from dataclasses import dataclass
 
 from . import _core
 from .checks import check_choice, check_int, check_real, check_signal
-from .errors import ModelError
 from .memory import check_memory
 from .feedforward import feedforward_gains, inverse_expansion
 from .inversion import truncated_inverse_frf
-from .lti import check_freqs, decouple, state_space
-from .plant import DiscretePlant, ModalPlant
+from .lti import check_freqs, decouple
+from .plant import ModalPlant, continuous_state_space
 
 __all__ = ["settling_time", "error_spectrum", "ErrorSpectrum", "SETTLING_BAND", "feedforward_frf",
            "ideal_feedforward", "residual_dynamics", "residual_low_frequency", "feedforward_inverse"]
@@ -132,12 +131,7 @@ def plant_frf(plant, freq_hz) -> np.ndarray:
     f = check_freqs(freq_hz)
     if isinstance(plant, ModalPlant):
         return plant.frf(f)
-    if isinstance(plant, DiscretePlant):
-        raise ModelError("the analysis needs the continuous plant (a ModalPlant or continuous LTI), "
-                         "not a DiscretePlant")
-    a, b, c, d, dt = state_space(plant)
-    if dt:
-        raise ModelError(f"the analysis needs a continuous-time plant; got a discrete one (dt = {dt})")
+    a, b, c, d = continuous_state_space(plant, "the analysis")
     out = np.full(f.shape, complex(d[0, 0]))
     for ab, bb, cb in decouple(a, b, c, origin=0.0):
         eye = np.eye(ab.shape[0])

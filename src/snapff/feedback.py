@@ -291,6 +291,16 @@ def _check_capacity(dplant: DiscretePlant, controller: "Controller | None" = Non
                          f"{_core.SOS_MAX_SECTIONS} (SF_SOS_MAX_SECTIONS)")
 
 
+def _loop(controller, plant, delay) -> tuple:
+    """The checked loop of closed_loop_poles and loop_margins: (discrete plant, delay)."""
+    if not isinstance(controller, Controller):
+        raise InputError(f"controller = {controller!r:.60} is not a snapff.Controller")
+    delay = check_int("delay", delay, lo=0, hi=_core.MAX_DELAY, unit="samples")
+    dplant = as_discrete(plant, controller.ts)
+    _check_capacity(dplant, controller)
+    return dplant, delay
+
+
 def closed_loop_poles(controller: Controller, plant, delay: int = 0) -> np.ndarray:
     """The closed-loop poles of the loop ``L = C P z^-delay``: the eigenvalues of its state
     matrix (plant, controller and a ``delay``-sample measurement line, r = 0), computed by the
@@ -309,11 +319,7 @@ def closed_loop_poles(controller: Controller, plant, delay: int = 0) -> np.ndarr
     -------
     ndarray of complex, shape (2 n_blocks + 2 n_sections + delay,)
     """
-    if not isinstance(controller, Controller):
-        raise InputError(f"controller = {controller!r:.60} is not a snapff.Controller")
-    delay = check_int("delay", delay, lo=0, hi=_core.MAX_DELAY, unit="samples")
-    dplant = as_discrete(plant, controller.ts)
-    _check_capacity(dplant, controller)
+    dplant, delay = _loop(controller, plant, delay)
     n = 2 * dplant.blocks.shape[0] + 2 * controller.sos.shape[0] + delay
     out = np.empty(n, dtype=complex)
     _core.loop_poles(dplant.blocks, controller._core_sos, delay, controller.ts, out.view(np.float64))
@@ -336,9 +342,5 @@ def loop_margins(controller: Controller, plant, delay: int = 0) -> Margins:
     -------
     Margins
     """
-    if not isinstance(controller, Controller):
-        raise InputError(f"controller = {controller!r:.60} is not a snapff.Controller")
-    delay = check_int("delay", delay, lo=0, hi=_core.MAX_DELAY, unit="samples")
-    dplant = as_discrete(plant, controller.ts)
-    _check_capacity(dplant, controller)
+    dplant, delay = _loop(controller, plant, delay)
     return Margins(**_core.loop_margins(dplant.blocks, controller._core_sos, delay, controller.ts))

@@ -26,8 +26,8 @@ from .checks import check_choice, check_int, check_real, check_signal, show
 from .errors import InputError, ModelError
 from .memory import check_memory
 from .inversion import truncated_inverse_force, zpetc_force
-from .lti import split_rigid_body, state_space
-from .plant import DiscretePlant, ModalPlant
+from .lti import split_rigid_body
+from .plant import ModalPlant, continuous_state_space
 from .setpoint import Profile
 
 __all__ = [
@@ -74,12 +74,7 @@ def inverse_expansion(plant):
     """
     if isinstance(plant, ModalPlant):
         return plant.mass, plant.snap_gain, 0.0
-    if isinstance(plant, DiscretePlant):
-        raise ModelError("snap gain needs the continuous plant (a ModalPlant or continuous LTI), "
-                         "not a DiscretePlant")
-    a, b, c, d, dt = state_space(plant)
-    if dt:
-        raise ModelError(f"snap gain needs a continuous-time plant; got a discrete one (dt = {dt})")
+    a, b, c, d = continuous_state_space(plant, "snap gain")
     if np.any(d != 0):
         raise ModelError(f"plant has direct feedthrough D = {d.ravel()[0]!r}; a motion plant is strictly proper")
     m, c1, others = split_rigid_body(a, b, c)   # P = 1/(m s^2) + c1/s + G

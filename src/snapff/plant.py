@@ -372,6 +372,17 @@ class DiscretePlant:
         return y
 
 
+def continuous_state_space(plant, what: str):
+    """(A, B, C, D) of a continuous LTI plant, or ModelError saying that ``what`` ("the
+    analysis", "snap gain") needs the continuous plant (not a DiscretePlant, not a discrete LTI)."""
+    if isinstance(plant, DiscretePlant):
+        raise ModelError(f"{what} needs the continuous plant (a ModalPlant or continuous LTI), not a DiscretePlant")
+    a, b, c, d, dt = state_space(plant)
+    if dt:
+        raise ModelError(f"{what} needs a continuous-time plant; got a discrete one (dt = {dt})")
+    return a, b, c, d
+
+
 def _same_ts(what: str, have: float, ts: float) -> None:
     if abs(have - ts) > 1e-12 * abs(ts):
         raise InputError(f"{what} sample time {have!r} s differs from ts = {ts!r} s")
