@@ -61,6 +61,22 @@ void add_design(nb::module_ &m) {
           }),
           nb::arg("sos"), nb::arg("f"), nb::arg("ts"), nb::arg("out"), "C at f [Hz] into out (sf_sos_frf).");
     m.def(
+        "block_frfs",
+        [](Rows blocks, In1 f, double ts, Out2 out) {
+            const sf_plant_block *b = blocks_of(blocks);
+            const size_t nb_ = blocks.shape(0), n = f.shape(0);
+            if (out.shape(0) != nb_ || out.shape(1) != 2 * n)
+                throw nb::value_error("out must be (n_blocks, 2 doubles per frequency)");
+            sf_complex *h = reinterpret_cast<sf_complex *>(out.data());
+            nb::gil_scoped_release nogil;
+            for (size_t i = 0; i < n; ++i) {   // z - 1 once per frequency
+                const sf_complex zm1 = sf_zm1(f.data()[i], ts);
+                for (size_t k = 0; k < nb_; ++k) h[k * n + i] = sf_plant_frf_zm1(b + k, 1, zm1);
+            }
+        },
+        nb::arg("blocks"), nb::arg("f"), nb::arg("ts"), nb::arg("out"),
+        "Each block's own response at f [Hz] (sf_plant_frf of one block), row by row.");
+    m.def(
         "design_pd",
         [](Rows blocks, double ts, double crossover_hz, double lead_ratio, double lowpass_hz,
            double lowpass_damping, unsigned delay) {

@@ -282,3 +282,84 @@ def test_public_functions_have_a_parameters_section(fn):
     assert "Parameters\n----------" in doc, fn.__qualname__
     params = [p for p in inspect.signature(fn).parameters if p not in ("self", "cls")]
     assert all(p in doc.split("Parameters")[1] for p in params), fn.__qualname__
+
+
+# --- sampled FRFs: measured at the servo rate, fitted through the zero-order hold -----------------
+
+TS = 0.25e-3
+FS = np.arange(1.0, 2000.0, 1.0)   # below Nyquist (2 kHz)
+
+
+def sampled_plant(rng):
+    """3-5 modes of both signs, damping 0.005-0.05, one of them above Nyquist."""
+    n = int(rng.integers(2, 5))
+    freqs = np.sort(rng.uniform(200, 1800, n))
+    while np.any(np.diff(freqs) / freqs[:-1] < 0.2):
+        freqs = np.sort(rng.uniform(200, 1800, n))
+    modes = [snapff.Mode(float(f), float(rng.uniform(0.005, 0.05)),
+                         float(rng.choice([-1.0, 1.0]) * rng.uniform(0.3, 1.2))) for f in freqs]
+    above = float(rng.uniform(2200, 3500))
+    while np.min(np.abs(4000 - above - freqs)) < 100:       # its alias apart from the others
+        above = float(rng.uniform(2200, 3500))
+    modes.append(snapff.Mode(above, float(rng.uniform(0.005, 0.05)), float(rng.choice([-1.0, 1.0]))))
+    return snapff.ModalPlant(float(rng.uniform(2, 30)), modes)
+
+
+def test_sampled_frf_fits_back_to_m_and_delta():
+    """A noise-free sampled FRF of a modal plant (the discrete plant's response, with a delay)
+    fits back to its m and delta to 1e-6, a lightly damped mode above Nyquist included; the
+    continuous fit of the same data is off by percents (the hold and the delay are not in it)."""
+    rng = np.random.default_rng(12)
+    for i in range(6):
+        plant = sampled_plant(rng)
+        delay = i % 3
+        frf = FRF.from_discrete(plant.discretize(TS), FS, delay)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SnapffWarning)
+            fit = fit_frf(frf)
+            naive = fit_frf(FRF(frf.freq_hz, frf.response))
+        assert fit.mass == pytest.approx(plant.mass, rel=1e-6), plant
+        assert fit.snap_gain == pytest.approx(snapff.snap_gain(plant), rel=1e-6), plant
+        assert abs(naive.snap_gain / snapff.snap_gain(plant) - 1) > 0.01, plant
+
+
+def test_sampled_frf_with_noise_is_honest():
+    """1 % noise on a sampled FRF of the reference axis: m and delta within 2 sigma of the truth
+    in most seeds, and within 0.3 % / 2 %."""
+    axis = reference_axis()
+    frf = FRF.from_discrete(axis.discretize(TS), FS, 1)
+    m, d = axis.mass, snapff.snap_gain(axis)
+    inside = 0
+    for seed in range(8):
+        fit = fit_frf(frf.with_noise(0.01, seed))
+        assert abs(fit.mass / m - 1) < 0.003 and abs(fit.snap_gain / d - 1) < 0.02, seed
+        inside += abs(fit.mass - m) < 2 * fit.mass_std and abs(fit.snap_gain - d) < 2 * fit.snap_gain_std
+    assert inside >= 6
+
+
+def test_sampled_frf_csv_round_trip(tmp_path):
+    axis = reference_axis()
+    frf = FRF.from_discrete(axis.discretize(TS), FS, 2)
+    frf = FRF(frf.freq_hz, frf.response, frf.ts, frf.delay, 0.01 * np.abs(frf.response), np.full(FS.size, 0.98))
+    write_frf(tmp_path / "s.csv", frf)
+    back = read_frf(tmp_path / "s.csv")
+    assert (back.ts, back.delay) == (TS, 2)
+    assert np.array_equal(back.response, frf.response) and np.array_equal(back.std, frf.std)
+    assert np.array_equal(back.coherence, frf.coherence)
+    text = (tmp_path / "s.csv").read_text()
+    assert text.startswith("ts [s],0.00025\ndelay [samples],2\nfreq [Hz],real [m/N],imag [m/N],std [m/N],coherence [-]")
+
+
+@pytest.mark.parametrize("head, needle", [
+    ("ts [ms],0.25\n", "needs the unit [s]"),
+    ("ts [s],-1\n", "ts = -1 is out of range"),
+    ("ts [s],0.00025\ndelay [samples],1.5\n", "delay = 1.5 is out of range"),
+    ("ts [s],0.001\n", "not below the Nyquist frequency 500 Hz"),
+    ("delay [samples],1\n", "needs the sample time ts"),
+])
+def test_bad_sampled_frf_headers(tmp_path, head, needle):
+    lines = "".join(f"{f},{-1 / (10 * (2 * np.pi * f) ** 2)},0\n" for f in range(1, 1001))
+    path = tmp_path / "bad.csv"
+    path.write_text(head + "freq [Hz],real [m/N],imag [m/N]\n" + lines)
+    with pytest.raises(snapff.InputError, match=needle.replace("[", r"\[").replace("]", r"\]")):
+        read_frf(path)

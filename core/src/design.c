@@ -37,11 +37,20 @@ static sf_complex c_div(sf_complex a, sf_complex b)
 
 /* ---- frequency responses ----------------------------------------------------------------- */
 
-sf_complex sf_plant_frf(const sf_plant_block *blocks, size_t n_blocks, double f_hz, double ts)
+sf_complex sf_zm1(double f_hz, double ts)
 {
     const double y = (2 * SF_PI * f_hz) * ts;
     const double s = sin(0.5 * y);
-    const sf_complex zm1 = cx(-2 * s * s, sin(y));      /* e^{jy} - 1 = expm1(jy), no cancellation */
+    return cx(-2 * s * s, sin(y));
+}
+
+sf_complex sf_plant_frf(const sf_plant_block *blocks, size_t n_blocks, double f_hz, double ts)
+{
+    return sf_plant_frf_zm1(blocks, n_blocks, sf_zm1(f_hz, ts));
+}
+
+sf_complex sf_plant_frf_zm1(const sf_plant_block *blocks, size_t n_blocks, sf_complex zm1)
+{
     sf_complex h = cx(0, 0);
     size_t i;
     for (i = 0; i < n_blocks; ++i) {

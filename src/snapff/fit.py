@@ -42,6 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _core
 from .checks import check_choice, check_int, check_real, show
 from .errors import InputError, SnapffError, SnapffWarning
 from .frf import FRF, read_frf
@@ -199,21 +200,50 @@ class _Modal:
     Residual: (P - P_fit) * weight, weight ~ 1/|P| (relative errors).
     """
 
+    #: columns per pole: one (its compliance) here; a sampled FRF's two (_SampledModal)
+    q = 1
+
     def __init__(self, w, p, weight, const=False):
         self.w, self.w2, self.p = w, w * w, p
         self.const = const
         self.set_weight(weight)
 
+    def compliance_index(self, n_poles):
+        """The coefficients in x whose sum is the compliance of everything but the rigid body
+        (delta = -m^2 times it): each pole's, and the constant's."""
+        idx = [1 + self.q * i for i in range(n_poles)]
+        if self.const:
+            idx.append(1 + self.q * n_poles)
+        return np.array(idx, dtype=int)
+
+    def modes(self, st, m):
+        """(freq_hz, damping, gain k) of each pole, from its parameters and coefficients."""
+        c = st.x[1:1 + st.om.size]
+        return tuple((float(o / (2 * np.pi)), float(z), float(ci * o * o * m)) for o, z, ci in zip(st.om, st.ze, c))
+
+    def rigid(self):
+        """The rigid body's column for 1/m, unweighted."""
+        return -1.0 / self.w2
+
+    def constant(self):
+        """The constant compliance's column, unweighted."""
+        return np.ones(self.w.size)
+
+    def columns(self, om, ze):
+        """The modes' columns (k, N) for poles (om, ze), unweighted."""
+        d = om[:, None] ** 2 - self.w2[None, :] + 2j * (ze * om)[:, None] * self.w[None, :]
+        return om[:, None] ** 2 / d
+
     def set_weight(self, weight):
         self.weight = weight
         self.b = (self.p * weight).astype(np.complex128)
-        self.first = (-weight / self.w2).astype(np.complex128)[None, :]
-        self.last = weight.astype(np.complex128)[None, :] if self.const else np.empty((0, self.w.size), complex)
+        self.first = (self.rigid() * weight).astype(np.complex128)[None, :]
+        self.last = ((self.constant() * weight).astype(np.complex128)[None, :] if self.const
+                     else np.empty((0, self.w.size), complex))
 
     def solve(self, theta, refine=False):
         om, ze = np.exp(theta[0::2]), theta[1::2]
-        d = om[:, None] ** 2 - self.w2[None, :] + 2j * (ze * om)[:, None] * self.w[None, :]
-        B = np.concatenate([self.first, (om[:, None] ** 2 / d) * self.weight[None, :], self.last])
+        B = np.concatenate([self.first, self.columns(om, ze) * self.weight[None, :], self.last])
         Bf = B.view(np.float64)
         Gi = _pinv_sym(_dot_rows(B, B))
         x = Gi @ _dot_rows(B, self.b)
@@ -222,27 +252,145 @@ class _Modal:
             x = x + Gi @ _dot_rows(B, r)
             r = self.b - np.einsum("in,i->n", Bf, x).view(np.complex128)
         rv = r.view(np.float64)
-        return _State(theta, om, ze, B, d, Gi, x, r, float(np.einsum("n,n->", rv, rv)))
+        return _State(theta, om, ze, B, Gi, x, r, float(np.einsum("n,n->", rv, rv)))
 
     def dcolumns(self, st):
         """d column / d theta, rows (log w1, z1, log w2, z2, ...), each moving column 1 + i // 2."""
         om, ze = st.om[:, None], st.ze[:, None]
-        wq = self.weight[None, :] / (st.d * st.d)
-        out = np.empty((2 * st.om.size, self.w.size), np.complex128)
-        out[0::2] = 2 * om ** 2 * (1j * ze * om * self.w[None, :] - self.w2[None, :]) * wq
-        out[1::2] = -2j * om ** 3 * self.w[None, :] * wq
+        d = om ** 2 - self.w2[None, :] + 2j * (ze * om) * self.w[None, :]
+        wq = self.weight[None, :] / (d * d)
+        out = np.empty((2 * st.om.size, 1, self.w.size), np.complex128)
+        out[0::2, 0] = 2 * om ** 2 * (1j * ze * om * self.w[None, :] - self.w2[None, :]) * wq
+        out[1::2, 0] = -2j * om ** 3 * self.w[None, :] * wq
         return out
+
+    def _moved(self, st):
+        """The derivatives (2k, q, N) of the weighted columns, the columns each moves (2k, q),
+        and V: d(B x)/d theta_k (2k, N)."""
+        dc = self.dcolumns(st)
+        k = np.arange(dc.shape[0])
+        cols = 1 + self.q * (k // 2)[:, None] + np.arange(self.q)[None, :]
+        return dc, cols, np.einsum("kqn,kq->kn", dc, st.x[cols])
 
     def jacobian(self, st):
         """Gauss-Newton matrix J^T J and gradient J^T r of the projected residual (Golub-Pereyra)."""
-        dc = self.dcolumns(st)
+        dc, cols, V = self._moved(st)
         k = np.arange(dc.shape[0])
-        col = 1 + k // 2
-        V = dc * st.x[col][:, None]
         E = np.zeros((st.B.shape[0], k.size))
-        E[col, k] = _dot_rows(dc, st.r)
+        for j in range(self.q):
+            E[cols[:, j], k] = _dot_rows(dc[:, j], st.r)
         J = np.einsum("ik,in->kn", st.Gi @ (_dot_rows(st.B, V) - E), st.B.view(np.float64)).view(np.complex128) - V
         return _dot_rows(J, J), _dot_rows(J, st.r)
+
+
+class _SampledModal(_Modal):
+    """The modal model of a sampled FRF (measured at the servo rate, a measurement delay d).
+
+    The rigid body is the exact zero-order hold of 1/(m s^2) (the core's sf_plant_rigid_block,
+    the simulator's), times z^-d. Each mode is a discrete pole pair p, p* (parameters: the
+    frequency and damping that give it below Nyquist, w ts < pi) with a free strictly proper
+    numerator: the zero-order hold of a mode of any frequency -- below Nyquist, or above it
+    and aliased onto these poles -- is exactly of this form, so a mode above Nyquist is
+    fitted as what it is. Its two columns are z^-1 D(1) / D(z) and z^-1 (1 - z^-1) / D(z),
+    D = (1 - p z^-1)(1 - p* z^-1): the first carries the term's static gain, which the hold
+    keeps, so its coefficient is the mode's compliance k_i / (m w_i^2) whatever its true
+    frequency, and delta = -m^2 (sum of the compliances) as for continuous data. The
+    constant compliance of well-damped modes far up is c z^-1 (a held force moves a stiff
+    mode within the sample). Which frequency a pole pair stands for (below Nyquist, or one
+    of its aliases above) is read from its numerator only for the report (``modes``).
+    """
+
+    q = 2
+
+    def __init__(self, w, p, weight, ts, delay, const=False):
+        self.ts = ts
+        self.zi = np.exp(-1j * w * ts)                 # z^-1 at each line
+        self.shift = self.zi ** delay
+        super().__init__(w, p, weight, const)
+
+    def rigid(self):
+        out = np.empty((1, 8))
+        st = _core.modal_blocks(1.0, np.empty((0, 3)), self.ts, out)
+        if st != 0:
+            raise SnapffError(f"the rigid body's zero-order hold failed at ts = {self.ts!r} s (status {st})")
+        h = np.empty(self.w.size, np.complex128)
+        _core.block_frfs(out, self.w / (2 * np.pi), self.ts, h.view(np.float64).reshape(1, -1))
+        return h * self.shift
+
+    def constant(self):
+        return self.zi * self.shift
+
+    def _poles(self, om, ze):
+        """a = Re p, b = |p|^2 of the pole pair of each (om, ze), and their derivatives in
+        (log om, ze)."""
+        sd = np.sqrt(1 - ze * ze)
+        r = np.exp(-ze * om * self.ts)
+        phi = om * sd * self.ts
+        a, b = r * np.cos(phi), r * r
+        # d r and d phi by log om and by ze
+        r_u, phi_u = -ze * om * self.ts * r, phi
+        r_z, phi_z = -om * self.ts * r, -om * self.ts * ze / sd
+        a_u = np.cos(phi) * r_u - r * np.sin(phi) * phi_u
+        a_z = np.cos(phi) * r_z - r * np.sin(phi) * phi_z
+        return a, b, (a_u, 2 * r * r_u), (a_z, 2 * r * r_z)
+
+    def _cols(self, a, b):
+        zi = self.zi[None, :]
+        den = 1 - 2 * a[:, None] * zi + b[:, None] * zi * zi
+        dc = (1 - 2 * a + b)[:, None]
+        num_a, num_b = dc * zi, zi * (1 - zi)
+        return den, dc, num_a, num_b
+
+    def columns(self, om, ze):
+        a, b, _, _ = self._poles(om, ze)
+        den, _, num_a, num_b = self._cols(a, b)
+        out = np.empty((om.size, 2, self.w.size), np.complex128)
+        out[:, 0] = num_a / den
+        out[:, 1] = num_b / den
+        return (out * self.shift[None, None, :]).reshape(2 * om.size, self.w.size)
+
+    def dcolumns(self, st):
+        a, b, d_u, d_z = self._poles(st.om, st.ze)
+        den, dc, num_a, num_b = self._cols(a, b)
+        zi = self.zi[None, :]
+        # d/da and d/db of A = dc zi / den (dc = 1 - 2a + b) and of B = zi (1 - zi) / den
+        dden_a, dden_b = -2 * zi, zi * zi
+        A_a = (-2 * zi) / den - num_a * dden_a / (den * den)
+        A_b = zi / den - num_a * dden_b / (den * den)
+        B_a = -num_b * dden_a / (den * den)
+        B_b = -num_b * dden_b / (den * den)
+        out = np.empty((2 * st.om.size, 2, self.w.size), np.complex128)
+        for row, (da, db) in ((0, d_u), (1, d_z)):
+            out[row::2, 0] = A_a * da[:, None] + A_b * db[:, None]
+            out[row::2, 1] = B_a * da[:, None] + B_b * db[:, None]
+        return out * (self.shift * self.weight)[None, None, :]
+
+    def modes(self, st, m):
+        """Each pole pair as the continuous mode whose zero-order hold it is: of the frequencies
+        with these discrete poles (below Nyquist, and the aliases w_s - w, w_s + w, 2 w_s - w
+        above), the one whose hold's numerator is nearest the fitted one."""
+        out = []
+        w_s = 2 * math.pi / self.ts
+        for i, (om, ze) in enumerate(zip(st.om, st.ze)):
+            alpha, beta = st.x[1 + 2 * i], st.x[2 + 2 * i]
+            a, b, _, _ = self._poles(np.array([om]), np.array([ze]))
+            dc = 1 - 2 * a[0] + b[0]
+            n1, n2 = alpha * dc + beta, -beta                 # numerator n1 z^-1 + n2 z^-2
+            sigma, wd = ze * om, om * math.sqrt(1 - ze * ze)
+            best = None
+            for cand in (wd, w_s - wd, w_s + wd, 2 * w_s - wd):
+                wn = math.hypot(cand, sigma)
+                blk = np.empty((2, 8))
+                if _core.modal_blocks(1.0, np.array([[wn, sigma / wn, wn * wn]]), self.ts, blk) != 0:
+                    continue
+                a11, a12, a21, a22, b1, b2 = blk[1, :6]
+                ratio = (a12 * b2 - a22 * b1) / b1          # the hold's n2 / n1
+                miss = abs(n2 - ratio * n1) / max(abs(n1), abs(n2), 1e-300)
+                if best is None or miss < best[0]:
+                    best = (miss, wn, sigma / wn)
+            wn, zn = best[1], best[2]
+            out.append((float(wn / (2 * np.pi)), float(zn), float(alpha * wn * wn * m)))
+        return tuple(sorted(out))
 
 
 @dataclass
@@ -251,7 +399,6 @@ class _State:
     om: np.ndarray
     ze: np.ndarray
     B: np.ndarray
-    d: np.ndarray
     Gi: np.ndarray
     x: np.ndarray
     r: np.ndarray
@@ -308,17 +455,21 @@ _REWEIGHT = 2
 
 
 def _best_atom(model, st, w_cands, grid):
-    """The pole (w, z) near the candidates whose column, added with the others held, lowers the
-    cost most: (a^T r)^2 / |a projected off the present columns|^2."""
+    """The pole (w, z) near the candidates whose columns, added with the others held, lower the
+    cost most: r's projection onto them, off the present columns."""
     om = np.concatenate([wc * grid for wc in w_cands])
     om, ze = np.repeat(om, _ZETA_GRID.size), np.tile(_ZETA_GRID, om.size)
-    d = om[:, None] ** 2 - model.w2[None, :] + 2j * (ze * om)[:, None] * model.w[None, :]
-    A = (om[:, None] ** 2 / d) * model.weight[None, :]
-    ar = _dot_rows(A, st.r)
-    aa = np.einsum("kn,kn->k", A.view(np.float64), A.view(np.float64))
-    top = np.argsort(ar * ar / aa)[-16:]        # projected only where it can matter
-    Ba = _dot_rows(st.B, A[top])
-    score = ar[top] ** 2 / np.maximum(aa[top] - np.einsum("ik,ik->k", Ba, st.Gi @ Ba), 1e-12 * aa[top])
+    q = model.q
+    A = (model.columns(om, ze) * model.weight[None, :]).reshape(om.size, q, -1)
+    ar = np.stack([_dot_rows(A[:, j], st.r) for j in range(q)], axis=1)                       # (K, q)
+    Af = A.view(np.float64)
+    G = np.einsum("kin,kjn->kij", Af, Af)                                                       # (K, q, q)
+    rough = np.einsum("ki,ki->k", ar, np.linalg.solve(G + 1e-300 * np.eye(q), ar[:, :, None])[:, :, 0])
+    top = np.argsort(rough)[-16:]               # projected only where it can matter
+    Ba = np.stack([_dot_rows(st.B, A[top, j]) for j in range(q)], axis=2)                     # (p, 16, q)
+    Gp = G[top] - np.einsum("pki,pr,rkj->kij", Ba, st.Gi, Ba)
+    Gp = Gp + 1e-12 * np.einsum("kii->k", G[top])[:, None, None] * np.eye(q)
+    score = np.einsum("ki,ki->k", ar[top], np.linalg.solve(Gp, ar[top][:, :, None])[:, :, 0])
     k = top[int(np.argmax(score))]
     return om[k], ze[k]
 
@@ -336,29 +487,52 @@ def _residual_peaks(f, d, n, spread=1.3):
     return out
 
 
-def _with_mode(theta, lo, hi, om, ze):
-    return (np.concatenate([[math.log(om), ze], theta]), np.concatenate([[math.log(om / 1.3), 1e-4], lo]),
-            np.concatenate([[math.log(om * 1.3), 0.5], hi]))
+def _with_mode(theta, lo, hi, om, ze, w_nyq=None):
+    """theta and its bounds with a mode (om, ze) in front: its frequency free within a factor
+    1.3 (sampled: below Nyquist, where every pole pair is parametrised)."""
+    w_lo, w_hi = om / 1.3, om * 1.3
+    if w_nyq is not None:
+        w_hi = min(w_hi, 0.9999 * w_nyq)
+        om = min(om, w_hi)
+    return (np.concatenate([[math.log(om), ze], theta]), np.concatenate([[math.log(w_lo), 1e-4], lo]),
+            np.concatenate([[math.log(w_hi), 0.5], hi]))
 
 
-def _fit_modal(f, p, max_modes):
-    """Structure and parameters of the modal fit; returns the model and its final state."""
+def _fit_modal(f, p, max_modes, ts=None, delay=0):
+    """Structure and parameters of the modal fit; returns the model and its final state. With
+    ``ts`` the FRF is sampled: the model is the zero-order hold's (_SampledModal), and a peak
+    below Nyquist may be a mode there or one above it whose alias it is: both are tried."""
     w = 2 * np.pi * f
     whi = w[-1]
     n_res = 2 * f.size
-    model = _Modal(w, p, 1.0 / np.abs(p))
-    # nonlinear parameters (log wi, zi) per mode, the pseudo-mode above the band last; while the
-    # structure is searched it alone stands for everything above the band (far up: a constant)
-    theta = np.array([math.log(whi * 1.5), 0.02])
-    lo = np.array([math.log(whi * 1.02), 0.0])
-    hi = np.array([math.log(whi * 50), 0.5])
+    if ts is None:
+        w_nyq = None
+        model = _Modal(w, p, 1.0 / np.abs(p))
+        mirrors = lambda ws: list(ws)                       # noqa: E731
+        # the pseudo-mode above the band: while the structure is searched it alone stands for
+        # everything above the band (far up: a constant)
+        theta = np.array([math.log(whi * 1.5), 0.02])
+        lo = np.array([math.log(whi * 1.02), 0.0])
+        hi = np.array([math.log(whi * 50), 0.5])
+        pseudo_top = math.log(whi * _PSEUDO_TOP)
+    else:
+        # sampled: every pole pair is parametrised below Nyquist (a mode above it has the poles
+        # of its alias there); the pseudo-mode is a pole pair in the top half of the band,
+        # for the aliases and the hold's shape of what lies above
+        w_nyq = math.pi / ts
+        model = _SampledModal(w, p, 1.0 / np.abs(p), ts, delay)
+        mirrors = lambda ws: list(ws)                       # noqa: E731
+        theta = np.array([math.log(w_nyq * 0.9), 0.1])
+        lo = np.array([math.log(w_nyq * 0.5), 0.0])
+        hi = np.array([math.log(w_nyq * 0.9999), 0.5])
+        pseudo_top = hi[0]
     room = max(0, (n_res - 16) // 3)                     # keep the fit well overdetermined
     # the visible resonances, most prominent first, each placed where its column lowers the cost
     # most with the others held; then all of them together
     st = model.solve(theta)
     for fr, _ in sorted(_resonances(f, p), key=lambda x: -x[1])[:min(max_modes, room)]:
         om, ze = _best_atom(model, st, [2 * np.pi * fr], _NEAR_PEAK)
-        theta, lo, hi = _with_mode(theta, lo, hi, om, ze)
+        theta, lo, hi = _with_mode(theta, lo, hi, om, ze, w_nyq)
         st = model.solve(theta)
     st = _levenberg_marquardt(model, st.theta, lo, hi)
     # then modes where the residual (relative to the rigid body) peaks, while they pay
@@ -367,8 +541,8 @@ def _fit_modal(f, p, max_modes):
         if st.cost / dof < 1e-16:                        # exact data: nothing left to model
             break
         cands = _residual_peaks(f, np.abs(st.r) / model.weight * w * w, 3)
-        om, ze = _best_atom(model, st, cands, _NEAR_RESIDUAL)
-        t_theta, t_lo, t_hi = _with_mode(st.theta, lo, hi, om, ze)
+        om, ze = _best_atom(model, st, mirrors(cands), _NEAR_RESIDUAL)
+        t_theta, t_lo, t_hi = _with_mode(st.theta, lo, hi, om, ze, w_nyq)
         trial = _levenberg_marquardt(model, t_theta, t_lo, t_hi)
         if not st.cost - trial.cost > _KEEP * trial.cost / (n_res - (trial.theta.size + trial.x.size)):
             break
@@ -380,7 +554,7 @@ def _fit_modal(f, p, max_modes):
     # constant joins only now: searched with it, noise would rather be fitted as modes.
     model.const = True
     hi = hi.copy()
-    hi[-2] = math.log(whi * _PSEUDO_TOP)
+    hi[-2] = pseudo_top
     model.set_weight(model.weight)
     st = _levenberg_marquardt(model, np.minimum(st.theta, hi), lo, hi)
     for _ in range(_REWEIGHT):
@@ -400,8 +574,8 @@ def _modal_covariance(model, st):
     information, and holding such a parameter fixed (a pseudo-mode at the end of its range,
     a damping at zero) hides its share of the uncertainty. s^2 = cost / (2N - parameters).
     """
-    dc = model.dcolumns(st)
-    J = np.concatenate([dc * st.x[1 + np.arange(dc.shape[0]) // 2][:, None], st.B])
+    dc, _, V = model._moved(st)
+    J = np.concatenate([V, st.B])
     dof = max(1, 2 * model.w.size - J.shape[0])
     cov = st.cost / dof * _pinv_sym(_dot_rows(J, J))
     n = dc.shape[0]
@@ -453,22 +627,24 @@ def fit_frf(frf: FRF, band=None, *, method: str = "modal", max_modes: int = 8) -
     if method == "lowfreq":
         return _checked(_fit_lowfreq(f, p, bhz), notes)
 
-    model, st = _fit_modal(f, p, max_modes)
+    model, st = _fit_modal(f, p, max_modes, frf.ts, frf.delay)
     g = float(st.x[0])
     if not g > 0:
         raise SnapffError(f"the modal fit finds no rigid body in the band (1/m = {g:.3g} 1/kg)")
     m = 1.0 / g
-    c = st.x[1:]                                      # compliances: modes, pseudo-mode, constant
+    idx = model.compliance_index(st.om.size)           # compliances: modes, pseudo-mode, constant
+    c = st.x[idx]
     delta = -float(np.sum(c)) * m * m
     cov = _modal_covariance(model, st)
     grad_m = np.zeros(st.x.size)
     grad_m[0] = -m * m
-    grad_d = np.full(st.x.size, -m * m)
+    grad_d = np.zeros(st.x.size)
+    grad_d[idx] = -m * m
     grad_d[0] = 2 * float(np.sum(c)) * m ** 3
     m_std = math.sqrt(max(float(grad_m @ cov @ grad_m), 0.0))
     d_std = math.sqrt(max(float(grad_d @ cov @ grad_d), 0.0))
-    modes = tuple((float(o / (2 * np.pi)), float(z), float(ci * o * o * m)) for o, z, ci in zip(st.om, st.ze, c))
-    c0, c0_std = float(c[-1]), math.sqrt(max(float(cov[-1, -1]), 0.0))
+    modes = model.modes(st, m)
+    c0, c0_std = float(c[-1]), math.sqrt(max(float(cov[idx[-1], idx[-1]]), 0.0))
     if abs(c0) > 2 * c0_std and abs(c0 * m * m) > 0.01 * abs(delta):
         notes.append(f"modes far above the band add a constant compliance {c0:.3g} m/N "
                      f"({-c0 * m * m / delta:.0%} of delta)")

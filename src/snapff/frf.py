@@ -5,7 +5,16 @@ A CSV has a header line naming its columns with units, then one line per frequen
     freq [Hz],real [m/N],imag [m/N]          or        freq [Hz],mag [m/N],phase [deg]
 
 (``mag [dB]`` and ``phase [rad]`` are accepted too; lines starting with ``#`` are comments).
-Fitting m and delta to an FRF is ``fit.py``'s (``fit_frf``).
+Two more columns are optional: ``std [m/N]``, the standard deviation of each line's
+response, and ``coherence [-]`` (0 .. 1). A sampled FRF -- one measured at a servo rate,
+the plant seen through the zero-order hold and the measurement delay -- says so in lines
+before the header:
+
+    ts [s],0.00025
+    delay [samples],1
+
+Fitting m and delta to an FRF is ``fit.py``'s (``fit_frf``); for a sampled one it fits through
+the hold and the delay.
 """
 
 
@@ -18,7 +27,8 @@ import numpy as np
 
 from ._csv import content_lines
 from ._output import write_file
-from .checks import as_real_array, show
+from . import _core
+from .checks import as_real_array, check_int, check_real, show
 from .errors import InputError
 
 __all__ = ["FRF", "read_frf", "write_frf"]
@@ -26,10 +36,32 @@ __all__ = ["FRF", "read_frf", "write_frf"]
 
 @dataclass(frozen=True, eq=False)
 class FRF:
-    """A frequency response: ``freq_hz`` (strictly increasing, > 0) and complex ``response`` [m/N]."""
+    """A frequency response: ``freq_hz`` (strictly increasing, > 0) and complex ``response`` [m/N].
+
+    Attributes
+    ----------
+    freq_hz : ndarray
+        Frequencies [Hz].
+    response : ndarray of complex
+        P at each frequency [m/N].
+    ts : float or None
+        The sample time [s] of a sampled FRF (measured at a servo rate: the plant through the
+        zero-order hold); every frequency is then below Nyquist, 0.5 / ts. None: continuous.
+    delay : int
+        The measurement delay [samples] the response includes (a sampled FRF only).
+    std : ndarray or None
+        Standard deviation of each line's response [m/N] (of the complex value: the real and
+        imaginary parts each have std / sqrt(2)).
+    coherence : ndarray or None
+        Each line's coherence, 0 .. 1.
+    """
 
     freq_hz: np.ndarray
     response: np.ndarray
+    ts: float | None = None
+    delay: int = 0
+    std: np.ndarray | None = None
+    coherence: np.ndarray | None = None
 
     def __post_init__(self):
         f = as_real_array("freq_hz", self.freq_hz, "Hz")
@@ -52,6 +84,34 @@ class FRF:
             raise InputError(f"freq_hz must increase strictly; freq_hz[{i + 1}] = {f[i + 1]!r} after {f[i]!r}")
         object.__setattr__(self, "freq_hz", f)
         object.__setattr__(self, "response", p)
+        if self.ts is not None:
+            ts = check_real("ts", self.ts, lo=0, lo_open=True, unit="s")
+            if not f[-1] < 0.5 / ts:
+                raise InputError(f"freq_hz reaches {f[-1]!r} Hz, not below the Nyquist frequency 0.5 / ts = "
+                                 f"{0.5 / ts:g} Hz of a sampled FRF (ts = {ts:g} s)")
+            object.__setattr__(self, "ts", ts)
+        delay = check_int("delay", self.delay, lo=0, hi=_core.MAX_DELAY, unit="samples")
+        if delay and self.ts is None:
+            raise InputError(f"delay = {delay} needs the sample time ts of a sampled FRF")
+        object.__setattr__(self, "delay", delay)
+        for name, lo, hi in (("std", 0.0, None), ("coherence", 0.0, 1.0)):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            a = as_real_array(name, value)
+            if a.shape != f.shape:
+                raise InputError(f"{name} must have one value per frequency: shape {f.shape}, got {a.shape}")
+            bad = ~(np.isfinite(a) & (a >= lo) & (a <= (math.inf if hi is None else hi)))
+            if bad.any():
+                i = int(np.flatnonzero(bad)[0])
+                rng = f">= {lo:g}" + ("" if hi is None else f" and <= {hi:g}")
+                raise InputError(f"{name}[{i}] = {show(float(a[i]))} is out of range: must be finite and {rng}")
+            object.__setattr__(self, name, a)
+
+    @property
+    def sampled(self) -> bool:
+        """Whether this is a sampled FRF (measured at a servo rate; ``ts`` known)."""
+        return self.ts is not None
 
     @classmethod
     def from_plant(cls, plant, freq_hz) -> "FRF":
@@ -67,6 +127,25 @@ class FRF:
         f = np.asarray(freq_hz, dtype=np.float64)
         return cls(f, plant.frf(f))
 
+    @classmethod
+    def from_discrete(cls, plant, freq_hz, delay: int = 0) -> "FRF":
+        """The exact sampled response of a discrete plant, a measurement delay included:
+        P(z) z^-delay at z = e^{j 2 pi f ts}.
+
+        Parameters
+        ----------
+        plant : DiscretePlant
+            The plant as sampled (``ModalPlant.discretize(ts)``).
+        freq_hz : array_like
+            Frequencies [Hz], strictly increasing, > 0 and below Nyquist.
+        delay : int
+            Measurement delay [samples].
+        """
+        f = np.asarray(freq_hz, dtype=np.float64)
+        delay = check_int("delay", delay, lo=0, hi=_core.MAX_DELAY, unit="samples")
+        shift = np.exp(-2j * np.pi * f * plant.ts * delay)
+        return cls(f, plant.frf(f) * shift, ts=plant.ts, delay=delay)
+
     def with_noise(self, relative: float, seed=None) -> "FRF":
         """A copy with complex noise: P (1 + relative (n1 + j n2)), n1, n2 standard normal.
 
@@ -80,12 +159,17 @@ class FRF:
         """
         rng = np.random.default_rng(seed)
         n = rng.standard_normal(self.freq_hz.size) + 1j * rng.standard_normal(self.freq_hz.size)
-        return FRF(self.freq_hz, self.response * (1 + relative * n))
+        return FRF(self.freq_hz, self.response * (1 + relative * n), self.ts, self.delay,
+                   None if self.std is None else np.hypot(self.std, relative * math.sqrt(2) * np.abs(self.response)))
 
 
 _COLUMNS = {"freq": ("freq", "frequency", "f"), "real": ("real", "re"), "imag": ("imag", "im"),
-            "mag": ("mag", "magnitude", "abs"), "phase": ("phase", "angle", "arg")}
-_UNITS = {"freq": ("hz",), "real": ("m/n",), "imag": ("m/n",), "mag": ("m/n", "db"), "phase": ("deg", "rad")}
+            "mag": ("mag", "magnitude", "abs"), "phase": ("phase", "angle", "arg"),
+            "std": ("std", "sigma"), "coherence": ("coherence", "coh")}
+_UNITS = {"freq": ("hz",), "real": ("m/n",), "imag": ("m/n",), "mag": ("m/n", "db"), "phase": ("deg", "rad"),
+          "std": ("m/n",), "coherence": ("-", "")}
+#: The lines before the header of a sampled FRF: name -> (unit, check)
+_META = {"ts": "s", "delay": "samples"}
 
 
 def _parse_header(line: str, path, lineno: int = 1):
@@ -101,7 +185,7 @@ def _parse_header(line: str, path, lineno: int = 1):
         key = next((k for k, names in _COLUMNS.items() if name in names), None)
         if key is None:
             raise InputError(f"{path}: line {lineno}: unknown column {text!r} (allowed: freq [Hz], real [m/N], "
-                             "imag [m/N], mag [m/N] or [dB], phase [deg] or [rad])")
+                             "imag [m/N], mag [m/N] or [dB], phase [deg] or [rad], std [m/N], coherence [-])")
         if unit not in _UNITS[key]:
             raise InputError(f"{path}: line {lineno}: column {text!r} needs a unit in brackets, one of "
                              + ", ".join(f"[{u}]" for u in _UNITS[key]))
@@ -109,8 +193,10 @@ def _parse_header(line: str, path, lineno: int = 1):
     keys = [k for k, _ in cols]
     if len(set(keys)) != len(keys):
         raise InputError(f"{path}: line {lineno}: a column appears twice")
-    if sorted(keys) not in (sorted(["freq", "real", "imag"]), sorted(["freq", "mag", "phase"])):
-        raise InputError(f"{path}: line {lineno}: columns {keys} must be freq + real + imag, or freq + mag + phase")
+    base = sorted(k for k in keys if k not in ("std", "coherence"))
+    if base not in (sorted(["freq", "real", "imag"]), sorted(["freq", "mag", "phase"])):
+        raise InputError(f"{path}: line {lineno}: columns {keys} must be freq + real + imag, or freq + mag + phase "
+                         "(and std, coherence if given)")
     return cols
 
 
@@ -133,6 +219,12 @@ def read_frf(path) -> FRF:
         points, frequencies not strictly increasing.
     """
     p, content = content_lines(path, "freq [Hz],real [m/N],imag [m/N]")
+    meta = {}
+    while content and content[0][1].split(",")[0].partition("[")[0].strip().lower() in _META:
+        lineno, ln = content.pop(0)
+        meta.update(_parse_meta(ln, p, lineno, meta))
+    if not content:
+        raise InputError(f"{p}: no header line after the ts / delay lines (freq [Hz],real [m/N],imag [m/N])")
     head_line, head = content[0]
     cols = _parse_header(head, p, head_line)
     rows = []
@@ -156,6 +248,12 @@ def read_frf(path) -> FRF:
         if f <= prev_f:
             raise InputError(f"{p}: line {lineno}: freq = {f!r} does not increase (previous {prev_f!r})")
         prev_f = f
+        for key in ("std", "coherence"):
+            if key in vals:
+                v = vals[key][0]
+                if not (v >= 0 and (key == "std" or v <= 1)):
+                    raise InputError(f"{p}: line {lineno}: {key} = {v!r} must be "
+                                     + (">= 0 [m/N]" if key == "std" else "within 0 .. 1"))
         if "real" in vals:
             z = complex(vals["real"][0], vals["imag"][0])
         else:
@@ -168,11 +266,42 @@ def read_frf(path) -> FRF:
             if mu != "db" and mag < 0:
                 raise InputError(f"{p}: line {lineno}: mag = {mag!r} must be >= 0 [m/N]")
             z = mag * np.exp(1j * (np.radians(ph) if pu == "deg" else ph))
-        rows.append((f, z))
+        rows.append((f, z, vals.get("std", (0.0,))[0], vals.get("coherence", (0.0,))[0]))
     if len(rows) < 8:
         raise InputError(f"{p}: {len(rows)} data lines; at least 8 are needed")
     f = np.array([r[0] for r in rows])
-    return FRF(f, np.array([r[1] for r in rows]))
+    keys = {k for k, _ in cols}
+    ts = meta.get("ts")
+    if ts is not None and not f[-1] < 0.5 / ts:
+        raise InputError(f"{p}: freq reaches {f[-1]!r} Hz, not below the Nyquist frequency {0.5 / ts:g} Hz "
+                         f"of its ts = {ts!r} s")
+    return FRF(f, np.array([r[1] for r in rows]), ts, meta.get("delay", 0),
+               np.array([r[2] for r in rows]) if "std" in keys else None,
+               np.array([r[3] for r in rows]) if "coherence" in keys else None)
+
+
+def _parse_meta(line: str, path, lineno: int, seen: dict) -> dict:
+    """One ``ts [s],VALUE`` or ``delay [samples],VALUE`` line before the header."""
+    parts = [x.strip() for x in line.split(",")]
+    name, _, unit = parts[0].partition("[")
+    name, unit = name.strip().lower(), unit.rstrip("]").strip().lower()
+    if unit != _META[name]:
+        raise InputError(f"{path}: line {lineno}: {parts[0]!r} needs the unit [{_META[name]}]: "
+                         f"'{name} [{_META[name]}],VALUE'")
+    if len(parts) != 2 or name in seen:
+        raise InputError(f"{path}: line {lineno}: expected one '{name} [{_META[name]}],VALUE' line")
+    try:
+        v = float(parts[1])
+    except ValueError:
+        raise InputError(f"{path}: line {lineno}: {name} = {parts[1]!r} is not a number") from None
+    if name == "ts":
+        if not (math.isfinite(v) and v > 0):
+            raise InputError(f"{path}: line {lineno}: ts = {parts[1]} is out of range: must be finite and > 0 [s]")
+        return {"ts": v}
+    if not (v.is_integer() and 0 <= v <= _core.MAX_DELAY):
+        raise InputError(f"{path}: line {lineno}: delay = {parts[1]} is out of range: must be a whole number "
+                         f"0 .. {_core.MAX_DELAY} [samples]")
+    return {"delay": int(v)}
 
 
 def write_frf(path, frf: FRF, *, form: str = "reim") -> None:
@@ -189,11 +318,20 @@ def write_frf(path, frf: FRF, *, form: str = "reim") -> None:
         Columns real, imag [m/N], or mag [m/N], phase [deg].
     """
     if form == "reim":
-        data = np.column_stack([frf.freq_hz, frf.response.real, frf.response.imag])
+        cols = [frf.freq_hz, frf.response.real, frf.response.imag]
         header = "freq [Hz],real [m/N],imag [m/N]"
     elif form == "magphase":
-        data = np.column_stack([frf.freq_hz, np.abs(frf.response), np.degrees(np.angle(frf.response))])
+        cols = [frf.freq_hz, np.abs(frf.response), np.degrees(np.angle(frf.response))]
         header = "freq [Hz],mag [m/N],phase [deg]"
     else:
         raise InputError(f"form = {form!r} is not one of 'reim', 'magphase'")
+    if frf.std is not None:
+        cols.append(frf.std)
+        header += ",std [m/N]"
+    if frf.coherence is not None:
+        cols.append(frf.coherence)
+        header += ",coherence [-]"
+    if frf.ts is not None:
+        header = f"ts [s],{frf.ts!r}\ndelay [samples],{frf.delay}\n" + header
+    data = np.column_stack(cols)
     write_file(path, lambda f: np.savetxt(f, data, delimiter=",", header=header, comments="", fmt="%.17g"))

@@ -56,6 +56,14 @@ typedef struct sf_loop_model {
  *  z - 1 would cancel). O(n_blocks), no checks. */
 sf_complex sf_plant_frf(const sf_plant_block *blocks, size_t n_blocks, double f_hz, double ts);
 
+/** z - 1 at f [Hz], z = e^{j 2 pi f ts}, formed as expm1(j w ts) = (-2 sin^2(w ts / 2), sin(w ts))
+ *  without cancellation at low frequency. O(1). */
+sf_complex sf_zm1(double f_hz, double ts);
+
+/** sf_plant_frf at a given zm1 = sf_zm1(f, ts): many blocks or block sets at one frequency
+ *  without forming it again. O(n_blocks), no checks. */
+sf_complex sf_plant_frf_zm1(const sf_plant_block *blocks, size_t n_blocks, sf_complex zm1);
+
 /** C(e^{j w ts}) of the sections at f [Hz], the product of the sections. O(n_sections), no checks. */
 sf_complex sf_sos_frf(const sf_sos_section *sections, size_t n_sections, double f_hz, double ts);
 
