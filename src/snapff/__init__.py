@@ -25,6 +25,8 @@ from .feedforward import (FeedforwardSignals, SnapFeedforward, feedforward_signa
 from .figures import diagram_numbers, draw_fig8
 from .fit import FrfFit, fit_frf
 from .frf import FRF, read_frf, write_frf
+from .identify import Excitation, identify, multisine, simulate_measurement
+from .measurement import Measurement, read_measurement, write_measurement
 from .inversion import dominant_mode, plant_zeros, truncated_inverse_force, zpetc_force
 from .plant import DiscretePlant, ModalPlant, Mode, as_discrete
 from .setpoint import Profile, SampledProfile, Spectrum, plan, plan_axes
@@ -46,6 +48,8 @@ __all__ = [
     "SnapFeedforward", "zoh_position", "feedforward_signals", "FeedforwardSignals",
     "FRF", "FrfFit", "SnapffWarning", "fit_frf", "read_frf", "write_frf",
     "Trace", "read_trace", "write_trace",
+    "Measurement", "read_measurement", "write_measurement",
+    "Excitation", "multisine", "simulate_measurement", "identify",
     "dominant_mode", "plant_zeros", "truncated_inverse_force", "zpetc_force",
     "feedforward_frf", "ideal_feedforward", "residual_dynamics", "residual_low_frequency", "feedforward_inverse",
     "settling_time", "error_spectrum", "ErrorSpectrum", "SETTLING_BAND",

@@ -137,34 +137,41 @@ def _pinv_sym(g, rcond=1e-13):
 
 def _peaks(y, h):
     """Peaks of y that rise at least h above the lowest point since the previous peak and then
-    fall at least h (h/2 at the end of the data): hysteresis, so noise below h makes none.
-    Returns (index, rise) pairs, lowest index first."""
+    fall at least h (h/2 at the end of the data): hysteresis, so noise below h makes none. h is
+    one number, or one per point (the one at the peak counts). Returns (index, rise) pairs,
+    lowest index first."""
     out = []
     vals = y.tolist()
+    hs = np.broadcast_to(np.asarray(h, dtype=float), y.shape).tolist()
     lo, i_max, rising = vals[0], 0, True
     for i, v in enumerate(vals):
         if rising:
             if v < lo:
                 lo = v
-            elif v > lo + h:
+            elif v > lo + hs[i]:
                 rising, i_max = False, i
         elif v > vals[i_max]:
             i_max = i
-        elif v < vals[i_max] - h:
+        elif v < vals[i_max] - hs[i_max]:
             out.append((i_max, vals[i_max] - lo))
             rising, lo = True, v
-    if not rising and vals[-1] < vals[i_max] - h / 2:   # a peak near the end, not a rise to it
+    if not rising and vals[-1] < vals[i_max] - hs[i_max] / 2:   # a peak near the end, not a rise to it
         out.append((i_max, vals[i_max] - lo))
     return out
 
 
-def _resonances(f, p):
+def _resonances(f, p, std=None):
     """Resonances: peaks of log(|P| w^2) -- flat for a rigid body, a peak at each mode, collocated
-    or not -- that stand out of the noise. Returns (frequency, rise) pairs, lowest first."""
+    or not -- that stand out of the noise: by 10 sigma of log |P|, each line's own (std / |P|
+    / sqrt 2) when the FRF has its std, else one sigma for all estimated from the scatter.
+    Returns (frequency, rise) pairs, lowest first."""
     y = np.log(np.abs(p) * (2 * np.pi * f) ** 2)
-    dy = np.diff(y)
-    noise = 1.4826 * float(np.median(np.abs(dy - np.median(dy)))) / math.sqrt(2)
-    return [(float(f[i]), rise) for i, rise in _peaks(y, max(math.log(1.25), 10 * noise))]
+    if std is not None:
+        noise = std / np.abs(p) / math.sqrt(2)
+    else:
+        dy = np.diff(y)
+        noise = 1.4826 * float(np.median(np.abs(dy - np.median(dy)))) / math.sqrt(2)
+    return [(float(f[i]), rise) for i, rise in _peaks(y, np.maximum(math.log(1.25), 10 * noise))]
 
 
 def _first_resonance(f, p):
@@ -190,6 +197,8 @@ def _check_rigid_body(f, p):
 
 # --- the modal fit --------------------------------------------------------------------------------
 
+_ZETA_GRID = np.array([0.003, 0.01, 0.03, 0.1, 0.3])
+
 class _Modal:
     """The weighted linear least squares of the modal model for given poles (variable projection).
 
@@ -202,6 +211,9 @@ class _Modal:
 
     #: columns per pole: one (its compliance) here; a sampled FRF's two (_SampledModal)
     q = 1
+    #: the dampings a new pole is tried at, and the largest a pole may have
+    zeta_grid = _ZETA_GRID
+    zeta_max = 0.5
 
     def __init__(self, w, p, weight, const=False):
         self.w, self.w2, self.p = w, w * w, p
@@ -301,6 +313,10 @@ class _SampledModal(_Modal):
     """
 
     q = 2
+    # a mode above Nyquist has the poles of its alias with the damping scaled by w / w_alias:
+    # 0.05 at 3.5 kHz is 0.35 at its 500 Hz alias (ts = 0.25 ms)
+    zeta_grid = np.array([0.003, 0.01, 0.03, 0.1, 0.3, 0.6])
+    zeta_max = 0.95
 
     def __init__(self, w, p, weight, ts, delay, const=False):
         self.ts = ts
@@ -444,7 +460,6 @@ def _levenberg_marquardt(model, theta, lo, hi, max_iter=200, ftol=1e-12):
     return st
 
 
-_ZETA_GRID = np.array([0.003, 0.01, 0.03, 0.1, 0.3])
 _NEAR_PEAK = np.exp(np.linspace(math.log(0.94), math.log(1.06), 11))
 _NEAR_RESIDUAL = np.exp(np.linspace(math.log(0.77), math.log(1.3), 15))
 # a mode is kept if it lowers the cost by this many noise variances: for its three parameters by
@@ -458,7 +473,8 @@ def _best_atom(model, st, w_cands, grid):
     """The pole (w, z) near the candidates whose columns, added with the others held, lower the
     cost most: r's projection onto them, off the present columns."""
     om = np.concatenate([wc * grid for wc in w_cands])
-    om, ze = np.repeat(om, _ZETA_GRID.size), np.tile(_ZETA_GRID, om.size)
+    zg = model.zeta_grid
+    om, ze = np.repeat(om, zg.size), np.tile(zg, om.size)
     q = model.q
     A = (model.columns(om, ze) * model.weight[None, :]).reshape(om.size, q, -1)
     ar = np.stack([_dot_rows(A[:, j], st.r) for j in range(q)], axis=1)                       # (K, q)
@@ -487,7 +503,7 @@ def _residual_peaks(f, d, n, spread=1.3):
     return out
 
 
-def _with_mode(theta, lo, hi, om, ze, w_nyq=None):
+def _with_mode(theta, lo, hi, om, ze, w_nyq=None, zeta_max=0.5):
     """theta and its bounds with a mode (om, ze) in front: its frequency free within a factor
     1.3 (sampled: below Nyquist, where every pole pair is parametrised)."""
     w_lo, w_hi = om / 1.3, om * 1.3
@@ -495,19 +511,21 @@ def _with_mode(theta, lo, hi, om, ze, w_nyq=None):
         w_hi = min(w_hi, 0.9999 * w_nyq)
         om = min(om, w_hi)
     return (np.concatenate([[math.log(om), ze], theta]), np.concatenate([[math.log(w_lo), 1e-4], lo]),
-            np.concatenate([[math.log(w_hi), 0.5], hi]))
+            np.concatenate([[math.log(w_hi), zeta_max], hi]))
 
 
-def _fit_modal(f, p, max_modes, ts=None, delay=0):
+def _fit_modal(f, p, max_modes, ts=None, delay=0, std=None):
     """Structure and parameters of the modal fit; returns the model and its final state. With
-    ``ts`` the FRF is sampled: the model is the zero-order hold's (_SampledModal), and a peak
-    below Nyquist may be a mode there or one above it whose alias it is: both are tried."""
+    ``ts`` the FRF is sampled: the model is the zero-order hold's (_SampledModal). With each
+    line's ``std`` (a measured FRF), the residual is weighted by 1 / std, the statistical
+    weight, and kept so; without it, by 1 / |P| (relative errors), refined from the fit."""
+    weight = 1.0 / np.abs(p) if std is None else 1.0 / std
     w = 2 * np.pi * f
     whi = w[-1]
     n_res = 2 * f.size
     if ts is None:
         w_nyq = None
-        model = _Modal(w, p, 1.0 / np.abs(p))
+        model = _Modal(w, p, weight)
         mirrors = lambda ws: list(ws)                       # noqa: E731
         # the pseudo-mode above the band: while the structure is searched it alone stands for
         # everything above the band (far up: a constant)
@@ -520,19 +538,19 @@ def _fit_modal(f, p, max_modes, ts=None, delay=0):
         # of its alias there); the pseudo-mode is a pole pair in the top half of the band,
         # for the aliases and the hold's shape of what lies above
         w_nyq = math.pi / ts
-        model = _SampledModal(w, p, 1.0 / np.abs(p), ts, delay)
+        model = _SampledModal(w, p, weight, ts, delay)
         mirrors = lambda ws: list(ws)                       # noqa: E731
         theta = np.array([math.log(w_nyq * 0.9), 0.1])
-        lo = np.array([math.log(w_nyq * 0.5), 0.0])
-        hi = np.array([math.log(w_nyq * 0.9999), 0.5])
+        lo = np.array([math.log(w_nyq * 0.3), 1e-4])
+        hi = np.array([math.log(w_nyq * 0.9999), model.zeta_max])
         pseudo_top = hi[0]
     room = max(0, (n_res - 16) // 3)                     # keep the fit well overdetermined
     # the visible resonances, most prominent first, each placed where its column lowers the cost
     # most with the others held; then all of them together
     st = model.solve(theta)
-    for fr, _ in sorted(_resonances(f, p), key=lambda x: -x[1])[:min(max_modes, room)]:
+    for fr, _ in sorted(_resonances(f, p, std), key=lambda x: -x[1])[:min(max_modes, room)]:
         om, ze = _best_atom(model, st, [2 * np.pi * fr], _NEAR_PEAK)
-        theta, lo, hi = _with_mode(theta, lo, hi, om, ze, w_nyq)
+        theta, lo, hi = _with_mode(theta, lo, hi, om, ze, w_nyq, model.zeta_max)
         st = model.solve(theta)
     st = _levenberg_marquardt(model, st.theta, lo, hi)
     # then modes where the residual (relative to the rigid body) peaks, while they pay
@@ -542,7 +560,7 @@ def _fit_modal(f, p, max_modes, ts=None, delay=0):
             break
         cands = _residual_peaks(f, np.abs(st.r) / model.weight * w * w, 3)
         om, ze = _best_atom(model, st, mirrors(cands), _NEAR_RESIDUAL)
-        t_theta, t_lo, t_hi = _with_mode(st.theta, lo, hi, om, ze, w_nyq)
+        t_theta, t_lo, t_hi = _with_mode(st.theta, lo, hi, om, ze, w_nyq, model.zeta_max)
         trial = _levenberg_marquardt(model, t_theta, t_lo, t_hi)
         if not st.cost - trial.cost > _KEEP * trial.cost / (n_res - (trial.theta.size + trial.x.size)):
             break
@@ -557,7 +575,7 @@ def _fit_modal(f, p, max_modes, ts=None, delay=0):
     hi[-2] = pseudo_top
     model.set_weight(model.weight)
     st = _levenberg_marquardt(model, np.minimum(st.theta, hi), lo, hi)
-    for _ in range(_REWEIGHT):
+    for _ in range(_REWEIGHT if std is None else 0):
         # weights from the fit, not from the data: 1/|P_measured| correlates with the noise
         # (a line that the noise made small weighs more) and biases m by twice the relative
         # noise variance: +2.1e-4 on the reference axis at 1 % noise, half its sigma
@@ -623,11 +641,12 @@ def fit_frf(frf: FRF, band=None, *, method: str = "modal", max_modes: int = 8) -
         band = _lowfreq_band(frf, notes)
     sel, bhz = _band(frf, band)
     f, p = frf.freq_hz[sel], frf.response[sel]
+    std = None if frf.std is None or not np.all(frf.std[sel] > 0) else frf.std[sel]
     _check_rigid_body(f, p)
     if method == "lowfreq":
         return _checked(_fit_lowfreq(f, p, bhz), notes)
 
-    model, st = _fit_modal(f, p, max_modes, frf.ts, frf.delay)
+    model, st = _fit_modal(f, p, max_modes, frf.ts, frf.delay, std)
     g = float(st.x[0])
     if not g > 0:
         raise SnapffError(f"the modal fit finds no rigid body in the band (1/m = {g:.3g} 1/kg)")

@@ -430,7 +430,7 @@ def simulate(plant, controller, reference, feedforward=None, *, ts: float | None
     ts : float, optional
         Sample time [s]; defaults to the controller's.
     delay : int
-        Measurement delay [samples], 0 .. 63.
+        Measurement delay [samples], 0 .. 62 (``snapff._core.MAX_DELAY``).
     noise_std : float
         Standard deviation of white sensor noise [m] (0 = none), drawn from ``seed``.
     seed : int, optional

@@ -57,21 +57,36 @@ MIN_SAMPLES = 8
 #: The largest relative deviation of a time step from the sample time.
 JITTER = 1e-6
 
-# column -> its units, each with the divisor to SI (powers of ten, exact in binary, so a
-# value in ms or nm is one correctly rounded division away from its SI value)
-_UNITS = {
-    "time": {"s": 1.0, "ms": 1e3, "us": 1e6},
-    "reference": {"m": 1.0, "mm": 1e3, "um": 1e6, "nm": 1e9},
-    "error": {"m": 1.0, "mm": 1e3, "um": 1e6, "nm": 1e9},
-    "force": {"n": 1.0},
-    "feedforward": {"n": 1.0},
-}
-_SI = {"time": "s", "reference": "m", "error": "m", "force": "N", "feedforward": "N"}
-_REQUIRED = ("time", "reference", "error")
-_ORDER = ("time", "reference", "error", "force", "feedforward")
-_ALLOWED = "time [s|ms|us], reference [m|mm|um|nm], error [m|mm|um|nm], force [N], feedforward [N]"
-_EXAMPLE_HEADER = "time [s],reference [m],error [m]"
-_COMMENT = "# snapff trace: one move, SI units"
+@dataclass(frozen=True)
+class _Schema:
+    """The columns of one kind of sampled CSV (a trace, a measurement): each column's units with
+    the divisor to SI (powers of ten, exact in binary, so a value in ms or nm is one correctly
+    rounded division away from its SI value), which are required, their order when written."""
+
+    what: str              # "a trace"
+    units: dict            # column -> {unit: divisor}
+    si: dict               # column -> its SI unit
+    required: tuple
+    order: tuple
+    comment: str           # the first line write_* writes
+
+    @property
+    def allowed(self) -> str:
+        return ", ".join(f"{k} [{'|'.join(u if u != 'n' else 'N' for u in self.units[k])}]" for k in self.order)
+
+    @property
+    def example(self) -> str:
+        return ",".join(f"{k} [{self.si[k]}]" for k in self.required)
+
+
+_LENGTH = {"m": 1.0, "mm": 1e3, "um": 1e6, "nm": 1e9}
+_TIME = {"s": 1.0, "ms": 1e3, "us": 1e6}
+TRACE = _Schema("a trace",
+                {"time": _TIME, "reference": _LENGTH, "error": _LENGTH, "force": {"n": 1.0},
+                 "feedforward": {"n": 1.0}},
+                {"time": "s", "reference": "m", "error": "m", "force": "N", "feedforward": "N"},
+                ("time", "reference", "error"), ("time", "reference", "error", "force", "feedforward"),
+                "# snapff trace: one move, SI units")
 
 
 def _seconds(x: float, ts: float) -> str:
@@ -108,8 +123,8 @@ class _Owned(np.ndarray):
     it): the Trace takes it as its own without the copy it makes of a caller's array."""
 
 
-def _signal(name: str, value, n: int | None) -> np.ndarray:
-    unit = _SI[name]
+def _signal(name: str, value, n: int | None, schema: _Schema = TRACE) -> np.ndarray:
+    unit = schema.si[name]
     if type(value) is _Owned:
         a = value.view(np.ndarray)
         if a.ndim == 1 and a.flags.c_contiguous and (n is None or a.shape[0] == n):
@@ -166,9 +181,9 @@ class Trace:
         if n < MIN_SAMPLES:
             raise InputError(f"a trace has {n} samples; at least {MIN_SAMPLES} are needed")
         arrays = {"time": t}
-        for name in _ORDER[1:]:
+        for name in TRACE.order[1:]:
             value = getattr(self, name)
-            if value is None and name in _REQUIRED:
+            if value is None and name in TRACE.required:
                 raise InputError(f"{name} = None; a trace needs time, reference and error")
             arrays[name] = None if value is None else _signal(name, value, n)
         if not isinstance(self.path, str):
@@ -229,26 +244,26 @@ class Trace:
         return trace
 
 
-def _header(line: str, lineno: int, p):
+def _header(line: str, lineno: int, p, schema: _Schema = TRACE):
     if "," not in line:
         for sep, what in ((";", "semicolon"), ("\t", "tab")):
             if sep in line:
                 raise InputError(f"{p}: line {lineno}: the columns are {what}-separated; use commas "
-                                 f"({_EXAMPLE_HEADER})")
+                                 f"({schema.example})")
     cols = []
     for raw in line.split(","):
         text = raw.strip()
         name, bracket, unit = text.partition("[")
         name = name.strip().lower()
-        if name not in _UNITS:
+        if name not in schema.units:
             try:
                 float(text)
                 hint = ("; the first line that is not a comment must be the header, "
-                        f"such as {_EXAMPLE_HEADER}")
+                        f"such as {schema.example}")
             except ValueError:
                 hint = ""
-            raise InputError(f"{p}: line {lineno}: unknown column {text!r} (allowed: {_ALLOWED}){hint}")
-        allowed = ", ".join(f"[{u if u != 'n' else 'N'}]" for u in _UNITS[name])
+            raise InputError(f"{p}: line {lineno}: unknown column {text!r} (allowed: {schema.allowed}){hint}")
+        allowed = ", ".join(f"[{u if u != 'n' else 'N'}]" for u in schema.units[name])
         if not bracket:
             raise InputError(f"{p}: line {lineno}: column {text!r} needs its unit in brackets, one of {allowed}")
         u = unit.strip()
@@ -256,19 +271,45 @@ def _header(line: str, lineno: int, p):
             raise InputError(f"{p}: line {lineno}: column {text!r}: the unit must be one of {allowed}, "
                              "in brackets and last")
         u = u[:-1].strip().lower().replace("\u00b5", "u").replace("\u03bc", "u")
-        if u not in _UNITS[name]:
+        if u not in schema.units[name]:
             raise InputError(f"{p}: line {lineno}: column {text!r}: unknown unit [{unit.strip()[:-1].strip()}] "
                              f"for {name} (allowed: {allowed})")
         first = next((c[2] for c in cols if c[0] == name), None)
         if first is not None:
             raise InputError(f"{p}: line {lineno}: column {name} appears twice (as {first!r} and {text!r}); "
-                             f"each of {_ALLOWED} may appear once")
+                             f"each of {schema.allowed} may appear once")
         cols.append((name, u, text))
-    missing = [c for c in _REQUIRED if c not in [k for k, _, _ in cols]]
+    missing = [c for c in schema.required if c not in [k for k, _, _ in cols]]
     if missing:
-        raise InputError(f"{p}: line {lineno}: no column {' and no column '.join(missing)}; a trace needs time, "
-                         f"reference and error (allowed: {_ALLOWED})")
+        need = ", ".join(schema.required[:-1]) + " and " + schema.required[-1]
+        raise InputError(f"{p}: line {lineno}: no column {' and no column '.join(missing)}; {schema.what} needs "
+                         f"{need} (allowed: {schema.allowed})")
     return cols
+
+
+def read_table(path, schema: _Schema, make):
+    """Read a sampled CSV of ``schema``, converted to SI, and return ``make(path, arrays)``
+    (arrays: column -> its values, owned; absent optional columns missing). The fast path reads
+    every data line in compiled code (bindings/table.cpp); anything it does not take plainly is
+    read line by line, which names every fault's line and column."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError(f"path = {show(path)} is not a file name")
+    found = head_line(path)
+    if found is not None:
+        p = Path(path)
+        cols = _header(found[1], found[0], p, schema)
+        table = native_table(path, found[2], len(cols), "the " + schema.what.split(" ", 1)[1])
+        if table is not None and _plain_table_ok(table):
+            try:
+                return make(p, _converted(p, cols, table, None, schema))
+            except InputError:                      # the line-by-line reader names the line
+                pass
+    p, content = content_lines(path, schema.example)
+    head_line_no, head = content[0]
+    cols = _header(head, head_line_no, p, schema)
+    t_col = [k for k, _, _ in cols].index("time")
+    table = np.ascontiguousarray(_table_by_line(p, content, cols, t_col).T)
+    return make(p, _converted(p, cols, table, [lineno for lineno, _ in content[1:]], schema))
 
 
 def read_trace(path) -> Trace:
@@ -293,26 +334,8 @@ def read_trace(path) -> Trace:
         the column); a time that does not increase, a gap or jitter (naming the line); fewer
         than 8 samples.
     """
-    if not isinstance(path, (str, os.PathLike)):
-        raise InputError(f"path = {show(path)} is not a file name")
-    # the fast path: the header, then every data line read in compiled code (bindings/table.cpp)
-    found = head_line(path)
-    if found is not None:
-        p = Path(path)
-        cols = _header(found[1], found[0], p)
-        table = native_table(path, found[2], len(cols), "the trace")   # (columns, rows)
-        if table is not None and _plain_table_ok(table):
-            try:
-                return _trace_of(p, cols, table, None)
-            except InputError:                      # the line-by-line reader names the line
-                pass
-    # anything else line by line, which reads what float() reads and names every fault
-    p, content = content_lines(path, _EXAMPLE_HEADER)
-    head_line_no, head = content[0]
-    cols = _header(head, head_line_no, p)
-    t_col = [k for k, _, _ in cols].index("time")
-    table = np.ascontiguousarray(_table_by_line(p, content, cols, t_col).T)
-    return _trace_of(p, cols, table, [lineno for lineno, _ in content[1:]])
+    return read_table(path, TRACE, lambda p, a: Trace(a["time"], a["reference"], a["error"], a.get("force"),
+                                                       a.get("feedforward"), path=str(p)))
 
 
 def _plain_table_ok(table) -> bool:
@@ -321,26 +344,25 @@ def _plain_table_ok(table) -> bool:
     return table.shape[1] >= MIN_SAMPLES and all(bool(np.isfinite(c).all()) for c in table)
 
 
-def _trace_of(p, cols, table, lines):
-    """The Trace of a table (columns, rows) read under the header ``cols``, in SI (each
-    column converted in place: the table is the caller's to give away); a time that does not
-    increase once converted raises naming its line (``lines``: the data lines' numbers), or,
-    without them (the fast path), an InputError without it (Trace's own check)."""
+def _converted(p, cols, table, lines, schema):
+    """The columns of a table (columns, rows) read under the header ``cols``, in SI (each
+    converted in place: the table is the caller's to give away); a time that does not increase
+    once converted raises naming its line (``lines``: the data lines' numbers), or, without
+    them (the fast path), is left to the object made of it to refuse."""
     arrays = {}
     for j, (key, unit, _) in enumerate(cols):
         a = table[j]
-        scale = _UNITS[key][unit]
+        scale = schema.units[key][unit]
         if scale != 1.0:
             np.divide(a, scale, out=a)               # the same as a / scale, bit for bit
         arrays[key] = a.view(_Owned)
-    problem, _ = _time_problem(arrays["time"]) if lines is not None else (None, None)  # else Trace checks
+    problem, _ = _time_problem(arrays["time"]) if lines is not None else (None, None)
     if problem is not None:
         i, what = problem
         if what == "does not increase":               # two times that differ only below the last bit of SI
             what = f"time does not increase once converted to s (line {lines[i - 1]} has the same time)"
         raise InputError(f"{p}: line {lines[i]}: {what}")
-    return Trace(arrays["time"], arrays["reference"], arrays["error"], arrays.get("force"),
-                 arrays.get("feedforward"), path=str(p))
+    return arrays
 
 
 def _table_by_line(p, content, cols, t_col):
@@ -401,12 +423,18 @@ def write_trace(path, trace: Trace) -> None:
     """
     if not isinstance(trace, Trace):
         raise InputError(f"trace = {show(trace)} is not a snapff.Trace")
-    names = [k for k in _ORDER if getattr(trace, k) is not None]
-    header = ",".join(f"{k} [{_SI[k]}]" for k in names)
-    data = np.column_stack([getattr(trace, k) for k in names])
+    write_table(path, TRACE, {k: getattr(trace, k) for k in TRACE.order})
+
+
+def write_table(path, schema: _Schema, arrays: dict) -> None:
+    """Write the columns of ``schema`` that ``arrays`` holds (not None) in SI, 17 digits,
+    atomically (``_output.write_file``)."""
+    names = [k for k in schema.order if arrays.get(k) is not None]
+    header = ",".join(f"{k} [{schema.si[k]}]" for k in names)
+    data = np.column_stack([arrays[k] for k in names])
 
     def write(f):
-        f.write(_COMMENT + "\n")
+        f.write(schema.comment + "\n")
         np.savetxt(f, data, delimiter=",", header=header, comments="", fmt="%.17g")
 
     write_file(path, write)
