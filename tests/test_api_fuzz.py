@@ -27,7 +27,7 @@ anything = st.one_of(
                      "acceleration", "difference", np.zeros((2, 2)), np.array([np.nan])]),
 )
 
-SKIP = {"write_frf", "set_memory_limit", "load_axis", "read_frf"}   # files / global state: tested on their own
+SKIP = {"write_frf", "set_memory_limit", "load_axis", "read_frf", "read_measurement", "write_measurement"}   # files / global state: tested on their own
 
 
 def _public():

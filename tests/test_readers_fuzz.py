@@ -1,5 +1,5 @@
-"""Fuzzing the readers of user files: snapff.read_frf (FRF CSV), snapff.read_trace (trace CSV)
-and snapff.load_axis (axis TOML). Whatever the file holds, a reader returns its result or
+"""Fuzzing the readers of user files: snapff.read_frf (FRF CSV), snapff.read_trace (trace CSV),
+snapff.read_measurement (measurement CSV) and snapff.load_axis (axis TOML). Whatever the file holds, a reader returns its result or
 raises a SnapffError; any other exception is a bug.
 
 With hypothesis, not atheris: hypothesis is already a test dependency, runs inside pytest
@@ -160,7 +160,7 @@ def _example_traces() -> list:
 EXAMPLE_TRACES = _example_traces()
 
 trace_names = st.sampled_from(["time", "reference", "error", "force", "feedforward", "TIME", " Error ", "t",
-                               "ref", "position", ""])
+                               "ref", "position", "excitation", ""])
 trace_units = st.sampled_from(["[s]", "[ms]", "[us]", "[µs]", "[m]", "[mm]", "[um]", "[nm]", "[N]", "[n]",
                                "[kN]", "[MS]", "", "[", "[]", "[s", "[s]]", "[m] x"])
 TRACE_SETS = [
@@ -171,13 +171,19 @@ TRACE_SETS = [
 TIME_SCALE = {"[s]": 1.0, "[ms]": 1e3, "[us]": 1e6, "[µs]": 1e6, "[MS]": 1e3}
 
 
+MEASUREMENT_SETS = [
+    [("time", "[s]"), ("excitation", "[N]"), ("force", "[N]"), ("position", "[m]")],
+    [("position", "[nm]"), ("time", "[ms]"), ("force", "[N]"), ("excitation", "[N]")],
+]
+
+
 @st.composite
-def trace_files(draw):
+def trace_files(draw, sets=TRACE_SETS):
     """Half the files are clean (a valid column set, finite values, uniform time) but for at most
     one defect; the others mix real and wrong column names and units with any values."""
     clean = draw(st.booleans())
     if clean:
-        cols = list(draw(st.sampled_from(TRACE_SETS)))
+        cols = list(draw(st.sampled_from(sets)))
         defect = draw(st.sampled_from([None] * 6 + ["jitter", "small jitter", "gap", "back", "same", "count",
                                                       "value", "column"]))
         if defect == "column":
@@ -186,7 +192,7 @@ def trace_files(draw):
     else:
         cols = draw(st.lists(st.tuples(trace_names, trace_units), min_size=1, max_size=6))
         if draw(st.integers(0, 3)):  # mostly a valid column set
-            cols = list(draw(st.sampled_from(TRACE_SETS)))
+            cols = list(draw(st.sampled_from(sets)))
             if draw(st.integers(0, 9)) == 0:
                 cols.append(draw(st.tuples(trace_names, trace_units)))
         defect = None
@@ -275,6 +281,27 @@ def test_read_trace_mutated_example(tmp_path, which, e):
     p.write_bytes(mutate(EXAMPLE_TRACES[which], e))
     check_trace(check_reader(snapff.read_trace, p, "read_trace"))
     same_both_ways(p)
+
+
+def check_measurement(result):
+    """A measurement the reader returned holds what it promises."""
+    if result is None:
+        return
+    assert isinstance(result, snapff.Measurement)
+    n = len(result)
+    assert n >= 8 and result.ts > 0 and math.isfinite(result.ts)
+    for a in (result.time, result.excitation, result.force, result.position):
+        assert a.shape == (n,) and all(math.isfinite(x) for x in a)
+    steps = [b - a for a, b in zip(result.time[:-1], result.time[1:])]
+    assert all(abs(d - result.ts) <= 2e-6 * result.ts for d in steps)
+
+
+@fuzz
+@given(data=trace_files(MEASUREMENT_SETS))
+def test_read_measurement_near_valid(tmp_path, data):
+    p = tmp_path / "m.csv"
+    p.write_bytes(data)
+    check_measurement(check_reader(snapff.read_measurement, p, "read_measurement"))
 
 
 # ---- axis TOML -------------------------------------------------------------------------
@@ -420,7 +447,7 @@ def test_load_axis_mutated_example(tmp_path, e):
 
 
 # every reader, by name, with a file name of its kind
-READERS = [("read_frf", "f.csv"), ("read_trace", "t.csv"), ("load_axis", "a.toml")]
+READERS = [("read_frf", "f.csv"), ("read_trace", "t.csv"), ("read_measurement", "m.csv"), ("load_axis", "a.toml")]
 
 
 @pytest.mark.parametrize("name, filename", READERS)

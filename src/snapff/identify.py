@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .checks import check_choice, check_int, check_real, show
+from .checks import as_real_array, check_choice, check_int, check_real, check_signal, show
 from .errors import InputError
 from .frf import FRF
 from .measurement import Measurement
@@ -63,6 +63,19 @@ class Excitation:
     ts: float
     period: int
     freq_hz: np.ndarray
+
+    def __post_init__(self):
+        object.__setattr__(self, "signal", check_signal("signal", self.signal, unit="N"))
+        object.__setattr__(self, "ts", check_real("ts", self.ts, lo=0, lo_open=True, unit="s"))
+        period = check_int("period", self.period, lo=16, unit="samples")
+        if self.signal.size % period or self.signal.size // period < 2:
+            raise InputError(f"signal has {self.signal.size} samples: not a whole number (>= 2) of periods of "
+                             f"{period} samples")
+        object.__setattr__(self, "period", period)
+        f = as_real_array("freq_hz", self.freq_hz, "Hz")
+        if f.ndim != 1 or f.size < 1 or not np.all(np.isfinite(f)) or np.any(f <= 0):
+            raise InputError(f"freq_hz must be the excited lines, finite and > 0 [Hz]; got {show(self.freq_hz)}")
+        object.__setattr__(self, "freq_hz", f)
 
     @property
     def time(self) -> np.ndarray:
@@ -108,6 +121,8 @@ def multisine(ts: float, *, period_s: float = 1.0, periods: int = 10, band=None,
     check_memory(f"a multisine of {periods} periods of {n} samples", n * periods, arrays=2)
     df = 1.0 / (n * ts)
     nyq = 0.5 / ts
+    if band is not None and (not isinstance(band, (tuple, list, np.ndarray)) or len(band) != 2):
+        raise InputError(f"band = {show(band)} must be (lo, hi) [Hz]")
     lo, hi = (df, 0.95 * nyq) if band is None else (
         check_real("band lo", band[0], lo=0, lo_open=True, unit="Hz"),
         check_real("band hi", band[1], lo=0, lo_open=True, unit="Hz"))
@@ -164,9 +179,12 @@ def simulate_measurement(plant, controller, excitation, *, ts: float | None = No
     delay, noise_std, seed, quantization, force_limit
         As :func:`snapff.simulate`.
     """
+    from .feedback import Controller
     from .simulate import simulate
 
-    e = excitation.signal if isinstance(excitation, Excitation) else np.asarray(excitation, dtype=float)
+    if not isinstance(controller, Controller):
+        raise InputError(f"controller = {show(controller)} is not a snapff.Controller")
+    e = excitation.signal if isinstance(excitation, Excitation) else check_signal("excitation", excitation, unit="N")
     ts = controller.ts if ts is None else ts
     res = simulate(plant, controller, np.zeros(e.size), e, ts=ts, delay=delay, noise_std=noise_std, seed=seed,
                    quantization=quantization, force_limit=force_limit, signals=("measured_error", "control"))
@@ -186,7 +204,8 @@ def _period(e: np.ndarray) -> int | None:
     if not peak > 0:
         return None
     spec = np.fft.rfft(e - e.mean(), 2 * n)
-    acf = np.fft.irfft(spec * np.conj(spec))[:n // 2 + 1]
+    lags = np.arange(n // 2 + 1)
+    acf = np.fft.irfft(spec * np.conj(spec))[:n // 2 + 1] / (n - lags)    # per overlapping sample
     for p in np.flatnonzero(acf[8:] > 0.9 * acf[0]) + 8:
         p = int(p)
         if n // p >= 2 and np.max(np.abs(e[p:] - e[:-p])) <= 1e-9 * peak:
@@ -242,10 +261,13 @@ def identify(measurement: Measurement, *, delay: int = 0, band=None, method: str
     # a saturated force: the actuator's limit held over several samples (a loop at its limit
     # is not linear; the FRF would be wrong, not noisy)
     u_peak = float(np.max(np.abs(u)))
-    at_peak = int(np.count_nonzero(np.abs(u) >= u_peak * (1 - 1e-12)))
-    if at_peak >= max(3, e.size // 10000):
-        raise InputError(f"the force saturates: {at_peak} samples at its largest value {u_peak:g} N (an actuator "
-                         "limit): the loop is not linear there; lower the excitation")
+    at = np.abs(u) >= u_peak * (1 - 1e-12)
+    flat = at[:-2] & at[1:-1] & at[2:]                # three samples in a row at the peak: a clipped top
+    if flat.any():
+        k = int(np.flatnonzero(flat)[0])
+        raise InputError(f"the force saturates: it stays at its largest value {u_peak:g} N from sample {k} "
+                         f"(time {measurement.time[k]:g} s) on (an actuator limit): the loop is not linear there; "
+                         "lower the excitation")
     period = _period(e) if method in ("auto", "periodic") else None
     if method == "periodic" and period is None:
         raise InputError("method='periodic': the excitation does not repeat at least twice in the record")
@@ -256,6 +278,8 @@ def identify(measurement: Measurement, *, delay: int = 0, band=None, method: str
     else:
         f, p, std, coh = _lpm(e, u, y, ts, check_int("window", window, lo=2, hi=1000))
     if band is not None:
+        if not isinstance(band, (tuple, list, np.ndarray)) or len(band) != 2:
+            raise InputError(f"band = {show(band)} must be (lo, hi) [Hz]")
         lo = check_real("band lo", band[0], lo=0, unit="Hz")
         hi = check_real("band hi", band[1], lo=lo, lo_open=True, unit="Hz")
         keep = (f >= lo) & (f <= hi)
@@ -269,6 +293,10 @@ def identify(measurement: Measurement, *, delay: int = 0, band=None, method: str
 def _periodic(e, u, y, ts, period):
     """Average over the periods; the leading ones the transient is still in dropped."""
     m = e.size // period
+    if m < 3:
+        raise InputError(f"the measurement holds {m} periods of {period} samples: at least 3 are needed (the "
+                         "first may hold the loop's transient; at least two clean periods to average and to "
+                         "see the noise by)")
     E = np.fft.rfft(e[:m * period].reshape(m, period), axis=1)
     lines = np.flatnonzero(np.abs(E[-1]) > 1e-6 * np.max(np.abs(E[-1])))
     lines = lines[(lines > 0) & (lines < period / 2)]

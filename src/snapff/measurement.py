@@ -53,7 +53,8 @@ class Measurement:
     path : str
         The file it was read from; "" when built in Python.
     ts : float
-        Sample time [s], the median step of ``time``.
+        Sample time [s]: the record's span over its steps (every step within 1e-6 of it), as
+        exact as the time column (a single step of ``k ts`` times is off by rounding).
     """
 
     time: np.ndarray
@@ -76,7 +77,8 @@ class Measurement:
             arrays[name] = _signal(name, value, n, MEASUREMENT)
         if not isinstance(self.path, str):
             raise InputError(f"path = {show(self.path)} is not a str (\"\" when built in Python)")
-        problem, ts = _time_problem(t)
+        problem, _ = _time_problem(t)
+        ts = float((t[-1] - t[0]) / (n - 1))    # the span over the steps: one rounding, not a step's
         if problem is not None:
             i, what = problem
             raise InputError(f"time[{i}]: {what}" if what != "does not increase" else
