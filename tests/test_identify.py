@@ -181,3 +181,59 @@ def test_bad_measurements_are_refused(pd, excitation):
         identify(sat)
     with pytest.raises(InputError, match="nan|not finite"):
         Measurement(t, e, u, np.where(np.arange(t.size) == 7, np.nan, y))
+
+
+# --- the command line ---------------------------------------------------------------------------
+
+def test_cli_excite_measure_identify(tmp_path, capsys, pd):
+    """snapff excite writes a CSV a controller plays; measured (here: simulated) on a machine,
+    snapff identify gives its m and delta, the FRF file and the plot."""
+    import json
+
+    from snapff.cli import main
+
+    axis = reference_axis_file()
+    assert main(["excite", axis, "--out", str(tmp_path / "exc.csv"), "--seconds", "10"]) == 0
+    assert "10 periods of 1 s" in capsys.readouterr().out
+    rows = np.loadtxt(tmp_path / "exc.csv", delimiter=",", skiprows=1)
+    assert (tmp_path / "exc.csv").read_text().splitlines()[0] == "time [s],excitation [N]"
+    assert rows.shape == (40000, 2) and np.max(np.abs(rows[:, 1])) <= 0.2 * 100.3
+    machine = reference_axis().scaled(1.03, 0.95, 1.2)
+    meas = quiet(simulate_measurement, machine, pd, rows[:, 1], ts=TS, noise_std=NOISE, seed=3)
+    write_measurement(tmp_path / "meas.csv", meas)
+    argv = ["identify", str(tmp_path / "meas.csv"), "--axis", axis, "--frf-out", str(tmp_path / "frf.csv"),
+            "--plot", str(tmp_path / "id.png"), "--json"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) >= {"mass", "snap_gain", "mass_std", "snap_gain_std", "modes", "band_hz"}
+    assert out["mass"] == pytest.approx(machine.mass, rel=1e-4)
+    assert out["snap_gain"] == pytest.approx(snapff.snap_gain(machine), rel=2e-3)
+    assert [round(m["frequency_hz"]) for m in out["modes"]] == [570, 1045, 2375]
+    assert set(out["modes"][0]) == {"frequency_hz", "damping", "gain"}
+    back = snapff.read_frf(tmp_path / "frf.csv")
+    assert back.ts == TS and back.std is not None and back.coherence is not None
+    assert (tmp_path / "id.png").stat().st_size > 20000
+
+
+def test_cli_identify_demo_and_refusals(tmp_path, capsys):
+    from snapff.cli import main
+
+    assert main(["identify", "--demo"]) == 0
+    text = capsys.readouterr().out
+    assert "the machine: mass 10.4 kg" in text and "mass      10.4" in text
+    # bad input: one line, exit 2, nothing written
+    (tmp_path / "bad.csv").write_text("time [s],excitation [N],force [N],position [m]\n" +
+                                      "".join(f"{k * 0.001},0,{k},{k}\n" for k in range(50)))
+    for argv, words in ((["identify"], "give a measurement CSV or --demo"),
+                        (["identify", str(tmp_path / "bad.csv"), "--plot", str(tmp_path / "p.png")],
+                         "excitation column is zero"),
+                        (["excite", "--out", str(tmp_path / "e.csv"), "--seconds", "-1"], "seconds = -1.0")):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert words in err and err.count("\n") == 1, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.csv"]
+
+
+def reference_axis_file():
+    from snapff.config import reference_axis as axis_file
+    return str(axis_file().path)

@@ -354,6 +354,71 @@ def _frf_fit(args) -> int:
     return 0
 
 
+def _excite(args) -> int:
+    from .identify import axis_excitation
+
+    cfg = _axis(args)
+    exc = axis_excitation(cfg, seconds=args.seconds, rms=args.rms, band=None if args.band is None else tuple(args.band))
+    with _Outputs(csv=args.out) as out:
+        out.csv(args.out, [exc.time, exc.signal], "time [s],excitation [N]")
+    print(f"wrote {args.out}: {exc.signal.size} samples at ts = {exc.ts:g} s, {exc.signal.size // exc.period} periods of "
+          f"{exc.period * exc.ts:g} s, {exc.freq_hz.size} lines {exc.freq_hz[0]:g} .. {exc.freq_hz[-1]:g} Hz, peak "
+          f"{np.max(np.abs(exc.signal)):.4g} N, rms {np.sqrt(np.mean(exc.signal ** 2)):.4g} N (crest factor "
+          f"{exc.crest_factor:.2f}); add it at the plant input and record time, excitation, force and position")
+    return 0
+
+
+def _identify(args) -> int:
+    from .frf import frf_text
+    from .identify import identify_axis, identify_demo
+    from .measurement import read_measurement
+
+    if args.demo == bool(args.measurement):
+        raise _UsageError("give a measurement CSV or --demo", "snapff identify")
+    declared = {k: v for k, v in (("--frf-out", args.frf_out), ("--plot", args.plot)) if v}
+    outputs = _Outputs(plot=args.plot)
+    if args.frf_out:
+        outputs.declare(args.frf_out, field="--frf-out")
+    cfg = load_axis(args.axis) if args.axis else None
+    band = None if args.band is None else tuple(args.band)
+    with outputs:
+        if args.demo:
+            if cfg is None:
+                from .config import reference_axis
+                cfg = reference_axis()
+            result = identify_demo(cfg)
+        else:
+            result = identify_axis(read_measurement(args.measurement), cfg, band=band)
+        if args.frf_out:
+            text = frf_text(result.frf)
+            outputs.write(args.frf_out, lambda f: f.write(text))
+        if args.plot:
+            import matplotlib.pyplot as plt
+
+            outputs.figure(args.plot, result.plot(plt.figure(figsize=(10, 8))), 120)
+    out = result.as_dict()
+    if args.json:
+        print(_json(out))
+        return 0
+    fit, frf = result.fit, result.frf
+    src = "the simulated machine (--demo)" if args.demo else args.measurement
+    print(f"{src}: {frf.freq_hz.size} lines {fit.band_hz[0]:g} .. {fit.band_hz[1]:g} Hz, ts = {frf.ts:g} s, "
+          f"delay {frf.delay}")
+    print(f"mass      {fit.mass:.6g} +- {fit.mass_std:.2g} kg")
+    print(f"snap_gain {fit.snap_gain:.6g} +- {fit.snap_gain_std:.2g} kg s^2")
+    for name in ("machine", "model"):
+        if name in out:
+            print(f"  the {name}: mass {out[name]['mass']:.6g} kg, snap_gain {out[name]['snap_gain']:.6g} kg s^2")
+    for fr, z, k in fit.modes:
+        print(f"  mode {fr:9.2f} Hz  damping {z:.4f}  gain {k:+.4f}")
+    print(f"rms relative misfit {fit.rms_relative_error:.2g}")
+    for note in fit.notes:
+        print("  note: " + note)
+    for field, path in declared.items():
+        print(f"wrote {path} ({field})")
+    return 0
+
+
 def _band_option(p) -> None:
     p.add_argument("--settling-band", type=float, metavar="M", help=f"settling band [m] (default {SETTLING_BAND:g})")
 
@@ -429,6 +494,22 @@ def _build_parser() -> argparse.ArgumentParser:
     r.add_argument("--method", choices=("modal", "lowfreq"), default="modal", help="fit (default modal)")
     r.add_argument("--json", action="store_true", help="print one JSON object")
     r.set_defaults(run=_frf_fit)
+    x = sub.add_parser("excite", help="a multisine excitation for an axis (CSV: time, excitation) to measure its FRF")
+    _axis_argument(x)
+    x.add_argument("--out", metavar="FILE", required=True, help="write the excitation CSV")
+    x.add_argument("--seconds", type=float, default=20.0, help="record length [s] (default 20)")
+    x.add_argument("--rms", type=float, help="rms [N] (default: a peak of 20 %% of the axis's peak force)")
+    x.add_argument("--band", type=float, nargs=2, metavar=("F1", "F2"), help="lines from F1 to F2 [Hz]")
+    x.set_defaults(run=_excite)
+    i = sub.add_parser("identify", help="m, delta and the modes from a closed-loop measurement (CSV), or --demo")
+    i.add_argument("measurement", nargs="?", help="CSV: time, excitation [N], force [N], position [m]")
+    i.add_argument("--axis", metavar="AXIS", help="axis file: its measurement delay and model (default: none)")
+    i.add_argument("--demo", action="store_true", help="measure a simulated machine unlike the (reference) axis")
+    i.add_argument("--band", type=float, nargs=2, metavar=("F1", "F2"), help="use the lines from F1 to F2 [Hz]")
+    i.add_argument("--frf-out", metavar="FILE", help="write the measured FRF (CSV with ts, std, coherence)")
+    i.add_argument("--plot", metavar="FILE", help="write the FRF, its uncertainty, the fit and the coherence")
+    i.add_argument("--json", action="store_true", help="print one JSON object")
+    i.set_defaults(run=_identify)
     q = sub.add_parser("plan", help="time-optimal point-to-point profile on the sample grid")
     q.add_argument("--distance", type=float, required=True, help="signed move [m]")
     q.add_argument("--v-max", type=float, required=True, help="velocity bound [m/s]")

@@ -50,7 +50,7 @@ from .frf import FRF, read_frf
 __all__ = ["FrfFit", "fit_frf"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class FrfFit:
     """What :func:`fit_frf` found.
 
@@ -73,6 +73,9 @@ class FrfFit:
         rms of |P_fit / P - 1| over the band.
     notes : tuple of str
         What the caller should know (also issued as SnapffWarning where a warning is due).
+    freq_hz, fitted : ndarray
+        The lines of the band and the fitted model's response there [m/N] (modal fit; the
+        low-frequency fit leaves them empty).
     """
 
     mass: float
@@ -84,6 +87,8 @@ class FrfFit:
     modes: tuple = ()
     rms_relative_error: float = 0.0
     notes: tuple = field(default_factory=tuple)
+    freq_hz: np.ndarray = field(default_factory=lambda: np.empty(0))
+    fitted: np.ndarray = field(default_factory=lambda: np.empty(0, complex))
 
     def as_dict(self) -> dict:
         """The fit as plain numbers and lists, as the CLI's JSON prints them."""
@@ -228,7 +233,7 @@ class _Modal:
             idx.append(1 + self.q * n_poles)
         return np.array(idx, dtype=int)
 
-    def modes(self, st, m):
+    def modes(self, st, m, c_std=None):
         """(freq_hz, damping, gain k) of each pole, from its parameters and coefficients."""
         c = st.x[1:1 + st.om.size]
         return tuple((float(o / (2 * np.pi)), float(z), float(ci * o * o * m)) for o, z, ci in zip(st.om, st.ze, c))
@@ -381,7 +386,7 @@ class _SampledModal(_Modal):
             out[row::2, 1] = B_a * da[:, None] + B_b * db[:, None]
         return out * (self.shift * self.weight)[None, None, :]
 
-    def modes(self, st, m):
+    def modes(self, st, m, c_std=None):
         """Each pole pair as the continuous mode whose zero-order hold it is: of the frequencies
         with these discrete poles (below Nyquist, and the aliases w_s - w, w_s + w, 2 w_s - w
         above), the one whose hold's numerator is nearest the fitted one."""
@@ -405,8 +410,12 @@ class _SampledModal(_Modal):
                 if best is None or miss < best[0]:
                     best = (miss, wn, sigma / wn)
             wn, zn = best[1], best[2]
-            out.append((float(wn / (2 * np.pi)), float(zn), float(alpha * wn * wn * m)))
-        return tuple(sorted(out))
+            out.append((float(wn / (2 * np.pi)), float(zn), float(alpha * wn * wn * m), abs(alpha)))
+        # a pole pair whose compliance is not told from zero (within 3 sigma of it, or a
+        # negligible share on noise-free data) is the fit's spare term, not a mode
+        total = sum(c for *_, c in out)
+        sig = np.zeros(len(out)) if c_std is None else c_std
+        return tuple(sorted((f, z, k) for (f, z, k, c), s in zip(out, sig) if c > max(3 * s, 1e-9 * total)))
 
 
 @dataclass
@@ -662,7 +671,7 @@ def fit_frf(frf: FRF, band=None, *, method: str = "modal", max_modes: int = 8) -
     grad_d[0] = 2 * float(np.sum(c)) * m ** 3
     m_std = math.sqrt(max(float(grad_m @ cov @ grad_m), 0.0))
     d_std = math.sqrt(max(float(grad_d @ cov @ grad_d), 0.0))
-    modes = model.modes(st, m)
+    modes = model.modes(st, m, np.sqrt(np.maximum(np.diag(cov)[idx[:st.om.size]], 0.0)))
     c0, c0_std = float(c[-1]), math.sqrt(max(float(cov[idx[-1], idx[-1]]), 0.0))
     if abs(c0) > 2 * c0_std and abs(c0 * m * m) > 0.01 * abs(delta):
         notes.append(f"modes far above the band add a constant compliance {c0:.3g} m/N "
@@ -671,7 +680,12 @@ def fit_frf(frf: FRF, band=None, *, method: str = "modal", max_modes: int = 8) -
         notes.append("no resonance in the band: delta rests on the terms above the band alone")
     p_fit = (model.b - st.r) / model.weight
     rms = float(np.sqrt(np.mean(np.abs(p_fit / p - 1) ** 2)))
-    return _checked(FrfFit(m, delta, m_std, d_std, bhz, "modal", modes, rms), notes)
+    if std is not None:
+        chi2 = float(np.mean(np.abs(p - p_fit) ** 2 / std ** 2))
+        if chi2 > 4:
+            notes.append(f"the fit does not describe the data: its misfit is {math.sqrt(chi2):.3g} times the lines' "
+                         "standard deviation (a mode the fit lacks, a nonlinearity, a wrong delay)")
+    return _checked(FrfFit(m, delta, m_std, d_std, bhz, "modal", modes, rms, freq_hz=f, fitted=p_fit), notes)
 
 
 def _lowfreq_band(frf, notes):
@@ -721,4 +735,4 @@ def _checked(fit: FrfFit, notes: list) -> FrfFit:
         notes.append(msg)
         warnings.warn(msg, SnapffWarning, stacklevel=3)
     return FrfFit(fit.mass, fit.snap_gain, fit.mass_std, fit.snap_gain_std, fit.band_hz, fit.method,
-                  fit.modes, fit.rms_relative_error, tuple(notes))
+                  fit.modes, fit.rms_relative_error, tuple(notes), fit.freq_hz, fit.fitted)

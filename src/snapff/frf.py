@@ -317,6 +317,14 @@ def write_frf(path, frf: FRF, *, form: str = "reim") -> None:
     form : {"reim", "magphase"}
         Columns real, imag [m/N], or mag [m/N], phase [deg].
     """
+    if not isinstance(frf, FRF):
+        raise InputError(f"frf = {show(frf)} is not a snapff.FRF")
+    text = frf_text(frf, form=form)
+    write_file(path, lambda f: f.write(text))
+
+
+def frf_text(frf: FRF, *, form: str = "reim") -> str:
+    """The CSV text :func:`write_frf` writes."""
     if form == "reim":
         cols = [frf.freq_hz, frf.response.real, frf.response.imag]
         header = "freq [Hz],real [m/N],imag [m/N]"
@@ -333,5 +341,8 @@ def write_frf(path, frf: FRF, *, form: str = "reim") -> None:
         header += ",coherence [-]"
     if frf.ts is not None:
         header = f"ts [s],{frf.ts!r}\ndelay [samples],{frf.delay}\n" + header
-    data = np.column_stack(cols)
-    write_file(path, lambda f: np.savetxt(f, data, delimiter=",", header=header, comments="", fmt="%.17g"))
+    import io
+
+    buf = io.StringIO()
+    np.savetxt(buf, np.column_stack(cols), delimiter=",", header=header, comments="", fmt="%.17g")
+    return buf.getvalue()

@@ -40,7 +40,8 @@ from .frf import FRF
 from .measurement import Measurement
 from .memory import check_memory
 
-__all__ = ["Excitation", "multisine", "simulate_measurement", "identify"]
+__all__ = ["Excitation", "multisine", "simulate_measurement", "identify", "Identification", "axis_excitation",
+           "identify_axis", "identify_demo"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -378,3 +379,192 @@ def _h1(e, u, y, ts, nperseg=None):
     segments = max(1, 2 * e.size // nperseg - 1)
     std = np.abs(p) * np.sqrt(np.maximum(1 - coh, 0) / np.maximum(coh, 1e-300) / segments)
     return f[keep], p, std, coh
+
+
+# --- an axis file's identification: what `snapff excite` and `snapff identify` run ----------------
+
+#: The excitation's default peak: this share of the axis's peak force (its force limit, or the
+#: peak force of its move).
+EXCITATION_SHARE = 0.2
+
+
+def axis_excitation(cfg, *, seconds: float = 20.0, rms: float | None = None, band=None, seed: int = 0) -> Excitation:
+    """The multisine for an axis file: at its sample time, periods of 1 s (shorter for a record
+    under 3 s, which needs three), lines over ``band`` (default 1 Hz to 0.95 Nyquist), the peak
+    20 % of the axis's peak force -- its ``simulation.force_limit``, else the peak force of its
+    move -- unless ``rms`` is given (then its peak must stay within the force limit).
+
+    Parameters
+    ----------
+    cfg : AxisConfig
+        The axis file.
+    seconds : float
+        The record's length [s], >= 3 periods.
+    rms : float, optional
+        The excitation's rms [N].
+    band : (float, float), optional
+        Lines from .. to [Hz].
+    seed : int
+        The multisine's phases.
+    """
+    seconds = check_real("seconds", seconds, lo=0, lo_open=True, unit="s")
+    period = min(1.0, seconds / 3)
+    periods = int(seconds / period + 1e-9)
+    limit = cfg.simulation.force_limit
+    if rms is None:
+        top = limit if limit is not None and math.isfinite(limit) else cfg.run().summary().peak_force
+        exc = multisine(cfg.ts, period_s=period, periods=periods, band=band, peak=EXCITATION_SHARE * top, seed=seed)
+    else:
+        exc = multisine(cfg.ts, period_s=period, periods=periods, band=band, rms=rms, seed=seed)
+        peak = float(np.max(np.abs(exc.signal)))
+        if limit is not None and not peak < limit:
+            raise InputError(f"rms = {rms!r} N gives a peak of {peak:.4g} N, not below the axis's "
+                             f"simulation.force_limit = {limit!r} N: lower it")
+    return exc
+
+
+@dataclass(frozen=True, eq=False)
+class Identification:
+    """The path machine -> measurement -> FRF -> model of one axis.
+
+    Attributes
+    ----------
+    frf : FRF
+        The measured sampled FRF.
+    fit : FrfFit
+        m, delta and the modes fitted to it.
+    measurement : Measurement or None
+        The record it came from (the demo's simulated one, or the file read).
+    machine : ModalPlant or None
+        The demo's simulated machine (the truth), None for a real measurement.
+    model : ModalPlant or None
+        The axis file's model, for comparison.
+    """
+
+    frf: FRF
+    fit: object
+    measurement: Measurement | None = None
+    machine: object = None
+    model: object = None
+
+    def as_dict(self) -> dict:
+        """The JSON of ``snapff identify``: mass, snap_gain, their std, the modes, the band, the
+        fit's quality (and, in the demo, the machine's own values)."""
+        out = {
+            "mass": self.fit.mass, "snap_gain": self.fit.snap_gain,
+            "mass_std": self.fit.mass_std, "snap_gain_std": self.fit.snap_gain_std,
+            "modes": [{"frequency_hz": f, "damping": z, "gain": k} for f, z, k in self.fit.modes],
+            "band_hz": list(self.fit.band_hz), "lines": int(self.frf.freq_hz.size),
+            "ts": self.frf.ts, "delay": self.frf.delay,
+            "rms_relative_error": self.fit.rms_relative_error, "notes": list(self.fit.notes),
+        }
+        if self.model is not None:
+            from .feedforward import inverse_expansion
+            m, d, _ = inverse_expansion(self.model)
+            out["model"] = {"mass": m, "snap_gain": d}
+        if self.machine is not None:
+            from .feedforward import inverse_expansion
+            m, d, _ = inverse_expansion(self.machine)
+            out["machine"] = {"mass": m, "snap_gain": d}
+        return out
+
+    def plot(self, fig=None):
+        """The measured FRF with its 2-sigma band, the fit, and the coherence: magnitude, phase
+        (the measurement delay included, as measured) and coherence over frequency. Returns
+        the figure."""
+        import matplotlib.pyplot as plt
+
+        if fig is None:
+            fig = plt.figure(figsize=(10, 8))
+        ax_m, ax_p, ax_c = fig.subplots(3, 1, sharex=True, gridspec_kw={"height_ratios": [3, 2, 1.2]})
+        f, p = self.frf.freq_hz, self.frf.response
+        if self.frf.std is not None:
+            lo = np.maximum(np.abs(p) - 2 * self.frf.std, np.abs(p) * 1e-3)
+            ax_m.fill_between(f, lo, np.abs(p) + 2 * self.frf.std, color="tab:blue", alpha=0.25, lw=0,
+                              label="measured, 2 sigma")
+        ax_m.loglog(f, np.abs(p), color="tab:blue", lw=0.8, label="measured")
+        if self.model is not None:
+            from .plant import ModalPlant
+            if isinstance(self.model, ModalPlant):
+                pm = FRF.from_discrete(self.model.discretize(self.frf.ts), f, self.frf.delay).response
+                ax_m.loglog(f, np.abs(pm), color="0.5", lw=0.8, ls=":", label="the axis file's model")
+        ff, pf = np.asarray(self.fit.freq_hz), np.asarray(self.fit.fitted)
+        if ff.size:
+            ax_m.loglog(ff, np.abs(pf), color="tab:red", lw=1.0, ls="--", label="fit")
+            ax_p.semilogx(ff, np.degrees(np.unwrap(np.angle(pf))), color="tab:red", lw=1.0, ls="--")
+        ax_p.semilogx(f, np.degrees(np.unwrap(np.angle(p))), color="tab:blue", lw=0.8)
+        if self.frf.coherence is not None:
+            ax_c.semilogx(f, self.frf.coherence, color="tab:green", lw=0.8)
+        ax_m.set_ylabel("|P| [m/N]")
+        ax_p.set_ylabel("phase [deg]")
+        ax_c.set_ylabel("coherence")
+        ax_c.set_ylim(0, 1.05)
+        ax_c.set_xlabel("frequency [Hz]")
+        fit = self.fit
+        title = (f"m = {fit.mass:.5g} +- {fit.mass_std:.2g} kg, delta = {fit.snap_gain:.4g} +- "
+                 f"{fit.snap_gain_std:.2g} kg s^2 (ts = {self.frf.ts:g} s, delay {self.frf.delay})")
+        if self.machine is not None:
+            from .feedforward import inverse_expansion
+            m, d, _ = inverse_expansion(self.machine)
+            title += f"\nthe simulated machine: m = {m:.5g} kg, delta = {d:.4g} kg s^2"
+        ax_m.set_title(title, fontsize=10)
+        ax_m.legend(loc="lower left", fontsize=9)
+        for ax in (ax_m, ax_p, ax_c):
+            ax.grid(True, which="both", alpha=0.3)
+        fig.tight_layout()
+        return fig
+
+
+def identify_axis(measurement: Measurement, cfg=None, *, band=None, method: str = "auto") -> Identification:
+    """identify + fit_frf for a measurement of an axis (its ``simulation.delay`` the measurement
+    delay; without an axis file, none).
+
+    Parameters
+    ----------
+    measurement : Measurement
+        The record.
+    cfg : AxisConfig, optional
+        The axis file: its delay, and its model for comparison.
+    band : (float, float), optional
+        The lines to use [Hz].
+    method : str
+        As :func:`identify`.
+    """
+    from .fit import fit_frf
+
+    delay = 0 if cfg is None else cfg.simulation.delay
+    frf = identify(measurement, delay=delay, band=band, method=method)
+    return Identification(frf, fit_frf(frf), measurement, None, None if cfg is None else cfg.plant)
+
+
+#: The demo's machine, as the axis file's [machine] scales its model when it has none.
+DEMO_MACHINE = {"mass": 1.04, "freq": 0.92, "damping": 1.5}
+
+
+def identify_demo(cfg, *, seconds: float = 20.0, seed: int = 1) -> Identification:
+    """The whole path on a simulated machine unlike the model: the axis file's [machine] (or,
+    when it has none, the model with 4 % more mass, its modes 8 % lower and 1.5 times as
+    damped), measured in closed loop under the axis's feedback with the axis's sensor noise
+    (1 nm when it has none) and delay, excited by ``axis_excitation``; then identify and fit.
+
+    Parameters
+    ----------
+    cfg : AxisConfig
+        The axis file.
+    seconds : float
+        The record's length [s].
+    seed : int
+        The sensor noise's seed.
+    """
+    mc = cfg.machine
+    if (mc.mass_scale, mc.freq_scale, mc.damping_scale) == (1.0, 1.0, 1.0):
+        machine = cfg.plant.scaled(DEMO_MACHINE["mass"], DEMO_MACHINE["freq"], DEMO_MACHINE["damping"])
+    else:
+        machine = mc.plant(cfg.plant)
+    exc = axis_excitation(cfg, seconds=seconds)
+    sim = cfg.simulation
+    noise = sim.noise_std if sim.noise_std > 0 else 1e-9
+    meas = simulate_measurement(machine, cfg.controller(), exc, delay=sim.delay, noise_std=noise, seed=seed,
+                                quantization=sim.quantization)
+    result = identify_axis(meas, cfg)
+    return Identification(result.frf, result.fit, meas, machine, cfg.plant)
