@@ -363,3 +363,53 @@ def test_bad_sampled_frf_headers(tmp_path, head, needle):
     path.write_text(head + "freq [Hz],real [m/N],imag [m/N]\n" + lines)
     with pytest.raises(snapff.InputError, match=needle.replace("[", r"\[").replace("]", r"\]")):
         read_frf(path)
+
+
+# --- Universal File Format, dataset 58 -----------------------------------------------------------
+
+def _uff(path, frfs):
+    """Write FRF datasets (numerator type, response array) with pyuff, the way a modal system does."""
+    import pyuff
+
+    sets = [pyuff.prepare_58(binary=0, func_type=4, rsp_node=1, rsp_dir=1, ref_node=1, ref_dir=1, ord_data_type=6,
+                             abscissa_spacing=1, abscissa_min=float(F[0]), abscissa_inc=1.0, abscissa_spec_data_type=18,
+                             ordinate_spec_data_type=num, orddenom_spec_data_type=13, data=h, x=F)
+            for num, h in frfs]
+    pyuff.UFF(str(path)).write_sets(sets, mode="overwrite")
+
+
+def test_read_uff_receptance_mobility_accelerance(tmp_path):
+    axis = reference_axis()
+    p = axis.frf(F)
+    jw = 2j * np.pi * F
+    for num, h in ((8, p), (11, p * jw), (12, p * jw * jw)):
+        _uff(tmp_path / "a.uff", [(num, h)])
+        got = read_frf(tmp_path / "a.uff")
+        np.testing.assert_allclose(got.response, p, rtol=1e-10)   # an ASCII UFF holds about 12 digits
+        assert np.array_equal(got.freq_hz, F) and got.ts is None
+    fit = fit_frf(read_frf(tmp_path / "a.uff"))
+    assert fit.mass == pytest.approx(10.0, rel=1e-6)
+    # a sampled FRF's ts and delay, which UFF does not hold, are given
+    d = FRF.from_discrete(axis.discretize(TS), FS, 1)
+    _uff(tmp_path / "s.unv", [(8, np.concatenate([d.response, [d.response[-1]]]))])
+    s = read_frf(tmp_path / "s.unv", ts=None)
+    assert s.ts is None
+    with pytest.raises(snapff.InputError, match="not below the Nyquist"):
+        read_frf(tmp_path / "s.unv", ts=TS, delay=1)        # F runs to 2000 Hz: the last line is at Nyquist
+
+
+def test_read_uff_refusals(tmp_path):
+    axis = reference_axis()
+    p = axis.frf(F)
+    _uff(tmp_path / "two.uff", [(8, p), (12, p * (2j * np.pi * F) ** 2)])
+    with pytest.raises(snapff.InputError, match="2 FRF datasets; say which with dataset="):
+        read_frf(tmp_path / "two.uff")
+    np.testing.assert_allclose(read_frf(tmp_path / "two.uff", dataset=1).response, p, rtol=1e-10)
+    _uff(tmp_path / "bad.uff", [(3, p)])
+    with pytest.raises(snapff.InputError, match="response type 3 over 13"):
+        read_frf(tmp_path / "bad.uff")
+    (tmp_path / "junk.uff").write_text("    -1\n    58\nnot a dataset\n")
+    with pytest.raises(snapff.InputError, match="junk.uff"):
+        read_frf(tmp_path / "junk.uff")
+    with pytest.raises(snapff.InputError, match="go with UFF files"):
+        read_frf(Path(__file__).resolve().parents[1] / "examples" / "xy_table_frf.csv", ts=TS)

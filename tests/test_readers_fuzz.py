@@ -304,6 +304,36 @@ def test_read_measurement_near_valid(tmp_path, data):
     check_measurement(check_reader(snapff.read_measurement, p, "read_measurement"))
 
 
+def _example_uff() -> bytes:
+    """An FRF as a modal system exports it: dataset 58, ASCII, written by pyuff."""
+    import numpy as np
+    import pyuff
+
+    f = np.arange(1.0, 200.0)
+    h = snapff.ModalPlant(10.0, [snapff.Mode(60, 0.02, 1.0)]).frf(f)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "e.uff")
+        pyuff.UFF(path).write_sets([pyuff.prepare_58(
+            binary=0, func_type=4, rsp_node=1, rsp_dir=1, ref_node=1, ref_dir=1, ord_data_type=6, abscissa_spacing=1,
+            abscissa_min=1.0, abscissa_inc=1.0, ordinate_spec_data_type=8, orddenom_spec_data_type=13, data=h, x=f)],
+            mode="overwrite")
+        return Path(path).read_bytes()
+
+
+EXAMPLE_UFF = _example_uff()
+
+
+@fuzz
+@given(e=edits)
+def test_read_frf_mutated_uff(tmp_path, e):
+    """A UFF file, mutated: read_frf (through pyuff) gives an FRF or a SnapffError, nothing else
+    (3000 random mutations by hand found one: a dataset whose frequencies and values differ in
+    number, now refused)."""
+    p = tmp_path / "f.uff"
+    p.write_bytes(mutate(EXAMPLE_UFF, e))
+    check_reader(snapff.read_frf, p, "read_frf")
+
+
 # ---- axis TOML -------------------------------------------------------------------------
 
 def toml_value(v) -> str:

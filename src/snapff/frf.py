@@ -200,13 +200,27 @@ def _parse_header(line: str, path, lineno: int = 1):
     return cols
 
 
-def read_frf(path) -> FRF:
-    """Read an FRF CSV (see the module docstring for the format).
+def read_frf(path, *, dataset: int | None = None, ts: float | None = None, delay: int = 0) -> FRF:
+    """Read an FRF: a CSV (see the module docstring for the format), or a Universal File
+    Format file's dataset 58 (the FRF a modal-analysis system exports; ``.uff`` / ``.unv``, or
+    any file that starts as one), read through pyuff.
+
+    A UFF FRF may be a receptance (displacement / force), a mobility (velocity / force) or an
+    accelerance (acceleration / force), as its dataset says (record 9's specific data type 8,
+    11 or 12 over record 10's 13); it is turned into the receptance P [m/N] snapff fits
+    (mobility / (j w), accelerance / -(w^2)). The file's units must be SI (no dataset 164, or
+    one that says SI); the abscissa is frequency [Hz].
 
     Parameters
     ----------
     path : str or os.PathLike
-        The CSV file.
+        The file.
+    dataset : int, optional
+        Which of a UFF file's FRF datasets (0-based, in file order); needed when it has more
+        than one.
+    ts, delay : optional
+        For a UFF file (which does not say so itself): the sample time [s] and measurement
+        delay [samples] of a sampled FRF. A CSV says them in its header lines.
 
     Returns
     -------
@@ -216,8 +230,15 @@ def read_frf(path) -> FRF:
     ------
     InputError
         Unknown or unit-less columns, a non-numeric or NaN value (naming the line), too few
-        points, frequencies not strictly increasing.
+        points, frequencies not strictly increasing; for UFF: no FRF dataset, several and no
+        ``dataset``, a response type that is not displacement, velocity or acceleration per
+        force, units that are not SI.
     """
+    if _is_uff(path):
+        return _read_uff(path, dataset, ts, delay)
+    if dataset is not None or ts is not None or delay:
+        raise InputError(f"{path}: dataset, ts and delay go with UFF files; a CSV gives ts and delay in its "
+                         "header lines")
     p, content = content_lines(path, "freq [Hz],real [m/N],imag [m/N]")
     meta = {}
     while content and content[0][1].split(",")[0].partition("[")[0].strip().lower() in _META:
@@ -278,6 +299,66 @@ def read_frf(path) -> FRF:
     return FRF(f, np.array([r[1] for r in rows]), ts, meta.get("delay", 0),
                np.array([r[2] for r in rows]) if "std" in keys else None,
                np.array([r[3] for r in rows]) if "coherence" in keys else None)
+
+
+def _is_uff(path) -> bool:
+    """A UFF file: its name says so, or its first line that is not blank is -1."""
+    if str(path).lower().endswith((".uff", ".unv")):
+        return True
+    try:
+        with open(path, "rb") as f:
+            head = f.read(256)
+    except OSError:
+        return False
+    first = next((ln.strip() for ln in head.splitlines() if ln.strip()), b"")
+    return first == b"-1"
+
+
+#: UFF specific data types of a response (record 9) and what turns it into displacement.
+_UFF_RESPONSE = {8: ("displacement", 0), 11: ("velocity", 1), 12: ("acceleration", 2)}
+
+
+def _read_uff(path, dataset, ts, delay) -> FRF:
+    try:
+        import pyuff
+    except ImportError:  # pragma: no cover - a dependency of snapff
+        raise InputError(f"{path}: reading UFF files needs pyuff (pip install pyuff)") from None
+    try:
+        sets = pyuff.UFF(str(path)).read_sets()
+    except Exception as exc:   # noqa: BLE001 - whatever pyuff makes of a bad file, one message
+        raise InputError(f"{path}: not a readable Universal File Format file ({type(exc).__name__}: "
+                         f"{str(exc)[:120]})") from None
+    sets = [sets] if isinstance(sets, dict) else list(sets)
+    for u in sets:
+        if u.get("type") == 164 and u.get("units_code", 1) != 1:
+            raise InputError(f"{path}: its units (dataset 164, units code {u.get('units_code')}) are not SI; "
+                             "export the FRF in SI units (m, N, s)")
+    frfs = [u for u in sets if u.get("type") == 58 and u.get("func_type") == 4]
+    if not frfs:
+        raise InputError(f"{path}: no FRF in it (a dataset 58 of function type 4); "
+                         f"it holds datasets {sorted({u.get('type') for u in sets})}")
+    if dataset is None:
+        if len(frfs) > 1:
+            raise InputError(f"{path}: {len(frfs)} FRF datasets; say which with dataset= (0 .. {len(frfs) - 1})")
+        dataset = 0
+    dataset = check_int("dataset", dataset, lo=0, hi=len(frfs) - 1)
+    u = frfs[dataset]
+    num, den = u.get("ordinate_spec_data_type"), u.get("orddenom_spec_data_type")
+    if num not in _UFF_RESPONSE or den != 13:
+        raise InputError(f"{path}: dataset {dataset} is response type {num} over {den}; snapff reads displacement "
+                         "(8), velocity (11) or acceleration (12) over excitation force (13)")
+    try:
+        f = np.asarray(u["x"], dtype=np.float64).ravel()
+        h = np.asarray(u["data"], dtype=np.complex128).ravel()
+    except (KeyError, TypeError, ValueError):
+        raise InputError(f"{path}: dataset {dataset} has no readable frequency and response data") from None
+    if f.shape != h.shape:
+        raise InputError(f"{path}: dataset {dataset} has {f.size} frequencies and {h.size} response values")
+    keep = f > 0                      # a line at 0 Hz carries no receptance of a double integrator
+    f, h = f[keep], h[keep]
+    jw = 2j * np.pi * f
+    p = h / jw ** _UFF_RESPONSE[num][1]
+    return FRF(f, p, ts, delay)
 
 
 def _parse_meta(line: str, path, lineno: int, seen: dict) -> dict:
