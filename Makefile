@@ -94,6 +94,7 @@ bench: install system
 	$(BIN)/python bench/bench_page.py
 	$(BIN)/python bench/bench_trace.py
 	$(BIN)/python bench/bench_fit_solver.py
+	$(BIN)/python bench/bench_identify.py
 
 clean:
 	rm -rf build $(VENV) out

@@ -43,7 +43,11 @@ def test_results_hold_the_papers_numbers(report):
         "fig7": False,        # -228 dB at 1 Hz with damped modes, not -280 dB
         "fig9": True,
         "tuning": True,
+        "identification": True,   # the machine's m and delta within 2 sigma of the measured ones
     }
+    ident = r["identification"]
+    assert ident["mass"] == pytest.approx(ident["machine"]["mass"], rel=1e-4)
+    assert ident["snap_gain"] == pytest.approx(ident["machine"]["snap_gain"], rel=2e-3)
 
 
 def test_a_claim_is_judged_by_the_papers_number_as_it_rounds():

@@ -180,7 +180,7 @@ def _reproduce(args) -> int:
     for c in rep.claims:
         print(f"  {c.figure:<{width}s}  {'holds  ' if c.holds else 'differs'}  {c.snapff}")
     if args.out is not None:
-        print(f"report: {Path(args.out) / 'report.html'} (figures fig2.png .. fig9.png and tuning.png, numbers in "
+        print(f"report: {Path(args.out) / 'report.html'} (figures fig2.png .. fig9.png, tuning.png and identification.png, numbers in "
               "results.json)")
     return 0
 
@@ -456,7 +456,7 @@ def _build_parser() -> argparse.ArgumentParser:
     c.set_defaults(run=_compare)
     rp = sub.add_parser("reproduce", help="the paper's example: every figure, results.json and report.html")
     _axis_argument(rp)
-    rp.add_argument("--out", metavar="DIR", help="write fig2.png .. fig9.png, tuning.png, results.json, report.html into DIR")
+    rp.add_argument("--out", metavar="DIR", help="write fig2.png .. fig9.png, tuning.png, identification.png, results.json, report.html into DIR")
     rp.add_argument("--json", action="store_true", help="print results.json to stdout")
     rp.add_argument("--quiet", action="store_true", help="no progress bar")
     _band_option(rp)

@@ -28,6 +28,7 @@ from .config import MEMORY_ARRAYS, AxisConfig, reference_axis
 from .errors import InputError, SnapffError, SnapffWarning
 from ._output import OutputFolder
 from .feedforward import SnapFeedforward, feedforward_signals, inverse_expansion, predicted_open_loop_error
+from .identify import identify_demo
 from .inversion import dominant_mode
 from .simulate import simulate
 from .tuning import MACHINE_ERRORS
@@ -45,6 +46,12 @@ PAPER = {
     "sensitivity_peak_db": {"value": 6.0, "within": 0.5, "unit": "dB", "text": "6 dB S peak"},
     "residual_db": {"value": -280.0, "within": 5.0, "unit": "dB", "text": "-280 dB in low frequency regions"},
 }
+
+#: When the paper's practice of designing delta from a measured FRF (Fig. 4) holds on the
+#: simulated machine: the machine's own m and eq. 10 delta lie within this many standard
+#: deviations of what the measurement gives -- the uncertainty the tool states is the one that
+#: covers the truth (2 sigma: 95 % for a calibrated estimate).
+IDENTIFIED_WITHIN_SIGMA = 2.0
 
 #: What "significantly" means where the paper says no number ("the servo error is reduced
 #: significantly", "a significant improvement of low frequency tracking"): an order of
@@ -69,6 +76,8 @@ FIGURES = {
     "fig2": "Fig. 2. Servo error during the point-to-point move with acceleration feedforward and PD",
     "fig3": "Fig. 3. Spectrum of the reference (scaled) and frequency response of the plant",
     "fig4": "Fig. 4. Ideal additive feedforward F* and its approximation delta s^2",
+    "identification": "Fig. 4 from the machine: its FRF measured in closed loop, m and delta fitted through "
+                      "the zero-order hold",
     "fig5": "Fig. 5. Area A: reaching constant velocity",
     "fig6": "Fig. 6. Spectrum of the open-loop servo error, acceleration vs jerk-derivative feedforward",
     "fig7": "Fig. 7. Residual dynamics e_o / r'', delta and the low-frequency effect of F^trunc",
@@ -238,9 +247,12 @@ def reproduce(config: AxisConfig | None = None, *, band: float = SETTLING_BAND, 
                          f"its own simulated trial ({exc}); the axis's other results are unaffected") from None
     numbers["tuning"], claim = _tuning_numbers(tuned)
     claims.append(claim)
-    extra = {"fig2": measured, "tuning": tuned}   # what a figure needs beyond the comparison
+    ident = identify_demo(cfg)
+    numbers["identification"], claim = _identification_numbers(ident)
+    claims.append(claim)
+    extra = {"fig2": measured, "tuning": tuned, "identification": ident}   # what a figure needs beyond the comparison
     draw = {"fig2": _fig2, "fig3": _fig3, "fig4": _fig4, "fig5": _fig5, "fig6": _fig6, "fig7": _fig7,
-            "fig8": _fig8, "fig9": _fig9, "tuning": _tuning_figure}
+            "fig8": _fig8, "fig9": _fig9, "tuning": _tuning_figure, "identification": _identification_figure}
     figures = {}
     for i, name in enumerate(FIGURES, start=1):
         tell(i, len(steps), steps[i])
@@ -385,6 +397,28 @@ def _tuning_numbers(run) -> tuple[dict, "Claim"]:
                   f"peak servo error {peak3 * 1e9:.1f} nm (optimum {peak_opt * 1e9:.1f} nm); the optimum delta is "
                   f"{d_opt / numbers['machine']['eq10_snap_gain'] - 1:+.1%} from the machine's eq. 10 value", ok)
     return numbers, claim
+
+
+def _identification_numbers(ident) -> tuple[dict, "Claim"]:
+    fit, frf = ident.fit, ident.frf
+    m, d, _ = inverse_expansion(ident.machine)
+    numbers = {**ident.as_dict(), "machine": {"mass": m, "snap_gain": d,
+                                              "scaled_from_model": "mass x1.04, modes x0.92, damping x1.5"}}
+    k = IDENTIFIED_WITHIN_SIGMA
+    ok = abs(fit.mass - m) <= k * fit.mass_std and abs(fit.snap_gain - d) <= k * fit.snap_gain_std
+    claim = Claim("identification", "delta is designed from the measured FRF of the machine (Fig. 4)",
+                  f"a {frf.freq_hz.size}-line multisine, {len(ident.measurement) * frf.ts:g} s in closed loop at "
+                  f"1 nm noise, on a machine unlike the model: m = {fit.mass:.6g} +- {fit.mass_std:.2g} kg "
+                  f"(the machine's {m:.6g}), delta = {fit.snap_gain:.5g} +- {fit.snap_gain_std:.2g} kg s^2 (its eq. 10 "
+                  f"value {d:.5g}, the model's {inverse_expansion(ident.model)[1]:.5g}); holds when both lie within "
+                  f"{k:g} sigma", ok)
+    return numbers, claim
+
+
+def _identification_figure(cfg, cmp, numbers, ident):
+    import matplotlib.pyplot as plt
+
+    return ident.plot(plt.figure(figsize=(10, 8)))
 
 
 # -- the report ----------------------------------------------------------------------------
