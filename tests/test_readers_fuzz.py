@@ -131,6 +131,30 @@ def test_read_frf_mutated_example(tmp_path, e):
     check_reader(snapff.read_frf, p, "read_frf")
 
 
+def _sampled_frf_csv() -> bytes:
+    """A sampled FRF as snapff identify writes it: ts and delay lines, std and coherence columns."""
+    import numpy as np
+
+    plant = snapff.ModalPlant(10.0, [snapff.Mode(600, 0.02, 1.0)])
+    f = np.arange(1.0, 40.0) * 40
+    frf = snapff.FRF.from_discrete(plant.discretize(0.25e-3), f, 1)
+    frf = snapff.FRF(frf.freq_hz, frf.response, frf.ts, frf.delay, 0.01 * np.abs(frf.response), np.full(f.size, 0.9))
+    return snapff.frf.frf_text(frf).encode("utf-8")
+
+
+SAMPLED_CSV = _sampled_frf_csv()
+
+
+@fuzz
+@given(e=edits)
+def test_read_frf_mutated_sampled(tmp_path, e):
+    p = tmp_path / "f.csv"
+    p.write_bytes(mutate(SAMPLED_CSV, e))
+    result = check_reader(snapff.read_frf, p, "read_frf")
+    if result is not None and result.ts is not None:
+        assert result.freq_hz[-1] < 0.5 / result.ts and 0 <= result.delay <= 62
+
+
 # ---- trace CSV -------------------------------------------------------------------------
 
 def _example_traces() -> list:
