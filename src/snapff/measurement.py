@@ -25,7 +25,7 @@ import numpy as np
 
 from .checks import show
 from .errors import InputError
-from .trace import _LENGTH, _TIME, MIN_SAMPLES, _Schema, _signal, _time_problem, read_table, write_table
+from .trace import _LENGTH, _TIME, _Schema, checked_record, read_table, write_table
 
 __all__ = ["Measurement", "read_measurement", "write_measurement"]
 
@@ -65,25 +65,9 @@ class Measurement:
     ts: float = field(init=False)
 
     def __post_init__(self):
-        t = _signal("time", self.time, None, MEASUREMENT)
-        n = t.shape[0]
-        if n < MIN_SAMPLES:
-            raise InputError(f"a measurement has {n} samples; at least {MIN_SAMPLES} are needed")
-        arrays = {"time": t}
-        for name in MEASUREMENT.order[1:]:
-            value = getattr(self, name)
-            if value is None:
-                raise InputError(f"{name} = None; a measurement needs {', '.join(MEASUREMENT.required)}")
-            arrays[name] = _signal(name, value, n, MEASUREMENT)
-        if not isinstance(self.path, str):
-            raise InputError(f"path = {show(self.path)} is not a str (\"\" when built in Python)")
-        problem, _ = _time_problem(t)
-        ts = float((t[-1] - t[0]) / (n - 1))    # the span over the steps: one rounding, not a step's
-        if problem is not None:
-            i, what = problem
-            raise InputError(f"time[{i}]: {what}" if what != "does not increase" else
-                             f"time[{i}] = {float(t[i])!r} s does not increase: must be > "
-                             f"time[{i - 1}] = {float(t[i - 1])!r} s")
+        arrays, _ = checked_record(self, MEASUREMENT)
+        t = arrays["time"]
+        ts = float((t[-1] - t[0]) / (t.size - 1))    # the span over the steps: one rounding, not a step's
         for name, a in arrays.items():
             object.__setattr__(self, name, a)
         object.__setattr__(self, "ts", ts)

@@ -142,6 +142,36 @@ def _signal(name: str, value, n: int | None, schema: _Schema = TRACE) -> np.ndar
     return a
 
 
+def checked_record(obj, schema: _Schema):
+    """The columns of a record (a Trace, a Measurement) checked as strictly as a file is read:
+    each the record's own read-only copy, finite, of one length, at least MIN_SAMPLES; the
+    required ones present; ``path`` a str; the time strictly increasing and uniform. Returns
+    (column -> array or None, the median step)."""
+    t = _signal("time", obj.time, None, schema)
+    n = t.shape[0]
+    if n < MIN_SAMPLES:
+        raise InputError(f"{schema.what} has {n} samples; at least {MIN_SAMPLES} are needed")
+    arrays = {"time": t}
+    for name in schema.order[1:]:
+        value = getattr(obj, name)
+        if value is None and name in schema.required:
+            need = ", ".join(schema.required[:-1]) + " and " + schema.required[-1]
+            raise InputError(f"{name} = None; {schema.what} needs {need}")
+        arrays[name] = None if value is None else _signal(name, value, n, schema)
+    if not isinstance(obj.path, str):
+        raise InputError(f"path = {show(obj.path)} is not a str (\"\" when built in Python)")
+    problem, ts = _time_problem(t)
+    if problem is not None:
+        i, what = problem
+        if what == "does not increase":
+            what = (f"time[{i}] = {float(t[i])!r} s does not increase: must be > "
+                    f"time[{i - 1}] = {float(t[i - 1])!r} s")
+        else:
+            what = f"time[{i}]: {what}"
+        raise InputError(what)
+    return arrays, ts
+
+
 @dataclass(frozen=True, eq=False)
 class Trace:
     """One measured move, SI units; checked on construction as strictly as a file is read.
@@ -176,27 +206,7 @@ class Trace:
     ts: float = field(init=False)
 
     def __post_init__(self):
-        t = _signal("time", self.time, None)
-        n = t.shape[0]
-        if n < MIN_SAMPLES:
-            raise InputError(f"a trace has {n} samples; at least {MIN_SAMPLES} are needed")
-        arrays = {"time": t}
-        for name in TRACE.order[1:]:
-            value = getattr(self, name)
-            if value is None and name in TRACE.required:
-                raise InputError(f"{name} = None; a trace needs time, reference and error")
-            arrays[name] = None if value is None else _signal(name, value, n)
-        if not isinstance(self.path, str):
-            raise InputError(f"path = {show(self.path)} is not a str (\"\" when built in Python)")
-        problem, ts = _time_problem(t)
-        if problem is not None:
-            i, what = problem
-            if what == "does not increase":
-                what = (f"time[{i}] = {float(t[i])!r} s does not increase: must be > "
-                        f"time[{i - 1}] = {float(t[i - 1])!r} s")
-            else:
-                what = f"time[{i}]: {what}"
-            raise InputError(what)
+        arrays, ts = checked_record(self, TRACE)
         for name, a in arrays.items():
             object.__setattr__(self, name, a)
         object.__setattr__(self, "ts", ts)
