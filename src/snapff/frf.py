@@ -400,12 +400,21 @@ def write_frf(path, frf: FRF, *, form: str = "reim") -> None:
     """
     if not isinstance(frf, FRF):
         raise InputError(f"frf = {show(frf)} is not a snapff.FRF")
-    text = frf_text(frf, form=form)
-    write_file(path, lambda f: f.write(text))
+    if form not in ("reim", "magphase"):
+        raise InputError(f"form = {form!r} is not one of 'reim', 'magphase'")
+    write_file(path, lambda f: _write_csv(f, frf, form))
 
 
 def frf_text(frf: FRF, *, form: str = "reim") -> str:
     """The CSV text :func:`write_frf` writes."""
+    import io
+
+    buf = io.StringIO()
+    _write_csv(buf, frf, form)
+    return buf.getvalue()
+
+
+def _write_csv(f, frf: FRF, form: str) -> None:
     if form == "reim":
         cols = [frf.freq_hz, frf.response.real, frf.response.imag]
         header = "freq [Hz],real [m/N],imag [m/N]"
@@ -422,8 +431,4 @@ def frf_text(frf: FRF, *, form: str = "reim") -> str:
         header += ",coherence [-]"
     if frf.ts is not None:
         header = f"ts [s],{frf.ts!r}\ndelay [samples],{frf.delay}\n" + header
-    import io
-
-    buf = io.StringIO()
-    np.savetxt(buf, np.column_stack(cols), delimiter=",", header=header, comments="", fmt="%.17g")
-    return buf.getvalue()
+    np.savetxt(f, np.column_stack(cols), delimiter=",", header=header, comments="", fmt="%.17g")
