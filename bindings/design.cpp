@@ -79,18 +79,19 @@ void add_design(nb::module_ &m) {
     m.def(
         "design_pd",
         [](Rows blocks, double ts, double crossover_hz, double lead_ratio, double lowpass_hz,
-           double lowpass_damping, unsigned delay) {
-            const sf_pd_params p{crossover_hz, lead_ratio, lowpass_hz, lowpass_damping};
-            sf_sos_section s[2];
+           double lowpass_damping, unsigned delay, double integrator_hz) {
+            const sf_pd_params p{crossover_hz, lead_ratio, lowpass_hz, lowpass_damping, integrator_hz};
+            sf_sos_section s[SF_PD_MAX_SECTIONS];
+            size_t ns = 0;
             double gain = 0;
-            check(sf_design_pd(&p, blocks_of(blocks), blocks.shape(0), delay, ts, s, &gain), "pd design");
+            check(sf_design_pd(&p, blocks_of(blocks), blocks.shape(0), delay, ts, s, &ns, &gain), "pd design");
             nb::list rows;
-            for (const sf_sos_section &q : s) rows.append(nb::make_tuple(q.b0, q.b1, q.b2, q.a1, q.a2));
+            for (size_t i = 0; i < ns; ++i) rows.append(nb::make_tuple(s[i].b0, s[i].b1, s[i].b2, s[i].a1, s[i].a2));
             return nb::make_tuple(rows, gain);
         },
         nb::arg("blocks"), nb::arg("ts"), nb::arg("crossover_hz"), nb::arg("lead_ratio"),
-        nb::arg("lowpass_hz"), nb::arg("lowpass_damping"), nb::arg("delay"),
-        "The PD's two sections (b0 b1 b2 a1 a2) and its gain [N/m] (sf_design_pd).");
+        nb::arg("lowpass_hz"), nb::arg("lowpass_damping"), nb::arg("delay"), nb::arg("integrator_hz") = 0.0,
+        "The PD's (PID's) sections (b0 b1 b2 a1 a2) and its gain [N/m] (sf_design_pd).");
     m.def(
         "loop_margins",
         [](Rows blocks, Rows sos, unsigned delay, double ts) {

@@ -117,3 +117,51 @@ def test_margins_refuse_a_loop_larger_than_the_core_holds():
     ctrl = snapff.pd_lowpass(snapff.ModalPlant(10.0, []), 80.0, TS)
     with pytest.raises(snapff.InputError, match="holds at most 32"):
         snapff.loop_margins(ctrl, plant)
+
+
+def test_pid_margins_stability_and_static_error():
+    """The PID (integrator_hz): |L| = 1 at the crossover, margins as python-control finds them,
+    the closed-loop poles numpy's eigenvalues; a constant force (3 N of friction) leaves the
+    PD a steady error F / K and the PID none."""
+    from conftest import closed_loop_matrix
+
+    axis = reference_axis()
+    pid = snapff.pd_lowpass(axis, 80.0, TS, lowpass_hz=400.0, integrator_hz=10.0)
+    pd = snapff.pd_lowpass(axis, 80.0, TS, lowpass_hz=400.0)
+    assert pid.sos.shape == (3, 6) and pd.sos.shape == (2, 6)
+    assert abs(pid.frf(80.0) * axis.discretize(TS).frf(80.0)) == pytest.approx(1.0, abs=1e-12)
+    m = pid.margins
+    assert m.stable and m.crossover_hz == pytest.approx(80.0, rel=1e-9)
+    assert m.phase_margin_deg < pd.margins.phase_margin_deg          # the integrator costs phase
+    loop = control.ss(pid.to_control()) * axis.discretize(TS).to_control()
+    with pytest.warns(UserWarning):
+        _, pm, *_ = control.stability_margins(loop)
+    assert m.phase_margin_deg == pytest.approx(pm, rel=1e-6)
+    rho = np.max(np.abs(np.linalg.eigvals(closed_loop_matrix(pid, axis.discretize(TS), 0))))
+    assert m.spectral_radius == pytest.approx(rho, rel=1e-12)
+    n = 8000
+    errors = {}
+    for name, ctrl in (("pd", pd), ("pid", pid)):
+        res = snapff.simulate(axis, ctrl, np.zeros(n), np.full(n, 3.0), ts=TS)
+        errors[name] = res.error[-1]
+    k = pd.design["gain"]
+    assert errors["pd"] == pytest.approx(-3.0 / k, rel=1e-3)     # e = r - y = -F / K: 3.6 um for 3 N
+    assert abs(errors["pid"]) < 1e-6 * abs(errors["pd"])
+    with pytest.raises(snapff.InputError, match="integrator_hz = 80.0 is out of range"):
+        snapff.pd_lowpass(axis, 80.0, TS, integrator_hz=80.0)
+
+
+def test_pid_from_the_axis_file(tmp_path):
+    from snapff.config import load_axis, reference_axis as axis_file
+
+    body = open(axis_file().path, encoding="utf-8").read()
+    path = tmp_path / "pid.toml"
+    path.write_text(body.replace("[feedback]", "[feedback]\nintegrator_hz = 5.0\n#", 1), encoding="utf-8")
+    cfg = load_axis(path)
+    assert cfg.feedback.integrator_hz == 5.0 and cfg.controller().sos.shape[0] == 3
+    run = cfg.run()
+    assert run.summary().peak_servo_error_during_motion < 30e-9      # snap feedforward under the PID too
+    bad = tmp_path / "bad.toml"
+    bad.write_text(body.replace("[feedback]", "[feedback]\nintegrator_hz = 100.0\n#", 1), encoding="utf-8")
+    with pytest.raises(snapff.InputError, match="feedback.integrator_hz = 100.0 is out of range: must be below"):
+        load_axis(bad)

@@ -221,3 +221,22 @@ def test_cli_tune_trace_without_feedforward_needs_the_values_it_ran_with(tmp_pat
     assert main(["tune", "--trace", str(path), "--mass", "10", "--snap-gain", "0", "--json"]) == 0
     out = __import__("json").loads(capsys.readouterr().out)
     assert out["mass"] == pytest.approx(tuner.update(res.measured_error).mass, rel=1e-12)
+
+
+def test_tuning_under_a_pid():
+    """The tuner with a PID instead of the PD (integrator at 5 Hz): after 3 trials on the
+    reference machine, m and delta as near the machine's optimum as under the PD."""
+    import snapff
+    from snapff.tuning import demo
+
+    axis = snapff.reference_axis()
+    prof = axis.setpoint.profile(axis.ts)
+    out = {}
+    for name, kw in (("pd", {}), ("pid", {"integrator_hz": 5.0})):
+        ctrl = snapff.pd_lowpass(axis.plant, 80.0, axis.ts, lowpass_hz=400.0, **kw)
+        run = demo(axis.plant, ctrl, prof, trials=3)
+        m_opt, d_opt = run.optimum
+        out[name] = (run.steps[-1].mass / m_opt - 1, run.steps[-1].snap_gain / d_opt - 1,
+                     run.tuned_peak_errors[-1] / run.optimum_peak_error)
+    for name, (dm, dd, peak) in out.items():
+        assert abs(dm) < 1e-4 and abs(dd) < 0.01 and peak < 1.05, (name, out)

@@ -174,9 +174,9 @@ static int design(const sf_plant_config *model, double ts, unsigned delay)
     p.lead_ratio = page_in[IN_LEAD_RATIO];
     p.lowpass_hz = page_in[IN_LOWPASS_HZ];
     p.lowpass_damping = page_in[IN_LOWPASS_DAMPING];
+    p.integrator_hz = 0;   /* the page designs the paper's PD */
     if (!(p.crossover_hz < 0.5 / ts) || !(p.lowpass_hz < 0.5 / ts)) return STAGE_DESIGN_NYQUIST;
-    c.n_sections = 2;
-    if (sf_design_pd(&p, model->block, model->n_blocks, delay, ts, c.section, &design_gain) != SF_OK)
+    if (sf_design_pd(&p, model->block, model->n_blocks, delay, ts, c.section, &c.n_sections, &design_gain) != SF_OK)
         return STAGE_INPUT;
     lm = loop_model(model, &c, delay, ts);
     if (sf_design_margins(&lm, design_work, sizeof design_work / sizeof design_work[0], &m) != SF_OK)

@@ -143,11 +143,13 @@ static int finite_blocks(const sf_plant_block *b, size_t n)
 }
 
 sf_status sf_design_pd(const sf_pd_params *params, const sf_plant_block *blocks, size_t n_blocks,
-                       unsigned delay, double ts, sf_sos_section sections[2], double *gain)
+                       unsigned delay, double ts, sf_sos_section sections[SF_PD_MAX_SECTIONS],
+                       size_t *n_sections, double *gain)
 {
     double nyq, wc, wl, wz, wp, k;
     double low_num[3], low_den[3];
-    sf_sos_section s[2];
+    sf_sos_section s[SF_PD_MAX_SECTIONS];
+    size_t ns, i;
     sf_loop_model lm;
     if (!params || !blocks || !sections || n_blocks < 1 || delay > SF_MAX_DELAY) return SF_E_ARG;
     if (!(isfinite(ts) && ts > 0)) return SF_E_LIMITS;
@@ -155,21 +157,25 @@ sf_status sf_design_pd(const sf_pd_params *params, const sf_plant_block *blocks,
     if (!(params->crossover_hz > 0 && params->crossover_hz < nyq) ||
         !(params->lowpass_hz > 0 && params->lowpass_hz < nyq) ||
         !(isfinite(params->lead_ratio) && params->lead_ratio > 1) ||
-        !(isfinite(params->lowpass_damping) && params->lowpass_damping > 0))
+        !(isfinite(params->lowpass_damping) && params->lowpass_damping > 0) ||
+        !(params->integrator_hz == 0 || (params->integrator_hz > 0 && params->integrator_hz < params->crossover_hz)))
         return SF_E_LIMITS;
     if (!finite_blocks(blocks, n_blocks)) return SF_E_NUMERIC;
     wc = 2 * SF_PI * params->crossover_hz;
     wl = 2 * SF_PI * params->lowpass_hz;
     wz = wc / params->lead_ratio;
     wp = wc * params->lead_ratio;
-    s[0] = tustin_first(1 / wz, 1.0, 1 / wp, 1.0, ts);
+    ns = 0;
+    s[ns++] = tustin_first(1 / wz, 1.0, 1 / wp, 1.0, ts);
+    if (params->integrator_hz > 0)                      /* (s + wi) / s: a pole at z = 1 */
+        s[ns++] = tustin_first(1.0, 2 * SF_PI * params->integrator_hz, 1.0, 0.0, ts);
     low_num[0] = 0.0; low_num[1] = 0.0; low_num[2] = wl * wl;
     low_den[0] = 1.0; low_den[1] = 2 * params->lowpass_damping * wl; low_den[2] = wl * wl;
-    s[1] = tustin_second(low_num, low_den, ts);
+    s[ns++] = tustin_second(low_num, low_den, ts);
     lm.blocks = blocks;
     lm.n_blocks = n_blocks;
     lm.sections = s;
-    lm.n_sections = 2;
+    lm.n_sections = ns;
     lm.delay = delay;
     lm.ts = ts;
     k = 1.0 / c_abs(sf_loop_frf(&lm, params->crossover_hz));
@@ -177,9 +183,9 @@ sf_status sf_design_pd(const sf_pd_params *params, const sf_plant_block *blocks,
     s[0].b0 *= k;
     s[0].b1 *= k;
     s[0].b2 *= k;
-    if (!finite_sections(s, 2)) return SF_E_NUMERIC;
-    sections[0] = s[0];
-    sections[1] = s[1];
+    if (!finite_sections(s, ns)) return SF_E_NUMERIC;
+    for (i = 0; i < ns; ++i) sections[i] = s[i];
+    if (n_sections) *n_sections = ns;
     if (gain) *gain = k;
     return SF_OK;
 }

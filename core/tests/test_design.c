@@ -141,13 +141,14 @@ static void test_design(void)
     const double ts = 0.25e-3;
     sf_plant_block b[3];
     const size_t nb = reference_plant(b, ts);
-    sf_pd_params p = {80.0, 3.0, 400.0, 0.5};
-    sf_sos_section s[2], keep[2];
+    sf_pd_params p = {80.0, 3.0, 400.0, 0.5, 0.0};
+    sf_sos_section s[SF_PD_MAX_SECTIONS], keep[SF_PD_MAX_SECTIONS];
+    size_t ns = 0;
     sf_loop_model lm;
     sf_margins m, m0;
     double gain = -1, work[400], re[20], im[20];
     unsigned d;
-    CHECK(sf_design_pd(&p, b, nb, 0, ts, s, &gain) == SF_OK, "design");
+    CHECK(sf_design_pd(&p, b, nb, 0, ts, s, &ns, &gain) == SF_OK && ns == 2, "design");
     lm.blocks = b; lm.n_blocks = nb; lm.sections = s; lm.n_sections = 2; lm.delay = 0; lm.ts = ts;
     CHECK(fabs(hypot(sf_loop_frf(&lm, 80.0).re, sf_loop_frf(&lm, 80.0).im) - 1) < 1e-14, "|L(fc)| != 1");
     CHECK(sf_design_work_len(&lm) == 10 * 13, "work length %zu", sf_design_work_len(&lm));
@@ -168,8 +169,8 @@ static void test_design(void)
     /* a delay costs phase: the margin falls with each sample, the design stays at |L(fc)| = 1 */
     m0 = m;
     for (d = 1; d <= 3; ++d) {
-        sf_sos_section sd[2];
-        CHECK(sf_design_pd(&p, b, nb, d, ts, sd, NULL) == SF_OK, "design delay %u", d);
+        sf_sos_section sd[SF_PD_MAX_SECTIONS];
+        CHECK(sf_design_pd(&p, b, nb, d, ts, sd, NULL, NULL) == SF_OK, "design delay %u", d);
         lm.sections = sd; lm.delay = d;
         CHECK(sf_design_work_len(&lm) == (10 + d) * (13 + d), "work length");
         CHECK(sf_design_margins(&lm, work, sizeof work / sizeof work[0], &m) == SF_OK, "margins delay %u", d);
@@ -183,16 +184,29 @@ static void test_design(void)
     memcpy(keep, s, sizeof s);
     gain = 7;
     p.crossover_hz = 2000.0;   /* Nyquist */
-    CHECK(sf_design_pd(&p, b, nb, 0, ts, s, &gain) == SF_E_LIMITS, "crossover at Nyquist");
+    CHECK(sf_design_pd(&p, b, nb, 0, ts, s, &ns, &gain) == SF_E_LIMITS, "crossover at Nyquist");
     p.crossover_hz = 80.0; p.lead_ratio = 1.0;
-    CHECK(sf_design_pd(&p, b, nb, 0, ts, s, &gain) == SF_E_LIMITS, "lead ratio 1");
+    CHECK(sf_design_pd(&p, b, nb, 0, ts, s, &ns, &gain) == SF_E_LIMITS, "lead ratio 1");
     p.lead_ratio = 3.0; p.lowpass_damping = (double)NAN;
-    CHECK(sf_design_pd(&p, b, nb, 0, ts, s, &gain) == SF_E_LIMITS, "damping NaN");
+    CHECK(sf_design_pd(&p, b, nb, 0, ts, s, &ns, &gain) == SF_E_LIMITS, "damping NaN");
     p.lowpass_damping = 0.5;
-    CHECK(sf_design_pd(&p, b, nb, SF_MAX_DELAY + 1, ts, s, &gain) == SF_E_ARG, "delay too long");
-    CHECK(sf_design_pd(&p, b, 0, 0, ts, s, &gain) == SF_E_ARG, "no blocks");
+    CHECK(sf_design_pd(&p, b, nb, SF_MAX_DELAY + 1, ts, s, &ns, &gain) == SF_E_ARG, "delay too long");
+    CHECK(sf_design_pd(&p, b, 0, 0, ts, s, &ns, &gain) == SF_E_ARG, "no blocks");
+    p.integrator_hz = 80.0;   /* at the crossover: refused */
+    CHECK(sf_design_pd(&p, b, nb, 0, ts, s, &ns, &gain) == SF_E_LIMITS, "integrator at the crossover");
     CHECK(memcmp(keep, s, sizeof s) == 0 && gain == 7, "outputs changed on a refusal");
-    lm.sections = s; lm.delay = 0;
+    {   /* the PID: three sections, |L(fc)| = 1, the integrator's pole at z = 1 */
+        sf_sos_section si[SF_PD_MAX_SECTIONS];
+        sf_loop_model li;
+        size_t nsi = 0;
+        p.integrator_hz = 10.0;
+        CHECK(sf_design_pd(&p, b, nb, 0, ts, si, &nsi, NULL) == SF_OK && nsi == 3, "PID design");
+        CHECK(si[1].a1 == -1.0 && si[1].a2 == 0.0 && si[1].b2 == 0.0, "integrator section");
+        li.blocks = b; li.n_blocks = nb; li.sections = si; li.n_sections = 3; li.delay = 0; li.ts = ts;
+        CHECK(fabs(hypot(sf_loop_frf(&li, 80.0).re, sf_loop_frf(&li, 80.0).im) - 1) < 1e-14, "PID |L(fc)|");
+        p.integrator_hz = 0.0;
+    }
+    lm.sections = s; lm.n_sections = 2; lm.delay = 0;
     m0 = m;
     CHECK(sf_design_margins(&lm, work, 10 * 13 - 1, &m) == SF_E_ARG, "short workspace");
     lm.ts = -1;

@@ -43,6 +43,7 @@ RULES = {
     "feedback.lowpass_hz": dict(lo=0, lo_open=True, unit="Hz"),
     "feedback.lowpass_damping": dict(lo=0, lo_open=True),
     "feedback.max_sensitivity_db": dict(lo=0, lo_open=True, unit="dB"),
+    "feedback.integrator_hz": dict(lo=0, lo_open=True, unit="Hz"),
     "setpoint.distance": dict(nonzero=True, unit="m"),
     "setpoint.v_max": dict(lo=0, lo_open=True, unit="m/s"),
     "setpoint.a_max": dict(lo=0, lo_open=True, unit="m/s^2"),
@@ -108,6 +109,8 @@ class FeedbackSpec:
         Low-pass damping, > 0.
     max_sensitivity_db : float, optional
         Refuse a design whose sensitivity peak exceeds this [dB].
+    integrator_hz : float, optional
+        A PID: the integrator's corner [Hz], below the crossover (default none: the PD).
     """
 
     crossover_hz: float
@@ -115,6 +118,7 @@ class FeedbackSpec:
     lowpass_hz: float | None = None
     lowpass_damping: float = 0.5
     max_sensitivity_db: float | None = None
+    integrator_hz: float | None = None
 
     def __post_init__(self):
         _real(self, "crossover_hz", "feedback")
@@ -122,6 +126,10 @@ class FeedbackSpec:
         _real(self, "lowpass_hz", "feedback")
         _real(self, "lowpass_damping", "feedback")
         _real(self, "max_sensitivity_db", "feedback")
+        _real(self, "integrator_hz", "feedback")
+        if self.integrator_hz is not None and not self.integrator_hz < self.crossover_hz:
+            raise InputError(f"feedback.integrator_hz = {self.integrator_hz!r} is out of range: must be below "
+                             f"feedback.crossover_hz = {self.crossover_hz!r} [Hz]")
 
     def controller(self, plant, ts: float, delay: int = 0) -> Controller:
         """The designed controller for ``plant`` at sample time ``ts``.
@@ -138,7 +146,7 @@ class FeedbackSpec:
         return _in_section("feedback", _keys(FeedbackSpec), pd_lowpass, plant, self.crossover_hz, ts,
                            lead_ratio=self.lead_ratio, lowpass_hz=self.lowpass_hz,
                            lowpass_damping=self.lowpass_damping, delay=delay,
-                           max_sensitivity_db=self.max_sensitivity_db)
+                           max_sensitivity_db=self.max_sensitivity_db, integrator_hz=self.integrator_hz)
 
 
 @dataclass(frozen=True)

@@ -197,8 +197,10 @@ class Controller:
 
 def pd_lowpass(plant, crossover_hz: float, ts: float | None = None, *, lead_ratio: float = 3.0,
                lowpass_hz: float | None = None, lowpass_damping: float = 0.5, delay: int = 0,
-               max_sensitivity_db: float | None = None) -> Controller:
-    """PD feedback with lead and a second-order low-pass, tuned to a crossover frequency.
+               max_sensitivity_db: float | None = None, integrator_hz: float | None = None) -> Controller:
+    """PD feedback with lead and a second-order low-pass, tuned to a crossover frequency; with
+    ``integrator_hz``, a PID: the integrator (s + wi) / s between them, which removes the
+    steady error a constant force (friction, gravity) leaves under the PD.
 
     Parameters
     ----------
@@ -218,6 +220,9 @@ def pd_lowpass(plant, crossover_hz: float, ts: float | None = None, *, lead_rati
         Measurement delay [samples] included in the loop for the margins.
     max_sensitivity_db : float, optional
         If given, a design whose sensitivity peak exceeds it raises ``StabilityError``.
+    integrator_hz : float, optional
+        The integrator's corner wi / 2 pi [Hz], 0 < f < crossover_hz (a fifth to a tenth of it
+        is usual); default none, the paper's PD.
 
     Returns
     -------
@@ -256,6 +261,8 @@ def pd_lowpass(plant, crossover_hz: float, ts: float | None = None, *, lead_rati
     delay = check_int("delay", delay, lo=0, hi=_core.MAX_DELAY, unit="samples")
     if max_sensitivity_db is not None:
         max_sensitivity_db = check_real("max_sensitivity_db", max_sensitivity_db, lo=0, lo_open=True, unit="dB")
+    fi = 0.0 if integrator_hz is None else check_real("integrator_hz", integrator_hz, lo=0, hi=fc, lo_open=True,
+                                                      hi_open=True, unit="Hz")
     if isinstance(plant, ModalPlant):
         low = [m.freq_hz for m in plant.modes if m.freq_hz <= fc]
         if low:
@@ -264,12 +271,13 @@ def pd_lowpass(plant, crossover_hz: float, ts: float | None = None, *, lead_rati
                           SnapffWarning, stacklevel=2)
     _check_capacity(dplant)
     try:
-        rows, k = _core.design_pd(dplant.blocks, ts, fc, r, fl, zl, delay)
+        rows, k = _core.design_pd(dplant.blocks, ts, fc, r, fl, zl, delay, fi)
     except CoreError as exc:   # the plant's response at the crossover is zero or not finite
         raise StabilityError(f"no finite PD gain at crossover {fc:g} Hz: the plant's response there "
                              f"is zero or not finite ({exc})") from None
     sos = np.array([[b0, b1, b2, 1.0, a1, a2] for b0, b1, b2, a1, a2 in rows])
-    design = dict(crossover_hz=fc, lead_ratio=r, lowpass_hz=fl, lowpass_damping=zl, delay=delay, gain=k)
+    design = dict(crossover_hz=fc, lead_ratio=r, lowpass_hz=fl, lowpass_damping=zl, delay=delay, gain=k,
+                  integrator_hz=integrator_hz)
     ctrl = Controller(sos, ts, None, design)
     m = loop_margins(ctrl, dplant, delay)
     if not m.stable:

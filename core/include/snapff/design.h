@@ -72,25 +72,30 @@ sf_complex sf_loop_frf(const sf_loop_model *loop, double f_hz);
 
 /* ---- the feedback design ---------------------------------------------------------------- */
 
-/** The PD with lead and a second-order low-pass,
- *  C(s) = K (1 + s/wz) / (1 + s/wp) * wl^2 / (s^2 + 2 zl wl s + wl^2), wz = wc/r, wp = wc r,
- *  each factor Tustin-discretised into one section, K set so that the discrete loop gain
- *  |C P z^-delay| is exactly 1 at the crossover. */
+/** The PD with lead and a second-order low-pass, and optionally an integrator (PID),
+ *  C(s) = K (1 + s/wz) / (1 + s/wp) * [(s + wi) / s] * wl^2 / (s^2 + 2 zl wl s + wl^2),
+ *  wz = wc/r, wp = wc r, each factor Tustin-discretised into one section, K set so that the
+ *  discrete loop gain |C P z^-delay| is exactly 1 at the crossover. */
 typedef struct sf_pd_params {
     double crossover_hz;      /**< wc / 2 pi [Hz], 0 < f < Nyquist */
     double lead_ratio;        /**< r, finite > 1 */
     double lowpass_hz;        /**< wl / 2 pi [Hz], 0 < f < Nyquist */
     double lowpass_damping;   /**< zl, finite > 0 */
+    double integrator_hz;     /**< wi / 2 pi [Hz]: 0 for none (the paper's PD), else 0 < f < crossover */
 } sf_pd_params;
 
+/** Sections sf_design_pd writes: lead, (integrator,) low-pass. */
+#define SF_PD_MAX_SECTIONS 3
+
 /**
- * Design the PD on a plant: the two sections (lead with the gain folded in, then the
- * low-pass) and the gain K [N/m].
+ * Design the PD (PID) on a plant: the sections (lead with the gain folded in, the
+ * integrator when integrator_hz > 0, then the low-pass) and the gain K [N/m].
  * @param params    the design
  * @param blocks    the plant's blocks, n_blocks >= 1
  * @param delay     measurement delay [samples], 0 .. SF_MAX_DELAY
  * @param ts        sample time [s], finite > 0
- * @param sections  out: 2 sections, written on success
+ * @param sections  out: the sections, written on success (SF_PD_MAX_SECTIONS room)
+ * @param n_sections out: how many: 2, or 3 with the integrator (may be NULL)
  * @param gain      out: K, written on success (may be NULL)
  * @return SF_OK; SF_E_ARG (null pointer, no blocks, delay above SF_MAX_DELAY); SF_E_LIMITS
  *         (a parameter outside its range, a frequency at or above Nyquist); SF_E_NUMERIC
@@ -98,7 +103,8 @@ typedef struct sf_pd_params {
  *         Outputs unchanged on error. O(n_blocks).
  */
 sf_status sf_design_pd(const sf_pd_params *params, const sf_plant_block *blocks, size_t n_blocks,
-                       unsigned delay, double ts, sf_sos_section sections[2], double *gain);
+                       unsigned delay, double ts, sf_sos_section sections[SF_PD_MAX_SECTIONS],
+                       size_t *n_sections, double *gain);
 
 /* ---- margins and poles ------------------------------------------------------------------- */
 
