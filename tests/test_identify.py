@@ -237,3 +237,14 @@ def test_cli_identify_demo_and_refusals(tmp_path, capsys):
 def reference_axis_file():
     from snapff.config import reference_axis as axis_file
     return str(axis_file().path)
+
+
+def test_a_fit_that_does_not_describe_the_data_says_so(pd, excitation):
+    """The measurement delay given wrong (0 for 2): the fit's misfit is hundreds of times the
+    lines' standard deviation, and the fit says so; given right, it does not."""
+    meas = quiet(simulate_measurement, reference_axis(), pd, excitation, delay=2, noise_std=NOISE, seed=1)
+    wrong = quiet(fit_frf, identify(meas, delay=0))
+    assert any("does not describe the data" in n for n in wrong.notes)
+    right = quiet(fit_frf, identify(meas, delay=2))
+    assert not any("does not describe the data" in n for n in right.notes)
+    assert right.mass == pytest.approx(10.0, rel=1e-5)
