@@ -4,9 +4,11 @@
 // Python package, which checks before it calls in, or, on the planner's hot path, explains
 // a status the core returned. The planner's fast path is planner.cpp's; the CSV readers'
 // table.cpp's.
+#include <nanobind/stl/array.h>
 #include <nanobind/stl/optional.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <optional>
@@ -72,7 +74,8 @@ double *out_ptr(std::optional<Out2> &a, size_t lanes, size_t n, const char *name
 void loop_run(In3 blocks, In3 sos, In2 r, In2 f, std::optional<In2> noise, unsigned delay,
               double quantization, double force_limit, std::optional<Out2> error,
               std::optional<Out2> measured_error, std::optional<Out2> control,
-              std::optional<Out2> output, std::optional<Out2> open_loop_error) {
+              std::optional<Out2> output, std::optional<Out2> open_loop_error,
+              std::array<double, 4> friction) {
     const size_t lanes = r.shape(0), n = r.shape(1);
     if (blocks.shape(0) != lanes || sos.shape(0) != lanes || blocks.shape(2) != 8 ||
         sos.shape(2) != 5)
@@ -87,6 +90,7 @@ void loop_run(In3 blocks, In3 sos, In2 r, In2 f, std::optional<In2> noise, unsig
         cfg[l].delay = delay;
         cfg[l].quantization = quantization;
         cfg[l].force_limit = force_limit;
+        cfg[l].friction = sf_friction{friction[0], friction[1], friction[2], friction[3]};
     }
     sf_loop_signals sig{out_ptr(error, lanes, n, "error"),
                         out_ptr(measured_error, lanes, n, "measured_error"),
@@ -186,7 +190,8 @@ NB_MODULE(_core, m) {
     m.def("loop_run", &loop_run, nb::arg("blocks"), nb::arg("sos"), nb::arg("r"), nb::arg("f"),
           nb::arg("noise").none(), nb::arg("delay"), nb::arg("quantization"), nb::arg("force_limit"),
           nb::arg("error").none(), nb::arg("measured_error").none(), nb::arg("control").none(),
-          nb::arg("output").none(), nb::arg("open_loop_error").none());
+          nb::arg("output").none(), nb::arg("open_loop_error").none(),
+          nb::arg("friction") = std::array<double, 4>{0, 0, 0, 0});
     m.def(
         "noise_fill",
         [](uint64_t seed, double std, Out1 out) {

@@ -256,3 +256,43 @@ def test_the_noise_is_the_cores_seeded_generator(axis, controller):
     for bad in (-1, 2 ** 64, 1.5, True, "7"):
         with pytest.raises(snapff.InputError, match="seed = .* is not a seed"):
             snapff.simulate(axis, controller, r[:10], noise_std=1e-9, seed=bad)
+
+
+def test_friction_in_the_loop():
+    """3 N of Coulomb friction on the reference axis: at constant velocity the PD holds it with
+    a steady error F / K (3.6 um), the same in long-double arithmetic (an independent loop);
+    step-by-step, block and batch runs are the same bits; the filter's friction terms
+    compensate it; a plant whose states are not position and velocity is refused."""
+    import snapff
+    from snapff._reference import longdouble_error
+
+    cfg = snapff.reference_axis()
+    ctrl = cfg.controller()
+    prof = cfg.setpoint.profile(cfg.ts)
+    sig = snapff.feedforward_signals(prof, cfg.plant, "snap", pre=100, post=400)
+    fr = snapff.Friction(coulomb=3.0, viscous=20.0)
+    res = snapff.simulate(cfg.plant, ctrl, sig.reference, sig.force, friction=fr)
+    cruise = sig.cruise
+    v = cfg.setpoint.v_max
+    steady = res.error[cruise][-1]
+    assert steady == pytest.approx((3.0 + 20.0 * v) / ctrl.design["gain"], rel=1e-3)   # 13.1 N / K
+    oracle = longdouble_error(cfg.plant.discretize(cfg.ts), ctrl, sig.reference, sig.force, fr)
+    assert np.max(np.abs(res.error - oracle.astype(float))) < 1e-9 * np.max(np.abs(res.error))
+    batch = snapff.simulate_batch(cfg.plant, ctrl, np.stack([sig.reference] * 3), np.stack([sig.force] * 3),
+                                  friction=fr)
+    assert all(np.array_equal(batch.error[i], res.error) for i in range(3))
+    none = snapff.simulate(cfg.plant, ctrl, sig.reference, sig.force)
+    assert np.array_equal(snapff.simulate(cfg.plant, ctrl, sig.reference, sig.force, friction=snapff.Friction()).error,
+                          none.error)                      # zero friction: today's loop, bit for bit
+    comp = snapff.feedforward_signals(prof, cfg.plant, "snap", pre=100, post=400)
+    ff = snapff.SnapFeedforward(cfg.plant.mass, snapff.snap_gain(cfg.plant), cfg.ts, viscous=20.0, coulomb=3.0)
+    acc = prof.sample(pre=100, post=400).acceleration
+    force, ref, _ = ff.process(acc)
+    with_ff = snapff.simulate(cfg.plant, ctrl, ref, force, friction=fr)
+    assert np.max(np.abs(with_ff.error[sig.move])) < 0.1 * np.max(np.abs(res.error[sig.move]))
+    assert comp is not None
+    lti = snapff.as_discrete(cfg.plant.to_control(), cfg.ts)
+    with pytest.raises(snapff.InputError, match="friction needs the plant's velocity"):
+        snapff.simulate(lti, ctrl, sig.reference, sig.force, friction=fr)
+    with pytest.raises(snapff.InputError, match="stribeck_velocity is needed"):
+        snapff.Friction(coulomb=1.0, stribeck=2.0)

@@ -302,6 +302,7 @@ EXPORT(page_run) int page_run(void)
     lc.delay = delay;
     lc.quantization = page_in[IN_QUANTUM];
     lc.force_limit = page_in[IN_FORCE_LIMIT];
+    memset(&lc.friction, 0, sizeof lc.friction);   /* the page's machine has no friction */
     st = sf_loop_init(&page_loop, &lc);
     if (st != SF_OK) return fail(STAGE_LOOP, st);
     for (i = 0; i < PAGE_KINDS; ++i) {

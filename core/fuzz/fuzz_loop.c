@@ -81,6 +81,17 @@ static int faults(const sf_loop_config *c)
     if (c->delay > SF_LOOP_DELAY_LINE - 1u) f |= F_ARG;
     if (!(c->quantization >= 0) || !fz_finite(c->quantization)) f |= F_LIMITS;
     if (!(c->force_limit > 0)) f |= F_LIMITS;
+    {   /* friction: each term finite >= 0, a Stribeck level with its velocity, on c = [1 0] blocks */
+        const sf_friction *fr = &c->friction;
+        const int any = fr->coulomb != 0 || fr->viscous != 0 || fr->stribeck != 0;
+        if (!(fr->coulomb >= 0) || !fz_finite(fr->coulomb) || !(fr->viscous >= 0) || !fz_finite(fr->viscous) ||
+            !(fr->stribeck >= 0) || !fz_finite(fr->stribeck) ||
+            (fr->stribeck > 0 && !(fr->stribeck_velocity > 0 && fz_finite(fr->stribeck_velocity))))
+            f |= F_LIMITS;
+        else if (any && c->plant.n_blocks >= 1 && c->plant.n_blocks <= SF_PLANT_MAX_BLOCKS)
+            for (i = 0; i < c->plant.n_blocks; ++i)
+                if (!(c->plant.block[i].c1 == 1 && c->plant.block[i].c2 == 0)) f |= F_ARG;
+    }
     return f;
 }
 
@@ -143,6 +154,19 @@ static void tame_config(fz *z, sf_loop_config *c)
     c->delay = fz_u8(z) % SF_LOOP_DELAY_LINE;
     c->quantization = fz_u8(z) & 1u ? 0.0 : fz_log(z, 1e-12, 1e-3);
     c->force_limit = fz_u8(z) % 4u == 0 ? (double)INFINITY : fz_log(z, 1e-3, 1e6);
+    memset(&c->friction, 0, sizeof c->friction);
+    if (fz_u8(z) % 4u == 0) {   /* a machine with friction: position/velocity blocks */
+        for (i = 0; i < c->plant.n_blocks; ++i) {
+            c->plant.block[i].c1 = 1.0;
+            c->plant.block[i].c2 = 0.0;
+        }
+        c->friction.coulomb = fz_u8(z) & 1u ? 0.0 : fz_log(z, 1e-6, 1e3);
+        c->friction.viscous = fz_u8(z) & 1u ? 0.0 : fz_log(z, 1e-6, 1e4);
+        if (fz_u8(z) & 1u) {
+            c->friction.stribeck = fz_log(z, 1e-6, 1e3);
+            c->friction.stribeck_velocity = fz_log(z, 1e-9, 1e2);
+        }
+    }
 }
 
 static double tame_signal(fz *z, double top)
@@ -231,7 +255,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         sf_loop_step(&a, r[k], f[k], noise[k], &o);
         outs(&o, v);
         for (q = 0; q < 5; ++q) step_out[q][k] = v[q];
-        if (!wild && !wild_in && fz_finite(cfg[0].force_limit))
+        /* bounded force, bounded rows: finite outputs; not with friction, which feeds back the
+         * second states (a velocity only for a physical plant, not for these random rows) */
+        if (!wild && !wild_in && fz_finite(cfg[0].force_limit) && cfg[0].friction.coulomb == 0 &&
+            cfg[0].friction.viscous == 0 && cfg[0].friction.stribeck == 0)
             FZ_CHECK(fz_finite(v[0]) && fz_finite(v[1]) && fz_finite(v[2]) && fz_finite(v[3]) &&
                          fz_finite(v[4]), "sample %zu: output not finite (e %g em %g u %g y %g eo %g)",
                      k, v[0], v[1], v[2], v[3], v[4]);

@@ -10,11 +10,13 @@ static inline int sf__finite(sf_real v)
     return isfinite(v) ? 1 : 0;
 }
 
-/* floor in the core's precision */
+/* floor and exp in the core's precision */
 #ifdef SF_SINGLE_PRECISION
 #define sf__floor floorf
+#define sf__exp expf
 #else
 #define sf__floor floor
+#define sf__exp exp
 #endif
 
 #endif

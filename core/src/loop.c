@@ -13,6 +13,20 @@ typedef char sf__loop_holds_max_delay[SF_LOOP_DELAY_LINE - 1 >= SF_MAX_DELAY ? 1
 #error "SF_LOOP_DELAY_LINE must be a power of two"
 #endif
 
+static int has_friction(const sf_friction *fr)
+{
+    return fr->coulomb != 0 || fr->viscous != 0 || fr->stribeck != 0;
+}
+
+static sf_status check_friction(const sf_friction *fr)
+{
+    if (!(fr->coulomb >= 0) || !sf__finite(fr->coulomb) || !(fr->viscous >= 0) || !sf__finite(fr->viscous) ||
+        !(fr->stribeck >= 0) || !sf__finite(fr->stribeck))
+        return SF_E_LIMITS;
+    if (fr->stribeck > 0 && !(fr->stribeck_velocity > 0 && sf__finite(fr->stribeck_velocity))) return SF_E_LIMITS;
+    return SF_OK;
+}
+
 static sf_status check_config(const sf_loop_config *cfg)
 {
     sf_plant probe_plant;
@@ -22,8 +36,15 @@ static sf_status check_config(const sf_loop_config *cfg)
     if (cfg->delay > SF__MASK) return SF_E_ARG;
     if (!(cfg->quantization >= 0) || !sf__finite(cfg->quantization)) return SF_E_LIMITS;
     if (!(cfg->force_limit > 0)) return SF_E_LIMITS; /* also rejects NaN; +inf means none */
+    st = check_friction(&cfg->friction);
+    if (st != SF_OK) return st;
     st = sf_plant_init(&probe_plant, &cfg->plant);
     if (st != SF_OK) return st;
+    if (has_friction(&cfg->friction)) {   /* friction needs the velocity: position/velocity states */
+        size_t i;
+        for (i = 0; i < cfg->plant.n_blocks; ++i)
+            if (!(cfg->plant.block[i].c1 == 1 && cfg->plant.block[i].c2 == 0)) return SF_E_ARG;
+    }
     return sf_sos_init(&probe_sos, &cfg->controller);
 }
 
@@ -59,6 +80,8 @@ sf_status sf_loop_init(sf_loop *loop, const sf_loop_config *cfg)
     loop->delay = cfg->delay;
     loop->quantization = cfg->quantization;
     loop->force_limit = cfg->force_limit;
+    loop->friction = cfg->friction;
+    loop->has_friction = has_friction(&cfg->friction);
     {
         const sf_plant *p = &loop->plant;
         const int rigid = rigid_first(&cfg->plant);
@@ -111,7 +134,20 @@ typedef struct sample_state {
     unsigned *head;
     unsigned delay;
     sf_real quantization, force_limit;
+    const sf_friction *friction;  /* NULL: none */
 } sample_state;
+
+/* The friction force at the plant's velocity v (sf_friction). */
+static inline sf_real friction_force(const sf_friction *fr, sf_real v)
+{
+    sf_real level = fr->coulomb, f;
+    if (fr->stribeck != 0) {
+        const sf_real x = v / fr->stribeck_velocity;
+        level = level + (fr->stribeck - fr->coulomb) * sf__exp(-(x * x));
+    }
+    f = v > 0 ? level : (v < 0 ? -level : 0);
+    return f + fr->viscous * v;
+}
 
 /* SF__FLUSH on every state (sos_kernel.h): so that a loop at rest comes back to exactly
  * zero. The schedule (every time the delay line's head wraps) is the loop's own sample
@@ -165,7 +201,13 @@ SF__INLINE void sample(const sample_state *s, sf_real r, sf_real f, int noisy, s
     o->error = r - y;
     o->control = u;
     o->output = y;
-    *s->y = sf__plant_advance(s->plant, s->x1, s->x2, u, np);
+    if (s->friction) {                     /* the plant feels u less the friction at its velocity */
+        sf_real vel = 0;
+        for (i = 0; i < np; ++i) vel += s->x2[i];
+        *s->y = sf__plant_advance(s->plant, s->x1, s->x2, u - friction_force(s->friction, vel), np);
+    } else {
+        *s->y = sf__plant_advance(s->plant, s->x1, s->x2, u, np);
+    }
     if (open_loop && s->rigid) { /* a loop constant */
         sf_real e_rigid;
         if (!*s->started) { /* the reference held at r before the start, the plant at rest */
@@ -211,6 +253,7 @@ static sample_state state_of(sf_loop *lp)
     s.delay = lp->delay;
     s.quantization = lp->quantization;
     s.force_limit = lp->force_limit;
+    s.friction = lp->has_friction ? &lp->friction : NULL;
     return s;
 }
 
@@ -264,6 +307,22 @@ void sf_loop_process(sf_loop *loop, const sf_real *r, const sf_real *f, const sf
     case 18: process_np(loop, r, f, noise, out, n, 4, 1, 0); break;
     default: process_np(loop, r, f, noise, out, n, loop->plant.n_padded, ol, 0); break;
     }
+}
+
+/* One lane of a batch through sf_loop_process (its configuration checked already). */
+static void run_lane(const sf_loop_config *cfg, size_t l, const sf_real *r, const sf_real *f,
+                     const sf_real *noise, const sf_loop_signals *out, size_t n)
+{
+    sf_loop lp;
+    sf_loop_signals s;
+    const size_t o = l * n;
+    s.error = out->error ? out->error + o : NULL;
+    s.measured_error = out->measured_error ? out->measured_error + o : NULL;
+    s.control = out->control ? out->control + o : NULL;
+    s.output = out->output ? out->output + o : NULL;
+    s.open_loop_error = out->open_loop_error ? out->open_loop_error + o : NULL;
+    (void)sf_loop_init(&lp, cfg);
+    sf_loop_process(&lp, r + o, f + o, noise != NULL ? noise + o : NULL, &s, n);
 }
 
 /* ---- batch ---------------------------------------------------------------------------
@@ -492,10 +551,12 @@ sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real
     const sf_status st = check_batch(cfg, n_lanes, r, f, out);
     if (st != SF_OK) return st;
     memset(done, 0, sizeof done);
+    for (l = 0; l < n_lanes; ++l)           /* lanes with friction: one by one */
+        if (has_friction(&cfg[l].friction)) run_lane(&cfg[l], l, r, f, noise, out, n);
     for (first = 0; first < n_lanes; ++first) {
         const size_t gp = group_np(&cfg[first]), gs = group_ns(&cfg[first]);
         const int gr = group_rigid(&cfg[first]);
-        if (done[gp][gs][gr]) continue;
+        if (has_friction(&cfg[first].friction) || done[gp][gs][gr]) continue;
         done[gp][gs][gr] = 1;
         L.np = 4u * (gp + 1u);
         L.ns = gs + 1u;
@@ -504,7 +565,8 @@ sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real
         for (next = first; next < n_lanes;) {
             size_t lane[W], off[W], active = 0;
             for (; next < n_lanes && active < W; ++next)
-                if (group_np(&cfg[next]) == gp && group_ns(&cfg[next]) == gs && group_rigid(&cfg[next]) == gr)
+                if (group_np(&cfg[next]) == gp && group_ns(&cfg[next]) == gs && group_rigid(&cfg[next]) == gr &&
+                    !has_friction(&cfg[next].friction))
                     lane[active++] = next;
             if (active == 0) break;
             for (j = 0; j < W; ++j) {
@@ -526,20 +588,9 @@ sf_status sf_loop_batch(const sf_loop_config *cfg, size_t n_lanes, const sf_real
                         size_t n)
 {
     size_t l;
-    sf_loop lp;
     const sf_status st = check_batch(cfg, n_lanes, r, f, out);
     if (st != SF_OK) return st;
-    for (l = 0; l < n_lanes; ++l) {
-        sf_loop_signals s;
-        const size_t o = l * n;
-        s.error = out->error ? out->error + o : NULL;
-        s.measured_error = out->measured_error ? out->measured_error + o : NULL;
-        s.control = out->control ? out->control + o : NULL;
-        s.output = out->output ? out->output + o : NULL;
-        s.open_loop_error = out->open_loop_error ? out->open_loop_error + o : NULL;
-        (void)sf_loop_init(&lp, &cfg[l]);
-        sf_loop_process(&lp, r + o, f + o, noise != NULL ? noise + o : NULL, &s, n);
-    }
+    for (l = 0; l < n_lanes; ++l) run_lane(&cfg[l], l, r, f, noise, out, n);
     return SF_OK;
 }
 

@@ -30,7 +30,7 @@ from .measurement import Measurement, read_measurement, write_measurement
 from .inversion import dominant_mode, plant_zeros, truncated_inverse_force, zpetc_force
 from .plant import DiscretePlant, ModalPlant, Mode, as_discrete
 from .setpoint import Profile, SampledProfile, Spectrum, plan, plan_axes
-from .simulate import SimulationResult, Summary, simulate, simulate_batch
+from .simulate import Friction, SimulationResult, Summary, simulate, simulate_batch
 from .trace import Trace, read_trace, write_trace
 from .tuning import Tuner, TuningStep, tune, tune_from_trials
 from . import compare, paper   # snapff compare and snapff reproduce, as modules: snapff.compare.compare(cfg)
@@ -42,7 +42,7 @@ __all__ = [
     "set_memory_limit",
     "Mode", "ModalPlant", "DiscretePlant", "as_discrete",
     "Controller", "Margins", "pd_lowpass", "loop_margins", "closed_loop_poles",
-    "simulate", "simulate_batch", "SimulationResult", "Summary",
+    "simulate", "simulate_batch", "SimulationResult", "Summary", "Friction",
     "plan", "plan_axes", "Profile", "SampledProfile", "Spectrum",
     "snap_gain", "inverse_expansion", "rigid_body_mass", "predicted_open_loop_error",
     "SnapFeedforward", "zoh_position", "feedforward_signals", "FeedforwardSignals",

@@ -6,8 +6,10 @@ sample); not part of the public API."""
 import numpy as np
 
 
-def longdouble_error(dplant, controller, reference, feedforward):
-    """Servo error r - y of the loop of :func:`snapff.simulate` (no sensor effects)."""
+def longdouble_error(dplant, controller, reference, feedforward, friction=None):
+    """Servo error r - y of the loop of :func:`snapff.simulate` (no sensor effects), with a
+    :class:`snapff.Friction` at the plant input when given (from the plant's velocity, the
+    sum of its blocks' second states)."""
     L = np.longdouble
     blocks = np.asarray(dplant.blocks).astype(L)
     ac, bc, cc, dc = (np.asarray(x).astype(L) for x in controller.matrices())
@@ -22,6 +24,12 @@ def longdouble_error(dplant, controller, reference, feedforward):
         e = r[k] - np.sum(c1 * x1 + c2 * x2)
         u = cc[0] @ xc + dc[0, 0] * e + f[k]
         xc = ac @ xc + bc[:, 0] * e
+        if friction is not None:
+            v = np.sum(x2)
+            level = L(friction.coulomb)
+            if friction.stribeck > 0:
+                level = level + (L(friction.stribeck) - L(friction.coulomb)) * np.exp(-(v / L(friction.stribeck_velocity)) ** 2)
+            u = u - (np.sign(v) * level + L(friction.viscous) * v)
         x1, x2 = a11 * x1 + a12 * x2 + b1 * u, a21 * x1 + a22 * x2 + b2 * u
         out[k] = e
     return out

@@ -26,7 +26,7 @@ from .memory import check_memory
 from .feedback import Controller
 from .plant import DiscretePlant, _same_ts, as_discrete
 
-__all__ = ["simulate", "simulate_batch", "SimulationResult", "Summary", "SIGNALS"]
+__all__ = ["Friction", "simulate", "simulate_batch", "SimulationResult", "Summary", "SIGNALS"]
 
 #: The signals a simulation can return, in the core's order.
 SIGNALS = ("error", "measured_error", "control", "output", "open_loop_error")
@@ -386,7 +386,74 @@ def _finite_run(arrays, r, f) -> None:
                              f"|feedforward| {show(float(np.max(np.abs(f))))} N)")
 
 
-def _run(blocks, sos, r, f, options, seed, names, out, inputs=("reference", "feedforward")):
+@dataclass(frozen=True)
+class Friction:
+    """A machine's friction, a force against its own velocity v at the plant input:
+
+    ``F = sgn(v) (coulomb + (stribeck - coulomb) exp(-(v / stribeck_velocity)^2)) + viscous v``
+
+    (the core's sf_friction: v the plant's velocity at each sample, F held over the sample
+    with the actuator's force; sgn(0) = 0). The simulated machine feels it; the feedforward's
+    ``velocity`` and ``coulomb`` terms compensate it.
+
+    Parameters
+    ----------
+    coulomb : float
+        Coulomb level [N], >= 0.
+    viscous : float
+        Viscous coefficient [N s/m], >= 0.
+    stribeck : float
+        Breakaway level at v -> 0 [N], >= 0 (0: no Stribeck effect).
+    stribeck_velocity : float, optional
+        Stribeck velocity [m/s], > 0; needed with ``stribeck``.
+    """
+
+    coulomb: float = 0.0
+    viscous: float = 0.0
+    stribeck: float = 0.0
+    stribeck_velocity: float | None = None
+
+    def __post_init__(self):
+        for name, unit in (("coulomb", "N"), ("viscous", "N s/m"), ("stribeck", "N")):
+            object.__setattr__(self, name, check_real(name, getattr(self, name), lo=0, unit=unit))
+        if self.stribeck > 0:
+            if self.stribeck_velocity is None:
+                raise InputError("stribeck_velocity is needed with stribeck > 0 [m/s]")
+        if self.stribeck_velocity is not None:
+            object.__setattr__(self, "stribeck_velocity", check_real("stribeck_velocity", self.stribeck_velocity,
+                                                                     lo=0, lo_open=True, unit="m/s"))
+
+    def force(self, v) -> np.ndarray:
+        """F [N] at velocities v, as the core computes it (in numpy: for plots and checks).
+
+        Parameters
+        ----------
+        v : array_like
+            Velocities [m/s].
+        """
+        v = np.asarray(v, dtype=float)
+        level = np.full(v.shape, self.coulomb)
+        if self.stribeck > 0:
+            level = level + (self.stribeck - self.coulomb) * np.exp(-(v / self.stribeck_velocity) ** 2)
+        return np.sign(v) * level + self.viscous * v
+
+    def core(self) -> tuple:
+        """The core's four numbers (coulomb, viscous, stribeck, stribeck_velocity)."""
+        return (self.coulomb, self.viscous, self.stribeck, self.stribeck_velocity or 0.0)
+
+
+def _friction_of(friction, blocks) -> tuple:
+    if friction is None:
+        return (0.0, 0.0, 0.0, 0.0)
+    if not isinstance(friction, Friction):
+        raise InputError(f"friction = {show(friction)} is not a snapff.Friction")
+    if not np.all((blocks[..., 6] == 1) & (blocks[..., 7] == 0)):
+        raise InputError("friction needs the plant's velocity: a ModalPlant (whose blocks' states are position "
+                         "and velocity), not a plant decoupled from an LTI")
+    return friction.core()
+
+
+def _run(blocks, sos, r, f, options, seed, names, out, inputs=("reference", "feedforward"), friction=None):
     """Call the core: blocks (L, nb, 8), sos (L, ns, 5), r and f (L, N) (named ``inputs``)."""
     delay, noise_std, quantum, lim = options
     if blocks.shape[1] > _core.PLANT_MAX_BLOCKS:
@@ -404,7 +471,8 @@ def _run(blocks, sos, r, f, options, seed, names, out, inputs=("reference", "fee
     share = ideal and "error" in names and "measured_error" in names and "measured_error" not in (out or {})
     arrays = _outputs(tuple(n for n in names if n != "measured_error") if share else names, out, r.shape,
                       dict(zip(inputs, (r, f))))
-    _core.loop_run(blocks, sos, r, f, noise, delay, quantum, lim, *(arrays[k] for k in SIGNALS))
+    _core.loop_run(blocks, sos, r, f, noise, delay, quantum, lim, *(arrays[k] for k in SIGNALS),
+                   friction=_friction_of(friction, blocks))
     _finite_run(arrays, r, f)
     if share:
         arrays["measured_error"] = arrays["error"]
@@ -413,7 +481,8 @@ def _run(blocks, sos, r, f, options, seed, names, out, inputs=("reference", "fee
 
 def simulate(plant, controller, reference, feedforward=None, *, ts: float | None = None, delay: int = 0,
              noise_std: float = 0.0, seed=None, quantization: float | None = None,
-             force_limit: float | None = None, signals=SIGNALS, out: dict | None = None) -> SimulationResult:
+             force_limit: float | None = None, signals=SIGNALS, out: dict | None = None,
+             friction: Friction | None = None) -> SimulationResult:
     """Simulate the closed loop of Fig. 1 for a sampled reference and feedforward.
 
     Parameters
@@ -446,6 +515,9 @@ def simulate(plant, controller, reference, feedforward=None, *, ts: float | None
     out : dict, optional
         Arrays to write signals into, by name (float64, C-contiguous, shape (N,)); the
         result holds these very arrays.
+    friction : Friction, optional
+        The machine's friction at the plant input (a ModalPlant's); ``control`` stays the
+        actuator's force.
 
     Returns
     -------
@@ -460,7 +532,8 @@ def simulate(plant, controller, reference, feedforward=None, *, ts: float | None
     options = _options(delay, noise_std, quantization, force_limit)
     given = {} if out is None else dict(out)
     rows = {k: v[None, :] if isinstance(v, np.ndarray) and v.ndim == 1 else v for k, v in given.items()}
-    arrays = _run(dplant.blocks[None], ctrl._core_sos[None], r[None], f[None], options, seed, names, rows)
+    arrays = _run(dplant.blocks[None], ctrl._core_sos[None], r[None], f[None], options, seed, names, rows,
+                  friction=friction)
     sig = [given[k] if k in given else None if arrays[k] is None else arrays[k][0] for k in SIGNALS]
     if arrays["measured_error"] is not None and arrays["measured_error"] is arrays["error"]:
         sig[1] = sig[0]  # the same array as the error (no sensor effects)
@@ -469,7 +542,8 @@ def simulate(plant, controller, reference, feedforward=None, *, ts: float | None
 
 def simulate_batch(plant, controller, references, feedforwards=None, *, ts: float | None = None,
                    delay: int = 0, noise_std: float = 0.0, seed=None, quantization: float | None = None,
-                   force_limit: float | None = None, signals=SIGNALS, out: dict | None = None) -> SimulationResult:
+                   force_limit: float | None = None, signals=SIGNALS, out: dict | None = None,
+                   friction: Friction | None = None) -> SimulationResult:
     """Many closed-loop runs in one call, vectorised across runs in the C core.
 
     The number of cases is the largest of: rows of references, rows of feedforwards, plant
@@ -494,6 +568,8 @@ def simulate_batch(plant, controller, references, feedforwards=None, *, ts: floa
         error passes ``("error",)``, which also skips the open-loop plant.
     out : dict, optional
         Arrays to write signals into, by name (float64, C-contiguous, shape (n_cases, N)).
+    friction : Friction, optional
+        The machines' friction (each case's, a ModalPlant's), as :func:`simulate`.
 
     Returns
     -------
@@ -534,5 +610,5 @@ def simulate_batch(plant, controller, references, feedforwards=None, *, ts: floa
         cs = ctrls[i % len(ctrls)]._core_sos
         blocks[i, :pb.shape[0]] = pb
         sos[i, :cs.shape[0]] = cs
-    arrays = _run(blocks, sos, r, f, options, seed, names, out, ("references", "feedforwards"))
+    arrays = _run(blocks, sos, r, f, options, seed, names, out, ("references", "feedforwards"), friction=friction)
     return SimulationResult(r, f, *(arrays[k] for k in SIGNALS), ts)

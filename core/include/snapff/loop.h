@@ -42,6 +42,23 @@ extern "C" {
 #endif
 #endif
 
+/** Friction of the machine, a force against the plant's own velocity v at each sample,
+ *  held over the sample with the actuator's force (the plant is driven by u - F):
+ *
+ *      F = sgn(v) (coulomb + (stribeck - coulomb) exp(-(v / stribeck_velocity)^2)) + viscous v
+ *
+ *  with sgn(0) = 0 (a plant at rest feels none). v is the sum of the blocks' second states,
+ *  the velocity of plants made of sf_plant_rigid_block / sf_plant_mode_block blocks (their
+ *  states are position and velocity): sf_loop_init refuses friction on a plant whose blocks'
+ *  outputs are not c = [1 0]. All zero (the default of a zeroed config): no friction, and the
+ *  loop runs exactly as without this struct. */
+typedef struct sf_friction {
+    sf_real coulomb;              /**< Coulomb level [N], finite >= 0 */
+    sf_real viscous;              /**< viscous coefficient [N s/m], finite >= 0 */
+    sf_real stribeck;             /**< the breakaway level at v -> 0 [N], finite >= 0; 0 = none */
+    sf_real stribeck_velocity;    /**< the Stribeck velocity [m/s], finite > 0 when stribeck > 0 */
+} sf_friction;
+
 /** Everything that defines one loop. */
 typedef struct sf_loop_config {
     sf_plant_config plant;        /**< discrete modal plant, force [N] -> position [m] */
@@ -49,6 +66,7 @@ typedef struct sf_loop_config {
     unsigned delay;               /**< measurement delay [samples], 0 .. SF_LOOP_DELAY_LINE-1 */
     sf_real quantization;              /**< encoder resolution [m], finite >= 0; 0 = no quantisation */
     sf_real force_limit;          /**< actuator saturation [N], > 0; +inf = none */
+    sf_friction friction;         /**< the machine's friction (zero: none) */
 } sf_loop_config;
 
 /** One loop with its state. Caller-owned; set up with sf_loop_init. */
@@ -71,13 +89,15 @@ typedef struct sf_loop {
     unsigned delay;
     sf_real quantization;
     sf_real force_limit;
+    sf_friction friction;
+    int has_friction;             /**< any friction term nonzero */
 } sf_loop;
 
 /** What one sample produced. */
 typedef struct sf_loop_out {
     sf_real error;                /**< r - y [m] */
     sf_real measured_error;       /**< r - m[k-d], what the controller saw [m] */
-    sf_real control;              /**< u [N] */
+    sf_real control;              /**< u [N], the actuator's force (friction not subtracted) */
     sf_real output;               /**< y [m] */
     sf_real open_loop_error;      /**< r - P f [m] */
 } sf_loop_out;
@@ -94,8 +114,10 @@ typedef struct sf_loop_signals {
 
 /**
  * Check the configuration and start at rest.
- * @return SF_OK; SF_E_ARG (null, block or section count, delay too long); SF_E_LIMITS
- *         (quantization not finite >= 0, force_limit not > 0 or NaN); SF_E_NUMERIC (a non-finite
+ * @return SF_OK; SF_E_ARG (null, block or section count, delay too long, friction on a plant
+ *         whose blocks are not c = [1 0]); SF_E_LIMITS (quantization not finite >= 0,
+ *         force_limit not > 0 or NaN, a friction term not finite >= 0, a Stribeck level without
+ *         its velocity finite > 0); SF_E_NUMERIC (a non-finite
  *         plant or controller coefficient, the plant's derived c A and c b included: see
  *         sf_plant_init). On error *loop is unchanged.
  *         O(blocks + sections + SF_LOOP_DELAY_LINE).
@@ -127,7 +149,8 @@ void sf_loop_process(sf_loop *loop, const sf_real *r, const sf_real *f, const sf
  * each vector holding lanes of one padded block count (n_blocks rounded up to 4) and one
  * section count (a batch of mixed counts fills fewer vectors fully); each lane's result is
  * bit-identical to sf_loop_process on that lane alone, infinities and signed zeros included
- * (a NaN may come out as a NaN of another sign or payload).
+ * (a NaN may come out as a NaN of another sign or payload). Lanes with friction run one by
+ * one through sf_loop_process (the same results by construction).
  * O(n_lanes n (blocks + sections)), plus one sf_loop_init per lane.
  * @return SF_OK; SF_E_ARG for a null cfg, r, f or out; or the first error of sf_loop_init
  *         over the configurations. On error nothing is run and nothing written.
