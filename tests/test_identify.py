@@ -165,7 +165,7 @@ def test_bad_measurements_are_refused(pd, excitation):
     plant = reference_axis()
     good = quiet(simulate_measurement, plant, pd, excitation, noise_std=NOISE, seed=1)
     t, e, u, y = good.time, good.excitation, good.force, good.position
-    with pytest.raises(InputError, match="excitation column is zero"):
+    with pytest.raises(InputError, match=r"excitation \[N\] column is zero"):
         identify(Measurement(t, np.zeros_like(e), u, y))
     with pytest.raises(InputError, match="not the signal added at the plant input"):
         identify(Measurement(t, e, u - e, y))           # the force without the excitation in it
@@ -226,7 +226,7 @@ def test_cli_identify_demo_and_refusals(tmp_path, capsys):
                                       "".join(f"{k * 0.001},0,{k},{k}\n" for k in range(50)))
     for argv, words in ((["identify"], "give a measurement CSV or --demo"),
                         (["identify", str(tmp_path / "bad.csv"), "--plot", str(tmp_path / "p.png")],
-                         "excitation column is zero"),
+                         "excitation [N] column is zero"),
                         (["excite", "--out", str(tmp_path / "e.csv"), "--seconds", "-1"], "seconds = -1.0")):
         assert main(argv) == 2
         err = capsys.readouterr().err
@@ -248,3 +248,24 @@ def test_a_fit_that_does_not_describe_the_data_says_so(pd, excitation):
     right = quiet(fit_frf, identify(meas, delay=2))
     assert not any("does not describe the data" in n for n in right.notes)
     assert right.mass == pytest.approx(10.0, rel=1e-5)
+
+
+def test_cli_identify_checks_against_the_axis(tmp_path, capsys, pd, excitation):
+    """With --axis: a time column in the wrong unit is refused (the sample time is not the
+    axis's), a position column in the wrong unit gives a note (the mass is 1000x the model's);
+    --band reaches --demo."""
+    from snapff.cli import main
+
+    axis = reference_axis_file()
+    meas = quiet(simulate_measurement, reference_axis(), pd, excitation, noise_std=NOISE, seed=3)
+    write_measurement(tmp_path / "m.csv", meas)
+    text = (tmp_path / "m.csv").read_text().replace("time [s]", "time [ms]")
+    (tmp_path / "ms.csv").write_text(text)
+    assert main(["identify", str(tmp_path / "ms.csv"), "--axis", axis]) == 2
+    assert "is not the axis file's ts = 0.00025 s" in capsys.readouterr().err
+    (tmp_path / "mm.csv").write_text((tmp_path / "m.csv").read_text().replace("position [m]", "position [mm]"))
+    assert main(["identify", str(tmp_path / "mm.csv"), "--axis", axis]) == 0
+    assert "times the axis file's model" in capsys.readouterr().err
+    assert main(["identify", "--demo", "--band", "5", "900", "--json"]) == 0
+    import json
+    assert json.loads(capsys.readouterr().out)["band_hz"] == [5.0, 900.0]

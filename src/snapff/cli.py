@@ -386,7 +386,7 @@ def _identify(args) -> int:
             if cfg is None:
                 from .config import reference_axis
                 cfg = reference_axis()
-            result = identify_demo(cfg)
+            result = identify_demo(cfg, band=band)
         else:
             result = identify_axis(read_measurement(args.measurement), cfg, band=band)
         if args.frf_out:
@@ -498,7 +498,8 @@ def _build_parser() -> argparse.ArgumentParser:
     _axis_argument(x)
     x.add_argument("--out", metavar="FILE", required=True, help="write the excitation CSV")
     x.add_argument("--seconds", type=float, default=20.0, help="record length [s] (default 20)")
-    x.add_argument("--rms", type=float, help="rms [N] (default: a peak of 20 %% of the axis's peak force)")
+    x.add_argument("--rms", type=float, help="rms [N] (default: a peak of 20 %% of simulation.force_limit, or of "
+                   "the peak force of the axis's move)")
     x.add_argument("--band", type=float, nargs=2, metavar=("F1", "F2"), help="lines from F1 to F2 [Hz]")
     x.set_defaults(run=_excite)
     i = sub.add_parser("identify", help="m, delta and the modes from a closed-loop measurement (CSV), or --demo")

@@ -682,7 +682,7 @@ def fit_frf(frf: FRF, band=None, *, method: str = "modal", max_modes: int = 8) -
     rms = float(np.sqrt(np.mean(np.abs(p_fit / p - 1) ** 2)))
     if std is not None:
         chi2 = float(np.mean(np.abs(p - p_fit) ** 2 / std ** 2))
-        if chi2 > 4:
+        if chi2 > 4 and rms > 1e-9:       # (noise-free data: std and misfit are both rounding)
             notes.append(f"the fit does not describe the data: its misfit is {math.sqrt(chi2):.3g} times the lines' "
                          "standard deviation (a mode the fit lacks, a nonlinearity, a wrong delay)")
     return _checked(FrfFit(m, delta, m_std, d_std, bhz, "modal", modes, rms, freq_hz=f, fitted=p_fit), notes)

@@ -251,8 +251,9 @@ def identify(measurement: Measurement, *, delay: int = 0, band=None, method: str
     e, u, y, ts = measurement.excitation, measurement.force, measurement.position, measurement.ts
     check_memory(f"the spectra of a measurement of {e.size} samples", e.size, arrays=12)
     e_peak = float(np.max(np.abs(e)))
+    where = f"{measurement.path}: " if measurement.path else ""
     if not e_peak > 0:
-        raise InputError("the excitation column is zero: nothing excites the plant (was it recorded?)")
+        raise InputError(f"{where}the excitation [N] column is zero: nothing excites the plant (was it recorded?)")
     # the force holds the excitation: u - e is the feedback's part, which must not be e itself
     # nor contain it with another gain (then e was not added at the plant input)
     g = float(np.dot(u, e) / np.dot(e, e))
@@ -284,10 +285,13 @@ def identify(measurement: Measurement, *, delay: int = 0, band=None, method: str
         lo = check_real("band lo", band[0], lo=0, unit="Hz")
         hi = check_real("band hi", band[1], lo=lo, lo_open=True, unit="Hz")
         keep = (f >= lo) & (f <= hi)
+        if np.count_nonzero(keep) < 8:
+            raise InputError(f"{where}band {lo:g} .. {hi:g} Hz holds {np.count_nonzero(keep)} of the measurement's "
+                             f"{f.size} excited lines ({f[0]:g} .. {f[-1]:g} Hz); at least 8 are needed")
         f, p, std, coh = f[keep], p[keep], std[keep], coh[keep]
     if f.size < 8:
-        raise InputError(f"the measurement gives {f.size} excited lines{'' if band is None else ' in the band'}; "
-                         "at least 8 are needed (a longer period, a wider band)")
+        raise InputError(f"{where}the measurement gives {f.size} excited lines; at least 8 are needed (a longer "
+                         "period, a wider band)")
     return FRF(f, p, ts, delay, std, np.clip(coh, 0.0, 1.0))
 
 
@@ -412,7 +416,11 @@ def axis_excitation(cfg, *, seconds: float = 20.0, rms: float | None = None, ban
     periods = int(seconds / period + 1e-9)
     limit = cfg.simulation.force_limit
     if rms is None:
-        top = limit if limit is not None and math.isfinite(limit) else cfg.run().summary().peak_force
+        import warnings
+
+        with warnings.catch_warnings():      # the model's notes (a mode above Nyquist) are not the excitation's
+            warnings.simplefilter("ignore")
+            top = limit if limit is not None and math.isfinite(limit) else cfg.run().summary().peak_force
         exc = multisine(cfg.ts, period_s=period, periods=periods, band=band, peak=EXCITATION_SHARE * top, seed=seed)
     else:
         exc = multisine(cfg.ts, period_s=period, periods=periods, band=band, rms=rms, seed=seed)
@@ -487,12 +495,13 @@ class Identification:
             from .plant import ModalPlant
             if isinstance(self.model, ModalPlant):
                 pm = FRF.from_discrete(self.model.discretize(self.frf.ts), f, self.frf.delay).response
-                ax_m.loglog(f, np.abs(pm), color="0.5", lw=0.8, ls=":", label="the axis file's model")
+                ax_m.loglog(f, np.abs(pm), color="0.5", lw=0.8, ls=":", label="the model")
         ff, pf = np.asarray(self.fit.freq_hz), np.asarray(self.fit.fitted)
         if ff.size:
             ax_m.loglog(ff, np.abs(pf), color="tab:red", lw=1.0, ls="--", label="fit")
-            ax_p.semilogx(ff, np.degrees(np.unwrap(np.angle(pf))), color="tab:red", lw=1.0, ls="--")
-        ax_p.semilogx(f, np.degrees(np.unwrap(np.angle(p))), color="tab:blue", lw=0.8)
+            ax_p.semilogx(ff, np.degrees(np.angle(pf)), color="tab:red", lw=1.0, ls="--")
+        ax_p.semilogx(f, np.degrees(np.angle(p)), color="tab:blue", lw=0.8)
+        ax_p.set_yticks([-180, -90, 0, 90, 180])
         if self.frf.coherence is not None:
             ax_c.semilogx(f, self.frf.coherence, color="tab:green", lw=0.8)
         ax_m.set_ylabel("|P| [m/N]")
@@ -530,18 +539,34 @@ def identify_axis(measurement: Measurement, cfg=None, *, band=None, method: str 
     method : str
         As :func:`identify`.
     """
+    import warnings
+
+    from .errors import SnapffWarning
+    from .feedforward import inverse_expansion
     from .fit import fit_frf
 
+    if cfg is not None and not isinstance(measurement, Measurement):
+        raise InputError(f"measurement = {show(measurement)} is not a snapff.Measurement")
+    if cfg is not None and not abs(measurement.ts / cfg.ts - 1) <= 1e-6:
+        raise InputError(f"{measurement.path or 'the measurement'}: its sample time {measurement.ts:.6g} s is not the "
+                         f"axis file's ts = {cfg.ts:g} s (the time column's unit, or another axis?)")
     delay = 0 if cfg is None else cfg.simulation.delay
     frf = identify(measurement, delay=delay, band=band, method=method)
-    return Identification(frf, fit_frf(frf), measurement, None, None if cfg is None else cfg.plant)
+    fit = fit_frf(frf)
+    if cfg is not None:
+        ratio = fit.mass / inverse_expansion(cfg.plant)[0]
+        if not 0.5 <= ratio <= 2.0:
+            warnings.warn(f"the measured mass {fit.mass:.4g} kg is {ratio:.3g} times the axis file's model: are the "
+                          "position and force columns in their units (m, N), and is it this axis?", SnapffWarning,
+                          stacklevel=2)
+    return Identification(frf, fit, measurement, None, None if cfg is None else cfg.plant)
 
 
 #: The demo's machine, as the axis file's [machine] scales its model when it has none.
 DEMO_MACHINE = {"mass": 1.04, "freq": 0.92, "damping": 1.5}
 
 
-def identify_demo(cfg, *, seconds: float = 20.0, seed: int = 1) -> Identification:
+def identify_demo(cfg, *, seconds: float = 20.0, seed: int = 1, band=None) -> Identification:
     """The whole path on a simulated machine unlike the model: the axis file's [machine] (or,
     when it has none, the model with 4 % more mass, its modes 8 % lower and 1.5 times as
     damped), measured in closed loop under the axis's feedback with the axis's sensor noise
@@ -555,6 +580,8 @@ def identify_demo(cfg, *, seconds: float = 20.0, seed: int = 1) -> Identificatio
         The record's length [s].
     seed : int
         The sensor noise's seed.
+    band : (float, float), optional
+        The lines to use [Hz].
     """
     mc = cfg.machine
     if (mc.mass_scale, mc.freq_scale, mc.damping_scale) == (1.0, 1.0, 1.0):
@@ -566,5 +593,5 @@ def identify_demo(cfg, *, seconds: float = 20.0, seed: int = 1) -> Identificatio
     noise = sim.noise_std if sim.noise_std > 0 else 1e-9
     meas = simulate_measurement(machine, cfg.controller(), exc, delay=sim.delay, noise_std=noise, seed=seed,
                                 quantization=sim.quantization)
-    result = identify_axis(meas, cfg)
+    result = identify_axis(meas, cfg, band=band)
     return Identification(result.frf, result.fit, meas, machine, cfg.plant)
