@@ -296,3 +296,30 @@ def test_friction_in_the_loop():
         snapff.simulate(lti, ctrl, sig.reference, sig.force, friction=fr)
     with pytest.raises(snapff.InputError, match="stribeck_velocity is needed"):
         snapff.Friction(coulomb=1.0, stribeck=2.0)
+
+
+def test_friction_from_the_axis_file(tmp_path, capsys):
+    """[machine] coulomb / viscous give the simulated machine friction; [feedforward] viscous /
+    coulomb compensate it; the page refuses such an axis rather than show other numbers."""
+    import snapff
+    from snapff.cli import main
+    from snapff.config import load_axis, reference_axis as axis_file
+
+    body = open(axis_file().path, encoding="utf-8").read()
+    machine = "\n[machine]\ncoulomb = 3.0\nviscous = 20.0\n"
+    (tmp_path / "f.toml").write_text(body + machine, encoding="utf-8")
+    comp = body.replace("[feedforward]", "[feedforward]\nviscous = 20.0\ncoulomb = 3.0\n#", 1) + machine
+    (tmp_path / "c.toml").write_text(comp, encoding="utf-8")
+    cfg = load_axis(tmp_path / "f.toml")
+    peak = cfg.run().summary().peak_servo_error_during_motion
+    k = cfg.controller().design["gain"]
+    assert peak == pytest.approx((3.0 + 20.0 * cfg.setpoint.v_max) / k, rel=0.02)       # 15.5 um
+    compensated = load_axis(tmp_path / "c.toml").run().summary().peak_servo_error_during_motion
+    assert compensated < 0.02 * peak
+    assert main(["simulate", str(tmp_path / "f.toml"), "--json"]) == 0
+    assert "peak_servo_error_during_motion" in capsys.readouterr().out
+    assert main(["page", str(tmp_path / "f.toml"), "--out", str(tmp_path / "p")]) == 2
+    assert "the page does not simulate friction" in capsys.readouterr().err
+    (tmp_path / "s.toml").write_text(body + "\n[machine]\nstribeck = 4.0\n", encoding="utf-8")
+    with pytest.raises(snapff.InputError, match="machine.stribeck needs machine.stribeck_velocity"):
+        load_axis(tmp_path / "s.toml")

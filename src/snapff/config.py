@@ -28,7 +28,7 @@ from .feedforward import (KINDS, SIGN_NOTE, SNAP_SOURCES, FeedforwardSignals, Sn
                           feedforward_signals, predicted_open_loop_error)
 from .plant import ModalPlant, Mode
 from .setpoint import Profile, plan
-from .simulate import SimulationResult, Summary, simulate
+from .simulate import Friction, SimulationResult, Summary, simulate
 
 __all__ = ["AxisConfig", "FeedbackSpec", "SetpointSpec", "FeedforwardSpec", "SimulationSpec", "MachineSpec",
            "AxisRun", "load_axis", "reference_axis"]
@@ -54,6 +54,12 @@ RULES = {
     "simulation.noise_std": dict(lo=0, unit="m"),
     "simulation.quantization": dict(lo=0, unit="m"),
     "simulation.force_limit": dict(lo=0, lo_open=True, unit="N", allow_inf=True),
+    "feedforward.viscous": dict(lo=0, unit="N s/m"),
+    "feedforward.coulomb": dict(lo=0, unit="N"),
+    "machine.coulomb": dict(lo=0, unit="N"),
+    "machine.viscous": dict(lo=0, unit="N s/m"),
+    "machine.stribeck": dict(lo=0, unit="N"),
+    "machine.stribeck_velocity": dict(lo=0, lo_open=True, unit="m/s"),
     "machine.mass_scale": dict(lo=0, lo_open=True),
     "machine.freq_scale": dict(lo=0, lo_open=True),
     "machine.damping_scale": dict(lo=0, lo_open=True),
@@ -206,18 +212,24 @@ class FeedforwardSpec:
         delta [kg s^2] to use instead of eq. 10's (e.g. a tuned or measured value).
     mass : float, optional
         m [kg] of the feedforward, instead of the plant's (e.g. a tuned or measured value), >= 0.
+    viscous, coulomb : float
+        Friction feedforward [N s/m], [N], >= 0 (kinds acceleration and snap).
     """
 
     kind: str = "acceleration"
     snap_source: str = "difference"
     snap_gain: float | None = None
     mass: float | None = None
+    viscous: float = 0.0
+    coulomb: float = 0.0
 
     def __post_init__(self):
         _choice(self, "kind", "feedforward", KINDS)
         _choice(self, "snap_source", "feedforward", SNAP_SOURCES)
         _real(self, "snap_gain", "feedforward")
         _real(self, "mass", "feedforward")
+        _real(self, "viscous", "feedforward")
+        _real(self, "coulomb", "feedforward")
 
 
 @dataclass(frozen=True)
@@ -270,15 +282,31 @@ class MachineSpec:
     mass_scale, freq_scale, damping_scale : float
         Factors on m, on each mode frequency and on each damping, > 0 (every scaled damping
         must stay below 1).
+    coulomb, viscous, stribeck, stribeck_velocity : float
+        The machine's friction (:class:`snapff.Friction`): [N], [N s/m], [N], [m/s]; none by
+        default. The feedforward's [feedforward] viscous and coulomb compensate it.
     """
 
     mass_scale: float = 1.0
     freq_scale: float = 1.0
     damping_scale: float = 1.0
+    coulomb: float = 0.0
+    viscous: float = 0.0
+    stribeck: float = 0.0
+    stribeck_velocity: float | None = None
 
     def __post_init__(self):
-        for name in ("mass_scale", "freq_scale", "damping_scale"):
+        for name in ("mass_scale", "freq_scale", "damping_scale", "coulomb", "viscous", "stribeck",
+                     "stribeck_velocity"):
             _real(self, name, "machine")
+        if self.stribeck > 0 and self.stribeck_velocity is None:
+            raise InputError("machine.stribeck needs machine.stribeck_velocity [m/s]")
+
+    def friction(self):
+        """The machine's :class:`snapff.Friction`, or None when it has none."""
+        if not (self.coulomb or self.viscous or self.stribeck):
+            return None
+        return Friction(self.coulomb, self.viscous, self.stribeck, self.stribeck_velocity)
 
     def plant(self, model: ModalPlant) -> ModalPlant:
         """The machine of ``model``: the model itself when every factor is 1.
@@ -455,12 +483,14 @@ class AxisConfig:
             ff = dataclasses.replace(ff, snap_source=snap_source)
         prof = self.check_memory("simulating", MEMORY_ARRAYS["simulate"])
         ctrl = self.controller()
+        friction_ff = dict(viscous=ff.viscous, coulomb=ff.coulomb) if ff.kind in ("acceleration", "snap") else {}
         sig = feedforward_signals(prof, self.plant, ff.kind, pre=self.setpoint.pre_samples,
                                   post=self.setpoint.post_samples, snap_source=ff.snap_source,
                                   measurement_delay=self.simulation.delay, snap_gain=ff.snap_gain,
-                                  mass=ff.mass)
+                                  mass=ff.mass, **friction_ff)
         machine = self.machine.plant(self.plant)
-        res = simulate(machine, ctrl, sig.reference, sig.force, **self.simulation.options())
+        res = simulate(machine, ctrl, sig.reference, sig.force, **self.simulation.options(),
+                       friction=self.machine.friction())
         if machine is not self.plant:
             # the design is stable on the model (pd_lowpass checks): on a machine unlike it, say so
             rho = loop_margins(ctrl, machine, self.simulation.delay).spectral_radius

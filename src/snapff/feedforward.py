@@ -382,7 +382,8 @@ class FeedforwardSignals:
 
 def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, post: int = 2000,
                         snap_source: str = "difference", measurement_delay: int = 0,
-                        snap_gain: float | None = None, mass: float | None = None) -> FeedforwardSignals:
+                        snap_gain: float | None = None, mass: float | None = None, viscous: float = 0.0,
+                        coulomb: float = 0.0) -> FeedforwardSignals:
     """Sampled reference and feedforward force of one kind, from a planned move.
 
     Parameters
@@ -404,12 +405,20 @@ def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, p
         Samples by which the feedforward is advanced relative to the measured position.
     snap_gain, mass : float, optional
         Override delta [kg s^2] and m [kg] (e.g. measured or tuned values).
+    viscous, coulomb : float
+        Friction feedforward [N s/m] and [N]: viscous v + coulomb sgn(v) at the reference
+        velocity of the force's sample (the Fig. 8 filter's terms; kinds "acceleration" and
+        "snap").
 
     Returns
     -------
     FeedforwardSignals
     """
     check_choice("kind", kind, KINDS)
+    viscous = check_real("viscous", viscous, lo=0, unit="N s/m")
+    coulomb = check_real("coulomb", coulomb, lo=0, unit="N")
+    if (viscous or coulomb) and kind not in ("acceleration", "snap"):
+        raise InputError(f"viscous and coulomb feedforward go with the kinds acceleration and snap, not {kind!r}")
     check_choice("snap_source", snap_source, SNAP_SOURCES)
     if not isinstance(profile, Profile):
         raise InputError(f"profile = {show(profile)} is not a snapff.Profile (make one with snapff.plan)")
@@ -422,7 +431,7 @@ def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, p
     if kind in ("none", "acceleration", "snap"):
         src = snap_source if kind == "snap" else "exact"
         ff = SnapFeedforward(m if kind != "none" else 0.0, delta if kind == "snap" else 0.0, ts,
-                             snap_source=src, measurement_delay=measurement_delay)
+                             snap_source=src, measurement_delay=measurement_delay, viscous=viscous, coulomb=coulomb)
         force, ref, _ = ff.process(s.acceleration, s.snap if src == "exact" else None)
         lag = ff.lag
     else:

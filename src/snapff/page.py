@@ -74,6 +74,13 @@ def _axis_json(cfg: AxisConfig) -> dict:
     if cfg.simulation.delay > PAGE_MAX_DELAY:
         raise InputError(f"simulation.delay = {cfg.simulation.delay} is out of range for the page: must be "
                          f"<= {PAGE_MAX_DELAY} [samples]")
+    if cfg.machine.friction() is not None or cfg.feedforward.viscous or cfg.feedforward.coulomb:
+        raise InputError("the page does not simulate friction: this axis file's [machine] friction or "
+                         "[feedforward] viscous / coulomb would make its numbers differ from snapff simulate's "
+                         "(remove them for the page, or use snapff simulate)")
+    if cfg.feedback.integrator_hz is not None:
+        raise InputError("the page designs the paper's PD: this axis file's feedback.integrator_hz (a PID) would "
+                         "make its numbers differ from snapff simulate's (remove it for the page)")
     m, delta = cfg.feedforward_gains()
     fb, sp, ff, sim, mc = cfg.feedback, cfg.setpoint, cfg.feedforward, cfg.simulation, cfg.machine
     return {
