@@ -298,3 +298,23 @@ def test_a_file_that_cannot_be_written_into_a_folder_is_named_by_the_users_path(
     assert str(exc.value) == f"cannot write {out / 'traces.csv'}: No space left on device"
     assert list(tmp_path.iterdir()) == []
     monkeypatch.setattr(np, "savetxt", real_savetxt)
+
+
+def test_an_interruption_swallowed_on_the_way_commits_nothing(tmp_path, monkeypatch):
+    """If a SIGINT reached the entry point's handler but something swallowed the exception it
+    raised (an optional import's fallback), the command's files are not committed: the
+    commit raises the interruption and leaves nothing (seen once in a full run: a reproduce
+    interrupted at its start that went on and wrote its folder)."""
+    import snapff_cli
+
+    from snapff._output import OutputFolder, OutputSet
+
+    monkeypatch.setattr(snapff_cli, "received", signal.SIGINT)
+    with pytest.raises(KeyboardInterrupt):
+        with OutputFolder(tmp_path / "res", field="--out") as out:
+            (out.tmp / "a.txt").write_text("x")
+    with pytest.raises(KeyboardInterrupt):
+        with OutputSet() as files:
+            files.declare(tmp_path / "f.csv", field="--csv")
+            files.write(tmp_path / "f.csv", lambda f: f.write("x"))
+    assert sorted(p.name for p in tmp_path.iterdir()) == []

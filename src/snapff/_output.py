@@ -29,6 +29,7 @@ import os
 import secrets
 import shutil
 import signal
+import sys
 import stat
 import tempfile
 import threading
@@ -138,6 +139,17 @@ def signals_held():
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
+def _interrupted_already() -> None:
+    """Raise the interruption the command's entry point (snapff_cli) recorded, if one came and
+    was swallowed on the way (an extension module's import turns it into an ImportError, and
+    an optional import falls back): nothing is committed then. Called with the signals held,
+    so that none can arrive between this check and the files moving."""
+    cli = sys.modules.get("snapff_cli")
+    got = getattr(cli, "received", None) if cli is not None else None
+    if got is not None:
+        raise cli.Interrupted(got)
+
+
 class _Staged:
     """One output written, waiting for the commit: in a temporary file beside its target
     (a regular file) or in an anonymous temporary file (a FIFO or device)."""
@@ -232,6 +244,7 @@ class OutputSet:
         staged, self._staged = self._staged, []
         try:
             with signals_held():
+                _interrupted_already()
                 for s in staged:
                     if s.target.through:
                         s.spool.seek(0)
@@ -348,6 +361,8 @@ class OutputFolder:
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(self.tmp, 0o777 & ~umask)         # mkdtemp makes 0700
+        with signals_held():
+            _interrupted_already()
         if not self.real.exists():
             with signals_held():
                 try:
