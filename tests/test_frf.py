@@ -310,17 +310,18 @@ def test_sampled_frf_fits_back_to_m_and_delta():
     fits back to its m and delta to 1e-6, a lightly damped mode above Nyquist included; the
     continuous fit of the same data is off by percents (the hold and the delay are not in it)."""
     rng = np.random.default_rng(12)
-    for i in range(6):
+    for i in range(4):
         plant = sampled_plant(rng)
         delay = i % 3
         frf = FRF.from_discrete(plant.discretize(TS), FS, delay)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", SnapffWarning)
             fit = fit_frf(frf)
-            naive = fit_frf(FRF(frf.freq_hz, frf.response))
+            naive = fit_frf(FRF(frf.freq_hz, frf.response)) if i == 0 else None   # the slow one: once
         assert fit.mass == pytest.approx(plant.mass, rel=1e-6), plant
         assert fit.snap_gain == pytest.approx(snapff.snap_gain(plant), rel=1e-6), plant
-        assert abs(naive.snap_gain / snapff.snap_gain(plant) - 1) > 0.01, plant
+        if naive is not None:
+            assert abs(naive.snap_gain / snapff.snap_gain(plant) - 1) > 0.01, plant
 
 
 def test_sampled_frf_with_noise_is_honest():

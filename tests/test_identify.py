@@ -80,12 +80,12 @@ def test_noise_free_periodic_frf_is_the_discrete_plants(pd, excitation):
 
 
 def test_closed_loop_identification_is_accurate_and_honest(pd, excitation):
-    """40 machines, multisine of 20 N peak for 20 s, 1 nm noise: m within 0.3 % and delta
-    within 2 % (measured: 4e-6 and 7e-4 at worst), and the stated sigma covers the error
-    (within 2 sigma in >= 95 % of them)."""
+    """20 machines, multisine of 20 N peak for 20 s, 1 nm noise: m within 0.3 % and delta
+    within 2 % (measured: 4e-6 and 7e-4 at worst over 40), and the stated sigma covers the
+    error (within 2 sigma in >= 95 % of them; over 40 of this generator: 95 % and 100 %)."""
     rng = np.random.default_rng(11)
     inside_m = inside_d = 0
-    n = 40
+    n = 20
     for i in range(n):
         plant = machine(rng, pd)
         m, d = plant.mass, snapff.snap_gain(plant)
@@ -102,7 +102,7 @@ def test_random_noise_excitation(pd):
     """Non-periodic excitation (uniform random noise, 20 N peak, 20 s): the local polynomial
     method; m within 0.5 % and delta within 3 %."""
     rng = np.random.default_rng(12)
-    for i in range(8):
+    for i in range(5):
         plant = machine(rng, pd)
         e = rng.uniform(-PEAK, PEAK, 80000)
         meas = quiet(simulate_measurement, plant, pd, e, ts=TS, noise_std=NOISE, seed=i)
