@@ -179,7 +179,7 @@ SF__INLINE void flush_states(const sample_state *s, size_t np)
 }
 
 SF__INLINE void sample(const sample_state *s, sf_real r, sf_real f, int noisy, sf_real noise,
-                       size_t np, int open_loop, int direct, sf_loop_out *o)
+                       size_t np, int open_loop, int direct, int friction, sf_loop_out *o)
 {
     const sf_real y = *s->y;
     sf_real meas = noisy ? y + noise : y;
@@ -201,7 +201,7 @@ SF__INLINE void sample(const sample_state *s, sf_real r, sf_real f, int noisy, s
     o->error = r - y;
     o->control = u;
     o->output = y;
-    if (s->friction) {                     /* the plant feels u less the friction at its velocity */
+    if (friction) {                        /* the plant feels u less the friction at its velocity */
         sf_real vel = 0;
         for (i = 0; i < np; ++i) vel += s->x2[i];
         *s->y = sf__plant_advance(s->plant, s->x1, s->x2, u - friction_force(s->friction, vel), np);
@@ -260,7 +260,7 @@ static sample_state state_of(sf_loop *lp)
 void sf_loop_step(sf_loop *loop, sf_real r, sf_real f, sf_real noise, sf_loop_out *out)
 {
     const sample_state s = state_of(loop);
-    sample(&s, r, f, 1, noise, loop->plant.n_padded, 1, 0, out);
+    sample(&s, r, f, 1, noise, loop->plant.n_padded, 1, 0, loop->has_friction, out);
     if (loop->head == 0) flush_states(&s, loop->plant.n_padded); /* once every SF_LOOP_DELAY_LINE samples */
 }
 
@@ -269,7 +269,8 @@ void sf_loop_step(sf_loop *loop, sf_real r, sf_real f, sf_real noise, sf_loop_ou
  * (only when its output is wanted; its state is then left behind, so a later call that
  * wants it again sees P f of its own samples only -- Python always starts from rest). */
 SF__INLINE void process_np(sf_loop *loop, const sf_real *r, const sf_real *f, const sf_real *noise,
-                           const sf_loop_signals *out, size_t n, size_t np, int open_loop, int direct)
+                           const sf_loop_signals *out, size_t n, size_t np, int open_loop, int direct,
+                           int friction)
 {
     sf_loop lp = *loop;
     const sample_state s = state_of(&lp);
@@ -281,7 +282,7 @@ SF__INLINE void process_np(sf_loop *loop, const sf_real *r, const sf_real *f, co
         const size_t to_wrap = SF_LOOP_DELAY_LINE - lp.head, stop = n - k < to_wrap ? n : k + to_wrap;
         for (; k < stop; ++k) {
             sf_loop_out o;
-            sample(&s, r[k], f[k], noise != NULL, noise != NULL ? noise[k] : 0, np, open_loop, direct, &o);
+            sample(&s, r[k], f[k], noise != NULL, noise != NULL ? noise[k] : 0, np, open_loop, direct, friction, &o);
             if (oe) oe[k] = o.error;
             if (om) om[k] = o.measured_error;
             if (ou) ou[k] = o.control;
@@ -298,14 +299,18 @@ void sf_loop_process(sf_loop *loop, const sf_real *r, const sf_real *f, const sf
 {
     const int ol = out->open_loop_error != NULL;
     const int direct = loop->delay == 0 && !sf__finite(loop->force_limit); /* +inf: no limit */
+    if (loop->has_friction) {              /* a machine with friction: the general path */
+        process_np(loop, r, f, noise, out, n, loop->plant.n_padded, ol, 0, 1);
+        return;
+    }
     switch (loop->plant.n_padded * 4u + (size_t)ol * 2u + (size_t)direct) {
-    case 17: process_np(loop, r, f, noise, out, n, 4, 0, 1); break;
-    case 19: process_np(loop, r, f, noise, out, n, 4, 1, 1); break;
-    case 33: process_np(loop, r, f, noise, out, n, 8, 0, 1); break;
-    case 35: process_np(loop, r, f, noise, out, n, 8, 1, 1); break;
-    case 16: process_np(loop, r, f, noise, out, n, 4, 0, 0); break;
-    case 18: process_np(loop, r, f, noise, out, n, 4, 1, 0); break;
-    default: process_np(loop, r, f, noise, out, n, loop->plant.n_padded, ol, 0); break;
+    case 17: process_np(loop, r, f, noise, out, n, 4, 0, 1, 0); break;
+    case 19: process_np(loop, r, f, noise, out, n, 4, 1, 1, 0); break;
+    case 33: process_np(loop, r, f, noise, out, n, 8, 0, 1, 0); break;
+    case 35: process_np(loop, r, f, noise, out, n, 8, 1, 1, 0); break;
+    case 16: process_np(loop, r, f, noise, out, n, 4, 0, 0, 0); break;
+    case 18: process_np(loop, r, f, noise, out, n, 4, 1, 0, 0); break;
+    default: process_np(loop, r, f, noise, out, n, loop->plant.n_padded, ol, 0, 0); break;
     }
 }
 
