@@ -358,13 +358,12 @@ class _SampledModal(_Modal):
     def _cols(self, a, b):
         zi = self.zi[None, :]
         den = 1 - 2 * a[:, None] * zi + b[:, None] * zi * zi
-        dc = (1 - 2 * a + b)[:, None]
-        num_a, num_b = dc * zi, zi * (1 - zi)
-        return den, dc, num_a, num_b
+        num_a, num_b = (1 - 2 * a + b)[:, None] * zi, zi * (1 - zi)
+        return den, num_a, num_b
 
     def columns(self, om, ze):
         a, b, _, _ = self._poles(om, ze)
-        den, _, num_a, num_b = self._cols(a, b)
+        den, num_a, num_b = self._cols(a, b)
         out = np.empty((om.size, 2, self.w.size), np.complex128)
         out[:, 0] = num_a / den
         out[:, 1] = num_b / den
@@ -372,7 +371,7 @@ class _SampledModal(_Modal):
 
     def dcolumns(self, st):
         a, b, d_u, d_z = self._poles(st.om, st.ze)
-        den, dc, num_a, num_b = self._cols(a, b)
+        den, num_a, num_b = self._cols(a, b)
         zi = self.zi[None, :]
         # d/da and d/db of A = dc zi / den (dc = 1 - 2a + b) and of B = zi (1 - zi) / den
         dden_a, dden_b = -2 * zi, zi * zi
@@ -535,7 +534,6 @@ def _fit_modal(f, p, max_modes, ts=None, delay=0, std=None):
     if ts is None:
         w_nyq = None
         model = _Modal(w, p, weight)
-        mirrors = lambda ws: list(ws)                       # noqa: E731
         # the pseudo-mode above the band: while the structure is searched it alone stands for
         # everything above the band (far up: a constant)
         theta = np.array([math.log(whi * 1.5), 0.02])
@@ -548,7 +546,6 @@ def _fit_modal(f, p, max_modes, ts=None, delay=0, std=None):
         # for the aliases and the hold's shape of what lies above
         w_nyq = math.pi / ts
         model = _SampledModal(w, p, weight, ts, delay)
-        mirrors = lambda ws: list(ws)                       # noqa: E731
         theta = np.array([math.log(w_nyq * 0.9), 0.1])
         lo = np.array([math.log(w_nyq * 0.3), 1e-4])
         hi = np.array([math.log(w_nyq * 0.9999), model.zeta_max])
@@ -568,7 +565,7 @@ def _fit_modal(f, p, max_modes, ts=None, delay=0, std=None):
         if st.cost / dof < 1e-16:                        # exact data: nothing left to model
             break
         cands = _residual_peaks(f, np.abs(st.r) / model.weight * w * w, 3)
-        om, ze = _best_atom(model, st, mirrors(cands), _NEAR_RESIDUAL)
+        om, ze = _best_atom(model, st, cands, _NEAR_RESIDUAL)
         t_theta, t_lo, t_hi = _with_mode(st.theta, lo, hi, om, ze, w_nyq, model.zeta_max)
         trial = _levenberg_marquardt(model, t_theta, t_lo, t_hi)
         if not st.cost - trial.cost > _KEEP * trial.cost / (n_res - (trial.theta.size + trial.x.size)):

@@ -30,12 +30,14 @@ zero-order hold and the delay, which :func:`snapff.fit_frf` fits through.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from .checks import as_real_array, check_choice, check_int, check_real, check_signal, show
-from .errors import InputError
+from .errors import InputError, SnapffWarning
+from .feedforward import inverse_expansion
 from .frf import FRF
 from .measurement import Measurement
 from .memory import check_memory
@@ -190,12 +192,6 @@ def simulate_measurement(plant, controller, excitation, *, ts: float | None = No
     res = simulate(plant, controller, np.zeros(e.size), e, ts=ts, delay=delay, noise_std=noise_std, seed=seed,
                    quantization=quantization, force_limit=force_limit, signals=("measured_error", "control"))
     return Measurement(np.arange(e.size) * ts, e, res.control, -res.measured_error)
-
-
-@dataclass(frozen=True)
-class _Periodic:
-    period: int
-    dropped: int
 
 
 def _period(e: np.ndarray) -> int | None:
@@ -416,8 +412,6 @@ def axis_excitation(cfg, *, seconds: float = 20.0, rms: float | None = None, ban
     periods = int(seconds / period + 1e-9)
     limit = cfg.simulation.force_limit
     if rms is None:
-        import warnings
-
         with warnings.catch_warnings():      # the model's notes (a mode above Nyquist) are not the excitation's
             warnings.simplefilter("ignore")
             top = limit if limit is not None and math.isfinite(limit) else cfg.run().summary().peak_force
@@ -466,14 +460,11 @@ class Identification:
             "ts": self.frf.ts, "delay": self.frf.delay,
             "rms_relative_error": self.fit.rms_relative_error, "notes": list(self.fit.notes),
         }
-        if self.model is not None:
-            from .feedforward import inverse_expansion
-            m, d, _ = inverse_expansion(self.model)
-            out["model"] = {"mass": m, "snap_gain": d}
-        if self.machine is not None:
-            from .feedforward import inverse_expansion
-            m, d, _ = inverse_expansion(self.machine)
-            out["machine"] = {"mass": m, "snap_gain": d}
+        for name in ("model", "machine"):
+            plant = getattr(self, name)
+            if plant is not None:
+                m, d, _ = inverse_expansion(plant)
+                out[name] = {"mass": m, "snap_gain": d}
         return out
 
     def plot(self, fig=None):
@@ -513,7 +504,6 @@ class Identification:
         title = (f"m = {fit.mass:.5g} +- {fit.mass_std:.2g} kg, delta = {fit.snap_gain:.4g} +- "
                  f"{fit.snap_gain_std:.2g} kg s^2 (ts = {self.frf.ts:g} s, delay {self.frf.delay})")
         if self.machine is not None:
-            from .feedforward import inverse_expansion
             m, d, _ = inverse_expansion(self.machine)
             title += f"\nthe simulated machine: m = {m:.5g} kg, delta = {d:.4g} kg s^2"
         ax_m.set_title(title, fontsize=10)
@@ -539,10 +529,6 @@ def identify_axis(measurement: Measurement, cfg=None, *, band=None, method: str 
     method : str
         As :func:`identify`.
     """
-    import warnings
-
-    from .errors import SnapffWarning
-    from .feedforward import inverse_expansion
     from .fit import fit_frf
 
     if cfg is not None and not isinstance(measurement, Measurement):

@@ -401,16 +401,16 @@ def _tuning_numbers(run) -> tuple[dict, "Claim"]:
 
 def _identification_numbers(ident) -> tuple[dict, "Claim"]:
     fit, frf = ident.fit, ident.frf
-    m, d, _ = inverse_expansion(ident.machine)
-    numbers = {**ident.as_dict(), "machine": {"mass": m, "snap_gain": d,
-                                              "scaled_from_model": "mass x1.04, modes x0.92, damping x1.5"}}
+    numbers = ident.as_dict()
+    m, d = numbers["machine"]["mass"], numbers["machine"]["snap_gain"]
+    numbers["machine"]["scaled_from_model"] = "mass x1.04, modes x0.92, damping x1.5"
     k = IDENTIFIED_WITHIN_SIGMA
     ok = abs(fit.mass - m) <= k * fit.mass_std and abs(fit.snap_gain - d) <= k * fit.snap_gain_std
     claim = Claim("identification", "delta is designed from the measured FRF of the machine (Fig. 4)",
                   f"a {frf.freq_hz.size}-line multisine, {len(ident.measurement) * frf.ts:g} s in closed loop at "
                   f"1 nm noise, on a machine unlike the model: m = {fit.mass:.6g} +- {fit.mass_std:.2g} kg "
                   f"(the machine's {m:.6g}), delta = {fit.snap_gain:.5g} +- {fit.snap_gain_std:.2g} kg s^2 (its eq. 10 "
-                  f"value {d:.5g}, the model's {inverse_expansion(ident.model)[1]:.5g}); holds when both lie within "
+                  f"value {d:.5g}, the model's {numbers['model']['snap_gain']:.5g}); holds when both lie within "
                   f"{k:g} sigma", ok)
     return numbers, claim
 
