@@ -215,14 +215,15 @@ NB_MODULE(_core, m) {
     nb::class_<FF>(m, "FF", "The Fig. 8 feedforward filter (C core). Use snapff.SnapFeedforward.")
         .def("__init__",
              [](FF *self, double mass, double snap_gain, double ts, int snap_source, unsigned delay,
-                double viscous, double coulomb) {
+                double viscous, double coulomb, double jerk_gain, double offset, double coulomb_velocity) {
                  new (self) FF();
                  sf_ff_config c{mass, snap_gain, ts, static_cast<sf_ff_snap_source>(snap_source), delay,
-                                viscous, coulomb};
+                                viscous, coulomb, jerk_gain, offset, coulomb_velocity};
                  check(sf_ff_init(&self->ff, &c), "feedforward");
              },
              nb::arg("mass"), nb::arg("snap_gain"), nb::arg("ts"), nb::arg("snap_source"),
-             nb::arg("measurement_delay"), nb::arg("viscous"), nb::arg("coulomb"))
+             nb::arg("measurement_delay"), nb::arg("viscous"), nb::arg("coulomb"), nb::arg("jerk_gain"),
+             nb::arg("offset"), nb::arg("coulomb_velocity"))
         .def_prop_ro("lag", [](const FF &s) { return s.ff.lag; })
         .def("reset", [](FF &s) { not_busy(s); sf_ff_reset(&s.ff); })
         .def("state",
@@ -239,30 +240,33 @@ NB_MODULE(_core, m) {
              },
              nb::arg("state"))
         .def("step",
-             [](FF &s, double acc, double snap) {
+             [](FF &s, double acc, double snap, double jerk) {
                  not_busy(s);
                  sf_ff_out o;
-                 sf_ff_step(&s.ff, acc, snap, &o);
+                 sf_ff_step_jerk(&s.ff, acc, jerk, snap, &o);
                  return nb::make_tuple(o.force, o.position, o.velocity);
              },
-             nb::arg("acc"), nb::arg("snap") = 0.0)
+             nb::arg("acc"), nb::arg("snap") = 0.0, nb::arg("jerk") = 0.0)
         .def("process",
-             [](FF &s, In1 acc, std::optional<In1> snap, Out1 force, Out1 position, Out1 velocity) {
+             [](FF &s, In1 acc, std::optional<In1> snap, Out1 force, Out1 position, Out1 velocity,
+                std::optional<In1> jerk) {
                  const size_t n = acc.shape(0);
-                 if ((snap && snap->shape(0) != n) || force.shape(0) != n || position.shape(0) != n ||
-                     velocity.shape(0) != n)
+                 if ((snap && snap->shape(0) != n) || (jerk && jerk->shape(0) != n) || force.shape(0) != n ||
+                     position.shape(0) != n || velocity.shape(0) != n)
                      throw nb::value_error("arrays differ in length");
                  const double *ps = snap ? snap->data() : nullptr;
+                 const double *pj = jerk ? jerk->data() : nullptr;
                  not_busy(s);
                  s.busy = true;  // with the GIL: no other call can be between its check and here
                  {
                      nb::gil_scoped_release nogil;
-                     sf_ff_process(&s.ff, acc.data(), ps, force.data(), position.data(), velocity.data(), n);
+                     sf_ff_process_jerk(&s.ff, acc.data(), pj, ps, force.data(), position.data(), velocity.data(),
+                                        n);
                  }
                  s.busy = false;
              },
              nb::arg("acc"), nb::arg("snap").none(), nb::arg("force"), nb::arg("position"),
-             nb::arg("velocity"));
+             nb::arg("velocity"), nb::arg("jerk").none() = nb::none());
     m.attr("FF_MAX_DELAY") = SF_FF_DELAY_LINE - 2;
     m.attr("FF_TS_MIN") = SF_FF_TS_MIN;
     m.attr("FF_TS_MAX") = SF_FF_TS_MAX;

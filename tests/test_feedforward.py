@@ -123,7 +123,8 @@ def test_measurement_delay_advances_the_feedforward():
 @pytest.mark.parametrize("kwargs, field", [
     (dict(mass=-1.0), "mass"), (dict(snap_gain=float("nan")), "snap_gain"), (dict(ts=0.0), "ts"),
     (dict(snap_source="exactly"), "snap_source"), (dict(measurement_delay=99), "measurement_delay"),
-    (dict(viscous=-1.0), "viscous"),
+    (dict(viscous=float("inf")), "viscous"), (dict(jerk_gain=float("nan")), "jerk_gain"),
+    (dict(offset=float("-inf")), "offset"), (dict(coulomb_velocity=-1.0), "coulomb_velocity"),
 ])
 def test_bad_feedforward_input(kwargs, field):
     args = dict(mass=10.0, snap_gain=-5e-7, ts=TS)
@@ -201,3 +202,69 @@ def test_block_i_is_the_rigid_body_under_held_acceleration():
     for k in (1, 17, 150, 299):
         exact = ts * ts * sum((Fraction(2 * (k - j) - 1, 2)) * Fraction(a[j]) for j in range(k))
         assert abs(Fraction(r[k]) - exact) <= abs(exact) * Fraction(1, 2 ** 50) + (k * ts) ** 2 / 2 ** 71
+
+
+def test_every_term_against_its_definition():
+    """f = c_v v + c_c sgn(v) + m a + c_j j + delta s + c_0, each term at the acceleration's
+    sample: against the two-term filter plus the terms computed here from the filter's own
+    reference velocity and the planner's jerk (exact source: the planner's jerk itself;
+    difference: the central difference about the delayed sample, within ts d_max of it)."""
+    axis = reference_axis()
+    prof = snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=TS)
+    m, d = snapff.feedforward.feedforward_gains(axis)
+    gains = {"velocity": 20.0, "coulomb": 3.0, "acceleration": m, "jerk": 2e-3, "snap": d, "offset": -9.81}
+    s = prof.sample(pre=200, post=2000)
+    for src in ("difference", "exact"):
+        two = snapff.feedforward_signals(prof, axis, "snap", snap_source=src)
+        six = snapff.feedforward_signals(prof, axis, "snap", snap_source=src, gains=gains)
+        assert np.array_equal(two.reference, six.reference)
+        ff = snapff.SnapFeedforward(m, d, TS, snap_source=src)
+        v = ff.process(s.acceleration, s.snap if src == "exact" else None)[2]
+        lag = two.lag
+        jerk = s.jerk if src == "exact" else np.r_[np.zeros(lag), s.jerk[:-lag]]
+        if src == "difference":
+            central = (s.acceleration - np.r_[0.0, 0.0, s.acceleration[:-2]]) / (2 * TS)
+            assert np.max(np.abs(central - jerk)) <= TS * 1e6      # planner's jerk at k - 1
+            jerk = central
+        want = two.force + 20.0 * v + 3.0 * np.sign(v) + 2e-3 * jerk - 9.81
+        np.testing.assert_allclose(six.force, want, rtol=0, atol=1e-12 * np.max(np.abs(want)))
+        assert six.force[0] == -9.81 and six.force[-1] == -9.81      # at rest: the offset alone
+    # the paper's two terms as a gains dict: bit for bit today's
+    both = snapff.feedforward_signals(prof, axis, "snap", gains={"acceleration": m, "snap": d})
+    assert np.array_equal(both.force, snapff.feedforward_signals(prof, axis, "snap").force)
+
+
+def test_coulomb_smoothing_is_the_clipped_ratio():
+    ff = snapff.SnapFeedforward(0.0, 0.0, TS, snap_source="exact", coulomb=2.0, coulomb_velocity=0.01)
+    acc = np.r_[np.full(400, 5.0), np.full(800, -5.0), np.zeros(10)]
+    f, _, v = ff.process(acc)
+    np.testing.assert_allclose(f, 2.0 * np.clip(v / 0.01, -1, 1), rtol=0, atol=1e-15)
+    assert np.any(np.abs(f) < 1.99) and np.max(np.abs(f)) == 2.0   # smoothed near v = 0, full beyond
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(gains={"mass": 10.0}), "unknown term.*'mass'"),
+    (dict(gains={"acceleration": -1.0}), r"gains\['acceleration'\]"),
+    (dict(gains={"jerk": float("nan")}), r"gains\['jerk'\]"),
+    (dict(gains={"acceleration": 10.0}, mass=10.0), "gains and mass both given"),
+    (dict(gains={"snap": -5e-7}, kind="acceleration"), "kind 'acceleration'"),
+    (dict(gains={"offset": 1.0}, kind="trunc"), "kinds acceleration and snap"),
+    (dict(gains=[1, 2]), "not a dict"),
+])
+def test_bad_gains(kwargs, match):
+    prof = snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=TS)
+    kind = kwargs.pop("kind", "snap")
+    with pytest.raises(snapff.InputError, match=match):
+        snapff.feedforward_signals(prof, reference_axis(), kind, **kwargs)
+
+
+def test_exact_jerk_term_needs_the_jerk():
+    ff = snapff.SnapFeedforward(10.0, 0.0, TS, snap_source="exact", jerk_gain=1e-3)
+    before = ff.__getstate__()["_ff"]
+    with pytest.raises(snapff.InputError, match="jerk"):
+        ff.process(np.ones(5))
+    with pytest.raises(snapff.InputError, match="jerk"):
+        ff.step(1.0)
+    assert ff.__getstate__()["_ff"] == before
+    f, _, _ = ff.process(np.ones(5), jerk=np.full(5, 100.0))
+    np.testing.assert_array_equal(f, 10.0 + 0.1)

@@ -320,6 +320,9 @@ EXPORT(page_run) int page_run(void)
         fc.measurement_delay = delay;
         fc.viscous = 0;
         fc.coulomb = 0;
+        fc.jerk_gain = 0;
+        fc.offset = 0;
+        fc.coulomb_velocity = 0;
         st = sf_ff_init(&ff, &fc);
         if (st != SF_OK) return fail(STAGE_FEEDFORWARD, st);
         sf_ff_process(&ff, sig_acc, src == SF_FF_EXACT ? sig_snap : NULL, sig_force[i], sig_ref, NULL, n);

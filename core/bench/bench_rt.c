@@ -44,7 +44,7 @@ typedef struct rt {
 static void setup(rt *c)
 {
     const sf_plan_limits lim = {0.08, 0.5, 10.0, 2000.0, 1e6, 0.25e-3};
-    const sf_ff_config ff = {10.0, -5.348065e-7, 0.25e-3, SF_FF_DIFFERENCE, 0, 0.0, 0.0};
+    const sf_ff_config ff = {10.0, -5.348065e-7, 0.25e-3, SF_FF_DIFFERENCE, 0, 0.0, 0.0, 0.0, 0.0, 0.0};
     sf_loop_config cfg;
     bench_loop_config(&cfg, TS);
     if (sf_plan_compute(&c->plan, &lim) != SF_OK || sf_ff_init(&c->ff, &ff) != SF_OK ||

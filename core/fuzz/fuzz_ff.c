@@ -1,17 +1,17 @@
-/* Fuzz target: the Fig. 8 feedforward filter (sf_ff_init, sf_ff_step, sf_ff_process,
- * sf_ff_reset).
+/* Fuzz target: the Fig. 8 feedforward filter (sf_ff_init, sf_ff_step_jerk, sf_ff_process_jerk,
+ * sf_ff_reset), every term (velocity, Coulomb with and without smoothing, jerk, offset).
  *
  * Input: a mode byte; the configuration (mode bit 0 set: every field from any double and any
  * raw snap source and delay, so that init must refuse most of them; else a tame one: bounded
  * gains, ts in [1e-6, 1] s, a valid source and delay); then up to 512 samples of acceleration
- * and snap (tame: |acc| <= 1e6 m/s^2, |snap| <= 1e12 m/s^4; mode bit 1 set: any doubles), cut
+ * jerk and snap (tame: |acc| <= 1e6 m/s^2, |jerk| <= 1e9 m/s^3, |snap| <= 1e12 m/s^4; mode bit 1 set: any doubles), cut
  * into blocks of fuzzer-chosen lengths with a mask of the outputs wanted.
  *
  * Invariants:
  *   - init: SF_OK exactly when the configuration meets the contract of feedforward.h, and
  *     then the configuration is copied; any error leaves *ff byte for byte unchanged; null
  *     pointers give SF_E_ARG;
- *   - sf_ff_process over the blocks equals sf_ff_step sample by sample, bit for bit (outputs
+ *   - sf_ff_process_jerk over the blocks equals sf_ff_step_jerk sample by sample, bit for bit (outputs
  *     and the state after), and writes only the outputs asked for;
  *   - after sf_ff_reset the filter repeats, bit for bit, what a freshly initialised one does;
  *   - tame configuration and tame inputs: every output is finite. */
@@ -27,9 +27,11 @@ static int contract_status(const sf_ff_config *c)
     if (c->measurement_delay > SF_FF_DELAY_LINE - 2u) return SF_E_ARG;
     if (!(c->ts >= (sf_real)SF_FF_TS_MIN && c->ts <= (sf_real)SF_FF_TS_MAX)) return SF_E_LIMITS;
     if (!(c->mass >= 0) || !fz_finite(c->mass)) return SF_E_LIMITS;
-    if (!(c->viscous >= 0) || !fz_finite(c->viscous)) return SF_E_LIMITS;
-    if (!(c->coulomb >= 0) || !fz_finite(c->coulomb)) return SF_E_LIMITS;
-    if (!fz_finite(c->snap_gain)) return SF_E_NUMERIC;
+    if (!(c->coulomb_velocity >= 0) || !fz_finite(c->coulomb_velocity)) return SF_E_LIMITS;
+    if (c->coulomb_velocity > 0 && !fz_finite(1 / c->coulomb_velocity)) return SF_E_LIMITS;
+    if (!fz_finite(c->snap_gain) || !fz_finite(c->viscous) || !fz_finite(c->coulomb) ||
+        !fz_finite(c->jerk_gain) || !fz_finite(c->offset))
+        return SF_E_NUMERIC;
     return SF_OK;
 }
 
@@ -42,6 +44,9 @@ static void wild_config(fz *z, sf_ff_config *c)
     c->measurement_delay = fz_u8(z) & 1u ? fz_u8(z) % SF_FF_DELAY_LINE : fz_u32(z);
     c->viscous = fz_any(z);
     c->coulomb = fz_any(z);
+    c->jerk_gain = fz_any(z);
+    c->offset = fz_any(z);
+    c->coulomb_velocity = fz_any(z);
 }
 
 static void tame_config(fz *z, sf_ff_config *c)
@@ -51,8 +56,11 @@ static void tame_config(fz *z, sf_ff_config *c)
     c->ts = fz_log(z, 1e-6, 1.0);
     c->snap_source = (sf_ff_snap_source)(fz_u8(z) % 2u);
     c->measurement_delay = fz_u8(z) % (SF_FF_DELAY_LINE - 1u);
-    c->viscous = fz_u8(z) & 1u ? 0.0 : fz_log(z, 1e-3, 1e6);
-    c->coulomb = fz_u8(z) & 1u ? 0.0 : fz_log(z, 1e-3, 1e6);
+    c->viscous = fz_u8(z) & 1u ? 0.0 : fz_lin(z, -1.0, 1.0) * fz_log(z, 1e-3, 1e6);
+    c->coulomb = fz_u8(z) & 1u ? 0.0 : fz_lin(z, -1.0, 1.0) * fz_log(z, 1e-3, 1e6);
+    c->jerk_gain = fz_u8(z) & 1u ? 0.0 : fz_lin(z, -1.0, 1.0) * fz_log(z, 1e-9, 1e3);
+    c->offset = fz_u8(z) & 1u ? 0.0 : fz_lin(z, -1e6, 1e6);
+    c->coulomb_velocity = fz_u8(z) & 1u ? 0.0 : fz_log(z, 1e-9, 1e3);
 }
 
 static double tame_signal(fz *z, double top)
@@ -67,7 +75,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    static sf_real acc[MAX_N], snap[MAX_N];
+    static sf_real acc[MAX_N], jerk[MAX_N], snap[MAX_N];
     static sf_real f_step[MAX_N], p_step[MAX_N], v_step[MAX_N];
     static sf_real f_blk[MAX_N + 1], p_blk[MAX_N + 1], v_blk[MAX_N + 1];
     fz z = {data, size};
@@ -98,13 +106,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     FZ_CHECK(a.cfg.mass == cfg.mass && a.cfg.snap_gain == cfg.snap_gain && a.cfg.ts == cfg.ts &&
                  a.cfg.snap_source == cfg.snap_source &&
                  a.cfg.measurement_delay == cfg.measurement_delay &&
-                 a.cfg.viscous == cfg.viscous && a.cfg.coulomb == cfg.coulomb,
+                 a.cfg.viscous == cfg.viscous && a.cfg.coulomb == cfg.coulomb &&
+                 a.cfg.jerk_gain == cfg.jerk_gain && a.cfg.offset == cfg.offset &&
+                 a.cfg.coulomb_velocity == cfg.coulomb_velocity,
              "configuration not copied");
     memcpy(&b, &a, sizeof b);
 
     n = fz_u16(&z) % (MAX_N + 1u);
     for (k = 0; k < n; ++k) {
         acc[k] = wild_in ? fz_any(&z) : tame_signal(&z, 1e6);
+        jerk[k] = wild_in ? fz_any(&z) : tame_signal(&z, 1e9);
         snap[k] = wild_in ? fz_any(&z) : tame_signal(&z, 1e12);
     }
     tame = !wild_cfg && !wild_in;
@@ -112,7 +123,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     /* a: step by step */
     for (k = 0; k < n; ++k) {
         sf_ff_out o;
-        sf_ff_step(&a, acc[k], snap[k], &o);
+        sf_ff_step_jerk(&a, acc[k], jerk[k], snap[k], &o);
         f_step[k] = o.force;
         p_step[k] = o.position;
         v_step[k] = o.velocity;
@@ -121,7 +132,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                      "sample %zu: force %g position %g velocity %g (ts %g mass %g gain %g)", k,
                      o.force, o.position, o.velocity, cfg.ts, cfg.mass, cfg.snap_gain);
     }
-    /* b: in blocks, some outputs left out, snap NULL allowed where it is ignored or zero */
+    /* b: in blocks, some outputs left out, snap NULL allowed where it is ignored or zero, jerk
+     * NULL where it is ignored (the difference source) */
     for (done = 0; done < n;) {
         const unsigned m = fz_u8(&z);
         size_t len = 1u + fz_u8(&z) % 64u, j;
@@ -129,7 +141,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         if (len > n - done) len = n - done;
         for (j = 0; j < len; ++j) zero_snap &= snap[done + j] == 0 && !signbit(snap[done + j]);
         for (j = 0; j <= len; ++j) f_blk[j] = p_blk[j] = v_blk[j] = (sf_real)NAN;
-        sf_ff_process(&b, acc + done, (m & 8u) && (zero_snap || cfg.snap_source == SF_FF_DIFFERENCE)
+        sf_ff_process_jerk(&b, acc + done, (m & 16u) && cfg.snap_source == SF_FF_DIFFERENCE ? NULL : jerk + done,
+                      (m & 8u) && (zero_snap || cfg.snap_source == SF_FF_DIFFERENCE)
                                           ? NULL : snap + done,
                       m & 1u ? f_blk : NULL, m & 2u ? p_blk : NULL, m & 4u ? v_blk : NULL, len);
         for (j = 0; j < len; ++j) {
@@ -151,7 +164,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     FZ_CHECK(FZ_SAME(a, b), "reset != fresh init");
     for (k = 0; k < n && k < 64; ++k) {
         sf_ff_out o;
-        sf_ff_step(&b, acc[k], snap[k], &o);
+        sf_ff_step_jerk(&b, acc[k], jerk[k], snap[k], &o);
         FZ_CHECK(fz_same_real(o.force, f_step[k]) && fz_same_real(o.position, p_step[k]) &&
                      fz_same_real(o.velocity, v_step[k]), "sample %zu after reset differs", k);
     }

@@ -29,9 +29,11 @@ sf_status sf_ff_init(sf_ff *ff, const sf_ff_config *cfg)
     /* also NaN; the range keeps every constant below finite and normal */
     if (!(cfg->ts >= (sf_real)SF_FF_TS_MIN && cfg->ts <= (sf_real)SF_FF_TS_MAX)) return SF_E_LIMITS;
     if (!(cfg->mass >= 0) || !sf__finite(cfg->mass)) return SF_E_LIMITS; /* also NaN */
-    if (!(cfg->viscous >= 0) || !sf__finite(cfg->viscous)) return SF_E_LIMITS;
-    if (!(cfg->coulomb >= 0) || !sf__finite(cfg->coulomb)) return SF_E_LIMITS;
-    if (!sf__finite(cfg->snap_gain)) return SF_E_NUMERIC;
+    if (!(cfg->coulomb_velocity >= 0) || !sf__finite(cfg->coulomb_velocity)) return SF_E_LIMITS;
+    if (cfg->coulomb_velocity > 0 && !sf__finite(1 / cfg->coulomb_velocity)) return SF_E_LIMITS;
+    if (!sf__finite(cfg->snap_gain) || !sf__finite(cfg->viscous) || !sf__finite(cfg->coulomb) ||
+        !sf__finite(cfg->jerk_gain) || !sf__finite(cfg->offset))
+        return SF_E_NUMERIC;
     ts2 = cfg->ts * cfg->ts;
     inv_ts2 = 1 / ts2;
     p_unit = ts2 / SF__TWO71;
@@ -43,6 +45,8 @@ sf_status sf_ff_init(sf_ff *ff, const sf_ff_config *cfg)
     ff->cfg = *cfg;
     ff->lag = (cfg->snap_source == SF_FF_DIFFERENCE ? 1u : 0u);
     ff->inv_ts2 = inv_ts2;
+    ff->inv_2ts = 1 / (2 * cfg->ts);
+    ff->inv_cv = cfg->coulomb_velocity > 0 ? 1 / cfg->coulomb_velocity : 0;
     for (i = 0; i < 5; ++i) {
         ff->p_unit[i] = p_unit;
         p_unit *= SF__TWO32;
@@ -144,25 +148,38 @@ static void sf__ff_integrate(sf_ff *ff, sf_real acc)
     ff->v[1] = v1;
 }
 
-void sf_ff_step(sf_ff *ff, sf_real acc, sf_real snap, sf_ff_out *out)
+/* sgn(v), or its saturation at the smoothing velocity */
+static sf_real sf__ff_sign(const sf_ff *ff, sf_real v)
+{
+    sf_real x;
+    if (ff->inv_cv == 0) return v > 0 ? (sf_real)1 : (v < 0 ? (sf_real)-1 : (sf_real)0);
+    x = v * ff->inv_cv;
+    return x > 1 ? (sf_real)1 : (x < -1 ? (sf_real)-1 : x);
+}
+
+void sf_ff_step_jerk(sf_ff *ff, sf_real acc, sf_real jerk, sf_real snap, sf_ff_out *out)
 {
     const sf_ff_config *c = &ff->cfg;
-    sf_real a_used, s, v_used, f;
+    sf_real a_used, s, j, v_used, f;
     /* block I: the reference at this sample, then integrate a[k] held over the sample */
     ff->line_p[ff->head] = sf__ff_position(ff) + ff->poison;
     ff->line_v[ff->head] = sf__ff_velocity(ff) + ff->poison;
     sf__ff_integrate(ff, acc);
     if (c->snap_source == SF_FF_DIFFERENCE) {
         s = ((acc - ff->a1) - (ff->a1 - ff->a2)) * ff->inv_ts2;
+        j = (acc - ff->a2) * ff->inv_2ts;
         a_used = ff->a1; /* delayed one sample to match the differences */
     } else {
         s = snap;
+        j = jerk;
         a_used = acc;
     }
     v_used = ff->line_v[(ff->head - ff->lag) & SF__FF_MASK];
     f = c->mass * a_used + c->snap_gain * s;
     if (c->viscous != 0) f = f + c->viscous * v_used;
-    if (c->coulomb != 0 && v_used != 0) f = f + (v_used > 0 ? c->coulomb : -c->coulomb);
+    if (c->coulomb != 0 && v_used != 0) f = f + c->coulomb * sf__ff_sign(ff, v_used);
+    if (c->jerk_gain != 0) f = f + c->jerk_gain * j;
+    if (c->offset != 0) f = f + c->offset;
     out->force = f;
     out->velocity = v_used;
     out->position = ff->line_p[(ff->head - ff->lag - c->measurement_delay) & SF__FF_MASK];
@@ -171,15 +188,26 @@ void sf_ff_step(sf_ff *ff, sf_real acc, sf_real snap, sf_ff_out *out)
     ff->head = (ff->head + 1u) & SF__FF_MASK;
 }
 
-void sf_ff_process(sf_ff *ff, const sf_real *acc, const sf_real *snap, sf_real *force,
-                   sf_real *position, sf_real *velocity, size_t n)
+void sf_ff_step(sf_ff *ff, sf_real acc, sf_real snap, sf_ff_out *out)
+{
+    sf_ff_step_jerk(ff, acc, (sf_real)NAN, snap, out);
+}
+
+void sf_ff_process_jerk(sf_ff *ff, const sf_real *acc, const sf_real *jerk, const sf_real *snap,
+                        sf_real *force, sf_real *position, sf_real *velocity, size_t n)
 {
     size_t k;
     sf_ff_out o;
     for (k = 0; k < n; ++k) {
-        sf_ff_step(ff, acc[k], snap != NULL ? snap[k] : 0, &o);
+        sf_ff_step_jerk(ff, acc[k], jerk != NULL ? jerk[k] : (sf_real)NAN, snap != NULL ? snap[k] : 0, &o);
         if (force) force[k] = o.force;
         if (position) position[k] = o.position;
         if (velocity) velocity[k] = o.velocity;
     }
+}
+
+void sf_ff_process(sf_ff *ff, const sf_real *acc, const sf_real *snap, sf_real *force,
+                   sf_real *position, sf_real *velocity, size_t n)
+{
+    sf_ff_process_jerk(ff, acc, NULL, snap, force, position, velocity, n);
 }

@@ -5,7 +5,7 @@
 #define SNAPFF_TEST_SINGLE_CASE_H
 
 #define SINGLE_CASE_LIMITS {(sf_real)0.08, (sf_real)0.5, (sf_real)10, (sf_real)2000, (sf_real)1e6, (sf_real)0.25e-3}
-#define SINGLE_CASE_FF {(sf_real)10, (sf_real)-5.348065e-7, (sf_real)0.25e-3, SF_FF_DIFFERENCE, 0, 0, 0}
+#define SINGLE_CASE_FF {(sf_real)10, (sf_real)-5.348065e-7, (sf_real)0.25e-3, SF_FF_DIFFERENCE, 0, 0, 0, 0, 0, 0}
 #define SINGLE_CASE_PRE 4
 #define SINGLE_CASE_POST 1000
 

@@ -147,6 +147,64 @@ static void test_friction_sign(void)
     CHECK(fabs(o.force - (-1.0 + 10 * o.velocity - 2)) < 1e-15 && o.velocity < 0, "moving backwards");
 }
 
+/* The other terms, against their definitions: the jerk as the central difference about the
+ * delayed sample (difference source) or as given (exact source), the offset at rest too, the
+ * smoothed sign, negative gains; the paper's two terms unchanged, bit for bit, when the other
+ * gains are 0; a jerk gain with sf_ff_step and the exact source gives NaN, not a wrong force. */
+static void test_terms(void)
+{
+    enum { N = 400 };
+    static double acc[N], jerk[N], snap[N], f2[N], f6[N], p6[N], v6[N];
+    int src;
+    size_t k;
+    for (k = 0; k < N; ++k) {
+        const double t = (double)k * TS;
+        acc[k] = k < 20 ? 0.0 : 3.0 * sin(40.0 * t) - 1.0;
+        jerk[k] = k < 20 ? 0.0 : 120.0 * cos(40.0 * t);
+        snap[k] = k < 20 ? 0.0 : -4800.0 * sin(40.0 * t);
+    }
+    for (src = 0; src < 2; ++src) {
+        sf_ff a, b;
+        sf_ff_config c2 = config(2, -3e-6, (sf_ff_snap_source)src, 1), c6 = c2;
+        c6.viscous = -7;
+        c6.coulomb = 1.5;
+        c6.jerk_gain = 2e-3;
+        c6.offset = -9.81;
+        c6.coulomb_velocity = src == SF_FF_DIFFERENCE ? 0.0 : 0.02;
+        CHECK(sf_ff_init(&a, &c2) == SF_OK && sf_ff_init(&b, &c6) == SF_OK, "init");
+        sf_ff_process(&a, acc, snap, f2, NULL, NULL, N);
+        sf_ff_process_jerk(&b, acc, jerk, snap, f6, p6, v6, N);
+        for (k = 2; k < N; ++k) {
+            const double j = src == SF_FF_DIFFERENCE ? (acc[k] - acc[k - 2]) / (2 * TS) : jerk[k];
+            const double x = v6[k] / 0.02;
+            const double sg = c6.coulomb_velocity == 0 ? (v6[k] > 0) - (v6[k] < 0)
+                                                       : (x > 1 ? 1 : (x < -1 ? -1 : x));
+            const double want = f2[k] - 7 * v6[k] + 1.5 * sg + 2e-3 * j - 9.81;
+            CHECK(fabs(f6[k] - want) <= 1e-12 * (fabs(want) + 10), "src %d k=%zu: force %.17g, want %.17g", src,
+                  k, f6[k], want);
+        }
+        CHECK(f6[0] == -9.81 && v6[0] == 0, "src %d: at rest only the offset (%g)", src, f6[0]);
+        {   /* the paper's two terms through sf_ff_step_jerk: what sf_ff_process gives, bit for bit */
+            sf_ff_out o;
+            CHECK(sf_ff_init(&a, &c2) == SF_OK, "init");
+            for (k = 0; k < N; ++k) {
+                sf_ff_step_jerk(&a, acc[k], jerk[k], snap[k], &o);
+                CHECK(memcmp(&o.force, &f2[k], sizeof o.force) == 0, "src %d k=%zu: two terms not bit-identical",
+                      src, k);
+            }
+        }
+    }
+    {
+        sf_ff ff;
+        sf_ff_out o;
+        sf_ff_config c = config(2, 0, SF_FF_EXACT, 0);
+        c.jerk_gain = 1e-3;
+        CHECK(sf_ff_init(&ff, &c) == SF_OK, "init");
+        sf_ff_step(&ff, 1.0, 0, &o);
+        CHECK(isnan(o.force), "exact source, jerk gain, no jerk: NaN (%g)", o.force);
+    }
+}
+
 /* Block I of a constant acceleration a from rest: p[n] = a ts^2 n^2 / 2, v[n] = a ts n; the
  * reference is exact to rounding at any length and any size of the integers (the position
  * crosses 2^127 units, where the conversion moves to the high words, at ts = 1e-8). Tiny
@@ -314,15 +372,18 @@ static void test_errors_leave_filter(void)
     bad = good; bad.snap_gain = (double)NAN; CHECK(sf_ff_init(&ff, &bad) == SF_E_NUMERIC, "delta NaN");
     bad = good; bad.measurement_delay = SF_FF_DELAY_LINE; CHECK(sf_ff_init(&ff, &bad) == SF_E_ARG, "delay");
     bad = good; bad.snap_source = (sf_ff_snap_source)7; CHECK(sf_ff_init(&ff, &bad) == SF_E_ARG, "source");
-    bad = good; bad.coulomb = -1; CHECK(sf_ff_init(&ff, &bad) == SF_E_LIMITS, "coulomb < 0");
+    bad = good; bad.coulomb_velocity = -1; CHECK(sf_ff_init(&ff, &bad) == SF_E_LIMITS, "coulomb_velocity < 0");
+    bad = good; bad.coulomb_velocity = 1e-320; CHECK(sf_ff_init(&ff, &bad) == SF_E_LIMITS, "1 / coulomb_velocity inf");
     /* status.h: a physical quantity that is NaN or infinite is SF_E_LIMITS, a non-finite
      * coefficient (the snap gain) SF_E_NUMERIC */
     bad = good; bad.ts = (double)NAN; CHECK(sf_ff_init(&ff, &bad) == SF_E_LIMITS, "ts NaN");
     bad = good; bad.ts = (double)INFINITY; CHECK(sf_ff_init(&ff, &bad) == SF_E_LIMITS, "ts inf");
     bad = good; bad.mass = (double)INFINITY; CHECK(sf_ff_init(&ff, &bad) == SF_E_LIMITS, "mass inf");
     bad = good; bad.mass = (double)NAN; CHECK(sf_ff_init(&ff, &bad) == SF_E_LIMITS, "mass NaN");
-    bad = good; bad.viscous = (double)NAN; CHECK(sf_ff_init(&ff, &bad) == SF_E_LIMITS, "viscous NaN");
-    bad = good; bad.coulomb = (double)INFINITY; CHECK(sf_ff_init(&ff, &bad) == SF_E_LIMITS, "coulomb inf");
+    bad = good; bad.viscous = (double)NAN; CHECK(sf_ff_init(&ff, &bad) == SF_E_NUMERIC, "viscous NaN");
+    bad = good; bad.coulomb = (double)INFINITY; CHECK(sf_ff_init(&ff, &bad) == SF_E_NUMERIC, "coulomb inf");
+    bad = good; bad.jerk_gain = (double)NAN; CHECK(sf_ff_init(&ff, &bad) == SF_E_NUMERIC, "jerk gain NaN");
+    bad = good; bad.offset = (double)-INFINITY; CHECK(sf_ff_init(&ff, &bad) == SF_E_NUMERIC, "offset -inf");
     bad = good; bad.snap_gain = (double)-INFINITY; CHECK(sf_ff_init(&ff, &bad) == SF_E_NUMERIC, "delta -inf");
     CHECK(sf_ff_init(NULL, &good) == SF_E_ARG && sf_ff_init(&ff, NULL) == SF_E_ARG, "null");
     CHECK(memcmp(&ff, &before, sizeof ff) == 0, "filter unchanged after failed init");
@@ -334,6 +395,7 @@ int main(void)
     test_step_equals_process();
     test_second_difference_and_delays();
     test_friction_sign();
+    test_terms();
     test_block_i_closed_form();
     test_exact_return();
     test_non_finite_poisons_until_reset();

@@ -225,7 +225,7 @@ static int loop_at_zero(const sf_loop *lp)
 static void test_loop_back_and_forth(void)
 {
     const double ts = 2.5e-4;
-    const sf_ff_config c = {10, -5.348e-7, ts, SF_FF_DIFFERENCE, 0, 0, 0}; /* eq. 10's delta */
+    const sf_ff_config c = {10, -5.348e-7, ts, SF_FF_DIFFERENCE, 0, 0, 0, 0, 0, 0}; /* eq. 10's delta */
     const sf_plan_limits there_l = {0.08, 0.5, 10, 2000, 1e6, ts}, back_l = {-0.08, 0.5, 10, 2000, 1e6, ts};
     sf_plan there, back;
     sf_ff ff;
@@ -313,7 +313,7 @@ static dd dd_of(double v)
 static void test_open_loop_long(void)
 {
     const double ts = 2.5e-4;
-    const sf_ff_config c = {10, 0, ts, SF_FF_DIFFERENCE, 0, 0, 0};
+    const sf_ff_config c = {10, 0, ts, SF_FF_DIFFERENCE, 0, 0, 0, 0, 0, 0};
     const sf_plan_limits l = {12500, 0.5, 10, 2000, 1e6, ts};
     sf_plan p;
     sf_ff ff;

@@ -15,7 +15,7 @@ int main(void)
 {
     /* Table I with a snap bound, 4 kHz; the axis's mass and snap gain (eq. 10) */
     const sf_plan_limits limits = {0.08, 0.5, 10.0, 2000.0, 1e6, 0.25e-3};
-    const sf_ff_config ff_cfg = {10.0, -5.348065e-7, 0.25e-3, SF_FF_DIFFERENCE, 0, 0.0, 0.0};
+    sf_ff_config ff_cfg = {0};                          /* every other term 0 */
     sf_plan plan;
     sf_sampler sampler;
     sf_ff ff;
@@ -25,6 +25,10 @@ int main(void)
     double peak_force = 0, last_position = 0;
     long cycles = 0;
 
+    ff_cfg.mass = 10.0;
+    ff_cfg.snap_gain = -5.348065e-7;
+    ff_cfg.ts = 0.25e-3;
+    ff_cfg.snap_source = SF_FF_DIFFERENCE;
     if (sf_plan_compute(&plan, &limits) != SF_OK || sf_ff_init(&ff, &ff_cfg) != SF_OK) return 1;
     sf_sampler_init(&sampler, &plan, -4);              /* four rest samples first */
     printf("plan: %ld samples, peaks v %.3g a %.3g j %.3g d %.3g\n", (long)plan.total_samples,

@@ -54,8 +54,11 @@ RULES = {
     "simulation.noise_std": dict(lo=0, unit="m"),
     "simulation.quantization": dict(lo=0, unit="m"),
     "simulation.force_limit": dict(lo=0, lo_open=True, unit="N", allow_inf=True),
-    "feedforward.viscous": dict(lo=0, unit="N s/m"),
-    "feedforward.coulomb": dict(lo=0, unit="N"),
+    "feedforward.viscous": dict(unit="N s/m"),
+    "feedforward.coulomb": dict(unit="N"),
+    "feedforward.jerk_gain": dict(unit="kg s"),
+    "feedforward.offset": dict(unit="N"),
+    "feedforward.coulomb_velocity": dict(lo=0, unit="m/s"),
     "machine.coulomb": dict(lo=0, unit="N"),
     "machine.viscous": dict(lo=0, unit="N s/m"),
     "machine.stribeck": dict(lo=0, unit="N"),
@@ -213,7 +216,14 @@ class FeedforwardSpec:
     mass : float, optional
         m [kg] of the feedforward, instead of the plant's (e.g. a tuned or measured value), >= 0.
     viscous, coulomb : float
-        Friction feedforward [N s/m], [N], >= 0 (kinds acceleration and snap).
+        Friction feedforward [N s/m], [N]: viscous v + coulomb sgn(v) at the reference
+        velocity (the terms "velocity" and "coulomb"; kinds acceleration and snap).
+    jerk_gain : float
+        c_j [kg s] of the jerk term c_j j.
+    offset : float
+        c_0 [N], a constant force (gravity on a vertical axis).
+    coulomb_velocity : float
+        Smoothing velocity of sgn(v) [m/s], >= 0 (0: the sign itself).
     """
 
     kind: str = "acceleration"
@@ -222,14 +232,29 @@ class FeedforwardSpec:
     mass: float | None = None
     viscous: float = 0.0
     coulomb: float = 0.0
+    jerk_gain: float = 0.0
+    offset: float = 0.0
+    coulomb_velocity: float = 0.0
 
     def __post_init__(self):
         _choice(self, "kind", "feedforward", KINDS)
         _choice(self, "snap_source", "feedforward", SNAP_SOURCES)
-        _real(self, "snap_gain", "feedforward")
-        _real(self, "mass", "feedforward")
-        _real(self, "viscous", "feedforward")
-        _real(self, "coulomb", "feedforward")
+        for name in ("snap_gain", "mass", "viscous", "coulomb", "jerk_gain", "offset", "coulomb_velocity"):
+            _real(self, name, "feedforward")
+        extra = [n for n in ("viscous", "coulomb", "jerk_gain", "offset") if getattr(self, n)]
+        if extra and self.kind not in ("acceleration", "snap"):
+            raise InputError(f"feedforward.{extra[0]} = {getattr(self, extra[0])!r} goes with the kinds acceleration "
+                              f"and snap, not {self.kind!r}")
+
+    def gains(self, plant) -> dict:
+        """The terms of this feedforward by name (snapff.feedforward.TERMS), with the plant's m
+        and eq. 10's delta where [feedforward] does not give them (delta 0 for kind
+        acceleration); {} for the kinds without them (none, trunc, zpetc)."""
+        if self.kind not in ("acceleration", "snap"):
+            return {}
+        m, delta = feedforward_gains(plant, self.mass, self.snap_gain)
+        return {"velocity": self.viscous, "coulomb": self.coulomb, "acceleration": m, "jerk": self.jerk_gain,
+                "snap": delta if self.kind == "snap" else 0.0, "offset": self.offset}
 
 
 @dataclass(frozen=True)
@@ -483,11 +508,12 @@ class AxisConfig:
             ff = dataclasses.replace(ff, snap_source=snap_source)
         prof = self.check_memory("simulating", MEMORY_ARRAYS["simulate"])
         ctrl = self.controller()
-        friction_ff = dict(viscous=ff.viscous, coulomb=ff.coulomb) if ff.kind in ("acceleration", "snap") else {}
+        gains = ff.gains(self.plant)
+        terms = dict(gains=gains, coulomb_velocity=ff.coulomb_velocity) if gains else \
+            dict(snap_gain=ff.snap_gain, mass=ff.mass)
         sig = feedforward_signals(prof, self.plant, ff.kind, pre=self.setpoint.pre_samples,
                                   post=self.setpoint.post_samples, snap_source=ff.snap_source,
-                                  measurement_delay=self.simulation.delay, snap_gain=ff.snap_gain,
-                                  mass=ff.mass, **friction_ff)
+                                  measurement_delay=self.simulation.delay, **terms)
         machine = self.machine.plant(self.plant)
         res = simulate(machine, ctrl, sig.reference, sig.force, **self.simulation.options(),
                        friction=self.machine.friction())

@@ -33,13 +33,33 @@ from .setpoint import Profile
 __all__ = [
     "snap_gain", "rigid_body_mass", "inverse_expansion", "predicted_open_loop_error",
     "SnapFeedforward", "SIGN_NOTE", "KINDS", "SNAP_SOURCES", "FeedforwardSignals", "feedforward_signals",
-    "zoh_position", "TS_RANGE", "ACC_MAX",
+    "zoh_position", "TS_RANGE", "ACC_MAX", "TERMS", "check_gains",
 ]
 
 #: The feedforward kinds :func:`feedforward_signals` makes (and an axis file may name).
 KINDS = ("none", "acceleration", "snap", "trunc", "zpetc")
 #: Where the snap of Fig. 8 comes from: two backward differences of the acceleration, or the planner.
 SNAP_SOURCES = ("difference", "exact")
+
+#: The feedforward's terms and the units of their gains:
+#: f = c_v v + c_c sgn(v) + m a + c_j j + delta s + c_0 (velocity, Coulomb, acceleration, jerk,
+#: snap, offset), every one at the sample of the acceleration term, delay-matched to the
+#: position reference as Fig. 8 matches the snap path.
+TERMS = {"velocity": "N s/m", "coulomb": "N", "acceleration": "kg", "jerk": "kg s", "snap": "kg s^2",
+         "offset": "N"}
+
+
+def check_gains(gains, name: str = "gains") -> dict:
+    """A dict of feedforward gains by term (:data:`TERMS`), each checked finite (the
+    acceleration's, m, also >= 0); unknown terms are refused, naming them."""
+    if not isinstance(gains, dict):
+        raise InputError(f"{name} = {show(gains)} is not a dict of gains by term ({', '.join(TERMS)})")
+    unknown = [k for k in gains if k not in TERMS]
+    if unknown:
+        raise InputError(f"{name}: unknown term(s) {', '.join(map(repr, unknown))}; the terms are {', '.join(TERMS)}")
+    return {k: check_real(f"{name}[{k!r}]", v, lo=0 if k == "acceleration" else None, unit=TERMS[k])
+            for k, v in gains.items()}
+
 
 SIGN_NOTE = ("delta < 0 for a collocated first mode (k_1 > 0): f = m a + delta s; a drive that "
              "accepts only a non-negative snap gain cannot apply it with this sign convention")
@@ -211,7 +231,17 @@ class SnapFeedforward:
         Samples by which the measurement lags: the position reference is delayed by that
         much more than the force (the feedforward is advanced relative to the measurement).
     viscous, coulomb : float
-        Friction feedforward [N s/m], [N] at the reference velocity.
+        Friction feedforward [N s/m], [N] at the reference velocity: viscous v + coulomb
+        sgn(v) (gains, any sign; :data:`TERMS` "velocity" and "coulomb").
+    jerk_gain : float
+        c_j [kg s]: c_j j, j the jerk of the force's sample (the central difference
+        (a[k] - a[k-2]) / (2 ts) with the "difference" source; the planner's jerk, passed
+        in, with "exact").
+    offset : float
+        c_0 [N], a constant force (gravity on a vertical axis), at rest too.
+    coulomb_velocity : float
+        Smoothing of sgn(v) [m/s], >= 0: 0 is the sign itself; otherwise v / coulomb_velocity
+        clipped to [-1, 1], so the Coulomb force does not jump where the reference reverses.
 
     Notes
     -----
@@ -221,21 +251,28 @@ class SnapFeedforward:
     """
 
     def __init__(self, mass: float, snap_gain: float, ts: float, *, snap_source: str = "difference",
-                 measurement_delay: int = 0, viscous: float = 0.0, coulomb: float = 0.0):
+                 measurement_delay: int = 0, viscous: float = 0.0, coulomb: float = 0.0,
+                 jerk_gain: float = 0.0, offset: float = 0.0, coulomb_velocity: float = 0.0):
         self.mass = check_real("mass", mass, lo=0, unit="kg")
         self.snap_gain = check_real("snap_gain", snap_gain, unit="kg s^2")
         self.ts = _check_ts(ts)
         self.snap_source = check_choice("snap_source", snap_source, SNAP_SOURCES)
         self.measurement_delay = check_int("measurement_delay", measurement_delay, lo=0,
                                            hi=_core.MAX_DELAY, unit="samples")
-        self.viscous = check_real("viscous", viscous, lo=0, unit="N s/m")
-        self.coulomb = check_real("coulomb", coulomb, lo=0, unit="N")
+        self.viscous = check_real("viscous", viscous, unit="N s/m")
+        self.coulomb = check_real("coulomb", coulomb, unit="N")
+        self.jerk_gain = check_real("jerk_gain", jerk_gain, unit="kg s")
+        self.offset = check_real("offset", offset, unit="N")
+        self.coulomb_velocity = check_real("coulomb_velocity", coulomb_velocity, lo=0, unit="m/s")
+        if 0 < self.coulomb_velocity < 1e-300:
+            raise InputError(f"coulomb_velocity = {self.coulomb_velocity!r} m/s must be 0 or at least 1e-300 m/s")
         self._ff = self._core_filter()
 
     def _core_filter(self):
         """The core's filter of these settings, at rest."""
         return _core.FF(self.mass, self.snap_gain, self.ts, SNAP_SOURCES.index(self.snap_source),
-                        self.measurement_delay, self.viscous, self.coulomb)
+                        self.measurement_delay, self.viscous, self.coulomb, self.jerk_gain, self.offset,
+                        self.coulomb_velocity)
 
     def __getstate__(self):
         """Pickled with the core's filter (its settings and its state, mid-move too)."""
@@ -266,7 +303,12 @@ class SnapFeedforward:
         except _core.FilterBusy:
             raise _busy() from None
 
-    def step(self, acc: float, snap: float = 0.0):
+    def _needs_jerk(self, given: bool):
+        if self.jerk_gain != 0 and self.snap_source == "exact" and not given:
+            raise InputError("jerk_gain with snap_source='exact' needs the planner's jerk (jerk=...); the state is "
+                             "unchanged")
+
+    def step(self, acc: float, snap: float = 0.0, jerk: float | None = None):
         """One sample: returns (force [N], position reference [m], reference velocity [m/s]).
 
         Parameters
@@ -275,23 +317,30 @@ class SnapFeedforward:
             Acceleration setpoint [m/s^2], finite, ``|acc| <`` :data:`ACC_MAX`.
         snap : float
             The planner's snap [m/s^4], finite (used with ``snap_source="exact"`` only).
+        jerk : float, optional
+            The planner's jerk [m/s^3], finite (``snap_source="exact"`` with a jerk gain only).
 
         Raises
         ------
         InputError
-            acc or snap not finite (or acc out of range); the state is left as it was.
+            acc, snap or jerk not finite (or acc out of range), or no jerk where the jerk
+            term needs it; the state is left as it was.
         """
+        self._needs_jerk(jerk is not None)
+        jerk = 0.0 if jerk is None else jerk
         # chained comparisons, False for NaN and the infinities (the core checks nothing)
-        if _ACC_MIN < acc < ACC_MAX and _NINF < snap < _INF:
+        if _ACC_MIN < acc < ACC_MAX and _NINF < snap < _INF and _NINF < jerk < _INF:
             try:
-                return self._ff.step(acc, snap)
+                return self._ff.step(acc, snap, jerk)
             except _core.FilterBusy:
                 raise _busy() from None
         if not _ACC_MIN < acc < ACC_MAX:
             raise _bad_sample("acc", acc, "m/s^2", ACC_MAX)
-        raise _bad_sample("snap", snap, "m/s^4")
+        if not _NINF < snap < _INF:
+            raise _bad_sample("snap", snap, "m/s^4")
+        raise _bad_sample("jerk", jerk, "m/s^3")
 
-    def process(self, acc, snap=None):
+    def process(self, acc, snap=None, jerk=None):
         """A block: arrays (force, position, velocity), bit-identical to calls of :meth:`step`.
 
         Parameters
@@ -300,20 +349,25 @@ class SnapFeedforward:
             Acceleration setpoint [m/s^2], finite, ``|acc| <`` :data:`ACC_MAX`.
         snap : array_like, shape (N,), optional
             The planner's snap [m/s^4] (``snap_source="exact"``); zero when omitted.
+        jerk : array_like, shape (N,), optional
+            The planner's jerk [m/s^3] (``snap_source="exact"`` with a jerk gain).
 
         Raises
         ------
         InputError
-            A sample not finite (or acc out of range); the state is left as it was.
+            A sample not finite (or acc out of range), or no jerk where the jerk term needs
+            it; the state is left as it was.
         """
+        self._needs_jerk(jerk is not None)
         a = check_signal("acc", acc, unit="m/s^2")
         if not (a.max() < ACC_MAX and a.min() > -ACC_MAX):
             i = int(np.argmax(np.abs(a) >= ACC_MAX))
             raise _bad_sample(f"acc[{i}]", a[i], "m/s^2", ACC_MAX)
         s = None if snap is None else check_signal("snap", snap, length=a.size, unit="m/s^4")
+        j = None if jerk is None else check_signal("jerk", jerk, length=a.size, unit="m/s^3")
         out = [np.empty_like(a) for _ in range(3)]
         try:
-            self._ff.process(a, s, *out)      # releases the GIL; the core's filter refuses other threads meanwhile
+            self._ff.process(a, s, *out, j)      # releases the GIL; the core's filter refuses other threads meanwhile
         except _core.FilterBusy:
             raise _busy() from None
         return tuple(out)
@@ -383,7 +437,8 @@ class FeedforwardSignals:
 def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, post: int = 2000,
                         snap_source: str = "difference", measurement_delay: int = 0,
                         snap_gain: float | None = None, mass: float | None = None, viscous: float = 0.0,
-                        coulomb: float = 0.0) -> FeedforwardSignals:
+                        coulomb: float = 0.0, gains: dict | None = None,
+                        coulomb_velocity: float = 0.0) -> FeedforwardSignals:
     """Sampled reference and feedforward force of one kind, from a planned move.
 
     Parameters
@@ -409,14 +464,37 @@ def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, p
         Friction feedforward [N s/m] and [N]: viscous v + coulomb sgn(v) at the reference
         velocity of the force's sample (the Fig. 8 filter's terms; kinds "acceleration" and
         "snap").
+    gains : dict, optional
+        The feedforward's terms by name (:data:`TERMS`: velocity, coulomb, acceleration, jerk,
+        snap, offset), instead of ``mass``, ``snap_gain``, ``viscous`` and ``coulomb`` (not
+        both): f = c_v v + c_c sgn(v) + m a + c_j j + delta s + c_0 through the one filter.
+        A term left out is 0, except the acceleration (the model's m) and, for kind "snap",
+        the snap (eq. 10's delta). Kinds "acceleration" (whose snap gain is 0) and "snap".
+    coulomb_velocity : float
+        Smoothing velocity of sgn(v) [m/s] (see :class:`SnapFeedforward`); 0: the sign.
 
     Returns
     -------
     FeedforwardSignals
     """
     check_choice("kind", kind, KINDS)
-    viscous = check_real("viscous", viscous, lo=0, unit="N s/m")
-    coulomb = check_real("coulomb", coulomb, lo=0, unit="N")
+    viscous = check_real("viscous", viscous, unit="N s/m")
+    coulomb = check_real("coulomb", coulomb, unit="N")
+    jerk_gain = offset = 0.0
+    if gains is not None:
+        g = check_gains(gains)
+        given = [n for n, v in (("mass", mass), ("snap_gain", snap_gain), ("viscous", viscous or None),
+                                ("coulomb", coulomb or None)) if v is not None]
+        if given:
+            raise InputError(f"gains and {', '.join(given)} both given: the gains dict holds every term")
+        if kind not in ("acceleration", "snap"):
+            raise InputError(f"gains go with the kinds acceleration and snap, not {kind!r}")
+        if kind == "acceleration" and g.get("snap", 0.0) != 0:
+            raise InputError(f"gains['snap'] = {g['snap']!r} kg s^2 with kind 'acceleration', whose snap gain is 0: "
+                             "use kind 'snap'")
+        mass, snap_gain = g.get("acceleration"), g.get("snap")
+        viscous, coulomb = g.get("velocity", 0.0), g.get("coulomb", 0.0)
+        jerk_gain, offset = g.get("jerk", 0.0), g.get("offset", 0.0)
     if (viscous or coulomb) and kind not in ("acceleration", "snap"):
         raise InputError(f"viscous and coulomb feedforward go with the kinds acceleration and snap, not {kind!r}")
     check_choice("snap_source", snap_source, SNAP_SOURCES)
@@ -431,8 +509,11 @@ def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, p
     if kind in ("none", "acceleration", "snap"):
         src = snap_source if kind == "snap" else "exact"
         ff = SnapFeedforward(m if kind != "none" else 0.0, delta if kind == "snap" else 0.0, ts,
-                             snap_source=src, measurement_delay=measurement_delay, viscous=viscous, coulomb=coulomb)
-        force, ref, _ = ff.process(s.acceleration, s.snap if src == "exact" else None)
+                             snap_source=src, measurement_delay=measurement_delay, viscous=viscous, coulomb=coulomb,
+                             jerk_gain=jerk_gain, offset=offset, coulomb_velocity=coulomb_velocity)
+        exact = src == "exact"
+        force, ref, _ = ff.process(s.acceleration, s.snap if exact else None,
+                                   s.jerk if exact and jerk_gain != 0 else None)
         lag = ff.lag
     else:
         block_i = SnapFeedforward(0.0, 0.0, ts, snap_source="exact", measurement_delay=measurement_delay)

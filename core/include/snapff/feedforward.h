@@ -19,8 +19,20 @@
  * is delayed by d more samples than the force: the feedforward is advanced by d samples
  * relative to the measurement.
  *
- * Friction: f += viscous * v_ref + coulomb * sign(v_ref), at the reference velocity of
- * the same (delayed) sample as the acceleration term.
+ * The other terms: f = viscous v + coulomb sgn(v) + mass a + jerk_gain j + snap_gain s + offset,
+ * every term at the same (delayed) sample as the acceleration term: v the reference
+ * velocity of block I at that sample, j the jerk. A term whose gain is 0 is not computed, so
+ * the paper's two-term filter (mass and snap_gain only) is what it always was, bit for bit.
+ *   - jerk, SF_FF_DIFFERENCE: j = (a[k] - a[k-2]) / (2 ts), the central difference about
+ *     k - 1, the sample of the delayed acceleration and of the snap's second difference;
+ *     SF_FF_EXACT: j is given with each sample (sf_ff_step_jerk; sf_ff_step passes NaN, so a
+ *     nonzero jerk gain with sf_ff_step gives a NaN force rather than a silently wrong one).
+ *   - sgn(v): the sign (0 at v = 0) when coulomb_velocity is 0; otherwise the saturation
+ *     v / coulomb_velocity clipped to [-1, 1], which removes the force's jump where the
+ *     reference velocity changes sign (a reversal) at the price of less Coulomb force below
+ *     coulomb_velocity. At rest before and after a move v is exactly 0 (block I is exact),
+ *     so the Coulomb term is exactly 0 there either way.
+ *   - offset: a constant force [N] (gravity on a vertical axis, a cable's pull), at rest too.
  *
  * Block I is exact, so it does not drift. Each a[k] is taken as a whole number of
  * q = 2^-70 m/s^2 (exact for |a| >= 2^-18 m/s^2 in double, 2^-47 in float; smaller values
@@ -79,8 +91,11 @@ typedef struct sf_ff_config {
     sf_real ts;                   /**< sample time [s], SF_FF_TS_MIN .. SF_FF_TS_MAX */
     sf_ff_snap_source snap_source; /**< SF_FF_DIFFERENCE or SF_FF_EXACT */
     unsigned measurement_delay;   /**< [samples], 0 .. SF_FF_DELAY_LINE - 2 */
-    sf_real viscous;              /**< viscous friction [N s/m], finite >= 0 */
-    sf_real coulomb;              /**< Coulomb friction [N], finite >= 0 */
+    sf_real viscous;              /**< velocity gain c_v [N s/m], finite, any sign */
+    sf_real coulomb;              /**< Coulomb gain c_c [N], finite, any sign */
+    sf_real jerk_gain;            /**< jerk gain c_j [kg s], finite, any sign */
+    sf_real offset;               /**< constant force c_0 [N], finite, any sign */
+    sf_real coulomb_velocity;     /**< smoothing velocity of sgn(v) [m/s], finite >= 0; 0: the sign */
 } sf_ff_config;
 
 /** The filter with its state. Caller-owned; set up with sf_ff_init. */
@@ -88,6 +103,8 @@ typedef struct sf_ff {
     sf_ff_config cfg;
     unsigned lag;                 /**< samples by which position and acceleration are delayed */
     sf_real inv_ts2;              /**< 1 / ts^2 */
+    sf_real inv_2ts;              /**< 1 / (2 ts) */
+    sf_real inv_cv;               /**< 1 / coulomb_velocity (0 when it is 0) */
     sf_real p_unit[5];            /**< ts^2 2^(32 i - 71) [m]: the units of P's half-words */
     sf_real v_unit[3];            /**< ts 2^(32 i - 70) [m/s]: the units of V's half-words */
     sf_real a1, a2;               /**< a[k-1], a[k-2] */
@@ -110,16 +127,21 @@ typedef struct sf_ff_out {
  * Check and copy the configuration; start at rest.
  * @return SF_OK; SF_E_ARG (null, unknown snap source, delay too long); SF_E_LIMITS (ts NaN
  *         or outside SF_FF_TS_MIN .. SF_FF_TS_MAX, or a constant derived from it not finite
- *         and normal; mass, viscous or coulomb not finite >= 0); SF_E_NUMERIC (snap_gain not
- *         finite). *ff unchanged on error. O(SF_FF_DELAY_LINE).
+ *         and normal; mass not finite >= 0; coulomb_velocity not finite >= 0, or so small
+ *         that its inverse is not finite); SF_E_NUMERIC (snap_gain, viscous, coulomb,
+ *         jerk_gain or offset not finite). *ff unchanged on error. O(SF_FF_DELAY_LINE).
  */
 sf_status sf_ff_init(sf_ff *ff, const sf_ff_config *cfg);
 
 /** Back to rest. O(SF_FF_DELAY_LINE). */
 void sf_ff_reset(sf_ff *ff);
 
-/** One sample: acceleration setpoint [m/s^2] and, for SF_FF_EXACT, the snap [m/s^4]
- *  (ignored otherwise). O(1), no checks: a non-finite input poisons the state (see above). */
+/** One sample: acceleration setpoint [m/s^2] and, for SF_FF_EXACT, the jerk [m/s^3] and
+ *  snap [m/s^4] of the same sample (ignored otherwise). O(1), no checks: a non-finite input
+ *  poisons the state (see above). */
+void sf_ff_step_jerk(sf_ff *ff, sf_real acc, sf_real jerk, sf_real snap, sf_ff_out *out);
+
+/** sf_ff_step_jerk without a jerk (NaN: see the jerk term above). */
 void sf_ff_step(sf_ff *ff, sf_real acc, sf_real snap, sf_ff_out *out);
 
 /** A block of n samples: inputs acc [m/s^2] and snap [m/s^4] (may be NULL: zero), outputs
@@ -127,6 +149,11 @@ void sf_ff_step(sf_ff *ff, sf_real acc, sf_real snap, sf_ff_out *out);
  *  O(n), no checks. */
 void sf_ff_process(sf_ff *ff, const sf_real *acc, const sf_real *snap, sf_real *force,
                    sf_real *position, sf_real *velocity, size_t n);
+
+/** sf_ff_process with the jerk [m/s^3] (may be NULL: NaN, as sf_ff_step) for SF_FF_EXACT:
+ *  equals n calls of sf_ff_step_jerk. */
+void sf_ff_process_jerk(sf_ff *ff, const sf_real *acc, const sf_real *jerk, const sf_real *snap,
+                        sf_real *force, sf_real *position, sf_real *velocity, size_t n);
 
 #ifdef __cplusplus
 }
