@@ -19,8 +19,20 @@ def test_committed_vectors_are_current(tmp_path):
     fresh = sorted(p.name for p in tmp_path.iterdir())
     assert fresh == sorted(p.name for p in VECTORS.glob("*.txt"))
     for name in fresh:
-        assert (tmp_path / name).read_bytes() == (VECTORS / name).read_bytes(), (
-            f"vectors/{name} is stale: run python vectors/generate.py")
+        new, old = (tmp_path / name).read_text(), (VECTORS / name).read_text()
+        if new == old:
+            continue
+        # scipy's expm is not the same to the last bit from one release to the next (1.17
+        # moves some of mode_zoh.txt's entries by up to 3 ulp): the same rows, numbers within
+        # 1e-15 relative; what the C tests read is the committed file, whose own tolerances
+        # are 1e-13 and wider
+        a, b = (np.loadtxt(t.splitlines()) for t in (new, old))
+        assert a.shape == b.shape and [l for l in new.splitlines() if l.startswith("#")] == \
+            [l for l in old.splitlines() if l.startswith("#")], f"vectors/{name} is stale: run python vectors/generate.py"
+        both = np.isfinite(a) & np.isfinite(b)
+        assert np.array_equal(np.isfinite(a), np.isfinite(b)) and np.array_equal(a[~both], b[~both])
+        np.testing.assert_allclose(a[both], b[both], rtol=1e-15, atol=0,
+                                   err_msg=f"vectors/{name} is stale: run python vectors/generate.py")
 
 
 def test_modal_blocks_match_expm():

@@ -82,6 +82,12 @@ sf_status sf_loop_init(sf_loop *loop, const sf_loop_config *cfg)
     loop->force_limit = cfg->force_limit;
     loop->friction = cfg->friction;
     loop->has_friction = has_friction(&cfg->friction);
+    {   /* friction acts on the rigid body's velocity when the plant has one, else on the sum */
+        size_t i;
+        loop->friction_blocks = rigid_first(&cfg->plant) ? 1u : loop->plant.n_padded;
+        loop->friction_b2 = 0;
+        for (i = 0; i < loop->friction_blocks; ++i) loop->friction_b2 += loop->plant.b2[i];
+    }
     {
         const sf_plant *p = &loop->plant;
         const int rigid = rigid_first(&cfg->plant);
@@ -135,18 +141,28 @@ typedef struct sample_state {
     unsigned delay;
     sf_real quantization, force_limit;
     const sf_friction *friction;  /* NULL: none */
+    const sf_real *friction_b2;
+    const size_t *friction_blocks;
 } sample_state;
 
-/* The friction force at the plant's velocity v (sf_friction). */
-static inline sf_real friction_force(const sf_friction *fr, sf_real v)
+/* The friction force (sf_friction, loop.h): v the plant's velocity, w0 its velocity at the
+ * next sample under no force, u the actuator's force, b = B. */
+static inline sf_real friction_force(const sf_friction *fr, sf_real b, sf_real v, sf_real w0, sf_real u)
 {
-    sf_real level = fr->coulomb, f;
-    if (fr->stribeck != 0) {
-        const sf_real x = v / fr->stribeck_velocity;
-        level = level + (fr->stribeck - fr->coulomb) * sf__exp(-(x * x));
+    const sf_real viscous = fr->viscous * v;
+    const sf_real w = w0 + b * (u - viscous);       /* next velocity without the Coulomb part */
+    const sf_real hold = fr->stribeck != 0 ? fr->stribeck : fr->coulomb;
+    sf_real level = fr->coulomb, fc;
+    if (b > 0 && (w < 0 ? -w : w) <= b * hold) {
+        fc = w / b;                                   /* stiction: at rest at the next sample */
+    } else {
+        if (fr->stribeck != 0) {
+            const sf_real x = v / fr->stribeck_velocity;
+            level = level + (fr->stribeck - fr->coulomb) * sf__exp(-(x * x));
+        }
+        fc = w > 0 ? level : (w < 0 ? -level : 0);
     }
-    f = v > 0 ? level : (v < 0 ? -level : 0);
-    return f + fr->viscous * v;
+    return fc + viscous;
 }
 
 /* SF__FLUSH on every state (sos_kernel.h): so that a loop at rest comes back to exactly
@@ -202,9 +218,13 @@ SF__INLINE void sample(const sample_state *s, sf_real r, sf_real f, int noisy, s
     o->control = u;
     o->output = y;
     if (friction) {                        /* the plant feels u less the friction at its velocity */
-        sf_real vel = 0;
-        for (i = 0; i < np; ++i) vel += s->x2[i];
-        *s->y = sf__plant_advance(s->plant, s->x1, s->x2, u - friction_force(s->friction, vel), np);
+        sf_real vel = 0, w0 = 0;
+        for (i = 0; i < *s->friction_blocks; ++i) {
+            vel += s->x2[i];
+            w0 += s->plant->a21[i] * s->x1[i] + s->plant->a22[i] * s->x2[i];
+        }
+        *s->y = sf__plant_advance(s->plant, s->x1, s->x2,
+                                  u - friction_force(s->friction, *s->friction_b2, vel, w0, u), np);
     } else {
         *s->y = sf__plant_advance(s->plant, s->x1, s->x2, u, np);
     }
@@ -254,6 +274,8 @@ static sample_state state_of(sf_loop *lp)
     s.quantization = lp->quantization;
     s.force_limit = lp->force_limit;
     s.friction = lp->has_friction ? &lp->friction : NULL;
+    s.friction_b2 = &lp->friction_b2;
+    s.friction_blocks = &lp->friction_blocks;
     return s;
 }
 

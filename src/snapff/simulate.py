@@ -392,9 +392,13 @@ class Friction:
 
     ``F = sgn(v) (coulomb + (stribeck - coulomb) exp(-(v / stribeck_velocity)^2)) + viscous v``
 
-    (the core's sf_friction: v the plant's velocity at each sample, F held over the sample
-    with the actuator's force; sgn(0) = 0). The simulated machine feels it; the feedforward's
-    ``velocity`` and ``coulomb`` terms compensate it.
+    while it slides (the core's sf_friction: v the plant's velocity at each sample, F held
+    over the sample with the actuator's force). It sticks as real friction does: where the
+    force on the plant would not take it past rest within the sample (below the breakaway
+    level, ``stribeck`` or else ``coulomb``), the friction stops it exactly at the next
+    sample, instead of reversing its velocity every sample as a sampled sgn(v) would (a limit
+    cycle of some 10 nm on the reference axis, driven by sensor noise alone). The simulated
+    machine feels it; the feedforward's ``velocity`` and ``coulomb`` terms compensate it.
 
     Parameters
     ----------
@@ -424,7 +428,8 @@ class Friction:
                                                                      lo=0, lo_open=True, unit="m/s"))
 
     def force(self, v) -> np.ndarray:
-        """F [N] at velocities v, as the core computes it (in numpy: for plots and checks).
+        """F [N] at velocities v while the machine slides, as the core computes it (in numpy: for
+        plots and checks; at rest the core's friction holds the machine with the force needed).
 
         Parameters
         ----------

@@ -42,16 +42,28 @@ extern "C" {
 #endif
 #endif
 
-/** Friction of the machine, a force against the plant's own velocity v at each sample,
- *  held over the sample with the actuator's force (the plant is driven by u - F):
+/** Friction of the machine, a force against the plant's own velocity v at the plant input,
+ *  held over each sample with the actuator's force (the plant is driven by u - F):
  *
- *      F = sgn(v) (coulomb + (stribeck - coulomb) exp(-(v / stribeck_velocity)^2)) + viscous v
+ *      F = F_c + viscous v,   F_c of level  L(v) = coulomb + (stribeck - coulomb) exp(-(v / stribeck_velocity)^2)
  *
- *  with sgn(0) = 0 (a plant at rest feels none). v is the sum of the blocks' second states,
- *  the velocity of plants made of sf_plant_rigid_block / sf_plant_mode_block blocks (their
- *  states are position and velocity): sf_loop_init refuses friction on a plant whose blocks'
- *  outputs are not c = [1 0]. All zero (the default of a zeroed config): no friction, and the
- *  loop runs exactly as without this struct. */
+ *  v is the velocity of the rigid body (the first block, when it is one: the velocity of the
+ *  axis's centre of mass), else the sum of the blocks' second states, the velocity of plants
+ *  made of sf_plant_rigid_block / sf_plant_mode_block blocks (their states are position and
+ *  velocity): sf_loop_init refuses friction on a plant whose blocks' outputs are not c = [1 0].
+ *  (Holding the measured output's velocity, modes included, at rest would invert the flexible
+ *  dynamics: its sampling zero near z = -1 makes a force that alternates every sample.)
+ *
+ *  The Coulomb part is the discrete-time stick-slip law (the set-valued sign solved for the
+ *  next sample, as in Kikuuwe et al., "Coulomb friction in discrete time", 2005): w, the
+ *  velocity the plant would have at the next sample under u - viscous v, is computed from the
+ *  blocks that give v (w = sum (a21 x1 + a22 x2) + B (u - viscous v), B = sum b2); if |w| <= B L(0) (L(0) =
+ *  stribeck when given, else coulomb) the friction holds the plant: F_c = w / B, its velocity
+ *  at the next sample is exactly 0 (stiction); otherwise it slides, F_c = sgn(w) L(v). A plain
+ *  sgn(v) held over a sample would reverse a small velocity every sample (a limit cycle of
+ *  about L ts^2 / m, tens of nm on a 10 kg axis at 4 kHz, driven by nothing but sensor noise);
+ *  this law leaves a plant at rest at rest while |u| < L(0). All zero (the default of a zeroed
+ *  config): no friction, and the loop runs exactly as without this struct. */
 typedef struct sf_friction {
     sf_real coulomb;              /**< Coulomb level [N], finite >= 0 */
     sf_real viscous;              /**< viscous coefficient [N s/m], finite >= 0 */
@@ -91,6 +103,8 @@ typedef struct sf_loop {
     sf_real force_limit;
     sf_friction friction;
     int has_friction;             /**< any friction term nonzero */
+    size_t friction_blocks;       /**< the blocks whose velocity the friction feels: 1 (the rigid body) or all */
+    sf_real friction_b2;          /**< B = sum of their b2 [m/(N s)]: velocity per force over a sample */
 } sf_loop;
 
 /** What one sample produced. */
