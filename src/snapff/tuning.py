@@ -51,7 +51,7 @@ from __future__ import annotations
 
 import threading
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -59,7 +59,7 @@ from .checks import as_real_array, check_int, check_real, check_signal, show
 from .errors import InputError, SnapffWarning
 from .memory import check_memory
 from .feedback import Controller
-from .feedforward import FeedforwardSignals, SnapFeedforward, inverse_expansion
+from .feedforward import TERMS, FeedforwardSignals, SnapFeedforward, check_gains, feedforward_signals, inverse_expansion
 from .plant import ModalPlant
 from .setpoint import Profile
 from .simulate import simulate
@@ -117,6 +117,11 @@ class TuningStep:
     shift : int
         Samples the trace was late (positive) or early against the move, estimated from the
         trace and corrected before the update (a scope's trigger offset; 0: none).
+    gains, gains_std : dict
+        The new gain of every tuned term by name (``snapff.feedforward.TERMS``: velocity
+        [N s/m], coulomb [N], acceleration [kg], jerk [kg s], snap [kg s^2], offset [N]) and
+        its standard deviation from the noise. ``mass`` and ``snap_gain`` are the
+        acceleration's and the snap's (tuned, or the values held).
     """
 
     mass: float
@@ -131,30 +136,49 @@ class TuningStep:
     noise_std: float = 0.0
     limited: bool = False
     shift: int = 0
+    gains: dict = field(default_factory=dict)
+    gains_std: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         """The fields as plain numbers, as ``snapff tune --json`` prints them."""
-        return {k: (bool(v) if isinstance(v, (bool, np.bool_)) else v) for k, v in self.__dict__.items()}
+        return {k: (bool(v) if isinstance(v, (bool, np.bool_)) else dict(v) if isinstance(v, dict) else v)
+                for k, v in self.__dict__.items()}
 
 
 @dataclass(eq=False)
 class _Regressors:
-    """What the tuner knows of the move: the feedforward's two terms, the reference, and
-    the model's responses to each (its instruments)."""
+    """What the tuner knows of the move: the feedforward's terms, the reference, and the
+    model's responses to each (its instruments)."""
 
-    a_d: np.ndarray
+    terms: tuple
+    phi: np.ndarray          # (N, n): the force per unit gain of each tuned term
+    a_d: np.ndarray          # the force per unit m and per unit delta (Fig. 8's two terms)
     s_d: np.ndarray
+    held: np.ndarray         # the force of the terms held at their values
     reference: np.ndarray
-    z: np.ndarray            # (N, 2): the model's error per unit m, per unit delta
-    c: np.ndarray            # the model's error with no feedforward
+    z: np.ndarray            # (N, n): the model's error per unit gain of each tuned term
+    c: np.ndarray            # the model's error with the held terms only
     move: slice
-    scale: np.ndarray        # typical size of (m, delta), for the trust region and the fit
+    scale: np.ndarray        # typical size of each gain, for the trust region and the fit
     time: np.ndarray
     acceleration: np.ndarray
     lag: int
 
 
-def _regressors(plant, controller, profile, pre, post, delay) -> _Regressors:
+def _term_scales(m0: float, d0: float, ts: float, phi: dict, move: slice) -> dict:
+    """Typical size of each gain: m and |delta| of the model (as ever), and for the other
+    terms the gain whose peak force during the move is the acceleration term's at m."""
+    peak_acc = float(np.max(np.abs(phi["acceleration"][move])))
+    out = {"acceleration": m0, "snap": abs(d0) if d0 != 0 else m0 * ts * ts}
+    for t in TERMS:
+        if t not in out:
+            top = float(np.max(np.abs(phi[t][move])))
+            out[t] = m0 * peak_acc / top if top > 0 else 1.0
+    return out
+
+
+def _regressors(plant, controller, profile, pre, post, delay, terms=("acceleration", "snap"), held=None,
+                coulomb_velocity=0.0) -> _Regressors:
     if not isinstance(profile, Profile):
         raise InputError(f"profile = {show(profile)} is not a snapff.Profile (make one with snapff.plan)")
     pre = check_int("pre", pre, lo=16, unit="samples")
@@ -162,22 +186,68 @@ def _regressors(plant, controller, profile, pre, post, delay) -> _Regressors:
     s = profile.sample(pre=pre, post=post)
     ts = profile.ts
 
-    def terms(m, d):
-        ff = SnapFeedforward(m, d, ts, measurement_delay=delay)
+    def unit(term):
+        g = {"acceleration": 0.0, "snap": 0.0, "velocity": 0.0, "coulomb": 0.0, "jerk": 0.0, "offset": 0.0}
+        g[term] = 1.0
+        ff = SnapFeedforward(g["acceleration"], g["snap"], ts, measurement_delay=delay, viscous=g["velocity"],
+                             coulomb=g["coulomb"], jerk_gain=g["jerk"], offset=g["offset"],
+                             coulomb_velocity=coulomb_velocity)
         return ff.process(s.acceleration)[:2], ff.lag
 
-    (a_d, ref), lag = terms(1.0, 0.0)
-    (s_d, _), _ = terms(0.0, 1.0)
-    zero = np.zeros_like(ref)
+    (a_d, ref), lag = unit("acceleration")
+    phi = {"acceleration": a_d}
+    for t in TERMS:
+        if t != "acceleration":
+            phi[t] = unit(t)[0][0]
+    held = held or {}
+    f_held = np.zeros_like(ref)
+    for t, g in held.items():
+        if g != 0:
+            f_held = f_held + g * phi[t]
     opts = {"delay": delay, "signals": ("error",)}
-    c = simulate(plant, controller, ref, zero, ts=ts, **opts).error
-    z = np.column_stack([simulate(plant, controller, zero, a_d, ts=ts, **opts).error,
-                         simulate(plant, controller, zero, s_d, ts=ts, **opts).error])
+    c = simulate(plant, controller, ref, f_held, ts=ts, **opts).error
+    zero = np.zeros_like(ref)
+    z = np.column_stack([simulate(plant, controller, zero, phi[t], ts=ts, **opts).error for t in terms])
     m0, d0, _ = inverse_expansion(plant)
-    scale = np.array([m0, abs(d0) if d0 != 0 else m0 * ts * ts])
     start = s.move_start + lag
-    return _Regressors(a_d, s_d, ref, z, c, slice(start, start + profile.total_samples), scale, s.time,
-                       s.acceleration, lag)
+    move = slice(start, start + profile.total_samples)
+    scales = _term_scales(m0, d0, ts, phi, move)
+    return _Regressors(tuple(terms), np.column_stack([phi[t] for t in terms]), a_d, phi["snap"], f_held, ref, z, c,
+                       move, np.array([scales[t] for t in terms]), s.time, s.acceleration, lag)
+
+
+def _check_terms(terms) -> tuple:
+    """The tuned terms as a tuple of TERMS' names, each once."""
+    if isinstance(terms, str) or not isinstance(terms, (tuple, list)) or not terms:
+        raise InputError(f"terms = {show(terms)} must be a non-empty tuple of terms from {', '.join(TERMS)}")
+    bad = [t for t in terms if t not in TERMS]
+    if bad:
+        raise InputError(f"terms: unknown term(s) {', '.join(map(repr, bad))}; the terms are {', '.join(TERMS)}")
+    if len(set(terms)) != len(terms):
+        raise InputError(f"terms = {show(terms)} names a term twice")
+    return tuple(terms)
+
+
+def _identifiable(r: _Regressors) -> None:
+    """Refuse, naming them, terms this move cannot tell apart: a tuned term whose response
+    during the move is zero, or a set whose responses are collinear (the smallest singular
+    value of the unit-normed responses below 1e-6 of the largest: no noise level separates
+    them)."""
+    x = r.z[r.move]
+    norms = np.linalg.norm(x, axis=0)
+    zero = [t for t, n in zip(r.terms, norms) if not n > 0]
+    if zero:
+        raise InputError(f"term(s) {', '.join(zero)}: zero on this move (no such feedforward acts during it): "
+                         "nothing to tune; leave them out of terms")
+    if len(r.terms) < 2:
+        return
+    _, sv, vt = np.linalg.svd(x / norms, full_matrices=False)
+    if sv[-1] < 1e-6 * sv[0]:
+        weak = vt[-1]
+        names = [t for t, w in zip(r.terms, weak) if abs(w) > 0.2 * np.max(np.abs(weak))]
+        raise InputError(f"terms {', '.join(names)} cannot be told apart on this move (their responses are "
+                         f"collinear: singular values {sv[-1] / sv[0]:.2g} of the largest): tune them on a move "
+                         "that separates them, or hold one")
 
 
 def _noise_rms(error: np.ndarray, pre: int) -> float:
@@ -233,12 +303,14 @@ def _noise_cov(error: np.ndarray, pre: int, z: np.ndarray) -> tuple[np.ndarray, 
     first ``pre`` samples (rest before the move), and the noise's RMS there."""
     rms = _noise_rms(error, pre)
     if rms == 0.0:
-        return np.zeros((2, 2)), 0.0
+        return np.zeros((z.shape[1], z.shape[1])), 0.0
     return _colored(z, z, _acov(error[None, :pre], min(32, pre // 4))), rms
 
 
 class Tuner:
-    """Iterative tuning of m and delta over trials of one move (instrumental variables).
+    """Iterative tuning of the feedforward's gains over trials of one move (instrumental
+    variables): m and delta by default, or any set of the terms of
+    ``snapff.feedforward.TERMS`` (velocity, coulomb, acceleration, jerk, snap, offset).
 
     Parameters
     ----------
@@ -286,6 +358,18 @@ class Tuner:
         model's eq. 10 value (the sign of an error recorded as y - r) while its mass agrees
         with the model's (within 15 %). Set False for a machine whose dominant mode is not
         the model's.
+    terms : tuple of str
+        The terms tuned (default the paper's two, acceleration and snap). The error is affine
+        in every gain while the machine is linear; a machine's Coulomb friction makes it
+        only nearly so (where it sticks), and the update's matrix, learnt from the trials,
+        follows it. A term zero on this move, or terms whose responses on it are collinear,
+        are refused at once, by name.
+    gains : dict, optional
+        Starting values by term, and the values of the terms not tuned, which are held
+        (default: the model's m, ``snap_gain`` for the snap, 0 for the others). Not with
+        ``mass``.
+    coulomb_velocity : float
+        Smoothing velocity of the Coulomb term's sgn(v) [m/s] (``SnapFeedforward``).
 
     Examples
     --------
@@ -304,17 +388,38 @@ class Tuner:
     def __init__(self, plant, controller, profile, mass: float | None = None, snap_gain: float = 0.0, *,
                  pre: int = 200, post: int = 2000, delay: int = 0, max_step: float = 0.25,
                  rtol: float = 1e-3, max_unexplained: float = 0.05, max_mass_offset: float = 0.5,
-                 max_shift: int = 10, check_sign: bool = True):
+                 max_shift: int = 10, check_sign: bool = True, terms=("acceleration", "snap"),
+                 gains: dict | None = None, coulomb_velocity: float = 0.0):
         if not isinstance(controller, Controller):
             raise InputError(f"controller = {show(controller)} is not a snapff.Controller (see snapff.pd_lowpass)")
         self.plant, self.controller, self.profile = plant, controller, profile
         self.delay = check_int("delay", delay, lo=0, unit="samples")
-        self._r = _regressors(plant, controller, profile, pre, post, self.delay)
+        self.terms = _check_terms(terms)
+        given = {} if gains is None else check_gains(gains)
+        if mass is not None and "acceleration" in given:
+            raise InputError("mass and gains['acceleration'] both given: give one")
+        if snap_gain != 0.0 and "snap" in given:
+            raise InputError("snap_gain and gains['snap'] both given: give one")
+        self.coulomb_velocity = check_real("coulomb_velocity", coulomb_velocity, lo=0, unit="m/s")
+        m0, d0, _ = inverse_expansion(plant)
+        scale_m, scale_d = m0, (abs(d0) if d0 != 0 else m0 * profile.ts ** 2) if isinstance(profile, Profile) else 1.0
+        start = {t: 0.0 for t in TERMS}
+        start["acceleration"] = m0 if mass is None else check_real("mass", mass, lo=0, hi=1e6 * m0, unit="kg")
+        start["snap"] = check_real("snap_gain", snap_gain, lo=-1e6 * scale_d, hi=1e6 * scale_d, unit="kg s^2")
+        start.update(given)
+        held = {t: g for t, g in start.items() if t not in self.terms}
+        self._r = _regressors(plant, controller, profile, pre, post, self.delay, self.terms, held,
+                              self.coulomb_velocity)
+        _identifiable(self._r)
         self.pre = pre
-        m0 = self._r.scale[0]
-        self.mass = m0 if mass is None else check_real("mass", mass, lo=0, hi=1e6 * m0, unit="kg")
-        self.snap_gain = check_real("snap_gain", snap_gain, lo=-1e6 * self._r.scale[1], hi=1e6 * self._r.scale[1],
-                                    unit="kg s^2")
+        self._held = held
+        self._theta = np.array([start[t] for t in self.terms])
+        lim = 1e6 * self._r.scale
+        for t, v, hi in zip(self.terms, self._theta, lim):
+            if not abs(v) <= hi:
+                raise InputError(f"gains[{t!r}] = {v!r} {TERMS[t]} is out of range: must be within +-{hi:.3g}")
+        self._ia = self.terms.index("acceleration") if "acceleration" in self.terms else None
+        self._isnap = self.terms.index("snap") if "snap" in self.terms else None
         self.max_step = check_real("max_step", max_step, lo=0, lo_open=True)
         self.rtol = check_real("rtol", rtol, lo=0, lo_open=True)
         self.max_unexplained = check_real("max_unexplained", max_unexplained, lo=0, lo_open=True, hi=1)
@@ -327,7 +432,30 @@ class Tuner:
         self._busy = threading.Lock()   # one update at a time: the trials are one sequence
         self._trials: list[tuple[np.ndarray, np.ndarray]] = []   # (theta, Z^T e) per trial
         self._m0 = self._r.z.T @ self._r.z                       # M of the model
-        self._d0 = float(inverse_expansion(plant)[1])             # eq. 10's delta of the model
+        self._d0 = float(d0)                                      # eq. 10's delta of the model
+        self._scale_m = scale_m
+
+    @property
+    def mass(self) -> float:
+        """The current m [kg] (tuned, or held)."""
+        return float(self._theta[self._ia]) if self._ia is not None else float(self._held["acceleration"])
+
+    @property
+    def snap_gain(self) -> float:
+        """The current delta [kg s^2] (tuned, or held)."""
+        return float(self._theta[self._isnap]) if self._isnap is not None else float(self._held["snap"])
+
+    @property
+    def gains(self) -> dict:
+        """The current gain of every term by name, the tuned and the held."""
+        out = dict(self._held)
+        out.update({t: float(v) for t, v in zip(self.terms, self._theta)})
+        return {t: out[t] for t in TERMS}
+
+    def _limits(self) -> np.ndarray:
+        """The trust region per tuned term, in units of its scale over max_step: the mass's
+        1, delta's 8 (it is known less well), every other term's 1."""
+        return self.max_step * np.array([8.0 if t == "snap" else 1.0 for t in self.terms])
 
     def __getstate__(self):
         return {k: v for k, v in self.__dict__.items() if k != "_busy"}
@@ -341,11 +469,36 @@ class Tuner:
         """Samples of each trial's error trace."""
         return self._r.reference.size
 
-    def feedforward(self) -> FeedforwardSignals:
-        """The reference and force of the next trial, at the current (m, delta) (Fig. 8)."""
+    def feedforward(self, profile=None) -> FeedforwardSignals:
+        """The reference and force at the current gains (Fig. 8 with every term): on the
+        tuning move, the next trial; on another ``profile``, the tuned feedforward of that
+        move (the same filter, the same rest samples and delay).
+
+        Parameters
+        ----------
+        profile : Profile, optional
+            Another move (default the tuning move).
+        """
         r = self._r
-        return FeedforwardSignals(r.time, r.acceleration, r.reference, self.mass * r.a_d + self.snap_gain * r.s_d,
-                                  "snap", r.move, r.lag)
+        if profile is None:
+            force = self._force(self._theta)
+            return FeedforwardSignals(r.time, r.acceleration, r.reference, force, "snap", r.move, r.lag)
+        return feedforward_signals(profile, self.plant, "snap", pre=self.pre, post=self._post,
+                                   measurement_delay=self.delay, gains=self.gains,
+                                   coulomb_velocity=self.coulomb_velocity)
+
+    def _force(self, theta: np.ndarray) -> np.ndarray:
+        """The feedforward force at the tuned gains ``theta`` (the held terms' with it), term
+        after term (so that m a_d + delta s_d is what it always was, bit for bit)."""
+        r = self._r
+        f = r.held
+        for i in range(theta.size):
+            f = f + theta[i] * r.phi[:, i]
+        return f
+
+    @property
+    def _post(self) -> int:
+        return self._r.reference.size - self.pre - self.profile.total_samples - 1
 
     def parameters_of(self, feedforward) -> tuple[float, float, float]:
         """(m, delta, worst misfit [N]) of a recorded feedforward force: the least-squares
@@ -412,18 +565,28 @@ class Tuner:
             trace = type(trace)(trace.time, *(None if v is None else _moved(v, shift)
                                               for v in (trace.reference, trace.error, trace.force, trace.feedforward)),
                                 path=trace.path)
+        two = self.terms == ("acceleration", "snap")
+        gains = None
         if trace.feedforward is not None:
             if mass is not None or snap_gain is not None:
                 raise InputError("the trace records its feedforward: mass and snap_gain are for traces without one")
-            mass, snap_gain, off = self.parameters_of(trace.feedforward)
+            f = check_signal("feedforward", trace.feedforward, length=self.samples, unit="N")
+            coef = np.linalg.lstsq(self._r.phi, f - self._r.held, rcond=None)[0]
+            off = float(np.max(np.abs(f - self._force(coef))))
             if off > 1e-6 * max(float(np.max(np.abs(trace.feedforward))), 1e-300):
-                raise InputError(f"its feedforward is not m a + delta s of this move (off by {off:.3g} N at best)")
+                what = "m a + delta s" if two else " + ".join(self.terms) + " (and the held terms)"
+                raise InputError(f"its feedforward is not {what} of this move (off by {off:.3g} N at best)")
+            gains = {t: float(v) for t, v in zip(self.terms, coef)}
+            mass, snap_gain = gains.get("acceleration", self.mass), gains.get("snap", self.snap_gain)
             where = "from its feedforward column"
-        elif mass is None or snap_gain is None:
-            raise InputError("the trace has no feedforward column: give mass and snap_gain, the values it ran with")
+        elif mass is None or snap_gain is None or not two:
+            raise InputError("the trace has no feedforward column: give mass and snap_gain, the values it ran with"
+                             + ("" if two else " (with terms other than the paper's two: record the feedforward)"))
         else:
             where = "as given"
-        return self.update(trace.error, mass=mass, snap_gain=snap_gain), (mass, snap_gain, where)
+        step = self.update(trace.error, gains=gains) if gains is not None and not two else \
+            self.update(trace.error, mass=mass, snap_gain=snap_gain)
+        return step, (mass, snap_gain, where)
 
     def _check(self, error) -> np.ndarray:
         return check_signal("error", error, length=self.samples, unit="m")
@@ -479,23 +642,26 @@ class Tuner:
         if share > self.max_unexplained and unexplained > max(4 * noise, floor):
             raise InputError(f"error: {share:.1%} of its energy during the move is not explained by this move's "
                              f"model (at most {self.max_unexplained:.1%}): not a trace of this move")
-        dm, dd = (float(v) for v in offset)
-        m_model, d_model = r.scale[0], self._d0
+        dm = float(offset[self._ia]) if self._ia is not None else 0.0
+        dd = float(offset[self._isnap]) if self._isnap is not None else 0.0
+        m_model, d_model = self._scale_m, self._d0
         machine = m_model * (1 + dm)
-        if machine <= 0:
-            raise InputError(f"error: at m = {theta[0]:.6g} kg it implies a machine of mass {machine:.3g} kg (the model's "
+        if self._ia is None:
+            pass
+        elif machine <= 0:
+            raise InputError(f"error: at m = {theta[self._ia]:.6g} kg it implies a machine of mass {machine:.3g} kg (the model's "
                              f"is {m_model:.6g} kg), which no machine has: recorded as y - r? snapff's servo error is "
                              "e = r - y")
         if abs(dm) > self.max_mass_offset:
-            raise InputError(f"error: at m = {theta[0]:.6g} kg it implies a machine of mass {machine:.3g} kg, "
+            raise InputError(f"error: at m = {theta[self._ia]:.6g} kg it implies a machine of mass {machine:.3g} kg, "
                              f"{dm:+.0%} from the model's {m_model:.6g} kg (at most +-{self.max_mass_offset:.0%}): "
                              "a wrong trace (the mass or feedforward column it ran with off by a factor, the error "
                              "in other units or of the other sign) or a machine that far from its model (then "
                              "widen max_mass_offset / --max-mass-offset, or give the model a mass nearer the machine's)")
-        if self.check_sign and d_model != 0 and abs(dm) < 0.15:
+        if self.check_sign and self._isnap is not None and d_model != 0 and abs(dm) < 0.15:
             machine_d = d_model + dd * abs(d_model)
             if machine_d * d_model < 0 and abs(machine_d) > 0.5 * abs(d_model):
-                raise InputError(f"error: at delta = {theta[1]:.4g} kg s^2 it implies a machine delta of {machine_d:.3g} "
+                raise InputError(f"error: at delta = {theta[self._isnap]:.4g} kg s^2 it implies a machine delta of {machine_d:.3g} "
                                  f"kg s^2, the opposite sign to the model's eq. 10 value {d_model:.4g}: recorded as "
                                  "y - r? snapff's servo error is e = r - y (check_sign=False for a machine whose "
                                  "dominant mode is unlike the model's)")
@@ -510,7 +676,7 @@ class Tuner:
         if not isinstance(self.plant, ModalPlant):
             return []
         r = self._r
-        f = theta[0] * r.a_d + theta[1] * r.s_d
+        f = self._force(theta)
         opts = {"ts": self.profile.ts, "delay": self.delay, "signals": ("error",)}
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", SnapffWarning)
@@ -521,7 +687,8 @@ class Tuner:
         """The error energy during the move of a modest change of the feedforward: 1 % of
         the mass and 25 % of delta [m^2 samples]."""
         r, mv = self._r, self._r.move
-        return float(np.sum((r.z[mv, 0] * 0.01 * r.scale[0]) ** 2 + (r.z[mv, 1] * 0.25 * r.scale[1]) ** 2))
+        share = np.array([0.25 if t == "snap" else 0.01 for t in r.terms])
+        return float(np.sum((r.z[mv] * (share * r.scale)) ** 2))
 
     def _scaled_m(self) -> np.ndarray:
         """M = Z^T Phi in scaled parameters, from the model and the trials so far."""
@@ -534,9 +701,10 @@ class Tuner:
         y = np.column_stack([yk - y0 for _, yk in self._trials[1:]])
         resid = y - m_model @ d
         lam = 1e-6 * float(np.trace(d @ d.T)) + 1e-300
-        return m_model + resid @ d.T @ np.linalg.inv(d @ d.T + lam * np.eye(2))
+        return m_model + resid @ d.T @ np.linalg.inv(d @ d.T + lam * np.eye(sc.size))
 
-    def update(self, error, *, mass: float | None = None, snap_gain: float | None = None) -> TuningStep:
+    def update(self, error, *, mass: float | None = None, snap_gain: float | None = None,
+               gains: dict | None = None) -> TuningStep:
         """Take the measured servo error of the trial run with :meth:`feedforward` and move
         (m, delta) towards the machine's optimum.
 
@@ -547,11 +715,13 @@ class Tuner:
         mass, snap_gain : float, optional
             The m [kg] and delta [kg s^2] the trial actually ran with, when not the tuner's
             current values (a recorded trace).
+        gains : dict, optional
+            The tuned terms' gains the trial ran with, by term (instead of mass and snap_gain).
 
         Returns
         -------
         TuningStep
-            The new values; the tuner's ``mass`` and ``snap_gain`` are set to them.
+            The new values; the tuner's ``gains`` (``mass``, ``snap_gain``) are set to them.
 
         Raises
         ------
@@ -572,17 +742,38 @@ class Tuner:
             raise InputError("this Tuner is updating in another thread: its trials are one sequence, one after the "
                              "other")
         try:
-            return self._update(error, mass, snap_gain)
+            return self._update(error, mass, snap_gain, gains)
         finally:
             self._busy.release()
 
-    def _update(self, error, mass, snap_gain) -> TuningStep:
+    def _ran_with(self, mass, snap_gain, gains) -> np.ndarray:
+        """The tuned gains a trial ran with: the current ones, or those stated."""
+        theta = self._theta.copy()
+        if gains is not None:
+            if mass is not None or snap_gain is not None:
+                raise InputError("gains and mass / snap_gain both given: give the gains")
+            g = check_gains(gains)
+            other = [t for t in g if t not in self.terms]
+            if other:
+                raise InputError(f"gains: {', '.join(other)} not tuned here (terms {', '.join(self.terms)})")
+            for t, v in g.items():
+                theta[self.terms.index(t)] = v
+        for name, v, i, unit in (("mass", mass, self._ia, "kg"), ("snap_gain", snap_gain, self._isnap, "kg s^2")):
+            if v is None:
+                continue
+            if i is None:
+                raise InputError(f"{name} given, but its term is not tuned here (terms {', '.join(self.terms)})")
+            theta[i] = check_real(name, v, lo=0 if name == "mass" else -1e6 * self._r.scale[i],
+                                  hi=1e6 * self._r.scale[i], unit=unit)
+        lim = 1e6 * self._r.scale
+        for t, v, hi in zip(self.terms, theta, lim):
+            if not abs(v) <= hi:
+                raise InputError(f"gains[{t!r}] = {v!r} {TERMS[t]} is out of range: must be within +-{hi:.3g}")
+        return theta
+
+    def _update(self, error, mass, snap_gain, gains) -> TuningStep:
         e = self._check(error)
-        r = self._r
-        ran_m = self.mass if mass is None else check_real("mass", mass, lo=0, hi=1e6 * r.scale[0], unit="kg")
-        ran_d = self.snap_gain if snap_gain is None else check_real(
-            "snap_gain", snap_gain, lo=-1e6 * r.scale[1], hi=1e6 * r.scale[1], unit="kg s^2")
-        theta = np.array([ran_m, ran_d])
+        theta = self._ran_with(mass, snap_gain, gains)
         e, shift, fit, dm = self._examine(e, theta)
         cov_zn, noise = _noise_cov(e, self.pre, self._r.z)
         zt_e = self._r.z.T @ e
@@ -607,8 +798,9 @@ class Tuner:
         try:
             step_scaled = -np.linalg.solve(m_scaled, zt_e)
         except np.linalg.LinAlgError:
-            raise InputError("the trials do not determine (m, delta): the regressors are singular") from None
-        limit = self.max_step * np.array([1.0, 8.0])
+            raise InputError(f"the trials do not determine ({', '.join(self.terms)}): the regressors are "
+                             "singular") from None
+        limit = self._limits()
         biggest = float(np.max(np.abs(step_scaled) / limit))
         limited = biggest > 1.0
         if limited:
@@ -622,19 +814,29 @@ class Tuner:
         predicted = e + self._r.z @ step
         if not (np.all(np.isfinite(new)) and np.all(np.isfinite(std)) and np.all(np.isfinite(predicted[mv]))):
             raise InputError("error: the update is not finite (an error far larger than this move makes?)")
-        if new[0] <= 0:
-            raise InputError(f"the step would make the mass {new[0]:.4g} kg, which no machine has: not a trace of "
+        ia, isnap = self._ia, self._isnap
+        if ia is not None and new[ia] <= 0:
+            raise InputError(f"the step would make the mass {new[ia]:.4g} kg, which no machine has: not a trace of "
                              "this move at the stated values?")
-        if self._d0 != 0 and new[1] * self._d0 < 0 and abs(dm) < 0.15:   # (far off in m, delta moves a lot)
-            warnings.warn(f"the new delta {new[1]:.4g} kg s^2 has the opposite sign to the model's eq. 10 value "
+        if isnap is not None and self._d0 != 0 and new[isnap] * self._d0 < 0 and abs(dm) < 0.15:
+            # (far off in m, delta moves a lot)
+            warnings.warn(f"the new delta {new[isnap]:.4g} kg s^2 has the opposite sign to the model's eq. 10 value "
                           f"{self._d0:.4g}: an error recorded as y - r, or a machine whose dominant mode is unlike "
                           "the model's", SnapffWarning, stacklevel=2)
-        converged = bool(np.all((np.abs(step) <= 2 * std) | (np.abs(step) <= self.rtol * np.abs(new))))
-        out = TuningStep(float(new[0]), float(new[1]), float(std[0]), float(std[1]),
+        # relative to the value; a term whose value may be 0 (friction, offset, jerk) also
+        # relative to its scale
+        floor = np.array([0.0 if t in ("acceleration", "snap") else 1.0 for t in self.terms]) * sc
+        converged = bool(np.all((np.abs(step) <= 2 * std) | (np.abs(step) <= self.rtol * np.maximum(np.abs(new), floor))))
+        held = self._held
+        out = TuningStep(float(new[ia]) if ia is not None else float(held["acceleration"]),
+                         float(new[isnap]) if isnap is not None else float(held["snap"]),
+                         float(std[ia]) if ia is not None else 0.0, float(std[isnap]) if isnap is not None else 0.0,
                          float(np.max(np.abs(predicted[mv]))), converged and not limited, len(self._trials) + 1,
-                         float(np.max(np.abs(e[mv]))), fit, noise, limited, shift)
+                         float(np.max(np.abs(e[mv]))), fit, noise, limited, shift,
+                         {t: float(v) for t, v in zip(self.terms, new)},
+                         {t: float(v) for t, v in zip(self.terms, std)})
         self._trials = trials
-        self.mass, self.snap_gain = out.mass, out.snap_gain
+        self._theta = new
         self.history.append(out)
         return out
 
