@@ -186,7 +186,7 @@ def _reproduce(args) -> int:
 
 
 def _tune(args) -> int:
-    from .tuning import Tuner, demo
+    from .tuning import Tuner, carry_demo, demo, other_moves
 
     if args.demo == bool(args.trace):
         raise _UsageError("give --trace FILE (one or more) or --demo", "snapff tune")
@@ -214,6 +214,11 @@ def _tune(args) -> int:
                 fig.tight_layout()
                 plot.figure(args.plot, fig, 120)
             report = run.table()
+            sp = cfg.setpoint
+            moves = other_moves(sp.distance, sp.v_max, sp.a_max, sp.j_max, sp.d_max, ts=cfg.ts)
+            carried = carry_demo(cfg.plant, ctrl, moves, friction=cfg.machine.friction(), pre=pre, post=post,
+                                 delay=delay, trials=max(trials, 8))
+            report += "\n\n" + carried.table()
         else:
             tuner = Tuner(cfg.plant, ctrl, prof, pre=pre, post=post, delay=delay,
                           max_mass_offset=args.max_mass_offset, check_sign=not args.no_sign_check)
@@ -224,6 +229,10 @@ def _tune(args) -> int:
                              f"peak measured error {step.measured_peak_error * 1e9:.1f} nm")
             report = "\n".join(lines)
     out = {"axis": cfg.name, **step.as_dict()}
+    if args.demo:
+        out["carry"] = {name: [{"move": r.move, "tuned_peak_error": r.tuned_peak, "optimum_peak_error": r.optimum_peak,
+                                "ratio": r.ratio, "optimum": r.optimum} for r in rows]
+                        for name, rows in carried.rows.items()}
     if args.json:
         print(_json(out))
         return 0

@@ -62,9 +62,10 @@ from .feedback import Controller
 from .feedforward import TERMS, FeedforwardSignals, SnapFeedforward, check_gains, feedforward_signals, inverse_expansion
 from .plant import ModalPlant
 from .setpoint import Profile
-from .simulate import simulate
+from .simulate import Friction, simulate
 
-__all__ = ["Tuner", "TuningStep", "tune", "tune_from_trials", "demo", "TuningDemo", "reference_machine", "MACHINE_ERRORS"]
+__all__ = ["Tuner", "TuningStep", "tune", "tune_from_trials", "demo", "TuningDemo", "reference_machine", "MACHINE_ERRORS",
+           "carry", "carry_demo", "CarryDemo", "CarryRow", "move_optimum", "other_moves", "DEMO_FRICTION", "FRICTION_TERMS"]
 
 #: The simulated machine to tune against: the model with its mass +5 %, every mode
 #: frequency -15 %, damping doubled, and 1 nm RMS sensor noise.
@@ -641,7 +642,9 @@ class Tuner:
         floor = 0.2 * self._typical_energy() / peak ** 2
         if share > self.max_unexplained and unexplained > max(4 * noise, floor):
             raise InputError(f"error: {share:.1%} of its energy during the move is not explained by this move's "
-                             f"model (at most {self.max_unexplained:.1%}): not a trace of this move")
+                             f"model (at most {self.max_unexplained:.1%}): not a trace of this move, or a machine with forces "
+                             f"the terms tuned ({', '.join(self.terms)}) cannot represent (friction: add the terms "
+                             "velocity and coulomb)")
         dm = float(offset[self._ia]) if self._ia is not None else 0.0
         dd = float(offset[self._isnap]) if self._isnap is not None else 0.0
         m_model, d_model = self._scale_m, self._d0
@@ -1121,3 +1124,208 @@ def demo(plant, controller, profile, *, machine=None, noise_std: float = MACHINE
     tuned = [peak(np.array([st.mass, st.snap_gain])) for st in tuner.history]
     return TuningDemo(list(tuner.history), errors, (np.arange(c.size) - r.move.start) * profile.ts,
                       (float(opt[0]), float(opt[1])), peak(opt), tuned, machine, r.move, start)
+
+
+# ---- gains that carry to other moves ---------------------------------------------------
+
+#: The friction of the demo's machine when the axis file gives none: 3 N Coulomb, 20 N s/m.
+DEMO_FRICTION = Friction(coulomb=3.0, viscous=20.0)
+#: The terms that compensate a machine's friction beside the paper's two.
+FRICTION_TERMS = ("velocity", "coulomb", "acceleration", "snap")
+
+
+def other_moves(distance: float, v_max: float, a_max: float, j_max=None, d_max=None, *, ts: float) -> dict:
+    """The moves a tuned gain must carry to, by name: the tuning move itself, one a quarter as
+    long, one 2.5 times as long, the move reversed, one at other bounds (v, a, j and snap 0.6,
+    0.5, 0.5, 0.5 times), and the 3rd-order move (no snap bound). Profiles.
+
+    Parameters
+    ----------
+    distance, v_max, a_max, j_max, d_max : float
+        The tuning move's bounds (as :func:`snapff.plan` takes them).
+    ts : float
+        Sample time [s].
+    """
+    from .setpoint import plan
+
+    def scaled(x, k):
+        return None if x is None else x * k
+
+    return {
+        "tuning move": plan(distance, v_max, a_max, j_max, d_max, ts=ts),
+        "shorter (x0.25)": plan(0.25 * distance, v_max, a_max, j_max, d_max, ts=ts),
+        "longer (x2.5)": plan(2.5 * distance, v_max, a_max, j_max, d_max, ts=ts),
+        "reversed": plan(-distance, v_max, a_max, j_max, d_max, ts=ts),
+        "other bounds": plan(distance, 0.6 * v_max, 0.5 * a_max, scaled(j_max, 0.5), scaled(d_max, 0.5), ts=ts),
+        "3rd order": plan(distance, v_max, a_max, j_max, None, ts=ts),
+    }
+
+
+def _machine_error(plant, controller, machine, profile, gains, *, friction, pre, post, delay, coulomb_velocity):
+    """The noise-free servo error during the move on the machine at these gains, and the move."""
+    sig = feedforward_signals(profile, plant, "snap", pre=pre, post=post, measurement_delay=delay, gains=gains,
+                              coulomb_velocity=coulomb_velocity)
+    res = simulate(machine, controller, sig.reference, sig.force, delay=delay, friction=friction)
+    return res.aligned_errors(delay)[0][sig.move]
+
+
+def move_optimum(plant, controller, machine, profile, terms, gains, *, friction=None, pre: int = 200,
+                 post: int = 2000, delay: int = 0, coulomb_velocity: float = 0.0) -> tuple[dict, float]:
+    """The machine's own least-squares optimum of the tuned ``terms`` for one move: the gains
+    minimising the noise-free error energy during the move, found on the simulated machine
+    by scipy's trust-region least squares (its finite differences, at most 200 evaluations),
+    from ``gains`` (which also give the held terms). Independent of the tuner. Returns (the
+    gains of every term, the peak error during the move at them [m])."""
+    from scipy.optimize import least_squares
+
+    gains = check_gains(gains)
+    m0, d0, _ = inverse_expansion(plant)
+    sc = np.array([max(abs(gains.get(t, 0.0)), {"acceleration": m0, "snap": abs(d0) or m0 * profile.ts ** 2}.get(t, 1.0))
+                   for t in terms])
+    opts = dict(friction=friction, pre=pre, post=post, delay=delay, coulomb_velocity=coulomb_velocity)
+
+    def g_of(x):
+        out = dict(gains)
+        out.update({t: float(v) for t, v in zip(terms, x * sc)})
+        return out
+
+    def residual(x):
+        return _machine_error(plant, controller, machine, profile, g_of(x), **opts) * 1e9
+
+    x0 = np.array([gains.get(t, 0.0) for t in terms]) / sc
+    sol = least_squares(residual, x0, diff_step=1e-4, xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=200)
+    best = g_of(sol.x)
+    return best, float(np.max(np.abs(residual(sol.x)))) * 1e-9
+
+
+@dataclass(frozen=True)
+class CarryRow:
+    """One move run at gains tuned on another, beside that move's own optimum.
+
+    Attributes
+    ----------
+    move : str
+    terms : tuple of str
+        The terms tuned.
+    tuned_peak, optimum_peak : float
+        Peak servo error during the move [m]: at the tuned gains, at the move's own optimum
+        of the same terms (:func:`move_optimum`).
+    optimum : dict
+        The move's own optimal gains.
+    """
+
+    move: str
+    terms: tuple
+    tuned_peak: float
+    optimum_peak: float
+    optimum: dict
+
+    @property
+    def ratio(self) -> float:
+        """tuned_peak / optimum_peak."""
+        return self.tuned_peak / self.optimum_peak
+
+
+def carry(tuner, machine, profiles: dict, *, friction=None) -> list:
+    """The tuner's current gains run on each of ``profiles`` (name -> Profile) on the
+    machine, beside each move's own optimum of the tuner's terms: a list of CarryRow."""
+    if not isinstance(tuner, Tuner):
+        raise InputError(f"tuner = {show(tuner)} is not a snapff.Tuner")
+    opts = dict(friction=friction, pre=tuner.pre, post=tuner._post, delay=tuner.delay,
+                coulomb_velocity=tuner.coulomb_velocity)
+    rows = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SnapffWarning)
+        for name, prof in profiles.items():
+            tuned = _machine_error(tuner.plant, tuner.controller, machine, prof, tuner.gains, **opts)
+            best, peak = move_optimum(tuner.plant, tuner.controller, machine, prof, tuner.terms, tuner.gains, **opts)
+            rows.append(CarryRow(name, tuner.terms, float(np.max(np.abs(tuned))), peak, best))
+    return rows
+
+
+@dataclass(frozen=True, eq=False)
+class CarryDemo:
+    """Gains tuned on one move of a machine with friction, run on other moves (:func:`carry_demo`).
+
+    Attributes
+    ----------
+    rows : dict
+        The CarryRow lists by term set name ("the paper's two terms", "with friction terms").
+    tuners : dict
+        The tuners after their trials, by the same names.
+    friction : Friction
+        The machine's.
+    """
+
+    rows: dict
+    tuners: dict
+    friction: Friction
+
+    def table(self) -> str:
+        """Per move: the peak error at the tuned gains and at the move's own optimum, per term set."""
+        names = list(self.rows)
+        f = self.friction
+        lines = [f"gains tuned on the tuning move of a machine with friction ({f.coulomb:g} N Coulomb, "
+                 f"{f.viscous:g} N s/m viscous), run on other moves; peak |e| during each move [nm], at the tuned "
+                 "gains / at that move's own optimum of the same terms:",
+                 f"{'move':18s}" + "".join(f"{n:>34s}" for n in names) + f"{names[0] + ' / best':>36s}"]
+        best = names[-1]
+        for i, row in enumerate(self.rows[names[0]]):
+            cells = []
+            for n in names:
+                r = self.rows[n][i]
+                cells.append(f"{r.tuned_peak * 1e9:10.1f} / {r.optimum_peak * 1e9:8.1f} ({r.ratio:5.2f}x)")
+            # the paper's two terms against the best the friction terms reach on this move
+            cells.append(f"{self.rows[names[0]][i].tuned_peak / self.rows[best][i].optimum_peak:8.1f}x")
+            lines.append(f"{row.move:18s}" + "".join(f"{c:>34s}" for c in cells[:-1]) + f"{cells[-1]:>36s}")
+        for n in names:
+            g = self.tuners[n].gains
+            lines.append(f"{n}: " + ", ".join(f"{t} {g[t]:.6g} {TERMS[t]}" for t in self.tuners[n].terms))
+        return "\n".join(lines)
+
+
+def carry_demo(plant, controller, moves: dict, *, machine=None, friction=None, noise_std: float = 2e-9,
+               trials: int = 8, seed: int = 1, pre: int = 200, post: int = 2000, delay: int = 0) -> CarryDemo:
+    """Tune on the first of ``moves`` on a simulated machine with friction, once with the
+    paper's two terms and once with :data:`FRICTION_TERMS`, ``trials`` trials each, then run
+    both on every move beside its own optimum (:func:`carry`).
+
+    The two-term tuner is run with its trace checks relaxed (``max_unexplained=1``,
+    ``check_sign=False``): on such a machine they refuse its traces, rightly, for the friction
+    its terms cannot represent, and the demo shows what its gains would then do.
+
+    Parameters
+    ----------
+    plant : ModalPlant
+        The model.
+    controller : Controller
+    moves : dict
+        Name -> Profile (:func:`other_moves`); the first is the tuning move.
+    machine : ModalPlant, optional
+        Default :func:`reference_machine` of the model.
+    friction : Friction, optional
+        The machine's (default :data:`DEMO_FRICTION`).
+    noise_std, trials, seed, pre, post, delay
+        As :func:`demo`.
+    """
+    trials = check_int("trials", trials, lo=1, hi=1000)
+    machine = reference_machine(plant) if machine is None else machine
+    friction = DEMO_FRICTION if friction is None else friction
+    if not isinstance(friction, Friction):
+        raise InputError(f"friction = {show(friction)} is not a snapff.Friction")
+    profile = next(iter(moves.values()))
+    sets = {"the paper's two terms": dict(terms=("acceleration", "snap"), max_unexplained=1.0, check_sign=False),
+            "with friction terms": dict(terms=FRICTION_TERMS)}
+    rows, tuners = {}, {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SnapffWarning)
+        for name, kw in sets.items():
+            tuner = Tuner(plant, controller, profile, pre=pre, post=post, delay=delay, **kw)
+            for k in range(trials):
+                sig = tuner.feedforward()
+                res = simulate(machine, controller, sig.reference, sig.force, noise_std=noise_std, seed=seed + k,
+                               delay=delay, friction=friction)
+                tuner.update(res.measured_error)
+            tuners[name] = tuner
+            rows[name] = carry(tuner, machine, moves, friction=friction)
+    return CarryDemo(rows, tuners, friction)
