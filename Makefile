@@ -93,6 +93,7 @@ bench: install system
 	$(BIN)/python bench/bench_frf.py
 	$(BIN)/python bench/bench_page.py
 	$(BIN)/python bench/bench_trace.py
+	$(BIN)/python bench/bench_tune.py
 	$(BIN)/python bench/bench_fit_solver.py
 	$(BIN)/python bench/bench_identify.py
 

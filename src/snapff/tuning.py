@@ -153,6 +153,7 @@ class _Regressors:
 
     terms: tuple
     phi: np.ndarray          # (N, n): the force per unit gain of each tuned term
+    unit: dict               # the force per unit gain of every term, by name
     a_d: np.ndarray          # the force per unit m and per unit delta (Fig. 8's two terms)
     s_d: np.ndarray
     held: np.ndarray         # the force of the terms held at their values
@@ -213,7 +214,7 @@ def _regressors(plant, controller, profile, pre, post, delay, terms=("accelerati
     start = s.move_start + lag
     move = slice(start, start + profile.total_samples)
     scales = _term_scales(m0, d0, ts, phi, move)
-    return _Regressors(tuple(terms), np.column_stack([phi[t] for t in terms]), a_d, phi["snap"], f_held, ref, z, c,
+    return _Regressors(tuple(terms), np.column_stack([phi[t] for t in terms]), phi, a_d, phi["snap"], f_held, ref, z, c,
                        move, np.array([scales[t] for t in terms]), s.time, s.acceleration, lag)
 
 
@@ -264,6 +265,14 @@ def _unexplained(x: np.ndarray, basis: np.ndarray) -> float:
     x = x / np.max(np.abs(x))
     coef, *_ = np.linalg.lstsq(basis, x, rcond=None)
     resid = x - basis @ coef
+    return float(resid @ resid)
+
+
+def _unexplained_q(x: np.ndarray, q: np.ndarray) -> float:
+    """:func:`_unexplained` with the basis given by its orthonormal factor ``q`` (its QR's Q):
+    the residual formed explicitly, so that a small one keeps its digits."""
+    x = x / np.max(np.abs(x))
+    resid = x - q @ (q.T @ x)
     return float(resid @ resid)
 
 
@@ -489,12 +498,16 @@ class Tuner:
                                    coulomb_velocity=self.coulomb_velocity)
 
     def _force(self, theta: np.ndarray) -> np.ndarray:
-        """The feedforward force at the tuned gains ``theta`` (the held terms' with it), term
-        after term (so that m a_d + delta s_d is what it always was, bit for bit)."""
-        r = self._r
-        f = r.held
-        for i in range(theta.size):
-            f = f + theta[i] * r.phi[:, i]
+        """The feedforward force at the tuned gains ``theta`` (the held terms' with it): the
+        filter's sum, in its order (m a + delta s, then velocity, Coulomb, jerk, offset, each
+        only when nonzero), so that it is the filter's output bit for bit."""
+        g = dict(self._held)
+        g.update({t: float(v) for t, v in zip(self.terms, theta)})
+        u = self._r.unit
+        f = g["acceleration"] * u["acceleration"] + g["snap"] * u["snap"]
+        for t in ("velocity", "coulomb", "jerk", "offset"):
+            if g[t] != 0:
+                f = f + g[t] * u[t]
         return f
 
     @property
@@ -628,7 +641,8 @@ class Tuner:
         n_noise = (mv.stop - mv.start) * _noise_rms(e, self.pre) ** 2
         basis = np.column_stack([r.c[mv], r.z[mv]] + self._mass_response(theta))
         basis /= np.linalg.norm(basis, axis=0)
-        left = {k: _unexplained(_moved(e, k)[mv], basis) for k in range(-self.max_shift, self.max_shift + 1)}
+        q = np.linalg.qr(basis)[0]                         # one factorisation for every shift
+        left = {k: _unexplained_q(_moved(e, k)[mv], q) for k in range(-self.max_shift, self.max_shift + 1)}
         best = min(left, key=left.get)
         shift = best if left[0] > 2 * left[best] else 0
         e = _moved(e, shift)
@@ -699,9 +713,18 @@ class Tuner:
         m_model = self._m0 * sc                       # columns scaled: d(theta / scale)
         if len(self._trials) < 2:
             return m_model
-        th0, y0 = self._trials[0]
-        d = np.column_stack([(th - th0) / sc for th, _ in self._trials[1:]])
-        y = np.column_stack([yk - y0 for _, yk in self._trials[1:]])
+        if "coulomb" in self.terms:
+            # the machine's Coulomb friction (where it sticks) makes the error only nearly
+            # affine in the gains: relinearise about the latest trial, from the trials nearest
+            # it in the sequence (one more than there are terms), not from the first (far off)
+            recent = self._trials[-(sc.size + 1):]
+            th0, y0 = recent[-1]
+            others = recent[:-1]
+        else:
+            th0, y0 = self._trials[0]
+            others = self._trials[1:]
+        d = np.column_stack([(th - th0) / sc for th, _ in others])
+        y = np.column_stack([yk - y0 for _, yk in others])
         resid = y - m_model @ d
         lam = 1e-6 * float(np.trace(d @ d.T)) + 1e-300
         return m_model + resid @ d.T @ np.linalg.inv(d @ d.T + lam * np.eye(sc.size))
