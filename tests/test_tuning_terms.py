@@ -54,14 +54,12 @@ def run_trials(tuner, ctrl, n, seed=10):
     return step
 
 
-@pytest.mark.parametrize("integrator_hz", [None, pytest.param(5.0, marks=pytest.mark.xfail(strict=True, reason=(
-    "open: under a PID the instrumental-variable fixed point Z^T e = 0 is 0.53 % from the optimum in the Coulomb "
-    "gain and leaves 1.38x its error energy (1.19x its peak); the machine's own map from gains to error must be "
-    "learnt near the optimum")))])
+@pytest.mark.parametrize("integrator_hz", [None, 5.0])
 def test_friction_terms_reach_the_machines_optimum(integrator_hz):
     """Within 8 trials from the model's m and all else 0: m within 0.5 %, the friction gains
-    within 1 % of the optimum, energy within 2 %, peak within 10 % (measured, PD: m 1e-6,
-    friction 3e-4, delta 0.1-0.3 %, energy 1.003, peak 0.98)."""
+    within 1 % of the optimum, energy within 2 %, peak within 10 % (measured after 8 trials,
+    PD: m 1e-6, friction 3e-4, delta 0.1-0.3 %, energy 1.003, peak 0.98; PID at 5 Hz: friction
+    1e-5, delta 0.4 %, energy 1.003)."""
     ctrl = snapff.pd_lowpass(MODEL, 80.0, TS, lowpass_hz=400.0, integrator_hz=integrator_hz)
     opt, err = machine_optimum(ctrl)
     tuner = snapff.Tuner(MODEL, ctrl, MOVE, terms=FRICTION_TERMS)

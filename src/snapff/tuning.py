@@ -441,7 +441,8 @@ class Tuner:
         self.history: list[TuningStep] = []
         self._busy = threading.Lock()   # one update at a time: the trials are one sequence
         self._trials: list[tuple[np.ndarray, np.ndarray]] = []   # (theta, Z^T e) per trial
-        self._m0 = self._r.z.T @ self._r.z                       # M of the model
+        self._zi = self._instruments()
+        self._m0 = self._zi.T @ self._zi                         # M of the model
         self._d0 = float(d0)                                      # eq. 10's delta of the model
         self._scale_m = scale_m
 
@@ -461,6 +462,20 @@ class Tuner:
         out = dict(self._held)
         out.update({t: float(v) for t, v in zip(self.terms, self._theta)})
         return {t: out[t] for t in TERMS}
+
+    def _instruments(self) -> np.ndarray:
+        """The model's responses the update projects the error on: over the whole trial (the
+        move and its settling); with a Coulomb term tuned, over the move alone. A machine that
+        needs Coulomb compensation sticks when it comes to rest, and its settling then depends
+        on the gains discontinuously (when it sticks, where): no gain of the feedforward,
+        which acts during the move, is fitted to it. (Measured on the reference axis under a
+        PID: weighing the settling too left the Coulomb gain 0.5 % from the move's optimum.)"""
+        r = self._r
+        if "coulomb" not in self.terms:
+            return r.z
+        zi = np.zeros_like(r.z)
+        zi[r.move] = r.z[r.move]
+        return zi
 
     def _limits(self) -> np.ndarray:
         """The trust region per tuned term, in units of its scale over max_step: the mass's
@@ -801,8 +816,8 @@ class Tuner:
         e = self._check(error)
         theta = self._ran_with(mass, snap_gain, gains)
         e, shift, fit, dm = self._examine(e, theta)
-        cov_zn, noise = _noise_cov(e, self.pre, self._r.z)
-        zt_e = self._r.z.T @ e
+        cov_zn, noise = _noise_cov(e, self.pre, self._zi)
+        zt_e = self._zi.T @ e
         if self._trials:
             # the change of the error since the first trial against what the model predicts for
             # the change of (m, delta): opposite means a trace of y - r (or another sign convention)
