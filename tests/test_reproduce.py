@@ -44,7 +44,12 @@ def test_results_hold_the_papers_numbers(report):
         "fig9": True,
         "tuning": True,
         "identification": True,   # the machine's m and delta within 2 sigma of the measured ones
+        "carry": True,            # friction terms within 1.5x of every move's own optimum (measured 1.10x)
     }
+    carry = r["carry"]["sets"]
+    assert max(m["ratio"] for m in carry["with friction terms"]["moves"]) <= 1.5
+    assert min(m["tuned_peak_error"] for m in carry["the paper's two terms"]["moves"]) > 20 * max(
+        m["optimum_peak_error"] for m in carry["with friction terms"]["moves"])
     ident = r["identification"]
     assert ident["mass"] == pytest.approx(ident["machine"]["mass"], rel=1e-4)
     assert ident["snap_gain"] == pytest.approx(ident["machine"]["snap_gain"], rel=2e-3)

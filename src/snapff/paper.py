@@ -31,7 +31,7 @@ from .feedforward import SnapFeedforward, feedforward_signals, inverse_expansion
 from .identify import identify_demo
 from .inversion import dominant_mode
 from .simulate import simulate
-from .tuning import MACHINE_ERRORS
+from .tuning import MACHINE_ERRORS, carry_demo, other_moves
 from .tuning import demo as tuning_demo
 
 __all__ = ["reproduce", "Reproduction", "Claim", "MACHINE", "FIGURES", "PAPER", "SIGNIFICANT"]
@@ -84,6 +84,7 @@ FIGURES = {
     "fig8": "Fig. 8. The discrete implementation of jerk-derivative feedforward, as snapff runs it",
     "fig9": "Fig. 9. Plant and inverses of the feedforward controllers",
     "tuning": "Section V. Tuning m and delta on the machine from its servo errors",
+    "carry": "Beyond the paper: friction terms tuned beside m and delta, and gains that carry to other moves",
 }
 
 THIN, THICK = 0.9, 2.2          # the paper's "solid thin" and "solid thick"
@@ -250,9 +251,17 @@ def reproduce(config: AxisConfig | None = None, *, band: float = SETTLING_BAND, 
     ident = identify_demo(cfg)
     numbers["identification"], claim = _identification_numbers(ident)
     claims.append(claim)
-    extra = {"fig2": measured, "tuning": tuned, "identification": ident}   # what a figure needs beyond the comparison
+    sp = cfg.setpoint
+    moves = other_moves(sp.distance, sp.v_max, sp.a_max, sp.j_max, sp.d_max, ts=cfg.ts)
+    carried = carry_demo(cfg.plant, cmp.runs["acceleration"].controller, moves, friction=cfg.machine.friction(),
+                         pre=sp.pre_samples, post=sp.post_samples)
+    numbers["carry"], claim = _carry_numbers(carried)
+    claims.append(claim)
+    extra = {"fig2": measured, "tuning": tuned, "identification": ident,   # what a figure needs beyond the comparison
+             "carry": carried}
     draw = {"fig2": _fig2, "fig3": _fig3, "fig4": _fig4, "fig5": _fig5, "fig6": _fig6, "fig7": _fig7,
-            "fig8": _fig8, "fig9": _fig9, "tuning": _tuning_figure, "identification": _identification_figure}
+            "fig8": _fig8, "fig9": _fig9, "tuning": _tuning_figure, "identification": _identification_figure,
+            "carry": _carry_figure}
     figures = {}
     for i, name in enumerate(FIGURES, start=1):
         tell(i, len(steps), steps[i])
@@ -413,6 +422,43 @@ def _identification_numbers(ident) -> tuple[dict, "Claim"]:
                   f"value {d:.5g}, the model's {numbers['model']['snap_gain']:.5g}); holds when both lie within "
                   f"{k:g} sigma", ok)
     return numbers, claim
+
+
+#: A gain tuned on one move holds on another when the peak error there is within this
+#: factor of that move's own optimum (of the same terms).
+CARRIES_WITHIN = 1.5
+
+
+def _carry_numbers(carried) -> tuple[dict, "Claim"]:
+    numbers = {"friction": {"coulomb": carried.friction.coulomb, "viscous": carried.friction.viscous},
+               "machine": {"mass": MACHINE_ERRORS["mass"], "freq": MACHINE_ERRORS["freq"],
+                           "damping": MACHINE_ERRORS["damping"], "noise_std": 2e-9},
+               "sets": {name: {"terms": list(carried.tuners[name].terms), "gains": carried.tuners[name].gains,
+                               "moves": [{"move": r.move, "tuned_peak_error": r.tuned_peak,
+                                          "optimum_peak_error": r.optimum_peak, "ratio": r.ratio} for r in rows]}
+                        for name, rows in carried.rows.items()}}
+    names = list(carried.rows)
+    two, fr = carried.rows[names[0]], carried.rows[names[-1]]
+    worst = max(r.ratio for r in fr)
+    against = [a.tuned_peak / b.optimum_peak for a, b in zip(two, fr)]
+    ok = worst <= CARRIES_WITHIN
+    claim = Claim("carry", "(beyond the paper, which assumes friction negligible or compensated otherwise) the "
+                  "feedforward's gains, tuned on one move, hold on others",
+                  f"on a machine with {carried.friction.coulomb:g} N Coulomb and {carried.friction.viscous:g} N s/m "
+                  f"viscous friction, mass +5 %, modes -15 %, damping x2, 2 nm noise: velocity, Coulomb, m and delta "
+                  f"tuned on the tuning move give within {worst:.2f}x of each of {len(fr)} moves' own optimum "
+                  f"(holds within {CARRIES_WITHIN:g}x); the paper's two terms tuned on the same machine leave "
+                  f"{min(against):.0f}-{max(against):.0f}x the friction terms' best", ok)
+    return numbers, claim
+
+
+def _carry_figure(cfg, cmp, numbers, carried):
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(11, 5.5))
+    carried.plot(ax)
+    fig.tight_layout()
+    return fig
 
 
 def _identification_figure(cfg, cmp, numbers, ident):

@@ -1321,6 +1321,37 @@ class CarryDemo:
             lines.append(f"{n}: " + ", ".join(f"{t} {g[t]:.6g} {TERMS[t]}" for t in self.tuners[n].terms))
         return "\n".join(lines)
 
+    def plot(self, ax=None):
+        """Per move, the peak error at each term set's tuned gains and at the friction terms'
+        own optimum of that move, on a log scale; returns the axes.
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+        """
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(10, 5))
+        names = list(self.rows)
+        best = self.rows[names[-1]]
+        x = np.arange(len(best))
+        bars = [(f"{n}, tuned on the tuning move", [r.tuned_peak for r in self.rows[n]]) for n in names]
+        bars.append((f"{names[-1]}, each move's own optimum", [r.optimum_peak for r in best]))
+        width = 0.8 / len(bars)
+        for i, (label, peaks) in enumerate(bars):
+            ax.bar(x + (i - (len(bars) - 1) / 2) * width, np.array(peaks) * 1e9, width, label=label)
+        ax.set_xticks(x, [r.move for r in best])
+        ax.set_yscale("log")
+        ax.set_ylim(top=max(max(p) for _, p in bars) * 1e9 * 12)    # room for the legend above the bars
+        ax.set_ylabel("peak servo error during the move [nm]")
+        f = self.friction
+        ax.set_title(f"gains tuned on one move, run on others: a machine with {f.coulomb:g} N Coulomb and "
+                     f"{f.viscous:g} N s/m viscous friction")
+        ax.grid(True, axis="y", alpha=0.3, which="both")
+        ax.legend(loc="upper right", fontsize=8)
+        return ax
+
 
 def carry_demo(plant, controller, moves: dict, *, machine=None, friction=None, noise_std: float = 2e-9,
                trials: int = 8, seed: int = 1, pre: int = 200, post: int = 2000, delay: int = 0) -> CarryDemo:
