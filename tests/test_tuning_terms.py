@@ -155,3 +155,28 @@ def test_zero_or_collinear_responses_are_named():
     ctrl = snapff.pd_lowpass(MODEL, 80.0, TS, lowpass_hz=400.0)
     six = ("velocity", "coulomb", "acceleration", "jerk", "snap", "offset")
     assert snapff.Tuner(MODEL, ctrl, snapff.plan(0.005, 0.5, 10.0, 2000.0, 1e6, ts=TS), terms=six).terms == six
+
+
+def test_cli_tunes_the_terms_from_traces(tmp_path, capsys):
+    """snapff tune --trace ... --terms: the traces' feedforward columns give the gains each ran
+    with; the result is the Python tuner's, number for number."""
+    import json
+
+    from snapff.cli import main
+
+    cfg = snapff.reference_axis()
+    ctrl, prof, sp = cfg.controller(), cfg.setpoint.profile(cfg.ts), cfg.setpoint
+    tuner = snapff.Tuner(cfg.plant, ctrl, prof, pre=sp.pre_samples, post=sp.post_samples, terms=FRICTION_TERMS)
+    paths = []
+    for k in range(3):
+        sig = tuner.feedforward()
+        res = snapff.simulate(MACHINE, ctrl, sig.reference, sig.force, friction=FRICTION, noise_std=2e-9, seed=k)
+        paths += ["--trace", str(tmp_path / f"t{k}.csv")]
+        snapff.write_trace(paths[-1], snapff.Trace(sig.time, sig.reference, res.measured_error, None, sig.force))
+        step = tuner.update(res.measured_error)
+    assert main(["tune", *paths, "--terms", ",".join(FRICTION_TERMS), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for t in FRICTION_TERMS:
+        assert out["gains"][t] == pytest.approx(step.gains[t], rel=1e-9)
+    assert main(["tune", *paths[:2], "--terms", "velocity,mass"]) == 2
+    assert "unknown term(s) 'mass'" in capsys.readouterr().err

@@ -20,7 +20,7 @@ from . import __version__
 from .analysis import SETTLING_BAND
 from .config import MEMORY_ARRAYS, load_axis
 from .errors import SnapffError, SnapffWarning
-from .feedforward import KINDS, SIGN_NOTE
+from .feedforward import KINDS, SIGN_NOTE, TERMS
 from .fit import fit_frf
 from .frf import read_frf
 from ._output import OutputFolder, OutputSet
@@ -192,8 +192,15 @@ def _tune(args) -> int:
         raise _UsageError("give --trace FILE (one or more) or --demo", "snapff tune")
     if args.trace and (args.plot or args.trials is not None):
         raise _UsageError("--plot and --trials go with --demo", "snapff tune")
-    if args.demo and (args.mass is not None or args.snap_gain is not None):
-        raise _UsageError("--mass and --snap-gain go with --trace", "snapff tune")
+    if args.demo and (args.mass is not None or args.snap_gain is not None or args.terms):
+        raise _UsageError("--mass, --snap-gain and --terms go with --trace", "snapff tune")
+    terms = ("acceleration", "snap")
+    if args.terms:
+        terms = tuple(t.strip() for t in args.terms.split(","))
+        bad = [t for t in terms if t not in TERMS]
+        if bad or not all(terms):
+            raise _UsageError(f"--terms {args.terms!r}: unknown term(s) {', '.join(map(repr, bad)) or 'empty'}; the "
+                              f"terms are {', '.join(TERMS)}", "snapff tune")
     cfg = _axis(args)
     cfg.check_tuning()
     trials = 5 if args.trials is None else args.trials
@@ -220,8 +227,10 @@ def _tune(args) -> int:
                                  delay=delay, trials=max(trials, 8))
             report += "\n\n" + carried.table()
         else:
+            held = {k: v for k, v in cfg.feedforward.gains(cfg.plant).items() if k not in ("acceleration", "snap")}
             tuner = Tuner(cfg.plant, ctrl, prof, pre=pre, post=post, delay=delay,
-                          max_mass_offset=args.max_mass_offset, check_sign=not args.no_sign_check)
+                          max_mass_offset=args.max_mass_offset, check_sign=not args.no_sign_check, terms=terms,
+                          gains=held or None, coulomb_velocity=cfg.feedforward.coulomb_velocity)
             lines = []
             for path in args.trace:
                 step, ran = _tune_trace(tuner, path, args)
@@ -239,6 +248,9 @@ def _tune(args) -> int:
     print(report)
     print(f"mass      {step.mass:.6g} +- {step.mass_std:.2g} kg (+- from the sensor noise alone)")
     print(f"snap_gain {step.snap_gain:.6g} +- {step.snap_gain_std:.2g} kg s^2")
+    for t in step.gains:
+        if t not in ("acceleration", "snap"):
+            print(f"{t:9s} {step.gains[t]:.6g} +- {step.gains_std[t]:.2g} {TERMS[t]}")
     print(f"predicted peak servo error during the move: {step.predicted_peak_error * 1e9:.1f} nm"
           f"{'; converged' if step.converged else ''}")
     return 0
@@ -485,6 +497,10 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("--no-sign-check", action="store_true",
                    help="with --trace: accept a machine delta of the other sign than eq. 10's (a machine whose "
                         "dominant mode is unlike the model's)")
+    t.add_argument("--terms", metavar="T1,T2,...",
+                   help="with --trace: the feedforward terms to tune, of velocity, coulomb, acceleration, jerk, snap, "
+                        "offset (default acceleration,snap; others need the traces' feedforward column); the axis "
+                        "file's [feedforward] gives the terms held")
     t.add_argument("--trials", type=int, help="trials of --demo (default 5)")
     t.add_argument("--plot", metavar="FILE", help="with --demo: the servo error of each trial")
     t.add_argument("--json", action="store_true", help="print one JSON object")
