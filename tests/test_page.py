@@ -28,7 +28,8 @@ from browser import console_errors, open_file, png_is_not_blank, screenshot
 REL = 1e-12
 KINDS = ("none", "acceleration", "snap")
 FIELDS = ("distance", "v_max", "a_max", "j_max", "d_max", "crossover_hz", "max_sensitivity_db", "ff_mass",
-          "ff_snap_gain", "mass_error", "freq_scale", "damping_scale", "noise_nm")
+          "ff_snap_gain", "ff_viscous", "ff_coulomb", "ff_jerk_gain", "ff_offset", "mass_error", "freq_scale",
+          "damping_scale", "coulomb", "viscous", "noise_nm")
 # settings the page is driven to (field -> text typed), with the kind
 CASES = [
     ({}, "snap"),
@@ -39,6 +40,9 @@ CASES = [
     # sensor noise: the page draws the samples snapff simulate draws (the core's generator)
     ({"distance": "0.08", "v_max": "0.5", "a_max": "10", "j_max": "2000", "d_max": "1e6", "freq_scale": "0.9",
       "noise_nm": "2"}, "snap"),
+    # a machine with friction, and the feedforward's other terms (the jerk's exact source with kind acceleration)
+    ({"coulomb": "3", "viscous": "20", "ff_viscous": "19", "ff_coulomb": "2.9", "noise_nm": "0"}, "snap"),
+    ({"ff_jerk_gain": "1e-3", "ff_offset": "0.5"}, "acceleration"),
 ]
 
 pytestmark = pytest.mark.skipif(assets_unavailable() is not None, reason=str(assets_unavailable()))
@@ -116,8 +120,11 @@ def _python_config(base, values, kind):
     fb = dataclasses.replace(base.feedback, crossover_hz=num("crossover_hz", base.feedback.crossover_hz))
     m, delta, _ = snapff.inverse_expansion(base.plant)
     ff = dataclasses.replace(base.feedforward, kind=kind, mass=num("ff_mass", m),
-                             snap_gain=num("ff_snap_gain", delta))
-    mc = MachineSpec(1 + num("mass_error", 0.0) / 100, num("freq_scale", 1.0), num("damping_scale", 1.0))
+                             snap_gain=num("ff_snap_gain", delta), viscous=num("ff_viscous", 0.0),
+                             coulomb=num("ff_coulomb", 0.0), jerk_gain=num("ff_jerk_gain", 0.0),
+                             offset=num("ff_offset", 0.0))
+    mc = MachineSpec(1 + num("mass_error", 0.0) / 100, num("freq_scale", 1.0), num("damping_scale", 1.0),
+                     coulomb=num("coulomb", 0.0), viscous=num("viscous", 0.0))
     sim = dataclasses.replace(base.simulation, noise_std=num("noise_nm", base.simulation.noise_std * 1e9) * 1e-9)
     return dataclasses.replace(base, setpoint=sp, feedback=fb, feedforward=ff, machine=mc, simulation=sim)
 
@@ -198,6 +205,12 @@ BAD = {  # field -> (typed, words the message must hold)
     "freq_scale": ("0", "machine.freq_scale = 0.0 is out of range"),
     "damping_scale": ("60", "machine.damping_scale = 60.0 is out of range: the model's largest damping"),
     "noise_nm": ("-1", "simulation.noise_std = -1.0 is out of range"),
+    "coulomb": ("-1", "machine.coulomb = -1.0 is out of range: must be finite and >= 0 [N]"),
+    "viscous": ("x", "machine.viscous = 'x' is not a number"),
+    "ff_viscous": ("inf", "feedforward.viscous = inf is out of range: must be finite"),
+    "ff_coulomb": ("", "feedforward.coulomb is empty"),
+    "ff_jerk_gain": ("nan", "feedforward.jerk_gain = nan is out of range: must be finite"),
+    "ff_offset": ("-inf", "feedforward.offset = -inf is out of range: must be finite"),
 }
 
 

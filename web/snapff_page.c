@@ -46,6 +46,9 @@ enum {
     IN_KIND, IN_SNAP_SOURCE, IN_FF_MASS, IN_FF_SNAP_GAIN,
     IN_MASS_SCALE, IN_FREQ_SCALE, IN_DAMPING_SCALE,
     IN_NOISE_STD, IN_SEED, IN_DELAY, IN_QUANTUM, IN_FORCE_LIMIT,
+    /* the machine's friction (sf_friction) and the feedforward's other terms (sf_ff_config) */
+    IN_FR_COULOMB, IN_FR_VISCOUS, IN_FR_STRIBECK, IN_FR_STRIBECK_VELOCITY,
+    IN_FF_VISCOUS, IN_FF_COULOMB, IN_FF_JERK_GAIN, IN_FF_OFFSET, IN_FF_COULOMB_VELOCITY,
     IN_COUNT
 };
 
@@ -72,7 +75,8 @@ enum {
 
 static double page_in[IN_COUNT];
 static double page_out[OUT_COUNT];
-static double sig_acc[PAGE_MAX_SAMPLES], sig_snap[PAGE_MAX_SAMPLES], sig_noise[PAGE_MAX_SAMPLES];
+static double sig_acc[PAGE_MAX_SAMPLES], sig_jerk[PAGE_MAX_SAMPLES], sig_snap[PAGE_MAX_SAMPLES];
+static double sig_noise[PAGE_MAX_SAMPLES];
 static double sig_ref[PAGE_MAX_SAMPLES], sig_ref_shown[PAGE_MAX_SAMPLES], sig_open_loop[PAGE_MAX_SAMPLES];
 static double sig_force[PAGE_KINDS][PAGE_MAX_SAMPLES];     /* feedforward force [N] */
 static double sig_error[PAGE_KINDS][PAGE_MAX_SAMPLES];     /* servo error [m] */
@@ -290,7 +294,7 @@ EXPORT(page_run) int page_run(void)
     }
     /* the setpoint, from rest pre samples before the move */
     sf_sampler_init(&smp, &page_plan, -pre);
-    sf_sampler_process(&smp, NULL, NULL, sig_acc, NULL, sig_snap, n);
+    sf_sampler_process(&smp, NULL, NULL, sig_acc, sig_jerk, sig_snap, n);
     if (page_in[IN_NOISE_STD] > 0) {   /* the core's generator, as snapff simulate draws it */
         sf_noise g;
         sf_noise_seed(&g, (uint64_t)page_in[IN_SEED]);
@@ -302,11 +306,15 @@ EXPORT(page_run) int page_run(void)
     lc.delay = delay;
     lc.quantization = page_in[IN_QUANTUM];
     lc.force_limit = page_in[IN_FORCE_LIMIT];
-    memset(&lc.friction, 0, sizeof lc.friction);   /* the page's machine has no friction */
+    lc.friction.coulomb = page_in[IN_FR_COULOMB];
+    lc.friction.viscous = page_in[IN_FR_VISCOUS];
+    lc.friction.stribeck = page_in[IN_FR_STRIBECK];
+    lc.friction.stribeck_velocity = page_in[IN_FR_STRIBECK_VELOCITY];
     st = sf_loop_init(&page_loop, &lc);
     if (st != SF_OK) return fail(STAGE_LOOP, st);
     for (i = 0; i < PAGE_KINDS; ++i) {
-        /* feedforward_signals for none (f = 0), acceleration (m a) and snap (m a + delta s) */
+        /* feedforward_signals for none (f = 0), acceleration (m a) and snap (m a + delta s), the
+         * latter two with the other terms (FeedforwardSpec.gains) */
         sf_ff ff;
         sf_ff_config fc;
         sf_loop_signals out;
@@ -318,14 +326,15 @@ EXPORT(page_run) int page_run(void)
         fc.ts = ts;
         fc.snap_source = (sf_ff_snap_source)src;
         fc.measurement_delay = delay;
-        fc.viscous = 0;
-        fc.coulomb = 0;
-        fc.jerk_gain = 0;
-        fc.offset = 0;
-        fc.coulomb_velocity = 0;
+        fc.viscous = i == 0 ? 0.0 : page_in[IN_FF_VISCOUS];
+        fc.coulomb = i == 0 ? 0.0 : page_in[IN_FF_COULOMB];
+        fc.jerk_gain = i == 0 ? 0.0 : page_in[IN_FF_JERK_GAIN];
+        fc.offset = i == 0 ? 0.0 : page_in[IN_FF_OFFSET];
+        fc.coulomb_velocity = page_in[IN_FF_COULOMB_VELOCITY];
         st = sf_ff_init(&ff, &fc);
         if (st != SF_OK) return fail(STAGE_FEEDFORWARD, st);
-        sf_ff_process(&ff, sig_acc, src == SF_FF_EXACT ? sig_snap : NULL, sig_force[i], sig_ref, NULL, n);
+        sf_ff_process_jerk(&ff, sig_acc, src == SF_FF_EXACT ? sig_jerk : NULL, src == SF_FF_EXACT ? sig_snap : NULL,
+                           sig_force[i], sig_ref, NULL, n);
         if (i == kind_sel) memcpy(sig_ref_shown, sig_ref, n * sizeof(double));
         out.error = sig_error[i];
         out.measured_error = NULL;

@@ -217,7 +217,9 @@ class FeedforwardSpec:
         m [kg] of the feedforward, instead of the plant's (e.g. a tuned or measured value), >= 0.
     viscous, coulomb : float
         Friction feedforward [N s/m], [N]: viscous v + coulomb sgn(v) at the reference
-        velocity (the terms "velocity" and "coulomb"; kinds acceleration and snap).
+        velocity (the terms "velocity" and "coulomb"). These and the two below are terms of the
+        Fig. 8 filter: the kinds acceleration and snap carry them, the others (none, trunc,
+        zpetc, which ``snapff compare`` runs beside them) do not.
     jerk_gain : float
         c_j [kg s] of the jerk term c_j j.
     offset : float
@@ -241,10 +243,6 @@ class FeedforwardSpec:
         _choice(self, "snap_source", "feedforward", SNAP_SOURCES)
         for name in ("snap_gain", "mass", "viscous", "coulomb", "jerk_gain", "offset", "coulomb_velocity"):
             _real(self, name, "feedforward")
-        extra = [n for n in ("viscous", "coulomb", "jerk_gain", "offset") if getattr(self, n)]
-        if extra and self.kind not in ("acceleration", "snap"):
-            raise InputError(f"feedforward.{extra[0]} = {getattr(self, extra[0])!r} goes with the kinds acceleration "
-                              f"and snap, not {self.kind!r}")
 
     def gains(self, plant) -> dict:
         """The terms of this feedforward by name (snapff.feedforward.TERMS), with the plant's m

@@ -74,10 +74,6 @@ def _axis_json(cfg: AxisConfig) -> dict:
     if cfg.simulation.delay > PAGE_MAX_DELAY:
         raise InputError(f"simulation.delay = {cfg.simulation.delay} is out of range for the page: must be "
                          f"<= {PAGE_MAX_DELAY} [samples]")
-    if cfg.machine.friction() is not None or cfg.feedforward.viscous or cfg.feedforward.coulomb:
-        raise InputError("the page does not simulate friction: this axis file's [machine] friction or "
-                         "[feedforward] viscous / coulomb would make its numbers differ from snapff simulate's "
-                         "(remove them for the page, or use snapff simulate)")
     if cfg.feedback.integrator_hz is not None:
         raise InputError("the page designs the paper's PD: this axis file's feedback.integrator_hz (a PID) would "
                          "make its numbers differ from snapff simulate's (remove it for the page)")
@@ -93,10 +89,13 @@ def _axis_json(cfg: AxisConfig) -> dict:
         "setpoint": {"distance": sp.distance, "v_max": sp.v_max, "a_max": sp.a_max, "j_max": sp.j_max,
                      "d_max": sp.d_max, "pre_samples": sp.pre_samples, "post_samples": sp.post_samples},
         "feedforward": {"kind": ff.kind if ff.kind in PAGE_KINDS else "snap", "snap_source": ff.snap_source,
-                        "mass": m, "snap_gain": delta},
+                        "mass": m, "snap_gain": delta, "viscous": ff.viscous, "coulomb": ff.coulomb,
+                        "jerk_gain": ff.jerk_gain, "offset": ff.offset, "coulomb_velocity": ff.coulomb_velocity},
         "simulation": {"delay": sim.delay, "noise_std": sim.noise_std, "seed": sim.seed,
                        "quantization": sim.quantization, "force_limit": sim.force_limit},
-        "machine": {"mass_scale": mc.mass_scale, "freq_scale": mc.freq_scale, "damping_scale": mc.damping_scale},
+        "machine": {"mass_scale": mc.mass_scale, "freq_scale": mc.freq_scale, "damping_scale": mc.damping_scale,
+                    "coulomb": mc.coulomb, "viscous": mc.viscous, "stribeck": mc.stribeck,
+                    "stribeck_velocity": mc.stribeck_velocity},
         "core": {"max_delay": _core.MAX_DELAY, "max_modes": PAGE_MAX_MODES},
         # the ranges load_axis checks and the words it refuses with: page.js checks by them
         "rules": {key: {**rule, "unit": rule.get("unit", ""), "allowed": messages.allowed(

@@ -15,7 +15,10 @@
     CROSSOVER: B + 7, LEAD: B + 8, LOWPASS_HZ: B + 9, LOWPASS_DAMPING: B + 10, MAX_SENS: B + 11,
     KIND: B + 12, SNAP_SOURCE: B + 13, FF_MASS: B + 14, FF_SNAP_GAIN: B + 15,
     MASS_SCALE: B + 16, FREQ_SCALE: B + 17, DAMPING_SCALE: B + 18,
-    NOISE: B + 19, SEED: B + 20, DELAY: B + 21, QUANTUM: B + 22, FORCE_LIMIT: B + 23, COUNT: B + 24,
+    NOISE: B + 19, SEED: B + 20, DELAY: B + 21, QUANTUM: B + 22, FORCE_LIMIT: B + 23,
+    FR_COULOMB: B + 24, FR_VISCOUS: B + 25, FR_STRIBECK: B + 26, FR_STRIBECK_VELOCITY: B + 27,
+    FF_VISCOUS: B + 28, FF_COULOMB: B + 29, FF_JERK_GAIN: B + 30, FF_OFFSET: B + 31, FF_COULOMB_VELOCITY: B + 32,
+    COUNT: B + 33,
   };
   const OUT = {
     STAGE: 0, CORE_STATUS: 1, SAMPLES: 2, MOVE_SAMPLES: 3, ORDER: 4, PRE: 5, GAIN: 6,
@@ -53,10 +56,16 @@
       empty: "none" },
     { id: "ff_mass", toml: "feedforward.mass", value: ff.mass },
     { id: "ff_snap_gain", toml: "feedforward.snap_gain", value: ff.snap_gain },
+    { id: "ff_viscous", toml: "feedforward.viscous", value: ff.viscous },
+    { id: "ff_coulomb", toml: "feedforward.coulomb", value: ff.coulomb },
+    { id: "ff_jerk_gain", toml: "feedforward.jerk_gain", value: ff.jerk_gain },
+    { id: "ff_offset", toml: "feedforward.offset", value: ff.offset },
     { id: "mass_error", toml: "machine.mass_scale", unit: "%", value: (mc.mass_scale - 1) * 100,
       toRule: (v) => 1 + v / 100, slider: [-20, 20, 0.5] },
     { id: "freq_scale", toml: "machine.freq_scale", value: mc.freq_scale, slider: [0.5, 1.5, 0.01] },
     { id: "damping_scale", toml: "machine.damping_scale", value: mc.damping_scale, slider: [0.25, 5, 0.05] },
+    { id: "coulomb", toml: "machine.coulomb", value: mc.coulomb, slider: [0, 10, 0.1] },
+    { id: "viscous", toml: "machine.viscous", value: mc.viscous, slider: [0, 100, 1] },
     { id: "noise_nm", toml: "simulation.noise_std", unit: "nm", value: sim.noise_std * 1e9, toRule: (v) => v * 1e-9,
       slider: [0, 5, 0.1] },
   ];
@@ -232,6 +241,11 @@
     a[IN.NOISE] = noiseStd(v); a[IN.SEED] = sim.seed === null ? 0 : sim.seed;
     a[IN.DELAY] = sim.delay; a[IN.QUANTUM] = sim.quantization === null ? 0 : sim.quantization;
     a[IN.FORCE_LIMIT] = sim.force_limit === null ? Infinity : sim.force_limit;
+    a[IN.FR_COULOMB] = v.coulomb; a[IN.FR_VISCOUS] = v.viscous;
+    a[IN.FR_STRIBECK] = mc.stribeck; a[IN.FR_STRIBECK_VELOCITY] = mc.stribeck_velocity === null ? 0 : mc.stribeck_velocity;
+    a[IN.FF_VISCOUS] = v.ff_viscous; a[IN.FF_COULOMB] = v.ff_coulomb;
+    a[IN.FF_JERK_GAIN] = v.ff_jerk_gain; a[IN.FF_OFFSET] = v.ff_offset;
+    a[IN.FF_COULOMB_VELOCITY] = ff.coulomb_velocity;
   }
   const massScale = (v) => 1 + v.mass_error / 100;
   const noiseStd = (v) => v.noise_nm * 1e-9;
@@ -495,11 +509,19 @@
     ki("pre_samples", sp.pre_samples); ki("post_samples", sp.post_samples);
     L.push("", "[feedforward]"); kv("kind", v.kind); kv("snap_source", ff.snap_source);
     kv("mass", v.ff_mass); kv("snap_gain", v.ff_snap_gain);
+    if (v.ff_viscous) kv("viscous", v.ff_viscous);
+    if (v.ff_coulomb) kv("coulomb", v.ff_coulomb);
+    if (v.ff_jerk_gain) kv("jerk_gain", v.ff_jerk_gain);
+    if (v.ff_offset) kv("offset", v.ff_offset);
+    if (ff.coulomb_velocity) kv("coulomb_velocity", ff.coulomb_velocity);
     L.push("", "[simulation]"); ki("delay", sim.delay); kv("noise_std", noiseStd(v));
     if (sim.seed !== null) ki("seed", sim.seed);
     if (sim.quantization !== null) kv("quantization", sim.quantization);
     if (sim.force_limit !== null) kv("force_limit", sim.force_limit);
     L.push("", "[machine]"); kv("mass_scale", massScale(v)); kv("freq_scale", v.freq_scale); kv("damping_scale", v.damping_scale);
+    if (v.coulomb) kv("coulomb", v.coulomb);
+    if (v.viscous) kv("viscous", v.viscous);
+    if (mc.stribeck) { kv("stribeck", mc.stribeck); kv("stribeck_velocity", mc.stribeck_velocity); }
     return L.join("\n") + "\n";
   }
   function openToml() {
