@@ -296,16 +296,24 @@ def _acov(rows: np.ndarray, lags: int) -> np.ndarray:
     biased and with a Bartlett taper: a non-negative spectrum."""
     rest = rows - rows.mean(axis=1, keepdims=True)
     n = rest.shape[1]
-    return np.array([np.mean(np.sum(rest[:, : n - k] * rest[:, k:], axis=1)) / n * (1 - k / (lags + 1))
-                     for k in range(lags + 1)])
+    lags = min(lags, n - 1)
+    sums = np.mean([np.correlate(r, r, "full")[n - 1: n + lags] for r in rest], axis=0)
+    return sums / n * (1 - np.arange(lags + 1) / (lags + 1))
 
 
 def _colored(u: np.ndarray, v: np.ndarray, acov: np.ndarray) -> np.ndarray:
-    """sum over samples t, s of r(t - s) u_t v_s^T, for u (N, p), v (N, q) and r = acov."""
-    out = acov[0] * (u.T @ v)
-    for k in range(1, acov.size):
-        out += acov[k] * (u[:-k].T @ v[k:] + u[k:].T @ v[:-k])
-    return out
+    """sum over samples t, s of r(t - s) u_t v_s^T, for u (N, p), v (N, q) and r = acov:
+    u^T (R v), R the banded Toeplitz matrix of r, applied to v as a convolution."""
+    if acov.size == 1:
+        return acov[0] * (u.T @ v)
+    kernel = np.r_[acov[:0:-1], acov]                 # r(L) .. r(1), r(0), r(1) .. r(L)
+    if v.shape[0] < kernel.size:                      # shorter than the band: the sum itself
+        out = acov[0] * (u.T @ v)
+        for k in range(1, min(acov.size, v.shape[0])):
+            out += acov[k] * (u[:-k].T @ v[k:] + u[k:].T @ v[:-k])
+        return out
+    rv = np.column_stack([np.convolve(v[:, j], kernel, "same") for j in range(v.shape[1])])
+    return u.T @ rv
 
 
 def _noise_cov(error: np.ndarray, pre: int, z: np.ndarray) -> tuple[np.ndarray, float]:
