@@ -180,3 +180,16 @@ def test_cli_tunes_the_terms_from_traces(tmp_path, capsys):
         assert out["gains"][t] == pytest.approx(step.gains[t], rel=1e-9)
     assert main(["tune", *paths[:2], "--terms", "velocity,mass"]) == 2
     assert "unknown term(s) 'mass'" in capsys.readouterr().err
+
+
+def test_a_term_the_noise_hides_is_refused_not_returned():
+    """With 3 um of sensor noise delta's noise-limited sigma exceeds its size (eq. 10's
+    value): the update says which terms the trial cannot determine and leaves every gain."""
+    ctrl = snapff.pd_lowpass(MODEL, 80.0, TS, lowpass_hz=400.0)
+    tuner = snapff.Tuner(MODEL, ctrl, MOVE, terms=FRICTION_TERMS)
+    before = tuner.gains
+    sig = tuner.feedforward()
+    res = snapff.simulate(MACHINE, ctrl, sig.reference, sig.force, friction=FRICTION, noise_std=3e-6, seed=3)
+    with pytest.raises(snapff.InputError, match=r"cannot determine snap: the sensor noise alone leaves snap \+-"):
+        tuner.update(res.measured_error)
+    assert tuner.gains == before and tuner.history == []

@@ -858,6 +858,13 @@ class Tuner:
         minv = np.linalg.inv(m_scaled)
         cov = (minv @ cov_zn @ minv.T) * np.outer(sc, sc)
         std = np.sqrt(np.maximum(np.diag(cov), 0.0))
+        weak = [t for t, sd, scale in zip(self.terms, std, sc) if sd > scale]
+        if weak:    # the noise alone would move them by more than their typical size: not data
+            raise InputError(f"the trial cannot determine {', '.join(weak)}: the sensor noise alone leaves "
+                             + ", ".join(f"{t} +-{sd:.3g} {TERMS[t]} (its typical size {scale:.3g})"
+                                         for t, sd, scale in zip(self.terms, std, sc) if t in weak)
+                             + "; hold them (leave them out of terms), or a move that excites them more, or less "
+                               "noise; nothing updated")
         new = theta + step
         mv = self._r.move
         predicted = e + self._r.z @ step
