@@ -79,11 +79,12 @@ def test_friction_terms_reach_the_machines_optimum(integrator_hz):
     assert abs(rel[3]) < 0.02 and abs(step.snap_gain / d10 - 1) > 0.3
 
 
-def test_tuned_gains_carry_to_other_moves():
+@pytest.mark.parametrize("integrator_hz", [None, 5.0])
+def test_tuned_gains_carry_to_other_moves(integrator_hz):
     """Tuned on Table I, run on five other moves: within 1.5x of each move's own optimum with
-    the friction terms (measured 0.90-1.10x); the paper's two terms are far worse (79-439x
-    the friction terms' best)."""
-    ctrl = snapff.pd_lowpass(MODEL, 80.0, TS, lowpass_hz=400.0)
+    the friction terms (measured 0.90-1.10x, PID 0.92-1.09x); the paper's two terms are far
+    worse (79-439x the friction terms' best, PID 34-158x)."""
+    ctrl = snapff.pd_lowpass(MODEL, 80.0, TS, lowpass_hz=400.0, integrator_hz=integrator_hz)
     moves = other_moves(0.08, 0.5, 10.0, 2000.0, 1e6, ts=TS)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", snapff.SnapffWarning)
@@ -96,6 +97,8 @@ def test_tuned_gains_carry_to_other_moves():
     opt, err = machine_optimum(ctrl, moves["3rd order"])
     row = demo.rows["with friction terms"][-1]
     assert row.optimum_peak == pytest.approx(np.max(np.abs(err(opt / np.array([20.0, 3.0, 10.0, 5e-7])))), rel=0.02)
+    d = demo.delta_report()
+    assert abs(d["from_optimum"]) < 0.02 and d["from_eq10_model"] > 0.3     # measured +0.5 %, +55 %
 
 
 def test_without_friction_two_terms_are_unchanged():

@@ -436,7 +436,8 @@ def _carry_numbers(carried) -> tuple[dict, "Claim"]:
                "sets": {name: {"terms": list(carried.tuners[name].terms), "gains": carried.tuners[name].gains,
                                "moves": [{"move": r.move, "tuned_peak_error": r.tuned_peak,
                                           "optimum_peak_error": r.optimum_peak, "ratio": r.ratio} for r in rows]}
-                        for name, rows in carried.rows.items()}}
+                        for name, rows in carried.rows.items()},
+               "snap_gain": carried.delta_report()}
     names = list(carried.rows)
     two, fr = carried.rows[names[0]], carried.rows[names[-1]]
     worst = max(r.ratio for r in fr)

@@ -1308,11 +1308,24 @@ class CarryDemo:
         The tuners after their trials, by the same names.
     friction : Friction
         The machine's.
+    eq10 : dict
+        Eq. 10's delta of the model and of the machine (its friction aside) [kg s^2].
     """
 
     rows: dict
     tuners: dict
     friction: Friction
+    eq10: dict = field(default_factory=dict)
+
+    def delta_report(self) -> dict:
+        """The friction terms' tuned delta beside the tuning move's own optimum and eq. 10's
+        (model, machine): on a machine with friction delta is set as much by the friction
+        residual as by the modes."""
+        name = list(self.rows)[-1]
+        d = self.tuners[name].gains["snap"]
+        opt = self.rows[name][0].optimum["snap"]
+        return {"snap_gain": d, "optimum": opt, "from_optimum": d / opt - 1,
+                **{f"from_eq10_{k}": d / v - 1 for k, v in self.eq10.items()}}
 
     def table(self) -> str:
         """Per move: the peak error at the tuned gains and at the move's own optimum, per term set."""
@@ -1334,6 +1347,12 @@ class CarryDemo:
         for n in names:
             g = self.tuners[n].gains
             lines.append(f"{n}: " + ", ".join(f"{t} {g[t]:.6g} {TERMS[t]}" for t in self.tuners[n].terms))
+        if self.eq10:
+            r = self.delta_report()
+            lines.append(f"delta with friction terms {r['snap_gain']:.5g} kg s^2: {r['from_optimum']:+.2%} from the "
+                         f"tuning move's optimum ({r['optimum']:.5g}), {r['from_eq10_model']:+.1%} from the model's "
+                         f"eq. 10 value, {r['from_eq10_machine']:+.1%} from the machine's (the friction residual "
+                         "sets it as much as the modes)")
         return "\n".join(lines)
 
     def plot(self, ax=None):
@@ -1412,4 +1431,5 @@ def carry_demo(plant, controller, moves: dict, *, machine=None, friction=None, n
                 tuner.update(res.measured_error)
             tuners[name] = tuner
             rows[name] = carry(tuner, machine, moves, friction=friction)
-    return CarryDemo(rows, tuners, friction)
+    eq10 = {"model": float(inverse_expansion(plant)[1]), "machine": float(inverse_expansion(machine)[1])}
+    return CarryDemo(rows, tuners, friction, eq10)
