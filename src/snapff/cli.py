@@ -350,6 +350,10 @@ def _design(args) -> int:
     dl = out["delays_samples"]
     print(f"  Fig. 8 delays [samples]: position {dl['position_path']}, acceleration {dl['acceleration_path']}, "
           f"snap {dl['snap_path']} (snap from {out['snap_source']}; measurement delay {dl['measurement']})")
+    other = {t: g for t, g in out["feedforward_terms"].items() if t not in ("acceleration", "snap") and g}
+    if other:
+        print("  other feedforward terms (at the acceleration's sample): "
+              + ", ".join(f"{t} {g:.6g} {TERMS[t]}" for t, g in other.items()))
     if out["snap_gain"] < 0:
         print("  note: " + SIGN_NOTE)
     return 0

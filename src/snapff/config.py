@@ -482,7 +482,9 @@ class AxisConfig:
             "modulus_margin": mg.modulus_margin,
             "snap_source": ff.snap_source,
             "delays_samples": {"snap_path": 0, "acceleration_path": lag, "position_path": lag + d, "measurement": d},
-            "sign_convention": "e = r - y; f = mass * a + snap_gain * snap; " + SIGN_NOTE,
+            "feedforward_terms": self.feedforward.gains(self.plant),
+            "sign_convention": ("e = r - y; f = mass * a + snap_gain * snap (+ viscous v + coulomb sgn(v) + jerk_gain j "
+                                "+ offset); ") + SIGN_NOTE,
         }
 
     def controller(self) -> Controller:
