@@ -42,7 +42,7 @@ def main() -> None:
     machine = reference_machine(cfg.plant)
     rows = []
     for terms in (("acceleration", "snap"), SIX):
-        kw = {} if len(terms) == 6 else dict(max_unexplained=1.0, check_sign=False)
+        kw = {} if len(terms) == 6 else dict(max_unexplained=float("inf"), check_sign=False)
         tuner = snapff.Tuner(cfg.plant, ctrl, prof, pre=200, post=post, terms=terms, **kw)
         sig = tuner.feedforward()
         e = snapff.simulate(machine, ctrl, sig.reference, sig.force, friction=DEMO_FRICTION, noise_std=2e-9,

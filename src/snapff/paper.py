@@ -253,8 +253,13 @@ def reproduce(config: AxisConfig | None = None, *, band: float = SETTLING_BAND, 
     claims.append(claim)
     sp = cfg.setpoint
     moves = other_moves(sp.distance, sp.v_max, sp.a_max, sp.j_max, sp.d_max, ts=cfg.ts)
-    carried = carry_demo(cfg.plant, cmp.runs["acceleration"].controller, moves, friction=cfg.machine.friction(),
-                         pre=sp.pre_samples, post=sp.post_samples)
+    try:
+        carried = carry_demo(cfg.plant, cmp.runs["acceleration"].controller, moves, friction=cfg.machine.friction(),
+                             pre=sp.pre_samples, post=sp.post_samples)
+    except SnapffError as exc:   # the demonstration's own simulated machine, as above
+        raise InputError(f"{cfg.name or 'the axis'}: the report's demonstration of gains that carry (snapff's "
+                         f"simulated machine with friction, tuned from the model) cannot run on this axis: the tuner "
+                         f"refused its own simulated trial ({exc}); the axis's other results are unaffected") from None
     numbers["carry"], claim = _carry_numbers(carried)
     claims.append(claim)
     extra = {"fig2": measured, "tuning": tuned, "identification": ident,   # what a figure needs beyond the comparison

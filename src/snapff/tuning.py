@@ -49,6 +49,7 @@ Nothing is updated by a refused trace.
 
 from __future__ import annotations
 
+import math
 import threading
 import warnings
 from dataclasses import dataclass, field
@@ -357,7 +358,9 @@ class Tuner:
         A trial whose error during the move leaves more than this share of its energy
         unexplained by the model's error and regressors (beyond its noise) is not of this
         move: refused. Traces of this move on machines far from the model (mass +60 %,
-        modes -15 %, damping doubled) leave 0.004 or less; another move 0.5.
+        modes -15 %, damping doubled) leave 0.004 or less; another move 0.5. ``math.inf``:
+        no such check (what :func:`carry_demo` runs the paper's two terms with on a machine
+        with friction, to show what they would do there).
     max_mass_offset : float
         How far the machine's mass may be from the model's, as a share of it, before a trial
         is refused (default 50 %). Each trial's error, at the (m, delta) it ran with, shows
@@ -440,7 +443,8 @@ class Tuner:
         self._isnap = self.terms.index("snap") if "snap" in self.terms else None
         self.max_step = check_real("max_step", max_step, lo=0, lo_open=True)
         self.rtol = check_real("rtol", rtol, lo=0, lo_open=True)
-        self.max_unexplained = check_real("max_unexplained", max_unexplained, lo=0, lo_open=True, hi=1)
+        self.max_unexplained = (math.inf if max_unexplained == math.inf else
+                                check_real("max_unexplained", max_unexplained, lo=0, lo_open=True, hi=1))
         self.max_mass_offset = check_real("max_mass_offset", max_mass_offset, lo=0, lo_open=True, hi=1e6)
         self.max_shift = check_int("max_shift", max_shift, lo=0, hi=max(0, pre // 2), unit="samples")
         if not isinstance(check_sign, bool):
@@ -1393,7 +1397,7 @@ def carry_demo(plant, controller, moves: dict, *, machine=None, friction=None, n
     paper's two terms and once with :data:`FRICTION_TERMS`, ``trials`` trials each, then run
     both on every move beside its own optimum (:func:`carry`).
 
-    The two-term tuner is run with its trace checks relaxed (``max_unexplained=1``,
+    The two-term tuner is run with its trace checks relaxed (``max_unexplained=math.inf``,
     ``check_sign=False``): on such a machine they refuse its traces, rightly, for the friction
     its terms cannot represent, and the demo shows what its gains would then do.
 
@@ -1417,7 +1421,7 @@ def carry_demo(plant, controller, moves: dict, *, machine=None, friction=None, n
     if not isinstance(friction, Friction):
         raise InputError(f"friction = {show(friction)} is not a snapff.Friction")
     profile = next(iter(moves.values()))
-    sets = {"the paper's two terms": dict(terms=("acceleration", "snap"), max_unexplained=1.0, check_sign=False),
+    sets = {"the paper's two terms": dict(terms=("acceleration", "snap"), max_unexplained=math.inf, check_sign=False),
             "with friction terms": dict(terms=FRICTION_TERMS)}
     rows, tuners = {}, {}
     with warnings.catch_warnings():
