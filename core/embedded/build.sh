@@ -8,8 +8,11 @@
 #   - in single precision, the per-sample modules (filter, loop, sampler, feedforward) call no
 #     double-precision soft-float routine (__aeabi_d*): their arithmetic runs on the FPU;
 # then print code and data size per module (arm-none-eabi-size) and the deepest stack frame
-# of each (-fstack-usage). Skips, saying so, only when the cross compiler is not installed
-# (scripts/ensure-system.sh installs gcc-arm-none-eabi and libnewlib-arm-none-eabi).
+# of each (-fstack-usage); then run the self-test image on QEMU's mps2-an386 (m4f/run.sh:
+# outputs bit for bit against the host's, exact instruction counts, build/embedded/report.json
+# and the table of docs/embedded.md). Skips, saying so, only when the cross compiler (or, for
+# the self-test, qemu-system-arm) is not installed (scripts/ensure-system.sh installs
+# gcc-arm-none-eabi, libnewlib-arm-none-eabi and qemu-system-arm).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 B=build/embedded
@@ -88,4 +91,7 @@ for v in double single; do
   done
   echo
 done
+# the core executed on an emulated Cortex-M4F: outputs against the host's, instruction counts
+echo
+./core/embedded/m4f/run.sh || status=1
 exit $status
