@@ -143,6 +143,11 @@ else()
     snapff_core_variant(snapff_core_plain STATIC SF_NO_VECTOR_EXT)
     snapff_core_variant(snapff_core_single OBJECT SF_SINGLE_PRECISION)
     snapff_c_test(test_core_plain core/tests/test_core.c snapff_core_plain ${SNAPFF_VECTORS})
+    # the 32-bit targets' conversions (internal.h, SF__NARROW) on this host: the Fig. 8 filter's
+    # exact tests and the closed forms hold on them as on the direct ones
+    snapff_core_variant(snapff_core_narrow STATIC SF_NARROW_CONVERSIONS)
+    snapff_c_test(test_feedforward_narrow core/tests/test_feedforward.c snapff_core_narrow)
+    snapff_c_test(test_core_narrow core/tests/test_core.c snapff_core_narrow ${SNAPFF_VECTORS})
     # SF_SINGLE_PRECISION against the double build on the paper's move: single_reference
     # (double) writes the reference, test_single_precision (float) compares.
     set(single_ref ${CMAKE_CURRENT_BINARY_DIR}/single_reference.txt)

@@ -13,6 +13,7 @@ typedef char sf__ff_holds_max_delay[SF_FF_DELAY_LINE - 2 >= SF_MAX_DELAY ? 1 : -
 /* Powers of two in the core's precision (exact in float too). Block I's quantum is
  * q = 2^-70 m/s^2: V counts q ts [m/s], P counts q ts^2 / 2 [m]. */
 #define SF__TWO7 ((sf_real)128.0)
+#define SF__TWO31 ((sf_real)2147483648.0)
 #define SF__TWO32 ((sf_real)4294967296.0)
 #define SF__TWO63 ((sf_real)9223372036854775808.0)
 #define SF__TWO64 ((sf_real)18446744073709551616.0)
@@ -74,11 +75,12 @@ void sf_ff_reset(sf_ff *ff)
 
 /* hi 2^64 + lo, times unit[0], as sf_real; hi < 2^63, unit[i] = unit[0] 2^(32 i). Each
  * conversion is exact in double (the halves of lo have 32 bits; hi is converted once, the
- * relative rounding of a double), and the terms are positive: a few ulp in all. */
+ * relative rounding of a double), and the terms are positive: a few ulp in all. (The low
+ * half of lo is a uint32; its high half too: a 32-bit conversion, the same value.) */
 static sf_real sf__ff_pair(uint64_t hi, uint64_t lo, const sf_real *unit)
 {
-    return (sf_real)(int64_t)hi * unit[2] +
-           ((sf_real)(int64_t)(lo >> 32) * unit[1] + (sf_real)(uint32_t)lo * unit[0]);
+    return sf__from_u64(hi) * unit[2] +
+           ((sf_real)(uint32_t)(lo >> 32) * unit[1] + (sf_real)(uint32_t)lo * unit[0]);
 }
 
 /* Block I's velocity [m/s] = V q ts, from magnitude and sign (so that no two words cancel);
@@ -121,8 +123,19 @@ static void sf__ff_integrate(sf_ff *ff, sf_real acc)
     /* |A| = m 2^70 = h 2^63 + l with h = floor(m 2^7) < 2^62 and l = (m 2^7 - h) 2^63 < 2^63
      * (m 2^7 is exact, and so is its fraction) */
     m = m * SF__TWO7;
-    h = (uint64_t)(int64_t)m;
-    l = (uint64_t)(int64_t)((m - (sf_real)(int64_t)h) * SF__TWO63);
+    if (SF__NARROW && m < SF__TWO31) {
+        /* the same h and l in 32-bit conversions (internal.h): x = the fraction 2^31 is exact,
+         * and so is x - floor(x) (x >= 1: Sterbenz), so l = floor(x) 2^32 + floor((x -
+         * floor(x)) 2^32) */
+        const uint32_t h32 = (uint32_t)m;
+        const sf_real x = (m - (sf_real)h32) * SF__TWO31;
+        const uint32_t hi = (uint32_t)x;
+        h = h32;
+        l = ((uint64_t)hi << 32) | (uint32_t)((x - (sf_real)hi) * SF__TWO32);
+    } else {
+        h = (uint64_t)(int64_t)m;
+        l = (uint64_t)(int64_t)((m - (sf_real)(int64_t)h) * SF__TWO63);
+    }
     /* A in two's complement */
     a0 = (((h << 63) | l) ^ mask) + neg;
     a1 = ((h >> 1) ^ mask) + (a0 < neg);

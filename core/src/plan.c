@@ -1268,7 +1268,7 @@ int sf_plan_phase_of(const sf_plan *plan, int64_t k)
 /* The polynomial of phase `phase` at sample k (k may be the phase's end). */
 static void eval_poly(const sf_plan *plan, int phase, int64_t k, sf_plan_state *out)
 {
-    const sf_real t = (sf_real)(k - plan->phase_start[phase]) * plan->ts;
+    const sf_real t = sf__from_i64(k - plan->phase_start[phase]) * plan->ts;
     const sf_real v = plan->v0[phase], a = plan->a0[phase], j = plan->j0[phase];
     const sf_real s = plan->s0[phase];
     out->position = plan->p0[phase] + t * (v + t * (a / 2 + t * (j / 6 + t * s / 24)));
