@@ -67,7 +67,7 @@ if(SNAPFF_EMBEDDED)
     set_target_properties(snapff_core_m4f_${variant} PROPERTIES C_STANDARD 99
       C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
     target_compile_options(snapff_core_m4f_${variant} PRIVATE ${SNAPFF_C_WARNINGS} -O2
-      -ffp-contract=off -ffunction-sections -fdata-sections -fstack-usage)
+      -ffp-contract=off -ffunction-sections -fdata-sections -fstack-usage -g)
   endforeach()
   target_compile_definitions(snapff_core_m4f_single PRIVATE SF_SINGLE_PRECISION)
 elseif(SNAPFF_FUZZ)

@@ -34,6 +34,68 @@ def first_difference(target, host):
     return len(target), None, None, [], []
 
 
+def breakdown(build, entry, functions, calls_of):
+    """Instructions of one call of the function ``entry``, by the (inlined) function of the
+    source they come from: the trace's instructions inside ``functions`` (the symbols of the
+    call and its callees) from one entry to the next, the call chosen by ``calls_of`` from all
+    of them. None without a trace."""
+    import collections
+    import subprocess
+
+    log = build / "m4f-trace.log"
+    if not log.exists():
+        return None
+    elf = build / "m4f-selftest.elf"
+    sym = subprocess.run(["arm-none-eabi-nm", "-S", str(elf)], capture_output=True, text=True).stdout
+    spans = [(int(w[0], 16), int(w[0], 16) + int(w[1], 16), w[3]) for w in (l.split() for l in sym.splitlines())
+             if len(w) == 4 and w[3] in functions]
+    start = next(int(l.split()[0], 16) for l in sym.splitlines() if l.split()[-1] == entry)
+    calls, cur = [], None
+    pattern = re.compile(r"\[[0-9a-f]+/([0-9a-f]+)/")
+    with open(log) as fh:
+        for line in fh:
+            m = pattern.search(line)
+            if not m:
+                continue
+            pc = int(m.group(1), 16)
+            if not any(a <= pc < b for a, b, _ in spans):
+                continue
+            if pc == start:
+                if cur:
+                    calls.append(cur)
+                cur = []
+            if cur is not None:
+                cur.append(pc)
+    if cur:
+        calls.append(cur)
+    if not calls:
+        return None
+    call = calls_of(calls)
+    uniq = sorted(set(call))
+    out = subprocess.run(["arm-none-eabi-addr2line", "-f", "-e", str(elf)] + [hex(a) for a in uniq],
+                         capture_output=True, text=True).stdout.splitlines()
+    # the symbol holding each address, or the inlined helper addr2line names there (only an
+    # sf__ helper: addresses that the linker's discarded sections also claim in the debug
+    # information can otherwise come back with another function's name)
+    holder = {a: next(f for lo, hi, f in spans if lo <= a < hi) for a in uniq}
+    name = {a: out[2 * i] if out[2 * i].startswith("sf__") else holder[a] for i, a in enumerate(uniq)}
+    return len(call), collections.Counter(name[a] for a in call).most_common()
+
+
+PARTS = {  # what each inlined function of the per-sample path does
+    "sf__ff_integrate": "block I: a[k] as an integer of 2^-70 m/s^2, V += A, P += V[k] + V[k+1] (128 and 192 bits)",
+    "sf__ff_position": "block I's position out: the 192-bit P in sign and magnitude",
+    "sf__ff_velocity": "block I's velocity out: the 128-bit V in sign and magnitude",
+    "sf__ff_pair": "two 64-bit words to float (32-bit conversions, 2 multiplies and adds)",
+    "sf__from_u64": "a word to float (32-bit conversion when below 2^32)",
+    "sf_ff_step_jerk": "the differences (snap, jerk), the force's terms, delay lines and state",
+    "sf_sampler_step": "the sampler's phase cursor (64-bit sample index)",
+    "sf_plan_eval_phase": "the phase's case (rest, first half, mirrored second half)",
+    "eval_poly": "the phase's polynomials: 5 signals in Horner form (3 divisions)",
+    "sf__from_i64": "the sample offset to float (32-bit conversion)",
+}
+
+
 def main(build, target_rc, doc):
     build = Path(build)
     target = (build / "m4f-target.txt").read_text().splitlines()
@@ -82,6 +144,21 @@ def main(build, target_rc, doc):
     table += (f"\nOutputs of the target and the host, bit for bit: **{'identical' if identical else 'DIFFERENT'}** "
               f"({len(t_out)} lines: every sample's setpoint, both Fig. 8 filters, the loop's error and force; "
               "every planner field).\n")
+    parts = []
+    ff = breakdown(build, "sf_ff_step_jerk", {"sf_ff_step_jerk"}, lambda calls: max(calls, key=len))
+    sm = breakdown(build, "sf_sampler_step", {"sf_sampler_step", "sf_plan_eval_phase", "eval_poly"},
+                   lambda calls: max(calls, key=len))
+    for title, res in (("`sf_ff_step` (its worst sample; the difference source)", ff),
+                       ("`sf_sampler_step` (its worst sample)", sm)):
+        if res is None:
+            continue
+        total, by = res
+        parts.append(f"\n{title}: {total} instructions inside the functions, by part of the source "
+                     "(inlined functions; the call itself and its argument moves aside):\n")
+        parts.append("| part | instructions | what it does |\n| --- | ---: | --- |")
+        parts.extend(f"| `{n}` | {k} | {PARTS.get(n, '')} |" for n, k in by)
+    if parts:
+        table += "\n" + "\n".join(parts) + "\n"
     doc = Path(doc)
     text = doc.read_text()
     if BEGIN in text and END in text:

@@ -20,7 +20,7 @@ if ! command -v qemu-system-arm >/dev/null 2>&1; then
   exit 0
 fi
 CPU="-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard"
-FLAGS="-std=c99 -O2 -ffp-contract=off -Wall -Wextra -Werror -Icore/include -I$B -I$M"
+FLAGS="-std=c99 -O2 -g -ffp-contract=off -Wall -Wextra -Werror -Icore/include -I$B -I$M"
 HOSTCC=${CC:-cc}
 core_sources=$(ls core/src/*.c | grep -v -E '/(design|eig)\.c$')
 
@@ -52,5 +52,15 @@ $HOSTCC $FLAGS -DSF_SINGLE_PRECISION -DSELFTEST_HOST_MAIN $M/selftest_case.c $co
 $HOSTCC $FLAGS -DSELFTEST_HOST_MAIN $M/selftest_plan.c $core_sources -lm -o $B/host_plan
 { $B/host_case && $B/host_plan; } >$B/m4f-host.txt
 
+# what each part of the per-sample calls costs: a second run logging every instruction
+# (one per translation block, -singlestep) inside the functions named, for report.py to
+# attribute to the source's (inlined) functions with addr2line
+ranges=$(for f in sf_sampler_step sf_plan_eval_phase eval_poly sf_ff_step_jerk; do
+  arm-none-eabi-nm -S $B/m4f-selftest.elf | awk -v f="$f" '$4 == f { printf "0x%s+0x%s\n", $1, $2 }'
+done | paste -sd,)
+timeout 600 qemu-system-arm -M mps2-an386 -nographic -semihosting -singlestep -d exec,nochain \
+  -dfilter "$ranges" -D $B/m4f-trace.log -kernel $B/m4f-selftest.elf >/dev/null 2>&1 || true
+
 # 4. compare, report, table
 python3 $M/report.py $B "$target_rc" docs/embedded.md
+rm -f $B/m4f-trace.log
