@@ -126,6 +126,10 @@ else()
     snapff_c_test(test_ff_long core/tests/test_ff_long.c snapff_core)
     snapff_c_test(test_design core/tests/test_design.c snapff_design)
     snapff_c_test(example_embed_feedforward examples/c/embed_feedforward.c snapff_core)
+    # the LinuxCNC component's per-period function, without HAL (linuxcnc/snapff_hal.c)
+    snapff_c_test(test_snapff_hal linuxcnc/test_snapff_hal.c snapff_core)
+    target_sources(test_snapff_hal PRIVATE linuxcnc/snapff_hal.c)
+    target_include_directories(test_snapff_hal PRIVATE linuxcnc)
     # Variants of the core, under the same warnings: the plain-C kernels (what a compiler
     # without GNU vectors gets; the C tests run on them too), and SF_SINGLE_PRECISION (float,
     # for single-precision FPUs such as the Cortex-M4F's; compiled only, its numbers are not

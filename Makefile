@@ -12,7 +12,7 @@ FUZZ_CI_SECONDS ?= 15
 FUZZ_SECONDS ?= 300
 FUZZ_EXAMPLES ?= 5000
 
-.PHONY: install demo page test test-c test-py test-fuzz test-embedded fuzz embedded system bench clean
+.PHONY: install demo page test test-c test-py test-fuzz test-embedded fuzz embedded system bench clean linuxcnc
 
 install: $(STAMP)
 
@@ -71,6 +71,12 @@ test-embedded: system
 	./core/embedded/build.sh
 
 embedded: test-embedded
+
+# The LinuxCNC HAL component (linuxcnc/, docs/linuxcnc.md), built with LinuxCNC's rules and
+# installed where loadrt finds it (as root); skips, saying so, without LinuxCNC.
+linuxcnc: system
+	@if command -v halcompile >/dev/null 2>&1; then $(MAKE) -s -C linuxcnc && $(MAKE) -s -C linuxcnc install; \
+	else echo "linuxcnc: SKIPPED -- LinuxCNC is not installed (scripts/ensure-system.sh installs linuxcnc-uspace-dev)"; fi
 
 # Longer: each C target for FUZZ_SECONDS, the readers' hypothesis tests with FUZZ_EXAMPLES.
 fuzz: install system

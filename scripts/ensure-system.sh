@@ -3,7 +3,9 @@
 # and those its checks need (make test, make fuzz, make bench): clang with libFuzzer and its
 # sanitizer runtimes (the fuzz targets), the Arm cross compiler with newlib (the Cortex-M4F
 # build of the core) and QEMU for Arm (the core run on an emulated Cortex-M4F, its
-# mps2-an386 board), valgrind (the instruction count per sample) and Chromium with its
+# mps2-an386 board), LinuxCNC's uspace build with its development files (the HAL component;
+# without recommends, which would pull a real-time kernel and Qt), valgrind (the instruction
+# count per sample) and Chromium with its
 # WebDriver (the browser tests: headless, offline, Debian's chromium and chromium-driver), and
 # the page's WebAssembly build (web/build.sh: clang for wasm32 with lld, wasi-libc and the
 # wasm32 compiler builtins, and npm for uPlot).
@@ -50,6 +52,7 @@ command -v npm >/dev/null 2>&1 || want+=(npm)
 command -v arm-none-eabi-gcc >/dev/null 2>&1 || want+=(gcc-arm-none-eabi)
 [ -e /usr/lib/arm-none-eabi/include/math.h ] || want+=(libnewlib-arm-none-eabi)
 command -v qemu-system-arm >/dev/null 2>&1 || want+=(qemu-system-arm)
+command -v halcompile >/dev/null 2>&1 || want+=(linuxcnc-uspace linuxcnc-uspace-dev)
 command -v valgrind >/dev/null 2>&1 || want+=(valgrind)
 command -v chromium >/dev/null 2>&1 || want+=(chromium)
 command -v chromedriver >/dev/null 2>&1 || want+=(chromium-driver)
@@ -93,6 +96,7 @@ fuzzer_links || missing+=("clang with libFuzzer (clang, libclang-rt-N-dev)")
 command -v arm-none-eabi-gcc >/dev/null 2>&1 && [ -e /usr/lib/arm-none-eabi/include/math.h ] ||
   missing+=("gcc-arm-none-eabi, libnewlib-arm-none-eabi")
 command -v qemu-system-arm >/dev/null 2>&1 || missing+=("qemu-system-arm (the M4F self-test)")
+command -v halcompile >/dev/null 2>&1 || missing+=("linuxcnc-uspace, linuxcnc-uspace-dev (the HAL component)")
 command -v valgrind >/dev/null 2>&1 || missing+=(valgrind)
 command -v chromium >/dev/null 2>&1 && command -v chromedriver >/dev/null 2>&1 ||
   missing+=("chromium, chromium-driver")

@@ -46,7 +46,7 @@ def test_the_check_tools_missing_are_installed_with_apt(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert calls[0] == "update -qq"
     asked = installed(calls)
-    for pkg in ("clang", "lld", "npm", "gcc-arm-none-eabi", "qemu-system-arm", "valgrind", "chromium", "chromium-driver"):
+    for pkg in ("clang", "lld", "npm", "gcc-arm-none-eabi", "qemu-system-arm", "linuxcnc-uspace-dev", "valgrind", "chromium", "chromium-driver"):
         assert pkg in asked, (pkg, asked)
     assert "warning: not installed" in proc.stderr   # the stand-in installed nothing: it says what is missing
 

@@ -20,11 +20,9 @@ typedef char sf__ff_holds_max_delay[SF_FF_DELAY_LINE - 2 >= SF_MAX_DELAY ? 1 : -
 #define SF__TWO70 ((sf_real)1180591620717411303424.0)
 #define SF__TWO71 ((sf_real)2361183241434822606848.0)
 
-sf_status sf_ff_init(sf_ff *ff, const sf_ff_config *cfg)
+/* The checks of sf_ff_init's contract, in its order. */
+static sf_status sf__ff_check(const sf_ff_config *cfg)
 {
-    sf_real ts2, inv_ts2, p_unit, v_unit;
-    int i;
-    if (ff == NULL || cfg == NULL) return SF_E_ARG;
     if (cfg->snap_source != SF_FF_DIFFERENCE && cfg->snap_source != SF_FF_EXACT) return SF_E_ARG;
     if (cfg->measurement_delay > SF_FF_DELAY_LINE - 2u) return SF_E_ARG;
     /* also NaN; the range keeps every constant below finite and normal */
@@ -35,6 +33,31 @@ sf_status sf_ff_init(sf_ff *ff, const sf_ff_config *cfg)
     if (!sf__finite(cfg->snap_gain) || !sf__finite(cfg->viscous) || !sf__finite(cfg->coulomb) ||
         !sf__finite(cfg->jerk_gain) || !sf__finite(cfg->offset))
         return SF_E_NUMERIC;
+    return SF_OK;
+}
+
+sf_status sf_ff_set_gains(sf_ff *ff, const sf_ff_config *cfg)
+{
+    sf_status st;
+    if (ff == NULL || cfg == NULL) return SF_E_ARG;
+    st = sf__ff_check(cfg);
+    if (st != SF_OK) return st;
+    if (cfg->ts != ff->cfg.ts || cfg->snap_source != ff->cfg.snap_source ||
+        cfg->measurement_delay != ff->cfg.measurement_delay)
+        return SF_E_ARG;
+    ff->cfg = *cfg;
+    ff->inv_cv = cfg->coulomb_velocity > 0 ? 1 / cfg->coulomb_velocity : 0;
+    return SF_OK;
+}
+
+sf_status sf_ff_init(sf_ff *ff, const sf_ff_config *cfg)
+{
+    sf_real ts2, inv_ts2, p_unit, v_unit;
+    sf_status st;
+    int i;
+    if (ff == NULL || cfg == NULL) return SF_E_ARG;
+    st = sf__ff_check(cfg);
+    if (st != SF_OK) return st;
     ts2 = cfg->ts * cfg->ts;
     inv_ts2 = 1 / ts2;
     p_unit = ts2 / SF__TWO71;

@@ -205,6 +205,37 @@ static void test_terms(void)
     }
 }
 
+/* sf_ff_set_gains: the state kept (the same positions as a filter that ran with the new gains
+ * from the start, and the force of its terms), the contract's refusals with the filter left as
+ * it was, and another ts, source or delay refused. */
+static void test_set_gains(void)
+{
+    sf_ff a, b, before;
+    sf_ff_config c1 = config(10, -5e-7, SF_FF_DIFFERENCE, 1), c2 = c1, bad;
+    sf_ff_out oa, ob;
+    int k;
+    c2.mass = 10.5;
+    c2.snap_gain = -8e-7;
+    c2.viscous = 20;
+    CHECK(sf_ff_init(&a, &c1) == SF_OK && sf_ff_init(&b, &c2) == SF_OK, "init");
+    for (k = 0; k < 100; ++k) {
+        const double acc = k < 50 ? 3.0 : -3.0;
+        if (k == 40) CHECK(sf_ff_set_gains(&a, &c2) == SF_OK, "set gains");
+        sf_ff_step(&a, acc, 0, &oa);
+        sf_ff_step(&b, acc, 0, &ob);
+        CHECK(oa.position == ob.position && oa.velocity == ob.velocity, "k=%d: state kept", k);
+        if (k >= 40) CHECK(oa.force == ob.force, "k=%d: the new gains' force", k);
+    }
+    before = a;
+    bad = c2; bad.mass = -1; CHECK(sf_ff_set_gains(&a, &bad) == SF_E_LIMITS, "mass < 0");
+    bad = c2; bad.snap_gain = (double)NAN; CHECK(sf_ff_set_gains(&a, &bad) == SF_E_NUMERIC, "delta NaN");
+    bad = c2; bad.ts = 2 * TS; CHECK(sf_ff_set_gains(&a, &bad) == SF_E_ARG, "another ts");
+    bad = c2; bad.snap_source = SF_FF_EXACT; CHECK(sf_ff_set_gains(&a, &bad) == SF_E_ARG, "another source");
+    bad = c2; bad.measurement_delay = 2; CHECK(sf_ff_set_gains(&a, &bad) == SF_E_ARG, "another delay");
+    CHECK(sf_ff_set_gains(NULL, &c2) == SF_E_ARG && sf_ff_set_gains(&a, NULL) == SF_E_ARG, "null");
+    CHECK(memcmp(&a, &before, sizeof a) == 0, "filter unchanged after refusals");
+}
+
 /* Block I of a constant acceleration a from rest: p[n] = a ts^2 n^2 / 2, v[n] = a ts n; the
  * reference is exact to rounding at any length and any size of the integers (the position
  * crosses 2^127 units, where the conversion moves to the high words, at ts = 1e-8). Tiny
@@ -396,6 +427,7 @@ int main(void)
     test_second_difference_and_delays();
     test_friction_sign();
     test_terms();
+    test_set_gains();
     test_block_i_closed_form();
     test_exact_return();
     test_non_finite_poisons_until_reset();

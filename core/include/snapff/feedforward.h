@@ -133,6 +133,16 @@ typedef struct sf_ff_out {
  */
 sf_status sf_ff_init(sf_ff *ff, const sf_ff_config *cfg);
 
+/**
+ * Change the gains of a running filter, its state kept (a tuned m or delta applied while it
+ * runs): cfg is checked as sf_ff_init checks it, and its ts, snap_source and
+ * measurement_delay must be the filter's own. The force of the next sample uses the new
+ * gains; the position reference does not depend on them.
+ * @return SF_OK; sf_ff_init's errors; SF_E_ARG also for another ts, snap source or delay.
+ *         *ff unchanged on error. O(1).
+ */
+sf_status sf_ff_set_gains(sf_ff *ff, const sf_ff_config *cfg);
+
 /** Back to rest. O(SF_FF_DELAY_LINE). */
 void sf_ff_reset(sf_ff *ff);
 

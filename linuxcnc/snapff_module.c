@@ -1,0 +1,126 @@
+/* snapff as a LinuxCNC HAL realtime component: the paper's Fig. 8 feedforward (the C core's
+ * filter, every term) for each of `count` axes.
+ *
+ *   loadrt snapff count=N [source=difference|exact] [delay=D]
+ *   addf snapff.0.update servo-thread
+ *
+ * Pins of snapff.K: acc-cmd, pos-cmd (in: the commanded acceleration and position, e.g.
+ * joint.K.acc-cmd and joint.K.motor-pos-cmd), pos-cmd-delayed (out: the position command
+ * delayed as the filter delays its reference, for the PID's command), ff (out: the
+ * feedforward force, to add to the PID's output), and the gains (in): mass, snap-gain,
+ * viscous, coulomb, jerk-gain, offset; error (out bit) and status (out s32, the core's status)
+ * while an input is refused. The thread's period is the sample time (docs/linuxcnc.md).
+ *
+ * One translation unit with the core's sources it needs (halcompile builds single files). */
+#include "rtapi.h"
+#include "rtapi_app.h"
+#include "hal.h"
+
+#include "../core/src/feedforward.c"
+#include "../core/src/status.c"
+#include "snapff_hal.c"
+
+MODULE_AUTHOR("snapff");
+MODULE_DESCRIPTION("snapff: jerk-derivative (snap) feedforward, the paper's Fig. 8");
+MODULE_LICENSE("GPL");
+
+static int count = 1;
+RTAPI_MP_INT(count, "number of axes");
+static char *source = "difference";
+RTAPI_MP_STRING(source, "snap source: difference (Fig. 8) or exact (not for acc-cmd alone)");
+static int delay = 0;
+RTAPI_MP_INT(delay, "measurement delay [periods]");
+
+#define SNAPFF_MAX_COUNT 16
+
+typedef struct {
+    hal_float_t *acc_cmd, *pos_cmd, *pos_cmd_delayed, *ff;
+    hal_float_t *mass, *snap_gain, *viscous, *coulomb, *jerk_gain, *offset;
+    hal_bit_t *error;
+    hal_s32_t *status;
+    snapff_hal h;
+    char name[HAL_NAME_LEN + 1];
+} axis;
+
+static int comp_id;
+static axis *axes;
+
+static void update(void *arg, long period)
+{
+    axis *a = arg;
+    snapff_hal_in in;
+    double ff, pos;
+    char msg[400];
+    in.acc_cmd = *a->acc_cmd;
+    in.pos_cmd = *a->pos_cmd;
+    in.mass = *a->mass;
+    in.snap_gain = *a->snap_gain;
+    in.viscous = *a->viscous;
+    in.coulomb = *a->coulomb;
+    in.jerk_gain = *a->jerk_gain;
+    in.offset = *a->offset;
+    if (snapff_hal_update(&a->h, a->name, period, &in, &ff, &pos, msg, sizeof msg))
+        rtapi_print_msg(a->h.status == SF_OK ? RTAPI_MSG_INFO : RTAPI_MSG_ERR, "%s\n", msg);
+    *a->ff = ff;
+    *a->pos_cmd_delayed = pos;
+    *a->error = a->h.status != SF_OK;
+    *a->status = (hal_s32_t)a->h.status;
+}
+
+#define PIN(kind, dir, field, suffix)                                                            \
+    if ((r = hal_pin_##kind##_newf(dir, &a->field, comp_id, "%s." suffix, a->name)) != 0) goto fail
+
+int rtapi_app_main(void)
+{
+    int i, r;
+    sf_ff_snap_source src;
+    if (count < 1 || count > SNAPFF_MAX_COUNT) {
+        rtapi_print_msg(RTAPI_MSG_ERR, "snapff: count = %d is out of range: 1 .. %d\n", count, SNAPFF_MAX_COUNT);
+        return -EINVAL;
+    }
+    if (strcmp(source, "difference") == 0) src = SF_FF_DIFFERENCE;
+    else if (strcmp(source, "exact") == 0) src = SF_FF_EXACT;
+    else {
+        rtapi_print_msg(RTAPI_MSG_ERR, "snapff: source = '%s': must be difference or exact\n", source);
+        return -EINVAL;
+    }
+    if (delay < 0 || delay > SF_FF_DELAY_LINE - 2) {
+        rtapi_print_msg(RTAPI_MSG_ERR, "snapff: delay = %d is out of range: 0 .. %d [periods]\n", delay,
+                        SF_FF_DELAY_LINE - 2);
+        return -EINVAL;
+    }
+    comp_id = hal_init("snapff");
+    if (comp_id < 0) return comp_id;
+    axes = hal_malloc(count * sizeof *axes);
+    if (axes == NULL) {
+        hal_exit(comp_id);
+        return -ENOMEM;
+    }
+    for (i = 0; i < count; ++i) {
+        axis *a = &axes[i];
+        char fname[HAL_NAME_LEN + 1];
+        rtapi_snprintf(a->name, sizeof a->name, "snapff.%d", i);
+        snapff_hal_init(&a->h, src, (unsigned)delay);
+        PIN(float, HAL_IN, acc_cmd, "acc-cmd");
+        PIN(float, HAL_IN, pos_cmd, "pos-cmd");
+        PIN(float, HAL_OUT, pos_cmd_delayed, "pos-cmd-delayed");
+        PIN(float, HAL_OUT, ff, "ff");
+        PIN(float, HAL_IN, mass, "mass");
+        PIN(float, HAL_IN, snap_gain, "snap-gain");
+        PIN(float, HAL_IN, viscous, "viscous");
+        PIN(float, HAL_IN, coulomb, "coulomb");
+        PIN(float, HAL_IN, jerk_gain, "jerk-gain");
+        PIN(float, HAL_IN, offset, "offset");
+        PIN(bit, HAL_OUT, error, "error");
+        PIN(s32, HAL_OUT, status, "status");
+        rtapi_snprintf(fname, sizeof fname, "%s.update", a->name);
+        if ((r = hal_export_funct(fname, update, a, 1, 0, comp_id)) != 0) goto fail;
+    }
+    hal_ready(comp_id);
+    return 0;
+fail:
+    hal_exit(comp_id);
+    return r;
+}
+
+void rtapi_app_exit(void) { hal_exit(comp_id); }
