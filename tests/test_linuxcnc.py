@@ -123,3 +123,40 @@ def test_bad_gains_give_zero_and_a_message(component, hal_dir):
     assert all(int(float(r[4])) != 0 for r in rows)            # the core's status
     assert [r[2] for r in rows] == ["%f" % p for p in s.position]    # the command passed on
     assert "gains refused by the core" in log, log
+
+
+def test_simulated_loop_in_hal_equals_snapff_simulate(component, hal_dir):
+    """examples/linuxcnc/simulated_loop.hal: LinuxCNC's pid (Pgain Kp, Dgain Kd, the rest 0,
+    error-previous-target off), snapff_plant (the reference axis) and snapff on one thread. Its
+    servo error is snapff.simulate's with the equivalent controller C(z) = Kp + Kd (1 - z^-1) / ts
+    to halsampler's digits (6 decimals of a nm): peak 19.0 nm (the paper's PD with its low-pass
+    gives 16.9 nm; LinuxCNC's pid has none)."""
+    import runpy
+    import warnings
+
+    for name in ("simulated_loop.hal", "make_move.py"):
+        shutil.copy(ROOT / "examples" / "linuxcnc" / name, hal_dir / name)
+    cwd = os.getcwd()
+    os.chdir(hal_dir)
+    try:
+        runpy.run_path(str(hal_dir / "make_move.py"))
+    finally:
+        os.chdir(cwd)
+    log = halrun(hal_dir, (hal_dir / "simulated_loop.hal").read_text())
+    hal = (hal_dir / "simulated_loop.hal").read_text()
+    kp = float(next(l.split()[2] for l in hal.splitlines() if l.startswith("setp pid.x.Pgain")))
+    kd = float(next(l.split()[2] for l in hal.splitlines() if l.startswith("setp pid.x.Dgain")))
+    move = np.loadtxt(hal_dir / "move.txt")
+    rows = {}
+    for r in np.loadtxt(hal_dir / "loop.txt"):
+        rows.setdefault(int(r[0]), r)
+    n = move.shape[0]
+    assert sorted(k for k in rows if 1 <= k <= n) == list(range(1, n + 1)), log
+    got = np.array([rows[k][1] for k in range(1, n + 1)])
+    ff = snapff.SnapFeedforward(10.0, -5.348065e-7, TS).process(move[:, 0])[0]
+    ctrl = snapff.Controller(np.array([[kp + kd / TS, -kd / TS, 0.0, 1.0, 0.0, 0.0]]), TS)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", snapff.SnapffWarning)
+        want = snapff.simulate(snapff.reference_axis().plant, ctrl, np.r_[0.0, move[:-1, 1]], ff).error * 1e9
+    np.testing.assert_allclose(got, want, rtol=0, atol=2e-6)
+    assert np.max(np.abs(got)) == pytest.approx(19.0, abs=0.05)
