@@ -129,7 +129,7 @@ else()
     # the LinuxCNC component's per-period function, without HAL (linuxcnc/snapff_hal.c)
     snapff_c_test(test_snapff_hal linuxcnc/test_snapff_hal.c snapff_core)
     target_sources(test_snapff_hal PRIVATE linuxcnc/snapff_hal.c)
-    target_include_directories(test_snapff_hal PRIVATE linuxcnc)
+    target_include_directories(test_snapff_hal PRIVATE linuxcnc core/tests)
     # Variants of the core, under the same warnings: the plain-C kernels (what a compiler
     # without GNU vectors gets; the C tests run on them too), and SF_SINGLE_PRECISION (float,
     # for single-precision FPUs such as the Cortex-M4F's; compiled only, its numbers are not

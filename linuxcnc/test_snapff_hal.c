@@ -7,21 +7,10 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "check.h"
 #include "snapff/plan.h"
 #include "snapff/sampler.h"
 #include "snapff_hal.h"
-
-static int failures, checks;
-#define CHECK(cond, ...)                                    \
-    do {                                                    \
-        ++checks;                                           \
-        if (!(cond)) {                                      \
-            ++failures;                                     \
-            printf("FAIL %s:%d: ", __FILE__, __LINE__);     \
-            printf(__VA_ARGS__);                            \
-            printf("\n");                                   \
-        }                                                   \
-    } while (0)
 
 #define PERIOD 250000L
 
@@ -81,6 +70,5 @@ int main(void)
         sf_ff_step(&ref, 1.0, 0, &o);
         CHECK(memcmp(&ff, &o.force, sizeof ff) == 0 && isfinite(ff), "state kept: %.17g vs %.17g", ff, o.force);
     }
-    printf("%d checks, %d failed\n", checks, failures);
-    return failures != 0;
+    return check_summary();
 }
