@@ -50,6 +50,9 @@ def breakdown(build, entry, functions, calls_of):
     spans = [(int(w[0], 16), int(w[0], 16) + int(w[1], 16), w[3]) for w in (l.split() for l in sym.splitlines())
              if len(w) == 4 and w[3] in functions]
     start = next(int(l.split()[0], 16) for l in sym.splitlines() if l.split()[-1] == entry)
+    # the planner part (its own, renamed, copies of the static functions share their names)
+    # comes after the case: the trace is read up to its start
+    stop = next(int(l.split()[0], 16) for l in sym.splitlines() if l.split()[-1] == "dbl_run_plan")
     calls, cur = [], None
     pattern = re.compile(r"\[[0-9a-f]+/([0-9a-f]+)/")
     with open(log) as fh:
@@ -58,6 +61,8 @@ def breakdown(build, entry, functions, calls_of):
             if not m:
                 continue
             pc = int(m.group(1), 16)
+            if pc == stop:
+                break
             if not any(a <= pc < b for a, b, _ in spans):
                 continue
             if pc == start:

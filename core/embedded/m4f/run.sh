@@ -55,7 +55,7 @@ $HOSTCC $FLAGS -DSELFTEST_HOST_MAIN $M/selftest_plan.c $core_sources -lm -o $B/h
 # what each part of the per-sample calls costs: a second run logging every instruction
 # (one per translation block, -singlestep) inside the functions named, for report.py to
 # attribute to the source's (inlined) functions with addr2line
-ranges=$(for f in sf_sampler_step sf_plan_eval_phase eval_poly sf_ff_step_jerk; do
+ranges=$(for f in sf_sampler_step sf_plan_eval_phase eval_poly sf_ff_step_jerk dbl_run_plan; do
   arm-none-eabi-nm -S $B/m4f-selftest.elf | awk -v f="$f" '$4 == f { printf "0x%s+0x%s\n", $1, $2 }'
 done | paste -sd,)
 timeout 600 qemu-system-arm -M mps2-an386 -nographic -semihosting -singlestep -d exec,nochain \
