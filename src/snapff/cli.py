@@ -180,7 +180,7 @@ def _reproduce(args) -> int:
     for c in rep.claims:
         print(f"  {c.figure:<{width}s}  {'holds  ' if c.holds else 'differs'}  {c.snapff}")
     if args.out is not None:
-        print(f"report: {Path(args.out) / 'report.html'} (figures fig2.png .. fig9.png, tuning.png and identification.png, numbers in "
+        print(f"report: {Path(args.out) / 'report.html'} (figures fig2.png .. fig9.png, tuning.png, identification.png and carry.png, numbers in "
               "results.json)")
     return 0
 
