@@ -74,7 +74,7 @@ embedded: test-embedded
 
 # The LinuxCNC HAL component (linuxcnc/, docs/linuxcnc.md), built with LinuxCNC's rules and
 # installed where loadrt finds it (as root); skips, saying so, without LinuxCNC.
-linuxcnc: system
+linuxcnc:
 	@if command -v halcompile >/dev/null 2>&1; then $(MAKE) -s -C linuxcnc && $(MAKE) -s -C linuxcnc install; \
 	else echo "linuxcnc: SKIPPED -- LinuxCNC is not installed (scripts/ensure-system.sh installs linuxcnc-uspace-dev)"; fi
 

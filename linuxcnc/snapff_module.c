@@ -1,7 +1,7 @@
 /* snapff as a LinuxCNC HAL realtime component: the paper's Fig. 8 feedforward (the C core's
  * filter, every term) for each of `count` axes.
  *
- *   loadrt snapff count=N [source=difference|exact] [delay=D]
+ *   loadrt snapff count=N [delay=D]
  *   addf snapff.0.update servo-thread
  *
  * Pins of snapff.K: acc-cmd, pos-cmd (in: the commanded acceleration and position, e.g.
@@ -26,10 +26,8 @@ MODULE_LICENSE("GPL");
 
 static int count = 1;
 RTAPI_MP_INT(count, "number of axes");
-static char *source = "difference";
-RTAPI_MP_STRING(source, "snap source: difference (Fig. 8) or exact (not for acc-cmd alone)");
 static int delay = 0;
-RTAPI_MP_INT(delay, "measurement delay [periods]");
+RTAPI_MP_INT(delay, "measurement delay [periods], 0 .. 62");
 
 #define SNAPFF_MAX_COUNT 16
 
@@ -73,15 +71,10 @@ static void update(void *arg, long period)
 int rtapi_app_main(void)
 {
     int i, r;
-    sf_ff_snap_source src;
+    /* the snap from the differences of acc-cmd (Fig. 8): the pins carry no planner snap */
+    const sf_ff_snap_source src = SF_FF_DIFFERENCE;
     if (count < 1 || count > SNAPFF_MAX_COUNT) {
         rtapi_print_msg(RTAPI_MSG_ERR, "snapff: count = %d is out of range: 1 .. %d\n", count, SNAPFF_MAX_COUNT);
-        return -EINVAL;
-    }
-    if (strcmp(source, "difference") == 0) src = SF_FF_DIFFERENCE;
-    else if (strcmp(source, "exact") == 0) src = SF_FF_EXACT;
-    else {
-        rtapi_print_msg(RTAPI_MSG_ERR, "snapff: source = '%s': must be difference or exact\n", source);
         return -EINVAL;
     }
     if (delay < 0 || delay > SF_FF_DELAY_LINE - 2) {
