@@ -19,6 +19,7 @@
 #include "../core/src/feedforward.c"
 #include "../core/src/status.c"
 #include "snapff_hal.c"
+#include "hal_common.h"
 
 MODULE_AUTHOR("snapff");
 MODULE_DESCRIPTION("snapff: jerk-derivative (snap) feedforward, the paper's Fig. 8");
@@ -28,8 +29,6 @@ static int count = 1;
 RTAPI_MP_INT(count, "number of axes");
 static int delay = 0;
 RTAPI_MP_INT(delay, "measurement delay [periods], 0 .. 62");
-
-#define SNAPFF_MAX_COUNT 16
 
 typedef struct {
     hal_float_t *acc_cmd, *pos_cmd, *pos_cmd_delayed, *ff;
@@ -65,49 +64,35 @@ static void update(void *arg, long period)
     *a->status = (hal_s32_t)a->h.status;
 }
 
-#define PIN(kind, dir, field, suffix)                                                            \
-    if ((r = hal_pin_##kind##_newf(dir, &a->field, comp_id, "%s." suffix, a->name)) != 0) goto fail
-
 int rtapi_app_main(void)
 {
     int i, r;
     /* the snap from the differences of acc-cmd (Fig. 8): the pins carry no planner snap */
     const sf_ff_snap_source src = SF_FF_DIFFERENCE;
-    if (count < 1 || count > SNAPFF_MAX_COUNT) {
-        rtapi_print_msg(RTAPI_MSG_ERR, "snapff: count = %d is out of range: 1 .. %d\n", count, SNAPFF_MAX_COUNT);
-        return -EINVAL;
-    }
     if (delay < 0 || delay > SF_FF_DELAY_LINE - 2) {
         rtapi_print_msg(RTAPI_MSG_ERR, "snapff: delay = %d is out of range: 0 .. %d [periods]\n", delay,
                         SF_FF_DELAY_LINE - 2);
         return -EINVAL;
     }
-    comp_id = hal_init("snapff");
+    comp_id = snapff_hal_start("snapff", count, sizeof *axes, (void **)&axes);
     if (comp_id < 0) return comp_id;
-    axes = hal_malloc(count * sizeof *axes);
-    if (axes == NULL) {
-        hal_exit(comp_id);
-        return -ENOMEM;
-    }
     for (i = 0; i < count; ++i) {
-        axis *a = &axes[i];
-        char fname[HAL_NAME_LEN + 1];
-        rtapi_snprintf(a->name, sizeof a->name, "snapff.%d", i);
-        snapff_hal_init(&a->h, src, (unsigned)delay);
-        PIN(float, HAL_IN, acc_cmd, "acc-cmd");
-        PIN(float, HAL_IN, pos_cmd, "pos-cmd");
-        PIN(float, HAL_OUT, pos_cmd_delayed, "pos-cmd-delayed");
-        PIN(float, HAL_OUT, ff, "ff");
-        PIN(float, HAL_IN, mass, "mass");
-        PIN(float, HAL_IN, snap_gain, "snap-gain");
-        PIN(float, HAL_IN, viscous, "viscous");
-        PIN(float, HAL_IN, coulomb, "coulomb");
-        PIN(float, HAL_IN, jerk_gain, "jerk-gain");
-        PIN(float, HAL_IN, offset, "offset");
-        PIN(bit, HAL_OUT, error, "error");
-        PIN(s32, HAL_OUT, status, "status");
-        rtapi_snprintf(fname, sizeof fname, "%s.update", a->name);
-        if ((r = hal_export_funct(fname, update, a, 1, 0, comp_id)) != 0) goto fail;
+        axis *self = &axes[i];
+        rtapi_snprintf(self->name, sizeof self->name, "snapff.%d", i);
+        snapff_hal_init(&self->h, src, (unsigned)delay);
+        SNAPFF_PIN(float, HAL_IN, self->acc_cmd, "acc-cmd");
+        SNAPFF_PIN(float, HAL_IN, self->pos_cmd, "pos-cmd");
+        SNAPFF_PIN(float, HAL_OUT, self->pos_cmd_delayed, "pos-cmd-delayed");
+        SNAPFF_PIN(float, HAL_OUT, self->ff, "ff");
+        SNAPFF_PIN(float, HAL_IN, self->mass, "mass");
+        SNAPFF_PIN(float, HAL_IN, self->snap_gain, "snap-gain");
+        SNAPFF_PIN(float, HAL_IN, self->viscous, "viscous");
+        SNAPFF_PIN(float, HAL_IN, self->coulomb, "coulomb");
+        SNAPFF_PIN(float, HAL_IN, self->jerk_gain, "jerk-gain");
+        SNAPFF_PIN(float, HAL_IN, self->offset, "offset");
+        SNAPFF_PIN(bit, HAL_OUT, self->error, "error");
+        SNAPFF_PIN(s32, HAL_OUT, self->status, "status");
+        if ((r = snapff_hal_export(self->name, update, self, comp_id)) != 0) goto fail;
     }
     hal_ready(comp_id);
     return 0;

@@ -17,6 +17,7 @@
 
 #include "../core/src/plant.c"
 #include "../core/src/status.c"
+#include "hal_common.h"
 
 MODULE_AUTHOR("snapff");
 MODULE_DESCRIPTION("snapff: the modal plant (rigid body and flexible modes, exact ZOH)");
@@ -83,39 +84,25 @@ static void update(void *arg, long period)
     *p->error = 0;
 }
 
-#define PIN(kind, dir, ptr, fmt, ...)                                                              \
-    if ((r = hal_pin_##kind##_newf(dir, &(ptr), comp_id, "%s." fmt, p->name, ##__VA_ARGS__)) != 0) goto fail
-
 int rtapi_app_main(void)
 {
     int i, j, r;
-    if (count < 1 || count > 16) {
-        rtapi_print_msg(RTAPI_MSG_ERR, "snapff_plant: count = %d is out of range: 1 .. 16\n", count);
-        return -EINVAL;
-    }
-    comp_id = hal_init("snapff_plant");
+    comp_id = snapff_hal_start("snapff_plant", count, sizeof *plants, (void **)&plants);
     if (comp_id < 0) return comp_id;
-    plants = hal_malloc(count * sizeof *plants);
-    if (plants == NULL) {
-        hal_exit(comp_id);
-        return -ENOMEM;
-    }
     for (i = 0; i < count; ++i) {
-        plant_t *p = &plants[i];
-        char fname[HAL_NAME_LEN + 1];
-        rtapi_snprintf(p->name, sizeof p->name, "snapff_plant.%d", i);
-        p->state = 0;
-        PIN(float, HAL_IN, p->force, "force");
-        PIN(float, HAL_OUT, p->position, "position");
-        PIN(float, HAL_IN, p->mass, "mass");
+        plant_t *self = &plants[i];
+        rtapi_snprintf(self->name, sizeof self->name, "snapff_plant.%d", i);
+        self->state = 0;
+        SNAPFF_PIN(float, HAL_IN, self->force, "force");
+        SNAPFF_PIN(float, HAL_OUT, self->position, "position");
+        SNAPFF_PIN(float, HAL_IN, self->mass, "mass");
         for (j = 0; j < MODES; ++j) {
-            PIN(float, HAL_IN, p->freq[j], "freq-%d", j);
-            PIN(float, HAL_IN, p->damping[j], "damping-%d", j);
-            PIN(float, HAL_IN, p->gain[j], "gain-%d", j);
+            SNAPFF_PIN(float, HAL_IN, self->freq[j], "freq-%d", j);
+            SNAPFF_PIN(float, HAL_IN, self->damping[j], "damping-%d", j);
+            SNAPFF_PIN(float, HAL_IN, self->gain[j], "gain-%d", j);
         }
-        PIN(bit, HAL_OUT, p->error, "error");
-        rtapi_snprintf(fname, sizeof fname, "%s.update", p->name);
-        if ((r = hal_export_funct(fname, update, p, 1, 0, comp_id)) != 0) goto fail;
+        SNAPFF_PIN(bit, HAL_OUT, self->error, "error");
+        if ((r = snapff_hal_export(self->name, update, self, comp_id)) != 0) goto fail;
     }
     hal_ready(comp_id);
     return 0;

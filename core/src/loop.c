@@ -141,8 +141,8 @@ typedef struct sample_state {
     unsigned delay;
     sf_real quantization, force_limit;
     const sf_friction *friction;  /* NULL: none */
-    const sf_real *friction_b2;
-    const size_t *friction_blocks;
+    sf_real friction_b2;          /* loop constants, as delay and force_limit */
+    size_t friction_blocks;
 } sample_state;
 
 /* The friction force (sf_friction, loop.h): v the plant's velocity, w0 its velocity at the
@@ -219,12 +219,12 @@ SF__INLINE void sample(const sample_state *s, sf_real r, sf_real f, int noisy, s
     o->output = y;
     if (friction) {                        /* the plant feels u less the friction at its velocity */
         sf_real vel = 0, w0 = 0;
-        for (i = 0; i < *s->friction_blocks; ++i) {
+        for (i = 0; i < s->friction_blocks; ++i) {
             vel += s->x2[i];
             w0 += s->plant->a21[i] * s->x1[i] + s->plant->a22[i] * s->x2[i];
         }
         *s->y = sf__plant_advance(s->plant, s->x1, s->x2,
-                                  u - friction_force(s->friction, *s->friction_b2, vel, w0, u), np);
+                                  u - friction_force(s->friction, s->friction_b2, vel, w0, u), np);
     } else {
         *s->y = sf__plant_advance(s->plant, s->x1, s->x2, u, np);
     }
@@ -274,8 +274,8 @@ static sample_state state_of(sf_loop *lp)
     s.quantization = lp->quantization;
     s.force_limit = lp->force_limit;
     s.friction = lp->has_friction ? &lp->friction : NULL;
-    s.friction_b2 = &lp->friction_b2;
-    s.friction_blocks = &lp->friction_blocks;
+    s.friction_b2 = lp->friction_b2;
+    s.friction_blocks = lp->friction_blocks;
     return s;
 }
 

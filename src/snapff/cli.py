@@ -186,7 +186,7 @@ def _reproduce(args) -> int:
 
 
 def _tune(args) -> int:
-    from .tuning import Tuner, carry_demo, demo, other_moves
+    from .tuning import Tuner, _check_terms, carry_demo, demo, other_moves
 
     if args.demo == bool(args.trace):
         raise _UsageError("give --trace FILE (one or more) or --demo", "snapff tune")
@@ -196,11 +196,10 @@ def _tune(args) -> int:
         raise _UsageError("--mass, --snap-gain and --terms go with --trace", "snapff tune")
     terms = ("acceleration", "snap")
     if args.terms:
-        terms = tuple(t.strip() for t in args.terms.split(","))
-        bad = [t for t in terms if t not in TERMS]
-        if bad or not all(terms):
-            raise _UsageError(f"--terms {args.terms!r}: unknown term(s) {', '.join(map(repr, bad)) or 'empty'}; the "
-                              f"terms are {', '.join(TERMS)}", "snapff tune")
+        try:    # the Tuner's own check, with the option's name
+            terms = _check_terms(tuple(t.strip() for t in args.terms.split(",")))
+        except SnapffError as exc:
+            raise _UsageError(f"--terms {args.terms!r}: {exc}", "snapff tune") from None
     cfg = _axis(args)
     cfg.check_tuning()
     trials = 5 if args.trials is None else args.trials

@@ -154,7 +154,6 @@ class _Regressors:
 
     terms: tuple
     phi: np.ndarray          # (N, n): the force per unit gain of each tuned term
-    unit: dict               # the force per unit gain of every term, by name
     a_d: np.ndarray          # the force per unit m and per unit delta (Fig. 8's two terms)
     s_d: np.ndarray
     held: np.ndarray         # the force of the terms held at their values
@@ -168,11 +167,16 @@ class _Regressors:
     lag: int
 
 
+def _snap_scale(m0: float, d0: float, ts: float) -> float:
+    """Typical size of delta: eq. 10's value of the model, or m ts^2 where it is 0."""
+    return abs(d0) if d0 != 0 else m0 * ts * ts
+
+
 def _term_scales(m0: float, d0: float, ts: float, phi: dict, move: slice) -> dict:
     """Typical size of each gain: m and |delta| of the model (as ever), and for the other
     terms the gain whose peak force during the move is the acceleration term's at m."""
     peak_acc = float(np.max(np.abs(phi["acceleration"][move])))
-    out = {"acceleration": m0, "snap": abs(d0) if d0 != 0 else m0 * ts * ts}
+    out = {"acceleration": m0, "snap": _snap_scale(m0, d0, ts)}
     for t in TERMS:
         if t not in out:
             top = float(np.max(np.abs(phi[t][move])))
@@ -182,8 +186,7 @@ def _term_scales(m0: float, d0: float, ts: float, phi: dict, move: slice) -> dic
 
 def _regressors(plant, controller, profile, pre, post, delay, terms=("acceleration", "snap"), held=None,
                 coulomb_velocity=0.0) -> _Regressors:
-    if not isinstance(profile, Profile):
-        raise InputError(f"profile = {show(profile)} is not a snapff.Profile (make one with snapff.plan)")
+    """(The Tuner has checked that profile is a Profile.)"""
     pre = check_int("pre", pre, lo=16, unit="samples")
     post = check_int("post", post, lo=0, unit="samples")
     s = profile.sample(pre=pre, post=post)
@@ -215,7 +218,7 @@ def _regressors(plant, controller, profile, pre, post, delay, terms=("accelerati
     start = s.move_start + lag
     move = slice(start, start + profile.total_samples)
     scales = _term_scales(m0, d0, ts, phi, move)
-    return _Regressors(tuple(terms), np.column_stack([phi[t] for t in terms]), phi, a_d, phi["snap"], f_held, ref, z, c,
+    return _Regressors(tuple(terms), np.column_stack([phi[t] for t in terms]), a_d, phi["snap"], f_held, ref, z, c,
                        move, np.array([scales[t] for t in terms]), s.time, s.acceleration, lag)
 
 
@@ -423,7 +426,9 @@ class Tuner:
             raise InputError("snap_gain and gains['snap'] both given: give one")
         self.coulomb_velocity = check_real("coulomb_velocity", coulomb_velocity, lo=0, unit="m/s")
         m0, d0, _ = inverse_expansion(plant)
-        scale_m, scale_d = m0, (abs(d0) if d0 != 0 else m0 * profile.ts ** 2) if isinstance(profile, Profile) else 1.0
+        if not isinstance(profile, Profile):
+            raise InputError(f"profile = {show(profile)} is not a snapff.Profile (make one with snapff.plan)")
+        scale_d = _snap_scale(m0, d0, profile.ts)
         start = {t: 0.0 for t in TERMS}
         start["acceleration"] = m0 if mass is None else check_real("mass", mass, lo=0, hi=1e6 * m0, unit="kg")
         start["snap"] = check_real("snap_gain", snap_gain, lo=-1e6 * scale_d, hi=1e6 * scale_d, unit="kg s^2")
@@ -434,11 +439,7 @@ class Tuner:
         _identifiable(self._r)
         self.pre = pre
         self._held = held
-        self._theta = np.array([start[t] for t in self.terms])
-        lim = 1e6 * self._r.scale
-        for t, v, hi in zip(self.terms, self._theta, lim):
-            if not abs(v) <= hi:
-                raise InputError(f"gains[{t!r}] = {v!r} {TERMS[t]} is out of range: must be within +-{hi:.3g}")
+        self._theta = self._in_range(np.array([start[t] for t in self.terms]))
         self._ia = self.terms.index("acceleration") if "acceleration" in self.terms else None
         self._isnap = self.terms.index("snap") if "snap" in self.terms else None
         self.max_step = check_real("max_step", max_step, lo=0, lo_open=True)
@@ -456,7 +457,7 @@ class Tuner:
         self._zi = self._instruments()
         self._m0 = self._zi.T @ self._zi                         # M of the model
         self._d0 = float(d0)                                      # eq. 10's delta of the model
-        self._scale_m = scale_m
+        self._scale_m = m0
 
     @property
     def mass(self) -> float:
@@ -526,16 +527,13 @@ class Tuner:
 
     def _force(self, theta: np.ndarray) -> np.ndarray:
         """The feedforward force at the tuned gains ``theta`` (the held terms' with it): the
-        filter's sum, in its order (m a + delta s, then velocity, Coulomb, jerk, offset, each
-        only when nonzero), so that it is the filter's output bit for bit."""
+        core's Fig. 8 filter run on the move, what feedforward_signals gives."""
         g = dict(self._held)
         g.update({t: float(v) for t, v in zip(self.terms, theta)})
-        u = self._r.unit
-        f = g["acceleration"] * u["acceleration"] + g["snap"] * u["snap"]
-        for t in ("velocity", "coulomb", "jerk", "offset"):
-            if g[t] != 0:
-                f = f + g[t] * u[t]
-        return f
+        ff = SnapFeedforward(g["acceleration"], g["snap"], self.profile.ts, measurement_delay=self.delay,
+                             viscous=g["velocity"], coulomb=g["coulomb"], jerk_gain=g["jerk"], offset=g["offset"],
+                             coulomb_velocity=self.coulomb_velocity)
+        return ff.process(self._r.acceleration)[0]
 
     @property
     def _post(self) -> int:
@@ -613,7 +611,7 @@ class Tuner:
                 raise InputError("the trace records its feedforward: mass and snap_gain are for traces without one")
             f = check_signal("feedforward", trace.feedforward, length=self.samples, unit="N")
             coef = np.linalg.lstsq(self._r.phi, f - self._r.held, rcond=None)[0]
-            off = float(np.max(np.abs(f - self._force(coef))))
+            off = float(np.max(np.abs(f - (self._r.held + self._r.phi @ coef))))   # the fit's residual
             if off > 1e-6 * max(float(np.max(np.abs(trace.feedforward))), 1e-300):
                 what = "m a + delta s" if two else " + ".join(self.terms) + " (and the held terms)"
                 raise InputError(f"its feedforward is not {what} of this move (off by {off:.3g} N at best)")
@@ -690,9 +688,7 @@ class Tuner:
         dd = float(offset[self._isnap]) if self._isnap is not None else 0.0
         m_model, d_model = self._scale_m, self._d0
         machine = m_model * (1 + dm)
-        if self._ia is None:
-            pass
-        elif machine <= 0:
+        if self._ia is not None and machine <= 0:
             raise InputError(f"error: at m = {theta[self._ia]:.6g} kg it implies a machine of mass {machine:.3g} kg (the model's "
                              f"is {m_model:.6g} kg), which no machine has: recorded as y - r? snapff's servo error is "
                              "e = r - y")
@@ -818,8 +814,11 @@ class Tuner:
                 raise InputError(f"{name} given, but its term is not tuned here (terms {', '.join(self.terms)})")
             theta[i] = check_real(name, v, lo=0 if name == "mass" else -1e6 * self._r.scale[i],
                                   hi=1e6 * self._r.scale[i], unit=unit)
-        lim = 1e6 * self._r.scale
-        for t, v, hi in zip(self.terms, theta, lim):
+        return self._in_range(theta)
+
+    def _in_range(self, theta: np.ndarray) -> np.ndarray:
+        """theta, each gain within a million times its typical size (else InputError)."""
+        for t, v, hi in zip(self.terms, theta, 1e6 * self._r.scale):
             if not abs(v) <= hi:
                 raise InputError(f"gains[{t!r}] = {v!r} {TERMS[t]} is out of range: must be within +-{hi:.3g}")
         return theta

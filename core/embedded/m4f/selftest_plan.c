@@ -15,17 +15,18 @@
 
 int run_plan(void);
 
-static void put(double x)
-{
-    uint64_t u;
-    memcpy(&u, &x, sizeof u);
-    printf(" %08lx%08lx", (unsigned long)(u >> 32), (unsigned long)(u & 0xFFFFFFFFu));
-}
-
 static void put_int(int64_t x)
 {
     const uint64_t u = (uint64_t)x;
     printf(" %08lx%08lx", (unsigned long)(u >> 32), (unsigned long)(u & 0xFFFFFFFFu));
+}
+
+/* a double as its 64 bits */
+static void put(double x)
+{
+    int64_t u;
+    memcpy(&u, &x, sizeof u);
+    put_int(u);
 }
 
 int run_plan(void)
