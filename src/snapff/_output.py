@@ -127,16 +127,46 @@ def _temporary_beside(real: Path) -> Path:
 
 @contextlib.contextmanager
 def signals_held():
-    """SIGINT and SIGTERM wait (stay pending) inside the block; delivered after it."""
-    held = {signal.SIGINT, signal.SIGTERM}
+    """SIGINT and SIGTERM wait inside the block; delivered after it (the first that came).
+
+    They are deferred by Python handlers that record them, not by the thread's signal mask:
+    the kernel gives a process's signal to any thread that does not block it, and once numpy's
+    BLAS threads run, a mask on the main thread holds nothing (Python's handlers still run in
+    the main thread, whichever thread took the signal)."""
     if threading.current_thread() is not threading.main_thread():
         yield                                      # signals go to the main thread anyway
         return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    pending = []
+
+    def record(signum, _frame):
+        pending.append(signum)
+
+    old = {s: signal.signal(s, record) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for s, handler in old.items():
+            signal.signal(s, handler)
+        if pending:
+            handler = old[pending[0]]
+            if callable(handler):
+                handler(pending[0], None)          # snapff_cli's, or Python's KeyboardInterrupt
+            elif handler == signal.SIG_DFL:
+                os.kill(os.getpid(), pending[0])   # the default action, now
+
+
+def pyplot_agg():
+    """matplotlib.pyplot on the Agg backend, imported with SIGINT and SIGTERM held: an
+    interruption inside the initialisation of matplotlib's C++ extension modules (pybind11)
+    left them half made, and the interpreter then died at exit ("Fatal Python error:
+    PyThreadState_Get", exit -6, in about 1 of 80 Ctrl-Cs 0.3 s into `snapff reproduce`).
+    Held, the signal arrives right after the import and ends the command as any other."""
+    with signals_held():
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    return plt
 
 
 def _interrupted_already() -> None:

@@ -23,7 +23,7 @@ from .errors import SnapffError, SnapffWarning
 from .feedforward import KINDS, SIGN_NOTE, TERMS
 from .fit import fit_frf
 from .frf import read_frf
-from ._output import OutputFolder, OutputSet
+from ._output import OutputFolder, OutputSet, pyplot_agg
 from .setpoint import plan
 
 __all__ = ["main"]
@@ -53,8 +53,7 @@ class _Outputs(OutputSet):
             if path is not None:
                 self.declare(path, field=field)
         if plot is not None:
-            import matplotlib
-            matplotlib.use("Agg")
+            pyplot_agg()
             from matplotlib.figure import Figure
 
             fmt = Path(plot).suffix[1:].lower()
@@ -125,9 +124,7 @@ def _compare(args) -> int:
     with out:
         cmp = compare(load_axis(args.axis), band=band)
         if args.out is not None:
-            import matplotlib
-            matplotlib.use("Agg")
-            import matplotlib.pyplot as plt
+            plt = pyplot_agg()
 
             cols, header = cmp.traces()
             np.savetxt(out.path("traces.csv"), np.column_stack(cols), delimiter=",", header=header,
@@ -295,9 +292,7 @@ def _simulate_files(args, outputs, cfg, run) -> None:
                    "t [s],reference [m],feedforward [N],error [m],measured_error [m],control [N],"
                    "output [m],open_loop_error [m]")
     if args.plot:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = pyplot_agg()
 
         fig, ax = plt.subplots(figsize=(9, 4.5))
         res.plot(ax)

@@ -26,7 +26,7 @@ from .analysis import (SETTLING_BAND, error_spectrum, feedforward_inverse, ideal
 from .compare import Comparison, compare
 from .config import MEMORY_ARRAYS, AxisConfig, reference_axis
 from .errors import InputError, SnapffError, SnapffWarning
-from ._output import OutputFolder
+from ._output import OutputFolder, pyplot_agg
 from .feedforward import SnapFeedforward, feedforward_signals, inverse_expansion, predicted_open_loop_error
 from .identify import identify_demo
 from .inversion import dominant_mode
@@ -224,9 +224,7 @@ def reproduce(config: AxisConfig | None = None, *, band: float = SETTLING_BAND, 
     -------
     Reproduction
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
+    pyplot_agg()
     cfg = reference_axis() if config is None else config
     cfg.check_memory("snapff reproduce", MEMORY_ARRAYS["reproduce"])
     cfg.check_tuning()                      # the report tunes m and delta on a simulated machine

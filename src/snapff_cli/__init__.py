@@ -60,7 +60,8 @@ def main() -> int:
         from snapff.cli import main as command
         rc = command()
         signal.setitimer(signal.ITIMER_REAL, 0)                                      # no re-raise pending
-        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM, signal.SIGALRM})  # too late
+        for s in (signal.SIGINT, signal.SIGTERM, signal.SIGALRM):    # too late: ignored (a mask on this
+            signal.signal(s, signal.SIG_IGN)                      # thread would not hold them: BLAS threads)
     except BaseException:
         # the interruption itself, before the command could catch it, or what it became on the
         # way (an extension module's import turns it into an ImportError)
