@@ -18,7 +18,7 @@ set(SNAPFF_C_WARNINGS -Wall -Wextra -Wpedantic -Werror -Wconversion -Wdouble-pro
     -Wshadow -Wstrict-prototypes)
 
 set(SNAPFF_CORE_SOURCES core/src/status.c core/src/filter.c core/src/plant.c core/src/loop.c
-  core/src/plan.c core/src/sampler.c core/src/feedforward.c)
+  core/src/plan.c core/src/plan_from.c core/src/sampler.c core/src/feedforward.c)
 # the seeded sensor noise (noise.c) is the simulations', not a controller's: beside the
 # per-sample set the embedded build checks
 add_library(snapff_core STATIC ${SNAPFF_CORE_SOURCES} core/src/noise.c)
@@ -122,6 +122,7 @@ else()
     set(SNAPFF_VECTORS ${CMAKE_SOURCE_DIR}/vectors)
     snapff_c_test(test_core core/tests/test_core.c snapff_core ${SNAPFF_VECTORS})
     snapff_c_test(test_plan core/tests/test_plan.c snapff_core ${SNAPFF_VECTORS})
+    snapff_c_test(test_plan_from core/tests/test_plan_from.c snapff_core)
     snapff_c_test(test_feedforward core/tests/test_feedforward.c snapff_core)
     snapff_c_test(test_ff_long core/tests/test_ff_long.c snapff_core)
     snapff_c_test(test_design core/tests/test_design.c snapff_design)

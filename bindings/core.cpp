@@ -186,6 +186,7 @@ NB_MODULE(_core, m) {
     m.attr("E_ARG") = static_cast<int>(SF_E_ARG);  // the status codes (status.h)
     m.attr("E_LIMITS") = static_cast<int>(SF_E_LIMITS);
     m.attr("E_NUMERIC") = static_cast<int>(SF_E_NUMERIC);  // the measurement delay every part holds (status.h)
+    m.attr("E_STATE") = static_cast<int>(SF_E_STATE);
     m.attr("PAGE_MAX_MODES") = PAGE_MAX_MODES;  // web/page_limits.h
     m.def("loop_run", &loop_run, nb::arg("blocks"), nb::arg("sos"), nb::arg("r"), nb::arg("f"),
           nb::arg("noise").none(), nb::arg("delay"), nb::arg("quantization"), nb::arg("force_limit"),

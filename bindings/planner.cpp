@@ -77,6 +77,14 @@ PyObject *get_peak_jerk(PyObject *s, void *) { return real_or_none(plan_in(s).pe
 PyObject *get_peak_snap(PyObject *s, void *) { return real_or_none(plan_in(s).peak_snap); }
 PyObject *get_final_position(PyObject *s, void *) { return PyFloat_FromDouble(plan_in(s).final_position); }
 
+PyObject *get_from_state(PyObject *s, void *) { return PyBool_FromLong(plan_in(s).from_state); }
+PyObject *get_outside(PyObject *s, void *) { return PyLong_FromUnsignedLong(plan_in(s).outside); }
+PyObject *get_target(PyObject *s, void *) { return PyFloat_FromDouble(plan_in(s).target); }
+PyObject *get_start(PyObject *s, void *) {
+    const sf_plan &p = plan_in(s);
+    return Py_BuildValue("(dddd)", p.start_position, p.start_velocity, p.start_acceleration, p.start_jerk);
+}
+
 PyGetSetDef plan_getset[] = {
     {"order", get_order, nullptr, "4, 3 or 2.", nullptr},
     {"ts", get_ts, nullptr, "Sample time [s].", nullptr},
@@ -88,6 +96,11 @@ PyGetSetDef plan_getset[] = {
     {"peak_jerk", get_peak_jerk, nullptr, "Peak jerk [m/s^3]; None in 2nd order.", nullptr},
     {"peak_snap", get_peak_snap, nullptr, "Peak snap [m/s^4]; None below 4th order.", nullptr},
     {"final_position", get_final_position, nullptr, "Closed-form position at the end of the last phase [m].",
+     nullptr},
+    {"from_state", get_from_state, nullptr, "True for a plan from a state (snapff.plan_from, snapff.stop).", nullptr},
+    {"_outside", get_outside, nullptr, "The core's SF_PLAN_OUTSIDE_* bits.", nullptr},
+    {"target", get_target, nullptr, "Where the move comes to rest [m] (absolute).", nullptr},
+    {"start", get_start, nullptr, "The start state (position, velocity, acceleration, jerk); rest at 0 for plan().",
      nullptr},
     {nullptr, nullptr, nullptr, nullptr, nullptr},
 };
@@ -262,6 +275,31 @@ void add_planner(nb::module_ &m) {
         nb::arg("plan"), nb::arg("distance").noconvert(), nb::arg("v_max").noconvert(), nb::arg("a_max").noconvert(),
         nb::arg("j_max").noconvert(), nb::arg("d_max").noconvert(), nb::arg("ts").noconvert(),
         "Plan in place; returns the core's status (0: planned). Floats only.");
+    m.def(
+        "plan_from_new",
+        [](nb::handle cls, double p, double v, double a, double j, double target, double v_max, double a_max,
+           double j_max, double d_max, double ts, bool stop) -> nb::object {
+            nb::object obj = plan_alloc(plan_subclass(cls));
+            const sf_plan_limits lim{1.0, v_max, a_max, j_max, d_max, ts};
+            const sf_plan_start st{p, v, a, j};
+            sf_status s;
+            {
+                nb::gil_scoped_release nogil;
+                s = stop ? sf_plan_stop(&plan_of(obj), &st, &lim) : sf_plan_from(&plan_of(obj), &st, target, &lim);
+            }
+            return s ? nb::cast(static_cast<int>(s)) : obj;
+        },
+        nb::arg("cls"), nb::arg("p"), nb::arg("v"), nb::arg("a"), nb::arg("j"), nb::arg("target"), nb::arg("v_max"),
+        nb::arg("a_max"), nb::arg("j_max"), nb::arg("d_max"), nb::arg("ts"), nb::arg("stop"),
+        "A new instance of cls holding sf_plan_from's (or, stop, sf_plan_stop's) plan, or the core's status.");
+    m.def(
+        "plan_eval",
+        [](nb::handle plan, int64_t k) {
+            sf_plan_state o;
+            sf_plan_eval(&plan_of(plan), k, &o);
+            return nb::make_tuple(o.position, o.velocity, o.acceleration, o.jerk, o.snap);
+        },
+        nb::arg("plan"), nb::arg("k"), "sf_plan_eval: (position, velocity, acceleration, jerk, snap) at sample k.");
     m.def(
         "plan_state",
         [](nb::handle plan) { return nb::bytes(reinterpret_cast<const char *>(&plan_of(plan)), sizeof(sf_plan)); },

@@ -1140,6 +1140,10 @@ static void fill(sf_plan *P, const sf_plan_limits *lim, const search *s, const s
     P->peak_acceleration = pk->peak_acceleration;
     P->peak_jerk = pk->peak_jerk;
     P->peak_snap = pk->peak_snap;
+    P->from_state = 0;
+    P->outside = 0;
+    P->start_position = P->start_velocity = P->start_acceleration = P->start_jerk = 0;
+    P->target = lim->distance;
     fill_phases(P, lim, n, A);
 }
 
@@ -1174,11 +1178,6 @@ static int plan_ok(const sf_plan *P, const sf_plan_limits *lim)
     return fabs(half - x / 2.0) <= tol * fabs(x) && fabs((double)P->final_position - x) <= tol * fabs(x);
 }
 
-/* sf_plan has no padding: then a 4th-order fill writes every byte of it */
-#define PLAN_PACKED                                                                                \
-    (sizeof(sf_plan) == 2 * sizeof(int) + sizeof(int64_t) * (1 + 2 * SF_PLAN_MAX_PHASES) +         \
-                            sizeof(sf_real) * (2 + 5 * SF_PLAN_MAX_PHASES + 5))
-
 /* try solve_fast() first (sf_plan_compute), or the full search only (the tests) */
 static sf_status compute(sf_plan *plan, const sf_plan_limits *lim, int use_fast)
 {
@@ -1198,7 +1197,7 @@ static sf_status compute(sf_plan *plan, const sf_plan_limits *lim, int use_fast)
      * wait for every store of it); zeroed first where the fill leaves bytes unwritten (the
      * phases past n_phases, padding): the same input, the same bytes */
     before = *plan;
-    if (s.L < 4 || !PLAN_PACKED) memset(plan, 0, sizeof *plan);
+    memset(plan, 0, sizeof *plan);
     fill(plan, lim, &s, &peaks);
     if (!plan_ok(plan, lim)) {
         *plan = before;
@@ -1232,12 +1231,14 @@ sf_status sf_plan_scale(sf_plan *dst, const sf_plan *src, sf_real distance)
     int i, ok = 1;
     if (src == NULL || dst == NULL) return SF_E_ARG;
     if (!sf__finite(distance)) return SF_E_LIMITS;
+    if (src->from_state) return SF_E_ARG; /* its start state does not scale */
     k = (double)distance / (double)src->distance;
     /* a ratio that overflows, is subnormal or underflows to 0 has lost its precision before
      * any product */
     if (!isfinite(k) || (distance != 0 && !isnormal(k))) return SF_E_LIMITS;
     p = *src;
     p.distance = distance;
+    p.target = distance;
     for (i = 0; i < p.n_phases; ++i) {
         ok &= scale_one(k, src->p0[i], &p.p0[i]);
         ok &= scale_one(k, src->v0[i], &p.v0[i]);
@@ -1286,10 +1287,20 @@ static void eval_poly(const sf_plan *plan, int phase, int64_t k, sf_plan_state *
 void sf_plan_eval_phase(const sf_plan *plan, int phase, int64_t k, sf_plan_state *out)
 {
     if (phase < 0) {
-        out->position = out->velocity = out->acceleration = out->jerk = out->snap = 0;
+        if (plan->from_state) { /* before the move: its start, held */
+            out->position = plan->start_position;
+            out->velocity = plan->start_velocity;
+            out->acceleration = plan->start_acceleration;
+            out->jerk = plan->start_jerk;
+            out->snap = 0;
+        } else {
+            out->position = out->velocity = out->acceleration = out->jerk = out->snap = 0;
+        }
     } else if (phase >= plan->n_phases) {
-        out->position = plan->distance;
+        out->position = plan->from_state ? plan->target : plan->distance;
         out->velocity = out->acceleration = out->jerk = out->snap = 0;
+    } else if (plan->from_state) {
+        eval_poly(plan, phase, k, out);
     } else if (phase > plan->n_phases / 2) {
         /* the mirrored sample, evaluated in the phase that holds it (as sf_plan_eval does:
          * the end of phase n - 1 - phase is the start of the next non-empty one), so that the

@@ -1,4 +1,6 @@
 #include "snapff/sampler.h"
+#include <math.h>
+
 #include "plan_eval.h"
 
 sf_status sf_sampler_init(sf_sampler *sampler, const sf_plan *plan, int64_t start)
@@ -22,6 +24,47 @@ sf_status sf_sampler_step(sf_sampler *sm, sf_plan_state *out)
      * sample is the rest at the target, whatever k */
     if (sm->k < INT64_MAX) ++sm->k;
     return sm->phase >= p->n_phases ? SF_FINISHED : SF_OK;
+}
+
+void sf_sampler_state(const sf_sampler *sm, sf_plan_start *out)
+{
+    const sf_plan *p = sm->plan;
+    int phase = sm->phase;
+    sf_plan_state o;
+    while (phase < p->n_phases &&
+           (phase < 0 ? sm->k >= 0 : sm->k >= p->phase_start[phase] + p->phase_samples[phase]))
+        ++phase;
+    sf_plan_eval_phase(p, phase, sm->k, &o);
+    out->position = o.position;
+    out->velocity = o.velocity;
+    out->acceleration = o.acceleration;
+    out->jerk = o.jerk;
+}
+
+/* |a - b| within the tolerance of scale */
+static int near(sf_real a, sf_real b, sf_real scale)
+{
+    return fabs((double)a - (double)b) <= SF_PLAN_TOLERANCE * (double)scale + 1e-300;
+}
+
+sf_status sf_sampler_retarget(sf_sampler *sm, const sf_plan *plan)
+{
+    sf_plan_start now;
+    sf_plan_state first;
+    sf_real big;
+    if (sm == NULL || plan == NULL) return SF_E_ARG;
+    sf_sampler_state(sm, &now);
+    sf_plan_eval_phase(plan, sf_plan_phase_of(plan, 0), 0, &first);
+    big = (sf_real)fabs((double)now.position) + (sf_real)fabs((double)plan->distance);
+    if (!near(first.position, now.position, big) ||
+        !near(first.velocity, now.velocity, plan->peak_velocity) ||
+        (plan->order >= 3 && !near(first.acceleration, now.acceleration, plan->peak_acceleration)) ||
+        (plan->order == 4 && !near(first.jerk, now.jerk, plan->peak_jerk)))
+        return SF_E_ARG;
+    sm->plan = plan;
+    sm->k = 0;
+    sm->phase = sf_plan_phase_of(plan, 0);
+    return SF_OK;
 }
 
 void sf_sampler_process(sf_sampler *sm, sf_real *position, sf_real *velocity,

@@ -162,8 +162,31 @@ class Profile(_core.PlanBase):
     # this method is the path of every other call and of every refusal.
 
     def __repr__(self):
+        if self.from_state:
+            return (f"Profile(order={self.order}, start={self.start!r}, target={self.target!r}, "
+                    f"total_samples={self.total_samples}, phase_samples={self.phase_samples})")
         return (f"Profile(order={self.order}, distance={self.distance!r}, total_samples={self.total_samples}, "
                 f"phase_samples={self.phase_samples})")
+
+    def state(self, k: int) -> tuple:
+        """The state at sample k, (position, velocity, acceleration, jerk): a start for
+        :func:`plan_from` or :func:`stop`.
+
+        Parameters
+        ----------
+        k : int
+            Sample index [samples]; k < 0 is before the move (rest at 0, or a plan's start
+            state), k >= total_samples at rest at the end.
+        """
+        k = check_int("k", k, lo=-(2 ** 62), hi=2 ** 62, unit="samples")
+        return _core.plan_eval(self, k)[:4]
+
+    @property
+    def outside(self) -> tuple:
+        """The bounds the start was outside and the plan brings it back within: a tuple of
+        "velocity", "acceleration", "jerk" (empty for a start within every bound)."""
+        return tuple(name for bit, name in ((1, "velocity"), (2, "acceleration"), (4, "jerk"))
+                     if self._outside & bit)
 
     def sample(self, pre: int = 0, post: int = 0) -> SampledProfile:
         """All signals at k = -pre .. total_samples + post (rest before and after the move).
@@ -340,6 +363,102 @@ def _explain(status, distance, v_max, a_max, j_max, d_max, ts):
                          f"(distance / ts^{order} ~ 1e{scale:.0f}) leave the range of double precision; "
                          f"ts must keep them between 1e-300 and 1e300 [s]")
     raise CoreError(f"the planner refused the move (status {status}) though every value is in range")
+
+
+def _start_state(start):
+    """(position, velocity, acceleration, jerk) from a tuple of 2 to 4 reals (the missing ones 0)."""
+    try:
+        values = list(start)
+    except TypeError:
+        raise InputError(f"start = {start!r} is not a state: give (position, velocity[, acceleration[, jerk]]) "
+                         f"or Profile.state(k)") from None
+    if not 2 <= len(values) <= 4:
+        raise InputError(f"start has {len(values)} values; a state is (position, velocity[, acceleration[, jerk]])")
+    names = (("start position", "m"), ("start velocity", "m/s"), ("start acceleration", "m/s^2"),
+             ("start jerk", "m/s^3"))
+    out = [check_real(name, v, unit=unit) for (name, unit), v in zip(names, values)]
+    return out + [0.0] * (4 - len(out))
+
+
+def _from_state(start, target, v_max, a_max, j_max, d_max, ts, stop):
+    p, v, a, j = _start_state(start)
+    if not stop:
+        target = check_real("target", target, unit="m")
+    limits = _as_floats(1.0, v_max, a_max, j_max, d_max, ts)[1:]
+    result = _core.plan_from_new(Profile, p, v, a, j, 0.0 if stop else target, *limits, stop)
+    if result.__class__ is not int:
+        return result
+    if result == _core.E_STATE:
+        raise InputError(f"start = ({p!r}, {v!r}, {a!r}, {j!r}) cannot keep the bounds: whatever the top "
+                         f"derivative does, a bound will be passed (v_max = {v_max!r}, a_max = {a_max!r}, "
+                         f"j_max = {j_max!r}, d_max = {d_max!r})")
+    _explain(result, 1.0, v_max, a_max, j_max, d_max, ts)
+
+
+def plan_from(start, target: float, v_max: float, a_max: float, j_max: float | None = None,
+              d_max: float | None = None, *, ts: float) -> Profile:
+    """A move from any state to rest at ``target``: a retarget of a running move.
+
+    The profile changes the velocity from the start's to a peak, cruises, and decelerates as
+    :func:`plan` does; every phase a whole number of samples, the bounds held at every sample
+    and between samples, the start exact and the end at ``target``. From a state of a running
+    plan to its own target it is, where the search finds it, that plan's rest.
+
+    Parameters
+    ----------
+    start : tuple
+        (position [m], velocity [m/s], acceleration [m/s^2], jerk [m/s^3]), or
+        :meth:`Profile.state`; at 3rd order the jerk is free (it may jump), at 2nd order the
+        acceleration too. A start beyond a bound is brought back within it as fast as the
+        other bounds allow (:attr:`Profile.outside` says which).
+    target : float
+        Where to come to rest [m] (absolute, as the start's position).
+    v_max, a_max, j_max, d_max, ts
+        As in :func:`plan`.
+
+    Raises
+    ------
+    InputError
+        A value out of range (as :func:`plan`), or a start from which the bounds cannot be
+        kept (say an acceleration that will pass a_max whatever the snap does).
+
+    Examples
+    --------
+    >>> import snapff
+    >>> table1 = snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=0.25e-3)
+    >>> snapff.plan_from(table1.state(300), 0.08, 0.5, 10.0, 2000.0, 1e6, ts=0.25e-3).total_samples
+    568
+    """
+    return _from_state(start, target, v_max, a_max, j_max, d_max, ts, False)
+
+
+def stop(start, v_max: float, a_max: float, j_max: float | None = None, d_max: float | None = None, *,
+         ts: float) -> Profile:
+    """The shortest stop found from any state: to rest wherever the bounds allow
+    (:attr:`Profile.target` says where).
+
+    Parameters
+    ----------
+    start : tuple
+        (position [m], velocity [m/s], acceleration [m/s^2], jerk [m/s^3]), or
+        :meth:`Profile.state`, as in :func:`plan_from`.
+    v_max, a_max, j_max, d_max, ts
+        As in :func:`plan`.
+
+    Raises
+    ------
+    InputError
+        As :func:`plan_from`.
+
+    Examples
+    --------
+    >>> import snapff
+    >>> table1 = snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=0.25e-3)
+    >>> halt = snapff.stop(table1.state(434), 0.5, 10.0, 2000.0, 1e6, ts=0.25e-3)
+    >>> halt.total_samples, round(halt.target, 6)
+    (228, 0.05425)
+    """
+    return _from_state(start, None, v_max, a_max, j_max, d_max, ts, True)
 
 
 def _per_axis(name, value, n):

@@ -42,8 +42,9 @@
 extern "C" {
 #endif
 
-/** Most phases of a profile (4th order). */
-#define SF_PLAN_MAX_PHASES 15
+/** Most phases of a plan: 15 in a 4th-order rest-to-rest move; a plan from a state
+ *  (sf_plan_from) may hold up to 25 (a stop, then a rest-to-rest move). */
+#define SF_PLAN_MAX_PHASES 25
 
 /** Relative tolerance of the bounds (every derivative within bound (1 + tolerance), the
  *  rounding included) and of the end position. */
@@ -78,7 +79,20 @@ typedef struct sf_plan {
     sf_real s0[SF_PLAN_MAX_PHASES];       /**< snap [m/s^4] (4th order), constant per phase */
     sf_real peak_velocity, peak_acceleration, peak_jerk, peak_snap; /**< magnitudes reached */
     sf_real final_position;               /**< polynomial value at the last sample [m] */
+    /* plans from a state (sf_plan_from, sf_plan_stop); zero in a rest-to-rest plan */
+    int from_state;                       /**< 1: phases are evaluated forward from their stored
+                                               start states, before the move is the start state,
+                                               after it the rest at `target` */
+    unsigned outside;                     /**< bounds the start was outside and is brought back
+                                               within: SF_PLAN_OUTSIDE_* bits (0: none) */
+    sf_real start_position, start_velocity, start_acceleration, start_jerk; /**< the start state */
+    sf_real target;                       /**< where the move comes to rest [m] (absolute) */
 } sf_plan;
+
+/** sf_plan.outside bits: the start's velocity, acceleration or jerk exceeded its bound. */
+#define SF_PLAN_OUTSIDE_VELOCITY 1u
+#define SF_PLAN_OUTSIDE_ACCELERATION 2u
+#define SF_PLAN_OUTSIDE_JERK 4u
 
 /** The state of a plan at one sample instant (one sample of what the Python side calls a
  *  setpoint, a whole profile): position [m], velocity [m/s], acceleration [m/s^2],
@@ -107,7 +121,7 @@ sf_status sf_plan_compute(sf_plan *plan, const sf_plan_limits *limits);
  * Write into dst the profile of src (same phases) moving `distance` [m] instead: every
  * quantity scales by distance / src->distance. For axes that must start and stop together
  * on a line. dst may be src. O(phases).
- * @return SF_OK, SF_E_ARG (null), SF_E_LIMITS (distance not finite, or a scaled quantity
+ * @return SF_OK, SF_E_ARG (null, or a plan from a state), SF_E_LIMITS (distance not finite, or a scaled quantity
  *         would leave double precision: overflow, or a nonzero one underflowing into the
  *         subnormals). dst unchanged on error; distance 0 gives an axis at rest.
  */
@@ -120,6 +134,40 @@ sf_status sf_plan_scale(sf_plan *dst, const sf_plan *src, sf_real distance);
  * Phase convention: phase i holds samples [phase_start[i], phase_start[i] + phase_samples[i]).
  */
 void sf_plan_eval(const sf_plan *plan, int64_t k, sf_plan_state *out);
+
+/** A state to plan from: position [m], velocity [m/s], acceleration [m/s^2], jerk [m/s^3].
+ *  3rd order ignores the jerk (it may jump), 2nd order the acceleration too. */
+typedef struct sf_plan_start {
+    sf_real position, velocity, acceleration, jerk;
+} sf_plan_start;
+
+/**
+ * The shortest move found from the state `start` to rest at `target` [m] (absolute), within
+ * the bounds of `limits` (its distance is ignored; order from j_max and d_max as in
+ * sf_plan_compute). Every phase is a whole number of samples, its top derivative constant;
+ * the bounds hold at every sample and between samples (to SF_PLAN_TOLERANCE); the plan
+ * starts exactly at `start` and its last sample is `target` (to SF_PLAN_TOLERANCE relative).
+ *
+ * The profile: a velocity change from the start to a peak velocity (itself built the same
+ * way one order down: an acceleration change to a peak acceleration, ...), a cruise, and the
+ * symmetric deceleration of sf_plan_compute; every phase length and peak is chosen by a
+ * bounded search (see plan_from.c) and fitted so that the end is exact. A start whose
+ * velocity, acceleration or jerk exceeds its bound is brought back within it as fast as the
+ * other bounds allow, with plan->outside saying which.
+ *
+ * Bounded for every input: a fixed number of candidate phase sets, each O(phases).
+ * @return SF_OK; SF_E_ARG for null pointers or a move of more than SF_PLAN_MAX_SAMPLES
+ *         samples; SF_E_LIMITS for bounds as sf_plan_compute refuses them, a start or target
+ *         that is not finite; SF_E_STATE for a start from which the bounds cannot be kept
+ *         (an acceleration that will pass its bound whatever the snap does, ...).
+ *         *plan unchanged on error.
+ */
+sf_status sf_plan_from(sf_plan *plan, const sf_plan_start *start, sf_real target,
+                       const sf_plan_limits *limits);
+
+/** The shortest stop to rest from `start`, its position free: as sf_plan_from, with the rest
+ *  position wherever the stop ends (plan->target). */
+sf_status sf_plan_stop(sf_plan *plan, const sf_plan_start *start, const sf_plan_limits *limits);
 
 /** Index of the phase holding sample k, or -1 before the move, n_phases after it.
  *  O(1) (at most SF_PLAN_MAX_PHASES comparisons), no checks. */

@@ -39,6 +39,21 @@ sf_status sf_sampler_init(sf_sampler *sampler, const sf_plan *plan, int64_t star
  */
 sf_status sf_sampler_step(sf_sampler *sampler, sf_plan_state *out);
 
+/** The state of the sample the next sf_sampler_step returns, without advancing: the start
+ *  for a plan that continues from it (sf_plan_from, sf_plan_stop). O(1), no checks. */
+void sf_sampler_state(const sf_sampler *sampler, sf_plan_start *out);
+
+/**
+ * Switch a running sampler to `plan`, a plan from the state sf_sampler_state gives (made by
+ * sf_plan_from or sf_plan_stop from it): the next sample is the new plan's first, so
+ * position, velocity, acceleration and jerk continue. The old plan may be freed after the
+ * call; the new one must outlive the sampler. O(1).
+ * @return SF_OK; SF_E_ARG for a null pointer, or a plan that does not start at the
+ *         sampler's state (to SF_PLAN_TOLERANCE of each quantity's scale). *sampler
+ *         unchanged on error.
+ */
+sf_status sf_sampler_retarget(sf_sampler *sampler, const sf_plan *plan);
+
 /** n samples into arrays (any may be NULL): position [m], velocity [m/s], acceleration
  *  [m/s^2], jerk [m/s^3], snap [m/s^4]. Equals n calls of sf_sampler_step: O(n), no checks. */
 void sf_sampler_process(sf_sampler *sampler, sf_real *position, sf_real *velocity,

@@ -15,7 +15,9 @@
  *                 move double cannot represent (a peak derivative that under/overflows);
  *   SF_E_NUMERIC  a non-finite coefficient, and nothing else: of a plant block (given, or
  *                 computed by sf_plant_rigid_block / sf_plant_mode_block), of a filter
- *                 section, the snap gain, a mode's gain.
+ *                 section, the snap gain, a mode's gain;
+ *   SF_E_STATE    a start state (sf_plan_from, sf_plan_stop) from which the bounds cannot
+ *                 be kept: whatever the top derivative does, a bound will be passed.
  *
  * A call that returns an error leaves the object it was given exactly as it was. Which
  * code a call with several faults returns is not specified.
@@ -46,7 +48,8 @@ typedef enum sf_status {
     SF_FINISHED = 1,      /**< a streaming object has produced its last sample */
     SF_E_ARG = -1,        /**< null pointer, size, count or enum out of range */
     SF_E_LIMITS = -2,     /**< a physical quantity out of its range, or NaN / infinite */
-    SF_E_NUMERIC = -3     /**< a coefficient is NaN or infinite */
+    SF_E_NUMERIC = -3,    /**< a coefficient is NaN or infinite */
+    SF_E_STATE = -4       /**< a start state from which the bounds cannot be kept */
 } sf_status;
 
 /** Human-readable text of a status code; never NULL. O(1). */

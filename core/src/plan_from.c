@@ -1,0 +1,803 @@
+/* Plans from any state: sf_plan_from (to rest at a target) and sf_plan_stop (to rest
+ * anywhere), orders 2 to 4, on the sample grid.
+ *
+ * Units. Everything here is in samples: x_i is the i-th derivative times h^i (h the sample
+ * time), so a phase of n samples lasts n, and the bounds are B_i = bound_i h^i. The chain of
+ * order L has states x_0 (position) .. x_{L-1} and input x_L, constant over each phase.
+ *
+ * The profile is a nest of "nodes". Node 1 is a ramp of x_{L-1} to a value: r samples of
+ * constant x_L. Node l >= 2 takes x_{L-l} to its target: node l-1 takes x_{L-l+1} to a peak
+ * W_l, a cruise of c_l samples holds it, and R_{l-1}(W_l), the symmetric rest-to-rest
+ * profile of the (l-1)-chain (the deceleration of sf_plan_compute one order down), takes it
+ * from W_l back to 0. The top node is node L for a move to a target (15 phases at 4th
+ * order: ramp | c2 R1 | c3 R2 | c4 R3), node L-1 for a stop. From rest this is the
+ * rest-to-rest profile of sf_plan_compute; from a state on such a profile it is that
+ * profile's rest.
+ *
+ * The phase lengths are "count variables": r; then per node l >= 2 the cruise c_l and the
+ * lengths of R_{l-1} (R1: e; R2: m1, m2 as m1 m2 m1; R3: nd, nj, na as in plan.h). For
+ * given counts every x_L is affine in the peaks W_2 .. W_top, and so is the end state: the
+ * peaks that end exactly at the target solve a (top-1)-square linear system (fit). A peak
+ * whose phases are empty is fixed (to 0, or W_2 to the start's x_{L-1} when r = 0) and the
+ * system is solved in the others, its residual checked.
+ *
+ * The counts come from a continuous guide (each node's time-optimal peak at the bounds,
+ * found by closed forms and a bracketed root search on the distance), rounded up; then a
+ * descent takes samples away one at a time while the fitted profile keeps every bound
+ * (check), and a repair adds them where the rounding left a bound passed. Every loop has a
+ * fixed cap, so a call is bounded whatever its input. */
+#include <float.h>
+#include <string.h>
+
+#include "snapff/plan.h"
+#include "internal.h"
+#include "plan_eval.h"
+
+#define TOL (SF_PLAN_TOLERANCE - 64 * DBL_EPSILON)
+#define NVAR 10       /* count variables of a 4-node template */
+#define NPH SF_PLAN_MAX_PHASES
+#define INF ((double)INFINITY)
+#define DESCENT_STEPS 96
+#define REPAIR_STEPS 12
+#define SEARCH_BUDGET 400 /* fitted candidates per call at most */
+
+static double dmax(double a, double b) { return a > b ? a : b; }
+static double dmin(double a, double b) { return a < b ? a : b; }
+static double sgn(double a) { return a > 0 ? 1.0 : a < 0 ? -1.0 : 0.0; }
+
+typedef struct pf {
+    int L;          /* order */
+    int top;        /* level of the top node: L (target) or L - 1 (stop) */
+    double x0[4];   /* start, in samples */
+    double B[5];    /* B[i]: bound of x_i, i = 1..L, in samples */
+    double T;       /* the top node's target: position (move) or 0 (stop: x_1) */
+    int outside[4]; /* x_i starts beyond B[i] */
+    int budget[1];  /* fitted candidates left to the search (it stops at 0) */
+    int relax[4];   /* x_i is not held to B[i] in the phases before relax[i] (it starts beyond) */
+    int free_end;   /* check() leaves the end state to the caller */
+} pf;
+
+/* first count variable of node l: node 1 has one, node l >= 2 has l */
+static int off(int l) { return (l - 1) * l / 2; }
+
+/* The phases of a template: lengths n[] and x_L affine in the peaks, u = u0 + sum uw[l] W_l
+ * (l = 2..4). The lengths may be real (the guide) or whole (the plan). */
+typedef struct phases {
+    int n;
+    double len[NPH];
+    double u0[NPH];
+    double uw[NPH][5];
+} phases;
+
+/* R_m's x_L pattern and its lengths, from its count variables v; its amplitude per unit
+ * peak: R_m moves the first state of the m-chain by -W with x_L = k W pattern[i] */
+static int r_phases(int m, const double *v, double *len, double *pat, double *k)
+{
+    if (m == 1) {
+        len[0] = v[0];
+        pat[0] = -1.0;
+        *k = v[0] > 0 ? 1.0 / v[0] : 0.0;
+        return 1;
+    }
+    if (m == 2) {
+        const double q1 = v[0], q2 = v[0] + v[1];
+        len[0] = v[0]; len[1] = v[1]; len[2] = v[0];
+        pat[0] = -1.0; pat[1] = 0.0; pat[2] = 1.0;
+        *k = q1 > 0 ? 1.0 / (q1 * q2) : 0.0;
+        return 3;
+    } else {
+        static const double p3[7] = {-1, 0, 1, 0, 1, 0, -1};
+        const double q1 = v[0], q2 = v[0] + v[1], q3 = 2 * v[0] + v[1] + v[2];
+        int i;
+        len[0] = v[0]; len[1] = v[1]; len[2] = v[0]; len[3] = v[2];
+        len[4] = v[0]; len[5] = v[1]; len[6] = v[0];
+        for (i = 0; i < 7; ++i) pat[i] = p3[i];
+        *k = q1 > 0 ? 1.0 / (q1 * q2 * q3) : 0.0;
+        return 7;
+    }
+}
+
+/* The phases of nodes 1..top from counts n. Node 1's target is W_2, or T when top = 1. */
+static void expand(const pf *P, const double *n, phases *ph)
+{
+    int l, i;
+    memset(ph, 0, sizeof *ph);
+    /* node 1: ramp of x_{L-1} from its start to its target */
+    ph->len[0] = n[0];
+    if (n[0] > 0) {
+        ph->u0[0] = -P->x0[P->L - 1] / n[0];
+        if (P->top == 1) ph->u0[0] += P->T / n[0];
+        else ph->uw[0][2] = 1.0 / n[0];
+    }
+    ph->n = 1;
+    for (l = 2; l <= P->top; ++l) {
+        double len[7], pat[7], k;
+        const int m = r_phases(l - 1, n + off(l) + 1, len, pat, &k);
+        ph->len[ph->n] = n[off(l)]; /* cruise */
+        ph->n += 1;
+        for (i = 0; i < m; ++i) {
+            ph->len[ph->n] = len[i];
+            ph->uw[ph->n][l] = k * pat[i];
+            ph->n += 1;
+        }
+    }
+}
+
+/* One phase of constant x_L = u for t samples, exactly (Taylor). */
+static void advance(int L, double *x, double u, double t)
+{
+    double y[4];
+    int i, k;
+    /* Horner for x_i(t) = x_i + t (x_{i+1} + t/2 (x_{i+2} + t/3 (... + t/(L-i) u))) */
+    for (i = 0; i < L; ++i) {
+        double s = u;
+        for (k = L - i; k >= 1; --k) s = x[i + k - 1] + s * t / (double)k;
+        y[i] = s;
+    }
+    for (i = 0; i < L; ++i) x[i] = y[i];
+}
+
+/* The end state for peaks W (W[2..top]) from the start. */
+static void end_state(const pf *P, const phases *ph, const double *W, double *x)
+{
+    int p, l;
+    for (l = 0; l < P->L; ++l) x[l] = P->x0[l];
+    for (p = 0; p < ph->n; ++p) {
+        double u = ph->u0[p];
+        for (l = 2; l <= P->top; ++l) u += ph->uw[p][l] * W[l];
+        if (ph->len[p] > 0) advance(P->L, x, u, ph->len[p]);
+    }
+}
+
+/* The peaks that end at the target, for whole counts n: 0 when the system has no solution
+ * (a fixed peak's equation not met, a singular system). */
+static int fit(const pf *P, const double *n, phases *ph, double *W)
+{
+    const int L = P->L, top = P->top, rows = top - 1;
+    double M[3][4], e0[4], col[5][4], scale[4];
+    int fixed[5] = {0, 0, 0, 0, 0}, cols[3], nc = 0, i, j, l, r;
+    expand(P, n, ph);
+    W[0] = W[1] = W[2] = W[3] = W[4] = 0;
+    if (top == 1) return 1;
+    /* fixed peaks: empty R (W = 0), or no ramp at node 1 (W_2 = the start's x_{L-1}) */
+    for (l = 2; l <= top; ++l) {
+        const double *v = n + off(l) + 1;
+        if (!(v[0] > 0)) fixed[l] = 1;
+    }
+    if (!(n[0] > 0)) {
+        if (fixed[2] && P->x0[L - 1] != 0) return 0;
+        fixed[2] = 1;
+        W[2] = P->x0[L - 1];
+    }
+    /* the end state's constant part and its response to each free peak */
+    end_state(P, ph, W, e0);
+    for (l = 2; l <= top; ++l) {
+        double Wu[5] = {0, 0, 0, 0, 0}, x[4];
+        phases z = *ph;
+        int p;
+        if (fixed[l]) continue;
+        Wu[l] = P->B[L - l + 1];
+        for (p = 0; p < z.n; ++p) z.u0[p] = 0;
+        {
+            pf Z = *P;
+            for (i = 0; i < L; ++i) Z.x0[i] = 0;
+            end_state(&Z, &z, Wu, x);
+        }
+        for (i = 0; i < 4; ++i) col[l][i] = i < L ? x[i] : 0;
+        cols[nc++] = l;
+    }
+    /* rows: x_{L-top} .. x_{L-2} at the end = (T, 0, ..), each scaled to its largest entry */
+    for (r = 0; r < rows; ++r) {
+        const int xi = L - top + r;
+        double big = fabs(e0[xi] - (r == 0 ? P->T : 0.0));
+        for (j = 0; j < nc; ++j) {
+            M[r][j] = col[cols[j]][xi];
+            big = dmax(big, fabs(M[r][j]));
+        }
+        M[r][nc] = (r == 0 ? P->T : 0.0) - e0[xi];
+        /* a derivative's row in units of its bound (rounding noise stays noise); the
+         * position's in units of its largest entry */
+        if (xi > 0) big = P->B[xi];
+        scale[r] = big > 0 ? big : 1.0;
+        for (j = 0; j <= nc; ++j) M[r][j] /= scale[r];
+    }
+    /* Gaussian elimination with partial pivoting on the free columns */
+    for (j = 0; j < nc; ++j) {
+        int piv = j;
+        for (r = j + 1; r < rows; ++r)
+            if (fabs(M[r][j]) > fabs(M[piv][j])) piv = r;
+        if (!(fabs(M[piv][j]) > 1e-13)) return 0;
+        if (piv != j)
+            for (i = 0; i <= nc; ++i) {
+                const double t = M[j][i];
+                M[j][i] = M[piv][i];
+                M[piv][i] = t;
+            }
+        for (r = j + 1; r < rows; ++r) {
+            const double f = M[r][j] / M[j][j];
+            for (i = j; i <= nc; ++i) M[r][i] -= f * M[j][i];
+        }
+    }
+    /* rows past the free columns: their equations must hold already */
+    for (r = nc; r < rows; ++r) {
+        if (!(fabs(M[r][nc]) <= 1e-11)) return 0;
+    }
+    for (j = nc - 1; j >= 0; --j) {
+        double s = M[j][nc];
+        for (i = j + 1; i < nc; ++i) s -= M[j][i] * M[i][nc];
+        M[j][nc] = s / M[j][j];
+    }
+    for (j = 0; j < nc; ++j) W[cols[j]] = M[j][nc] * P->B[L - cols[j] + 1];
+    for (l = 2; l <= top; ++l)
+        if (!isfinite(W[l])) return 0;
+    return 1;
+}
+
+/* The peaks of a fitted profile, and whether it keeps every bound at every sample and
+ * between them. A derivative that starts beyond its bound is not held to it while the node
+ * that brings it back runs (phases before 2^(L-i) - 1). */
+typedef struct verdict {
+    int ok;
+    double total;
+    double peak[5];
+} verdict;
+
+static int within(double v, double b) { return fabs(v) <= b * (1.0 + TOL); }
+
+static void check(const pf *P, const phases *ph, const double *W, verdict *out)
+{
+    const int L = P->L;
+    double x[4], peak[5] = {0, 0, 0, 0, 0}, total = 0;
+    int p, i, l;
+    for (i = 0; i < L; ++i) x[i] = P->x0[i];
+    out->ok = 0;
+    for (p = 0; p < ph->n; ++p) {
+        const double t = ph->len[p];
+        double u = ph->u0[p];
+        int held[4];
+        for (l = 2; l <= P->top; ++l) u += ph->uw[p][l] * W[l];
+        if (!(t > 0)) continue;
+        for (i = 1; i < L; ++i) held[i] = !(p < P->relax[i]);
+        if (!isfinite(u) || !within(u, P->B[L])) return;
+        peak[L] = dmax(peak[L], fabs(u));
+        /* x_{L-2} is quadratic over the phase: its extremum where x_{L-1} crosses zero */
+        if (L >= 2 && L - 2 >= 1 && u != 0) {
+            const double tc = -x[L - 1] / u;
+            if (tc > 0 && tc < t) {
+                const double e = x[L - 2] + tc * x[L - 1] / 2;
+                if (held[L - 2] && !within(e, P->B[L - 2])) return;
+                peak[L - 2] = dmax(peak[L - 2], fabs(e));
+            }
+        }
+        /* x_{L-3} (velocity at 4th order) is cubic: extrema where x_{L-2} = 0 */
+        if (L == 4) {
+            const double a = x[2], j = x[3], s = u;
+            double roots[2];
+            int nr = 0, q;
+            if (s != 0) {
+                const double disc = j * j - 2 * s * a;
+                if (disc >= 0) {
+                    const double sq = sqrt(disc), qq = -(j + (j >= 0 ? sq : -sq));
+                    if (qq != 0) { roots[nr++] = qq / s; roots[nr++] = 2 * a / qq; }
+                    else roots[nr++] = 0;
+                }
+            } else if (j != 0) {
+                roots[nr++] = -a / j;
+            }
+            for (q = 0; q < nr; ++q) {
+                const double tc = roots[q];
+                if (tc > 0 && tc < t) {
+                    const double v = x[1] + tc * (a + tc * (j / 2 + tc * s / 6));
+                    if (held[1] && !within(v, P->B[1])) return;
+                    peak[1] = dmax(peak[1], fabs(v));
+                }
+            }
+        }
+        advance(L, x, u, t);
+        total += t;
+        for (i = 1; i < L; ++i) {
+            if (!isfinite(x[i])) return;
+            if (!within(x[i], P->B[i])) {
+                if (held[i]) return;
+                /* the node that brings it back ends within the bound */
+                if (p == P->relax[i] - 1) return;
+            }
+            if (held[i] || within(x[i], P->B[i])) peak[i] = dmax(peak[i], fabs(x[i]));
+        }
+    }
+    /* at the top node's end state (the fit makes it so; this catches what it cannot):
+     * x_{L-top} at T, the derivatives above it at 0 */
+    for (i = L - P->top > 1 ? L - P->top : 1; i < L && !P->free_end; ++i)
+        if (!(fabs(x[i] - (i == L - P->top ? P->T : 0.0)) <= 1e-9 * P->B[i])) return;
+    if (!P->free_end && P->top == L && !(fabs(x[0] - P->T) <= 1e-9 * dmax(fabs(P->T - P->x0[0]), P->B[1]) + 4 * DBL_EPSILON * fabs(P->T)))
+        return;
+    out->ok = 1;
+    out->total = total;
+    for (i = 0; i < 5; ++i) out->peak[i] = peak[i];
+}
+
+static int evaluate(pf *P, const double *n, phases *ph, double *W, verdict *v)
+{
+    v->ok = 0;
+    if (P->budget[0] <= 0) return 0;
+    P->budget[0] -= 1;
+    if (!fit(P, n, ph, W)) return 0;
+    check(P, ph, W, v);
+    return v->ok;
+}
+
+/* ---- the continuous guide ------------------------------------------------------------ */
+
+/* R_m's time-optimal continuous lengths for a move of |W| (its count variables) */
+static void guide_r(const pf *P, int m, double W, double *v)
+{
+    const int L = P->L;
+    const double w = fabs(W);
+    if (m == 1) {
+        v[0] = w / P->B[L];
+    } else if (m == 2) {
+        const double Z = P->B[L - 1], b = P->B[L];
+        const double q1 = dmin(Z / b, sqrt(w / b));
+        v[0] = q1;
+        v[1] = q1 > 0 ? dmax(0, w / (b * q1) - q1) : 0;
+    } else {
+        const double A = P->B[L - 2], J = P->B[L - 1], d = P->B[L];
+        double q1, q2, q3;
+        q1 = dmin(dmin(J / d, cbrt(w / (2 * d))), sqrt(A / d));
+        if (!(q1 > 0)) { v[0] = v[1] = v[2] = 0; return; }
+        q2 = dmax(q1, dmin(A / (d * q1), (-q1 + sqrt(q1 * q1 + 4 * w / (d * q1))) / 2));
+        q3 = dmax(q1 + q2, w / (d * q1 * q2));
+        v[0] = q1;
+        v[1] = q2 - q1;
+        v[2] = q3 - q1 - q2;
+    }
+}
+
+static void guide(const pf *P, int l, double target, double *n, double *W);
+
+/* The change of x_{L-l} over node l-1 taking x_{L-l+1} to W, then R_{l-1}(W), no cruise. */
+static double node_distance(const pf *P, int l, double Wl, double *n, double *W)
+{
+    phases ph;
+    double x[4], save = 0;
+    pf S = *P;
+    int p, i;
+    guide(P, l - 1, Wl, n, W);
+    guide_r(P, l - 1, Wl, n + off(l) + 1);
+    n[off(l)] = 0;
+    W[l] = Wl;
+    S.top = l;
+    expand(&S, n, &ph);
+    for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
+    save = x[P->L - l];
+    for (p = 0; p < ph.n; ++p) {
+        double u = ph.u0[p];
+        int k;
+        for (k = 2; k <= l; ++k) u += ph.uw[p][k] * W[k];
+        if (ph.len[p] > 0) advance(P->L, x, u, ph.len[p]);
+    }
+    return x[P->L - l] - save;
+}
+
+/* Node l's time-optimal continuous counts to take x_{L-l} to `target` (and W_2..W_l). */
+static void guide(const pf *P, int l, double target, double *n, double *W)
+{
+    const int L = P->L;
+    if (l == 1) {
+        n[0] = fabs(target - P->x0[L - 1]) / P->B[L];
+        return;
+    }
+    if (l == 2) {
+        const double y0 = P->x0[L - 2], z0 = P->x0[L - 1], Z = P->B[L - 1], b = P->B[L];
+        const double D = target - y0, R = D - z0 * fabs(z0) / (2 * b);
+        const double s = sgn(R), zs = s * z0;
+        double zp, area;
+        if (s == 0) {
+            n[0] = fabs(z0) / b;
+            n[1] = n[2] = 0;
+            W[2] = 0;
+            return;
+        }
+        if (zs > Z) {
+            zp = Z;
+            area = (zs + Z) * (zs - Z) / (2 * b);
+        } else {
+            zp = dmin(Z, sqrt(dmax(0, s * D * b + zs * zs / 2)));
+            area = (zp - zs) * (zp + zs) / (2 * b);
+        }
+        n[0] = fabs(zp - zs) / b;
+        n[1] = zp > 0 ? dmax(0, (s * D - area - zp * zp / (2 * b)) / zp) : 0;
+        n[2] = zp / b;
+        W[2] = s * zp;
+        return;
+    }
+    {
+        const double B1 = P->B[L - l + 1];
+        const double need = target - P->x0[L - l];
+        const double g0 = node_distance(P, l, 0, n, W) - need;
+        double s, lo, hi, glo, ghi, Wm, g;
+        int it, side = 0;
+        if (g0 == 0) return; /* stops on the target: W = 0 */
+        s = g0 < 0 ? 1.0 : -1.0;
+        Wm = s * B1;
+        g = node_distance(P, l, Wm, n, W) - need;
+        if (s * g <= 0) { /* the bound is reached: cruise there */
+            n[off(l)] = -g / Wm;
+            return;
+        }
+        /* root of g on (0, Wm): Illinois, bisection every third step at the latest */
+        lo = 0; glo = g0; hi = Wm; ghi = g;
+        for (it = 0; it < 100 && fabs(hi - lo) > 1e-14 * B1; ++it) {
+            double m = (it % 3 == 2) ? (lo + hi) / 2 : lo - glo * (hi - lo) / (ghi - glo);
+            double gm;
+            if (!(m > dmin(lo, hi) && m < dmax(lo, hi))) m = (lo + hi) / 2;
+            gm = node_distance(P, l, m, n, W) - need;
+            if (gm == 0) { lo = hi = m; break; }
+            if ((gm < 0) == (glo < 0)) {
+                lo = m; glo = gm;
+                if (side == -1) ghi /= 2;
+                side = -1;
+            } else {
+                hi = m; ghi = gm;
+                if (side == 1) glo /= 2;
+                side = 1;
+            }
+        }
+        /* the end where the cruise is not negative */
+        (void)node_distance(P, l, s > 0 ? dmin(lo, hi) : dmax(lo, hi), n, W);
+    }
+}
+
+/* ---- the search ----------------------------------------------------------------------- */
+
+static int nvars(int top) { return off(top) + top; }
+
+static double count_sum(const phases *ph)
+{
+    double s = 0;
+    int p;
+    for (p = 0; p < ph->n; ++p) s += ph->len[p];
+    return s;
+}
+
+/* Round the guide up to whole counts; ramps that must move something get a sample. */
+static void round_up(const pf *P, const double *g, double *n)
+{
+    int i;
+    for (i = 0; i < nvars(P->top); ++i) {
+        const double v = g[i];
+        n[i] = v > 0 ? ceil(v * (1.0 - 1e-9)) : 0;
+        if (!(n[i] <= SF_PLAN_MAX_SAMPLES)) n[i] = SF_PLAN_MAX_SAMPLES;
+    }
+}
+
+/* The search from the rounded guide: repair (add samples) until the profile holds, then
+ * descend (take samples away) while it does. Returns 1 with the best counts in n. */
+static int search(pf *P, double *n, double *W, verdict *best)
+{
+    const int nv = nvars(P->top);
+    phases ph;
+    double t[NVAR], tw[5];
+    verdict v;
+    int step, i, j;
+    if (!evaluate(P, n, &ph, W, best)) {
+        int found = 0;
+        for (step = 0; step < REPAIR_STEPS && !found; ++step) {
+            /* a sample less or more in one variable: the shortest that holds */
+            double bt = INF, bn[NVAR];
+            int d;
+            for (d = -1; d <= 1; d += 2)
+                for (i = 0; i < nv; ++i) {
+                    memcpy(t, n, sizeof t);
+                    t[i] += d;
+                    if (t[i] >= 0 && evaluate(P, t, &ph, tw, &v) && v.total < bt) {
+                        bt = v.total;
+                        memcpy(bn, t, sizeof bn);
+                    }
+                }
+            if (bt < INF) {
+                memcpy(n, bn, sizeof bn);
+                found = 1;
+            } else {
+                /* none alone: a sample more in every variable, then try again */
+                for (i = 0; i < nv; ++i) n[i] += (step & 1) || i == 0 ? 1 : 0;
+            }
+        }
+        if (!evaluate(P, n, &ph, W, best)) return 0;
+    }
+    /* descent: a sample less in one variable, or moved from one to another with one less */
+    for (step = 0; step < DESCENT_STEPS; ++step) {
+        int moved = 0;
+        for (i = 0; i < nv && !moved; ++i) {
+            if (!(n[i] >= 1)) continue;
+            memcpy(t, n, sizeof t);
+            t[i] -= 1;
+            if (evaluate(P, t, &ph, tw, &v) && v.total < best->total) {
+                memcpy(n, t, sizeof t);
+                memcpy(W, tw, sizeof tw);
+                *best = v;
+                moved = 1;
+            }
+        }
+        for (i = 0; i < nv && !moved; ++i) {
+            if (!(n[i] >= 1)) continue;
+            for (j = 0; j < nv && !moved; ++j) {
+                if (j == i) continue;
+                memcpy(t, n, sizeof t);
+                t[i] -= 1;
+                t[j] += 1;
+                if (!(t[i] >= 0)) continue;
+                /* the same total in other lengths, then one less anywhere */
+                if (evaluate(P, t, &ph, tw, &v)) {
+                    int k;
+                    for (k = 0; k < nv && !moved; ++k) {
+                        double t2[NVAR], tw2[5];
+                        verdict v2;
+                        if (!(t[k] >= 1)) continue;
+                        memcpy(t2, t, sizeof t2);
+                        t2[k] -= 1;
+                        if (evaluate(P, t2, &ph, tw2, &v2) && v2.total < best->total) {
+                            memcpy(n, t2, sizeof t2);
+                            memcpy(W, tw2, sizeof tw2);
+                            *best = v2;
+                            moved = 1;
+                        }
+                    }
+                }
+            }
+        }
+        if (!moved) break;
+    }
+    (void)count_sum;
+    return 1;
+}
+
+/* ---- the plan -------------------------------------------------------------------------- */
+
+static int bad_bound(sf_real v) { return !(v > 0) || isnan(v); }
+
+static sf_status setup(pf *P, const sf_plan_start *st, const sf_plan_limits *lim, int stop, sf_real target)
+{
+    double h, hp = 1;
+    double bound[5];
+    int i;
+    if (bad_bound(lim->v_max) || bad_bound(lim->a_max) || bad_bound(lim->j_max) ||
+        bad_bound(lim->d_max) || bad_bound(lim->ts) || !sf__finite(lim->v_max) ||
+        !sf__finite(lim->a_max) || !sf__finite(lim->ts))
+        return SF_E_LIMITS;
+    if (!sf__finite(lim->j_max) && sf__finite(lim->d_max)) return SF_E_LIMITS;
+    if (!sf__finite(st->position) || !sf__finite(st->velocity) || !sf__finite(st->acceleration) ||
+        !sf__finite(st->jerk) || (!stop && !sf__finite(target)))
+        return SF_E_LIMITS;
+    memset(P, 0, sizeof *P);
+    P->L = !sf__finite(lim->j_max) ? 2 : !sf__finite(lim->d_max) ? 3 : 4;
+    P->top = stop ? P->L - 1 : P->L;
+    h = (double)lim->ts;
+    bound[1] = lim->v_max; bound[2] = lim->a_max; bound[3] = lim->j_max; bound[4] = lim->d_max;
+    P->x0[0] = st->position;
+    {
+        const double s[4] = {st->position, st->velocity, st->acceleration, st->jerk};
+        for (i = 1; i <= P->L; ++i) {
+            hp *= h;
+            if (i < P->L) P->x0[i] = s[i] * hp;
+            P->B[i] = bound[i] * hp;
+            if (!isnormal(P->B[i]) || !(P->B[i] < 1e300)) return SF_E_LIMITS;
+            if (i < P->L && !isfinite(P->x0[i])) return SF_E_LIMITS;
+        }
+    }
+    P->T = stop ? 0 : target;
+    for (i = 1; i < P->L; ++i) P->outside[i] = !within(P->x0[i], P->B[i]);
+    return SF_OK;
+}
+
+/* The main search's relaxations: x_i beyond its bound at the start is brought back by node
+ * L - i, whose phases come first (2^(L-i) - 1 of them). */
+static void relax_nodes(pf *P)
+{
+    int i;
+    for (i = 1; i < P->L; ++i) P->relax[i] = P->outside[i] ? (1 << (P->L - i)) - 1 : 0;
+}
+
+static void fill(sf_plan *plan, const pf *P, const sf_plan_start *st, const phases *ph,
+                 const double *W, const verdict *v, const sf_plan_limits *lim, int stop)
+{
+    const int L = P->L;
+    const double h = (double)lim->ts;
+    double hp[5] = {1, 0, 0, 0, 0}, x[4];
+    int64_t start = 0;
+    int p, i, l;
+    for (i = 1; i <= 4; ++i) hp[i] = hp[i - 1] * h;
+    memset(plan, 0, sizeof *plan);
+    plan->order = L;
+    plan->n_phases = ph->n;
+    plan->ts = lim->ts;
+    plan->from_state = 1;
+    /* physical state, propagated in physical units from the exact start */
+    x[0] = st->position;
+    x[1] = st->velocity;
+    x[2] = L >= 3 ? st->acceleration : 0;
+    x[3] = L >= 4 ? st->jerk : 0;
+    for (p = 0; p < ph->n; ++p) {
+        double u = ph->u0[p];
+        const double tau = ph->len[p] * h;
+        for (l = 2; l <= P->top; ++l) u += ph->uw[p][l] * W[l];
+        u /= hp[L];
+        plan->phase_samples[p] = (int64_t)ph->len[p];
+        plan->phase_start[p] = start;
+        start += plan->phase_samples[p];
+        plan->p0[p] = (sf_real)x[0];
+        plan->v0[p] = (sf_real)x[1];
+        plan->a0[p] = (sf_real)(L == 2 ? u : x[2]);
+        plan->j0[p] = (sf_real)(L == 3 ? u : L == 4 ? x[3] : 0);
+        plan->s0[p] = (sf_real)(L == 4 ? u : 0);
+        if (tau > 0) advance(L, x, u, tau);
+    }
+    plan->total_samples = start;
+    plan->peak_velocity = (sf_real)dmax(v->peak[1] / hp[1], fabs(st->velocity));
+    plan->peak_acceleration = (sf_real)(L >= 3 ? dmax(v->peak[2] / hp[2], fabs(st->acceleration)) : v->peak[2] / hp[2]);
+    plan->peak_jerk = (sf_real)(L == 4 ? dmax(v->peak[3] / hp[3], fabs(st->jerk)) : L == 3 ? v->peak[3] / hp[3] : INF);
+    plan->peak_snap = (sf_real)(L == 4 ? v->peak[4] / hp[4] : INF);
+    plan->start_position = st->position;
+    plan->start_velocity = st->velocity;
+    plan->start_acceleration = L >= 3 ? st->acceleration : 0;
+    plan->start_jerk = L >= 4 ? st->jerk : 0;
+    plan->target = stop ? (sf_real)x[0] : (sf_real)P->T;
+    plan->distance = plan->target - plan->start_position;
+    for (i = 1; i < L; ++i)
+        if (P->outside[i]) plan->outside |= 1u << (i - 1);
+    {
+        sf_plan_state end;
+        const int last = plan->n_phases - 1;
+        sf_plan_eval_phase(plan, last, plan->phase_start[last] + plan->phase_samples[last], &end);
+        plan->final_position = end.position;
+    }
+}
+
+/* ---- the fallback: a profile that always exists from a state that can keep the bounds --
+ * Bring the acceleration to 0 (node 2 on (a, j); at 3rd order a ramp of a), then change the
+ * velocity to 0 with sf_plan_compute one order down (a rest-to-rest move of the velocity),
+ * and, to a target, move there with sf_plan_compute. Slower than the search's profile where
+ * that one is found, never refused where the bounds can be kept; the shorter is taken. */
+
+/* the phases of a rest-to-rest plan of sf_plan_compute (in samples: ts = 1) after ph's */
+static int append_rest(phases *ph, double distance, const double *bound, int order)
+{
+    sf_plan r;
+    const sf_plan_limits lim = {(sf_real)distance, (sf_real)bound[0], (sf_real)bound[1],
+                                (sf_real)(order >= 3 ? bound[2] : INF),
+                                (sf_real)(order == 4 ? bound[3] : INF), 1.0};
+    int i;
+    if (distance == 0) return 1;
+    if (sf_plan_compute(&r, &lim) != SF_OK || ph->n + r.n_phases > NPH) return 0;
+    for (i = 0; i < r.n_phases; ++i) {
+        ph->len[ph->n] = (double)r.phase_samples[i];
+        ph->u0[ph->n] = order == 4 ? (double)r.s0[i] : order == 3 ? (double)r.j0[i] : (double)r.a0[i];
+        memset(ph->uw[ph->n], 0, sizeof ph->uw[ph->n]);
+        ph->n += 1;
+    }
+    return 1;
+}
+
+static int fallback(pf *P, phases *ph, verdict *v, int stop)
+{
+    const int L = P->L;
+    pf Q = *P;
+    double g[NVAR], n[NVAR], W[5] = {0, 0, 0, 0, 0}, x[4];
+    int p, i, l, first, vel_end;
+    v->ok = 0;
+    if (L == 2) { /* the velocity to 0 in one ramp, then the move */
+        ph->n = 0;
+        n[0] = ceil(fabs(P->x0[1]) / P->B[2] * (1.0 - TOL));
+        if (n[0] > 0) {
+            ph->len[0] = n[0];
+            ph->u0[0] = -P->x0[1] / n[0];
+            memset(ph->uw[0], 0, sizeof ph->uw[0]);
+            ph->n = 1;
+        }
+        x[0] = P->x0[0] + P->x0[1] * n[0] / 2;
+        first = vel_end = ph->n;
+        if (!stop && !append_rest(ph, P->T - x[0], P->B + 1, 2)) return 0;
+        Q.top = 1;
+        Q.free_end = 1;
+        Q.relax[1] = P->outside[1] ? vel_end : 0;
+        goto whole;
+    }
+    /* the acceleration to 0 */
+    Q.top = L - 2;
+    Q.T = 0;
+    Q.budget[0] = 64;
+    for (i = 1; i < L; ++i) Q.relax[i] = 0;
+    if (L == 4 && Q.outside[3]) Q.relax[3] = 1;
+    if (Q.outside[2]) Q.relax[2] = (1 << (L - 2)) - 1;
+    if (Q.outside[1]) Q.relax[1] = NPH; /* held at the end, below */
+    memset(g, 0, sizeof g);
+    guide(&Q, Q.top, 0, g, W);
+    round_up(&Q, g, n);
+    if (!search(&Q, n, W, v)) return 0;
+    (void)fit(&Q, n, ph, W);
+    for (p = 0; p < ph->n; ++p) { /* the peaks into the constants: W is not used after this */
+        for (l = 2; l <= Q.top; ++l) ph->u0[p] += ph->uw[p][l] * W[l];
+        memset(ph->uw[p], 0, sizeof ph->uw[p]);
+    }
+    /* the velocity to 0, one order down */
+    for (i = 0; i < L; ++i) x[i] = P->x0[i];
+    for (p = 0; p < ph->n; ++p)
+        if (ph->len[p] > 0) advance(L, x, ph->u0[p], ph->len[p]);
+    first = ph->n;
+    if (!append_rest(ph, -x[1], P->B + 2, L - 1)) return 0;
+    vel_end = ph->n;
+    if (!stop) {
+        for (p = first; p < ph->n; ++p)
+            if (ph->len[p] > 0) advance(L, x, ph->u0[p], ph->len[p]);
+        if (!append_rest(ph, P->T - x[0], P->B + 1, L)) return 0;
+    }
+    /* the whole, held to the bounds as the search's is: a derivative that starts beyond its
+     * bound is free until the part that brings it back ends */
+    Q = *P;
+    Q.top = 1;
+    Q.free_end = 1; /* checked below */
+    Q.relax[1] = P->outside[1] ? vel_end : 0;
+    Q.relax[2] = P->outside[2] ? first : 0;
+    if (L == 4) Q.relax[3] = P->outside[3] ? 1 : 0;
+whole:
+    Q.T = stop ? 0 : P->T;
+    check(&Q, ph, W, v);
+    if (!v->ok) return 0;
+    /* at rest, and at the target */
+    for (i = 0; i < L; ++i) x[i] = P->x0[i];
+    for (p = 0; p < ph->n; ++p)
+        if (ph->len[p] > 0) advance(L, x, ph->u0[p], ph->len[p]);
+    for (i = 1; i < L; ++i)
+        if (!(fabs(x[i]) <= 1e-9 * P->B[i])) v->ok = 0;
+    if (!stop && !(fabs(x[0] - P->T) <= 1e-9 * dmax(fabs(P->T - P->x0[0]), P->B[1]) + 4 * DBL_EPSILON * fabs(P->T)))
+        v->ok = 0;
+    return v->ok;
+}
+
+/* ---- the plan -------------------------------------------------------------------------- */
+
+static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real target,
+                           const sf_plan_limits *lim, int stop)
+{
+    pf P;
+    double g[NVAR], n[NVAR], W[5] = {0, 0, 0, 0, 0}, W0[5] = {0, 0, 0, 0, 0};
+    phases ph, fb;
+    verdict v, vf;
+    sf_status s;
+    int found;
+    if (plan == NULL || st == NULL || lim == NULL) return SF_E_ARG;
+    s = setup(&P, st, lim, stop, target);
+    if (s != SF_OK) return s;
+    relax_nodes(&P);
+    P.budget[0] = SEARCH_BUDGET;
+    memset(g, 0, sizeof g);
+    guide(&P, P.top, P.T, g, W);
+    round_up(&P, g, n);
+    found = search(&P, n, W, &v);
+    if (found) {
+        P.budget[0] = 1;
+        found = evaluate(&P, n, &ph, W, &v);
+    }
+    if (fallback(&P, &fb, &vf, stop) && (!found || vf.total < v.total)) {
+        ph = fb;
+        v = vf;
+        memcpy(W, W0, sizeof W);
+        found = 1;
+        P.top = 1; /* the fallback's phases carry no peaks */
+    }
+    if (!found) return SF_E_STATE;
+    if (!(v.total <= SF_PLAN_MAX_SAMPLES)) return SF_E_ARG;
+    fill(plan, &P, st, &ph, W, &v, lim, stop);
+    return SF_OK;
+}
+
+sf_status sf_plan_from(sf_plan *plan, const sf_plan_start *start, sf_real target,
+                       const sf_plan_limits *limits)
+{
+    return plan_from(plan, start, target, limits, 0);
+}
+
+sf_status sf_plan_stop(sf_plan *plan, const sf_plan_start *start, const sf_plan_limits *limits)
+{
+    return plan_from(plan, start, 0, limits, 1);
+}

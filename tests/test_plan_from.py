@@ -1,0 +1,84 @@
+"""snapff.plan_from and snapff.stop: moves from any state, held to the LP oracle of the tests
+(tests/lp_oracle.py, scipy's HiGHS) on fixed retargets of Table I, and to the plan's own rest
+from its samples; bounds at every sample; the start exact; refusals named."""
+import math
+
+import numpy as np
+import pytest
+
+import snapff
+from lp_oracle import fewest_samples
+
+TS = 0.25e-3
+B = (0.5, 10.0, 2000.0, 1e6)
+KW = dict(v_max=0.5, a_max=10.0, j_max=2000.0, d_max=1e6, ts=TS)
+
+
+@pytest.fixture(scope="module")
+def table1():
+    return snapff.plan(0.08, *B, ts=TS)
+
+
+def _holds(p, start, bounds):
+    s = p.sample()
+    assert (s.position[0], s.velocity[0], s.acceleration[0], s.jerk[0]) == tuple(start)
+    for sig, b in zip((s.velocity, s.acceleration, s.jerk, s.snap), bounds):
+        assert np.max(np.abs(sig)) <= b * (1 + 1e-12)
+    assert abs(p.final_position - p.target) <= 1e-12 * max(abs(p.distance), 1e-3)
+
+
+@pytest.mark.parametrize("k", [0, 1, 100, 300, 434, 700, 860])
+def test_same_target_gives_the_remaining_samples(table1, k):
+    p = snapff.plan_from(table1.state(k), 0.08, *B, ts=TS)
+    assert p.total_samples == table1.total_samples - k
+    _holds(p, table1.state(k), B)
+
+
+# measured against the LP: 624 / 623, 594 / 594, 428 / 428, 272 / 271 samples
+@pytest.mark.parametrize("k, target", [(434, 0.03), (434, 0.1), (200, 0.05), (700, 0.09)])
+def test_retarget_within_the_lp_optimum(table1, k, target):
+    start = table1.state(k)
+    p = snapff.plan_from(start, target, *B, ts=TS)
+    n = fewest_samples(start, target, p.total_samples, **KW)
+    assert n <= p.total_samples <= math.floor(1.01 * n) + 2
+    _holds(p, start, B)
+
+
+@pytest.mark.xfail(strict=True, reason="known gap: a velocity peak near 0 leaves the profile one free "
+                                       "amplitude short; 463 samples against the LP's 287")
+def test_retarget_behind_during_the_acceleration(table1):
+    start = table1.state(100)
+    p = snapff.plan_from(start, 0.02, *B, ts=TS)
+    assert p.total_samples <= math.floor(1.01 * 287) + 2
+
+
+def test_stop(table1):
+    h = snapff.stop(table1.state(434), *B, ts=TS)
+    assert h.total_samples == 228 and h.from_state            # the plan's own deceleration
+    assert h.target == pytest.approx(0.05425, abs=1e-12)
+    _holds(h, table1.state(434), B)
+
+
+def test_third_and_second_order():
+    t3 = snapff.plan(0.08, 0.5, 10.0, 2000.0, ts=TS)
+    p = snapff.plan_from(t3.state(200), 0.01, 0.5, 10.0, 2000.0, ts=TS)
+    assert p.order == 3 and p.target == 0.01
+    _holds(p, t3.state(200)[:3] + (p.sample().jerk[0],), (0.5, 10.0, 2000.0))
+    t2 = snapff.plan(0.08, 0.5, 10.0, ts=TS)
+    h = snapff.stop(t2.state(300), 0.5, 10.0, ts=TS)
+    assert h.order == 2 and h.total_samples == 200              # 0.5 m/s at 10 m/s^2: 50 ms
+
+
+def test_outside_and_refusals():
+    p = snapff.plan_from((0.0, 0.7), 0.1, *B, ts=TS)
+    assert p.outside == ("velocity",) and abs(p.final_position - 0.1) < 1e-12
+    with pytest.raises(snapff.InputError, match="cannot keep the bounds"):
+        snapff.plan_from((0.0, 0.0, 9.9, 2000.0), 0.1, *B, ts=TS)
+    with pytest.raises(snapff.InputError, match="start velocity"):
+        snapff.stop((0.0, float("nan")), *B, ts=TS)
+    with pytest.raises(snapff.InputError, match="target"):
+        snapff.plan_from((0.0, 0.0), float("inf"), *B, ts=TS)
+    with pytest.raises(snapff.InputError, match="v_max"):
+        snapff.plan_from((0.0, 0.0), 0.1, -1.0, 10.0, ts=TS)
+    with pytest.raises(snapff.InputError, match="a state"):
+        snapff.stop(3.0, *B, ts=TS)
