@@ -471,6 +471,22 @@ static void round_up(const pf *P, const double *g, double *n)
     }
 }
 
+/* base with a sample less in variable k, into (n, W, best) if it holds and is shorter */
+static int take_less(pf *P, const double *base, int k, double *n, double *W, verdict *best)
+{
+    double t[NVAR], tw[5];
+    phases ph;
+    verdict v;
+    if (!(base[k] >= 1)) return 0;
+    memcpy(t, base, sizeof t);
+    t[k] -= 1;
+    if (!evaluate(P, t, &ph, tw, &v) || !(v.total < best->total)) return 0;
+    memcpy(n, t, sizeof t);
+    memcpy(W, tw, sizeof tw);
+    *best = v;
+    return 1;
+}
+
 /* The search from the rounded guide: repair (add samples) until the profile holds, then
  * descend (take samples away) while it does. Returns 1 with the best counts in n. */
 static int search(pf *P, double *n, double *W, verdict *best)
@@ -508,42 +524,18 @@ static int search(pf *P, double *n, double *W, verdict *best)
     /* descent: a sample less in one variable, or moved from one to another with one less */
     for (step = 0; step < DESCENT_STEPS; ++step) {
         int moved = 0;
-        for (i = 0; i < nv && !moved; ++i) {
-            if (!(n[i] >= 1)) continue;
-            memcpy(t, n, sizeof t);
-            t[i] -= 1;
-            if (evaluate(P, t, &ph, tw, &v) && v.total < best->total) {
-                memcpy(n, t, sizeof t);
-                memcpy(W, tw, sizeof tw);
-                *best = v;
-                moved = 1;
-            }
-        }
+        for (i = 0; i < nv && !moved; ++i) moved = take_less(P, n, i, n, W, best);
         for (i = 0; i < nv && !moved; ++i) {
             if (!(n[i] >= 1)) continue;
             for (j = 0; j < nv && !moved; ++j) {
+                int k;
                 if (j == i) continue;
                 memcpy(t, n, sizeof t);
                 t[i] -= 1;
                 t[j] += 1;
-                if (!(t[i] >= 0)) continue;
                 /* the same total in other lengths, then one less anywhere */
-                if (evaluate(P, t, &ph, tw, &v)) {
-                    int k;
-                    for (k = 0; k < nv && !moved; ++k) {
-                        double t2[NVAR], tw2[5];
-                        verdict v2;
-                        if (!(t[k] >= 1)) continue;
-                        memcpy(t2, t, sizeof t2);
-                        t2[k] -= 1;
-                        if (evaluate(P, t2, &ph, tw2, &v2) && v2.total < best->total) {
-                            memcpy(n, t2, sizeof t2);
-                            memcpy(W, tw2, sizeof tw2);
-                            *best = v2;
-                            moved = 1;
-                        }
-                    }
-                }
+                if (!evaluate(P, t, &ph, tw, &v)) continue;
+                for (k = 0; k < nv && !moved; ++k) moved = take_less(P, t, k, n, W, best);
             }
         }
         if (!moved) break;
