@@ -1,6 +1,6 @@
 /* What both HAL modules (snapff_module.c, snapff_plant_module.c) do to start: check count,
  * register the component, take the instances' memory from HAL, and name each instance's pins
- * and its one function "<instance>.update". */
+ * and its one function "<instance>.update"; and how they end. */
 #ifndef SNAPFF_HAL_COMMON_H
 #define SNAPFF_HAL_COMMON_H
 
@@ -35,6 +35,14 @@ static int snapff_hal_export(const char *name, void (*update)(void *, long), voi
     char fname[HAL_NAME_LEN + 1];
     rtapi_snprintf(fname, sizeof fname, "%s.update", name);
     return hal_export_funct(fname, update, arg, 1, 0, comp_id);
+}
+
+/* The end of rtapi_app_main: the component ready (r = 0), or unregistered with r returned. */
+static int snapff_hal_finish(int comp_id, int r)
+{
+    if (r == 0) hal_ready(comp_id);
+    else hal_exit(comp_id);
+    return r;
 }
 
 /* One pin "<name>.<suffix>" of the instance `self` (in scope); r and the label fail too. */

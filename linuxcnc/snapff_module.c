@@ -94,11 +94,9 @@ int rtapi_app_main(void)
         SNAPFF_PIN(s32, HAL_OUT, self->status, "status");
         if ((r = snapff_hal_export(self->name, update, self, comp_id)) != 0) goto fail;
     }
-    hal_ready(comp_id);
-    return 0;
+    r = 0;
 fail:
-    hal_exit(comp_id);
-    return r;
+    return snapff_hal_finish(comp_id, r);
 }
 
 void rtapi_app_exit(void) { hal_exit(comp_id); }

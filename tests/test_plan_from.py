@@ -69,6 +69,19 @@ def test_third_and_second_order():
     assert h.order == 2 and h.total_samples == 200              # 0.5 m/s at 10 m/s^2: 50 ms
 
 
+@pytest.mark.parametrize("j_max, d_max", [(None, None), (2000.0, None), (2000.0, 1e6)])
+def test_long_moves_from_rest_are_the_rest_to_rest_plan(j_max, d_max):
+    # 8e11 samples: a long cruise multiplies any rounding of the fit by its length
+    p = snapff.plan_from((0.0, 0.0, 0.0, 0.0), 1e8, 0.5, 10.0, j_max, d_max, ts=TS)
+    assert p.total_samples == snapff.plan(1e8, 0.5, 10.0, j_max, d_max, ts=TS).total_samples
+    assert abs(p.final_position - 1e8) <= 1e-15 * 1e8
+
+
+def test_a_move_too_long_is_named_so():
+    with pytest.raises(snapff.InputError, match="move too long"):
+        snapff.plan_from((0.0, 0.0), 1e20, 0.5, 10.0, ts=TS)
+
+
 def test_outside_and_refusals():
     p = snapff.plan_from((0.0, 0.7), 0.1, *B, ts=TS)
     assert p.outside == ("velocity",) and abs(p.final_position - 0.1) < 1e-12

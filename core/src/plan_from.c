@@ -63,7 +63,10 @@ static int off(int l) { return (l - 1) * l / 2; }
 /* The phases of a template: lengths n[] and x_L affine in the peaks, u = u0 + sum uw[l] W_l
  * (l = 2..4). The lengths may be real (the guide) or whole (the plan). */
 typedef struct phases {
-    int n;
+    int n, L;
+    int rest[NPH];    /* x_rest .. x_{L-1} are 0 at the phase's start by the structure (0: none):
+                         the state takes those zeros, not its rounded sums, which a long
+                         cruise would multiply by its length squared */
     double len[NPH];
     double u0[NPH];
     double uw[NPH][5];
@@ -102,6 +105,7 @@ static void expand(const pf *P, const double *n, phases *ph)
 {
     int l, i;
     memset(ph, 0, sizeof *ph);
+    ph->L = P->L;
     /* node 1: ramp of x_{L-1} from its start to its target */
     ph->len[0] = n[0];
     if (n[0] > 0) {
@@ -114,6 +118,7 @@ static void expand(const pf *P, const double *n, phases *ph)
         double len[7], pat[7], k;
         const int m = r_phases(l - 1, n + off(l) + 1, len, pat, &k);
         ph->len[ph->n] = n[off(l)]; /* cruise */
+        ph->rest[ph->n] = P->L - l + 2 < P->L ? P->L - l + 2 : 0;
         ph->n += 1;
         for (i = 0; i < m; ++i) {
             ph->len[ph->n] = len[i];
@@ -137,15 +142,62 @@ static void advance(int L, double *x, double u, double t)
     for (i = 0; i < L; ++i) x[i] = y[i];
 }
 
-/* The end state for peaks W (W[2..top]) from the start. */
-static void end_state(const pf *P, const phases *ph, const double *W, double *x)
+/* x_L over phase p for the peaks W (W[2..top]), with its constant part or without it */
+static double phase_u(const phases *ph, int p, const double *W, int top, int constant)
 {
-    int p, l;
-    for (l = 0; l < P->L; ++l) x[l] = P->x0[l];
-    for (p = 0; p < ph->n; ++p) {
-        double u = ph->u0[p];
-        for (l = 2; l <= P->top; ++l) u += ph->uw[p][l] * W[l];
-        if (ph->len[p] > 0) advance(P->L, x, u, ph->len[p]);
+    double u = constant ? ph->u0[p] : 0.0;
+    int l;
+    for (l = 2; l <= top; ++l) u += ph->uw[p][l] * W[l];
+    return u;
+}
+
+/* The structure's zeros at the start of phase p (ph->rest). */
+static void settle(int L, double *x, const phases *ph, int p)
+{
+    int i;
+    if (ph->rest[p] > 0)
+        for (i = ph->rest[p]; i < L; ++i) x[i] = 0;
+}
+
+/* How run() takes a profile: the peaks' part alone (a linear response), the whole as its
+ * sums give it (the fit's affine model), or the whole with the structure's zeros (the plan). */
+enum { PEAKS_ONLY, AFFINE, SETTLED };
+
+/* The state x (in place) through phases [from, to) of ph. */
+static void run(int L, double *x, const phases *ph, int from, int to, const double *W, int top, int how)
+{
+    int p;
+    for (p = from; p < to; ++p) {
+        if (how == SETTLED) settle(L, x, ph, p);
+        if (ph->len[p] > 0) advance(L, x, phase_u(ph, p, W, top, how != PEAKS_ONLY), ph->len[p]);
+    }
+}
+
+/* The end state for peaks W from the start (how: AFFINE or SETTLED). */
+static void end_state(const pf *P, const phases *ph, const double *W, double *x, int how)
+{
+    int i;
+    for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
+    run(P->L, x, ph, 0, ph->n, W, P->top, how);
+}
+
+/* rhs through the LU factors of fit (row swaps perm, multipliers mult, upper triangle in M),
+ * swaps and eliminations in the order the factorisation made them (so the multipliers stay
+ * where they were computed): the first nc entries become the solution, the rest the
+ * residuals of the other rows */
+static void lu_apply(double M[3][4], const int *perm, double mult[3][3], int rows, int nc, double *rhs)
+{
+    int j, r, i;
+    for (j = 0; j < nc; ++j) {
+        const double t = rhs[j];
+        rhs[j] = rhs[perm[j]];
+        rhs[perm[j]] = t;
+        for (r = j + 1; r < rows; ++r) rhs[r] -= mult[r][j] * rhs[j];
+    }
+    for (j = nc - 1; j >= 0; --j) {
+        double s = rhs[j];
+        for (i = j + 1; i < nc; ++i) s -= M[j][i] * rhs[i];
+        rhs[j] = s / M[j][j];
     }
 }
 
@@ -154,8 +206,8 @@ static void end_state(const pf *P, const phases *ph, const double *W, double *x)
 static int fit(const pf *P, const double *n, phases *ph, double *W)
 {
     const int L = P->L, top = P->top, rows = top - 1;
-    double M[3][4], e0[4], col[5][4], scale[4];
-    int fixed[5] = {0, 0, 0, 0, 0}, cols[3], nc = 0, i, j, l, r;
+    double M[3][4], e0[4], col[5][4], scale[4], rhs[3], mult[3][3];
+    int fixed[5] = {0, 0, 0, 0, 0}, cols[3], perm[3] = {0, 0, 0}, nc = 0, i, j, k, l, r;
     expand(P, n, ph);
     W[0] = W[1] = W[2] = W[3] = W[4] = 0;
     if (top == 1) return 1;
@@ -170,20 +222,13 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
         W[2] = P->x0[L - 1];
     }
     /* the end state's constant part and its response to each free peak */
-    end_state(P, ph, W, e0);
+    end_state(P, ph, W, e0, AFFINE);
     for (l = 2; l <= top; ++l) {
-        double Wu[5] = {0, 0, 0, 0, 0}, x[4];
-        phases z = *ph;
-        int p;
+        double Wu[5] = {0, 0, 0, 0, 0}, x[4] = {0, 0, 0, 0};
         if (fixed[l]) continue;
         Wu[l] = P->B[L - l + 1];
-        for (p = 0; p < z.n; ++p) z.u0[p] = 0;
-        {
-            pf Z = *P;
-            for (i = 0; i < L; ++i) Z.x0[i] = 0;
-            end_state(&Z, &z, Wu, x);
-        }
-        for (i = 0; i < 4; ++i) col[l][i] = i < L ? x[i] : 0;
+        run(L, x, ph, 0, ph->n, Wu, top, PEAKS_ONLY); /* from rest */
+        for (i = 0; i < 4; ++i) col[l][i] = x[i];
         cols[nc++] = l;
     }
     /* rows: x_{L-top} .. x_{L-2} at the end = (T, 0, ..), each scaled to its largest entry */
@@ -201,33 +246,41 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
         scale[r] = big > 0 ? big : 1.0;
         for (j = 0; j <= nc; ++j) M[r][j] /= scale[r];
     }
-    /* Gaussian elimination with partial pivoting on the free columns */
+    /* LU with partial pivoting on the free columns (the multipliers kept for the refinement) */
+    for (r = 0; r < rows; ++r) rhs[r] = M[r][nc];
     for (j = 0; j < nc; ++j) {
         int piv = j;
         for (r = j + 1; r < rows; ++r)
             if (fabs(M[r][j]) > fabs(M[piv][j])) piv = r;
         if (!(fabs(M[piv][j]) > 1e-13)) return 0;
-        if (piv != j)
-            for (i = 0; i <= nc; ++i) {
-                const double t = M[j][i];
-                M[j][i] = M[piv][i];
-                M[piv][i] = t;
-            }
+        perm[j] = piv;
+        for (i = 0; i < nc; ++i) {
+            const double t = M[j][i];
+            M[j][i] = M[piv][i];
+            M[piv][i] = t;
+        }
         for (r = j + 1; r < rows; ++r) {
-            const double f = M[r][j] / M[j][j];
-            for (i = j; i <= nc; ++i) M[r][i] -= f * M[j][i];
+            mult[r][j] = M[r][j] / M[j][j];
+            for (i = j; i < nc; ++i) M[r][i] -= mult[r][j] * M[j][i];
         }
     }
+    lu_apply(M, perm, mult, rows, nc, rhs);
     /* rows past the free columns: their equations must hold already */
-    for (r = nc; r < rows; ++r) {
-        if (!(fabs(M[r][nc]) <= 1e-11)) return 0;
+    for (r = nc; r < rows; ++r)
+        if (!(fabs(rhs[r]) <= 1e-11)) return 0;
+    for (j = 0; j < nc; ++j) W[cols[j]] = rhs[j] * P->B[L - cols[j] + 1];
+    /* the cruise makes the system ill-conditioned (the position's row grows with its length):
+     * two steps of refinement on the exact end state bring the peaks to rounding */
+    for (k = 0; k < 2; ++k) {
+        double x[4];
+        end_state(P, ph, W, x, SETTLED);
+        for (r = 0; r < rows; ++r) {
+            const int xi = L - top + r;
+            rhs[r] = ((r == 0 ? P->T : 0.0) - x[xi]) / scale[r];
+        }
+        lu_apply(M, perm, mult, rows, nc, rhs);
+        for (j = 0; j < nc; ++j) W[cols[j]] += rhs[j] * P->B[L - cols[j] + 1];
     }
-    for (j = nc - 1; j >= 0; --j) {
-        double s = M[j][nc];
-        for (i = j + 1; i < nc; ++i) s -= M[j][i] * M[i][nc];
-        M[j][nc] = s / M[j][j];
-    }
-    for (j = 0; j < nc; ++j) W[cols[j]] = M[j][nc] * P->B[L - cols[j] + 1];
     for (l = 2; l <= top; ++l)
         if (!isfinite(W[l])) return 0;
     return 1;
@@ -248,20 +301,19 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
 {
     const int L = P->L;
     double x[4], peak[5] = {0, 0, 0, 0, 0}, total = 0;
-    int p, i, l;
+    int p, i;
     for (i = 0; i < L; ++i) x[i] = P->x0[i];
     out->ok = 0;
     for (p = 0; p < ph->n; ++p) {
-        const double t = ph->len[p];
-        double u = ph->u0[p];
+        const double t = ph->len[p], u = phase_u(ph, p, W, P->top, 1);
         int held[4];
-        for (l = 2; l <= P->top; ++l) u += ph->uw[p][l] * W[l];
+        settle(L, x, ph, p);
         if (!(t > 0)) continue;
         for (i = 1; i < L; ++i) held[i] = !(p < P->relax[i]);
         if (!isfinite(u) || !within(u, P->B[L])) return;
         peak[L] = dmax(peak[L], fabs(u));
         /* x_{L-2} is quadratic over the phase: its extremum where x_{L-1} crosses zero */
-        if (L >= 2 && L - 2 >= 1 && u != 0) {
+        if (L >= 3 && u != 0) {
             const double tc = -x[L - 1] / u;
             if (tc > 0 && tc < t) {
                 const double e = x[L - 2] + tc * x[L - 1] / 2;
@@ -359,9 +411,9 @@ static void guide(const pf *P, int l, double target, double *n, double *W);
 static double node_distance(const pf *P, int l, double Wl, double *n, double *W)
 {
     phases ph;
-    double x[4], save = 0;
+    double x[4];
     pf S = *P;
-    int p, i;
+    int i;
     guide(P, l - 1, Wl, n, W);
     guide_r(P, l - 1, Wl, n + off(l) + 1);
     n[off(l)] = 0;
@@ -369,14 +421,8 @@ static double node_distance(const pf *P, int l, double Wl, double *n, double *W)
     S.top = l;
     expand(&S, n, &ph);
     for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
-    save = x[P->L - l];
-    for (p = 0; p < ph.n; ++p) {
-        double u = ph.u0[p];
-        int k;
-        for (k = 2; k <= l; ++k) u += ph.uw[p][k] * W[k];
-        if (ph.len[p] > 0) advance(P->L, x, u, ph.len[p]);
-    }
-    return x[P->L - l] - save;
+    run(P->L, x, &ph, 0, ph.n, W, l, AFFINE);
+    return x[P->L - l] - P->x0[P->L - l];
 }
 
 /* Node l's time-optimal continuous counts to take x_{L-l} to `target` (and W_2..W_l). */
@@ -452,21 +498,15 @@ static void guide(const pf *P, int l, double target, double *n, double *W)
 
 static int nvars(int top) { return off(top) + top; }
 
-static double count_sum(const phases *ph)
-{
-    double s = 0;
-    int p;
-    for (p = 0; p < ph->n; ++p) s += ph->len[p];
-    return s;
-}
-
-/* Round the guide up to whole counts; ramps that must move something get a sample. */
+/* Round the guide up to whole counts. The slack takes the guide's rounding off a whole
+ * count (11.999999999999993 is 12): 1e-9 relative, at most a quarter sample, so that a long
+ * cruise is never shortened by whole samples its peaks would have to take up. */
 static void round_up(const pf *P, const double *g, double *n)
 {
     int i;
     for (i = 0; i < nvars(P->top); ++i) {
         const double v = g[i];
-        n[i] = v > 0 ? ceil(v * (1.0 - 1e-9)) : 0;
+        n[i] = v > 0 ? ceil(v - dmin(1e-9 * v, 0.25)) : 0;
         if (!(n[i] <= SF_PLAN_MAX_SAMPLES)) n[i] = SF_PLAN_MAX_SAMPLES;
     }
 }
@@ -540,7 +580,6 @@ static int search(pf *P, double *n, double *W, verdict *best)
         }
         if (!moved) break;
     }
-    (void)count_sum;
     return 1;
 }
 
@@ -597,7 +636,7 @@ static void fill(sf_plan *plan, const pf *P, const sf_plan_start *st, const phas
     const double h = (double)lim->ts;
     double hp[5] = {1, 0, 0, 0, 0}, x[4];
     int64_t start = 0;
-    int p, i, l;
+    int p, i;
     for (i = 1; i <= 4; ++i) hp[i] = hp[i - 1] * h;
     memset(plan, 0, sizeof *plan);
     plan->order = L;
@@ -610,10 +649,8 @@ static void fill(sf_plan *plan, const pf *P, const sf_plan_start *st, const phas
     x[2] = L >= 3 ? st->acceleration : 0;
     x[3] = L >= 4 ? st->jerk : 0;
     for (p = 0; p < ph->n; ++p) {
-        double u = ph->u0[p];
-        const double tau = ph->len[p] * h;
-        for (l = 2; l <= P->top; ++l) u += ph->uw[p][l] * W[l];
-        u /= hp[L];
+        const double u = phase_u(ph, p, W, P->top, 1) / hp[L], tau = ph->len[p] * h;
+        settle(L, x, ph, p);
         plan->phase_samples[p] = (int64_t)ph->len[p];
         plan->phase_start[p] = start;
         start += plan->phase_samples[p];
@@ -651,44 +688,53 @@ static void fill(sf_plan *plan, const pf *P, const sf_plan_start *st, const phas
  * and, to a target, move there with sf_plan_compute. Slower than the search's profile where
  * that one is found, never refused where the bounds can be kept; the shorter is taken. */
 
-/* the phases of a rest-to-rest plan of sf_plan_compute (in samples: ts = 1) after ph's */
-static int append_rest(phases *ph, double distance, const double *bound, int order)
+/* the phases of a rest-to-rest plan of sf_plan_compute (in samples: ts = 1) after ph's;
+ * sf_plan_compute's status (SF_E_ARG: more than SF_PLAN_MAX_SAMPLES) */
+static sf_status append_rest(phases *ph, double distance, const double *bound, int order)
 {
     sf_plan r;
     const sf_plan_limits lim = {(sf_real)distance, (sf_real)bound[0], (sf_real)bound[1],
                                 (sf_real)(order >= 3 ? bound[2] : INF),
                                 (sf_real)(order == 4 ? bound[3] : INF), 1.0};
+    sf_status s;
     int i;
-    if (distance == 0) return 1;
-    if (sf_plan_compute(&r, &lim) != SF_OK || ph->n + r.n_phases > NPH) return 0;
+    if (distance == 0) return SF_OK;
+    s = sf_plan_compute(&r, &lim);
+    if (s != SF_OK) return s;
+    if (ph->n + r.n_phases > NPH) return SF_E_LIMITS; /* not reached: at most 3 + 7 + 15 */
     for (i = 0; i < r.n_phases; ++i) {
+        /* at rest above its first derivative at its start, above its velocity at its cruise */
+        const int L = ph->L, first = L - order + 1;
+        ph->rest[ph->n] = i == 0 ? first : i == r.n_phases / 2 && first + 1 < L ? first + 1 : 0;
         ph->len[ph->n] = (double)r.phase_samples[i];
         ph->u0[ph->n] = order == 4 ? (double)r.s0[i] : order == 3 ? (double)r.j0[i] : (double)r.a0[i];
         memset(ph->uw[ph->n], 0, sizeof ph->uw[ph->n]);
         ph->n += 1;
     }
-    return 1;
+    return SF_OK;
 }
 
-static int fallback(pf *P, phases *ph, verdict *v, int stop)
+/* The fallback's profile into ph and v; 0 when there is none, with *why SF_E_ARG when the
+ * reason is its length (more than SF_PLAN_MAX_SAMPLES) */
+static int fallback(pf *P, phases *ph, verdict *v, int stop, sf_status *why)
 {
     const int L = P->L;
     pf Q = *P;
     double g[NVAR], n[NVAR], W[5] = {0, 0, 0, 0, 0}, x[4];
-    int p, i, l, first, vel_end;
+    int p, i, first, vel_end;
     v->ok = 0;
     if (L == 2) { /* the velocity to 0 in one ramp, then the move */
-        ph->n = 0;
+        memset(ph, 0, sizeof *ph);
+        ph->L = L;
         n[0] = ceil(fabs(P->x0[1]) / P->B[2] * (1.0 - TOL));
         if (n[0] > 0) {
             ph->len[0] = n[0];
             ph->u0[0] = -P->x0[1] / n[0];
-            memset(ph->uw[0], 0, sizeof ph->uw[0]);
             ph->n = 1;
         }
         x[0] = P->x0[0] + P->x0[1] * n[0] / 2;
         first = vel_end = ph->n;
-        if (!stop && !append_rest(ph, P->T - x[0], P->B + 1, 2)) return 0;
+        if (!stop && (*why = append_rest(ph, P->T - x[0], P->B + 1, 2)) != SF_OK) return 0;
         Q.top = 1;
         Q.free_end = 1;
         Q.relax[1] = P->outside[1] ? vel_end : 0;
@@ -708,20 +754,18 @@ static int fallback(pf *P, phases *ph, verdict *v, int stop)
     if (!search(&Q, n, W, v)) return 0;
     (void)fit(&Q, n, ph, W);
     for (p = 0; p < ph->n; ++p) { /* the peaks into the constants: W is not used after this */
-        for (l = 2; l <= Q.top; ++l) ph->u0[p] += ph->uw[p][l] * W[l];
+        ph->u0[p] = phase_u(ph, p, W, Q.top, 1);
         memset(ph->uw[p], 0, sizeof ph->uw[p]);
     }
     /* the velocity to 0, one order down */
     for (i = 0; i < L; ++i) x[i] = P->x0[i];
-    for (p = 0; p < ph->n; ++p)
-        if (ph->len[p] > 0) advance(L, x, ph->u0[p], ph->len[p]);
+    run(L, x, ph, 0, ph->n, W, 1, SETTLED);
     first = ph->n;
-    if (!append_rest(ph, -x[1], P->B + 2, L - 1)) return 0;
+    if ((*why = append_rest(ph, -x[1], P->B + 2, L - 1)) != SF_OK) return 0;
     vel_end = ph->n;
     if (!stop) {
-        for (p = first; p < ph->n; ++p)
-            if (ph->len[p] > 0) advance(L, x, ph->u0[p], ph->len[p]);
-        if (!append_rest(ph, P->T - x[0], P->B + 1, L)) return 0;
+        run(L, x, ph, first, ph->n, W, 1, SETTLED);
+        if ((*why = append_rest(ph, P->T - x[0], P->B + 1, L)) != SF_OK) return 0;
     }
     /* the whole, held to the bounds as the search's is: a derivative that starts beyond its
      * bound is free until the part that brings it back ends */
@@ -737,8 +781,7 @@ whole:
     if (!v->ok) return 0;
     /* at rest, and at the target */
     for (i = 0; i < L; ++i) x[i] = P->x0[i];
-    for (p = 0; p < ph->n; ++p)
-        if (ph->len[p] > 0) advance(L, x, ph->u0[p], ph->len[p]);
+    run(L, x, ph, 0, ph->n, W, 1, SETTLED);
     for (i = 1; i < L; ++i)
         if (!(fabs(x[i]) <= 1e-9 * P->B[i])) v->ok = 0;
     if (!stop && !(fabs(x[0] - P->T) <= 1e-9 * dmax(fabs(P->T - P->x0[0]), P->B[1]) + 4 * DBL_EPSILON * fabs(P->T)))
@@ -755,7 +798,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     double g[NVAR], n[NVAR], W[5] = {0, 0, 0, 0, 0}, W0[5] = {0, 0, 0, 0, 0};
     phases ph, fb;
     verdict v, vf;
-    sf_status s;
+    sf_status s, why = SF_OK;
     int found;
     if (plan == NULL || st == NULL || lim == NULL) return SF_E_ARG;
     s = setup(&P, st, lim, stop, target);
@@ -766,18 +809,15 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     guide(&P, P.top, P.T, g, W);
     round_up(&P, g, n);
     found = search(&P, n, W, &v);
-    if (found) {
-        P.budget[0] = 1;
-        found = evaluate(&P, n, &ph, W, &v);
-    }
-    if (fallback(&P, &fb, &vf, stop) && (!found || vf.total < v.total)) {
+    if (found) (void)fit(&P, n, &ph, W); /* the best's phases: the fit is deterministic */
+    if (fallback(&P, &fb, &vf, stop, &why) && (!found || vf.total < v.total)) {
         ph = fb;
         v = vf;
         memcpy(W, W0, sizeof W);
         found = 1;
         P.top = 1; /* the fallback's phases carry no peaks */
     }
-    if (!found) return SF_E_STATE;
+    if (!found) return why == SF_E_ARG ? SF_E_ARG : SF_E_STATE;
     if (!(v.total <= SF_PLAN_MAX_SAMPLES)) return SF_E_ARG;
     fill(plan, &P, st, &ph, W, &v, lim, stop);
     return SF_OK;

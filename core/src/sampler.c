@@ -12,13 +12,18 @@ sf_status sf_sampler_init(sf_sampler *sampler, const sf_plan *plan, int64_t star
     return SF_OK;
 }
 
+/* The phase holding sample k, from the cursor's phase on (skipping empty phases). */
+static int phase_from(const sf_plan *p, int phase, int64_t k)
+{
+    while (phase < p->n_phases && (phase < 0 ? k >= 0 : k >= p->phase_start[phase] + p->phase_samples[phase]))
+        ++phase;
+    return phase;
+}
+
 sf_status sf_sampler_step(sf_sampler *sm, sf_plan_state *out)
 {
     const sf_plan *p = sm->plan;
-    /* move the cursor to the phase holding k (skipping empty phases) */
-    while (sm->phase < p->n_phases &&
-           (sm->phase < 0 ? sm->k >= 0 : sm->k >= p->phase_start[sm->phase] + p->phase_samples[sm->phase]))
-        ++sm->phase;
+    sm->phase = phase_from(p, sm->phase, sm->k);
     sf_plan_eval_phase(p, sm->phase, sm->k, out);
     /* k stops at INT64_MAX: that far past the end (a move has at most 2^52 samples) every
      * sample is the rest at the target, whatever k */
@@ -28,13 +33,8 @@ sf_status sf_sampler_step(sf_sampler *sm, sf_plan_state *out)
 
 void sf_sampler_state(const sf_sampler *sm, sf_plan_start *out)
 {
-    const sf_plan *p = sm->plan;
-    int phase = sm->phase;
     sf_plan_state o;
-    while (phase < p->n_phases &&
-           (phase < 0 ? sm->k >= 0 : sm->k >= p->phase_start[phase] + p->phase_samples[phase]))
-        ++phase;
-    sf_plan_eval_phase(p, phase, sm->k, &o);
+    sf_plan_eval_phase(sm->plan, phase_from(sm->plan, sm->phase, sm->k), sm->k, &o);
     out->position = o.position;
     out->velocity = o.velocity;
     out->acceleration = o.acceleration;

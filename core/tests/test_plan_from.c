@@ -35,7 +35,7 @@ static sf_plan_start state_of(const sf_plan *p, int64_t k)
 }
 
 /* every sample within the bounds, the start exact, the last sample at the target */
-static int holds(const sf_plan *p, const sf_plan_start *st, const sf_plan_limits *l, int order, int stop)
+static int holds(const sf_plan *p, const sf_plan_start *st, const sf_plan_limits *l, int order)
 {
     const double tol = 1 + 1e-12, bound[4] = {l->v_max, l->a_max, l->j_max, l->d_max};
     sf_plan_state s;
@@ -53,8 +53,6 @@ static int holds(const sf_plan *p, const sf_plan_start *st, const sf_plan_limits
         for (i = 0; i < order; ++i)
             if (!p->outside && d[i] > bound[i] * tol) return 0;
     }
-    if (p->total_samples > 0) sf_plan_eval(p, p->total_samples - 1, &s);
-    (void)stop;
     return fabs(p->final_position - p->target) <= 1e-9 * (fabs(p->distance) + l->v_max * l->ts);
 }
 
@@ -72,7 +70,7 @@ static void test_table1_remaining(void)
         const sf_status s = sf_plan_from(&p, &st, 0.08, &l);
         CHECK(s == SF_OK, "from sample %lld: status %d", (long long)k, (int)s);
         if (s == SF_OK && p.total_samples != t.total_samples - k) ++mismatches;
-        if (s == SF_OK && k % 50 == 0) CHECK(holds(&p, &st, &l, 4, 0), "from sample %lld: bounds", (long long)k);
+        if (s == SF_OK && k % 50 == 0) CHECK(holds(&p, &st, &l, 4), "from sample %lld: bounds", (long long)k);
     }
     /* measured: 17 of the 869 samples give a longer rest (the search's known gap) */
     CHECK(mismatches <= 17, "Table I: %d samples whose rest is not the plan's", mismatches);
@@ -109,7 +107,7 @@ static void test_sweep(void)
         if (s != SF_OK) { ++refused; continue; }
         ++planned;
         CHECK(p.order == order && p.from_state == 1 && p.outside == 0, "trial %d: header", trial);
-        CHECK(holds(&p, &st, &l, order, stop), "trial %d (order %d, stop %d): bounds or end", trial, order, stop);
+        CHECK(holds(&p, &st, &l, order), "trial %d (order %d, stop %d): bounds or end", trial, order, stop);
         if (!stop) CHECK(p.target == (sf_real)target, "trial %d: target", trial);
     }
     /* measured: 1 refusal in 600 (a state 0.02 % from v_max, on a plan that keeps it) */
@@ -132,6 +130,7 @@ static void test_refusals(void)
     CHECK(sf_plan_from(&p, &st, INFINITY, &l) == SF_E_LIMITS, "infinite target");
     bad.v_max = -1;
     CHECK(sf_plan_from(&p, &st, 0.1, &bad) == SF_E_LIMITS, "negative v_max");
+    CHECK(sf_plan_from(&p, &st, 1e20, &l) == SF_E_ARG, "more than 2^52 samples: SF_E_ARG");
     /* at 99 % of a_max with the jerk at j_max: a passes a_max whatever the snap does */
     st.acceleration = 9.9;
     st.jerk = 2000;

@@ -392,7 +392,12 @@ def _from_state(start, target, v_max, a_max, j_max, d_max, ts, stop):
         raise InputError(f"start = ({p!r}, {v!r}, {a!r}, {j!r}) cannot keep the bounds: whatever the top "
                          f"derivative does, a bound will be passed (v_max = {v_max!r}, a_max = {a_max!r}, "
                          f"j_max = {j_max!r}, d_max = {d_max!r})")
-    _explain(result, 1.0, v_max, a_max, j_max, d_max, ts)
+    # every value is a real number: the core's refusal is the bounds' or the length's, which
+    # _explain names for the move itself (a stop: the distance of braking at a_max)
+    span = 1.0
+    if result == _core.E_ARG and float(a_max) > 0:
+        span = abs(target - p) if not stop else v * v / (2 * float(a_max))
+    _explain(result, span if span > 0 else 1.0, v_max, a_max, j_max, d_max, ts)
 
 
 def plan_from(start, target: float, v_max: float, a_max: float, j_max: float | None = None,
