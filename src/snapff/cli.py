@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import math
 import os
 import sys
 import warnings
@@ -24,7 +25,7 @@ from .feedforward import KINDS, SIGN_NOTE, TERMS
 from .fit import fit_frf
 from .frf import read_frf
 from ._output import OutputFolder, OutputSet, pyplot_agg
-from .setpoint import plan
+from .setpoint import SwitchedProfile, plan
 
 __all__ = ["main"]
 
@@ -86,16 +87,75 @@ def _settling_text(t, recorded_s) -> str:
     return f"{t * 1e3:.2f} ms" if t is not None else f"not within the {recorded_s * 1e3:.0f} ms recorded"
 
 
+def _switch_number(option: str, text: str, field: str, value: str, unit: str) -> float:
+    """One number of --retarget / --stop, finite, or the option's one-line error."""
+    try:
+        x = float(value)
+    except ValueError:
+        x = None
+    if x is None or not np.isfinite(x):
+        raise _UsageError(f"{option} {text}: {field} = {value!r} is not a finite number [{unit}]", "snapff simulate")
+    return x
+
+
+def _switched(args, cfg):
+    """The axis file's move retargeted (--retarget T:POSITION) or stopped (--stop T) at the
+    sample nearest T, or None without either option."""
+    option, text = ("--retarget", args.retarget) if args.retarget is not None else ("--stop", args.stop)
+    if text is None:
+        return None
+    if option == "--retarget":
+        parts = text.split(":")
+        if len(parts) != 2:
+            raise _UsageError(f"--retarget {text}: give T:POSITION, the time [s] from the start of the move and the "
+                              "new target position [m], e.g. 0.1:0.05", "snapff simulate")
+        t, target = (_switch_number(option, text, f, v, u) for f, v, u in zip(("T", "POSITION"), parts, ("s", "m")))
+    else:
+        t, target = _switch_number(option, text, "T", text, "s"), None
+    sp, ts = cfg.setpoint, cfg.ts
+    prof = sp.profile(ts)
+    nearest, last = t / ts + 0.5, prof.total_samples - 1      # the nearest sample is floor(nearest): halves up
+    if not 1 <= nearest < last + 1:
+        raise _UsageError(f"{option} {text}: T = {t!r} s is outside the move: it must round to one of its samples "
+                          f"1 .. {last}, T from {0.5 * ts:g} to below {(last + 0.5) * ts:g} s (T is rounded to the "
+                          f"nearest sample of ts = {ts:g} s)", "snapff simulate")
+    k = math.floor(nearest)
+    try:
+        if target is None:
+            return prof.stop_at(k, sp.v_max, sp.a_max, sp.j_max, sp.d_max)
+        return prof.retarget(k, target, sp.v_max, sp.a_max, sp.j_max, sp.d_max)
+    except SnapffError as exc:      # the planner's refusal, with the option it came from
+        raise _UsageError(f"{option} {text}: {exc}", "snapff simulate") from None
+
+
+def _switch_text(run) -> str:
+    """The summary's line on a retarget or stop: when, where to, and what the move became."""
+    sw = run.profile
+    old = sw.running
+    where = f"retarget to {sw.target:.6g} m" if sw.kind == "retarget" else f"stop (at rest at {sw.target:.6g} m)"
+    return (f"  {where} at {sw.switch_time * 1e3:.2f} ms (sample {sw.switch}): the move of {old.total_samples} "
+            f"samples ({old.total_time * 1e3:.2f} ms) to {old.target:.6g} m becomes {sw.total_samples} samples "
+            f"({sw.total_time * 1e3:.2f} ms)")
+
+
 def _simulate(args) -> int:
     outputs = _Outputs(args.csv, args.plot)
     cfg = load_axis(args.axis)
-    run = cfg.run(args.feedforward)
+    run = cfg.run(args.feedforward, profile=_switched(args, cfg))
     res, prof, ctrl = run.result, run.profile, run.controller
     kind = run.signals.kind
     summary = {"axis": cfg.name, "samples": int(res.reference.size), "ts": cfg.ts,
                "feedforward": kind, "move_time": prof.total_time,
                "move_samples": prof.total_samples, "profile_order": prof.order,
                **run.summary(_band(args)).as_dict(), "controller": ctrl.margins.as_dict()}
+    switched = prof.kind if isinstance(prof, SwitchedProfile) else None
+    if switched:
+        before, after = run.switch_peaks()
+        summary["switch"] = {"kind": switched, "requested_time": float((args.retarget or args.stop).split(":")[0]),
+                             "time": prof.switch_time, "sample": prof.switch, "target": prof.target,
+                             "running_move_samples": prof.running.total_samples,
+                             "peak_servo_error_during_motion_before": before,
+                             "peak_servo_error_during_motion_after": after}
     with outputs:
         _simulate_files(args, outputs, cfg, run)
     if args.json:
@@ -105,10 +165,16 @@ def _simulate(args) -> int:
         print(f"axis {cfg.name}: {summary['samples']} samples at ts = {cfg.ts * 1e3:g} ms, "
               f"order-{prof.order} move of {prof.total_samples} samples ({prof.total_time * 1e3:.2f} ms), "
               f"{kind} feedforward")
+        if switched:
+            print(_switch_text(run))
         print(f"  feedback: crossover {c['crossover_hz']:.2f} Hz, sensitivity peak {c['sensitivity_peak_db']:.2f} dB, "
               f"phase margin {c['phase_margin_deg']:.1f} deg, gain margin {c['gain_margin_db']:.1f} dB")
         print(f"  peak open-loop error during motion {summary['peak_open_loop_error_during_motion'] * 1e9:.1f} nm")
         print(f"  peak servo error during motion     {summary['peak_servo_error_during_motion'] * 1e9:.1f} nm")
+        if switched:
+            sw = summary["switch"]
+            print(f"    before the switch {sw['peak_servo_error_during_motion_before'] * 1e9:.1f} nm, "
+                  f"from it on {sw['peak_servo_error_during_motion_after'] * 1e9:.1f} nm")
         print(f"  peak force {summary['peak_force']:.1f} N")
         recorded = (res.reference.size - run.signals.move.stop) * cfg.ts
         print(f"  settling to {summary['settling_band'] * 1e9:g} nm after the move: "
@@ -294,12 +360,21 @@ def _simulate_files(args, outputs, cfg, run) -> None:
     if args.plot:
         plt = pyplot_agg()
 
+        sig = run.signals                     # time from the start of the move (the CSV's t is the run's)
         fig, ax = plt.subplots(figsize=(9, 4.5))
-        res.plot(ax)
+        res.plot(ax, time_origin=-sig.time[0])
+        ax.set_xlabel("time from the start of the move [s]")
         ax2 = ax.twinx()
-        ax2.plot(res.time, run.signals.acceleration, color="0.6", lw=0.8)
+        ax2.plot(sig.time, sig.acceleration, color="0.6", lw=0.8)
         ax2.set_ylabel("reference acceleration [m/s²]", color="0.4")
-        ax.set_title(f"{cfg.name}: {cfg.feedforward.kind} feedforward, PD at {ctrl.margins.crossover_hz:.0f} Hz")
+        title = f"{cfg.name}: {sig.kind} feedforward, PD at {ctrl.margins.crossover_hz:.0f} Hz"
+        sw = run.profile
+        if isinstance(sw, SwitchedProfile):   # the planner's first sample of the new plan
+            what = f"retarget to {sw.target:.6g} m" if sw.kind == "retarget" else f"stop (at {sw.target:.6g} m)"
+            ax.axvline(sw.switch_time, color="C3", ls=":", lw=1.5, label=f"{what} at {sw.switch_time * 1e3:.2f} ms")
+            ax.legend(loc="best")
+            title += f"; {what} at {sw.switch_time * 1e3:.2f} ms"
+        ax.set_title(title)
         fig.tight_layout()
         outputs.figure(args.plot, fig, 120)
 
@@ -464,6 +539,12 @@ def _build_parser() -> argparse.ArgumentParser:
     s.add_argument("--csv", metavar="FILE", help="write the signals (with units in the header)")
     s.add_argument("--plot", metavar="FILE", help="write a plot of the servo error (PNG, SVG, PDF)")
     s.add_argument("--feedforward", choices=KINDS, help="feedforward kind instead of the file's")
+    sw = s.add_mutually_exclusive_group()
+    sw.add_argument("--retarget", metavar="T:POSITION",
+                    help="at time T [s] of the move (rounded to the nearest sample) plan from its state there to "
+                         "rest at POSITION [m], within the file's bounds")
+    sw.add_argument("--stop", metavar="T", help="at time T [s] of the move (rounded to the nearest sample) stop as "
+                                                "fast as the file's bounds allow")
     _band_option(s)
     s.set_defaults(run=_simulate)
 

@@ -27,7 +27,7 @@ from .feedback import Controller, loop_margins, pd_lowpass
 from .feedforward import (KINDS, SIGN_NOTE, SNAP_SOURCES, FeedforwardSignals, SnapFeedforward, feedforward_gains,
                           feedforward_signals, predicted_open_loop_error)
 from .plant import ModalPlant, Mode
-from .setpoint import Profile, plan
+from .setpoint import Profile, SwitchedProfile, plan
 from .simulate import Friction, SimulationResult, Summary, simulate
 
 __all__ = ["AxisConfig", "FeedbackSpec", "SetpointSpec", "FeedforwardSpec", "SimulationSpec", "MachineSpec",
@@ -355,14 +355,14 @@ class AxisRun:
     Attributes
     ----------
     config : AxisConfig
-    profile : Profile
+    profile : Profile or SwitchedProfile
     controller : Controller
     signals : FeedforwardSignals
     result : SimulationResult
     """
 
     config: "AxisConfig"
-    profile: Profile
+    profile: "Profile | SwitchedProfile"
     controller: Controller
     signals: FeedforwardSignals
     result: SimulationResult
@@ -377,6 +377,18 @@ class AxisRun:
         """
         return self.result.summary(self.signals.move, cruise=self.signals.cruise, band=band,
                                    advance=self.config.simulation.delay)
+
+    def switch_peaks(self) -> tuple[float, float]:
+        """(before, after): the peak servo error during motion [m] before the switch of a
+        retargeted or stopped move (:class:`SwitchedProfile`) and from the switch to the end
+        of its motion, over :attr:`servo_error` (the windows of ``signals.move`` split at the
+        switch's sample, shifted by the filter's lag as the move is)."""
+        if not isinstance(self.profile, SwitchedProfile):
+            raise InputError("switch_peaks needs a run of a switched move (AxisConfig.run(profile=...retarget(...)))")
+        move = self.signals.move
+        at = move.start + self.profile.switch
+        error = self.servo_error
+        return float(np.max(np.abs(error[move.start:at]))), float(np.max(np.abs(error[at:move.stop])))
 
     @property
     def servo_error(self) -> np.ndarray:
@@ -491,7 +503,8 @@ class AxisConfig:
         """The [feedback] design on this plant, with the simulation's measurement delay."""
         return self.feedback.controller(self.plant, self.ts, self.simulation.delay)
 
-    def run(self, kind: str | None = None, snap_source: str | None = None) -> AxisRun:
+    def run(self, kind: str | None = None, snap_source: str | None = None, *,
+            profile: "Profile | SwitchedProfile | None" = None) -> AxisRun:
         """Plan, design, make the feedforward and simulate: the job of ``snapff simulate``.
 
         Parameters
@@ -500,13 +513,25 @@ class AxisConfig:
             The feedforward kind to use instead of the file's (of ``KINDS``).
         snap_source : str, optional
             The snap source to use instead of the file's ("difference" or "exact").
+        profile : Profile or SwitchedProfile, optional
+            The move to run instead of [setpoint]'s, at the file's ts: say the file's move
+            retargeted (``cfg.setpoint.profile(cfg.ts).retarget(k, target, ...)``).
         """
         ff = self.feedforward
         if kind is not None:
             ff = dataclasses.replace(ff, kind=kind)
         if snap_source is not None:
             ff = dataclasses.replace(ff, snap_source=snap_source)
-        prof = self.check_memory("simulating", MEMORY_ARRAYS["simulate"])
+        if profile is None:
+            prof = self.check_memory("simulating", MEMORY_ARRAYS["simulate"])
+        else:
+            if not isinstance(profile, (Profile, SwitchedProfile)):
+                raise InputError(f"profile = {show(profile)} is not a snapff.Profile or SwitchedProfile")
+            if profile.ts != self.ts:
+                raise InputError(f"profile has ts = {profile.ts!r} s; the axis file's is {self.ts!r} s")
+            n = profile.total_samples + 1 + self.setpoint.pre_samples + self.setpoint.post_samples
+            check_memory(f"simulating a move of {self.name or 'this axis'}", n, arrays=MEMORY_ARRAYS["simulate"])
+            prof = profile
         ctrl = self.controller()
         gains = ff.gains(self.plant)
         terms = dict(gains=gains, coulomb_velocity=ff.coulomb_velocity) if gains else \

@@ -28,7 +28,7 @@ from .memory import check_memory
 from .inversion import truncated_inverse_force, zpetc_force
 from .lti import split_rigid_body
 from .plant import ModalPlant, continuous_state_space
-from .setpoint import Profile
+from .setpoint import Profile, SwitchedProfile
 
 __all__ = [
     "snap_gain", "rigid_body_mass", "inverse_expansion", "predicted_open_loop_error",
@@ -420,8 +420,8 @@ class FeedforwardSignals:
         Samples by which the reference and the acceleration term are delayed (Fig. 8).
     cruise : slice
         The constant-velocity samples of the move (shifted by the lag; empty when the move
-        never cruises; None when not known): from the end of the acceleration to the start of
-        the deceleration.
+        never cruises; None when not known, as for a SwitchedProfile): from the end of the
+        acceleration to the start of the deceleration.
     """
 
     time: np.ndarray
@@ -443,8 +443,9 @@ def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, p
 
     Parameters
     ----------
-    profile : Profile
-        The move (:func:`snapff.plan`); its sample time is the controller's.
+    profile : Profile or SwitchedProfile
+        The move (:func:`snapff.plan`, or a running move retargeted or stopped:
+        :meth:`Profile.retarget`); its sample time is the controller's.
     plant : ModalPlant or LTI
         The model the feedforward is designed from (m and delta from :func:`inverse_expansion`;
         the truncated inverse and ZPETC use the modes / the discrete plant).
@@ -498,7 +499,7 @@ def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, p
     if (viscous or coulomb) and kind not in ("acceleration", "snap"):
         raise InputError(f"viscous and coulomb feedforward go with the kinds acceleration and snap, not {kind!r}")
     check_choice("snap_source", snap_source, SNAP_SOURCES)
-    if not isinstance(profile, Profile):
+    if not isinstance(profile, (Profile, SwitchedProfile)):
         raise InputError(f"profile = {show(profile)} is not a snapff.Profile (make one with snapff.plan)")
     pre = check_int("pre", pre, lo=0, unit="samples")
     post = check_int("post", post, lo=0, unit="samples")
@@ -529,8 +530,10 @@ def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, p
                          f"the feedforward force overflows (not finite from sample {k}); m a and delta s must be "
                          "finite numbers of newtons")
     start = s.move_start + lag
-    phases = profile.phase_samples
-    accel = start + sum(phases[: len(phases) // 2])   # the middle phase is the cruise
+    cruise = None                                     # a switched move's: not one cruise
+    if isinstance(profile, Profile):
+        phases = profile.phase_samples
+        accel = start + sum(phases[: len(phases) // 2])   # the middle phase is the cruise
+        cruise = slice(accel, accel + phases[len(phases) // 2])
     return FeedforwardSignals(s.time, s.acceleration, ref, force, kind,
-                              slice(start, start + profile.total_samples), lag,
-                              slice(accel, accel + phases[len(phases) // 2]))
+                              slice(start, start + profile.total_samples), lag, cruise)

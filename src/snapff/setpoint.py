@@ -20,7 +20,7 @@ from .checks import as_real_array, check_int, check_real
 from .errors import CoreError, InputError
 from .memory import check_memory
 
-__all__ = ["Profile", "SampledProfile", "Spectrum", "plan", "plan_axes"]
+__all__ = ["Profile", "SampledProfile", "Spectrum", "SwitchedProfile", "plan", "plan_axes"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -200,14 +200,58 @@ class Profile(_core.PlanBase):
         pre, post : int
             Rest samples before and after the move [samples], >= 0.
         """
-        pre = check_int("pre", pre, lo=0, unit="samples")
-        post = check_int("post", post, lo=0, unit="samples")
-        n = pre + self.total_samples + 1 + post
-        check_memory(f"sampling the move with pre = {pre} and post = {post}", n, arrays=7)
-        sig = [np.empty(n) for _ in range(5)]
-        _core.plan_sample_into(self, -pre, *sig)
-        index = np.arange(-pre, n - pre)
-        return SampledProfile(index, index * self.ts, *sig, move_start=pre, ts=self.ts)
+        return _sampled(self, pre, post)
+
+    def _sample_into(self, start: int, signals: list) -> None:
+        """Samples k = start, start + 1, ... into the five arrays of ``signals`` (one length)."""
+        _core.plan_sample_into(self, start, *signals)
+
+    def retarget(self, k: int, target: float, v_max: float, a_max: float, j_max: float | None = None,
+                 d_max: float | None = None) -> "SwitchedProfile":
+        """This move up to sample k, then :func:`plan_from` its state to ``target``: what a
+        controller streams when the target changes at sample k of the running move.
+
+        Parameters
+        ----------
+        k : int
+            The switch [samples]: samples 0 .. k - 1 are this move's, sample k is the new
+            plan's first (the state of this move at k). 1 <= k <= total_samples - 1: a sample
+            inside the move.
+        target : float
+            Where the new plan comes to rest [m] (absolute).
+        v_max, a_max, j_max, d_max : float
+            The new plan's bounds, as in :func:`plan` (the running move's own, or lowered ones);
+            at least this move's order (a 4th-order move needs ``d_max``: the jerk continues).
+
+        Returns
+        -------
+        SwitchedProfile
+
+        Examples
+        --------
+        >>> import snapff
+        >>> table1 = snapff.plan(0.08, 0.5, 10.0, 2000.0, 1e6, ts=0.25e-3)
+        >>> table1.retarget(434, 0.12, 0.5, 10.0, 2000.0, 1e6).total_samples   # mid-cruise, further on
+        1188
+        >>> snapff.plan(0.12, 0.5, 10.0, 2000.0, 1e6, ts=0.25e-3).total_samples  # as if planned so
+        1188
+        """
+        return _switch(self, k, target, v_max, a_max, j_max, d_max)
+
+    def stop_at(self, k: int, v_max: float, a_max: float, j_max: float | None = None,
+                d_max: float | None = None) -> "SwitchedProfile":
+        """This move up to sample k, then :func:`stop` from its state (a feed hold).
+
+        Parameters
+        ----------
+        k, v_max, a_max, j_max, d_max
+            As in :meth:`retarget`.
+
+        Returns
+        -------
+        SwitchedProfile
+        """
+        return _switch(self, k, None, v_max, a_max, j_max, d_max)
 
     def spectrum(self, *, n_fft: int | None = None) -> Spectrum:
         """Amplitude spectrum of the move (the paper's Fig. 3), from its acceleration.
@@ -234,23 +278,8 @@ class Profile(_core.PlanBase):
         pre, post : int
             Rest samples shown before and after the move [samples].
         """
-        import matplotlib.pyplot as plt
-
-        s = self.sample(pre, post)
-        rows = [("position", "m", s.position), ("velocity", "m/s", s.velocity),
-                ("acceleration", "m/s²", s.acceleration), ("jerk", "m/s³", s.jerk)]
-        if self.order == 4:
-            rows.append(("snap", "m/s⁴", s.snap))
-        top = {4: "snap", 3: "jerk", 2: "acceleration"}[self.order]  # piecewise constant
-        fig, axes = plt.subplots(len(rows), 1, sharex=True, figsize=(8, 1.8 * len(rows)))
-        for ax, (name, unit, y) in zip(axes, rows):
-            ax.plot(s.time, y, drawstyle="steps-post" if name == top else "default")
-            ax.set_ylabel(f"{name}\n[{unit}]")
-            ax.grid(True, alpha=0.3)
-        axes[-1].set_xlabel("time [s]")
-        axes[0].set_title(f"order {self.order}: {self.total_samples} samples, {self.total_time * 1e3:.2f} ms")
-        fig.tight_layout()
-        return fig
+        return _plot(self, pre, post, f"order {self.order}: {self.total_samples} samples, "
+                                      f"{self.total_time * 1e3:.2f} ms")
 
     def as_dict(self) -> dict:
         """The plan's numbers, as the CLI's JSON prints them."""
@@ -465,6 +494,209 @@ def stop(start, v_max: float, a_max: float, j_max: float | None = None, d_max: f
     """
     return _from_state(start, None, v_max, a_max, j_max, d_max, ts, True)
 
+
+
+# -- sampling and plotting, shared by Profile and SwitchedProfile ----------------------------
+
+def _sampled(profile, pre, post) -> SampledProfile:
+    """``profile.sample(pre, post)``: the arrays filled by the profile's ``_sample_into``."""
+    pre = check_int("pre", pre, lo=0, unit="samples")
+    post = check_int("post", post, lo=0, unit="samples")
+    n = pre + profile.total_samples + 1 + post
+    check_memory(f"sampling the move with pre = {pre} and post = {post}", n, arrays=7)
+    sig = [np.empty(n) for _ in range(5)]
+    profile._sample_into(-pre, sig)
+    index = np.arange(-pre, n - pre)
+    return SampledProfile(index, index * profile.ts, *sig, move_start=pre, ts=profile.ts)
+
+
+def _plot(profile, pre, post, title, switch=None):
+    """Position .. snap against time (``profile.plot``); a dotted line at the time ``switch`` [s]."""
+    import matplotlib.pyplot as plt
+
+    s = profile.sample(pre, post)
+    rows = [("position", "m", s.position), ("velocity", "m/s", s.velocity),
+            ("acceleration", "m/s²", s.acceleration), ("jerk", "m/s³", s.jerk)]
+    if profile.order == 4:
+        rows.append(("snap", "m/s⁴", s.snap))
+    top = {4: "snap", 3: "jerk", 2: "acceleration"}[profile.order]  # piecewise constant
+    fig, axes = plt.subplots(len(rows), 1, sharex=True, figsize=(8, 1.8 * len(rows)))
+    for ax, (name, unit, y) in zip(axes, rows):
+        ax.plot(s.time, y, drawstyle="steps-post" if name == top else "default")
+        if switch is not None:
+            ax.axvline(switch, color="C3", ls=":", lw=1.2)
+        ax.set_ylabel(f"{name}\n[{unit}]")
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].set_title(title)
+    fig.tight_layout()
+    return fig
+
+
+# -- a running move switched to a new plan ----------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class SwitchedProfile:
+    """A running move up to sample ``switch``, then a plan from its state there: what a
+    controller streams when it retargets or stops the move at that sample (the core's
+    sf_sampler_retarget). Made by :meth:`Profile.retarget` and :meth:`Profile.stop_at`; it
+    samples, plots and simulates as a :class:`Profile` does (:func:`snapff.feedforward_signals`
+    takes it: the feedforward filter and the loop run on through the switch).
+
+    Samples k < switch are the running move's, samples k >= switch the new plan's sample
+    k - switch; its first is the running move's state at ``switch``, so position, velocity
+    and acceleration continue, and the jerk too at 4th order (a 3rd-order plan's jerk may jump).
+
+    Attributes
+    ----------
+    running : Profile or SwitchedProfile
+        The move that was running.
+    switch : int
+        The sample of the switch [samples], 1 .. running.total_samples - 1.
+    new : Profile
+        The plan from the running move's state at ``switch`` (:func:`plan_from` or :func:`stop`).
+    kind : str
+        "retarget" or "stop".
+    """
+
+    running: "Profile | SwitchedProfile"
+    switch: int
+    new: Profile
+    kind: str
+
+    @property
+    def ts(self) -> float:
+        """Sample time [s]."""
+        return self.new.ts
+
+    @property
+    def order(self) -> int:
+        """The new plan's order (4, 3 or 2)."""
+        return self.new.order
+
+    @property
+    def total_samples(self) -> int:
+        """Samples from the start of the running move to standstill: switch + new.total_samples."""
+        return self.switch + self.new.total_samples
+
+    @property
+    def total_time(self) -> float:
+        """total_samples ts [s]."""
+        return self.total_samples * self.ts
+
+    @property
+    def switch_time(self) -> float:
+        """switch ts [s] from the start of the running move."""
+        return self.switch * self.ts
+
+    @property
+    def target(self) -> float:
+        """Where the move comes to rest [m]."""
+        return self.new.target
+
+    def __repr__(self):
+        return (f"SwitchedProfile(kind={self.kind!r}, switch={self.switch}, target={self.target!r}, "
+                f"total_samples={self.total_samples})")
+
+    def state(self, k: int) -> tuple:
+        """The state at sample k, (position, velocity, acceleration, jerk), as :meth:`Profile.state`.
+
+        Parameters
+        ----------
+        k : int
+            Sample index from the start of the running move [samples].
+        """
+        k = check_int("k", k, lo=-(2 ** 62), hi=2 ** 62, unit="samples")
+        return self.running.state(k) if k < self.switch else self.new.state(k - self.switch)
+
+    def sample(self, pre: int = 0, post: int = 0) -> SampledProfile:
+        """All signals at k = -pre .. total_samples + post, as :meth:`Profile.sample`.
+
+        Parameters
+        ----------
+        pre, post : int
+            Rest samples before and after the move [samples], >= 0.
+        """
+        return _sampled(self, pre, post)
+
+    def _sample_into(self, start: int, signals: list) -> None:
+        n = signals[0].size
+        cut = min(max(self.switch - start, 0), n)      # samples before the switch
+        if cut:
+            self.running._sample_into(start, [a[:cut] for a in signals])
+        if cut < n:
+            self.new._sample_into(start + cut - self.switch, [a[cut:] for a in signals])
+
+    spectrum = Profile.spectrum
+
+    def plot(self, *, pre: int = 0, post: int = 0):
+        """Position .. snap against time with a dotted line at the switch; returns the figure.
+
+        Parameters
+        ----------
+        pre, post : int
+            Rest samples shown before and after the move [samples].
+        """
+        what = f"retarget to {self.target:.6g} m" if self.kind == "retarget" else f"stop (at {self.target:.6g} m)"
+        return _plot(self, pre, post, f"{what} at {self.switch_time * 1e3:.2f} ms (sample {self.switch}): "
+                                      f"{self.total_samples} samples, {self.total_time * 1e3:.2f} ms",
+                     self.switch_time)
+
+    def retarget(self, k: int, target: float, v_max: float, a_max: float, j_max: float | None = None,
+                 d_max: float | None = None) -> "SwitchedProfile":
+        """Switch this move again at sample k: as :meth:`Profile.retarget`.
+
+        Parameters
+        ----------
+        k : int
+            The switch [samples], 1 .. total_samples - 1 (of this whole move).
+        target, v_max, a_max, j_max, d_max
+            As in :meth:`Profile.retarget`.
+        """
+        return _switch(self, k, target, v_max, a_max, j_max, d_max)
+
+    def stop_at(self, k: int, v_max: float, a_max: float, j_max: float | None = None,
+                d_max: float | None = None) -> "SwitchedProfile":
+        """Stop this move at sample k: as :meth:`Profile.stop_at`.
+
+        Parameters
+        ----------
+        k : int
+            The switch [samples], 1 .. total_samples - 1 (of this whole move).
+        v_max, a_max, j_max, d_max
+            As in :meth:`Profile.retarget`.
+        """
+        return _switch(self, k, None, v_max, a_max, j_max, d_max)
+
+    def as_dict(self) -> dict:
+        """The switch and both plans' numbers, as the CLI's JSON prints them."""
+        return {"kind": self.kind, "switch_sample": self.switch, "switch_time": self.switch_time,
+                "target": self.target, "total_samples": self.total_samples, "total_time": self.total_time,
+                "running": self.running.as_dict(), "new": self.new.as_dict()}
+
+
+def _switch(running, k, target, v_max, a_max, j_max, d_max) -> SwitchedProfile:
+    """``running`` up to sample k, then plan_from (target given) or stop from its state there."""
+    last = running.total_samples - 1
+    if isinstance(k, (bool, np.bool_)) or not isinstance(k, (int, np.integer)):
+        k = check_int("k", k, unit="samples")                 # a whole number, or the error
+    if not 1 <= k <= last:
+        raise InputError(f"k = {int(k)} is out of range: the switch must be a sample inside the running move, "
+                         f"1 .. {last} [samples] (times {running.ts:g} .. {last * running.ts:g} s; at 0 the move "
+                         f"has not started, from {last + 1} on it rests at its end)")
+    k = int(k)
+    order = 4 if d_max is not None else 3 if j_max is not None else 2
+    if order < running.order:
+        need = "d_max (a snap bound)" if running.order == 4 else "j_max (a jerk bound)"
+        what = "jerk" if running.order == 4 else "acceleration"
+        raise InputError(f"the running move is of order {running.order}: its new plan needs {need} too, "
+                         f"else its {what} jumps at the switch")
+    start = running.state(k)
+    if target is None:
+        new = stop(start, v_max, a_max, j_max, d_max, ts=running.ts)
+    else:
+        new = plan_from(start, target, v_max, a_max, j_max, d_max, ts=running.ts)
+    return SwitchedProfile(running, k, new, "stop" if target is None else "retarget")
 
 def _per_axis(name, value, n):
     if value is None:

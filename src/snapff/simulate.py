@@ -215,7 +215,7 @@ class SimulationResult:
             settling_band=band,
         )
 
-    def plot(self, ax=None, *, scale: float = 1e9, unit: str = "nm"):
+    def plot(self, ax=None, *, scale: float = 1e9, unit: str = "nm", time_origin: float = 0.0):
         """Servo error and open-loop error against time; returns the matplotlib axes.
 
         Parameters
@@ -226,6 +226,8 @@ class SimulationResult:
             Factor from metres to the plotted unit.
         unit : str
             The plotted unit's name.
+        time_origin : float
+            The instant drawn as t = 0 [s] (say the start of the move: its pre samples' time).
         """
         import matplotlib.pyplot as plt
 
@@ -237,7 +239,7 @@ class SimulationResult:
             if sig is None:
                 continue
             for i, row in enumerate(np.atleast_2d(sig)):
-                ax.plot(self.time, row * scale, style, lw=0.8 if style == "--" else 1.2,
+                ax.plot(self.time - time_origin, row * scale, style, lw=0.8 if style == "--" else 1.2,
                         label=label if i == 0 else None)
         ax.set_xlabel("time [s]")
         ax.set_ylabel(f"error [{unit}]")
