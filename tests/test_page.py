@@ -476,3 +476,186 @@ def _js_number(v):
     if math.isinf(v):
         return "Infinity" if v > 0 else "-Infinity"
     return "-0" if v == 0 and math.copysign(1, v) < 0 else repr(v)
+
+
+# ---- the stop / retarget control (issue 21) ----------------------------------------------------
+
+_SWITCH = """
+  const [kind, ms, target] = arguments;
+  const put = (id, text) => { const el = document.getElementById(id); el.value = text;
+                              el.dispatchEvent(new Event('input', {bubbles: true})); };
+  if (ms !== null) put('switch_ms', ms);
+  if (target !== null) put('switch_target', target);
+  const s = document.getElementById('switch');
+  s.value = kind;
+  s.dispatchEvent(new Event('change', {bubbles: true}));
+  const info = document.getElementById('switch-info');
+  return Object.assign({text: info.textContent, shown: window.snapffPage.signals()}, info.dataset);
+"""
+
+# red pixels (the switch marker's #b3261e) in each plot's canvas, per column: where the marker is drawn
+_MARKER_COLUMNS = """
+  return Array.from(document.querySelectorAll('.plot canvas'), (c) => {
+    const g = c.getContext('2d'), d = g.getImageData(0, 0, c.width, c.height).data, cols = new Set();
+    for (let i = 0; i < d.length; i += 4)
+      if (Math.abs(d[i] - 179) < 12 && Math.abs(d[i + 1] - 38) < 12 && Math.abs(d[i + 2] - 30) < 12)
+        cols.add((i / 4) % c.width);
+    return cols.size;
+  });
+"""
+
+
+def _switched_in_python(cfg, kind, switch, k, target):
+    """What the page simulates for a stop or retarget at sample k of the axis file's move, built
+    in Python: the move's samples up to k, then snapff.stop / snapff.plan_from from
+    Profile.state(k) with the move's bounds, one record through the Fig. 8 filter
+    (SnapFeedforward) and snapff.simulate on the machine."""
+    sp, sim = cfg.setpoint, cfg.simulation
+    prof = sp.profile(cfg.ts)
+    bounds = (sp.v_max, sp.a_max, sp.j_max, sp.d_max)
+    start = prof.state(k)
+    new = (snapff.stop(start, *bounds, ts=cfg.ts) if switch == "stop"
+           else snapff.plan_from(start, target, *bounds, ts=cfg.ts))
+    motion = k + new.total_samples
+    pre = sp.pre_samples
+    n = pre + max(motion, prof.total_samples) + 1 + sp.post_samples
+    a = prof.sample(pre=pre)
+    b = new.sample(post=n - (pre + k) - new.total_samples - 1)
+    acc, snap, pos = (np.concatenate([getattr(a, q)[:pre + k], getattr(b, q)]) for q in
+                      ("acceleration", "snap", "position"))
+    m, delta = cfg.feedforward_gains()
+    src = cfg.feedforward.snap_source if kind == "snap" else "exact"
+    ff = snapff.SnapFeedforward(m if kind != "none" else 0.0, delta if kind == "snap" else 0.0, cfg.ts,
+                                snap_source=src, measurement_delay=sim.delay)
+    force, ref, _ = ff.process(acc, snap if src == "exact" else None)
+    res = snapff.simulate(cfg.machine.plant(cfg.plant), cfg.controller(), ref, force, **sim.options(),
+                          friction=cfg.machine.friction())
+    move = slice(pre + ff.lag, pre + ff.lag + motion)
+    return dict(start=start, plan=new, motion=motion, n=n, position=pos, error=res.error,
+                summary=res.summary(move, band=10e-9, advance=sim.delay))
+
+
+def test_page_stop_and_retarget_are_pythons(browser, page, tmp_path):
+    """The page's stop and retarget: the state at the switch, the new plan's samples and rest,
+    the setpoint through the switch and every kind's servo error and peaks are what Python's
+    snapff.stop / snapff.plan_from and snapff.simulate give for the same state (the same core:
+    1e-12 relative; the setpoint and the errors sample by sample to 1e-12 of the move's
+    distance, the scale their rounding has). A stop comes to rest before the move would, a
+    retarget at its target, and a dashed marker is drawn at the switch on every plot. At 4th
+    order (the axis file's) and 3rd (no snap bound). Measured: equal to the bit."""
+    _open(browser, page)
+    for d_max in ("1e6", ""):
+        _check_switches(browser, d_max)
+    shot = screenshot(browser, tmp_path / "switch.png")   # the last: a stop at 180 ms, 3rd order
+    assert png_is_not_blank(shot)
+    assert console_errors(browser) == []
+
+
+def _check_switches(browser, d_max):
+    browser.execute_script(_SET, {"d_max": d_max}, None)
+    base = reference_axis()
+    cfg = dataclasses.replace(base, setpoint=dataclasses.replace(base.setpoint, d_max=float(d_max) if d_max else None))
+    ts, dist = cfg.ts, cfg.setpoint.distance
+    total = cfg.setpoint.profile(ts).total_samples
+    plain = browser.execute_script(_SWITCH, "none", None, None)
+    assert browser.execute_script(_MARKER_COLUMNS) == [0, 0, 0]     # no switch: no marker
+    assert plain["text"].startswith(f"The move runs to its end: {total} samples")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", snapff.SnapffWarning)
+        # mid-cruise, in the acceleration, and in the deceleration (where the fastest stop is the
+        # move's own rest: the same samples)
+        for switch, ms, target in (("stop", "108.5", None), ("retarget", "108.5", "0.02"),
+                                   ("retarget", "40", "-0.01"), ("stop", "60", None), ("stop", "180", None)):
+            got = browser.execute_script(_SWITCH, switch, ms, target)
+            shown = got["shown"]
+            assert _read_messages(browser) == {}, (switch, ms)
+            k = round(float(ms) * 1e-3 / ts)
+            want = _switched_in_python(cfg, "snap", switch, k, None if target is None else float(target))
+            case = (d_max, switch, ms, target)
+            assert int(got["sample"]) == k and shown["switch"]["sample"] == k, case
+            assert json.loads(got["start"]) == pytest.approx(list(want["start"]), rel=REL, abs=0), case
+            assert int(got["samples"]) == want["plan"].total_samples, case
+            assert float(got["target"]) == pytest.approx(want["plan"].target, rel=REL, abs=0), case
+            assert int(got["motion"]) == shown["motionSamples"] == want["motion"], case
+            assert int(browser.execute_script(_READ)["samples"]) == want["motion"], case
+            # the setpoint through the switch, sample by sample; it differs from the move's after it
+            pos = np.array(shown["setpoint"])
+            assert pos.shape == (want["n"],), case
+            np.testing.assert_allclose(pos, want["position"], rtol=0, atol=REL * abs(dist), err_msg=str(case))
+            pre = shown["pre"]
+            before = np.array(plain["shown"]["setpoint"])[:pre + k]
+            assert (pos[:pre + k] == before).all(), case
+            own_rest = switch == "stop" and float(ms) >= 180
+            after = np.abs(pos[pre + k:pre + total] - np.array(plain["shown"]["setpoint"])[pre + k:pre + total]).max()
+            assert (after < REL * dist) if own_rest else (after > 1e-4), case
+            # at rest where the new plan ends: a stop before the move would, a retarget at its target
+            rest = pos[pre + want["motion"]:]
+            assert (rest == rest[0]).all(), case
+            if switch == "stop":
+                assert want["motion"] == total if own_rest else want["motion"] < total, case
+                assert rest[0] == pytest.approx(want["plan"].target, rel=REL, abs=0), case
+            else:
+                assert rest[0] == pytest.approx(float(target), rel=0, abs=REL * abs(dist)), case
+            # every kind's servo error through the switch, and the table's numbers
+            rows = browser.execute_script(_READ)["rows"]
+            for i, kind in enumerate(KINDS):
+                w = want if kind == "snap" else _switched_in_python(
+                    cfg, kind, switch, k, None if target is None else float(target))
+                np.testing.assert_allclose(np.array(shown["error"][i]), w["error"], rtol=0, atol=REL * abs(dist),
+                                           err_msg=str((case, kind)))
+                peak, open_loop, settling, force = map(_value, rows[i])
+                s = w["summary"]
+                _close(peak, s.peak_servo_error_during_motion, (case, kind, "peak"))
+                _close(open_loop, s.peak_open_loop_error_during_motion, (case, kind, "open loop"))
+                _close(settling, s.settling_time, (case, kind, "settling"))
+                _close(force, s.peak_force, (case, kind, "force"))
+            # the marker: a dashed red line in each of the three plots
+            assert all(n > 0 for n in browser.execute_script(_MARKER_COLUMNS)), case
+
+
+def _read_messages(browser):
+    return browser.execute_script(_READ)["msgs"]
+
+
+def test_page_refuses_a_bad_stop_or_retarget(browser, page):
+    """A switch time or target out of range, or one the planner refuses: a message beside its
+    field naming it and its allowed range (or the core's refusal), the last good result kept."""
+    _open(browser, page)
+    browser.execute_script(_SWITCH, "retarget", "108.5", "0.02")
+    good = browser.execute_script(_READ)
+    assert good["msgs"] == {}
+    cases = [
+        ("retarget", {"switch_ms": "-1"}, "switch_ms",
+         "retarget at = -1.0 is out of range: must be finite and >= 0 [ms]"),
+        ("stop", {"switch_ms": "abc"}, "switch_ms", "stop at = 'abc' is not a number [ms]"),
+        ("stop", {"switch_ms": ""}, "switch_ms", "stop at is empty: a number is needed [ms]"),
+        ("stop", {"switch_ms": "300"}, "switch_ms",
+         "stop at = 300.0 is out of range: must be finite and >= 0 and <= 217 [ms] (the move's duration, 868 "
+         "samples of 0.25 ms)"),
+        ("retarget", {"switch_ms": "inf"}, "switch_ms", "retarget at = inf is out of range: must be finite and >= 0 [ms]"),
+        ("retarget", {"switch_target": "nan"}, "switch_target", "new target = nan is out of range: must be finite [m]"),
+        ("retarget", {"switch_target": "1e12"}, "switch_target",
+         "the planner refused the retarget to 1000000000000.0 m at sample 434: invalid argument"),
+        ("retarget", {"switch_target": "40"}, "switch_target",
+         "the move with the retarget and its rest takes"),
+    ]
+    for switch, values, field, words in cases:
+        browser.execute_script(_SET, values, None)
+        browser.execute_script(_SWITCH, switch, None, None)
+        got = browser.execute_script(_READ)
+        assert list(got["msgs"]) == [field], (values, got["msgs"])
+        assert words in got["msgs"][field], (values, got["msgs"][field])
+        assert (got["samples"], got["peak"], got["rows"]) == (good["samples"], good["peak"], good["rows"]), values
+        assert browser.execute_script("return document.body.classList.contains('stale')")
+        assert got["internal"] == ""
+        browser.execute_script(_SET, {"switch_ms": "108.5", "switch_target": "0.02"}, None)
+        browser.execute_script(_SWITCH, "retarget", None, None)
+        assert browser.execute_script(_READ)["msgs"] == {}
+    # a stop ignores the target field, none both: neither is checked
+    browser.execute_script(_SET, {"switch_target": "nan"}, None)
+    browser.execute_script(_SWITCH, "stop", None, None)
+    assert _read_messages(browser) == {}
+    browser.execute_script(_SET, {"switch_ms": "x"}, None)
+    browser.execute_script(_SWITCH, "none", None, None)
+    assert _read_messages(browser) == {}
+    assert console_errors(browser) == []

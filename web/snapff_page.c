@@ -15,6 +15,10 @@
  * generator (snapff/noise.h), the one snapff simulate draws. What is left here is the page's:
  * its buffers, the machine's scaling of the model (ModalPlant.scaled), the three
  * feedforwards run one after the other, and the cache of the design while its inputs stay.
+ * A stop or a retarget at a chosen sample of the move (issue 21's "stop at" / "retarget at")
+ * is the core's too: sf_sampler_state at that sample, sf_plan_stop or sf_plan_from with the
+ * move's limits, sf_sampler_retarget, and one record through which the Fig. 8 filter and the
+ * loop run on without a restart.
  * tests/test_page.py holds the page to snapff simulate's numbers, noise included.
  */
 #include <math.h>
@@ -49,6 +53,9 @@ enum {
     /* the machine's friction (sf_friction) and the feedforward's other terms (sf_ff_config) */
     IN_FR_COULOMB, IN_FR_VISCOUS, IN_FR_STRIBECK, IN_FR_STRIBECK_VELOCITY,
     IN_FF_VISCOUS, IN_FF_COULOMB, IN_FF_JERK_GAIN, IN_FF_OFFSET, IN_FF_COULOMB_VELOCITY,
+    /* the switch (SWITCH_*): at sample IN_SWITCH_AT of the move (0 .. its samples), a stop, or a
+     * retarget to rest at IN_SWITCH_TARGET [m] (absolute: the move starts at 0) */
+    IN_SWITCH, IN_SWITCH_AT, IN_SWITCH_TARGET,
     IN_COUNT
 };
 
@@ -64,24 +71,37 @@ enum {
     /* loop_margins of the model's loop, and the largest closed-loop pole |z| of model and machine */
     OUT_CROSSOVER_HZ = OUT_KIND + PAGE_KINDS * KIND_STRIDE, OUT_PM_DEG, OUT_PM_HZ, OUT_GM_DB, OUT_GM_HZ,
     OUT_MODEL_RHO, OUT_MACHINE_RHO,
-    OUT_COUNT
+    /* the motion simulated: the move's samples, or with a switch the move's up to it and the
+     * new plan's; and the switch: the record's sample of the new plan's first, its samples, where
+     * it comes to rest, its sf_plan.outside, and the state it starts from (p, v, a, j) */
+    OUT_MOTION_SAMPLES, OUT_SWITCH_INDEX, OUT_SWITCH_SAMPLES, OUT_SWITCH_TARGET, OUT_SWITCH_OUTSIDE,
+    OUT_SWITCH_START,
+    OUT_COUNT = OUT_SWITCH_START + 4
 };
 
 /* Where a run stopped (OUT_STAGE); page.js names the field for each. */
 enum {
     STAGE_OK = 0, STAGE_INPUT, STAGE_PLAN, STAGE_TOO_LONG, STAGE_MODEL, STAGE_MACHINE,
-    STAGE_DESIGN_NYQUIST, STAGE_UNSTABLE, STAGE_SENSITIVITY, STAGE_FEEDFORWARD, STAGE_LOOP
+    STAGE_DESIGN_NYQUIST, STAGE_UNSTABLE, STAGE_SENSITIVITY, STAGE_FEEDFORWARD, STAGE_LOOP,
+    STAGE_SWITCH,     /* the planner refused the stop or the retarget (or the sampler the switch) */
+    STAGE_SWITCH_AT   /* the switch's sample is not a whole sample of the move (0 .. its samples) */
 };
+
+/* What happens to the move at IN_SWITCH_AT (IN_SWITCH). */
+enum { SWITCH_NONE = 0, SWITCH_STOP, SWITCH_RETARGET };
 
 static double page_in[IN_COUNT];
 static double page_out[OUT_COUNT];
 static double sig_acc[PAGE_MAX_SAMPLES], sig_jerk[PAGE_MAX_SAMPLES], sig_snap[PAGE_MAX_SAMPLES];
 static double sig_noise[PAGE_MAX_SAMPLES];
 static double sig_ref[PAGE_MAX_SAMPLES], sig_ref_shown[PAGE_MAX_SAMPLES], sig_open_loop[PAGE_MAX_SAMPLES];
+static double sig_setpoint[PAGE_MAX_SAMPLES];    /* the planned position [m], switch included */
+static double sig_original[PAGE_MAX_SAMPLES];    /* the move's planned position without the switch [m] */
 static double sig_force[PAGE_KINDS][PAGE_MAX_SAMPLES];     /* feedforward force [N] */
 static double sig_error[PAGE_KINDS][PAGE_MAX_SAMPLES];     /* servo error [m] */
 static double sig_control[PAGE_KINDS][PAGE_MAX_SAMPLES];   /* force u [N] */
 static sf_plan page_plan;
+static sf_plan page_switch_plan;   /* the stop or retarget, from the move's state at the switch */
 static sf_loop page_loop;
 /* The design library's workspace for the largest loop the page holds: the rigid body and
  * PAGE_MAX_MODES modes, the PD's two sections, the longest delay. */
@@ -96,6 +116,8 @@ EXPORT(page_max_samples) int page_max_samples(void) { return PAGE_MAX_SAMPLES; }
 EXPORT(page_max_modes) int page_max_modes(void) { return PAGE_MAX_MODES; }
 EXPORT(page_acceleration) double *page_acceleration(void) { return sig_acc; }
 EXPORT(page_reference) double *page_reference(void) { return sig_ref_shown; }
+EXPORT(page_setpoint) double *page_setpoint(void) { return sig_setpoint; }
+EXPORT(page_original) double *page_original(void) { return sig_original; }
 EXPORT(page_force) double *page_force(int kind) { return sig_force[kind]; }
 EXPORT(page_error) double *page_error(int kind) { return sig_error[kind]; }
 EXPORT(page_control) double *page_control(int kind) { return sig_control[kind]; }
@@ -224,12 +246,15 @@ EXPORT(page_run) int page_run(void)
     const unsigned delay = (unsigned)page_in[IN_DELAY];
     const int64_t pre = (int64_t)page_in[IN_PRE], post = (int64_t)page_in[IN_POST];
     const int kind_sel = (int)page_in[IN_KIND];
+    const int sw = (int)page_in[IN_SWITCH];
+    const double switch_at = page_in[IN_SWITCH_AT];
+    int64_t at = 0, motion;
     size_t n;
     int i;
 
     memset(page_out, 0, sizeof page_out);
     if (n_modes < 0 || n_modes > PAGE_MAX_MODES || kind_sel < 0 || kind_sel >= PAGE_KINDS ||
-        delay > SF_MAX_DELAY || pre < 1 || post < 0)
+        delay > SF_MAX_DELAY || pre < 1 || post < 0 || sw < SWITCH_NONE || sw > SWITCH_RETARGET)
         return fail(STAGE_INPUT, SF_E_ARG);
     /* the move */
     lim.distance = page_in[IN_DISTANCE]; lim.v_max = page_in[IN_V_MAX]; lim.a_max = page_in[IN_A_MAX];
@@ -238,11 +263,39 @@ EXPORT(page_run) int page_run(void)
     if (st != SF_OK) return fail(STAGE_PLAN, st);
     page_out[OUT_MOVE_SAMPLES] = (double)page_plan.total_samples;
     page_out[OUT_ORDER] = page_plan.order;
-    if ((double)pre + (double)page_plan.total_samples + 1 + (double)post > PAGE_MAX_SAMPLES)
+    motion = page_plan.total_samples;
+    if (sw != SWITCH_NONE) {
+        /* the stop or retarget from the move's state at sample `at`, with the move's own limits:
+         * the state the running sampler will hand over there (sf_sampler_state) */
+        sf_sampler at_switch;
+        sf_plan_start from;
+        if (!(switch_at >= 0 && switch_at <= (double)page_plan.total_samples && switch_at == floor(switch_at)))
+            return fail(STAGE_SWITCH_AT, SF_E_ARG);
+        at = (int64_t)switch_at;
+        sf_sampler_init(&at_switch, &page_plan, at);
+        sf_sampler_state(&at_switch, &from);
+        st = sw == SWITCH_STOP ? sf_plan_stop(&page_switch_plan, &from, &lim)
+                               : sf_plan_from(&page_switch_plan, &from, page_in[IN_SWITCH_TARGET], &lim);
+        if (st != SF_OK) return fail(STAGE_SWITCH, st);
+        page_out[OUT_SWITCH_SAMPLES] = (double)page_switch_plan.total_samples;
+        page_out[OUT_SWITCH_TARGET] = page_switch_plan.target;
+        page_out[OUT_SWITCH_OUTSIDE] = page_switch_plan.outside;
+        page_out[OUT_SWITCH_START + 0] = from.position;
+        page_out[OUT_SWITCH_START + 1] = from.velocity;
+        page_out[OUT_SWITCH_START + 2] = from.acceleration;
+        page_out[OUT_SWITCH_START + 3] = from.jerk;
+        motion = at + page_switch_plan.total_samples;
+    }
+    page_out[OUT_MOTION_SAMPLES] = (double)motion;
+    /* the record: rest, the motion (or the move, if the switch ends it sooner: the move without
+     * the switch is drawn beside it), then rest */
+    if ((double)pre + (double)(motion > page_plan.total_samples ? motion : page_plan.total_samples) + 1 +
+            (double)post > PAGE_MAX_SAMPLES)
         return fail(STAGE_TOO_LONG, SF_E_ARG);
-    n = (size_t)(pre + page_plan.total_samples + 1 + post);
+    n = (size_t)(pre + (motion > page_plan.total_samples ? motion : page_plan.total_samples) + 1 + post);
     page_out[OUT_SAMPLES] = (double)n;
     page_out[OUT_PRE] = (double)pre;
+    page_out[OUT_SWITCH_INDEX] = sw == SWITCH_NONE ? -1 : (double)(pre + at);
     /* the model, and eq. 10 on it */
     st = plant_blocks(&model, model_mass, n_modes, freq, damp, gain, ts);
     if (st == SF_OK) st = sf_design_snap_gain(model_mass, (size_t)n_modes, freq, gain, &page_out[OUT_DELTA_MODEL]);
@@ -292,9 +345,22 @@ EXPORT(page_run) int page_run(void)
         if (st != SF_OK) return fail(STAGE_MACHINE, st);
         page_out[OUT_MACHINE_STABLE] = page_out[OUT_MACHINE_RHO] < 1.0;
     }
-    /* the setpoint, from rest pre samples before the move */
+    /* the setpoint, from rest pre samples before the move; with a switch, the move up to it and
+     * the same sampler switched to the stop or retarget there (sf_sampler_retarget checks that
+     * the new plan starts at the sampler's state) */
     sf_sampler_init(&smp, &page_plan, -pre);
-    sf_sampler_process(&smp, NULL, NULL, sig_acc, sig_jerk, sig_snap, n);
+    if (sw == SWITCH_NONE) {
+        sf_sampler_process(&smp, sig_setpoint, NULL, sig_acc, sig_jerk, sig_snap, n);
+    } else {
+        const size_t before = (size_t)(pre + at);
+        sf_sampler_process(&smp, sig_setpoint, NULL, sig_acc, sig_jerk, sig_snap, before);
+        st = sf_sampler_retarget(&smp, &page_switch_plan);
+        if (st != SF_OK) return fail(STAGE_SWITCH, st);
+        sf_sampler_process(&smp, sig_setpoint + before, NULL, sig_acc + before, sig_jerk + before,
+                           sig_snap + before, n - before);
+    }
+    sf_sampler_init(&smp, &page_plan, -pre);
+    sf_sampler_process(&smp, sig_original, NULL, NULL, NULL, NULL, n);
     if (page_in[IN_NOISE_STD] > 0) {   /* the core's generator, as snapff simulate draws it */
         sf_noise g;
         sf_noise_seed(&g, (uint64_t)page_in[IN_SEED]);
@@ -350,7 +416,7 @@ EXPORT(page_run) int page_run(void)
             sf_advance_errors(sig_ref, n, delay, sig_open_loop);
         }
         start = (size_t)pre + ff.lag;
-        stop = start + (size_t)page_plan.total_samples;
+        stop = start + (size_t)motion;
         k_out[K_PEAK_OPEN_LOOP] = sf_peak_abs(sig_open_loop + start, stop - start);
         k_out[K_PEAK_MOTION] = sf_peak_abs(sig_error[i] + start, stop - start);
         k_out[K_PEAK_FORCE] = sf_peak_abs(sig_control[i], n);

@@ -18,20 +18,24 @@
     NOISE: B + 19, SEED: B + 20, DELAY: B + 21, QUANTUM: B + 22, FORCE_LIMIT: B + 23,
     FR_COULOMB: B + 24, FR_VISCOUS: B + 25, FR_STRIBECK: B + 26, FR_STRIBECK_VELOCITY: B + 27,
     FF_VISCOUS: B + 28, FF_COULOMB: B + 29, FF_JERK_GAIN: B + 30, FF_OFFSET: B + 31, FF_COULOMB_VELOCITY: B + 32,
-    COUNT: B + 33,
+    SWITCH: B + 33, SWITCH_AT: B + 34, SWITCH_TARGET: B + 35,
+    COUNT: B + 36,
   };
   const OUT = {
     STAGE: 0, CORE_STATUS: 1, SAMPLES: 2, MOVE_SAMPLES: 3, ORDER: 4, PRE: 5, GAIN: 6,
     SENS_DB: 7, SENS_HZ: 8, MODEL_STABLE: 9, MACHINE_STABLE: 10, DELTA_MODEL: 11,
     DELTA_MACHINE: 12, MACHINE_MASS: 13, SOS: 15, KIND: 25, STRIDE: 7,
-    CROSSOVER_HZ: 46, PM_DEG: 47, PM_HZ: 48, GM_DB: 49, GM_HZ: 50, MODEL_RHO: 51, MACHINE_RHO: 52, COUNT: 53,
+    CROSSOVER_HZ: 46, PM_DEG: 47, PM_HZ: 48, GM_DB: 49, GM_HZ: 50, MODEL_RHO: 51, MACHINE_RHO: 52,
+    MOTION_SAMPLES: 53, SWITCH_INDEX: 54, SWITCH_SAMPLES: 55, SWITCH_TARGET: 56, SWITCH_OUTSIDE: 57,
+    SWITCH_START: 58, COUNT: 62,
   };
   const K = { PEAK_MOTION: 0, PEAK_OPEN_LOOP: 1, PEAK_FORCE: 2, SETTLING: 3, RMS: 4, LAG: 5, MOVE_START: 6 };
   const KINDS = ["none", "acceleration", "snap"];
   const STAGE = {
     OK: 0, INPUT: 1, PLAN: 2, TOO_LONG: 3, MODEL: 4, MACHINE: 5, NYQUIST: 6, UNSTABLE: 7,
-    SENSITIVITY: 8, FEEDFORWARD: 9, LOOP: 10,
+    SENSITIVITY: 8, FEEDFORWARD: 9, LOOP: 10, SWITCH: 11, SWITCH_AT: 12,
   };
+  const SWITCHES = ["none", "stop", "retarget"];   // the shim's SWITCH_* values, in order
 
   const $ = (id) => document.getElementById(id);
   let wasm = null;          // the module's exports
@@ -124,19 +128,21 @@
   }
 
   // Parse and check one field; returns {value} or {error}, in snapff.checks.check_real's words.
+  // A field named by its axis file key (f.toml, its range from RULES), or by its own name and
+  // rule (f.name, f.rule: the stop or retarget, which no axis file holds).
   function parseField(f, text) {
-    const t = text.trim(), unit = unitText(f.unit);
+    const t = text.trim(), unit = unitText(f.unit), name = f.name || f.toml;
     if (t === "") {
       if (f.optional) return { value: null };
-      return { error: fill(MSG.EMPTY, { name: f.toml, unit }) };
+      return { error: fill(MSG.EMPTY, { name, unit }) };
     }
     if (!/^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$/.test(t) && !/^[+-]?(inf|infinity|nan)$/i.test(t))
-      return { error: fill(MSG.NOT_A_NUMBER, { name: f.toml, text: t, unit }) };
+      return { error: fill(MSG.NOT_A_NUMBER, { name, text: t, unit }) };
     const v = /^[+-]?inf/i.test(t) ? (t[0] === "-" ? -Infinity : Infinity) : /nan/i.test(t) ? NaN : Number(t);
-    const rule = RULES[f.toml];
+    const rule = f.rule || RULES[f.toml];
     if (!Number.isFinite(v) || !inRange(f.toRule ? f.toRule(v) : v, rule)) {
       if (f.id === "mass_error") return { error: fill(MSG.MASS_ERROR, { value: show(v) }) };
-      return { error: fill(MSG.OUT_OF_RANGE, { name: f.toml, value: show(v), allowed: rule.allowed, unit }) };
+      return { error: fill(MSG.OUT_OF_RANGE, { name, value: show(v), allowed: rule.allowed, unit }) };
     }
     if (f.id === "damping_scale") {   // as MachineSpec.plant refuses it
       const worst = Math.max(0, ...AXIS.plant.modes.map((m) => m.damping)) * v;
@@ -163,6 +169,10 @@
     }
     $("kind").value = ff.kind;
     $("kind").addEventListener("change", () => update("kind"));
+    $("switch").value = "none";
+    $("switch").addEventListener("change", () => { syncSwitch(); update("switch"); });
+    for (const id of ["switch_ms", "switch_target"]) $(id).addEventListener("input", () => update("input:" + id));
+    syncSwitch();
     $("ff-model").addEventListener("click", () => setDesigned("model"));
     $("ff-machine").addEventListener("click", () => setDesigned("machine"));
     $("copy-toml").addEventListener("click", openToml);
@@ -174,6 +184,10 @@
         syncSlider(f);
       }
       $("kind").value = ff.kind;
+      $("switch").value = "none";
+      $("switch_ms").value = switchDefaults.ms;
+      $("switch_target").value = switchDefaults.target;
+      syncSwitch();
       update("reset");
     });
   }
@@ -191,6 +205,45 @@
     update("designed:" + which);
   }
 
+  // ---- the stop or retarget -----------------------------------------------------------------
+  // At a time of the move [ms from its start], rounded to the nearest sample k, the running
+  // move's state at k (the core's sf_sampler_state) is planned on with the move's own bounds:
+  // to rest wherever a stop ends (sf_plan_stop), or to rest at a new target (sf_plan_from, an
+  // absolute position: the move starts at 0). The sampler switches there (sf_sampler_retarget)
+  // and the feedforward and the loop run on through the switch. The time's upper bound, the
+  // move's duration, is the planner's: the shim refuses a later sample (STAGE.SWITCH_AT).
+  const SWITCH_FIELDS = {
+    switch_ms: { id: "switch_ms", name: "retarget at", unit: "ms", rule: { lo: 0, allowed: "finite and >= 0" } },
+    switch_target: { id: "switch_target", name: "new target", unit: "m", rule: { allowed: "finite" } },
+  };
+  const switchSample = (ms) => Math.round(ms * 1e-3 / AXIS.ts);
+  const switchName = (kind) => (kind === "stop" ? "stop at" : "retarget at");
+  let switchDefaults = { ms: "", target: String(sp.distance / 4) };   // the time: half the move, at load
+
+  function parseSwitch(v, errors) {
+    v.switch = $("switch").value;
+    v.switch_ms = null;
+    v.switch_target = null;
+    if (!SWITCHES.includes(v.switch)) {
+      errors.switch = `switch = '${v.switch}' is not one of ${SWITCHES.join(", ")}`;
+      return;
+    }
+    if (v.switch === "none") return;
+    const at = SWITCH_FIELDS.switch_ms;
+    at.name = switchName(v.switch);
+    const t = parseField(at, $("switch_ms").value);
+    if (t.error) errors.switch_ms = t.error; else v.switch_ms = t.value;
+    if (v.switch !== "retarget") return;
+    const x = parseField(SWITCH_FIELDS.switch_target, $("switch_target").value);
+    if (x.error) errors.switch_target = x.error; else v.switch_target = x.value;
+  }
+  // the fields a switch does not use are greyed out
+  function syncSwitch() {
+    const kind = $("switch").value;
+    $("switch_ms").disabled = kind === "none";
+    $("switch_target").disabled = kind !== "retarget";
+  }
+
   // ---- a run ---------------------------------------------------------------------------
   function settingsFromForm() {
     const errors = {};
@@ -201,6 +254,7 @@
     }
     v.kind = $("kind").value;
     if (!KINDS.includes(v.kind)) errors.kind = `feedforward.kind = '${v.kind}' is not one of ${KINDS.join(", ")}`;
+    parseSwitch(v, errors);
     if (!errors.freq_scale) {  // as ModalPlant refuses it: each mode's k / w^2 a finite number
       for (const m of AXIS.plant.modes) {
         const w = 2 * Math.PI * m.freq_hz * v.freq_scale;
@@ -246,6 +300,9 @@
     a[IN.FF_VISCOUS] = v.ff_viscous; a[IN.FF_COULOMB] = v.ff_coulomb;
     a[IN.FF_JERK_GAIN] = v.ff_jerk_gain; a[IN.FF_OFFSET] = v.ff_offset;
     a[IN.FF_COULOMB_VELOCITY] = ff.coulomb_velocity;
+    a[IN.SWITCH] = SWITCHES.indexOf(v.switch);
+    a[IN.SWITCH_AT] = v.switch === "none" ? 0 : switchSample(v.switch_ms);
+    a[IN.SWITCH_TARGET] = v.switch === "retarget" ? v.switch_target : 0;
   }
   const massScale = (v) => 1 + v.mass_error / 100;
   const noiseStd = (v) => v.noise_nm * 1e-9;
@@ -265,7 +322,25 @@
     switch (stage) {
       case STAGE.PLAN: return ["distance", `the planner refused the move: ${coreText(st)}` +
         (st === -1 ? ": it would take more than 2^52 samples" : ": ts and these bounds give a profile double precision cannot hold")];
-      case STAGE.TOO_LONG: return ["distance", `the move with its rest takes ${o[OUT.SAMPLES] || (o[OUT.MOVE_SAMPLES] + sp.pre_samples + sp.post_samples + 1)} samples; this page simulates at most ${wasm.page_max_samples()} (shorten the move or raise the bounds)`];
+      case STAGE.SWITCH_AT: {
+        const dur = o[OUT.MOVE_SAMPLES] * AXIS.ts * 1e3;
+        return ["switch_ms", fill(MSG.OUT_OF_RANGE, { name: switchName(v.switch), value: show(v.switch_ms),
+          allowed: `finite and >= 0 and <= ${fmtG(dur)}`, unit: " [ms]" }) +
+          ` (the move's duration, ${o[OUT.MOVE_SAMPLES]} samples of ${fmtG(AXIS.ts * 1e3)} ms)`];
+      }
+      case STAGE.SWITCH: {
+        const what = v.switch === "stop" ? "stop" : `retarget to ${show(v.switch_target)} m`;
+        const why = st === -1 ? ": it would take more than 2^52 samples" : st === -4
+          ? ": from the move's state there a bound would be passed whatever the top derivative does" : "";
+        return [v.switch === "stop" ? "switch_ms" : "switch_target",
+          `the planner refused the ${what} at sample ${switchSample(v.switch_ms)}: ${coreText(st)}${why}`];
+      }
+      case STAGE.TOO_LONG:
+        if (v.switch !== "none" && o[OUT.MOTION_SAMPLES] > o[OUT.MOVE_SAMPLES])
+          return [v.switch === "stop" ? "switch_ms" : "switch_target", `the move with the ${v.switch} and its rest takes ` +
+            `${o[OUT.MOTION_SAMPLES] + sp.pre_samples + sp.post_samples + 1} samples; this page simulates at most ` +
+            `${wasm.page_max_samples()} (a nearer target)`];
+        return ["distance", `the move with its rest takes ${o[OUT.SAMPLES] || (o[OUT.MOVE_SAMPLES] + sp.pre_samples + sp.post_samples + 1)} samples; this page simulates at most ${wasm.page_max_samples()} (shorten the move or raise the bounds)`];
       case STAGE.MODEL: return ["ff_mass", `the core could not discretise the model: ${coreText(st)}`];
       case STAGE.MACHINE: return ["freq_scale", `the core could not discretise the machine: ${coreText(st)}`];
       case STAGE.NYQUIST: return ["crossover_hz", fill(MSG.NYQUIST_LOWPASS, { name: "feedback.lowpass_hz",
@@ -289,7 +364,8 @@
     const t = new Float64Array(n);
     for (let k = 0; k < n; k++) t[k] = (k - pre) * AXIS.ts * 1e3;
     const sel = KINDS.indexOf(v.kind);
-    const nm = (p) => { const a = arr(p), b = new Float64Array(n); for (let k = 0; k < n; k++) b[k] = a[k] * 1e9; return b; };
+    const scaled = (p, c) => { const a = arr(p), b = new Float64Array(n); for (let k = 0; k < n; k++) b[k] = a[k] * c; return b; };
+    const nm = (p) => scaled(p, 1e9), mm = (p) => scaled(p, 1e3);
     const kinds = KINDS.map((_, i) => {
       const b = OUT.KIND + i * OUT.STRIDE;
       return {
@@ -305,10 +381,19 @@
       crossoverHz: o[OUT.CROSSOVER_HZ], pmDeg: o[OUT.PM_DEG], pmHz: o[OUT.PM_HZ], gmDb: o[OUT.GM_DB], gmHz: o[OUT.GM_HZ],
       modelRho: o[OUT.MODEL_RHO], machineRho: o[OUT.MACHINE_RHO],
       deltaModel: o[OUT.DELTA_MODEL], deltaMachine: o[OUT.DELTA_MACHINE], machineMass: o[OUT.MACHINE_MASS],
+      motionSamples: o[OUT.MOTION_SAMPLES],
+      switch: v.switch === "none" ? null : {
+        kind: v.switch, sample: o[OUT.SWITCH_INDEX] - pre, index: o[OUT.SWITCH_INDEX], samples: o[OUT.SWITCH_SAMPLES],
+        target: o[OUT.SWITCH_TARGET], outside: o[OUT.SWITCH_OUTSIDE],
+        start: Array.from(o.slice(OUT.SWITCH_START, OUT.SWITCH_START + 4)),
+      },
       series: {
         t, errAcc: nm(wasm.page_error(1)), errSnap: nm(wasm.page_error(2)), errNone: nm(wasm.page_error(0)),
         control: arr(wasm.page_control(sel)).slice(), force: arr(wasm.page_force(sel)).slice(),
+        setpoint: mm(wasm.page_setpoint()), original: mm(wasm.page_original()),
       },
+      // in SI units, as the core wrote them (for the tests, window.snapffPage.signals)
+      raw: { setpoint: arr(wasm.page_setpoint()).slice(), error: [0, 1, 2].map((i) => arr(wasm.page_error(i)).slice()) },
     };
   }
 
@@ -396,8 +481,11 @@
 
   function showNumbers(r) {
     const s = r.kinds[r.sel], acc = r.kinds[1], snap = r.kinds[2];
-    setNum("n-samples", r.moveSamples, `${r.moveSamples}`);
-    $("n-samples-sub").textContent = `${(r.moveSamples * AXIS.ts * 1e3).toFixed(2)} ms, order ${r.order}; ${r.samples} simulated`;
+    const msOf = (k) => (k * AXIS.ts * 1e3).toFixed(2);
+    setNum("n-samples", r.motionSamples, `${r.motionSamples}`);
+    $("n-samples-sub").textContent = `${msOf(r.motionSamples)} ms, order ${r.order}; ` +
+      (r.switch ? `with the ${r.switch.kind} (the move alone ${r.moveSamples}); ` : "") + `${r.samples} simulated`;
+    showSwitch(r, msOf);
     setNum("n-peak", s.peakMotion, nmText(s.peakMotion));
     $("n-peak-sub").textContent = `${r.v.kind} feedforward; open loop ${nmText(s.peakOpenLoop)}`;
     setNum("n-settling", s.settling, msText(s.settling));
@@ -438,14 +526,71 @@
     $("kinds-body").innerHTML = rows.join("");
   }
 
+  // What the stop or retarget did, under its fields; its numbers in full in data- attributes.
+  function showSwitch(r, msOf) {
+    const info = $("switch-info"), w = r.switch;
+    if (!w) {
+      info.textContent = `The move runs to its end: ${r.moveSamples} samples, ${msOf(r.moveSamples)} ms.`;
+      for (const key of Object.keys(info.dataset)) delete info.dataset[key];
+      return;
+    }
+    const where = `${(w.target * 1e3).toFixed(3)} mm`;
+    info.textContent = (w.kind === "stop"
+      ? `Stop from sample ${w.sample} (${msOf(w.sample)} ms): ${w.samples} samples, at rest at ${where} at ` +
+        `${msOf(r.motionSamples)} ms;`
+      : `Retarget from sample ${w.sample} (${msOf(w.sample)} ms): ${w.samples} samples to rest at ${where} at ` +
+        `${msOf(r.motionSamples)} ms;`) + ` the move alone would end at ${msOf(r.moveSamples)} ms.` +
+      (w.outside ? " The state was outside a bound, brought back within." : "");
+    info.dataset.sample = String(w.sample);
+    info.dataset.samples = String(w.samples);
+    info.dataset.target = String(w.target);
+    info.dataset.motion = String(r.motionSamples);
+    info.dataset.start = JSON.stringify(w.start);
+  }
+
   // ---- plots ------------------------------------------------------------------------------
+  // A dashed vertical line at the switch (the new plan's first sample) on every plot.
+  let switchMarker = null;   // {ms, label} or null
+  const markerPlugin = {
+    hooks: {
+      draw: [(u) => {
+        if (!switchMarker) return;
+        const x = u.valToPos(switchMarker.ms, "x", true);
+        if (!(x >= u.bbox.left && x <= u.bbox.left + u.bbox.width)) return;
+        const c = u.ctx, px = window.devicePixelRatio || 1;
+        c.save();
+        c.strokeStyle = "#b3261e";
+        c.fillStyle = "#b3261e";
+        c.lineWidth = 1.5 * px;
+        c.setLineDash([6 * px, 4 * px]);
+        c.beginPath();
+        c.moveTo(x, u.bbox.top);
+        c.lineTo(x, u.bbox.top + u.bbox.height);
+        c.stroke();
+        c.font = `${12 * px}px system-ui, sans-serif`;
+        c.fillText(switchMarker.label, x + 4 * px, u.bbox.top + 14 * px);
+        c.restore();
+      }],
+    },
+  };
   function plotWidth(id) { return Math.max(280, $(id).clientWidth - 4); }
   function makePlots(r) {
     const axes = (ylabel) => [
       { label: "time from the start of the move [ms]", stroke: "#333", grid: { stroke: "#e6e6e6" }, ticks: { stroke: "#ccc" } },
       { label: ylabel, stroke: "#333", size: 64, grid: { stroke: "#e6e6e6" }, ticks: { stroke: "#ccc" } },
     ];
-    const common = { height: 260, cursor: { drag: { x: true, y: false } }, legend: { live: true } };
+    const common = { height: 260, cursor: { drag: { x: true, y: false } }, legend: { live: true }, plugins: [markerPlugin] };
+    const setpoint = new uPlot({
+      ...common, height: 200, width: plotWidth("plot-setpoint"), title: "setpoint: the planned position, through the stop or retarget",
+      scales: { x: { time: false } },
+      axes: axes("position [mm]"),
+      series: [
+        { label: "t [ms]", value: (u, x) => (x == null ? "" : x.toFixed(2)) },
+        { label: "setpoint [mm]", stroke: "#1f5fbf", width: 1.5, value: (u, y) => (y == null ? "" : y.toFixed(4)) },
+        { label: "the move without the switch [mm]", stroke: "#999", width: 1, dash: [4, 3],
+          value: (u, y) => (y == null ? "" : y.toFixed(4)) },
+      ],
+    }, setpointData(r), $("plot-setpoint"));
     const error = new uPlot({
       ...common, width: plotWidth("plot-error"), title: "servo error e = r − y, acceleration vs snap feedforward",
       scales: { x: { time: false } },
@@ -466,10 +611,16 @@
         { label: "feedforward f [N]", stroke: "#999", width: 1, dash: [4, 3], value: (u, y) => (y == null ? "" : y.toFixed(3)) },
       ],
     }, [r.series.t, r.series.control, r.series.force], $("plot-force"));
-    return { error, force };
+    return { setpoint, error, force };
+  }
+  // the move without the switch only where there is one (else it is the setpoint itself)
+  function setpointData(r) {
+    return [r.series.t, r.series.setpoint, r.switch ? r.series.original : new Array(r.samples).fill(null)];
   }
   function draw(r) {
+    switchMarker = r.switch ? { ms: r.switch.sample * AXIS.ts * 1e3, label: r.switch.kind } : null;
     if (!plots) { plots = makePlots(r); return; }
+    plots.setpoint.setData(setpointData(r));
     plots.error.setData([r.series.t, r.series.errAcc, r.series.errSnap]);
     plots.force.setData([r.series.t, r.series.control, r.series.force]);
     plots.force.series[1].label = `u (${r.v.kind}) [N]`;
@@ -478,6 +629,7 @@
   }
   function resize() {
     if (!plots) return;
+    plots.setpoint.setSize({ width: plotWidth("plot-setpoint"), height: 200 });
     plots.error.setSize({ width: plotWidth("plot-error"), height: 260 });
     plots.force.setSize({ width: plotWidth("plot-force"), height: 260 });
   }
@@ -493,6 +645,12 @@
     const ki = (k, x) => L.push(`${k} = ${String(x)}`);   // whole numbers: TOML integers
     L.push(`# axis file from snapff page (${AXIS.name}): the page's settings. \`snapff simulate FILE\``);
     L.push("# reproduces the page's numbers (with sensor noise: its statistics, not its samples).");
+    if (v.switch !== "none") {
+      const t = switchSample(v.switch_ms) * AXIS.ts;   // the switch's sample, in seconds
+      L.push(`# The page's ${switchName(v.switch)} ${show(v.switch_ms)} ms is not part of an axis file: this file runs the`,
+        `# move to its end; \`snapff simulate FILE ${v.switch === "stop" ? `--stop ${fmtRepr(t)}` :
+          `--retarget ${fmtRepr(t)}:${show(v.switch_target)}`}\` switches at the same sample.`);
+    }
     kv("name", AXIS.name); kv("ts", AXIS.ts);
     L.push("", "[plant]"); kv("mass", AXIS.plant.mass);
     L.push("modes = [");
@@ -556,6 +714,11 @@
     buildForm();
     $("fixed").textContent = fixedText();
     update("load");
+    if (last) {  // the switch's default time: the middle of the axis file's move, on a sample
+      switchDefaults.ms = fmtRepr(Number((Math.round(last.moveSamples / 2) * AXIS.ts * 1e3).toPrecision(12)));
+      $("switch_ms").value = switchDefaults.ms;
+    }
+    $("switch_target").value = switchDefaults.target;
     window.addEventListener("resize", resize);
     document.body.dataset.ready = "1";
   }
@@ -577,6 +740,9 @@
       modelRho: last.modelRho, machineRho: last.machineRho,
     } : null),
     toml: () => tomlText(),
+    // the last good result's switch and signals in SI units: setpoint [m], error[kind] [m]
+    signals: () => (last ? { switch: last.switch, motionSamples: last.motionSamples, pre: last.o[OUT.PRE],
+      setpoint: Array.from(last.raw.setpoint), error: last.raw.error.map((e) => Array.from(e)) } : null),
     latency: () => lastLatency,
     // the design alone at a crossover (the model loop): its stage, for the stability sweep
     designStage: (fc) => {
