@@ -481,17 +481,16 @@ def _js_number(v):
 # ---- the stop / retarget control (issue 21) ----------------------------------------------------
 
 _SWITCH = """
-  const [kind, ms, target] = arguments;
-  const put = (id, text) => { const el = document.getElementById(id); el.value = text;
-                              el.dispatchEvent(new Event('input', {bubbles: true})); };
-  if (ms !== null) put('switch_ms', ms);
-  if (target !== null) put('switch_target', target);
+  const [kind, ms, target] = arguments;   // one update: the select's change reads the fields
+  if (ms !== null) document.getElementById('switch_ms').value = ms;
+  if (target !== null) document.getElementById('switch_target').value = target;
   const s = document.getElementById('switch');
   s.value = kind;
   s.dispatchEvent(new Event('change', {bubbles: true}));
   const info = document.getElementById('switch-info');
-  return Object.assign({text: info.textContent, shown: window.snapffPage.signals()}, info.dataset);
+  return Object.assign({text: info.textContent}, info.dataset);
 """
+_SIGNALS = "return window.snapffPage.signals()"
 
 # red pixels (the switch marker's #b3261e) in each plot's canvas, per column: where the marker is drawn
 _MARKER_COLUMNS = """
@@ -541,8 +540,10 @@ def test_page_stop_and_retarget_are_pythons(browser, page, tmp_path):
     snapff.stop / snapff.plan_from and snapff.simulate give for the same state (the same core:
     1e-12 relative; the setpoint and the errors sample by sample to 1e-12 of the move's
     distance, the scale their rounding has). A stop comes to rest before the move would, a
-    retarget at its target, and a dashed marker is drawn at the switch on every plot. At 4th
-    order (the axis file's) and 3rd (no snap bound). Measured: equal to the bit."""
+    retarget at its target, and a dashed marker is drawn at the switch on every plot. The table's
+    numbers are also those of AxisConfig.run(profile=Profile.stop_at / retarget), the run of
+    snapff simulate --stop / --retarget. At 4th order (the axis file's) and 3rd (no snap
+    bound). Measured: equal to the bit."""
     _open(browser, page)
     for d_max in ("1e6", ""):
         _check_switches(browser, d_max)
@@ -556,18 +557,22 @@ def _check_switches(browser, d_max):
     base = reference_axis()
     cfg = dataclasses.replace(base, setpoint=dataclasses.replace(base.setpoint, d_max=float(d_max) if d_max else None))
     ts, dist = cfg.ts, cfg.setpoint.distance
-    total = cfg.setpoint.profile(ts).total_samples
-    plain = browser.execute_script(_SWITCH, "none", None, None)
+    prof = cfg.setpoint.profile(ts)
+    bounds = (cfg.setpoint.v_max, cfg.setpoint.a_max, cfg.setpoint.j_max, cfg.setpoint.d_max)
+    total = prof.total_samples
+    plain = {"text": browser.execute_script(_SWITCH, "none", None, None)["text"],
+             "shown": browser.execute_script(_SIGNALS)}
     assert browser.execute_script(_MARKER_COLUMNS) == [0, 0, 0]     # no switch: no marker
     assert plain["text"].startswith(f"The move runs to its end: {total} samples")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", snapff.SnapffWarning)
-        # mid-cruise, in the acceleration, and in the deceleration (where the fastest stop is the
-        # move's own rest: the same samples)
-        for switch, ms, target in (("stop", "108.5", None), ("retarget", "108.5", "0.02"),
-                                   ("retarget", "40", "-0.01"), ("stop", "60", None), ("stop", "180", None)):
+        # mid-cruise, in the acceleration, and in the deceleration, where the fastest stop is the
+        # move's own rest (the same samples: own_rest)
+        for switch, ms, target, own_rest in (("stop", "108.5", None, False), ("retarget", "108.5", "0.02", False),
+                                             ("retarget", "40", "-0.01", False), ("stop", "60", None, False),
+                                             ("stop", "180", None, True)):
             got = browser.execute_script(_SWITCH, switch, ms, target)
-            shown = got["shown"]
+            shown = browser.execute_script(_SIGNALS)
             assert _read_messages(browser) == {}, (switch, ms)
             k = round(float(ms) * 1e-3 / ts)
             want = _switched_in_python(cfg, "snap", switch, k, None if target is None else float(target))
@@ -585,7 +590,6 @@ def _check_switches(browser, d_max):
             pre = shown["pre"]
             before = np.array(plain["shown"]["setpoint"])[:pre + k]
             assert (pos[:pre + k] == before).all(), case
-            own_rest = switch == "stop" and float(ms) >= 180
             after = np.abs(pos[pre + k:pre + total] - np.array(plain["shown"]["setpoint"])[pre + k:pre + total]).max()
             assert (after < REL * dist) if own_rest else (after > 1e-4), case
             # at rest where the new plan ends: a stop before the move would, a retarget at its target
@@ -609,6 +613,12 @@ def _check_switches(browser, d_max):
                 _close(open_loop, s.peak_open_loop_error_during_motion, (case, kind, "open loop"))
                 _close(settling, s.settling_time, (case, kind, "settling"))
                 _close(force, s.peak_force, (case, kind, "force"))
+            # and what snapff simulate --stop / --retarget runs (the snap kind): the same numbers
+            api = cfg.run("snap", profile=prof.stop_at(k, *bounds) if switch == "stop"
+                          else prof.retarget(k, float(target), *bounds)).summary()
+            peak, _, settling, _ = map(_value, rows[KINDS.index("snap")])
+            _close(peak, api.peak_servo_error_during_motion, (case, "peak, AxisConfig.run"))
+            _close(settling, api.settling_time, (case, "settling, AxisConfig.run"))
             # the marker: a dashed red line in each of the three plots
             assert all(n > 0 for n in browser.execute_script(_MARKER_COLUMNS)), case
 
@@ -626,13 +636,14 @@ def test_page_refuses_a_bad_stop_or_retarget(browser, page):
     assert good["msgs"] == {}
     cases = [
         ("retarget", {"switch_ms": "-1"}, "switch_ms",
-         "retarget at = -1.0 is out of range: must be finite and >= 0 [ms]"),
+         "retarget at = -1.0 is out of range: must be finite and >= 0.125 and < 216.875 [ms] (the time is rounded "
+         "to the nearest sample of 0.25 ms; the switch is one inside the move, 1 .. 867)"),
+        ("stop", {"switch_ms": "0.1"}, "switch_ms", "stop at = 0.1 is out of range: must be finite and >= 0.125"),
+        ("stop", {"switch_ms": "216.9"}, "switch_ms", "stop at = 216.9 is out of range"),
         ("stop", {"switch_ms": "abc"}, "switch_ms", "stop at = 'abc' is not a number [ms]"),
         ("stop", {"switch_ms": ""}, "switch_ms", "stop at is empty: a number is needed [ms]"),
-        ("stop", {"switch_ms": "300"}, "switch_ms",
-         "stop at = 300.0 is out of range: must be finite and >= 0 and <= 217 [ms] (the move's duration, 868 "
-         "samples of 0.25 ms)"),
-        ("retarget", {"switch_ms": "inf"}, "switch_ms", "retarget at = inf is out of range: must be finite and >= 0 [ms]"),
+        ("stop", {"switch_ms": "300"}, "switch_ms", "stop at = 300.0 is out of range: must be finite and >= 0.125"),
+        ("retarget", {"switch_ms": "inf"}, "switch_ms", "retarget at = inf is out of range: must be finite [ms]"),
         ("retarget", {"switch_target": "nan"}, "switch_target", "new target = nan is out of range: must be finite [m]"),
         ("retarget", {"switch_target": "1e12"}, "switch_target",
          "the planner refused the retarget to 1000000000000.0 m at sample 434: invalid argument"),
@@ -640,22 +651,24 @@ def test_page_refuses_a_bad_stop_or_retarget(browser, page):
          "the move with the retarget and its rest takes"),
     ]
     for switch, values, field, words in cases:
-        browser.execute_script(_SET, values, None)
-        browser.execute_script(_SWITCH, switch, None, None)
+        browser.execute_script(_SWITCH, switch, values.get("switch_ms"), values.get("switch_target"))
         got = browser.execute_script(_READ)
         assert list(got["msgs"]) == [field], (values, got["msgs"])
         assert words in got["msgs"][field], (values, got["msgs"][field])
         assert (got["samples"], got["peak"], got["rows"]) == (good["samples"], good["peak"], good["rows"]), values
         assert browser.execute_script("return document.body.classList.contains('stale')")
         assert got["internal"] == ""
-        browser.execute_script(_SET, {"switch_ms": "108.5", "switch_target": "0.02"}, None)
-        browser.execute_script(_SWITCH, "retarget", None, None)
+        browser.execute_script(_SWITCH, "retarget", "108.5", "0.02")
         assert browser.execute_script(_READ)["msgs"] == {}
     # a stop ignores the target field, none both: neither is checked
-    browser.execute_script(_SET, {"switch_target": "nan"}, None)
-    browser.execute_script(_SWITCH, "stop", None, None)
+    browser.execute_script(_SWITCH, "stop", None, "nan")
     assert _read_messages(browser) == {}
-    browser.execute_script(_SET, {"switch_ms": "x"}, None)
-    browser.execute_script(_SWITCH, "none", None, None)
+    browser.execute_script(_SWITCH, "none", "x", None)
+    assert _read_messages(browser) == {}
+    # typing in a field re-runs the page: the message comes and goes with the text
+    browser.execute_script(_SWITCH, "stop", "108.5", None)
+    browser.execute_script(_SET, {"switch_ms": "-5"}, None)
+    assert list(_read_messages(browser)) == ["switch_ms"]
+    browser.execute_script(_SET, {"switch_ms": "108.5"}, None)
     assert _read_messages(browser) == {}
     assert console_errors(browser) == []

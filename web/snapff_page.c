@@ -54,7 +54,8 @@ enum {
     IN_FR_COULOMB, IN_FR_VISCOUS, IN_FR_STRIBECK, IN_FR_STRIBECK_VELOCITY,
     IN_FF_VISCOUS, IN_FF_COULOMB, IN_FF_JERK_GAIN, IN_FF_OFFSET, IN_FF_COULOMB_VELOCITY,
     /* the switch (SWITCH_*): at sample IN_SWITCH_AT of the move (0 .. its samples), a stop, or a
-     * retarget to rest at IN_SWITCH_TARGET [m] (absolute: the move starts at 0) */
+     * retarget to rest at IN_SWITCH_TARGET [m] (absolute: the move starts at 0); a sample inside
+     * the move, 1 .. its samples - 1, as Profile.retarget and snapff simulate --retarget take */
     IN_SWITCH, IN_SWITCH_AT, IN_SWITCH_TARGET,
     IN_COUNT
 };
@@ -84,7 +85,7 @@ enum {
     STAGE_OK = 0, STAGE_INPUT, STAGE_PLAN, STAGE_TOO_LONG, STAGE_MODEL, STAGE_MACHINE,
     STAGE_DESIGN_NYQUIST, STAGE_UNSTABLE, STAGE_SENSITIVITY, STAGE_FEEDFORWARD, STAGE_LOOP,
     STAGE_SWITCH,     /* the planner refused the stop or the retarget (or the sampler the switch) */
-    STAGE_SWITCH_AT   /* the switch's sample is not a whole sample of the move (0 .. its samples) */
+    STAGE_SWITCH_AT   /* the switch's sample is not one inside the move (1 .. its samples - 1) */
 };
 
 /* What happens to the move at IN_SWITCH_AT (IN_SWITCH). */
@@ -269,7 +270,7 @@ EXPORT(page_run) int page_run(void)
          * the state the running sampler will hand over there (sf_sampler_state) */
         sf_sampler at_switch;
         sf_plan_start from;
-        if (!(switch_at >= 0 && switch_at <= (double)page_plan.total_samples && switch_at == floor(switch_at)))
+        if (!(switch_at >= 1 && switch_at <= (double)page_plan.total_samples - 1 && switch_at == floor(switch_at)))
             return fail(STAGE_SWITCH_AT, SF_E_ARG);
         at = (int64_t)switch_at;
         sf_sampler_init(&at_switch, &page_plan, at);

@@ -211,9 +211,11 @@
   // to rest wherever a stop ends (sf_plan_stop), or to rest at a new target (sf_plan_from, an
   // absolute position: the move starts at 0). The sampler switches there (sf_sampler_retarget)
   // and the feedforward and the loop run on through the switch. The time's upper bound, the
-  // move's duration, is the planner's: the shim refuses a later sample (STAGE.SWITCH_AT).
+  // switch must be a sample inside the move, 1 .. its samples - 1 (as Profile.retarget and
+  // snapff simulate --retarget take it); the move's samples are the planner's, so the shim
+  // checks the range (STAGE.SWITCH_AT) and the message gives it in ms.
   const SWITCH_FIELDS = {
-    switch_ms: { id: "switch_ms", name: "retarget at", unit: "ms", rule: { lo: 0, allowed: "finite and >= 0" } },
+    switch_ms: { id: "switch_ms", name: "retarget at", unit: "ms", rule: { allowed: "finite" } },
     switch_target: { id: "switch_target", name: "new target", unit: "m", rule: { allowed: "finite" } },
   };
   const switchSample = (ms) => Math.round(ms * 1e-3 / AXIS.ts);
@@ -323,10 +325,10 @@
       case STAGE.PLAN: return ["distance", `the planner refused the move: ${coreText(st)}` +
         (st === -1 ? ": it would take more than 2^52 samples" : ": ts and these bounds give a profile double precision cannot hold")];
       case STAGE.SWITCH_AT: {
-        const dur = o[OUT.MOVE_SAMPLES] * AXIS.ts * 1e3;
+        const tsMs = AXIS.ts * 1e3, last = o[OUT.MOVE_SAMPLES] - 1;
         return ["switch_ms", fill(MSG.OUT_OF_RANGE, { name: switchName(v.switch), value: show(v.switch_ms),
-          allowed: `finite and >= 0 and <= ${fmtG(dur)}`, unit: " [ms]" }) +
-          ` (the move's duration, ${o[OUT.MOVE_SAMPLES]} samples of ${fmtG(AXIS.ts * 1e3)} ms)`];
+          allowed: `finite and >= ${fmtG(0.5 * tsMs)} and < ${fmtG((last + 0.5) * tsMs)}`, unit: " [ms]" }) +
+          ` (the time is rounded to the nearest sample of ${fmtG(tsMs)} ms; the switch is one inside the move, 1 .. ${last})`];
       }
       case STAGE.SWITCH: {
         const what = v.switch === "stop" ? "stop" : `retarget to ${show(v.switch_target)} m`;
