@@ -249,3 +249,12 @@ def test_feedforward_signals_and_plot_take_a_switched_move(table1, axis):
     assert sw.spectrum().freq_hz.size > 0
     d = sw.as_dict()
     assert d["kind"] == "stop" and d["switch_sample"] == 434 and d["new"]["total_samples"] == 228
+
+
+def test_a_switched_profile_built_by_hand_must_meet(table1):
+    elsewhere = snapff.plan_from(table1.state(433), 0.12, *TABLE1, ts=TS)
+    with pytest.raises(InputError, match="the new plan starts at .* not at the running move's state at sample 434"):
+        snapff.SwitchedProfile(table1, 434, elsewhere, "retarget")
+    with pytest.raises(InputError, match="make it with Profile.retarget"):
+        snapff.SwitchedProfile(table1, 434, table1, "retarget")
+    assert snapff.SwitchedProfile(table1, 433, elsewhere, "retarget").state(433) == table1.state(433)

@@ -564,6 +564,17 @@ class SwitchedProfile:
     new: Profile
     kind: str
 
+    def __post_init__(self):
+        # made by Profile.retarget / stop_at; built by hand, the parts must still meet
+        if not (isinstance(self.running, (Profile, SwitchedProfile)) and isinstance(self.new, Profile)
+                and self.new.from_state and self.kind in ("retarget", "stop")):
+            raise InputError("a SwitchedProfile is a running Profile, a plan from its state (plan_from or stop) and "
+                             "kind 'retarget' or 'stop': make it with Profile.retarget or Profile.stop_at")
+        held = self.new.order        # the derivatives a plan of this order starts from: 2 to 4
+        if self.new.start[:held] != self.running.state(self.switch)[:held]:
+            raise InputError(f"the new plan starts at {self.new.start!r}, not at the running move's state at sample "
+                             f"{self.switch!r}, {self.running.state(self.switch)!r}")
+
     @property
     def ts(self) -> float:
         """Sample time [s]."""
