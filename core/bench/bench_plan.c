@@ -3,7 +3,15 @@
  * worst case: p50, p99 and max ns over 1e6 random and adversarial inputs (bounds log-uniform
  * over 1e-30..1e30, ts 1e-9..1 s, distances 1e-12..1e12 m, infinities, denormals, values at
  * the rounding tolerance, phase lengths up to the sample cap), each input timed as the
- * least of 3 runs (the machine's other work is not the planner's). */
+ * least of 3 runs (the machine's other work is not the planner's).
+ *
+ * Plans from a state (sf_plan_from to a target, sf_plan_stop): p50, p99 and max ns per call
+ * over 1e6 random inputs, each the least of 3 runs: the state at a random sample of a random
+ * running rest-to-rest plan (orders 3 and 4, bounds log-uniform over two to four decades
+ * around the paper's), to a random target (half of the calls) or a stop (the other half); and the sampler's
+ * switch to such a plan (sf_sampler_retarget), ns per call, median of repeats.
+ *
+ *     bench_plan [N]    N inputs for the plans from a state (default 1e6; e.g. 1e4 to try) */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -127,8 +135,125 @@ static double median_ns_per_plan(const sf_plan_limits *lim, int n)
     return median(t, REPS);
 }
 
-int main(void)
+/* One input of the plans-from-a-state sweep: a random running plan (order 3 or 4) and the
+ * state at a random sample of it, with the plan's bounds; *target a random position within
+ * twice the move's distance of the start, or NaN for a stop. 0 when the plan was refused. */
+static int from_input(sf_plan_limits *l, sf_plan_start *st, double *target)
 {
+    sf_plan p;
+    sf_plan_state s;
+    int64_t k;
+    const int order = u01() < 0.5 ? 3 : 4;
+    l->distance = (u01() < 0.5 ? -1 : 1) * log_uniform(1e-4, 1);
+    l->v_max = log_uniform(0.05, 5);
+    l->a_max = log_uniform(1, 100);
+    l->j_max = log_uniform(100, 1e5);
+    l->d_max = order == 4 ? log_uniform(1e4, 1e8) : (double)INFINITY;
+    l->ts = log_uniform(1e-4, 1e-3);
+    if (sf_plan_compute(&p, l) != SF_OK) return 0;
+    k = (int64_t)(u01() * (double)p.total_samples);
+    sf_plan_eval(&p, k, &s);
+    st->position = s.position;
+    st->velocity = s.velocity;
+    st->acceleration = s.acceleration;
+    st->jerk = s.jerk;
+    *target = u01() < 0.5 ? s.position + l->distance * (4 * u01() - 2) : (double)NAN;
+    return 1;
+}
+
+/* "a stop" or "to <target>" for a sweep input's line */
+static const char *what(double target, char *buf, size_t n)
+{
+    if (isnan(target)) return "a stop";
+    snprintf(buf, n, "to %.17g", target);
+    return buf;
+}
+
+/* The plans-from-a-state sweep over n inputs, and the sampler's switch. */
+static void from_state_sweep(long n)
+{
+    double *t = malloc((size_t)n * sizeof *t);
+    sf_plan p;
+    sf_plan_limits slowest_l = {0, 0, 0, 0, 0, 0}, refused_l = {0, 0, 0, 0, 0, 0}, l;
+    sf_plan_start slowest_s = {0, 0, 0, 0}, refused_s = {0, 0, 0, 0}, st;
+    double slowest_target = 0, refused_target = 0, target, worst = 0;
+    long i, n_ok = 0, n_stop = 0, n_state = 0;
+    char buf[40];
+    int r;
+    volatile int64_t sink = 0;
+    if (t == NULL) exit(1);
+    for (i = 0; i < n; ++i) {
+        double best = 1e30;
+        while (!from_input(&l, &st, &target)) {
+        }
+        if (isnan(target)) ++n_stop;
+        for (r = 0; r < 3; ++r) {
+            double t0, dt;
+            sf_status s;
+            t0 = now();
+            s = isnan(target) ? sf_plan_stop(&p, &st, &l) : sf_plan_from(&p, &st, target, &l);
+            dt = now() - t0;
+            if (dt < best) best = dt;
+            if (r == 0 && s == SF_OK) {
+                ++n_ok;
+                sink += p.total_samples;
+            }
+            if (r == 0 && s == SF_E_STATE && n_state++ == 0) {
+                refused_l = l;
+                refused_s = st;
+                refused_target = target;
+            }
+        }
+        t[i] = best * 1e9;
+        if (t[i] > worst) {
+            worst = t[i];
+            slowest_l = l;
+            slowest_s = st;
+            slowest_target = target;
+        }
+    }
+    (void)sink;
+    qsort(t, (size_t)n, sizeof t[0], cmp_double);
+    printf("native plan from a state (3rd and 4th order, %ld inputs: %ld stops, the rest retargets;\n"
+           "  %ld planned, %ld SF_E_STATE): p50 %.0f ns, p99 %.0f ns, max %.0f ns (each the least of 3 runs)\n",
+           n, n_stop, n_ok, n_state, t[n / 2], t[n * 99 / 100], worst);
+    printf("  slowest: from p=%.17g v=%.17g a=%.17g j=%.17g, %s\n"
+           "           v_max=%.17g a_max=%.17g j_max=%.17g d_max=%.17g ts=%.17g\n",
+           slowest_s.position, slowest_s.velocity, slowest_s.acceleration, slowest_s.jerk,
+           what(slowest_target, buf, sizeof buf), slowest_l.v_max, slowest_l.a_max, slowest_l.j_max, slowest_l.d_max, slowest_l.ts);
+    if (n_state > 0) /* a state on a running plan can always stop and move: the planner should not refuse */
+        printf("  first SF_E_STATE: from p=%.17g v=%.17g a=%.17g j=%.17g, %s\n"
+               "           v_max=%.17g a_max=%.17g j_max=%.17g d_max=%.17g ts=%.17g\n",
+               refused_s.position, refused_s.velocity, refused_s.acceleration, refused_s.jerk,
+               what(refused_target, buf, sizeof buf), refused_l.v_max, refused_l.a_max, refused_l.j_max, refused_l.d_max, refused_l.ts);
+    free(t);
+    {
+        /* the switch: a sampler on the paper's move at its middle sample, switched again and
+         * again to the stop from there (each call checks the plan's first sample against the
+         * sampler's state) */
+        const sf_plan_limits paper = {0.08, 0.5, 10, 2000, 1e6, 0.25e-3};
+        sf_plan run, stop;
+        sf_sampler sm;
+        double tr[REPS];
+        long m;
+        volatile int ok = 0;
+        sf_plan_compute(&run, &paper);
+        sf_sampler_init(&sm, &run, 434);
+        sf_sampler_state(&sm, &st);
+        if (sf_plan_stop(&stop, &st, &paper) != SF_OK) exit(1);
+        for (r = 0; r < REPS; ++r) {
+            const double t0 = now();
+            for (m = 0; m < 1000000; ++m) ok += sf_sampler_retarget(&sm, &stop) == SF_OK;
+            tr[r] = (now() - t0) / 1e6 * 1e9;
+        }
+        if (ok != REPS * 1000000) exit(1);
+        printf("native sampler switch (sf_sampler_retarget), 1e6 calls: %7.2f ns/call\n", median(tr, REPS));
+    }
+}
+
+int main(int argc, char **argv)
+{
+    const long n_from = argc > 1 ? (long)atof(argv[1]) : 1000000L;
     static sf_plan_limits sweep4[MOVES], sweep3[MOVES];
     sf_plan_limits paper4 = {0.08, 0.5, 10, 2000, 1e6, 0.25e-3}, paper3 = paper4;
     unsigned s = 7u;
@@ -169,5 +294,7 @@ int main(void)
         printf("native sampler (5 signals), 1e6 samples:            %7.2f ns/sample\n", median(t, REPS));
     }
     worst_case_sweep();
+    if (n_from < 1) return 2;
+    from_state_sweep(n_from);
     return 0;
 }
