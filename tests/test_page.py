@@ -549,6 +549,11 @@ def test_page_stop_and_retarget_are_pythons(browser, page, tmp_path):
         _check_switches(browser, d_max)
     shot = screenshot(browser, tmp_path / "switch.png")   # the last: a stop at 180 ms, 3rd order
     assert png_is_not_blank(shot)
+    # the copied axis file runs the move to its end, and names the option that switches as the page does
+    browser.execute_script(_SWITCH, "retarget", "108.5", "0.02")
+    browser.find_element("id", "copy-toml").click()
+    text = browser.execute_script("return document.getElementById('toml-text').value")
+    assert "`snapff simulate FILE --retarget 0.1085:0.02` switches at the same sample" in text
     assert console_errors(browser) == []
 
 
