@@ -53,9 +53,9 @@ enum {
     /* the machine's friction (sf_friction) and the feedforward's other terms (sf_ff_config) */
     IN_FR_COULOMB, IN_FR_VISCOUS, IN_FR_STRIBECK, IN_FR_STRIBECK_VELOCITY,
     IN_FF_VISCOUS, IN_FF_COULOMB, IN_FF_JERK_GAIN, IN_FF_OFFSET, IN_FF_COULOMB_VELOCITY,
-    /* the switch (SWITCH_*): at sample IN_SWITCH_AT of the move (0 .. its samples), a stop, or a
-     * retarget to rest at IN_SWITCH_TARGET [m] (absolute: the move starts at 0); a sample inside
-     * the move, 1 .. its samples - 1, as Profile.retarget and snapff simulate --retarget take */
+    /* the switch (SWITCH_*): at sample IN_SWITCH_AT of the move, one inside it (1 .. its samples
+     * - 1, as Profile.retarget and snapff simulate --retarget take it), a stop, or a retarget to
+     * rest at IN_SWITCH_TARGET [m] (absolute: the move starts at 0) */
     IN_SWITCH, IN_SWITCH_AT, IN_SWITCH_TARGET,
     IN_COUNT
 };
@@ -97,7 +97,7 @@ static double sig_acc[PAGE_MAX_SAMPLES], sig_jerk[PAGE_MAX_SAMPLES], sig_snap[PA
 static double sig_noise[PAGE_MAX_SAMPLES];
 static double sig_ref[PAGE_MAX_SAMPLES], sig_ref_shown[PAGE_MAX_SAMPLES], sig_open_loop[PAGE_MAX_SAMPLES];
 static double sig_setpoint[PAGE_MAX_SAMPLES];    /* the planned position [m], switch included */
-static double sig_original[PAGE_MAX_SAMPLES];    /* the move's planned position without the switch [m] */
+static double sig_original[PAGE_MAX_SAMPLES];    /* with a switch: the move's planned position without it [m] */
 static double sig_force[PAGE_KINDS][PAGE_MAX_SAMPLES];     /* feedforward force [N] */
 static double sig_error[PAGE_KINDS][PAGE_MAX_SAMPLES];     /* servo error [m] */
 static double sig_control[PAGE_KINDS][PAGE_MAX_SAMPLES];   /* force u [N] */
@@ -249,7 +249,7 @@ EXPORT(page_run) int page_run(void)
     const int kind_sel = (int)page_in[IN_KIND];
     const int sw = (int)page_in[IN_SWITCH];
     const double switch_at = page_in[IN_SWITCH_AT];
-    int64_t at = 0, motion;
+    int64_t at = 0, motion, record;
     size_t n;
     int i;
 
@@ -290,10 +290,10 @@ EXPORT(page_run) int page_run(void)
     page_out[OUT_MOTION_SAMPLES] = (double)motion;
     /* the record: rest, the motion (or the move, if the switch ends it sooner: the move without
      * the switch is drawn beside it), then rest */
-    if ((double)pre + (double)(motion > page_plan.total_samples ? motion : page_plan.total_samples) + 1 +
-            (double)post > PAGE_MAX_SAMPLES)
+    record = motion > page_plan.total_samples ? motion : page_plan.total_samples;
+    if ((double)pre + (double)record + 1 + (double)post > PAGE_MAX_SAMPLES)
         return fail(STAGE_TOO_LONG, SF_E_ARG);
-    n = (size_t)(pre + (motion > page_plan.total_samples ? motion : page_plan.total_samples) + 1 + post);
+    n = (size_t)(pre + record + 1 + post);
     page_out[OUT_SAMPLES] = (double)n;
     page_out[OUT_PRE] = (double)pre;
     page_out[OUT_SWITCH_INDEX] = sw == SWITCH_NONE ? -1 : (double)(pre + at);
@@ -359,9 +359,9 @@ EXPORT(page_run) int page_run(void)
         if (st != SF_OK) return fail(STAGE_SWITCH, st);
         sf_sampler_process(&smp, sig_setpoint + before, NULL, sig_acc + before, sig_jerk + before,
                            sig_snap + before, n - before);
+        sf_sampler_init(&smp, &page_plan, -pre);
+        sf_sampler_process(&smp, sig_original, NULL, NULL, NULL, NULL, n);
     }
-    sf_sampler_init(&smp, &page_plan, -pre);
-    sf_sampler_process(&smp, sig_original, NULL, NULL, NULL, NULL, n);
     if (page_in[IN_NOISE_STD] > 0) {   /* the core's generator, as snapff simulate draws it */
         sf_noise g;
         sf_noise_seed(&g, (uint64_t)page_in[IN_SEED]);

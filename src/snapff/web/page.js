@@ -392,7 +392,8 @@
       series: {
         t, errAcc: nm(wasm.page_error(1)), errSnap: nm(wasm.page_error(2)), errNone: nm(wasm.page_error(0)),
         control: arr(wasm.page_control(sel)).slice(), force: arr(wasm.page_force(sel)).slice(),
-        setpoint: mm(wasm.page_setpoint()), original: mm(wasm.page_original()),
+        setpoint: mm(wasm.page_setpoint()),
+        original: v.switch === "none" ? new Float64Array(0) : mm(wasm.page_original()),   // the shim's, with a switch
       },
       // in SI units, as the core wrote them (for the tests, window.snapffPage.signals)
       raw: { setpoint: arr(wasm.page_setpoint()).slice(), error: [0, 1, 2].map((i) => arr(wasm.page_error(i)).slice()) },
