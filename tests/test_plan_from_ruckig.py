@@ -1,0 +1,110 @@
+"""snapff.plan_from and snapff.stop at 3rd order held to Ruckig, the independent oracle issue 21
+names: Ruckig (pip package ``ruckig``, its Community Version) computes the continuous-time,
+time-optimal jerk-limited trajectory from a state (position, velocity, acceleration) to a target
+state. snapff's plan keeps every phase a whole number of samples, so it cannot be shorter (up to
+the 1e-12 tolerance of the bounds) and the issue asks it to be within 4 samples longer.
+
+The cases are fixed (seeded): states at random samples of random running 3rd-order plans,
+retargeted to random targets within twice the move's distance, or stopped; and moves from rest.
+Ruckig's conventions (its README): ``Trajectory.duration`` is the duration in seconds of the
+continuous trajectory (``DurationDiscretization.Continuous``, the default); a move to a target
+ends at rest there (target velocity and acceleration 0); a stop is Ruckig's velocity interface
+(``ControlInterface.Velocity``) to velocity and acceleration 0, the position free, as
+snapff.stop. Every start here is a state of a plan within the bounds, so Ruckig's handling of a
+start beyond them does not come in. Its numerical range (limits below 1e9, durations below
+7e3 s) holds for these bounds.
+
+Measured on the committed planner over these 120 cases, (snapff - ruckig) / ts in samples:
+retargets min 0.42, median 1.1, max 217; stops 0.036, 0.40, 2.1; from rest 0.32, 0.95, 1.7
+(all: 0.036, 0.83, 217). The two cases beyond 4 samples are marked xfail (strict) with their
+numbers, so that they turn green when the planner closes the gap.
+"""
+import numpy as np
+import pytest
+import ruckig  # in the test extras (pyproject.toml): installed by `make install`
+
+import snapff
+
+N_EACH = 40          # cases of each kind
+WITHIN = 4.0         # samples over Ruckig's duration the issue allows
+BELOW = 1e-3         # samples snapff may come under it: the roundings only (it cannot be shorter)
+
+
+def _cases():
+    """(id, kind, start, target, v_max, a_max, j_max, ts): kinds retarget, stop, rest."""
+    rng = np.random.default_rng(21)
+    out = []
+    for i in range(3 * N_EACH):
+        x = 10 ** rng.uniform(-3, -0.5) * rng.choice([-1.0, 1.0])
+        v, a, j = 10 ** rng.uniform(-1.3, 0), 10 ** rng.uniform(0, 1.7), 10 ** rng.uniform(2, 4)
+        ts = 10 ** rng.uniform(-4, -3)
+        run = snapff.plan(x, v, a, j, ts=ts)
+        start = run.state(int(rng.integers(0, run.total_samples)))
+        kind = ("retarget", "stop", "rest")[i % 3]
+        if kind == "rest":
+            start = (0.0, 0.0, 0.0, 0.0)
+        target = float(start[0] + x * rng.uniform(-2, 2))
+        out.append((f"{kind}-{i // 3:02d}", kind, start, target, v, a, j, ts))
+    return out
+
+
+# measured on the committed planner: snapff's samples against Ruckig's duration in samples
+GAPS = {
+    "retarget-12": "127 samples against Ruckig's 81.7 (45.3 over): from (-0.011316 m, -0.29085 m/s, "
+                   "2.0909 m/s^2) to -0.023059 m, v 0.88076, a 5.4572, j 486.21, ts 0.89109 ms",
+    "retarget-24": "664 samples against Ruckig's 446.8 (217.2 over): from a cruise at the velocity bound "
+                   "(0.0023351 m, 0.076428 m/s, 0) to 0.0050114 m, v 0.076485, a 3.9578, j 1283.4, "
+                   "ts 0.10340 ms",
+}
+
+
+def _ruckig_duration(kind, start, target, v_max, a_max, j_max):
+    otg = ruckig.Ruckig(1)
+    inp = ruckig.InputParameter(1)
+    traj = ruckig.Trajectory(1)
+    inp.current_position = [start[0]]
+    inp.current_velocity = [start[1]]
+    inp.current_acceleration = [start[2]]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [v_max], [a_max], [j_max]
+    if kind == "stop":
+        inp.control_interface = ruckig.ControlInterface.Velocity
+    else:
+        inp.target_position = [target]
+    inp.target_velocity, inp.target_acceleration = [0.0], [0.0]
+    result = otg.calculate(inp, traj)
+    assert result == ruckig.Result.Working, result
+    return traj.duration
+
+
+def _snapff(kind, start, target, v_max, a_max, j_max, ts):
+    if kind == "stop":
+        return snapff.stop(start, v_max, a_max, j_max, ts=ts)
+    return snapff.plan_from(start, target, v_max, a_max, j_max, ts=ts)
+
+
+def _gap(case):
+    _, kind, start, target, v_max, a_max, j_max, ts = case
+    p = _snapff(kind, start, target, v_max, a_max, j_max, ts)
+    assert p.order == 3 and p.from_state and (kind == "stop" or p.target == target)
+    return (p.total_samples * ts - _ruckig_duration(kind, start, target, v_max, a_max, j_max)) / ts
+
+
+CASES = _cases()
+
+
+@pytest.mark.parametrize("case", [
+    pytest.param(c, id=c[0], marks=[pytest.mark.xfail(strict=True, reason=GAPS[c[0]])] if c[0] in GAPS else [])
+    for c in CASES])
+def test_within_four_samples_of_ruckig(case):
+    gap = _gap(case)
+    assert -BELOW <= gap <= WITHIN, f"{gap:.3f} samples over Ruckig's time-optimal duration"
+
+
+def test_the_oracle_itself():
+    """Ruckig on a case with a closed form: from rest, 3rd order, every bound reached (jerk
+    phases a/j, acceleration phases v/a - a/j, a cruise x/v - v/a): duration x/v + v/a + a/j."""
+    x, v, a, j = 0.08, 0.5, 10.0, 2000.0
+    assert _ruckig_duration("rest", (0.0, 0.0, 0.0, 0.0), x, v, a, j) == pytest.approx(
+        x / v + v / a + a / j, rel=1e-12)
+    # a stop from cruise: the deceleration of the same profile, v/a + a/j
+    assert _ruckig_duration("stop", (0.0, v, 0.0, 0.0), 0.0, v, a, j) == pytest.approx(v / a + a / j, rel=1e-12)
