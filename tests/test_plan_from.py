@@ -34,8 +34,8 @@ def test_same_target_gives_the_remaining_samples(table1, k):
     _holds(p, table1.state(k), B)
 
 
-# measured against the LP: 624 / 623, 594 / 594, 428 / 428, 272 / 271 samples
-@pytest.mark.parametrize("k, target", [(434, 0.03), (434, 0.1), (200, 0.05), (700, 0.09)])
+# measured against the LP: 623 / 623, 594 / 594, 428 / 428, 271 / 271, 218 / 218 samples
+@pytest.mark.parametrize("k, target", [(434, 0.03), (434, 0.1), (200, 0.05), (700, 0.09), (50, 0.0)])
 def test_retarget_within_the_lp_optimum(table1, k, target):
     start = table1.state(k)
     p = snapff.plan_from(start, target, *B, ts=TS)
@@ -44,12 +44,13 @@ def test_retarget_within_the_lp_optimum(table1, k, target):
     _holds(p, start, B)
 
 
-@pytest.mark.xfail(strict=True, reason="known gap: a velocity peak near 0 leaves the profile one free "
-                                       "amplitude short; 463 samples against the LP's 287")
 def test_retarget_behind_during_the_acceleration(table1):
+    # in the acceleration's plateau at a_max: node 2 opened around the plateau (a slight
+    # change of the acceleration over it) takes up the fraction of a sample; the LP's 287
     start = table1.state(100)
     p = snapff.plan_from(start, 0.02, *B, ts=TS)
-    assert p.total_samples <= math.floor(1.01 * 287) + 2
+    assert p.total_samples == 287
+    _holds(p, start, B)
 
 
 def test_stop(table1):
@@ -95,3 +96,31 @@ def test_outside_and_refusals():
         snapff.plan_from((0.0, 0.0), 0.1, -1.0, 10.0, ts=TS)
     with pytest.raises(snapff.InputError, match="a state"):
         snapff.stop(3.0, *B, ts=TS)
+
+
+def _random_retargets(count, seed=21):
+    """Seeded retargets of random running plans (bounds over decades around Table I's, plans
+    of 20-300 samples): (start, target, bounds)."""
+    rng = np.random.default_rng(seed)
+    cases = []
+    while len(cases) < count:
+        v, a, j, d = 10 ** rng.uniform(-2, 1), 10 ** rng.uniform(-1, 2), 10 ** rng.uniform(1, 4), 10 ** rng.uniform(3, 7)
+        x = 10 ** rng.uniform(-6, 0) * rng.choice([-1, 1])
+        t = snapff.plan(x, v, a, j, d, ts=TS)
+        if not 20 <= t.total_samples <= 300:
+            continue
+        k = int(rng.integers(1, t.total_samples))
+        cases.append((t.state(k), float(x * rng.uniform(-0.5, 1.5)), (v, a, j, d)))
+    return cases
+
+
+# measured (seed 21, the first eight): 48 / 48, 118 / 115, 124 / 122, 101 / 101, 39 / 39, 164 / 164,
+# 27 / 27, 57 / 56 samples (planner / LP). A wider sweep (60 cases) has 7 over 1 % + 2: see
+# docs/online-planning.md
+@pytest.mark.parametrize("case", range(8))
+def test_random_retargets_within_the_lp_optimum(case):
+    start, target, bounds = _random_retargets(8)[case]
+    p = snapff.plan_from(start, target, *bounds, ts=TS)
+    n = fewest_samples(start, target, p.total_samples, **dict(zip(("v_max", "a_max", "j_max", "d_max"), bounds)), ts=TS)
+    assert n <= p.total_samples <= math.floor(1.01 * n) + 2
+    _holds(p, start, bounds)

@@ -11,8 +11,9 @@
  * profile of the (l-1)-chain (the deceleration of sf_plan_compute one order down), takes it
  * from W_l back to 0. The top node is node L for a move to a target (15 phases at 4th
  * order: ramp | c2 R1 | c3 R2 | c4 R3), node L-1 for a stop. From rest this is the
- * rest-to-rest profile of sf_plan_compute; from a state on such a profile it is that
- * profile's rest.
+ * rest-to-rest profile of sf_plan_compute; from a state on such a profile, that profile's
+ * rest is one of the template's (the search finds it from every sample of Table I's plan,
+ * not from every sample of every plan: see docs/online-planning.md).
  *
  * The phase lengths are "count variables": r; then per node l >= 2 the cruise c_l and the
  * lengths of R_{l-1} (R1: e; R2: m1, m2 as m1 m2 m1; R3: nd, nj, na as in plan.h). For
@@ -23,9 +24,20 @@
  *
  * The counts come from a continuous guide (each node's time-optimal peak at the bounds,
  * found by closed forms and a bracketed root search on the distance), rounded up; then a
- * descent takes samples away one at a time while the fitted profile keeps every bound
- * (check), and a repair adds them where the rounding left a bound passed. Every loop has a
- * fixed cap, so a call is bounded whatever its input. */
+ * repair adds or moves samples, guided by how far the fitted profile passes its bounds,
+ * until it keeps every bound (check), and a descent takes samples away while it does.
+ * Three more starts for the same search:
+ *   - corners: where a node is empty (the start already at its peak, e.g. in a plateau of
+ *     the acceleration) its peak is fixed, one free amplitude short of the end conditions,
+ *     and a whole-sample cruise cannot take up the fraction of a sample the guide asks. The
+ *     node opened around the cruise (a slight change of its level over the cruise) can.
+ *   - the merged template (below): at 4th order the nest holds the jerk at 0 where the
+ *     acceleration crosses 0 at a velocity peak without a cruise; time-optimal profiles do
+ *     not, and on moves that do not reach v_max that costs up to a third of the samples.
+ *   - the fallback: stop the acceleration, then the velocity, then a rest-to-rest move; it
+ *     always exists where the bounds can be kept. From rest it is sf_plan_compute's plan.
+ * The shortest that holds is the plan. Every loop has a fixed cap (fitted candidates per
+ * call and per start, iterations), so a call is bounded whatever its input. */
 #include <float.h>
 #include <string.h>
 
@@ -38,8 +50,9 @@
 #define NPH SF_PLAN_MAX_PHASES
 #define INF ((double)INFINITY)
 #define DESCENT_STEPS 96
-#define REPAIR_STEPS 12
-#define SEARCH_BUDGET 400 /* fitted candidates per call at most */
+#define REPAIR_STEPS 40
+#define SEARCH_BUDGET 1200 /* fitted candidates per call at most, over all its searches */
+#define SEED_BUDGET 400    /* .. and per search */
 
 static double dmax(double a, double b) { return a > b ? a : b; }
 static double dmin(double a, double b) { return a < b ? a : b; }
@@ -52,13 +65,29 @@ typedef struct pf {
     double B[5];    /* B[i]: bound of x_i, i = 1..L, in samples */
     double T;       /* the top node's target: position (move) or 0 (stop: x_1) */
     int outside[4]; /* x_i starts beyond B[i] */
-    int budget[1];  /* fitted candidates left to the search (it stops at 0) */
+    int *budget;    /* fitted candidates left to the searches of a call (they stop at 0) */
     int relax[4];   /* x_i is not held to B[i] in the phases before relax[i] (it starts beyond) */
     int free_end;   /* check() leaves the end state to the caller */
+    int merged;     /* the merged template (below), not the nest */
 } pf;
 
 /* first count variable of node l: node 1 has one, node l >= 2 has l */
 static int off(int l) { return (l - 1) * l / 2; }
+
+/* The merged template (4th order, to a target, no cruise at the velocity peak). The nest
+ * holds the jerk at 0 where the acceleration crosses 0 at the velocity peak (R2 ends there,
+ * R3 starts); a time-optimal profile keeps the jerk going. Here the acceleration goes to a
+ * plateau W3 (node 2, as in the nest), holds it for c3, moves by D to a second plateau
+ * W3 + D in one symmetric transition S2 (as R2, through 0 where the signs differ), holds it
+ * for c3', and R2(W3 + D) takes it back to 0:
+ *   r | c2 e | c3 | S2: s1 s2 s1 | c3' | R2: m1 m2 m1
+ * Count variables r c2 e c3 s1 s2 c3' m1 m2; peaks W[2] (jerk), W[3] (W3), W[4] (D). */
+#define MERGED_VARS 9
+
+static int nvars(const pf *P) { return P->merged ? MERGED_VARS : off(P->top) + P->top; }
+
+/* the bound a peak is scaled by in the fit */
+static double peak_scale(const pf *P, int l) { return P->merged && l == 4 ? P->B[2] : P->B[P->L - l + 1]; }
 
 /* The phases of a template: lengths n[] and x_L affine in the peaks, u = u0 + sum uw[l] W_l
  * (l = 2..4). The lengths may be real (the guide) or whole (the plan). */
@@ -100,10 +129,16 @@ static int r_phases(int m, const double *v, double *len, double *pat, double *k)
     }
 }
 
+static void expand_merged(const pf *P, const double *n, phases *ph);
+
 /* The phases of nodes 1..top from counts n. Node 1's target is W_2, or T when top = 1. */
 static void expand(const pf *P, const double *n, phases *ph)
 {
     int l, i;
+    if (P->merged) {
+        expand_merged(P, n, ph);
+        return;
+    }
     memset(ph, 0, sizeof *ph);
     ph->L = P->L;
     /* node 1: ramp of x_{L-1} from its start to its target */
@@ -126,6 +161,40 @@ static void expand(const pf *P, const double *n, phases *ph)
             ph->n += 1;
         }
     }
+}
+
+/* The merged template's phases (4th order): as the nest's nodes 1 and 2, then the two
+ * plateaus and the transitions S2 (by D) and R2 (by -(W3 + D)) */
+static void expand_merged(const pf *P, const double *n, phases *ph)
+{
+    double len[7], pat[7], k;
+    int i, m, q = 0;
+    memset(ph, 0, sizeof *ph);
+    ph->L = P->L;
+    ph->len[q] = n[0]; /* node 1: the jerk to W2 */
+    if (n[0] > 0) {
+        ph->u0[q] = -P->x0[3] / n[0];
+        ph->uw[q][2] = 1.0 / n[0];
+    }
+    ph->len[++q] = n[1];                     /* c2: the jerk at W2 */
+    ph->len[++q] = n[2];                     /* R1(W2) */
+    if (n[2] > 0) ph->uw[q][2] = -1.0 / n[2];
+    ph->len[++q] = n[3];                     /* c3: the acceleration at W3 */
+    ph->rest[q] = 3;
+    m = r_phases(2, n + 4, len, pat, &k);    /* S2: the acceleration by D */
+    for (i = 0; i < m; ++i) {
+        ph->len[++q] = len[i];
+        ph->uw[q][4] = -k * pat[i];
+    }
+    ph->len[++q] = n[6];                     /* c3': at W3 + D */
+    ph->rest[q] = 3;
+    m = r_phases(2, n + 7, len, pat, &k);    /* R2(W3 + D) */
+    for (i = 0; i < m; ++i) {
+        ph->len[++q] = len[i];
+        ph->uw[q][3] = k * pat[i];
+        ph->uw[q][4] = k * pat[i];
+    }
+    ph->n = q + 1;
 }
 
 /* One phase of constant x_L = u for t samples, exactly (Taylor). */
@@ -211,9 +280,10 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     expand(P, n, ph);
     W[0] = W[1] = W[2] = W[3] = W[4] = 0;
     if (top == 1) return 1;
-    /* fixed peaks: empty R (W = 0), or no ramp at node 1 (W_2 = the start's x_{L-1}) */
+    /* fixed peaks: empty R (W = 0), or no ramp at node 1 (W_2 = the start's x_{L-1}); in the
+     * merged template W3 without R2 has no effect, D without S2 is 0 */
     for (l = 2; l <= top; ++l) {
-        const double *v = n + off(l) + 1;
+        const double *v = n + (P->merged ? (l == 2 ? 2 : l == 3 ? 7 : 4) : off(l) + 1);
         if (!(v[0] > 0)) fixed[l] = 1;
     }
     if (!(n[0] > 0)) {
@@ -226,7 +296,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     for (l = 2; l <= top; ++l) {
         double Wu[5] = {0, 0, 0, 0, 0}, x[4] = {0, 0, 0, 0};
         if (fixed[l]) continue;
-        Wu[l] = P->B[L - l + 1];
+        Wu[l] = peak_scale(P, l);
         run(L, x, ph, 0, ph->n, Wu, top, PEAKS_ONLY); /* from rest */
         for (i = 0; i < 4; ++i) col[l][i] = x[i];
         cols[nc++] = l;
@@ -234,14 +304,15 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     /* rows: x_{L-top} .. x_{L-2} at the end = (T, 0, ..), each scaled to its largest entry */
     for (r = 0; r < rows; ++r) {
         const int xi = L - top + r;
-        double big = fabs(e0[xi] - (r == 0 ? P->T : 0.0));
+        double big = xi == 0 ? dmax(fabs(P->T - P->x0[0]), P->B[1]) : 0.0;
         for (j = 0; j < nc; ++j) {
             M[r][j] = col[cols[j]][xi];
             big = dmax(big, fabs(M[r][j]));
         }
         M[r][nc] = (r == 0 ? P->T : 0.0) - e0[xi];
         /* a derivative's row in units of its bound (rounding noise stays noise); the
-         * position's in units of its largest entry */
+         * position's in units of its largest entry, the move or a sample at v_max (not of
+         * its miss: with every peak fixed, that would make any miss a whole one) */
         if (xi > 0) big = P->B[xi];
         scale[r] = big > 0 ? big : 1.0;
         for (j = 0; j <= nc; ++j) M[r][j] /= scale[r];
@@ -268,7 +339,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     /* rows past the free columns: their equations must hold already */
     for (r = nc; r < rows; ++r)
         if (!(fabs(rhs[r]) <= 1e-11)) return 0;
-    for (j = 0; j < nc; ++j) W[cols[j]] = rhs[j] * P->B[L - cols[j] + 1];
+    for (j = 0; j < nc; ++j) W[cols[j]] = rhs[j] * peak_scale(P, cols[j]);
     /* the cruise makes the system ill-conditioned (the position's row grows with its length):
      * two steps of refinement on the exact end state bring the peaks to rounding */
     for (k = 0; k < 2; ++k) {
@@ -279,7 +350,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
             rhs[r] = ((r == 0 ? P->T : 0.0) - x[xi]) / scale[r];
         }
         lu_apply(M, perm, mult, rows, nc, rhs);
-        for (j = 0; j < nc; ++j) W[cols[j]] += rhs[j] * P->B[L - cols[j] + 1];
+        for (j = 0; j < nc; ++j) W[cols[j]] += rhs[j] * peak_scale(P, cols[j]);
     }
     for (l = 2; l <= top; ++l)
         if (!isfinite(W[l])) return 0;
@@ -287,39 +358,52 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
 }
 
 /* The peaks of a fitted profile, and whether it keeps every bound at every sample and
- * between them. A derivative that starts beyond its bound is not held to it while the node
- * that brings it back runs (phases before 2^(L-i) - 1). */
+ * between them: `worst` is the largest |x_i| / B_i over the held quantities (INF for a
+ * profile that is not finite or misses its end), ok when it is within the tolerance;
+ * `excess` sums how far each phase's values pass their bounds (the repair's measure: it
+ * falls with every bound a move mends, where the largest may not). A
+ * derivative that starts beyond its bound is not held to it while the node that brings it
+ * back runs (phases before relax[i]); it must be within it where that node ends. */
 typedef struct verdict {
     int ok;
     double total;
+    double worst;
+    double excess;
     double peak[5];
 } verdict;
 
 static int within(double v, double b) { return fabs(v) <= b * (1.0 + TOL); }
 
+/* x_i's extreme value e inside a phase: into the peaks, the worst ratio and the excess
+ * (w[0], w[1]) when held */
+static void extreme(double *peak, double *w, int held, double e, double b)
+{
+    if (!held) return;
+    *peak = dmax(*peak, fabs(e));
+    w[0] = dmax(w[0], fabs(e) / b);
+    w[1] += dmax(0.0, fabs(e) / b - 1.0);
+}
+
 static void check(const pf *P, const phases *ph, const double *W, verdict *out)
 {
     const int L = P->L;
-    double x[4], peak[5] = {0, 0, 0, 0, 0}, total = 0;
+    double x[4], peak[5] = {0, 0, 0, 0, 0}, total = 0, w[2] = {0, 0};
     int p, i;
     for (i = 0; i < L; ++i) x[i] = P->x0[i];
     out->ok = 0;
+    out->worst = out->excess = INF;
     for (p = 0; p < ph->n; ++p) {
         const double t = ph->len[p], u = phase_u(ph, p, W, P->top, 1);
         int held[4];
         settle(L, x, ph, p);
         if (!(t > 0)) continue;
         for (i = 1; i < L; ++i) held[i] = !(p < P->relax[i]);
-        if (!isfinite(u) || !within(u, P->B[L])) return;
-        peak[L] = dmax(peak[L], fabs(u));
+        if (!isfinite(u)) return;
+        extreme(&peak[L], w, 1, u, P->B[L]);
         /* x_{L-2} is quadratic over the phase: its extremum where x_{L-1} crosses zero */
         if (L >= 3 && u != 0) {
             const double tc = -x[L - 1] / u;
-            if (tc > 0 && tc < t) {
-                const double e = x[L - 2] + tc * x[L - 1] / 2;
-                if (held[L - 2] && !within(e, P->B[L - 2])) return;
-                peak[L - 2] = dmax(peak[L - 2], fabs(e));
-            }
+            if (tc > 0 && tc < t) extreme(&peak[L - 2], w, held[L - 2], x[L - 2] + tc * x[L - 1] / 2, P->B[L - 2]);
         }
         /* x_{L-3} (velocity at 4th order) is cubic: extrema where x_{L-2} = 0 */
         if (L == 4) {
@@ -338,23 +422,16 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
             }
             for (q = 0; q < nr; ++q) {
                 const double tc = roots[q];
-                if (tc > 0 && tc < t) {
-                    const double v = x[1] + tc * (a + tc * (j / 2 + tc * s / 6));
-                    if (held[1] && !within(v, P->B[1])) return;
-                    peak[1] = dmax(peak[1], fabs(v));
-                }
+                if (tc > 0 && tc < t)
+                    extreme(&peak[1], w, held[1], x[1] + tc * (a + tc * (j / 2 + tc * s / 6)), P->B[1]);
             }
         }
         advance(L, x, u, t);
         total += t;
         for (i = 1; i < L; ++i) {
             if (!isfinite(x[i])) return;
-            if (!within(x[i], P->B[i])) {
-                if (held[i]) return;
-                /* the node that brings it back ends within the bound */
-                if (p == P->relax[i] - 1) return;
-            }
-            if (held[i] || within(x[i], P->B[i])) peak[i] = dmax(peak[i], fabs(x[i]));
+            /* held, or where the node that brings it back ends */
+            extreme(&peak[i], w, held[i] || p == P->relax[i] - 1, x[i], P->B[i]);
         }
     }
     /* at the top node's end state (the fit makes it so; this catches what it cannot):
@@ -363,7 +440,9 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
         if (!(fabs(x[i] - (i == L - P->top ? P->T : 0.0)) <= 1e-9 * P->B[i])) return;
     if (!P->free_end && P->top == L && !(fabs(x[0] - P->T) <= 1e-9 * dmax(fabs(P->T - P->x0[0]), P->B[1]) + 4 * DBL_EPSILON * fabs(P->T)))
         return;
-    out->ok = 1;
+    out->worst = w[0];
+    out->excess = w[1];
+    out->ok = w[0] <= 1.0 + TOL;
     out->total = total;
     for (i = 0; i < 5; ++i) out->peak[i] = peak[i];
 }
@@ -371,8 +450,9 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
 static int evaluate(pf *P, const double *n, phases *ph, double *W, verdict *v)
 {
     v->ok = 0;
-    if (P->budget[0] <= 0) return 0;
-    P->budget[0] -= 1;
+    v->worst = v->excess = INF;
+    if (*P->budget <= 0) return 0;
+    *P->budget -= 1;
     if (!fit(P, n, ph, W)) return 0;
     check(P, ph, W, v);
     return v->ok;
@@ -496,30 +576,30 @@ static void guide(const pf *P, int l, double target, double *n, double *W)
 
 /* ---- the search ----------------------------------------------------------------------- */
 
-static int nvars(int top) { return off(top) + top; }
 
-/* Round the guide up to whole counts. The slack takes the guide's rounding off a whole
- * count (11.999999999999993 is 12): 1e-9 relative, at most a quarter sample, so that a long
- * cruise is never shortened by whole samples its peaks would have to take up. */
+/* Round the guide up to whole counts. The slack takes the guide's rounding (its root
+ * searches end within about 1e-7 of a sample) off a whole count (11.9999999 is 12, 2e-9 is
+ * 0): 1e-6 relative, at most a quarter sample, so that a long cruise is never shortened by
+ * whole samples its peaks would have to take up. */
 static void round_up(const pf *P, const double *g, double *n)
 {
     int i;
-    for (i = 0; i < nvars(P->top); ++i) {
+    for (i = 0; i < nvars(P); ++i) {
         const double v = g[i];
-        n[i] = v > 0 ? ceil(v - dmin(1e-9 * v, 0.25)) : 0;
+        n[i] = v > 0 ? ceil(v - dmin(1e-6 * dmax(v, 1.0), 0.25)) : 0;
         if (!(n[i] <= SF_PLAN_MAX_SAMPLES)) n[i] = SF_PLAN_MAX_SAMPLES;
     }
 }
 
-/* base with a sample less in variable k, into (n, W, best) if it holds and is shorter */
-static int take_less(pf *P, const double *base, int k, double *n, double *W, verdict *best)
+/* base with `by` samples less in variable k, into (n, W, best) if it holds and is shorter */
+static int take_less(pf *P, const double *base, int k, double by, double *n, double *W, verdict *best)
 {
     double t[NVAR], tw[5];
     phases ph;
     verdict v;
-    if (!(base[k] >= 1)) return 0;
+    if (!(base[k] >= by)) return 0;
     memcpy(t, base, sizeof t);
-    t[k] -= 1;
+    t[k] -= by;
     if (!evaluate(P, t, &ph, tw, &v) || !(v.total < best->total)) return 0;
     memcpy(n, t, sizeof t);
     memcpy(W, tw, sizeof tw);
@@ -527,44 +607,86 @@ static int take_less(pf *P, const double *base, int k, double *n, double *W, ver
     return 1;
 }
 
-/* The search from the rounded guide: repair (add samples) until the profile holds, then
- * descend (take samples away) while it does. Returns 1 with the best counts in n. */
+/* a is better than b on the way to a profile that holds: it holds and is shorter, or
+ * neither holds and a passes its bounds by less in all */
+static int better(const verdict *a, const verdict *b)
+{
+    if (a->ok != b->ok) return a->ok;
+    if (a->ok) return a->total < b->total;
+    return a->excess < b->excess;
+}
+
+/* n with d samples more in variable i (d < 0: fewer), into (bn, bv) if better than bv */
+static int try_move(pf *P, const double *n, int i, double d, int j, double dj, double *bn, verdict *bv)
+{
+    double t[NVAR], tw[5];
+    phases ph;
+    verdict v;
+    memcpy(t, n, sizeof t);
+    t[i] += d;
+    if (j >= 0) t[j] += dj;
+    if (!(t[i] >= 0) || (j >= 0 && !(t[j] >= 0))) return 0;
+    (void)evaluate(P, t, &ph, tw, &v);
+    if (!better(&v, bv)) return 0;
+    *bv = v;
+    memcpy(bn, t, sizeof t);
+    return 1;
+}
+
+/* The search from the rounded guide: repair until the profile holds, then descend (take
+ * samples away) while it does. A repair step takes the best move of a sample into or out
+ * of one variable (or, where none helps, from one variable to another) by how far the
+ * profile passes its bounds, and goes on in its direction while that helps, 2, 4, ..
+ * samples at a time; where no move helps, the empty variables get a sample (a fixed peak
+ * freed), then every variable. The descent takes samples away, as many at a time as hold.
+ * Returns 1 with the best counts in n. */
 static int search(pf *P, double *n, double *W, verdict *best)
 {
-    const int nv = nvars(P->top);
+    const int nv = nvars(P);
     phases ph;
     double t[NVAR], tw[5];
     verdict v;
-    int step, i, j;
-    if (!evaluate(P, n, &ph, W, best)) {
-        int found = 0;
-        for (step = 0; step < REPAIR_STEPS && !found; ++step) {
-            /* a sample less or more in one variable: the shortest that holds */
-            double bt = INF, bn[NVAR];
-            int d;
-            for (d = -1; d <= 1; d += 2)
-                for (i = 0; i < nv; ++i) {
-                    memcpy(t, n, sizeof t);
-                    t[i] += d;
-                    if (t[i] >= 0 && evaluate(P, t, &ph, tw, &v) && v.total < bt) {
-                        bt = v.total;
-                        memcpy(bn, t, sizeof bn);
-                    }
-                }
-            if (bt < INF) {
-                memcpy(n, bn, sizeof bn);
-                found = 1;
-            } else {
-                /* none alone: a sample more in every variable, then try again */
-                for (i = 0; i < nv; ++i) n[i] += (step & 1) || i == 0 ? 1 : 0;
-            }
+    int step, i, j, stuck = 0;
+    (void)evaluate(P, n, &ph, W, best);
+    for (step = 0; step < REPAIR_STEPS && !best->ok && *P->budget > 0; ++step) {
+        double bn[NVAR], d, bd = 0;
+        verdict bv = *best;
+        int bi = -1, bj = -1;
+        for (d = -1; d <= 1; d += 2)
+            for (i = 0; i < nv; ++i)
+                if (try_move(P, n, i, d, -1, 0, bn, &bv)) { bi = i; bd = d; }
+        for (i = 0; i < nv && bi < 0; ++i)
+            for (j = 0; j < nv; ++j)
+                if (j != i && try_move(P, n, i, -1, j, 1, bn, &bv)) { bi = i; bj = j; bd = -1; }
+        /* on in that direction while it helps, 2, 4, .. 64 samples at a time */
+        for (d = 2 * bd; bi >= 0 && fabs(d) <= 64 && *P->budget > 0; d *= 2) {
+            double tn[NVAR];
+            memcpy(tn, bn, sizeof tn);
+            if (!try_move(P, tn, bi, d / 2, bj, -d / 2, bn, &bv)) break;
         }
-        if (!evaluate(P, n, &ph, W, best)) return 0;
+        if (bi < 0) {
+            /* no move helps: a sample in each empty variable, then in every one */
+            for (i = 0; i < nv; ++i) n[i] += (stuck || n[i] == 0) ? 1 : 0;
+            stuck = 1;
+            (void)evaluate(P, n, &ph, W, best);
+            continue;
+        }
+        stuck = 0;
+        memcpy(n, bn, sizeof bn);
+        *best = bv;
     }
-    /* descent: a sample less in one variable, or moved from one to another with one less */
+    if (!best->ok || !evaluate(P, n, &ph, W, best)) return 0;
+    /* descent: samples less in one variable (as many as hold, doubling), or one moved from
+     * one variable to another and then one less anywhere */
     for (step = 0; step < DESCENT_STEPS; ++step) {
         int moved = 0;
-        for (i = 0; i < nv && !moved; ++i) moved = take_less(P, n, i, n, W, best);
+        for (i = 0; i < nv; ++i) {
+            double by = 1;
+            while (take_less(P, n, i, by, n, W, best)) {
+                moved = 1;
+                by *= 2;
+            }
+        }
         for (i = 0; i < nv && !moved; ++i) {
             if (!(n[i] >= 1)) continue;
             for (j = 0; j < nv && !moved; ++j) {
@@ -575,12 +697,130 @@ static int search(pf *P, double *n, double *W, verdict *best)
                 t[j] += 1;
                 /* the same total in other lengths, then one less anywhere */
                 if (!evaluate(P, t, &ph, tw, &v)) continue;
-                for (k = 0; k < nv && !moved; ++k) moved = take_less(P, t, k, n, W, best);
+                for (k = 0; k < nv && !moved; ++k) moved = take_less(P, t, k, 1, n, W, best);
             }
         }
         if (!moved) break;
     }
     return 1;
+}
+
+/* The merged template's continuous counts m and peaks W for plateaus y[0] = W3, y[1] =
+ * W3 + D held for y[2], y[3] samples: node 2 and the transitions at their time-optimal
+ * lengths (closed forms) */
+static void merged_counts(const pf *P, const double *y, double *m, double *W)
+{
+    guide(P, 2, y[0], m, W);
+    m[3] = y[2];
+    guide_r(P, 2, y[1] - y[0], m + 4);
+    m[6] = y[3];
+    guide_r(P, 2, y[1], m + 7);
+    W[3] = y[0];
+    W[4] = y[1] - y[0];
+}
+
+/* the merged profile's miss of the end for plateaus y: velocity (in B1) and position */
+static void merged_miss(const pf *P, const double *y, double *F)
+{
+    phases ph;
+    double m[NVAR], W[5] = {0, 0, 0, 0, 0}, x[4];
+    merged_counts(P, y, m, W);
+    expand(P, m, &ph);
+    end_state(P, &ph, W, x, AFFINE);
+    F[0] = x[1] / P->B[1];
+    F[1] = (x[0] - P->T) / dmax(fabs(P->T - P->x0[0]), P->B[1]);
+}
+
+/* The merged template's continuous optimum from plateaus y (holds y[2], y[3]): the plateaus
+ * that end at rest at the target, by Levenberg-Marquardt on (W3, W3 + D) with the bound as an
+ * active set (a plateau at +-A is held instead: its hold becomes the unknown). 0 when the
+ * iteration does not converge. */
+static int merged_solve(const pf *P, double *y, double *m)
+{
+    const double A = P->B[2];
+    double F[2], Wm[5] = {0, 0, 0, 0, 0}, lambda = 1e-6;
+    int sat[2] = {0, 0}, it, i;
+    for (i = 0; i < 2; ++i) {
+        sat[i] = fabs(y[i]) >= A * (1 - 1e-12) ? (y[i] > 0 ? 1 : -1) : 0;
+        if (sat[i]) y[i] = sat[i] * A;
+        else y[2 + i] = 0;
+    }
+    merged_miss(P, y, F);
+    for (it = 0; it < 60; ++it) {
+        double Jm[2][2], step[2], f0 = F[0] * F[0] + F[1] * F[1];
+        int k, tries;
+        if (!(f0 >= 1e-26)) break;
+        for (k = 0; k < 2; ++k) { /* unknown k: the plateau, or its hold when at the bound */
+            double yy[4], Fk[2];
+            const int idx = sat[k] ? 2 + k : k;
+            const double d = sat[k] ? 1e-6 * dmax(1.0, y[idx]) : 1e-7 * A;
+            memcpy(yy, y, sizeof yy);
+            yy[idx] += d;
+            merged_miss(P, yy, Fk);
+            Jm[0][k] = (Fk[0] - F[0]) / d;
+            Jm[1][k] = (Fk[1] - F[1]) / d;
+        }
+        /* Levenberg-Marquardt: (J'J + lambda diag(J'J)) step = -J'F, lambda raised until the
+         * miss falls */
+        for (tries = 0; tries < 12; ++tries, lambda *= 10) {
+            const double a11 = (Jm[0][0] * Jm[0][0] + Jm[1][0] * Jm[1][0]) * (1 + lambda);
+            const double a22 = (Jm[0][1] * Jm[0][1] + Jm[1][1] * Jm[1][1]) * (1 + lambda);
+            const double a12 = Jm[0][0] * Jm[0][1] + Jm[1][0] * Jm[1][1];
+            const double b1 = -(Jm[0][0] * F[0] + Jm[1][0] * F[1]);
+            const double b2 = -(Jm[0][1] * F[0] + Jm[1][1] * F[1]);
+            const double det = a11 * a22 - a12 * a12;
+            double yy[4], Ft[2];
+            int j;
+            if (!(fabs(det) > 0) || !isfinite(det)) continue;
+            step[0] = (a22 * b1 - a12 * b2) / det;
+            step[1] = (a11 * b2 - a12 * b1) / det;
+            memcpy(yy, y, sizeof yy);
+            for (j = 0; j < 2; ++j) {
+                const int idx = sat[j] ? 2 + j : j;
+                yy[idx] += step[j];
+                if (!sat[j] && fabs(yy[j]) > A) yy[j] = yy[j] > 0 ? A : -A; /* onto the bound */
+                if (sat[j] && yy[idx] < 0) yy[idx] = 0;
+            }
+            merged_miss(P, yy, Ft);
+            if (Ft[0] * Ft[0] + Ft[1] * Ft[1] < f0) {
+                memcpy(y, yy, sizeof yy);
+                memcpy(F, Ft, sizeof F);
+                lambda = dmax(lambda / 100, 1e-12);
+                break;
+            }
+        }
+        if (tries == 12) return 0;
+        /* the active set: a plateau that reached its bound is held there; a hold that fell to
+         * 0 frees its plateau */
+        for (k = 0; k < 2; ++k) {
+            if (!sat[k] && fabs(y[k]) >= A) sat[k] = y[k] > 0 ? 1 : -1;
+            else if (sat[k] && y[2 + k] <= 0) { sat[k] = 0; y[k] *= 1 - 1e-9; }
+        }
+    }
+    if (!(dmax(fabs(F[0]), fabs(F[1])) < 1e-9)) return 0;
+    merged_counts(P, y, m, Wm);
+    return 1;
+}
+
+/* The merged template's continuous counts near the nest's guide (counts g, peaks W): from
+ * the nest's plateau and R3's (-W4 / q3, held na), else from the nest's plateau and half or
+ * a quarter of it (a two-step return, no velocity peak). 0 when the nest cruises at its
+ * velocity peak (there it holds a = j = 0 anyway) or no start converges. */
+static int merged_guide(const pf *P, const double *g, const double *W, double *m)
+{
+    const double q3 = 2 * g[7] + g[8] + g[9];
+    const double second[3] = {q3 > 0 ? -W[4] / q3 : 0, W[3] / 2, W[3] / 4};
+    int i;
+    if (!(g[6] < 0.5)) return 0;
+    for (i = 0; i < 3; ++i) {
+        double y[4];
+        y[0] = W[3];
+        y[1] = second[i];
+        y[2] = g[3];
+        y[3] = i == 0 ? g[9] : 0;
+        if (y[1] != y[0] && merged_solve(P, y, m)) return 1;
+    }
+    return 0;
 }
 
 /* ---- the plan -------------------------------------------------------------------------- */
@@ -721,7 +961,7 @@ static int fallback(pf *P, phases *ph, verdict *v, int stop, sf_status *why)
     const int L = P->L;
     pf Q = *P;
     double g[NVAR], n[NVAR], W[5] = {0, 0, 0, 0, 0}, x[4];
-    int p, i, first, vel_end;
+    int p, i, first, vel_end, stop_budget = 64;
     v->ok = 0;
     if (L == 2) { /* the velocity to 0 in one ramp, then the move */
         memset(ph, 0, sizeof *ph);
@@ -743,7 +983,7 @@ static int fallback(pf *P, phases *ph, verdict *v, int stop, sf_status *why)
     /* the acceleration to 0 */
     Q.top = L - 2;
     Q.T = 0;
-    Q.budget[0] = 64;
+    Q.budget = &stop_budget;
     for (i = 1; i < L; ++i) Q.relax[i] = 0;
     if (L == 4 && Q.outside[3]) Q.relax[3] = 1;
     if (Q.outside[2]) Q.relax[2] = (1 << (L - 2)) - 1;
@@ -791,35 +1031,115 @@ whole:
 
 /* ---- the plan -------------------------------------------------------------------------- */
 
+/* The best profile found so far: its template, counts, peaks and verdict. */
+typedef struct candidate {
+    int found;
+    pf P;
+    double n[NVAR];
+    double W[5];
+    verdict v;
+} candidate;
+
+/* the search from the counts n of template P, into best if shorter: at most SEED_BUDGET
+ * fitted candidates, taken from the call's budget */
+static void consider(candidate *best, const pf *P, const double *n)
+{
+    candidate c;
+    int seed = *P->budget < SEED_BUDGET ? *P->budget : SEED_BUDGET;
+    const int given = seed;
+    c.P = *P;
+    c.P.budget = &seed;
+    memcpy(c.n, n, sizeof c.n);
+    memset(c.W, 0, sizeof c.W);
+    c.found = search(&c.P, c.n, c.W, &c.v);
+    *P->budget -= given - seed;
+    c.P.budget = P->budget;
+    if (!c.found || (best->found && !(c.v.total < best->v.total))) return;
+    *best = c;
+}
+
+/* The nest's counts n with node l-1 empty and a cruise at level l: the same counts with that
+ * node opened around the cruise (variant 0: node l-1's own plateau takes the cruise; 1, at
+ * 4th order: node 2's), so that the peak the empty node fixed is free again. An exact stop
+ * of the cruise is rarely a whole sample away: a slight change of its level over the cruise
+ * takes up the fraction. 0 where there is no such corner. */
+static int open_corner(const pf *P, const double *n, int l, int variant, double *out)
+{
+    const int first = off(l);
+    int i;
+    if (P->merged || l < 3 || l > P->top || !(n[first] > 0)) return 0;
+    for (i = 0; i < first; ++i)
+        if (n[i] != 0) return 0;
+    memcpy(out, n, sizeof(double) * NVAR);
+    out[0] = 1; /* a ramp out and back in node 2 */
+    out[2] = 1;
+    if (l == 3) {
+        out[1] = n[first];
+    } else {            /* node 3: node 2, a plateau, R2 of one sample */
+        out[variant ? 1 : 3] = n[first];
+        out[4] = 1;
+    }
+    out[first] = 0;
+    return 1;
+}
+
 static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real target,
                            const sf_plan_limits *lim, int stop)
 {
     pf P;
-    double g[NVAR], n[NVAR], W[5] = {0, 0, 0, 0, 0}, W0[5] = {0, 0, 0, 0, 0};
+    double g[NVAR], n[NVAR], W[5] = {0, 0, 0, 0, 0}, Wg[5];
     phases ph, fb;
-    verdict v, vf;
+    verdict vf;
+    candidate best;
     sf_status s, why = SF_OK;
-    int found;
+    int l, variant, at_rest = 1, i, budget = SEARCH_BUDGET;
     if (plan == NULL || st == NULL || lim == NULL) return SF_E_ARG;
     s = setup(&P, st, lim, stop, target);
     if (s != SF_OK) return s;
     relax_nodes(&P);
-    P.budget[0] = SEARCH_BUDGET;
-    memset(g, 0, sizeof g);
-    guide(&P, P.top, P.T, g, W);
-    round_up(&P, g, n);
-    found = search(&P, n, W, &v);
-    if (found) (void)fit(&P, n, &ph, W); /* the best's phases: the fit is deterministic */
-    if (fallback(&P, &fb, &vf, stop, &why) && (!found || vf.total < v.total)) {
-        ph = fb;
-        v = vf;
-        memcpy(W, W0, sizeof W);
-        found = 1;
-        P.top = 1; /* the fallback's phases carry no peaks */
+    best.found = 0;
+    P.budget = &budget;
+    for (i = 1; i < P.L; ++i) at_rest = at_rest && P.x0[i] == 0;
+    /* from rest to a target, the rest-to-rest plan (the fallback's move): a plan from the
+     * first sample of a running plan is the plan */
+    if (!(at_rest && !stop)) {
+        memset(g, 0, sizeof g);
+        guide(&P, P.top, P.T, g, W);
+        memcpy(Wg, W, sizeof Wg);
+        round_up(&P, g, n);
+        consider(&best, &P, n);
+        for (l = 3; l <= P.top; ++l)
+            for (variant = 0; variant < (l == 4 ? 2 : 1); ++variant) {
+                double o[NVAR];
+                if (open_corner(&P, n, l, variant, o)) consider(&best, &P, o);
+            }
+        /* at 4th order, to a target, without a cruise: the merged template too */
+        if (P.L == 4 && !stop && !P.outside[1]) {
+            pf M = P;
+            double gm[NVAR], nm[NVAR];
+            M.merged = 1;
+            if (merged_guide(&M, g, Wg, gm)) {
+                round_up(&M, gm, nm);
+                consider(&best, &M, nm);
+            }
+        }
     }
-    if (!found) return why == SF_E_ARG ? SF_E_ARG : SF_E_STATE;
-    if (!(v.total <= SF_PLAN_MAX_SAMPLES)) return SF_E_ARG;
-    fill(plan, &P, st, &ph, W, &v, lim, stop);
+    if (best.found) {
+        P = best.P;
+        memcpy(W, best.W, sizeof W);
+        (void)fit(&P, best.n, &ph, W); /* the best's phases: the fit is deterministic */
+    }
+    if (fallback(&P, &fb, &vf, stop, &why) && (!best.found || vf.total < best.v.total)) {
+        ph = fb;
+        best.v = vf;
+        memset(W, 0, sizeof W);
+        best.found = 1;
+        P.top = 1; /* the fallback's phases carry no peaks */
+        P.merged = 0;
+    }
+    if (!best.found) return why == SF_E_ARG ? SF_E_ARG : SF_E_STATE;
+    if (!(best.v.total <= SF_PLAN_MAX_SAMPLES)) return SF_E_ARG;
+    fill(plan, &P, st, &ph, W, &best.v, lim, stop);
     return SF_OK;
 }
 

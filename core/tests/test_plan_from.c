@@ -72,8 +72,7 @@ static void test_table1_remaining(void)
         if (s == SF_OK && p.total_samples != t.total_samples - k) ++mismatches;
         if (s == SF_OK && k % 50 == 0) CHECK(holds(&p, &st, &l, 4), "from sample %lld: bounds", (long long)k);
     }
-    /* measured: 17 of the 869 samples give a longer rest (the search's known gap) */
-    CHECK(mismatches <= 17, "Table I: %d samples whose rest is not the plan's", mismatches);
+    CHECK(mismatches == 0, "Table I: %d samples whose rest is not the plan's", mismatches);
 }
 
 static unsigned long long rng = 88172645463325252ull;
