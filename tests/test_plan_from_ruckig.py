@@ -14,10 +14,11 @@ snapff.stop. Every start here is a state of a plan within the bounds, so Ruckig'
 start beyond them does not come in. Its numerical range (limits below 1e9, durations below
 7e3 s) holds for these bounds.
 
-Measured on the committed planner over these 120 cases, (snapff - ruckig) / ts in samples:
-retargets min 0.42, median 1.1, max 217; stops 0.036, 0.40, 2.1; from rest 0.32, 0.95, 1.7
-(all: 0.036, 0.83, 217). The two cases beyond 4 samples are marked xfail (strict) with their
-numbers, so that they turn green when the planner closes the gap.
+Measured on the committed planner over these 600 cases, (snapff - ruckig) / ts in samples:
+retargets min 0.17, median 1.1, max 496; stops 0.001, 0.51, 2.0; from rest 0.002, 1.0, 2.4
+(all: 0.001, 0.91, 496). The five retargets beyond 4 samples (the two worst from a cruise at
+the velocity bound to a target about one stopping distance ahead) are marked xfail (strict) with
+their numbers, so that they turn green when the planner closes the gap.
 """
 import numpy as np
 import pytest
@@ -25,7 +26,7 @@ import ruckig  # in the test extras (pyproject.toml): installed by `make install
 
 import snapff
 
-N_EACH = 40          # cases of each kind
+N_EACH = 200         # cases of each kind
 WITHIN = 4.0         # samples over Ruckig's duration the issue allows
 BELOW = 1e-3         # samples snapff may come under it: the roundings only (it cannot be shorter)
 
@@ -48,13 +49,19 @@ def _cases():
     return out
 
 
-# measured on the committed planner: snapff's samples against Ruckig's duration in samples
+# measured on the committed planner (b01d1f8): snapff's samples against Ruckig's duration in
+# samples; states (position m, velocity m/s, acceleration m/s^2), bounds v, a, j, ts
 GAPS = {
-    "retarget-12": "127 samples against Ruckig's 81.7 (45.3 over): from (-0.011316 m, -0.29085 m/s, "
-                   "2.0909 m/s^2) to -0.023059 m, v 0.88076, a 5.4572, j 486.21, ts 0.89109 ms",
-    "retarget-24": "664 samples against Ruckig's 446.8 (217.2 over): from a cruise at the velocity bound "
-                   "(0.0023351 m, 0.076428 m/s, 0) to 0.0050114 m, v 0.076485, a 3.9578, j 1283.4, "
-                   "ts 0.10340 ms",
+    "retarget-65": "1278 samples against Ruckig's 781.9 (496.1 over): from a cruise at the velocity bound "
+                   "(0.013916, 0.092256, 0) to 0.018591 m, v 0.092256, a 1.4919, j 295.42, ts 0.10759 ms",
+    "retarget-83": "422 samples against Ruckig's 232.9 (189.1 over): from a cruise at the velocity bound "
+                   "(0.0040534, 0.056965, 0) to 0.0058378 m, v 0.056979, a 10.185, j 110.87, ts 0.23178 ms",
+    "retarget-84": "668 samples against Ruckig's 635.8 (32.2 over): from (-0.010122, -0.18477, 2.9737) at the "
+                   "acceleration bound to -0.016016 m, v 0.50959, a 2.9751, j 740.54, ts 0.10219 ms",
+    "retarget-117": "179 samples against Ruckig's 160.0 (19.0 over): from (-0.0018598, -0.13582, -6.6126) to "
+                    "-0.022653 m, v 0.91138, a 28.796, j 161.11, ts 0.77509 ms",
+    "retarget-181": "216 samples against Ruckig's 135.7 (80.3 over): from (0.0055999, 0.40054, 8.1163) to "
+                    "0.026072 m, v 0.42659, a 16.530, j 1387.9, ts 0.49350 ms",
 }
 
 
