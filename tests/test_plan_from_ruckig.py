@@ -15,9 +15,9 @@ start beyond them does not come in. Its numerical range (limits below 1e9, durat
 7e3 s) holds for these bounds.
 
 Measured on the committed planner over these 600 cases, (snapff - ruckig) / ts in samples:
-retargets min 0.17, median 1.1, max 496; stops 0.001, 0.51, 2.0; from rest 0.002, 1.0, 2.4
-(all: 0.001, 0.91, 496). The five retargets beyond 4 samples (the two worst from a cruise at
-the velocity bound to a target about one stopping distance ahead) are marked xfail (strict) with
+retargets min 0.14, median 1.1, max 188; stops 0.001, 0.51, 2.0; from rest 0.002, 1.0, 2.4
+(all: 0.001, 0.91, 188). The four retargets beyond 4 samples (the worst from a cruise at the
+velocity bound to a target about one stopping distance ahead) are marked xfail (strict) with
 their numbers, so that they turn green when the planner closes the gap.
 """
 import numpy as np
@@ -52,8 +52,6 @@ def _cases():
 # measured on the committed planner (b01d1f8): snapff's samples against Ruckig's duration in
 # samples; states (position m, velocity m/s, acceleration m/s^2), bounds v, a, j, ts
 GAPS = {
-    "retarget-65": "1278 samples against Ruckig's 781.9 (496.1 over): from a cruise at the velocity bound "
-                   "(0.013916, 0.092256, 0) to 0.018591 m, v 0.092256, a 1.4919, j 295.42, ts 0.10759 ms",
     "retarget-83": "422 samples against Ruckig's 232.9 (189.1 over): from a cruise at the velocity bound "
                    "(0.0040534, 0.056965, 0) to 0.0058378 m, v 0.056979, a 10.185, j 110.87, ts 0.23178 ms",
     "retarget-84": "668 samples against Ruckig's 635.8 (32.2 over): from (-0.010122, -0.18477, 2.9737) at the "

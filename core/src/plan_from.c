@@ -1,9 +1,12 @@
 /* Plans from any state: sf_plan_from (to rest at a target) and sf_plan_stop (to rest
  * anywhere), orders 2 to 4, on the sample grid.
  *
- * Units. Everything here is in samples: x_i is the i-th derivative times h^i (h the sample
- * time), so a phase of n samples lasts n, and the bounds are B_i = bound_i h^i. The chain of
- * order L has states x_0 (position) .. x_{L-1} and input x_L, constant over each phase.
+ * Units. Time is in samples (h the sample time), length in v_max h, the way at v_max over a
+ * sample: x_i is the i-th derivative times h^i / (v_max h), so a phase of n samples lasts n,
+ * the bounds are B_i = bound_i h^i / (v_max h) (B_1 = 1), and the position is counted from
+ * the start (x_0 = 0 there). The bounds' ratios then stay within double's range where their
+ * products are taken (j^2 at a velocity extreme), however small h is. The chain of order L
+ * has states x_0 (position) .. x_{L-1} and input x_L, constant over each phase.
  *
  * The profile is a nest of "nodes". Node 1 is a ramp of x_{L-1} to a value: r samples of
  * constant x_L. Node l >= 2 takes x_{L-l} to its target: node l-1 takes x_{L-l+1} to a peak
@@ -51,8 +54,8 @@
 #define INF ((double)INFINITY)
 #define DESCENT_STEPS 96
 #define REPAIR_STEPS 40
-#define SEARCH_BUDGET 1200 /* fitted candidates per call at most, over all its searches */
-#define SEED_BUDGET 400    /* .. and per search */
+#define SEARCH_BUDGET 700 /* fitted candidates per call at most, over all its searches */
+#define SEED_BUDGET 250    /* .. and per search */
 
 static double dmax(double a, double b) { return a > b ? a : b; }
 static double dmin(double a, double b) { return a < b ? a : b; }
@@ -64,6 +67,8 @@ typedef struct pf {
     double x0[4];   /* start, in samples */
     double B[5];    /* B[i]: bound of x_i, i = 1..L, in samples */
     double T;       /* the top node's target: position (move) or 0 (stop: x_1) */
+    double unit;    /* the unit of length, v_max h [m] */
+    double rounding; /* the rounding of a position (in units): a few ulp of the start's, target's */
     int outside[4]; /* x_i starts beyond B[i] */
     int *budget;    /* fitted candidates left to the searches of a call (they stop at 0) */
     int relax[4];   /* x_i is not held to B[i] in the phases before relax[i] (it starts beyond) */
@@ -304,15 +309,16 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     /* rows: x_{L-top} .. x_{L-2} at the end = (T, 0, ..), each scaled to its largest entry */
     for (r = 0; r < rows; ++r) {
         const int xi = L - top + r;
-        double big = xi == 0 ? dmax(fabs(P->T - P->x0[0]), P->B[1]) : 0.0;
+        double big = xi == 0 ? dmax(fabs(P->T - P->x0[0]), P->rounding / 1e-11) : 0.0;
         for (j = 0; j < nc; ++j) {
             M[r][j] = col[cols[j]][xi];
             big = dmax(big, fabs(M[r][j]));
         }
         M[r][nc] = (r == 0 ? P->T : 0.0) - e0[xi];
         /* a derivative's row in units of its bound (rounding noise stays noise); the
-         * position's in units of its largest entry, the move or a sample at v_max (not of
-         * its miss: with every peak fixed, that would make any miss a whole one) */
+         * position's in units of its largest entry or the move (not of its miss: with every
+         * peak fixed, that would make any miss a whole one), or so that the positions'
+         * rounding passes the residual check */
         if (xi > 0) big = P->B[xi];
         scale[r] = big > 0 ? big : 1.0;
         for (j = 0; j <= nc; ++j) M[r][j] /= scale[r];
@@ -343,12 +349,14 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     /* the cruise makes the system ill-conditioned (the position's row grows with its length):
      * two steps of refinement on the exact end state bring the peaks to rounding */
     for (k = 0; k < 2; ++k) {
-        double x[4];
+        double x[4], miss = 0;
         end_state(P, ph, W, x, SETTLED);
         for (r = 0; r < rows; ++r) {
             const int xi = L - top + r;
             rhs[r] = ((r == 0 ? P->T : 0.0) - x[xi]) / scale[r];
+            miss = dmax(miss, fabs(rhs[r]));
         }
+        if (!(miss > 1e-15)) break; /* at rounding already (and a NaN stays for the check) */
         lu_apply(M, perm, mult, rows, nc, rhs);
         for (j = 0; j < nc; ++j) W[cols[j]] += rhs[j] * peak_scale(P, cols[j]);
     }
@@ -369,17 +377,18 @@ typedef struct verdict {
     double total;
     double worst;
     double excess;
+    double excursion; /* the largest distance of the position from the start */
     double peak[5];
 } verdict;
 
 static int within(double v, double b) { return fabs(v) <= b * (1.0 + TOL); }
 
-/* x_i's extreme value e inside a phase: into the peaks, the worst ratio and the excess
- * (w[0], w[1]) when held */
+/* x_i's extreme value e inside a phase: into the peaks; into the worst ratio and the
+ * excess (w[0], w[1]) when held */
 static void extreme(double *peak, double *w, int held, double e, double b)
 {
-    if (!held) return;
     *peak = dmax(*peak, fabs(e));
+    if (!held) return;
     w[0] = dmax(w[0], fabs(e) / b);
     w[1] += dmax(0.0, fabs(e) / b - 1.0);
 }
@@ -387,9 +396,10 @@ static void extreme(double *peak, double *w, int held, double e, double b)
 static void check(const pf *P, const phases *ph, const double *W, verdict *out)
 {
     const int L = P->L;
-    double x[4], peak[5] = {0, 0, 0, 0, 0}, total = 0, w[2] = {0, 0};
-    int p, i;
+    double x[4], peak[5] = {0, 0, 0, 0, 0}, total = 0, w[2] = {0, 0}, excursion = fabs(P->T - P->x0[0]);
+    int p, i, back[4] = {1, 1, 1, 1};
     for (i = 0; i < L; ++i) x[i] = P->x0[i];
+    for (i = 1; i < L; ++i) back[i] = !P->relax[i];
     out->ok = 0;
     out->worst = out->excess = INF;
     for (p = 0; p < ph->n; ++p) {
@@ -397,7 +407,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
         int held[4];
         settle(L, x, ph, p);
         if (!(t > 0)) continue;
-        for (i = 1; i < L; ++i) held[i] = !(p < P->relax[i]);
+        for (i = 1; i < L; ++i) held[i] = back[i] || !(p < P->relax[i]);
         if (!isfinite(u)) return;
         extreme(&peak[L], w, 1, u, P->B[L]);
         /* x_{L-2} is quadratic over the phase: its extremum where x_{L-1} crosses zero */
@@ -426,22 +436,44 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
                     extreme(&peak[1], w, held[1], x[1] + tc * (a + tc * (j / 2 + tc * s / 6)), P->B[1]);
             }
         }
-        advance(L, x, u, t);
-        total += t;
-        for (i = 1; i < L; ++i) {
-            if (!isfinite(x[i])) return;
-            /* held, or where the node that brings it back ends */
-            extreme(&peak[i], w, held[i] || p == P->relax[i] - 1, x[i], P->B[i]);
+        {
+            double before[4];
+            for (i = 0; i < L; ++i) before[i] = x[i];
+            advance(L, x, u, t);
+            total += t;
+            excursion = dmax(excursion, fabs(x[0] - P->x0[0]));
+            /* a derivative the start was beyond is back (and held from then on) once it is
+             * within its bound, those above it the start was beyond are back, and none above
+             * drives it outward; or once it has crossed 0 in the phase (it was within there) */
+            for (i = L - 1; i >= 1; --i) {
+                int j, now = !back[i] && (within(x[i], P->B[i]) || x[i] * before[i] < 0);
+                for (j = i + 1; j < L && now; ++j) now = back[j] && x[j] * x[i] <= 0;
+                if (now || (!back[i] && x[i] * before[i] < 0)) back[i] = 1;
+            }
+            for (i = 1; i < L; ++i) {
+                if (!isfinite(x[i])) return;
+                /* held, or where the node that brings it back ends */
+                extreme(&peak[i], w, held[i] || back[i] || p == P->relax[i] - 1, x[i], P->B[i]);
+            }
         }
     }
     /* at the top node's end state (the fit makes it so; this catches what it cannot):
      * x_{L-top} at T, the derivatives above it at 0 */
     for (i = L - P->top > 1 ? L - P->top : 1; i < L && !P->free_end; ++i)
-        if (!(fabs(x[i] - (i == L - P->top ? P->T : 0.0)) <= 1e-9 * P->B[i])) return;
-    if (!P->free_end && P->top == L && !(fabs(x[0] - P->T) <= 1e-9 * dmax(fabs(P->T - P->x0[0]), P->B[1]) + 4 * DBL_EPSILON * fabs(P->T)))
+        if (!(fabs(x[i] - (i == L - P->top ? P->T : 0.0)) <= TOL * P->B[i])) return;
+    /* no samples only from rest at the target (else the plan's first sample, the rest,
+     * would not continue the start: a sampler could not switch to it) */
+    if (!(total > 0)) {
+        for (i = 1; i < L; ++i)
+            if (P->x0[i] != 0) return;
+        if (P->top == L && P->T != P->x0[0]) return;
+    }
+    /* the position to the plan's tolerance of its excursion */
+    if (!P->free_end && P->top == L && !(fabs(x[0] - P->T) <= TOL * excursion + P->rounding))
         return;
     out->worst = w[0];
     out->excess = w[1];
+    out->excursion = excursion;
     out->ok = w[0] <= 1.0 + TOL;
     out->total = total;
     for (i = 0; i < 5; ++i) out->peak[i] = peak[i];
@@ -746,7 +778,7 @@ static int merged_solve(const pf *P, double *y, double *m)
         else y[2 + i] = 0;
     }
     merged_miss(P, y, F);
-    for (it = 0; it < 60; ++it) {
+    for (it = 0; it < 25; ++it) {
         double Jm[2][2], step[2], f0 = F[0] * F[0] + F[1] * F[1];
         int k, tries;
         if (!(f0 >= 1e-26)) break;
@@ -762,7 +794,7 @@ static int merged_solve(const pf *P, double *y, double *m)
         }
         /* Levenberg-Marquardt: (J'J + lambda diag(J'J)) step = -J'F, lambda raised until the
          * miss falls */
-        for (tries = 0; tries < 12; ++tries, lambda *= 10) {
+        for (tries = 0; tries < 8; ++tries, lambda *= 10) {
             const double a11 = (Jm[0][0] * Jm[0][0] + Jm[1][0] * Jm[1][0]) * (1 + lambda);
             const double a22 = (Jm[0][1] * Jm[0][1] + Jm[1][1] * Jm[1][1]) * (1 + lambda);
             const double a12 = Jm[0][0] * Jm[0][1] + Jm[1][0] * Jm[1][1];
@@ -789,7 +821,7 @@ static int merged_solve(const pf *P, double *y, double *m)
                 break;
             }
         }
-        if (tries == 12) return 0;
+        if (tries == 8) return 0;
         /* the active set: a plateau that reached its bound is held there; a hold that fell to
          * 0 frees its plateau */
         for (k = 0; k < 2; ++k) {
@@ -829,7 +861,7 @@ static int bad_bound(sf_real v) { return !(v > 0) || isnan(v); }
 
 static sf_status setup(pf *P, const sf_plan_start *st, const sf_plan_limits *lim, int stop, sf_real target)
 {
-    double h, hp = 1;
+    double h, hp;
     double bound[5];
     int i;
     if (bad_bound(lim->v_max) || bad_bound(lim->a_max) || bad_bound(lim->j_max) ||
@@ -845,18 +877,24 @@ static sf_status setup(pf *P, const sf_plan_start *st, const sf_plan_limits *lim
     P->top = stop ? P->L - 1 : P->L;
     h = (double)lim->ts;
     bound[1] = lim->v_max; bound[2] = lim->a_max; bound[3] = lim->j_max; bound[4] = lim->d_max;
-    P->x0[0] = st->position;
+    P->unit = (double)lim->v_max * h;
+    if (!isnormal(P->unit)) return SF_E_LIMITS;
+    hp = 1.0 / (double)lim->v_max; /* h^(i-1) / v_max: h^i / unit */
+    P->x0[0] = 0;
     {
         const double s[4] = {st->position, st->velocity, st->acceleration, st->jerk};
         for (i = 1; i <= P->L; ++i) {
-            hp *= h;
             if (i < P->L) P->x0[i] = s[i] * hp;
             P->B[i] = bound[i] * hp;
             if (!isnormal(P->B[i]) || !(P->B[i] < 1e300)) return SF_E_LIMITS;
             if (i < P->L && !isfinite(P->x0[i])) return SF_E_LIMITS;
+            hp *= h;
         }
     }
-    P->T = stop ? 0 : target;
+    /* the way to go in v_max h: more than 2^53 of them take more samples than a plan holds */
+    P->T = stop ? 0 : ((double)target - (double)st->position) / P->unit;
+    if (!(fabs(P->T) <= 0x1p53)) return SF_E_ARG;
+    P->rounding = 16 * DBL_EPSILON * (fabs((double)st->position) + (stop ? 0 : fabs((double)target))) / P->unit;
     for (i = 1; i < P->L; ++i) P->outside[i] = !within(P->x0[i], P->B[i]);
     return SF_OK;
 }
@@ -869,49 +907,86 @@ static void relax_nodes(pf *P)
     for (i = 1; i < P->L; ++i) P->relax[i] = P->outside[i] ? (1 << (P->L - i)) - 1 : 0;
 }
 
-static void fill(sf_plan *plan, const pf *P, const sf_plan_start *st, const phases *ph,
-                 const double *W, const verdict *v, const sf_plan_limits *lim, int stop)
+/* The phases' physical states, propagated in physical units from the exact start: into
+ * plan when write, else only whether every one of them is finite; the end state into end
+ * and the largest distance from the start at a phase's end into *excursion. */
+static int physical(sf_plan *plan, const pf *P, const sf_plan_start *st, const phases *ph, const double *W,
+                    const double *sc, int n, int write, double *end, double *excursion)
 {
     const int L = P->L;
-    const double h = (double)lim->ts;
-    double hp[5] = {1, 0, 0, 0, 0}, x[4];
+    const double h = (double)plan->ts;
+    double x[4];
     int64_t start = 0;
     int p, i;
-    for (i = 1; i <= 4; ++i) hp[i] = hp[i - 1] * h;
-    memset(plan, 0, sizeof *plan);
-    plan->order = L;
-    plan->n_phases = ph->n;
-    plan->ts = lim->ts;
-    plan->from_state = 1;
-    /* physical state, propagated in physical units from the exact start */
     x[0] = st->position;
     x[1] = st->velocity;
     x[2] = L >= 3 ? st->acceleration : 0;
     x[3] = L >= 4 ? st->jerk : 0;
-    for (p = 0; p < ph->n; ++p) {
-        const double u = phase_u(ph, p, W, P->top, 1) / hp[L], tau = ph->len[p] * h;
-        settle(L, x, ph, p);
-        plan->phase_samples[p] = (int64_t)ph->len[p];
-        plan->phase_start[p] = start;
-        start += plan->phase_samples[p];
-        plan->p0[p] = (sf_real)x[0];
-        plan->v0[p] = (sf_real)x[1];
-        plan->a0[p] = (sf_real)(L == 2 ? u : x[2]);
-        plan->j0[p] = (sf_real)(L == 3 ? u : L == 4 ? x[3] : 0);
-        plan->s0[p] = (sf_real)(L == 4 ? u : 0);
+    for (p = 0; p < n; ++p) {
+        const double u = phase_u(ph, p, W, P->top, 1) * sc[L], tau = ph->len[p] * h;
+        /* the start as it is until a sample has passed (1e-300 stays, not its 0 in samples) */
+        if (start > 0) settle(L, x, ph, p);
+        start += (int64_t)ph->len[p];
+        if (write) {
+            plan->phase_samples[p] = (int64_t)ph->len[p];
+            plan->phase_start[p] = start - plan->phase_samples[p];
+            plan->p0[p] = (sf_real)x[0];
+            plan->v0[p] = (sf_real)x[1];
+            plan->a0[p] = (sf_real)(L == 2 ? u : x[2]);
+            plan->j0[p] = (sf_real)(L == 3 ? u : L == 4 ? x[3] : 0);
+            plan->s0[p] = (sf_real)(L == 4 ? u : 0);
+        } else if (!isfinite(u)) {
+            return 0;
+        }
+        for (i = 0; i < L && !write; ++i)
+            if (!sf__finite((sf_real)x[i])) return 0;
         if (tau > 0) advance(L, x, u, tau);
+        *excursion = dmax(*excursion, fabs(x[0] - (double)st->position));
     }
     plan->total_samples = start;
-    plan->peak_velocity = (sf_real)dmax(v->peak[1] / hp[1], fabs(st->velocity));
-    plan->peak_acceleration = (sf_real)(L >= 3 ? dmax(v->peak[2] / hp[2], fabs(st->acceleration)) : v->peak[2] / hp[2]);
-    plan->peak_jerk = (sf_real)(L == 4 ? dmax(v->peak[3] / hp[3], fabs(st->jerk)) : L == 3 ? v->peak[3] / hp[3] : INF);
-    plan->peak_snap = (sf_real)(L == 4 ? v->peak[4] / hp[4] : INF);
+    for (i = 0; i < 4; ++i) end[i] = i < L ? x[i] : 0;
+    for (i = 0; i < L; ++i)
+        if (!sf__finite((sf_real)x[i])) return 0;
+    return 1;
+}
+
+/* The plan of the profile (phases ph, peaks W); 0 with the plan unchanged where its physical
+ * values pass double's range, or its physical end misses rest at the target by more than
+ * the plan's tolerance (of its excursion, of each bound or peak): bounds and a sample time
+ * that meet only in samples, a move far below what a sample at v_max covers */
+static int fill(sf_plan *plan, const pf *P, const sf_plan_start *st, sf_real target, const phases *ph,
+                const double *W, const verdict *v, const sf_plan_limits *lim, int stop)
+{
+    const int L = P->L, n = ph->n > 0 ? ph->n : 1; /* at rest at the target already: one empty phase */
+    const double bound[4] = {0, (double)lim->v_max, (double)lim->a_max, (double)lim->j_max};
+    double sc[5], last_x[4], excursion = stop ? 0 : fabs((double)target - (double)st->position);
+    sf_plan probe;
+    int i;
+    /* sc[i]: one x_i in physical units, v_max / h^(i-1) */
+    sc[0] = P->unit;
+    sc[1] = (double)lim->v_max;
+    for (i = 2; i <= 4; ++i) sc[i] = sc[i - 1] / (double)lim->ts;
+    probe.ts = lim->ts;
+    if (!physical(&probe, P, st, ph, W, sc, n, 0, last_x, &excursion)) return 0;
+    for (i = 1; i < L; ++i)
+        if (!(fabs(last_x[i]) <= TOL * dmax(bound[i], v->peak[i] * sc[i]))) return 0;
+    if (!stop && !(fabs(last_x[0] - (double)target) <=
+                   TOL * excursion + 4 * DBL_EPSILON * dmax(fabs((double)target), fabs((double)st->position))))
+        return 0;
+    memset(plan, 0, sizeof *plan);
+    plan->order = L;
+    plan->n_phases = n;
+    plan->ts = lim->ts;
+    plan->from_state = 1;
+    (void)physical(plan, P, st, ph, W, sc, n, 1, last_x, &excursion);
+    plan->peak_velocity = (sf_real)dmax(v->peak[1] * sc[1], fabs(st->velocity));
+    plan->peak_acceleration = (sf_real)(L >= 3 ? dmax(v->peak[2] * sc[2], fabs(st->acceleration)) : v->peak[2] * sc[2]);
+    plan->peak_jerk = (sf_real)(L == 4 ? dmax(v->peak[3] * sc[3], fabs(st->jerk)) : L == 3 ? v->peak[3] * sc[3] : INF);
+    plan->peak_snap = (sf_real)(L == 4 ? v->peak[4] * sc[4] : INF);
     plan->start_position = st->position;
     plan->start_velocity = st->velocity;
     plan->start_acceleration = L >= 3 ? st->acceleration : 0;
     plan->start_jerk = L >= 4 ? st->jerk : 0;
-    plan->target = stop ? (sf_real)x[0] : (sf_real)P->T;
-    plan->distance = plan->target - plan->start_position;
     for (i = 1; i < L; ++i)
         if (P->outside[i]) plan->outside |= 1u << (i - 1);
     {
@@ -919,7 +994,10 @@ static void fill(sf_plan *plan, const pf *P, const sf_plan_start *st, const phas
         const int last = plan->n_phases - 1;
         sf_plan_eval_phase(plan, last, plan->phase_start[last] + plan->phase_samples[last], &end);
         plan->final_position = end.position;
+        plan->target = stop ? end.position : target;
     }
+    plan->distance = plan->target - plan->start_position;
+    return 1;
 }
 
 /* ---- the fallback: a profile that always exists from a state that can keep the bounds --
@@ -1023,8 +1101,8 @@ whole:
     for (i = 0; i < L; ++i) x[i] = P->x0[i];
     run(L, x, ph, 0, ph->n, W, 1, SETTLED);
     for (i = 1; i < L; ++i)
-        if (!(fabs(x[i]) <= 1e-9 * P->B[i])) v->ok = 0;
-    if (!stop && !(fabs(x[0] - P->T) <= 1e-9 * dmax(fabs(P->T - P->x0[0]), P->B[1]) + 4 * DBL_EPSILON * fabs(P->T)))
+        if (!(fabs(x[i]) <= TOL * P->B[i])) v->ok = 0;
+    if (!stop && !(fabs(x[0] - P->T) <= TOL * v->excursion + P->rounding))
         v->ok = 0;
     return v->ok;
 }
@@ -1060,25 +1138,24 @@ static void consider(candidate *best, const pf *P, const double *n)
 
 /* The nest's counts n with node l-1 empty and a cruise at level l: the same counts with that
  * node opened around the cruise (variant 0: node l-1's own plateau takes the cruise; 1, at
- * 4th order: node 2's), so that the peak the empty node fixed is free again. An exact stop
- * of the cruise is rarely a whole sample away: a slight change of its level over the cruise
- * takes up the fraction. 0 where there is no such corner. */
+ * 4th order: node 2's) or just before it (variant 2: its shortest, a ramp out and back in
+ * node 2), so that the peak the empty node fixed is free again. An exact end of the cruise
+ * is rarely a whole sample away: a slight change of its level takes up the fraction. 0 where
+ * there is no such corner. */
 static int open_corner(const pf *P, const double *n, int l, int variant, double *out)
 {
     const int first = off(l);
     int i;
-    if (P->merged || l < 3 || l > P->top || !(n[first] > 0)) return 0;
+    if (P->merged || l < 3 || l > P->top || !(n[first] > 0) || (l == 3 && variant == 1)) return 0;
     for (i = 0; i < first; ++i)
         if (n[i] != 0) return 0;
     memcpy(out, n, sizeof(double) * NVAR);
     out[0] = 1; /* a ramp out and back in node 2 */
     out[2] = 1;
-    if (l == 3) {
-        out[1] = n[first];
-    } else {            /* node 3: node 2, a plateau, R2 of one sample */
-        out[variant ? 1 : 3] = n[first];
-        out[4] = 1;
-    }
+    if (l == 4) out[4] = 1; /* node 3: node 2, a plateau, R2 of one sample */
+    if (variant == 2) return 1;
+    if (l == 3) out[1] = n[first];
+    else out[variant ? 1 : 3] = n[first];
     out[first] = 0;
     return 1;
 }
@@ -1099,7 +1176,10 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     relax_nodes(&P);
     best.found = 0;
     P.budget = &budget;
-    for (i = 1; i < P.L; ++i) at_rest = at_rest && P.x0[i] == 0;
+    {
+        const sf_real d[3] = {st->velocity, st->acceleration, st->jerk};
+        for (i = 1; i < P.L; ++i) at_rest = at_rest && d[i - 1] == 0;
+    }
     /* from rest to a target, the rest-to-rest plan (the fallback's move): a plan from the
      * first sample of a running plan is the plan */
     if (!(at_rest && !stop)) {
@@ -1108,11 +1188,23 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         memcpy(Wg, W, sizeof Wg);
         round_up(&P, g, n);
         consider(&best, &P, n);
-        for (l = 3; l <= P.top; ++l)
-            for (variant = 0; variant < (l == 4 ? 2 : 1); ++variant) {
-                double o[NVAR];
-                if (open_corner(&P, n, l, variant, o)) consider(&best, &P, o);
+        {
+            /* the counts the guide leaves under a sample taken away at once: the corner where
+             * those nodes are empty, which one sample less at a time does not reach (each
+             * step alone leaves the system without a solution); and that corner opened */
+            double z[NVAR];
+            int any = 0;
+            for (i = 0; i < NVAR; ++i) {
+                z[i] = g[i] < 1 ? 0 : n[i];
+                any = any || z[i] != n[i];
             }
+            if (any) consider(&best, &P, z);
+            for (l = 3; l <= P.top; ++l)
+                for (variant = 0; variant < 3; ++variant) {
+                    double o[NVAR];
+                    if (open_corner(&P, z, l, variant, o)) consider(&best, &P, o);
+                }
+        }
         /* at 4th order, to a target, without a cruise: the merged template too */
         if (P.L == 4 && !stop && !P.outside[1]) {
             pf M = P;
@@ -1139,8 +1231,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     }
     if (!best.found) return why == SF_E_ARG ? SF_E_ARG : SF_E_STATE;
     if (!(best.v.total <= SF_PLAN_MAX_SAMPLES)) return SF_E_ARG;
-    fill(plan, &P, st, &ph, W, &best.v, lim, stop);
-    return SF_OK;
+    return fill(plan, &P, st, target, &ph, W, &best.v, lim, stop) ? SF_OK : SF_E_LIMITS;
 }
 
 sf_status sf_plan_from(sf_plan *plan, const sf_plan_start *start, sf_real target,
