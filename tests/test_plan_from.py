@@ -115,8 +115,8 @@ def _random_retargets(count, seed=21):
 
 
 # measured (seed 21, the first eight): 48 / 48, 118 / 115, 124 / 122, 101 / 101, 39 / 39, 164 / 164,
-# 27 / 27, 57 / 56 samples (planner / LP). A wider sweep (60 cases) has 7 over 1 % + 2: see
-# docs/online-planning.md
+# 27 / 27, 57 / 56 samples (planner / LP). A wider sweep (200 cases, bench/bench_plan_from_quality.py)
+# has 23 over 1 % + 2: docs/online-planning.md
 @pytest.mark.parametrize("case", range(8))
 def test_random_retargets_within_the_lp_optimum(case):
     start, target, bounds = _random_retargets(8)[case]

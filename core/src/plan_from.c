@@ -1034,13 +1034,37 @@ static sf_status append_rest(phases *ph, double distance, const double *bound, i
 
 /* The fallback's profile into ph and v; 0 when there is none, with *why SF_E_ARG when the
  * reason is its length (more than SF_PLAN_MAX_SAMPLES) */
-static int fallback(pf *P, phases *ph, verdict *v, int stop, sf_status *why)
+static int fallback(pf *P, phases *ph, verdict *v, int stop, int mode, sf_status *why)
 {
     const int L = P->L;
     pf Q = *P;
     double g[NVAR], n[NVAR], W[5] = {0, 0, 0, 0, 0}, x[4];
-    int p, i, first, vel_end, stop_budget = 64;
+    int p, i, first, vel_end, stop_budget = mode ? 150 : 64;
     v->ok = 0;
+    if (mode == 1) { /* the search's stop (node L-1 to velocity 0), then the move */
+        if (stop || L < 3) return 0;
+        Q.top = L - 1;
+        Q.T = 0;
+        Q.merged = 0;
+        Q.budget = &stop_budget;
+        memset(g, 0, sizeof g);
+        guide(&Q, Q.top, 0, g, W);
+        round_up(&Q, g, n);
+        if (!search(&Q, n, W, v)) return 0;
+        (void)fit(&Q, n, ph, W);
+        for (p = 0; p < ph->n; ++p) { /* the peaks into the constants */
+            ph->u0[p] = phase_u(ph, p, W, Q.top, 1);
+            memset(ph->uw[p], 0, sizeof ph->uw[p]);
+        }
+        for (i = 0; i < L; ++i) x[i] = P->x0[i];
+        run(L, x, ph, 0, ph->n, W, 1, SETTLED);
+        first = vel_end = ph->n;
+        if ((*why = append_rest(ph, P->T - x[0], P->B + 1, L)) != SF_OK) return 0;
+        Q = *P; /* the stop's relaxations are the search's (relax_nodes) */
+        Q.top = 1;
+        Q.free_end = 1;
+        goto whole;
+    }
     if (L == 2) { /* the velocity to 0 in one ramp, then the move */
         memset(ph, 0, sizeof *ph);
         ph->L = L;
@@ -1221,14 +1245,17 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         memcpy(W, best.W, sizeof W);
         (void)fit(&P, best.n, &ph, W); /* the best's phases: the fit is deterministic */
     }
-    if (fallback(&P, &fb, &vf, stop, &why) && (!best.found || vf.total < best.v.total)) {
-        ph = fb;
-        best.v = vf;
-        memset(W, 0, sizeof W);
-        best.found = 1;
-        P.top = 1; /* the fallback's phases carry no peaks */
-        P.merged = 0;
-    }
+    /* the fallbacks: the search's stop and then the move; the acceleration, the velocity
+     * stopped in turn, then the move */
+    for (i = 1; i >= 0; --i)
+        if (fallback(&P, &fb, &vf, stop, i, &why) && (!best.found || vf.total < best.v.total)) {
+            ph = fb;
+            best.v = vf;
+            memset(W, 0, sizeof W);
+            best.found = 1;
+            P.top = 1; /* the fallback's phases carry no peaks */
+            P.merged = 0;
+        }
     if (!best.found) return why == SF_E_ARG ? SF_E_ARG : SF_E_STATE;
     if (!(best.v.total <= SF_PLAN_MAX_SAMPLES)) return SF_E_ARG;
     return fill(plan, &P, st, target, &ph, W, &best.v, lim, stop) ? SF_OK : SF_E_LIMITS;
