@@ -90,7 +90,7 @@ bench: install system
 	cmake -S . -B build/bench -DCMAKE_BUILD_TYPE=Release -DSNAPFF_NATIVE=ON -DSNAPFF_TESTS=OFF >/dev/null
 	cmake --build build/bench -j 2 --target bench_loop bench_plan bench_rt >/dev/null
 	./build/bench/bench_loop 1e6
-	./build/bench/bench_plan
+	./build/bench/bench_plan 1e5
 	./build/bench/bench_rt
 	./scripts/callgrind-rt.sh
 	$(BIN)/python bench/bench_simulate.py
