@@ -205,12 +205,14 @@ static void expand_merged(const pf *P, const double *n, phases *ph)
 /* One phase of constant x_L = u for t samples, exactly (Taylor). */
 static void advance(int L, double *x, double u, double t)
 {
+    /* Horner for x_i(t) = x_i + t (x_{i+1} + t/2 (x_{i+2} + t/3 (... + t/(L-i) u))), with
+     * the steps t/k taken once (the searches spend most of their time here) */
+    const double c[5] = {0, t, t * 0.5, t / 3.0, t * 0.25};
     double y[4];
     int i, k;
-    /* Horner for x_i(t) = x_i + t (x_{i+1} + t/2 (x_{i+2} + t/3 (... + t/(L-i) u))) */
     for (i = 0; i < L; ++i) {
         double s = u;
-        for (k = L - i; k >= 1; --k) s = x[i + k - 1] + s * t / (double)k;
+        for (k = L - i; k >= 1; --k) s = x[i + k - 1] + s * c[k];
         y[i] = s;
     }
     for (i = 0; i < L; ++i) x[i] = y[i];
@@ -869,6 +871,11 @@ static sf_status setup(pf *P, const sf_plan_start *st, const sf_plan_limits *lim
         !sf__finite(lim->a_max) || !sf__finite(lim->ts))
         return SF_E_LIMITS;
     if (!sf__finite(lim->j_max) && sf__finite(lim->d_max)) return SF_E_LIMITS;
+    /* subnormal bounds: the plan's values would have no precision left to keep them */
+    if (!isnormal((double)lim->v_max) || !isnormal((double)lim->a_max) || !isnormal((double)lim->ts) ||
+        (sf__finite(lim->j_max) && !isnormal((double)lim->j_max)) ||
+        (sf__finite(lim->d_max) && !isnormal((double)lim->d_max)))
+        return SF_E_LIMITS;
     if (!sf__finite(st->position) || !sf__finite(st->velocity) || !sf__finite(st->acceleration) ||
         !sf__finite(st->jerk) || (!stop && !sf__finite(target)))
         return SF_E_LIMITS;
@@ -1032,6 +1039,119 @@ static sf_status append_rest(phases *ph, double distance, const double *bound, i
     return SF_OK;
 }
 
+/* Whether the phases ph (no peaks), held to the bounds as Q says (its relaxations), end at
+ * rest (and at the target): the verdict into v */
+static int holds_whole(const pf *P, pf *Q, const phases *ph, verdict *v, int stop)
+{
+    const int L = P->L;
+    const double W[5] = {0, 0, 0, 0, 0};
+    double x[4];
+    int i;
+    Q->top = 1;
+    Q->free_end = 1; /* checked here */
+    Q->T = stop ? 0 : P->T;
+    check(Q, ph, W, v);
+    if (!v->ok) return 0;
+    for (i = 0; i < L; ++i) x[i] = P->x0[i];
+    run(L, x, ph, 0, ph->n, W, 1, SETTLED);
+    for (i = 1; i < L; ++i)
+        if (!(fabs(x[i]) <= TOL * P->B[i])) v->ok = 0;
+    if (!stop && !(fabs(x[0] - P->T) <= TOL * v->excursion + P->rounding))
+        v->ok = 0;
+    return v->ok;
+}
+
+/* The plan of distance D under limits l into run, and its last sample k whose way to go
+ * per velocity is at least the start's (R, v): that ratio falls along a plan, so bisection */
+static int running_sample(sf_plan *run, sf_plan_limits *l, double D, double R, double v, int64_t *k)
+{
+    sf_plan_state s;
+    int64_t lo = 0, hi;
+    l->distance = (sf_real)D;
+    if (sf_plan_compute(run, l) != SF_OK) return 0;
+    hi = run->total_samples;
+    while (hi - lo > 1) {
+        const int64_t mid = lo + (hi - lo) / 2;
+        sf_plan_eval(run, mid, &s);
+        if (fabs(D - (double)s.position) * fabs(v) >= fabs(R) * fabs((double)s.velocity)) lo = mid;
+        else hi = mid;
+    }
+    *k = lo;
+    return 1;
+}
+
+/* The rest of the running rest-to-rest plan the start is a sample of, when it is one: the
+ * plan sf_plan_compute gives for the same limits and some distance D to the same target.
+ * D is found from the start: for given lengths a rest-to-rest plan scales with its distance,
+ * so the sample k whose way to go per velocity matches the start's (running_sample) gives
+ * D = D0 v / v0(k); the secant method finds where that maps D to itself. The rest
+ * from k, as phases, when the plan's sample k is the start (to the plan's tolerance); the
+ * caller checks it as a whole. So a controller that replans to the target it is already
+ * going to gets the plan it is running, to the sample. */
+static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target, const sf_plan_limits *lim,
+                           phases *ph)
+{
+    const int L = P->L;
+    const double R = (double)target - (double)st->position, v = (double)st->velocity;
+    const double bound[4] = {(double)lim->v_max, (double)lim->a_max, (double)lim->j_max, 0};
+    const double conv = pow((double)lim->ts, L) / P->unit; /* the input in samples */
+    sf_plan_limits l = *lim;
+    sf_plan run;
+    sf_plan_state s;
+    static const double guess[5] = {2, 1.25, 4, 1.05, 16}; /* D / R: where the start may be */
+    double D = 0;
+    int64_t k = 0;
+    int g, it, i, ki, found = 0;
+    if (!(R * v > 0) || P->outside[1] || P->outside[2] || P->outside[3]) return 0;
+    for (g = 0; g < 5 && !found; ++g) {
+        double Dp = 0, Fp = 0;
+        D = guess[g] * R;
+        /* the fixed point of D -> D v / v0(k(D)), by the secant method (the plain iteration
+         * creeps where the lengths change with D) */
+        for (it = 0; it < 16; ++it) {
+            double F, Dn;
+            if (!running_sample(&run, &l, D, R, v, &k)) return 0;
+            sf_plan_eval(&run, k, &s);
+            if (!(fabs((double)s.velocity) > 0)) break;
+            F = D * v / (double)s.velocity - D;
+            if (F == 0) break;
+            Dn = it == 0 || F == Fp ? D + F : D - F * (D - Dp) / (F - Fp);
+            if (!(Dn * D > 0) || !isfinite(Dn)) break;
+            Dp = D;
+            Fp = F;
+            D = Dn;
+            if (fabs(D - Dp) <= 4 * DBL_EPSILON * fabs(D)) break;
+        }
+        /* the plan's sample k (or a neighbour) is the start */
+        if (!running_sample(&run, &l, D, R, v, &k)) return 0;
+        for (i = -1; i <= 1 && !found; ++i) {
+            const int64_t kk = k + i;
+            if (kk < 0 || kk >= run.total_samples) continue;
+            sf_plan_eval(&run, kk, &s);
+            found = fabs((double)target - D + (double)s.position - (double)st->position) <=
+                        TOL * fabs(D) + 4 * DBL_EPSILON * (fabs((double)target) + fabs((double)st->position)) &&
+                    fabs((double)s.velocity - v) <= TOL * bound[0] &&
+                    (L < 3 || fabs((double)s.acceleration - (double)st->acceleration) <= TOL * bound[1]) &&
+                    (L < 4 || fabs((double)s.jerk - (double)st->jerk) <= TOL * bound[2]);
+            if (found) k = kk;
+        }
+    }
+    if (!found) return 0;
+    /* its rest as phases: the input of each, in samples; the structure's zeros at its cruise */
+    memset(ph, 0, sizeof *ph);
+    ph->L = L;
+    ki = sf_plan_phase_of(&run, k);
+    if (ki >= run.n_phases) return 0;
+    for (i = ki; i < run.n_phases; ++i) {
+        const double u = L == 4 ? (double)run.s0[i] : L == 3 ? (double)run.j0[i] : (double)run.a0[i];
+        ph->len[ph->n] = (double)(i == ki ? run.phase_start[i] + run.phase_samples[i] - k : run.phase_samples[i]);
+        ph->u0[ph->n] = u * conv;
+        ph->rest[ph->n] = i > ki && i == run.n_phases / 2 && 2 < L ? 2 : 0;
+        ph->n += 1;
+    }
+    return 1;
+}
+
 /* The fallback's profile into ph and v; 0 when there is none, with *why SF_E_ARG when the
  * reason is its length (more than SF_PLAN_MAX_SAMPLES) */
 static int fallback(pf *P, phases *ph, verdict *v, int stop, int mode, sf_status *why)
@@ -1118,17 +1238,7 @@ static int fallback(pf *P, phases *ph, verdict *v, int stop, int mode, sf_status
     Q.relax[2] = P->outside[2] ? first : 0;
     if (L == 4) Q.relax[3] = P->outside[3] ? 1 : 0;
 whole:
-    Q.T = stop ? 0 : P->T;
-    check(&Q, ph, W, v);
-    if (!v->ok) return 0;
-    /* at rest, and at the target */
-    for (i = 0; i < L; ++i) x[i] = P->x0[i];
-    run(L, x, ph, 0, ph->n, W, 1, SETTLED);
-    for (i = 1; i < L; ++i)
-        if (!(fabs(x[i]) <= TOL * P->B[i])) v->ok = 0;
-    if (!stop && !(fabs(x[0] - P->T) <= TOL * v->excursion + P->rounding))
-        v->ok = 0;
-    return v->ok;
+    return holds_whole(P, &Q, ph, v, stop);
 }
 
 /* ---- the plan -------------------------------------------------------------------------- */
@@ -1206,6 +1316,14 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     }
     /* from rest to a target, the rest-to-rest plan (the fallback's move): a plan from the
      * first sample of a running plan is the plan */
+    if (!stop && !at_rest && rest_of_running(&P, st, target, lim, &fb)) {
+        pf Q = P;
+        if (holds_whole(&P, &Q, &fb, &vf, 0)) {
+            memset(W, 0, sizeof W);
+            P.top = 1;
+            return fill(plan, &P, st, target, &fb, W, &vf, lim, stop) ? SF_OK : SF_E_LIMITS;
+        }
+    }
     if (!(at_rest && !stop)) {
         memset(g, 0, sizeof g);
         guide(&P, P.top, P.T, g, W);
