@@ -37,9 +37,10 @@
  *   - the merged template (below): at 4th order the nest holds the jerk at 0 where the
  *     acceleration crosses 0 at a velocity peak without a cruise; time-optimal profiles do
  *     not, and on moves that do not reach v_max that costs up to a third of the samples.
- *   - the fallback: stop the acceleration, then the velocity, then a rest-to-rest move; it
- *     always exists where the bounds can be kept. From rest it is sf_plan_compute's plan.
- * The shortest that holds is the plan. Every loop has a fixed cap (fitted candidates per
+ *   - the fallbacks: the search's stop, then a rest-to-rest move; stopping the acceleration,
+ *     then the velocity, then a rest-to-rest move. From rest it is sf_plan_compute's plan.
+ * The shortest that holds is the plan. Before all that, a start that is a sample of a
+ * running rest-to-rest plan to the same target gets that plan's rest (rest_of_running). Every loop has a fixed cap (fitted candidates per
  * call and per start, iterations), so a call is bounded whatever its input. */
 #include <float.h>
 #include <string.h>

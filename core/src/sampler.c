@@ -53,6 +53,8 @@ sf_status sf_sampler_retarget(sf_sampler *sm, const sf_plan *plan)
     sf_plan_state first;
     sf_real big;
     if (sm == NULL || plan == NULL) return SF_E_ARG;
+    /* a lower order leaves the running plan's top derivative free to jump */
+    if (sm->plan != NULL && plan->order < sm->plan->order) return SF_E_ARG;
     sf_sampler_state(sm, &now);
     sf_plan_eval_phase(plan, sf_plan_phase_of(plan, 0), 0, &first);
     big = (sf_real)fabs((double)now.position) + (sf_real)fabs((double)plan->distance);

@@ -172,6 +172,13 @@ static void test_sampler_switch(void)
     saved = sm;
     CHECK(sf_sampler_retarget(&sm, &wrong) == SF_E_ARG, "a plan from elsewhere is refused");
     CHECK(memcmp(&sm, &saved, sizeof sm) == 0, "and the sampler is unchanged");
+    {
+        sf_plan_limits l3 = l;
+        l3.d_max = (sf_real)INFINITY;
+        CHECK(sf_plan_from(&wrong, &now, 0.03, &l3) == SF_OK, "a 3rd-order plan from the state");
+        CHECK(sf_sampler_retarget(&sm, &wrong) == SF_E_ARG && memcmp(&sm, &saved, sizeof sm) == 0,
+              "a lower order is refused (the jerk would jump), the sampler unchanged");
+    }
     CHECK(sf_sampler_retarget(&sm, &p) == SF_OK, "switch");
     (void)sf_sampler_step(&sm, &b);
     (void)sf_sampler_step(&sm, &c);

@@ -66,9 +66,9 @@ typedef struct sf_plan_limits {
 /** A planned move: phase table and the closed-form state at the start of each phase. */
 typedef struct sf_plan {
     int order;                            /**< 2, 3 or 4 */
-    int n_phases;                         /**< 3, 7 or 15 */
+    int n_phases;                         /**< 3, 7 or 15; a plan from a state: 1 to SF_PLAN_MAX_PHASES */
     sf_real ts;                           /**< [s] */
-    sf_real distance;                     /**< [m], signed */
+    sf_real distance;                     /**< [m], signed (a plan from a state: target - start) */
     int64_t total_samples;                /**< samples from start to standstill */
     int64_t phase_samples[SF_PLAN_MAX_PHASES];
     int64_t phase_start[SF_PLAN_MAX_PHASES];
@@ -128,7 +128,8 @@ sf_status sf_plan_compute(sf_plan *plan, const sf_plan_limits *limits);
 sf_status sf_plan_scale(sf_plan *dst, const sf_plan *src, sf_real distance);
 
 /**
- * The state at sample k (k < 0: at rest at 0; k >= total_samples: at rest at distance),
+ * The state at sample k (k < 0: at rest at 0; k >= total_samples: at rest at distance; a
+ * plan from a state: before the move its start state, after it at rest at its target),
  * from the closed-form polynomial of its phase: no accumulation. O(1) (at most
  * SF_PLAN_MAX_PHASES comparisons), no checks.
  * Phase convention: phase i holds samples [phase_start[i], phase_start[i] + phase_samples[i]).
@@ -145,22 +146,27 @@ typedef struct sf_plan_start {
  * The shortest move found from the state `start` to rest at `target` [m] (absolute), within
  * the bounds of `limits` (its distance is ignored; order from j_max and d_max as in
  * sf_plan_compute). Every phase is a whole number of samples, its top derivative constant;
- * the bounds hold at every sample and between samples (to SF_PLAN_TOLERANCE); the plan
- * starts exactly at `start` and its last sample is `target` (to SF_PLAN_TOLERANCE relative).
+ * the bounds hold at every sample and between samples (to SF_PLAN_TOLERANCE), except a
+ * derivative the start was beyond, until it is back within its bound (plan->outside says
+ * which; it is brought back as fast as the other bounds allow); the plan starts exactly at
+ * `start`; its last sample is `target` to SF_PLAN_TOLERANCE of the plan's excursion (plus
+ * the rounding of the positions), its end derivatives 0 to SF_PLAN_TOLERANCE of their bounds.
+ * A start that is a sample of the plan sf_plan_compute gives for these limits and some
+ * distance to `target` gets that plan's rest (docs/online-planning.md says how often the
+ * search alone would).
  *
- * The profile: a velocity change from the start to a peak velocity (itself built the same
- * way one order down: an acceleration change to a peak acceleration, ...), a cruise, and the
- * symmetric deceleration of sf_plan_compute; every phase length and peak is chosen by a
- * bounded search (see plan_from.c) and fitted so that the end is exact. A start whose
- * velocity, acceleration or jerk exceeds its bound is brought back within it as fast as the
- * other bounds allow, with plan->outside saying which.
+ * The profile: one of a few templates of whole-sample phases (plan_from.c), its lengths
+ * chosen by a bounded search and its peaks fitted so that the end is exact.
  *
- * Bounded for every input: a fixed number of candidate phase sets, each O(phases).
+ * Bounded for every input (at most 700 fitted candidates), but not fast: tens of us to a few
+ * ms on a PC; plan outside the real-time cycle, from a state a few cycles ahead, and switch
+ * with sf_sampler_retarget when the sampler gets there.
  * @return SF_OK; SF_E_ARG for null pointers or a move of more than SF_PLAN_MAX_SAMPLES
- *         samples; SF_E_LIMITS for bounds as sf_plan_compute refuses them, a start or target
- *         that is not finite; SF_E_STATE for a start from which the bounds cannot be kept
- *         (an acceleration that will pass its bound whatever the snap does, ...).
- *         *plan unchanged on error.
+ *         samples; SF_E_LIMITS for bounds as sf_plan_compute refuses them, subnormal bounds,
+ *         a start or target that is not finite, or a plan whose values pass double's range or
+ *         whose physical end misses the target by more than the tolerance; SF_E_STATE for a
+ *         start from which the bounds cannot be kept (a derivative that will pass its bound
+ *         whatever the snap does). *plan unchanged on error.
  */
 sf_status sf_plan_from(sf_plan *plan, const sf_plan_start *start, sf_real target,
                        const sf_plan_limits *limits);

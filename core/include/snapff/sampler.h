@@ -48,9 +48,14 @@ void sf_sampler_state(const sf_sampler *sampler, sf_plan_start *out);
  * sf_plan_from or sf_plan_stop from it): the next sample is the new plan's first, so
  * position, velocity, acceleration and jerk continue. The old plan may be freed after the
  * call; the new one must outlive the sampler. O(1).
- * @return SF_OK; SF_E_ARG for a null pointer, or a plan that does not start at the
- *         sampler's state (to SF_PLAN_TOLERANCE of each quantity's scale). *sampler
- *         unchanged on error.
+ * The sampler's sample index starts again at 0 with the new plan. Planning is not real-time
+ * (sf_plan_from): plan from the running plan's state a few cycles ahead (sf_plan_eval at
+ * that sample), outside the cycle, into a second sf_plan, and switch in the cycle whose next
+ * sample it is.
+ * @return SF_OK; SF_E_ARG for a null pointer, a plan of a lower order than the running one
+ *         (its top derivative would jump), or a plan that does not start at the sampler's
+ *         state (to SF_PLAN_TOLERANCE of each quantity's scale). *sampler unchanged on
+ *         error.
  */
 sf_status sf_sampler_retarget(sf_sampler *sampler, const sf_plan *plan);
 
