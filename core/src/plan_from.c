@@ -1099,12 +1099,14 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
     sf_plan_limits l = *lim;
     sf_plan run;
     sf_plan_state s;
-    static const double guess[5] = {2, 1.25, 4, 1.05, 16}; /* D / R: where the start may be */
+    /* D / R: where the start may be (the iteration has other fixed points, where the velocity
+     * and the way to go match but not the acceleration: a start from several) */
+    static const double guess[14] = {2, 1.25, 4, 1.05, 16, 1.5, 3, 8, 1.1, 2.5, 6, 12, 32, 64};
     double D = 0;
     int64_t k = 0;
     int g, it, i, ki, found = 0;
     if (!(R * v > 0) || P->outside[1] || P->outside[2] || P->outside[3]) return 0;
-    for (g = 0; g < 5 && !found; ++g) {
+    for (g = 0; g < 14 && !found; ++g) {
         double Dp = 0, Fp = 0;
         D = guess[g] * R;
         /* the fixed point of D -> D v / v0(k(D)), by the secant method (the plain iteration
