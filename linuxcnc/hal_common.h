@@ -46,8 +46,10 @@ static int snapff_hal_finish(int comp_id, int r)
 }
 
 /* One pin "<name>.<suffix>" of the instance `self` (in scope); r and the label fail too. */
-#define SNAPFF_PIN(kind, dir, ptr, fmt, ...)                                                           \
-    if ((r = hal_pin_##kind##_newf(dir, &(ptr), comp_id, "%s." fmt, self->name, ##__VA_ARGS__)) != 0) \
-    goto fail
+#define SNAPFF_PIN(kind, dir, ptr, fmt, ...)                                                              \
+    do {                                                                                                 \
+        if ((r = hal_pin_##kind##_newf(dir, &(ptr), comp_id, "%s." fmt, self->name, ##__VA_ARGS__)) != 0) \
+            goto fail;                                                                                   \
+    } while (0)
 
 #endif

@@ -127,6 +127,8 @@ def test_a_float_switch_that_is_whole_is_taken(table1):
 def test_the_new_plan_keeps_the_running_order(table1):
     with pytest.raises(InputError, match="order 4: its new plan needs d_max .* jerk jumps at the switch"):
         table1.retarget(434, 0.05, 0.5, 10.0, 2000.0)
+    with pytest.raises(InputError, match="order 4: its new plan needs d_max .* jerk jumps at the switch"):
+        table1.retarget(434, 0.05, 0.5, 10.0, 2000.0, float("inf"))    # an infinite bound is none
     third = snapff.plan(0.08, 0.5, 10.0, 2000.0, ts=TS)
     with pytest.raises(InputError, match="order 3: its new plan needs j_max .* acceleration jumps"):
         third.stop_at(300, 0.5, 10.0)

@@ -1016,6 +1016,24 @@ static int fill(sf_plan *plan, const pf *P, const sf_plan_start *st, sf_real tar
 
 /* the phases of a rest-to-rest plan of sf_plan_compute (in samples: ts = 1) after ph's;
  * sf_plan_compute's status (SF_E_ARG: more than SF_PLAN_MAX_SAMPLES) */
+/* The phases of the rest-to-rest plan r (of the given order) from sample k on, after ph's:
+ * its input times conv (into samples), the structure's zeros at its cruise (above the
+ * velocity) and, when k is its start, above its first derivative there */
+static void append_plan(phases *ph, const sf_plan *r, int order, int64_t k, double conv)
+{
+    const int L = ph->L, first = L - order + 1, from = sf_plan_phase_of(r, k);
+    int i;
+    for (i = from < 0 ? 0 : from; i < r->n_phases; ++i) {
+        const double u = order == 4 ? (double)r->s0[i] : order == 3 ? (double)r->j0[i] : (double)r->a0[i];
+        const int64_t end = r->phase_start[i] + r->phase_samples[i];
+        ph->rest[ph->n] = k == 0 && i == 0 ? first : i > from && i == r->n_phases / 2 && first + 1 < L ? first + 1 : 0;
+        ph->len[ph->n] = (double)(i == from ? end - k : r->phase_samples[i]);
+        ph->u0[ph->n] = u * conv;
+        memset(ph->uw[ph->n], 0, sizeof ph->uw[ph->n]);
+        ph->n += 1;
+    }
+}
+
 static sf_status append_rest(phases *ph, double distance, const double *bound, int order)
 {
     sf_plan r;
@@ -1023,20 +1041,11 @@ static sf_status append_rest(phases *ph, double distance, const double *bound, i
                                 (sf_real)(order >= 3 ? bound[2] : INF),
                                 (sf_real)(order == 4 ? bound[3] : INF), 1.0};
     sf_status s;
-    int i;
     if (distance == 0) return SF_OK;
     s = sf_plan_compute(&r, &lim);
     if (s != SF_OK) return s;
     if (ph->n + r.n_phases > NPH) return SF_E_LIMITS; /* not reached: at most 3 + 7 + 15 */
-    for (i = 0; i < r.n_phases; ++i) {
-        /* at rest above its first derivative at its start, above its velocity at its cruise */
-        const int L = ph->L, first = L - order + 1;
-        ph->rest[ph->n] = i == 0 ? first : i == r.n_phases / 2 && first + 1 < L ? first + 1 : 0;
-        ph->len[ph->n] = (double)r.phase_samples[i];
-        ph->u0[ph->n] = order == 4 ? (double)r.s0[i] : order == 3 ? (double)r.j0[i] : (double)r.a0[i];
-        memset(ph->uw[ph->n], 0, sizeof ph->uw[ph->n]);
-        ph->n += 1;
-    }
+    append_plan(ph, &r, order, 0, 1.0);
     return SF_OK;
 }
 
@@ -1104,7 +1113,7 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
     static const double guess[14] = {2, 1.25, 4, 1.05, 16, 1.5, 3, 8, 1.1, 2.5, 6, 12, 32, 64};
     double D = 0;
     int64_t k = 0;
-    int g, it, i, ki, found = 0;
+    int g, it, i, found = 0;
     if (!(R * v > 0) || P->outside[1] || P->outside[2] || P->outside[3]) return 0;
     for (g = 0; g < 14 && !found; ++g) {
         double Dp = 0, Fp = 0;
@@ -1140,18 +1149,33 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
         }
     }
     if (!found) return 0;
-    /* its rest as phases: the input of each, in samples; the structure's zeros at its cruise */
+    /* its rest as phases */
     memset(ph, 0, sizeof *ph);
     ph->L = L;
-    ki = sf_plan_phase_of(&run, k);
-    if (ki >= run.n_phases) return 0;
-    for (i = ki; i < run.n_phases; ++i) {
-        const double u = L == 4 ? (double)run.s0[i] : L == 3 ? (double)run.j0[i] : (double)run.a0[i];
-        ph->len[ph->n] = (double)(i == ki ? run.phase_start[i] + run.phase_samples[i] - k : run.phase_samples[i]);
-        ph->u0[ph->n] = u * conv;
-        ph->rest[ph->n] = i > ki && i == run.n_phases / 2 && 2 < L ? 2 : 0;
-        ph->n += 1;
+    if (!(k > 0 && k < run.total_samples)) return 0;
+    append_plan(ph, &run, L, k, conv);
+    return 1;
+}
+
+/* The search of node Q->top to 0 (its budget, its relaxations) into ph, its peaks made the
+ * phases' constants, and the state x at its end; 0 when it finds none */
+static int to_zero(pf *Q, phases *ph, verdict *v, double *x)
+{
+    double g[NVAR], n[NVAR], W[5] = {0, 0, 0, 0, 0};
+    int p, i;
+    Q->T = 0;
+    Q->merged = 0;
+    memset(g, 0, sizeof g);
+    guide(Q, Q->top, 0, g, W);
+    round_up(Q, g, n);
+    if (!search(Q, n, W, v)) return 0;
+    (void)fit(Q, n, ph, W);
+    for (p = 0; p < ph->n; ++p) {
+        ph->u0[p] = phase_u(ph, p, W, Q->top, 1);
+        memset(ph->uw[p], 0, sizeof ph->uw[p]);
     }
+    for (i = 0; i < Q->L; ++i) x[i] = Q->x0[i];
+    run(Q->L, x, ph, 0, ph->n, W, 1, SETTLED);
     return 1;
 }
 
@@ -1161,70 +1185,42 @@ static int fallback(pf *P, phases *ph, verdict *v, int stop, int mode, sf_status
 {
     const int L = P->L;
     pf Q = *P;
-    double g[NVAR], n[NVAR], W[5] = {0, 0, 0, 0, 0}, x[4];
-    int p, i, first, vel_end, stop_budget = mode ? 150 : 64;
+    double n0, x[4];
+    const double W[5] = {0, 0, 0, 0, 0};
+    int i, first, vel_end, stop_budget = mode ? 150 : 64;
     v->ok = 0;
+    Q.budget = &stop_budget;
     if (mode == 1) { /* the search's stop (node L-1 to velocity 0), then the move */
         if (stop || L < 3) return 0;
         Q.top = L - 1;
-        Q.T = 0;
-        Q.merged = 0;
-        Q.budget = &stop_budget;
-        memset(g, 0, sizeof g);
-        guide(&Q, Q.top, 0, g, W);
-        round_up(&Q, g, n);
-        if (!search(&Q, n, W, v)) return 0;
-        (void)fit(&Q, n, ph, W);
-        for (p = 0; p < ph->n; ++p) { /* the peaks into the constants */
-            ph->u0[p] = phase_u(ph, p, W, Q.top, 1);
-            memset(ph->uw[p], 0, sizeof ph->uw[p]);
-        }
-        for (i = 0; i < L; ++i) x[i] = P->x0[i];
-        run(L, x, ph, 0, ph->n, W, 1, SETTLED);
-        first = vel_end = ph->n;
+        if (!to_zero(&Q, ph, v, x)) return 0;
         if ((*why = append_rest(ph, P->T - x[0], P->B + 1, L)) != SF_OK) return 0;
         Q = *P; /* the stop's relaxations are the search's (relax_nodes) */
-        Q.top = 1;
-        Q.free_end = 1;
-        goto whole;
+        return holds_whole(P, &Q, ph, v, stop);
     }
     if (L == 2) { /* the velocity to 0 in one ramp, then the move */
         memset(ph, 0, sizeof *ph);
         ph->L = L;
-        n[0] = ceil(fabs(P->x0[1]) / P->B[2] * (1.0 - TOL));
-        if (n[0] > 0) {
-            ph->len[0] = n[0];
-            ph->u0[0] = -P->x0[1] / n[0];
+        n0 = ceil(fabs(P->x0[1]) / P->B[2] * (1.0 - TOL));
+        if (n0 > 0) {
+            ph->len[0] = n0;
+            ph->u0[0] = -P->x0[1] / n0;
             ph->n = 1;
         }
-        x[0] = P->x0[0] + P->x0[1] * n[0] / 2;
-        first = vel_end = ph->n;
+        x[0] = P->x0[0] + P->x0[1] * n0 / 2;
+        vel_end = ph->n;
         if (!stop && (*why = append_rest(ph, P->T - x[0], P->B + 1, 2)) != SF_OK) return 0;
-        Q.top = 1;
-        Q.free_end = 1;
         Q.relax[1] = P->outside[1] ? vel_end : 0;
-        goto whole;
+        return holds_whole(P, &Q, ph, v, stop);
     }
     /* the acceleration to 0 */
     Q.top = L - 2;
-    Q.T = 0;
-    Q.budget = &stop_budget;
     for (i = 1; i < L; ++i) Q.relax[i] = 0;
     if (L == 4 && Q.outside[3]) Q.relax[3] = 1;
     if (Q.outside[2]) Q.relax[2] = (1 << (L - 2)) - 1;
     if (Q.outside[1]) Q.relax[1] = NPH; /* held at the end, below */
-    memset(g, 0, sizeof g);
-    guide(&Q, Q.top, 0, g, W);
-    round_up(&Q, g, n);
-    if (!search(&Q, n, W, v)) return 0;
-    (void)fit(&Q, n, ph, W);
-    for (p = 0; p < ph->n; ++p) { /* the peaks into the constants: W is not used after this */
-        ph->u0[p] = phase_u(ph, p, W, Q.top, 1);
-        memset(ph->uw[p], 0, sizeof ph->uw[p]);
-    }
+    if (!to_zero(&Q, ph, v, x)) return 0;
     /* the velocity to 0, one order down */
-    for (i = 0; i < L; ++i) x[i] = P->x0[i];
-    run(L, x, ph, 0, ph->n, W, 1, SETTLED);
     first = ph->n;
     if ((*why = append_rest(ph, -x[1], P->B + 2, L - 1)) != SF_OK) return 0;
     vel_end = ph->n;
@@ -1235,12 +1231,9 @@ static int fallback(pf *P, phases *ph, verdict *v, int stop, int mode, sf_status
     /* the whole, held to the bounds as the search's is: a derivative that starts beyond its
      * bound is free until the part that brings it back ends */
     Q = *P;
-    Q.top = 1;
-    Q.free_end = 1; /* checked below */
     Q.relax[1] = P->outside[1] ? vel_end : 0;
     Q.relax[2] = P->outside[2] ? first : 0;
     if (L == 4) Q.relax[3] = P->outside[3] ? 1 : 0;
-whole:
     return holds_whole(P, &Q, ph, v, stop);
 }
 

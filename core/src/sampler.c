@@ -52,11 +52,13 @@ sf_status sf_sampler_retarget(sf_sampler *sm, const sf_plan *plan)
     sf_plan_start now;
     sf_plan_state first;
     sf_real big;
+    int phase;
     if (sm == NULL || plan == NULL) return SF_E_ARG;
     /* a lower order leaves the running plan's top derivative free to jump */
-    if (sm->plan != NULL && plan->order < sm->plan->order) return SF_E_ARG;
+    if (plan->order < sm->plan->order) return SF_E_ARG;
     sf_sampler_state(sm, &now);
-    sf_plan_eval_phase(plan, sf_plan_phase_of(plan, 0), 0, &first);
+    phase = sf_plan_phase_of(plan, 0);
+    sf_plan_eval_phase(plan, phase, 0, &first);
     big = (sf_real)fabs((double)now.position) + (sf_real)fabs((double)plan->distance);
     if (!near(first.position, now.position, big) ||
         !near(first.velocity, now.velocity, plan->peak_velocity) ||
@@ -65,7 +67,7 @@ sf_status sf_sampler_retarget(sf_sampler *sm, const sf_plan *plan)
         return SF_E_ARG;
     sm->plan = plan;
     sm->k = 0;
-    sm->phase = sf_plan_phase_of(plan, 0);
+    sm->phase = phase;
     return SF_OK;
 }
 

@@ -444,10 +444,11 @@ class AxisConfig:
         if isinstance(self.plant, ModalPlant):
             self.machine.plant(self.plant)  # a scaled damping of 1 or more: refused here, not at run()
 
-    def check_memory(self, what: str, arrays: int) -> Profile:
+    def check_memory(self, what: str, arrays: int, profile=None) -> Profile:
         """Raise MemoryLimitError, naming the figure, if a job that holds ``arrays`` arrays of
-        8 bytes per sample of this file's move (with its rest samples) would exceed the memory
-        limit; before the job allocates anything. Returns the move's profile.
+        8 bytes per sample of this file's move, or of ``profile`` (with the file's rest samples),
+        would exceed the memory limit; before the job allocates anything. Returns the move's
+        profile.
 
         Parameters
         ----------
@@ -455,8 +456,10 @@ class AxisConfig:
             The job, for the message ("snapff compare").
         arrays : int
             Arrays per sample the job holds at its peak (measured: docs/reliability.md).
+        profile : Profile or SwitchedProfile, optional
+            The move instead of the file's (checked by the job that takes it).
         """
-        prof = self.setpoint.profile(self.ts)
+        prof = self.setpoint.profile(self.ts) if profile is None else profile
         n = prof.total_samples + 1 + self.setpoint.pre_samples + self.setpoint.post_samples
         check_memory(f"{what} on the move of {self.name or 'this axis'}", n, arrays=arrays)
         return prof
@@ -522,16 +525,12 @@ class AxisConfig:
             ff = dataclasses.replace(ff, kind=kind)
         if snap_source is not None:
             ff = dataclasses.replace(ff, snap_source=snap_source)
-        if profile is None:
-            prof = self.check_memory("simulating", MEMORY_ARRAYS["simulate"])
-        else:
+        if profile is not None:
             if not isinstance(profile, (Profile, SwitchedProfile)):
                 raise InputError(f"profile = {show(profile)} is not a snapff.Profile or SwitchedProfile")
             if profile.ts != self.ts:
                 raise InputError(f"profile has ts = {profile.ts!r} s; the axis file's is {self.ts!r} s")
-            n = profile.total_samples + 1 + self.setpoint.pre_samples + self.setpoint.post_samples
-            check_memory(f"simulating a move of {self.name or 'this axis'}", n, arrays=MEMORY_ARRAYS["simulate"])
-            prof = profile
+        prof = self.check_memory("simulating", MEMORY_ARRAYS["simulate"], profile)
         ctrl = self.controller()
         gains = ff.gains(self.plant)
         terms = dict(gains=gains, coulomb_velocity=ff.coulomb_velocity) if gains else \

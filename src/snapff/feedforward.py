@@ -500,7 +500,8 @@ def feedforward_signals(profile, plant, kind: str = "snap", *, pre: int = 200, p
         raise InputError(f"viscous and coulomb feedforward go with the kinds acceleration and snap, not {kind!r}")
     check_choice("snap_source", snap_source, SNAP_SOURCES)
     if not isinstance(profile, (Profile, SwitchedProfile)):
-        raise InputError(f"profile = {show(profile)} is not a snapff.Profile (make one with snapff.plan)")
+        raise InputError(f"profile = {show(profile)} is not a snapff.Profile (make one with snapff.plan) "
+                         f"or SwitchedProfile (Profile.retarget, Profile.stop_at)")
     pre = check_int("pre", pre, lo=0, unit="samples")
     post = check_int("post", post, lo=0, unit="samples")
     check_memory("the feedforward signals", pre + profile.total_samples + 1 + post, arrays=12)

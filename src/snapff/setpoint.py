@@ -570,6 +570,11 @@ class SwitchedProfile:
                 and self.new.from_state and self.kind in ("retarget", "stop")):
             raise InputError("a SwitchedProfile is a running Profile, a plan from its state (plan_from or stop) and "
                              "kind 'retarget' or 'stop': make it with Profile.retarget or Profile.stop_at")
+        if self.new.order < self.running.order:
+            need = "d_max (a snap bound)" if self.running.order == 4 else "j_max (a jerk bound)"
+            what = "jerk" if self.running.order == 4 else "acceleration"
+            raise InputError(f"the running move is of order {self.running.order}: its new plan needs {need} too "
+                             f"(finite), else its {what} jumps at the switch")
         held = self.new.order        # the derivatives a plan of this order starts from: 2 to 4
         if self.new.start[:held] != self.running.state(self.switch)[:held]:
             raise InputError(f"the new plan starts at {self.new.start!r}, not at the running move's state at sample "
@@ -620,15 +625,7 @@ class SwitchedProfile:
         k = check_int("k", k, lo=-(2 ** 62), hi=2 ** 62, unit="samples")
         return self.running.state(k) if k < self.switch else self.new.state(k - self.switch)
 
-    def sample(self, pre: int = 0, post: int = 0) -> SampledProfile:
-        """All signals at k = -pre .. total_samples + post, as :meth:`Profile.sample`.
-
-        Parameters
-        ----------
-        pre, post : int
-            Rest samples before and after the move [samples], >= 0.
-        """
-        return _sampled(self, pre, post)
+    sample = Profile.sample        # through _sample_into below: the running move, then the new plan
 
     def _sample_into(self, start: int, signals: list) -> None:
         n = signals[0].size
@@ -653,31 +650,8 @@ class SwitchedProfile:
                                       f"{self.total_samples} samples, {self.total_time * 1e3:.2f} ms",
                      self.switch_time)
 
-    def retarget(self, k: int, target: float, v_max: float, a_max: float, j_max: float | None = None,
-                 d_max: float | None = None) -> "SwitchedProfile":
-        """Switch this move again at sample k: as :meth:`Profile.retarget`.
-
-        Parameters
-        ----------
-        k : int
-            The switch [samples], 1 .. total_samples - 1 (of this whole move).
-        target, v_max, a_max, j_max, d_max
-            As in :meth:`Profile.retarget`.
-        """
-        return _switch(self, k, target, v_max, a_max, j_max, d_max)
-
-    def stop_at(self, k: int, v_max: float, a_max: float, j_max: float | None = None,
-                d_max: float | None = None) -> "SwitchedProfile":
-        """Stop this move at sample k: as :meth:`Profile.stop_at`.
-
-        Parameters
-        ----------
-        k : int
-            The switch [samples], 1 .. total_samples - 1 (of this whole move).
-        v_max, a_max, j_max, d_max
-            As in :meth:`Profile.retarget`.
-        """
-        return _switch(self, k, None, v_max, a_max, j_max, d_max)
+    retarget = Profile.retarget    # switched again: k counts from the start of this whole move
+    stop_at = Profile.stop_at      # of this whole move, as retarget
 
     def as_dict(self) -> dict:
         """The switch and both plans' numbers, as the CLI's JSON prints them."""
@@ -696,12 +670,6 @@ def _switch(running, k, target, v_max, a_max, j_max, d_max) -> SwitchedProfile:
                          f"1 .. {last} [samples] (times {running.ts:g} .. {last * running.ts:g} s; at 0 the move "
                          f"has not started, from {last + 1} on it rests at its end)")
     k = int(k)
-    order = 4 if d_max is not None else 3 if j_max is not None else 2
-    if order < running.order:
-        need = "d_max (a snap bound)" if running.order == 4 else "j_max (a jerk bound)"
-        what = "jerk" if running.order == 4 else "acceleration"
-        raise InputError(f"the running move is of order {running.order}: its new plan needs {need} too, "
-                         f"else its {what} jumps at the switch")
     start = running.state(k)
     if target is None:
         new = stop(start, v_max, a_max, j_max, d_max, ts=running.ts)

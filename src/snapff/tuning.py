@@ -184,6 +184,13 @@ def _term_scales(m0: float, d0: float, ts: float, phi: dict, move: slice) -> dic
     return out
 
 
+def _filter(g, ts, delay, coulomb_velocity) -> SnapFeedforward:
+    """The core's Fig. 8 filter with the gains g (every term of TERMS by name)."""
+    return SnapFeedforward(g["acceleration"], g["snap"], ts, measurement_delay=delay, viscous=g["velocity"],
+                           coulomb=g["coulomb"], jerk_gain=g["jerk"], offset=g["offset"],
+                           coulomb_velocity=coulomb_velocity)
+
+
 def _regressors(plant, controller, profile, pre, post, delay, terms=("acceleration", "snap"), held=None,
                 coulomb_velocity=0.0) -> _Regressors:
     """(The Tuner has checked that profile is a Profile.)"""
@@ -195,9 +202,7 @@ def _regressors(plant, controller, profile, pre, post, delay, terms=("accelerati
     def unit(term):
         g = {"acceleration": 0.0, "snap": 0.0, "velocity": 0.0, "coulomb": 0.0, "jerk": 0.0, "offset": 0.0}
         g[term] = 1.0
-        ff = SnapFeedforward(g["acceleration"], g["snap"], ts, measurement_delay=delay, viscous=g["velocity"],
-                             coulomb=g["coulomb"], jerk_gain=g["jerk"], offset=g["offset"],
-                             coulomb_velocity=coulomb_velocity)
+        ff = _filter(g, ts, delay, coulomb_velocity)
         return ff.process(s.acceleration)[:2], ff.lag
 
     (a_d, ref), lag = unit("acceleration")
@@ -530,10 +535,7 @@ class Tuner:
         core's Fig. 8 filter run on the move, what feedforward_signals gives."""
         g = dict(self._held)
         g.update({t: float(v) for t, v in zip(self.terms, theta)})
-        ff = SnapFeedforward(g["acceleration"], g["snap"], self.profile.ts, measurement_delay=self.delay,
-                             viscous=g["velocity"], coulomb=g["coulomb"], jerk_gain=g["jerk"], offset=g["offset"],
-                             coulomb_velocity=self.coulomb_velocity)
-        return ff.process(self._r.acceleration)[0]
+        return _filter(g, self.profile.ts, self.delay, self.coulomb_velocity).process(self._r.acceleration)[0]
 
     @property
     def _post(self) -> int:
