@@ -15,10 +15,13 @@ start beyond them does not come in. Its numerical range (limits below 1e9, durat
 7e3 s) holds for these bounds.
 
 Measured on the committed planner over these 600 cases, (snapff - ruckig) / ts in samples:
-retargets min 0.14, median 1.1, max 188; stops 0.001, 0.51, 2.0; from rest 0.002, 1.0, 2.4
-(all: 0.001, 0.91, 188). The four retargets beyond 4 samples (the worst from a cruise at the
-velocity bound to a target about one stopping distance ahead) are marked xfail (strict) with
-their numbers, so that they turn green when the planner closes the gap.
+retargets min 0.14, median 1.1, max 32.2; stops 0.001, 0.51, 2.0; from rest 0.002, 1.0, 2.4
+(all: 0.001, 0.90, 32.2). The two retargets beyond 4 samples (targets about one stopping
+distance ahead, from a plateau at the acceleration bound and from a deceleration) are marked
+xfail (strict) with their numbers, so that they turn green when the planner closes the gap.
+Two more were (retarget-83: 188 samples over from a cruise just under the velocity bound, now
+1.1; retarget-181: 27, now 1.3), closed by the planner's starts under a lowered plateau and
+for a stop that lands on the target.
 """
 import numpy as np
 import pytest
@@ -49,17 +52,13 @@ def _cases():
     return out
 
 
-# measured on the committed planner (b01d1f8): snapff's samples against Ruckig's duration in
+# measured on the committed planner: snapff's samples against Ruckig's duration in
 # samples; states (position m, velocity m/s, acceleration m/s^2), bounds v, a, j, ts
 GAPS = {
-    "retarget-83": "422 samples against Ruckig's 232.9 (189.1 over): from a cruise at the velocity bound "
-                   "(0.0040534, 0.056965, 0) to 0.0058378 m, v 0.056979, a 10.185, j 110.87, ts 0.23178 ms",
     "retarget-84": "668 samples against Ruckig's 635.8 (32.2 over): from (-0.010122, -0.18477, 2.9737) at the "
                    "acceleration bound to -0.016016 m, v 0.50959, a 2.9751, j 740.54, ts 0.10219 ms",
-    "retarget-117": "179 samples against Ruckig's 160.0 (19.0 over): from (-0.0018598, -0.13582, -6.6126) to "
+    "retarget-117": "165 samples against Ruckig's 160.0 (5.0 over): from (-0.0018598, -0.13582, -6.6126) to "
                     "-0.022653 m, v 0.91138, a 28.796, j 161.11, ts 0.77509 ms",
-    "retarget-181": "216 samples against Ruckig's 135.7 (80.3 over): from (0.0055999, 0.40054, 8.1163) to "
-                    "0.026072 m, v 0.42659, a 16.530, j 1387.9, ts 0.49350 ms",
 }
 
 

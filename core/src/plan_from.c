@@ -29,7 +29,7 @@
  * found by closed forms and a bracketed root search on the distance), rounded up; then a
  * repair adds or moves samples, guided by how far the fitted profile passes its bounds,
  * until it keeps every bound (check), and a descent takes samples away while it does.
- * Three more starts for the same search:
+ * More starts for the same search:
  *   - corners: where a node is empty (the start already at its peak, e.g. in a plateau of
  *     the acceleration) its peak is fixed, one free amplitude short of the end conditions,
  *     and a whole-sample cruise cannot take up the fraction of a sample the guide asks. The
@@ -37,11 +37,18 @@
  *   - the merged template (below): at 4th order the nest holds the jerk at 0 where the
  *     acceleration crosses 0 at a velocity peak without a cruise; time-optimal profiles do
  *     not, and on moves that do not reach v_max that costs up to a third of the samples.
+ *   - a start at a plateau near its bound (a cruise just under v_max): the guide under that
+ *     bound lowered by a sample's worth of the plan, whose node that leaves the plateau is
+ *     long enough for the level the grid needs.
+ *   - a stop that lands on the target (a target about a stopping distance ahead): the
+ *     stop's counts and the top node's R at one sample, its peak free for the position.
  *   - the fallbacks: the search's stop, then a rest-to-rest move; stopping the acceleration,
  *     then the velocity, then a rest-to-rest move. From rest it is sf_plan_compute's plan.
  * The shortest that holds is the plan. Before all that, a start that is a sample of a
- * running rest-to-rest plan to the same target gets that plan's rest (rest_of_running). Every loop has a fixed cap (fitted candidates per
- * call and per start, iterations), so a call is bounded whatever its input. */
+ * running rest-to-rest plan to the same target gets that plan's rest (rest_of_running).
+ * Every loop has a fixed cap (fitted candidates per call and per start, iterations), so a
+ * call is bounded whatever its input; the call remembers its last candidates that did not
+ * hold (memo), as the searches come back to them. */
 #include <float.h>
 #include <string.h>
 
@@ -57,6 +64,7 @@
 #define REPAIR_STEPS 40
 #define SEARCH_BUDGET 700 /* fitted candidates per call at most, over all its searches */
 #define SEED_BUDGET 250    /* .. and per search */
+#define MEMO 64            /* candidates a call remembers that do not hold */
 
 static double dmax(double a, double b) { return a > b ? a : b; }
 static double dmin(double a, double b) { return a < b ? a : b; }
@@ -75,7 +83,19 @@ typedef struct pf {
     int relax[4];   /* x_i is not held to B[i] in the phases before relax[i] (it starts beyond) */
     int free_end;   /* check() leaves the end state to the caller */
     int merged;     /* the merged template (below), not the nest */
+    struct memo *memo; /* the call's candidates that did not hold (NULL: none) */
 } pf;
+
+/* The last MEMO candidates that did not hold, by a hash of their counts and of what else
+ * their verdict depends on (template, top node, relaxations): the searches come back to the
+ * same counts often (a repair step's neighbours are the last step's; the starts meet). A hit
+ * gives the verdict without the fit; a hash collision could only make a search miss a
+ * candidate, never pass one (the plan is checked whole). */
+typedef struct memo {
+    uint64_t key[MEMO];
+    double worst[MEMO], excess[MEMO];
+    int n, next;
+} memo;
 
 /* first count variable of node l: node 1 has one, node l >= 2 has l */
 static int off(int l) { return (l - 1) * l / 2; }
@@ -91,6 +111,16 @@ static int off(int l) { return (l - 1) * l / 2; }
 #define MERGED_VARS 9
 
 static int nvars(const pf *P) { return P->merged ? MERGED_VARS : off(P->top) + P->top; }
+
+/* How many phases count variable k is the length of (a plan's length is the weighted sum of
+ * its counts): a cruise or a ramp once; R_m's lengths 2^(m-1) .. 2, 1 times, in the merged
+ * template S2's and R2's as R2's */
+static int weight(const pf *P, int k)
+{
+    static const int merged[MERGED_VARS] = {1, 1, 1, 1, 2, 1, 1, 2, 1};
+    static const int nest[NVAR] = {1, 1, 1, 1, 2, 1, 1, 4, 2, 1};
+    return P->merged ? merged[k] : nest[k];
+}
 
 /* the bound a peak is scaled by in the fit */
 static double peak_scale(const pf *P, int l) { return P->merged && l == 4 ? P->B[2] : P->B[P->L - l + 1]; }
@@ -211,6 +241,21 @@ static void advance(int L, double *x, double u, double t)
     const double c[5] = {0, t, t * 0.5, t / 3.0, t * 0.25};
     double y[4];
     int i, k;
+    if (L == 4) { /* the same sums, written out (the searches' inner loop) */
+        const double x0 = x[0], x1 = x[1], x2 = x[2], x3 = x[3];
+        x[0] = x0 + (x1 + (x2 + (x3 + u * c[4]) * c[3]) * c[2]) * c[1];
+        x[1] = x1 + (x2 + (x3 + u * c[3]) * c[2]) * c[1];
+        x[2] = x2 + (x3 + u * c[2]) * c[1];
+        x[3] = x3 + u * c[1];
+        return;
+    }
+    if (L == 3) {
+        const double x0 = x[0], x1 = x[1], x2 = x[2];
+        x[0] = x0 + (x1 + (x2 + u * c[3]) * c[2]) * c[1];
+        x[1] = x1 + (x2 + u * c[2]) * c[1];
+        x[2] = x2 + u * c[1];
+        return;
+    }
     for (i = 0; i < L; ++i) {
         double s = u;
         for (k = L - i; k >= 1; --k) s = x[i + k - 1] + s * c[k];
@@ -303,9 +348,11 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     end_state(P, ph, W, e0, AFFINE);
     for (l = 2; l <= top; ++l) {
         double Wu[5] = {0, 0, 0, 0, 0}, x[4] = {0, 0, 0, 0};
+        int first = 0;
         if (fixed[l]) continue;
         Wu[l] = peak_scale(P, l);
-        run(L, x, ph, 0, ph->n, Wu, top, PEAKS_ONLY); /* from rest */
+        while (first < ph->n && ph->uw[first][l] == 0) ++first; /* at rest until W_l acts */
+        run(L, x, ph, first, ph->n, Wu, top, PEAKS_ONLY); /* from rest */
         for (i = 0; i < 4; ++i) col[l][i] = x[i];
         cols[nc++] = l;
     }
@@ -482,14 +529,45 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
     for (i = 0; i < 5; ++i) out->peak[i] = peak[i];
 }
 
+static uint64_t memo_key(const pf *P, const double *n)
+{
+    const int ints[5] = {P->top, P->merged, P->relax[1], P->relax[2], P->relax[3]};
+    uint64_t h = 0x243f6a8885a308d3u;
+    int i;
+    for (i = 0; i < nvars(P) + 5; ++i) {
+        h ^= i < nvars(P) ? (uint64_t)n[i] : (uint64_t)(int64_t)ints[i - nvars(P)];
+        h *= 0x9e3779b97f4a7c15u;
+        h ^= h >> 29;
+    }
+    return h;
+}
+
 static int evaluate(pf *P, const double *n, phases *ph, double *W, verdict *v)
 {
+    memo *m = P->memo;
+    uint64_t key = 0;
+    int i;
     v->ok = 0;
     v->worst = v->excess = INF;
     if (*P->budget <= 0) return 0;
-    *P->budget -= 1;
-    if (!fit(P, n, ph, W)) return 0;
-    check(P, ph, W, v);
+    *P->budget -= 1; /* a remembered one too: the searches go as they would without the memo */
+    if (m != NULL) {
+        key = memo_key(P, n);
+        for (i = 0; i < m->n; ++i)
+            if (m->key[i] == key) {
+                v->worst = m->worst[i];
+                v->excess = m->excess[i];
+                return 0;
+            }
+    }
+    if (fit(P, n, ph, W)) check(P, ph, W, v);
+    if (!v->ok && m != NULL) {
+        m->key[m->next] = key;
+        m->worst[m->next] = v->worst;
+        m->excess[m->next] = v->excess;
+        m->next = (m->next + 1) % MEMO;
+        if (m->n < MEMO) m->n += 1;
+    }
     return v->ok;
 }
 
@@ -725,14 +803,19 @@ static int search(pf *P, double *n, double *W, verdict *best)
         for (i = 0; i < nv && !moved; ++i) {
             if (!(n[i] >= 1)) continue;
             for (j = 0; j < nv && !moved; ++j) {
-                int k;
+                /* the moved sample costs rise = w_j - w_i; only a variable k that weighs more
+                 * can make the plan shorter (k = j undoes the move: tried above) */
+                const int rise = weight(P, j) - weight(P, i);
+                int k, any = 0;
                 if (j == i) continue;
                 memcpy(t, n, sizeof t);
                 t[i] -= 1;
                 t[j] += 1;
-                /* the same total in other lengths, then one less anywhere */
-                if (!evaluate(P, t, &ph, tw, &v)) continue;
-                for (k = 0; k < nv && !moved; ++k) moved = take_less(P, t, k, 1, n, W, best);
+                for (k = 0; k < nv; ++k) any = any || (k != j && weight(P, k) > rise && t[k] >= 1);
+                /* the move that holds, then one less where it can shorten the plan */
+                if (!any || !evaluate(P, t, &ph, tw, &v)) continue;
+                for (k = 0; k < nv && !moved; ++k)
+                    if (k != j && weight(P, k) > rise) moved = take_less(P, t, k, 1, n, W, best);
             }
         }
         if (!moved) break;
@@ -1300,12 +1383,15 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     candidate best;
     sf_status s, why = SF_OK;
     int l, variant, at_rest = 1, i, budget = SEARCH_BUDGET;
+    memo seen;
     if (plan == NULL || st == NULL || lim == NULL) return SF_E_ARG;
     s = setup(&P, st, lim, stop, target);
     if (s != SF_OK) return s;
     relax_nodes(&P);
     best.found = 0;
     P.budget = &budget;
+    seen.n = seen.next = 0;
+    P.memo = &seen;
     {
         const sf_real d[3] = {st->velocity, st->acceleration, st->jerk};
         for (i = 1; i < P.L; ++i) at_rest = at_rest && d[i - 1] == 0;
@@ -1352,6 +1438,41 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                 round_up(&M, gm, nm);
                 consider(&best, &M, nm);
             }
+        }
+        /* a start at (or near) a plateau at its bound: the guide cruises there, and its node
+         * that reaches the plateau is a sample or two; on the grid the cruise's level must
+         * come down by about a sample's worth of the plan (or the position misses), and that
+         * change needs a longer node than the guide's. The guide under that lowered bound
+         * gives those counts. */
+        for (i = 1; i <= P.L - 2; ++i) {
+            double total = 0, k;
+            const int node = P.L - i + 1; /* the node whose cruise holds x_i */
+            for (l = 0; l < NVAR; ++l) total += weight(&P, l) * g[l];
+            if (node > P.top || !(g[off(node)] > 0) || P.outside[i] || !(total >= 2) ||
+                !(fabs(P.x0[i]) >= 0.5 * P.B[i]))
+                continue;
+            for (k = 1; k <= 1; ++k) {
+                pf M = P;
+                double gl[NVAR], nl[NVAR], Wl[5] = {0, 0, 0, 0, 0};
+                M.B[i] = fabs(P.x0[i]) * (1 - k / total);
+                memset(gl, 0, sizeof gl);
+                guide(&M, P.top, P.T, gl, Wl);
+                round_up(&P, gl, nl);
+                consider(&best, &P, nl);
+            }
+        }
+        /* a stop that lands on the target: the top node's peak near 0 (its node below takes
+         * the start to rest, as a stop does) and its R at the least, one sample a level, so
+         * that the peak is free to take up the position; where the guide's peak is small
+         * against the start's (the target about a stopping distance ahead) */
+        if (!stop && P.top >= 2 && fabs(Wg[P.top]) < 0.5 * fabs(P.x0[P.L - P.top + 1])) {
+            double gs[NVAR], ns[NVAR], Ws[5] = {0, 0, 0, 0, 0};
+            memset(gs, 0, sizeof gs);
+            guide(&P, P.top - 1, 0, gs, Ws);
+            gs[off(P.top)] = 0;
+            gs[off(P.top) + 1] = 1;
+            round_up(&P, gs, ns);
+            consider(&best, &P, ns);
         }
     }
     if (best.found) {
