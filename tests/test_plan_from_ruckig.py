@@ -15,13 +15,14 @@ start beyond them does not come in. Its numerical range (limits below 1e9, durat
 7e3 s) holds for these bounds.
 
 Measured on the committed planner over these 600 cases, (snapff - ruckig) / ts in samples:
-retargets min 0.14, median 1.1, max 32.2; stops 0.001, 0.51, 2.0; from rest 0.002, 1.0, 2.4
-(all: 0.001, 0.90, 32.2). The two retargets beyond 4 samples (targets about one stopping
-distance ahead, from a plateau at the acceleration bound and from a deceleration) are marked
-xfail (strict) with their numbers, so that they turn green when the planner closes the gap.
-Two more were (retarget-83: 188 samples over from a cruise just under the velocity bound, now
-1.1; retarget-181: 27, now 1.3), closed by the planner's starts under a lowered plateau and
-for a stop that lands on the target.
+retargets min 0.17, median 1.06, max 32.2; stops 0.001, 0.51, 2.0; from rest 0.002, 1.0, 2.4
+(all: 0.001, 0.88, 32.2). The one retarget beyond 4 samples (a target about one stopping
+distance ahead, from a plateau at the acceleration bound) is marked xfail (strict) with its
+numbers, so that it turns green when the planner closes the gap. Three more were:
+retarget-83 (188 samples over, from a cruise just under the velocity bound) is 1.1 now,
+retarget-181 (27) 1.3, retarget-117 (19, a target about a stopping distance ahead from a
+deceleration) 2.0: the planner's starts under a lowered plateau, for a stop that lands on the
+target, and for bang-bang arcs closed them.
 """
 import numpy as np
 import pytest
@@ -57,8 +58,6 @@ def _cases():
 GAPS = {
     "retarget-84": "668 samples against Ruckig's 635.8 (32.2 over): from (-0.010122, -0.18477, 2.9737) at the "
                    "acceleration bound to -0.016016 m, v 0.50959, a 2.9751, j 740.54, ts 0.10219 ms",
-    "retarget-117": "165 samples against Ruckig's 160.0 (5.0 over): from (-0.0018598, -0.13582, -6.6126) to "
-                    "-0.022653 m, v 0.91138, a 28.796, j 161.11, ts 0.77509 ms",
 }
 
 

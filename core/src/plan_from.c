@@ -64,6 +64,8 @@
 #define REPAIR_STEPS 40
 #define SEARCH_BUDGET 700 /* fitted candidates per call at most, over all its searches */
 #define SEED_BUDGET 250    /* .. and per search */
+#define NW 6 /* peaks W_2 .. W_4 at 2..4, the fractional switch at SWITCH */
+#define SWITCH 5
 #define MEMO 64            /* candidates a call remembers that do not hold */
 
 static double dmax(double a, double b) { return a > b ? a : b; }
@@ -83,6 +85,8 @@ typedef struct pf {
     int relax[4];   /* x_i is not held to B[i] in the phases before relax[i] (it starts beyond) */
     int free_end;   /* check() leaves the end state to the caller */
     int merged;     /* the merged template (below), not the nest */
+    int switches;   /* the fit may take a fractional switch (add_switch) */
+    int arcs;       /* the arcs template (below), not the nest */
     struct memo *memo; /* the call's candidates that did not hold (NULL: none) */
 } pf;
 
@@ -110,7 +114,16 @@ static int off(int l) { return (l - 1) * l / 2; }
  * Count variables r c2 e c3 s1 s2 c3' m1 m2; peaks W[2] (jerk), W[3] (W3), W[4] (D). */
 #define MERGED_VARS 9
 
-static int nvars(const pf *P) { return P->merged ? MERGED_VARS : off(P->top) + P->top; }
+/* The arcs template: top arcs of x_L (L to a target, L - 1 for a stop), each a count of
+ * samples and its own amplitude, the signs alternating. Where no bound but x_L's is reached
+ * (short moves) the time-optimal profile is bang-bang with at most top - 1 switches
+ * (an integrator chain's); the nest, which holds each level at 0 where the one below peaks,
+ * takes up to twice as many. With an amplitude per arc the fit is square in all top end
+ * conditions (x_{L-1}'s too: no structure sets it). Arc i's amplitude is W[2 + i], the last
+ * arc's W[SWITCH]. */
+static int arc_col(const pf *P, int i) { return i < P->top - 1 ? 2 + i : SWITCH; }
+
+static int nvars(const pf *P) { return P->arcs ? P->top : P->merged ? MERGED_VARS : off(P->top) + P->top; }
 
 /* How many phases count variable k is the length of (a plan's length is the weighted sum of
  * its counts): a cruise or a ramp once; R_m's lengths 2^(m-1) .. 2, 1 times, in the merged
@@ -119,11 +132,14 @@ static int weight(const pf *P, int k)
 {
     static const int merged[MERGED_VARS] = {1, 1, 1, 1, 2, 1, 1, 2, 1};
     static const int nest[NVAR] = {1, 1, 1, 1, 2, 1, 1, 4, 2, 1};
-    return P->merged ? merged[k] : nest[k];
+    return P->arcs ? 1 : P->merged ? merged[k] : nest[k];
 }
 
 /* the bound a peak is scaled by in the fit */
-static double peak_scale(const pf *P, int l) { return P->merged && l == 4 ? P->B[2] : P->B[P->L - l + 1]; }
+static double peak_scale(const pf *P, int l)
+{
+    return l == SWITCH || P->arcs ? P->B[P->L] : P->merged && l == 4 ? P->B[2] : P->B[P->L - l + 1];
+}
 
 /* The phases of a template: lengths n[] and x_L affine in the peaks, u = u0 + sum uw[l] W_l
  * (l = 2..4). The lengths may be real (the guide) or whole (the plan). */
@@ -134,7 +150,7 @@ typedef struct phases {
                          cruise would multiply by its length squared */
     double len[NPH];
     double u0[NPH];
-    double uw[NPH][5];
+    double uw[NPH][NW];
 } phases;
 
 /* R_m's x_L pattern and its lengths, from its count variables v; its amplitude per unit
@@ -173,6 +189,16 @@ static void expand(const pf *P, const double *n, phases *ph)
     int l, i;
     if (P->merged) {
         expand_merged(P, n, ph);
+        return;
+    }
+    if (P->arcs) {
+        memset(ph, 0, sizeof *ph);
+        ph->L = P->L;
+        for (i = 0; i < P->top; ++i) {
+            ph->len[i] = n[i];
+            ph->uw[i][arc_col(P, i)] = 1.0;
+        }
+        ph->n = P->top;
         return;
     }
     memset(ph, 0, sizeof *ph);
@@ -270,7 +296,7 @@ static double phase_u(const phases *ph, int p, const double *W, int top, int con
     double u = constant ? ph->u0[p] : 0.0;
     int l;
     for (l = 2; l <= top; ++l) u += ph->uw[p][l] * W[l];
-    return u;
+    return u + ph->uw[p][SWITCH] * W[SWITCH];
 }
 
 /* The structure's zeros at the start of phase p (ph->rest). */
@@ -307,7 +333,7 @@ static void end_state(const pf *P, const phases *ph, const double *W, double *x,
  * swaps and eliminations in the order the factorisation made them (so the multipliers stay
  * where they were computed): the first nc entries become the solution, the rest the
  * residuals of the other rows */
-static void lu_apply(double M[3][4], const int *perm, double mult[3][3], int rows, int nc, double *rhs)
+static void lu_apply(double M[4][5], const int *perm, double mult[4][4], int rows, int nc, double *rhs)
 {
     int j, r, i;
     for (j = 0; j < nc; ++j) {
@@ -323,33 +349,90 @@ static void lu_apply(double M[3][4], const int *perm, double mult[3][3], int row
     }
 }
 
+/* The fractional switch. Where a peak is fixed (its node empty: the start at that level's
+ * plateau, or the top node's peak 0 for a stop that lands on the target) the fit is one free
+ * amplitude short of the end conditions, and whole-sample phases rarely meet them. The
+ * fewest-sample profiles (the LP's) take up the fraction at a switch: the sample where the
+ * input changes has a value in between. Here: the last sample of the last nonempty phase
+ * but one gets +z, the first of the last gets -z (a doublet: the top derivative is as
+ * before after it, the ones below shift; as a switch that comes a fraction of a sample
+ * earlier or later). Its z is the free amplitude W[SWITCH]. Only after the last point where
+ * the structure sets states to 0 (ph->rest) that a later phase runs from: those zeros must
+ * hold. 0 (ph unchanged) where there is no such place. */
+static int add_switch(phases *ph)
+{
+    int i, p = -1, q = -1, settle_at = 0, pending = -1;
+    phases out;
+    for (i = 0; i < ph->n; ++i) {
+        if (ph->rest[i] > 0) pending = i;
+        if (ph->len[i] > 0) {
+            if (pending >= 0) settle_at = pending;
+            p = q;
+            q = i;
+        }
+    }
+    if (p < settle_at || p < 0 || ph->n + 2 > NPH) return 0;
+    out = *ph;
+    out.n = 0;
+    for (i = 0; i < ph->n; ++i) {
+        const int k = out.n;
+        out.len[k] = ph->len[i];
+        out.rest[k] = ph->rest[i];
+        out.u0[k] = ph->u0[i];
+        memcpy(out.uw[k], ph->uw[i], sizeof out.uw[k]);
+        out.n += 1;
+        if (i == p || i == q) {
+            /* the phase's last sample (p) or first (q) apart, with the doublet's part */
+            const int one = i == p ? (ph->len[i] > 1 ? k + 1 : k) : k;
+            if (ph->len[i] > 1) {
+                out.len[k + 1] = i == p ? 1 : ph->len[i] - 1;
+                out.len[k] = i == p ? ph->len[i] - 1 : 1;
+                out.rest[k + 1] = 0;
+                out.u0[k + 1] = ph->u0[i];
+                memcpy(out.uw[k + 1], ph->uw[i], sizeof out.uw[k + 1]);
+                out.n += 1;
+            }
+            out.uw[one][SWITCH] = i == p ? 1.0 : -1.0;
+        }
+    }
+    *ph = out;
+    return 1;
+}
+
 /* The peaks that end at the target, for whole counts n: 0 when the system has no solution
  * (a fixed peak's equation not met, a singular system). */
 static int fit(const pf *P, const double *n, phases *ph, double *W)
 {
-    const int L = P->L, top = P->top, rows = top - 1;
-    double M[3][4], e0[4], col[5][4], scale[4], rhs[3], mult[3][3];
-    int fixed[5] = {0, 0, 0, 0, 0}, cols[3], perm[3] = {0, 0, 0}, nc = 0, i, j, k, l, r;
+    /* rows: x_{L-top} .. x_{L-2} (x_{L-1} ends at 0 by the structure), in the arcs template
+     * .. x_{L-1} */
+    const int L = P->L, top = P->top, rows = P->arcs ? top : top - 1;
+    double M[4][5], e0[4], col[NW][4], scale[4], rhs[4], mult[4][4];
+    int fixed[NW] = {0, 0, 0, 0, 0, 0}, cols[4], perm[4] = {0, 0, 0, 0}, nc = 0, nfree = 0, i, j, k, l, r;
     expand(P, n, ph);
-    W[0] = W[1] = W[2] = W[3] = W[4] = 0;
+    W[0] = W[1] = W[2] = W[3] = W[4] = W[SWITCH] = 0;
+    fixed[SWITCH] = !P->arcs;
     if (top == 1) return 1;
     /* fixed peaks: empty R (W = 0), or no ramp at node 1 (W_2 = the start's x_{L-1}); in the
-     * merged template W3 without R2 has no effect, D without S2 is 0 */
-    for (l = 2; l <= top; ++l) {
+     * merged template W3 without R2 has no effect, D without S2 is 0; an empty arc's 0 */
+    for (l = 2; l <= top && !P->arcs; ++l) {
         const double *v = n + (P->merged ? (l == 2 ? 2 : l == 3 ? 7 : 4) : off(l) + 1);
         if (!(v[0] > 0)) fixed[l] = 1;
     }
-    if (!(n[0] > 0)) {
+    for (i = 0; i < top && P->arcs; ++i) fixed[arc_col(P, i)] = !(n[i] > 0);
+    if (!P->arcs && !(n[0] > 0)) {
         if (fixed[2] && P->x0[L - 1] != 0) return 0;
         fixed[2] = 1;
         W[2] = P->x0[L - 1];
     }
+    /* one free amplitude short: the fractional switch, where there is one */
+    for (l = 2; l <= top; ++l) nfree += !fixed[l];
+    if (P->switches && !P->arcs && nfree == rows - 1 && add_switch(ph)) fixed[SWITCH] = 0;
     /* the end state's constant part and its response to each free peak */
     end_state(P, ph, W, e0, AFFINE);
-    for (l = 2; l <= top; ++l) {
-        double Wu[5] = {0, 0, 0, 0, 0}, x[4] = {0, 0, 0, 0};
+    for (l = 2; l < NW; ++l) {
+        double Wu[NW] = {0, 0, 0, 0, 0, 0}, x[4] = {0, 0, 0, 0};
         int first = 0;
-        if (fixed[l]) continue;
+        if ((l > top && l != SWITCH) || fixed[l]) continue;
         Wu[l] = peak_scale(P, l);
         while (first < ph->n && ph->uw[first][l] == 0) ++first; /* at rest until W_l acts */
         run(L, x, ph, first, ph->n, Wu, top, PEAKS_ONLY); /* from rest */
@@ -410,7 +493,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
         lu_apply(M, perm, mult, rows, nc, rhs);
         for (j = 0; j < nc; ++j) W[cols[j]] += rhs[j] * peak_scale(P, cols[j]);
     }
-    for (l = 2; l <= top; ++l)
+    for (l = 2; l < NW; ++l)
         if (!isfinite(W[l])) return 0;
     return 1;
 }
@@ -531,7 +614,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
 
 static uint64_t memo_key(const pf *P, const double *n)
 {
-    const int ints[5] = {P->top, P->merged, P->relax[1], P->relax[2], P->relax[3]};
+    const int ints[5] = {P->top, P->merged + 2 * P->switches + 4 * P->arcs, P->relax[1], P->relax[2], P->relax[3]};
     uint64_t h = 0x243f6a8885a308d3u;
     int i;
     for (i = 0; i < nvars(P) + 5; ++i) {
@@ -707,7 +790,7 @@ static void round_up(const pf *P, const double *g, double *n)
 /* base with `by` samples less in variable k, into (n, W, best) if it holds and is shorter */
 static int take_less(pf *P, const double *base, int k, double by, double *n, double *W, verdict *best)
 {
-    double t[NVAR], tw[5];
+    double t[NVAR], tw[NW];
     phases ph;
     verdict v;
     if (!(base[k] >= by)) return 0;
@@ -732,7 +815,7 @@ static int better(const verdict *a, const verdict *b)
 /* n with d samples more in variable i (d < 0: fewer), into (bn, bv) if better than bv */
 static int try_move(pf *P, const double *n, int i, double d, int j, double dj, double *bn, verdict *bv)
 {
-    double t[NVAR], tw[5];
+    double t[NVAR], tw[NW];
     phases ph;
     verdict v;
     memcpy(t, n, sizeof t);
@@ -757,7 +840,7 @@ static int search(pf *P, double *n, double *W, verdict *best)
 {
     const int nv = nvars(P);
     phases ph;
-    double t[NVAR], tw[5];
+    double t[NVAR], tw[NW];
     verdict v;
     int step, i, j, stuck = 0;
     (void)evaluate(P, n, &ph, W, best);
@@ -841,7 +924,7 @@ static void merged_counts(const pf *P, const double *y, double *m, double *W)
 static void merged_miss(const pf *P, const double *y, double *F)
 {
     phases ph;
-    double m[NVAR], W[5] = {0, 0, 0, 0, 0}, x[4];
+    double m[NVAR], W[NW] = {0, 0, 0, 0, 0, 0}, x[4];
     merged_counts(P, y, m, W);
     expand(P, m, &ph);
     end_state(P, &ph, W, x, AFFINE);
@@ -856,7 +939,7 @@ static void merged_miss(const pf *P, const double *y, double *F)
 static int merged_solve(const pf *P, double *y, double *m)
 {
     const double A = P->B[2];
-    double F[2], Wm[5] = {0, 0, 0, 0, 0}, lambda = 1e-6;
+    double F[2], Wm[NW] = {0, 0, 0, 0, 0, 0}, lambda = 1e-6;
     int sat[2] = {0, 0}, it, i;
     for (i = 0; i < 2; ++i) {
         sat[i] = fabs(y[i]) >= A * (1 - 1e-12) ? (y[i] > 0 ? 1 : -1) : 0;
@@ -939,6 +1022,114 @@ static int merged_guide(const pf *P, const double *g, const double *W, double *m
         if (y[1] != y[0] && merged_solve(P, y, m)) return 1;
     }
     return 0;
+}
+
+/* The arcs template's end miss for real arc lengths t at amplitudes +-B_L (signs from sigma,
+ * alternating): the rows of the fit, each over its scale sc */
+static void arcs_miss(const pf *P, double sigma, const double *t, const double *sc, double *F)
+{
+    double x[4];
+    int i;
+    for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
+    for (i = 0; i < P->top; ++i)
+        if (t[i] > 0) advance(P->L, x, (i % 2 ? -sigma : sigma) * P->B[P->L], t[i]);
+    for (i = 0; i < P->top; ++i) {
+        const int xi = P->L - P->top + i;
+        F[i] = (x[xi] - (i == 0 ? P->T : 0.0)) / sc[i];
+    }
+}
+
+/* Solve the top x top system A d = b in place (partial pivoting); 0 when singular */
+static int solve_small(int n, double A[4][4], double *b)
+{
+    int i, j, k;
+    for (j = 0; j < n; ++j) {
+        int piv = j;
+        for (i = j + 1; i < n; ++i)
+            if (fabs(A[i][j]) > fabs(A[piv][j])) piv = i;
+        if (!(fabs(A[piv][j]) > 0)) return 0;
+        for (k = 0; k < n; ++k) {
+            const double t = A[j][k];
+            A[j][k] = A[piv][k];
+            A[piv][k] = t;
+        }
+        { const double t = b[j]; b[j] = b[piv]; b[piv] = t; }
+        for (i = j + 1; i < n; ++i) {
+            const double m = A[i][j] / A[j][j];
+            for (k = j; k < n; ++k) A[i][k] -= m * A[j][k];
+            b[i] -= m * b[j];
+        }
+    }
+    for (j = n - 1; j >= 0; --j) {
+        double v = b[j];
+        for (k = j + 1; k < n; ++k) v -= A[j][k] * b[k];
+        b[j] = v / A[j][j];
+    }
+    return 1;
+}
+
+/* The arcs template's continuous time-optimal lengths t: bang-bang at +-B_L from the start
+ * to the end conditions, by Levenberg-Marquardt on the lengths (kept >= 0) from t0, with
+ * the first arc's sign sigma. 0 when it does not converge. */
+static int arcs_guide(const pf *P, double sigma, const double *t0, double *t)
+{
+    const int n = P->top, L = P->L;
+    double sc[4], F[4], lambda = 1e-3, tau = 0;
+    int i, j, k, it;
+    for (i = 0; i < n; ++i) {
+        t[i] = t0[i];
+        tau = dmax(tau, t0[i]);
+    }
+    /* each row in what an arc of about the lengths changes it by, or its own size */
+    for (i = 0; i < n; ++i) {
+        const int xi = L - n + i;
+        double m = P->B[L];
+        for (k = 1; k <= L - xi; ++k) m *= tau / k;
+        sc[i] = dmax(m, fabs(i == 0 ? P->T - P->x0[xi] : P->x0[xi]));
+        if (!(sc[i] > 0) || !isfinite(sc[i])) return 0;
+    }
+    arcs_miss(P, sigma, t, sc, F);
+    for (it = 0; it < 40; ++it) {
+        double J[4][4], f0 = 0, A[4][4], g[4], tt[4], Ft[4], ft;
+        int tries;
+        for (i = 0; i < n; ++i) f0 += F[i] * F[i];
+        if (!(f0 > 1e-26)) return 1;
+        for (j = 0; j < n; ++j) {
+            double tj[4], Fj[4];
+            const double d = 1e-7 * dmax(t[j], tau);
+            memcpy(tj, t, sizeof tj);
+            tj[j] += d;
+            arcs_miss(P, sigma, tj, sc, Fj);
+            for (i = 0; i < n; ++i) J[i][j] = (Fj[i] - F[i]) / d;
+        }
+        for (tries = 0; tries < 10; ++tries, lambda *= 10) {
+            for (i = 0; i < n; ++i) {
+                g[i] = 0;
+                for (k = 0; k < n; ++k) g[i] -= J[k][i] * F[k];
+                for (j = 0; j < n; ++j) {
+                    A[i][j] = 0;
+                    for (k = 0; k < n; ++k) A[i][j] += J[k][i] * J[k][j];
+                }
+                A[i][i] *= 1 + lambda;
+                A[i][i] += 1e-30;
+            }
+            if (!solve_small(n, A, g)) continue;
+            for (i = 0; i < n; ++i) tt[i] = dmax(0.0, t[i] + g[i]);
+            arcs_miss(P, sigma, tt, sc, Ft);
+            ft = 0;
+            for (i = 0; i < n; ++i) ft += Ft[i] * Ft[i];
+            if (ft < f0) {
+                memcpy(t, tt, sizeof tt);
+                memcpy(F, Ft, sizeof Ft);
+                lambda = dmax(lambda / 30, 1e-12);
+                break;
+            }
+        }
+        if (tries == 10) break;
+    }
+    for (i = 0; i < n; ++i)
+        if (!(fabs(F[i]) < 1e-9)) return 0;
+    return 1;
 }
 
 /* ---- the plan -------------------------------------------------------------------------- */
@@ -1137,7 +1328,7 @@ static sf_status append_rest(phases *ph, double distance, const double *bound, i
 static int holds_whole(const pf *P, pf *Q, const phases *ph, verdict *v, int stop)
 {
     const int L = P->L;
-    const double W[5] = {0, 0, 0, 0, 0};
+    const double W[NW] = {0, 0, 0, 0, 0, 0};
     double x[4];
     int i;
     Q->top = 1;
@@ -1244,10 +1435,10 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
  * phases' constants, and the state x at its end; 0 when it finds none */
 static int to_zero(pf *Q, phases *ph, verdict *v, double *x)
 {
-    double g[NVAR], n[NVAR], W[5] = {0, 0, 0, 0, 0};
+    double g[NVAR], n[NVAR], W[NW] = {0, 0, 0, 0, 0, 0};
     int p, i;
     Q->T = 0;
-    Q->merged = 0;
+    Q->merged = Q->arcs = 0;
     memset(g, 0, sizeof g);
     guide(Q, Q->top, 0, g, W);
     round_up(Q, g, n);
@@ -1269,10 +1460,11 @@ static int fallback(pf *P, phases *ph, verdict *v, int stop, int mode, sf_status
     const int L = P->L;
     pf Q = *P;
     double n0, x[4];
-    const double W[5] = {0, 0, 0, 0, 0};
+    const double W[NW] = {0, 0, 0, 0, 0, 0};
     int i, first, vel_end, stop_budget = mode ? 150 : 64;
     v->ok = 0;
     Q.budget = &stop_budget;
+    Q.switches = 0; /* its phases and the moves' after them: at most 25 */
     if (mode == 1) { /* the search's stop (node L-1 to velocity 0), then the move */
         if (stop || L < 3) return 0;
         Q.top = L - 1;
@@ -1327,7 +1519,7 @@ typedef struct candidate {
     int found;
     pf P;
     double n[NVAR];
-    double W[5];
+    double W[NW];
     verdict v;
 } candidate;
 
@@ -1377,7 +1569,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                            const sf_plan_limits *lim, int stop)
 {
     pf P;
-    double g[NVAR], n[NVAR], W[5] = {0, 0, 0, 0, 0}, Wg[5];
+    double g[NVAR], n[NVAR], W[NW] = {0, 0, 0, 0, 0, 0}, Wg[NW];
     phases ph, fb;
     verdict vf;
     candidate best;
@@ -1392,6 +1584,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     P.budget = &budget;
     seen.n = seen.next = 0;
     P.memo = &seen;
+    P.switches = 1;
     {
         const sf_real d[3] = {st->velocity, st->acceleration, st->jerk};
         for (i = 1; i < P.L; ++i) at_rest = at_rest && d[i - 1] == 0;
@@ -1445,34 +1638,59 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
          * change needs a longer node than the guide's. The guide under that lowered bound
          * gives those counts. */
         for (i = 1; i <= P.L - 2; ++i) {
-            double total = 0, k;
+            double total = 0;
             const int node = P.L - i + 1; /* the node whose cruise holds x_i */
             for (l = 0; l < NVAR; ++l) total += weight(&P, l) * g[l];
             if (node > P.top || !(g[off(node)] > 0) || P.outside[i] || !(total >= 2) ||
                 !(fabs(P.x0[i]) >= 0.5 * P.B[i]))
                 continue;
-            for (k = 1; k <= 1; ++k) {
+            {
                 pf M = P;
-                double gl[NVAR], nl[NVAR], Wl[5] = {0, 0, 0, 0, 0};
-                M.B[i] = fabs(P.x0[i]) * (1 - k / total);
+                double gl[NVAR], nl[NVAR], Wl[NW] = {0, 0, 0, 0, 0, 0};
+                M.B[i] = fabs(P.x0[i]) * (1 - 1 / total);
                 memset(gl, 0, sizeof gl);
                 guide(&M, P.top, P.T, gl, Wl);
                 round_up(&P, gl, nl);
                 consider(&best, &P, nl);
             }
         }
-        /* a stop that lands on the target: the top node's peak near 0 (its node below takes
-         * the start to rest, as a stop does) and its R at the least, one sample a level, so
-         * that the peak is free to take up the position; where the guide's peak is small
-         * against the start's (the target about a stopping distance ahead) */
-        if (!stop && P.top >= 2 && fabs(Wg[P.top]) < 0.5 * fabs(P.x0[P.L - P.top + 1])) {
-            double gs[NVAR], ns[NVAR], Ws[5] = {0, 0, 0, 0, 0};
+        /* a stop that lands on the target: the top node's peak 0 (its node below takes the
+         * start to rest, as a stop does), the fractional switch free for the position; and
+         * its R at the least, one sample a level, its peak free. Where the stop's way (in
+         * the guide) is within half the target's. */
+        if (!stop && P.top >= 2) {
+            double gs[NVAR], ns[NVAR], Ws[NW] = {0, 0, 0, 0, 0, 0};
+            int least;
             memset(gs, 0, sizeof gs);
-            guide(&P, P.top - 1, 0, gs, Ws);
-            gs[off(P.top)] = 0;
-            gs[off(P.top) + 1] = 1;
-            round_up(&P, gs, ns);
-            consider(&best, &P, ns);
+            if (fabs(node_distance(&P, P.top, 0, gs, Ws) - P.T) <= 0.5 * fabs(P.T))
+                for (least = 0; least <= 1; ++least) {
+                    gs[off(P.top)] = 0;
+                    gs[off(P.top) + 1] = least;
+                    round_up(&P, gs, ns);
+                    consider(&best, &P, ns);
+                }
+        }
+        /* the arcs template: bang-bang where no other bound is reached, from starts on the
+         * time scale each end condition alone would take */
+        if (P.L >= 3 && !P.outside[1] && !P.outside[2] && !P.outside[3]) {
+            pf A = P;
+            double tau = 0, t0[4], t[4], na[NVAR], sigma;
+            A.arcs = 1;
+            A.merged = 0;
+            for (i = 0; i < A.top; ++i) {
+                const int xi = A.L - A.top + i;
+                double need = fabs(i == 0 ? A.T : A.x0[xi]), f = 1;
+                for (l = 1; l <= A.L - xi; ++l) f *= l;
+                tau = dmax(tau, pow(need * f / A.B[A.L], 1.0 / (A.L - xi)));
+            }
+            for (sigma = -1; sigma <= 1 && tau > 0; sigma += 2) {
+                for (i = 0; i < A.top; ++i) t0[i] = tau;
+                if (!arcs_guide(&A, sigma, t0, t)) continue;
+                memset(na, 0, sizeof na);
+                for (i = 0; i < A.top; ++i) na[i] = t[i];
+                round_up(&A, na, na);
+                consider(&best, &A, na);
+            }
         }
     }
     if (best.found) {
@@ -1489,7 +1707,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             memset(W, 0, sizeof W);
             best.found = 1;
             P.top = 1; /* the fallback's phases carry no peaks */
-            P.merged = 0;
+            P.merged = P.arcs = 0;
         }
     if (!best.found) return why == SF_E_ARG ? SF_E_ARG : SF_E_STATE;
     if (!(best.v.total <= SF_PLAN_MAX_SAMPLES)) return SF_E_ARG;
