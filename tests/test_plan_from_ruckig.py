@@ -15,8 +15,8 @@ start beyond them does not come in. Its numerical range (limits below 1e9, durat
 7e3 s) holds for these bounds.
 
 Measured on the committed planner over these 600 cases, (snapff - ruckig) / ts in samples:
-retargets min 0.17, median 1.06, max 32.2; stops 0.001, 0.51, 2.0; from rest 0.002, 1.0, 2.4
-(all: 0.001, 0.88, 32.2). The one retarget beyond 4 samples (a target about one stopping
+retargets min 0.17, median 1.06, max 12.2; stops 0.001, 0.51, 2.0; from rest 0.002, 1.0, 2.4
+(all: 0.001, 0.88, 12.2). The one retarget beyond 4 samples (a target about one stopping
 distance ahead, from a plateau at the acceleration bound) is marked xfail (strict) with its
 numbers, so that it turns green when the planner closes the gap. Three more were:
 retarget-83 (188 samples over, from a cruise just under the velocity bound) is 1.1 now,
@@ -56,7 +56,8 @@ def _cases():
 # measured on the committed planner: snapff's samples against Ruckig's duration in
 # samples; states (position m, velocity m/s, acceleration m/s^2), bounds v, a, j, ts
 GAPS = {
-    "retarget-84": "668 samples against Ruckig's 635.8 (32.2 over): from (-0.010122, -0.18477, 2.9737) at the "
+    "retarget-84": "648 samples against Ruckig's 635.8 (12.2 over; Ruckig first lowers the acceleration, "
+                   "then holds the bound): from (-0.010122, -0.18477, 2.9737) at the "
                    "acceleration bound to -0.016016 m, v 0.50959, a 2.9751, j 740.54, ts 0.10219 ms",
 }
 

@@ -64,6 +64,7 @@
 #define REPAIR_STEPS 40
 #define SEARCH_BUDGET 700 /* fitted candidates per call at most, over all its searches */
 #define SEED_BUDGET 250    /* .. and per search */
+#define RESERVE_BUDGET 60  /* .. and for each start from a plateau held (the call's may be gone) */
 #define NW 6 /* peaks W_2 .. W_4 at 2..4, the fractional switch at SWITCH */
 #define SWITCH 5
 #define MEMO 64            /* candidates a call remembers that do not hold */
@@ -1574,7 +1575,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     verdict vf;
     candidate best;
     sf_status s, why = SF_OK;
-    int l, variant, at_rest = 1, i, budget = SEARCH_BUDGET;
+    int l, variant, at_rest = 1, i, budget = SEARCH_BUDGET, reserve;
     memo seen;
     if (plan == NULL || st == NULL || lim == NULL) return SF_E_ARG;
     s = setup(&P, st, lim, stop, target);
@@ -1637,21 +1638,33 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
          * come down by about a sample's worth of the plan (or the position misses), and that
          * change needs a longer node than the guide's. The guide under that lowered bound
          * gives those counts. */
-        for (i = 1; i <= P.L - 2; ++i) {
-            double total = 0;
+        for (i = 1; i <= P.L - 1; ++i) {
+            pf M = P;
+            double total = 0, gl[NVAR], nl[NVAR], Wl[NW] = {0, 0, 0, 0, 0, 0};
             const int node = P.L - i + 1; /* the node whose cruise holds x_i */
+            int small = 1;
             for (l = 0; l < NVAR; ++l) total += weight(&P, l) * g[l];
             if (node > P.top || !(g[off(node)] > 0) || P.outside[i] || !(total >= 2) ||
                 !(fabs(P.x0[i]) >= 0.5 * P.B[i]))
                 continue;
-            {
-                pf M = P;
-                double gl[NVAR], nl[NVAR], Wl[NW] = {0, 0, 0, 0, 0, 0};
+            if (i <= P.L - 2) {
                 M.B[i] = fabs(P.x0[i]) * (1 - 1 / total);
                 memset(gl, 0, sizeof gl);
                 guide(&M, P.top, P.T, gl, Wl);
                 round_up(&P, gl, nl);
                 consider(&best, &P, nl);
+            }
+            /* and the plateau held as it is: the nodes below empty (their few samples would
+             * only take it to the bound), the fractional switch free; with candidates of its
+             * own (the searches before may have taken the call's) */
+            for (l = 0; l < off(node); ++l) small = small && g[l] <= 2.5;
+            if (small) {
+                M = P;
+                reserve = RESERVE_BUDGET;
+                M.budget = &reserve;
+                round_up(&P, g, nl);
+                for (l = 0; l < off(node); ++l) nl[l] = 0;
+                consider(&best, &M, nl);
             }
         }
         /* a stop that lands on the target: the top node's peak 0 (its node below takes the
@@ -1668,6 +1681,17 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                     gs[off(P.top) + 1] = least;
                     round_up(&P, gs, ns);
                     consider(&best, &P, ns);
+                    /* from a plateau held as it is (as above) */
+                    for (l = 2; l < P.top && !least; ++l) {
+                        pf M = P;
+                        int k, small = gs[off(l)] > 0;
+                        for (k = 0; k < off(l); ++k) small = small && gs[k] <= 2.5;
+                        if (!small) continue;
+                        reserve = RESERVE_BUDGET;
+                        M.budget = &reserve;
+                        for (k = 0; k < off(l); ++k) ns[k] = 0;
+                        consider(&best, &M, ns);
+                    }
                 }
         }
         /* the arcs template: bang-bang where no other bound is reached, from starts on the
