@@ -67,6 +67,7 @@
 #define RESERVE_BUDGET 60  /* .. and for each start from a plateau held (the call's may be gone) */
 #define NW 6 /* peaks W_2 .. W_4 at 2..4, the fractional switch at SWITCH */
 #define SWITCH 5
+#define ARCS_SLACK 1.5 /* the arcs' guide may pass a bound by this factor and be searched */
 #define MEMO 64            /* candidates a call remembers that do not hold */
 
 static double dmax(double a, double b) { return a > b ? a : b; }
@@ -1712,6 +1713,19 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                 if (!arcs_guide(&A, sigma, t0, t)) continue;
                 memset(na, 0, sizeof na);
                 for (i = 0; i < A.top; ++i) na[i] = t[i];
+                {
+                    /* only where the bang-bang profile keeps the other bounds (nearly: the
+                     * whole samples take its amplitudes down a little) */
+                    pf F = A;
+                    phases ph_a;
+                    double Wa[NW] = {0, 0, 0, 0, 0, 0};
+                    verdict va;
+                    F.free_end = 1;
+                    expand(&F, na, &ph_a);
+                    for (i = 0; i < A.top; ++i) Wa[arc_col(&A, i)] = (i % 2 ? -sigma : sigma) * A.B[A.L];
+                    check(&F, &ph_a, Wa, &va);
+                    if (!(va.worst <= ARCS_SLACK)) continue;
+                }
                 round_up(&A, na, na);
                 consider(&best, &A, na);
             }
