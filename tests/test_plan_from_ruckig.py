@@ -15,14 +15,15 @@ start beyond them does not come in. Its numerical range (limits below 1e9, durat
 7e3 s) holds for these bounds.
 
 Measured on the committed planner over these 600 cases, (snapff - ruckig) / ts in samples:
-retargets min 0.17, median 1.06, max 12.2; stops 0.001, 0.51, 2.0; from rest 0.002, 1.0, 2.4
-(all: 0.001, 0.88, 12.2). The one retarget beyond 4 samples (a target about one stopping
-distance ahead, from a plateau at the acceleration bound) is marked xfail (strict) with its
-numbers, so that it turns green when the planner closes the gap. Three more were:
+retargets min 0.17, median 1.05, max 3.5; stops 0.001, 0.51, 2.0; from rest 0.002, 1.0, 2.4
+(all: 0.001, 0.88, 3.5): every case within 4 samples. Cases beyond it would be marked xfail
+(strict) in GAPS with their numbers, so that they turn green when the planner closes the gap.
+Four were before the planner's starts under a lowered or held plateau, for a stop that lands
+on the target, and for bang-bang arcs (with a hold at the acceleration bound) came:
 retarget-83 (188 samples over, from a cruise just under the velocity bound) is 1.1 now,
-retarget-181 (27) 1.3, retarget-117 (19, a target about a stopping distance ahead from a
-deceleration) 2.0: the planner's starts under a lowered plateau, for a stop that lands on the
-target, and for bang-bang arcs closed them.
+retarget-84 (32, from the acceleration bound: Ruckig first lowers the acceleration, then holds
+the bound) 1.2, retarget-117 (19, a target about a stopping distance ahead from a
+deceleration) 2.0, retarget-181 (27) 1.3.
 """
 import numpy as np
 import pytest
@@ -53,13 +54,9 @@ def _cases():
     return out
 
 
-# measured on the committed planner: snapff's samples against Ruckig's duration in
-# samples; states (position m, velocity m/s, acceleration m/s^2), bounds v, a, j, ts
-GAPS = {
-    "retarget-84": "648 samples against Ruckig's 635.8 (12.2 over; Ruckig first lowers the acceleration, "
-                   "then holds the bound): from (-0.010122, -0.18477, 2.9737) at the "
-                   "acceleration bound to -0.016016 m, v 0.50959, a 2.9751, j 740.54, ts 0.10219 ms",
-}
+# measured on the committed planner: snapff's samples against Ruckig's duration in samples,
+# states (position m, velocity m/s, acceleration m/s^2), bounds v, a, j, ts (none now)
+GAPS: dict[str, str] = {}
 
 
 def _ruckig_duration(kind, start, target, v_max, a_max, j_max):

@@ -39,9 +39,13 @@
  *     not, and on moves that do not reach v_max that costs up to a third of the samples.
  *   - a start at a plateau near its bound (a cruise just under v_max): the guide under that
  *     bound lowered by a sample's worth of the plan, whose node that leaves the plateau is
- *     long enough for the level the grid needs.
+ *     long enough for the level the grid needs; and the plateau held as it is (the nodes
+ *     below it empty, the fractional switch free: see add_switch).
  *   - a stop that lands on the target (a target about a stopping distance ahead): the
- *     stop's counts and the top node's R at one sample, its peak free for the position.
+ *     stop's counts and the top node's R empty (the fractional switch free) or at one
+ *     sample (its peak free), and from a plateau held.
+ *   - the arcs template (below): bang-bang where no other bound is reached (short moves),
+ *     with a hold where x_{L-1} reaches its bound.
  *   - the fallbacks: the search's stop, then a rest-to-rest move; stopping the acceleration,
  *     then the velocity, then a rest-to-rest move. From rest it is sf_plan_compute's plan.
  * The shortest that holds is the plan. Before all that, a start that is a sample of a
@@ -65,7 +69,8 @@
 #define SEARCH_BUDGET 700 /* fitted candidates per call at most, over all its searches */
 #define SEED_BUDGET 250    /* .. and per search */
 #define RESERVE_BUDGET 60  /* .. and for each start from a plateau held (the call's may be gone) */
-#define NW 6 /* peaks W_2 .. W_4 at 2..4, the fractional switch at SWITCH */
+#define NW 6 /* amplitudes: peaks W_2 .. W_4 at 2..4, the fractional switch at SWITCH (the
+                arcs': their last arc at SWITCH, the switch at 1) */
 #define SWITCH 5
 #define ARCS_SLACK 1.5 /* the arcs' guide may pass a bound by this factor and be searched */
 #define MEMO 64            /* candidates a call remembers that do not hold */
@@ -89,6 +94,7 @@ typedef struct pf {
     int merged;     /* the merged template (below), not the nest */
     int switches;   /* the fit may take a fractional switch (add_switch) */
     int arcs;       /* the arcs template (below), not the nest */
+    int hold;       /* in it, x_{L-1} held at its bound after arc hold - 1 (0: no hold) */
     struct memo *memo; /* the call's candidates that did not hold (NULL: none) */
 } pf;
 
@@ -122,10 +128,12 @@ static int off(int l) { return (l - 1) * l / 2; }
  * (an integrator chain's); the nest, which holds each level at 0 where the one below peaks,
  * takes up to twice as many. With an amplitude per arc the fit is square in all top end
  * conditions (x_{L-1}'s too: no structure sets it). Arc i's amplitude is W[2 + i], the last
- * arc's W[SWITCH]. */
+ * arc's W[SWITCH]. Where the bang-bang profile would pass x_{L-1}'s bound (the jerk at 4th
+ * order, the acceleration at 3rd), a hold (x_L = 0) keeps it there between two arcs: its
+ * length is one more count variable (the last). */
 static int arc_col(const pf *P, int i) { return i < P->top - 1 ? 2 + i : SWITCH; }
 
-static int nvars(const pf *P) { return P->arcs ? P->top : P->merged ? MERGED_VARS : off(P->top) + P->top; }
+static int nvars(const pf *P) { return P->arcs ? P->top + (P->hold > 0) : P->merged ? MERGED_VARS : off(P->top) + P->top; }
 
 /* How many phases count variable k is the length of (a plan's length is the weighted sum of
  * its counts): a cruise or a ramp once; R_m's lengths 2^(m-1) .. 2, 1 times, in the merged
@@ -140,7 +148,7 @@ static int weight(const pf *P, int k)
 /* the bound a peak is scaled by in the fit */
 static double peak_scale(const pf *P, int l)
 {
-    return l == SWITCH || P->arcs ? P->B[P->L] : P->merged && l == 4 ? P->B[2] : P->B[P->L - l + 1];
+    return l == SWITCH || l == 1 || P->arcs ? P->B[P->L] : P->merged && l == 4 ? P->B[2] : P->B[P->L - l + 1];
 }
 
 /* The phases of a template: lengths n[] and x_L affine in the peaks, u = u0 + sum uw[l] W_l
@@ -197,10 +205,11 @@ static void expand(const pf *P, const double *n, phases *ph)
         memset(ph, 0, sizeof *ph);
         ph->L = P->L;
         for (i = 0; i < P->top; ++i) {
-            ph->len[i] = n[i];
-            ph->uw[i][arc_col(P, i)] = 1.0;
+            ph->len[ph->n] = n[i];
+            ph->uw[ph->n][arc_col(P, i)] = 1.0;
+            ph->n += 1;
+            if (P->hold == i + 1) ph->len[ph->n++] = n[P->top]; /* x_L = 0: x_{L-1} held */
         }
-        ph->n = P->top;
         return;
     }
     memset(ph, 0, sizeof *ph);
@@ -293,12 +302,12 @@ static void advance(int L, double *x, double u, double t)
 }
 
 /* x_L over phase p for the peaks W (W[2..top]), with its constant part or without it */
-static double phase_u(const phases *ph, int p, const double *W, int top, int constant)
+static double phase_u(const phases *ph, int p, const double *W, int constant)
 {
     double u = constant ? ph->u0[p] : 0.0;
     int l;
-    for (l = 2; l <= top; ++l) u += ph->uw[p][l] * W[l];
-    return u + ph->uw[p][SWITCH] * W[SWITCH];
+    for (l = 1; l < NW; ++l) u += ph->uw[p][l] * W[l];
+    return u;
 }
 
 /* The structure's zeros at the start of phase p (ph->rest). */
@@ -314,12 +323,12 @@ static void settle(int L, double *x, const phases *ph, int p)
 enum { PEAKS_ONLY, AFFINE, SETTLED };
 
 /* The state x (in place) through phases [from, to) of ph. */
-static void run(int L, double *x, const phases *ph, int from, int to, const double *W, int top, int how)
+static void run(int L, double *x, const phases *ph, int from, int to, const double *W, int how)
 {
     int p;
     for (p = from; p < to; ++p) {
         if (how == SETTLED) settle(L, x, ph, p);
-        if (ph->len[p] > 0) advance(L, x, phase_u(ph, p, W, top, how != PEAKS_ONLY), ph->len[p]);
+        if (ph->len[p] > 0) advance(L, x, phase_u(ph, p, W, how != PEAKS_ONLY), ph->len[p]);
     }
 }
 
@@ -328,7 +337,7 @@ static void end_state(const pf *P, const phases *ph, const double *W, double *x,
 {
     int i;
     for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
-    run(P->L, x, ph, 0, ph->n, W, P->top, how);
+    run(P->L, x, ph, 0, ph->n, W, how);
 }
 
 /* rhs through the LU factors of fit (row swaps perm, multipliers mult, upper triangle in M),
@@ -358,10 +367,10 @@ static void lu_apply(double M[4][5], const int *perm, double mult[4][4], int row
  * input changes has a value in between. Here: the last sample of the last nonempty phase
  * but one gets +z, the first of the last gets -z (a doublet: the top derivative is as
  * before after it, the ones below shift; as a switch that comes a fraction of a sample
- * earlier or later). Its z is the free amplitude W[SWITCH]. Only after the last point where
+ * earlier or later). Its z is the free amplitude W[col]. Only after the last point where
  * the structure sets states to 0 (ph->rest) that a later phase runs from: those zeros must
  * hold. 0 (ph unchanged) where there is no such place. */
-static int add_switch(phases *ph)
+static int add_switch(phases *ph, int col)
 {
     int i, p = -1, q = -1, settle_at = 0, pending = -1;
     phases out;
@@ -394,7 +403,7 @@ static int add_switch(phases *ph)
                 memcpy(out.uw[k + 1], ph->uw[i], sizeof out.uw[k + 1]);
                 out.n += 1;
             }
-            out.uw[one][SWITCH] = i == p ? 1.0 : -1.0;
+            out.uw[one][col] = i == p ? 1.0 : -1.0;
         }
     }
     *ph = out;
@@ -409,35 +418,37 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
      * .. x_{L-1} */
     const int L = P->L, top = P->top, rows = P->arcs ? top : top - 1;
     double M[4][5], e0[4], col[NW][4], scale[4], rhs[4], mult[4][4];
-    int fixed[NW] = {0, 0, 0, 0, 0, 0}, cols[4], perm[4] = {0, 0, 0, 0}, nc = 0, nfree = 0, i, j, k, l, r;
+    /* is_free[l]: W[l] is a free amplitude (the peaks W_2 .. W_top, or the arcs', and the
+     * fractional switch's where it is taken) */
+    int is_free[NW] = {0, 0, 0, 0, 0, 0}, cols[4], perm[4] = {0, 0, 0, 0}, nc = 0, nfree = 0, i, j, k, l, r;
+    const int sw = P->arcs ? 1 : SWITCH; /* the fractional switch's column */
     expand(P, n, ph);
-    W[0] = W[1] = W[2] = W[3] = W[4] = W[SWITCH] = 0;
-    fixed[SWITCH] = !P->arcs;
+    for (l = 0; l < NW; ++l) W[l] = 0;
     if (top == 1) return 1;
     /* fixed peaks: empty R (W = 0), or no ramp at node 1 (W_2 = the start's x_{L-1}); in the
      * merged template W3 without R2 has no effect, D without S2 is 0; an empty arc's 0 */
     for (l = 2; l <= top && !P->arcs; ++l) {
         const double *v = n + (P->merged ? (l == 2 ? 2 : l == 3 ? 7 : 4) : off(l) + 1);
-        if (!(v[0] > 0)) fixed[l] = 1;
+        is_free[l] = v[0] > 0;
     }
-    for (i = 0; i < top && P->arcs; ++i) fixed[arc_col(P, i)] = !(n[i] > 0);
+    for (i = 0; i < top && P->arcs; ++i) is_free[arc_col(P, i)] = n[i] > 0;
     if (!P->arcs && !(n[0] > 0)) {
-        if (fixed[2] && P->x0[L - 1] != 0) return 0;
-        fixed[2] = 1;
+        if (!is_free[2] && P->x0[L - 1] != 0) return 0;
+        is_free[2] = 0;
         W[2] = P->x0[L - 1];
     }
     /* one free amplitude short: the fractional switch, where there is one */
-    for (l = 2; l <= top; ++l) nfree += !fixed[l];
-    if (P->switches && !P->arcs && nfree == rows - 1 && add_switch(ph)) fixed[SWITCH] = 0;
+    for (l = 0; l < NW; ++l) nfree += is_free[l];
+    if (P->switches && nfree == rows - 1 && add_switch(ph, sw)) is_free[sw] = 1;
     /* the end state's constant part and its response to each free peak */
     end_state(P, ph, W, e0, AFFINE);
-    for (l = 2; l < NW; ++l) {
+    for (l = 1; l < NW; ++l) {
         double Wu[NW] = {0, 0, 0, 0, 0, 0}, x[4] = {0, 0, 0, 0};
         int first = 0;
-        if ((l > top && l != SWITCH) || fixed[l]) continue;
+        if (!is_free[l]) continue;
         Wu[l] = peak_scale(P, l);
         while (first < ph->n && ph->uw[first][l] == 0) ++first; /* at rest until W_l acts */
-        run(L, x, ph, first, ph->n, Wu, top, PEAKS_ONLY); /* from rest */
+        run(L, x, ph, first, ph->n, Wu, PEAKS_ONLY); /* from rest */
         for (i = 0; i < 4; ++i) col[l][i] = x[i];
         cols[nc++] = l;
     }
@@ -495,7 +506,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
         lu_apply(M, perm, mult, rows, nc, rhs);
         for (j = 0; j < nc; ++j) W[cols[j]] += rhs[j] * peak_scale(P, cols[j]);
     }
-    for (l = 2; l < NW; ++l)
+    for (l = 1; l < NW; ++l)
         if (!isfinite(W[l])) return 0;
     return 1;
 }
@@ -538,7 +549,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
     out->ok = 0;
     out->worst = out->excess = INF;
     for (p = 0; p < ph->n; ++p) {
-        const double t = ph->len[p], u = phase_u(ph, p, W, P->top, 1);
+        const double t = ph->len[p], u = phase_u(ph, p, W, 1);
         int held[4];
         settle(L, x, ph, p);
         if (!(t > 0)) continue;
@@ -616,7 +627,8 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
 
 static uint64_t memo_key(const pf *P, const double *n)
 {
-    const int ints[5] = {P->top, P->merged + 2 * P->switches + 4 * P->arcs, P->relax[1], P->relax[2], P->relax[3]};
+    const int ints[5] = {P->top, P->merged + 2 * P->switches + 4 * P->arcs + 8 * P->hold, P->relax[1], P->relax[2],
+                         P->relax[3]};
     uint64_t h = 0x243f6a8885a308d3u;
     int i;
     for (i = 0; i < nvars(P) + 5; ++i) {
@@ -699,7 +711,7 @@ static double node_distance(const pf *P, int l, double Wl, double *n, double *W)
     S.top = l;
     expand(&S, n, &ph);
     for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
-    run(P->L, x, &ph, 0, ph.n, W, l, AFFINE);
+    run(P->L, x, &ph, 0, ph.n, W, AFFINE);
     return x[P->L - l] - P->x0[P->L - l];
 }
 
@@ -1026,23 +1038,31 @@ static int merged_guide(const pf *P, const double *g, const double *W, double *m
     return 0;
 }
 
-/* The arcs template's end miss for real arc lengths t at amplitudes +-B_L (signs from sigma,
- * alternating): the rows of the fit, each over its scale sc */
+/* The arcs template's end miss for real lengths t (the arcs', then the hold's) at amplitudes
+ * +-B_L (signs from sigma, alternating): the rows of the fit, each over its scale sc; with a
+ * hold, also how far x_{L-1} is from its bound where the hold starts */
 static void arcs_miss(const pf *P, double sigma, const double *t, const double *sc, double *F)
 {
+    const int L = P->L;
     double x[4];
     int i;
-    for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
-    for (i = 0; i < P->top; ++i)
-        if (t[i] > 0) advance(P->L, x, (i % 2 ? -sigma : sigma) * P->B[P->L], t[i]);
+    for (i = 0; i < L; ++i) x[i] = P->x0[i];
     for (i = 0; i < P->top; ++i) {
-        const int xi = P->L - P->top + i;
+        const double s = i % 2 ? -sigma : sigma;
+        if (t[i] > 0) advance(L, x, s * P->B[L], t[i]);
+        if (P->hold == i + 1) {
+            F[P->top] = (x[L - 1] - s * P->B[L - 1]) / P->B[L - 1];
+            if (t[P->top] > 0) advance(L, x, 0.0, t[P->top]);
+        }
+    }
+    for (i = 0; i < P->top; ++i) {
+        const int xi = L - P->top + i;
         F[i] = (x[xi] - (i == 0 ? P->T : 0.0)) / sc[i];
     }
 }
 
-/* Solve the top x top system A d = b in place (partial pivoting); 0 when singular */
-static int solve_small(int n, double A[4][4], double *b)
+/* Solve the n x n system A d = b in place (partial pivoting); 0 when singular */
+static int solve_small(int n, double A[5][5], double *b)
 {
     int i, j, k;
     for (j = 0; j < n; ++j) {
@@ -1071,20 +1091,21 @@ static int solve_small(int n, double A[4][4], double *b)
 }
 
 /* The arcs template's continuous time-optimal lengths t: bang-bang at +-B_L from the start
- * to the end conditions, by Levenberg-Marquardt on the lengths (kept >= 0) from t0, with
- * the first arc's sign sigma. 0 when it does not converge. */
+ * to the end conditions (with a hold: x_{L-1} at its bound through it), by
+ * Levenberg-Marquardt on the lengths (kept >= 0) from t0, with the first arc's sign sigma.
+ * 0 when it does not converge. */
 static int arcs_guide(const pf *P, double sigma, const double *t0, double *t)
 {
-    const int n = P->top, L = P->L;
-    double sc[4], F[4], lambda = 1e-3, tau = 0;
+    const int n = nvars(P), L = P->L;
+    double sc[4], F[5], lambda = 1e-3, tau = 0;
     int i, j, k, it;
     for (i = 0; i < n; ++i) {
         t[i] = t0[i];
         tau = dmax(tau, t0[i]);
     }
     /* each row in what an arc of about the lengths changes it by, or its own size */
-    for (i = 0; i < n; ++i) {
-        const int xi = L - n + i;
+    for (i = 0; i < P->top; ++i) {
+        const int xi = L - P->top + i;
         double m = P->B[L];
         for (k = 1; k <= L - xi; ++k) m *= tau / k;
         sc[i] = dmax(m, fabs(i == 0 ? P->T - P->x0[xi] : P->x0[xi]));
@@ -1092,12 +1113,12 @@ static int arcs_guide(const pf *P, double sigma, const double *t0, double *t)
     }
     arcs_miss(P, sigma, t, sc, F);
     for (it = 0; it < 40; ++it) {
-        double J[4][4], f0 = 0, A[4][4], g[4], tt[4], Ft[4], ft;
+        double J[5][5], f0 = 0, A[5][5], g[5], tt[5], Ft[5], ft;
         int tries;
         for (i = 0; i < n; ++i) f0 += F[i] * F[i];
         if (!(f0 > 1e-26)) return 1;
         for (j = 0; j < n; ++j) {
-            double tj[4], Fj[4];
+            double tj[5], Fj[5];
             const double d = 1e-7 * dmax(t[j], tau);
             memcpy(tj, t, sizeof tj);
             tj[j] += d;
@@ -1207,7 +1228,7 @@ static int physical(sf_plan *plan, const pf *P, const sf_plan_start *st, const p
     x[2] = L >= 3 ? st->acceleration : 0;
     x[3] = L >= 4 ? st->jerk : 0;
     for (p = 0; p < n; ++p) {
-        const double u = phase_u(ph, p, W, P->top, 1) * sc[L], tau = ph->len[p] * h;
+        const double u = phase_u(ph, p, W, 1) * sc[L], tau = ph->len[p] * h;
         /* the start as it is until a sample has passed (1e-300 stays, not its 0 in samples) */
         if (start > 0) settle(L, x, ph, p);
         start += (int64_t)ph->len[p];
@@ -1339,7 +1360,7 @@ static int holds_whole(const pf *P, pf *Q, const phases *ph, verdict *v, int sto
     check(Q, ph, W, v);
     if (!v->ok) return 0;
     for (i = 0; i < L; ++i) x[i] = P->x0[i];
-    run(L, x, ph, 0, ph->n, W, 1, SETTLED);
+    run(L, x, ph, 0, ph->n, W, SETTLED);
     for (i = 1; i < L; ++i)
         if (!(fabs(x[i]) <= TOL * P->B[i])) v->ok = 0;
     if (!stop && !(fabs(x[0] - P->T) <= TOL * v->excursion + P->rounding))
@@ -1447,11 +1468,11 @@ static int to_zero(pf *Q, phases *ph, verdict *v, double *x)
     if (!search(Q, n, W, v)) return 0;
     (void)fit(Q, n, ph, W);
     for (p = 0; p < ph->n; ++p) {
-        ph->u0[p] = phase_u(ph, p, W, Q->top, 1);
+        ph->u0[p] = phase_u(ph, p, W, 1);
         memset(ph->uw[p], 0, sizeof ph->uw[p]);
     }
     for (i = 0; i < Q->L; ++i) x[i] = Q->x0[i];
-    run(Q->L, x, ph, 0, ph->n, W, 1, SETTLED);
+    run(Q->L, x, ph, 0, ph->n, W, SETTLED);
     return 1;
 }
 
@@ -1502,7 +1523,7 @@ static int fallback(pf *P, phases *ph, verdict *v, int stop, int mode, sf_status
     if ((*why = append_rest(ph, -x[1], P->B + 2, L - 1)) != SF_OK) return 0;
     vel_end = ph->n;
     if (!stop) {
-        run(L, x, ph, first, ph->n, W, 1, SETTLED);
+        run(L, x, ph, first, ph->n, W, SETTLED);
         if ((*why = append_rest(ph, P->T - x[0], P->B + 1, L)) != SF_OK) return 0;
     }
     /* the whole, held to the bounds as the search's is: a derivative that starts beyond its
@@ -1565,6 +1586,29 @@ static int open_corner(const pf *P, const double *n, int l, int variant, double 
     else out[variant ? 1 : 3] = n[first];
     out[first] = 0;
     return 1;
+}
+
+/* The arcs template's search from its guide's lengths t (sign sigma), where the bang-bang
+ * profile keeps the other bounds within ARCS_SLACK (whole samples take its amplitudes down a
+ * little; beyond that its search cannot hold); *peak: the guide's largest |x_{L-1}| */
+static void arcs_consider(candidate *best, const pf *A, double sigma, const double *t, double *peak)
+{
+    pf F = *A;
+    phases ph;
+    double W[NW] = {0, 0, 0, 0, 0, 0}, n[NVAR];
+    verdict v;
+    int i;
+    memset(n, 0, sizeof n);
+    for (i = 0; i < nvars(A); ++i) n[i] = t[i];
+    F.free_end = 1;
+    expand(&F, n, &ph);
+    for (i = 0; i < A->top; ++i) W[arc_col(A, i)] = (i % 2 ? -sigma : sigma) * A->B[A->L];
+    memset(&v, 0, sizeof v);
+    check(&F, &ph, W, &v);
+    *peak = v.peak[A->L - 1];
+    if (!(v.worst <= ARCS_SLACK)) return;
+    round_up(A, n, n);
+    consider(best, A, n);
 }
 
 static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real target,
@@ -1696,10 +1740,11 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                 }
         }
         /* the arcs template: bang-bang where no other bound is reached, from starts on the
-         * time scale each end condition alone would take */
+         * time scale each end condition alone would take; where the bang-bang profile passes
+         * x_{L-1}'s bound, with a hold at it after each arc in turn */
         if (P.L >= 3 && !P.outside[1] && !P.outside[2] && !P.outside[3]) {
             pf A = P;
-            double tau = 0, t0[4], t[4], na[NVAR], sigma;
+            double tau = 0, t0[5], t[5], sigma;
             A.arcs = 1;
             A.merged = 0;
             for (i = 0; i < A.top; ++i) {
@@ -1709,25 +1754,22 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                 tau = dmax(tau, pow(need * f / A.B[A.L], 1.0 / (A.L - xi)));
             }
             for (sigma = -1; sigma <= 1 && tau > 0; sigma += 2) {
+                double peak = 0;
+                int h;
+                A.hold = 0;
                 for (i = 0; i < A.top; ++i) t0[i] = tau;
                 if (!arcs_guide(&A, sigma, t0, t)) continue;
-                memset(na, 0, sizeof na);
-                for (i = 0; i < A.top; ++i) na[i] = t[i];
-                {
-                    /* only where the bang-bang profile keeps the other bounds (nearly: the
-                     * whole samples take its amplitudes down a little) */
-                    pf F = A;
-                    phases ph_a;
-                    double Wa[NW] = {0, 0, 0, 0, 0, 0};
-                    verdict va;
-                    F.free_end = 1;
-                    expand(&F, na, &ph_a);
-                    for (i = 0; i < A.top; ++i) Wa[arc_col(&A, i)] = (i % 2 ? -sigma : sigma) * A.B[A.L];
-                    check(&F, &ph_a, Wa, &va);
-                    if (!(va.worst <= ARCS_SLACK)) continue;
+                arcs_consider(&best, &A, sigma, t, &peak);
+                for (h = 1; h < A.top && peak > A.B[A.L - 1]; ++h) {
+                    pf H = A;
+                    double th[5], ignored;
+                    H.hold = h;
+                    reserve = RESERVE_BUDGET; /* the call's may be gone by now */
+                    H.budget = &reserve;
+                    for (i = 0; i < A.top; ++i) t0[i] = t[i];
+                    t0[A.top] = 0.1 * tau;
+                    if (arcs_guide(&H, sigma, t0, th)) arcs_consider(&best, &H, sigma, th, &ignored);
                 }
-                round_up(&A, na, na);
-                consider(&best, &A, na);
             }
         }
     }
