@@ -158,10 +158,10 @@ typedef struct sf_plan_start {
  * The profile: one of a few templates of whole-sample phases (plan_from.c), its lengths
  * chosen by a bounded search and its peaks fitted so that the end is exact.
  *
- * Bounded for every input (at most about 1200 fitted candidates: 700 for the searches, 60
- * for each start from a plateau held, 214 for the fallbacks), but not fast: tens of us to a
- * few ms on a PC; plan outside the real-time cycle, from a state a few cycles ahead, and switch
- * with sf_sampler_retarget when the sampler gets there.
+ * Bounded for every input (at most about 1600 fitted candidates: 700 for the searches, 60
+ * for each of at most 11 starts from a plateau or an arcs' hold, 214 for the fallbacks), but
+ * not fast: tens of us to a few ms on a PC; plan outside the real-time cycle, from a state a
+ * few cycles ahead, and switch with sf_sampler_retarget when the sampler gets there.
  * @return SF_OK; SF_E_ARG for null pointers or a move of more than SF_PLAN_MAX_SAMPLES
  *         samples; SF_E_LIMITS for bounds as sf_plan_compute refuses them, subnormal bounds,
  *         a start or target that is not finite, or a plan whose values pass double's range or
