@@ -99,10 +99,11 @@ typedef struct pf {
 } pf;
 
 /* The last MEMO candidates that did not hold, by a hash of their counts and of what else
- * their verdict depends on (template, top node, relaxations): the searches come back to the
+ * their verdict depends on (template, top node, relaxations, the top node's target, whether
+ * the end is checked; the start and the bounds are the call's): the searches come back to the
  * same counts often (a repair step's neighbours are the last step's; the starts meet). A hit
- * gives the verdict without the fit; a hash collision could only make a search miss a
- * candidate, never pass one (the plan is checked whole). */
+ * gives the verdict (worst and excess) without the fit; only candidates that did not hold are
+ * remembered, so a hash collision could only make a search miss a candidate, never pass one. */
 typedef struct memo {
     uint64_t key[MEMO];
     double worst[MEMO], excess[MEMO];
@@ -151,8 +152,9 @@ static double peak_scale(const pf *P, int l)
     return l == SWITCH || l == 1 || P->arcs ? P->B[P->L] : P->merged && l == 4 ? P->B[2] : P->B[P->L - l + 1];
 }
 
-/* The phases of a template: lengths n[] and x_L affine in the peaks, u = u0 + sum uw[l] W_l
- * (l = 2..4). The lengths may be real (the guide) or whole (the plan). */
+/* The phases of a template: lengths n[] and x_L affine in the amplitudes, u = u0 + sum
+ * uw[l] W_l (l = 1 .. NW - 1: the peaks, the arcs', the fractional switch's). The lengths may
+ * be real (the guide) or whole (the plan). */
 typedef struct phases {
     int n, L;
     int rest[NPH];    /* x_rest .. x_{L-1} are 0 at the phase's start by the structure (0: none):
@@ -370,7 +372,7 @@ static void lu_apply(double M[4][5], const int *perm, double mult[4][4], int row
  * earlier or later). Its z is the free amplitude W[col]. Only after the last point where
  * the structure sets states to 0 (ph->rest) that a later phase runs from: those zeros must
  * hold. 0 (ph unchanged) where there is no such place. */
-static int add_switch(phases *ph, int col)
+static int add_switch(phases *ph, int col, int relax_end)
 {
     int i, p = -1, q = -1, settle_at = 0, pending = -1;
     phases out;
@@ -382,7 +384,9 @@ static int add_switch(phases *ph, int col)
             q = i;
         }
     }
-    if (p < settle_at || p < 0 || ph->n + 2 > NPH) return 0;
+    /* not before the phases a start beyond a bound is relaxed in (check() counts them by
+     * index, which the split would shift) */
+    if (p < settle_at || p < relax_end || p < 0 || ph->n + 2 > NPH) return 0;
     out = *ph;
     out.n = 0;
     for (i = 0; i < ph->n; ++i) {
@@ -408,6 +412,14 @@ static int add_switch(phases *ph, int col)
     }
     *ph = out;
     return 1;
+}
+
+/* the first phase every derivative is held to its bound in (relax) */
+static int relax_end(const pf *P)
+{
+    int i, e = 0;
+    for (i = 1; i < 4; ++i) e = P->relax[i] > e ? P->relax[i] : e;
+    return e;
 }
 
 /* The peaks that end at the target, for whole counts n: 0 when the system has no solution
@@ -439,7 +451,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     }
     /* one free amplitude short: the fractional switch, where there is one */
     for (l = 0; l < NW; ++l) nfree += is_free[l];
-    if (P->switches && nfree == rows - 1 && add_switch(ph, sw)) is_free[sw] = 1;
+    if (P->switches && nfree == rows - 1 && add_switch(ph, sw, relax_end(P))) is_free[sw] = 1;
     /* the end state's constant part and its response to each free peak */
     end_state(P, ph, W, e0, AFFINE);
     for (l = 1; l < NW; ++l) {
@@ -627,12 +639,13 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
 
 static uint64_t memo_key(const pf *P, const double *n)
 {
-    const int ints[5] = {P->top, P->merged + 2 * P->switches + 4 * P->arcs + 8 * P->hold, P->relax[1], P->relax[2],
-                         P->relax[3]};
-    uint64_t h = 0x243f6a8885a308d3u;
+    const int ints[5] = {P->top, P->merged + 2 * P->switches + 4 * P->arcs + 8 * P->hold + 16 * P->free_end,
+                         P->relax[1], P->relax[2], P->relax[3]};
+    uint64_t h = 0x243f6a8885a308d3u, t;
     int i;
-    for (i = 0; i < nvars(P) + 5; ++i) {
-        h ^= i < nvars(P) ? (uint64_t)n[i] : (uint64_t)(int64_t)ints[i - nvars(P)];
+    memcpy(&t, &P->T, sizeof t);
+    for (i = 0; i < nvars(P) + 6; ++i) {
+        h ^= i < nvars(P) ? (uint64_t)n[i] : i < nvars(P) + 5 ? (uint64_t)(int64_t)ints[i - nvars(P)] : t;
         h *= 0x9e3779b97f4a7c15u;
         h ^= h >> 29;
     }
@@ -654,6 +667,7 @@ static int evaluate(pf *P, const double *n, phases *ph, double *W, verdict *v)
             if (m->key[i] == key) {
                 v->worst = m->worst[i];
                 v->excess = m->excess[i];
+                v->total = INF;
                 return 0;
             }
     }
@@ -799,6 +813,7 @@ static void round_up(const pf *P, const double *g, double *n)
         n[i] = v > 0 ? ceil(v - dmin(1e-6 * dmax(v, 1.0), 0.25)) : 0;
         if (!(n[i] <= SF_PLAN_MAX_SAMPLES)) n[i] = SF_PLAN_MAX_SAMPLES;
     }
+    for (; i < NVAR; ++i) n[i] = 0; /* the variables the template does not have */
 }
 
 /* base with `by` samples less in variable k, into (n, W, best) if it holds and is shorter */
@@ -887,7 +902,8 @@ static int search(pf *P, double *n, double *W, verdict *best)
     }
     if (!best->ok || !evaluate(P, n, &ph, W, best)) return 0;
     /* descent: samples less in one variable (as many as hold, doubling), or one moved from
-     * one variable to another and then one less anywhere */
+     * one variable to another and then one less in a variable that can make the plan
+     * shorter */
     for (step = 0; step < DESCENT_STEPS; ++step) {
         int moved = 0;
         for (i = 0; i < nv; ++i) {
@@ -1116,7 +1132,7 @@ static int arcs_guide(const pf *P, double sigma, const double *t0, double *t)
         double J[5][5], f0 = 0, A[5][5], g[5], tt[5], Ft[5], ft;
         int tries;
         for (i = 0; i < n; ++i) f0 += F[i] * F[i];
-        if (!(f0 > 1e-26)) return 1;
+        if (f0 <= 1e-26) return 1; /* (a NaN goes on, to fail the test below) */
         for (j = 0; j < n; ++j) {
             double tj[5], Fj[5];
             const double d = 1e-7 * dmax(t[j], tau);
@@ -1311,8 +1327,6 @@ static int fill(sf_plan *plan, const pf *P, const sf_plan_start *st, sf_real tar
  * and, to a target, move there with sf_plan_compute. Slower than the search's profile where
  * that one is found, never refused where the bounds can be kept; the shorter is taken. */
 
-/* the phases of a rest-to-rest plan of sf_plan_compute (in samples: ts = 1) after ph's;
- * sf_plan_compute's status (SF_E_ARG: more than SF_PLAN_MAX_SAMPLES) */
 /* The phases of the rest-to-rest plan r (of the given order) from sample k on, after ph's:
  * its input times conv (into samples), the structure's zeros at its cruise (above the
  * velocity) and, when k is its start, above its first derivative there */
@@ -1331,6 +1345,8 @@ static void append_plan(phases *ph, const sf_plan *r, int order, int64_t k, doub
     }
 }
 
+/* the phases of a rest-to-rest plan of sf_plan_compute (in samples: ts = 1) for a move of
+ * distance after ph's; sf_plan_compute's status (SF_E_ARG: more than SF_PLAN_MAX_SAMPLES) */
 static sf_status append_rest(phases *ph, double distance, const double *bound, int order)
 {
     sf_plan r;
@@ -1559,7 +1575,7 @@ static void consider(candidate *best, const pf *P, const double *n)
     memset(c.W, 0, sizeof c.W);
     c.found = search(&c.P, c.n, c.W, &c.v);
     *P->budget -= given - seed;
-    c.P.budget = P->budget;
+    c.P.budget = NULL; /* its searches are over (the budget may be a caller's local) */
     if (!c.found || (best->found && !(c.v.total < best->v.total))) return;
     *best = c;
 }
@@ -1586,6 +1602,23 @@ static int open_corner(const pf *P, const double *n, int l, int variant, double 
     else out[variant ? 1 : 3] = n[first];
     out[first] = 0;
     return 1;
+}
+
+/* The search from counts n with the nodes below node empty (a plateau of the start held as
+ * it is), with RESERVE_BUDGET candidates of its own (the searches before may have taken the
+ * call's), where the guide's counts there are a few samples at most (they would only take the
+ * plateau to its bound) */
+static void consider_held(candidate *best, const pf *P, const double *g, const double *n, int node)
+{
+    pf M = *P;
+    double h[NVAR];
+    int k, reserve = RESERVE_BUDGET;
+    for (k = 0; k < off(node); ++k)
+        if (!(g[k] <= 2.5)) return;
+    memcpy(h, n, sizeof h);
+    for (k = 0; k < off(node); ++k) h[k] = 0;
+    M.budget = &reserve;
+    consider(best, &M, h);
 }
 
 /* The arcs template's search from its guide's lengths t (sign sigma), where the bang-bang
@@ -1622,6 +1655,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     sf_status s, why = SF_OK;
     int l, variant, at_rest = 1, i, budget = SEARCH_BUDGET, reserve;
     memo seen;
+    pf base; /* the call's problem, before any template's flags */
     if (plan == NULL || st == NULL || lim == NULL) return SF_E_ARG;
     s = setup(&P, st, lim, stop, target);
     if (s != SF_OK) return s;
@@ -1631,6 +1665,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     seen.n = seen.next = 0;
     P.memo = &seen;
     P.switches = 1;
+    base = P;
     {
         const sf_real d[3] = {st->velocity, st->acceleration, st->jerk};
         for (i = 1; i < P.L; ++i) at_rest = at_rest && d[i - 1] == 0;
@@ -1687,7 +1722,6 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             pf M = P;
             double total = 0, gl[NVAR], nl[NVAR], Wl[NW] = {0, 0, 0, 0, 0, 0};
             const int node = P.L - i + 1; /* the node whose cruise holds x_i */
-            int small = 1;
             for (l = 0; l < NVAR; ++l) total += weight(&P, l) * g[l];
             if (node > P.top || !(g[off(node)] > 0) || P.outside[i] || !(total >= 2) ||
                 !(fabs(P.x0[i]) >= 0.5 * P.B[i]))
@@ -1699,17 +1733,11 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                 round_up(&P, gl, nl);
                 consider(&best, &P, nl);
             }
-            /* and the plateau held as it is: the nodes below empty (their few samples would
-             * only take it to the bound), the fractional switch free; with candidates of its
-             * own (the searches before may have taken the call's) */
-            for (l = 0; l < off(node); ++l) small = small && g[l] <= 2.5;
-            if (small) {
-                M = P;
-                reserve = RESERVE_BUDGET;
-                M.budget = &reserve;
+            /* and the plateau held as it is, where that leaves the fit one amplitude short
+             * (the fractional switch takes it up): up to the acceleration's at 4th order */
+            if (node <= 3) {
                 round_up(&P, g, nl);
-                for (l = 0; l < off(node); ++l) nl[l] = 0;
-                consider(&best, &M, nl);
+                consider_held(&best, &P, g, nl, node);
             }
         }
         /* a stop that lands on the target: the top node's peak 0 (its node below takes the
@@ -1726,17 +1754,9 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                     gs[off(P.top) + 1] = least;
                     round_up(&P, gs, ns);
                     consider(&best, &P, ns);
-                    /* from a plateau held as it is (as above) */
-                    for (l = 2; l < P.top && !least; ++l) {
-                        pf M = P;
-                        int k, small = gs[off(l)] > 0;
-                        for (k = 0; k < off(l); ++k) small = small && gs[k] <= 2.5;
-                        if (!small) continue;
-                        reserve = RESERVE_BUDGET;
-                        M.budget = &reserve;
-                        for (k = 0; k < off(l); ++k) ns[k] = 0;
-                        consider(&best, &M, ns);
-                    }
+                    /* from a plateau held as it is (two amplitudes short: the repair's) */
+                    for (l = 2; l < P.top && !least; ++l)
+                        if (gs[off(l)] > 0) consider_held(&best, &P, gs, ns, l);
                 }
         }
         /* the arcs template: bang-bang where no other bound is reached, from starts on the
@@ -1749,7 +1769,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             A.merged = 0;
             for (i = 0; i < A.top; ++i) {
                 const int xi = A.L - A.top + i;
-                double need = fabs(i == 0 ? A.T : A.x0[xi]), f = 1;
+                double need = fabs((i == 0 ? A.T : 0.0) - A.x0[xi]), f = 1;
                 for (l = 1; l <= A.L - xi; ++l) f *= l;
                 tau = dmax(tau, pow(need * f / A.B[A.L], 1.0 / (A.L - xi)));
             }
@@ -1781,13 +1801,13 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     /* the fallbacks: the search's stop and then the move; the acceleration, the velocity
      * stopped in turn, then the move */
     for (i = 1; i >= 0; --i)
-        if (fallback(&P, &fb, &vf, stop, i, &why) && (!best.found || vf.total < best.v.total)) {
+        if (fallback(&base, &fb, &vf, stop, i, &why) && (!best.found || vf.total < best.v.total)) {
             ph = fb;
             best.v = vf;
             memset(W, 0, sizeof W);
             best.found = 1;
+            P = base;
             P.top = 1; /* the fallback's phases carry no peaks */
-            P.merged = P.arcs = 0;
         }
     if (!best.found) return why == SF_E_ARG ? SF_E_ARG : SF_E_STATE;
     if (!(best.v.total <= SF_PLAN_MAX_SAMPLES)) return SF_E_ARG;
