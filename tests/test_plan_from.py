@@ -114,9 +114,9 @@ def _random_retargets(count, seed=21):
     return cases
 
 
-# measured (seed 21, the first eight): 48 / 48, 118 / 115, 124 / 122, 101 / 101, 39 / 39, 164 / 164,
-# 27 / 27, 57 / 56 samples (planner / LP). A wider sweep (200 cases, bench/bench_plan_from_quality.py)
-# has 23 over 1 % + 2: docs/online-planning.md
+# measured (seed 21, the first eight): 48 / 48, 116 / 115, 122 / 122, 101 / 101, 39 / 39, 164 / 164,
+# 28 / 27, 57 / 56 samples (planner / LP). A wider sweep (200 cases, bench/bench_plan_from_quality.py)
+# has 4 over 1 % + 2: docs/online-planning.md
 @pytest.mark.parametrize("case", range(8))
 def test_random_retargets_within_the_lp_optimum(case):
     start, target, bounds = _random_retargets(8)[case]
@@ -124,3 +124,45 @@ def test_random_retargets_within_the_lp_optimum(case):
     n = fewest_samples(start, target, p.total_samples, **dict(zip(("v_max", "a_max", "j_max", "d_max"), bounds)), ts=TS)
     assert n <= p.total_samples <= math.floor(1.01 * n) + 2
     _holds(p, start, bounds)
+
+
+# -- the running plan's own rest, from random samples of random running plans ------------------
+
+def _random_restarts(count, seed=2026):
+    """(run, k, bounds): random samples of random running 4th-order plans (as the bench's)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < count:
+        bounds = 10 ** rng.uniform(-2, 1), 10 ** rng.uniform(-1, 2), 10 ** rng.uniform(1, 4), 10 ** rng.uniform(3, 7)
+        x = 10 ** rng.uniform(-6, 0) * rng.choice([-1, 1])
+        run = snapff.plan(x, *bounds, ts=TS)
+        if run.total_samples <= 3000:
+            out.append((run, int(rng.integers(1, run.total_samples)), bounds))
+    return out
+
+
+def test_a_restart_to_the_same_target_is_the_running_plans_rest():
+    # issue 21: the same target from a sample of a running plan gives its remaining samples.
+    # Measured on 200 (seed 2026): 192 exact, 8 longer (by 1-24), none shorter (where the planner
+    # does not recognise the start, the search's plan; the symmetric rest-to-rest plan is not
+    # always the shortest, so that can be shorter too). A start in the acceleration before a
+    # cruise (the plans of a range of distances share it) and one in an acceleration plateau are
+    # the two cases below.
+    exact = 0
+    for run, k, bounds in _random_restarts(200):
+        p = snapff.plan_from(run.state(k), run.distance, *bounds, ts=TS)
+        exact += p.total_samples == run.total_samples - k
+    assert exact >= 192
+
+
+@pytest.mark.parametrize("x, bounds, k", [
+    # in the acceleration, before a cruise of 163 samples: the search alone took 1273 samples
+    (-0.009500971746546833, (0.06705675890616425, 7.672296464558558, 1651.1342526931182, 2082.1755876137036), 156),
+    # in an acceleration plateau of 934 samples: the search alone stopped and moved again (2448)
+    (0.0222600835551527, (1.8220199198692042, 0.31590182455459653, 417.2174232973331, 2793.403482219222), 731),
+], ids=["before-a-cruise", "in-a-plateau"])
+def test_restarts_that_the_search_alone_made_much_longer(x, bounds, k):
+    run = snapff.plan(x, *bounds, ts=TS)
+    p = snapff.plan_from(run.state(k), x, *bounds, ts=TS)
+    assert p.total_samples == run.total_samples - k
+    _holds(p, run.state(k), bounds)

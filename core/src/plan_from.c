@@ -61,6 +61,11 @@
 #include "plan_eval.h"
 
 #define TOL (SF_PLAN_TOLERANCE - 64 * DBL_EPSILON)
+/* the searches hold the bounds to half the plan's tolerance in samples: the plan's physical
+ * values, propagated over phases of up to 2^52 samples from a start that may be far beyond
+ * the bounds, differ from them by more than a few ulp (the fuzzer: 70 ulp over 8.6e7
+ * samples); a whole that contains sf_plan_compute's plans is held to the tolerance they keep */
+#define TOL_BOUND (0.5 * SF_PLAN_TOLERANCE)
 #define NVAR 10       /* count variables of a 4-node template */
 #define NPH SF_PLAN_MAX_PHASES
 #define INF ((double)INFINITY)
@@ -91,6 +96,7 @@ typedef struct pf {
     int *budget;    /* fitted candidates left to the searches of a call (they stop at 0) */
     int relax[4];   /* x_i is not held to B[i] in the phases before relax[i] (it starts beyond) */
     int free_end;   /* check() leaves the end state to the caller */
+    double btol;    /* check() holds |x_i| to B_i (1 + btol) */
     int merged;     /* the merged template (below), not the nest */
     int switches;   /* the fit may take a fractional switch (add_switch) */
     int arcs;       /* the arcs template (below), not the nest */
@@ -539,7 +545,7 @@ typedef struct verdict {
     double peak[5];
 } verdict;
 
-static int within(double v, double b) { return fabs(v) <= b * (1.0 + TOL); }
+static int within(double v, double b, double tol) { return fabs(v) <= b * (1.0 + tol); }
 
 /* x_i's extreme value e inside a phase: into the peaks; into the worst ratio and the
  * excess (w[0], w[1]) when held */
@@ -604,7 +610,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
              * within its bound, those above it the start was beyond are back, and none above
              * drives it outward; or once it has crossed 0 in the phase (it was within there) */
             for (i = L - 1; i >= 1; --i) {
-                int j, now = !back[i] && (within(x[i], P->B[i]) || x[i] * before[i] < 0);
+                int j, now = !back[i] && (within(x[i], P->B[i], P->btol) || x[i] * before[i] < 0);
                 for (j = i + 1; j < L && now; ++j) now = back[j] && x[j] * x[i] <= 0;
                 if (now || (!back[i] && x[i] * before[i] < 0)) back[i] = 1;
             }
@@ -632,7 +638,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
     out->worst = w[0];
     out->excess = w[1];
     out->excursion = excursion;
-    out->ok = w[0] <= 1.0 + TOL;
+    out->ok = w[0] <= 1.0 + P->btol;
     out->total = total;
     for (i = 0; i < 5; ++i) out->peak[i] = peak[i];
 }
@@ -900,7 +906,9 @@ static int search(pf *P, double *n, double *W, verdict *best)
         memcpy(n, bn, sizeof bn);
         *best = bv;
     }
-    if (!best->ok || !evaluate(P, n, &ph, W, best)) return 0;
+    /* the repair's best holds; its peaks again (the fit is deterministic: no candidate of the
+     * budget, which the repair may have used up) */
+    if (!best->ok || !fit(P, n, &ph, W)) return 0;
     /* descent: samples less in one variable (as many as hold, doubling), or one moved from
      * one variable to another and then one less in a variable that can make the plan
      * shorter */
@@ -1216,7 +1224,8 @@ static sf_status setup(pf *P, const sf_plan_start *st, const sf_plan_limits *lim
     P->T = stop ? 0 : ((double)target - (double)st->position) / P->unit;
     if (!(fabs(P->T) <= 0x1p53)) return SF_E_ARG;
     P->rounding = 16 * DBL_EPSILON * (fabs((double)st->position) + (stop ? 0 : fabs((double)target))) / P->unit;
-    for (i = 1; i < P->L; ++i) P->outside[i] = !within(P->x0[i], P->B[i]);
+    for (i = 1; i < P->L; ++i) P->outside[i] = !within(P->x0[i], P->B[i], TOL);
+    P->btol = TOL_BOUND;
     return SF_OK;
 }
 
@@ -1372,6 +1381,7 @@ static int holds_whole(const pf *P, pf *Q, const phases *ph, verdict *v, int sto
     int i;
     Q->top = 1;
     Q->free_end = 1; /* checked here */
+    Q->btol = TOL;
     Q->T = stop ? 0 : P->T;
     check(Q, ph, W, v);
     if (!v->ok) return 0;
@@ -1407,7 +1417,10 @@ static int running_sample(sf_plan *run, sf_plan_limits *l, double D, double R, d
  * plan sf_plan_compute gives for the same limits and some distance D to the same target.
  * D is found from the start: for given lengths a rest-to-rest plan scales with its distance,
  * so the sample k whose way to go per velocity matches the start's (running_sample) gives
- * D = D0 v / v0(k); the secant method finds where that maps D to itself. The rest
+ * D = D0 v / v0(k); the secant method finds where that maps D to itself. In an acceleration
+ * before a cruise that does not settle D (the plans of a range of D share the sample: only
+ * their cruise differs), so where the derivatives match but the way to go does not, D is
+ * taken from the way to go. The rest
  * from k, as phases, when the plan's sample k is the start (to the plan's tolerance); the
  * caller checks it as a whole. So a controller that replans to the target it is already
  * going to gets the plan it is running, to the sample. */
@@ -1447,18 +1460,28 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
             D = Dn;
             if (fabs(D - Dp) <= 4 * DBL_EPSILON * fabs(D)) break;
         }
-        /* the plan's sample k (or a neighbour) is the start */
-        if (!running_sample(&run, &l, D, R, v, &k)) return 0;
-        for (i = -1; i <= 1 && !found; ++i) {
-            const int64_t kk = k + i;
-            if (kk < 0 || kk >= run.total_samples) continue;
-            sf_plan_eval(&run, kk, &s);
-            found = fabs((double)target - D + (double)s.position - (double)st->position) <=
-                        TOL * fabs(D) + 4 * DBL_EPSILON * (fabs((double)target) + fabs((double)st->position)) &&
-                    fabs((double)s.velocity - v) <= TOL * bound[0] &&
-                    (L < 3 || fabs((double)s.acceleration - (double)st->acceleration) <= TOL * bound[1]) &&
-                    (L < 4 || fabs((double)s.jerk - (double)st->jerk) <= TOL * bound[2]);
-            if (found) k = kk;
+        /* the plan's sample k (or a neighbour) is the start; where its derivatives are the
+         * start's but not its way to go, the plans of a range of D share that sample (the
+         * start is in the acceleration, before a cruise whose length D sets): D from the way
+         * to go, once */
+        for (it = 0; it < 2 && !found; ++it) {
+            double moved = 0;
+            if (!running_sample(&run, &l, D, R, v, &k)) return 0;
+            for (i = -1; i <= 1 && !found; ++i) {
+                const int64_t kk = k + i;
+                int same;
+                if (kk < 0 || kk >= run.total_samples) continue;
+                sf_plan_eval(&run, kk, &s);
+                same = fabs((double)s.velocity - v) <= TOL * bound[0] &&
+                       (L < 3 || fabs((double)s.acceleration - (double)st->acceleration) <= TOL * bound[1]) &&
+                       (L < 4 || fabs((double)s.jerk - (double)st->jerk) <= TOL * bound[2]);
+                found = same && fabs((double)target - D + (double)s.position - (double)st->position) <=
+                                    TOL * fabs(D) + 4 * DBL_EPSILON * (fabs((double)target) + fabs((double)st->position));
+                if (found) k = kk;
+                else if (same && moved == 0) moved = R + (double)s.position - D;
+            }
+            if (!(moved != 0) || !isfinite(moved)) break;
+            D += moved;
         }
     }
     if (!found) return 0;
