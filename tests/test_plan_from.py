@@ -143,7 +143,7 @@ def _random_restarts(count, seed=2026):
 
 def test_a_restart_to_the_same_target_is_the_running_plans_rest():
     # issue 21: the same target from a sample of a running plan gives its remaining samples.
-    # Measured on 200 (seed 2026): 192 exact, 8 longer (by 1-24), none shorter (where the planner
+    # Measured on 200 (seed 2026): 195 exact, 5 longer (by 1-24), none shorter (where the planner
     # does not recognise the start, the search's plan; the symmetric rest-to-rest plan is not
     # always the shortest, so that can be shorter too). A start in the acceleration before a
     # cruise (the plans of a range of distances share it) and one in an acceleration plateau are
@@ -152,7 +152,7 @@ def test_a_restart_to_the_same_target_is_the_running_plans_rest():
     for run, k, bounds in _random_restarts(200):
         p = snapff.plan_from(run.state(k), run.distance, *bounds, ts=TS)
         exact += p.total_samples == run.total_samples - k
-    assert exact >= 192
+    assert exact >= 195
 
 
 @pytest.mark.parametrize("x, bounds, k", [

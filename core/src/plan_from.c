@@ -1420,7 +1420,8 @@ static int running_sample(sf_plan *run, sf_plan_limits *l, double D, double R, d
  * D = D0 v / v0(k); the secant method finds where that maps D to itself. In an acceleration
  * before a cruise that does not settle D (the plans of a range of D share the sample: only
  * their cruise differs), so where the derivatives match but the way to go does not, D is
- * taken from the way to go. The rest
+ * taken from the way to go; where the derivatives do not match, from the acceleration's
+ * ratio (the secant ended among plans of other lengths). The rest
  * from k, as phases, when the plan's sample k is the start (to the plan's tolerance); the
  * caller checks it as a whole. So a controller that replans to the target it is already
  * going to gets the plan it is running, to the sample. */
@@ -1463,8 +1464,9 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
         /* the plan's sample k (or a neighbour) is the start; where its derivatives are the
          * start's but not its way to go, the plans of a range of D share that sample (the
          * start is in the acceleration, before a cruise whose length D sets): D from the way
-         * to go, once */
-        for (it = 0; it < 2 && !found; ++it) {
+         * to go; where they are not (the secant ended in a neighbouring range of lengths), D
+         * from the acceleration's ratio; up to 4 corrections */
+        for (it = 0; it < 4 && !found; ++it) {
             double moved = 0;
             if (!running_sample(&run, &l, D, R, v, &k)) return 0;
             for (i = -1; i <= 1 && !found; ++i) {
@@ -1479,6 +1481,10 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
                                     TOL * fabs(D) + 4 * DBL_EPSILON * (fabs((double)target) + fabs((double)st->position));
                 if (found) k = kk;
                 else if (same && moved == 0) moved = R + (double)s.position - D;
+                else if (i == 0 && moved == 0 && L >= 3 && (double)s.acceleration != 0)
+                    /* within a plan's lengths its states scale with D: D from the acceleration's
+                     * ratio */
+                    moved = D * ((double)st->acceleration / (double)s.acceleration - 1);
             }
             if (!(moved != 0) || !isfinite(moved)) break;
             D += moved;
