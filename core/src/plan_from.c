@@ -15,8 +15,7 @@
  * from W_l back to 0. The top node is node L for a move to a target (15 phases at 4th
  * order: ramp | c2 R1 | c3 R2 | c4 R3), node L-1 for a stop. From rest this is the
  * rest-to-rest profile of sf_plan_compute; from a state on such a profile, that profile's
- * rest is one of the template's (the search finds it from every sample of Table I's plan,
- * not from every sample of every plan: see docs/online-planning.md).
+ * rest is one of the template's (rest_of_running, below, recognises it first).
  *
  * The phase lengths are "count variables": r; then per node l >= 2 the cruise c_l and the
  * lengths of R_{l-1} (R1: e; R2: m1, m2 as m1 m2 m1; R3: nd, nj, na as in plan.h). For

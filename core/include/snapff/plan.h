@@ -150,18 +150,20 @@ typedef struct sf_plan_start {
  * derivative the start was beyond, until it is back within its bound (plan->outside says
  * which; it is brought back as fast as the other bounds allow); the plan starts exactly at
  * `start`; its last sample is `target` to SF_PLAN_TOLERANCE of the plan's excursion (plus
- * the rounding of the positions), its end derivatives 0 to SF_PLAN_TOLERANCE of their bounds.
- * A start that is a sample of the plan sf_plan_compute gives for these limits and some
- * distance to `target` gets that plan's rest (docs/online-planning.md says how often the
- * search alone would).
+ * the rounding of the positions), its end derivatives 0 to SF_PLAN_TOLERANCE of their bounds
+ * (or of the plan's own peaks where a start beyond a bound took them further). From a
+ * sample of the plan sf_plan_compute gives for these limits and some distance to `target`,
+ * the planner first tries to recognise that plan and returns its rest where it does (all of
+ * Table I's samples, 975 of 1000 random ones: docs/online-planning.md).
  *
  * The profile: one of a few templates of whole-sample phases (plan_from.c), its lengths
  * chosen by a bounded search and its peaks fitted so that the end is exact.
  *
- * Bounded for every input (at most about 1600 fitted candidates: 700 for the searches, 60
- * for each of at most 11 starts from a plateau or an arcs' hold, 214 for the fallbacks), but
- * not fast: tens of us to a few ms on a PC; plan outside the real-time cycle, from a state a
- * few cycles ahead, and switch with sf_sampler_retarget when the sampler gets there.
+ * Bounded for every input (at most about 1500 fitted candidates: 700 for the searches, 60
+ * for each of at most 10 starts from a plateau held or an arcs' hold, 214 for the
+ * fallbacks), but not fast: tens of us to a few ms on a PC; plan outside the real-time cycle,
+ * from a state a few cycles ahead, and switch with sf_sampler_retarget when the sampler gets
+ * there.
  * @return SF_OK; SF_E_ARG for null pointers or a move of more than SF_PLAN_MAX_SAMPLES
  *         samples; SF_E_LIMITS for bounds as sf_plan_compute refuses them, subnormal bounds,
  *         a start or target that is not finite, or a plan whose values pass double's range or
