@@ -143,7 +143,7 @@ def _random_restarts(count, seed=2026):
 
 def test_a_restart_to_the_same_target_is_the_running_plans_rest():
     # issue 21: the same target from a sample of a running plan gives its remaining samples.
-    # Measured on 200 (seed 2026): 195 exact, 5 longer (by 1-24), none shorter (where the planner
+    # Measured on 200 (seed 2026): 196 exact, 4 longer (by 1-24), none shorter (where the planner
     # does not recognise the start, the search's plan; the symmetric rest-to-rest plan is not
     # always the shortest, so that can be shorter too). A start in the acceleration before a
     # cruise (the plans of a range of distances share it) and one in an acceleration plateau are
@@ -152,7 +152,7 @@ def test_a_restart_to_the_same_target_is_the_running_plans_rest():
     for run, k, bounds in _random_restarts(200):
         p = snapff.plan_from(run.state(k), run.distance, *bounds, ts=TS)
         exact += p.total_samples == run.total_samples - k
-    assert exact >= 195
+    assert exact >= 196
 
 
 @pytest.mark.parametrize("x, bounds, k", [
@@ -160,7 +160,9 @@ def test_a_restart_to_the_same_target_is_the_running_plans_rest():
     (-0.009500971746546833, (0.06705675890616425, 7.672296464558558, 1651.1342526931182, 2082.1755876137036), 156),
     # in an acceleration plateau of 934 samples: the search alone stopped and moved again (2448)
     (0.0222600835551527, (1.8220199198692042, 0.31590182455459653, 417.2174232973331, 2793.403482219222), 731),
-], ids=["before-a-cruise", "in-a-plateau"])
+    # where the secant settles among plans of 424-426 samples (the running one has 428): 169
+    (0.001834374253907142, (0.1743651384576379, 3.028324720278174, 9915.596614579687, 7265.710818752809), 319),
+], ids=["before-a-cruise", "in-a-plateau", "among-other-lengths"])
 def test_restarts_that_the_search_alone_made_much_longer(x, bounds, k):
     run = snapff.plan(x, *bounds, ts=TS)
     p = snapff.plan_from(run.state(k), x, *bounds, ts=TS)

@@ -1412,6 +1412,50 @@ static int running_sample(sf_plan *run, sf_plan_limits *l, double D, double R, d
     return 1;
 }
 
+/* Whether sample *k (or a neighbour) of the plan of distance *D (into run) is the start, to
+ * the plan's tolerance. Where the sample's derivatives are the start's but not its way to go,
+ * the plans of a range of D share that sample (the start is in the acceleration, before a
+ * cruise whose length D sets): D from the way to go; where they are not (the secant ended
+ * among plans of other lengths), D from the acceleration's ratio (within a plan's lengths
+ * its states scale with D); up to 4 corrections. *near: a D whose sample came near the
+ * start's velocity and acceleration (to 1e-3 and 1e-2 of their bounds) but is not it (0:
+ * none; NULL: not wanted). */
+static int running_rest_at(const sf_plan_start *st, sf_real target, sf_plan_limits *l, const double *bound,
+                           double R, double *D, sf_plan *run, int64_t *k, double *near)
+{
+    const int L = !sf__finite(l->j_max) ? 2 : !sf__finite(l->d_max) ? 3 : 4;
+    const double v = (double)st->velocity;
+    sf_plan_state s;
+    int it, i;
+    for (it = 0; it < 4; ++it) {
+        double moved = 0;
+        if (!running_sample(run, l, *D, R, v, k)) return 0;
+        for (i = -1; i <= 1; ++i) {
+            const int64_t kk = *k + i;
+            int same;
+            if (kk < 0 || kk >= run->total_samples) continue;
+            sf_plan_eval(run, kk, &s);
+            same = fabs((double)s.velocity - v) <= TOL * bound[0] &&
+                   (L < 3 || fabs((double)s.acceleration - (double)st->acceleration) <= TOL * bound[1]) &&
+                   (L < 4 || fabs((double)s.jerk - (double)st->jerk) <= TOL * bound[2]);
+            if (same && fabs((double)target - *D + (double)s.position - (double)st->position) <=
+                            TOL * fabs(*D) + 4 * DBL_EPSILON * (fabs((double)target) + fabs((double)st->position))) {
+                *k = kk;
+                return 1;
+            }
+            if (same && moved == 0) moved = R + (double)s.position - *D;
+            else if (i == 0 && moved == 0 && L >= 3 && (double)s.acceleration != 0)
+                moved = *D * ((double)st->acceleration / (double)s.acceleration - 1);
+            if (near != NULL && *near == 0 && !same && fabs((double)s.velocity - v) <= 1e-3 * bound[0] &&
+                (L < 3 || fabs((double)s.acceleration - (double)st->acceleration) <= 1e-2 * bound[1]))
+                *near = *D;
+        }
+        if (!(moved != 0) || !isfinite(moved)) return 0;
+        *D += moved;
+    }
+    return 0;
+}
+
 /* The rest of the running rest-to-rest plan the start is a sample of, when it is one: the
  * plan sf_plan_compute gives for the same limits and some distance D to the same target.
  * D is found from the start: for given lengths a rest-to-rest plan scales with its distance,
@@ -1420,7 +1464,8 @@ static int running_sample(sf_plan *run, sf_plan_limits *l, double D, double R, d
  * before a cruise that does not settle D (the plans of a range of D share the sample: only
  * their cruise differs), so where the derivatives match but the way to go does not, D is
  * taken from the way to go; where the derivatives do not match, from the acceleration's
- * ratio (the secant ended among plans of other lengths). The rest
+ * ratio (the secant ended among plans of other lengths); where that ends near the start but
+ * not at it, the distances around it (running_rest_at). The rest
  * from k, as phases, when the plan's sample k is the start (to the plan's tolerance); the
  * caller checks it as a whole. So a controller that replans to the target it is already
  * going to gets the plan it is running, to the sample. */
@@ -1437,9 +1482,9 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
     /* D / R: where the start may be (the iteration has other fixed points, where the velocity
      * and the way to go match but not the acceleration: a start from several) */
     static const double guess[14] = {2, 1.25, 4, 1.05, 16, 1.5, 3, 8, 1.1, 2.5, 6, 12, 32, 64};
-    double D = 0;
+    double D = 0, near = 0;
     int64_t k = 0;
-    int g, it, i, found = 0;
+    int g, it, found = 0;
     if (!(R * v > 0) || P->outside[1] || P->outside[2] || P->outside[3]) return 0;
     for (g = 0; g < 14 && !found; ++g) {
         double Dp = 0, Fp = 0;
@@ -1460,34 +1505,13 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
             D = Dn;
             if (fabs(D - Dp) <= 4 * DBL_EPSILON * fabs(D)) break;
         }
-        /* the plan's sample k (or a neighbour) is the start; where its derivatives are the
-         * start's but not its way to go, the plans of a range of D share that sample (the
-         * start is in the acceleration, before a cruise whose length D sets): D from the way
-         * to go; where they are not (the secant ended in a neighbouring range of lengths), D
-         * from the acceleration's ratio; up to 4 corrections */
-        for (it = 0; it < 4 && !found; ++it) {
-            double moved = 0;
-            if (!running_sample(&run, &l, D, R, v, &k)) return 0;
-            for (i = -1; i <= 1 && !found; ++i) {
-                const int64_t kk = k + i;
-                int same;
-                if (kk < 0 || kk >= run.total_samples) continue;
-                sf_plan_eval(&run, kk, &s);
-                same = fabs((double)s.velocity - v) <= TOL * bound[0] &&
-                       (L < 3 || fabs((double)s.acceleration - (double)st->acceleration) <= TOL * bound[1]) &&
-                       (L < 4 || fabs((double)s.jerk - (double)st->jerk) <= TOL * bound[2]);
-                found = same && fabs((double)target - D + (double)s.position - (double)st->position) <=
-                                    TOL * fabs(D) + 4 * DBL_EPSILON * (fabs((double)target) + fabs((double)st->position));
-                if (found) k = kk;
-                else if (same && moved == 0) moved = R + (double)s.position - D;
-                else if (i == 0 && moved == 0 && L >= 3 && (double)s.acceleration != 0)
-                    /* within a plan's lengths its states scale with D: D from the acceleration's
-                     * ratio */
-                    moved = D * ((double)st->acceleration / (double)s.acceleration - 1);
-            }
-            if (!(moved != 0) || !isfinite(moved)) break;
-            D += moved;
-        }
+        found = running_rest_at(st, target, &l, bound, R, &D, &run, &k, &near);
+    }
+    /* the secant settled among plans of neighbouring lengths, whose sample comes near the
+     * start but is not it: the distances around it, in steps of 0.2 % out to 5 % */
+    for (g = 1; g <= 50 && !found && near != 0; ++g) {
+        D = near * (1 + (g % 2 ? 1 : -1) * 0.002 * ((g + 1) / 2));
+        found = running_rest_at(st, target, &l, bound, R, &D, &run, &k, NULL);
     }
     if (!found) return 0;
     /* its rest as phases */
