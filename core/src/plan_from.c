@@ -72,7 +72,7 @@
 #define REPAIR_STEPS 40
 #define SEARCH_BUDGET 700 /* fitted candidates per call at most, over all its searches */
 #define SEED_BUDGET 250    /* .. and per search */
-#define RESERVE_BUDGET 60  /* .. and for each start from a plateau held (the call's may be gone) */
+#define RESERVE_BUDGET 60  /* .. and for each late start (consider_own: the call's may be gone) */
 #define NW 6 /* amplitudes: peaks W_2 .. W_4 at 2..4, the fractional switch at SWITCH (the
                 arcs': their last arc at SWITCH, the switch at 1) */
 #define SWITCH 5
@@ -347,11 +347,36 @@ static void end_state(const pf *P, const phases *ph, const double *W, double *x,
     run(P->L, x, ph, 0, ph->n, W, how);
 }
 
+/* LU with partial pivoting of the first nc columns of M (rows >= nc; a column past them, a
+ * right-hand side, is left as it is): row swaps into perm, multipliers into mult, the upper
+ * triangle in M; 0 when a pivot is not above tiny */
+static int lu_factor(double M[5][6], int rows, int nc, int *perm, double mult[5][5], double tiny)
+{
+    int i, j, r;
+    for (j = 0; j < nc; ++j) {
+        int piv = j;
+        for (r = j + 1; r < rows; ++r)
+            if (fabs(M[r][j]) > fabs(M[piv][j])) piv = r;
+        if (!(fabs(M[piv][j]) > tiny)) return 0;
+        perm[j] = piv;
+        for (i = 0; i < nc; ++i) {
+            const double t = M[j][i];
+            M[j][i] = M[piv][i];
+            M[piv][i] = t;
+        }
+        for (r = j + 1; r < rows; ++r) {
+            mult[r][j] = M[r][j] / M[j][j];
+            for (i = j; i < nc; ++i) M[r][i] -= mult[r][j] * M[j][i];
+        }
+    }
+    return 1;
+}
+
 /* rhs through the LU factors of fit (row swaps perm, multipliers mult, upper triangle in M),
  * swaps and eliminations in the order the factorisation made them (so the multipliers stay
  * where they were computed): the first nc entries become the solution, the rest the
  * residuals of the other rows */
-static void lu_apply(double M[4][5], const int *perm, double mult[4][4], int rows, int nc, double *rhs)
+static void lu_apply(double M[5][6], const int *perm, double mult[5][5], int rows, int nc, double *rhs)
 {
     int j, r, i;
     for (j = 0; j < nc; ++j) {
@@ -434,10 +459,10 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     /* rows: x_{L-top} .. x_{L-2} (x_{L-1} ends at 0 by the structure), in the arcs template
      * .. x_{L-1} */
     const int L = P->L, top = P->top, rows = P->arcs ? top : top - 1;
-    double M[4][5], e0[4], col[NW][4], scale[4], rhs[4], mult[4][4];
+    double M[5][6], e0[4], col[NW][4], scale[4], rhs[4], mult[5][5];
     /* is_free[l]: W[l] is a free amplitude (the peaks W_2 .. W_top, or the arcs', and the
      * fractional switch's where it is taken) */
-    int is_free[NW] = {0, 0, 0, 0, 0, 0}, cols[4], perm[4] = {0, 0, 0, 0}, nc = 0, nfree = 0, i, j, k, l, r;
+    int is_free[NW] = {0, 0, 0, 0, 0, 0}, cols[4], perm[5] = {0, 0, 0, 0, 0}, nc = 0, nfree = 0, i, j, k, l, r;
     const int sw = P->arcs ? 1 : SWITCH; /* the fractional switch's column */
     expand(P, n, ph);
     for (l = 0; l < NW; ++l) W[l] = 0;
@@ -488,22 +513,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     }
     /* LU with partial pivoting on the free columns (the multipliers kept for the refinement) */
     for (r = 0; r < rows; ++r) rhs[r] = M[r][nc];
-    for (j = 0; j < nc; ++j) {
-        int piv = j;
-        for (r = j + 1; r < rows; ++r)
-            if (fabs(M[r][j]) > fabs(M[piv][j])) piv = r;
-        if (!(fabs(M[piv][j]) > 1e-13)) return 0;
-        perm[j] = piv;
-        for (i = 0; i < nc; ++i) {
-            const double t = M[j][i];
-            M[j][i] = M[piv][i];
-            M[piv][i] = t;
-        }
-        for (r = j + 1; r < rows; ++r) {
-            mult[r][j] = M[r][j] / M[j][j];
-            for (i = j; i < nc; ++i) M[r][i] -= mult[r][j] * M[j][i];
-        }
-    }
+    if (!lu_factor(M, rows, nc, perm, mult, 1e-13)) return 0;
     lu_apply(M, perm, mult, rows, nc, rhs);
     /* rows past the free columns: their equations must hold already */
     for (r = nc; r < rows; ++r)
@@ -1084,35 +1094,6 @@ static void arcs_miss(const pf *P, double sigma, const double *t, const double *
     }
 }
 
-/* Solve the n x n system A d = b in place (partial pivoting); 0 when singular */
-static int solve_small(int n, double A[5][5], double *b)
-{
-    int i, j, k;
-    for (j = 0; j < n; ++j) {
-        int piv = j;
-        for (i = j + 1; i < n; ++i)
-            if (fabs(A[i][j]) > fabs(A[piv][j])) piv = i;
-        if (!(fabs(A[piv][j]) > 0)) return 0;
-        for (k = 0; k < n; ++k) {
-            const double t = A[j][k];
-            A[j][k] = A[piv][k];
-            A[piv][k] = t;
-        }
-        { const double t = b[j]; b[j] = b[piv]; b[piv] = t; }
-        for (i = j + 1; i < n; ++i) {
-            const double m = A[i][j] / A[j][j];
-            for (k = j; k < n; ++k) A[i][k] -= m * A[j][k];
-            b[i] -= m * b[j];
-        }
-    }
-    for (j = n - 1; j >= 0; --j) {
-        double v = b[j];
-        for (k = j + 1; k < n; ++k) v -= A[j][k] * b[k];
-        b[j] = v / A[j][j];
-    }
-    return 1;
-}
-
 /* The arcs template's continuous time-optimal lengths t: bang-bang at +-B_L from the start
  * to the end conditions (with a hold: x_{L-1} at its bound through it), by
  * Levenberg-Marquardt on the lengths (kept >= 0) from t0, with the first arc's sign sigma.
@@ -1136,8 +1117,8 @@ static int arcs_guide(const pf *P, double sigma, const double *t0, double *t)
     }
     arcs_miss(P, sigma, t, sc, F);
     for (it = 0; it < 40; ++it) {
-        double J[5][5], f0 = 0, A[5][5], g[5], tt[5], Ft[5], ft;
-        int tries;
+        double J[5][5], f0 = 0, A[5][6], mult[5][5], g[5], tt[5], Ft[5], ft;
+        int tries, perm[5];
         for (i = 0; i < n; ++i) f0 += F[i] * F[i];
         if (f0 <= 1e-26) return 1; /* (a NaN goes on, to fail the test below) */
         for (j = 0; j < n; ++j) {
@@ -1159,7 +1140,8 @@ static int arcs_guide(const pf *P, double sigma, const double *t0, double *t)
                 A[i][i] *= 1 + lambda;
                 A[i][i] += 1e-30;
             }
-            if (!solve_small(n, A, g)) continue;
+            if (!lu_factor(A, n, n, perm, mult, 0.0)) continue;
+            lu_apply(A, perm, mult, n, n, g);
             for (i = 0; i < n; ++i) tt[i] = dmax(0.0, t[i] + g[i]);
             arcs_miss(P, sigma, tt, sc, Ft);
             ft = 0;
@@ -1420,10 +1402,9 @@ static int running_sample(sf_plan *run, sf_plan_limits *l, double D, double R, d
  * its states scale with D); up to 4 corrections. *near: a D whose sample came near the
  * start's velocity and acceleration (to 1e-3 and 1e-2 of their bounds) but is not it (0:
  * none; NULL: not wanted). */
-static int running_rest_at(const sf_plan_start *st, sf_real target, sf_plan_limits *l, const double *bound,
-                           double R, double *D, sf_plan *run, int64_t *k, double *near)
+static int running_rest_at(int L, const sf_plan_start *st, sf_real target, sf_plan_limits *l,
+                           const double *bound, double R, double *D, sf_plan *run, int64_t *k, double *near)
 {
-    const int L = !sf__finite(l->j_max) ? 2 : !sf__finite(l->d_max) ? 3 : 4;
     const double v = (double)st->velocity;
     sf_plan_state s;
     int it, i;
@@ -1505,13 +1486,13 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
             D = Dn;
             if (fabs(D - Dp) <= 4 * DBL_EPSILON * fabs(D)) break;
         }
-        found = running_rest_at(st, target, &l, bound, R, &D, &run, &k, &near);
+        found = running_rest_at(L, st, target, &l, bound, R, &D, &run, &k, &near);
     }
     /* the secant settled among plans of neighbouring lengths, whose sample comes near the
      * start but is not it: the distances around it, in steps of 0.2 % out to 5 % */
     for (g = 1; g <= 50 && !found && near != 0; ++g) {
         D = near * (1 + (g % 2 ? 1 : -1) * 0.002 * ((g + 1) / 2));
-        found = running_rest_at(st, target, &l, bound, R, &D, &run, &k, NULL);
+        found = running_rest_at(L, st, target, &l, bound, R, &D, &run, &k, NULL);
     }
     if (!found) return 0;
     /* its rest as phases */
@@ -1656,27 +1637,34 @@ static int open_corner(const pf *P, const double *n, int l, int variant, double 
     return 1;
 }
 
-/* The search from counts n with the nodes below node empty (a plateau of the start held as
- * it is), with RESERVE_BUDGET candidates of its own (the searches before may have taken the
- * call's), where the guide's counts there are a few samples at most (they would only take the
- * plateau to its bound) */
-static void consider_held(candidate *best, const pf *P, const double *g, const double *n, int node)
+/* consider() with RESERVE_BUDGET candidates of its own, not the call's: for the starts that
+ * come late, when the searches before may have taken them all */
+static void consider_own(candidate *best, const pf *P, const double *n)
 {
     pf M = *P;
+    int reserve = RESERVE_BUDGET;
+    M.budget = &reserve;
+    consider(best, &M, n);
+}
+
+/* The search from counts n with the nodes below node empty (a plateau of the start held as
+ * it is), where the guide's counts g there are a few samples at most (they would only take
+ * the plateau to its bound) */
+static void consider_held(candidate *best, const pf *P, const double *g, const double *n, int node)
+{
     double h[NVAR];
-    int k, reserve = RESERVE_BUDGET;
+    int k;
     for (k = 0; k < off(node); ++k)
         if (!(g[k] <= 2.5)) return;
     memcpy(h, n, sizeof h);
     for (k = 0; k < off(node); ++k) h[k] = 0;
-    M.budget = &reserve;
-    consider(best, &M, h);
+    consider_own(best, P, h);
 }
 
 /* The arcs template's search from its guide's lengths t (sign sigma), where the bang-bang
  * profile keeps the other bounds within ARCS_SLACK (whole samples take its amplitudes down a
  * little; beyond that its search cannot hold); *peak: the guide's largest |x_{L-1}| */
-static void arcs_consider(candidate *best, const pf *A, double sigma, const double *t, double *peak)
+static void arcs_consider(candidate *best, const pf *A, double sigma, const double *t, int own, double *peak)
 {
     pf F = *A;
     phases ph;
@@ -1693,19 +1681,20 @@ static void arcs_consider(candidate *best, const pf *A, double sigma, const doub
     *peak = v.peak[A->L - 1];
     if (!(v.worst <= ARCS_SLACK)) return;
     round_up(A, n, n);
-    consider(best, A, n);
+    if (own) consider_own(best, A, n);
+    else consider(best, A, n);
 }
 
 static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real target,
                            const sf_plan_limits *lim, int stop)
 {
     pf P;
-    double g[NVAR], n[NVAR], W[NW] = {0, 0, 0, 0, 0, 0}, Wg[NW];
+    double g[NVAR], n[NVAR], W[NW] = {0, 0, 0, 0, 0, 0}, Wg[NW], total = 0;
     phases ph, fb;
     verdict vf;
     candidate best;
     sf_status s, why = SF_OK;
-    int l, variant, at_rest = 1, i, budget = SEARCH_BUDGET, reserve;
+    int l, variant, at_rest = 1, i, budget = SEARCH_BUDGET;
     memo seen;
     pf base; /* the call's problem, before any template's flags */
     if (plan == NULL || st == NULL || lim == NULL) return SF_E_ARG;
@@ -1770,11 +1759,11 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
          * come down by about a sample's worth of the plan (or the position misses), and that
          * change needs a longer node than the guide's. The guide under that lowered bound
          * gives those counts. */
+        for (l = 0; l < NVAR; ++l) total += weight(&P, l) * g[l]; /* the guide's samples */
         for (i = 1; i <= P.L - 1; ++i) {
             pf M = P;
-            double total = 0, gl[NVAR], nl[NVAR], Wl[NW] = {0, 0, 0, 0, 0, 0};
+            double gl[NVAR], nl[NVAR], Wl[NW] = {0, 0, 0, 0, 0, 0};
             const int node = P.L - i + 1; /* the node whose cruise holds x_i */
-            for (l = 0; l < NVAR; ++l) total += weight(&P, l) * g[l];
             if (node > P.top || !(g[off(node)] > 0) || P.outside[i] || !(total >= 2) ||
                 !(fabs(P.x0[i]) >= 0.5 * P.B[i]))
                 continue;
@@ -1787,10 +1776,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             }
             /* and the plateau held as it is, where that leaves the fit one amplitude short
              * (the fractional switch takes it up): up to the acceleration's at 4th order */
-            if (node <= 3) {
-                round_up(&P, g, nl);
-                consider_held(&best, &P, g, nl, node);
-            }
+            if (node <= 3) consider_held(&best, &P, g, n, node);
         }
         /* a stop that lands on the target: the top node's peak 0 (its node below takes the
          * start to rest, as a stop does), the fractional switch free for the position; and
@@ -1831,16 +1817,14 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                 A.hold = 0;
                 for (i = 0; i < A.top; ++i) t0[i] = tau;
                 if (!arcs_guide(&A, sigma, t0, t)) continue;
-                arcs_consider(&best, &A, sigma, t, &peak);
+                arcs_consider(&best, &A, sigma, t, 0, &peak);
                 for (h = 1; h < A.top && peak > A.B[A.L - 1]; ++h) {
                     pf H = A;
                     double th[5], ignored;
                     H.hold = h;
-                    reserve = RESERVE_BUDGET; /* the call's may be gone by now */
-                    H.budget = &reserve;
                     for (i = 0; i < A.top; ++i) t0[i] = t[i];
                     t0[A.top] = 0.1 * tau;
-                    if (arcs_guide(&H, sigma, t0, th)) arcs_consider(&best, &H, sigma, th, &ignored);
+                    if (arcs_guide(&H, sigma, t0, th)) arcs_consider(&best, &H, sigma, th, 1, &ignored);
                 }
             }
         }

@@ -99,11 +99,11 @@ def _switch_number(option: str, text: str, field: str, value: str, unit: str) ->
 
 
 def _switched(args, cfg):
-    """The axis file's move retargeted (--retarget T:POSITION) or stopped (--stop T) at the
-    sample nearest T, or None without either option."""
+    """(the axis file's move retargeted (--retarget T:POSITION) or stopped (--stop T) at the
+    sample nearest T, T), or (None, None) without either option."""
     option, text = ("--retarget", args.retarget) if args.retarget is not None else ("--stop", args.stop)
     if text is None:
-        return None
+        return None, None
     if option == "--retarget":
         parts = text.split(":")
         if len(parts) != 2:
@@ -122,8 +122,8 @@ def _switched(args, cfg):
     k = math.floor(nearest)
     try:
         if target is None:
-            return prof.stop_at(k, sp.v_max, sp.a_max, sp.j_max, sp.d_max)
-        return prof.retarget(k, target, sp.v_max, sp.a_max, sp.j_max, sp.d_max)
+            return prof.stop_at(k, sp.v_max, sp.a_max, sp.j_max, sp.d_max), t
+        return prof.retarget(k, target, sp.v_max, sp.a_max, sp.j_max, sp.d_max), t
     except SnapffError as exc:      # the planner's refusal, with the option it came from
         raise _UsageError(f"{option} {text}: {exc}", "snapff simulate") from None
 
@@ -141,7 +141,8 @@ def _switch_text(run) -> str:
 def _simulate(args) -> int:
     outputs = _Outputs(args.csv, args.plot)
     cfg = load_axis(args.axis)
-    run = cfg.run(args.feedforward, profile=_switched(args, cfg))
+    switch, requested_time = _switched(args, cfg)
+    run = cfg.run(args.feedforward, profile=switch)
     res, prof, ctrl = run.result, run.profile, run.controller
     kind = run.signals.kind
     summary = {"axis": cfg.name, "samples": int(res.reference.size), "ts": cfg.ts,
@@ -151,7 +152,7 @@ def _simulate(args) -> int:
     switched = prof.kind if isinstance(prof, SwitchedProfile) else None
     if switched:
         before, after = run.switch_peaks()
-        summary["switch"] = {"kind": switched, "requested_time": float((args.retarget or args.stop).split(":")[0]),
+        summary["switch"] = {"kind": switched, "requested_time": requested_time,
                              "time": prof.switch_time, "sample": prof.switch, "target": prof.target,
                              "running_move_samples": prof.running.total_samples,
                              "peak_servo_error_during_motion_before": before,
@@ -370,10 +371,9 @@ def _simulate_files(args, outputs, cfg, run) -> None:
         title = f"{cfg.name}: {sig.kind} feedforward, PD at {ctrl.margins.crossover_hz:.0f} Hz"
         sw = run.profile
         if isinstance(sw, SwitchedProfile):   # the planner's first sample of the new plan
-            what = f"retarget to {sw.target:.6g} m" if sw.kind == "retarget" else f"stop (at {sw.target:.6g} m)"
-            ax.axvline(sw.switch_time, color="C3", ls=":", lw=1.5, label=f"{what} at {sw.switch_time * 1e3:.2f} ms")
+            ax.axvline(sw.switch_time, color="C3", ls=":", lw=1.5, label=f"{sw.label} at {sw.switch_time * 1e3:.2f} ms")
             ax.legend(loc="best")
-            title += f"; {what} at {sw.switch_time * 1e3:.2f} ms"
+            title += f"; {sw.label} at {sw.switch_time * 1e3:.2f} ms"
         ax.set_title(title)
         fig.tight_layout()
         outputs.figure(args.plot, fig, 120)

@@ -627,6 +627,11 @@ class SwitchedProfile:
 
     sample = Profile.sample        # through _sample_into below: the running move, then the new plan
 
+    @property
+    def label(self) -> str:
+        """What the switch does, for titles and legends: "retarget to 0.12 m", "stop (at 0.05425 m)"."""
+        return f"retarget to {self.target:.6g} m" if self.kind == "retarget" else f"stop (at {self.target:.6g} m)"
+
     def _sample_into(self, start: int, signals: list) -> None:
         n = signals[0].size
         cut = min(max(self.switch - start, 0), n)      # samples before the switch
@@ -645,8 +650,7 @@ class SwitchedProfile:
         pre, post : int
             Rest samples shown before and after the move [samples].
         """
-        what = f"retarget to {self.target:.6g} m" if self.kind == "retarget" else f"stop (at {self.target:.6g} m)"
-        return _plot(self, pre, post, f"{what} at {self.switch_time * 1e3:.2f} ms (sample {self.switch}): "
+        return _plot(self, pre, post, f"{self.label} at {self.switch_time * 1e3:.2f} ms (sample {self.switch}): "
                                       f"{self.total_samples} samples, {self.total_time * 1e3:.2f} ms",
                      self.switch_time)
 
@@ -663,13 +667,11 @@ class SwitchedProfile:
 def _switch(running, k, target, v_max, a_max, j_max, d_max) -> SwitchedProfile:
     """``running`` up to sample k, then plan_from (target given) or stop from its state there."""
     last = running.total_samples - 1
-    if isinstance(k, (bool, np.bool_)) or not isinstance(k, (int, np.integer)):
-        k = check_int("k", k, unit="samples")                 # a whole number, or the error
+    k = check_int("k", k, unit="samples")                     # a whole number, or the error
     if not 1 <= k <= last:
-        raise InputError(f"k = {int(k)} is out of range: the switch must be a sample inside the running move, "
+        raise InputError(f"k = {k} is out of range: the switch must be a sample inside the running move, "
                          f"1 .. {last} [samples] (times {running.ts:g} .. {last * running.ts:g} s; at 0 the move "
                          f"has not started, from {last + 1} on it rests at its end)")
-    k = int(k)
     start = running.state(k)
     if target is None:
         new = stop(start, v_max, a_max, j_max, d_max, ts=running.ts)
