@@ -60,10 +60,11 @@
 #include "plan_eval.h"
 
 #define TOL (SF_PLAN_TOLERANCE - 64 * DBL_EPSILON)
-/* the searches hold the bounds to half the plan's tolerance in samples: the plan's physical
- * values, propagated over phases of up to 2^52 samples from a start that may be far beyond
- * the bounds, differ from them by more than a few ulp (the fuzzer: 70 ulp over 8.6e7
- * samples); a whole that contains sf_plan_compute's plans is held to the tolerance they keep */
+/* the searches (and a running plan's rest) hold the bounds to half the plan's tolerance in
+ * samples: the plan's physical values, propagated over phases of up to 2^52 samples from a
+ * start that may be far beyond the bounds, differ from them by more than a few ulp (the
+ * fuzzer: 70 ulp over 8.6e7 samples, 5e-13 over 2.3e13); a fallback, which appends
+ * sf_plan_compute's moves, is held to the tolerance those keep */
 #define TOL_BOUND (0.5 * SF_PLAN_TOLERANCE)
 #define NVAR 10       /* count variables of a 4-node template */
 #define NPH SF_PLAN_MAX_PHASES
@@ -1354,7 +1355,7 @@ static sf_status append_rest(phases *ph, double distance, const double *bound, i
 
 /* Whether the phases ph (no peaks), held to the bounds as Q says (its relaxations), end at
  * rest (and at the target): the verdict into v */
-static int holds_whole(const pf *P, pf *Q, const phases *ph, verdict *v, int stop)
+static int holds_whole(const pf *P, pf *Q, const phases *ph, verdict *v, int stop, double btol)
 {
     const int L = P->L;
     const double W[NW] = {0, 0, 0, 0, 0, 0};
@@ -1362,7 +1363,7 @@ static int holds_whole(const pf *P, pf *Q, const phases *ph, verdict *v, int sto
     int i;
     Q->top = 1;
     Q->free_end = 1; /* checked here */
-    Q->btol = TOL;
+    Q->btol = btol;
     Q->T = stop ? 0 : P->T;
     check(Q, ph, W, v);
     if (!v->ok) return 0;
@@ -1543,7 +1544,7 @@ static int fallback(pf *P, phases *ph, verdict *v, int stop, int mode, sf_status
         if (!to_zero(&Q, ph, v, x)) return 0;
         if ((*why = append_rest(ph, P->T - x[0], P->B + 1, L)) != SF_OK) return 0;
         Q = *P; /* the stop's relaxations are the search's (relax_nodes) */
-        return holds_whole(P, &Q, ph, v, stop);
+        return holds_whole(P, &Q, ph, v, stop, TOL);
     }
     if (L == 2) { /* the velocity to 0 in one ramp, then the move */
         memset(ph, 0, sizeof *ph);
@@ -1558,7 +1559,7 @@ static int fallback(pf *P, phases *ph, verdict *v, int stop, int mode, sf_status
         vel_end = ph->n;
         if (!stop && (*why = append_rest(ph, P->T - x[0], P->B + 1, 2)) != SF_OK) return 0;
         Q.relax[1] = P->outside[1] ? vel_end : 0;
-        return holds_whole(P, &Q, ph, v, stop);
+        return holds_whole(P, &Q, ph, v, stop, TOL);
     }
     /* the acceleration to 0 */
     Q.top = L - 2;
@@ -1581,7 +1582,7 @@ static int fallback(pf *P, phases *ph, verdict *v, int stop, int mode, sf_status
     Q.relax[1] = P->outside[1] ? vel_end : 0;
     Q.relax[2] = P->outside[2] ? first : 0;
     if (L == 4) Q.relax[3] = P->outside[3] ? 1 : 0;
-    return holds_whole(P, &Q, ph, v, stop);
+    return holds_whole(P, &Q, ph, v, stop, TOL);
 }
 
 /* ---- the plan -------------------------------------------------------------------------- */
@@ -1715,7 +1716,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
      * first sample of a running plan is the plan */
     if (!stop && !at_rest && rest_of_running(&P, st, target, lim, &fb)) {
         pf Q = P;
-        if (holds_whole(&P, &Q, &fb, &vf, 0)) {
+        if (holds_whole(&P, &Q, &fb, &vf, 0, TOL_BOUND)) {
             memset(W, 0, sizeof W);
             P.top = 1;
             return fill(plan, &P, st, target, &fb, W, &vf, lim, stop) ? SF_OK : SF_E_LIMITS;
