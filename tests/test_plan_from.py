@@ -143,16 +143,15 @@ def _random_restarts(count, seed=2026):
 
 def test_a_restart_to_the_same_target_is_the_running_plans_rest():
     # issue 21: the same target from a sample of a running plan gives its remaining samples.
-    # Measured on 200 (seed 2026): 196 exact, 4 longer (by 1-24), none shorter (where the planner
-    # does not recognise the start, the search's plan; the symmetric rest-to-rest plan is not
-    # always the shortest, so that can be shorter too). A start in the acceleration before a
-    # cruise (the plans of a range of distances share it) and one in an acceleration plateau are
-    # the two cases below.
-    exact = 0
+    # Measured on 200 (seed 2026): all 200 (where the planner does not recognise the start, it
+    # returns the search's plan, which can be longer or shorter: the symmetric rest-to-rest plan
+    # is not always the shortest). The cases below are the kinds that once missed.
+    missed = []
     for run, k, bounds in _random_restarts(200):
         p = snapff.plan_from(run.state(k), run.distance, *bounds, ts=TS)
-        exact += p.total_samples == run.total_samples - k
-    assert exact >= 196
+        if p.total_samples != run.total_samples - k:
+            missed.append((run.distance, bounds, k, p.total_samples - (run.total_samples - k)))
+    assert missed == []
 
 
 @pytest.mark.parametrize("x, bounds, k", [
@@ -162,7 +161,13 @@ def test_a_restart_to_the_same_target_is_the_running_plans_rest():
     (0.0222600835551527, (1.8220199198692042, 0.31590182455459653, 417.2174232973331, 2793.403482219222), 731),
     # where the secant settles among plans of 424-426 samples (the running one has 428): 169
     (0.001834374253907142, (0.1743651384576379, 3.028324720278174, 9915.596614579687, 7265.710818752809), 319),
-], ids=["before-a-cruise", "in-a-plateau", "among-other-lengths"])
+    # the bisection's sample a neighbour of the start's, in a plan of the start's lengths: 119 (105)
+    (0.0003217195827322788, (6.148028545307692, 3.5607756496638605, 49.275959112275004, 3421.751171116356), 229),
+    # the secant's plans 7-9 % longer (other lengths) than the running one, of 300 samples: 65 (59)
+    (0.00048430764477993383, (0.6782563264959245, 28.317329521429006, 49.59497857255182, 10815.772374337468), 241),
+    # the secant's first plan that came near 8 % longer than the running one's 175: 137 (149)
+    (0.00013158240887044777, (0.11336352549388623, 47.72109744884176, 575.3333084475029, 18992.308147746913), 26),
+], ids=["before-a-cruise", "in-a-plateau", "among-other-lengths", "a-neighbour-sample", "far-longer", "far-shorter"])
 def test_restarts_that_the_search_alone_made_much_longer(x, bounds, k):
     run = snapff.plan(x, *bounds, ts=TS)
     p = snapff.plan_from(run.state(k), x, *bounds, ts=TS)

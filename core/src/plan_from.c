@@ -1396,25 +1396,34 @@ static int running_sample(sf_plan *run, sf_plan_limits *l, double D, double R, d
 }
 
 /* Whether sample *k (or a neighbour) of the plan of distance *D (into run) is the start, to
- * the plan's tolerance. Where the sample's derivatives are the start's but not its way to go,
- * the plans of a range of D share that sample (the start is in the acceleration, before a
- * cruise whose length D sets): D from the way to go; where they are not (the secant ended
- * among plans of other lengths), D from the acceleration's ratio (within a plan's lengths
- * its states scale with D); up to 4 corrections. *near: a D whose sample came near the
- * start's velocity and acceleration (to 1e-3 and 1e-2 of their bounds) but is not it (0:
- * none; NULL: not wanted). */
+ * the plan's tolerance; up to `tries` plans, D corrected between them:
+ *   - where a sample's derivatives are the start's but not its way to go, the plans of a
+ *     range of D share that sample (the start is in the acceleration, before a cruise whose
+ *     length D sets): D from the way to go;
+ *   - else, where one of the three samples scaled to the start's way to go is the start (to
+ *     1e-6 of each bound): D scaled so. The plans of one set of lengths are each other
+ *     scaled, so any D among them gives the start's exactly (the bisection's sample may be
+ *     a neighbour of the start's);
+ *   - else (the plan has other lengths than the start's) D from the acceleration's ratio.
+ * near (NULL: not wanted; then a D whose plan has other lengths ends the call): near[0] the
+ * first D whose sample came near the start's velocity and acceleration (to 1e-3 and 1e-2 of
+ * their bounds) but is not it (0: none); near[1] the D whose scaled sample missed the start
+ * by the least, near[2] that miss (of the bounds). */
 static int running_rest_at(int L, const sf_plan_start *st, sf_real target, sf_plan_limits *l,
-                           const double *bound, double R, double *D, sf_plan *run, int64_t *k, double *near)
+                           const double *bound, double R, double *D, sf_plan *run, int64_t *k, double *near,
+                           int tries)
 {
     const double v = (double)st->velocity;
     sf_plan_state s;
     int it, i;
-    for (it = 0; it < 4; ++it) {
-        double moved = 0;
+    for (it = 0; it < tries; ++it) {
+        double moved = 0, scaled = 0, least = 1e-6;
+        int by_way = 0; /* moved from the way to go (the derivatives are the start's) */
         if (!running_sample(run, l, *D, R, v, k)) return 0;
         for (i = -1; i <= 1; ++i) {
             const int64_t kk = *k + i;
             int same;
+            double c;
             if (kk < 0 || kk >= run->total_samples) continue;
             sf_plan_eval(run, kk, &s);
             same = fabs((double)s.velocity - v) <= TOL * bound[0] &&
@@ -1425,13 +1434,34 @@ static int running_rest_at(int L, const sf_plan_start *st, sf_real target, sf_pl
                 *k = kk;
                 return 1;
             }
-            if (same && moved == 0) moved = R + (double)s.position - *D;
-            else if (i == 0 && moved == 0 && L >= 3 && (double)s.acceleration != 0)
+            if (same && moved == 0) {
+                moved = R + (double)s.position - *D;
+                by_way = 1;
+            } else if (i == 0 && moved == 0 && L >= 3 && (double)s.acceleration != 0)
                 moved = *D * ((double)st->acceleration / (double)s.acceleration - 1);
-            if (near != NULL && *near == 0 && !same && fabs((double)s.velocity - v) <= 1e-3 * bound[0] &&
+            /* the plans of this one's lengths are it scaled: the scale c that gives this
+             * sample the start's way to go; where the scaled sample is the start (to 1e-6 of
+             * each bound), c D is the distance (the bisection's sample may be a neighbour) */
+            c = R / (*D - (double)s.position);
+            if (isfinite(c) && c > 0) {
+                const double miss = dmax(fabs(c * (double)s.velocity - v) / bound[0],
+                                         dmax(L < 3 ? 0 : fabs(c * (double)s.acceleration - (double)st->acceleration) / bound[1],
+                                              L < 4 ? 0 : fabs(c * (double)s.jerk - (double)st->jerk) / bound[2]));
+                if (miss < least) {
+                    least = miss;
+                    scaled = *D * (c - 1);
+                }
+                if (near != NULL && miss < near[2]) {
+                    near[1] = *D;
+                    near[2] = miss;
+                }
+            }
+            if (near != NULL && near[0] == 0 && !same && fabs((double)s.velocity - v) <= 1e-3 * bound[0] &&
                 (L < 3 || fabs((double)s.acceleration - (double)st->acceleration) <= 1e-2 * bound[1]))
-                *near = *D;
+                near[0] = *D;
         }
+        if (scaled != 0 && !by_way) moved = scaled;
+        else if (near == NULL) return 0; /* a scan's D: only a plan of the start's lengths helps */
         if (!(moved != 0) || !isfinite(moved)) return 0;
         *D += moved;
     }
@@ -1445,9 +1475,9 @@ static int running_rest_at(int L, const sf_plan_start *st, sf_real target, sf_pl
  * D = D0 v / v0(k); the secant method finds where that maps D to itself. In an acceleration
  * before a cruise that does not settle D (the plans of a range of D share the sample: only
  * their cruise differs), so where the derivatives match but the way to go does not, D is
- * taken from the way to go; where the derivatives do not match, from the acceleration's
- * ratio (the secant ended among plans of other lengths); where that ends near the start but
- * not at it, the distances around it (running_rest_at). The rest
+ * taken from the way to go; where the derivatives do not match, from the scaled samples or
+ * the acceleration's ratio (the secant ended among plans of other lengths); where that ends
+ * near the start but not at it, the distances around it (running_rest_at). The rest
  * from k, as phases, when the plan's sample k is the start (to the plan's tolerance); the
  * caller checks it as a whole. So a controller that replans to the target it is already
  * going to gets the plan it is running, to the sample. */
@@ -1464,7 +1494,7 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
     /* D / R: where the start may be (the iteration has other fixed points, where the velocity
      * and the way to go match but not the acceleration: a start from several) */
     static const double guess[14] = {2, 1.25, 4, 1.05, 16, 1.5, 3, 8, 1.1, 2.5, 6, 12, 32, 64};
-    double D = 0, near = 0;
+    double D = 0, near[3] = {0, 0, INF};
     int64_t k = 0;
     int g, it, found = 0;
     if (!(R * v > 0) || P->outside[1] || P->outside[2] || P->outside[3]) return 0;
@@ -1487,13 +1517,17 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
             D = Dn;
             if (fabs(D - Dp) <= 4 * DBL_EPSILON * fabs(D)) break;
         }
-        found = running_rest_at(L, st, target, &l, bound, R, &D, &run, &k, &near);
+        found = running_rest_at(L, st, target, &l, bound, R, &D, &run, &k, near, 4);
     }
-    /* the secant settled among plans of neighbouring lengths, whose sample comes near the
-     * start but is not it: the distances around it, in steps of 0.2 % out to 5 % */
-    for (g = 1; g <= 50 && !found && near != 0; ++g) {
-        D = near * (1 + (g % 2 ? 1 : -1) * 0.002 * ((g + 1) / 2));
-        found = running_rest_at(L, st, target, &l, bound, R, &D, &run, &k, NULL);
+    /* the secant settled among plans of other lengths, whose sample comes near the start but
+     * is not it: the distances around the first that came near, then around the least miss,
+     * in steps of 0.5 % out to 25 % (the plans of one set of lengths span 1-5 % of D in the
+     * cases seen; any D among them finds the start's). At most 200 plans, one each. */
+    for (g = 1; g <= 200 && !found; ++g) {
+        const double centre = g <= 100 ? near[0] : near[1];
+        if (centre == 0 || (g > 100 && (near[2] > 1e-2 || fabs(near[1] - near[0]) <= 0.01 * fabs(near[0])))) continue;
+        D = centre * (1 + (g % 2 ? 1 : -1) * 0.005 * (((g - 1) % 100 + 2) / 2));
+        found = running_rest_at(L, st, target, &l, bound, R, &D, &run, &k, NULL, 2);
     }
     if (!found) return 0;
     /* its rest as phases */
