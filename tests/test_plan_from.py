@@ -114,14 +114,31 @@ def _random_retargets(count, seed=21):
     return cases
 
 
-# measured (seed 21, the first eight): 48 / 48, 116 / 115, 122 / 122, 101 / 101, 39 / 39, 164 / 164,
+# measured (seed 21, the first eight): 48 / 48, 115 / 115, 122 / 122, 101 / 101, 39 / 39, 164 / 164,
 # 28 / 27, 57 / 56 samples (planner / LP). A wider sweep (200 cases, bench/bench_plan_from_quality.py)
-# has 4 over 1 % + 2: docs/online-planning.md
+# has 2 over 1 % + 2: docs/online-planning.md
 @pytest.mark.parametrize("case", range(8))
 def test_random_retargets_within_the_lp_optimum(case):
     start, target, bounds = _random_retargets(8)[case]
     p = snapff.plan_from(start, target, *bounds, ts=TS)
     n = fewest_samples(start, target, p.total_samples, **dict(zip(("v_max", "a_max", "j_max", "d_max"), bounds)), ts=TS)
+    assert n <= p.total_samples <= math.floor(1.01 * n) + 2
+    _holds(p, start, bounds)
+
+
+# Short moves where only the snap bound is reached: the LP's optimum is bang-bang, each arc at
+# +-d_max with a fractional sample at its switches. Before the arcs at the bound with a switch
+# sample each (BANG in plan_from.c) the planner took 49 and 82 samples (LP 46 and 79).
+@pytest.mark.parametrize("start, target, bounds, lp", [
+    ((2.4394465141192497e-08, 4.262399423046776e-05, 0.052368329517376945, 28.694975078014764), 1.0797941225069618e-06,
+     (0.3113663540428524, 0.8611968475100296, 61.89276908692311, 24066.50908263204), 46),
+    ((6.919661217751387e-06, 0.0007282959045634785, -0.0005440796149388111, -2.176318459755148), 1.280094549193655e-05,
+     (0.5113307296296193, 1.453354789322091, 2099.9233680476223, 4406.387369733056), 79),
+], ids=["four-arcs", "four-arcs-reversing"])
+def test_bang_bang_retargets_within_the_lp_optimum(start, target, bounds, lp):
+    p = snapff.plan_from(start, target, *bounds, ts=TS)
+    n = fewest_samples(start, target, p.total_samples, **dict(zip(("v_max", "a_max", "j_max", "d_max"), bounds)), ts=TS)
+    assert n == lp
     assert n <= p.total_samples <= math.floor(1.01 * n) + 2
     _holds(p, start, bounds)
 

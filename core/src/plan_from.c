@@ -44,7 +44,8 @@
  *     stop's counts and the top node's R empty (the fractional switch free) or at one
  *     sample (its peak free), and from a plateau held.
  *   - the arcs template (below): bang-bang where no other bound is reached (short moves),
- *     with a hold where x_{L-1} reaches its bound.
+ *     with a hold where x_{L-1} reaches its bound; an amplitude per arc, and (BANG) the arcs
+ *     at their bound with a switch sample of free amplitude after each.
  *   - the fallbacks: the search's stop, then a rest-to-rest move; stopping the acceleration,
  *     then the velocity, then a rest-to-rest move. From rest it is sf_plan_compute's plan.
  * The shortest that holds is the plan. Before all that, a start that is a sample of a
@@ -79,6 +80,7 @@
 #define SWITCH 5
 #define ARCS_SLACK 1.5 /* the arcs' guide may pass a bound by this factor and be searched */
 #define MEMO 64            /* candidates a call remembers that do not hold */
+#define BANG 2             /* P->arcs: the arcs at their bound, a switch sample after each */
 
 static double dmax(double a, double b) { return a > b ? a : b; }
 static double dmin(double a, double b) { return a < b ? a : b; }
@@ -99,7 +101,9 @@ typedef struct pf {
     double btol;    /* check() holds |x_i| to B_i (1 + btol) */
     int merged;     /* the merged template (below), not the nest */
     int switches;   /* the fit may take a fractional switch (add_switch) */
-    int arcs;       /* the arcs template (below), not the nest */
+    int arcs;       /* the arcs template (below), not the nest: 1 an amplitude per arc, 2 (BANG)
+                       the arcs at +-B_L and a switch sample after each */
+    double sigma;   /* in BANG, the first arc's sign */
     int hold;       /* in it, x_{L-1} held at its bound after arc hold - 1 (0: no hold) */
     struct memo *memo; /* the call's candidates that did not hold (NULL: none) */
 } pf;
@@ -137,7 +141,10 @@ static int off(int l) { return (l - 1) * l / 2; }
  * conditions (x_{L-1}'s too: no structure sets it). Arc i's amplitude is W[2 + i], the last
  * arc's W[SWITCH]. Where the bang-bang profile would pass x_{L-1}'s bound (the jerk at 4th
  * order, the acceleration at 3rd), a hold (x_L = 0) keeps it there between two arcs: its
- * length is one more count variable (the last). */
+ * length is one more count variable (the last).
+ * Its BANG form is the LP optima's shape: each arc's samples at +-B_L exactly, then one
+ * switch sample whose value is free (the amplitude that column held), so that every switch
+ * may fall between samples; the fit stays square. */
 static int arc_col(const pf *P, int i) { return i < P->top - 1 ? 2 + i : SWITCH; }
 
 static int nvars(const pf *P) { return P->arcs ? P->top + (P->hold > 0) : P->merged ? MERGED_VARS : off(P->top) + P->top; }
@@ -214,6 +221,10 @@ static void expand(const pf *P, const double *n, phases *ph)
         ph->L = P->L;
         for (i = 0; i < P->top; ++i) {
             ph->len[ph->n] = n[i];
+            if (P->arcs == BANG) {
+                ph->u0[ph->n] = (i % 2 ? -P->sigma : P->sigma) * P->B[P->L];
+                ph->len[++ph->n] = 1; /* the switch sample */
+            }
             ph->uw[ph->n][arc_col(P, i)] = 1.0;
             ph->n += 1;
             if (P->hold == i + 1) ph->len[ph->n++] = n[P->top]; /* x_L = 0: x_{L-1} held */
@@ -474,7 +485,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
         const double *v = n + (P->merged ? (l == 2 ? 2 : l == 3 ? 7 : 4) : off(l) + 1);
         is_free[l] = v[0] > 0;
     }
-    for (i = 0; i < top && P->arcs; ++i) is_free[arc_col(P, i)] = n[i] > 0;
+    for (i = 0; i < top && P->arcs; ++i) is_free[arc_col(P, i)] = n[i] > 0 || P->arcs == BANG;
     if (!P->arcs && !(n[0] > 0)) {
         if (!is_free[2] && P->x0[L - 1] != 0) return 0;
         is_free[2] = 0;
@@ -655,8 +666,8 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
 
 static uint64_t memo_key(const pf *P, const double *n)
 {
-    const int ints[5] = {P->top, P->merged + 2 * P->switches + 4 * P->arcs + 8 * P->hold + 16 * P->free_end,
-                         P->relax[1], P->relax[2], P->relax[3]};
+    const int ints[5] = {P->top + 8 * P->hold + 64 * P->arcs + 256 * (P->sigma > 0),
+                         P->merged + 2 * P->switches + 16 * P->free_end, P->relax[1], P->relax[2], P->relax[3]};
     uint64_t h = 0x243f6a8885a308d3u, t;
     int i;
     memcpy(&t, &P->T, sizeof t);
@@ -1718,6 +1729,12 @@ static void arcs_consider(candidate *best, const pf *A, double sigma, const doub
     round_up(A, n, n);
     if (own) consider_own(best, A, n);
     else consider(best, A, n);
+    /* and at the bound (BANG): each arc's whole samples, a switch sample after each */
+    F = *A;
+    F.arcs = BANG;
+    F.sigma = sigma;
+    for (i = 0; i < nvars(A); ++i) n[i] = t[i] > 0 ? floor(t[i] + 1e-6) : 0;
+    consider_own(best, &F, n);
 }
 
 static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real target,
