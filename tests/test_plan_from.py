@@ -143,6 +143,18 @@ def test_bang_bang_retargets_within_the_lp_optimum(start, target, bounds, lp):
     _holds(p, start, bounds)
 
 
+def test_from_an_acceleration_plateau_the_merged_template_holds_it():
+    # A start at 99.7 % of a_max, j = 0: the acceleration held as it is, then moved to the other
+    # plateau in one transition (the merged template from an empty node 2, its fractional
+    # switch at the plateau's end). 86 samples before that start; the LP's optimum is 60, so
+    # this is still over 1 % + 2 (docs/online-planning.md, Known gaps).
+    start, target = (8.704675523360674e-06, 0.0017172609313388623, 0.1696060179100111, 0.0), 2.473345566500877e-05
+    bounds = (0.4324122901677804, 0.1700466329308185, 3752.1990046225305, 262910.3604177087)
+    p = snapff.plan_from(start, target, *bounds, ts=TS)
+    assert p.total_samples <= 65
+    _holds(p, start, bounds)
+
+
 # -- the running plan's own rest, from random samples of random running plans ------------------
 
 def _random_restarts(count, seed=2026):

@@ -36,6 +36,7 @@
  *   - the merged template (below): at 4th order the nest holds the jerk at 0 where the
  *     acceleration crosses 0 at a velocity peak without a cruise; time-optimal profiles do
  *     not, and on moves that do not reach v_max that costs up to a third of the samples.
+ *     Also from the start's acceleration plateau held (node 2 empty).
  *   - a start at a plateau near its bound (a cruise just under v_max): the guide under that
  *     bound lowered by a sample's worth of the plan, whose node that leaves the plateau is
  *     long enough for the level the grid needs; and the plateau held as it is (the nodes
@@ -413,18 +414,29 @@ static void lu_apply(double M[5][6], const int *perm, double mult[5][5], int row
  * before after it, the ones below shift; as a switch that comes a fraction of a sample
  * earlier or later). Its z is the free amplitude W[col]. Only after the last point where
  * the structure sets states to 0 (ph->rest) that a later phase runs from: those zeros must
- * hold. 0 (ph unchanged) where there is no such place. */
-static int add_switch(phases *ph, int col, int relax_end)
+ * hold. Or, at >= 0, at the switch after phase `at` (nonempty), where no structure's zero
+ * comes before the doublet has passed (the later ones then hold: only the states below the
+ * top derivative's shift). 0 (ph unchanged) where there is no such place. */
+static int add_switch(phases *ph, int col, int relax_end, int at)
 {
     int i, p = -1, q = -1, settle_at = 0, pending = -1;
     phases out;
-    for (i = 0; i < ph->n; ++i) {
+    for (i = 0; i < ph->n && at < 0; ++i) {
         if (ph->rest[i] > 0) pending = i;
         if (ph->len[i] > 0) {
             if (pending >= 0) settle_at = pending;
             p = q;
             q = i;
         }
+    }
+    if (at >= 0) {
+        if (!(at < ph->n && ph->len[at] > 0)) return 0;
+        p = settle_at = at;
+        for (i = at + 1; i < ph->n && q < 0; ++i) {
+            if (ph->rest[i] > 0) return 0;
+            if (ph->len[i] > 0) q = i;
+        }
+        if (q < 0) return 0;
     }
     /* not before the phases a start beyond a bound is relaxed in (check() counts them by
      * index, which the split would shift) */
@@ -491,9 +503,13 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
         is_free[2] = 0;
         W[2] = P->x0[L - 1];
     }
-    /* one free amplitude short: the fractional switch, where there is one */
+    /* one free amplitude short: the fractional switch, where there is one; in the merged
+     * template from the start's plateau (node 2 empty), at the plateau's end, where the
+     * LP's optima have it (the last switch, in R2, acts there almost as W3 does) */
     for (l = 0; l < NW; ++l) nfree += is_free[l];
-    if (P->switches && nfree == rows - 1 && add_switch(ph, sw, relax_end(P))) is_free[sw] = 1;
+    if (P->switches && nfree == rows - 1 &&
+        add_switch(ph, sw, relax_end(P), P->merged && n[0] == 0 && n[1] == 0 && n[2] == 0 && n[3] > 0 ? 3 : -1))
+        is_free[sw] = 1;
     /* the end state's constant part and its response to each free peak */
     end_state(P, ph, W, e0, AFFINE);
     for (l = 1; l < NW; ++l) {
@@ -1802,8 +1818,21 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             double gm[NVAR], nm[NVAR];
             M.merged = 1;
             if (merged_guide(&M, g, Wg, gm)) {
+                double zm[NVAR];
+                int any = 0;
                 round_up(&M, gm, nm);
                 consider(&best, &M, nm);
+                /* and from the start's plateau (node 2's sub-sample lengths empty: the
+                 * acceleration held as it is, then moved to the other plateau), on its own */
+                for (i = 0; i < NVAR; ++i) {
+                    zm[i] = i < 3 && gm[i] < 1 ? 0 : nm[i];
+                    any = any || zm[i] != nm[i];
+                }
+                if (any) {
+                    int own = SEED_BUDGET; /* a repair step of its 9 lengths alone takes 90 */
+                    M.budget = &own;
+                    consider(&best, &M, zm);
+                }
             }
         }
         /* a start at (or near) a plateau at its bound: the guide cruises there, and its node

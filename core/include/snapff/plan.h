@@ -159,9 +159,9 @@ typedef struct sf_plan_start {
  * The profile: one of a few templates of whole-sample phases (plan_from.c), its lengths
  * chosen by a bounded search and its peaks fitted so that the end is exact.
  *
- * Bounded for every input (at most about 2000 fitted candidates: 700 for the searches, 60
+ * Bounded for every input (at most about 2250 fitted candidates: 700 for the searches, 60
  * for each of at most 18 starts from a plateau held, an arcs' hold or the arcs at their
- * bound, 214 for the fallbacks), but not fast: tens of us to a few ms on a PC; plan outside the real-time cycle,
+ * bound, 250 for the merged template from a plateau, 214 for the fallbacks), but not fast: tens of us to a few ms on a PC; plan outside the real-time cycle,
  * from a state a few cycles ahead, and switch with sf_sampler_retarget when the sampler gets
  * there.
  * @return SF_OK; SF_E_ARG for null pointers or a move of more than SF_PLAN_MAX_SAMPLES
