@@ -192,11 +192,14 @@ def test_a_restart_to_the_same_target_is_the_running_plans_rest():
     (0.001834374253907142, (0.1743651384576379, 3.028324720278174, 9915.596614579687, 7265.710818752809), 319),
     # the bisection's sample a neighbour of the start's, in a plan of the start's lengths: 119 (105)
     (0.0003217195827322788, (6.148028545307692, 3.5607756496638605, 49.275959112275004, 3421.751171116356), 229),
-    # the secant's plans 7-9 % longer (other lengths) than the running one, of 300 samples: 65 (59)
+    # the secant's plans 7-9 % off in distance (other lengths) from the running one's (300 samples):
+    # the search's 65 samples where the rest is 59
     (0.00048430764477993383, (0.6782563264959245, 28.317329521429006, 49.59497857255182, 10815.772374337468), 241),
-    # the secant's first plan that came near 8 % longer than the running one's 175: 137 (149)
+    # the first plan that came near 8 % off in distance from the running one's (175 samples): the
+    # search's 137 where the rest is 149
     (0.00013158240887044777, (0.11336352549388623, 47.72109744884176, 575.3333084475029, 18992.308147746913), 26),
-], ids=["before-a-cruise", "in-a-plateau", "among-other-lengths", "a-neighbour-sample", "far-longer", "far-shorter"])
+], ids=["before-a-cruise", "in-a-plateau", "among-other-lengths", "a-neighbour-sample", "secant-8-percent-off",
+        "first-near-8-percent-off"])
 def test_restarts_that_the_search_alone_made_much_longer(x, bounds, k):
     run = snapff.plan(x, *bounds, ts=TS)
     p = snapff.plan_from(run.state(k), x, *bounds, ts=TS)

@@ -1488,7 +1488,7 @@ static int running_rest_at(int L, const sf_plan_start *st, sf_real target, sf_pl
                 near[0] = *D;
         }
         if (scaled != 0 && !by_way) moved = scaled;
-        else if (near == NULL) return 0; /* a scan's D: only a plan of the start's lengths helps */
+        else if (near == NULL && !by_way) return 0; /* a scan's D: a plan of other lengths ends it */
         if (!(moved != 0) || !isfinite(moved)) return 0;
         *D += moved;
     }
@@ -1549,7 +1549,7 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
     /* the secant settled among plans of other lengths, whose sample comes near the start but
      * is not it: the distances around the first that came near, then around the least miss,
      * in steps of 0.5 % out to 25 % (the plans of one set of lengths span 1-5 % of D in the
-     * cases seen; any D among them finds the start's). At most 200 plans, one each. */
+     * cases seen; any D among them finds the start's). At most 200 steps of up to 2 plans. */
     for (g = 1; g <= 200 && !found; ++g) {
         const double centre = g <= 100 ? near[0] : near[1];
         if (centre == 0 || (g > 100 && (near[2] > 1e-2 || fabs(near[1] - near[0]) <= 0.01 * fabs(near[0])))) continue;
@@ -1699,12 +1699,11 @@ static int open_corner(const pf *P, const double *n, int l, int variant, double 
     return 1;
 }
 
-/* consider() with RESERVE_BUDGET candidates of its own, not the call's: for the starts that
- * come late, when the searches before may have taken them all */
-static void consider_own(candidate *best, const pf *P, const double *n)
+/* consider() with `reserve` candidates of its own, not the call's: for the starts that come
+ * late, when the searches before may have taken them all */
+static void consider_own(candidate *best, const pf *P, const double *n, int reserve)
 {
     pf M = *P;
-    int reserve = RESERVE_BUDGET;
     M.budget = &reserve;
     consider(best, &M, n);
 }
@@ -1720,7 +1719,7 @@ static void consider_held(candidate *best, const pf *P, const double *g, const d
         if (!(g[k] <= 2.5)) return;
     memcpy(h, n, sizeof h);
     for (k = 0; k < off(node); ++k) h[k] = 0;
-    consider_own(best, P, h);
+    consider_own(best, P, h, RESERVE_BUDGET);
 }
 
 /* The arcs template's search from its guide's lengths t (sign sigma), where the bang-bang
@@ -1743,14 +1742,14 @@ static void arcs_consider(candidate *best, const pf *A, double sigma, const doub
     *peak = v.peak[A->L - 1];
     if (!(v.worst <= ARCS_SLACK)) return;
     round_up(A, n, n);
-    if (own) consider_own(best, A, n);
+    if (own) consider_own(best, A, n, RESERVE_BUDGET);
     else consider(best, A, n);
     /* and at the bound (BANG): each arc's whole samples, a switch sample after each */
     F = *A;
     F.arcs = BANG;
     F.sigma = sigma;
-    for (i = 0; i < nvars(A); ++i) n[i] = t[i] > 0 ? floor(t[i] + 1e-6) : 0;
-    consider_own(best, &F, n);
+    for (i = 0; i < nvars(A); ++i) n[i] = t[i] > 0 ? dmin(floor(t[i] + 1e-6), SF_PLAN_MAX_SAMPLES) : 0;
+    consider_own(best, &F, n, RESERVE_BUDGET);
 }
 
 static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real target,
@@ -1818,20 +1817,14 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             double gm[NVAR], nm[NVAR];
             M.merged = 1;
             if (merged_guide(&M, g, Wg, gm)) {
-                double zm[NVAR];
-                int any = 0;
                 round_up(&M, gm, nm);
                 consider(&best, &M, nm);
-                /* and from the start's plateau (node 2's sub-sample lengths empty: the
-                 * acceleration held as it is, then moved to the other plateau), on its own */
-                for (i = 0; i < NVAR; ++i) {
-                    zm[i] = i < 3 && gm[i] < 1 ? 0 : nm[i];
-                    any = any || zm[i] != nm[i];
-                }
-                if (any) {
-                    int own = SEED_BUDGET; /* a repair step of its 9 lengths alone takes 90 */
-                    M.budget = &own;
-                    consider(&best, &M, zm);
+                /* and from the start's plateau where node 2's guide is under a sample: node 2
+                 * empty (the acceleration held as it is, then moved to the other plateau), with
+                 * candidates of its own (one repair step of its 9 lengths takes 90) */
+                if (gm[0] < 1 && gm[1] < 1 && gm[2] < 1 && (nm[0] > 0 || nm[1] > 0 || nm[2] > 0)) {
+                    nm[0] = nm[1] = nm[2] = 0;
+                    consider_own(&best, &M, nm, SEED_BUDGET);
                 }
             }
         }

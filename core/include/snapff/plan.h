@@ -161,9 +161,10 @@ typedef struct sf_plan_start {
  *
  * Bounded for every input (at most about 2250 fitted candidates: 700 for the searches, 60
  * for each of at most 18 starts from a plateau held, an arcs' hold or the arcs at their
- * bound, 250 for the merged template from a plateau, 214 for the fallbacks), but not fast: tens of us to a few ms on a PC; plan outside the real-time cycle,
- * from a state a few cycles ahead, and switch with sf_sampler_retarget when the sampler gets
- * there.
+ * bound, 250 for the merged template from a plateau, 214 for the fallbacks; and about 700
+ * rest-to-rest plans to recognise a running one), but not fast: tens of us to a few ms on a
+ * PC; plan outside the real-time cycle, from a state a few cycles ahead, and switch with
+ * sf_sampler_retarget when the sampler gets there.
  * @return SF_OK; SF_E_ARG for null pointers or a move of more than SF_PLAN_MAX_SAMPLES
  *         samples; SF_E_LIMITS for bounds as sf_plan_compute refuses them, subnormal bounds,
  *         a start or target that is not finite, or a plan whose values pass double's range or
