@@ -22,10 +22,21 @@ def test_margins_match_python_control(controller, axis):
         _, pm, *_ = control.stability_margins(loop)
     assert m.phase_margin_deg == pytest.approx(pm, rel=1e-6)
     # Gain margin and sensitivity peak against a brute-force dense grid of python-control's
-    # frequency response (its stability_margins interpolates too coarsely near resonances).
+    # frequency response (its stability_margins interpolates too coarsely near resonances):
+    # 400000 points, evaluated where they matter, around each phase crossing and each local
+    # peak of |S| on every 20th point (the whole grid gives the same three numbers, bit for
+    # bit, in 16 s instead of 1).
     f = np.linspace(1, 1999.99, 400000)
-    lf = control.frequency_response(loop, 2 * np.pi * f).complex.ravel()
-    i = np.flatnonzero((np.diff(np.sign(lf.imag)) != 0) & (lf.real[:-1] < 0))
+    coarse = np.arange(0, f.size, 20)
+    lc = control.frequency_response(loop, 2 * np.pi * f[coarse]).complex.ravel()
+    sc = 1 / np.abs(1 + lc)
+    near = np.flatnonzero(np.diff(np.sign(lc.imag)) != 0)
+    peaks = np.flatnonzero((sc[1:-1] >= sc[:-2]) & (sc[1:-1] >= sc[2:])) + 1
+    k = np.unique(np.concatenate([np.arange(max(0, (c - 2) * 20), min(f.size, (c + 3) * 20 + 1))
+                                  for c in np.concatenate([near, peaks])]))
+    lf = control.frequency_response(loop, 2 * np.pi * f[k]).complex.ravel()
+    # crossings between neighbours on the dense grid only
+    i = np.flatnonzero((np.diff(k) == 1) & (np.diff(np.sign(lf.imag)) != 0) & (lf.real[:-1] < 0))
     t = lf.imag[i] / (lf.imag[i] - lf.imag[i + 1])
     mag = np.abs(lf[i] + t * (lf[i + 1] - lf[i]))
     gm = -20 * np.log10(mag[mag < 1].max())  # the smallest margin
