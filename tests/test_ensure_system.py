@@ -6,6 +6,7 @@ machine, where everything is installed) is checked; the package names are checke
 in the real apt's lists where apt-cache is available.
 """
 import os
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -64,7 +65,10 @@ def test_a_missing_build_tool_is_installed_first_or_named(tmp_path):
 @pytest.mark.skipif(shutil.which("apt-cache") is None, reason="needs Debian's apt-cache")
 def test_the_package_names_exist(tmp_path):
     _, calls = run(tmp_path, ("python3", "cc", "c++", "cmake", "make"))
-    for name in sorted(set(installed(calls))):
-        proc = subprocess.run(["apt-cache", "show", "--no-all-versions", name], capture_output=True, text=True,
-                              timeout=60)
-        assert proc.returncode == 0 and f"Package: {name}" in proc.stdout, (name, proc.stderr[-500:])
+    names = sorted(set(installed(calls)))
+    # one apt-cache for all (one per name took 12 s): each must have its own record
+    proc = subprocess.run(["apt-cache", "show", "--no-all-versions", *names], capture_output=True, text=True,
+                          timeout=120)
+    records = set(re.findall(r"^Package: (\S+)$", proc.stdout, flags=re.M))
+    missing = [name for name in names if name not in records]
+    assert names and not missing and proc.returncode == 0, (missing, proc.stderr[-500:])
