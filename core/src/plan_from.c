@@ -49,8 +49,12 @@
  *     at their bound with a switch sample of free amplitude after each.
  *   - the fallbacks: the search's stop, then a rest-to-rest move; stopping the acceleration,
  *     then the velocity, then a rest-to-rest move. From rest it is sf_plan_compute's plan.
- * The shortest that holds is the plan. Before all that, a start that is a sample of a
- * running rest-to-rest plan to the same target gets that plan's rest (rest_of_running).
+ * The shortest that holds is the plan. A lower bound ends the search early: with only the
+ * top derivative bounded the time-optimal profile is bang-bang (the arcs' guide), and no
+ * plan on the grid is shorter; once the best reaches it, no more starts are searched, no
+ * descent goes on and no fallback is built (a quarter of random calls; the arcs' starts come
+ * first, as short moves end there). Before all that, a start that is a sample of a running
+ * rest-to-rest plan to the same target gets that plan's rest (rest_of_running).
  * Every loop has a fixed cap (fitted candidates per call and per start, iterations), so a
  * call is bounded whatever its input; the call remembers its last candidates that did not
  * hold (memo), as the searches come back to them. */
@@ -105,6 +109,8 @@ typedef struct pf {
     int arcs;       /* the arcs template (below), not the nest: 1 an amplitude per arc, 2 (BANG)
                        the arcs at +-B_L and a switch sample after each */
     double sigma;   /* in BANG, the first arc's sign */
+    double lower;   /* a proven lower bound on the plan's samples (0: none): a start is not
+                       searched once the best found so far reaches it */
     int hold;       /* in it, x_{L-1} held at its bound after arc hold - 1 (0: no hold) */
     struct memo *memo; /* the call's candidates that did not hold (NULL: none) */
 } pf;
@@ -949,9 +955,9 @@ static int search(pf *P, double *n, double *W, verdict *best)
     /* descent: samples less in one variable (as many as hold, doubling), or one moved from
      * one variable to another and then one less in a variable that can make the plan
      * shorter */
-    for (step = 0; step < DESCENT_STEPS; ++step) {
+    for (step = 0; step < DESCENT_STEPS && !(best->total <= P->lower); ++step) {
         int moved = 0;
-        for (i = 0; i < nv; ++i) {
+        for (i = 0; i < nv && !(best->total <= P->lower); ++i) {
             double by = 1;
             while (take_less(P, n, i, by, n, W, best)) {
                 moved = 1;
@@ -1664,6 +1670,7 @@ static void consider(candidate *best, const pf *P, const double *n)
     candidate c;
     int seed = *P->budget < SEED_BUDGET ? *P->budget : SEED_BUDGET;
     const int given = seed;
+    if (best->found && best->v.total <= P->lower) return; /* no start can be shorter */
     c.P = *P;
     c.P.budget = &seed;
     memcpy(c.n, n, sizeof c.n);
@@ -1761,7 +1768,8 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     verdict vf;
     candidate best;
     sf_status s, why = SF_OK;
-    int l, variant, at_rest = 1, i, budget = SEARCH_BUDGET;
+    int l, variant, at_rest = 1, i, k, budget = SEARCH_BUDGET, arcs_ok[2] = {0, 0};
+    double arcs_t[2][5], arcs_tau = 0; /* the arcs' guides, sign -1 and +1, and their time scale */
     memo seen;
     pf base; /* the call's problem, before any template's flags */
     if (plan == NULL || st == NULL || lim == NULL) return SF_E_ARG;
@@ -1789,6 +1797,61 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         }
     }
     if (!(at_rest && !stop)) {
+        /* A lower bound: with only the top derivative bounded (x_L within +-B_L; the other
+         * bounds dropped) the time-optimal profile of the integrator chain is bang-bang with
+         * at most top arcs, and any such profile that ends at the end conditions is that
+         * optimum (its switching function, a polynomial of degree top - 1, has its roots at
+         * the switches); a plan on the grid is one such profile, so it takes at least the
+         * arcs' guide's total, rounded up, in samples. The guides are the arcs template's
+         * starts too (below). */
+        if (P.L >= 3 && !P.outside[1] && !P.outside[2] && !P.outside[3]) {
+            pf A = P;
+            double t0[5];
+            A.arcs = 1;
+            for (i = 0; i < A.top; ++i) {
+                const int xi = A.L - A.top + i;
+                double need = fabs((i == 0 ? A.T : 0.0) - A.x0[xi]), f = 1;
+                for (l = 1; l <= A.L - xi; ++l) f *= l;
+                arcs_tau = dmax(arcs_tau, pow(need * f / A.B[A.L], 1.0 / (A.L - xi)));
+            }
+            for (k = 0; k < 2 && arcs_tau > 0; ++k) {
+                double T = 0, shortest = INF;
+                for (i = 0; i < A.top; ++i) t0[i] = arcs_tau;
+                arcs_ok[k] = arcs_guide(&A, k ? 1.0 : -1.0, t0, arcs_t[k]);
+                for (i = 0; i < A.top && arcs_ok[k]; ++i) {
+                    T += arcs_t[k][i];
+                    shortest = dmin(shortest, arcs_t[k][i]);
+                }
+                /* only from a guide whose arcs are all there: where one is (nearly) empty the
+                 * iteration stalls at the lengths' bound 0 and its total may be off by 1e-5
+                 * (from 5 samples before the end of Table I's plan: 5.00004 with arcs 1.6, 0,
+                 * 3.4, 2e-5, where the plan's one arc of 5 is the optimum); and less a slack */
+                if (arcs_ok[k] && shortest >= 0.01)
+                    P.lower = dmax(P.lower, ceil(T * (1 - 1e-4) - 1e-3));
+            }
+        }
+        /* the arcs template: bang-bang where no other bound is reached (its guides, from the
+         * lower bound above); where the bang-bang profile passes x_{L-1}'s bound, with a hold
+         * at it after each arc in turn */
+        for (k = 0; k < 2; ++k) {
+            pf A = P;
+            const double sigma = k ? 1.0 : -1.0;
+            double peak = 0;
+            int h;
+            if (!arcs_ok[k]) continue;
+            A.arcs = 1;
+            A.merged = 0;
+            A.hold = 0;
+            arcs_consider(&best, &A, sigma, arcs_t[k], 0, &peak);
+            for (h = 1; h < A.top && peak > A.B[A.L - 1]; ++h) {
+                pf H = A;
+                double t0[5], th[5], ignored;
+                H.hold = h;
+                for (i = 0; i < A.top; ++i) t0[i] = arcs_t[k][i];
+                t0[A.top] = 0.1 * arcs_tau;
+                if (arcs_guide(&H, sigma, t0, th)) arcs_consider(&best, &H, sigma, th, 1, &ignored);
+            }
+        }
         memset(g, 0, sizeof g);
         guide(&P, P.top, P.T, g, W);
         memcpy(Wg, W, sizeof Wg);
@@ -1871,37 +1934,6 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                         if (gs[off(l)] > 0) consider_held(&best, &P, gs, ns, l);
                 }
         }
-        /* the arcs template: bang-bang where no other bound is reached, from starts on the
-         * time scale each end condition alone would take; where the bang-bang profile passes
-         * x_{L-1}'s bound, with a hold at it after each arc in turn */
-        if (P.L >= 3 && !P.outside[1] && !P.outside[2] && !P.outside[3]) {
-            pf A = P;
-            double tau = 0, t0[5], t[5], sigma;
-            A.arcs = 1;
-            A.merged = 0;
-            for (i = 0; i < A.top; ++i) {
-                const int xi = A.L - A.top + i;
-                double need = fabs((i == 0 ? A.T : 0.0) - A.x0[xi]), f = 1;
-                for (l = 1; l <= A.L - xi; ++l) f *= l;
-                tau = dmax(tau, pow(need * f / A.B[A.L], 1.0 / (A.L - xi)));
-            }
-            for (sigma = -1; sigma <= 1 && tau > 0; sigma += 2) {
-                double peak = 0;
-                int h;
-                A.hold = 0;
-                for (i = 0; i < A.top; ++i) t0[i] = tau;
-                if (!arcs_guide(&A, sigma, t0, t)) continue;
-                arcs_consider(&best, &A, sigma, t, 0, &peak);
-                for (h = 1; h < A.top && peak > A.B[A.L - 1]; ++h) {
-                    pf H = A;
-                    double th[5], ignored;
-                    H.hold = h;
-                    for (i = 0; i < A.top; ++i) t0[i] = t[i];
-                    t0[A.top] = 0.1 * tau;
-                    if (arcs_guide(&H, sigma, t0, th)) arcs_consider(&best, &H, sigma, th, 1, &ignored);
-                }
-            }
-        }
     }
     if (best.found) {
         P = best.P;
@@ -1909,8 +1941,8 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         (void)fit(&P, best.n, &ph, W); /* the best's phases: the fit is deterministic */
     }
     /* the fallbacks: the search's stop and then the move; the acceleration, the velocity
-     * stopped in turn, then the move */
-    for (i = 1; i >= 0; --i)
+     * stopped in turn, then the move (not where the best is at the lower bound) */
+    for (i = 1; i >= 0 && !(best.found && best.v.total <= P.lower); --i)
         if (fallback(&base, &fb, &vf, stop, i, &why) && (!best.found || vf.total < best.v.total)) {
             ph = fb;
             best.v = vf;
