@@ -198,8 +198,11 @@ def test_a_restart_to_the_same_target_is_the_running_plans_rest():
     # the first plan that came near 8 % off in distance from the running one's (175 samples): the
     # search's 137 where the rest is 149
     (0.00013158240887044777, (0.11336352549388623, 47.72109744884176, 575.3333084475029, 18992.308147746913), 26),
+    # a long plan (889 samples), its set of lengths 0.22 % of D wide, 0.14 % from the first plan
+    # that came near: the scan's steps of 0.5 % passed over it (522 where the rest is 521)
+    (0.024084328837118273, (6.821051256999661, 85.98200702350009, 70.60986458670597, 5530268.577938182), 368),
 ], ids=["before-a-cruise", "in-a-plateau", "among-other-lengths", "a-neighbour-sample", "secant-8-percent-off",
-        "first-near-8-percent-off"])
+        "first-near-8-percent-off", "a-narrow-set-of-lengths"])
 def test_restarts_that_the_search_alone_made_much_longer(x, bounds, k):
     run = snapff.plan(x, *bounds, ts=TS)
     p = snapff.plan_from(run.state(k), x, *bounds, ts=TS)

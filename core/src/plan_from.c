@@ -611,22 +611,32 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
     out->worst = out->excess = INF;
     for (p = 0; p < ph->n; ++p) {
         const double t = ph->len[p], u = phase_u(ph, p, W, 1);
-        int held[4];
+        int held[4], free_to_cross[4];
         settle(L, x, ph, p);
         if (!(t > 0)) continue;
         for (i = 1; i < L; ++i) held[i] = back[i] || !(p < P->relax[i]);
+        /* free: x_i is not held yet, and is back from where it crosses 0 inside the phase (its
+         * extremes after that count), where the derivatives above it the start was beyond are
+         * back (a start at -2 v_max, 3rd order: the velocity crossed 0 and peaked at +2.9
+         * v_max in the same phase, and only the phase's end was held) */
+        for (i = 1; i < L; ++i) {
+            int j;
+            free_to_cross[i] = !held[i];
+            for (j = i + 1; j < L; ++j) free_to_cross[i] = free_to_cross[i] && (back[j] || !P->outside[j]);
+        }
         if (!isfinite(u)) return;
         extreme(&peak[L], w, 1, u, P->B[L]);
         /* x_{L-2} is quadratic over the phase: its extremum where x_{L-1} crosses zero */
         if (L >= 3 && u != 0) {
-            const double tc = -x[L - 1] / u;
-            if (tc > 0 && tc < t) extreme(&peak[L - 2], w, held[L - 2], x[L - 2] + tc * x[L - 1] / 2, P->B[L - 2]);
+            const double tc = -x[L - 1] / u, e = x[L - 2] + tc * x[L - 1] / 2;
+            if (tc > 0 && tc < t)
+                extreme(&peak[L - 2], w, held[L - 2] || (free_to_cross[L - 2] && x[L - 2] * e <= 0), e, P->B[L - 2]);
         }
         /* x_{L-3} (velocity at 4th order) is cubic: extrema where x_{L-2} = 0 */
         if (L == 4) {
             const double a = x[2], j = x[3], s = u;
-            double roots[2];
-            int nr = 0, q;
+            double roots[2], prev = x[1];
+            int nr = 0, q, crossed = 0;
             if (s != 0) {
                 const double disc = j * j - 2 * s * a;
                 if (disc >= 0) {
@@ -637,10 +647,19 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
             } else if (j != 0) {
                 roots[nr++] = -a / j;
             }
+            if (nr == 2 && roots[1] < roots[0]) {
+                const double r = roots[0];
+                roots[0] = roots[1];
+                roots[1] = r;
+            }
             for (q = 0; q < nr; ++q) {
-                const double tc = roots[q];
-                if (tc > 0 && tc < t)
-                    extreme(&peak[1], w, held[1], x[1] + tc * (a + tc * (j / 2 + tc * s / 6)), P->B[1]);
+                const double tc = roots[q], e = x[1] + tc * (a + tc * (j / 2 + tc * s / 6));
+                if (tc > 0 && tc < t) {
+                    /* monotone between the extremes: crossed 0 before this one */
+                    crossed = crossed || prev * e <= 0;
+                    extreme(&peak[1], w, held[1] || (free_to_cross[1] && crossed), e, P->B[1]);
+                    prev = e;
+                }
             }
         }
         {
@@ -1441,7 +1460,7 @@ static int running_sample(sf_plan *run, sf_plan_limits *l, double D, double R, d
  * near (NULL: not wanted; then a D whose plan has other lengths ends the call): near[0] the
  * first D whose sample came near the start's velocity and acceleration (to 1e-3 and 1e-2 of
  * their bounds) but is not it (0: none); near[1] the D whose scaled sample missed the start
- * by the least, near[2] that miss (of the bounds). */
+ * by the least, near[2] that miss (of the bounds); near[3], near[4] the samples of their plans. */
 static int running_rest_at(int L, const sf_plan_start *st, sf_real target, sf_plan_limits *l,
                            const double *bound, double R, double *D, sf_plan *run, int64_t *k, double *near,
                            int tries)
@@ -1487,11 +1506,14 @@ static int running_rest_at(int L, const sf_plan_start *st, sf_real target, sf_pl
                 if (near != NULL && miss < near[2]) {
                     near[1] = *D;
                     near[2] = miss;
+                    near[4] = (double)run->total_samples;
                 }
             }
             if (near != NULL && near[0] == 0 && !same && fabs((double)s.velocity - v) <= 1e-3 * bound[0] &&
-                (L < 3 || fabs((double)s.acceleration - (double)st->acceleration) <= 1e-2 * bound[1]))
+                (L < 3 || fabs((double)s.acceleration - (double)st->acceleration) <= 1e-2 * bound[1])) {
                 near[0] = *D;
+                near[3] = (double)run->total_samples;
+            }
         }
         if (scaled != 0 && !by_way) moved = scaled;
         else if (near == NULL && !by_way) return 0; /* a scan's D: a plan of other lengths ends it */
@@ -1527,7 +1549,7 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
     /* D / R: where the start may be (the iteration has other fixed points, where the velocity
      * and the way to go match but not the acceleration: a start from several) */
     static const double guess[14] = {2, 1.25, 4, 1.05, 16, 1.5, 3, 8, 1.1, 2.5, 6, 12, 32, 64};
-    double D = 0, near[3] = {0, 0, INF};
+    double D = 0, near[5] = {0, 0, INF, 0, 0};
     int64_t k = 0;
     int g, it, found = 0;
     if (!(R * v > 0) || P->outside[1] || P->outside[2] || P->outside[3]) return 0;
@@ -1553,14 +1575,23 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
         found = running_rest_at(L, st, target, &l, bound, R, &D, &run, &k, near, 4);
     }
     /* the secant settled among plans of other lengths, whose sample comes near the start but
-     * is not it: the distances around the first that came near, then around the least miss,
-     * in steps of 0.5 % out to 25 % (the plans of one set of lengths span 1-5 % of D in the
-     * cases seen; any D among them finds the start's). At most 200 steps of up to 2 plans. */
-    for (g = 1; g <= 200 && !found; ++g) {
-        const double centre = g <= 100 ? near[0] : near[1];
-        if (centre == 0 || (g > 100 && (near[2] > 1e-2 || fabs(near[1] - near[0]) <= 0.01 * fabs(near[0])))) continue;
-        D = centre * (1 + (g % 2 ? 1 : -1) * 0.005 * (((g - 1) % 100 + 2) / 2));
-        found = running_rest_at(L, st, target, &l, bound, R, &D, &run, &k, NULL, 2);
+     * is not it: the distances around the first that came near, then around the least miss.
+     * The plans of one set of lengths span about 2 / N of D (N their samples: 2.6 % at 77,
+     * 0.22 % at 889 in the cases seen), and any D among them finds the start's: near the
+     * centre 20 steps each way of 1 / N of its plan (at most 0.5 %), then on out to 25 % in
+     * steps of 0.5 % (the start's lengths were 24-29 % from both centres in one case). At most
+     * 280 steps of up to 2 plans. */
+    for (g = 0; g < 2 && !found; ++g) {
+        const double centre = near[g], fine = dmin(0.005, 1 / dmax(near[3 + g], 1));
+        int m, side;
+        if (centre == 0 || (g == 1 && (near[2] > 1e-2 || fabs(near[1] - near[0]) <= 0.01 * fabs(near[0])))) continue;
+        for (m = 1; m <= 70 && !found; ++m)
+            for (side = -1; side <= 1 && !found; side += 2) {
+                const double offset = m <= 20 ? m * fine : (m - 20) * 0.005;
+                if (m > 20 && !(offset > 20 * fine)) continue; /* the fine steps had it */
+                D = centre * (1 + side * offset);
+                found = running_rest_at(L, st, target, &l, bound, R, &D, &run, &k, NULL, 2);
+            }
     }
     if (!found) return 0;
     /* its rest as phases */
