@@ -154,7 +154,7 @@ typedef struct sf_plan_start {
  * (or of the plan's own peaks where a start beyond a bound took them further). From a
  * sample of the plan sf_plan_compute gives for these limits and some distance to `target`,
  * the planner first tries to recognise that plan and returns its rest where it does (all of
- * Table I's samples, 999 of 1000 random ones: docs/online-planning.md).
+ * Table I's samples, all of 1000 random ones: docs/online-planning.md).
  *
  * The profile: one of a few templates of whole-sample phases (plan_from.c), its lengths
  * chosen by a bounded search and its peaks fitted so that the end is exact.
