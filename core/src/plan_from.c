@@ -109,6 +109,8 @@ typedef struct pf {
     int arcs;       /* the arcs template (below), not the nest: 1 an amplitude per arc, 2 (BANG)
                        the arcs at +-B_L and a switch sample after each */
     double sigma;   /* in BANG, the first arc's sign */
+    int moving;     /* the start's velocity, acceleration or jerk is not 0 (in physical units: in
+                       samples it may underflow to 0) */
     double lower;   /* a proven lower bound on the plan's samples (0: none): a start is not
                        searched once the best found so far reaches it */
     int hold;       /* in it, x_{L-1} held at its bound after arc hold - 1 (0: no hold) */
@@ -690,8 +692,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
     /* no samples only from rest at the target (else the plan's first sample, the rest,
      * would not continue the start: a sampler could not switch to it) */
     if (!(total > 0)) {
-        for (i = 1; i < L; ++i)
-            if (P->x0[i] != 0) return;
+        if (P->moving) return;
         if (P->top == L && P->T != P->x0[0]) return;
     }
     /* the position to the plan's tolerance of its excursion */
@@ -1260,6 +1261,7 @@ static sf_status setup(pf *P, const sf_plan_start *st, const sf_plan_limits *lim
     P->rounding = 16 * DBL_EPSILON * (fabs((double)st->position) + (stop ? 0 : fabs((double)target))) / P->unit;
     for (i = 1; i < P->L; ++i) P->outside[i] = !within(P->x0[i], P->B[i], TOL);
     P->btol = TOL_BOUND;
+    P->moving = st->velocity != 0 || (P->L >= 3 && st->acceleration != 0) || (P->L >= 4 && st->jerk != 0);
     return SF_OK;
 }
 
