@@ -114,16 +114,22 @@ def _random_retargets(count, seed=21):
     return cases
 
 
+def _within_the_lp_optimum(start, target, bounds):
+    """The plan from start to target, held to 1 % + 2 samples of the LP's fewest and to its
+    bounds; the LP's count."""
+    p = snapff.plan_from(start, target, *bounds, ts=TS)
+    n = fewest_samples(start, target, p.total_samples, **dict(zip(("v_max", "a_max", "j_max", "d_max"), bounds)), ts=TS)
+    assert n <= p.total_samples <= math.floor(1.01 * n) + 2
+    _holds(p, start, bounds)
+    return n
+
+
 # measured (seed 21, the first eight): 48 / 48, 115 / 115, 122 / 122, 101 / 101, 39 / 39, 164 / 164,
 # 28 / 27, 57 / 56 samples (planner / LP). A wider sweep (200 cases, bench/bench_plan_from_quality.py)
 # has 2 over 1 % + 2: docs/online-planning.md
 @pytest.mark.parametrize("case", range(8))
 def test_random_retargets_within_the_lp_optimum(case):
-    start, target, bounds = _random_retargets(8)[case]
-    p = snapff.plan_from(start, target, *bounds, ts=TS)
-    n = fewest_samples(start, target, p.total_samples, **dict(zip(("v_max", "a_max", "j_max", "d_max"), bounds)), ts=TS)
-    assert n <= p.total_samples <= math.floor(1.01 * n) + 2
-    _holds(p, start, bounds)
+    _within_the_lp_optimum(*_random_retargets(8)[case])
 
 
 # Short moves where only the snap bound is reached: the LP's optimum is bang-bang, each arc at
@@ -136,11 +142,7 @@ def test_random_retargets_within_the_lp_optimum(case):
      (0.5113307296296193, 1.453354789322091, 2099.9233680476223, 4406.387369733056), 79),
 ], ids=["four-arcs", "four-arcs-reversing"])
 def test_bang_bang_retargets_within_the_lp_optimum(start, target, bounds, lp):
-    p = snapff.plan_from(start, target, *bounds, ts=TS)
-    n = fewest_samples(start, target, p.total_samples, **dict(zip(("v_max", "a_max", "j_max", "d_max"), bounds)), ts=TS)
-    assert n == lp
-    assert n <= p.total_samples <= math.floor(1.01 * n) + 2
-    _holds(p, start, bounds)
+    assert _within_the_lp_optimum(start, target, bounds) == lp
 
 
 def test_from_an_acceleration_plateau_the_merged_template_holds_it():

@@ -171,7 +171,7 @@ static int weight(const pf *P, int k)
 /* the bound a peak is scaled by in the fit */
 static double peak_scale(const pf *P, int l)
 {
-    return l == SWITCH || l == 1 || P->arcs ? P->B[P->L] : P->merged && l == 4 ? P->B[2] : P->B[P->L - l + 1];
+    return l == SWITCH || P->arcs ? P->B[P->L] : P->merged && l == 4 ? P->B[2] : P->B[P->L - l + 1];
 }
 
 /* The phases of a template: lengths n[] and x_L affine in the amplitudes, u = u0 + sum
@@ -624,7 +624,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
         for (i = 1; i < L; ++i) {
             int j;
             free_to_cross[i] = !held[i];
-            for (j = i + 1; j < L; ++j) free_to_cross[i] = free_to_cross[i] && (back[j] || !P->outside[j]);
+            for (j = i + 1; j < L && free_to_cross[i]; ++j) free_to_cross[i] = back[j] || !P->outside[j];
         }
         if (!isfinite(u)) return;
         extreme(&peak[L], w, 1, u, P->B[L]);
@@ -710,11 +710,12 @@ static uint64_t memo_key(const pf *P, const double *n)
 {
     const int ints[5] = {P->top + 8 * P->hold + 64 * P->arcs + 256 * (P->sigma > 0),
                          P->merged + 2 * P->switches + 16 * P->free_end, P->relax[1], P->relax[2], P->relax[3]};
+    const int nv = nvars(P);
     uint64_t h = 0x243f6a8885a308d3u, t;
     int i;
     memcpy(&t, &P->T, sizeof t);
-    for (i = 0; i < nvars(P) + 6; ++i) {
-        h ^= i < nvars(P) ? (uint64_t)n[i] : i < nvars(P) + 5 ? (uint64_t)(int64_t)ints[i - nvars(P)] : t;
+    for (i = 0; i < nv + 6; ++i) {
+        h ^= i < nv ? (uint64_t)n[i] : i < nv + 5 ? (uint64_t)(int64_t)ints[i - nv] : t;
         h *= 0x9e3779b97f4a7c15u;
         h ^= h >> 29;
     }
@@ -1449,8 +1450,16 @@ static int running_sample(sf_plan *run, sf_plan_limits *l, double D, double R, d
     return 1;
 }
 
+/* Plans of other lengths than the start's that came near it (running_rest_at): D[0] the first
+ * distance whose sample came near the start's velocity and acceleration (to 1e-3 and 1e-2 of
+ * their bounds) but is not it (0: none), D[1] the one whose scaled sample missed the start by
+ * the least, `miss` that miss (of the bounds); samples[] their plans' samples */
+typedef struct nearby {
+    double D[2], samples[2], miss;
+} nearby;
+
 /* Whether sample *k (or a neighbour) of the plan of distance *D (into run) is the start, to
- * the plan's tolerance; up to `tries` plans, D corrected between them:
+ * the plan's tolerance; up to 4 plans (2 in a scan, near NULL), D corrected between them:
  *   - where a sample's derivatives are the start's but not its way to go, the plans of a
  *     range of D share that sample (the start is in the acceleration, before a cruise whose
  *     length D sets): D from the way to go;
@@ -1459,14 +1468,12 @@ static int running_sample(sf_plan *run, sf_plan_limits *l, double D, double R, d
  *     scaled, so any D among them gives the start's exactly (the bisection's sample may be
  *     a neighbour of the start's);
  *   - else (the plan has other lengths than the start's) D from the acceleration's ratio.
- * near (NULL: not wanted; then a D whose plan has other lengths ends the call): near[0] the
- * first D whose sample came near the start's velocity and acceleration (to 1e-3 and 1e-2 of
- * their bounds) but is not it (0: none); near[1] the D whose scaled sample missed the start
- * by the least, near[2] that miss (of the bounds); near[3], near[4] the samples of their plans. */
+ * near (NULL in a scan: not wanted, and a D whose plan has other lengths ends the call) is
+ * updated with the plans of other lengths seen. */
 static int running_rest_at(int L, const sf_plan_start *st, sf_real target, sf_plan_limits *l,
-                           const double *bound, double R, double *D, sf_plan *run, int64_t *k, double *near,
-                           int tries)
+                           const double *bound, double R, double *D, sf_plan *run, int64_t *k, nearby *near)
 {
+    const int tries = near != NULL ? 4 : 2;
     const double v = (double)st->velocity;
     sf_plan_state s;
     int it, i;
@@ -1505,16 +1512,16 @@ static int running_rest_at(int L, const sf_plan_start *st, sf_real target, sf_pl
                     least = miss;
                     scaled = *D * (c - 1);
                 }
-                if (near != NULL && miss < near[2]) {
-                    near[1] = *D;
-                    near[2] = miss;
-                    near[4] = (double)run->total_samples;
+                if (near != NULL && miss < near->miss) {
+                    near->D[1] = *D;
+                    near->miss = miss;
+                    near->samples[1] = (double)run->total_samples;
                 }
             }
-            if (near != NULL && near[0] == 0 && !same && fabs((double)s.velocity - v) <= 1e-3 * bound[0] &&
+            if (near != NULL && near->D[0] == 0 && !same && fabs((double)s.velocity - v) <= 1e-3 * bound[0] &&
                 (L < 3 || fabs((double)s.acceleration - (double)st->acceleration) <= 1e-2 * bound[1])) {
-                near[0] = *D;
-                near[3] = (double)run->total_samples;
+                near->D[0] = *D;
+                near->samples[0] = (double)run->total_samples;
             }
         }
         if (scaled != 0 && !by_way) moved = scaled;
@@ -1551,7 +1558,8 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
     /* D / R: where the start may be (the iteration has other fixed points, where the velocity
      * and the way to go match but not the acceleration: a start from several) */
     static const double guess[14] = {2, 1.25, 4, 1.05, 16, 1.5, 3, 8, 1.1, 2.5, 6, 12, 32, 64};
-    double D = 0, near[5] = {0, 0, INF, 0, 0};
+    double D = 0;
+    nearby near = {{0, 0}, {0, 0}, INF};
     int64_t k = 0;
     int g, it, found = 0;
     if (!(R * v > 0) || P->outside[1] || P->outside[2] || P->outside[3]) return 0;
@@ -1574,7 +1582,7 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
             D = Dn;
             if (fabs(D - Dp) <= 4 * DBL_EPSILON * fabs(D)) break;
         }
-        found = running_rest_at(L, st, target, &l, bound, R, &D, &run, &k, near, 4);
+        found = running_rest_at(L, st, target, &l, bound, R, &D, &run, &k, &near);
     }
     /* the secant settled among plans of other lengths, whose sample comes near the start but
      * is not it: the distances around the first that came near, then around the least miss.
@@ -1584,15 +1592,16 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
      * steps of 0.5 % (the start's lengths were 24-29 % from both centres in one case). At most
      * 280 steps of up to 2 plans. */
     for (g = 0; g < 2 && !found; ++g) {
-        const double centre = near[g], fine = dmin(0.005, 1 / dmax(near[3 + g], 1));
+        const double centre = near.D[g], fine = dmin(0.005, 1 / dmax(near.samples[g], 1));
         int m, side;
-        if (centre == 0 || (g == 1 && (near[2] > 1e-2 || fabs(near[1] - near[0]) <= 0.01 * fabs(near[0])))) continue;
+        if (centre == 0 || (g == 1 && (near.miss > 1e-2 || fabs(near.D[1] - near.D[0]) <= 0.01 * fabs(near.D[0]))))
+            continue;
         for (m = 1; m <= 70 && !found; ++m)
             for (side = -1; side <= 1 && !found; side += 2) {
                 const double offset = m <= 20 ? m * fine : (m - 20) * 0.005;
                 if (m > 20 && !(offset > 20 * fine)) continue; /* the fine steps had it */
                 D = centre * (1 + side * offset);
-                found = running_rest_at(L, st, target, &l, bound, R, &D, &run, &k, NULL, 2);
+                found = running_rest_at(L, st, target, &l, bound, R, &D, &run, &k, NULL);
             }
     }
     if (!found) return 0;
@@ -1801,7 +1810,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     verdict vf;
     candidate best;
     sf_status s, why = SF_OK;
-    int l, variant, at_rest = 1, i, k, budget = SEARCH_BUDGET, arcs_ok[2] = {0, 0};
+    int l, variant, i, k, budget = SEARCH_BUDGET, arcs_ok[2] = {0, 0};
     double arcs_t[2][5], arcs_tau = 0; /* the arcs' guides, sign -1 and +1, and their time scale */
     memo seen;
     pf base; /* the call's problem, before any template's flags */
@@ -1815,13 +1824,9 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     P.memo = &seen;
     P.switches = 1;
     base = P;
-    {
-        const sf_real d[3] = {st->velocity, st->acceleration, st->jerk};
-        for (i = 1; i < P.L; ++i) at_rest = at_rest && d[i - 1] == 0;
-    }
     /* from rest to a target, the rest-to-rest plan (the fallback's move): a plan from the
      * first sample of a running plan is the plan */
-    if (!stop && !at_rest && rest_of_running(&P, st, target, lim, &fb)) {
+    if (!stop && P.moving && rest_of_running(&P, st, target, lim, &fb)) {
         pf Q = P;
         if (holds_whole(&P, &Q, &fb, &vf, 0, TOL_BOUND)) {
             memset(W, 0, sizeof W);
@@ -1829,7 +1834,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             return fill(plan, &P, st, target, &fb, W, &vf, lim, stop) ? SF_OK : SF_E_LIMITS;
         }
     }
-    if (!(at_rest && !stop)) {
+    if (stop || P.moving) {
         /* A lower bound: with only the top derivative bounded (x_L within +-B_L; the other
          * bounds dropped) the time-optimal profile of the integrator chain is bang-bang with
          * at most top arcs, and any such profile that ends at the end conditions is that
@@ -1872,9 +1877,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             double peak = 0;
             int h;
             if (!arcs_ok[k]) continue;
-            A.arcs = 1;
-            A.merged = 0;
-            A.hold = 0;
+            A.arcs = 1; /* P has neither a merged template nor a hold */
             arcs_consider(&best, &A, sigma, arcs_t[k], 0, &peak);
             for (h = 1; h < A.top && peak > A.B[A.L - 1]; ++h) {
                 pf H = A;
