@@ -999,6 +999,12 @@ static int search(pf *P, double *n, double *W, verdict *best)
                 for (k = 0; k < nv; ++k) any = any || (k != j && weight(P, k) > rise && t[k] >= 1);
                 /* the move that holds, then one less where it can shorten the plan */
                 if (!any || !evaluate(P, t, &ph, tw, &v)) continue;
+                if (v.total < best->total) { /* the move alone is shorter (rise < 0) */
+                    memcpy(n, t, sizeof t);
+                    memcpy(W, tw, sizeof tw);
+                    *best = v;
+                    moved = 1;
+                }
                 for (k = 0; k < nv && !moved; ++k)
                     if (k != j && weight(P, k) > rise) moved = take_less(P, t, k, 1, n, W, best);
             }
