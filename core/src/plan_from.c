@@ -84,7 +84,7 @@
                 arcs': their last arc at SWITCH, the switch at 1) */
 #define SWITCH 5
 #define ARCS_SLACK 1.5 /* the arcs' guide may pass a bound by this factor and be searched */
-#define MEMO 64            /* candidates a call remembers that do not hold */
+#define MEMO 256           /* slots of the candidates a call remembers that do not hold */
 #define BANG 2             /* P->arcs: the arcs at their bound, a switch sample after each */
 
 static double dmax(double a, double b) { return a > b ? a : b; }
@@ -117,16 +117,17 @@ typedef struct pf {
     struct memo *memo; /* the call's candidates that did not hold (NULL: none) */
 } pf;
 
-/* The last MEMO candidates that did not hold, by a hash of their counts and of what else
+/* The call's candidates that did not hold, by a hash of their counts and of what else
  * their verdict depends on (template, top node, relaxations, the top node's target, whether
  * the end is checked; the start and the bounds are the call's): the searches come back to the
  * same counts often (a repair step's neighbours are the last step's; the starts meet). A hit
- * gives the verdict (worst and excess) without the fit; only candidates that did not hold are
- * remembered, so a hash collision could only make a search miss a candidate, never pass one. */
+ * gives the verdict (worst and excess) without the fit. A table of MEMO slots, one per hash
+ * value modulo MEMO, a candidate taking its slot from the one before (key 0: empty; a key
+ * is never 0). Only candidates that did not hold are remembered, so a hash collision could
+ * only make a search miss a candidate, never pass one. */
 typedef struct memo {
     uint64_t key[MEMO];
     double worst[MEMO], excess[MEMO];
-    int n, next;
 } memo;
 
 /* first count variable of node l: node 1 has one, node l >= 2 has l */
@@ -719,35 +720,33 @@ static uint64_t memo_key(const pf *P, const double *n)
         h *= 0x9e3779b97f4a7c15u;
         h ^= h >> 29;
     }
-    return h;
+    return h | 1; /* never 0, the empty slot's key */
 }
 
 static int evaluate(pf *P, const double *n, phases *ph, double *W, verdict *v)
 {
     memo *m = P->memo;
     uint64_t key = 0;
-    int i;
+    int slot = 0;
     v->ok = 0;
     v->worst = v->excess = INF;
     if (*P->budget <= 0) return 0;
     *P->budget -= 1; /* a remembered one too: the searches go as they would without the memo */
     if (m != NULL) {
         key = memo_key(P, n);
-        for (i = 0; i < m->n; ++i)
-            if (m->key[i] == key) {
-                v->worst = m->worst[i];
-                v->excess = m->excess[i];
-                v->total = INF;
-                return 0;
-            }
+        slot = (int)(key % MEMO);
+        if (m->key[slot] == key) {
+            v->worst = m->worst[slot];
+            v->excess = m->excess[slot];
+            v->total = INF;
+            return 0;
+        }
     }
     if (fit(P, n, ph, W)) check(P, ph, W, v);
     if (!v->ok && m != NULL) {
-        m->key[m->next] = key;
-        m->worst[m->next] = v->worst;
-        m->excess[m->next] = v->excess;
-        m->next = (m->next + 1) % MEMO;
-        if (m->n < MEMO) m->n += 1;
+        m->key[slot] = key;
+        m->worst[slot] = v->worst;
+        m->excess[slot] = v->excess;
     }
     return v->ok;
 }
@@ -1826,7 +1825,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     relax_nodes(&P);
     best.found = 0;
     P.budget = &budget;
-    seen.n = seen.next = 0;
+    memset(seen.key, 0, sizeof seen.key);
     P.memo = &seen;
     P.switches = 1;
     base = P;
