@@ -299,12 +299,21 @@ static void expand_merged(const pf *P, const double *n, phases *ph)
     ph->n = q + 1;
 }
 
-/* One phase of constant x_L = u for t samples, exactly (Taylor). */
-static void advance(int L, double *x, double u, double t)
+/* One phase's steps t/k of advance(), k = 1 .. 4 (c[0] unused) */
+static void steps(double t, double *c)
 {
-    /* Horner for x_i(t) = x_i + t (x_{i+1} + t/2 (x_{i+2} + t/3 (... + t/(L-i) u))), with
-     * the steps t/k taken once (the searches spend most of their time here) */
-    const double c[5] = {0, t, t * 0.5, t / 3.0, t * 0.25};
+    c[0] = 0;
+    c[1] = t;
+    c[2] = t * 0.5;
+    c[3] = t / 3.0;
+    c[4] = t * 0.25;
+}
+
+/* One phase of constant x_L = u, exactly (Taylor), for its steps c (steps()). */
+static void advance_by(int L, double *x, double u, const double *c)
+{
+    /* Horner for x_i(t) = x_i + t (x_{i+1} + t/2 (x_{i+2} + t/3 (... + t/(L-i) u))) (the
+     * searches spend most of their time here) */
     double y[4];
     int i, k;
     if (L == 4) { /* the same sums, written out (the searches' inner loop) */
@@ -330,10 +339,18 @@ static void advance(int L, double *x, double u, double t)
     for (i = 0; i < L; ++i) x[i] = y[i];
 }
 
-/* x_L over phase p for the peaks W (W[2..top]), with its constant part or without it */
-static double phase_u(const phases *ph, int p, const double *W, int constant)
+/* One phase of constant x_L = u for t samples. */
+static void advance(int L, double *x, double u, double t)
 {
-    double u = constant ? ph->u0[p] : 0.0;
+    double c[5];
+    steps(t, c);
+    advance_by(L, x, u, c);
+}
+
+/* x_L over phase p for the peaks W (W[2..top]) */
+static double phase_u(const phases *ph, int p, const double *W)
+{
+    double u = ph->u0[p];
     int l;
     for (l = 1; l < NW; ++l) u += ph->uw[p][l] * W[l];
     return u;
@@ -347,9 +364,9 @@ static void settle(int L, double *x, const phases *ph, int p)
         for (i = ph->rest[p]; i < L; ++i) x[i] = 0;
 }
 
-/* How run() takes a profile: the peaks' part alone (a linear response), the whole as its
- * sums give it (the fit's affine model), or the whole with the structure's zeros (the plan). */
-enum { PEAKS_ONLY, AFFINE, SETTLED };
+/* How run() takes a profile: as its sums give it (the fit's affine model), or with the
+ * structure's zeros (the plan). */
+enum { AFFINE, SETTLED };
 
 /* The state x (in place) through phases [from, to) of ph. */
 static void run(int L, double *x, const phases *ph, int from, int to, const double *W, int how)
@@ -357,8 +374,39 @@ static void run(int L, double *x, const phases *ph, int from, int to, const doub
     int p;
     for (p = from; p < to; ++p) {
         if (how == SETTLED) settle(L, x, ph, p);
-        if (ph->len[p] > 0) advance(L, x, phase_u(ph, p, W, how != PEAKS_ONLY), ph->len[p]);
+        if (ph->len[p] > 0) advance(L, x, phase_u(ph, p, W), ph->len[p]);
     }
+}
+
+/* The fit's linear model in one run over the phases: the end state e0 for peaks W from the
+ * start (AFFINE), and col[l], the end state's response from rest to W_l = peak_scale(l), for
+ * each free l (from where W_l first acts; rest before). Returns how many are free, their
+ * indices in cols. */
+static int responses(const pf *P, const phases *ph, const double *W, const int *is_free, double *e0,
+                     double col[NW][4], int *cols)
+{
+    double scale[NW];
+    int started[NW], nc = 0, p, i, l;
+    for (i = 0; i < P->L; ++i) e0[i] = P->x0[i];
+    for (l = 1; l < NW; ++l) {
+        started[l] = 0;
+        if (!is_free[l]) continue;
+        scale[l] = peak_scale(P, l);
+        for (i = 0; i < 4; ++i) col[l][i] = 0;
+        cols[nc++] = l;
+    }
+    for (p = 0; p < ph->n; ++p) {
+        double c[5];
+        if (!(ph->len[p] > 0)) continue;
+        steps(ph->len[p], c);
+        advance_by(P->L, e0, phase_u(ph, p, W), c);
+        for (i = 0; i < nc; ++i) {
+            l = cols[i];
+            started[l] = started[l] || ph->uw[p][l] != 0;
+            if (started[l]) advance_by(P->L, col[l], ph->uw[p][l] * scale[l], c);
+        }
+    }
+    return nc;
 }
 
 /* The end state for peaks W from the start (how: AFFINE or SETTLED). */
@@ -520,17 +568,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
         add_switch(ph, sw, relax_end(P), P->merged && n[0] == 0 && n[1] == 0 && n[2] == 0 && n[3] > 0 ? 3 : -1))
         is_free[sw] = 1;
     /* the end state's constant part and its response to each free peak */
-    end_state(P, ph, W, e0, AFFINE);
-    for (l = 1; l < NW; ++l) {
-        double Wu[NW] = {0, 0, 0, 0, 0, 0}, x[4] = {0, 0, 0, 0};
-        int first = 0;
-        if (!is_free[l]) continue;
-        Wu[l] = peak_scale(P, l);
-        while (first < ph->n && ph->uw[first][l] == 0) ++first; /* at rest until W_l acts */
-        run(L, x, ph, first, ph->n, Wu, PEAKS_ONLY); /* from rest */
-        for (i = 0; i < 4; ++i) col[l][i] = x[i];
-        cols[nc++] = l;
-    }
+    nc = responses(P, ph, W, is_free, e0, col, cols);
     /* rows: x_{L-top} .. x_{L-2} at the end = (T, 0, ..), each scaled to its largest entry */
     for (r = 0; r < rows; ++r) {
         const int xi = L - top + r;
@@ -613,7 +651,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
     out->ok = 0;
     out->worst = out->excess = INF;
     for (p = 0; p < ph->n; ++p) {
-        const double t = ph->len[p], u = phase_u(ph, p, W, 1);
+        const double t = ph->len[p], u = phase_u(ph, p, W);
         int held[4], free_to_cross[4];
         settle(L, x, ph, p);
         if (!(t > 0)) continue;
@@ -1295,7 +1333,7 @@ static int physical(sf_plan *plan, const pf *P, const sf_plan_start *st, const p
     x[2] = L >= 3 ? st->acceleration : 0;
     x[3] = L >= 4 ? st->jerk : 0;
     for (p = 0; p < n; ++p) {
-        const double u = phase_u(ph, p, W, 1) * sc[L], tau = ph->len[p] * h;
+        const double u = phase_u(ph, p, W) * sc[L], tau = ph->len[p] * h;
         /* the start as it is until a sample has passed (1e-300 stays, not its 0 in samples) */
         if (start > 0) settle(L, x, ph, p);
         start += (int64_t)ph->len[p];
@@ -1632,7 +1670,7 @@ static int to_zero(pf *Q, phases *ph, verdict *v, double *x)
     if (!search(Q, n, W, v)) return 0;
     (void)fit(Q, n, ph, W);
     for (p = 0; p < ph->n; ++p) {
-        ph->u0[p] = phase_u(ph, p, W, 1);
+        ph->u0[p] = phase_u(ph, p, W);
         memset(ph->uw[p], 0, sizeof ph->uw[p]);
     }
     for (i = 0; i < Q->L; ++i) x[i] = Q->x0[i];
