@@ -98,19 +98,25 @@ def test_outside_and_refusals():
         snapff.stop(3.0, *B, ts=TS)
 
 
+def _random_move(rng):
+    """Random bounds over decades around Table I's, (v_max, a_max, j_max, d_max), and a
+    distance of 1 um to 1 m either way."""
+    bounds = 10 ** rng.uniform(-2, 1), 10 ** rng.uniform(-1, 2), 10 ** rng.uniform(1, 4), 10 ** rng.uniform(3, 7)
+    return bounds, 10 ** rng.uniform(-6, 0) * rng.choice([-1, 1])
+
+
 def _random_retargets(count, seed=21):
     """Seeded retargets of random running plans (bounds over decades around Table I's, plans
     of 20-300 samples): (start, target, bounds)."""
     rng = np.random.default_rng(seed)
     cases = []
     while len(cases) < count:
-        v, a, j, d = 10 ** rng.uniform(-2, 1), 10 ** rng.uniform(-1, 2), 10 ** rng.uniform(1, 4), 10 ** rng.uniform(3, 7)
-        x = 10 ** rng.uniform(-6, 0) * rng.choice([-1, 1])
-        t = snapff.plan(x, v, a, j, d, ts=TS)
+        bounds, x = _random_move(rng)
+        t = snapff.plan(x, *bounds, ts=TS)
         if not 20 <= t.total_samples <= 300:
             continue
         k = int(rng.integers(1, t.total_samples))
-        cases.append((t.state(k), float(x * rng.uniform(-0.5, 1.5)), (v, a, j, d)))
+        cases.append((t.state(k), float(x * rng.uniform(-0.5, 1.5)), bounds))
     return cases
 
 
@@ -164,8 +170,7 @@ def _random_restarts(count, seed=2026):
     rng = np.random.default_rng(seed)
     out = []
     while len(out) < count:
-        bounds = 10 ** rng.uniform(-2, 1), 10 ** rng.uniform(-1, 2), 10 ** rng.uniform(1, 4), 10 ** rng.uniform(3, 7)
-        x = 10 ** rng.uniform(-6, 0) * rng.choice([-1, 1])
+        bounds, x = _random_move(rng)
         run = snapff.plan(x, *bounds, ts=TS)
         if run.total_samples <= 3000:
             out.append((run, int(rng.integers(1, run.total_samples)), bounds))

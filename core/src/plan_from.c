@@ -108,7 +108,7 @@ typedef struct pf {
     int switches;   /* the fit may take a fractional switch (add_switch) */
     int arcs;       /* the arcs template (below), not the nest: 1 an amplitude per arc, 2 (BANG)
                        the arcs at +-B_L and a switch sample after each */
-    double sigma;   /* in BANG, the first arc's sign */
+    double sigma;   /* in the arcs template, the first arc's sign (arc_sign) */
     int moving;     /* the start's velocity, acceleration or jerk is not 0 (in physical units: in
                        samples it may underflow to 0) */
     double lower;   /* a proven lower bound on the plan's samples (0: none): a start is not
@@ -157,6 +157,9 @@ static int off(int l) { return (l - 1) * l / 2; }
  * may fall between samples; the fit stays square. */
 static int arc_col(const pf *P, int i) { return i < P->top - 1 ? 2 + i : SWITCH; }
 
+/* arc i's sign: the first arc's (sigma), then alternating */
+static double arc_sign(const pf *P, int i) { return i % 2 ? -P->sigma : P->sigma; }
+
 static int nvars(const pf *P) { return P->arcs ? P->top + (P->hold > 0) : P->merged ? MERGED_VARS : off(P->top) + P->top; }
 
 /* How many phases count variable k is the length of (a plan's length is the weighted sum of
@@ -180,6 +183,7 @@ static double peak_scale(const pf *P, int l)
  * be real (the guide) or whole (the plan). */
 typedef struct phases {
     int n, L;
+    int plateau;      /* in the merged template, c3's phase (the acceleration's first plateau) */
     int rest[NPH];    /* x_rest .. x_{L-1} are 0 at the phase's start by the structure (0: none):
                          the state takes those zeros, not its rounded sums, which a long
                          cruise would multiply by its length squared */
@@ -232,7 +236,7 @@ static void expand(const pf *P, const double *n, phases *ph)
         for (i = 0; i < P->top; ++i) {
             ph->len[ph->n] = n[i];
             if (P->arcs == BANG) {
-                ph->u0[ph->n] = (i % 2 ? -P->sigma : P->sigma) * P->B[P->L];
+                ph->u0[ph->n] = arc_sign(P, i) * P->B[P->L];
                 ph->len[++ph->n] = 1; /* the switch sample */
             }
             ph->uw[ph->n][arc_col(P, i)] = 1.0;
@@ -283,6 +287,7 @@ static void expand_merged(const pf *P, const double *n, phases *ph)
     if (n[2] > 0) ph->uw[q][2] = -1.0 / n[2];
     ph->len[++q] = n[3];                     /* c3: the acceleration at W3 */
     ph->rest[q] = 3;
+    ph->plateau = q;
     m = r_phases(2, n + 4, len, pat, &k);    /* S2: the acceleration by D */
     for (i = 0; i < m; ++i) {
         ph->len[++q] = len[i];
@@ -544,6 +549,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     /* is_free[l]: W[l] is a free amplitude (the peaks W_2 .. W_top, or the arcs', and the
      * fractional switch's where it is taken) */
     int is_free[NW] = {0, 0, 0, 0, 0, 0}, cols[4], perm[5] = {0, 0, 0, 0, 0}, nc = 0, nfree = 0, i, j, k, l, r;
+    int from_plateau;
     const int sw = P->arcs ? 1 : SWITCH; /* the fractional switch's column */
     expand(P, n, ph);
     for (l = 0; l < NW; ++l) W[l] = 0;
@@ -564,8 +570,8 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
      * template from the start's plateau (node 2 empty), at the plateau's end, where the
      * LP's optima have it (the last switch, in R2, acts there almost as W3 does) */
     for (l = 0; l < NW; ++l) nfree += is_free[l];
-    if (P->switches && nfree == rows - 1 &&
-        add_switch(ph, sw, relax_end(P), P->merged && n[0] == 0 && n[1] == 0 && n[2] == 0 && n[3] > 0 ? 3 : -1))
+    from_plateau = P->merged && n[0] == 0 && n[1] == 0 && n[2] == 0 && n[3] > 0;
+    if (P->switches && nfree == rows - 1 && add_switch(ph, sw, relax_end(P), from_plateau ? ph->plateau : -1))
         is_free[sw] = 1;
     /* the end state's constant part and its response to each free peak */
     nc = responses(P, ph, W, is_free, e0, col, cols);
@@ -1170,16 +1176,16 @@ static int merged_guide(const pf *P, const double *g, const double *W, double *m
 }
 
 /* The arcs template's end miss for real lengths t (the arcs', then the hold's) at amplitudes
- * +-B_L (signs from sigma, alternating): the rows of the fit, each over its scale sc; with a
- * hold, also how far x_{L-1} is from its bound where the hold starts */
-static void arcs_miss(const pf *P, double sigma, const double *t, const double *sc, double *F)
+ * +-B_L (signs arc_sign): the rows of the fit, each over its scale sc; with a hold, also how
+ * far x_{L-1} is from its bound where the hold starts */
+static void arcs_miss(const pf *P, const double *t, const double *sc, double *F)
 {
     const int L = P->L;
     double x[4];
     int i;
     for (i = 0; i < L; ++i) x[i] = P->x0[i];
     for (i = 0; i < P->top; ++i) {
-        const double s = i % 2 ? -sigma : sigma;
+        const double s = arc_sign(P, i);
         if (t[i] > 0) advance(L, x, s * P->B[L], t[i]);
         if (P->hold == i + 1) {
             F[P->top] = (x[L - 1] - s * P->B[L - 1]) / P->B[L - 1];
@@ -1192,11 +1198,18 @@ static void arcs_miss(const pf *P, double sigma, const double *t, const double *
     }
 }
 
+/* How far the arcs template takes x_{L-top+i}: from its start to the end condition (T or 0) */
+static double arcs_way(const pf *P, int i)
+{
+    const int xi = P->L - P->top + i;
+    return fabs((i == 0 ? P->T : 0.0) - P->x0[xi]);
+}
+
 /* The arcs template's continuous time-optimal lengths t: bang-bang at +-B_L from the start
  * to the end conditions (with a hold: x_{L-1} at its bound through it), by
- * Levenberg-Marquardt on the lengths (kept >= 0) from t0, with the first arc's sign sigma.
- * 0 when it does not converge. */
-static int arcs_guide(const pf *P, double sigma, const double *t0, double *t)
+ * Levenberg-Marquardt on the lengths (kept >= 0) from t0, with the first arc's sign
+ * P->sigma. 0 when it does not converge. */
+static int arcs_guide(const pf *P, const double *t0, double *t)
 {
     const int n = nvars(P), L = P->L;
     double sc[4], F[5], lambda = 1e-3, tau = 0;
@@ -1210,10 +1223,10 @@ static int arcs_guide(const pf *P, double sigma, const double *t0, double *t)
         const int xi = L - P->top + i;
         double m = P->B[L];
         for (k = 1; k <= L - xi; ++k) m *= tau / k;
-        sc[i] = dmax(m, fabs(i == 0 ? P->T - P->x0[xi] : P->x0[xi]));
+        sc[i] = dmax(m, arcs_way(P, i));
         if (!(sc[i] > 0) || !isfinite(sc[i])) return 0;
     }
-    arcs_miss(P, sigma, t, sc, F);
+    arcs_miss(P, t, sc, F);
     for (it = 0; it < 40; ++it) {
         double J[5][5], f0 = 0, A[5][6], mult[5][5], g[5], tt[5], Ft[5], ft;
         int tries, perm[5];
@@ -1224,7 +1237,7 @@ static int arcs_guide(const pf *P, double sigma, const double *t0, double *t)
             const double d = 1e-7 * dmax(t[j], tau);
             memcpy(tj, t, sizeof tj);
             tj[j] += d;
-            arcs_miss(P, sigma, tj, sc, Fj);
+            arcs_miss(P, tj, sc, Fj);
             for (i = 0; i < n; ++i) J[i][j] = (Fj[i] - F[i]) / d;
         }
         for (tries = 0; tries < 10; ++tries, lambda *= 10) {
@@ -1241,7 +1254,7 @@ static int arcs_guide(const pf *P, double sigma, const double *t0, double *t)
             if (!lu_factor(A, n, n, perm, mult, 0.0)) continue;
             lu_apply(A, perm, mult, n, n, g);
             for (i = 0; i < n; ++i) tt[i] = dmax(0.0, t[i] + g[i]);
-            arcs_miss(P, sigma, tt, sc, Ft);
+            arcs_miss(P, tt, sc, Ft);
             ft = 0;
             for (i = 0; i < n; ++i) ft += Ft[i] * Ft[i];
             if (ft < f0) {
@@ -1814,10 +1827,11 @@ static void consider_held(candidate *best, const pf *P, const double *g, const d
     consider_own(best, P, h, RESERVE_BUDGET);
 }
 
-/* The arcs template's search from its guide's lengths t (sign sigma), where the bang-bang
- * profile keeps the other bounds within ARCS_SLACK (whole samples take its amplitudes down a
- * little; beyond that its search cannot hold); *peak: the guide's largest |x_{L-1}| */
-static void arcs_consider(candidate *best, const pf *A, double sigma, const double *t, int own, double *peak)
+/* The arcs template's search from its guide's lengths t (first sign A->sigma), where the
+ * bang-bang profile keeps the other bounds within ARCS_SLACK (whole samples take its
+ * amplitudes down a little; beyond that its search cannot hold); *peak: the guide's largest
+ * |x_{L-1}| */
+static void arcs_consider(candidate *best, const pf *A, const double *t, int own, double *peak)
 {
     pf F = *A;
     phases ph;
@@ -1828,7 +1842,7 @@ static void arcs_consider(candidate *best, const pf *A, double sigma, const doub
     for (i = 0; i < nvars(A); ++i) n[i] = t[i];
     F.free_end = 1;
     expand(&F, n, &ph);
-    for (i = 0; i < A->top; ++i) W[arc_col(A, i)] = (i % 2 ? -sigma : sigma) * A->B[A->L];
+    for (i = 0; i < A->top; ++i) W[arc_col(A, i)] = arc_sign(A, i) * A->B[A->L];
     memset(&v, 0, sizeof v);
     check(&F, &ph, W, &v);
     *peak = v.peak[A->L - 1];
@@ -1839,7 +1853,6 @@ static void arcs_consider(candidate *best, const pf *A, double sigma, const doub
     /* and at the bound (BANG): each arc's whole samples, a switch sample after each */
     F = *A;
     F.arcs = BANG;
-    F.sigma = sigma;
     for (i = 0; i < nvars(A); ++i) n[i] = t[i] > 0 ? dmin(floor(t[i] + 1e-6), SF_PLAN_MAX_SAMPLES) : 0;
     consider_own(best, &F, n, RESERVE_BUDGET);
 }
@@ -1889,16 +1902,19 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             pf A = P;
             double t0[5];
             A.arcs = 1;
+            /* the time scale: the longest an arc of B_L takes to make one row's way alone (the
+             * guide's rows are scaled by what such an arc changes them by) */
             for (i = 0; i < A.top; ++i) {
-                const int xi = A.L - A.top + i;
-                double need = fabs((i == 0 ? A.T : 0.0) - A.x0[xi]), f = 1;
-                for (l = 1; l <= A.L - xi; ++l) f *= l;
-                arcs_tau = dmax(arcs_tau, pow(need * f / A.B[A.L], 1.0 / (A.L - xi)));
+                const int q = A.top - i; /* x_{L-top+i} is the q-th integral of x_L */
+                double f = 1;
+                for (l = 1; l <= q; ++l) f *= l;
+                arcs_tau = dmax(arcs_tau, pow(arcs_way(&A, i) * f / A.B[A.L], 1.0 / q));
             }
             for (k = 0; k < 2 && arcs_tau > 0; ++k) {
                 double T = 0, shortest = INF;
                 for (i = 0; i < A.top; ++i) t0[i] = arcs_tau;
-                arcs_ok[k] = arcs_guide(&A, k ? 1.0 : -1.0, t0, arcs_t[k]);
+                A.sigma = k ? 1.0 : -1.0;
+                arcs_ok[k] = arcs_guide(&A, t0, arcs_t[k]);
                 for (i = 0; i < A.top && arcs_ok[k]; ++i) {
                     T += arcs_t[k][i];
                     shortest = dmin(shortest, arcs_t[k][i]);
@@ -1916,19 +1932,19 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
          * at it after each arc in turn */
         for (k = 0; k < 2; ++k) {
             pf A = P;
-            const double sigma = k ? 1.0 : -1.0;
             double peak = 0;
             int h;
             if (!arcs_ok[k]) continue;
             A.arcs = 1; /* P has neither a merged template nor a hold */
-            arcs_consider(&best, &A, sigma, arcs_t[k], 0, &peak);
+            A.sigma = k ? 1.0 : -1.0;
+            arcs_consider(&best, &A, arcs_t[k], 0, &peak);
             for (h = 1; h < A.top && peak > A.B[A.L - 1]; ++h) {
                 pf H = A;
                 double t0[5], th[5], ignored;
                 H.hold = h;
                 for (i = 0; i < A.top; ++i) t0[i] = arcs_t[k][i];
                 t0[A.top] = 0.1 * arcs_tau;
-                if (arcs_guide(&H, sigma, t0, th)) arcs_consider(&best, &H, sigma, th, 1, &ignored);
+                if (arcs_guide(&H, t0, th)) arcs_consider(&best, &H, th, 1, &ignored);
             }
         }
         memset(g, 0, sizeof g);
