@@ -163,6 +163,19 @@ def test_from_an_acceleration_plateau_the_merged_template_holds_it():
     _holds(p, start, bounds)
 
 
+def test_from_the_acceleration_bound_the_turn_to_the_opposite_bound():
+    # A start at 99.87 % of a_max, j = 0, a short way to go: the LP's optimum (113 samples)
+    # holds the plateau, turns to -a_max in one transition, holds that and returns. The search
+    # from the rounded guide found no such plan (its fractional switch takes up less than a
+    # sample, so both plateaus' whole lengths must be right at once): 118 samples, over 1 % + 2.
+    # The turn from the plateau (plan_from.c: turn_from_plateau) takes the transitions' whole
+    # lengths first and solves the plateaus: 114.
+    start, target = (3.350516652504241e-05, 0.00408327170923069, 0.24936010438050013, 0.0), 0.0001142194979555351
+    bounds = (0.03590600214915777, 0.24969517585956005, 279.70771284281597, 77344.56767931982)
+    assert _within_the_lp_optimum(start, target, bounds) == 113
+    assert snapff.plan_from(start, target, *bounds, ts=TS).total_samples == 114
+
+
 # -- the running plan's own rest, from random samples of random running plans ------------------
 
 def _random_restarts(count, seed=2026):

@@ -86,6 +86,7 @@
 #define ARCS_SLACK 1.5 /* the arcs' guide may pass a bound by this factor and be searched */
 #define MEMO 256           /* slots of the candidates a call remembers that do not hold */
 #define BANG 2             /* P->arcs: the arcs at their bound, a switch sample after each */
+#define TURN_PAIRS 8       /* a transition's whole lengths the plateau turn tries (turn_from_plateau) */
 
 static double dmax(double a, double b) { return a > b ? a : b; }
 static double dmin(double a, double b) { return a < b ? a : b; }
@@ -1857,6 +1858,144 @@ static void arcs_consider(candidate *best, const pf *A, const double *t, int own
     consider_own(best, &F, n, RESERVE_BUDGET);
 }
 
+/* ---- the turn from a plateau at the bound --------------------------------------------- */
+
+/* The whole lengths (q1, q2) of an R2-shaped transition (q1, q2, q1 samples) that moves the
+ * acceleration by |D| within the jerk and snap bounds (its jerk peaks at |D| / (q1 + q2), its
+ * snap at |D| / (q1 (q1 + q2))): those of the least length 2 q1 + q2 and up to `extra` samples
+ * more, at most TURN_PAIRS, shortest first, into q; returns how many (0 where q1 would pass
+ * 200: then there is no short turn). */
+static int transitions(const pf *P, double D, int extra, double q[TURN_PAIRS][2])
+{
+    double len[200], q2s[200], least = INF;
+    int q1, n = 0, more;
+    for (q1 = 1; q1 <= 200; ++q1) {
+        const double need = dmax(fabs(D) / P->B[3], fabs(D) / (P->B[4] * q1)) - q1;
+        q2s[q1 - 1] = need > 0 ? ceil(need - 1e-9) : 0;
+        len[q1 - 1] = 2 * q1 + q2s[q1 - 1];
+        least = dmin(least, len[q1 - 1]);
+    }
+    if (!(len[199] > least)) return 0; /* still falling at 200: too long a turn */
+    for (more = 0; more <= extra; ++more)
+        for (q1 = 1; q1 <= 200 && n < TURN_PAIRS; ++q1)
+            if (len[q1 - 1] == least + more) {
+                q[n][0] = q1;
+                q[n][1] = q2s[q1 - 1];
+                n += 1;
+            }
+    return n;
+}
+
+/* The turn's end (velocity, position) for the merged counts n with the plateaus' levels in
+ * W: AFFINE, so that both are polynomials of the lengths (the velocity linear in each
+ * plateau's, the position quadratic) */
+static void turn_end(const pf *P, const double *n, const double *W, double *v, double *x)
+{
+    phases ph;
+    double e[4];
+    expand(P, n, &ph);
+    end_state(P, &ph, W, e, AFFINE);
+    *v = e[1];
+    *x = e[0];
+}
+
+/* The second plateau's hold c3' (n[6]) that ends the turn at velocity 0 for the first's
+ * n[3]: the velocity is linear in it; the position there */
+static double turn_position(const pf *P, double *n, const double *W)
+{
+    double v0, v1, x;
+    n[6] = 0;
+    turn_end(P, n, W, &v0, &x);
+    n[6] = 1;
+    turn_end(P, n, W, &v1, &x);
+    n[6] = -v0 / (v1 - v0);
+    turn_end(P, n, W, &v0, &x);
+    return x - P->T;
+}
+
+/* The plateaus' real holds c3, c3' (n[3], n[6]) that end the turn at rest at the target:
+ * with c3' from the velocity, the position's miss is quadratic in c3 (exactly: from three
+ * holds, 0 1 2); its least root >= 0 (the turn is shortest with the shortest holds). 0 where
+ * there is none, or c3' < 0. */
+static int turn_holds(const pf *P, double *n, const double *W)
+{
+    double g[3], a, b, disc, root = INF;
+    int k;
+    for (k = 0; k < 3; ++k) {
+        n[3] = k;
+        g[k] = turn_position(P, n, W);
+        if (!(n[6] >= 0)) return 0; /* a phase of negative length: no longer a polynomial */
+    }
+    a = (g[2] - 2 * g[1] + g[0]) / 2;
+    b = g[1] - g[0] - a;
+    disc = b * b - 4 * a * g[0];
+    if (a == 0) {
+        if (b != 0) root = -g[0] / b;
+    } else if (disc >= 0) {
+        const double q = -(b + (b >= 0 ? sqrt(disc) : -sqrt(disc))) / 2, r1 = q / a, r2 = q != 0 ? g[0] / q : INF;
+        root = r1 >= -1e-9 && (r1 <= r2 || r2 < -1e-9) ? r1 : r2;
+    }
+    if (!(root >= -1e-9 && root <= SF_PLAN_MAX_SAMPLES)) return 0;
+    n[3] = dmax(root, 0.0);
+    (void)turn_position(P, n, W);
+    return n[6] >= 0;
+}
+
+/* From a plateau of the acceleration near its bound (jerk 0), the turn the LP's optima take
+ * where no cruise fits: the plateau held (c3), one transition S2 to the opposite bound, that
+ * held (c3'), and R2 back to 0 (the merged template with nodes 1 and 2 empty). Its search
+ * from the rounded guide rarely holds: the fractional switch takes up less than a sample, so
+ * the plateaus' whole lengths must meet both the velocity and the position almost exactly.
+ * Here the transitions' whole lengths come first (the shortest few), the plateaus' real
+ * holds that meet the end from them (turn_holds), then their roundings; the shortest that
+ * holds is searched on (descent) with candidates of its own. */
+static void turn_from_plateau(candidate *best, const pf *M)
+{
+    const double a0 = M->x0[2], A = M->B[2], level = a0 > 0 ? -A : A;
+    double S[TURN_PAIRS][2], R[TURN_PAIRS][2], W[NW] = {0, 0, 0, 0, 0, 0}, found[NVAR], c[2];
+    int ns, nr, i, j, a, b, fits = 3 * RESERVE_BUDGET, any = 0;
+    verdict top;
+    if (M->x0[3] != 0 || !(fabs(a0) >= 0.9 * A)) return;
+    ns = transitions(M, level - a0, 4, S);
+    nr = transitions(M, level, 2, R);
+    W[3] = a0;
+    W[4] = level - a0;
+    top.total = best->found ? best->v.total : INF;
+    for (i = 0; i < ns; ++i)
+        for (j = 0; j < nr && fits > 0; ++j) {
+            double n[NVAR] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0}, real;
+            n[4] = S[i][0];
+            n[5] = S[i][1];
+            n[7] = R[j][0];
+            n[8] = R[j][1];
+            n[3] = 0.1 * (2 * S[i][0] + S[i][1]);
+            n[6] = n[3];
+            if (!turn_holds(M, n, W)) continue;
+            real = dmax(n[3], 0) + dmax(n[6], 0) + 2 * (S[i][0] + R[j][0]) + S[i][1] + R[j][1];
+            if (!(ceil(real - 1e-6) < top.total)) continue; /* it cannot be shorter */
+            c[0] = n[3];
+            c[1] = n[6];
+            for (a = 0; a < 2; ++a)
+                for (b = 0; b < 2 && fits > 0; ++b) {
+                    phases ph;
+                    double Wf[NW];
+                    verdict v;
+                    pf Q = *M;
+                    int left = 1;
+                    n[3] = dmax(0.0, a ? ceil(c[0]) : floor(c[0]));
+                    n[6] = dmax(0.0, b ? ceil(c[1]) : floor(c[1]));
+                    Q.budget = &left;
+                    fits -= 1;
+                    if (evaluate(&Q, n, &ph, Wf, &v) && v.total < top.total) {
+                        top = v;
+                        memcpy(found, n, sizeof found);
+                        any = 1;
+                    }
+                }
+        }
+    if (any) consider_own(best, M, found, RESERVE_BUDGET);
+}
+
 static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real target,
                            const sf_plan_limits *lim, int stop)
 {
@@ -1983,6 +2122,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                 if (gm[0] < 1 && gm[1] < 1 && gm[2] < 1 && (nm[0] > 0 || nm[1] > 0 || nm[2] > 0)) {
                     nm[0] = nm[1] = nm[2] = 0;
                     consider_own(&best, &M, nm, SEED_BUDGET);
+                    turn_from_plateau(&best, &M);
                 }
             }
         }
