@@ -132,7 +132,7 @@ def _within_the_lp_optimum(start, target, bounds):
 
 # measured (seed 21, the first eight): 48 / 48, 115 / 115, 122 / 122, 101 / 101, 39 / 39, 164 / 164,
 # 28 / 27, 57 / 56 samples (planner / LP). A wider sweep (200 cases, bench/bench_plan_from_quality.py)
-# has 2 over 1 % + 2: docs/online-planning.md
+# has none over 1 % + 2: docs/online-planning.md
 @pytest.mark.parametrize("case", range(8))
 def test_random_retargets_within_the_lp_optimum(case):
     _within_the_lp_optimum(*_random_retargets(8)[case])
@@ -151,16 +151,15 @@ def test_bang_bang_retargets_within_the_lp_optimum(start, target, bounds, lp):
     assert _within_the_lp_optimum(start, target, bounds) == lp
 
 
-def test_from_an_acceleration_plateau_the_merged_template_holds_it():
+def test_from_an_acceleration_plateau_the_turn_at_the_bounds_is_the_lp_optimum():
     # A start at 99.7 % of a_max, j = 0: the acceleration held as it is, then moved to the other
-    # plateau in one transition (the merged template from an empty node 2, its fractional
-    # switch at the plateau's end). 86 samples before that start; the LP's optimum is 60, so
-    # this is still over 1 % + 2 (docs/online-planning.md, Known gaps).
+    # plateau in one transition. 86 samples before the merged template from an empty node 2,
+    # 65 with it; the turn at the bounds (its transitions' arcs at +-d_max with a switch sample
+    # each, plan_from.c: turn_at_the_bounds) takes the LP's 60.
     start, target = (8.704675523360674e-06, 0.0017172609313388623, 0.1696060179100111, 0.0), 2.473345566500877e-05
     bounds = (0.4324122901677804, 0.1700466329308185, 3752.1990046225305, 262910.3604177087)
-    p = snapff.plan_from(start, target, *bounds, ts=TS)
-    assert p.total_samples <= 65
-    _holds(p, start, bounds)
+    assert _within_the_lp_optimum(start, target, bounds) == 60
+    assert snapff.plan_from(start, target, *bounds, ts=TS).total_samples == 60
 
 
 def test_from_the_acceleration_bound_the_turn_to_the_opposite_bound():
@@ -174,6 +173,18 @@ def test_from_the_acceleration_bound_the_turn_to_the_opposite_bound():
     bounds = (0.03590600214915777, 0.24969517585956005, 279.70771284281597, 77344.56767931982)
     assert _within_the_lp_optimum(start, target, bounds) == 113
     assert snapff.plan_from(start, target, *bounds, ts=TS).total_samples == 114
+
+
+def test_at_the_stopping_distance_the_turn_needs_its_transitions_at_the_bounds():
+    # A start at 99.5 % of a_max, j = 0, the target about at the stopping distance: with the
+    # transitions' whole lengths (16 samples to turn, where the bounds allow 14.96) the turn
+    # would need 1.0034 a_max; the search's plan overshot and came back in 147 samples (LP 137,
+    # 1 % + 2 allows 140). At the bounds (each arc's whole samples at +-d_max, a switch sample
+    # after each): 137, the LP's.
+    start, target = (0.003174675020843723, 0.2188753298752845, 7.547425168113258, 0.0), 0.0072185107210666144
+    bounds = (8.256157508119152, 7.586909408770094, 6145.883227224632, 4840589.284077202)
+    assert _within_the_lp_optimum(start, target, bounds) == 137
+    assert snapff.plan_from(start, target, *bounds, ts=TS).total_samples == 137
 
 
 # -- the running plan's own rest, from random samples of random running plans ------------------

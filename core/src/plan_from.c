@@ -86,6 +86,7 @@
 #define ARCS_SLACK 1.5 /* the arcs' guide may pass a bound by this factor and be searched */
 #define MEMO 256           /* slots of the candidates a call remembers that do not hold */
 #define BANG 2             /* P->arcs: the arcs at their bound, a switch sample after each */
+#define SHAPED 3           /* P->arcs: as BANG, in the order and signs of P->seg, holds between */
 #define TURN_PAIRS 8       /* a transition's whole lengths the plateau turn tries (turn_from_plateau) */
 
 static double dmax(double a, double b) { return a > b ? a : b; }
@@ -115,6 +116,9 @@ typedef struct pf {
     double lower;   /* a proven lower bound on the plan's samples (0: none): a start is not
                        searched once the best found so far reaches it */
     int hold;       /* in it, x_{L-1} held at its bound after arc hold - 1 (0: no hold) */
+    int nseg;       /* in SHAPED, its segments (count variables): seg[i] +-1 an arc at +-B_L and
+                       its switch sample, 0 a hold (x_L = 0); top arcs in all */
+    int seg[NVAR];
     struct memo *memo; /* the call's candidates that did not hold (NULL: none) */
 } pf;
 
@@ -161,7 +165,10 @@ static int arc_col(const pf *P, int i) { return i < P->top - 1 ? 2 + i : SWITCH;
 /* arc i's sign: the first arc's (sigma), then alternating */
 static double arc_sign(const pf *P, int i) { return i % 2 ? -P->sigma : P->sigma; }
 
-static int nvars(const pf *P) { return P->arcs ? P->top + (P->hold > 0) : P->merged ? MERGED_VARS : off(P->top) + P->top; }
+static int nvars(const pf *P)
+{
+    return P->arcs == SHAPED ? P->nseg : P->arcs ? P->top + (P->hold > 0) : P->merged ? MERGED_VARS : off(P->top) + P->top;
+}
 
 /* How many phases count variable k is the length of (a plan's length is the weighted sum of
  * its counts): a cruise or a ramp once; R_m's lengths 2^(m-1) .. 2, 1 times, in the merged
@@ -229,6 +236,22 @@ static void expand(const pf *P, const double *n, phases *ph)
     int l, i;
     if (P->merged) {
         expand_merged(P, n, ph);
+        return;
+    }
+    if (P->arcs == SHAPED) {
+        int arc = 0;
+        memset(ph, 0, sizeof *ph);
+        ph->L = P->L;
+        for (i = 0; i < P->nseg; ++i) {
+            ph->len[ph->n] = n[i];
+            ph->u0[ph->n] = P->seg[i] * P->B[P->L];
+            ph->n += 1;
+            if (P->seg[i] != 0) { /* the arc's switch sample */
+                ph->len[ph->n] = 1;
+                ph->uw[ph->n][arc_col(P, arc++)] = 1.0;
+                ph->n += 1;
+            }
+        }
         return;
     }
     if (P->arcs) {
@@ -561,7 +584,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
         const double *v = n + (P->merged ? (l == 2 ? 2 : l == 3 ? 7 : 4) : off(l) + 1);
         is_free[l] = v[0] > 0;
     }
-    for (i = 0; i < top && P->arcs; ++i) is_free[arc_col(P, i)] = n[i] > 0 || P->arcs == BANG;
+    for (i = 0; i < top && P->arcs; ++i) is_free[arc_col(P, i)] = P->arcs >= BANG || n[i] > 0;
     if (!P->arcs && !(n[0] > 0)) {
         if (!is_free[2] && P->x0[L - 1] != 0) return 0;
         is_free[2] = 0;
@@ -754,11 +777,13 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
 
 static uint64_t memo_key(const pf *P, const double *n)
 {
-    const int ints[5] = {P->top + 8 * P->hold + 64 * P->arcs + 256 * (P->sigma > 0),
-                         P->merged + 2 * P->switches + 16 * P->free_end, P->relax[1], P->relax[2], P->relax[3]};
     const int nv = nvars(P);
+    int ints[5] = {P->top + 8 * P->hold + 64 * P->arcs + 256 * (P->sigma > 0),
+                   P->merged + 2 * P->switches + 16 * P->free_end, P->relax[1], P->relax[2], P->relax[3]};
     uint64_t h = 0x243f6a8885a308d3u, t;
-    int i;
+    int i, code = 0;
+    for (i = 0; i < nv && P->arcs == SHAPED; ++i) code = 3 * code + P->seg[i] + 1;
+    ints[1] += 32 * code;
     memcpy(&t, &P->T, sizeof t);
     for (i = 0; i < nv + 6; ++i) {
         h ^= i < nv ? (uint64_t)n[i] : i < nv + 5 ? (uint64_t)(int64_t)ints[i - nv] : t;
@@ -1941,6 +1966,44 @@ static int turn_holds(const pf *P, double *n, const double *W)
     return n[6] >= 0;
 }
 
+/* The turn with its transitions at the bounds exactly, as the LP's optima have them (where
+ * the whole lengths of turn_from_plateau make it a sample or two longer: at the stopping
+ * distance's edge that sample does not fit): the transitions' continuous time-optimal
+ * lengths and the plateaus' holds that end at rest, then in SHAPED form, each arc's whole
+ * samples at +-B_L and a switch sample after it, the holds between:
+ *   c3 | -s arc, switch | jerk held | +s arc, switch | c3' | +s arc, switch | held | -s arc, switch
+ * (s the start's sign), and its search with candidates of its own, from the plateaus' holds
+ * rounded down and up */
+static void turn_at_the_bounds(candidate *best, const pf *M, const double *W)
+{
+    const double sigma = M->x0[2] > 0 ? 1.0 : -1.0;
+    static const int pattern[8] = {0, -1, 0, 1, 0, 1, 0, -1};
+    double n[NVAR] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0}, c[NVAR];
+    pf T = *M;
+    int i, up;
+    guide_r(M, 2, W[4], n + 4);
+    guide_r(M, 2, W[3] + W[4], n + 7);
+    if (!turn_holds(M, n, W)) return;
+    T.merged = 0;
+    T.switches = 0;
+    T.arcs = SHAPED;
+    T.nseg = 8;
+    for (i = 0; i < 8; ++i) T.seg[i] = (int)(pattern[i] * sigma);
+    for (up = 0; up < 2; ++up) {
+        /* the merged counts r c2 e c3 s1 s2 c3' m1 m2 as segments */
+        const double holds[2] = {up ? ceil(n[3] - 1e-6) : floor(n[3] + 1e-6), up ? ceil(n[6] - 1e-6) : floor(n[6] + 1e-6)};
+        c[0] = holds[0];
+        c[1] = c[3] = floor(n[4] + 1e-6);
+        c[2] = floor(n[5] + 1e-6);
+        c[4] = holds[1];
+        c[5] = c[7] = floor(n[7] + 1e-6);
+        c[6] = floor(n[8] + 1e-6);
+        c[8] = c[9] = 0;
+        for (i = 0; i < 8; ++i) c[i] = dmin(dmax(c[i], 0.0), SF_PLAN_MAX_SAMPLES);
+        consider_own(best, &T, c, RESERVE_BUDGET);
+    }
+}
+
 /* From a plateau of the acceleration near its bound (jerk 0), the turn the LP's optima take
  * where no cruise fits: the plateau held (c3), one transition S2 to the opposite bound, that
  * held (c3'), and R2 back to 0 (the merged template with nodes 1 and 2 empty). Its search
@@ -1994,6 +2057,7 @@ static void turn_from_plateau(candidate *best, const pf *M)
                 }
         }
     if (any) consider_own(best, M, found, RESERVE_BUDGET);
+    turn_at_the_bounds(best, M, W);
 }
 
 static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real target,
@@ -2122,9 +2186,9 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                 if (gm[0] < 1 && gm[1] < 1 && gm[2] < 1 && (nm[0] > 0 || nm[1] > 0 || nm[2] > 0)) {
                     nm[0] = nm[1] = nm[2] = 0;
                     consider_own(&best, &M, nm, SEED_BUDGET);
-                    turn_from_plateau(&best, &M);
                 }
             }
+            turn_from_plateau(&best, &M);
         }
         /* a start at (or near) a plateau at its bound: the guide cruises there, and its node
          * that reaches the plateau is a sample or two; on the grid the cruise's level must
