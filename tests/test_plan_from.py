@@ -172,7 +172,7 @@ def test_from_the_acceleration_bound_the_turn_to_the_opposite_bound():
     start, target = (3.350516652504241e-05, 0.00408327170923069, 0.24936010438050013, 0.0), 0.0001142194979555351
     bounds = (0.03590600214915777, 0.24969517585956005, 279.70771284281597, 77344.56767931982)
     assert _within_the_lp_optimum(start, target, bounds) == 113
-    assert snapff.plan_from(start, target, *bounds, ts=TS).total_samples == 114
+    assert snapff.plan_from(start, target, *bounds, ts=TS).total_samples <= 114
 
 
 def test_at_the_stopping_distance_the_turn_needs_its_transitions_at_the_bounds():

@@ -47,6 +47,10 @@
  *   - the arcs template (below): bang-bang where no other bound is reached (short moves),
  *     with a hold where x_{L-1} reaches its bound; an amplitude per arc, and (BANG) the arcs
  *     at their bound with a switch sample of free amplitude after each.
+ *   - the plateau turn (turn_from_plateau): from an acceleration plateau near its bound, the
+ *     plateau held, one transition to the opposite bound, that held, back to 0; with whole
+ *     transition lengths (the merged template), and at the bounds (SHAPED arcs: the bang
+ *     form in a given order of signs, with holds between).
  *   - the fallbacks: the search's stop, then a rest-to-rest move; stopping the acceleration,
  *     then the velocity, then a rest-to-rest move. From rest it is sf_plan_compute's plan.
  * The shortest that holds is the plan. A lower bound ends the search early: with only the
@@ -56,8 +60,8 @@
  * first, as short moves end there). Before all that, a start that is a sample of a running
  * rest-to-rest plan to the same target gets that plan's rest (rest_of_running).
  * Every loop has a fixed cap (fitted candidates per call and per start, iterations), so a
- * call is bounded whatever its input; the call remembers its last candidates that did not
- * hold (memo), as the searches come back to them. */
+ * call is bounded whatever its input; the call remembers the candidates that did not hold
+ * (memo), as the searches come back to them. */
 #include <float.h>
 #include <string.h>
 
@@ -76,6 +80,7 @@
 #define NPH SF_PLAN_MAX_PHASES
 #define INF ((double)INFINITY)
 #define DESCENT_STEPS 96
+#define DESCENT_ROUNDS 4
 #define REPAIR_STEPS 40
 #define SEARCH_BUDGET 700 /* fitted candidates per call at most, over all its searches */
 #define SEED_BUDGET 250    /* .. and per search */
@@ -109,15 +114,17 @@ typedef struct pf {
     int merged;     /* the merged template (below), not the nest */
     int switches;   /* the fit may take a fractional switch (add_switch) */
     int arcs;       /* the arcs template (below), not the nest: 1 an amplitude per arc, 2 (BANG)
-                       the arcs at +-B_L and a switch sample after each */
-    double sigma;   /* in the arcs template, the first arc's sign (arc_sign) */
+                       the arcs at +-B_L and a switch sample after each, 3 (SHAPED) as BANG
+                       in the signs and order of seg, with holds */
+    double sigma;   /* in the arcs template but SHAPED, the first arc's sign (arc_sign) */
     int moving;     /* the start's velocity, acceleration or jerk is not 0 (in physical units: in
                        samples it may underflow to 0) */
     double lower;   /* a proven lower bound on the plan's samples (0: none): a start is not
                        searched once the best found so far reaches it */
     int hold;       /* in it, x_{L-1} held at its bound after arc hold - 1 (0: no hold) */
     int nseg;       /* in SHAPED, its segments (count variables): seg[i] +-1 an arc at +-B_L and
-                       its switch sample, 0 a hold (x_L = 0); top arcs in all */
+                       its switch sample, 0 a hold (x_L = 0); exactly top arcs (the fit's
+                       columns, arc_col), which its one maker (turn_at_the_bounds) keeps */
     int seg[NVAR];
     struct memo *memo; /* the call's candidates that did not hold (NULL: none) */
 } pf;
@@ -126,9 +133,9 @@ typedef struct pf {
  * their verdict depends on (template, top node, relaxations, the top node's target, whether
  * the end is checked; the start and the bounds are the call's): the searches come back to the
  * same counts often (a repair step's neighbours are the last step's; the starts meet). A hit
- * gives the verdict (worst and excess) without the fit. A table of MEMO slots, one per hash
- * value modulo MEMO, a candidate taking its slot from the one before (key 0: empty; a key
- * is never 0). Only candidates that did not hold are remembered, so a hash collision could
+ * gives the verdict (worst and excess) without the fit. A table of MEMO slots by the hash's
+ * high bits, a candidate taking its slot from the one before (key 0: empty; a key is never
+ * 0: its bit 0 is set). Only candidates that did not hold are remembered, so a hash collision could
  * only make a search miss a candidate, never pass one. */
 typedef struct memo {
     uint64_t key[MEMO];
@@ -804,7 +811,7 @@ static int evaluate(pf *P, const double *n, phases *ph, double *W, verdict *v)
     *P->budget -= 1; /* a remembered one too: the searches go as they would without the memo */
     if (m != NULL) {
         key = memo_key(P, n);
-        slot = (int)(key % MEMO);
+        slot = (int)((key >> 32) % MEMO);
         if (m->key[slot] == key) {
             v->worst = m->worst[slot];
             v->excess = m->excess[slot];
@@ -1002,15 +1009,17 @@ static int try_move(pf *P, const double *n, int i, double d, int j, double dj, d
  * of one variable (or, where none helps, from one variable to another) by how far the
  * profile passes its bounds, and goes on in its direction while that helps, 2, 4, ..
  * samples at a time; where no move helps, the empty variables get a sample (a fixed peak
- * freed), then every variable. The descent takes samples away, as many at a time as hold.
+ * freed), then every variable. The descent takes samples away, as many at a time as hold,
+ * or moves one from a variable to another and takes one away elsewhere; where such a move
+ * held on its own and was shorter than where the descent ended, it goes on from there.
  * Returns 1 with the best counts in n. */
 static int search(pf *P, double *n, double *W, verdict *best)
 {
     const int nv = nvars(P);
     phases ph;
-    double t[NVAR], tw[NW];
-    verdict v;
-    int step, i, j, stuck = 0;
+    double t[NVAR], tw[NW], an[NVAR], aw[NW];
+    verdict v, aside; /* the shortest move that held on its own in the descent (below) */
+    int step, i, j, round, stuck = 0;
     (void)evaluate(P, n, &ph, W, best);
     for (step = 0; step < REPAIR_STEPS && !best->ok && *P->budget > 0; ++step) {
         double bn[NVAR], d, bd = 0;
@@ -1044,41 +1053,49 @@ static int search(pf *P, double *n, double *W, verdict *best)
     if (!best->ok || !fit(P, n, &ph, W)) return 0;
     /* descent: samples less in one variable (as many as hold, doubling), or one moved from
      * one variable to another and then one less in a variable that can make the plan
-     * shorter */
-    for (step = 0; step < DESCENT_STEPS && !(best->total <= P->lower); ++step) {
-        int moved = 0;
-        for (i = 0; i < nv && !(best->total <= P->lower); ++i) {
-            double by = 1;
-            while (take_less(P, n, i, by, n, W, best)) {
-                moved = 1;
-                by *= 2;
-            }
-        }
-        for (i = 0; i < nv && !moved; ++i) {
-            if (!(n[i] >= 1)) continue;
-            for (j = 0; j < nv && !moved; ++j) {
-                /* the moved sample costs rise = w_j - w_i; only a variable k that weighs more
-                 * can make the plan shorter (k = j undoes the move: tried above) */
-                const int rise = weight(P, j) - weight(P, i);
-                int k, any = 0;
-                if (j == i) continue;
-                memcpy(t, n, sizeof t);
-                t[i] -= 1;
-                t[j] += 1;
-                for (k = 0; k < nv; ++k) any = any || (k != j && weight(P, k) > rise && t[k] >= 1);
-                /* the move that holds, then one less where it can shorten the plan */
-                if (!any || !evaluate(P, t, &ph, tw, &v)) continue;
-                if (v.total < best->total) { /* the move alone is shorter (rise < 0) */
-                    memcpy(n, t, sizeof t);
-                    memcpy(W, tw, sizeof tw);
-                    *best = v;
+     * shorter; where such a move alone was shorter than where the descent ends, on from it
+     * (again, at most DESCENT_ROUNDS times: the descent only shortens, so the plan is never
+     * longer than the first round's) */
+    for (round = 0; round < DESCENT_ROUNDS; ++round) {
+        aside.total = INF;
+        for (step = 0; step < DESCENT_STEPS && !(best->total <= P->lower); ++step) {
+            int moved = 0;
+            for (i = 0; i < nv && !(best->total <= P->lower); ++i) {
+                double by = 1;
+                while (take_less(P, n, i, by, n, W, best)) {
                     moved = 1;
+                    by *= 2;
                 }
-                for (k = 0; k < nv && !moved; ++k)
-                    if (k != j && weight(P, k) > rise) moved = take_less(P, t, k, 1, n, W, best);
             }
+            for (i = 0; i < nv && !moved; ++i) {
+                if (!(n[i] >= 1)) continue;
+                for (j = 0; j < nv && !moved; ++j) {
+                    /* the moved sample costs rise = w_j - w_i; only a variable k that weighs more
+                     * can make the plan shorter (k = j undoes the move: tried above) */
+                    const int rise = weight(P, j) - weight(P, i);
+                    int k, any = 0;
+                    if (j == i) continue;
+                    memcpy(t, n, sizeof t);
+                    t[i] -= 1;
+                    t[j] += 1;
+                    for (k = 0; k < nv; ++k) any = any || (k != j && weight(P, k) > rise && t[k] >= 1);
+                    /* the move that holds, then one less where it can shorten the plan */
+                    if (!any || !evaluate(P, t, &ph, tw, &v)) continue;
+                    if (v.total < aside.total) { /* the move alone is shorter (rise < 0): kept */
+                        memcpy(an, t, sizeof t);
+                        memcpy(aw, tw, sizeof tw);
+                        aside = v;
+                    }
+                    for (k = 0; k < nv && !moved; ++k)
+                        if (k != j && weight(P, k) > rise) moved = take_less(P, t, k, 1, n, W, best);
+                }
+            }
+            if (!moved) break;
         }
-        if (!moved) break;
+        if (!(aside.total < best->total)) break;
+        memcpy(n, an, sizeof an);
+        memcpy(W, aw, sizeof aw);
+        *best = aside;
     }
     return 1;
 }
@@ -1925,31 +1942,48 @@ static void turn_end(const pf *P, const double *n, const double *W, double *v, d
 }
 
 /* The second plateau's hold c3' (n[6]) that ends the turn at velocity 0 for the first's
- * n[3]: the velocity is linear in it; the position there */
-static double turn_position(const pf *P, double *n, const double *W)
+ * n[3] (the velocity is linear in it; NaN where it does not change it) */
+static double turn_second(const pf *P, double *n, const double *W)
 {
     double v0, v1, x;
     n[6] = 0;
     turn_end(P, n, W, &v0, &x);
     n[6] = 1;
     turn_end(P, n, W, &v1, &x);
-    n[6] = -v0 / (v1 - v0);
-    turn_end(P, n, W, &v0, &x);
+    n[6] = v1 != v0 ? -v0 / (v1 - v0) : (double)NAN;
+    return n[6];
+}
+
+/* The position's miss with that c3' (NaN where it is negative: a phase of negative length is
+ * empty, and the position no longer a polynomial of the lengths) */
+static double turn_position(const pf *P, double *n, const double *W)
+{
+    double v, x;
+    if (!(turn_second(P, n, W) >= 0)) return (double)NAN;
+    turn_end(P, n, W, &v, &x);
     return x - P->T;
 }
 
-/* The plateaus' real holds c3, c3' (n[3], n[6]) that end the turn at rest at the target:
- * with c3' from the velocity, the position's miss is quadratic in c3 (exactly: from three
- * holds, 0 1 2); its least root >= 0 (the turn is shortest with the shortest holds). 0 where
- * there is none, or c3' < 0. */
+/* The plateaus' real holds c3, c3' (n[3], n[6]) that end the turn at rest at the target.
+ * c3' (from the velocity) is linear in c3 as well; from the least c3 >= 0 where c3' >= 0
+ * (base), the position's miss is exactly quadratic in c3: from three holds, base + 0 1 2; its
+ * least root >= base (the turn is shortest with the shortest holds). 0 where there is none,
+ * or the holds pass SF_PLAN_MAX_SAMPLES. */
 static int turn_holds(const pf *P, double *n, const double *W)
 {
-    double g[3], a, b, disc, root = INF;
+    double g[3], a, b, disc, root = INF, s0, s1, base;
     int k;
+    n[3] = 0;
+    s0 = turn_second(P, n, W);
+    n[3] = 1;
+    s1 = turn_second(P, n, W);
+    if (!isfinite(s0) || !isfinite(s1)) return 0;
+    base = s0 >= 0 ? 0 : s1 > s0 ? ceil(-s0 / (s1 - s0)) : INF;
+    if (!(base <= SF_PLAN_MAX_SAMPLES)) return 0;
     for (k = 0; k < 3; ++k) {
-        n[3] = k;
+        n[3] = base + k;
         g[k] = turn_position(P, n, W);
-        if (!(n[6] >= 0)) return 0; /* a phase of negative length: no longer a polynomial */
+        if (!isfinite(g[k])) return 0;
     }
     a = (g[2] - 2 * g[1] + g[0]) / 2;
     b = g[1] - g[0] - a;
@@ -1960,10 +1994,10 @@ static int turn_holds(const pf *P, double *n, const double *W)
         const double q = -(b + (b >= 0 ? sqrt(disc) : -sqrt(disc))) / 2, r1 = q / a, r2 = q != 0 ? g[0] / q : INF;
         root = r1 >= -1e-9 && (r1 <= r2 || r2 < -1e-9) ? r1 : r2;
     }
-    if (!(root >= -1e-9 && root <= SF_PLAN_MAX_SAMPLES)) return 0;
-    n[3] = dmax(root, 0.0);
+    if (!(root >= -1e-9 && base + root <= SF_PLAN_MAX_SAMPLES)) return 0;
+    n[3] = base + dmax(root, 0.0);
     (void)turn_position(P, n, W);
-    return n[6] >= 0;
+    return n[6] >= 0 && n[6] <= SF_PLAN_MAX_SAMPLES;
 }
 
 /* The turn with its transitions at the bounds exactly, as the LP's optima have them (where
@@ -2017,13 +2051,13 @@ static void turn_from_plateau(candidate *best, const pf *M)
     const double a0 = M->x0[2], A = M->B[2], level = a0 > 0 ? -A : A;
     double S[TURN_PAIRS][2], R[TURN_PAIRS][2], W[NW] = {0, 0, 0, 0, 0, 0}, found[NVAR], c[2];
     int ns, nr, i, j, a, b, fits = 3 * RESERVE_BUDGET, any = 0;
-    verdict top;
-    if (M->x0[3] != 0 || !(fabs(a0) >= 0.9 * A)) return;
+    double shortest;
+    if (M->x0[3] != 0 || !(fabs(a0) >= 0.9 * A) || M->outside[2]) return;
     ns = transitions(M, level - a0, 4, S);
     nr = transitions(M, level, 2, R);
     W[3] = a0;
     W[4] = level - a0;
-    top.total = best->found ? best->v.total : INF;
+    shortest = best->found ? best->v.total : INF;
     for (i = 0; i < ns; ++i)
         for (j = 0; j < nr && fits > 0; ++j) {
             double n[NVAR] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0}, real;
@@ -2031,11 +2065,9 @@ static void turn_from_plateau(candidate *best, const pf *M)
             n[5] = S[i][1];
             n[7] = R[j][0];
             n[8] = R[j][1];
-            n[3] = 0.1 * (2 * S[i][0] + S[i][1]);
-            n[6] = n[3];
             if (!turn_holds(M, n, W)) continue;
             real = dmax(n[3], 0) + dmax(n[6], 0) + 2 * (S[i][0] + R[j][0]) + S[i][1] + R[j][1];
-            if (!(ceil(real - 1e-6) < top.total)) continue; /* it cannot be shorter */
+            if (!(ceil(real - 1e-6) < shortest)) continue; /* it cannot be shorter */
             c[0] = n[3];
             c[1] = n[6];
             for (a = 0; a < 2; ++a)
@@ -2049,8 +2081,8 @@ static void turn_from_plateau(candidate *best, const pf *M)
                     n[6] = dmax(0.0, b ? ceil(c[1]) : floor(c[1]));
                     Q.budget = &left;
                     fits -= 1;
-                    if (evaluate(&Q, n, &ph, Wf, &v) && v.total < top.total) {
-                        top = v;
+                    if (evaluate(&Q, n, &ph, Wf, &v) && v.total < shortest) {
+                        shortest = v.total;
                         memcpy(found, n, sizeof found);
                         any = 1;
                     }
