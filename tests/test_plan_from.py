@@ -78,6 +78,40 @@ def test_long_moves_from_rest_are_the_rest_to_rest_plan(j_max, d_max):
     assert abs(p.final_position - 1e8) <= 1e-15 * 1e8
 
 
+def _samples_beyond(p, i, bound):
+    """The sample from which derivative i (1 velocity, 2 acceleration, 3 jerk) of plan p is
+    within its bound for good."""
+    x = np.asarray([p.state(k)[i] for k in range(p.total_samples + 1)])
+    beyond = np.flatnonzero(np.abs(x) > bound * (1 + 1e-9))
+    return int(beyond[-1]) + 1 if beyond.size else 0
+
+
+@pytest.mark.parametrize("kind", ["retarget", "stop"])
+def test_a_start_beyond_a_lowered_bound_is_brought_back_as_fast_as_the_others_allow(kind):
+    # issue 21: "a start outside the new bounds is brought back inside as fast as the other
+    # bounds allow". Plans used the relaxation as extra acceleration: from 1.9 a_max (j = 0)
+    # the retarget held it beyond a_max for 2363 of its 6040 samples, the stop for 1775 of
+    # 1777. The least time back (the jerk to -j_max at -d_max, then held) is 0.44 samples;
+    # the planner's deadline is 1.25 times that plus 4 samples (plan_from.c: BACK_SLACK), so
+    # back by sample 5. Now 4 and 2; the plans are longer (7586, 2586), as they must be.
+    start = (-0.017203507455178645, -0.07906569884847689, 0.28306205105728816, 0.0)
+    bounds = (0.1141583872861797, 0.14800171880046673, 25431.437829676983, 32497785.49405903)
+    ts = 0.00020659974117732973
+    p = snapff.plan_from(start, 0.0012087043010903208, *bounds, ts=ts) if kind == "retarget" else snapff.stop(start, *bounds, ts=ts)
+    assert p.outside == ("acceleration",)
+    assert _samples_beyond(p, 2, bounds[1]) <= 5
+
+
+def test_a_jerk_beyond_its_lowered_bound_is_brought_back_as_fast_as_the_snap_allows():
+    # 4.4 j_max (the acceleration and velocity within theirs): back in 1.18 samples at -d_max;
+    # the stop kept it beyond for 17 samples, now 5 (the deadline 1.25 x 1.18 + 4)
+    start = (-4.215694298412606e-05, -0.003199878710964831, -0.02758427526606383, 14.38122154574848)
+    bounds = (0.5843199845096838, 0.3410521427574028, 3.2695808284289813, 51431.05810199166)
+    p = snapff.stop(start, *bounds, ts=0.00018267390057973677)
+    assert p.outside == ("jerk",)
+    assert _samples_beyond(p, 3, bounds[2]) <= 5
+
+
 def test_a_move_too_long_is_named_so():
     with pytest.raises(snapff.InputError, match="move too long"):
         snapff.plan_from((0.0, 0.0), 1e20, 0.5, 10.0, ts=TS)

@@ -92,6 +92,7 @@
 #define MEMO 256           /* slots of the candidates a call remembers that do not hold */
 #define BANG 2             /* P->arcs: the arcs at their bound, a switch sample after each */
 #define SHAPED 3           /* P->arcs: as BANG, in the order and signs of P->seg, holds between */
+#define BACK_SLACK(t) (1.25 * (t) + 4) /* the deadline of a start beyond a bound (back_by) */
 #define TURN_PAIRS 8       /* a transition's whole lengths the plateau turn tries (turn_from_plateau) */
 
 static double dmax(double a, double b) { return a > b ? a : b; }
@@ -107,6 +108,9 @@ typedef struct pf {
     double unit;    /* the unit of length, v_max h [m] */
     double rounding; /* the rounding of a position (in units): a few ulp of the start's, target's */
     int outside[4]; /* x_i starts beyond B[i] */
+    double least[4];   /* where x_i starts beyond B[i]: the least time back within it that the
+                          bounds above allow (least_back; INF: not beyond, or not known) */
+    double back_by[4]; /* .. and the sample by which it must be back (INF: none) */
     int *budget;    /* fitted candidates left to the searches of a call (they stop at 0) */
     int relax[4];   /* x_i is not held to B[i] in the phases before relax[i] (it starts beyond) */
     int free_end;   /* check() leaves the end state to the caller */
@@ -663,8 +667,19 @@ typedef struct verdict {
     double worst;
     double excess;
     double excursion; /* the largest distance of the position from the start */
+    double outside;   /* how long and how far a derivative the start was beyond stays beyond:
+                         the sum over phases of its length times |x_i| / B_i - 1 at its start,
+                         while not back (0 for a start within its bounds) */
+    double back_at[4]; /* where x_i started beyond its bound: the phase end it was back at */
     double peak[5];
 } verdict;
+
+/* a holds and comes sooner than b: fewer samples, or as many and back within the bounds
+ * sooner (a start beyond a bound is to be brought back as fast as the others allow) */
+static int sooner(const verdict *a, const verdict *b)
+{
+    return a->total < b->total || (a->total == b->total && a->outside < b->outside);
+}
 
 static int within(double v, double b, double tol) { return fabs(v) <= b * (1.0 + tol); }
 
@@ -682,7 +697,9 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
 {
     const int L = P->L;
     double x[4], peak[5] = {0, 0, 0, 0, 0}, total = 0, w[2] = {0, 0}, excursion = fabs(P->T - P->x0[0]);
-    int p, i, back[4] = {1, 1, 1, 1};
+    double outside = 0;
+    int p, i, back[4] = {1, 1, 1, 1}, due[4] = {0, 0, 0, 0};
+    double back_at[4] = {0, 0, 0, 0};
     for (i = 0; i < L; ++i) x[i] = P->x0[i];
     for (i = 1; i < L; ++i) back[i] = !P->relax[i];
     out->ok = 0;
@@ -740,9 +757,23 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
                 }
             }
         }
+        /* a derivative the start was beyond is held from the sample it must be back by on */
+        for (i = 1; i < L; ++i) {
+            due[i] = !back[i] && P->back_by[i] > total && P->back_by[i] <= total + t;
+            if (due[i]) {
+                double xc[4];
+                int q;
+                for (q = 0; q < L; ++q) xc[q] = x[q];
+                advance(L, xc, u, P->back_by[i] - total);
+                extreme(&peak[i], w, 1, xc[i], P->B[i]);
+            }
+        }
         {
             double before[4];
-            for (i = 0; i < L; ++i) before[i] = x[i];
+            for (i = 0; i < L; ++i) {
+                before[i] = x[i];
+                if (i > 0 && !back[i]) outside += t * dmax(0.0, fabs(x[i]) / P->B[i] - 1.0);
+            }
             advance(L, x, u, t);
             total += t;
             excursion = dmax(excursion, fabs(x[0] - P->x0[0]));
@@ -752,7 +783,10 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
             for (i = L - 1; i >= 1; --i) {
                 int j, now = !back[i] && (within(x[i], P->B[i], P->btol) || x[i] * before[i] < 0);
                 for (j = i + 1; j < L && now; ++j) now = back[j] && x[j] * x[i] <= 0;
-                if (now || (!back[i] && x[i] * before[i] < 0)) back[i] = 1;
+                if (!back[i] && (now || x[i] * before[i] < 0 || due[i])) {
+                    back[i] = 1;
+                    back_at[i] = total;
+                }
             }
             for (i = 1; i < L; ++i) {
                 if (!isfinite(x[i])) return;
@@ -777,6 +811,8 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
     out->worst = w[0];
     out->excess = w[1];
     out->excursion = excursion;
+    out->outside = outside;
+    for (i = 0; i < 4; ++i) out->back_at[i] = i < L && !back[i] ? INF : back_at[i];
     out->ok = w[0] <= 1.0 + P->btol;
     out->total = total;
     for (i = 0; i < 5; ++i) out->peak[i] = peak[i];
@@ -1318,6 +1354,93 @@ static int arcs_guide(const pf *P, const double *t0, double *t)
 
 static int bad_bound(sf_real v) { return !(v > 0) || isnan(v); }
 
+/* ---- the least time back within a bound ----------------------------------------------- */
+
+/* The first t in [0, tau] where y + r t + q t^2 / 2 + c t^3 / 6 falls to `level`, from above
+ * at t = 0 (INF where it does not): bisection, where the end is below */
+static double first_fall(double y, double r, double q, double c, double tau, double level)
+{
+    double lo = 0, hi = tau;
+    int it;
+    if (!(y + tau * (r + tau * (q / 2 + tau * c / 6)) <= level)) return INF;
+    for (it = 0; it < 60; ++it) {
+        const double m = 0.5 * (lo + hi);
+        if (y + m * (r + m * (q / 2 + m * c / 6)) <= level) hi = m;
+        else lo = m;
+    }
+    return hi;
+}
+
+/* The least time (samples) in which x_i, beyond its bound at the start, can be back within
+ * it: every derivative above driven the fastest way back (each at its own bound in turn),
+ * the others' bounds dropped; so a lower bound, exact where one level is involved. Signs
+ * folded so that x_i > B_i. y[0] = x_i, y[1..] the derivatives above, n of them (the last
+ * is driven by the input, bounded by b[n]; b[k] bounds y[k], k = 1..n-1; b[0] = B_i). */
+static double least_back(const double *y, int n, const double *b)
+{
+    if (n == 1) return (y[0] - b[0]) / b[1]; /* driven directly */
+    if (n == 2) {
+        /* the rate to -b[1] at the input's -b[2], then held there */
+        const double r0 = dmax(y[1], -b[1]), t1 = (r0 + b[1]) / b[2];
+        const double t = first_fall(y[0], r0, -b[2], 0, t1, b[0]);
+        const double y1 = y[0] + t1 * (r0 - b[2] * t1 / 2);
+        return t < INF ? t : t1 + (y1 - b[0]) / b[1];
+    }
+    {
+        /* n == 3 (the velocity at 4th order): the acceleration to -b[1] the fastest way (the
+         * jerk to its bound -b[2] at the snap's -b[3], held, back to 0 as the acceleration
+         * arrives), then held; the velocity's fall found phase by phase */
+        const double A = b[1], J = b[2], S = b[3], a0 = dmax(y[1], -A), j0 = dmin(dmax(y[2], -J), J);
+        const double d = -A - a0; /* the acceleration's change, <= 0 */
+        double t1, t2 = 0, t3, ph[3][2], x[3], t = 0;
+        int k;
+        if (!(d < 0)) return (y[0] - b[0]) / A; /* at -A already: held */
+        t1 = (j0 + sqrt(dmax(0.0, j0 * j0 / 2 - S * d))) / S;
+        if (j0 - S * t1 < -J) { /* with a plateau of the jerk at -J */
+            t1 = (j0 + J) / S;
+            t3 = J / S;
+            t2 = (d - (j0 * t1 - S * t1 * t1 / 2) + J * J / (2 * S)) / -J;
+            if (t2 < 0) t2 = 0;
+        } else {
+            t3 = dmax(0.0, t1 - j0 / S);
+        }
+        ph[0][0] = t1; ph[0][1] = -S;
+        ph[1][0] = t2; ph[1][1] = 0;
+        ph[2][0] = t3; ph[2][1] = S;
+        x[0] = y[0]; x[1] = a0; x[2] = j0;
+        for (k = 0; k < 3; ++k) {
+            const double tau = ph[k][0], c = ph[k][1];
+            const double f = first_fall(x[0], x[1], x[2], c, tau, b[0]);
+            if (f < INF) return t + f;
+            x[0] += tau * (x[1] + tau * (x[2] / 2 + tau * c / 6));
+            x[1] += tau * (x[2] + tau * c / 2);
+            x[2] += tau * c;
+            t += tau;
+        }
+        return x[1] < 0 ? t + (x[0] - b[0]) / -x[1] : INF;
+    }
+}
+
+/* Each derivative the start is beyond: the least time back within its bound (least), and no
+ * deadline yet (back_by: plan_from sets them) */
+static void least_times(pf *P)
+{
+    int i, k;
+    for (i = 0; i < 4; ++i) P->least[i] = P->back_by[i] = INF;
+    for (i = 1; i < P->L; ++i) {
+        double y[4], b[4], t;
+        const double sg = P->x0[i] > 0 ? 1.0 : -1.0;
+        if (!P->outside[i]) continue;
+        for (k = 0; k < P->L - i; ++k) {
+            y[k] = sg * P->x0[i + k];
+            b[k] = P->B[i + k];
+        }
+        b[P->L - i] = P->B[P->L];
+        t = least_back(y, P->L - i, b);
+        if (t >= 0 && t < INF) P->least[i] = t;
+    }
+}
+
 static sf_status setup(pf *P, const sf_plan_start *st, const sf_plan_limits *lim, int stop, sf_real target)
 {
     double h, hp;
@@ -1360,6 +1483,7 @@ static sf_status setup(pf *P, const sf_plan_start *st, const sf_plan_limits *lim
     if (!(fabs(P->T) <= 0x1p53)) return SF_E_ARG;
     P->rounding = 16 * DBL_EPSILON * (fabs((double)st->position) + (stop ? 0 : fabs((double)target))) / P->unit;
     for (i = 1; i < P->L; ++i) P->outside[i] = !within(P->x0[i], P->B[i], TOL);
+    least_times(P);
     P->btol = TOL_BOUND;
     P->moving = st->velocity != 0 || (P->L >= 3 && st->acceleration != 0) || (P->L >= 4 && st->jerk != 0);
     return SF_OK;
@@ -1819,7 +1943,7 @@ static void consider(candidate *best, const pf *P, const double *n)
     c.found = search(&c.P, c.n, c.W, &c.v);
     *P->budget -= given - seed;
     c.P.budget = NULL; /* its searches are over (the budget may be a caller's local) */
-    if (!c.found || (best->found && !(c.v.total < best->v.total))) return;
+    if (!c.found || (best->found && !sooner(&c.v, &best->v))) return;
     *best = c;
 }
 
@@ -2097,8 +2221,9 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
 {
     pf P;
     double g[NVAR], n[NVAR], W[NW] = {0, 0, 0, 0, 0, 0}, Wg[NW], total = 0;
-    phases ph, fb;
-    verdict vf;
+    phases ph, fb, fbs[2];
+    verdict vf, fbv[2];
+    int fb_ok[2], any_outside = 0;
     candidate best;
     sf_status s, why = SF_OK;
     int l, variant, i, k, budget = SEARCH_BUDGET, arcs_ok[2] = {0, 0};
@@ -2114,6 +2239,29 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     memset(seen.key, 0, sizeof seen.key);
     P.memo = &seen;
     P.switches = 1;
+    /* A start beyond a bound is brought back as fast as the other bounds allow: each such
+     * derivative must be back within by BACK_SLACK over the least time (least_back). That
+     * drops the bounds' future, so it may be too soon to keep them after: where neither
+     * fallback can keep such deadlines, they are no sooner than the fallbacks without them
+     * bring the derivative back. The fallbacks' plans are kept for the end. */
+    fb_ok[0] = fb_ok[1] = 0;
+    for (i = 1; i < P.L; ++i)
+        if (P.outside[i] && P.least[i] < INF) {
+            any_outside = 1;
+            P.back_by[i] = BACK_SLACK(P.least[i]);
+        }
+    for (k = 1; k >= 0 && any_outside; --k) fb_ok[k] = fallback(&P, &fbs[k], &fbv[k], stop, k, &why);
+    if (any_outside && !fb_ok[0] && !fb_ok[1]) {
+        for (i = 0; i < 4; ++i) P.back_by[i] = INF;
+        for (k = 1; k >= 0; --k) fb_ok[k] = fallback(&P, &fbs[k], &fbv[k], stop, k, &why);
+        for (i = 1; i < P.L; ++i) {
+            double fb_back = INF;
+            for (k = 0; k < 2; ++k)
+                if (fb_ok[k]) fb_back = dmin(fb_back, fbv[k].back_at[i]);
+            if (P.outside[i] && fb_back < INF && P.least[i] < INF)
+                P.back_by[i] = dmax(BACK_SLACK(P.least[i]), fb_back);
+        }
+    }
     base = P;
     /* from rest to a target, the rest-to-rest plan (the fallback's move): a plan from the
      * first sample of a running plan is the plan */
@@ -2273,8 +2421,16 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     }
     /* the fallbacks: the search's stop and then the move; the acceleration, the velocity
      * stopped in turn, then the move (not where the best is at the lower bound) */
-    for (i = 1; i >= 0 && !(best.found && best.v.total <= P.lower); --i)
-        if (fallback(&base, &fb, &vf, stop, i, &why) && (!best.found || vf.total < best.v.total)) {
+    for (i = 1; i >= 0 && !(best.found && best.v.total <= P.lower); --i) {
+        int ok;
+        if (any_outside) { /* built above, before the deadlines */
+            ok = fb_ok[i];
+            fb = fbs[i];
+            vf = fbv[i];
+        } else {
+            ok = fallback(&base, &fb, &vf, stop, i, &why);
+        }
+        if (ok && (!best.found || sooner(&vf, &best.v))) {
             ph = fb;
             best.v = vf;
             memset(W, 0, sizeof W);
@@ -2282,6 +2438,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             P = base;
             P.top = 1; /* the fallback's phases carry no peaks */
         }
+    }
     if (!best.found) return why == SF_E_ARG ? SF_E_ARG : SF_E_STATE;
     if (!(best.v.total <= SF_PLAN_MAX_SAMPLES)) return SF_E_ARG;
     return fill(plan, &P, st, target, &ph, W, &best.v, lim, stop) ? SF_OK : SF_E_LIMITS;

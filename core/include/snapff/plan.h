@@ -148,7 +148,9 @@ typedef struct sf_plan_start {
  * sf_plan_compute). Every phase is a whole number of samples, its top derivative constant;
  * the bounds hold at every sample and between samples (to SF_PLAN_TOLERANCE), except a
  * derivative the start was beyond, until it is back within its bound (plan->outside says
- * which; it is brought back as fast as the other bounds allow); the plan starts exactly at
+ * which; it is brought back as fast as the other bounds allow: within 1.25 times the least
+ * time they allow plus 4 samples, or where that cannot keep them after, as soon as the
+ * fallback plans bring it back: docs/online-planning.md); the plan starts exactly at
  * `start`; its last sample is `target` to SF_PLAN_TOLERANCE of the plan's excursion (plus
  * the rounding of the positions), its end derivatives 0 to SF_PLAN_TOLERANCE of their bounds
  * (or of the plan's own peaks where a start beyond a bound took them further). From a
@@ -159,10 +161,10 @@ typedef struct sf_plan_start {
  * The profile: one of a few templates of whole-sample phases (plan_from.c), its lengths
  * chosen by a bounded search and its peaks fitted so that the end is exact.
  *
- * Bounded for every input (at most about 2600 fitted candidates: 700 for the searches, 60
+ * Bounded for every input (at most about 2800 fitted candidates: 700 for the searches, 60
  * for each of at most 21 starts from a plateau held, an arcs' hold, the arcs at their bound
  * or a plateau turn, 250 for the merged template from a plateau, 180 for the plateau turn's
- * roundings, 214 for the fallbacks; and about 840
+ * roundings, 214 for the fallbacks, twice for a start beyond a bound; and about 840
  * rest-to-rest plans to recognise a running one), but not fast: tens of us to a few ms on a
  * PC; plan outside the real-time cycle, from a state a few cycles ahead, and switch with
  * sf_sampler_retarget when the sampler gets there.
