@@ -2221,9 +2221,9 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
 {
     pf P;
     double g[NVAR], n[NVAR], W[NW] = {0, 0, 0, 0, 0, 0}, Wg[NW], total = 0;
-    phases ph, fb, fbs[2];
-    verdict vf, fbv[2];
-    int fb_ok[2], any_outside = 0;
+    phases ph, fb, kept;      /* kept: a start beyond a bound's fallback, built first */
+    verdict vf, kept_v;
+    int kept_ok = 0, any_outside = 0;
     candidate best;
     sf_status s, why = SF_OK;
     int l, variant, i, k, budget = SEARCH_BUDGET, arcs_ok[2] = {0, 0};
@@ -2242,25 +2242,24 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     /* A start beyond a bound is brought back as fast as the other bounds allow: each such
      * derivative must be back within by BACK_SLACK over the least time (least_back). That
      * drops the bounds' future, so it may be too soon to keep them after: where neither
-     * fallback can keep such deadlines, they are no sooner than the fallbacks without them
-     * bring the derivative back. The fallbacks' plans are kept for the end. */
-    fb_ok[0] = fb_ok[1] = 0;
+     * fallback can keep such deadlines, they are no sooner than the fallback planned
+     * without them brings the derivative back. That fallback is kept for the end. */
     for (i = 1; i < P.L; ++i)
         if (P.outside[i] && P.least[i] < INF) {
             any_outside = 1;
             P.back_by[i] = BACK_SLACK(P.least[i]);
         }
-    for (k = 1; k >= 0 && any_outside; --k) fb_ok[k] = fallback(&P, &fbs[k], &fbv[k], stop, k, &why);
-    if (any_outside && !fb_ok[0] && !fb_ok[1]) {
-        for (i = 0; i < 4; ++i) P.back_by[i] = INF;
-        for (k = 1; k >= 0; --k) fb_ok[k] = fallback(&P, &fbs[k], &fbv[k], stop, k, &why);
-        for (i = 1; i < P.L; ++i) {
-            double fb_back = INF;
-            for (k = 0; k < 2; ++k)
-                if (fb_ok[k]) fb_back = dmin(fb_back, fbv[k].back_at[i]);
-            if (P.outside[i] && fb_back < INF && P.least[i] < INF)
-                P.back_by[i] = dmax(BACK_SLACK(P.least[i]), fb_back);
-        }
+    for (l = 0; l < 2 && any_outside && !kept_ok; ++l) { /* with the deadlines, then without */
+        if (l == 1)
+            for (i = 0; i < 4; ++i) P.back_by[i] = INF;
+        for (k = 1; k >= 0; --k)
+            if (fallback(&P, &fb, &vf, stop, k, &why) && (!kept_ok || sooner(&vf, &kept_v))) {
+                kept = fb; /* the one the end would take of the two */
+                kept_v = vf;
+                kept_ok = 1;
+            }
+        for (i = 1; i < P.L && l == 1 && kept_ok; ++i)
+            if (P.outside[i] && P.least[i] < INF) P.back_by[i] = dmax(BACK_SLACK(P.least[i]), kept_v.back_at[i]);
     }
     base = P;
     /* from rest to a target, the rest-to-rest plan (the fallback's move): a plan from the
@@ -2423,10 +2422,10 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
      * stopped in turn, then the move (not where the best is at the lower bound) */
     for (i = 1; i >= 0 && !(best.found && best.v.total <= P.lower); --i) {
         int ok;
-        if (any_outside) { /* built above, before the deadlines */
-            ok = fb_ok[i];
-            fb = fbs[i];
-            vf = fbv[i];
+        if (any_outside) { /* built above, the sooner of the two, once */
+            ok = i == 1 && kept_ok;
+            fb = kept;
+            vf = kept_v;
         } else {
             ok = fallback(&base, &fb, &vf, stop, i, &why);
         }
