@@ -699,7 +699,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
     double x[4], peak[5] = {0, 0, 0, 0, 0}, total = 0, w[2] = {0, 0}, excursion = fabs(P->T - P->x0[0]);
     double outside = 0;
     int p, i, back[4] = {1, 1, 1, 1}, due[4] = {0, 0, 0, 0};
-    double back_at[4] = {0, 0, 0, 0};
+    double back_at[4] = {0, 0, 0, 0}, from[4] = {INF, INF, INF, INF};
     for (i = 0; i < L; ++i) x[i] = P->x0[i];
     for (i = 1; i < L; ++i) back[i] = !P->relax[i];
     out->ok = 0;
@@ -720,12 +720,27 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
             for (j = i + 1; j < L && free_to_cross[i]; ++j) free_to_cross[i] = back[j] || !P->outside[j];
         }
         if (!isfinite(u)) return;
+        /* a derivative the start was beyond is held from the sample it must be back by on:
+         * from[i] in the phase (its extremes after it count; INF: not in this phase) */
+        for (i = 1; i < L; ++i) {
+            due[i] = !back[i] && P->back_by[i] > total && P->back_by[i] <= total + t;
+            from[i] = due[i] ? P->back_by[i] - total : INF;
+            if (due[i]) {
+                double xc[4];
+                int q;
+                for (q = 0; q < L; ++q) xc[q] = x[q];
+                advance(L, xc, u, from[i]);
+                extreme(&peak[i], w, 1, xc[i], P->B[i]);
+            }
+        }
         extreme(&peak[L], w, 1, u, P->B[L]);
         /* x_{L-2} is quadratic over the phase: its extremum where x_{L-1} crosses zero */
         if (L >= 3 && u != 0) {
             const double tc = -x[L - 1] / u, e = x[L - 2] + tc * x[L - 1] / 2;
             if (tc > 0 && tc < t)
-                extreme(&peak[L - 2], w, held[L - 2] || (free_to_cross[L - 2] && x[L - 2] * e <= 0), e, P->B[L - 2]);
+                extreme(&peak[L - 2], w,
+                        held[L - 2] || (free_to_cross[L - 2] && x[L - 2] * e <= 0) || tc >= from[L - 2], e,
+                        P->B[L - 2]);
         }
         /* x_{L-3} (velocity at 4th order) is cubic: extrema where x_{L-2} = 0 */
         if (L == 4) {
@@ -752,20 +767,9 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
                 if (tc > 0 && tc < t) {
                     /* monotone between the extremes: crossed 0 before this one */
                     crossed = crossed || prev * e <= 0;
-                    extreme(&peak[1], w, held[1] || (free_to_cross[1] && crossed), e, P->B[1]);
+                    extreme(&peak[1], w, held[1] || (free_to_cross[1] && crossed) || tc >= from[1], e, P->B[1]);
                     prev = e;
                 }
-            }
-        }
-        /* a derivative the start was beyond is held from the sample it must be back by on */
-        for (i = 1; i < L; ++i) {
-            due[i] = !back[i] && P->back_by[i] > total && P->back_by[i] <= total + t;
-            if (due[i]) {
-                double xc[4];
-                int q;
-                for (q = 0; q < L; ++q) xc[q] = x[q];
-                advance(L, xc, u, P->back_by[i] - total);
-                extreme(&peak[i], w, 1, xc[i], P->B[i]);
             }
         }
         {
@@ -1373,7 +1377,9 @@ static double first_fall(double y, double r, double q, double c, double tau, dou
 
 /* The least time (samples) in which x_i, beyond its bound at the start, can be back within
  * it: every derivative above driven the fastest way back (each at its own bound in turn),
- * the others' bounds dropped; so a lower bound, exact where one level is involved. Signs
+ * the bounds' future dropped; so a lower bound, exact where one level is involved, except
+ * where a derivative above starts beyond its own bound on the helpful side: it is taken at
+ * its bound, so the time is an over-estimate there (the deadline only looser). Signs
  * folded so that x_i > B_i. y[0] = x_i, y[1..] the derivatives above, n of them (the last
  * is driven by the input, bounded by b[n]; b[k] bounds y[k], k = 1..n-1; b[0] = B_i). */
 static double least_back(const double *y, int n, const double *b)
@@ -1395,7 +1401,7 @@ static double least_back(const double *y, int n, const double *b)
         double t1, t2 = 0, t3, ph[3][2], x[3], t = 0;
         int k;
         if (!(d < 0)) return (y[0] - b[0]) / A; /* at -A already: held */
-        t1 = (j0 + sqrt(dmax(0.0, j0 * j0 / 2 - S * d))) / S;
+        t1 = dmax(0.0, (j0 + sqrt(dmax(0.0, j0 * j0 / 2 - S * d))) / S);
         if (j0 - S * t1 < -J) { /* with a plateau of the jerk at -J */
             t1 = (j0 + J) / S;
             t3 = J / S;
@@ -2250,8 +2256,11 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             P.back_by[i] = BACK_SLACK(P.least[i]);
         }
     for (l = 0; l < 2 && any_outside && !kept_ok; ++l) { /* with the deadlines, then without */
-        if (l == 1)
+        if (l == 1) {
             for (i = 0; i < 4; ++i) P.back_by[i] = INF;
+            memset(seen.key, 0, sizeof seen.key); /* its failures were under the deadlines */
+            why = SF_OK;
+        }
         for (k = 1; k >= 0; --k)
             if (fallback(&P, &fb, &vf, stop, k, &why) && (!kept_ok || sooner(&vf, &kept_v))) {
                 kept = fb; /* the one the end would take of the two */

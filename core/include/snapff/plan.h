@@ -150,7 +150,7 @@ typedef struct sf_plan_start {
  * derivative the start was beyond, until it is back within its bound (plan->outside says
  * which; it is brought back as fast as the other bounds allow: within 1.25 times the least
  * time they allow plus 4 samples, or where that cannot keep them after, as soon as the
- * fallback plans bring it back: docs/online-planning.md); the plan starts exactly at
+ * fallback plan brings it back: docs/online-planning.md); the plan starts exactly at
  * `start`; its last sample is `target` to SF_PLAN_TOLERANCE of the plan's excursion (plus
  * the rounding of the positions), its end derivatives 0 to SF_PLAN_TOLERANCE of their bounds
  * (or of the plan's own peaks where a start beyond a bound took them further). From a
