@@ -700,8 +700,12 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
     double outside = 0;
     int p, i, back[4] = {1, 1, 1, 1}, due[4] = {0, 0, 0, 0};
     double back_at[4] = {0, 0, 0, 0}, from[4] = {INF, INF, INF, INF};
+    int relaxed = 0; /* a derivative the start was beyond: the deadlines and the time outside */
     for (i = 0; i < L; ++i) x[i] = P->x0[i];
-    for (i = 1; i < L; ++i) back[i] = !P->relax[i];
+    for (i = 1; i < L; ++i) {
+        back[i] = !P->relax[i];
+        relaxed = relaxed || !back[i];
+    }
     out->ok = 0;
     out->worst = out->excess = INF;
     for (p = 0; p < ph->n; ++p) {
@@ -722,7 +726,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
         if (!isfinite(u)) return;
         /* a derivative the start was beyond is held from the sample it must be back by on:
          * from[i] in the phase (its extremes after it count; INF: not in this phase) */
-        for (i = 1; i < L; ++i) {
+        for (i = 1; i < L && relaxed; ++i) {
             due[i] = !back[i] && P->back_by[i] > total && P->back_by[i] <= total + t;
             from[i] = due[i] ? P->back_by[i] - total : INF;
             if (due[i]) {
@@ -776,7 +780,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
             double before[4];
             for (i = 0; i < L; ++i) {
                 before[i] = x[i];
-                if (i > 0 && !back[i]) outside += t * dmax(0.0, fabs(x[i]) / P->B[i] - 1.0);
+                if (relaxed && i > 0 && !back[i]) outside += t * dmax(0.0, fabs(x[i]) / P->B[i] - 1.0);
             }
             advance(L, x, u, t);
             total += t;
@@ -2148,6 +2152,9 @@ static void turn_at_the_bounds(candidate *best, const pf *M, const double *W)
     guide_r(M, 2, W[4], n + 4);
     guide_r(M, 2, W[3] + W[4], n + 7);
     if (!turn_holds(M, n, W)) return;
+    /* the continuous turn is the shortest of its shape: nothing to gain where the best is
+     * that short already */
+    if (best->found && !(ceil(n[3] + n[6] + 2 * (n[4] + n[7]) + n[5] + n[8] - 1e-6) < best->v.total)) return;
     T.merged = 0;
     T.switches = 0;
     T.arcs = SHAPED;
