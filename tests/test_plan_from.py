@@ -81,7 +81,7 @@ def test_long_moves_from_rest_are_the_rest_to_rest_plan(j_max, d_max):
 def _samples_beyond(p, i, bound):
     """The sample from which derivative i (1 velocity, 2 acceleration, 3 jerk) of plan p is
     within its bound for good."""
-    x = np.asarray([p.state(k)[i] for k in range(p.total_samples + 1)])
+    x = np.asarray(getattr(p.sample(0, 0), ("velocity", "acceleration", "jerk")[i - 1]))
     beyond = np.flatnonzero(np.abs(x) > bound * (1 + 1e-9))
     return int(beyond[-1]) + 1 if beyond.size else 0
 
@@ -156,12 +156,12 @@ def _random_retargets(count, seed=21):
 
 def _within_the_lp_optimum(start, target, bounds):
     """The plan from start to target, held to 1 % + 2 samples of the LP's fewest and to its
-    bounds; the LP's count."""
+    bounds; (the LP's count, the plan's)."""
     p = snapff.plan_from(start, target, *bounds, ts=TS)
     n = fewest_samples(start, target, p.total_samples, **dict(zip(("v_max", "a_max", "j_max", "d_max"), bounds)), ts=TS)
     assert n <= p.total_samples <= math.floor(1.01 * n) + 2
     _holds(p, start, bounds)
-    return n
+    return n, p.total_samples
 
 
 # measured (seed 21, the first eight): 48 / 48, 115 / 115, 122 / 122, 101 / 101, 39 / 39, 164 / 164,
@@ -182,7 +182,7 @@ def test_random_retargets_within_the_lp_optimum(case):
      (0.5113307296296193, 1.453354789322091, 2099.9233680476223, 4406.387369733056), 79),
 ], ids=["four-arcs", "four-arcs-reversing"])
 def test_bang_bang_retargets_within_the_lp_optimum(start, target, bounds, lp):
-    assert _within_the_lp_optimum(start, target, bounds) == lp
+    assert _within_the_lp_optimum(start, target, bounds)[0] == lp
 
 
 def test_from_an_acceleration_plateau_the_turn_at_the_bounds_is_the_lp_optimum():
@@ -192,8 +192,7 @@ def test_from_an_acceleration_plateau_the_turn_at_the_bounds_is_the_lp_optimum()
     # each, plan_from.c: turn_at_the_bounds) takes the LP's 60.
     start, target = (8.704675523360674e-06, 0.0017172609313388623, 0.1696060179100111, 0.0), 2.473345566500877e-05
     bounds = (0.4324122901677804, 0.1700466329308185, 3752.1990046225305, 262910.3604177087)
-    assert _within_the_lp_optimum(start, target, bounds) == 60
-    assert snapff.plan_from(start, target, *bounds, ts=TS).total_samples == 60
+    assert _within_the_lp_optimum(start, target, bounds) == (60, 60)
 
 
 def test_from_the_acceleration_bound_the_turn_to_the_opposite_bound():
@@ -205,8 +204,8 @@ def test_from_the_acceleration_bound_the_turn_to_the_opposite_bound():
     # lengths first and solves the plateaus: 114.
     start, target = (3.350516652504241e-05, 0.00408327170923069, 0.24936010438050013, 0.0), 0.0001142194979555351
     bounds = (0.03590600214915777, 0.24969517585956005, 279.70771284281597, 77344.56767931982)
-    assert _within_the_lp_optimum(start, target, bounds) == 113
-    assert snapff.plan_from(start, target, *bounds, ts=TS).total_samples <= 114
+    lp, samples = _within_the_lp_optimum(start, target, bounds)
+    assert lp == 113 and samples <= 114
 
 
 def test_at_the_stopping_distance_the_turn_needs_its_transitions_at_the_bounds():
@@ -217,8 +216,7 @@ def test_at_the_stopping_distance_the_turn_needs_its_transitions_at_the_bounds()
     # after each): 137, the LP's.
     start, target = (0.003174675020843723, 0.2188753298752845, 7.547425168113258, 0.0), 0.0072185107210666144
     bounds = (8.256157508119152, 7.586909408770094, 6145.883227224632, 4840589.284077202)
-    assert _within_the_lp_optimum(start, target, bounds) == 137
-    assert snapff.plan_from(start, target, *bounds, ts=TS).total_samples == 137
+    assert _within_the_lp_optimum(start, target, bounds) == (137, 137)
 
 
 # -- the running plan's own rest, from random samples of random running plans ------------------

@@ -720,7 +720,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
          * v_max in the same phase, and only the phase's end was held) */
         for (i = 1; i < L; ++i) {
             int j;
-            free_to_cross[i] = !held[i];
+            free_to_cross[i] = relaxed && !held[i];
             for (j = i + 1; j < L && free_to_cross[i]; ++j) free_to_cross[i] = back[j] || !P->outside[j];
         }
         if (!isfinite(u)) return;
@@ -1422,9 +1422,7 @@ static double least_back(const double *y, int n, const double *b)
             const double tau = ph[k][0], c = ph[k][1];
             const double f = first_fall(x[0], x[1], x[2], c, tau, b[0]);
             if (f < INF) return t + f;
-            x[0] += tau * (x[1] + tau * (x[2] / 2 + tau * c / 6));
-            x[1] += tau * (x[2] + tau * c / 2);
-            x[2] += tau * c;
+            advance(3, x, c, tau); /* the velocity's 3-chain: acceleration, jerk, snap c */
             t += tau;
         }
         return x[1] < 0 ? t + (x[0] - b[0]) / -x[1] : INF;
@@ -1927,6 +1925,23 @@ static int fallback(pf *P, phases *ph, verdict *v, int stop, int mode, sf_status
     return holds_whole(P, &Q, ph, v, stop, TOL);
 }
 
+/* Both fallbacks (the search's stop then the move; the acceleration, the velocity stopped in
+ * turn, then the move), the sooner into (ph, v), the first of two as soon; 0 where neither
+ * exists (*why as fallback() leaves it). f: the caller's room for one (the frame stays the
+ * caller's) */
+static int sooner_fallback(pf *P, phases *ph, verdict *v, int stop, sf_status *why, phases *f)
+{
+    verdict w;
+    int k, found = 0;
+    for (k = 1; k >= 0; --k)
+        if (fallback(P, f, &w, stop, k, why) && (!found || sooner(&w, v))) {
+            *ph = *f;
+            *v = w;
+            found = 1;
+        }
+    return found;
+}
+
 /* ---- the plan -------------------------------------------------------------------------- */
 
 /* The best profile found so far: its template, counts, peaks and verdict. */
@@ -2234,7 +2249,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
 {
     pf P;
     double g[NVAR], n[NVAR], W[NW] = {0, 0, 0, 0, 0, 0}, Wg[NW], total = 0;
-    phases ph, fb, kept;      /* kept: a start beyond a bound's fallback, built first */
+    phases ph, fb, kept;      /* kept: the sooner fallback (a start beyond a bound's, built first) */
     verdict vf, kept_v;
     int kept_ok = 0, any_outside = 0;
     candidate best;
@@ -2268,12 +2283,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             memset(seen.key, 0, sizeof seen.key); /* its failures were under the deadlines */
             why = SF_OK;
         }
-        for (k = 1; k >= 0; --k)
-            if (fallback(&P, &fb, &vf, stop, k, &why) && (!kept_ok || sooner(&vf, &kept_v))) {
-                kept = fb; /* the one the end would take of the two */
-                kept_v = vf;
-                kept_ok = 1;
-            }
+        kept_ok = sooner_fallback(&P, &kept, &kept_v, stop, &why, &fb);
         for (i = 1; i < P.L && l == 1 && kept_ok; ++i)
             if (P.outside[i] && P.least[i] < INF) P.back_by[i] = dmax(BACK_SLACK(P.least[i]), kept_v.back_at[i]);
     }
@@ -2434,20 +2444,13 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         memcpy(W, best.W, sizeof W);
         (void)fit(&P, best.n, &ph, W); /* the best's phases: the fit is deterministic */
     }
-    /* the fallbacks: the search's stop and then the move; the acceleration, the velocity
-     * stopped in turn, then the move (not where the best is at the lower bound) */
-    for (i = 1; i >= 0 && !(best.found && best.v.total <= P.lower); --i) {
-        int ok;
-        if (any_outside) { /* built above, the sooner of the two, once */
-            ok = i == 1 && kept_ok;
-            fb = kept;
-            vf = kept_v;
-        } else {
-            ok = fallback(&base, &fb, &vf, stop, i, &why);
-        }
-        if (ok && (!best.found || sooner(&vf, &best.v))) {
-            ph = fb;
-            best.v = vf;
+    /* the fallbacks, not where the best is at the lower bound (for a start beyond a bound,
+     * built above) */
+    if (!(best.found && best.v.total <= P.lower)) {
+        if (!any_outside) kept_ok = sooner_fallback(&base, &kept, &kept_v, stop, &why, &fb);
+        if (kept_ok && (!best.found || sooner(&kept_v, &best.v))) {
+            ph = kept;
+            best.v = kept_v;
             memset(W, 0, sizeof W);
             best.found = 1;
             P = base;
