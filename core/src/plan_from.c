@@ -2244,6 +2244,91 @@ static void turn_from_plateau(candidate *best, const pf *M)
     turn_at_the_bounds(best, M, W);
 }
 
+/* SHAPED counts from continuous segment lengths len[] (T->seg's order), laid on the grid
+ * from the start: an arc's whole samples are those before its continuous end that the ones
+ * before left, its switch sample the one its end falls in; a hold ends at its continuous
+ * end rounded down, or up where bit h of `up` is set (h counting the holds). So the grid
+ * drifts from the continuous profile by less than a sample, where rounding each length on its
+ * own adds up to a sample per arc (short arcs). */
+static void shaped_counts(const pf *T, const double *len, unsigned up, double *c)
+{
+    double t = 0, g = 0; /* the continuous and the grid's time at a segment's start */
+    int i, h = 0;
+    for (i = 0; i < T->nseg; ++i) {
+        const double end = t + len[i];
+        if (T->seg[i] != 0) {
+            c[i] = dmax(floor(end - g + 1e-6), 0.0);
+            g += c[i] + 1;
+        } else {
+            c[i] = dmax((up >> h++) & 1u ? ceil(end - g - 1e-6) : floor(end - g + 1e-6), 0.0);
+            g += c[i];
+        }
+        c[i] = dmin(c[i], SF_PLAN_MAX_SAMPLES);
+        t = end;
+    }
+}
+
+/* From a cruise (acceleration and jerk 0) towards a target at least a stopping distance
+ * ahead: the cruise held, then the time-optimal stop at the bounds in SHAPED form, as the LP's
+ * optima have it:
+ *   c | -s arc, switch | jerk held | +s arc, switch | acceleration held | +s arc, switch |
+ *   jerk held | -s arc, switch
+ * (s the velocity's sign). The nest cannot take it: with the cruise's level fixed by the
+ * start, its whole lengths leave no amplitude free for the position, and where the target
+ * is a fraction of a cruise sample past the stopping distance its search ends by going past
+ * the target and back (150 samples longer from Table I's cruise). The stop's continuous
+ * lengths (R3's guide) after the cruise that then ends at the target, laid on the grid with
+ * each hold rounded down or up (16 candidates); where none holds (the stop at the bounds
+ * leaves the grid no room: the free switch samples cannot also keep the plateaus flat), the
+ * same under the acceleration, jerk and snap bounds lowered by 1, 2 and 4 samples' worth of
+ * the plan. The search goes on from the shortest that holds, else from the one that passes
+ * its bounds the least, with candidates of its own. At most 64 + SEED_BUDGET fits. */
+static void cruise_at_the_bounds(candidate *best, const pf *P)
+{
+    static const int pattern[8] = {0, -1, 0, 1, 0, 1, 0, -1};
+    static const double lowered[4] = {0, 1, 2, 4}; /* samples' worth of the plan */
+    const double v0 = P->x0[1], s = v0 > 0 ? 1.0 : -1.0;
+    double q[3], len[8], c[NVAR], from[NVAR], cruise, stopping, shortest = INF, least = INF, N = 0;
+    pf T = *P, G = *P;
+    int i, k, held = 0, left = 64;
+    unsigned up;
+    if (P->L != 4 || P->top != 4 || P->x0[2] != 0 || P->x0[3] != 0 || !(v0 * P->T > 0) || P->outside[1])
+        return;
+    T.merged = 0;
+    T.switches = 0;
+    T.arcs = SHAPED;
+    T.nseg = 8;
+    T.budget = &left;
+    for (i = 0; i < 8; ++i) T.seg[i] = (int)(pattern[i] * s);
+    memset(c, 0, sizeof c);
+    memset(from, 0, sizeof from);
+    for (k = 0; k < 4 && !held; ++k) {
+        for (i = 2; i <= 4 && k > 0; ++i) G.B[i] = P->B[i] * (1 - lowered[k] / N);
+        guide_r(&G, 3, v0, q); /* nd, nj, na: the stop takes 4 nd + 2 nj + na, its way v0 times half that */
+        stopping = 4 * q[0] + 2 * q[1] + q[2];
+        cruise = P->T / v0 - stopping / 2;
+        if (!(q[0] > 0) || !(cruise >= 0) || !(cruise + stopping <= SF_PLAN_MAX_SAMPLES)) break;
+        if (k == 0) {
+            N = cruise + stopping;
+            if (!(N >= 8)) return;
+            if (best->found && !(ceil(N - 1e-6) < best->v.total)) return; /* nothing to gain */
+        }
+        for (i = 0; i < 8; ++i) len[i] = pattern[i] != 0 ? q[0] : i == 0 ? cruise : i == 4 ? q[2] : q[1];
+        for (up = 0; up < 16; ++up) {
+            phases ph;
+            double W[NW];
+            verdict v;
+            shaped_counts(&T, len, up, c);
+            if (evaluate(&T, c, &ph, W, &v) ? v.total < shortest : !held && v.worst < least) {
+                memcpy(from, c, sizeof from);
+                if (v.ok) shortest = v.total, held = 1;
+                else least = v.worst;
+            }
+        }
+    }
+    if (held || least < INF) consider_own(best, &T, from, SEED_BUDGET);
+}
+
 static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real target,
                            const sf_plan_limits *lim, int stop)
 {
@@ -2395,6 +2480,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             }
             turn_from_plateau(&best, &M);
         }
+        if (!stop) cruise_at_the_bounds(&best, &P);
         /* a start at (or near) a plateau at its bound: the guide cruises there, and its node
          * that reaches the plateau is a sample or two; on the grid the cruise's level must
          * come down by about a sample's worth of the plan (or the position misses), and that
