@@ -224,14 +224,32 @@ def test_the_switch_itself_adds_no_error(reference):
         assert np.max(np.abs(run.servo_error[at:at + first])) <= 1.01 * rest_to_rest
 
 
-@pytest.mark.xfail(strict=True, reason="a retarget that reverses without a cruise (0.04 m at 0.5 m/s to 0.05 m: "
-               "phases ..., 0, ...) leaves 26.1 nm, 1.55x: its snap goes from -d_max to +d_max at once where its "
-               "two velocity changes meet, as in a rest-to-rest move without a cruise (5-25 mm: 26.1-27.2 nm). "
-               "The switch is not the cause (test_the_switch_itself_adds_no_error)")
-def test_mid_cruise_reversal_within_1_5x(reference):
+# Mid-cruise retargets (0.04 m at 0.5 m/s), most of them reversals: each within 1.5x of the
+# rest-to-rest move's peak error during motion (measured 1.00x, 1.00x, 1.00x, 1.023x, 1.00x).
+# Before this all but the first were 1.55-1.60x: where the two velocity changes met without
+# a cruise (or with one sample of it) the snap stepped from -d_max to +d_max, and the servo
+# error with snap feedforward follows the snap's steps. Among plans of as many samples the
+# planner now takes the one whose snap steps less (plan_from.c: sooner): there the turn of
+# the acceleration from -a_max to +a_max in one transition. (406, ...) took 402 samples
+# (LP 255) before the stop at the bounds after a cruise.
+@pytest.mark.parametrize("k, target", [(434, 0.05), (416, 0.03643581810259809), (406, 0.054002496856403015),
+                                       (323, 0.016413642683211247), (615, 0.055771759776640784)])
+def test_mid_cruise_retargets_within_1_5x(reference, k, target):
     cfg, move, mid, rest_to_rest = reference
-    run = cfg.run(profile=move.retarget(mid, 0.05, *_bounds(cfg)))
-    assert run.profile.new.phase_samples[7] == 0          # no cruise
+    run = cfg.run(profile=move.retarget(k, target, *_bounds(cfg)))
+    assert run.summary().peak_servo_error_during_motion <= 1.5 * rest_to_rest
+
+
+# Over 200 random mid-cruise retargets (samples 240-630, targets -0.02-0.12 m) 4 are over 1.5x:
+# plans of the shortest length that reach -v_max without a cruise (1.56x, the nest's snap step
+# at v_max) or with one sample of it (1.60x), and one turn whose jerk swings from +j_max to
+# -j_max in 16 samples (1.66x). Rest-to-rest moves of 20-28 mm, which reach v_max with no
+# cruise or one sample, leave 1.55-1.61x too.
+@pytest.mark.xfail(strict=True, reason="a reversal to -v_max without a cruise: 1.56x (the snap steps by 2 d_max "
+               "at v_max, as in a rest-to-rest move that reaches v_max without a cruise)")
+def test_a_reversal_to_v_max_without_a_cruise_within_1_5x(reference):
+    cfg, move, mid, rest_to_rest = reference
+    run = cfg.run(profile=move.retarget(343, 0.01465208908382631, *_bounds(cfg)))   # phases 8 12 8 371 8 12 8 0 ..
     assert run.summary().peak_servo_error_during_motion <= 1.5 * rest_to_rest
 
 

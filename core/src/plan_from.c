@@ -671,14 +671,25 @@ typedef struct verdict {
                          the sum over phases of its length times |x_i| / B_i - 1 at its start,
                          while not back (0 for a start within its bounds) */
     double back_at[4]; /* where x_i started beyond its bound: the phase end it was back at */
+    double jump;       /* x_L's largest change within 2 samples (between phases, to the rest
+                          after), of B_L */
     double peak[5];
 } verdict;
 
 /* a holds and comes sooner than b: fewer samples, or as many and back within the bounds
- * sooner (a start beyond a bound is to be brought back as fast as the others allow) */
+ * sooner (a start beyond a bound is to be brought back as fast as the others allow), or as
+ * many and as soon with x_L stepping by less. The last: where two velocity changes meet
+ * without a cruise, the nest's x_L steps from -B_L to +B_L at once, and a servo loop with
+ * snap feedforward sees that step (its error is driven by the snap's steps): on the reference
+ * axis 1.6x the peak of a move whose steps are B_L; the merged template's plan of as many
+ * samples steps by B_L. */
 static int sooner(const verdict *a, const verdict *b)
 {
-    return a->total < b->total || (a->total == b->total && a->outside < b->outside);
+    /* (a step of x_L over less than 2 samples counts as a step: with one sample of cruise
+     * between, 1.6x too; two samples, 1.38x) */
+    if (a->total != b->total) return a->total < b->total;
+    if (a->outside != b->outside) return a->outside < b->outside;
+    return a->jump < b->jump - 0.25;
 }
 
 static int within(double v, double b, double tol) { return fabs(v) <= b * (1.0 + tol); }
@@ -701,6 +712,10 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
     int p, i, back[4] = {1, 1, 1, 1}, due[4] = {0, 0, 0, 0};
     double back_at[4] = {0, 0, 0, 0}, from[4] = {INF, INF, INF, INF};
     int relaxed = 0; /* a derivative the start was beyond: the deadlines and the time outside */
+    /* x_L's largest change from a phase to one that starts less than 2 samples after it ends
+     * (or to the rest after the plan): the last 4 phases' x_L and end */
+    double jump = 0, hu[4] = {0, 0, 0, 0}, hend[4] = {-INF, -INF, -INF, -INF};
+    int nh = 0;
     for (i = 0; i < L; ++i) x[i] = P->x0[i];
     for (i = 1; i < L; ++i) {
         back[i] = !P->relax[i];
@@ -724,6 +739,11 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
             for (j = i + 1; j < L && free_to_cross[i]; ++j) free_to_cross[i] = back[j] || !P->outside[j];
         }
         if (!isfinite(u)) return;
+        for (i = 0; i < 4; ++i)
+            if (total - hend[i] < 2) jump = dmax(jump, fabs(u - hu[i]));
+        hu[nh % 4] = u;
+        hend[nh % 4] = total + t;
+        nh += 1;
         /* a derivative the start was beyond is held from the sample it must be back by on:
          * from[i] in the phase (its extremes after it count; INF: not in this phase) */
         for (i = 1; i < L && relaxed; ++i) {
@@ -820,6 +840,9 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
     out->excess = w[1];
     out->excursion = excursion;
     out->outside = outside;
+    for (i = 0; i < 4; ++i)
+        if (total - hend[i] < 2) jump = dmax(jump, fabs(hu[i]));
+    out->jump = jump / P->B[L];
     for (i = 0; i < 4; ++i) out->back_at[i] = i < L && !back[i] ? INF : back_at[i];
     out->ok = w[0] <= 1.0 + P->btol;
     out->total = total;
