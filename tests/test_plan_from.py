@@ -246,6 +246,23 @@ def test_from_a_cruise_the_stop_at_the_bounds(start, target, bounds, lp, samples
     assert _within_the_lp_optimum(start, target, bounds) == (lp, samples)
 
 
+# Early in a move (the jerk at its bound, the acceleration and velocity small), a target a few %
+# of the way past or short of where a stop from there comes to rest (the stops: 178, 132 and 90
+# samples; the targets 3.4 % and 2.0 % past, 5.3 % short): the stop's own shape with its
+# switches moved (plan_from.c: near_the_stop). The nest's search had made a stop and a second
+# move of it.
+@pytest.mark.parametrize("start, target, bounds, lp, samples", [
+    ((-3.3843110837105025e-05, -0.008599370223892466, -1.460197141735767, -124.27209716900146), -0.0006644400451497524,
+     (3.3041047768302403, 15.11544129568408, 124.45770562855958, 62170.62557754314), 180, 181),   # 212 before
+    ((-5.209136760508456e-06, -0.0016419611074123771, -0.3453571332933782, -36.35338245193454), -8.556338914449569e-05,
+     (0.02362549940403987, 15.877107424199318, 36.59942207470774, 37150.70879583003), 133, 134),  # 152
+    ((9.872519732631926e-07, 0.00041559977264754024, 0.1166476177640203, 16.371595475651972), 1.2490448751463458e-05,
+     (1.001210617750772, 36.48851325493044, 16.604851682145352, 118599.86733689849), 88, 88),     # 128
+], ids=["past-3.4%", "past-2.0%", "short-5.3%"])
+def test_near_the_stopping_point_the_stops_shape(start, target, bounds, lp, samples):
+    assert _within_the_lp_optimum(start, target, bounds) == (lp, samples)
+
+
 # -- the running plan's own rest, from random samples of random running plans ------------------
 
 def _random_restarts(count, seed=2026):

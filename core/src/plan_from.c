@@ -93,6 +93,7 @@
 #define BANG 2             /* P->arcs: the arcs at their bound, a switch sample after each */
 #define SHAPED 3           /* P->arcs: as BANG, in the order and signs of P->seg, holds between */
 #define BACK_SLACK(t) (1.25 * (t) + 4) /* the deadline of a start beyond a bound (back_by) */
+#define NEAR_BUDGET 250   /* .. for each of near_the_stop's shapes */
 #define TURN_PAIRS 8       /* a transition's whole lengths the plateau turn tries (turn_from_plateau) */
 
 static double dmax(double a, double b) { return a > b ? a : b; }
@@ -2352,6 +2353,114 @@ static void cruise_at_the_bounds(candidate *best, const pf *P)
     if (held || least < INF) consider_own(best, &T, from, SEED_BUDGET);
 }
 
+/* The SHAPED candidates from segments (seg, len: arcs at +-B_L and holds, continuous
+ * lengths) laid on the grid with their first 4 holds rounded down or up: the shortest that
+ * holds into *from (1), else the one that passes its bounds the least (0; -1: none), as in
+ * *v, out of `left` fits */
+static int shaped_best(pf *T, const double *len, double *from, verdict *best_v)
+{
+    phases ph;
+    verdict v;
+    double c[NVAR], W[NW];
+    int i, holds = 0, found = -1;
+    unsigned up;
+    for (i = 0; i < T->nseg; ++i) holds += T->seg[i] == 0;
+    memset(c, 0, sizeof c);
+    for (up = 0; up < (1u << (holds < 4 ? holds : 4)); ++up) {
+        shaped_counts(T, len, up, c);
+        if (evaluate(T, c, &ph, W, &v) ? found < 1 || v.total < best_v->total
+                                       : found < 0 || (found == 0 && v.worst < best_v->worst)) {
+            memcpy(from, c, sizeof c);
+            *best_v = v;
+            found = v.ok;
+        }
+    }
+    return found;
+}
+
+/* A target about a stopping distance ahead: the stop's own shape in SHAPED form. The stop
+ * (the search of node L - 1 to rest, position free) as arcs at +-B_L (a phase of x_L = u as
+ * |u| / B_L of its samples at the bound, the rest of it split between the holds around it)
+ * and holds. The LP's optima for a target a little past the stop hold longer (the stop's
+ * shape, its switches moved); for one a little short they overshoot the jerk at the end and
+ * bring it back: arcs of one sign with a hold of under 2 samples between merged, and where
+ * that leaves 3 arcs, one more of the last's opposite sign at the end. Each laid on the grid
+ * (shaped_best); the search goes on from the best, with candidates of its own. */
+static void near_the_stop(candidate *best, const pf *P)
+{
+    pf Q = *P, T = *P;
+    phases ph;
+    verdict v;
+    double x[4], len[NVAR], mlen[NVAR], from[NVAR];
+    int p, k, nseg = 0, arcs, left = 100, seg[NVAR], mseg[NVAR];
+    if (P->L != 4 || P->top != 4 || (best->found && best->v.total <= P->lower)) return;
+    Q.top = P->L - 1;
+    Q.budget = &left;
+    Q.switches = 0;
+    if (!to_zero(&Q, &ph, &v, x)) return;
+    memset(len, 0, sizeof len);
+    for (p = 0; p < ph.n; ++p) {
+        const double u = ph.u0[p], t = ph.len[p], at = fabs(u) / P->B[P->L] * t;
+        const int sg = u > 0 ? 1 : u < 0 ? -1 : 0;
+        if (!(t > 0)) continue;
+        if (nseg + 2 > NVAR) return;
+        if (sg == 0 || !(at > 1e-9)) { /* a hold */
+            if (nseg == 0 || seg[nseg - 1] != 0) {
+                seg[nseg] = 0;
+                len[nseg++] = 0;
+            }
+            len[nseg - 1] += t;
+            continue;
+        }
+        /* an arc: the rest of its samples to the holds around it */
+        if (nseg > 0 && seg[nseg - 1] == 0) len[nseg - 1] += (t - at) / 2;
+        if (nseg == 0 || seg[nseg - 1] != sg) {
+            seg[nseg] = sg;
+            len[nseg++] = 0;
+        }
+        len[nseg - 1] += at;
+        seg[nseg] = 0;
+        len[nseg++] = (t - at) / 2;
+    }
+    while (nseg > 0 && seg[nseg - 1] == 0) nseg -= 1; /* a hold after the last arc is the rest */
+    T.merged = 0;
+    T.switches = 0;
+    T.arcs = SHAPED;
+    left = 32;
+    T.budget = &left;
+    for (k = 0; k < 3; ++k) {
+        int m = 0, found, added = 0;
+        verdict bv;
+        /* k = 0: the stop's arcs; 1, 2: merged across short holds, and one more, to a quarter of
+         * the jerk's bound and to it (the last arc longer by as much) */
+        const double extra = (k == 1 ? 0.25 : 1.0) * P->B[3] / P->B[4];
+        for (p = 0; p < nseg; ++p) {
+            const int short_hold = k >= 1 && seg[p] == 0 && len[p] < 2 && p > 0 && p + 1 < nseg &&
+                                   seg[p - 1] == seg[p + 1];
+            if (short_hold) { /* dropped: the merged arc turns x_{L-1} at once */
+                mlen[m - 1] += len[p + 1];
+                ++p;
+                continue;
+            }
+            mseg[m] = seg[p];
+            mlen[m++] = len[p];
+        }
+        for (p = 0, arcs = 0; p < m; ++p) arcs += mseg[p] != 0;
+        if (k >= 1 && arcs == 3 && m < NVAR) {
+            mlen[m - 1] += extra;
+            mseg[m] = -mseg[m - 1];
+            mlen[m++] = extra;
+            arcs = 4;
+            added = 1;
+        }
+        if (arcs != 4 || (k == 2 && !added) || (k >= 1 && m == nseg && !memcmp(mseg, seg, sizeof(int) * (size_t)m))) continue;
+        memcpy(T.seg, mseg, sizeof(int) * (size_t)m);
+        T.nseg = m;
+        found = shaped_best(&T, mlen, from, &bv);
+        if (found >= 0) consider_own(best, &T, from, NEAR_BUDGET);
+    }
+}
+
 static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real target,
                            const sf_plan_limits *lim, int stop)
 {
@@ -2542,6 +2651,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                     gs[off(P.top) + 1] = least;
                     round_up(&P, gs, ns);
                     consider(&best, &P, ns);
+                    if (!least) near_the_stop(&best, &P);
                     /* from a plateau held as it is (two amplitudes short: the repair's) */
                     for (l = 2; l < P.top && !least; ++l)
                         if (gs[off(l)] > 0) consider_held(&best, &P, gs, ns, l);
