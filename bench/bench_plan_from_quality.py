@@ -6,7 +6,12 @@
   random samples;
 - random retargets of random running plans against the LP oracle of the tests
   (tests/lp_oracle.py, scipy's HiGHS: the fewest samples of any profile with constant snap
-  per sample and the bounds at every sample), held to the issue's 1 % + 2 samples.
+  per sample and the bounds at every sample), held to the issue's 1 % + 2 samples;
+- the same with the state drawn phase by phase (each of a plan's phases as often: the jerk
+  and acceleration plateaus, the cruise and the transitions between), half of the targets
+  within 5 % of the move of where a stop from there comes to rest, a quarter within 20 % of
+  the running target, a quarter anywhere within twice the move;
+- from a cruise (a = j = 0), targets within 3 cruise samples of the stop's rest point.
 
 Every plan is also checked for its bounds at every sample. Seeded: the same cases every run.
 Takes a few minutes (the LP). `python bench/bench_plan_from_quality.py [N_LP]`.
@@ -102,6 +107,75 @@ def main(n_lp: int = 200) -> None:
     print(f"random retargets against the LP ({n_lp}): {over} over 1 % + 2 samples; samples over the LP "
           f"median {np.median(extra):.0f}, p90 {np.percentile(extra, 90):.0f}, max {extra.max()}; "
           f"ratio max {ratio.max():.3f}")
+    report("states phase by phase, targets near the stop, the running target, anywhere, against the LP",
+           lp_rows(phase_uniform(rng, n_lp)))
+    report("from a cruise, targets within 3 cruise samples of the stop, against the LP",
+           lp_rows(cruise_edges(rng, n_lp // 4)))
+
+
+def lp_rows(cases):
+    """(plan's samples, LP's) for (start, target, bounds) cases"""
+    rows = []
+    for start, target, bounds in cases:
+        p = snapff.plan_from(start, target, *bounds, ts=TS)
+        lp = fewest_samples(start, target, p.total_samples, v_max=bounds[0], a_max=bounds[1],
+                            j_max=bounds[2], d_max=bounds[3], ts=TS)
+        rows.append((p.total_samples, lp))
+    return rows
+
+
+def report(name, rows):
+    extra = np.array([a - b for a, b in rows])
+    over = sum(a > math.floor(1.01 * b) + 2 for a, b in rows)
+    print(f"{name} ({len(rows)}): {over} over 1 % + 2 samples; samples over the LP median "
+          f"{np.median(extra):.0f}, p90 {np.percentile(extra, 90):.0f}, max {extra.max()}; "
+          f"ratio max {max(a / b for a, b in rows):.3f}")
+
+
+def phase_uniform(rng, n):
+    """States drawn phase by phase on random running plans, targets near the stop's rest
+    point (half), near the running target (a quarter), anywhere (a quarter)."""
+    cases = []
+    while len(cases) < n:
+        bounds = random_bounds(rng)
+        x = 10 ** rng.uniform(-5, 0) * rng.choice([-1, 1])
+        run = snapff.plan(x, *bounds, ts=TS)
+        if run.total_samples > 1500:
+            continue
+        phases = run.phase_samples
+        ph = int(rng.integers(0, len(phases)))
+        if phases[ph] == 0:
+            continue
+        k = sum(phases[:ph]) + int(rng.integers(0, phases[ph]))
+        if k == 0:
+            continue
+        start = run.state(k)
+        kind = len(cases) % 4
+        if kind >= 2:
+            target = snapff.stop(start, *bounds, ts=TS).final_position + rng.uniform(-0.05, 0.05) * abs(x)
+        else:
+            target = x * (rng.uniform(0.8, 1.2) if kind == 0 else rng.uniform(-2, 2))
+        if snapff.plan_from(start, float(target), *bounds, ts=TS).total_samples <= 1500:
+            cases.append((start, float(target), bounds))
+    return cases
+
+
+def cruise_edges(rng, n):
+    """From a cruise sample of random running plans, targets within 3 cruise samples of where
+    a stop from there comes to rest."""
+    cases = []
+    while len(cases) < n:
+        bounds = random_bounds(rng)
+        x = 10 ** rng.uniform(-4, 0) * rng.choice([-1, 1])
+        run = snapff.plan(x, *bounds, ts=TS)
+        phases = run.phase_samples
+        if len(phases) != 15 or phases[7] < 3 or run.total_samples > 1500:
+            continue
+        k = sum(phases[:7]) + int(rng.integers(0, phases[7]))
+        start = run.state(k)
+        rest = snapff.stop(start, *bounds, ts=TS).final_position
+        cases.append((start, float(rest + rng.uniform(-3, 3) * start[1] * TS), bounds))
+    return cases
 
 
 if __name__ == "__main__":

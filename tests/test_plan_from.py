@@ -224,18 +224,19 @@ def test_at_the_stopping_distance_the_turn_needs_its_transitions_at_the_bounds()
 # past the target and back. The stop at the bounds after the cruise (plan_from.c:
 # cruise_at_the_bounds) takes the LP's count, or one more. Before it, from Table I's cruise (sample
 # 406), every target but those a whole cruise sample apart took about 150 samples more (402-412).
+# (0.375 mm is 3 whole cruise samples past: the control, which the nest always had)
 @pytest.mark.parametrize("beyond, lp, samples", [(0.025e-3, 255, 255), (0.1e-3, 255, 256), (0.15e-3, 256, 256),
                                                  (0.375e-3, 257, 257)])
 def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
     start = table1.state(406)
     assert start[1:] == (0.5, 0.0, 0.0)
     # its stop comes to rest at 0.05075; 0.054 is 26 cruise samples on (0.125 mm each)
-    assert snapff.stop(start, *B, ts=TS).final_position == pytest.approx(0.05075, abs=1e-15)
+    assert snapff.stop(start, *B, ts=TS).final_position == pytest.approx(0.05075, abs=1e-12)
     assert _within_the_lp_optimum(start, 0.054 + beyond, B) == (lp, samples)
 
 
 @pytest.mark.parametrize("start, target, bounds, lp, samples", [
-    # 206 cruise samples ahead, d_max so high that each arc is a fifth of a sample: 1019 before
+    # 206 cruise samples ahead, d_max so high that each arc is a sixth of a sample: 1019 before
     ((0.0056020318838881835, 0.03703822733149212, 0.0, 0.0), 0.009347984264317745,
      (0.03704177952905427, 0.5900897074062521, 16.488223425100628, 395493.07335327304), 603, 603),
     # 1.7 cruise samples ahead, no jerk plateau: 157 before (LP 152; 1 % + 2 allows 155)

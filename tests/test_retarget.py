@@ -245,11 +245,23 @@ def test_mid_cruise_retargets_within_1_5x(reference, k, target):
 # at v_max) or with one sample of it (1.60x), and one turn whose jerk swings from +j_max to
 # -j_max in 16 samples (1.66x). Rest-to-rest moves of 20-28 mm, which reach v_max with no
 # cruise or one sample, leave 1.55-1.61x too.
-@pytest.mark.xfail(strict=True, reason="a reversal to -v_max without a cruise: 1.56x (the snap steps by 2 d_max "
-               "at v_max, as in a rest-to-rest move that reaches v_max without a cruise)")
+REVERSAL_TO_V_MAX = (343, 0.01465208908382631)
+
+
+def test_the_reversal_to_v_max_has_no_cruise(reference):
+    # the shape the known gap below is about (if it changes, so may the gap)
+    cfg, move, mid, rest_to_rest = reference
+    new = move.retarget(*REVERSAL_TO_V_MAX, *_bounds(cfg)).new
+    assert new.phase_samples[:8] == (8, 12, 8, 371, 8, 12, 8, 0)
+    assert np.min(new.sample().velocity) == pytest.approx(-0.4974, abs=1e-4)   # 99.5 % of -v_max
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="a reversal to -v_max without a cruise: 1.56x (the snap steps by 2 d_max at v_max, as "
+                          "in a rest-to-rest move that reaches v_max without a cruise)")
 def test_a_reversal_to_v_max_without_a_cruise_within_1_5x(reference):
     cfg, move, mid, rest_to_rest = reference
-    run = cfg.run(profile=move.retarget(343, 0.01465208908382631, *_bounds(cfg)))   # phases 8 12 8 371 8 12 8 0 ..
+    run = cfg.run(profile=move.retarget(*REVERSAL_TO_V_MAX, *_bounds(cfg)))
     assert run.summary().peak_servo_error_during_motion <= 1.5 * rest_to_rest
 
 

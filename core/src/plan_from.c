@@ -51,6 +51,10 @@
  *     plateau held, one transition to the opposite bound, that held, back to 0; with whole
  *     transition lengths (the merged template), and at the bounds (SHAPED arcs: the bang
  *     form in a given order of signs, with holds between).
+ *   - from a cruise (acceleration and jerk 0) towards a target past the stopping distance:
+ *     the cruise held, then the stop at the bounds in SHAPED arcs (cruise_at_the_bounds).
+ *   - a target about a stopping distance ahead: the search's stop in SHAPED arcs, as it is and
+ *     with its end turned (near_the_stop).
  *   - the fallbacks: the search's stop, then a rest-to-rest move; stopping the acceleration,
  *     then the velocity, then a rest-to-rest move. From rest it is sf_plan_compute's plan.
  * The shortest that holds is the plan. A lower bound ends the search early: with only the
@@ -85,6 +89,7 @@
 #define SEARCH_BUDGET 700 /* fitted candidates per call at most, over all its searches */
 #define SEED_BUDGET 250    /* .. and per search */
 #define RESERVE_BUDGET 60  /* .. and for each late start (consider_own: the call's may be gone) */
+#define NEAR_BUDGET 250    /* .. and for each of near_the_stop's shapes */
 #define NW 6 /* amplitudes: peaks W_2 .. W_4 at 2..4, the fractional switch at SWITCH (the
                 arcs': their last arc at SWITCH, the switch at 1) */
 #define SWITCH 5
@@ -93,7 +98,6 @@
 #define BANG 2             /* P->arcs: the arcs at their bound, a switch sample after each */
 #define SHAPED 3           /* P->arcs: as BANG, in the order and signs of P->seg, holds between */
 #define BACK_SLACK(t) (1.25 * (t) + 4) /* the deadline of a start beyond a bound (back_by) */
-#define NEAR_BUDGET 250   /* .. for each of near_the_stop's shapes */
 #define TURN_PAIRS 8       /* a transition's whole lengths the plateau turn tries (turn_from_plateau) */
 
 static double dmax(double a, double b) { return a > b ? a : b; }
@@ -129,7 +133,8 @@ typedef struct pf {
     int hold;       /* in it, x_{L-1} held at its bound after arc hold - 1 (0: no hold) */
     int nseg;       /* in SHAPED, its segments (count variables): seg[i] +-1 an arc at +-B_L and
                        its switch sample, 0 a hold (x_L = 0); exactly top arcs (the fit's
-                       columns, arc_col), which its one maker (turn_at_the_bounds) keeps */
+                       columns, arc_col), which its makers (turn_at_the_bounds,
+                       cruise_at_the_bounds, near_the_stop) keep */
     int seg[NVAR];
     struct memo *memo; /* the call's candidates that did not hold (NULL: none) */
 } pf;
@@ -687,7 +692,8 @@ typedef struct verdict {
 static int sooner(const verdict *a, const verdict *b)
 {
     /* (a step of x_L over less than 2 samples counts as a step: with one sample of cruise
-     * between, 1.6x too; two samples, 1.38x) */
+     * between, 1.6x too; two samples, 1.38x; and only a quarter of B_L less counts, so that
+     * rounding-sized differences keep the first found) */
     if (a->total != b->total) return a->total < b->total;
     if (a->outside != b->outside) return a->outside < b->outside;
     return a->jump < b->jump - 0.25;
@@ -2272,8 +2278,9 @@ static void turn_from_plateau(candidate *best, const pf *M)
  * from the start: an arc's whole samples are those before its continuous end that the ones
  * before left, its switch sample the one its end falls in; a hold ends at its continuous
  * end rounded down, or up where bit h of `up` is set (h counting the holds). So the grid
- * drifts from the continuous profile by less than a sample, where rounding each length on its
- * own adds up to a sample per arc (short arcs). */
+ * stays within a sample or two of the continuous profile (a sample at each hold's end; an
+ * arc under a sample still takes its switch sample), where rounding each length on its own
+ * drifts by up to a sample per arc (short arcs). */
 static void shaped_counts(const pf *T, const double *len, unsigned up, double *c)
 {
     double t = 0, g = 0; /* the continuous and the grid's time at a segment's start */
@@ -2290,6 +2297,31 @@ static void shaped_counts(const pf *T, const double *len, unsigned up, double *c
         c[i] = dmin(c[i], SF_PLAN_MAX_SAMPLES);
         t = end;
     }
+}
+
+/* The SHAPED candidates from segments (T->seg, len: arcs at +-B_L and holds, continuous
+ * lengths) laid on the grid with their first 4 holds rounded down or up (at most 16 fits of
+ * T's budget): the shortest that holds into *from (returns 1), else the one that passes its
+ * bounds the least (0; -1: none fitted), its verdict in *best_v */
+static int shaped_best(pf *T, const double *len, double *from, verdict *best_v)
+{
+    phases ph;
+    verdict v;
+    double c[NVAR], W[NW];
+    int i, holds = 0, found = -1;
+    unsigned up;
+    for (i = 0; i < T->nseg; ++i) holds += T->seg[i] == 0;
+    memset(c, 0, sizeof c);
+    for (up = 0; up < (1u << (holds < 4 ? holds : 4)); ++up) {
+        shaped_counts(T, len, up, c);
+        if (evaluate(T, c, &ph, W, &v) ? found < 1 || v.total < best_v->total
+                                       : v.worst < INF && (found < 0 || (found == 0 && v.worst < best_v->worst))) {
+            memcpy(from, c, sizeof c);
+            *best_v = v;
+            found = v.ok;
+        }
+    }
+    return found;
 }
 
 /* From a cruise (acceleration and jerk 0) towards a target at least a stopping distance
@@ -2312,10 +2344,9 @@ static void cruise_at_the_bounds(candidate *best, const pf *P)
     static const int pattern[8] = {0, -1, 0, 1, 0, 1, 0, -1};
     static const double lowered[4] = {0, 1, 2, 4}; /* samples' worth of the plan */
     const double v0 = P->x0[1], s = v0 > 0 ? 1.0 : -1.0;
-    double q[3], len[8], c[NVAR], from[NVAR], cruise, stopping, shortest = INF, least = INF, N = 0;
+    double q[3], len[8], c[NVAR], from[NVAR], cruise, stopping, least = INF, N = 0;
     pf T = *P, G = *P;
-    int i, k, held = 0, left = 64;
-    unsigned up;
+    int i, k, found = -1, left;
     if (P->L != 4 || P->top != 4 || P->x0[2] != 0 || P->x0[3] != 0 || !(v0 * P->T > 0) || P->outside[1])
         return;
     T.merged = 0;
@@ -2324,9 +2355,9 @@ static void cruise_at_the_bounds(candidate *best, const pf *P)
     T.nseg = 8;
     T.budget = &left;
     for (i = 0; i < 8; ++i) T.seg[i] = (int)(pattern[i] * s);
-    memset(c, 0, sizeof c);
-    memset(from, 0, sizeof from);
-    for (k = 0; k < 4 && !held; ++k) {
+    for (k = 0; k < 4 && found < 1; ++k) {
+        verdict v;
+        int f;
         for (i = 2; i <= 4 && k > 0; ++i) G.B[i] = P->B[i] * (1 - lowered[k] / N);
         guide_r(&G, 3, v0, q); /* nd, nj, na: the stop takes 4 nd + 2 nj + na, its way v0 times half that */
         stopping = 4 * q[0] + 2 * q[1] + q[2];
@@ -2338,45 +2369,17 @@ static void cruise_at_the_bounds(candidate *best, const pf *P)
             if (best->found && !(ceil(N - 1e-6) < best->v.total)) return; /* nothing to gain */
         }
         for (i = 0; i < 8; ++i) len[i] = pattern[i] != 0 ? q[0] : i == 0 ? cruise : i == 4 ? q[2] : q[1];
-        for (up = 0; up < 16; ++up) {
-            phases ph;
-            double W[NW];
-            verdict v;
-            shaped_counts(&T, len, up, c);
-            if (evaluate(&T, c, &ph, W, &v) ? v.total < shortest : !held && v.worst < least) {
-                memcpy(from, c, sizeof from);
-                if (v.ok) shortest = v.total, held = 1;
-                else least = v.worst;
-            }
+        left = 16;
+        f = shaped_best(&T, len, c, &v);
+        if (f == 1 || (f == 0 && v.worst < least)) {
+            memcpy(from, c, sizeof from);
+            least = v.worst;
+            found = f;
         }
     }
-    if (held || least < INF) consider_own(best, &T, from, SEED_BUDGET);
+    if (found >= 0) consider_own(best, &T, from, SEED_BUDGET);
 }
 
-/* The SHAPED candidates from segments (seg, len: arcs at +-B_L and holds, continuous
- * lengths) laid on the grid with their first 4 holds rounded down or up: the shortest that
- * holds into *from (1), else the one that passes its bounds the least (0; -1: none), as in
- * *v, out of `left` fits */
-static int shaped_best(pf *T, const double *len, double *from, verdict *best_v)
-{
-    phases ph;
-    verdict v;
-    double c[NVAR], W[NW];
-    int i, holds = 0, found = -1;
-    unsigned up;
-    for (i = 0; i < T->nseg; ++i) holds += T->seg[i] == 0;
-    memset(c, 0, sizeof c);
-    for (up = 0; up < (1u << (holds < 4 ? holds : 4)); ++up) {
-        shaped_counts(T, len, up, c);
-        if (evaluate(T, c, &ph, W, &v) ? found < 1 || v.total < best_v->total
-                                       : found < 0 || (found == 0 && v.worst < best_v->worst)) {
-            memcpy(from, c, sizeof c);
-            *best_v = v;
-            found = v.ok;
-        }
-    }
-    return found;
-}
 
 /* A target about a stopping distance ahead: the stop's own shape in SHAPED form. The stop
  * (the search of node L - 1 to rest, position free) as arcs at +-B_L (a phase of x_L = u as
@@ -2412,7 +2415,8 @@ static void near_the_stop(candidate *best, const pf *P)
             len[nseg - 1] += t;
             continue;
         }
-        /* an arc: the rest of its samples to the holds around it */
+        /* an arc: the rest of its samples to the holds around it (the half before a first
+         * arc is dropped: nothing comes before it) */
         if (nseg > 0 && seg[nseg - 1] == 0) len[nseg - 1] += (t - at) / 2;
         if (nseg == 0 || seg[nseg - 1] != sg) {
             seg[nseg] = sg;
@@ -2426,7 +2430,6 @@ static void near_the_stop(candidate *best, const pf *P)
     T.merged = 0;
     T.switches = 0;
     T.arcs = SHAPED;
-    left = 32;
     T.budget = &left;
     for (k = 0; k < 3; ++k) {
         int m = 0, found, added = 0;
@@ -2456,6 +2459,7 @@ static void near_the_stop(candidate *best, const pf *P)
         if (arcs != 4 || (k == 2 && !added) || (k >= 1 && m == nseg && !memcmp(mseg, seg, sizeof(int) * (size_t)m))) continue;
         memcpy(T.seg, mseg, sizeof(int) * (size_t)m);
         T.nseg = m;
+        left = 16;
         found = shaped_best(&T, mlen, from, &bv);
         if (found >= 0) consider_own(best, &T, from, NEAR_BUDGET);
     }
