@@ -241,9 +241,9 @@ def test_mid_cruise_retargets_within_1_5x(reference, k, target):
 
 
 # Over 200 random mid-cruise retargets (samples 240-630, targets -0.02-0.12 m) 4 are over 1.5x:
-# plans of the shortest length that reach -v_max without a cruise (1.56x, the nest's snap step
-# at v_max) or with one sample of it (1.60x), and one turn whose jerk swings from +j_max to
-# -j_max in 16 samples (1.66x). Rest-to-rest moves of 20-28 mm, which reach v_max with no
+# plans of the shortest length that reach -v_max (99.5 % of it) without a cruise (1.56x, the
+# nest's snap step at v_max) or with one sample of it (1.60x), and one turn whose jerk swings
+# from +j_max to -j_max in 16 samples (1.66x). Rest-to-rest moves of 20-28 mm, which reach v_max with no
 # cruise or one sample, leave 1.55-1.61x too.
 REVERSAL_TO_V_MAX = (343, 0.01465208908382631)
 
