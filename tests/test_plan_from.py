@@ -264,6 +264,19 @@ def test_near_the_stopping_point_the_stops_shape(start, target, bounds, lp, samp
     assert _within_the_lp_optimum(start, target, bounds) == (lp, samples)
 
 
+# The stop's shape solved: its arcs' and holds' continuous lengths that end at the target with
+# each hold at its bound (plan_from.c: shaped_solve), where the stop's own holds leave the grid
+# too far off. Before: 528 and 367 samples (1 % + 2 allows 490 and 345).
+@pytest.mark.parametrize("start, target, bounds, lp, samples", [
+    ((-0.008700125834973899, -0.07754488089802387, 0.09243994257736746, 18.037061966315548), -0.01254609697934465,
+     (0.07793389757780421, 11.934057638251224, 30.548740908539667, 1767.5476953518191), 484, 490),
+    ((0.0017103627781273078, 0.23291475236208992, 19.30995928714682, 154.017621432876), 0.02187547452365261,
+     (3.1102557679196807, 24.908098264877644, 1118.467593075366, 123960.24199425719), 340, 343),
+], ids=["jerk-0.6", "acceleration-0.78"])
+def test_near_the_stopping_point_the_stops_shape_solved(start, target, bounds, lp, samples):
+    assert _within_the_lp_optimum(start, target, bounds) == (lp, samples)
+
+
 # -- the running plan's own rest, from random samples of random running plans ------------------
 
 def _random_restarts(count, seed=2026):

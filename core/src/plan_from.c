@@ -2381,6 +2381,133 @@ static void cruise_at_the_bounds(candidate *best, const pf *P)
 }
 
 
+/* Gaussian elimination with partial pivoting of the n x n system A x = A[.][n], n <= NVAR,
+ * the solution into x; 0 where a pivot is not above tiny */
+static int solve_small(double A[NVAR][NVAR + 1], int n, double *x, double tiny)
+{
+    int i, j, k;
+    for (k = 0; k < n; ++k) {
+        int piv = k;
+        for (i = k + 1; i < n; ++i)
+            if (fabs(A[i][k]) > fabs(A[piv][k])) piv = i;
+        if (!(fabs(A[piv][k]) > tiny)) return 0;
+        for (j = k; j <= n && piv != k; ++j) {
+            const double t = A[k][j];
+            A[k][j] = A[piv][j];
+            A[piv][j] = t;
+        }
+        for (i = k + 1; i < n; ++i) {
+            const double f = A[i][k] / A[k][k];
+            for (j = k; j <= n; ++j) A[i][j] -= f * A[k][j];
+        }
+    }
+    for (i = n - 1; i >= 0; --i) {
+        double r = A[i][n];
+        for (j = i + 1; j < n; ++j) r -= A[i][j] * x[j];
+        x[i] = r / A[i][i];
+    }
+    return 1;
+}
+
+/* The misses of SHAPED segments (seg, len, continuous): the end state against the target
+ * (4 rows, scaled by sc), then for each hold after an arc the level it holds at its bound
+ * (what[h]: 3 the jerk, 2 the acceleration with the jerk 0, 1 the velocity with both 0, 0
+ * none; at level[h]), each row in its bound */
+static int shaped_miss(const pf *P, const int *seg, int m, const double *len, const int *what,
+                       const double *level, const double *sc, double *F)
+{
+    double x[4];
+    int i, r = 4, h = 0, q;
+    for (i = 0; i < 4; ++i) x[i] = P->x0[i];
+    for (i = 0; i < m; ++i) {
+        if (seg[i] == 0) {
+            const int w = what[h];
+            for (q = 3; w > 0 && q >= w; --q)
+                F[r++] = (x[q] - (q == w ? level[h] : 0.0)) / P->B[q];
+            h += 1;
+        }
+        if (len[i] > 0) advance(4, x, seg[i] * P->B[4], len[i]);
+    }
+    for (i = 0; i < 4; ++i) F[i] = (x[i] - (i == 0 ? P->T : 0.0)) / sc[i];
+    return r;
+}
+
+/* The continuous lengths of SHAPED segments that end at rest at the target with each hold
+ * after an arc at the bound it holds in len's guess (the jerk where it is over half its
+ * bound there, else the acceleration, else the velocity), by Levenberg-Marquardt on the
+ * lengths (kept >= 0) from len; 0 when it does not converge (len then as it was) */
+static int shaped_solve(const pf *P, const int *seg, int m, double *len)
+{
+    double t[NVAR], level[NVAR], sc[4], F[4 + 3 * NVAR], x[4], lambda = 1e-3, tau = 0;
+    int what[NVAR], i, j, k, it, rows, h = 0, any_arc = 0;
+    for (i = 0; i < 4; ++i) x[i] = P->x0[i];
+    for (i = 0; i < m; ++i) {
+        t[i] = len[i];
+        tau = dmax(tau, len[i]);
+        if (seg[i] == 0) {
+            what[h] = 0;
+            if (any_arc)
+                for (k = 3; k >= 1 && what[h] == 0; --k)
+                    if (fabs(x[k]) > 0.5 * P->B[k]) {
+                        what[h] = k;
+                        level[h] = sgn(x[k]) * P->B[k];
+                    }
+            h += 1;
+        } else {
+            any_arc = 1;
+        }
+        if (len[i] > 0) advance(4, x, seg[i] * P->B[4], len[i]);
+    }
+    for (i = 0; i < 4; ++i) {
+        double sz = P->B[4];
+        for (k = 1; k <= 4 - i; ++k) sz *= tau / k;
+        sc[i] = dmax(sz, fabs((i == 0 ? P->T : 0.0) - P->x0[i]));
+        if (!(sc[i] > 0) || !isfinite(sc[i])) return 0;
+    }
+    rows = shaped_miss(P, seg, m, t, what, level, sc, F);
+    for (it = 0; it < 40; ++it) {
+        double Jm[4 + 3 * NVAR][NVAR], A[NVAR][NVAR + 1], g[NVAR], tt[NVAR], Ft[4 + 3 * NVAR], f0 = 0, ft;
+        int tries;
+        for (i = 0; i < rows; ++i) f0 += F[i] * F[i];
+        if (f0 <= 1e-26) break;
+        for (j = 0; j < m; ++j) {
+            double tj[NVAR], Fj[4 + 3 * NVAR];
+            const double d = 1e-7 * dmax(t[j], tau);
+            memcpy(tj, t, sizeof tj);
+            tj[j] += d;
+            (void)shaped_miss(P, seg, m, tj, what, level, sc, Fj);
+            for (i = 0; i < rows; ++i) Jm[i][j] = (Fj[i] - F[i]) / d;
+        }
+        for (tries = 0; tries < 10; ++tries, lambda *= 10) {
+            for (i = 0; i < m; ++i) {
+                A[i][m] = 0;
+                for (k = 0; k < rows; ++k) A[i][m] -= Jm[k][i] * F[k];
+                for (j = 0; j < m; ++j) {
+                    A[i][j] = 0;
+                    for (k = 0; k < rows; ++k) A[i][j] += Jm[k][i] * Jm[k][j];
+                }
+                A[i][i] = A[i][i] * (1 + lambda) + 1e-30;
+            }
+            if (!solve_small(A, m, g, 0.0)) continue;
+            for (i = 0; i < m; ++i) tt[i] = dmax(0.0, t[i] + g[i]);
+            (void)shaped_miss(P, seg, m, tt, what, level, sc, Ft);
+            ft = 0;
+            for (i = 0; i < rows; ++i) ft += Ft[i] * Ft[i];
+            if (ft < f0) {
+                memcpy(t, tt, sizeof(double) * (size_t)m);
+                memcpy(F, Ft, sizeof(double) * (size_t)rows);
+                lambda = dmax(lambda / 30, 1e-12);
+                break;
+            }
+        }
+        if (tries == 10) break;
+    }
+    for (i = 0; i < rows; ++i)
+        if (!(fabs(F[i]) < 1e-9)) return 0;
+    memcpy(len, t, sizeof(double) * (size_t)m);
+    return 1;
+}
+
 /* A target about a stopping distance ahead: the stop's own shape in SHAPED form. The stop
  * (the search of node L - 1 to rest, position free) as arcs at +-B_L (a phase of x_L = u as
  * |u| / B_L of its samples at the bound, the rest of it split between the holds around it)
@@ -2388,7 +2515,9 @@ static void cruise_at_the_bounds(candidate *best, const pf *P)
  * shape, its switches moved); for one a little short they overshoot the jerk at the end and
  * bring it back: arcs of one sign with a hold of under 2 samples between merged, and where
  * that leaves 3 arcs, one more of the last's opposite sign at the end. Each laid on the grid
- * (shaped_best); the search goes on from the best, with candidates of its own. */
+ * (shaped_best) as it is, and solved (shaped_solve: the lengths that end at the target with
+ * the holds at their bounds, the stop's own holds being a sample or two off for it); the
+ * search goes on from the best of each, with candidates of its own. */
 static void near_the_stop(candidate *best, const pf *P)
 {
     pf Q = *P, T = *P;
@@ -2462,6 +2591,36 @@ static void near_the_stop(candidate *best, const pf *P)
         left = 16;
         found = shaped_best(&T, mlen, from, &bv);
         if (found >= 0) consider_own(best, &T, from, NEAR_BUDGET);
+        /* and solved: the lengths that end at the target with the holds at their bounds, under
+         * the bounds as they are and lowered by 1, 2 and 4 samples' worth of the plan (room for
+         * the grid), until one holds on the grid; the search from the best of them too */
+        {
+            static const double lowered[4] = {0, 1, 2, 4};
+            double sl[NVAR], c[NVAR], total = 0, least = INF;
+            int q, i, solved = -1;
+            pf G = *P;
+            for (q = 0; q < 4 && solved < 1; ++q) {
+                verdict sv;
+                int f;
+                for (i = 2; i <= 4 && q > 0; ++i) G.B[i] = P->B[i] * (1 - lowered[q] / total);
+                memcpy(sl, mlen, sizeof sl);
+                if (!shaped_solve(&G, mseg, m, sl)) {
+                    if (q == 0) break; /* (nothing to lower from) */
+                    continue;
+                }
+                if (q == 0)
+                    for (i = 0; i < m; ++i) total += sl[i] + (mseg[i] != 0); /* its samples */
+                if (!(total >= 8)) break;
+                left = 16;
+                f = shaped_best(&T, sl, c, &sv);
+                if (f == 1 || (f == 0 && sv.worst < least)) {
+                    memcpy(from, c, sizeof c);
+                    least = sv.worst;
+                    solved = f;
+                }
+            }
+            if (solved >= 0) consider_own(best, &T, from, NEAR_BUDGET);
+        }
     }
 }
 
