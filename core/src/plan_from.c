@@ -132,10 +132,12 @@ typedef struct pf {
                        searched once the best found so far reaches it */
     int hold;       /* in it, x_{L-1} held at its bound after arc hold - 1 (0: no hold) */
     int nseg;       /* in SHAPED, its segments (count variables): seg[i] +-1 an arc at +-B_L and
-                       its switch sample, 0 a hold (x_L = 0); exactly top arcs (the fit's
-                       columns, arc_col), which its makers (turn_at_the_bounds,
-                       cruise_at_the_bounds, near_the_stop) keep */
+                       its switch sample, +-2 the same with the switch sample at
+                       +-fixed_switch B_L (not free), 0 a hold (x_L = 0); exactly top arcs of
+                       +-1 (the fit's columns, arc_col), which its makers
+                       (turn_at_the_bounds, cruise_at_the_bounds, near_the_stop) keep */
     int seg[NVAR];
+    double fixed_switch;
     struct memo *memo; /* the call's candidates that did not hold (NULL: none) */
 } pf;
 
@@ -260,12 +262,14 @@ static void expand(const pf *P, const double *n, phases *ph)
         memset(ph, 0, sizeof *ph);
         ph->L = P->L;
         for (i = 0; i < P->nseg; ++i) {
+            const int sg = P->seg[i] > 0 ? 1 : P->seg[i] < 0 ? -1 : 0;
             ph->len[ph->n] = n[i];
-            ph->u0[ph->n] = P->seg[i] * P->B[P->L];
+            ph->u0[ph->n] = sg * P->B[P->L];
             ph->n += 1;
-            if (P->seg[i] != 0) { /* the arc's switch sample */
+            if (sg != 0) { /* the arc's switch sample: free, or fixed */
                 ph->len[ph->n] = 1;
-                ph->uw[ph->n][arc_col(P, arc++)] = 1.0;
+                if (P->seg[i] == sg) ph->uw[ph->n][arc_col(P, arc++)] = 1.0;
+                else ph->u0[ph->n] = sg * P->fixed_switch * P->B[P->L];
                 ph->n += 1;
             }
         }
@@ -863,9 +867,16 @@ static uint64_t memo_key(const pf *P, const double *n)
                    P->merged + 2 * P->switches + 16 * P->free_end, P->relax[1], P->relax[2], P->relax[3]};
     uint64_t h = 0x243f6a8885a308d3u, t;
     int i, code = 0;
-    for (i = 0; i < nv && P->arcs == SHAPED; ++i) code = 3 * code + P->seg[i] + 1;
+    for (i = 0; i < nv && P->arcs == SHAPED; ++i) code = 5 * code + P->seg[i] + 2;
     ints[1] += 32 * code;
     memcpy(&t, &P->T, sizeof t);
+    for (i = 0; i < nv && P->arcs == SHAPED; ++i)
+        if (P->seg[i] == 2 || P->seg[i] == -2) { /* the fixed switch's value too */
+            uint64_t f;
+            memcpy(&f, &P->fixed_switch, sizeof f);
+            t ^= f * 0x9e3779b97f4a7c15u;
+            break;
+        }
     for (i = 0; i < nv + 6; ++i) {
         h ^= i < nv ? (uint64_t)n[i] : i < nv + 5 ? (uint64_t)(int64_t)ints[i - nv] : t;
         h *= 0x9e3779b97f4a7c15u;
@@ -2433,9 +2444,10 @@ static int shaped_miss(const pf *P, const int *seg, int m, const double *len, co
 }
 
 /* The continuous lengths of SHAPED segments that end at rest at the target with each hold
- * after an arc at the bound it holds in len's guess (the jerk where it is over half its
- * bound there, else the acceleration, else the velocity), by Levenberg-Marquardt on the
- * lengths (kept >= 0) from len; 0 when it does not converge (len then as it was) */
+ * after an arc at the bound it holds in len's guess (the jerk where it is over 90 % of its
+ * bound there, else the acceleration, else the velocity; else the hold is free), by
+ * Levenberg-Marquardt on the lengths (kept >= 0) from len; 0 when it does not converge (len
+ * then as it was) */
 static int shaped_solve(const pf *P, const int *seg, int m, double *len)
 {
     double t[NVAR], level[NVAR], sc[4], F[4 + 3 * NVAR], x[4], lambda = 1e-3, tau = 0;
@@ -2448,7 +2460,7 @@ static int shaped_solve(const pf *P, const int *seg, int m, double *len)
             what[h] = 0;
             if (any_arc)
                 for (k = 3; k >= 1 && what[h] == 0; --k)
-                    if (fabs(x[k]) > 0.5 * P->B[k]) {
+                    if (fabs(x[k]) > 0.9 * P->B[k]) {
                         what[h] = k;
                         level[h] = sgn(x[k]) * P->B[k];
                     }
@@ -2560,14 +2572,17 @@ static void near_the_stop(candidate *best, const pf *P)
     T.switches = 0;
     T.arcs = SHAPED;
     T.budget = &left;
-    for (k = 0; k < 3; ++k) {
-        int m = 0, found, added = 0;
+    for (k = 0; k < 4; ++k) {
+        int m = 0, found = -1, added = 0, first = -1;
         verdict bv;
         /* k = 0: the stop's arcs; 1, 2: merged across short holds, and one more, to a quarter of
-         * the jerk's bound and to it (the last arc longer by as much) */
+         * the jerk's bound and to it (the last arc longer by as much); 3: the stop's 4 arcs, the
+         * last on past 0 by as much as it came (to the jerk's bound at most), a hold there and a
+         * fifth arc back (solved only, and the first arc's switch sample fixed at its
+         * continuous fraction: the fit takes 4) */
         const double extra = (k == 1 ? 0.25 : 1.0) * P->B[3] / P->B[4];
         for (p = 0; p < nseg; ++p) {
-            const int short_hold = k >= 1 && seg[p] == 0 && len[p] < 2 && p > 0 && p + 1 < nseg &&
+            const int short_hold = (k == 1 || k == 2) && seg[p] == 0 && len[p] < 2 && p > 0 && p + 1 < nseg &&
                                    seg[p - 1] == seg[p + 1];
             if (short_hold) { /* dropped: the merged arc turns x_{L-1} at once */
                 mlen[m - 1] += len[p + 1];
@@ -2578,18 +2593,34 @@ static void near_the_stop(candidate *best, const pf *P)
             mlen[m++] = len[p];
         }
         for (p = 0, arcs = 0; p < m; ++p) arcs += mseg[p] != 0;
-        if (k >= 1 && arcs == 3 && m < NVAR) {
+        if ((k == 1 || k == 2) && arcs == 3 && m < NVAR) {
             mlen[m - 1] += extra;
             mseg[m] = -mseg[m - 1];
             mlen[m++] = extra;
             arcs = 4;
             added = 1;
         }
-        if (arcs != 4 || (k == 2 && !added) || (k >= 1 && m == nseg && !memcmp(mseg, seg, sizeof(int) * (size_t)m))) continue;
+        if (k == 3) {
+            double q;
+            if (arcs != 4 || m + 2 > NVAR) continue;
+            /* (the swing: as far past 0 as the last arc came from, at most to the bound) */
+            q = dmin(P->B[3] / P->B[4], mlen[m - 1]);
+            mlen[m - 1] += q;
+            mseg[m] = 0;
+            mlen[m++] = 1;
+            mseg[m] = -mseg[m - 2];
+            mlen[m++] = q;
+            for (p = 0; p < m && first < 0; ++p)
+                if (mseg[p] != 0) first = p;
+        } else if (arcs != 4 || (k == 2 && !added) ||
+                   (k >= 1 && m == nseg && !memcmp(mseg, seg, sizeof(int) * (size_t)m))) {
+            continue;
+        }
         memcpy(T.seg, mseg, sizeof(int) * (size_t)m);
         T.nseg = m;
+        if (first >= 0) T.seg[first] *= 2;
         left = 16;
-        found = shaped_best(&T, mlen, from, &bv);
+        if (k < 3) found = shaped_best(&T, mlen, from, &bv);
         if (found >= 0) consider_own(best, &T, from, NEAR_BUDGET);
         /* and solved: the lengths that end at the target with the holds at their bounds, under
          * the bounds as they are and lowered by 1, 2 and 4 samples' worth of the plan (room for
@@ -2611,6 +2642,15 @@ static void near_the_stop(candidate *best, const pf *P)
                 if (q == 0)
                     for (i = 0; i < m; ++i) total += sl[i] + (mseg[i] != 0); /* its samples */
                 if (!(total >= 8)) break;
+                if (first >= 0) { /* the first arc's fraction past its whole samples, laid as below */
+                    double t = 0, g = 0;
+                    for (i = 0; i < first; ++i) {
+                        t += sl[i];
+                        g += dmax(floor(t - g + 1e-6), 0.0);
+                    }
+                    t += sl[first];
+                    T.fixed_switch = dmin(dmax(t - g - floor(t - g + 1e-6), 0.0), 1.0);
+                }
                 left = 16;
                 f = shaped_best(&T, sl, c, &sv);
                 if (f == 1 || (f == 0 && sv.worst < least)) {
