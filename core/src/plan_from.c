@@ -470,7 +470,7 @@ static void end_state(const pf *P, const phases *ph, const double *W, double *x,
 /* LU with partial pivoting of the first nc columns of M (rows >= nc; a column past them, a
  * right-hand side, is left as it is): row swaps into perm, multipliers into mult, the upper
  * triangle in M; 0 when a pivot is not above tiny */
-static int lu_factor(double M[5][6], int rows, int nc, int *perm, double mult[5][5], double tiny)
+static int lu_factor(double M[NVAR][NVAR + 1], int rows, int nc, int *perm, double mult[NVAR][NVAR], double tiny)
 {
     int i, j, r;
     for (j = 0; j < nc; ++j) {
@@ -496,7 +496,7 @@ static int lu_factor(double M[5][6], int rows, int nc, int *perm, double mult[5]
  * swaps and eliminations in the order the factorisation made them (so the multipliers stay
  * where they were computed): the first nc entries become the solution, the rest the
  * residuals of the other rows */
-static void lu_apply(double M[5][6], const int *perm, double mult[5][5], int rows, int nc, double *rhs)
+static void lu_apply(double M[NVAR][NVAR + 1], const int *perm, double mult[NVAR][NVAR], int rows, int nc, double *rhs)
 {
     int j, r, i;
     for (j = 0; j < nc; ++j) {
@@ -590,7 +590,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     /* rows: x_{L-top} .. x_{L-2} (x_{L-1} ends at 0 by the structure), in the arcs template
      * .. x_{L-1} */
     const int L = P->L, top = P->top, rows = P->arcs ? top : top - 1;
-    double M[5][6], e0[4], col[NW][4], scale[4], rhs[4], mult[5][5];
+    double M[NVAR][NVAR + 1], e0[4], col[NW][4], scale[4], rhs[4], mult[NVAR][NVAR];
     /* is_free[l]: W[l] is a free amplitude (the peaks W_2 .. W_top, or the arcs', and the
      * fractional switch's where it is taken) */
     int is_free[NW] = {0, 0, 0, 0, 0, 0}, cols[4], perm[5] = {0, 0, 0, 0, 0}, nc = 0, nfree = 0, i, j, k, l, r;
@@ -1306,6 +1306,66 @@ static int merged_guide(const pf *P, const double *g, const double *W, double *m
 /* The arcs template's end miss for real lengths t (the arcs', then the hold's) at amplitudes
  * +-B_L (signs arc_sign): the rows of the fit, each over its scale sc; with a hold, also how
  * far x_{L-1} is from its bound where the hold starts */
+/* ---- Levenberg-Marquardt on a guide's lengths ------------------------------------------ */
+
+#define LM_ROWS (4 + 3 * NVAR)
+
+/* a guide's misses (each row scaled) at lengths t into F; returns how many rows */
+typedef int (*lm_miss)(const void *ctx, const double *t, double *F);
+
+/* Levenberg-Marquardt on the n lengths t (in place, kept >= 0) for misses of 0: a forward-
+ * difference Jacobian (steps of 1e-7 of the longer of the length and tau), at most 40 steps,
+ * the damping raised tenfold until a step lowers the sum of squares (at most 10 times), and
+ * lowered 30-fold after one that does. 1 where the misses end under 1e-9 each. */
+static int lm_solve(int n, double *t, double tau, lm_miss miss, const void *ctx)
+{
+    double F[LM_ROWS], lambda = 1e-3;
+    const int rows = miss(ctx, t, F);
+    int i, j, k, it;
+    for (it = 0; it < 40; ++it) {
+        double Jm[LM_ROWS][NVAR], A[NVAR][NVAR + 1], mult[NVAR][NVAR], g[LM_ROWS], tt[NVAR], Ft[LM_ROWS], f0 = 0, ft;
+        int tries, perm[NVAR];
+        for (i = 0; i < rows; ++i) f0 += F[i] * F[i];
+        if (f0 <= 1e-26) return 1; /* (a NaN goes on, to fail the test below) */
+        for (j = 0; j < n; ++j) {
+            double tj[NVAR], Fj[LM_ROWS];
+            const double d = 1e-7 * dmax(t[j], tau);
+            memcpy(tj, t, sizeof(double) * (size_t)n);
+            tj[j] += d;
+            (void)miss(ctx, tj, Fj);
+            for (i = 0; i < rows; ++i) Jm[i][j] = (Fj[i] - F[i]) / d;
+        }
+        for (tries = 0; tries < 10; ++tries, lambda *= 10) {
+            for (i = 0; i < n; ++i) {
+                g[i] = 0;
+                for (k = 0; k < rows; ++k) g[i] -= Jm[k][i] * F[k];
+                for (j = 0; j < n; ++j) {
+                    A[i][j] = 0;
+                    for (k = 0; k < rows; ++k) A[i][j] += Jm[k][i] * Jm[k][j];
+                }
+                A[i][i] *= 1 + lambda;
+                A[i][i] += 1e-30;
+            }
+            if (!lu_factor(A, n, n, perm, mult, 0.0)) continue;
+            lu_apply(A, perm, mult, n, n, g);
+            for (i = 0; i < n; ++i) tt[i] = dmax(0.0, t[i] + g[i]);
+            (void)miss(ctx, tt, Ft);
+            ft = 0;
+            for (i = 0; i < rows; ++i) ft += Ft[i] * Ft[i];
+            if (ft < f0) {
+                memcpy(t, tt, sizeof(double) * (size_t)n);
+                memcpy(F, Ft, sizeof(double) * (size_t)rows);
+                lambda = dmax(lambda / 30, 1e-12);
+                break;
+            }
+        }
+        if (tries == 10) break;
+    }
+    for (i = 0; i < rows; ++i)
+        if (!(fabs(F[i]) < 1e-9)) return 0;
+    return 1;
+}
+
 static void arcs_miss(const pf *P, const double *t, const double *sc, double *F)
 {
     const int L = P->L;
@@ -1337,16 +1397,24 @@ static double arcs_way(const pf *P, int i)
  * to the end conditions (with a hold: x_{L-1} at its bound through it), by
  * Levenberg-Marquardt on the lengths (kept >= 0) from t0, with the first arc's sign
  * P->sigma. 0 when it does not converge. */
-static int arcs_guide(const pf *P, const double *t0, double *t)
+typedef struct arcs_ctx {
+    const pf *P;
+    const double *sc;
+} arcs_ctx;
+
+static int arcs_rows(const void *ctx, const double *t, double *F)
 {
-    const int n = nvars(P), L = P->L;
-    double sc[4], F[5], lambda = 1e-3, tau = 0;
-    int i, j, k, it;
-    for (i = 0; i < n; ++i) {
-        t[i] = t0[i];
-        tau = dmax(tau, t0[i]);
-    }
-    /* each row in what an arc of about the lengths changes it by, or its own size */
+    const arcs_ctx *c = (const arcs_ctx *)ctx;
+    arcs_miss(c->P, t, c->sc, F);
+    return nvars(c->P);
+}
+
+/* The end conditions' row scales of a guide whose lengths are about tau: what an arc of B_L
+ * that long changes each by, or its own way (arcs_way); 0 where one is not positive and finite */
+static int end_scales(const pf *P, double tau, double *sc)
+{
+    const int L = P->L;
+    int i, k;
     for (i = 0; i < P->top; ++i) {
         const int xi = L - P->top + i;
         double m = P->B[L];
@@ -1354,49 +1422,23 @@ static int arcs_guide(const pf *P, const double *t0, double *t)
         sc[i] = dmax(m, arcs_way(P, i));
         if (!(sc[i] > 0) || !isfinite(sc[i])) return 0;
     }
-    arcs_miss(P, t, sc, F);
-    for (it = 0; it < 40; ++it) {
-        double J[5][5], f0 = 0, A[5][6], mult[5][5], g[5], tt[5], Ft[5], ft;
-        int tries, perm[5];
-        for (i = 0; i < n; ++i) f0 += F[i] * F[i];
-        if (f0 <= 1e-26) return 1; /* (a NaN goes on, to fail the test below) */
-        for (j = 0; j < n; ++j) {
-            double tj[5], Fj[5];
-            const double d = 1e-7 * dmax(t[j], tau);
-            memcpy(tj, t, sizeof tj);
-            tj[j] += d;
-            arcs_miss(P, tj, sc, Fj);
-            for (i = 0; i < n; ++i) J[i][j] = (Fj[i] - F[i]) / d;
-        }
-        for (tries = 0; tries < 10; ++tries, lambda *= 10) {
-            for (i = 0; i < n; ++i) {
-                g[i] = 0;
-                for (k = 0; k < n; ++k) g[i] -= J[k][i] * F[k];
-                for (j = 0; j < n; ++j) {
-                    A[i][j] = 0;
-                    for (k = 0; k < n; ++k) A[i][j] += J[k][i] * J[k][j];
-                }
-                A[i][i] *= 1 + lambda;
-                A[i][i] += 1e-30;
-            }
-            if (!lu_factor(A, n, n, perm, mult, 0.0)) continue;
-            lu_apply(A, perm, mult, n, n, g);
-            for (i = 0; i < n; ++i) tt[i] = dmax(0.0, t[i] + g[i]);
-            arcs_miss(P, tt, sc, Ft);
-            ft = 0;
-            for (i = 0; i < n; ++i) ft += Ft[i] * Ft[i];
-            if (ft < f0) {
-                memcpy(t, tt, sizeof tt);
-                memcpy(F, Ft, sizeof Ft);
-                lambda = dmax(lambda / 30, 1e-12);
-                break;
-            }
-        }
-        if (tries == 10) break;
-    }
-    for (i = 0; i < n; ++i)
-        if (!(fabs(F[i]) < 1e-9)) return 0;
     return 1;
+}
+
+static int arcs_guide(const pf *P, const double *t0, double *t)
+{
+    const int n = nvars(P);
+    double sc[4], tau = 0;
+    arcs_ctx ctx;
+    int i;
+    for (i = 0; i < n; ++i) {
+        t[i] = t0[i];
+        tau = dmax(tau, t0[i]);
+    }
+    if (!end_scales(P, tau, sc)) return 0;
+    ctx.P = P;
+    ctx.sc = sc;
+    return lm_solve(n, t, tau, arcs_rows, &ctx);
 }
 
 /* ---- the plan -------------------------------------------------------------------------- */
@@ -2335,6 +2377,65 @@ static int shaped_best(pf *T, const double *len, double *from, verdict *best_v)
     return found;
 }
 
+/* A SHAPED template's continuous lengths under the bounds of G (lowered or not) into len, and
+ * their samples into *total; 0 where there are none. T is the template (its fixed switch may
+ * be set here), ctx the maker's. */
+typedef int (*shaped_lengths)(const pf *G, pf *T, const void *ctx, double *len, double *total);
+
+/* The search from template T's best candidate on the grid: its continuous lengths (`lengths`)
+ * under the bounds as they are and lowered by 1, 2 and 4 samples' worth of the plan (room for
+ * the grid), until one holds on the grid (shaped_best, 16 fits each); from the shortest that
+ * holds, else the one that passes its bounds the least, with `budget` candidates of its own */
+static void shaped_search(candidate *best, pf *T, const pf *P, shaped_lengths lengths, const void *ctx,
+                          int budget)
+{
+    static const double lowered[4] = {0, 1, 2, 4};
+    double len[NVAR], c[NVAR], from[NVAR], total = 0, least = INF;
+    int q, i, found = -1, left, *was = T->budget;
+    pf G = *P;
+    T->budget = &left;
+    for (q = 0; q < 4 && found < 1; ++q) {
+        verdict v;
+        double samples;
+        int f;
+        for (i = 2; i <= 4 && q > 0; ++i) G.B[i] = P->B[i] * (1 - lowered[q] / total);
+        if (!lengths(&G, T, ctx, len, &samples)) {
+            if (q == 0) break; /* (nothing to lower from) */
+            continue;
+        }
+        if (q == 0) total = samples;
+        if (!(total >= 8)) break;
+        left = 16;
+        f = shaped_best(T, len, c, &v);
+        if (f == 1 || (f == 0 && v.worst < least)) {
+            memcpy(from, c, sizeof c);
+            least = v.worst;
+            found = f;
+        }
+    }
+    T->budget = was; /* (the caller's again: left is gone after the return) */
+    if (found >= 0) consider_own(best, T, from, budget);
+}
+
+/* cruise_at_the_bounds' lengths: the stop's (R3's guide) after the cruise that then ends at
+ * the target */
+static int cruise_lengths(const pf *G, pf *T, const void *ctx, double *len, double *total)
+{
+    static const int pattern[8] = {0, -1, 0, 1, 0, 1, 0, -1};
+    const double v0 = G->x0[1];
+    double q[3], stopping, cruise;
+    int i;
+    (void)T;
+    (void)ctx;
+    guide_r(G, 3, v0, q); /* nd, nj, na: the stop takes 4 nd + 2 nj + na, its way v0 times half that */
+    stopping = 4 * q[0] + 2 * q[1] + q[2];
+    cruise = G->T / v0 - stopping / 2;
+    if (!(q[0] > 0) || !(cruise >= 0) || !(cruise + stopping <= SF_PLAN_MAX_SAMPLES)) return 0;
+    for (i = 0; i < 8; ++i) len[i] = pattern[i] != 0 ? q[0] : i == 0 ? cruise : i == 4 ? q[2] : q[1];
+    *total = cruise + stopping;
+    return 1;
+}
+
 /* From a cruise (acceleration and jerk 0) towards a target at least a stopping distance
  * ahead: the cruise held, then the time-optimal stop at the bounds in SHAPED form, as the LP's
  * optima have it:
@@ -2353,72 +2454,22 @@ static int shaped_best(pf *T, const double *len, double *from, verdict *best_v)
 static void cruise_at_the_bounds(candidate *best, const pf *P)
 {
     static const int pattern[8] = {0, -1, 0, 1, 0, 1, 0, -1};
-    static const double lowered[4] = {0, 1, 2, 4}; /* samples' worth of the plan */
-    const double v0 = P->x0[1], s = v0 > 0 ? 1.0 : -1.0;
-    double q[3], len[8], c[NVAR], from[NVAR], cruise, stopping, least = INF, N = 0;
-    pf T = *P, G = *P;
-    int i, k, found = -1, left;
-    if (P->L != 4 || P->top != 4 || P->x0[2] != 0 || P->x0[3] != 0 || !(v0 * P->T > 0) || P->outside[1])
+    const double s = P->x0[1] > 0 ? 1.0 : -1.0;
+    double len[NVAR], N;
+    pf T = *P;
+    int i;
+    if (P->L != 4 || P->top != 4 || P->x0[2] != 0 || P->x0[3] != 0 || !(P->x0[1] * P->T > 0) || P->outside[1])
         return;
+    if (!cruise_lengths(P, &T, NULL, len, &N) || !(N >= 8)) return;
+    if (best->found && !(ceil(N - 1e-6) < best->v.total)) return; /* nothing to gain */
     T.merged = 0;
     T.switches = 0;
     T.arcs = SHAPED;
     T.nseg = 8;
-    T.budget = &left;
     for (i = 0; i < 8; ++i) T.seg[i] = (int)(pattern[i] * s);
-    for (k = 0; k < 4 && found < 1; ++k) {
-        verdict v;
-        int f;
-        for (i = 2; i <= 4 && k > 0; ++i) G.B[i] = P->B[i] * (1 - lowered[k] / N);
-        guide_r(&G, 3, v0, q); /* nd, nj, na: the stop takes 4 nd + 2 nj + na, its way v0 times half that */
-        stopping = 4 * q[0] + 2 * q[1] + q[2];
-        cruise = P->T / v0 - stopping / 2;
-        if (!(q[0] > 0) || !(cruise >= 0) || !(cruise + stopping <= SF_PLAN_MAX_SAMPLES)) break;
-        if (k == 0) {
-            N = cruise + stopping;
-            if (!(N >= 8)) return;
-            if (best->found && !(ceil(N - 1e-6) < best->v.total)) return; /* nothing to gain */
-        }
-        for (i = 0; i < 8; ++i) len[i] = pattern[i] != 0 ? q[0] : i == 0 ? cruise : i == 4 ? q[2] : q[1];
-        left = 16;
-        f = shaped_best(&T, len, c, &v);
-        if (f == 1 || (f == 0 && v.worst < least)) {
-            memcpy(from, c, sizeof from);
-            least = v.worst;
-            found = f;
-        }
-    }
-    if (found >= 0) consider_own(best, &T, from, SEED_BUDGET);
+    shaped_search(best, &T, P, cruise_lengths, NULL, SEED_BUDGET);
 }
 
-
-/* Gaussian elimination with partial pivoting of the n x n system A x = A[.][n], n <= NVAR,
- * the solution into x; 0 where a pivot is not above tiny */
-static int solve_small(double A[NVAR][NVAR + 1], int n, double *x, double tiny)
-{
-    int i, j, k;
-    for (k = 0; k < n; ++k) {
-        int piv = k;
-        for (i = k + 1; i < n; ++i)
-            if (fabs(A[i][k]) > fabs(A[piv][k])) piv = i;
-        if (!(fabs(A[piv][k]) > tiny)) return 0;
-        for (j = k; j <= n && piv != k; ++j) {
-            const double t = A[k][j];
-            A[k][j] = A[piv][j];
-            A[piv][j] = t;
-        }
-        for (i = k + 1; i < n; ++i) {
-            const double f = A[i][k] / A[k][k];
-            for (j = k; j <= n; ++j) A[i][j] -= f * A[k][j];
-        }
-    }
-    for (i = n - 1; i >= 0; --i) {
-        double r = A[i][n];
-        for (j = i + 1; j < n; ++j) r -= A[i][j] * x[j];
-        x[i] = r / A[i][i];
-    }
-    return 1;
-}
 
 /* The misses of SHAPED segments (seg, len, continuous): the end state against the target
  * (4 rows, scaled by sc), then for each hold after an arc the level it holds at its bound
@@ -2448,10 +2499,24 @@ static int shaped_miss(const pf *P, const int *seg, int m, const double *len, co
  * bound there, else the acceleration, else the velocity; else the hold is free), by
  * Levenberg-Marquardt on the lengths (kept >= 0) from len; 0 when it does not converge (len
  * then as it was) */
+typedef struct shaped_ctx {
+    const pf *P;
+    const int *seg, *what;
+    int m;
+    const double *level, *sc;
+} shaped_ctx;
+
+static int shaped_rows(const void *ctx, const double *t, double *F)
+{
+    const shaped_ctx *c = (const shaped_ctx *)ctx;
+    return shaped_miss(c->P, c->seg, c->m, t, c->what, c->level, c->sc, F);
+}
+
 static int shaped_solve(const pf *P, const int *seg, int m, double *len)
 {
-    double t[NVAR], level[NVAR], sc[4], F[4 + 3 * NVAR], x[4], lambda = 1e-3, tau = 0;
-    int what[NVAR], i, j, k, it, rows, h = 0, any_arc = 0;
+    double t[NVAR], level[NVAR], sc[4], x[4], tau = 0;
+    int what[NVAR], i, k, h = 0, any_arc = 0;
+    shaped_ctx ctx;
     for (i = 0; i < 4; ++i) x[i] = P->x0[i];
     for (i = 0; i < m; ++i) {
         t[i] = len[i];
@@ -2470,53 +2535,45 @@ static int shaped_solve(const pf *P, const int *seg, int m, double *len)
         }
         if (len[i] > 0) advance(4, x, seg[i] * P->B[4], len[i]);
     }
-    for (i = 0; i < 4; ++i) {
-        double sz = P->B[4];
-        for (k = 1; k <= 4 - i; ++k) sz *= tau / k;
-        sc[i] = dmax(sz, fabs((i == 0 ? P->T : 0.0) - P->x0[i]));
-        if (!(sc[i] > 0) || !isfinite(sc[i])) return 0;
-    }
-    rows = shaped_miss(P, seg, m, t, what, level, sc, F);
-    for (it = 0; it < 40; ++it) {
-        double Jm[4 + 3 * NVAR][NVAR], A[NVAR][NVAR + 1], g[NVAR], tt[NVAR], Ft[4 + 3 * NVAR], f0 = 0, ft;
-        int tries;
-        for (i = 0; i < rows; ++i) f0 += F[i] * F[i];
-        if (f0 <= 1e-26) break;
-        for (j = 0; j < m; ++j) {
-            double tj[NVAR], Fj[4 + 3 * NVAR];
-            const double d = 1e-7 * dmax(t[j], tau);
-            memcpy(tj, t, sizeof tj);
-            tj[j] += d;
-            (void)shaped_miss(P, seg, m, tj, what, level, sc, Fj);
-            for (i = 0; i < rows; ++i) Jm[i][j] = (Fj[i] - F[i]) / d;
-        }
-        for (tries = 0; tries < 10; ++tries, lambda *= 10) {
-            for (i = 0; i < m; ++i) {
-                A[i][m] = 0;
-                for (k = 0; k < rows; ++k) A[i][m] -= Jm[k][i] * F[k];
-                for (j = 0; j < m; ++j) {
-                    A[i][j] = 0;
-                    for (k = 0; k < rows; ++k) A[i][j] += Jm[k][i] * Jm[k][j];
-                }
-                A[i][i] = A[i][i] * (1 + lambda) + 1e-30;
-            }
-            if (!solve_small(A, m, g, 0.0)) continue;
-            for (i = 0; i < m; ++i) tt[i] = dmax(0.0, t[i] + g[i]);
-            (void)shaped_miss(P, seg, m, tt, what, level, sc, Ft);
-            ft = 0;
-            for (i = 0; i < rows; ++i) ft += Ft[i] * Ft[i];
-            if (ft < f0) {
-                memcpy(t, tt, sizeof(double) * (size_t)m);
-                memcpy(F, Ft, sizeof(double) * (size_t)rows);
-                lambda = dmax(lambda / 30, 1e-12);
-                break;
-            }
-        }
-        if (tries == 10) break;
-    }
-    for (i = 0; i < rows; ++i)
-        if (!(fabs(F[i]) < 1e-9)) return 0;
+    if (P->top != 4 || !end_scales(P, tau, sc)) return 0;
+    ctx.P = P;
+    ctx.seg = seg;
+    ctx.what = what;
+    ctx.m = m;
+    ctx.level = level;
+    ctx.sc = sc;
+    if (!lm_solve(m, t, tau, shaped_rows, &ctx)) return 0;
     memcpy(len, t, sizeof(double) * (size_t)m);
+    return 1;
+}
+
+/* near_the_stop's shape: segments (continuous lengths: the guess), and the arc whose switch
+ * sample is fixed (-1: none) */
+typedef struct shape {
+    const int *seg;
+    const double *len;
+    int m, first;
+} shape;
+
+/* near_the_stop's lengths: the shape solved (shaped_solve) under G's bounds; where its first
+ * arc's switch is fixed, at the arc's fraction past its whole samples as shaped_counts lays
+ * them (the holds before it rounded down) */
+static int stop_lengths(const pf *G, pf *T, const void *ctx, double *len, double *total)
+{
+    const shape *sh = (const shape *)ctx;
+    int i;
+    memcpy(len, sh->len, sizeof(double) * (size_t)sh->m);
+    if (!shaped_solve(G, sh->seg, sh->m, len)) return 0;
+    for (i = 0, *total = 0; i < sh->m; ++i) *total += len[i] + (sh->seg[i] != 0); /* its samples */
+    if (sh->first >= 0) {
+        double t = 0, g = 0;
+        for (i = 0; i < sh->first; ++i) {
+            t += len[i];
+            g += dmax(floor(t - g + 1e-6), 0.0);
+        }
+        t += len[sh->first];
+        T->fixed_switch = dmin(dmax(t - g - floor(t - g + 1e-6), 0.0), 1.0);
+    }
     return 1;
 }
 
@@ -2622,44 +2679,10 @@ static void near_the_stop(candidate *best, const pf *P)
         left = 16;
         if (k < 3) found = shaped_best(&T, mlen, from, &bv);
         if (found >= 0) consider_own(best, &T, from, NEAR_BUDGET);
-        /* and solved: the lengths that end at the target with the holds at their bounds, under
-         * the bounds as they are and lowered by 1, 2 and 4 samples' worth of the plan (room for
-         * the grid), until one holds on the grid; the search from the best of them too */
+        /* and solved: the lengths that end at the target with the holds at their bounds */
         {
-            static const double lowered[4] = {0, 1, 2, 4};
-            double sl[NVAR], c[NVAR], total = 0, least = INF;
-            int q, i, solved = -1;
-            pf G = *P;
-            for (q = 0; q < 4 && solved < 1; ++q) {
-                verdict sv;
-                int f;
-                for (i = 2; i <= 4 && q > 0; ++i) G.B[i] = P->B[i] * (1 - lowered[q] / total);
-                memcpy(sl, mlen, sizeof sl);
-                if (!shaped_solve(&G, mseg, m, sl)) {
-                    if (q == 0) break; /* (nothing to lower from) */
-                    continue;
-                }
-                if (q == 0)
-                    for (i = 0; i < m; ++i) total += sl[i] + (mseg[i] != 0); /* its samples */
-                if (!(total >= 8)) break;
-                if (first >= 0) { /* the first arc's fraction past its whole samples, laid as below */
-                    double t = 0, g = 0;
-                    for (i = 0; i < first; ++i) {
-                        t += sl[i];
-                        g += dmax(floor(t - g + 1e-6), 0.0);
-                    }
-                    t += sl[first];
-                    T.fixed_switch = dmin(dmax(t - g - floor(t - g + 1e-6), 0.0), 1.0);
-                }
-                left = 16;
-                f = shaped_best(&T, sl, c, &sv);
-                if (f == 1 || (f == 0 && sv.worst < least)) {
-                    memcpy(from, c, sizeof c);
-                    least = sv.worst;
-                    solved = f;
-                }
-            }
-            if (solved >= 0) consider_own(best, &T, from, NEAR_BUDGET);
+            const shape sh = {mseg, mlen, m, first};
+            shaped_search(best, &T, P, stop_lengths, &sh, NEAR_BUDGET);
         }
     }
 }
