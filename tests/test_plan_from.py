@@ -235,45 +235,50 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
     assert _within_the_lp_optimum(start, 0.054 + beyond, B) == (lp, samples)
 
 
+# Cases the newer templates take (before them the plans were over 1 % + 2 samples, or far
+# over; the LP's count and the plan's):
+# - from a cruise, the stop at the bounds after it (plan_from.c: cruise_at_the_bounds);
+# - early in a move (the jerk at its bound, the acceleration and velocity small), a target a
+#   few % of the way past or short of where a stop from there comes to rest (the stops: 178,
+#   132 and 90 samples; the targets 3.4 % and 2.0 % past, 5.3 % short): the stop's own shape
+#   with its switches moved (near_the_stop), where the nest's search made a stop and a second
+#   move of it;
+# - the stop's shape solved: its arcs' and holds' continuous lengths that end at the target
+#   with each hold at its bound (shaped_solve), where the stop's own holds leave the grid too
+#   far off.
 @pytest.mark.parametrize("start, target, bounds, lp, samples", [
     # 206 cruise samples ahead, d_max so high that each arc is a sixth of a sample: 1019 before
-    ((0.0056020318838881835, 0.03703822733149212, 0.0, 0.0), 0.009347984264317745,
-     (0.03704177952905427, 0.5900897074062521, 16.488223425100628, 395493.07335327304), 603, 603),
-    # 1.7 cruise samples ahead, no jerk plateau: 157 before (LP 152; 1 % + 2 allows 155)
-    ((0.003120318969082925, 0.03846309977297904, 0.0, 0.0), 0.0038559445824586226,
-     (0.038501581121803345, 1.0593160497626433, 6086.1165239436605, 3621705.6784789967), 152, 153),
-], ids=["long-cruise-short-arcs", "no-jerk-plateau"])
-def test_from_a_cruise_the_stop_at_the_bounds(start, target, bounds, lp, samples):
-    assert _within_the_lp_optimum(start, target, bounds) == (lp, samples)
-
-
-# Early in a move (the jerk at its bound, the acceleration and velocity small), a target a few %
-# of the way past or short of where a stop from there comes to rest (the stops: 178, 132 and 90
-# samples; the targets 3.4 % and 2.0 % past, 5.3 % short): the stop's own shape with its
-# switches moved (plan_from.c: near_the_stop). The nest's search had made a stop and a second
-# move of it.
-@pytest.mark.parametrize("start, target, bounds, lp, samples", [
-    ((-3.3843110837105025e-05, -0.008599370223892466, -1.460197141735767, -124.27209716900146), -0.0006644400451497524,
-     (3.3041047768302403, 15.11544129568408, 124.45770562855958, 62170.62557754314), 180, 181),   # 212 before
-    ((-5.209136760508456e-06, -0.0016419611074123771, -0.3453571332933782, -36.35338245193454), -8.556338914449569e-05,
-     (0.02362549940403987, 15.877107424199318, 36.59942207470774, 37150.70879583003), 133, 134),  # 152
-    ((9.872519732631926e-07, 0.00041559977264754024, 0.1166476177640203, 16.371595475651972), 1.2490448751463458e-05,
-     (1.001210617750772, 36.48851325493044, 16.604851682145352, 118599.86733689849), 88, 88),     # 128
-], ids=["past-3.4%", "past-2.0%", "short-5.3%"])
-def test_near_the_stopping_point_the_stops_shape(start, target, bounds, lp, samples):
-    assert _within_the_lp_optimum(start, target, bounds) == (lp, samples)
-
-
-# The stop's shape solved: its arcs' and holds' continuous lengths that end at the target with
-# each hold at its bound (plan_from.c: shaped_solve), where the stop's own holds leave the grid
-# too far off. Before: 528 and 367 samples (1 % + 2 allows 490 and 345).
-@pytest.mark.parametrize("start, target, bounds, lp, samples", [
-    ((-0.008700125834973899, -0.07754488089802387, 0.09243994257736746, 18.037061966315548), -0.01254609697934465,
-     (0.07793389757780421, 11.934057638251224, 30.548740908539667, 1767.5476953518191), 484, 490),
-    ((0.0017103627781273078, 0.23291475236208992, 19.30995928714682, 154.017621432876), 0.02187547452365261,
-     (3.1102557679196807, 24.908098264877644, 1118.467593075366, 123960.24199425719), 340, 343),
-], ids=["jerk-0.6", "acceleration-0.78"])
-def test_near_the_stopping_point_the_stops_shape_solved(start, target, bounds, lp, samples):
+    pytest.param((0.0056020318838881835, 0.03703822733149212, 0.0, 0.0), 0.009347984264317745,
+                 (0.03704177952905427, 0.5900897074062521, 16.488223425100628, 395493.07335327304), 603, 603,
+                 id="cruise-long-short-arcs"),
+    # 1.7 cruise samples ahead, no jerk plateau: 157 before (1 % + 2 allows 155)
+    pytest.param((0.003120318969082925, 0.03846309977297904, 0.0, 0.0), 0.0038559445824586226,
+                 (0.038501581121803345, 1.0593160497626433, 6086.1165239436605, 3621705.6784789967), 152, 153,
+                 id="cruise-no-jerk-plateau"),
+    # near the stop: 212, 152, 128 before
+    pytest.param((-3.3843110837105025e-05, -0.008599370223892466, -1.460197141735767, -124.27209716900146),
+                 -0.0006644400451497524,
+                 (3.3041047768302403, 15.11544129568408, 124.45770562855958, 62170.62557754314), 180, 181,
+                 id="stop-past-3.4%"),
+    pytest.param((-5.209136760508456e-06, -0.0016419611074123771, -0.3453571332933782, -36.35338245193454),
+                 -8.556338914449569e-05,
+                 (0.02362549940403987, 15.877107424199318, 36.59942207470774, 37150.70879583003), 133, 134,
+                 id="stop-past-2.0%"),
+    pytest.param((9.872519732631926e-07, 0.00041559977264754024, 0.1166476177640203, 16.371595475651972),
+                 1.2490448751463458e-05,
+                 (1.001210617750772, 36.48851325493044, 16.604851682145352, 118599.86733689849), 88, 88,
+                 id="stop-short-5.3%"),
+    # solved: 528 and 367 before (1 % + 2 allows 490 and 345)
+    pytest.param((-0.008700125834973899, -0.07754488089802387, 0.09243994257736746, 18.037061966315548),
+                 -0.01254609697934465,
+                 (0.07793389757780421, 11.934057638251224, 30.548740908539667, 1767.5476953518191), 484, 490,
+                 id="solved-jerk-0.6"),
+    pytest.param((0.0017103627781273078, 0.23291475236208992, 19.30995928714682, 154.017621432876),
+                 0.02187547452365261,
+                 (3.1102557679196807, 24.908098264877644, 1118.467593075366, 123960.24199425719), 340, 343,
+                 id="solved-acceleration-0.78"),
+])
+def test_newer_templates_within_the_lp_optimum(start, target, bounds, lp, samples):
     assert _within_the_lp_optimum(start, target, bounds) == (lp, samples)
 
 

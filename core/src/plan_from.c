@@ -866,17 +866,18 @@ static uint64_t memo_key(const pf *P, const double *n)
     int ints[5] = {P->top + 8 * P->hold + 64 * P->arcs + 256 * (P->sigma > 0),
                    P->merged + 2 * P->switches + 16 * P->free_end, P->relax[1], P->relax[2], P->relax[3]};
     uint64_t h = 0x243f6a8885a308d3u, t;
-    int i, code = 0;
-    for (i = 0; i < nv && P->arcs == SHAPED; ++i) code = 5 * code + P->seg[i] + 2;
+    int i, code = 0, fixed = 0;
+    for (i = 0; i < nv && P->arcs == SHAPED; ++i) {
+        code = 5 * code + P->seg[i] + 2;
+        fixed = fixed || P->seg[i] == 2 || P->seg[i] == -2;
+    }
     ints[1] += 32 * code;
     memcpy(&t, &P->T, sizeof t);
-    for (i = 0; i < nv && P->arcs == SHAPED; ++i)
-        if (P->seg[i] == 2 || P->seg[i] == -2) { /* the fixed switch's value too */
-            uint64_t f;
-            memcpy(&f, &P->fixed_switch, sizeof f);
-            t ^= f * 0x9e3779b97f4a7c15u;
-            break;
-        }
+    if (fixed) { /* the fixed switch's value too */
+        uint64_t f;
+        memcpy(&f, &P->fixed_switch, sizeof f);
+        t ^= f * 0x9e3779b97f4a7c15u;
+    }
     for (i = 0; i < nv + 6; ++i) {
         h ^= i < nv ? (uint64_t)n[i] : i < nv + 5 ? (uint64_t)(int64_t)ints[i - nv] : t;
         h *= 0x9e3779b97f4a7c15u;
@@ -1429,15 +1430,13 @@ static int arcs_guide(const pf *P, const double *t0, double *t)
 {
     const int n = nvars(P);
     double sc[4], tau = 0;
-    arcs_ctx ctx;
+    const arcs_ctx ctx = {P, sc};
     int i;
     for (i = 0; i < n; ++i) {
         t[i] = t0[i];
         tau = dmax(tau, t0[i]);
     }
     if (!end_scales(P, tau, sc)) return 0;
-    ctx.P = P;
-    ctx.sc = sc;
     return lm_solve(n, t, tau, arcs_rows, &ctx);
 }
 
@@ -2516,7 +2515,7 @@ static int shaped_solve(const pf *P, const int *seg, int m, double *len)
 {
     double t[NVAR], level[NVAR], sc[4], x[4], tau = 0;
     int what[NVAR], i, k, h = 0, any_arc = 0;
-    shaped_ctx ctx;
+    const shaped_ctx ctx = {P, seg, what, m, level, sc};
     for (i = 0; i < 4; ++i) x[i] = P->x0[i];
     for (i = 0; i < m; ++i) {
         t[i] = len[i];
@@ -2536,12 +2535,6 @@ static int shaped_solve(const pf *P, const int *seg, int m, double *len)
         if (len[i] > 0) advance(4, x, seg[i] * P->B[4], len[i]);
     }
     if (P->top != 4 || !end_scales(P, tau, sc)) return 0;
-    ctx.P = P;
-    ctx.seg = seg;
-    ctx.what = what;
-    ctx.m = m;
-    ctx.level = level;
-    ctx.sc = sc;
     if (!lm_solve(m, t, tau, shaped_rows, &ctx)) return 0;
     memcpy(len, t, sizeof(double) * (size_t)m);
     return 1;
