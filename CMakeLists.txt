@@ -162,6 +162,17 @@ else()
     target_compile_definitions(test_single_precision PRIVATE SF_SINGLE_PRECISION)
     set_tests_properties(single_reference PROPERTIES FIXTURES_SETUP single_ref)
     set_tests_properties(test_single_precision PROPERTIES FIXTURES_REQUIRED single_ref)
+    # The core under the other compiler's reading of the same warnings, where the build's is
+    # GCC: clang also warns where a float is promoted by assignment (-Wdouble-promotion),
+    # which GCC does not; compiled in double and single precision, objects discarded.
+    find_program(SNAPFF_CLANG clang)
+    if(SNAPFF_CLANG AND NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+      list(TRANSFORM SNAPFF_CORE_SOURCES PREPEND ${CMAKE_SOURCE_DIR}/ OUTPUT_VARIABLE core_paths)
+      add_test(NAME core_clang_double COMMAND ${SNAPFF_CLANG} -std=c99 -O2 ${SNAPFF_C_WARNINGS}
+        -I${CMAKE_SOURCE_DIR}/core/include -fsyntax-only ${core_paths})
+      add_test(NAME core_clang_single COMMAND ${SNAPFF_CLANG} -std=c99 -O2 ${SNAPFF_C_WARNINGS}
+        -DSF_SINGLE_PRECISION -I${CMAKE_SOURCE_DIR}/core/include -fsyntax-only ${core_paths})
+    endif()
 
     # The fuzz targets' inputs replayed without libFuzzer (core/fuzz/replay.c), under ASan and
     # UBSan where this compiler has them: the committed corpus and every finding's

@@ -1573,13 +1573,17 @@ static sf_status setup(pf *P, const sf_plan_start *st, const sf_plan_limits *lim
     P->L = !sf__finite(lim->j_max) ? 2 : !sf__finite(lim->d_max) ? 3 : 4;
     P->top = stop ? P->L - 1 : P->L;
     h = (double)lim->ts;
-    bound[1] = lim->v_max; bound[2] = lim->a_max; bound[3] = lim->j_max; bound[4] = lim->d_max;
+    bound[1] = (double)lim->v_max;
+    bound[2] = (double)lim->a_max;
+    bound[3] = (double)lim->j_max;
+    bound[4] = (double)lim->d_max;
     P->unit = (double)lim->v_max * h;
     if (!isnormal(P->unit)) return SF_E_LIMITS;
     hp = 1.0 / (double)lim->v_max; /* h^(i-1) / v_max: h^i / unit */
     P->x0[0] = 0;
     {
-        const double s[4] = {st->position, st->velocity, st->acceleration, st->jerk};
+        const double s[4] = {(double)st->position, (double)st->velocity, (double)st->acceleration,
+                             (double)st->jerk};
         for (i = 1; i <= P->L; ++i) {
             if (i < P->L) P->x0[i] = s[i] * hp;
             P->B[i] = bound[i] * hp;
@@ -1618,10 +1622,10 @@ static int physical(sf_plan *plan, const pf *P, const sf_plan_start *st, const p
     double x[4];
     int64_t start = 0;
     int p, i;
-    x[0] = st->position;
-    x[1] = st->velocity;
-    x[2] = L >= 3 ? st->acceleration : 0;
-    x[3] = L >= 4 ? st->jerk : 0;
+    x[0] = (double)st->position;
+    x[1] = (double)st->velocity;
+    x[2] = L >= 3 ? (double)st->acceleration : 0;
+    x[3] = L >= 4 ? (double)st->jerk : 0;
     for (p = 0; p < n; ++p) {
         const double u = phase_u(ph, p, W) * sc[L], tau = ph->len[p] * h;
         /* the start as it is until a sample has passed (1e-300 stays, not its 0 in samples) */
@@ -1679,9 +1683,9 @@ static int fill(sf_plan *plan, const pf *P, const sf_plan_start *st, sf_real tar
     plan->ts = lim->ts;
     plan->from_state = 1;
     (void)physical(plan, P, st, ph, W, sc, n, 1, last_x, &excursion);
-    plan->peak_velocity = (sf_real)dmax(v->peak[1] * sc[1], fabs(st->velocity));
-    plan->peak_acceleration = (sf_real)(L >= 3 ? dmax(v->peak[2] * sc[2], fabs(st->acceleration)) : v->peak[2] * sc[2]);
-    plan->peak_jerk = (sf_real)(L == 4 ? dmax(v->peak[3] * sc[3], fabs(st->jerk)) : L == 3 ? v->peak[3] * sc[3] : INF);
+    plan->peak_velocity = (sf_real)dmax(v->peak[1] * sc[1], fabs((double)st->velocity));
+    plan->peak_acceleration = (sf_real)(L >= 3 ? dmax(v->peak[2] * sc[2], fabs((double)st->acceleration)) : v->peak[2] * sc[2]);
+    plan->peak_jerk = (sf_real)(L == 4 ? dmax(v->peak[3] * sc[3], fabs((double)st->jerk)) : L == 3 ? v->peak[3] * sc[3] : INF);
     plan->peak_snap = (sf_real)(L == 4 ? v->peak[4] * sc[4] : INF);
     plan->start_position = st->position;
     plan->start_velocity = st->velocity;
