@@ -293,6 +293,17 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
                  -0.0004497119763062007,
                  (4.3849301151510325, 0.4945664133258993, 13.983650392815417, 39535.50385243137), 174, 175,
                  id="shaped-best-from-a-plateau"),
+    # the best's shape where the best is in SHAPED form already (near_the_stop's, laid with its
+    # own holds), and x_{L-1} moved the other way first (three arcs with one of the first's
+    # opposite sign before them, four with the first's sign turned): 78 and 48 before
+    pytest.param((6.426956345606908e-06, 0.0032808600488058223, 1.1167200166122413, 190.08000282761554),
+                 9.166190355011444e-05,
+                 (0.4189180221235303, 24.049528666440924, 190.1878908911404, 2915710.2259799126), 77, 77,
+                 id="shaped-best-of-a-shaped-best"),
+    pytest.param((-1.4260589981723565e-05, -0.008559495088149056, -1.5077275751602006, 1507.7275751602006),
+                 -2.088811875567608e-05,
+                 (4.786720608390711, 16.085343751283464, 1524.726586693904, 3420931.0108870994), 47, 47,
+                 id="shaped-best-the-other-way-first"),
     # five arcs, the first one's switch sample fixed: searched with the fixed switch its own
     # counts were laid with (shaped_search once searched them with the last lowered bounds'
     # value): 331 before

@@ -2726,32 +2726,69 @@ static void near_the_stop(candidate *best, const pf *P)
 /* The best plan's own shape at the bound. The nest's and the merged template's peaks are
  * amplitudes: an R shape whose x_{L-1} does not reach its bound runs x_L at a fraction of
  * B_L, which takes longer than arcs at B_L with fractional switches (the LP's optima); the
- * arcs templates' amplitudes may be below B_L too. The best's phases (any template but
- * SHAPED) as SHAPED segments (to_segments: arcs at +-B_L, holds), where they have four arcs
- * or five (the first's switch sample fixed), solved for the end at the target with the holds
- * at their bounds (shaped_solve), under the bounds as they are and lowered (shaped_search: 16
- * roundings each), and searched from the best on the grid with SHAPE_BUDGET candidates of its
- * own. Not where the best is at the lower bound. */
+ * arcs templates' amplitudes may be below B_L too. The best's phases as SHAPED segments
+ * (to_segments: arcs at +-B_L, holds; of a SHAPED best too, whose own holds were laid for
+ * another solve), where they have four arcs or five (the first's switch sample fixed), solved
+ * for the end at the target with the holds at their bounds (shaped_solve), under the bounds as
+ * they are and lowered (shaped_search: 16 roundings each), and searched from the best on the
+ * grid with SHAPE_BUDGET candidates of its own. And x_{L-1} moved the other way first, as some
+ * LP optima start (braking later, or turning the start's x_{L-1} back before its way): three
+ * arcs with an arc of the first's opposite sign before them (a sample, and half a sample's
+ * hold), four with the first arc's sign turned; solved and searched the same way. In 3000
+ * phase-uniform states, 8 plans shorter (4 at the LP's count), none longer. Not where the best
+ * is at the lower bound. */
 static void shape_the_best(candidate *best, const pf *P)
 {
     pf T = *P;
     phases ph;
-    double W[NW], len[NVAR];
-    int p, m, arcs = 0, seg[NVAR], first = -1;
-    if (!best->found || P->L != 4 || P->top != 4 || best->P.arcs == SHAPED || best->v.total <= P->lower) return;
+    double W[NW], len[NVAR], vlen[NVAR];
+    int p, m, k, arcs = 0, seg[NVAR], vseg[NVAR];
+    if (!best->found || P->L != 4 || P->top != 4 || best->v.total <= P->lower) return;
     if (!fit(&best->P, best->n, &ph, W)) return;
     bake(&ph, W);
     m = to_segments(P, &ph, 1, seg, len);
     for (p = 0; p < m; ++p) arcs += seg[p] != 0;
-    if (m < 0 || arcs < 4 || arcs > 5) return;
-    /* five arcs: the first's switch sample fixed (at its continuous fraction: stop_lengths),
-     * so that the fit stays square */
-    for (p = 0; p < m && arcs == 5 && first < 0; ++p)
-        if (seg[p] != 0) first = p;
-    shaped_template(&T, seg, m, first);
-    {
-        const shape sh = {seg, len, m, first};
-        shaped_search(best, &T, P, stop_lengths, &sh, SHAPE_BUDGET);
+    if (m < 0 || arcs < 3 || arcs > 5) return;
+    for (k = 0; k < 2; ++k) {
+        int n = 0, first = -1, a = arcs, f = -1;
+        /* k = 0: the shape as it is (4 or 5 arcs); 1: x_{L-1} moved the other way first */
+        for (p = 0; p < m && f < 0; ++p) /* the first arc */
+            if (seg[p] != 0) f = p;
+        if (k == 0) {
+            if (arcs < 4) continue;
+            memcpy(vseg, seg, sizeof(int) * (size_t)m);
+            memcpy(vlen, len, sizeof(double) * (size_t)m);
+            n = m;
+        } else if (arcs == 3) {
+            if (m + 2 > NVAR) continue;
+            vseg[0] = -seg[f];
+            vlen[0] = 1;
+            vseg[1] = 0;
+            vlen[1] = 0.5;
+            n = 2;
+            for (p = 0; p < m; ++p) {
+                if (p == 0 && seg[0] == 0) { vlen[1] += len[0]; continue; }
+                vseg[n] = seg[p];
+                vlen[n++] = len[p];
+            }
+            a = 4;
+        } else if (arcs == 4) {
+            memcpy(vseg, seg, sizeof(int) * (size_t)m);
+            memcpy(vlen, len, sizeof(double) * (size_t)m);
+            vseg[f] = -seg[f];
+            n = m;
+        } else {
+            continue;
+        }
+        /* five arcs: the first's switch sample fixed (at its continuous fraction: stop_lengths),
+         * so that the fit stays square */
+        for (p = 0; p < n && a == 5 && first < 0; ++p)
+            if (vseg[p] != 0) first = p;
+        shaped_template(&T, vseg, n, first);
+        {
+            const shape sh = {vseg, vlen, n, first};
+            shaped_search(best, &T, P, stop_lengths, &sh, SHAPE_BUDGET);
+        }
     }
 }
 
