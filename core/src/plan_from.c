@@ -123,6 +123,8 @@ typedef struct pf {
     int relax[4];   /* x_i is not held to B[i] in the phases before relax[i] (it starts beyond) */
     int free_end;   /* check() leaves the end state to the caller */
     double btol;    /* check() holds |x_i| to B_i (1 + btol) */
+    int quick;      /* only whether a candidate holds is wanted (the descent): check() stops at
+                       the first bound passed, its worst and excess left unknown (INF) */
     int merged;     /* the merged template (below), not the nest */
     int switches;   /* the fit may take a fractional switch (add_switch) */
     int arcs;       /* the arcs template (below), not the nest: 1 an amplitude per arc, 2 (BANG)
@@ -852,6 +854,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
                 extreme(&peak[i], w, held[i] || back[i] || p == P->relax[i] - 1, x[i], P->B[i]);
             }
         }
+        if (P->quick && !(w[0] <= 1.0 + P->btol)) return; /* (it does not hold: out as set above) */
     }
     /* at the top node's end state (the fit makes it so; this catches what it cannot):
      * x_{L-top} at T, the derivatives above it at 0 */
@@ -917,7 +920,8 @@ static int evaluate(pf *P, const double *n, phases *ph, double *W, verdict *v)
     if (m != NULL) {
         key = memo_key(P, n);
         slot = (int)((key >> 32) % MEMO);
-        if (m->key[slot] == key) {
+        /* (a quick failure's verdict is unknown: a caller that wants it fits again) */
+        if (m->key[slot] == key && (P->quick || !isnan(m->excess[slot]))) {
             v->worst = m->worst[slot];
             v->excess = m->excess[slot];
             v->total = INF;
@@ -928,7 +932,7 @@ static int evaluate(pf *P, const double *n, phases *ph, double *W, verdict *v)
     if (!v->ok && m != NULL) {
         m->key[slot] = key;
         m->worst[slot] = v->worst;
-        m->excess[slot] = v->excess;
+        m->excess[slot] = P->quick && v->worst == INF ? (double)NAN : v->excess;
     }
     return v->ok;
 }
@@ -1073,10 +1077,14 @@ static int take_less(pf *P, const double *base, int k, double by, double *n, dou
     double t[NVAR], tw[NW];
     phases ph;
     verdict v;
+    int holds;
     if (!(base[k] >= by)) return 0;
     memcpy(t, base, sizeof t);
     t[k] -= by;
-    if (!evaluate(P, t, &ph, tw, &v) || !(v.total < best->total)) return 0;
+    P->quick = 1; /* (whether it holds is all the descent asks) */
+    holds = evaluate(P, t, &ph, tw, &v);
+    P->quick = 0;
+    if (!holds || !(v.total < best->total)) return 0;
     memcpy(n, t, sizeof t);
     memcpy(W, tw, sizeof tw);
     *best = v;
@@ -1185,7 +1193,11 @@ static int search(pf *P, double *n, double *W, verdict *best)
                     t[j] += 1;
                     for (k = 0; k < nv; ++k) any = any || (k != j && weight(P, k) > rise && t[k] >= 1);
                     /* the move that holds, then one less where it can shorten the plan */
-                    if (!any || !evaluate(P, t, &ph, tw, &v)) continue;
+                    if (!any) continue;
+                    P->quick = 1;
+                    any = evaluate(P, t, &ph, tw, &v);
+                    P->quick = 0;
+                    if (!any) continue;
                     if (v.total < aside.total) { /* the move alone is shorter (rise < 0): kept */
                         memcpy(an, t, sizeof t);
                         memcpy(aw, tw, sizeof tw);
