@@ -54,8 +54,9 @@ sf_status sf_sampler_retarget(sf_sampler *sm, const sf_plan *plan)
     sf_real big;
     int phase;
     if (sm == NULL || plan == NULL) return SF_E_ARG;
-    /* a lower order leaves the running plan's top derivative free to jump */
-    if (plan->order < sm->plan->order) return SF_E_ARG;
+    /* a lower order leaves the running plan's top derivative free to jump; another sample time
+     * would run the new plan's samples at the wrong rate (its first sample may still match) */
+    if (plan->order < sm->plan->order || plan->ts != sm->plan->ts) return SF_E_ARG;
     sf_sampler_state(sm, &now);
     phase = sf_plan_phase_of(plan, 0);
     sf_plan_eval_phase(plan, phase, 0, &first);

@@ -9,7 +9,8 @@
  *   SF_E_STATE for a start that must pass a bound);
  * - a start beyond a lowered velocity bound is brought back, and the plan says so;
  * - sf_sampler_retarget continues position, velocity, acceleration and jerk, and refuses a
- *   plan that does not start at the sampler's state. */
+ *   plan that does not start at the sampler's state, of a lower order or of another sample
+ *   time. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -178,6 +179,15 @@ static void test_sampler_switch(void)
         CHECK(sf_plan_from(&wrong, &now, 0.03, &l3) == SF_OK, "a 3rd-order plan from the state");
         CHECK(sf_sampler_retarget(&sm, &wrong) == SF_E_ARG && memcmp(&sm, &saved, sizeof sm) == 0,
               "a lower order is refused (the jerk would jump), the sampler unchanged");
+    }
+    {
+        /* the same state, planned for another sample time: its first sample matches, its
+         * samples would run at the wrong rate */
+        sf_plan_limits l2 = l;
+        l2.ts = 2 * l.ts;
+        CHECK(sf_plan_from(&wrong, &now, 0.03, &l2) == SF_OK, "a plan from the state at 2 ts");
+        CHECK(sf_sampler_retarget(&sm, &wrong) == SF_E_ARG && memcmp(&sm, &saved, sizeof sm) == 0,
+              "another sample time is refused, the sampler unchanged");
     }
     CHECK(sf_sampler_retarget(&sm, &p) == SF_OK, "switch");
     (void)sf_sampler_step(&sm, &b);

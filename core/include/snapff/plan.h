@@ -150,7 +150,9 @@ typedef struct sf_plan_start {
  * derivative the start was beyond, until it is back within its bound (plan->outside says
  * which; it is brought back as fast as the other bounds allow: within 1.25 times the least
  * time they allow plus 4 samples, or where that cannot keep them after, as soon as the
- * fallback plan brings it back: docs/online-planning.md); the plan starts exactly at
+ * fallback plan brings it back, or, where there is no such fallback either (about 1 in 200
+ * such derivatives), where the part of the plan that brings it back ends:
+ * docs/online-planning.md); the plan starts exactly at
  * `start`; its last sample is `target` to SF_PLAN_TOLERANCE of the plan's excursion (plus
  * the rounding of the positions), its end derivatives 0 to SF_PLAN_TOLERANCE of their bounds
  * (or of the plan's own peaks where a start beyond a bound took them further). From a
@@ -168,8 +170,9 @@ typedef struct sf_plan_start {
  * the stopping point, 368 for the best plan's own shape (two variants), 80 for the holds
  * that ease the snap's steps, 214 for the fallbacks, twice for a start beyond a bound; and about 840
  * rest-to-rest plans to recognise a running one), but not fast: tens of us to a few ms on a
- * PC; plan outside the real-time cycle, from a state a few cycles ahead, and switch with
- * sf_sampler_retarget when the sampler gets there.
+ * PC; plan outside the real-time cycle, from the running plan's state at a sample at least
+ * the planner's worst time ahead, and switch with sf_sampler_retarget when the sampler gets
+ * there (examples/c/retarget.c).
  * @return SF_OK; SF_E_ARG for null pointers or a move of more than SF_PLAN_MAX_SAMPLES
  *         samples; SF_E_LIMITS for bounds as sf_plan_compute refuses them, subnormal bounds,
  *         a start or target that is not finite, or a plan whose values pass double's range or

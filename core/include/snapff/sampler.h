@@ -49,11 +49,12 @@ void sf_sampler_state(const sf_sampler *sampler, sf_plan_start *out);
  * position, velocity, acceleration and jerk continue. The old plan may be freed after the
  * call; the new one must outlive the sampler. O(1).
  * The sampler's sample index starts again at 0 with the new plan. Planning is not real-time
- * (sf_plan_from): plan from the running plan's state a few cycles ahead (sf_plan_eval at
- * that sample), outside the cycle, into a second sf_plan, and switch in the cycle whose next
- * sample it is.
+ * (sf_plan_from): plan from the running plan's state at a sample at least the planner's
+ * worst time ahead (sf_plan_eval at that sample), outside the cycle, into a second sf_plan,
+ * and switch in the cycle whose next sample it is (examples/c/retarget.c).
  * @return SF_OK; SF_E_ARG for a null pointer, a plan of a lower order than the running one
- *         (its top derivative would jump), or a plan that does not start at the sampler's
+ *         (its top derivative would jump) or of another sample time (ts: the same value,
+ *         exactly), or a plan that does not start at the sampler's
  *         state (to SF_PLAN_TOLERANCE of each quantity's scale). *sampler unchanged on
  *         error.
  */
