@@ -28,11 +28,20 @@ from snapff.simulate import simulate
 def least_peak(cfg, move, k: int, target: float, bounds: tuple) -> tuple[float, float]:
     """(the planner's, the least possible) peak servo error from the switch on [m], the latter
     over every profile of the planner's own length from the same state (snap constant per
-    sample, |v|, |a|, |j|, |s| within their bounds at every sample, at rest at the target): a
-    linear program, as the error is linear in the snap (no noise, friction or saturation on
-    the reference axis): e = e0 + G s, min t with |e| <= t from the switch to the plan's end."""
+    sample, |v|, |a|, |j|, |s| within their bounds at the samples, at rest at the target): a
+    linear program, as the error is linear in the snap where the loop is (no noise, friction,
+    saturation, measurement delay or friction feedforward: the reference axis): e = e0 + G s,
+    min t with |e| <= t from the switch to the plan's end and over the settling after it (so
+    that the least does not move error past the move). The bounds hold at the samples only
+    (the planner's also between them), so the least is a little lower than a plan's could be."""
+    ff_spec, sim = cfg.feedforward, cfg.simulation.options()
+    if (ff_spec.kind != "snap" or ff_spec.snap_source != "difference" or ff_spec.viscous or ff_spec.coulomb
+            or ff_spec.jerk_gain or ff_spec.offset or cfg.machine.friction() is not None or sim["delay"]
+            or sim["noise_std"] or sim["quantization"] or sim["force_limit"] is not None):
+        raise ValueError("least_peak models a linear loop with the Fig. 8 filter of m and delta only")
     sw = move.retarget(k, target, *bounds)
     pre, post, ts = cfg.setpoint.pre_samples, cfg.setpoint.post_samples, cfg.ts
+    settle = min(post, 400)                   # samples after the plan's end held too
     smp = sw.sample(pre=pre, post=post)
     i0, n = smp.move_start + k, sw.new.total_samples
     a_mat = np.array([[1, ts, ts ** 2 / 2, ts ** 3 / 6], [0, 1, ts, ts ** 2 / 2], [0, 0, 1, ts], [0, 0, 0, 1]])
@@ -51,10 +60,10 @@ def least_peak(cfg, move, k: int, target: float, bounds: tuple) -> tuple[float, 
         ff = SnapFeedforward(m, delta, ts, snap_source=cfg.feedforward.snap_source)
         force, ref, _ = ff.process(acc)
         res = simulate(machine, ctrl, ref, force, **cfg.simulation.options())
-        return res.aligned_errors(cfg.simulation.delay)[0][i0 + ff.lag:i0 + n + ff.lag]
+        return res.aligned_errors(cfg.simulation.delay)[0][i0 + ff.lag:i0 + n + ff.lag + settle]
 
     d_max = bounds[3]
-    e_plan = error(smp.snap[i0:i0 + n])
+    e_plan = error(smp.snap[i0:i0 + n])[:n]
     e0 = error(np.zeros(n))
     g = np.column_stack([error(np.eye(n)[q] * d_max) - e0 for q in range(n)])  # per unit s / d_max
     # the states at each sample, affine in s / d_max: x_q = free_q + phi_q s
@@ -73,7 +82,7 @@ def least_peak(cfg, move, k: int, target: float, bounds: tuple) -> tuple[float, 
             ub.append(1 - sign * free[:, i] / scale[i])
     nm = 1e9                          # the error rows in nm
     for sign in (1, -1):
-        ub_rows.append(np.c_[sign * nm * g, -np.ones(n)])
+        ub_rows.append(np.c_[sign * nm * g, -np.ones(len(e0))])
         ub.append(-sign * nm * e0)
     end = np.r_[max(abs(target - x0[0]), 1e-9), scale[1:]]
     eq = np.c_[phi[-1] / end[:, None], np.zeros((4, 1))]

@@ -124,7 +124,8 @@ typedef struct pf {
     int free_end;   /* check() leaves the end state to the caller */
     double btol;    /* check() holds |x_i| to B_i (1 + btol) */
     int quick;      /* only whether a candidate holds is wanted (the descent): check() stops at
-                       the first bound passed, its worst and excess left unknown (INF) */
+                       the first bound passed, its verdict's worst and excess left INF (the
+                       memo keeps such a failure's excess as NaN: unknown) */
     int merged;     /* the merged template (below), not the nest */
     int switches;   /* the fit may take a fractional switch (add_switch) */
     int arcs;       /* the arcs template (below), not the nest: 1 an amplitude per arc, 2 (BANG)
@@ -151,7 +152,9 @@ typedef struct pf {
  * their verdict depends on (template, top node, relaxations, the top node's target, whether
  * the end is checked; the start and the bounds are the call's): the searches come back to the
  * same counts often (a repair step's neighbours are the last step's; the starts meet). A hit
- * gives the verdict (worst and excess) without the fit. A table of MEMO slots by the hash's
+ * gives the verdict (worst and excess) without the fit; where the failure was found by a quick
+ * check (pf.quick), only that it failed: a caller that wants its worst and excess fits it
+ * again. A table of MEMO slots by the hash's
  * high bits, a candidate taking its slot from the one before (key 0: empty; a key is never
  * 0: its bit 0 is set). Only candidates that did not hold are remembered, so a hash collision could
  * only make a search miss a candidate, never pass one. */

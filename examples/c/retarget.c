@@ -47,11 +47,18 @@ int main(void)
     if (sf_plan_compute(&plans[0], &limits) != SF_OK) return 1;
     sf_sampler_init(&sampler, &plans[0], 0);
     for (cycle = 0; cycle < 4000; ++cycle) {
-        /* the control interrupt: switch where a plan is due, then one sample */
-        if (pending && sampler.k == switch_at) {
-            if (sf_sampler_retarget(&sampler, &plans[1 - running]) == SF_OK) running = 1 - running;
-            else printf("cycle %ld: the new plan does not start here; plan again\n", (long)cycle);
-            pending = 0;
+        /* the control interrupt: switch once a plan is due, then one sample. A plan that came
+         * too late (the sampler is past its sample) does not start at the sampler's state: the
+         * switch refuses it, the running plan goes on, and the task plans again from later. */
+        if (pending && sampler.k >= switch_at) {
+            if (sf_sampler_retarget(&sampler, &plans[1 - running]) == SF_OK) {
+                running = 1 - running;
+                pending = 0;
+            } else {
+                printf("cycle %ld: the new plan was late; planning again\n", (long)cycle);
+                switch_at = sampler.k + LEAD; /* (on a controller: handed to the task again) */
+                pending = plan_ahead(&plans[running], switch_at, 0.05, &limits, &plans[1 - running]) == SF_OK;
+            }
         }
         (void)sf_sampler_step(&sampler, &sp);
         last = sp.position;
