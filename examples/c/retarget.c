@@ -17,7 +17,7 @@
 #include "snapff/plan.h"
 #include "snapff/sampler.h"
 
-#define LEAD 32 /* samples between the request and the switch: 8 ms at 4 kHz */
+#define LEAD 40 /* samples between the request and the switch: 10 ms at 4 kHz */
 
 /* The background task: a plan from the state the running plan reaches at sample `at` (the
  * running plan's own state there; the sampler counts from 0 again after each switch). */
