@@ -304,6 +304,13 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
                  -2.088811875567608e-05,
                  (4.786720608390711, 16.085343751283464, 1524.726586693904, 3420931.0108870994), 47, 47,
                  id="shaped-best-the-other-way-first"),
+    # the best's phases with its switch samples of small amplitude (under a quarter of a
+    # sample's worth) taken as holds: the best's five arcs are four there, the LP's shape: 184
+    # before
+    pytest.param((-0.00010255061520602543, -0.006168227713499206, -0.0027537755333900127, 22.0302042671202),
+                 -0.00019829162276352441,
+                 (6.083194695076564, 0.35794385280768565, 22.09571594133627, 235212.2132056982), 183, 183,
+                 id="shaped-best-small-switches-as-holds"),
     # five arcs, the first one's switch sample fixed: searched with the fixed switch its own
     # counts were laid with (shaped_search once searched them with the last lowered bounds'
     # value): 331 before

@@ -2623,14 +2623,16 @@ static int stop_lengths(const pf *G, pf *T, const void *ctx, double *len, double
  * dropped: nothing comes before it); a phase of x_L = 0 part of the hold it falls in. Every arc
  * is followed by a hold (of 0 samples where the arc is at B_L). With `merge`, a phase of the
  * sign of the arc before, where only that arc's rest comes between, continues that arc (both
- * rests to the hold after it). Returns how many segments, or -1 where they are more than NVAR. */
+ * rests to the hold after it); with merge 2 also, a phase of x_L worth under a quarter of a
+ * sample at B_L is part of a hold, not an arc. Returns how many segments, or -1 where they
+ * are more than NVAR. */
 static int to_segments(const pf *P, const phases *ph, int merge, int *seg, double *len)
 {
     int p, nseg = 0, rest_only = 0; /* rest_only: the last hold is an arc's rest alone */
     for (p = 0; p < NVAR; ++p) len[p] = 0;
     for (p = 0; p < ph->n; ++p) {
         const double u = ph->u0[p], t = ph->len[p], at = fabs(u) / P->B[P->L] * t;
-        const int sg = u > 0 ? 1 : u < 0 ? -1 : 0, arc = sg != 0 && at > 1e-9;
+        const int sg = u > 0 ? 1 : u < 0 ? -1 : 0, arc = sg != 0 && at > (merge == 2 ? 0.25 : 1e-9);
         if (!(t > 0)) continue;
         if (merge && rest_only && arc && seg[nseg - 2] == sg) { /* (nseg >= 2: an arc and its hold) */
             len[nseg - 2] += at;
@@ -2738,33 +2740,15 @@ static void near_the_stop(candidate *best, const pf *P)
     }
 }
 
-/* The best plan's own shape at the bound. The nest's and the merged template's peaks are
- * amplitudes: an R shape whose x_{L-1} does not reach its bound runs x_L at a fraction of
- * B_L, which takes longer than arcs at B_L with fractional switches (the LP's optima); the
- * arcs templates' amplitudes may be below B_L too. The best's phases as SHAPED segments
- * (to_segments: arcs at +-B_L, holds; of a SHAPED best too, whose own holds were laid for
- * another solve), where they have four arcs or five (the first's switch sample fixed), solved
- * for the end at the target with the holds at their bounds (shaped_solve), under the bounds as
- * they are and lowered (shaped_search: 16 roundings each), and searched from the best on the
- * grid with SHAPE_BUDGET candidates of its own. And x_{L-1} moved the other way first, as some
- * LP optima start (braking later, or turning the start's x_{L-1} back before its way): three
- * arcs with an arc of the first's opposite sign before them (a sample, and half a sample's
- * hold), four with the first arc's sign turned; solved and searched the same way. In 3000
- * phase-uniform states, 8 plans shorter (4 at the LP's count), none longer. Not where the best
- * is at the lower bound. */
-static void shape_the_best(candidate *best, const pf *P)
+/* shape_the_best's searches from segments (seg, len: m of them, with `arcs` arcs): k = 0 the
+ * shape as it is (4 or 5 arcs); 1 (where `turned`) x_{L-1} moved the other way first */
+static void shape_variants(candidate *best, const pf *P, const int *seg, const double *len, int m, int arcs,
+                           int turned)
 {
     pf T = *P;
-    phases ph;
-    double W[NW], len[NVAR], vlen[NVAR];
-    int p, m, k, arcs = 0, seg[NVAR], vseg[NVAR];
-    if (!best->found || P->L != 4 || P->top != 4 || best->v.total <= P->lower) return;
-    if (!fit(&best->P, best->n, &ph, W)) return;
-    bake(&ph, W);
-    m = to_segments(P, &ph, 1, seg, len);
-    for (p = 0; p < m; ++p) arcs += seg[p] != 0;
-    if (m < 0 || arcs < 3 || arcs > 5) return;
-    for (k = 0; k < 2; ++k) {
+    double vlen[NVAR];
+    int p, k, vseg[NVAR];
+    for (k = 0; k < 1 + turned; ++k) {
         int n = 0, first = -1, a = arcs, f = -1;
         /* k = 0: the shape as it is (4 or 5 arcs); 1: x_{L-1} moved the other way first */
         for (p = 0; p < m && f < 0; ++p) /* the first arc */
@@ -2804,6 +2788,45 @@ static void shape_the_best(candidate *best, const pf *P)
             const shape sh = {vseg, vlen, n, first};
             shaped_search(best, &T, P, stop_lengths, &sh, SHAPE_BUDGET);
         }
+    }
+}
+
+/* The best plan's own shape at the bound. The nest's and the merged template's peaks are
+ * amplitudes: an R shape whose x_{L-1} does not reach its bound runs x_L at a fraction of
+ * B_L, which takes longer than arcs at B_L with fractional switches (the LP's optima); the
+ * arcs templates' amplitudes may be below B_L too. The best's phases as SHAPED segments
+ * (to_segments: arcs at +-B_L, holds; of a SHAPED best too, whose own holds were laid for
+ * another solve), where they have four arcs or five (the first's switch sample fixed), solved
+ * for the end at the target with the holds at their bounds (shaped_solve), under the bounds as
+ * they are and lowered (shaped_search: 16 roundings each), and searched from the best on the
+ * grid with SHAPE_BUDGET candidates of its own. And x_{L-1} moved the other way first, as some
+ * LP optima start (braking later, or turning the start's x_{L-1} back before its way): three
+ * arcs with an arc of the first's opposite sign before them (a sample, and half a sample's
+ * hold), four with the first arc's sign turned; solved and searched the same way. In 3000
+ * phase-uniform states, 8 plans shorter (4 at the LP's count), none longer. Not where the best
+ * is at the lower bound. */
+static void shape_the_best(candidate *best, const pf *P)
+{
+    phases ph;
+    double W[NW], len[NVAR];
+    int p, m = 0, arcs, merge, seg[NVAR] = {0};
+    if (!best->found || P->L != 4 || P->top != 4 || best->v.total <= P->lower) return;
+    if (!fit(&best->P, best->n, &ph, W)) return;
+    bake(&ph, W);
+    /* the phases as they are, then with the arcs under a quarter of a sample's worth taken as
+     * holds (switch samples of small amplitude, which would otherwise count as arcs of their
+     * own: five arcs that are four), where that differs. On 3000 phase-uniform states the
+     * second made 3 plans shorter (by 1, 70 and 77 samples; 184 -> 183 the LP's count), none
+     * longer; taken in place of the first, 11 would be longer */
+    for (merge = 1; merge <= 2; ++merge) {
+        const int m1 = m;
+        int seg1[NVAR];
+        memcpy(seg1, seg, sizeof seg1);
+        m = to_segments(P, &ph, merge, seg, len);
+        if (merge == 2 && m == m1 && m > 0 && !memcmp(seg, seg1, sizeof(int) * (size_t)m)) break;
+        for (p = 0, arcs = 0; p < m; ++p) arcs += seg[p] != 0;
+        if (m < 0 || arcs < 3 || arcs > 5) continue;
+        shape_variants(best, P, seg, len, m, arcs, merge == 1);
     }
 }
 

@@ -163,11 +163,11 @@ typedef struct sf_plan_start {
  * The profile: one of a few templates of whole-sample phases (plan_from.c), its lengths
  * chosen by a bounded search and its peaks fitted so that the end is exact.
  *
- * Bounded for every input (at most about 6800 fitted candidates: 700 for the searches, 60
+ * Bounded for every input (at most about 7000 fitted candidates: 700 for the searches, 60
  * for each of at most 33 starts from a plateau held, an arcs' hold or two, the arcs at their
  * bound or a plateau turn, 250 for the merged template from a plateau, 180 for the plateau turn's
  * roundings, 314 for the stop at the bounds after a cruise, 2420 for the stop's shapes near
- * the stopping point, 368 for the best plan's own shape (two variants), 80 for the holds
+ * the stopping point, 552 for the best plan's own shape (three variants), 80 for the holds
  * that ease the snap's steps, 214 for the fallbacks, twice for a start beyond a bound; and about 840
  * rest-to-rest plans to recognise a running one), but not fast: tens of us to a few ms on a
  * PC; plan outside the real-time cycle, from the running plan's state at a sample at least
