@@ -1074,20 +1074,26 @@ static void round_up(const pf *P, const double *g, double *n)
     for (; i < NVAR; ++i) n[i] = 0; /* the variables the template does not have */
 }
 
+/* evaluate() where only whether the candidate holds is asked (pf.quick) */
+static int holds_quick(pf *P, const double *n, phases *ph, double *W, verdict *v)
+{
+    int ok;
+    P->quick = 1;
+    ok = evaluate(P, n, ph, W, v);
+    P->quick = 0;
+    return ok;
+}
+
 /* base with `by` samples less in variable k, into (n, W, best) if it holds and is shorter */
 static int take_less(pf *P, const double *base, int k, double by, double *n, double *W, verdict *best)
 {
     double t[NVAR], tw[NW];
     phases ph;
     verdict v;
-    int holds;
     if (!(base[k] >= by)) return 0;
     memcpy(t, base, sizeof t);
     t[k] -= by;
-    P->quick = 1; /* (whether it holds is all the descent asks) */
-    holds = evaluate(P, t, &ph, tw, &v);
-    P->quick = 0;
-    if (!holds || !(v.total < best->total)) return 0;
+    if (!holds_quick(P, t, &ph, tw, &v) || !(v.total < best->total)) return 0;
     memcpy(n, t, sizeof t);
     memcpy(W, tw, sizeof tw);
     *best = v;
@@ -1196,11 +1202,7 @@ static int search(pf *P, double *n, double *W, verdict *best)
                     t[j] += 1;
                     for (k = 0; k < nv; ++k) any = any || (k != j && weight(P, k) > rise && t[k] >= 1);
                     /* the move that holds, then one less where it can shorten the plan */
-                    if (!any) continue;
-                    P->quick = 1;
-                    any = evaluate(P, t, &ph, tw, &v);
-                    P->quick = 0;
-                    if (!any) continue;
+                    if (!any || !holds_quick(P, t, &ph, tw, &v)) continue;
                     if (v.total < aside.total) { /* the move alone is shorter (rise < 0): kept */
                         memcpy(an, t, sizeof t);
                         memcpy(aw, tw, sizeof tw);
@@ -2740,26 +2742,20 @@ static void near_the_stop(candidate *best, const pf *P)
     }
 }
 
-/* shape_the_best's searches from segments (seg, len: m of them, with `arcs` arcs): k = 0 the
- * shape as it is (4 or 5 arcs); 1 (where `turned`) x_{L-1} moved the other way first */
+/* shape_the_best's searches from segments (seg, len: m of them, with `arcs` arcs): the shape
+ * as it is (4 or 5 arcs), and where `turned`, x_{L-1} moved the other way first (3 or 4 arcs) */
 static void shape_variants(candidate *best, const pf *P, const int *seg, const double *len, int m, int arcs,
                            int turned)
 {
     pf T = *P;
     double vlen[NVAR];
-    int p, k, vseg[NVAR];
+    int p, k, f = 0, vseg[NVAR];
+    while (f < m && seg[f] == 0) ++f; /* the first arc */
     for (k = 0; k < 1 + turned; ++k) {
-        int n = 0, first = -1, a = arcs, f = -1;
-        /* k = 0: the shape as it is (4 or 5 arcs); 1: x_{L-1} moved the other way first */
-        for (p = 0; p < m && f < 0; ++p) /* the first arc */
-            if (seg[p] != 0) f = p;
-        if (k == 0) {
-            if (arcs < 4) continue;
-            memcpy(vseg, seg, sizeof(int) * (size_t)m);
-            memcpy(vlen, len, sizeof(double) * (size_t)m);
-            n = m;
-        } else if (arcs == 3) {
-            if (m + 2 > NVAR) continue;
+        const int *sg = seg;
+        const double *ln = len;
+        int n = m, first = -1;
+        if (k == 1 && arcs == 3 && m + 2 <= NVAR) { /* an arc of the first's opposite sign before */
             vseg[0] = -seg[f];
             vlen[0] = 1;
             vseg[1] = 0;
@@ -2770,22 +2766,21 @@ static void shape_variants(candidate *best, const pf *P, const int *seg, const d
                 vseg[n] = seg[p];
                 vlen[n++] = len[p];
             }
-            a = 4;
-        } else if (arcs == 4) {
+            sg = vseg;
+            ln = vlen;
+        } else if (k == 1 && arcs == 4) { /* the first arc's sign turned */
             memcpy(vseg, seg, sizeof(int) * (size_t)m);
-            memcpy(vlen, len, sizeof(double) * (size_t)m);
             vseg[f] = -seg[f];
-            n = m;
-        } else {
+            sg = vseg;
+        } else if (k == 1 || arcs < 4) {
             continue;
         }
-        /* five arcs: the first's switch sample fixed (at its continuous fraction: stop_lengths),
-         * so that the fit stays square */
-        for (p = 0; p < n && a == 5 && first < 0; ++p)
-            if (vseg[p] != 0) first = p;
-        shaped_template(&T, vseg, n, first);
+        /* five arcs (as it is): the first's switch sample fixed (at its continuous fraction:
+         * stop_lengths), so that the fit stays square */
+        if (k == 0 && arcs == 5) first = f;
+        shaped_template(&T, sg, n, first);
         {
-            const shape sh = {vseg, vlen, n, first};
+            const shape sh = {sg, ln, n, first};
             shaped_search(best, &T, P, stop_lengths, &sh, SHAPE_BUDGET);
         }
     }
@@ -2809,25 +2804,22 @@ static void shape_the_best(candidate *best, const pf *P)
 {
     phases ph;
     double W[NW], len[NVAR];
-    int p, m = 0, arcs, merge, seg[NVAR] = {0};
+    int p, m, m2, arcs, seg[NVAR], seg2[NVAR];
     if (!best->found || P->L != 4 || P->top != 4 || best->v.total <= P->lower) return;
     if (!fit(&best->P, best->n, &ph, W)) return;
     bake(&ph, W);
+    m = to_segments(P, &ph, 1, seg, len);
+    for (p = 0, arcs = 0; p < m; ++p) arcs += seg[p] != 0;
+    if (m >= 0 && arcs >= 3 && arcs <= 5) shape_variants(best, P, seg, len, m, arcs, 1);
     /* the phases as they are, then with the arcs under a quarter of a sample's worth taken as
      * holds (switch samples of small amplitude, which would otherwise count as arcs of their
      * own: five arcs that are four), where that differs. On 3000 phase-uniform states the
      * second made 3 plans shorter (by 1, 70 and 77 samples; 184 -> 183 the LP's count), none
      * longer; taken in place of the first, 11 would be longer */
-    for (merge = 1; merge <= 2; ++merge) {
-        const int m1 = m;
-        int seg1[NVAR];
-        memcpy(seg1, seg, sizeof seg1);
-        m = to_segments(P, &ph, merge, seg, len);
-        if (merge == 2 && m == m1 && m > 0 && !memcmp(seg, seg1, sizeof(int) * (size_t)m)) break;
-        for (p = 0, arcs = 0; p < m; ++p) arcs += seg[p] != 0;
-        if (m < 0 || arcs < 3 || arcs > 5) continue;
-        shape_variants(best, P, seg, len, m, arcs, merge == 1);
-    }
+    m2 = to_segments(P, &ph, 2, seg2, len);
+    if (m2 == m && m2 >= 0 && !memcmp(seg2, seg, sizeof(int) * (size_t)m2)) return;
+    for (p = 0, arcs = 0; p < m2; ++p) arcs += seg2[p] != 0;
+    if (m2 >= 0 && arcs >= 4 && arcs <= 5) shape_variants(best, P, seg2, len, m2, arcs, 0);
 }
 
 /* ---- the snap's steps -------------------------------------------------------------- */
