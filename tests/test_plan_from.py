@@ -333,6 +333,21 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
                  -0.0009627807569391279,
                  (0.22597231805612508, 40.44171726951663, 47.94833900430751, 10229.13547355306), 263, 264,
                  id="arcs-two-holds-decelerating"),
+    # the arcs with a hold where the bang-bang guide without one does not converge: the holds'
+    # guides from the time scale (the jerk held at -j_max, then two arcs; held at +j_max, then
+    # near -j_max; from a start at constant acceleration, held at +j_max): 42, 553 and 125
+    # before
+    pytest.param((-0.0005078584084977449, -0.017090261627268732, 5.235095190250193, -182.88542149345642),
+                 -0.00054090569830538,
+                 (0.18642068016756352, 21.1789424221376, 921.3504921559348, 787757.1658050796), 35, 35,
+                 id="arcs-hold-guide-unheld-stalls"),
+    pytest.param((0.0121974222080607, 0.050004487531944336, -1.4001099359798699, -7.116187730520305),
+                 0.013259513861996738,
+                 (1.2254161217263837, 3.5057198073512845, 21.410291617309525, 7492.927761375287), 360, 361,
+                 id="arcs-hold-guide-unheld-stalls-long"),
+    pytest.param((0.0038807272505478585, 0.04955236217869878, -4.663751734465767, 0.0), 0.004197027160983208,
+                 (8.919657044423161, 60.477265033343045, 254.6253440223372, 99230.77809347), 105, 105,
+                 id="arcs-hold-guide-unheld-stalls-from-a-plateau"),
     # from a cruise, the stop's own shape solved (near_the_stop) to 1e-7 of its rows: the
     # Levenberg-Marquardt stalls at 1e-8 on rounding; held to 1e-9 these took 860 and 1610
     pytest.param((0.11570266461496644, 0.3123932895442901, 0.0, 0.0), 0.14526261159258766,

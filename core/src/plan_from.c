@@ -2976,15 +2976,21 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             pf A = P;
             double peak = 0;
             int h;
-            if (!arcs_ok[k]) continue;
+            if (!(arcs_tau > 0) || (!arcs_ok[k] && !near_stop)) continue;
             A.arcs = 1; /* P has neither a merged template nor a hold */
             A.sigma = k ? 1.0 : -1.0;
-            arcs_consider(&best, &A, arcs_t[k], 0, &peak);
+            /* where the bang-bang guide did not converge, the holds' guides from the time
+             * scale, for a target about a stopping distance ahead: theirs may (19 of 6000
+             * phase-uniform starts came 3 to 189 samples shorter so, 1 a sample longer; 2 of
+             * 2000 cruise starts shorter; elsewhere, 1 of 3000 random for half as much time
+             * again at the median) */
+            if (arcs_ok[k]) arcs_consider(&best, &A, arcs_t[k], 0, &peak);
+            else peak = INF;
             for (h = 1; h < A.top && peak > A.B[A.L - 1]; ++h) {
                 pf H = A;
                 double t0[6], th[6], held_peak = INF, ignored;
                 H.hold = h;
-                for (i = 0; i < A.top; ++i) t0[i] = arcs_t[k][i];
+                for (i = 0; i < A.top; ++i) t0[i] = arcs_ok[k] ? arcs_t[k][i] : arcs_tau;
                 t0[A.top] = 0.1 * arcs_tau;
                 if (arcs_guide(&H, t0, th)) arcs_consider(&best, &H, th, 1, &held_peak);
                 /* and, where that one still passes x_{L-1}'s bound (or has no guide) and the
