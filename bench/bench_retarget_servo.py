@@ -8,7 +8,8 @@ stopping point, behind), planned by ``Profile.retarget`` and run through the clo
 the axis's feedforward (``AxisConfig.run``). Prints the share within 1.5x and the worst cases
 with the new plan's phases and, for each, the least peak error any profile of as many samples
 from the same state could have (a linear program over the snap sequence: the error is linear
-in it). Seeded: the same cases every run. Takes about a minute.
+in it; its optimum chatters, the snap alternating sample by sample, which a plan of at most
+25 phases cannot). Seeded: the same cases every run. Takes about a minute.
 ``python bench/bench_retarget_servo.py [N]``.
 """
 
@@ -114,7 +115,7 @@ def main(n: int = 1000) -> None:
           f"{rest_to_rest * 1e9:.2f} nm): {n - over} within 1.5x, {over} over; ratio median "
           f"{np.median(ratio):.3f}, p99 {np.percentile(ratio, 99):.3f}, max {ratio.max():.3f}")
     print("  the worst, with the least peak from the switch on over every profile of the plan's own length "
-          "(an LP; the planner's choice among them is blind to the axis):")
+          "(an LP over the snap per sample; its profiles chatter, sample by sample: docs/online-planning.md):")
     for r in sorted(rows, reverse=True)[:max(over, 3)]:
         after, least = least_peak(cfg, move, r[1], r[2], bounds)
         print(f"  {r[0]:.3f}x  sample {r[1]}, target {r[2]:.5f} m: phases {r[3]}; from the switch on "

@@ -348,6 +348,18 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
     pytest.param((0.0038807272505478585, 0.04955236217869878, -4.663751734465767, 0.0), 0.004197027160983208,
                  (8.919657044423161, 60.477265033343045, 254.6253440223372, 99230.77809347), 105, 105,
                  id="arcs-hold-guide-unheld-stalls-from-a-plateau"),
+    # the arcs with two holds, x_{L-1} at its bound through each a row of the fit (a switch
+    # sample of free amplitude before each hold its column: the arcs' amplitudes may then come
+    # under d_max where the guide's at d_max pass another bound): the jerk held at +j_max, then
+    # at -j_max; and a short one the best's own shape takes further: 141 and 25 before
+    pytest.param((-8.51923434496666e-05, -0.026887391602743983, -5.622614377861753, -297.8868544562518),
+                 -0.0010837858011618037,
+                 (2.5698689795179264, 39.439076420562074, 598.9757435400264, 1373827.4762168133), 127, 128,
+                 id="arcs-two-holds-at-their-levels"),
+    pytest.param((-1.531599715190041e-05, -0.0018431082402489178, 0.836368445154971, 371.7193089577649),
+                 -1.824526817477109e-05,
+                 (3.4482014028483525, 58.146715750137915, 379.870555077461, 1295854.1996675837), 21, 21,
+                 id="arcs-two-holds-at-their-levels-short"),
     # from a cruise, the stop's own shape solved (near_the_stop) to 1e-7 of its rows: the
     # Levenberg-Marquardt stalls at 1e-8 on rounding; held to 1e-9 these took 860 and 1610
     pytest.param((0.11570266461496644, 0.3123932895442901, 0.0, 0.0), 0.14526261159258766,

@@ -46,7 +46,8 @@
  *     sample (its peak free), and from a plateau held.
  *   - the arcs template (below): bang-bang where no other bound is reached (short moves),
  *     with a hold where x_{L-1} reaches its bound (or two); an amplitude per arc, and (BANG) the arcs
- *     at their bound with a switch sample of free amplitude after each.
+ *     at their bound with a switch sample of free amplitude after each; with two holds, also
+ *     their levels as rows of the fit (pf.level).
  *   - the plateau turn (turn_from_plateau): from an acceleration plateau near its bound, the
  *     plateau held, one transition to the opposite bound, that held, back to 0; with whole
  *     transition lengths (the merged template), and at the bounds (SHAPED arcs: the bang
@@ -93,9 +94,12 @@
 #define SHAPE_BUDGET 120   /* .. and for the search from the best plan's own shape at the bound
                               (shape_the_best; its roundings take 4 x 16 more) */
 #define EASE_BUDGET 80     /* .. and for the lengths that ease x_L's steps (ease_the_steps) */
-#define NW 6 /* amplitudes: peaks W_2 .. W_4 at 2..4, the fractional switch at SWITCH (the
-                arcs': their last arc at SWITCH, the switch at 1) */
+#define NW 7 /* amplitudes: peaks W_2 .. W_4 at 2..4, the fractional switch at SWITCH (the
+                arcs': their last arc at SWITCH, the switch at 1; with their holds' levels
+                rows of the fit (pf.level), the switch samples before the holds at 1 and
+                LEVEL2) */
 #define SWITCH 5
+#define LEVEL2 6
 #define ARCS_SLACK 1.5 /* the arcs' guide may pass a bound by this factor and be searched */
 #define MEMO 256           /* slots of the candidates a call remembers that do not hold */
 #define BANG 2             /* P->arcs: the arcs at their bound, a switch sample after each */
@@ -138,6 +142,9 @@ typedef struct pf {
                        searched once the best found so far reaches it */
     int hold;       /* in it, x_{L-1} held at its bound after arc hold - 1 (0: no hold) */
     int hold2;      /* .. and again after arc hold2 - 1 (0: no second hold; else > hold) */
+    int level;      /* in the arcs template with an amplitude per arc and two holds: x_{L-1} at
+                       its bound through each hold is a row of the fit, a switch sample of free
+                       amplitude before each hold its column (1, LEVEL2) */
     int nseg;       /* in SHAPED, its segments (count variables): seg[i] +-1 an arc at +-B_L and
                        its switch sample, +-2 the same with the switch sample at
                        +-fixed_switch B_L (not free), 0 a hold (x_L = 0); exactly top arcs of
@@ -188,7 +195,12 @@ static int off(int l) { return (l - 1) * l / 2; }
  * more (the last).
  * Its BANG form is the LP optima's shape: each arc's samples at +-B_L exactly, then one
  * switch sample whose value is free (the amplitude that column held), so that every switch
- * may fall between samples; the fit stays square. */
+ * may fall between samples; the fit stays square.
+ * With two holds, a level form too (pf.level): an amplitude per arc, and x_{L-1} at its bound
+ * through each hold two rows more, a switch sample of free amplitude before each hold their
+ * columns (1, LEVEL2). The amplitude form leaves the holds' levels to the end conditions, so
+ * whole lengths rarely put them at the bound; the bang form puts the arcs at B_L, which may
+ * pass another bound where the optimum's arcs are gentler. */
 static int arc_col(const pf *P, int i) { return i < P->top - 1 ? 2 + i : SWITCH; }
 
 /* arc i's sign: the first arc's (sigma), then alternating */
@@ -224,6 +236,7 @@ static double peak_scale(const pf *P, int l)
 typedef struct phases {
     int n, L;
     int plateau;      /* in the merged template, c3's phase (the acceleration's first plateau) */
+    int level_at[2];  /* with the holds' levels rows (pf.level), the holds' phases */
     int rest[NPH];    /* x_rest .. x_{L-1} are 0 at the phase's start by the structure (0: none):
                          the state takes those zeros, not its rounded sums, which a long
                          cruise would multiply by its length squared */
@@ -299,6 +312,13 @@ static void expand(const pf *P, const double *n, phases *ph)
             }
             ph->uw[ph->n][arc_col(P, i)] = 1.0;
             ph->n += 1;
+            if (P->level && (P->hold == i + 1 || P->hold2 == i + 1)) { /* the level's switch sample */
+                const int q = P->hold2 == i + 1;
+                ph->len[ph->n] = 1;
+                ph->uw[ph->n][q ? LEVEL2 : 1] = 1.0;
+                ph->n += 1;
+                ph->level_at[q] = ph->n;
+            }
             /* x_L = 0: x_{L-1} held (the holds' counts after the arcs') */
             if (P->hold == i + 1 || P->hold2 == i + 1) ph->len[ph->n++] = n[P->top + (P->hold2 == i + 1)];
         }
@@ -457,7 +477,7 @@ static void run(int L, double *x, const phases *ph, int from, int to, const doub
  * each free l (from where W_l first acts; rest before). Returns how many are free, their
  * indices in cols. */
 static int responses(const pf *P, const phases *ph, const double *W, const int *is_free, double *e0,
-                     double col[NW][4], int *cols)
+                     double col[NW][4], int *cols, double *lv0, double lvcol[2][NW])
 {
     double scale[NW];
     int started[NW], nc = 0, p, i, l;
@@ -471,6 +491,12 @@ static int responses(const pf *P, const phases *ph, const double *W, const int *
     }
     for (p = 0; p < ph->n; ++p) {
         double c[5];
+        int q;
+        for (q = 0; q < 2 && P->level; ++q)
+            if (p == ph->level_at[q]) { /* x_{L-1} at a hold with its level a row */
+                lv0[q] = e0[P->L - 1];
+                for (i = 0; i < nc; ++i) lvcol[q][cols[i]] = started[cols[i]] ? col[cols[i]][P->L - 1] : 0.0;
+            }
         if (!(ph->len[p] > 0)) continue;
         steps(ph->len[p], c);
         advance_by(P->L, e0, phase_u(ph, p, W), c);
@@ -612,12 +638,13 @@ static int relax_end(const pf *P)
 static int fit(const pf *P, const double *n, phases *ph, double *W)
 {
     /* rows: x_{L-top} .. x_{L-2} (x_{L-1} ends at 0 by the structure), in the arcs template
-     * .. x_{L-1} */
-    const int L = P->L, top = P->top, rows = P->arcs ? top : top - 1;
-    double M[NVAR][NVAR + 1], e0[4], col[NW][4], scale[4], rhs[4], mult[NVAR][NVAR];
+     * .. x_{L-1}, and with the holds' levels (pf.level) x_{L-1} at each hold's start */
+    const int L = P->L, top = P->top, rows = (P->arcs ? top : top - 1) + (P->level ? 2 : 0);
+    double level[2] = {0, 0}, lv0[2] = {0, 0}, lvcol[2][NW];
+    double M[NVAR][NVAR + 1], e0[4], col[NW][4], scale[6], rhs[6], mult[NVAR][NVAR];
     /* is_free[l]: W[l] is a free amplitude (the peaks W_2 .. W_top, or the arcs', and the
-     * fractional switch's where it is taken) */
-    int is_free[NW] = {0, 0, 0, 0, 0, 0}, cols[4], perm[5] = {0, 0, 0, 0, 0}, nc = 0, nfree = 0, i, j, k, l, r;
+     * fractional switch's where it is taken, or the holds' switch samples) */
+    int is_free[NW] = {0, 0, 0, 0, 0, 0, 0}, cols[NW], perm[6] = {0, 0, 0, 0, 0, 0}, nc = 0, nfree = 0, i, j, k, l, r;
     int from_plateau;
     const int sw = P->arcs ? 1 : SWITCH; /* the fractional switch's column */
     expand(P, n, ph);
@@ -630,6 +657,11 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
         is_free[l] = v[0] > 0;
     }
     for (i = 0; i < top && P->arcs; ++i) is_free[arc_col(P, i)] = P->arcs >= BANG || n[i] > 0;
+    if (P->level) {
+        is_free[1] = is_free[LEVEL2] = 1;
+        level[0] = arc_sign(P, P->hold - 1) * P->B[L - 1];
+        level[1] = arc_sign(P, P->hold2 - 1) * P->B[L - 1];
+    }
     if (!P->arcs && !(n[0] > 0)) {
         if (!is_free[2] && P->x0[L - 1] != 0) return 0;
         is_free[2] = 0;
@@ -640,14 +672,21 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
      * LP's optima have it (the last switch, in R2, acts there almost as W3 does) */
     for (l = 0; l < NW; ++l) nfree += is_free[l];
     from_plateau = P->merged && n[0] == 0 && n[1] == 0 && n[2] == 0 && n[3] > 0;
-    if (P->switches && nfree == rows - 1 && add_switch(ph, sw, relax_end(P), from_plateau ? ph->plateau : -1))
+    if (P->switches && !P->level && nfree == rows - 1 && add_switch(ph, sw, relax_end(P), from_plateau ? ph->plateau : -1))
         is_free[sw] = 1;
     /* the end state's constant part and its response to each free peak */
-    nc = responses(P, ph, W, is_free, e0, col, cols);
+    nc = responses(P, ph, W, is_free, e0, col, cols, lv0, lvcol);
     /* rows: x_{L-top} .. x_{L-2} at the end = (T, 0, ..), each scaled to its largest entry */
     for (r = 0; r < rows; ++r) {
         const int xi = L - top + r;
         double big = xi == 0 ? dmax(fabs(P->T - P->x0[0]), P->rounding / 1e-11) : 0.0;
+        if (r >= top) { /* a hold's level (only with levels: the end's rows are top) */
+            for (j = 0; j < nc; ++j) M[r][j] = lvcol[r - top][cols[j]];
+            M[r][nc] = level[r - top] - lv0[r - top];
+            scale[r] = P->B[L - 1];
+            for (j = 0; j <= nc; ++j) M[r][j] /= scale[r];
+            continue;
+        }
         for (j = 0; j < nc; ++j) {
             M[r][j] = col[cols[j]][xi];
             big = dmax(big, fabs(M[r][j]));
@@ -676,7 +715,13 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
         end_state(P, ph, W, x, SETTLED);
         for (r = 0; r < rows; ++r) {
             const int xi = L - top + r;
-            rhs[r] = ((r == 0 ? P->T : 0.0) - x[xi]) / scale[r];
+            if (r >= top) { /* a hold's level: x_{L-1} at its start */
+                double y[4];
+                for (i = 0; i < L; ++i) y[i] = P->x0[i];
+                run(L, y, ph, 0, ph->level_at[r - top], W, SETTLED);
+                rhs[r] = (level[r - top] - y[L - 1]) / scale[r];
+            } else
+                rhs[r] = ((r == 0 ? P->T : 0.0) - x[xi]) / scale[r];
             miss = dmax(miss, fabs(rhs[r]));
         }
         if (!(miss > 1e-15)) break; /* at rounding already (and a NaN stays for the check) */
@@ -888,7 +933,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
 static uint64_t memo_key(const pf *P, const double *n)
 {
     const int nv = nvars(P);
-    int ints[5] = {P->top + 8 * P->hold + 64 * P->arcs + 256 * (P->sigma > 0) + 512 * P->hold2,
+    int ints[5] = {P->top + 8 * P->hold + 64 * P->arcs + 256 * (P->sigma > 0) + 512 * P->hold2 + 4096 * P->level,
                    P->merged + 2 * P->switches + 16 * P->free_end, P->relax[1], P->relax[2], P->relax[3]};
     uint64_t h = 0x243f6a8885a308d3u, t;
     int i, code = 0, fixed = 0;
@@ -2143,7 +2188,7 @@ static void consider_held(candidate *best, const pf *P, const double *g, const d
  * bang-bang profile keeps the other bounds within ARCS_SLACK (whole samples take its
  * amplitudes down a little; beyond that its search cannot hold); *peak: the guide's largest
  * |x_{L-1}| */
-static void arcs_consider(candidate *best, const pf *A, const double *t, int own, double *peak)
+static int arcs_consider(candidate *best, const pf *A, const double *t, int own, double *peak)
 {
     pf F = *A;
     phases ph;
@@ -2158,7 +2203,7 @@ static void arcs_consider(candidate *best, const pf *A, const double *t, int own
     memset(&v, 0, sizeof v);
     check(&F, &ph, W, &v);
     *peak = v.peak[A->L - 1];
-    if (!(v.worst <= ARCS_SLACK)) return;
+    if (!(v.worst <= ARCS_SLACK)) return 0;
     round_up(A, n, n);
     if (own) consider_own(best, A, n, RESERVE_BUDGET);
     else consider(best, A, n);
@@ -2167,6 +2212,7 @@ static void arcs_consider(candidate *best, const pf *A, const double *t, int own
     F.arcs = BANG;
     for (i = 0; i < nvars(A); ++i) n[i] = t[i] > 0 ? dmin(floor(t[i] + 1e-6), SF_PLAN_MAX_SAMPLES) : 0;
     consider_own(best, &F, n, RESERVE_BUDGET);
+    return 1;
 }
 
 /* ---- the turn from a plateau at the bound --------------------------------------------- */
@@ -2984,7 +3030,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
              * phase-uniform starts came 3 to 189 samples shorter so, 1 a sample longer; 2 of
              * 2000 cruise starts shorter; elsewhere, 1 of 3000 random for half as much time
              * again at the median) */
-            if (arcs_ok[k]) arcs_consider(&best, &A, arcs_t[k], 0, &peak);
+            if (arcs_ok[k]) (void)arcs_consider(&best, &A, arcs_t[k], 0, &peak);
             else peak = INF;
             for (h = 1; h < A.top && peak > A.B[A.L - 1]; ++h) {
                 pf H = A;
@@ -2992,14 +3038,26 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                 H.hold = h;
                 for (i = 0; i < A.top; ++i) t0[i] = arcs_ok[k] ? arcs_t[k][i] : arcs_tau;
                 t0[A.top] = 0.1 * arcs_tau;
-                if (arcs_guide(&H, t0, th)) arcs_consider(&best, &H, th, 1, &held_peak);
+                if (arcs_guide(&H, t0, th)) (void)arcs_consider(&best, &H, th, 1, &held_peak);
                 /* and, where that one still passes x_{L-1}'s bound (or has no guide) and the
                  * target is about a stopping distance ahead (where the LP's optima have it; the
                  * guides cost a quarter more time at the median elsewhere), a second hold after
                  * a later arc: x_{L-1} at its bound both ways */
                 for (H.hold2 = h + 1; H.hold2 < A.top && near_stop && held_peak > A.B[A.L - 1] * (1 + 1e-6); ++H.hold2) {
                     t0[A.top + 1] = 0.1 * arcs_tau;
-                    if (arcs_guide(&H, t0, th)) arcs_consider(&best, &H, th, 1, &ignored);
+                    if (arcs_guide(&H, t0, th)) {
+                        /* and x_{L-1} at its bound through both holds exactly, rows of the fit:
+                         * the arcs' amplitudes then come under B_L where the guide's (at B_L)
+                         * would pass another bound */
+                        pf V = H;
+                        double c[NVAR];
+                        (void)arcs_consider(&best, &H, th, 1, &ignored);
+                        V.level = 1;
+                        memset(c, 0, sizeof c);
+                        for (i = 0; i < nvars(&V); ++i) c[i] = th[i];
+                        round_up(&V, c, c);
+                        consider_own(&best, &V, c, RESERVE_BUDGET);
+                    }
                 }
             }
         }
