@@ -360,6 +360,12 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
                  -1.824526817477109e-05,
                  (3.4482014028483525, 58.146715750137915, 379.870555077461, 1295854.1996675837), 21, 21,
                  id="arcs-two-holds-at-their-levels-short"),
+    # the arcs with a plateau of the acceleration at its bound (its level and the jerk's 0 rows
+    # of the fit), two arcs before it and three after: 161 before
+    pytest.param((-0.00013553853744315846, -0.016061403841770648, -0.9371956079067848, 58.72766211426328),
+                 -0.00040135733182356545,
+                 (0.2123280016728729, 0.9617186106278566, 2945.515673346058, 80739.8918487325), 150, 153,
+                 id="arcs-plateau-at-its-level"),
     # from a cruise, the stop's own shape solved (near_the_stop) to 1e-7 of its rows: the
     # Levenberg-Marquardt stalls at 1e-8 on rounding; held to 1e-9 these took 860 and 1610
     pytest.param((0.11570266461496644, 0.3123932895442901, 0.0, 0.0), 0.14526261159258766,

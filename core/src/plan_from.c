@@ -47,7 +47,8 @@
  *   - the arcs template (below): bang-bang where no other bound is reached (short moves),
  *     with a hold where x_{L-1} reaches its bound (or two); an amplitude per arc, and (BANG) the arcs
  *     at their bound with a switch sample of free amplitude after each; with two holds, also
- *     their levels as rows of the fit (pf.level).
+ *     their levels as rows of the fit (pf.level); and with a plateau of the acceleration at its
+ *     bound between two arcs and three (pf.plat), its level and the jerk's 0 rows of the fit.
  *   - the plateau turn (turn_from_plateau): from an acceleration plateau near its bound, the
  *     plateau held, one transition to the opposite bound, that held, back to 0; with whole
  *     transition lengths (the merged template), and at the bounds (SHAPED arcs: the bang
@@ -145,6 +146,11 @@ typedef struct pf {
     int level;      /* in the arcs template with an amplitude per arc and two holds: x_{L-1} at
                        its bound through each hold is a row of the fit, a switch sample of free
                        amplitude before each hold its column (1, LEVEL2) */
+    int plat;       /* in the arcs template with an amplitude per arc: top + 1 arcs, a plateau
+                       of x_{L-2} at its bound after the second (x_{L-1} 0 and x_{L-2} +-B_{L-2}
+                       at its start rows of the fit; a switch sample of free amplitude after the
+                       first arc, column 1; the last arc's column LEVEL2); its length the count
+                       after the arcs' */
     int nseg;       /* in SHAPED, its segments (count variables): seg[i] +-1 an arc at +-B_L and
                        its switch sample, +-2 the same with the switch sample at
                        +-fixed_switch B_L (not free), 0 a hold (x_L = 0); exactly top arcs of
@@ -201,15 +207,23 @@ static int off(int l) { return (l - 1) * l / 2; }
  * columns (1, LEVEL2). The amplitude form leaves the holds' levels to the end conditions, so
  * whole lengths rarely put them at the bound; the bang form puts the arcs at B_L, which may
  * pass another bound where the optimum's arcs are gentler. */
-static int arc_col(const pf *P, int i) { return i < P->top - 1 ? 2 + i : SWITCH; }
+static int arc_col(const pf *P, int i) { return i < P->top - 1 ? 2 + i : i == P->top - 1 ? SWITCH : LEVEL2; }
 
-/* arc i's sign: the first arc's (sigma), then alternating */
-static double arc_sign(const pf *P, int i) { return i % 2 ? -P->sigma : P->sigma; }
+/* arc i's sign: the first arc's (sigma), then alternating; with a plateau (at sigma's side),
+ * from the arc after it again, -sigma first */
+static double arc_sign(const pf *P, int i)
+{
+    if (P->plat && i >= P->plat) i -= P->plat - 1;
+    return i % 2 ? -P->sigma : P->sigma;
+}
+
+/* the arcs template's arcs: top, or one more with a plateau */
+static int n_arcs(const pf *P) { return P->top + (P->plat > 0); }
 
 static int nvars(const pf *P)
 {
     return P->arcs == SHAPED ? P->nseg
-           : P->arcs       ? P->top + (P->hold > 0) + (P->hold2 > 0)
+           : P->arcs       ? n_arcs(P) + (P->hold > 0) + (P->hold2 > 0) + (P->plat > 0)
            : P->merged     ? MERGED_VARS
                            : off(P->top) + P->top;
 }
@@ -236,7 +250,8 @@ static double peak_scale(const pf *P, int l)
 typedef struct phases {
     int n, L;
     int plateau;      /* in the merged template, c3's phase (the acceleration's first plateau) */
-    int level_at[2];  /* with the holds' levels rows (pf.level), the holds' phases */
+    int level_at[2];  /* with the holds' levels rows (pf.level), the holds' phases; with a
+                         plateau (pf.plat), its phase (both) */
     int rest[NPH];    /* x_rest .. x_{L-1} are 0 at the phase's start by the structure (0: none):
                          the state takes those zeros, not its rounded sums, which a long
                          cruise would multiply by its length squared */
@@ -304,7 +319,7 @@ static void expand(const pf *P, const double *n, phases *ph)
     if (P->arcs) {
         memset(ph, 0, sizeof *ph);
         ph->L = P->L;
-        for (i = 0; i < P->top; ++i) {
+        for (i = 0; i < n_arcs(P); ++i) {
             ph->len[ph->n] = n[i];
             if (P->arcs == BANG) {
                 ph->u0[ph->n] = arc_sign(P, i) * P->B[P->L];
@@ -318,6 +333,15 @@ static void expand(const pf *P, const double *n, phases *ph)
                 ph->uw[ph->n][q ? LEVEL2 : 1] = 1.0;
                 ph->n += 1;
                 ph->level_at[q] = ph->n;
+            }
+            if (P->plat && i == 0) { /* the plateau's switch sample */
+                ph->len[ph->n] = 1;
+                ph->uw[ph->n][1] = 1.0;
+                ph->n += 1;
+            }
+            if (P->plat == i + 1) { /* the plateau: x_L = 0 (its count after the arcs') */
+                ph->level_at[0] = ph->level_at[1] = ph->n;
+                ph->len[ph->n++] = n[n_arcs(P)];
             }
             /* x_L = 0: x_{L-1} held (the holds' counts after the arcs') */
             if (P->hold == i + 1 || P->hold2 == i + 1) ph->len[ph->n++] = n[P->top + (P->hold2 == i + 1)];
@@ -477,7 +501,7 @@ static void run(int L, double *x, const phases *ph, int from, int to, const doub
  * each free l (from where W_l first acts; rest before). Returns how many are free, their
  * indices in cols. */
 static int responses(const pf *P, const phases *ph, const double *W, const int *is_free, double *e0,
-                     double col[NW][4], int *cols, double *lv0, double lvcol[2][NW])
+                     double col[NW][4], int *cols, const int *lvx, double *lv0, double lvcol[2][NW])
 {
     double scale[NW];
     int started[NW], nc = 0, p, i, l;
@@ -492,10 +516,10 @@ static int responses(const pf *P, const phases *ph, const double *W, const int *
     for (p = 0; p < ph->n; ++p) {
         double c[5];
         int q;
-        for (q = 0; q < 2 && P->level; ++q)
-            if (p == ph->level_at[q]) { /* x_{L-1} at a hold with its level a row */
-                lv0[q] = e0[P->L - 1];
-                for (i = 0; i < nc; ++i) lvcol[q][cols[i]] = started[cols[i]] ? col[cols[i]][P->L - 1] : 0.0;
+        for (q = 0; q < 2 && (P->level || P->plat); ++q)
+            if (p == ph->level_at[q]) { /* x_lvx[q] at a hold or plateau with its level a row */
+                lv0[q] = e0[lvx[q]];
+                for (i = 0; i < nc; ++i) lvcol[q][cols[i]] = started[cols[i]] ? col[cols[i]][lvx[q]] : 0.0;
             }
         if (!(ph->len[p] > 0)) continue;
         steps(ph->len[p], c);
@@ -639,8 +663,10 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
 {
     /* rows: x_{L-top} .. x_{L-2} (x_{L-1} ends at 0 by the structure), in the arcs template
      * .. x_{L-1}, and with the holds' levels (pf.level) x_{L-1} at each hold's start */
-    const int L = P->L, top = P->top, rows = (P->arcs ? top : top - 1) + (P->level ? 2 : 0);
+    const int L = P->L, top = P->top, rows = (P->arcs ? top : top - 1) + (P->level || P->plat ? 2 : 0);
     double level[2] = {0, 0}, lv0[2] = {0, 0}, lvcol[2][NW];
+    int lvx[2] = {L - 1, L - 1}; /* the level rows' states: x_{L-1} at the holds, or at the
+                                    plateau x_{L-1} (0) and x_{L-2} */
     double M[NVAR][NVAR + 1], e0[4], col[NW][4], scale[6], rhs[6], mult[NVAR][NVAR];
     /* is_free[l]: W[l] is a free amplitude (the peaks W_2 .. W_top, or the arcs', and the
      * fractional switch's where it is taken, or the holds' switch samples) */
@@ -656,11 +682,16 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
         const double *v = n + (P->merged ? (l == 2 ? 2 : l == 3 ? 7 : 4) : off(l) + 1);
         is_free[l] = v[0] > 0;
     }
-    for (i = 0; i < top && P->arcs; ++i) is_free[arc_col(P, i)] = P->arcs >= BANG || n[i] > 0;
+    for (i = 0; i < n_arcs(P) && P->arcs; ++i) is_free[arc_col(P, i)] = P->arcs >= BANG || n[i] > 0;
     if (P->level) {
         is_free[1] = is_free[LEVEL2] = 1;
         level[0] = arc_sign(P, P->hold - 1) * P->B[L - 1];
         level[1] = arc_sign(P, P->hold2 - 1) * P->B[L - 1];
+    }
+    if (P->plat) {
+        is_free[1] = 1;
+        lvx[1] = L - 2;
+        level[1] = P->sigma * P->B[L - 2];
     }
     if (!P->arcs && !(n[0] > 0)) {
         if (!is_free[2] && P->x0[L - 1] != 0) return 0;
@@ -672,10 +703,10 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
      * LP's optima have it (the last switch, in R2, acts there almost as W3 does) */
     for (l = 0; l < NW; ++l) nfree += is_free[l];
     from_plateau = P->merged && n[0] == 0 && n[1] == 0 && n[2] == 0 && n[3] > 0;
-    if (P->switches && !P->level && nfree == rows - 1 && add_switch(ph, sw, relax_end(P), from_plateau ? ph->plateau : -1))
+    if (P->switches && !P->level && !P->plat && nfree == rows - 1 && add_switch(ph, sw, relax_end(P), from_plateau ? ph->plateau : -1))
         is_free[sw] = 1;
     /* the end state's constant part and its response to each free peak */
-    nc = responses(P, ph, W, is_free, e0, col, cols, lv0, lvcol);
+    nc = responses(P, ph, W, is_free, e0, col, cols, lvx, lv0, lvcol);
     /* rows: x_{L-top} .. x_{L-2} at the end = (T, 0, ..), each scaled to its largest entry */
     for (r = 0; r < rows; ++r) {
         const int xi = L - top + r;
@@ -683,7 +714,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
         if (r >= top) { /* a hold's level (only with levels: the end's rows are top) */
             for (j = 0; j < nc; ++j) M[r][j] = lvcol[r - top][cols[j]];
             M[r][nc] = level[r - top] - lv0[r - top];
-            scale[r] = P->B[L - 1];
+            scale[r] = P->B[lvx[r - top]];
             for (j = 0; j <= nc; ++j) M[r][j] /= scale[r];
             continue;
         }
@@ -719,7 +750,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
                 double y[4];
                 for (i = 0; i < L; ++i) y[i] = P->x0[i];
                 run(L, y, ph, 0, ph->level_at[r - top], W, SETTLED);
-                rhs[r] = (level[r - top] - y[L - 1]) / scale[r];
+                rhs[r] = (level[r - top] - y[lvx[r - top]]) / scale[r];
             } else
                 rhs[r] = ((r == 0 ? P->T : 0.0) - x[xi]) / scale[r];
             miss = dmax(miss, fabs(rhs[r]));
@@ -933,7 +964,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
 static uint64_t memo_key(const pf *P, const double *n)
 {
     const int nv = nvars(P);
-    int ints[5] = {P->top + 8 * P->hold + 64 * P->arcs + 256 * (P->sigma > 0) + 512 * P->hold2 + 4096 * P->level,
+    int ints[5] = {P->top + 8 * P->hold + 64 * P->arcs + 256 * (P->sigma > 0) + 512 * P->hold2 + 4096 * P->level + 8192 * P->plat,
                    P->merged + 2 * P->switches + 16 * P->free_end, P->relax[1], P->relax[2], P->relax[3]};
     uint64_t h = 0x243f6a8885a308d3u, t;
     int i, code = 0, fixed = 0;
@@ -1454,13 +1485,18 @@ static void arcs_miss(const pf *P, const double *t, const double *sc, double *F)
     double x[4];
     int i;
     for (i = 0; i < L; ++i) x[i] = P->x0[i];
-    for (i = 0; i < P->top; ++i) {
+    for (i = 0; i < n_arcs(P); ++i) {
         const double s = arc_sign(P, i);
         if (t[i] > 0) advance(L, x, s * P->B[L], t[i]);
         if (P->hold == i + 1 || P->hold2 == i + 1) { /* the first hold's row and length, or the second's */
             const int r = P->top + (P->hold2 == i + 1);
             F[r] = (x[L - 1] - s * P->B[L - 1]) / P->B[L - 1];
             if (t[r] > 0) advance(L, x, 0.0, t[r]);
+        }
+        if (P->plat == i + 1) { /* the plateau's rows (x_{L-1} 0, x_{L-2} at its bound), its length */
+            F[P->top] = x[L - 1] / P->B[L - 1];
+            F[P->top + 1] = (x[L - 2] - P->sigma * P->B[L - 2]) / P->B[L - 2];
+            if (t[n_arcs(P)] > 0) advance(L, x, 0.0, t[n_arcs(P)]);
         }
     }
     for (i = 0; i < P->top; ++i) {
@@ -3058,6 +3094,21 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                         round_up(&V, c, c);
                         consider_own(&best, &V, c, RESERVE_BUDGET);
                     }
+                }
+            }
+            /* and, at 4th order to a target about a stopping distance ahead, the arcs with a
+             * plateau of the acceleration at its bound, its level rows of the fit */
+            if (near_stop && A.L == 4 && A.top == 4) {
+                pf Q = A;
+                double t0[6], tq[6], c[NVAR];
+                Q.plat = 2;
+                for (i = 0; i < n_arcs(&Q); ++i) t0[i] = arcs_tau;
+                t0[n_arcs(&Q)] = 0.1 * arcs_tau;
+                if (arcs_guide(&Q, t0, tq)) {
+                    memset(c, 0, sizeof c);
+                    for (i = 0; i < nvars(&Q); ++i) c[i] = tq[i];
+                    round_up(&Q, c, c);
+                    consider_own(&best, &Q, c, RESERVE_BUDGET);
                 }
             }
         }

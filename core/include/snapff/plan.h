@@ -163,9 +163,9 @@ typedef struct sf_plan_start {
  * The profile: one of a few templates of whole-sample phases (plan_from.c), its lengths
  * chosen by a bounded search and its peaks fitted so that the end is exact.
  *
- * Bounded for every input (at most about 7100 fitted candidates: 700 for the searches, 60
- * for each of at most 39 starts from a plateau held, an arcs' hold or two (two with their
- * levels rows of the fit too), the arcs at their
+ * Bounded for every input (at most about 7200 fitted candidates: 700 for the searches, 60
+ * for each of at most 41 starts from a plateau held, an arcs' hold or two (two with their
+ * levels rows of the fit too) or plateau, the arcs at their
  * bound or a plateau turn, 250 for the merged template from a plateau, 180 for the plateau turn's
  * roundings, 314 for the stop at the bounds after a cruise, 2420 for the stop's shapes near
  * the stopping point, 552 for the best plan's own shape (three variants), 80 for the holds
