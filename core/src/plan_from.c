@@ -98,7 +98,9 @@
 #define NW 7 /* amplitudes: peaks W_2 .. W_4 at 2..4, the fractional switch at SWITCH (the
                 arcs': their last arc at SWITCH, the switch at 1; with their holds' levels
                 rows of the fit (pf.level), the switch samples before the holds at 1 and
+                LEVEL2; with a plateau (pf.plat), the switch sample at 1, the last arc at
                 LEVEL2) */
+#define FIT_ROWS 6 /* the fit's rows at most: 4 end conditions and 2 levels */
 #define SWITCH 5
 #define LEVEL2 6
 #define ARCS_SLACK 1.5 /* the arcs' guide may pass a bound by this factor and be searched */
@@ -195,7 +197,7 @@ static int off(int l) { return (l - 1) * l / 2; }
  * (an integrator chain's); the nest, which holds each level at 0 where the one below peaks,
  * takes up to twice as many. With an amplitude per arc the fit is square in all top end
  * conditions (x_{L-1}'s too: no structure sets it). Arc i's amplitude is W[2 + i], the last
- * arc's W[SWITCH]. Where the bang-bang profile would pass x_{L-1}'s bound (the jerk at 4th
+ * arc's W[SWITCH] (with a plateau, the one before the last's; the last's W[LEVEL2]). Where the bang-bang profile would pass x_{L-1}'s bound (the jerk at 4th
  * order, the acceleration at 3rd), a hold (x_L = 0) keeps it there between two arcs: its
  * length is one more count variable (after the arcs'); a second hold, after a later arc, one
  * more (the last).
@@ -667,12 +669,17 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     double level[2] = {0, 0}, lv0[2] = {0, 0}, lvcol[2][NW];
     int lvx[2] = {L - 1, L - 1}; /* the level rows' states: x_{L-1} at the holds, or at the
                                     plateau x_{L-1} (0) and x_{L-2} */
-    double M[NVAR][NVAR + 1], e0[4], col[NW][4], scale[6], rhs[6], mult[NVAR][NVAR];
+    double M[NVAR][NVAR + 1], e0[4], col[NW][4], scale[FIT_ROWS], rhs[FIT_ROWS], mult[NVAR][NVAR];
     /* is_free[l]: W[l] is a free amplitude (the peaks W_2 .. W_top, or the arcs', and the
      * fractional switch's where it is taken, or the holds' switch samples) */
-    int is_free[NW] = {0, 0, 0, 0, 0, 0, 0}, cols[NW], perm[6] = {0, 0, 0, 0, 0, 0}, nc = 0, nfree = 0, i, j, k, l, r;
+    int is_free[NW] = {0, 0, 0, 0, 0, 0, 0}, cols[NW], perm[FIT_ROWS] = {0, 0, 0, 0, 0, 0}, nc = 0, nfree = 0, i, j, k, l, r;
     int from_plateau;
     const int sw = P->arcs ? 1 : SWITCH; /* the fractional switch's column */
+    /* the level forms as their makers lay them (the arcs with an amplitude per arc; the
+     * levels with two holds, the plateau after the second arc without holds) */
+    if ((P->level && !(P->arcs == 1 && P->hold && P->hold2 && !P->plat)) ||
+        (P->plat && !(P->arcs == 1 && P->plat == 2 && !P->hold && !P->level && P->top == P->L)))
+        return 0;
     expand(P, n, ph);
     for (l = 0; l < NW; ++l) W[l] = 0;
     if (top == 1) return 1;
@@ -711,7 +718,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     for (r = 0; r < rows; ++r) {
         const int xi = L - top + r;
         double big = xi == 0 ? dmax(fabs(P->T - P->x0[0]), P->rounding / 1e-11) : 0.0;
-        if (r >= top) { /* a hold's level (only with levels: the end's rows are top) */
+        if (r >= top) { /* a level row, x_lvx at a hold or the plateau (the end's rows are top) */
             for (j = 0; j < nc; ++j) M[r][j] = lvcol[r - top][cols[j]];
             M[r][nc] = level[r - top] - lv0[r - top];
             scale[r] = P->B[lvx[r - top]];
@@ -746,7 +753,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
         end_state(P, ph, W, x, SETTLED);
         for (r = 0; r < rows; ++r) {
             const int xi = L - top + r;
-            if (r >= top) { /* a hold's level: x_{L-1} at its start */
+            if (r >= top) { /* a level row: x_lvx at the hold's or plateau's start */
                 double y[4];
                 for (i = 0; i < L; ++i) y[i] = P->x0[i];
                 run(L, y, ph, 0, ph->level_at[r - top], W, SETTLED);
@@ -2224,7 +2231,7 @@ static void consider_held(candidate *best, const pf *P, const double *g, const d
  * bang-bang profile keeps the other bounds within ARCS_SLACK (whole samples take its
  * amplitudes down a little; beyond that its search cannot hold); *peak: the guide's largest
  * |x_{L-1}| */
-static int arcs_consider(candidate *best, const pf *A, const double *t, int own, double *peak)
+static void arcs_consider(candidate *best, const pf *A, const double *t, int own, double *peak)
 {
     pf F = *A;
     phases ph;
@@ -2239,7 +2246,7 @@ static int arcs_consider(candidate *best, const pf *A, const double *t, int own,
     memset(&v, 0, sizeof v);
     check(&F, &ph, W, &v);
     *peak = v.peak[A->L - 1];
-    if (!(v.worst <= ARCS_SLACK)) return 0;
+    if (!(v.worst <= ARCS_SLACK)) return;
     round_up(A, n, n);
     if (own) consider_own(best, A, n, RESERVE_BUDGET);
     else consider(best, A, n);
@@ -2248,7 +2255,6 @@ static int arcs_consider(candidate *best, const pf *A, const double *t, int own,
     F.arcs = BANG;
     for (i = 0; i < nvars(A); ++i) n[i] = t[i] > 0 ? dmin(floor(t[i] + 1e-6), SF_PLAN_MAX_SAMPLES) : 0;
     consider_own(best, &F, n, RESERVE_BUDGET);
-    return 1;
 }
 
 /* ---- the turn from a plateau at the bound --------------------------------------------- */
@@ -2965,6 +2971,9 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     verdict vf, kept_v;
     int kept_ok = 0, any_outside = 0;
     candidate best;
+    candidate extra; /* the best of the starts from the holds' guides where the bang-bang one
+                        does not converge, the level and the plateau forms: shaped on its own
+                        (below), so that the best of the others is shaped as it was */
     sf_status s, why = SF_OK;
     int l, variant, i, k, budget = SEARCH_BUDGET, arcs_ok[2] = {0, 0}, near_stop = 0;
     double arcs_t[2][5], arcs_tau = 0; /* the arcs' guides, sign -1 and +1, and their time scale */
@@ -2975,6 +2984,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     if (s != SF_OK) return s;
     relax_nodes(&P);
     best.found = 0;
+    extra.found = 0;
     P.budget = &budget;
     memset(seen.key, 0, sizeof seen.key);
     P.memo = &seen;
@@ -3058,23 +3068,24 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             pf A = P;
             double peak = 0;
             int h;
+            candidate *into; /* where the holds' starts go: the best, or the newer starts' */
             if (!(arcs_tau > 0) || (!arcs_ok[k] && !near_stop)) continue;
             A.arcs = 1; /* P has neither a merged template nor a hold */
             A.sigma = k ? 1.0 : -1.0;
             /* where the bang-bang guide did not converge, the holds' guides from the time
-             * scale, for a target about a stopping distance ahead: theirs may (19 of 6000
-             * phase-uniform starts came 3 to 189 samples shorter so, 1 a sample longer; 2 of
-             * 2000 cruise starts shorter; elsewhere, 1 of 3000 random for half as much time
-             * again at the median) */
-            if (arcs_ok[k]) (void)arcs_consider(&best, &A, arcs_t[k], 0, &peak);
+             * scale, for a target about a stopping distance ahead (theirs may; elsewhere they
+             * found 1 of 3000 random shorter for half as much time again at the median), into
+             * the newer starts' best (extra) */
+            if (arcs_ok[k]) arcs_consider(&best, &A, arcs_t[k], 0, &peak);
             else peak = INF;
+            into = arcs_ok[k] ? &best : &extra;
             for (h = 1; h < A.top && peak > A.B[A.L - 1]; ++h) {
                 pf H = A;
                 double t0[6], th[6], held_peak = INF, ignored;
                 H.hold = h;
                 for (i = 0; i < A.top; ++i) t0[i] = arcs_ok[k] ? arcs_t[k][i] : arcs_tau;
                 t0[A.top] = 0.1 * arcs_tau;
-                if (arcs_guide(&H, t0, th)) (void)arcs_consider(&best, &H, th, 1, &held_peak);
+                if (arcs_guide(&H, t0, th)) arcs_consider(into, &H, th, 1, &held_peak);
                 /* and, where that one still passes x_{L-1}'s bound (or has no guide) and the
                  * target is about a stopping distance ahead (where the LP's optima have it; the
                  * guides cost a quarter more time at the median elsewhere), a second hold after
@@ -3087,12 +3098,12 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                          * would pass another bound */
                         pf V = H;
                         double c[NVAR];
-                        (void)arcs_consider(&best, &H, th, 1, &ignored);
+                        arcs_consider(into, &H, th, 1, &ignored);
                         V.level = 1;
                         memset(c, 0, sizeof c);
                         for (i = 0; i < nvars(&V); ++i) c[i] = th[i];
                         round_up(&V, c, c);
-                        consider_own(&best, &V, c, RESERVE_BUDGET);
+                        if (!(best.found && best.v.total <= P.lower)) consider_own(&extra, &V, c, RESERVE_BUDGET);
                     }
                 }
             }
@@ -3108,7 +3119,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                     memset(c, 0, sizeof c);
                     for (i = 0; i < nvars(&Q); ++i) c[i] = tq[i];
                     round_up(&Q, c, c);
-                    consider_own(&best, &Q, c, RESERVE_BUDGET);
+                    if (!(best.found && best.v.total <= P.lower)) consider_own(&extra, &Q, c, RESERVE_BUDGET);
                 }
             }
         }
@@ -3197,6 +3208,10 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         }
     }
     shape_the_best(&best, &P);
+    if (extra.found) { /* the newer starts' best, from its own shape, where it comes sooner */
+        shape_the_best(&extra, &P);
+        if (!best.found || sooner(&extra.v, &best.v)) best = extra;
+    }
     ease_the_steps(&best, &P);
     if (best.found) {
         P = best.P;
