@@ -11,7 +11,9 @@
   and acceleration plateaus, the cruise and the transitions between), half of the targets
   within 5 % of the move of where a stop from there comes to rest, a quarter within 20 % of
   the running target, a quarter anywhere within twice the move;
-- from a cruise (a = j = 0), targets within 3 cruise samples of the stop's rest point.
+- from a cruise (a = j = 0), targets within 3 cruise samples of the stop's rest point;
+- 3rd-order retargets against Ruckig (continuous-time, time-optimal), half of the targets near
+  the stop's rest point, held to the issue's 4 samples.
 
 Every plan is also checked for its bounds at every sample. Seeded: the same cases every run.
 Takes a few minutes (the LP). `python bench/bench_plan_from_quality.py [N_LP]`.
@@ -111,6 +113,48 @@ def main(n_lp: int = 200) -> None:
            lp_rows(phase_uniform(rng, n_lp)))
     report("from a cruise, targets within 3 cruise samples of the stop, against the LP",
            lp_rows(cruise_edges(rng, n_lp // 4)))
+    third_order_near_the_stop(rng, 20 * n_lp)
+
+
+def third_order_near_the_stop(rng, n):
+    """3rd-order retargets against Ruckig: states phase by phase (60 %) or at random samples of
+    random running plans, half the targets within 5 % of the move of where a stop from there
+    comes to rest, a quarter near the running target, a quarter anywhere within twice the move;
+    snapff's samples over Ruckig's continuous-time duration (tests/test_plan_from_ruckig.py's
+    convention)."""
+    import ruckig  # in the bench and test extras
+    over = []
+    while len(over) < n:
+        v, a, j = 10 ** rng.uniform(-2, 1), 10 ** rng.uniform(-1, 2), 10 ** rng.uniform(1, 4)
+        x = 10 ** rng.uniform(-5, 0) * rng.choice([-1, 1])
+        run = snapff.plan(x, v, a, j, ts=TS)
+        if not 2 <= run.total_samples <= 1500:
+            continue
+        phases = run.phase_samples
+        if rng.uniform() < 0.6:
+            ph = int(rng.integers(0, len(phases)))
+            if phases[ph] == 0:
+                continue
+            k = sum(phases[:ph]) + int(rng.integers(0, phases[ph]))
+        else:
+            k = int(rng.integers(1, run.total_samples))
+        if k == 0:
+            continue
+        start = run.state(k)
+        c = rng.uniform()
+        target = float(snapff.stop(start, v, a, j, ts=TS).final_position + rng.uniform(-0.05, 0.05) * abs(x)
+                       if c < 0.5 else x * (rng.uniform(0.8, 1.2) if c < 0.75 else rng.uniform(-2, 2)))
+        otg, inp, traj = ruckig.Ruckig(1), ruckig.InputParameter(1), ruckig.Trajectory(1)
+        inp.current_position, inp.current_velocity, inp.current_acceleration = [start[0]], [start[1]], [start[2]]
+        inp.max_velocity, inp.max_acceleration, inp.max_jerk = [v], [a], [j]
+        inp.target_position, inp.target_velocity, inp.target_acceleration = [target], [0.0], [0.0]
+        if otg.calculate(inp, traj) != ruckig.Result.Working:
+            continue
+        over.append(snapff.plan_from(start, target, v, a, j, ts=TS).total_samples - traj.duration / TS)
+    d = np.array(over)
+    print(f"3rd order, targets near the stop (half), the running target, anywhere, against Ruckig ({n}): "
+          f"{int(np.sum(d > 4))} over 4 samples; samples over Ruckig median {np.median(d):.2f}, "
+          f"p99 {np.percentile(d, 99):.2f}, max {d.max():.2f}")
 
 
 def lp_rows(cases):

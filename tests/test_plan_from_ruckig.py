@@ -101,6 +101,38 @@ def test_within_four_samples_of_ruckig(case):
     assert -BELOW <= gap <= WITHIN, f"{gap:.3f} samples over Ruckig's time-optimal duration"
 
 
+# Targets about a stopping distance ahead (the random cases above spread them over twice the
+# move): a sweep of 4000 such retargets (states phase by phase or at random samples of random
+# running plans, half the targets within 5 % of the move of where a stop comes to rest) had 68
+# over 4 samples before the arcs template's newer starts (the holds' guides from the time
+# scale where the bang-bang guide does not converge), 25 after them, by up to 63 samples. Three
+# each of those came within: before 9.9, 15.0, 16.5 samples over, now 0.9, 2.0, 1.5.
+NEAR_THE_STOP = [
+    pytest.param((-0.001908317506831214, -0.03032074456740337, -0.2408797979535521), -0.0037943611363421273,
+                 (4.191170168537613, 0.24103909838953838, 373.3591024359508), id="near-stop-9.9-before"),
+    pytest.param((-0.0001160822905879451, -0.015476205763044247, -1.0317470508696165), -0.0002418443971745679,
+                 (1.0091027186653048, 1.041222283969712, 2700.911453110097), id="near-stop-15.0-before"),
+    pytest.param((2.404030475020356e-05, 0.005783051842071557, 0.17262841319616584), 5.2805033855516155e-05,
+                 (0.8959932525562097, 0.9181828196656636, 353.50214154216286), id="near-stop-16.5-before"),
+    # the worst left: the start's velocity reaches v_max just as full jerk brings its
+    # acceleration to 0 (Ruckig: that ramp of 55.9 samples, a cruise at v_max, the stop). On
+    # the grid a ramp of 56 samples stays within the jerk bound and under v_max (by 9e-5 of
+    # it), but the search does not find it: the plan swings the acceleration to -0.62 a_max
+    # and cruises at 0.82 v_max, 63 samples over
+    pytest.param((0.0004144477903150896, 0.028221072413216284, 0.8702533343282554), 0.004117898435690148,
+                 (0.034315892286212575, 0.9967268640963932, 62.31945345416796), id="near-stop-ramp-to-v-max",
+                 marks=pytest.mark.xfail(strict=True, raises=AssertionError,
+                                         reason="63 samples over Ruckig: a ramp to v_max at full jerk not found (see above)")),
+]
+
+
+@pytest.mark.parametrize("start, target, bounds", NEAR_THE_STOP)
+def test_near_the_stop_within_four_samples_of_ruckig(start, target, bounds):
+    ts = 0.25e-3
+    gap = _gap(("near", "retarget", start, target, *bounds, ts))
+    assert -BELOW <= gap <= WITHIN, f"{gap:.3f} samples over Ruckig's time-optimal duration"
+
+
 def test_the_oracle_itself():
     """Ruckig on a case with a closed form: from rest, 3rd order, every bound reached (jerk
     phases a/j, acceleration phases v/a - a/j, a cruise x/v - v/a): duration x/v + v/a + a/j."""
