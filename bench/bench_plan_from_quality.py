@@ -31,6 +31,7 @@ import snapff
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tests"))
 from lp_oracle import fewest_samples  # noqa: E402  (the tests' oracle)
+from ruckig_oracle import ruckig_duration  # noqa: E402  (the tests' 3rd-order oracle)
 
 TS = 0.25e-3
 TABLE1 = (0.5, 10.0, 2000.0, 1e6)
@@ -122,7 +123,6 @@ def third_order_near_the_stop(rng, n):
     comes to rest, a quarter near the running target, a quarter anywhere within twice the move;
     snapff's samples over Ruckig's continuous-time duration (tests/test_plan_from_ruckig.py's
     convention)."""
-    import ruckig  # in the bench and test extras
     over = []
     while len(over) < n:
         v, a, j = 10 ** rng.uniform(-2, 1), 10 ** rng.uniform(-1, 2), 10 ** rng.uniform(1, 4)
@@ -144,13 +144,11 @@ def third_order_near_the_stop(rng, n):
         c = rng.uniform()
         target = float(snapff.stop(start, v, a, j, ts=TS).final_position + rng.uniform(-0.05, 0.05) * abs(x)
                        if c < 0.5 else x * (rng.uniform(0.8, 1.2) if c < 0.75 else rng.uniform(-2, 2)))
-        otg, inp, traj = ruckig.Ruckig(1), ruckig.InputParameter(1), ruckig.Trajectory(1)
-        inp.current_position, inp.current_velocity, inp.current_acceleration = [start[0]], [start[1]], [start[2]]
-        inp.max_velocity, inp.max_acceleration, inp.max_jerk = [v], [a], [j]
-        inp.target_position, inp.target_velocity, inp.target_acceleration = [target], [0.0], [0.0]
-        if otg.calculate(inp, traj) != ruckig.Result.Working:
+        try:
+            duration = ruckig_duration("retarget", start, target, v, a, j)
+        except RuntimeError:
             continue
-        over.append(snapff.plan_from(start, target, v, a, j, ts=TS).total_samples - traj.duration / TS)
+        over.append(snapff.plan_from(start, target, v, a, j, ts=TS).total_samples - duration / TS)
     d = np.array(over)
     print(f"3rd order, targets near the stop (half), the running target, anywhere, against Ruckig ({n}): "
           f"{int(np.sum(d > 4))} over 4 samples; samples over Ruckig median {np.median(d):.2f}, "

@@ -27,9 +27,9 @@ deceleration) 2.0, retarget-181 (27) 1.3.
 """
 import numpy as np
 import pytest
-import ruckig  # in the test extras (pyproject.toml): installed by `make install`
 
 import snapff
+from ruckig_oracle import ruckig_duration as _ruckig_duration  # tests/ruckig_oracle.py
 
 N_EACH = 200         # cases of each kind
 WITHIN = 4.0         # samples over Ruckig's duration the issue allows
@@ -57,24 +57,6 @@ def _cases():
 # measured on the committed planner: snapff's samples against Ruckig's duration in samples,
 # states (position m, velocity m/s, acceleration m/s^2), bounds v, a, j, ts (none now)
 GAPS: dict[str, str] = {}
-
-
-def _ruckig_duration(kind, start, target, v_max, a_max, j_max):
-    otg = ruckig.Ruckig(1)
-    inp = ruckig.InputParameter(1)
-    traj = ruckig.Trajectory(1)
-    inp.current_position = [start[0]]
-    inp.current_velocity = [start[1]]
-    inp.current_acceleration = [start[2]]
-    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [v_max], [a_max], [j_max]
-    if kind == "stop":
-        inp.control_interface = ruckig.ControlInterface.Velocity
-    else:
-        inp.target_position = [target]
-    inp.target_velocity, inp.target_acceleration = [0.0], [0.0]
-    result = otg.calculate(inp, traj)
-    assert result == ruckig.Result.Working, result
-    return traj.duration
 
 
 def _snapff(kind, start, target, v_max, a_max, j_max, ts):

@@ -507,6 +507,7 @@ static int responses(const pf *P, const phases *ph, const double *W, const int *
 {
     double scale[NW];
     int started[NW], nc = 0, p, i, l;
+    const int leveled = P->level || P->plat ? 2 : 0; /* the level rows' snapshots to take */
     for (i = 0; i < P->L; ++i) e0[i] = P->x0[i];
     for (l = 1; l < NW; ++l) {
         started[l] = 0;
@@ -518,7 +519,7 @@ static int responses(const pf *P, const phases *ph, const double *W, const int *
     for (p = 0; p < ph->n; ++p) {
         double c[5];
         int q;
-        for (q = 0; q < 2 && (P->level || P->plat); ++q)
+        for (q = 0; q < leveled; ++q)
             if (p == ph->level_at[q]) { /* x_lvx[q] at a hold or plateau with its level a row */
                 lv0[q] = e0[lvx[q]];
                 for (i = 0; i < nc; ++i) lvcol[q][cols[i]] = started[cols[i]] ? col[cols[i]][lvx[q]] : 0.0;
@@ -2213,6 +2214,17 @@ static void consider_own(candidate *best, const pf *P, const double *n, int rese
     consider(best, &M, n);
 }
 
+/* A newer start of the arcs template (plan_from: the level and plateau forms): its guide's
+ * lengths t rounded up, searched with candidates of its own into `extra`, the newer starts'
+ * best; not once the call's best is at the lower bound */
+static void consider_extra(candidate *extra, const candidate *best, const pf *V, const double *t)
+{
+    double c[NVAR];
+    if (best->found && best->v.total <= V->lower) return;
+    round_up(V, t, c);
+    consider_own(extra, V, c, RESERVE_BUDGET);
+}
+
 /* The search from counts n with the nodes below node empty (a plateau of the start held as
  * it is), where the guide's counts g there are a few samples at most (they would only take
  * the plateau to its bound) */
@@ -3097,13 +3109,9 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                          * the arcs' amplitudes then come under B_L where the guide's (at B_L)
                          * would pass another bound */
                         pf V = H;
-                        double c[NVAR];
                         arcs_consider(into, &H, th, 1, &ignored);
                         V.level = 1;
-                        memset(c, 0, sizeof c);
-                        for (i = 0; i < nvars(&V); ++i) c[i] = th[i];
-                        round_up(&V, c, c);
-                        if (!(best.found && best.v.total <= P.lower)) consider_own(&extra, &V, c, RESERVE_BUDGET);
+                        consider_extra(&extra, &best, &V, th);
                     }
                 }
             }
@@ -3111,16 +3119,11 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
              * plateau of the acceleration at its bound, its level rows of the fit */
             if (near_stop && A.L == 4 && A.top == 4) {
                 pf Q = A;
-                double t0[6], tq[6], c[NVAR];
+                double t0[6], tq[6];
                 Q.plat = 2;
                 for (i = 0; i < n_arcs(&Q); ++i) t0[i] = arcs_tau;
                 t0[n_arcs(&Q)] = 0.1 * arcs_tau;
-                if (arcs_guide(&Q, t0, tq)) {
-                    memset(c, 0, sizeof c);
-                    for (i = 0; i < nvars(&Q); ++i) c[i] = tq[i];
-                    round_up(&Q, c, c);
-                    if (!(best.found && best.v.total <= P.lower)) consider_own(&extra, &Q, c, RESERVE_BUDGET);
-                }
+                if (arcs_guide(&Q, t0, tq)) consider_extra(&extra, &best, &Q, tq);
             }
         }
         memset(g, 0, sizeof g);
