@@ -15,8 +15,8 @@ start beyond them does not come in. Its numerical range (limits below 1e9, durat
 7e3 s) holds for these bounds.
 
 Measured on the committed planner over these 600 cases, (snapff - ruckig) / ts in samples:
-retargets min 0.17, median 1.05, max 3.5; stops 0.001, 0.51, 2.0; from rest 0.002, 1.0, 2.4
-(all: 0.001, 0.88, 3.5): every case within 4 samples. Cases beyond it would be marked xfail
+retargets min 0.10, median 0.80, max 3.2; stops 0.001, 0.50, 1.9; from rest 0.002, 1.0, 2.4
+(all: 0.001, 0.78, 3.2): every case within 4 samples. Cases beyond it would be marked xfail
 (strict) in GAPS with their numbers, so that they turn green when the planner closes the gap.
 Four were before the planner's starts under a lowered or held plateau, for a stop that lands
 on the target, and for bang-bang arcs (with a hold at the acceleration bound) came:
@@ -88,7 +88,9 @@ def test_within_four_samples_of_ruckig(case):
 # running plans, half the targets within 5 % of the move of where a stop comes to rest) had 68
 # over 4 samples before the arcs template's newer starts (the holds' guides from the time
 # scale where the bang-bang guide does not converge), 25 after them, by up to 63 samples. Three
-# each of those came within: before 9.9, 15.0, 16.5 samples over, now 0.9, 2.0, 1.5.
+# each of those came within: before 9.9, 15.0, 16.5 samples over, now 0.9, 2.0, 1.5. The best
+# plan's own shape at the bounds (shape_the_best in plan_from.c, at 3rd order too) brought the
+# next two within: a ramp straight to v_max, a cruise and the stop.
 NEAR_THE_STOP = [
     pytest.param((-0.001908317506831214, -0.03032074456740337, -0.2408797979535521), -0.0037943611363421273,
                  (4.191170168537613, 0.24103909838953838, 373.3591024359508), id="near-stop-9.9-before"),
@@ -96,15 +98,26 @@ NEAR_THE_STOP = [
                  (1.0091027186653048, 1.041222283969712, 2700.911453110097), id="near-stop-15.0-before"),
     pytest.param((2.404030475020356e-05, 0.005783051842071557, 0.17262841319616584), 5.2805033855516155e-05,
                  (0.8959932525562097, 0.9181828196656636, 353.50214154216286), id="near-stop-16.5-before"),
-    # the worst left: the start's velocity reaches v_max just as full jerk brings its
-    # acceleration to 0 (Ruckig: that ramp of 55.9 samples, a cruise at v_max, the stop). On
-    # the grid a ramp of 56 samples stays within the jerk bound and under v_max (by 9e-5 of
-    # it), but the search does not find it: the plan swings the acceleration to -0.62 a_max
-    # and cruises at 0.82 v_max, 63 samples over
+    # the start's velocity reaches v_max just as full jerk brings its acceleration to 0
+    # (Ruckig: that ramp of 55.9 samples, a cruise at v_max, the stop). 63.2 samples over
+    # before (the plan swung the acceleration to -0.62 a_max and cruised at 0.82 v_max), 1.15
+    # now: the ramp in 56 samples, its last at 0.86 j_max, under v_max by 9e-5 of it
     pytest.param((0.0004144477903150896, 0.028221072413216284, 0.8702533343282554), 0.004117898435690148,
-                 (0.034315892286212575, 0.9967268640963932, 62.31945345416796), id="near-stop-ramp-to-v-max",
+                 (0.034315892286212575, 0.9967268640963932, 62.31945345416796), id="near-stop-ramp-to-v-max"),
+    # moving away at 0.88 v_max: braking to the velocity bound the other way, a cruise there,
+    # a stop that does not reach a_max (its acceleration a triangle). 98.9 samples over before
+    # (the jerk at 0.14 j_max for 349 samples, a hold at a free acceleration), 0.9 now
+    pytest.param((-0.0020693996416389247, -0.1260388239555127, -2.584920810329543), -0.013925258515380099,
+                 (0.14352179329045825, 6.884131285551032, 191.64020458277264), id="near-stop-away-98.9-before"),
+    # the worst left in the sweep: up to a_max, held, down to 0 exactly at the end, the target
+    # where that stop ends (Ruckig 670.6 samples; an LP over the grid's jerks finds 671). The
+    # plan ends 9 samples later with a small swing of the acceleration and back: on the grid
+    # the hold's level needs its own row and a switch sample before the hold, which the shaped
+    # fit does not have (it has a row for each end condition and a switch sample per arc)
+    pytest.param((-0.01671724434927767, -0.19096708966516812, 0.07811979328033614), -0.03252354106518726,
+                 (0.4046241771944318, 1.5103773022247917, 34.84934256909177), id="near-stop-held-a-max",
                  marks=pytest.mark.xfail(strict=True, raises=AssertionError,
-                                         reason="63 samples over Ruckig: a ramp to v_max at full jerk not found (see above)")),
+                                         reason="20 samples over Ruckig: the shaped fit has no row for a hold's level (see above)")),
 ]
 
 

@@ -2623,19 +2623,20 @@ static void cruise_at_the_bounds(candidate *best, const pf *P)
 static int shaped_miss(const pf *P, const int *seg, int m, const double *len, const int *what,
                        const double *level, const double *sc, double *F)
 {
+    const int L = P->L;
     double x[4];
-    int i, r = 4, h = 0, q;
-    for (i = 0; i < 4; ++i) x[i] = P->x0[i];
+    int i, r = L, h = 0, q;
+    for (i = 0; i < L; ++i) x[i] = P->x0[i];
     for (i = 0; i < m; ++i) {
         if (seg[i] == 0) {
             const int w = what[h];
-            for (q = 3; w > 0 && q >= w; --q)
+            for (q = L - 1; w > 0 && q >= w; --q)
                 F[r++] = (x[q] - (q == w ? level[h] : 0.0)) / P->B[q];
             h += 1;
         }
-        if (len[i] > 0) advance(4, x, seg[i] * P->B[4], len[i]);
+        if (len[i] > 0) advance(L, x, seg[i] * P->B[L], len[i]);
     }
-    for (i = 0; i < 4; ++i) F[i] = (x[i] - (i == 0 ? P->T : 0.0)) / sc[i];
+    for (i = 0; i < L; ++i) F[i] = (x[i] - (i == 0 ? P->T : 0.0)) / sc[i];
     return r;
 }
 
@@ -2659,17 +2660,18 @@ static int shaped_rows(const void *ctx, const double *t, double *F)
 
 static int shaped_solve(const pf *P, const int *seg, int m, double *len)
 {
+    const int L = P->L;
     double t[NVAR], level[NVAR], sc[4], x[4], tau = 0;
     int what[NVAR], i, k, h = 0, any_arc = 0;
     const shaped_ctx ctx = {P, seg, what, m, level, sc};
-    for (i = 0; i < 4; ++i) x[i] = P->x0[i];
+    for (i = 0; i < L; ++i) x[i] = P->x0[i];
     for (i = 0; i < m; ++i) {
         t[i] = len[i];
         tau = dmax(tau, len[i]);
         if (seg[i] == 0) {
             what[h] = 0;
             if (any_arc)
-                for (k = 3; k >= 1 && what[h] == 0; --k)
+                for (k = L - 1; k >= 1 && what[h] == 0; --k)
                     if (fabs(x[k]) > 0.9 * P->B[k]) {
                         what[h] = k;
                         level[h] = sgn(x[k]) * P->B[k];
@@ -2678,14 +2680,44 @@ static int shaped_solve(const pf *P, const int *seg, int m, double *len)
         } else {
             any_arc = 1;
         }
-        if (len[i] > 0) advance(4, x, seg[i] * P->B[4], len[i]);
+        if (len[i] > 0) advance(L, x, seg[i] * P->B[L], len[i]);
     }
-    if (P->top != 4 || !end_scales(P, tau, sc)) return 0;
+    if (P->top != L || !end_scales(P, tau, sc)) return 0;
     /* to 1e-7 of the rows' scales: a guide for the grid, whose fit is exact (the iteration
      * often stalls at 1e-8 on rounding, and 5 in 4000 plans of the quality bench's kinds came
      * out shorter for it) */
     if (!lm_solve(m, t, tau, 1e-7, shaped_rows, &ctx)) return 0;
     memcpy(len, t, sizeof(double) * (size_t)m);
+    return 1;
+}
+
+/* Where the first arc ends in a hold at a level below x_{L-1} (x_{L-1} 0 and x_{L-2} at its
+ * bound: a ramp straight into a cruise at 3rd order), that hold's rows outnumber the arc's
+ * one length: the continuous optimum reaches the level exactly with a sliver of an arc of
+ * the other sign first. shaped_solve with that sliver (from 0.1 samples), which is then
+ * dropped: its net taken from the arc after it, its time given to the hold after that, so the
+ * lengths stay those of seg (the grid's first sample takes the sliver's place: the LP's
+ * optima start that way). len: the guess in, the lengths out; 0 where it does not solve or
+ * the sliver is not under a sample. */
+static int ramp_solve(const pf *P, const int *seg, int m, double *len)
+{
+    int aseg[NVAR], f = 0;
+    double alen[NVAR];
+    while (f < m && seg[f] == 0) ++f;
+    if (f + 1 >= m || seg[f + 1] != 0 || m + 1 > NVAR) return 0;
+    memcpy(aseg, seg, sizeof(int) * (size_t)f);
+    memcpy(alen, len, sizeof(double) * (size_t)f);
+    aseg[f] = -seg[f];
+    alen[f] = 0.1;
+    memcpy(aseg + f + 1, seg + f, sizeof(int) * (size_t)(m - f));
+    memcpy(alen + f + 1, len + f, sizeof(double) * (size_t)(m - f));
+    alen[f + 1] += 0.1;
+    alen[f + 2] = dmax(alen[f + 2] - 0.2, 0.0);
+    if (!shaped_solve(P, aseg, m + 1, alen) || !(alen[f] < 1)) return 0;
+    alen[f + 1] -= alen[f];
+    alen[f + 2] += 2 * alen[f];
+    memcpy(len, alen, sizeof(double) * (size_t)f);
+    memcpy(len + f, alen + f + 1, sizeof(double) * (size_t)(m - f));
     return 1;
 }
 
@@ -2705,7 +2737,7 @@ static int stop_lengths(const pf *G, pf *T, const void *ctx, double *len, double
     const shape *sh = (const shape *)ctx;
     int i;
     memcpy(len, sh->len, sizeof(double) * (size_t)sh->m);
-    if (!shaped_solve(G, sh->seg, sh->m, len)) return 0;
+    if (!shaped_solve(G, sh->seg, sh->m, len) && !ramp_solve(G, sh->seg, sh->m, len)) return 0;
     for (i = 0, *total = 0; i < sh->m; ++i) *total += len[i] + (sh->seg[i] != 0); /* its samples */
     if (sh->first >= 0) {
         double t = 0, g = 0;
@@ -2842,47 +2874,141 @@ static void near_the_stop(candidate *best, const pf *P)
     }
 }
 
+/* Segments seg, len (m) without their holds at a free level: after an arc, with neither
+ * x_{L-1} nor a derivative below it near its bound (0.9 of it, as shaped_solve) at the
+ * hold's start. A time-optimal profile has none (x_L is at a bound but where a bound holds
+ * x_{L-1} or a lower one: the LP's optima run the arcs on to the peak instead), but a solve
+ * from them keeps them: it finds the lengths nearest the guess. Arcs of one sign that meet
+ * are one. Into oseg, olen; returns their count, or -1 where none is dropped. */
+static int without_free_holds(const pf *P, const int *seg, const double *len, int m, int *oseg, double *olen)
+{
+    const int L = P->L;
+    double x[4];
+    int i, k, n = 0, any_arc = 0, dropped = 0;
+    for (i = 0; i < L; ++i) x[i] = P->x0[i];
+    for (i = 0; i < m; ++i) {
+        if (seg[i] == 0 && any_arc) {
+            int held = 0;
+            for (k = L - 1; k >= 1 && !held; --k) held = fabs(x[k]) > 0.9 * P->B[k];
+            if (!held) {
+                dropped = 1;
+                continue; /* (its time is the solve's to find again) */
+            }
+        }
+        any_arc = any_arc || seg[i] != 0;
+        if (len[i] > 0) advance(L, x, seg[i] * P->B[L], len[i]);
+        if (n > 0 && seg[i] != 0 && oseg[n - 1] == seg[i]) {
+            olen[n - 1] += len[i];
+            continue;
+        }
+        oseg[n] = seg[i];
+        olen[n++] = len[i];
+    }
+    return dropped ? n : -1;
+}
+
+/* The search from SHAPED segments seg, len (m) of top arcs, or top + 1 with the first's
+ * switch sample fixed (at its continuous fraction: stop_lengths) so that the fit stays
+ * square: solved (shaped_solve), laid on the grid and searched with SHAPE_BUDGET candidates
+ * of its own (shaped_search) */
+static void shape_search(candidate *best, const pf *P, const int *seg, const double *len, int m)
+{
+    pf T = *P;
+    int p, f = 0, arcs = 0;
+    for (p = 0; p < m; ++p) arcs += seg[p] != 0;
+    if (arcs < P->top || arcs > P->top + 1) return;
+    while (seg[f] == 0) ++f;
+    if (arcs == P->top) f = -1;
+    shaped_template(&T, seg, m, f);
+    {
+        const shape sh = {seg, len, m, f};
+        shaped_search(best, &T, P, stop_lengths, &sh, SHAPE_BUDGET);
+    }
+}
+
+/* Variants of SHAPED segments seg, len (m; f the first arc) for shape_variants, into oseg,
+ * olen; each returns their count, or -1 where it does not apply.
+ * An arc of the first's opposite sign before them (a sample, and half a sample's hold). */
+static int opposite_first(const int *seg, const double *len, int m, int f, int *oseg, double *olen)
+{
+    int p, n = 2;
+    if (f >= m || m + 2 > NVAR) return -1;
+    oseg[0] = -seg[f];
+    olen[0] = 1;
+    oseg[1] = 0;
+    olen[1] = 0.5;
+    for (p = 0; p < m; ++p) {
+        if (p == 0 && seg[0] == 0) { olen[1] += len[0]; continue; }
+        oseg[n] = seg[p];
+        olen[n++] = len[p];
+    }
+    return n;
+}
+
+/* Arcs i and i + 2 (of opposite signs, a hold between) as one, their net, the time they
+ * save given to the hold after them (or, at the end, before them): the first overshoots and
+ * the second takes it back, where the LP's optima go straight (at 3rd order a ramp into a
+ * cruise at the velocity bound, or a stop that ends on its way down). */
+static int net_of_two(const int *seg, const double *len, int m, int i, int *oseg, double *olen)
+{
+    double net, saved;
+    int p, n = 0;
+    if (i < 0 || i + 2 >= m || seg[i] == 0 || seg[i + 1] != 0 || seg[i + 2] != -seg[i]) return -1;
+    net = seg[i] * len[i] + seg[i + 2] * len[i + 2];
+    if (!(fabs(net) > 0)) return -1;
+    saved = len[i] + len[i + 1] + len[i + 2] - fabs(net);
+    for (p = 0; p < m; ++p) {
+        if (p == i) {
+            oseg[n] = net > 0 ? 1 : -1;
+            olen[n++] = fabs(net);
+            if (i + 3 < m && seg[i + 3] == 0) {
+                oseg[n] = 0;
+                olen[n++] = saved + len[i + 3];
+            } else if (n >= 2 && oseg[n - 2] == 0) {
+                olen[n - 2] += saved;
+            }
+            p = i + 2 + (i + 3 < m && seg[i + 3] == 0);
+            continue;
+        }
+        oseg[n] = seg[p];
+        olen[n++] = len[p];
+    }
+    return n;
+}
+
 /* shape_the_best's searches from segments (seg, len: m of them, with `arcs` arcs): the shape
- * as it is (4 or 5 arcs), and where `turned`, x_{L-1} moved the other way first (3 or 4 arcs) */
+ * as it is (top or top + 1 arcs), and where `turned`: x_{L-1} moved the other way first (an
+ * arc of the first's opposite sign before top - 1 arcs, or the first arc's sign turned in
+ * top), the first two arcs as their net (top + 1), the last two as their net (then with the
+ * opposite arc before where that leaves top - 1). Each also without its holds at a free
+ * level (without_free_holds). */
 static void shape_variants(candidate *best, const pf *P, const int *seg, const double *len, int m, int arcs,
                            int turned)
 {
-    pf T = *P;
-    double vlen[NVAR];
-    int p, k, f = 0, vseg[NVAR];
+    double vlen[NVAR], wlen[NVAR];
+    int k, f = 0, vseg[NVAR], wseg[NVAR];
     while (f < m && seg[f] == 0) ++f; /* the first arc */
     for (k = 0; k < 1 + turned; ++k) {
         const int *sg = seg;
         const double *ln = len;
-        int n = m, first = -1;
-        if (k == 1 && arcs == 3 && m + 2 <= NVAR) { /* an arc of the first's opposite sign before */
-            vseg[0] = -seg[f];
-            vlen[0] = 1;
-            vseg[1] = 0;
-            vlen[1] = 0.5;
-            n = 2;
-            for (p = 0; p < m; ++p) {
-                if (p == 0 && seg[0] == 0) { vlen[1] += len[0]; continue; }
-                vseg[n] = seg[p];
-                vlen[n++] = len[p];
+        int n = m;
+        if (k == 1) { /* x_{L-1} the other way first, or the first two arcs' net */
+            if (arcs == P->top - 1) {
+                n = opposite_first(seg, len, m, f, vseg, vlen);
+            } else if (arcs == P->top) {
+                memcpy(vseg, seg, sizeof(int) * (size_t)m);
+                memcpy(vlen, len, sizeof(double) * (size_t)m);
+                vseg[f] = -seg[f];
+            } else {
+                n = net_of_two(seg, len, m, f, vseg, vlen);
             }
             sg = vseg;
             ln = vlen;
-        } else if (k == 1 && arcs == 4) { /* the first arc's sign turned */
-            memcpy(vseg, seg, sizeof(int) * (size_t)m);
-            vseg[f] = -seg[f];
-            sg = vseg;
-        } else if (k == 1 || arcs < 4) {
-            continue;
         }
-        /* five arcs (as it is): the first's switch sample fixed (at its continuous fraction:
-         * stop_lengths), so that the fit stays square */
-        if (k == 0 && arcs == 5) first = f;
-        shaped_template(&T, sg, n, first);
-        {
-            const shape sh = {sg, ln, n, first};
-            shaped_search(best, &T, P, stop_lengths, &sh, SHAPE_BUDGET);
-        }
+        if (n < 0) continue;
+        shape_search(best, P, sg, ln, n);
+        n = without_free_holds(P, sg, ln, n, wseg, wlen);
+        if (n >= 0) shape_search(best, P, wseg, wlen, n);
     }
 }
 
@@ -2905,21 +3031,27 @@ static void shape_the_best(candidate *best, const pf *P)
     phases ph;
     double W[NW], len[NVAR];
     int p, m, m2, arcs, seg[NVAR], seg2[NVAR];
-    if (!best->found || P->L != 4 || P->top != 4 || best->v.total <= P->lower) return;
+    if (!best->found || P->L < 3 || P->top != P->L || best->v.total <= P->lower) return;
     if (!fit(&best->P, best->n, &ph, W)) return;
     bake(&ph, W);
     m = to_segments(P, &ph, 1, seg, len);
     for (p = 0, arcs = 0; p < m; ++p) arcs += seg[p] != 0;
-    if (m >= 0 && arcs >= 3 && arcs <= 5) shape_variants(best, P, seg, len, m, arcs, 1);
+    if (m >= 0 && arcs >= P->top - 1 && arcs <= P->top + 1) shape_variants(best, P, seg, len, m, arcs, 1);
     /* the phases as they are, then with the arcs under a quarter of a sample's worth taken as
      * holds (switch samples of small amplitude, which would otherwise count as arcs of their
      * own: five arcs that are four), where that differs. On 3000 phase-uniform states the
      * second made 3 plans shorter (by 1, 70 and 77 samples; 184 -> 183 the LP's count), none
      * longer; taken in place of the first, 11 would be longer */
     m2 = to_segments(P, &ph, 2, seg2, len);
+    if (!(m2 == m && m2 >= 0 && !memcmp(seg2, seg, sizeof(int) * (size_t)m2))) {
+        for (p = 0, arcs = 0; p < m2; ++p) arcs += seg2[p] != 0;
+        if (m2 >= 0 && arcs >= P->top && arcs <= P->top + 1) shape_variants(best, P, seg2, len, m2, arcs, 0);
+    }
+    /* and unmerged: */
+    m2 = to_segments(P, &ph, 0, seg2, len);
     if (m2 == m && m2 >= 0 && !memcmp(seg2, seg, sizeof(int) * (size_t)m2)) return;
     for (p = 0, arcs = 0; p < m2; ++p) arcs += seg2[p] != 0;
-    if (m2 >= 0 && arcs >= 4 && arcs <= 5) shape_variants(best, P, seg2, len, m2, arcs, 0);
+    if (m2 >= 0 && arcs >= P->top && arcs <= P->top + 1) shape_variants(best, P, seg2, len, m2, arcs, 0);
 }
 
 /* ---- the snap's steps -------------------------------------------------------------- */
@@ -2986,6 +3118,8 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     candidate extra; /* the best of the starts from the holds' guides where the bang-bang one
                         does not converge, the level and the plateau forms: shaped on its own
                         (below), so that the best of the others is shaped as it was */
+    candidate unshaped[2]; /* best and extra before their shapes at the bounds */
+    pf searched;           /* the call's problem after the searches */
     sf_status s, why = SF_OK;
     int l, variant, i, k, budget = SEARCH_BUDGET, arcs_ok[2] = {0, 0}, near_stop = 0;
     double arcs_t[2][5], arcs_tau = 0; /* the arcs' guides, sign -1 and +1, and their time scale */
@@ -3210,33 +3344,49 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             }
         }
     }
-    shape_the_best(&best, &P);
-    if (extra.found) { /* the newer starts' best, from its own shape, where it comes sooner */
-        shape_the_best(&extra, &P);
-        if (!best.found || sooner(&extra.v, &best.v)) best = extra;
-    }
-    ease_the_steps(&best, &P);
-    if (best.found) {
-        P = best.P;
-        memcpy(W, best.W, sizeof W);
-        (void)fit(&P, best.n, &ph, W); /* the best's phases: the fit is deterministic */
-    }
-    /* the fallbacks, not where the best is at the lower bound (for a start beyond a bound,
-     * built above) */
-    if (!(best.found && best.v.total <= P.lower)) {
-        if (!any_outside) kept_ok = sooner_fallback(&base, &kept, &kept_v, stop, &why, &fb);
-        if (kept_ok && (!best.found || sooner(&kept_v, &best.v))) {
-            ph = kept;
-            best.v = kept_v;
-            memset(W, 0, sizeof W);
-            best.found = 1;
-            P = base;
-            P.top = 1; /* the fallback's phases carry no peaks */
+    /* The best's own shape at the bounds, then the rest; where the shaped plan's physical
+     * end misses the target (a hold at a fitted level that the rounding leaves a little off 0
+     * for 1e5 samples and more), all again from the best as the searches left it */
+    unshaped[0] = best;
+    unshaped[1] = extra;
+    searched = P;
+    for (k = 0; k < 2; ++k) {
+        int shaped = 0;
+        P = searched;
+        best = unshaped[0];
+        extra = unshaped[1];
+        if (k == 0) {
+            shape_the_best(&best, &P);
+            if (extra.found) shape_the_best(&extra, &P);
+            shaped = (best.found && sooner(&best.v, &unshaped[0].v)) || (extra.found && sooner(&extra.v, &unshaped[1].v));
         }
+        if (extra.found && (!best.found || sooner(&extra.v, &best.v))) best = extra; /* the newer starts' best, where it comes sooner */
+        ease_the_steps(&best, &P);
+        if (best.found) {
+            P = best.P;
+            memcpy(W, best.W, sizeof W);
+            (void)fit(&P, best.n, &ph, W); /* the best's phases: the fit is deterministic */
+        }
+        /* the fallbacks, not where the best is at the lower bound (for a start beyond a bound,
+         * built above) */
+        if (!(best.found && best.v.total <= P.lower)) {
+            if (!any_outside) kept_ok = sooner_fallback(&base, &kept, &kept_v, stop, &why, &fb);
+            if (kept_ok && (!best.found || sooner(&kept_v, &best.v))) {
+                ph = kept;
+                best.v = kept_v;
+                memset(W, 0, sizeof W);
+                best.found = 1;
+                P = base;
+                P.top = 1; /* the fallback's phases carry no peaks */
+                shaped = 0;
+            }
+        }
+        if (!best.found) return why == SF_E_ARG ? SF_E_ARG : SF_E_STATE;
+        if (!(best.v.total <= SF_PLAN_MAX_SAMPLES)) return SF_E_ARG;
+        if (fill(plan, &P, st, target, &ph, W, &best.v, lim, stop)) return SF_OK;
+        if (!shaped) break;
     }
-    if (!best.found) return why == SF_E_ARG ? SF_E_ARG : SF_E_STATE;
-    if (!(best.v.total <= SF_PLAN_MAX_SAMPLES)) return SF_E_ARG;
-    return fill(plan, &P, st, target, &ph, W, &best.v, lim, stop) ? SF_OK : SF_E_LIMITS;
+    return SF_E_LIMITS;
 }
 
 sf_status sf_plan_from(sf_plan *plan, const sf_plan_start *start, sf_real target,
