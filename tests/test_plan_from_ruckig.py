@@ -90,7 +90,7 @@ def test_within_four_samples_of_ruckig(case):
 # scale where the bang-bang guide does not converge), 25 after them, by up to 63 samples. Three
 # each of those came within: before 9.9, 15.0, 16.5 samples over, now 0.9, 2.0, 1.5. The best
 # plan's own shape at the bounds (shape_the_best in plan_from.c, at 3rd order too) brought the
-# next two within: a ramp straight to v_max, a cruise and the stop.
+# next three within: a ramp straight to v_max (or -v_max), a cruise and the stop.
 NEAR_THE_STOP = [
     pytest.param((-0.001908317506831214, -0.03032074456740337, -0.2408797979535521), -0.0037943611363421273,
                  (4.191170168537613, 0.24103909838953838, 373.3591024359508), id="near-stop-9.9-before"),
@@ -109,7 +109,12 @@ NEAR_THE_STOP = [
     # (the jerk at 0.14 j_max for 349 samples, a hold at a free acceleration), 0.9 now
     pytest.param((-0.0020693996416389247, -0.1260388239555127, -2.584920810329543), -0.013925258515380099,
                  (0.14352179329045825, 6.884131285551032, 191.64020458277264), id="near-stop-away-98.9-before"),
-    # the worst left in the sweep: up to a_max, held, down to 0 exactly at the end, the target
+    # the quality bench's: a ramp to -v_max, a cruise there, a stop whose acceleration is a
+    # triangle. 58 samples over (357) with the stop's hold taken as held at the velocity
+    # bound (0.97 v_max, the acceleration 0.04 a_max: its solve failed), 0.3 now (299)
+    pytest.param((-0.00031897666114363697, -0.013474369824856076, -0.11297682916313084), -0.000934842625633266,
+                 (0.013902810670707758, 4.887018580398128, 15.133474186960843), id="near-stop-cruise-triangle-58-before"),
+    # the worst left in a sweep: up to a_max, held, down to 0 exactly at the end, the target
     # where that stop ends (Ruckig 670.6 samples; an LP over the grid's jerks finds 671). The
     # plan ends 9 samples later with a small swing of the acceleration and back: on the grid
     # the hold's level needs its own row and a switch sample before the hold, which the shaped

@@ -2658,6 +2658,21 @@ static int shaped_rows(const void *ctx, const double *t, double *F)
     return shaped_miss(c->P, c->seg, c->m, t, c->what, c->level, c->sc, F);
 }
 
+/* The level a hold from state x keeps at its bound: the highest x_k (k = L-1 .. 1) within 0.9
+ * of its bound with the ones above it near 0 (under 0.01 of theirs: a hold of x_k at its
+ * bound has x_{k+1} .. x_{L-1} at 0; without that test, a hold at 0.04 a_max after a cruise
+ * near v_max took the velocity's rows, and the solve failed); 0 for none (a free level) */
+static int held_level(const pf *P, const double *x)
+{
+    int k, q;
+    for (k = P->L - 1; k >= 1; --k) {
+        int rest = 1;
+        for (q = k + 1; q < P->L; ++q) rest = rest && fabs(x[q]) < 0.01 * P->B[q];
+        if (rest && fabs(x[k]) > 0.9 * P->B[k]) return k;
+    }
+    return 0;
+}
+
 static int shaped_solve(const pf *P, const int *seg, int m, double *len)
 {
     const int L = P->L;
@@ -2670,12 +2685,13 @@ static int shaped_solve(const pf *P, const int *seg, int m, double *len)
         tau = dmax(tau, len[i]);
         if (seg[i] == 0) {
             what[h] = 0;
-            if (any_arc)
-                for (k = L - 1; k >= 1 && what[h] == 0; --k)
-                    if (fabs(x[k]) > 0.9 * P->B[k]) {
-                        what[h] = k;
-                        level[h] = sgn(x[k]) * P->B[k];
-                    }
+            if (any_arc) {
+                k = held_level(P, x);
+                if (k > 0) {
+                    what[h] = k;
+                    level[h] = sgn(x[k]) * P->B[k];
+                }
+            }
             h += 1;
         } else {
             any_arc = 1;
@@ -2875,7 +2891,7 @@ static void near_the_stop(candidate *best, const pf *P)
 }
 
 /* Segments seg, len (m) without their holds at a free level: after an arc, with neither
- * x_{L-1} nor a derivative below it near its bound (0.9 of it, as shaped_solve) at the
+ * x_{L-1} nor a derivative below it at its bound (held_level, as shaped_solve) at the
  * hold's start. A time-optimal profile has none (x_L is at a bound but where a bound holds
  * x_{L-1} or a lower one: the LP's optima run the arcs on to the peak instead), but a solve
  * from them keeps them: it finds the lengths nearest the guess. Arcs of one sign that meet
@@ -2884,13 +2900,11 @@ static int without_free_holds(const pf *P, const int *seg, const double *len, in
 {
     const int L = P->L;
     double x[4];
-    int i, k, n = 0, any_arc = 0, dropped = 0;
+    int i, n = 0, any_arc = 0, dropped = 0;
     for (i = 0; i < L; ++i) x[i] = P->x0[i];
     for (i = 0; i < m; ++i) {
         if (seg[i] == 0 && any_arc) {
-            int held = 0;
-            for (k = L - 1; k >= 1 && !held; --k) held = fabs(x[k]) > 0.9 * P->B[k];
-            if (!held) {
+            if (!held_level(P, x)) {
                 dropped = 1;
                 continue; /* (its time is the solve's to find again) */
             }
