@@ -269,10 +269,11 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
                  1.2490448751463458e-05,
                  (1.001210617750772, 36.48851325493044, 16.604851682145352, 118599.86733689849), 88, 88,
                  id="stop-short-5.3%"),
-    # solved: 528 and 367 before (1 % + 2 allows 490 and 345)
+    # solved: 528 and 367 before (1 % + 2 allows 490 and 345); the first 490, then 485 with the
+    # best's own shape's level row
     pytest.param((-0.008700125834973899, -0.07754488089802387, 0.09243994257736746, 18.037061966315548),
                  -0.01254609697934465,
-                 (0.07793389757780421, 11.934057638251224, 30.548740908539667, 1767.5476953518191), 484, 490,
+                 (0.07793389757780421, 11.934057638251224, 30.548740908539667, 1767.5476953518191), 484, 485,
                  id="solved-jerk-0.6"),
     pytest.param((0.0017103627781273078, 0.23291475236208992, 19.30995928714682, 154.017621432876),
                  0.02187547452365261,
@@ -291,8 +292,8 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
                  id="shaped-best-near-the-stop"),
     pytest.param((-0.00041016738738281963, -0.004355607211768424, 0.3449985910311623, 0.0),
                  -0.0004497119763062007,
-                 (4.3849301151510325, 0.4945664133258993, 13.983650392815417, 39535.50385243137), 174, 175,
-                 id="shaped-best-from-a-plateau"),
+                 (4.3849301151510325, 0.4945664133258993, 13.983650392815417, 39535.50385243137), 174, 174,
+                 id="shaped-best-from-a-plateau"),  # (175 before the shape's level row)
     # the best's shape where the best is in SHAPED form already (near_the_stop's, laid with its
     # own holds), and x_{L-1} moved the other way first (three arcs with one of the first's
     # opposite sign before them, four with the first's sign turned): 78 and 48 before
@@ -331,8 +332,8 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
                  id="arcs-two-holds-short"),
     pytest.param((-0.00011080272953722394, -0.01286816254846741, -0.7701376023108684, 40.36757293029941),
                  -0.0009627807569391279,
-                 (0.22597231805612508, 40.44171726951663, 47.94833900430751, 10229.13547355306), 263, 264,
-                 id="arcs-two-holds-decelerating"),
+                 (0.22597231805612508, 40.44171726951663, 47.94833900430751, 10229.13547355306), 263, 263,
+                 id="arcs-two-holds-decelerating"),  # (264 before the shape's level row)
     # the arcs with a hold where the bang-bang guide without one does not converge: the holds'
     # guides from the time scale (the jerk held at -j_max, then two arcs; held at +j_max, then
     # near -j_max; from a start at constant acceleration, held at +j_max): 42, 553 and 125

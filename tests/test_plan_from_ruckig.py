@@ -15,8 +15,8 @@ start beyond them does not come in. Its numerical range (limits below 1e9, durat
 7e3 s) holds for these bounds.
 
 Measured on the committed planner over these 600 cases, (snapff - ruckig) / ts in samples:
-retargets min 0.10, median 0.80, max 3.2; stops 0.001, 0.50, 1.9; from rest 0.002, 1.0, 2.4
-(all: 0.001, 0.78, 3.2): every case within 4 samples. Cases beyond it would be marked xfail
+retargets min 0.09, median 0.76, max 3.2; stops 0.001, 0.50, 1.9; from rest 0.002, 1.0, 2.4
+(all: 0.001, 0.77, 3.2): every case within 4 samples. Cases beyond it would be marked xfail
 (strict) in GAPS with their numbers, so that they turn green when the planner closes the gap.
 Four were before the planner's starts under a lowered or held plateau, for a stop that lands
 on the target, and for bang-bang arcs (with a hold at the acceleration bound) came:
@@ -88,9 +88,10 @@ def test_within_four_samples_of_ruckig(case):
 # running plans, half the targets within 5 % of the move of where a stop comes to rest) had 68
 # over 4 samples before the arcs template's newer starts (the holds' guides from the time
 # scale where the bang-bang guide does not converge), 25 after them, by up to 63 samples. Three
-# each of those came within: before 9.9, 15.0, 16.5 samples over, now 0.9, 2.0, 1.5. The best
-# plan's own shape at the bounds (shape_the_best in plan_from.c, at 3rd order too) brought the
-# next three within: a ramp straight to v_max (or -v_max), a cruise and the stop.
+# each of those came within: before 9.9, 15.0, 16.5 samples over, then 0.9, 2.0, 1.5 (now 0.9,
+# 1.05, 0.5). The best plan's own shape at the bounds (shape_the_best in plan_from.c, at 3rd
+# order too) brought the next four within: a ramp straight to v_max (or -v_max), a cruise and
+# the stop, and a stop that holds a_max.
 NEAR_THE_STOP = [
     pytest.param((-0.001908317506831214, -0.03032074456740337, -0.2408797979535521), -0.0037943611363421273,
                  (4.191170168537613, 0.24103909838953838, 373.3591024359508), id="near-stop-9.9-before"),
@@ -114,15 +115,13 @@ NEAR_THE_STOP = [
     # bound (0.97 v_max, the acceleration 0.04 a_max: its solve failed), 0.3 now (299)
     pytest.param((-0.00031897666114363697, -0.013474369824856076, -0.11297682916313084), -0.000934842625633266,
                  (0.013902810670707758, 4.887018580398128, 15.133474186960843), id="near-stop-cruise-triangle-58-before"),
-    # the worst left in a sweep: up to a_max, held, down to 0 exactly at the end, the target
-    # where that stop ends (Ruckig 670.6 samples; an LP over the grid's jerks finds 671). The
-    # plan ends 9 samples later with a small swing of the acceleration and back: on the grid
-    # the hold's level needs its own row and a switch sample before the hold, which the shaped
-    # fit does not have (it has a row for each end condition and a switch sample per arc)
+    # up to a_max, held, down to 0 exactly at the end, the target where that stop ends (Ruckig
+    # 670.6 samples; an LP over the grid's jerks finds 671). 20.4 over before: the plan ended
+    # 9 samples later with a small swing of the acceleration and back, as the shaped fit had
+    # no row for the hold's level; 0.4 now (671), the stop's last two arcs as their net and
+    # the hold's level a row of the fit with a switch sample after the hold
     pytest.param((-0.01671724434927767, -0.19096708966516812, 0.07811979328033614), -0.03252354106518726,
-                 (0.4046241771944318, 1.5103773022247917, 34.84934256909177), id="near-stop-held-a-max",
-                 marks=pytest.mark.xfail(strict=True, raises=AssertionError,
-                                         reason="20 samples over Ruckig: the shaped fit has no row for a hold's level (see above)")),
+                 (0.4046241771944318, 1.5103773022247917, 34.84934256909177), id="near-stop-held-a-max-20.4-before"),
 ]
 
 

@@ -160,6 +160,10 @@ typedef struct pf {
                        (turn_at_the_bounds, cruise_at_the_bounds, near_the_stop) keep */
     int seg[NVAR];
     double fixed_switch;
+    int slevel;     /* in SHAPED, 1 + the index of a hold whose x_{L-1} level (slevel_sign B_{L-1})
+                       is a row of the fit, a switch sample of free amplitude after the hold
+                       its column (1); 0: none */
+    double slevel_sign;
     struct memo *memo; /* the call's candidates that did not hold (NULL: none) */
 } pf;
 
@@ -306,9 +310,15 @@ static void expand(const pf *P, const double *n, phases *ph)
         ph->L = P->L;
         for (i = 0; i < P->nseg; ++i) {
             const int sg = P->seg[i] > 0 ? 1 : P->seg[i] < 0 ? -1 : 0;
+            if (P->slevel == i + 1) ph->level_at[0] = ph->n; /* the level at the hold's start */
             ph->len[ph->n] = n[i];
             ph->u0[ph->n] = sg * P->B[P->L];
             ph->n += 1;
+            if (P->slevel == i + 1) { /* its free switch sample */
+                ph->len[ph->n] = 1;
+                ph->uw[ph->n][1] = 1.0;
+                ph->n += 1;
+            }
             if (sg != 0) { /* the arc's switch sample: free, or fixed */
                 ph->len[ph->n] = 1;
                 if (P->seg[i] == sg) ph->uw[ph->n][arc_col(P, arc++)] = 1.0;
@@ -507,7 +517,7 @@ static int responses(const pf *P, const phases *ph, const double *W, const int *
 {
     double scale[NW];
     int started[NW], nc = 0, p, i, l;
-    const int leveled = P->level || P->plat ? 2 : 0; /* the level rows' snapshots to take */
+    const int leveled = P->level || P->plat ? 2 : P->arcs == SHAPED && P->slevel ? 1 : 0; /* the level rows' snapshots to take */
     for (i = 0; i < P->L; ++i) e0[i] = P->x0[i];
     for (l = 1; l < NW; ++l) {
         started[l] = 0;
@@ -666,7 +676,8 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
 {
     /* rows: x_{L-top} .. x_{L-2} (x_{L-1} ends at 0 by the structure), in the arcs template
      * .. x_{L-1}, and with the holds' levels (pf.level) x_{L-1} at each hold's start */
-    const int L = P->L, top = P->top, rows = (P->arcs ? top : top - 1) + (P->level || P->plat ? 2 : 0);
+    const int L = P->L, top = P->top,
+              rows = (P->arcs ? top : top - 1) + (P->level || P->plat ? 2 : P->arcs == SHAPED && P->slevel ? 1 : 0);
     double level[2] = {0, 0}, lv0[2] = {0, 0}, lvcol[2][NW];
     int lvx[2] = {L - 1, L - 1}; /* the level rows' states: x_{L-1} at the holds, or at the
                                     plateau x_{L-1} (0) and x_{L-2} */
@@ -700,6 +711,10 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
         is_free[1] = 1;
         lvx[1] = L - 2;
         level[1] = P->sigma * P->B[L - 2];
+    }
+    if (P->arcs == SHAPED && P->slevel) {
+        is_free[1] = 1;
+        level[0] = P->slevel_sign * P->B[L - 1];
     }
     if (!P->arcs && !(n[0] > 0)) {
         if (!is_free[2] && P->x0[L - 1] != 0) return 0;
@@ -972,7 +987,8 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
 static uint64_t memo_key(const pf *P, const double *n)
 {
     const int nv = nvars(P);
-    int ints[5] = {P->top + 8 * P->hold + 64 * P->arcs + 256 * (P->sigma > 0) + 512 * P->hold2 + 4096 * P->level + 8192 * P->plat,
+    int ints[5] = {P->top + 8 * P->hold + 64 * P->arcs + 256 * (P->sigma > 0) + 512 * P->hold2 + 4096 * P->level + 8192 * P->plat
+                       + 65536 * (P->arcs == SHAPED ? P->slevel * 2 + (P->slevel_sign > 0) : 0),
                    P->merged + 2 * P->switches + 16 * P->free_end, P->relax[1], P->relax[2], P->relax[3]};
     uint64_t h = 0x243f6a8885a308d3u, t;
     int i, code = 0, fixed = 0;
@@ -2376,6 +2392,7 @@ static void shaped_template(pf *T, const int *seg, int m, int fixed)
     T->merged = 0;
     T->switches = 0;
     T->arcs = SHAPED;
+    T->slevel = 0;
     memcpy(T->seg, seg, sizeof(int) * (size_t)m);
     T->nseg = m;
     if (fixed >= 0) T->seg[fixed] *= 2;
@@ -2491,7 +2508,7 @@ static void shaped_counts(const pf *T, const double *len, unsigned up, double *c
             g += c[i] + 1;
         } else {
             c[i] = dmax((up >> h++) & 1u ? ceil(end - g - 1e-6) : floor(end - g + 1e-6), 0.0);
-            g += c[i];
+            g += c[i] + (T->slevel == i + 1); /* (a level's switch sample after it) */
         }
         c[i] = dmin(c[i], SF_PLAN_MAX_SAMPLES);
         t = end;
@@ -2617,9 +2634,10 @@ static void cruise_at_the_bounds(candidate *best, const pf *P)
 
 
 /* The misses of SHAPED segments (seg, len, continuous): the end state against the target
- * (4 rows, scaled by sc), then for each hold after an arc the level it holds at its bound
- * (what[h]: 3 the jerk, 2 the acceleration with the jerk 0, 1 the velocity with both 0, 0
- * none; at level[h]), each row in its bound */
+ * (L rows, scaled by sc), then for each hold after an arc the level it holds at its bound
+ * (what[h] = k: x_k at level[h] and x_{k+1} .. x_{L-1} at 0, one row each; at 4th order 3
+ * the jerk, 2 the acceleration, 1 the velocity, at 3rd 2 the acceleration, 1 the
+ * velocity; 0 none), each row in its bound */
 static int shaped_miss(const pf *P, const int *seg, int m, const double *len, const int *what,
                        const double *level, const double *sc, double *F)
 {
@@ -2641,10 +2659,10 @@ static int shaped_miss(const pf *P, const int *seg, int m, const double *len, co
 }
 
 /* The continuous lengths of SHAPED segments that end at rest at the target with each hold
- * after an arc at the bound it holds in len's guess (the jerk where it is over 90 % of its
- * bound there, else the acceleration, else the velocity; else the hold is free), by
- * Levenberg-Marquardt on the lengths (kept >= 0) from len; 0 when it does not converge (len
- * then as it was) */
+ * after an arc at the bound it holds in len's guess (held_level: x_{L-1} where it is over
+ * 90 % of its bound there, else the highest derivative below it that is, with the ones above
+ * it near 0; else the hold is free), by Levenberg-Marquardt on the lengths (kept >= 0) from
+ * len; 0 when it does not converge (len then as it was) */
 typedef struct shaped_ctx {
     const pf *P;
     const int *seg, *what;
@@ -2658,7 +2676,7 @@ static int shaped_rows(const void *ctx, const double *t, double *F)
     return shaped_miss(c->P, c->seg, c->m, t, c->what, c->level, c->sc, F);
 }
 
-/* The level a hold from state x keeps at its bound: the highest x_k (k = L-1 .. 1) within 0.9
+/* The level a hold from state x keeps at its bound: the highest x_k (k = L-1 .. 1) over 0.9
  * of its bound with the ones above it near 0 (under 0.01 of theirs: a hold of x_k at its
  * bound has x_{k+1} .. x_{L-1} at 0; without that test, a hold at 0.04 a_max after a cruise
  * near v_max took the velocity's rows, and the solve failed); 0 for none (a free level) */
@@ -2707,14 +2725,15 @@ static int shaped_solve(const pf *P, const int *seg, int m, double *len)
     return 1;
 }
 
-/* Where the first arc ends in a hold at a level below x_{L-1} (x_{L-1} 0 and x_{L-2} at its
- * bound: a ramp straight into a cruise at 3rd order), that hold's rows outnumber the arc's
- * one length: the continuous optimum reaches the level exactly with a sliver of an arc of
- * the other sign first. shaped_solve with that sliver (from 0.1 samples), which is then
+/* shaped_solve again where it failed (stop_lengths, any order), with a sliver of an arc of
+ * the first arc's other sign before it. The case it is for: the first arc ends in a hold at
+ * a level below x_{L-1} (x_{L-1} 0 and x_{L-2} at its bound: a ramp straight into a cruise at
+ * v_max at 3rd order), whose two rows outnumber the arc's one length; the continuous optimum
+ * reaches the level exactly with such a sliver first. The sliver (from 0.1 samples) is then
  * dropped: its net taken from the arc after it, its time given to the hold after that, so the
- * lengths stay those of seg (the grid's first sample takes the sliver's place: the LP's
- * optima start that way). len: the guess in, the lengths out; 0 where it does not solve or
- * the sliver is not under a sample. */
+ * lengths stay those of seg (on the grid the first sample takes the sliver's place: the
+ * LP's optima start that way). len: the guess in, the lengths out; 0 where it does not
+ * solve, or the sliver is not under a sample or longer than the arc. */
 static int ramp_solve(const pf *P, const int *seg, int m, double *len)
 {
     int aseg[NVAR], f = 0;
@@ -2729,7 +2748,7 @@ static int ramp_solve(const pf *P, const int *seg, int m, double *len)
     memcpy(alen + f + 1, len + f, sizeof(double) * (size_t)(m - f));
     alen[f + 1] += 0.1;
     alen[f + 2] = dmax(alen[f + 2] - 0.2, 0.0);
-    if (!shaped_solve(P, aseg, m + 1, alen) || !(alen[f] < 1)) return 0;
+    if (!shaped_solve(P, aseg, m + 1, alen) || !(alen[f] < 1) || !(alen[f] <= alen[f + 1])) return 0;
     alen[f + 1] -= alen[f];
     alen[f + 2] += 2 * alen[f];
     memcpy(len, alen, sizeof(double) * (size_t)f);
@@ -2890,12 +2909,14 @@ static void near_the_stop(candidate *best, const pf *P)
     }
 }
 
-/* Segments seg, len (m) without their holds at a free level: after an arc, with neither
- * x_{L-1} nor a derivative below it at its bound (held_level, as shaped_solve) at the
- * hold's start. A time-optimal profile has none (x_L is at a bound but where a bound holds
- * x_{L-1} or a lower one: the LP's optima run the arcs on to the peak instead), but a solve
- * from them keeps them: it finds the lengths nearest the guess. Arcs of one sign that meet
- * are one. Into oseg, olen; returns their count, or -1 where none is dropped. */
+/* Segments seg, len (m) without their holds at a free level: holds after an arc at whose
+ * start neither x_{L-1} nor a derivative below it is at its bound (held_level, as
+ * shaped_solve). A time-optimal profile has no such hold: x_L sits at +-B_L except where a
+ * bound holds x_{L-1} or a lower derivative, and the LP's optima run the arcs on to their
+ * peak instead (at 3rd order a triangle of acceleration). But a solve from a guess with
+ * one keeps it, as it finds the lengths nearest the guess. Arcs of one sign that come to
+ * meet are one; the dropped hold's time is left to the solve. Into oseg, olen; returns
+ * their count, or -1 where none is dropped. */
 static int without_free_holds(const pf *P, const int *seg, const double *len, int m, int *oseg, double *olen)
 {
     const int L = P->L;
@@ -2924,18 +2945,41 @@ static int without_free_holds(const pf *P, const int *seg, const double *len, in
 /* The search from SHAPED segments seg, len (m) of top arcs, or top + 1 with the first's
  * switch sample fixed (at its continuous fraction: stop_lengths) so that the fit stays
  * square: solved (shaped_solve), laid on the grid and searched with SHAPE_BUDGET candidates
- * of its own (shaped_search) */
+ * of its own (shaped_search). Where a hold after the first arc is at x_{L-1}'s bound in the
+ * guess, first with that hold's level a row of the fit and a switch sample after the hold
+ * its column (pf.slevel: on the grid the LP's optima hold the level exactly, where the
+ * arcs' switch samples alone, all taken by the end conditions, leave it over the bound or
+ * under it); without, where that finds nothing sooner. */
 static void shape_search(candidate *best, const pf *P, const int *seg, const double *len, int m)
 {
     pf T = *P;
     int p, f = 0, arcs = 0;
     for (p = 0; p < m; ++p) arcs += seg[p] != 0;
     if (arcs < P->top || arcs > P->top + 1) return;
-    while (seg[f] == 0) ++f;
+    while (f < m && seg[f] == 0) ++f;
     if (arcs == P->top) f = -1;
     shaped_template(&T, seg, m, f);
     {
         const shape sh = {seg, len, m, f};
+        double x[4];
+        int i;
+        /* with the first hold at x_{L-1}'s bound a row of the fit (its level: the grid's
+         * switch samples all go to the end conditions otherwise, and the hold comes out over
+         * the bound or under it) */
+        for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
+        for (p = 0, i = 0; p < m; ++p) {
+            if (seg[p] == 0 && i && held_level(P, x) == P->L - 1) break;
+            i = i || seg[p] != 0; /* (after the first arc) */
+            if (len[p] > 0) advance(P->L, x, seg[p] * P->B[P->L], len[p]);
+        }
+        if (p < m) {
+            const double was = best->found ? best->v.total : INF;
+            T.slevel = p + 1;
+            T.slevel_sign = sgn(x[P->L - 1]);
+            shaped_search(best, &T, P, stop_lengths, &sh, SHAPE_BUDGET);
+            if (best->found && best->v.total < was) return;
+            T.slevel = 0; /* and without, where that found nothing sooner */
+        }
         shaped_search(best, &T, P, stop_lengths, &sh, SHAPE_BUDGET);
     }
 }
@@ -2993,16 +3037,18 @@ static int net_of_two(const int *seg, const double *len, int m, int i, int *oseg
 /* shape_the_best's searches from segments (seg, len: m of them, with `arcs` arcs): the shape
  * as it is (top or top + 1 arcs), and where `turned`: x_{L-1} moved the other way first (an
  * arc of the first's opposite sign before top - 1 arcs, or the first arc's sign turned in
- * top), the first two arcs as their net (top + 1), the last two as their net (then with the
- * opposite arc before where that leaves top - 1). Each also without its holds at a free
- * level (without_free_holds). */
+ * top), or the first two arcs as their net (top + 1: the start's x_{L-1} swung past 0 and
+ * back, where the optimum ramps straight to 0); and the last two arcs as their net (a stop
+ * that overshoots and comes back, where the optimum ends on its way), with the opposite
+ * arc before where that leaves top - 1. Each also without its holds at a free level
+ * (without_free_holds). At most 6 searches (shape_search) with `turned`, 2 without. */
 static void shape_variants(candidate *best, const pf *P, const int *seg, const double *len, int m, int arcs,
                            int turned)
 {
-    double vlen[NVAR], wlen[NVAR];
-    int k, f = 0, vseg[NVAR], wseg[NVAR];
+    double vlen[NVAR], wlen[NVAR], ulen[NVAR];
+    int k, f = 0, vseg[NVAR], wseg[NVAR], useg[NVAR];
     while (f < m && seg[f] == 0) ++f; /* the first arc */
-    for (k = 0; k < 1 + turned; ++k) {
+    for (k = 0; k < (turned ? 3 : 1); ++k) {
         const int *sg = seg;
         const double *ln = len;
         int n = m;
@@ -3018,6 +3064,17 @@ static void shape_variants(candidate *best, const pf *P, const int *seg, const d
             }
             sg = vseg;
             ln = vlen;
+        } else if (k == 2) { /* the last two arcs' net (then x_{L-1} the other way first) */
+            int last = m - 1;
+            while (last >= 0 && seg[last] == 0) --last;
+            n = net_of_two(seg, len, m, last - 2, vseg, vlen);
+            sg = vseg;
+            ln = vlen;
+            if (n >= 0 && arcs == P->top) {
+                n = opposite_first(vseg, vlen, n, f, useg, ulen);
+                sg = useg;
+                ln = ulen;
+            }
         }
         if (n < 0) continue;
         shape_search(best, P, sg, ln, n);
@@ -3026,20 +3083,22 @@ static void shape_variants(candidate *best, const pf *P, const int *seg, const d
     }
 }
 
-/* The best plan's own shape at the bound. The nest's and the merged template's peaks are
- * amplitudes: an R shape whose x_{L-1} does not reach its bound runs x_L at a fraction of
- * B_L, which takes longer than arcs at B_L with fractional switches (the LP's optima); the
- * arcs templates' amplitudes may be below B_L too. The best's phases as SHAPED segments
- * (to_segments: arcs at +-B_L, holds; of a SHAPED best too, whose own holds were laid for
- * another solve), where they have four arcs or five (the first's switch sample fixed), solved
- * for the end at the target with the holds at their bounds (shaped_solve), under the bounds as
- * they are and lowered (shaped_search: 16 roundings each), and searched from the best on the
- * grid with SHAPE_BUDGET candidates of its own. And x_{L-1} moved the other way first, as some
- * LP optima start (braking later, or turning the start's x_{L-1} back before its way): three
- * arcs with an arc of the first's opposite sign before them (a sample, and half a sample's
- * hold), four with the first arc's sign turned; solved and searched the same way. In 3000
- * phase-uniform states, 8 plans shorter (4 at the LP's count), none longer. Not where the best
- * is at the lower bound. */
+/* The best plan's own shape at the bound, at 3rd and 4th order (top = L arcs). The nest's and
+ * the merged template's peaks are amplitudes: an R shape whose x_{L-1} does not reach its
+ * bound runs x_L at a fraction of B_L, which takes longer than arcs at B_L with fractional
+ * switches (the LP's optima); the arcs templates' amplitudes may be below B_L too. The best's
+ * phases as SHAPED segments (to_segments: arcs at +-B_L, holds; of a SHAPED best too, whose
+ * own holds were laid for another solve), where they have top arcs or top + 1 (the first's
+ * switch sample fixed), solved for the end at the target with the holds at their bounds
+ * (shaped_solve), under the bounds as they are and lowered (shaped_search: 16 roundings
+ * each), and searched from the best on the grid with SHAPE_BUDGET candidates of its own; and
+ * its variants (shape_variants: x_{L-1} moved the other way first, as some LP optima start,
+ * braking later or turning the start's x_{L-1} back before its way; the first two or the last
+ * two arcs as their net; without the holds at a free level). Then the phases with the small
+ * switch samples taken as holds, and unmerged, as they are. At 4th order, in 3000
+ * phase-uniform states, the first variants made 8 plans shorter (4 at the LP's count), none
+ * longer; the 3rd-order figures are in docs/online-planning.md. Not where the best is at the
+ * lower bound. */
 static void shape_the_best(candidate *best, const pf *P)
 {
     phases ph;
@@ -3372,9 +3431,13 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         if (k == 0) {
             shape_the_best(&best, &P);
             if (extra.found) shape_the_best(&extra, &P);
-            shaped = (best.found && sooner(&best.v, &unshaped[0].v)) || (extra.found && sooner(&extra.v, &unshaped[1].v));
         }
         if (extra.found && (!best.found || sooner(&extra.v, &best.v))) best = extra; /* the newer starts' best, where it comes sooner */
+        if (k == 0) { /* whether the plan taken is a shaped one */
+            const candidate *was = unshaped[1].found && (!unshaped[0].found || sooner(&unshaped[1].v, &unshaped[0].v))
+                                       ? &unshaped[1] : &unshaped[0];
+            shaped = best.found && (!was->found || sooner(&best.v, &was->v));
+        }
         ease_the_steps(&best, &P);
         if (best.found) {
             P = best.P;
