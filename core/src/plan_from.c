@@ -2950,7 +2950,7 @@ static int without_free_holds(const pf *P, const int *seg, const double *len, in
  * its column (pf.slevel: on the grid the LP's optima hold the level exactly, where the
  * arcs' switch samples alone, all taken by the end conditions, leave it over the bound or
  * under it); without, where that finds nothing sooner. */
-static void shape_search(candidate *best, const pf *P, const int *seg, const double *len, int m)
+static void shape_search_one(candidate *best, const pf *P, const int *seg, const double *len, int m)
 {
     pf T = *P;
     int p, f = 0, arcs = 0;
@@ -2982,6 +2982,54 @@ static void shape_search(candidate *best, const pf *P, const int *seg, const dou
         }
         shaped_search(best, &T, P, stop_lengths, &sh, SHAPE_BUDGET);
     }
+}
+
+/* An arc of seg, len (m) in which x_{L-1} passes 0 with x_{L-2} at its bound there (within
+ * 2 %: the LP's optima touch it, at 3rd order the velocity at v_max as the acceleration
+ * turns), split at that instant by a hold of 0 length: its rows in the solve (x_{L-1} 0,
+ * x_{L-2} at the bound) hold the touch, which the solve does not see otherwise (its rows are
+ * the end and the holds'; the grid then passes the bound by a few 1e-4). Into oseg, olen;
+ * their count, or -1 where no arc touches. */
+static int touch_split(const pf *P, const int *seg, const double *len, int m, int *oseg, double *olen)
+{
+    const int L = P->L;
+    double x[4], y[4];
+    int i, k, n = 0, split = 0;
+    for (i = 0; i < L; ++i) x[i] = P->x0[i];
+    for (i = 0; i < m; ++i) {
+        const double u = seg[i] * P->B[L], at = u != 0 ? -x[L - 1] / u : -1;
+        if (!split && seg[i] != 0 && at > 0 && at < len[i] && n + 3 <= NVAR) {
+            for (k = 0; k < L; ++k) y[k] = x[k];
+            advance(L, y, u, at);
+            if (fabs(y[L - 2]) > 0.98 * P->B[L - 2]) {
+                oseg[n] = seg[i];
+                olen[n++] = at;
+                oseg[n] = 0;
+                olen[n++] = 0;
+                oseg[n] = seg[i];
+                olen[n++] = len[i] - at;
+                split = 1;
+                if (len[i] > 0) advance(L, x, u, len[i]);
+                continue;
+            }
+        }
+        if (n + 1 > NVAR) return -1;
+        oseg[n] = seg[i];
+        olen[n++] = len[i];
+        if (len[i] > 0) advance(L, x, u, len[i]);
+    }
+    return split ? n : -1;
+}
+
+/* shape_search_one, and where an arc touches x_{L-2}'s bound, again with it split there
+ * (touch_split) */
+static void shape_search(candidate *best, const pf *P, const int *seg, const double *len, int m)
+{
+    double tlen[NVAR];
+    int tseg[NVAR], n;
+    shape_search_one(best, P, seg, len, m);
+    n = touch_split(P, seg, len, m, tseg, tlen);
+    if (n >= 0) shape_search_one(best, P, tseg, tlen, n);
 }
 
 /* Variants of SHAPED segments seg, len (m; f the first arc) for shape_variants, into oseg,
