@@ -3147,15 +3147,11 @@ static void shape_variants(candidate *best, const pf *P, const int *seg, const d
  * phase-uniform states, the first variants made 8 plans shorter (4 at the LP's count), none
  * longer; the 3rd-order figures are in docs/online-planning.md. Not where the best is at the
  * lower bound. */
-static void shape_the_best(candidate *best, const pf *P)
+static void shape_phases(candidate *best, const pf *P, const phases *ph)
 {
-    phases ph;
-    double W[NW], len[NVAR];
+    double len[NVAR];
     int p, m, m2, arcs, seg[NVAR], seg2[NVAR];
-    if (!best->found || P->L < 3 || P->top != P->L || best->v.total <= P->lower) return;
-    if (!fit(&best->P, best->n, &ph, W)) return;
-    bake(&ph, W);
-    m = to_segments(P, &ph, 1, seg, len);
+    m = to_segments(P, ph, 1, seg, len);
     for (p = 0, arcs = 0; p < m; ++p) arcs += seg[p] != 0;
     if (m >= 0 && arcs >= P->top - 1 && arcs <= P->top + 1) shape_variants(best, P, seg, len, m, arcs, 1);
     /* the phases as they are, then with the arcs under a quarter of a sample's worth taken as
@@ -3163,16 +3159,46 @@ static void shape_the_best(candidate *best, const pf *P)
      * own: five arcs that are four), where that differs. On 3000 phase-uniform states the
      * second made 3 plans shorter (by 1, 70 and 77 samples; 184 -> 183 the LP's count), none
      * longer; taken in place of the first, 11 would be longer */
-    m2 = to_segments(P, &ph, 2, seg2, len);
+    m2 = to_segments(P, ph, 2, seg2, len);
     if (!(m2 == m && m2 >= 0 && !memcmp(seg2, seg, sizeof(int) * (size_t)m2))) {
         for (p = 0, arcs = 0; p < m2; ++p) arcs += seg2[p] != 0;
         if (m2 >= 0 && arcs >= P->top && arcs <= P->top + 1) shape_variants(best, P, seg2, len, m2, arcs, 0);
     }
     /* and unmerged: */
-    m2 = to_segments(P, &ph, 0, seg2, len);
+    m2 = to_segments(P, ph, 0, seg2, len);
     if (m2 == m && m2 >= 0 && !memcmp(seg2, seg, sizeof(int) * (size_t)m2)) return;
     for (p = 0, arcs = 0; p < m2; ++p) arcs += seg2[p] != 0;
     if (m2 >= 0 && arcs >= P->top && arcs <= P->top + 1) shape_variants(best, P, seg2, len, m2, arcs, 0);
+}
+
+static void shape_the_best(candidate *best, const pf *P)
+{
+    phases ph;
+    double W[NW];
+    if (!best->found || P->L < 3 || P->top != P->L || best->v.total <= P->lower) return;
+    if (!fit(&best->P, best->n, &ph, W)) return;
+    bake(&ph, W);
+    shape_phases(best, P, &ph);
+}
+
+/* Where the fallback (the search's stop, then a rest-to-rest move) is the best yet: the
+ * stop's own shape, the move dropped, solved for the end at the target (the LP's optima
+ * there are the stop with its lengths changed, not a second move) */
+static void shape_the_fallback(candidate *best, const pf *P, const phases *fb, const verdict *fv)
+{
+    phases part;
+    double x[4];
+    int p, i, rest = 0;
+    if (P->L < 3 || P->top != P->L || !(fv->total > P->lower) || (best->found && !sooner(fv, &best->v))) return;
+    for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
+    for (p = 0; p < fb->n && !rest; ++p) {
+        if (fb->len[p] > 0) advance(P->L, x, fb->u0[p], fb->len[p]);
+        for (i = 1, rest = 1; i < P->L; ++i) rest = rest && fabs(x[i]) <= 1e-9 * P->B[i];
+    }
+    if (!rest || p >= fb->n) return;
+    part = *fb;
+    part.n = p;
+    shape_phases(best, P, &part);
 }
 
 /* ---- the snap's steps -------------------------------------------------------------- */
@@ -3471,6 +3497,10 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     unshaped[0] = best;
     unshaped[1] = extra;
     searched = P;
+    /* the fallbacks, not where the best is at the lower bound (for a start beyond a bound,
+     * built above) */
+    if (!(best.found && best.v.total <= P.lower) && !any_outside)
+        kept_ok = sooner_fallback(&base, &kept, &kept_v, stop, &why, &fb);
     for (k = 0; k < 2; ++k) {
         int shaped = 0;
         P = searched;
@@ -3481,6 +3511,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             if (extra.found) shape_the_best(&extra, &P);
         }
         if (extra.found && (!best.found || sooner(&extra.v, &best.v))) best = extra; /* the newer starts' best, where it comes sooner */
+        if (k == 0 && kept_ok) shape_the_fallback(&best, &P, &kept, &kept_v);
         if (k == 0) { /* whether the plan taken is a shaped one */
             const candidate *was = unshaped[1].found && (!unshaped[0].found || sooner(&unshaped[1].v, &unshaped[0].v))
                                        ? &unshaped[1] : &unshaped[0];
@@ -3495,7 +3526,6 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         /* the fallbacks, not where the best is at the lower bound (for a start beyond a bound,
          * built above) */
         if (!(best.found && best.v.total <= P.lower)) {
-            if (!any_outside) kept_ok = sooner_fallback(&base, &kept, &kept_v, stop, &why, &fb);
             if (kept_ok && (!best.found || sooner(&kept_v, &best.v))) {
                 ph = kept;
                 best.v = kept_v;

@@ -163,14 +163,15 @@ typedef struct sf_plan_start {
  * The profile: one of a few templates of whole-sample phases (plan_from.c), its lengths
  * chosen by a bounded search and its peaks fitted so that the end is exact.
  *
- * Bounded for every input (at most about 21,700 fitted candidates: 700 for the searches, 60
+ * Bounded for every input (at most about 29,000 fitted candidates: 700 for the searches, 60
  * for each of at most 41 starts from a plateau held, an arcs' hold or two (two also with their
  * levels rows of the fit) or plateau, the arcs at their bound or a plateau turn, 250 for the
  * merged template from a plateau, 180 for the plateau turn's roundings, 314 for the stop at
  * the bounds after a cruise, 2420 for the stop's shapes near the stopping point, 7360 for the
  * best plan's own shape (ten shapes at most, each also split where an arc touches a bound,
  * each searched with its hold's level a row of the fit and without, 184 each; twice where
- * the newer starts' best is shaped apart), 80
+ * the newer starts' best is shaped apart, and a third time for the fallback's stop where
+ * the fallback is the best), 80
  * for the holds that ease the snap's steps, 214 for the fallbacks, twice
  * for a start beyond a bound, those two again where a shaped plan's physical end misses the
  * target; and about 840 rest-to-rest plans to recognise a running one), but not
