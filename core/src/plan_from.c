@@ -226,6 +226,10 @@ static double arc_sign(const pf *P, int i)
 /* the arcs template's arcs: top, or one more with a plateau */
 static int n_arcs(const pf *P) { return P->top + (P->plat > 0); }
 
+/* the fit's level rows: two with the holds' levels (pf.level) or a plateau (pf.plat), one with a
+ * SHAPED hold's (pf.slevel) */
+static int level_rows(const pf *P) { return P->level || P->plat ? 2 : P->arcs == SHAPED && P->slevel ? 1 : 0; }
+
 static int nvars(const pf *P)
 {
     return P->arcs == SHAPED ? P->nseg
@@ -517,7 +521,7 @@ static int responses(const pf *P, const phases *ph, const double *W, const int *
 {
     double scale[NW];
     int started[NW], nc = 0, p, i, l;
-    const int leveled = P->level || P->plat ? 2 : P->arcs == SHAPED && P->slevel ? 1 : 0; /* the level rows' snapshots to take */
+    const int leveled = level_rows(P); /* the level rows' snapshots to take */
     for (i = 0; i < P->L; ++i) e0[i] = P->x0[i];
     for (l = 1; l < NW; ++l) {
         started[l] = 0;
@@ -677,7 +681,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     /* rows: x_{L-top} .. x_{L-2} (x_{L-1} ends at 0 by the structure), in the arcs template
      * .. x_{L-1}, and with the holds' levels (pf.level) x_{L-1} at each hold's start */
     const int L = P->L, top = P->top,
-              rows = (P->arcs ? top : top - 1) + (P->level || P->plat ? 2 : P->arcs == SHAPED && P->slevel ? 1 : 0);
+              rows = (P->arcs ? top : top - 1) + level_rows(P);
     double level[2] = {0, 0}, lv0[2] = {0, 0}, lvcol[2][NW];
     int lvx[2] = {L - 1, L - 1}; /* the level rows' states: x_{L-1} at the holds, or at the
                                     plateau x_{L-1} (0) and x_{L-2} */
@@ -2633,6 +2637,21 @@ static void cruise_at_the_bounds(candidate *best, const pf *P)
 }
 
 
+/* SHAPED segments seg[0..m): how many are arcs, and the first arc's index (m: none) */
+static int count_arcs(const int *seg, int m)
+{
+    int i, arcs = 0;
+    for (i = 0; i < m; ++i) arcs += seg[i] != 0;
+    return arcs;
+}
+
+static int first_arc(const int *seg, int m)
+{
+    int f = 0;
+    while (f < m && seg[f] == 0) ++f;
+    return f;
+}
+
 /* The misses of SHAPED segments (seg, len, continuous): the end state against the target
  * (L rows, scaled by sc), then for each hold after an arc the level it holds at its bound
  * (what[h] = k: x_k at level[h] and x_{k+1} .. x_{L-1} at 0, one row each; at 4th order 3
@@ -2736,9 +2755,9 @@ static int shaped_solve(const pf *P, const int *seg, int m, double *len)
  * solve, or the sliver is not under a sample or longer than the arc. */
 static int ramp_solve(const pf *P, const int *seg, int m, double *len)
 {
-    int aseg[NVAR], f = 0;
+    int aseg[NVAR];
+    const int f = first_arc(seg, m);
     double alen[NVAR];
-    while (f < m && seg[f] == 0) ++f;
     if (f + 1 >= m || seg[f + 1] != 0 || m + 1 > NVAR) return 0;
     memcpy(aseg, seg, sizeof(int) * (size_t)f);
     memcpy(alen, len, sizeof(double) * (size_t)f);
@@ -2953,11 +2972,9 @@ static int without_free_holds(const pf *P, const int *seg, const double *len, in
 static void shape_search_one(candidate *best, const pf *P, const int *seg, const double *len, int m)
 {
     pf T = *P;
-    int p, f = 0, arcs = 0;
-    for (p = 0; p < m; ++p) arcs += seg[p] != 0;
+    const int arcs = count_arcs(seg, m), f = arcs == P->top + 1 ? first_arc(seg, m) : -1;
+    int p;
     if (arcs < P->top || arcs > P->top + 1) return;
-    while (f < m && seg[f] == 0) ++f;
-    if (arcs == P->top) f = -1;
     shaped_template(&T, seg, m, f);
     {
         const shape sh = {seg, len, m, f};
@@ -3094,8 +3111,8 @@ static void shape_variants(candidate *best, const pf *P, const int *seg, const d
                            int turned)
 {
     double vlen[NVAR], wlen[NVAR], ulen[NVAR];
-    int k, f = 0, vseg[NVAR], wseg[NVAR], useg[NVAR];
-    while (f < m && seg[f] == 0) ++f; /* the first arc */
+    int k, f, vseg[NVAR], wseg[NVAR], useg[NVAR];
+    f = first_arc(seg, m);
     for (k = 0; k < (turned ? 3 : 1); ++k) {
         const int *sg = seg;
         const double *ln = len;
@@ -3149,26 +3166,23 @@ static void shape_variants(candidate *best, const pf *P, const int *seg, const d
  * lower bound. */
 static void shape_phases(candidate *best, const pf *P, const phases *ph)
 {
+    static const int merges[2] = {2, 0};
     double len[NVAR];
-    int p, m, m2, arcs, seg[NVAR], seg2[NVAR];
+    int q, m, m2, arcs, seg[NVAR], seg2[NVAR];
     m = to_segments(P, ph, 1, seg, len);
-    for (p = 0, arcs = 0; p < m; ++p) arcs += seg[p] != 0;
+    arcs = count_arcs(seg, m);
     if (m >= 0 && arcs >= P->top - 1 && arcs <= P->top + 1) shape_variants(best, P, seg, len, m, arcs, 1);
     /* the phases as they are, then with the arcs under a quarter of a sample's worth taken as
      * holds (switch samples of small amplitude, which would otherwise count as arcs of their
-     * own: five arcs that are four), where that differs. On 3000 phase-uniform states the
-     * second made 3 plans shorter (by 1, 70 and 77 samples; 184 -> 183 the LP's count), none
-     * longer; taken in place of the first, 11 would be longer */
-    m2 = to_segments(P, ph, 2, seg2, len);
-    if (!(m2 == m && m2 >= 0 && !memcmp(seg2, seg, sizeof(int) * (size_t)m2))) {
-        for (p = 0, arcs = 0; p < m2; ++p) arcs += seg2[p] != 0;
-        if (m2 >= 0 && arcs >= P->top && arcs <= P->top + 1) shape_variants(best, P, seg2, len, m2, arcs, 0);
+     * own: five arcs that are four), then unmerged, each where it differs from the first. On
+     * 3000 phase-uniform states the second made 3 plans shorter (by 1, 70 and 77 samples; 184
+     * -> 183 the LP's count), none longer; taken in place of the first, 11 would be longer */
+    for (q = 0; q < 2; ++q) {
+        m2 = to_segments(P, ph, merges[q], seg2, len);
+        if (m2 < 0 || (m2 == m && !memcmp(seg2, seg, sizeof(int) * (size_t)m2))) continue;
+        arcs = count_arcs(seg2, m2);
+        if (arcs >= P->top && arcs <= P->top + 1) shape_variants(best, P, seg2, len, m2, arcs, 0);
     }
-    /* and unmerged: */
-    m2 = to_segments(P, ph, 0, seg2, len);
-    if (m2 == m && m2 >= 0 && !memcmp(seg2, seg, sizeof(int) * (size_t)m2)) return;
-    for (p = 0, arcs = 0; p < m2; ++p) arcs += seg2[p] != 0;
-    if (m2 >= 0 && arcs >= P->top && arcs <= P->top + 1) shape_variants(best, P, seg2, len, m2, arcs, 0);
 }
 
 static void shape_the_best(candidate *best, const pf *P)
@@ -3523,9 +3537,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             memcpy(W, best.W, sizeof W);
             (void)fit(&P, best.n, &ph, W); /* the best's phases: the fit is deterministic */
         }
-        /* the fallbacks, not where the best is at the lower bound (for a start beyond a bound,
-         * built above) */
-        if (!(best.found && best.v.total <= P.lower)) {
+        if (!(best.found && best.v.total <= P.lower)) { /* the fallback, where it comes sooner */
             if (kept_ok && (!best.found || sooner(&kept_v, &best.v))) {
                 ph = kept;
                 best.v = kept_v;
