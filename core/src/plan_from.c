@@ -105,6 +105,7 @@
 #define LEVEL2 6
 #define ARCS_SLACK 1.5 /* the arcs' guide may pass a bound by this factor and be searched */
 #define MEMO 256           /* slots of the candidates a call remembers that do not hold */
+#define SOLVES 8           /* slots of the continuous solves a call remembers (shaped_solve) */
 #define BANG 2             /* P->arcs: the arcs at their bound, a switch sample after each */
 #define SHAPED 3           /* P->arcs: as BANG, in the order and signs of P->seg, holds between */
 #define BACK_SLACK(t) (1.25 * (t) + 4) /* the deadline of a start beyond a bound (back_by) */
@@ -176,10 +177,18 @@ typedef struct pf {
  * again. A table of MEMO slots by the hash's
  * high bits, a candidate taking its slot from the one before (key 0: empty; a key is never
  * 0: its bit 0 is set). Only candidates that did not hold are remembered, so a hash collision could
- * only make a search miss a candidate, never pass one. */
+ * only make a search miss a candidate, never pass one.
+ * And the call's continuous solves of SHAPED segments (shaped_solve), by a hash of what they
+ * depend on (the start, the bounds, the target, the segments and the guess), with their
+ * lengths: a third of them come again (a shape searched with a hold's level row and without
+ * solves the same lengths; the variants meet), and a solve that fails takes 40 iterations.
+ * A collision could only give the grid search a wrong guide: every candidate is checked. */
 typedef struct memo {
     uint64_t key[MEMO];
     double worst[MEMO], excess[MEMO];
+    uint64_t solve_key[SOLVES];
+    double solved[SOLVES][NVAR]; /* the lengths; solved[.][0] NaN where the solve failed */
+    int next_solve;              /* the slot the next new solve takes (round robin) */
 } memo;
 
 /* first count variable of node l: node 1 has one, node l >= 2 has l */
@@ -2710,7 +2719,7 @@ static int held_level(const pf *P, const double *x)
     return 0;
 }
 
-static int shaped_solve(const pf *P, const int *seg, int m, double *len)
+static int shaped_solve_(const pf *P, const int *seg, int m, double *len)
 {
     const int L = P->L;
     double t[NVAR], level[NVAR], sc[4], x[4], tau = 0;
@@ -2742,6 +2751,46 @@ static int shaped_solve(const pf *P, const int *seg, int m, double *len)
     if (!lm_solve(m, t, tau, 1e-7, shaped_rows, &ctx)) return 0;
     memcpy(len, t, sizeof(double) * (size_t)m);
     return 1;
+}
+
+/* a hash of what shaped_solve's result depends on (mixed as memo_key mixes) */
+static uint64_t solve_key(const pf *P, const int *seg, int m, const double *len)
+{
+    uint64_t h = 0x13198a2e03707344u, b;
+    int i;
+    for (i = 0; i < 2 * m + 2 * P->L + 3; ++i) {
+        const double v = i < m ? len[i] : i < 2 * m ? (double)seg[i - m] : i < 2 * m + P->L ? P->x0[i - 2 * m]
+                         : i < 2 * m + 2 * P->L ? P->B[i - 2 * m - P->L + 1] : i == 2 * m + 2 * P->L ? P->T
+                         : i == 2 * m + 2 * P->L + 1 ? (double)(P->L + 8 * P->top) : (double)m;
+        memcpy(&b, &v, sizeof b);
+        h ^= b;
+        h *= 0x9e3779b97f4a7c15u;
+        h ^= h >> 29;
+    }
+    return h | 1;
+}
+
+/* shaped_solve_, remembered in the call's memo (its solve slots) */
+static int shaped_solve(const pf *P, const int *seg, int m, double *len)
+{
+    memo *c = P->memo;
+    uint64_t key;
+    int i, ok;
+    if (c == NULL) return shaped_solve_(P, seg, m, len);
+    key = solve_key(P, seg, m, len);
+    for (i = 0; i < SOLVES; ++i)
+        if (c->solve_key[i] == key) {
+            if (isnan(c->solved[i][0])) return 0;
+            memcpy(len, c->solved[i], sizeof(double) * (size_t)m);
+            return 1;
+        }
+    ok = shaped_solve_(P, seg, m, len);
+    i = c->next_solve;
+    c->next_solve = (i + 1) % SOLVES;
+    c->solve_key[i] = key;
+    if (ok) memcpy(c->solved[i], len, sizeof(double) * (size_t)m);
+    else c->solved[i][0] = (double)NAN;
+    return ok;
 }
 
 /* shaped_solve again where it failed (stop_lengths, any order), with a sliver of an arc of
@@ -3294,6 +3343,8 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     extra.found = 0;
     P.budget = &budget;
     memset(seen.key, 0, sizeof seen.key);
+    memset(seen.solve_key, 0, sizeof seen.solve_key);
+    seen.next_solve = 0;
     P.memo = &seen;
     P.switches = 1;
     /* A start beyond a bound is brought back as fast as the other bounds allow: each such
