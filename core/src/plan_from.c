@@ -1459,6 +1459,7 @@ static int merged_guide(const pf *P, const double *g, const double *W, double *m
 /* ---- Levenberg-Marquardt on a guide's lengths ------------------------------------------ */
 
 #define LM_ROWS (4 + 3 * NVAR)
+#define LM_STALL 5 /* steps of under 1 % less sum of squares that make a stall (lm_solve) */
 
 /* a guide's misses (each row scaled) at lengths t into F; returns how many rows */
 typedef int (*lm_miss)(const void *ctx, const double *t, double *F);
@@ -1466,39 +1467,58 @@ typedef int (*lm_miss)(const void *ctx, const double *t, double *F);
 /* Levenberg-Marquardt on the n lengths t (in place, kept >= 0) for misses of 0: a forward-
  * difference Jacobian (steps of 1e-7 of the longer of the length and tau), at most 40 steps,
  * the damping raised tenfold until a step lowers the sum of squares (at most 10 times), and
- * lowered 30-fold after one that does. 1 where the misses end under tol each. */
+ * lowered 30-fold after one that does. Where the sum falls by under 1 % a step for
+ * LM_STALL steps in a row, the iteration has stalled: most often a length at 0 that the
+ * step would take below it, so that the clamp to 0 leaves the step little of its way (the
+ * sum then stays on a plateau for 15 steps and more before it finds a way off, or for the
+ * 40 steps of a solve that fails). From there such lengths are held at 0 for each step (the
+ * step solved in the others); a second stall ends the solve. 1 where the misses end under
+ * tol each. */
 static int lm_solve(int n, double *t, double tau, double tol, lm_miss miss, const void *ctx)
 {
-    double F[LM_ROWS], lambda = 1e-3;
+    double F[LM_ROWS], lambda = 1e-3, f_was = INF;
     const int rows = miss(ctx, t, F);
-    int i, j, k, it;
+    int i, j, k, it, stalled = 0, hold = 0;
     for (it = 0; it < 40; ++it) {
-        double Jm[LM_ROWS][NVAR], A[NVAR][NVAR + 1], mult[NVAR][NVAR], g[LM_ROWS], tt[NVAR], Ft[LM_ROWS], f0 = 0, ft;
-        int tries, perm[NVAR];
+        double Jm[LM_ROWS][NVAR], A[NVAR][NVAR + 1], mult[NVAR][NVAR], d[NVAR], g[NVAR], tt[NVAR], Ft[LM_ROWS], f0 = 0, ft;
+        int tries, perm[NVAR], fr[NVAR], nf = 0; /* fr: the lengths the step moves */
         for (i = 0; i < rows; ++i) f0 += F[i] * F[i];
         if (f0 <= 1e-26) return 1; /* (a NaN goes on, to fail the test below) */
+        stalled = f0 > 0.99 * f_was ? stalled + 1 : 0;
+        f_was = f0;
+        if (stalled >= LM_STALL) {
+            if (hold) break;
+            hold = 1;
+            stalled = 0;
+        }
         for (j = 0; j < n; ++j) {
             double tj[NVAR], Fj[LM_ROWS];
-            const double d = 1e-7 * dmax(t[j], tau);
+            const double h = 1e-7 * dmax(t[j], tau);
             memcpy(tj, t, sizeof(double) * (size_t)n);
-            tj[j] += d;
+            tj[j] += h;
             (void)miss(ctx, tj, Fj);
-            for (i = 0; i < rows; ++i) Jm[i][j] = (Fj[i] - F[i]) / d;
+            for (i = 0; i < rows; ++i) Jm[i][j] = (Fj[i] - F[i]) / h;
         }
+        for (j = 0; j < n; ++j) { /* the descent's direction, and the lengths it moves */
+            d[j] = 0;
+            for (k = 0; k < rows; ++k) d[j] -= Jm[k][j] * F[k];
+            if (!hold || !(t[j] <= 0 && d[j] <= 0)) fr[nf++] = j;
+        }
+        if (nf == 0) break; /* every length at 0, the descent below it */
         for (tries = 0; tries < 10; ++tries, lambda *= 10) {
-            for (i = 0; i < n; ++i) {
-                g[i] = 0;
-                for (k = 0; k < rows; ++k) g[i] -= Jm[k][i] * F[k];
-                for (j = 0; j < n; ++j) {
+            for (i = 0; i < nf; ++i) {
+                g[i] = d[fr[i]];
+                for (j = 0; j < nf; ++j) {
                     A[i][j] = 0;
-                    for (k = 0; k < rows; ++k) A[i][j] += Jm[k][i] * Jm[k][j];
+                    for (k = 0; k < rows; ++k) A[i][j] += Jm[k][fr[i]] * Jm[k][fr[j]];
                 }
                 A[i][i] *= 1 + lambda;
                 A[i][i] += 1e-30;
             }
-            if (!lu_factor(A, n, n, perm, mult, 0.0)) continue;
-            lu_apply(A, perm, mult, n, n, g);
-            for (i = 0; i < n; ++i) tt[i] = dmax(0.0, t[i] + g[i]);
+            if (!lu_factor(A, nf, nf, perm, mult, 0.0)) continue;
+            lu_apply(A, perm, mult, nf, nf, g);
+            memcpy(tt, t, sizeof(double) * (size_t)n);
+            for (i = 0; i < nf; ++i) tt[fr[i]] = dmax(0.0, t[fr[i]] + g[i]);
             (void)miss(ctx, tt, Ft);
             ft = 0;
             for (i = 0; i < rows; ++i) ft += Ft[i] * Ft[i];
