@@ -3118,6 +3118,21 @@ static void shape_search(candidate *best, const pf *P, const int *seg, const dou
     if (n >= 0) shape_search_one(best, P, tseg, tlen, n);
 }
 
+/* The arcs' bang-bang guide A, t (top arcs, no hold) where it passes x_{L-2}'s bound as
+ * x_{L-1} passes 0 inside an arc: that arc split there by a hold (touch_split), searched at
+ * the bounds. The LP's optima take that shape (at 4th order: the acceleration held at its
+ * bound between the two halves), which the nest's search does not reach where the start is
+ * already near the bound (it came out 10 to 40 % longer). */
+static void guide_at_the_bounds(candidate *best, const pf *P, const pf *A, const double *t)
+{
+    double len[NVAR];
+    int arcs[NVAR], seg[NVAR], i, m;
+    if (A->top != P->L || (best->found && best->v.total <= P->lower)) return;
+    for (i = 0; i < A->top; ++i) arcs[i] = arc_sign(A, i) > 0 ? 1 : -1;
+    m = touch_split(P, arcs, t, A->top, seg, len);
+    if (m >= 0) shape_search_one(best, P, seg, len, m);
+}
+
 /* Variants of SHAPED segments seg, len (m; f the first arc) for shape_variants, into oseg,
  * olen; each returns their count, or -1 where it does not apply.
  * An arc of the first's opposite sign before them (a sample, and half a sample's hold). */
@@ -3454,8 +3469,11 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
              * scale, for a target about a stopping distance ahead (theirs may; elsewhere they
              * found 1 of 3000 random shorter for half as much time again at the median), into
              * the newer starts' best (extra) */
-            if (arcs_ok[k]) arcs_consider(&best, &A, arcs_t[k], 0, &peak);
-            else peak = INF;
+            if (arcs_ok[k]) {
+                arcs_consider(&best, &A, arcs_t[k], 0, &peak);
+                guide_at_the_bounds(&best, &P, &A, arcs_t[k]);
+            } else
+                peak = INF;
             into = arcs_ok[k] ? &best : &extra;
             for (h = 1; h < A.top && peak > A.B[A.L - 1]; ++h) {
                 pf H = A;
