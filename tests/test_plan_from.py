@@ -381,6 +381,12 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
                  0.011126192932781208,
                  (0.8743655088099902, 4.791650964225144, 1107.0699132266823, 246938.0182182324), 209, 210,
                  id="arcs-guide-split-at-a-max-back"),
+    # the arcs with two holds (the jerk at +j_max, then at -j_max) away from the stopping
+    # distance too: 448 before (the search found nothing; the stop-then-move fallback)
+    pytest.param((0.010326092448699347, 0.04826489495792885, -2.230890224977139, 36.50784704813553),
+                 0.010682864444848708,
+                 (6.811720390997189, 27.254650196018005, 52.36614981362012, 10915.028024898744), 307, 307,
+                 id="arcs-two-holds-away-from-the-stop"),
     # from a cruise, the stop's own shape solved (near_the_stop) to 1e-7 of its rows: the
     # Levenberg-Marquardt stalls at 1e-8 on rounding; held to 1e-9 these took 860 and 1610
     pytest.param((0.11570266461496644, 0.3123932895442901, 0.0, 0.0), 0.14526261159258766,

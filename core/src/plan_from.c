@@ -3482,11 +3482,13 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                 for (i = 0; i < A.top; ++i) t0[i] = arcs_ok[k] ? arcs_t[k][i] : arcs_tau;
                 t0[A.top] = 0.1 * arcs_tau;
                 if (arcs_guide(&H, t0, th)) arcs_consider(into, &H, th, 1, &held_peak);
-                /* and, where that one still passes x_{L-1}'s bound (or has no guide) and the
-                 * target is about a stopping distance ahead (where the LP's optima have it; the
-                 * guides cost a quarter more time at the median elsewhere), a second hold after
-                 * a later arc: x_{L-1} at its bound both ways */
-                for (H.hold2 = h + 1; H.hold2 < A.top && near_stop && held_peak > A.B[A.L - 1] * (1 + 1e-6); ++H.hold2) {
+                /* and, where that one still passes x_{L-1}'s bound (or has no guide), a second
+                 * hold after a later arc: x_{L-1} at its bound both ways (once only for a
+                 * target about a stopping distance ahead; elsewhere too, 15 % more instructions
+                 * over random calls, for one 4th-order retarget in 1500 that came out 448
+                 * samples where the LP takes 307; at 3rd order 51 of 11,000 a sample shorter,
+                 * 3 a sample longer) */
+                for (H.hold2 = h + 1; H.hold2 < A.top && held_peak > A.B[A.L - 1] * (1 + 1e-6); ++H.hold2) {
                     t0[A.top + 1] = 0.1 * arcs_tau;
                     if (arcs_guide(&H, t0, th)) {
                         /* and x_{L-1} at its bound through both holds exactly, rows of the fit:
