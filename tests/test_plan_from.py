@@ -381,6 +381,12 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
                  0.011126192932781208,
                  (0.8743655088099902, 4.791650964225144, 1107.0699132266823, 246938.0182182324), 209, 210,
                  id="arcs-guide-split-at-a-max-back"),
+    # .. where the start touches the bound in the first arc and the guide passes it in a later
+    # one: each such arc split in turn (304 before)
+    pytest.param((9.823252328679293e-05, 0.00911534850641876, 0.4392939039237956, 0.0),
+                 0.0005464579790173406,
+                 (0.03061149453937814, 0.43977155776983906, 830.2752204306603, 4426.854901194131), 241, 243,
+                 id="arcs-guide-split-at-a-max-later-arc"),
     # the arcs with two holds (the jerk at +j_max, then at -j_max) away from the stopping
     # distance too: 448 before (the search found nothing; the stop-then-move fallback)
     pytest.param((0.010326092448699347, 0.04826489495792885, -2.230890224977139, 36.50784704813553),

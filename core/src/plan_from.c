@@ -3074,9 +3074,9 @@ static void shape_search_one(candidate *best, const pf *P, const int *seg, const
  * 2 %: the LP's optima touch it, at 3rd order the velocity at v_max as the acceleration
  * turns), split at that instant by a hold of 0 length: its rows in the solve (x_{L-1} 0,
  * x_{L-2} at the bound) hold the touch, which the solve does not see otherwise (its rows are
- * the end and the holds'; the grid then passes the bound by a few 1e-4). Into oseg, olen;
- * their count, or -1 where no arc touches. */
-static int touch_split(const pf *P, const int *seg, const double *len, int m, int *oseg, double *olen)
+ * the end and the holds'; the grid then passes the bound by a few 1e-4). The first such arc
+ * after `skip` of them. Into oseg, olen; their count, or -1 where no (further) arc touches. */
+static int touch_split(const pf *P, const int *seg, const double *len, int m, int skip, int *oseg, double *olen)
 {
     const int L = P->L;
     double x[4], y[4];
@@ -3087,7 +3087,7 @@ static int touch_split(const pf *P, const int *seg, const double *len, int m, in
         if (!split && seg[i] != 0 && at > 0 && at < len[i] && n + 3 <= NVAR) {
             for (k = 0; k < L; ++k) y[k] = x[k];
             advance(L, y, u, at);
-            if (fabs(y[L - 2]) > 0.98 * P->B[L - 2]) {
+            if (fabs(y[L - 2]) > 0.98 * P->B[L - 2] && skip-- <= 0) {
                 oseg[n] = seg[i];
                 olen[n++] = at;
                 oseg[n] = 0;
@@ -3114,23 +3114,27 @@ static void shape_search(candidate *best, const pf *P, const int *seg, const dou
     double tlen[NVAR];
     int tseg[NVAR], n;
     shape_search_one(best, P, seg, len, m);
-    n = touch_split(P, seg, len, m, tseg, tlen);
+    n = touch_split(P, seg, len, m, 0, tseg, tlen);
     if (n >= 0) shape_search_one(best, P, tseg, tlen, n);
 }
 
 /* The arcs' bang-bang guide A, t (top arcs, no hold) where it passes x_{L-2}'s bound as
  * x_{L-1} passes 0 inside an arc: that arc split there by a hold (touch_split), searched at
- * the bounds. The LP's optima take that shape (at 4th order: the acceleration held at its
+ * the bounds; each such arc in turn (a start near the bound touches it in the first arc, and
+ * the guide passes it in a later one). The LP's optima take that shape (at 4th order: the acceleration held at its
  * bound between the two halves), which the nest's search does not reach where the start is
  * already near the bound (it came out 10 to 40 % longer). */
 static void guide_at_the_bounds(candidate *best, const pf *P, const pf *A, const double *t)
 {
     double len[NVAR];
-    int arcs[NVAR], seg[NVAR], i, m;
+    int arcs[NVAR], seg[NVAR], i, m, skip;
     if (A->top != P->L || (best->found && best->v.total <= P->lower)) return;
     for (i = 0; i < A->top; ++i) arcs[i] = arc_sign(A, i) > 0 ? 1 : -1;
-    m = touch_split(P, arcs, t, A->top, seg, len);
-    if (m >= 0) shape_search_one(best, P, seg, len, m);
+    for (skip = 0; skip < A->top; ++skip) { /* each such arc in turn */
+        m = touch_split(P, arcs, t, A->top, skip, seg, len);
+        if (m < 0) break;
+        shape_search_one(best, P, seg, len, m);
+    }
 }
 
 /* Variants of SHAPED segments seg, len (m; f the first arc) for shape_variants, into oseg,
