@@ -365,27 +365,28 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
     # of the fit), two arcs before it and three after: 161 before
     pytest.param((-0.00013553853744315846, -0.016061403841770648, -0.9371956079067848, 58.72766211426328),
                  -0.00040135733182356545,
-                 (0.2123280016728729, 0.9617186106278566, 2945.515673346058, 80739.8918487325), 150, 153,
+                 (0.2123280016728729, 0.9617186106278566, 2945.515673346058, 80739.8918487325), 150, 151,
                  id="arcs-plateau-at-its-level"),
     # the arcs' bang-bang guide, where it passes a_max as the jerk passes 0, split there by
-    # the acceleration held at its bound (three arcs before it, two after): 833, 94 and 234
-    # before (the nest's search from a start already near the bound)
+    # the acceleration held at its bound (three arcs before it, two after), the hold's level
+    # two rows of the fit: 833, 94 and 234 before (the nest's search from a start already
+    # near the bound)
     pytest.param((-0.020023277298843192, -0.17885097348399337, 0.36566472693502683, 36.11503475901502),
                  -0.03353597561691582,
-                 (0.2666672622053624, 1.479477738907239, 199.1981845013969, 1785.6275702684281), 660, 661,
+                 (0.2666672622053624, 1.479477738907239, 199.1981845013969, 1785.6275702684281), 660, 660,
                  id="arcs-guide-split-at-a-max"),
     pytest.param((-0.0002534293737238535, -0.002755209640673713, 0.1916667576120844, 0.0), -0.0002755236021534812,
-                 (0.874812918357911, 0.19180882365098104, 5571.478195435008, 24601.14992453249), 73, 74,
+                 (0.874812918357911, 0.19180882365098104, 5571.478195435008, 24601.14992453249), 73, 73,
                  id="arcs-guide-split-at-a-max-short"),
     pytest.param((0.005780004284918297, 0.20088398199445853, -1.0654816260779023, -710.3210840519354),
                  0.011126192932781208,
-                 (0.8743655088099902, 4.791650964225144, 1107.0699132266823, 246938.0182182324), 209, 210,
+                 (0.8743655088099902, 4.791650964225144, 1107.0699132266823, 246938.0182182324), 209, 209,
                  id="arcs-guide-split-at-a-max-back"),
     # .. where the start touches the bound in the first arc and the guide passes it in a later
     # one: each such arc split in turn (304 before)
     pytest.param((9.823252328679293e-05, 0.00911534850641876, 0.4392939039237956, 0.0),
                  0.0005464579790173406,
-                 (0.03061149453937814, 0.43977155776983906, 830.2752204306603, 4426.854901194131), 241, 243,
+                 (0.03061149453937814, 0.43977155776983906, 830.2752204306603, 4426.854901194131), 241, 241,
                  id="arcs-guide-split-at-a-max-later-arc"),
     # the arcs with two holds (the jerk at +j_max, then at -j_max) away from the stopping
     # distance too: 448 before (the search found nothing; the stop-then-move fallback)

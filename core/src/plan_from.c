@@ -165,6 +165,9 @@ typedef struct pf {
                        is a row of the fit, a switch sample of free amplitude after the hold
                        its column (1); 0: none */
     double slevel_sign;
+    int slevel_x;   /* .. that level's state: L - 1, or L - 2 (x_{L-2} at slevel_sign B_{L-2} and
+                       x_{L-1} 0 at the hold's start, two rows; the segments' top + 1 arcs all
+                       free, the last's column LEVEL2) */
     struct memo *memo; /* the call's candidates that did not hold (NULL: none) */
 } pf;
 
@@ -237,7 +240,10 @@ static int n_arcs(const pf *P) { return P->top + (P->plat > 0); }
 
 /* the fit's level rows: two with the holds' levels (pf.level) or a plateau (pf.plat), one with a
  * SHAPED hold's (pf.slevel) */
-static int level_rows(const pf *P) { return P->level || P->plat ? 2 : P->arcs == SHAPED && P->slevel ? 1 : 0; }
+static int level_rows(const pf *P)
+{
+    return P->level || P->plat ? 2 : P->arcs == SHAPED && P->slevel ? 1 + (P->slevel_x == P->L - 2) : 0;
+}
 
 static int nvars(const pf *P)
 {
@@ -323,7 +329,7 @@ static void expand(const pf *P, const double *n, phases *ph)
         ph->L = P->L;
         for (i = 0; i < P->nseg; ++i) {
             const int sg = P->seg[i] > 0 ? 1 : P->seg[i] < 0 ? -1 : 0;
-            if (P->slevel == i + 1) ph->level_at[0] = ph->n; /* the level at the hold's start */
+            if (P->slevel == i + 1) ph->level_at[0] = ph->level_at[1] = ph->n; /* the level at the hold's start */
             ph->len[ph->n] = n[i];
             ph->u0[ph->n] = sg * P->B[P->L];
             ph->n += 1;
@@ -725,7 +731,11 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
         lvx[1] = L - 2;
         level[1] = P->sigma * P->B[L - 2];
     }
-    if (P->arcs == SHAPED && P->slevel) {
+    if (P->arcs == SHAPED && P->slevel && P->slevel_x == L - 2) { /* x_{L-1} 0, x_{L-2} at its bound */
+        is_free[1] = is_free[LEVEL2] = 1;
+        lvx[1] = L - 2;
+        level[1] = P->slevel_sign * P->B[L - 2];
+    } else if (P->arcs == SHAPED && P->slevel) {
         is_free[1] = 1;
         level[0] = P->slevel_sign * P->B[L - 1];
     }
@@ -1001,7 +1011,7 @@ static uint64_t memo_key(const pf *P, const double *n)
 {
     const int nv = nvars(P);
     int ints[5] = {P->top + 8 * P->hold + 64 * P->arcs + 256 * (P->sigma > 0) + 512 * P->hold2 + 4096 * P->level + 8192 * P->plat
-                       + 65536 * (P->arcs == SHAPED ? P->slevel * 2 + (P->slevel_sign > 0) : 0),
+                       + 65536 * (P->arcs == SHAPED ? P->slevel * 4 + (P->slevel_sign > 0) + 2 * (P->slevel_x == P->L - 2) : 0),
                    P->merged + 2 * P->switches + 16 * P->free_end, P->relax[1], P->relax[2], P->relax[3]};
     uint64_t h = 0x243f6a8885a308d3u, t;
     int i, code = 0, fixed = 0;
@@ -2426,6 +2436,7 @@ static void shaped_template(pf *T, const int *seg, int m, int fixed)
     T->switches = 0;
     T->arcs = SHAPED;
     T->slevel = 0;
+    T->slevel_x = T->L - 1;
     memcpy(T->seg, seg, sizeof(int) * (size_t)m);
     T->nseg = m;
     if (fixed >= 0) T->seg[fixed] *= 2;
@@ -3037,13 +3048,39 @@ static int without_free_holds(const pf *P, const int *seg, const double *len, in
  * guess, first with that hold's level a row of the fit and a switch sample after the hold
  * its column (pf.slevel: on the grid the LP's optima hold the level exactly, where the
  * arcs' switch samples alone, all taken by the end conditions, leave it over the bound or
- * under it); without, where that finds nothing sooner. */
+ * under it); without, where that finds nothing sooner. Before those, with top + 1 arcs and a
+ * hold after an arc at x_{L-2}'s bound in the guess (x_{L-1} near 0: at 4th order the
+ * acceleration's plateau, at 3rd a cruise at v_max), that level and x_{L-1}'s 0 two rows of
+ * the fit, the switch sample after the hold and all top + 1 arcs' its columns
+ * (pf.slevel_x): the grid then holds the plateau at the bound, as the LP's optima do (over
+ * 1500 4th-order and 11,000 3rd-order retargets, 67 and 140 plans shorter, none longer). */
 static void shape_search_one(candidate *best, const pf *P, const int *seg, const double *len, int m)
 {
     pf T = *P;
     const int arcs = count_arcs(seg, m), f = arcs == P->top + 1 ? first_arc(seg, m) : -1;
     int p;
     if (arcs < P->top || arcs > P->top + 1) return;
+    if (arcs == P->top + 1 && P->L >= 3) { /* a hold at x_{L-2}'s bound: its level two rows */
+        double x[4];
+        int i;
+        for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
+        for (p = 0, i = 0; p < m; ++p) {
+            if (seg[p] == 0 && i && held_level(P, x) == P->L - 2) break;
+            i = i || seg[p] != 0;
+            if (len[p] > 0) advance(P->L, x, seg[p] * P->B[P->L], len[p]);
+        }
+        if (p < m) {
+            const shape sh = {seg, len, m, -1};
+            const double was = best->found ? best->v.total : INF;
+            shaped_template(&T, seg, m, -1);
+            T.slevel = p + 1;
+            T.slevel_x = P->L - 2;
+            T.slevel_sign = sgn(x[P->L - 2]);
+            shaped_search(best, &T, P, stop_lengths, &sh, SHAPE_BUDGET);
+            if (best->found && best->v.total < was) return;
+            T = *P;
+        }
+    }
     shaped_template(&T, seg, m, f);
     {
         const shape sh = {seg, len, m, f};
