@@ -452,8 +452,12 @@ def test_a_restart_to_the_same_target_is_the_running_plans_rest():
     # a long plan (889 samples), its set of lengths 0.22 % of D wide, 0.14 % from the first plan
     # that came near: the scan's steps of 0.5 % passed over it (522 where the rest is 521)
     (0.024084328837118273, (6.821051256999661, 85.98200702350009, 70.60986458670597, 5530268.577938182), 368),
+    # a short snap-limited plan (189 samples), its set of lengths 0.16 % of D wide between two of
+    # 1 %, 1.05 % from the first plan that came near: the scan's steps of 0.5 % passed over it, and
+    # the search found 120 where the rest is 123 (shorter, but not the running plan)
+    (-0.00019698355942177214, (0.04918929708439987, 0.5827855047253793, 2244.078894949063, 28238.561385415724), 66),
 ], ids=["before-a-cruise", "in-a-plateau", "among-other-lengths", "a-neighbour-sample", "secant-8-percent-off",
-        "first-near-8-percent-off", "a-narrow-set-of-lengths"])
+        "first-near-8-percent-off", "a-narrow-set-of-lengths", "a-narrower-set-of-lengths"])
 def test_restarts_that_the_search_alone_made_much_longer(x, bounds, k):
     run = snapff.plan(x, *bounds, ts=TS)
     p = snapff.plan_from(run.state(k), x, *bounds, ts=TS)

@@ -2090,18 +2090,21 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
      * is not it: the distances around the first that came near, then around the least miss.
      * The plans of one set of lengths span about 2 / N of D (N their samples: 2.6 % at 77,
      * 0.22 % at 889 in the cases seen), and any D among them finds the start's: near the
-     * centre 20 steps each way of 1 / N of its plan (at most 0.5 %), then on out to 25 % in
-     * steps of 0.5 % (the start's lengths were 24-29 % from both centres in one case). At most
-     * 280 steps of up to 2 plans. */
+     * centre 20 steps each way of 1 / N of its plan (at most 0.5 %), then 21 of an eighth
+     * of that step between the first three of those (a set may be narrower: 0.16 % of D at
+     * N = 189, where a plateau's sample moves to the cruise, between two sets of 1 %), then
+     * on out to 25 % in steps of 0.5 % (the start's lengths were 24-29 % from both centres in
+     * one case). At most 364 steps of up to 2 plans. */
     for (g = 0; g < 2 && !found; ++g) {
         const double centre = near.D[g], fine = dmin(0.005, 1 / dmax(near.samples[g], 1));
         int m, side;
         if (centre == 0 || (g == 1 && (near.miss > 1e-2 || fabs(near.D[1] - near.D[0]) <= 0.01 * fabs(near.D[0]))))
             continue;
-        for (m = 1; m <= 70 && !found; ++m)
+        for (m = 1; m <= 91 && !found; ++m)
             for (side = -1; side <= 1 && !found; side += 2) {
-                const double offset = m <= 20 ? m * fine : (m - 20) * 0.005;
-                if (m > 20 && !(offset > 20 * fine)) continue; /* the fine steps had it */
+                const double offset = m <= 20 ? m * fine : m <= 41 ? (m - 20 + (m - 21) / 7) * fine / 8
+                                                                   : (m - 41) * 0.005;
+                if (m > 41 && !(offset > 20 * fine)) continue; /* the fine steps had it */
                 D = centre * (1 + side * offset);
                 found = running_rest_at(L, st, target, &l, bound, R, &D, &run, &k, NULL);
             }
