@@ -57,6 +57,10 @@
  *     the cruise held, then the stop at the bounds in SHAPED arcs (cruise_at_the_bounds).
  *   - a target about a stopping distance ahead: the search's stop in SHAPED arcs, as it is and
  *     with its end turned (near_the_stop).
+ *   - the arcs' bang-bang guide where it passes x_{L-2}'s bound inside an arc: that arc split
+ *     there by a hold, in SHAPED arcs (guide_at_the_bounds).
+ *   - the best plan's own shape in SHAPED arcs, and variants of it (shape_the_best); a hold
+ *     at x_{L-1}'s bound, or at x_{L-2}'s (x_{L-1} 0), with its level rows of the fit.
  *   - the fallbacks: the search's stop, then a rest-to-rest move; stopping the acceleration,
  *     then the velocity, then a rest-to-rest move. From rest it is sf_plan_compute's plan.
  * The shortest that holds is the plan. A lower bound ends the search early: with only the
@@ -67,7 +71,7 @@
  * rest-to-rest plan to the same target gets that plan's rest (rest_of_running).
  * Every loop has a fixed cap (fitted candidates per call and per start, iterations), so a
  * call is bounded whatever its input; the call remembers the candidates that did not hold
- * (memo), as the searches come back to them. */
+ * and its continuous solves (memo), as the searches come back to them. */
 #include <float.h>
 #include <string.h>
 
@@ -99,7 +103,8 @@
                 arcs': their last arc at SWITCH, the switch at 1; with their holds' levels
                 rows of the fit (pf.level), the switch samples before the holds at 1 and
                 LEVEL2; with a plateau (pf.plat), the switch sample at 1, the last arc at
-                LEVEL2) */
+                LEVEL2; in SHAPED, a level hold's switch sample at 1, with an x_{L-2} level
+                the last of its top + 1 arcs at LEVEL2) */
 #define FIT_ROWS 6 /* the fit's rows at most: 4 end conditions and 2 levels */
 #define SWITCH 5
 #define LEVEL2 6
@@ -158,7 +163,8 @@ typedef struct pf {
                        its switch sample, +-2 the same with the switch sample at
                        +-fixed_switch B_L (not free), 0 a hold (x_L = 0); exactly top arcs of
                        +-1 (the fit's columns, arc_col), which its makers
-                       (turn_at_the_bounds, cruise_at_the_bounds, near_the_stop) keep */
+                       (turn_at_the_bounds, cruise_at_the_bounds, near_the_stop,
+                       shape_search_one) keep; top + 1 with an x_{L-2} level (slevel_x) */
     int seg[NVAR];
     double fixed_switch;
     int slevel;     /* in SHAPED, 1 + the index of a hold whose x_{L-1} level (slevel_sign B_{L-1})
@@ -184,7 +190,7 @@ typedef struct pf {
  * And the call's continuous solves of SHAPED segments (shaped_solve), by a hash of what they
  * depend on (the start, the bounds, the target, the segments and the guess), with their
  * lengths: a third of them come again (a shape searched with a hold's level row and without
- * solves the same lengths; the variants meet), and a solve that fails takes 40 iterations.
+ * solves the same lengths; the variants meet), and a solve that fails takes many iterations.
  * A collision could only give the grid search a wrong guide: every candidate is checked. */
 typedef struct memo {
     uint64_t key[MEMO];
@@ -238,8 +244,8 @@ static double arc_sign(const pf *P, int i)
 /* the arcs template's arcs: top, or one more with a plateau */
 static int n_arcs(const pf *P) { return P->top + (P->plat > 0); }
 
-/* the fit's level rows: two with the holds' levels (pf.level) or a plateau (pf.plat), one with a
- * SHAPED hold's (pf.slevel) */
+/* the fit's level rows: two with the holds' levels (pf.level) or a plateau (pf.plat); with a
+ * SHAPED hold's level (pf.slevel), one at x_{L-1}, two at x_{L-2} (pf.slevel_x) */
 static int level_rows(const pf *P)
 {
     return P->level || P->plat ? 2 : P->arcs == SHAPED && P->slevel ? 1 + (P->slevel_x == P->L - 2) : 0;
@@ -276,7 +282,8 @@ typedef struct phases {
     int n, L;
     int plateau;      /* in the merged template, c3's phase (the acceleration's first plateau) */
     int level_at[2];  /* with the holds' levels rows (pf.level), the holds' phases; with a
-                         plateau (pf.plat), its phase (both) */
+                         plateau (pf.plat) or a SHAPED level hold (pf.slevel), its phase
+                         (both) */
     int rest[NPH];    /* x_rest .. x_{L-1} are 0 at the phase's start by the structure (0: none):
                          the state takes those zeros, not its rounded sums, which a long
                          cruise would multiply by its length squared */
@@ -694,12 +701,15 @@ static int relax_end(const pf *P)
 static int fit(const pf *P, const double *n, phases *ph, double *W)
 {
     /* rows: x_{L-top} .. x_{L-2} (x_{L-1} ends at 0 by the structure), in the arcs template
-     * .. x_{L-1}, and with the holds' levels (pf.level) x_{L-1} at each hold's start */
+     * .. x_{L-1}, and with the holds' levels (pf.level) x_{L-1} at each hold's start; with a
+     * plateau or a SHAPED hold at x_{L-2}'s level, x_{L-1} (0) and x_{L-2} at its start; with a
+     * SHAPED hold at x_{L-1}'s level, x_{L-1} at its start */
     const int L = P->L, top = P->top,
               rows = (P->arcs ? top : top - 1) + level_rows(P);
     double level[2] = {0, 0}, lv0[2] = {0, 0}, lvcol[2][NW];
     int lvx[2] = {L - 1, L - 1}; /* the level rows' states: x_{L-1} at the holds, or at the
-                                    plateau x_{L-1} (0) and x_{L-2} */
+                                    plateau (or a SHAPED hold at x_{L-2}'s level) x_{L-1}
+                                    (0) and x_{L-2} */
     double M[NVAR][NVAR + 1], e0[4], col[NW][4], scale[FIT_ROWS], rhs[FIT_ROWS], mult[NVAR][NVAR];
     /* is_free[l]: W[l] is a free amplitude (the peaks W_2 .. W_top, or the arcs', and the
      * fractional switch's where it is taken, or the holds' switch samples) */
@@ -1737,6 +1747,7 @@ static sf_status setup(pf *P, const sf_plan_start *st, const sf_plan_limits *lim
     memset(P, 0, sizeof *P);
     P->L = !sf__finite(lim->j_max) ? 2 : !sf__finite(lim->d_max) ? 3 : 4;
     P->top = stop ? P->L - 1 : P->L;
+    P->slevel_x = P->L - 1; /* (read only in SHAPED, whose maker sets it: shaped_template) */
     h = (double)lim->ts;
     bound[1] = (double)lim->v_max;
     bound[2] = (double)lim->a_max;
@@ -2091,7 +2102,7 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
      * The plans of one set of lengths span about 2 / N of D (N their samples: 2.6 % at 77,
      * 0.22 % at 889 in the cases seen), and any D among them finds the start's: near the
      * centre 20 steps each way of 1 / N of its plan (at most 0.5 %), then 21 of an eighth
-     * of that step between the first three of those (a set may be narrower: 0.16 % of D at
+     * of that step between the centre and the third of those (a set may be narrower: 0.16 % of D at
      * N = 189, where a plateau's sample moves to the cruise, between two sets of 1 %), then
      * on out to 25 % in steps of 0.5 % (the start's lengths were 24-29 % from both centres in
      * one case). At most 364 steps of up to 2 plans. */
@@ -3052,11 +3063,12 @@ static int without_free_holds(const pf *P, const int *seg, const double *len, in
  * its column (pf.slevel: on the grid the LP's optima hold the level exactly, where the
  * arcs' switch samples alone, all taken by the end conditions, leave it over the bound or
  * under it); without, where that finds nothing sooner. Before those, with top + 1 arcs and a
- * hold after an arc at x_{L-2}'s bound in the guess (x_{L-1} near 0: at 4th order the
- * acceleration's plateau, at 3rd a cruise at v_max), that level and x_{L-1}'s 0 two rows of
- * the fit, the switch sample after the hold and all top + 1 arcs' its columns
- * (pf.slevel_x): the grid then holds the plateau at the bound, as the LP's optima do (over
- * 1500 4th-order and 11,000 3rd-order retargets, 67 and 140 plans shorter, none longer). */
+ * hold after two arcs or more at x_{L-2}'s bound in the guess (x_{L-1} near 0: at 4th order
+ * the acceleration's plateau, at 3rd a cruise at v_max), that level and x_{L-1}'s 0 two rows
+ * of the fit, whose columns are the switch sample after the hold and the switch samples of
+ * all top + 1 arcs (pf.slevel_x): the grid then holds the plateau at the bound, as the LP's
+ * optima do (over 1500 4th-order and 11,000 3rd-order retargets, 67 and 140 plans shorter,
+ * none longer). */
 static void shape_search_one(candidate *best, const pf *P, const int *seg, const double *len, int m)
 {
     pf T = *P;
@@ -3067,9 +3079,11 @@ static void shape_search_one(candidate *best, const pf *P, const int *seg, const
         double x[4];
         int i;
         for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
+        /* (after two arcs at least: the level's two rows take the switch samples before the
+         * hold, and one arc's alone leaves the system singular) */
         for (p = 0, i = 0; p < m; ++p) {
-            if (seg[p] == 0 && i && held_level(P, x) == P->L - 2) break;
-            i = i || seg[p] != 0;
+            if (seg[p] == 0 && i >= 2 && held_level(P, x) == P->L - 2) break;
+            i += seg[p] != 0;
             if (len[p] > 0) advance(P->L, x, seg[p] * P->B[P->L], len[p]);
         }
         if (p < m) {
@@ -3527,11 +3541,9 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                 t0[A.top] = 0.1 * arcs_tau;
                 if (arcs_guide(&H, t0, th)) arcs_consider(into, &H, th, 1, &held_peak);
                 /* and, where that one still passes x_{L-1}'s bound (or has no guide), a second
-                 * hold after a later arc: x_{L-1} at its bound both ways (once only for a
-                 * target about a stopping distance ahead; elsewhere too, 15 % more instructions
-                 * over random calls, for one 4th-order retarget in 1500 that came out 448
-                 * samples where the LP takes 307; at 3rd order 51 of 11,000 a sample shorter,
-                 * 3 a sample longer) */
+                 * hold after a later arc: x_{L-1} at its bound both ways (away from the
+                 * stopping distance too: there a 4th-order retarget whose searches found
+                 * nothing took 448 samples where the LP takes 307) */
                 for (H.hold2 = h + 1; H.hold2 < A.top && held_peak > A.B[A.L - 1] * (1 + 1e-6); ++H.hold2) {
                     t0[A.top + 1] = 0.1 * arcs_tau;
                     if (arcs_guide(&H, t0, th)) {
