@@ -3068,8 +3068,8 @@ static int without_free_holds(const pf *P, const int *seg, const double *len, in
  * of the fit, whose columns are the switch sample after the hold and the switch samples of
  * all top + 1 arcs (pf.slevel_x): the grid then holds the plateau at the bound, as the LP's
  * optima do (over 1500 4th-order and 11,000 3rd-order retargets, 67 and 140 plans shorter,
- * none longer). */
-static void shape_search_one(candidate *best, const pf *P, const int *seg, const double *len, int m)
+ * none longer). With level_only, only that form, where the segments have such a hold. */
+static void shape_search_one(candidate *best, const pf *P, const int *seg, const double *len, int m, int level_only)
 {
     pf T = *P;
     const int arcs = count_arcs(seg, m), f = arcs == P->top + 1 ? first_arc(seg, m) : -1;
@@ -3094,7 +3094,7 @@ static void shape_search_one(candidate *best, const pf *P, const int *seg, const
             T.slevel_x = P->L - 2;
             T.slevel_sign = sgn(x[P->L - 2]);
             shaped_search(best, &T, P, stop_lengths, &sh, SHAPE_BUDGET);
-            if (best->found && best->v.total < was) return;
+            if ((best->found && best->v.total < was) || level_only) return;
             T = *P;
         }
     }
@@ -3167,17 +3167,19 @@ static void shape_search(candidate *best, const pf *P, const int *seg, const dou
 {
     double tlen[NVAR];
     int tseg[NVAR], n;
-    shape_search_one(best, P, seg, len, m);
+    shape_search_one(best, P, seg, len, m, 0);
     n = touch_split(P, seg, len, m, 0, tseg, tlen);
-    if (n >= 0) shape_search_one(best, P, tseg, tlen, n);
+    if (n >= 0) shape_search_one(best, P, tseg, tlen, n, 0);
 }
 
 /* The arcs' bang-bang guide A, t (top arcs, no hold) where it passes x_{L-2}'s bound as
  * x_{L-1} passes 0 inside an arc: that arc split there by a hold (touch_split), searched at
  * the bounds; each such arc in turn (a start near the bound touches it in the first arc, and
- * the guide passes it in a later one). The LP's optima take that shape (at 4th order: the acceleration held at its
- * bound between the two halves), which the nest's search does not reach where the start is
- * already near the bound (it came out 10 to 40 % longer). */
+ * the guide passes it in a later one). The LP's optima take that shape (at 4th order: the
+ * acceleration held at its bound between the two halves), which the nest's search does not
+ * reach where the start is already near the bound (it came out 10 to 40 % longer). The
+ * hold's level as rows of the fit only (the other forms of shape_search_one found 1 plan of
+ * 12,500 a sample shorter, for 12 % more instructions at 4th order). */
 static void guide_at_the_bounds(candidate *best, const pf *P, const pf *A, const double *t)
 {
     double len[NVAR];
@@ -3187,7 +3189,7 @@ static void guide_at_the_bounds(candidate *best, const pf *P, const pf *A, const
     for (skip = 0; skip < A->top; ++skip) { /* each such arc in turn */
         m = touch_split(P, arcs, t, A->top, skip, seg, len);
         if (m < 0) break;
-        shape_search_one(best, P, seg, len, m);
+        shape_search_one(best, P, seg, len, m, 1);
     }
 }
 
