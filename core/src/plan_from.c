@@ -3543,10 +3543,12 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                 t0[A.top] = 0.1 * arcs_tau;
                 if (arcs_guide(&H, t0, th)) arcs_consider(into, &H, th, 1, &held_peak);
                 /* and, where that one still passes x_{L-1}'s bound (or has no guide), a second
-                 * hold after a later arc: x_{L-1} at its bound both ways (away from the
-                 * stopping distance too: there a 4th-order retarget whose searches found
-                 * nothing took 448 samples where the LP takes 307) */
-                for (H.hold2 = h + 1; H.hold2 < A.top && held_peak > A.B[A.L - 1] * (1 + 1e-6); ++H.hold2) {
+                 * hold after a later arc: x_{L-1} at its bound both ways. To a target (away
+                 * from the stopping distance too: there a 4th-order retarget whose searches
+                 * found nothing took 448 samples where the LP takes 307); not for a stop,
+                 * where it made 38 of 1500 4th-order stops 1 or 2 samples shorter for 32 %
+                 * more instructions */
+                for (H.hold2 = h + 1; H.hold2 < A.top && !stop && held_peak > A.B[A.L - 1] * (1 + 1e-6); ++H.hold2) {
                     t0[A.top + 1] = 0.1 * arcs_tau;
                     if (arcs_guide(&H, t0, th)) {
                         /* and x_{L-1} at its bound through both holds exactly, rows of the fit:
