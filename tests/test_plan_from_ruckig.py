@@ -122,6 +122,11 @@ NEAR_THE_STOP = [
     # the hold's level a row of the fit with a switch sample after the hold
     pytest.param((-0.01671724434927767, -0.19096708966516812, 0.07811979328033614), -0.03252354106518726,
                  (0.4046241771944318, 1.5103773022247917, 34.84934256909177), id="near-stop-held-a-max-20.4-before"),
+    # a_max held almost to the end, after an opposite sample first (Ruckig 117.1; the LP over the
+    # grid's jerks 118): 4.9 over before, where the hold's level was a row of the fit only if
+    # the variant's guess had it at the bound; now found in the guess solved too (0.9)
+    pytest.param((-0.00019797989038545174, -0.013070876133520157, 0.15045612815562776), -0.0003881689217270366,
+                 (0.03180371003344876, 0.45514926681833995, 604.4139210977746), id="near-stop-held-a-max-4.9-before"),
 ]
 
 

@@ -3103,20 +3103,32 @@ static void shape_search_one(candidate *best, const pf *P, const int *seg, const
         const shape sh = {seg, len, m, f};
         double x[4];
         int i;
+        double solved[NVAR];
+        const double *from = len; /* the lengths the level's hold is found in */
+        int r;
         /* with the first hold at x_{L-1}'s bound a row of the fit (its level: the grid's
          * switch samples all go to the end conditions otherwise, and the hold comes out over
-         * the bound or under it) */
-        for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
-        for (p = 0, i = 0; p < m; ++p) {
-            if (seg[p] == 0 && i && held_level(P, x) == P->L - 1) break;
-            i = i || seg[p] != 0; /* (after the first arc) */
-            if (len[p] > 0) advance(P->L, x, seg[p] * P->B[P->L], len[p]);
+         * the bound or under it); in the guess, else in the guess solved (a variant's guess,
+         * an opposite arc of a sample first, left the hold under 0.9 a_max where the solve
+         * takes it to the bound, and the grid then passed a_max by 2 %: 122 samples where the
+         * LP takes 118, now 118) */
+        memcpy(solved, len, sizeof(double) * (size_t)m);
+        for (r = 0; r < 2; ++r) {
+            for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
+            for (p = 0, i = 0; p < m; ++p) {
+                if (seg[p] == 0 && i && held_level(P, x) == P->L - 1) break;
+                i = i || seg[p] != 0; /* (after the first arc) */
+                if (from[p] > 0) advance(P->L, x, seg[p] * P->B[P->L], from[p]);
+            }
+            if (p < m || r == 1 || !shaped_solve(P, seg, m, solved)) break;
+            from = solved;
         }
         if (p < m) {
             const double was = best->found ? best->v.total : INF;
+            const shape at = {seg, from, m, f};
             T.slevel = p + 1;
             T.slevel_sign = sgn(x[P->L - 1]);
-            shaped_search(best, &T, P, stop_lengths, &sh, SHAPE_BUDGET);
+            shaped_search(best, &T, P, stop_lengths, &at, SHAPE_BUDGET);
             if (best->found && best->v.total < was) return;
             T.slevel = 0; /* and without, where that found nothing sooner */
         }
