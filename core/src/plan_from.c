@@ -3055,6 +3055,20 @@ static int without_free_holds(const pf *P, const int *seg, const double *len, in
     return dropped ? n : -1;
 }
 
+/* The first hold of SHAPED segments seg, len (m) after `after` arcs or more whose start is
+ * at x_k's bound (held_level), its index, and the state at its start into x; m where none is */
+static int level_hold(const pf *P, const int *seg, const double *len, int m, int k, int after, double *x)
+{
+    int p, i, arcs = 0;
+    for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
+    for (p = 0; p < m; ++p) {
+        if (seg[p] == 0 && arcs >= after && held_level(P, x) == k) break;
+        arcs += seg[p] != 0;
+        if (len[p] > 0) advance(P->L, x, seg[p] * P->B[P->L], len[p]);
+    }
+    return p;
+}
+
 /* The search from SHAPED segments seg, len (m) of top arcs, or top + 1 with the first's
  * switch sample fixed (at its continuous fraction: stop_lengths) so that the fit stays
  * square: solved (shaped_solve), laid on the grid and searched with SHAPE_BUDGET candidates
@@ -3077,15 +3091,9 @@ static void shape_search_one(candidate *best, const pf *P, const int *seg, const
     if (arcs < P->top || arcs > P->top + 1) return;
     if (arcs == P->top + 1 && P->L >= 3) { /* a hold at x_{L-2}'s bound: its level two rows */
         double x[4];
-        int i;
-        for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
         /* (after two arcs at least: the level's two rows take the switch samples before the
          * hold, and one arc's alone leaves the system singular) */
-        for (p = 0, i = 0; p < m; ++p) {
-            if (seg[p] == 0 && i >= 2 && held_level(P, x) == P->L - 2) break;
-            i += seg[p] != 0;
-            if (len[p] > 0) advance(P->L, x, seg[p] * P->B[P->L], len[p]);
-        }
+        p = level_hold(P, seg, len, m, P->L - 2, 2, x);
         if (p < m) {
             const shape sh = {seg, len, m, -1};
             const double was = best->found ? best->v.total : INF;
@@ -3101,27 +3109,21 @@ static void shape_search_one(candidate *best, const pf *P, const int *seg, const
     shaped_template(&T, seg, m, f);
     {
         const shape sh = {seg, len, m, f};
-        double x[4];
-        int i;
-        double solved[NVAR];
+        double x[4], solved[NVAR];
         const double *from = len; /* the lengths the level's hold is found in */
-        int r;
         /* with the first hold at x_{L-1}'s bound a row of the fit (its level: the grid's
          * switch samples all go to the end conditions otherwise, and the hold comes out over
          * the bound or under it); in the guess, else in the guess solved (a variant's guess,
          * an opposite arc of a sample first, left the hold under 0.9 a_max where the solve
          * takes it to the bound, and the grid then passed a_max by 2 %: 122 samples where the
          * LP takes 118, now 118) */
-        memcpy(solved, len, sizeof(double) * (size_t)m);
-        for (r = 0; r < 2; ++r) {
-            for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
-            for (p = 0, i = 0; p < m; ++p) {
-                if (seg[p] == 0 && i && held_level(P, x) == P->L - 1) break;
-                i = i || seg[p] != 0; /* (after the first arc) */
-                if (from[p] > 0) advance(P->L, x, seg[p] * P->B[P->L], from[p]);
+        p = level_hold(P, seg, len, m, P->L - 1, 1, x);
+        if (p == m) {
+            memcpy(solved, len, sizeof(double) * (size_t)m);
+            if (shaped_solve(P, seg, m, solved)) {
+                from = solved;
+                p = level_hold(P, seg, solved, m, P->L - 1, 1, x);
             }
-            if (p < m || r == 1 || !shaped_solve(P, seg, m, solved)) break;
-            from = solved;
         }
         if (p < m) {
             const double was = best->found ? best->v.total : INF;
