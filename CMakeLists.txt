@@ -18,7 +18,7 @@ set(SNAPFF_C_WARNINGS -Wall -Wextra -Wpedantic -Werror -Wconversion -Wdouble-pro
     -Wshadow -Wstrict-prototypes)
 
 set(SNAPFF_CORE_SOURCES core/src/status.c core/src/filter.c core/src/plant.c core/src/loop.c
-  core/src/plan.c core/src/plan_from.c core/src/sampler.c core/src/feedforward.c)
+  core/src/plan.c core/src/plan_from.c core/src/least_time.c core/src/sampler.c core/src/feedforward.c)
 # the seeded sensor noise (noise.c) is the simulations', not a controller's: beside the
 # per-sample set the embedded build checks
 add_library(snapff_core STATIC ${SNAPFF_CORE_SOURCES} core/src/noise.c)

@@ -293,6 +293,19 @@ void add_planner(nb::module_ &m) {
         nb::arg("a_max"), nb::arg("j_max"), nb::arg("d_max"), nb::arg("ts"), nb::arg("stop"),
         "A new instance of cls holding sf_plan_from's (or, stop, sf_plan_stop's) plan, or the core's status.");
     m.def(
+        "plan_least_time",
+        [](double p, double v, double a, double target, double v_max, double a_max, double j_max,
+           bool stop) -> nb::object {
+            const sf_plan_limits lim{1.0, v_max, a_max, j_max, INFINITY, 1.0};
+            const sf_plan_start st{p, v, a, 0.0};
+            sf_real t = 0;
+            const sf_status s = sf_plan_least_time(&st, target, &lim, stop ? 1 : 0, &t);
+            return s ? nb::cast(static_cast<int>(s)) : nb::cast(static_cast<double>(t));
+        },
+        nb::arg("p"), nb::arg("v"), nb::arg("a"), nb::arg("target"), nb::arg("v_max"), nb::arg("a_max"),
+        nb::arg("j_max"), nb::arg("stop"),
+        "sf_plan_least_time: the continuous least time [s] (a float), or the core's status (an int).");
+    m.def(
         "plan_eval",
         [](nb::handle plan, int64_t k) {
             sf_plan_state o;

@@ -77,6 +77,7 @@
 
 #include "snapff/plan.h"
 #include "internal.h"
+#include "least_time.h"
 #include "plan_eval.h"
 
 #define TOL (SF_PLAN_TOLERANCE - 64 * DBL_EPSILON)
@@ -2137,6 +2138,7 @@ static int to_zero(pf *Q, phases *ph, verdict *v, double *x)
     int i;
     Q->T = 0;
     Q->merged = Q->arcs = 0;
+    Q->lower = 0; /* (the call's bound is its own move's, not this one's) */
     memset(g, 0, sizeof g);
     guide(Q, Q->top, 0, g, W);
     round_up(Q, g, n);
@@ -3448,6 +3450,14 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     s = setup(&P, st, lim, stop, target);
     if (s != SF_OK) return s;
     relax_nodes(&P);
+    /* A lower bound: the least time of the move in continuous time with its jerk free to jump
+     * (least_time.c; a plan on the grid, its jerk constant over each sample or, at 4th order,
+     * continuous, is one such move), less a slack for the rounding */
+    if (P.L >= 3 && !P.outside[1] && !P.outside[2] && !(P.L == 4 && P.outside[3])) {
+        const double t = stop ? sf__least_stop_time(P.x0[1], P.x0[2], P.B[1], P.B[2], P.B[3])
+                              : sf__least_time(P.T, P.x0[1], P.x0[2], P.B[1], P.B[2], P.B[3]);
+        if (t > 0) P.lower = dmax(P.lower, ceil(t * (1 - 1e-9) - 1e-6));
+    }
     best.found = 0;
     extra.found = 0;
     P.budget = &budget;

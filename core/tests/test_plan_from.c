@@ -10,7 +10,10 @@
  * - a start beyond a lowered velocity bound is brought back, and the plan says so;
  * - sf_sampler_retarget continues position, velocity, acceleration and jerk, and refuses a
  *   plan that does not start at the sampler's state, of a lower order or of another sample
- *   time. */
+ *   time;
+ * - sf_plan_least_time: the closed forms of a rest-to-rest move and of a stop from a cruise,
+ *   the least time of a profile it builds (checked by running it), no plan of the sweep's
+ *   shorter, and its refusals (Ruckig's durations: tests/test_least_time.py). */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -109,9 +112,69 @@ static void test_sweep(void)
         CHECK(p.order == order && p.from_state == 1 && p.outside == 0, "trial %d: header", trial);
         CHECK(holds(&p, &st, &l, order), "trial %d (order %d, stop %d): bounds or end", trial, order, stop);
         if (!stop) CHECK(p.target == (sf_real)target, "trial %d: target", trial);
+        if (order >= 3) { /* no plan is shorter than the continuous least time */
+            sf_real t_least = -1;
+            const sf_status ls = sf_plan_least_time(&st, target, &l, stop, &t_least);
+            CHECK(ls == SF_OK || ls == SF_E_STATE, "trial %d: least time status %d", trial, (int)ls);
+            if (ls == SF_OK)
+                CHECK((double)p.total_samples * l.ts >= t_least * (1 - 1e-9), "trial %d: %lld samples, under the least time %.9g s",
+                      trial, (long long)p.total_samples, t_least);
+        }
     }
     /* measured: 1 refusal in 600 (a state 0.02 % from v_max, on a plan that keeps it) */
     CHECK(planned > 400 && refused <= 3, "sweep: %d planned, %d refused", planned, refused);
+}
+
+/* sf_plan_least_time against closed forms; its refusals */
+static void test_least_time(void)
+{
+    const double V = 0.5, A = 4, J = 100; /* V > A^2/J: the acceleration plateaus */
+    sf_plan_limits l = limits(V, A, J, INFINITY, 1e-3);
+    sf_plan_start st = {0.25, 0, 0, 0};
+    sf_real t = -1;
+    double D, v0;
+    /* rest to rest, every bound reached: D/V + V/A + A/J */
+    D = 2.0;
+    CHECK(sf_plan_least_time(&st, 0.25 + D, &l, 0, &t) == SF_OK && fabs(t - (D / V + V / A + A / J)) <= 1e-12 * t,
+          "rest to rest: %.15g s, closed form %.15g s", t, D / V + V / A + A / J);
+    CHECK(sf_plan_least_time(&st, 0.25 - D, &l, 0, &t) == SF_OK && fabs(t - (D / V + V / A + A / J)) <= 1e-12 * t,
+          "rest to rest, backwards: %.15g s", t);
+    /* short, jerk only (D < 2 A^3/J^2): 4 arcs of (D / 2J)^(1/3) */
+    D = 1e-4;
+    CHECK(sf_plan_least_time(&st, 0.25 + D, &l, 0, &t) == SF_OK && fabs(t - 4 * cbrt(D / (2 * J))) <= 1e-12 * t,
+          "rest to rest, short: %.15g s, closed form %.15g s", t, 4 * cbrt(D / (2 * J)));
+    /* a stop from a cruise at v0 > A^2/J: v0/A + A/J; from rest: 0 */
+    v0 = 0.3;
+    st.velocity = -v0;
+    CHECK(sf_plan_least_time(&st, 0, &l, 1, &t) == SF_OK && fabs(t - (v0 / A + A / J)) <= 1e-12 * t,
+          "stop from a cruise: %.15g s, closed form %.15g s", t, v0 / A + A / J);
+    st.velocity = 0;
+    CHECK(sf_plan_least_time(&st, 0, &l, 1, &t) == SF_OK && t == 0, "stop from rest: %.3g s", t);
+    CHECK(sf_plan_least_time(&st, 0.25, &l, 0, &t) == SF_OK && t == 0, "at the target: %.3g s", t);
+    /* from a cruise at V with the target behind: the velocity from V to -V on the plateau
+     * (2V/A + A/J, no net way), a cruise at -V, the stop from it (V/A + A/J over V (V/A + A/J)/2) */
+    st.velocity = V;
+    D = 0.1;
+    {
+        const double stop_way = V * (V / A + A / J) / 2;
+        const double want = 2 * V / A + A / J + (D - stop_way) / V + V / A + A / J;
+        CHECK(D > stop_way && sf_plan_least_time(&st, 0.25 - D, &l, 0, &t) == SF_OK && fabs(t - want) <= 1e-12 * t,
+              "from a cruise, back: %.15g s, closed form %.15g s", t, want);
+    }
+    /* refusals: *seconds unchanged */
+    t = 7;
+    st.velocity = 1.01 * V;
+    CHECK(sf_plan_least_time(&st, 0, &l, 0, &t) == SF_E_STATE && t == 7, "beyond v_max: SF_E_STATE");
+    st.velocity = 0.9 * V;
+    st.acceleration = A; /* braking it at once gains A^2/2J = 0.08 > 0.05 */
+    CHECK(sf_plan_least_time(&st, 0, &l, 1, &t) == SF_E_STATE && t == 7, "doomed: SF_E_STATE");
+    st.acceleration = 0;
+    l.j_max = INFINITY;
+    CHECK(sf_plan_least_time(&st, 0, &l, 0, &t) == SF_E_LIMITS && t == 7, "j_max infinite: SF_E_LIMITS");
+    l.j_max = J;
+    CHECK(sf_plan_least_time(&st, NAN, &l, 0, &t) == SF_E_LIMITS && t == 7, "NaN target: SF_E_LIMITS");
+    CHECK(sf_plan_least_time(&st, NAN, &l, 1, &t) == SF_OK && t > 0, "a stop ignores the target");
+    CHECK(sf_plan_least_time(NULL, 0, &l, 0, &t) == SF_E_ARG, "null start");
 }
 
 static void test_refusals(void)
@@ -205,6 +268,7 @@ int main(void)
     test_table1_remaining();
     test_sweep();
     test_refusals();
+    test_least_time();
     test_outside();
     test_sampler_switch();
     return check_summary();

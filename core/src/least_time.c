@@ -1,0 +1,163 @@
+/* The least time of a jerk-limited move from a state to rest: continuous time, |v| <= V,
+ * |a| <= A, |j| <= J, the jerk free to jump (3rd order). A plan on the sample grid from the
+ * same state under the same bounds is one such profile (its jerk constant over each sample,
+ * or at 4th order continuous and under J as well), so it takes at least this time: the
+ * planner from a state (plan_from.c) stops its search at a plan of ceil(this / ts) samples.
+ *
+ * The time-optimal profile, in a frame mirrored so that its first arc's jerk is +J (both
+ * frames are tried, the shorter taken):
+ *   1. +J for a time u, the acceleration held at +A once it gets there (u the time of both);
+ *   2. the fastest velocity change from there to rest: -J, a plateau at -A where it reaches
+ *      it, +J to a = 0 at v = 0;
+ * and, where that profile would pass +V, a cruise at +V at the point of 2 where a = 0. The
+ * velocity the acceleration is brought to 0 at from the state after 1,
+ *   vb(u) = v(u) + a(u)|a(u)| / 2J,
+ * never falls as u grows, so the u whose profile keeps 0 <= vb <= V are one interval, and the
+ * end position rises with u across it: one root, found by bisection; a target beyond the
+ * interval's far end takes the cruise. Checked against Ruckig (tests/test_least_time.py):
+ * the same duration to 1e-9 over random states of random plans and over random states in the
+ * bounds.
+ *
+ * Everything here is in the caller's units (seconds or samples alike); doubles throughout. */
+#include <math.h>
+#include "least_time.h"
+#include "internal.h"
+#include "snapff/plan.h"
+
+/* the state after the first arc's time u (its +J, then its plateau at +A): velocity, acceleration */
+static void first_arc(double v0, double a0, double A, double J, double u, double *v, double *a, double *p)
+{
+    const double t1 = (A - a0) / J; /* time to +A */
+    const double t = u < t1 ? u : t1;
+    *a = a0 + J * t;
+    *v = v0 + a0 * t + 0.5 * J * t * t;
+    *p = v0 * t + 0.5 * a0 * t * t + J * t * t * t / 6;
+    if (u > t1) {
+        const double h = u - t1;
+        *p += *v * h + 0.5 * A * h * h;
+        *v += A * h;
+    }
+}
+
+/* The fastest change from (v, a), vb = v + a|a|/2J >= 0, to v = a = 0: -J, a plateau at -A
+ * where the peak would pass it, +J. Its time; the way it goes into *dp. */
+static double to_rest(double v, double a, double A, double J, double *dp)
+{
+    const double q = J * v + 0.5 * a * a; /* the peak's square, without the plateau (>= 0) */
+    double ap = sqrt(q > 0 ? q : 0), t1, t2 = 0, t3, p, vv, aa;
+    if (ap > A) {
+        ap = A;
+        t2 = (q - A * A) / (A * J);
+    }
+    t1 = (a + ap) / J;
+    t3 = ap / J;
+    /* -J for t1 */
+    p = v * t1 + 0.5 * a * t1 * t1 - J * t1 * t1 * t1 / 6;
+    vv = v + a * t1 - 0.5 * J * t1 * t1;
+    aa = -ap;
+    /* the plateau */
+    p += vv * t2 + 0.5 * aa * t2 * t2;
+    vv += aa * t2;
+    /* +J for t3 */
+    p += vv * t3 + 0.5 * aa * t3 * t3 + J * t3 * t3 * t3 / 6;
+    *dp = p;
+    return t1 + t2 + t3;
+}
+
+/* the first arc's time u at which vb reaches c (vb(0) <= c) */
+static double u_at(double v0, double a0, double A, double J, double c)
+{
+    const double c0 = v0 - 0.5 * a0 * a0 / J; /* vb while a < 0 (and its floor) */
+    const double top = c0 + A * A / J;        /* vb once a = +A */
+    if (c <= top) {
+        const double d = J * (c - c0);
+        return (sqrt(d > 0 ? d : 0) - a0) / J;
+    }
+    return (A - a0) / J + (c - top) / A;
+}
+
+/* the profile of first arc u: its end position (from 0) and time */
+static double profile(double v0, double a0, double A, double J, double u, double *pos)
+{
+    double v, a, p, dp, t;
+    first_arc(v0, a0, A, J, u, &v, &a, &p);
+    t = to_rest(v, a, A, J, &dp);
+    *pos = p + dp;
+    return u + t;
+}
+
+/* In the frame whose first arc is +J: the least time to rest at D, or -1 where this frame
+ * has no profile there (D before the interval's near end). */
+static double in_frame(double D, double v0, double a0, double V, double A, double J)
+{
+    const double vb0 = v0 + 0.5 * a0 * fabs(a0) / J;
+    double lo = vb0 >= 0 ? 0 : u_at(v0, a0, A, J, 0), hi, plo, phi, t_hi;
+    int i;
+    if (vb0 > V) return -1; /* (the caller refuses such starts) */
+    hi = u_at(v0, a0, A, J, V);
+    if (hi < lo) hi = lo;
+    t_hi = profile(v0, a0, A, J, lo, &plo);
+    if (D <= plo) return D == plo ? t_hi : -1;
+    t_hi = profile(v0, a0, A, J, hi, &phi);
+    if (D >= phi) return t_hi + (D - phi) / V; /* the cruise at +V */
+    for (i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
+        const double m = 0.5 * (lo + hi);
+        double pm;
+        (void)profile(v0, a0, A, J, m, &pm);
+        if (pm < D)
+            lo = m;
+        else
+            hi = m;
+    }
+    return profile(v0, a0, A, J, 0.5 * (lo + hi), &plo);
+}
+
+/* where the bounds can be kept from (v0, a0): within them, and the velocity that braking the
+ * acceleration at once leaves within V */
+static int keeps(double v0, double a0, double V, double A, double J)
+{
+    return fabs(v0) <= V && fabs(a0) <= A && fabs(v0 + 0.5 * a0 * fabs(a0) / J) <= V;
+}
+
+double sf__least_time(double D, double v0, double a0, double V, double A, double J)
+{
+    double t, best = -1;
+    int s;
+    if (!(V > 0 && A > 0 && J > 0) || !isfinite(D + v0 + a0 + V + A + J) || !keeps(v0, a0, V, A, J)) return -1;
+    for (s = 1; s >= -1; s -= 2) {
+        t = in_frame(s * D, s * v0, s * a0, V, A, J);
+        if (t >= 0 && (best < 0 || t < best)) best = t;
+    }
+    return best;
+}
+
+double sf__least_stop_time(double v0, double a0, double V, double A, double J)
+{
+    const double vb = v0 + 0.5 * a0 * fabs(a0) / J;
+    double dp;
+    if (!(V > 0 && A > 0 && J > 0) || !isfinite(v0 + a0 + V + A + J) || !keeps(v0, a0, V, A, J)) return -1;
+    /* in the frame where the fastest change to rest starts down (vb >= 0) */
+    return vb >= 0 ? to_rest(v0, a0, A, J, &dp) : to_rest(-v0, -a0, A, J, &dp);
+}
+
+sf_status sf_plan_least_time(const sf_plan_start *start, sf_real target, const sf_plan_limits *limits, int stop,
+                             sf_real *seconds)
+{
+    double V, A, J, t;
+    if (start == NULL || limits == NULL || seconds == NULL) return SF_E_ARG;
+    V = (double)limits->v_max;
+    A = (double)limits->a_max;
+    J = (double)limits->j_max;
+    if (!(V > 0 && A > 0 && J > 0) || !sf__finite(limits->v_max) || !sf__finite(limits->a_max) ||
+        !sf__finite(limits->j_max))
+        return SF_E_LIMITS;
+    if (!sf__finite(start->position) || !sf__finite(start->velocity) || !sf__finite(start->acceleration) ||
+        (!stop && !sf__finite(target)))
+        return SF_E_LIMITS;
+    t = stop ? sf__least_stop_time((double)start->velocity, (double)start->acceleration, V, A, J)
+             : sf__least_time((double)target - (double)start->position, (double)start->velocity,
+                              (double)start->acceleration, V, A, J);
+    if (!(t >= 0)) return SF_E_STATE;
+    *seconds = (sf_real)t;
+    return SF_OK;
+}

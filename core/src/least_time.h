@@ -1,0 +1,15 @@
+/* The least time of a jerk-limited move from a state to rest (least_time.c); not part of the
+ * public API (sf_plan_least_time is). */
+#ifndef SNAPFF_LEAST_TIME_H
+#define SNAPFF_LEAST_TIME_H
+
+/* From velocity v0 and acceleration a0 over D to rest, |v| <= V, |a| <= A, |j| <= J: the least
+ * time, in the units of the arguments; -1 where the bounds cannot be kept from the start
+ * (|v0| > V, |a0| > A, or braking the acceleration at once passes V) or an argument is not
+ * finite or a bound not positive. */
+double sf__least_time(double D, double v0, double a0, double V, double A, double J);
+
+/* .. to rest anywhere (a stop) */
+double sf__least_stop_time(double v0, double a0, double V, double A, double J);
+
+#endif
