@@ -54,6 +54,8 @@
  *       longer one; a derivative the start was beyond is held from the first sample at which
  *       it is within, those above it that were beyond are back, and none above it drives it
  *       outward;
+ *   - at 3rd and 4th order from a start within the bounds, no plan shorter than
+ *     sf_plan_least_time's (its lower bound);
  *   - a sampler at the start's sample of the plan it came from has the start as its
  *     sf_sampler_state, takes the new plan (sf_sampler_retarget SF_OK) and continues with its
  *     samples bit for bit (SF_FINISHED from its total_samples on); NULL is refused, the
@@ -512,6 +514,16 @@ static void check_from(fz *z, const sf_plan *src, const sf_plan_limits *l0)
                  (stop ? sf_plan_stop(&before, NULL, &l) : sf_plan_from(&before, NULL, target, &l)) == SF_E_ARG,
              "null pointers");
     check_from_plan(z, &plan, &s, target, stop, &l);
+    /* no plan is shorter than the continuous least time of the jerk-limited move (the
+     * planner's lower bound: one over the optimum would cut its search short) */
+    if (plan.order >= 3 && plan.outside == 0) {
+        sf_real least = -1;
+        const sf_status ls = sf_plan_least_time(&s, target, &l, stop, &least);
+        FZ_CHECK(ls == SF_OK || ls == SF_E_STATE, "sf_plan_least_time: status %d", (int)ls);
+        FZ_CHECK(ls != SF_OK || (double)plan.total_samples * (double)l.ts >= (double)least * (1 - 1e-9) - 1e-6 * (double)l.ts,
+                 "%lld samples of %.17g s, under the least time %.17g s", (long long)plan.total_samples, (double)l.ts,
+                 (double)least);
+    }
     /* the sampler's switch: a sampler on src at that sample gives the start as its state,
      * takes the plan, and continues with its samples bit for bit */
     if (k_src != INT64_MIN) {
