@@ -87,19 +87,26 @@ static double profile(double v0, double a0, double A, double J, double u, double
 }
 
 /* In the frame whose first arc is +J: the least time to rest at D, or -1 where this frame
- * has no profile there (D before the interval's near end). */
-static double in_frame(double D, double v0, double a0, double V, double A, double J)
+ * has no profile there (D before the interval's near end); the first arc's time into *u and
+ * the cruise's into *cruise (0: none) */
+static double in_frame(double D, double v0, double a0, double V, double A, double J, double *u, double *cruise)
 {
     const double vb0 = v0 + 0.5 * a0 * fabs(a0) / J;
     double lo = vb0 >= 0 ? 0 : u_at(v0, a0, A, J, 0), hi, plo, phi, t_hi;
     int i;
+    *cruise = 0;
     if (vb0 > V) return -1; /* (the caller refuses such starts) */
     hi = u_at(v0, a0, A, J, V);
     if (hi < lo) hi = lo;
+    *u = lo;
     t_hi = profile(v0, a0, A, J, lo, &plo);
     if (D <= plo) return D == plo ? t_hi : -1;
     t_hi = profile(v0, a0, A, J, hi, &phi);
-    if (D >= phi) return t_hi + (D - phi) / V; /* the cruise at +V */
+    if (D >= phi) { /* the cruise at +V */
+        *u = hi;
+        *cruise = (D - phi) / V;
+        return t_hi + *cruise;
+    }
     for (i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
         const double m = 0.5 * (lo + hi);
         double pm;
@@ -109,7 +116,8 @@ static double in_frame(double D, double v0, double a0, double V, double A, doubl
         else
             hi = m;
     }
-    return profile(v0, a0, A, J, 0.5 * (lo + hi), &plo);
+    *u = 0.5 * (lo + hi);
+    return profile(v0, a0, A, J, *u, &plo);
 }
 
 /* where the bounds can be kept from (v0, a0): within them, and the velocity that braking the
@@ -119,16 +127,76 @@ static int keeps(double v0, double a0, double V, double A, double J)
     return fabs(v0) <= V && fabs(a0) <= A && fabs(v0 + 0.5 * a0 * fabs(a0) / J) <= V;
 }
 
-double sf__least_time(double D, double v0, double a0, double V, double A, double J)
+/* the least time and, where wanted (sign != NULL), its profile: the frame's sign (+1: the
+ * first arc's jerk +J), its first arc's time u and its cruise's */
+static double least(double D, double v0, double a0, double V, double A, double J, double *sign, double *u,
+                    double *cruise)
 {
-    double t, best = -1;
+    double t, best = -1, fu = 0, fc = 0;
     int s;
     if (!(V > 0 && A > 0 && J > 0) || !isfinite(D + v0 + a0 + V + A + J) || !keeps(v0, a0, V, A, J)) return -1;
     for (s = 1; s >= -1; s -= 2) {
-        t = in_frame(s * D, s * v0, s * a0, V, A, J);
-        if (t >= 0 && (best < 0 || t < best)) best = t;
+        t = in_frame(s * D, s * v0, s * a0, V, A, J, &fu, &fc);
+        if (t >= 0 && (best < 0 || t < best)) {
+            best = t;
+            if (sign != NULL) {
+                *sign = s;
+                *u = fu;
+                *cruise = fc;
+            }
+        }
     }
     return best;
+}
+
+double sf__least_time(double D, double v0, double a0, double V, double A, double J)
+{
+    return least(D, v0, a0, V, A, J, NULL, NULL, NULL);
+}
+
+int sf__least_profile(double D, double v0, double a0, double V, double A, double J, double *jerk, double *len)
+{
+    double s = 1, u = 0, cruise = 0, v, a, p, q, ap, t1, t2 = 0;
+    int n = 0;
+    if (least(D, v0, a0, V, A, J, &s, &u, &cruise) < 0) return 0;
+    /* in the frame: +J for u (to +A, then held), -J to the peak -ap (through a = 0: the cruise
+     * there), held at -A where the peak would pass it, +J to 0 */
+    {
+        const double to_a = (A - s * a0) / J;
+        jerk[n] = s * J;
+        len[n++] = u < to_a ? u : to_a;
+        if (u > to_a) {
+            jerk[n] = 0;
+            len[n++] = u - to_a;
+        }
+    }
+    first_arc(s * v0, s * a0, A, J, u, &v, &a, &p);
+    q = J * v + 0.5 * a * a;
+    ap = sqrt(q > 0 ? q : 0);
+    if (ap > A) {
+        ap = A;
+        t2 = (q - A * A) / (A * J);
+    }
+    t1 = (a + ap) / J;
+    if (cruise > 0) { /* -J to a = 0 at +V, the cruise, -J on */
+        a = a > 0 ? a : 0;
+        jerk[n] = -s * J;
+        len[n++] = a / J;
+        jerk[n] = 0;
+        len[n++] = cruise;
+        jerk[n] = -s * J;
+        len[n++] = t1 - a / J;
+    } else {
+        jerk[n] = -s * J;
+        len[n++] = t1;
+    }
+    if (t2 > 0) {
+        jerk[n] = 0;
+        len[n++] = t2;
+    }
+    jerk[n] = s * J;
+    len[n++] = ap / J;
+    return n;
 }
 
 double sf__least_stop_time(double v0, double a0, double V, double A, double J)

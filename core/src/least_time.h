@@ -9,6 +9,11 @@
  * finite or a bound not positive. */
 double sf__least_time(double D, double v0, double a0, double V, double A, double J);
 
+/* .. and its profile: up to 7 phases of jerk jerk[i] (+-J or 0) for len[i]; their count, 0
+ * where sf__least_time is -1. The cruise at V (where there is one) comes where the
+ * acceleration passes 0. */
+int sf__least_profile(double D, double v0, double a0, double V, double A, double J, double *jerk, double *len);
+
 /* .. to rest anywhere (a stop) */
 double sf__least_stop_time(double v0, double a0, double V, double A, double J);
 

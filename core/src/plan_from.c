@@ -99,6 +99,7 @@
 #define NEAR_BUDGET 250    /* .. and for each of near_the_stop's shapes */
 #define SHAPE_BUDGET 120   /* .. and for the search from the best plan's own shape at the bound
                               (shape_the_best; its roundings take 4 x 16 more) */
+#define LEAST_BUDGET 40    /* .. and for the search from the least time's own profile on the grid */
 #define EASE_BUDGET 80     /* .. and for the lengths that ease x_L's steps (ease_the_steps) */
 #define NW 7 /* amplitudes: peaks W_2 .. W_4 at 2..4, the fractional switch at SWITCH (the
                 arcs': their last arc at SWITCH, the switch at 1; with their holds' levels
@@ -3140,6 +3141,88 @@ static void shape_search_one(candidate *best, const pf *P, const int *seg, const
     }
 }
 
+/* The least time's own profile (least_time.c: phases of jerk +-B_L or 0, in samples) as
+ * SHAPED segments: each arc and the hold after it (0 long where none), arcs of one sign with
+ * no hold between one, the hold after the last dropped (the rest). Their count; -1 where they
+ * do not fit in NVAR. */
+static int least_segments(const double *jerk, const double *dur, int n, int *seg, double *len)
+{
+    int p, m = 0;
+    for (p = 0; p < n; ++p) {
+        const int sg = jerk[p] > 0 ? 1 : jerk[p] < 0 ? -1 : 0;
+        if (!(dur[p] > 1e-9)) continue;
+        if (sg == 0) { /* a hold: the last segment is one already, but before a first arc */
+            if (m == 0) {
+                seg[0] = 0;
+                len[0] = 0;
+                m = 1;
+            }
+            len[m - 1] += dur[p];
+            continue;
+        }
+        if (m >= 2 && seg[m - 2] == sg && len[m - 1] == 0) { /* on with the arc before */
+            len[m - 2] += dur[p];
+            continue;
+        }
+        if (m + 2 > NVAR) return -1;
+        seg[m] = sg;
+        len[m++] = dur[p];
+        seg[m] = 0;
+        len[m++] = 0;
+    }
+    while (m > 0 && seg[m - 1] == 0) m -= 1;
+    return m;
+}
+
+/* The least time's profile on the grid (3rd order, to a target), into best: its lengths
+ * under the bounds as they are and with the acceleration's lowered by 1, 2 and 4 samples' worth
+ * of the plan (room for the grid, as shaped_search's), as SHAPED segments (least_segments) with their level's rows
+ * as shape_search_one takes them (a cruise at x_{L-2}'s bound, else the first hold at
+ * x_{L-1}'s); their roundings (shaped_best) until one holds, and the search from it (else
+ * from the one that passes its bounds the least) with a few candidates of its own. The lengths are the continuous optimum's already: no solve. */
+static void least_on_the_grid(candidate *best, const pf *P)
+{
+    static const double lowered[4] = {0, 1, 2, 4};
+    double jerk[8], dur[8], len[NVAR], x[4], c[NVAR], from[NVAR], B[4], total = 0, least = INF;
+    verdict v;
+    int seg[NVAR], q, i, m, p, arcs, left, f, found = -1;
+    pf T, kept;
+    for (q = 0; q < 4 && found < 1; ++q) {
+        T = *P;
+        B[1] = P->B[1]; /* (the cruise at v_max and the arcs at j_max are the template's) */
+        B[2] = P->B[2] * (1 - lowered[q] / dmax(total, 1));
+        B[3] = P->B[3];
+        m = least_segments(jerk, dur, sf__least_profile(P->T, P->x0[1], P->x0[2], B[1], B[2], B[3], jerk, dur),
+                           seg, len);
+        if (m <= 0) break;
+        if (q == 0)
+            for (i = 0; i < m; ++i) total += len[i];
+        arcs = count_arcs(seg, m);
+        if (arcs < P->top || arcs > P->top + 1 || !(total >= 8)) break;
+        shaped_template(&T, seg, m, -1);
+        if (arcs == P->top + 1) {
+            p = level_hold(P, seg, len, m, P->L - 2, 2, x);
+            if (p == m) break;
+            T.slevel_x = P->L - 2;
+        } else
+            p = level_hold(P, seg, len, m, P->L - 1, 1, x);
+        if (p < m) {
+            T.slevel = p + 1;
+            T.slevel_sign = sgn(x[T.slevel_x]);
+        }
+        left = 16;
+        T.budget = &left;
+        f = shaped_best(&T, len, c, &v);
+        if (f == 1 || (f == 0 && v.worst < least)) {
+            memcpy(from, c, sizeof c);
+            least = v.worst;
+            found = f;
+            kept = T;
+        }
+    }
+    if (found >= 0) consider_own(best, &kept, from, LEAST_BUDGET);
+}
+
 /* An arc of seg, len (m) in which x_{L-1} passes 0 with x_{L-2} at its bound there (within
  * 2 %: the LP's optima touch it, at 3rd order the velocity at v_max as the acceleration
  * turns), split at that instant by a hold of 0 length: its rows in the solve (x_{L-1} 0,
@@ -3440,6 +3523,8 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                         does not converge, the level and the plateau forms: shaped on its own
                         (below), so that the best of the others is shaped as it was */
     candidate unshaped[2]; /* best and extra before their shapes at the bounds */
+    candidate fast;        /* the least time's profile on the grid (3rd order): the plan where
+                              it reaches the lower bound, else taken at the end where sooner */
     pf searched;           /* the call's problem after the searches */
     sf_status s, why = SF_OK;
     int l, variant, i, k, budget = SEARCH_BUDGET, arcs_ok[2] = {0, 0}, near_stop = 0;
@@ -3495,6 +3580,22 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             memset(W, 0, sizeof W);
             P.top = 1;
             return fill(plan, &P, st, target, &fb, W, &vf, lim, stop) ? SF_OK : SF_E_LIMITS;
+        }
+    }
+    /* at 3rd order, to a target: the least time's own profile laid on the grid first; where
+     * that reaches the lower bound, no other start can be shorter and the searches are
+     * skipped */
+    fast.found = 0;
+    if (!stop && P.moving && P.L == 3 && P.lower > 0) {
+        least_on_the_grid(&fast, &P);
+        if (fast.found && fast.v.total <= P.lower) {
+            /* the plan, where its physical end holds (a level held for 1e5 samples and more
+             * may miss it: then the searches) */
+            pf F = fast.P;
+            memcpy(W, fast.W, sizeof W);
+            (void)fit(&F, fast.n, &ph, W); /* its phases: the fit is deterministic */
+            if (fill(plan, &F, st, target, &ph, W, &fast.v, lim, stop)) return SF_OK;
+            fast.found = 0;
         }
     }
     if (stop || P.moving) {
@@ -3707,6 +3808,10 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             shaped = best.found && (!was->found || sooner(&best.v, &was->v));
         }
         ease_the_steps(&best, &P);
+        if (k == 0 && fast.found && (!best.found || sooner(&fast.v, &best.v))) {
+            best = fast;
+            shaped = 1;
+        }
         if (best.found) {
             P = best.P;
             memcpy(W, best.W, sizeof W);
