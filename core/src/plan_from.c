@@ -99,7 +99,7 @@
 #define NEAR_BUDGET 250    /* .. and for each of near_the_stop's shapes */
 #define SHAPE_BUDGET 120   /* .. and for the search from the best plan's own shape at the bound
                               (shape_the_best; its roundings take 4 x 16 more) */
-#define LEAST_BUDGET 40    /* .. and for the search from the least time's own profile on the grid */
+#define LEAST_BUDGET 16    /* .. and for the search from the least time's own profile on the grid */
 #define EASE_BUDGET 80     /* .. and for the lengths that ease x_L's steps (ease_the_steps) */
 #define NW 7 /* amplitudes: peaks W_2 .. W_4 at 2..4, the fractional switch at SWITCH (the
                 arcs': their last arc at SWITCH, the switch at 1; with their holds' levels
@@ -2589,7 +2589,7 @@ static int shaped_best(pf *T, const double *len, double *from, verdict *best_v)
     unsigned up;
     for (i = 0; i < T->nseg; ++i) holds += T->seg[i] == 0;
     memset(c, 0, sizeof c);
-    for (up = 0; up < (1u << (holds < 4 ? holds : 4)); ++up) {
+    for (up = 0; up < (1u << (holds < 4 ? holds : 4)) && !(found == 1 && best_v->total <= T->lower); ++up) {
         shaped_counts(T, len, up, c);
         if (evaluate(T, c, &ph, W, &v) ? found < 1 || v.total < best_v->total
                                        : v.worst < INF && (found < 0 || (found == 0 && v.worst < best_v->worst))) {
@@ -3178,8 +3178,9 @@ static int least_segments(const double *jerk, const double *dur, int n, int *seg
  * under the bounds as they are and with the acceleration's lowered by 1, 2 and 4 samples' worth
  * of the plan (room for the grid, as shaped_search's), as SHAPED segments (least_segments) with their level's rows
  * as shape_search_one takes them (a cruise at x_{L-2}'s bound, else the first hold at
- * x_{L-1}'s); their roundings (shaped_best) until one holds, and the search from it (else
- * from the one that passes its bounds the least) with a few candidates of its own. The lengths are the continuous optimum's already: no solve. */
+ * x_{L-1}'s); their roundings (shaped_best) until one holds, and the search from it with a
+ * few candidates of its own (from one that does not hold, a repair took 144,000 instructions
+ * a call and ended at the bound in 45 of 2061 calls). The lengths are the continuous optimum's already: no solve. */
 static void least_on_the_grid(candidate *best, const pf *P)
 {
     static const double lowered[4] = {0, 1, 2, 4};
@@ -3220,7 +3221,7 @@ static void least_on_the_grid(candidate *best, const pf *P)
             kept = T;
         }
     }
-    if (found >= 0) consider_own(best, &kept, from, LEAST_BUDGET);
+    if (found == 1) consider_own(best, &kept, from, LEAST_BUDGET);
 }
 
 /* An arc of seg, len (m) in which x_{L-1} passes 0 with x_{L-2} at its bound there (within
