@@ -55,7 +55,8 @@
  *       it is within, those above it that were beyond are back, and none above it drives it
  *       outward;
  *   - at 3rd and 4th order from a start within the bounds, no plan shorter than
- *     sf_plan_least_time's (its lower bound);
+ *     sf_plan_least_time's (its lower bound), less what the plan's tolerance at its end could
+ *     save;
  *   - a sampler at the start's sample of the plan it came from has the start as its
  *     sf_sampler_state, takes the new plan (sf_sampler_retarget SF_OK) and continues with its
  *     samples bit for bit (SF_FINISHED from its total_samples on); NULL is refused, the
@@ -517,12 +518,26 @@ static void check_from(fz *z, const sf_plan *src, const sf_plan_limits *l0)
     /* no plan is shorter than the continuous least time of the jerk-limited move (the
      * planner's lower bound: one over the optimum would cut its search short) */
     if (plan.order >= 3 && plan.outside == 0) {
-        sf_real least = -1;
+        /* (less the time the plan's tolerance at its end could save: a plan that ends within
+         * it, its velocity and acceleration within 2 tolerances of their bounds and its
+         * position within 2 of its excursion plus the stop's way, is a stop from there and a
+         * move over that way short of the exact one; where a_max is 1e6 j_max ts or more, the
+         * acceleration's tolerance alone is thousands of samples) */
+        sf_real least = -1, t_stop = 0, t_way = 0;
+        const double tol = 2 * SF_PLAN_TOLERANCE;
+        const sf_plan_start end = {0, (sf_real)(tol * (double)l.v_max), (sf_real)(tol * (double)l.a_max), 0};
+        const sf_plan_start rest = {0, 0, 0, 0};
         const sf_status ls = sf_plan_least_time(&s, target, &l, stop, &least);
         FZ_CHECK(ls == SF_OK || ls == SF_E_STATE, "sf_plan_least_time: status %d", (int)ls);
-        FZ_CHECK(ls != SF_OK || (double)plan.total_samples * (double)l.ts >= (double)least * (1 - 1e-9) - 1e-6 * (double)l.ts,
-                 "%lld samples of %.17g s, under the least time %.17g s", (long long)plan.total_samples, (double)l.ts,
-                 (double)least);
+        if (ls == SF_OK && sf_plan_least_time(&end, 0, &l, 1, &t_stop) == SF_OK) {
+            const double way = tol * fabs((double)plan.target - (double)s.position) +
+                               (double)end.velocity * (double)t_stop; /* (the stop's way, at most) */
+            (void)sf_plan_least_time(&rest, (sf_real)way, &l, 0, &t_way);
+            FZ_CHECK((double)plan.total_samples * (double)l.ts >=
+                         (double)least * (1 - 1e-9) - 1e-6 * (double)l.ts - (double)t_stop - (double)t_way,
+                     "%lld samples of %.17g s, under the least time %.17g s (less %.3g s and %.3g s)",
+                     (long long)plan.total_samples, (double)l.ts, (double)least, (double)t_stop, (double)t_way);
+        }
     }
     /* the sampler's switch: a sampler on src at that sample gives the start as its state,
      * takes the plan, and continues with its samples bit for bit */

@@ -176,6 +176,11 @@ typedef struct pf {
     int slevel_x;   /* .. that level's state: L - 1, or L - 2 (x_{L-2} at slevel_sign B_{L-2} and
                        x_{L-1} 0 at the hold's start, two rows; the segments' top + 1 arcs all
                        free, the last's column LEVEL2) */
+    int slevel2;    /* .. and with slevel_x L - 1, 1 + the index of a later hold whose x_{L-1}
+                       level (slevel2_sign B_{L-1}) is a row too, a switch sample of free
+                       amplitude after it its column (LEVEL2): two plateaus of the
+                       acceleration at 3rd order; 0: none */
+    double slevel2_sign;
     struct memo *memo; /* the call's candidates that did not hold (NULL: none) */
 } pf;
 
@@ -250,7 +255,8 @@ static int n_arcs(const pf *P) { return P->top + (P->plat > 0); }
  * SHAPED hold's level (pf.slevel), one at x_{L-1}, two at x_{L-2} (pf.slevel_x) */
 static int level_rows(const pf *P)
 {
-    return P->level || P->plat ? 2 : P->arcs == SHAPED && P->slevel ? 1 + (P->slevel_x == P->L - 2) : 0;
+    return P->level || P->plat ? 2
+           : P->arcs == SHAPED && P->slevel ? 1 + (P->slevel_x == P->L - 2 || P->slevel2 > 0) : 0;
 }
 
 static int nvars(const pf *P)
@@ -339,12 +345,13 @@ static void expand(const pf *P, const double *n, phases *ph)
         for (i = 0; i < P->nseg; ++i) {
             const int sg = P->seg[i] > 0 ? 1 : P->seg[i] < 0 ? -1 : 0;
             if (P->slevel == i + 1) ph->level_at[0] = ph->level_at[1] = ph->n; /* the level at the hold's start */
+            if (P->slevel2 == i + 1) ph->level_at[1] = ph->n;
             ph->len[ph->n] = n[i];
             ph->u0[ph->n] = sg * P->B[P->L];
             ph->n += 1;
-            if (P->slevel == i + 1) { /* its free switch sample */
+            if (P->slevel == i + 1 || P->slevel2 == i + 1) { /* its free switch sample */
                 ph->len[ph->n] = 1;
-                ph->uw[ph->n][1] = 1.0;
+                ph->uw[ph->n][P->slevel == i + 1 ? 1 : LEVEL2] = 1.0;
                 ph->n += 1;
             }
             if (sg != 0) { /* the arc's switch sample: free, or fixed */
@@ -750,6 +757,10 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     } else if (P->arcs == SHAPED && P->slevel) {
         is_free[1] = 1;
         level[0] = P->slevel_sign * P->B[L - 1];
+        if (P->slevel2) {
+            is_free[LEVEL2] = 1;
+            level[1] = P->slevel2_sign * P->B[L - 1];
+        }
     }
     if (!P->arcs && !(n[0] > 0)) {
         if (!is_free[2] && P->x0[L - 1] != 0) return 0;
@@ -1023,7 +1034,8 @@ static uint64_t memo_key(const pf *P, const double *n)
 {
     const int nv = nvars(P);
     int ints[5] = {P->top + 8 * P->hold + 64 * P->arcs + 256 * (P->sigma > 0) + 512 * P->hold2 + 4096 * P->level + 8192 * P->plat
-                       + 65536 * (P->arcs == SHAPED ? P->slevel * 4 + (P->slevel_sign > 0) + 2 * (P->slevel_x == P->L - 2) : 0),
+                       + 65536 * (P->arcs == SHAPED ? P->slevel * 4 + (P->slevel_sign > 0) + 2 * (P->slevel_x == P->L - 2) : 0)
+                       + 4194304 * (P->arcs == SHAPED ? 2 * P->slevel2 + (P->slevel2_sign > 0) : 0),
                    P->merged + 2 * P->switches + 16 * P->free_end, P->relax[1], P->relax[2], P->relax[3]};
     uint64_t h = 0x243f6a8885a308d3u, t;
     int i, code = 0, fixed = 0;
@@ -2454,6 +2466,7 @@ static void shaped_template(pf *T, const int *seg, int m, int fixed)
     T->arcs = SHAPED;
     T->slevel = 0;
     T->slevel_x = T->L - 1;
+    T->slevel2 = 0;
     memcpy(T->seg, seg, sizeof(int) * (size_t)m);
     T->nseg = m;
     if (fixed >= 0) T->seg[fixed] *= 2;
@@ -2569,7 +2582,7 @@ static void shaped_counts(const pf *T, const double *len, unsigned up, double *c
             g += c[i] + 1;
         } else {
             c[i] = dmax((up >> h++) & 1u ? ceil(end - g - 1e-6) : floor(end - g + 1e-6), 0.0);
-            g += c[i] + (T->slevel == i + 1); /* (a level's switch sample after it) */
+            g += c[i] + (T->slevel == i + 1 || T->slevel2 == i + 1); /* (a level's switch sample after it) */
         }
         c[i] = dmin(c[i], SF_PLAN_MAX_SAMPLES);
         t = end;
@@ -3210,6 +3223,15 @@ static void least_on_the_grid(candidate *best, const pf *P)
         if (p < m) {
             T.slevel = p + 1;
             T.slevel_sign = sgn(x[T.slevel_x]);
+        }
+        if (p < m && arcs == P->top) { /* and a second plateau at x_{L-1}'s bound: its row too */
+            int before = 0, p2;
+            for (i = 0; i < p; ++i) before += seg[i] != 0;
+            p2 = level_hold(P, seg, len, m, P->L - 1, before + 1, x);
+            if (p2 < m) {
+                T.slevel2 = p2 + 1;
+                T.slevel2_sign = sgn(x[P->L - 1]);
+            }
         }
         left = 16;
         T.budget = &left;
