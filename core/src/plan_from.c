@@ -3566,6 +3566,13 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                               : sf__least_time(P.T, P.x0[1], P.x0[2], P.B[1], P.B[2], P.B[3]);
         if (t > 0) P.lower = dmax(P.lower, ceil(t * (1 - 1e-9) - 1e-6));
     }
+    /* and at 4th order, the least time to bring the velocity, acceleration and jerk to 0 (a
+     * stop's, its position free, a move's too): the same problem one derivative up (velocity
+     * to 0 under a_max, j_max, d_max, the velocity's bound dropped) */
+    if (P.L == 4 && !P.outside[1] && !P.outside[2] && !P.outside[3]) {
+        const double t = sf__least_time(-P.x0[1], P.x0[2], P.x0[3], P.B[2], P.B[3], P.B[4]);
+        if (t > 0) P.lower = dmax(P.lower, ceil(t * (1 - 1e-9) - 1e-6));
+    }
     best.found = 0;
     extra.found = 0;
     P.budget = &budget;

@@ -12,8 +12,10 @@
  *   plan that does not start at the sampler's state, of a lower order or of another sample
  *   time;
  * - sf_plan_least_time: the closed forms of a rest-to-rest move and of a stop from a cruise,
- *   the least time of a profile it builds (checked by running it), no plan of the sweep's
- *   shorter, and its refusals (Ruckig's durations: tests/test_least_time.py). */
+ *   no plan of the sweep shorter (at 4th order, nor than the least time to bring velocity,
+ *   acceleration and jerk to 0, one derivative up), and its refusals (Ruckig's durations:
+ *   tests/test_least_time.py); its profile (sf__least_profile), run phase by phase from
+ *   random states: as long as the least time, at rest at the target, within the bounds. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -21,6 +23,7 @@
 #include "snapff/plan.h"
 #include "snapff/sampler.h"
 #include "check.h"
+#include "../src/least_time.h"
 
 static sf_plan_limits limits(double v, double a, double j, double d, double ts)
 {
@@ -120,6 +123,16 @@ static void test_sweep(void)
                 CHECK((double)p.total_samples * l.ts >= t_least * (1 - 1e-9), "trial %d: %lld samples, under the least time %.9g s",
                       trial, (long long)p.total_samples, t_least);
         }
+        if (order == 4) { /* nor than the least time to bring velocity, acceleration and jerk to 0:
+                           * the same problem one derivative up (plan_from's other bound) */
+            const sf_plan_start up = {0, st.acceleration, st.jerk, 0};
+            const sf_plan_limits lu = limits(a, j, d, INFINITY, l.ts);
+            sf_real t_rest = -1;
+            const sf_status ls = sf_plan_least_time(&up, -st.velocity, &lu, 0, &t_rest);
+            if (ls == SF_OK)
+                CHECK((double)p.total_samples * l.ts >= t_rest * (1 - 1e-9),
+                      "trial %d: %lld samples, under the least time to rest %.9g s", trial, (long long)p.total_samples, t_rest);
+        }
     }
     /* measured: 1 refusal in 600 (a state 0.02 % from v_max, on a plan that keeps it) */
     CHECK(planned > 400 && refused <= 3, "sweep: %d planned, %d refused", planned, refused);
@@ -175,6 +188,41 @@ static void test_least_time(void)
     CHECK(sf_plan_least_time(&st, NAN, &l, 0, &t) == SF_E_LIMITS && t == 7, "NaN target: SF_E_LIMITS");
     CHECK(sf_plan_least_time(&st, NAN, &l, 1, &t) == SF_OK && t > 0, "a stop ignores the target");
     CHECK(sf_plan_least_time(NULL, 0, &l, 0, &t) == SF_E_ARG, "null start");
+}
+
+/* sf__least_profile's phases, run from random states in the bounds */
+static void test_least_profile(void)
+{
+    int trial, n_ok = 0;
+    for (trial = 0; trial < 3000; ++trial) {
+        const double V = pow(10, -1.3 + 2 * uni()), A = pow(10, 2 * uni()), J = pow(10, 2 + 3 * uni());
+        const double v0 = V * (2 * uni() - 1), a0 = uni() < 0.2 ? A * (uni() < 0.5 ? -1 : 1) : A * (2 * uni() - 1);
+        const double D = (uni() < 0.5 ? -1 : 1) * pow(10, -6 + 6.5 * uni());
+        double jerk[8], len[8], p = 0, v = v0, a = a0, t = 0, vpeak = fabs(v0), apeak = fabs(a0), T;
+        int n, i;
+        if (fabs(v0 + 0.5 * a0 * fabs(a0) / J) > V) continue;
+        T = sf__least_time(D, v0, a0, V, A, J);
+        n = sf__least_profile(D, v0, a0, V, A, J, jerk, len);
+        CHECK(T > 0 && n > 0 && n <= 7, "trial %d: least time %.3g s, %d phases", trial, T, n);
+        for (i = 0; i < n; ++i) {
+            const double h = len[i], j = jerk[i];
+            CHECK(h >= -1e-12 * T && (j == 0 || fabs(j) == J), "trial %d: phase %d of %.3g s, jerk %.3g", trial, i, h, j);
+            if (j != 0 && a * (a + j * h) < 0) vpeak = fmax(vpeak, fabs(v - a * a / (2 * j))); /* a passes 0 */
+            p += v * h + a * h * h / 2 + j * h * h * h / 6;
+            v += a * h + j * h * h / 2;
+            a += j * h;
+            t += h;
+            vpeak = fmax(vpeak, fabs(v));
+            apeak = fmax(apeak, fabs(a));
+        }
+        CHECK(fabs(t - T) <= 1e-12 * T, "trial %d: phases %.17g s, least time %.17g s", trial, t, T);
+        CHECK(fabs(p - D) <= 1e-9 * (fabs(D) + V * T) && fabs(v) <= 1e-9 * V && fabs(a) <= 1e-9 * A,
+              "trial %d: ends at %.3g (of %.3g), v %.3g, a %.3g", trial, p, D, v, a);
+        CHECK(vpeak <= V * (1 + 1e-12) && apeak <= A * (1 + 1e-12), "trial %d: peaks v %.17g a %.17g", trial, vpeak / V,
+              apeak / A);
+        ++n_ok;
+    }
+    CHECK(n_ok > 2000, "least profile: %d trials", n_ok);
 }
 
 static void test_refusals(void)
@@ -269,6 +317,7 @@ int main(void)
     test_sweep();
     test_refusals();
     test_least_time();
+    test_least_profile();
     test_outside();
     test_sampler_switch();
     return check_summary();
