@@ -63,12 +63,16 @@
  *     at x_{L-1}'s bound, or at x_{L-2}'s (x_{L-1} 0), with its level rows of the fit.
  *   - the fallbacks: the search's stop, then a rest-to-rest move; stopping the acceleration,
  *     then the velocity, then a rest-to-rest move. From rest it is sf_plan_compute's plan.
- * The shortest that holds is the plan. A lower bound ends the search early: with only the
- * top derivative bounded the time-optimal profile is bang-bang (the arcs' guide), and no
- * plan on the grid is shorter; once the best reaches it, no more starts are searched, no
- * descent goes on and no fallback is built (a quarter of random calls; the arcs' starts come
- * first, as short moves end there). Before all that, a start that is a sample of a running
- * rest-to-rest plan to the same target gets that plan's rest (rest_of_running).
+ * The shortest that holds is the plan. A lower bound ends the search early: the least time
+ * of the move in continuous time with the jerk free to jump (least_time.c; at 4th order also
+ * the least time to bring velocity, acceleration and jerk to 0, one derivative up), and with
+ * only the top derivative bounded the arcs' guide; no plan on the grid is shorter. Once the
+ * best reaches it, no more starts are searched, no descent goes on and no fallback is built.
+ * Before the searches, where the least time's own profile is a plan of the same template
+ * (a move at 3rd order, a stop at 4th), it is laid on the grid (least_on_the_grid): where
+ * that reaches the bound, it is the plan and no search runs (6 of 10 such random calls).
+ * Before all that, a start that is a sample of a running rest-to-rest plan to the same target
+ * gets that plan's rest (rest_of_running).
  * Every loop has a fixed cap (fitted candidates per call and per start, iterations), so a
  * call is bounded whatever its input; the call remembers the candidates that did not hold
  * and its continuous solves (memo), as the searches come back to them. */
@@ -3187,9 +3191,10 @@ static int least_segments(const double *jerk, const double *dur, int n, int *seg
     return m;
 }
 
-/* The least time's profile on the grid (3rd order, to a target), into best: its lengths
- * under the bounds as they are and with the acceleration's lowered by 1, 2 and 4 samples' worth
- * of the plan (room for the grid, as shaped_search's), as SHAPED segments (least_segments) with their level's rows
+/* The least time's profile on the grid (a move at 3rd order, or a stop at 4th: the same
+ * problem one derivative up, velocity to 0 under a_max, j_max, d_max), into best: its lengths
+ * under the bounds as they are and with x_{L-1}'s lowered by 1, 2 and 4 samples' worth of the
+ * plan (room for the grid, as shaped_search's), as SHAPED segments (least_segments) with their level's rows
  * as shape_search_one takes them (a cruise at x_{L-2}'s bound, else the first hold at
  * x_{L-1}'s); their roundings (shaped_best) until one holds, and the search from it with a
  * few candidates of its own (from one that does not hold, a repair took 144,000 instructions
@@ -3201,12 +3206,14 @@ static void least_on_the_grid(candidate *best, const pf *P)
     verdict v;
     int seg[NVAR], q, i, m, p, arcs, left, f, found = -1;
     pf T, kept;
+    const int k = P->L - 3; /* 0: a move at 3rd order; 1: a stop at 4th, one derivative up */
     for (q = 0; q < 4 && found < 1; ++q) {
         T = *P;
-        B[1] = P->B[1]; /* (the cruise at v_max and the arcs at j_max are the template's) */
-        B[2] = P->B[2] * (1 - lowered[q] / dmax(total, 1));
-        B[3] = P->B[3];
-        m = least_segments(jerk, dur, sf__least_profile(P->T, P->x0[1], P->x0[2], B[1], B[2], B[3], jerk, dur),
+        B[1] = P->B[1 + k]; /* (the cruise at its bound and the arcs at B_L are the template's) */
+        B[2] = P->B[2 + k] * (1 - lowered[q] / dmax(total, 1));
+        B[3] = P->B[3 + k];
+        m = least_segments(jerk, dur,
+                           sf__least_profile(k ? -P->x0[1] : P->T, P->x0[1 + k], P->x0[2 + k], B[1], B[2], B[3], jerk, dur),
                            seg, len);
         if (m <= 0) break;
         if (q == 0)
@@ -3546,8 +3553,9 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                         does not converge, the level and the plateau forms: shaped on its own
                         (below), so that the best of the others is shaped as it was */
     candidate unshaped[2]; /* best and extra before their shapes at the bounds */
-    candidate fast;        /* the least time's profile on the grid (3rd order): the plan where
-                              it reaches the lower bound, else taken at the end where sooner */
+    candidate fast;        /* the least time's profile on the grid (a move at 3rd order, a stop
+                              at 4th): the plan where it reaches the lower bound, else taken at
+                              the end where sooner */
     pf searched;           /* the call's problem after the searches */
     sf_status s, why = SF_OK;
     int l, variant, i, k, budget = SEARCH_BUDGET, arcs_ok[2] = {0, 0}, near_stop = 0;
@@ -3612,11 +3620,11 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             return fill(plan, &P, st, target, &fb, W, &vf, lim, stop) ? SF_OK : SF_E_LIMITS;
         }
     }
-    /* at 3rd order, to a target: the least time's own profile laid on the grid first; where
-     * that reaches the lower bound, no other start can be shorter and the searches are
+    /* a move at 3rd order, a stop at 4th: the least time's own profile laid on the grid first;
+     * where that reaches the lower bound, no other start can be shorter and the searches are
      * skipped */
     fast.found = 0;
-    if (!stop && P.moving && P.L == 3 && P.lower > 0) {
+    if (P.moving && P.lower > 0 && P.top == 3) { /* (a move at 3rd order, a stop at 4th) */
         least_on_the_grid(&fast, &P);
         if (fast.found && fast.v.total <= P.lower) {
             /* the plan, where its physical end holds (a level held for 1e5 samples and more
