@@ -70,7 +70,7 @@
  * best reaches it, no more starts are searched, no descent goes on and no fallback is built.
  * Before the searches, where the least time's own profile is a plan of the same template
  * (a move at 3rd order, a stop at 4th), it is laid on the grid (least_on_the_grid): where
- * that reaches the bound, it is the plan and no search runs (6 of 10 such random calls).
+ * that reaches the bound, it is the plan and no search runs (7 of 10 such random calls).
  * Before all that, a start that is a sample of a running rest-to-rest plan to the same target
  * gets that plan's rest (rest_of_running).
  * Every loop has a fixed cap (fitted candidates per call and per start, iterations), so a
