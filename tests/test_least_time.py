@@ -1,4 +1,4 @@
-"""sf_plan_least_time (core/src/least_time.c) against Ruckig: the continuous-time least time
+"""snapff.least_time (the core's sf_plan_least_time, core/src/least_time.c) against Ruckig: the continuous-time least time
 of a jerk-limited move from a state to rest at a target, or of a stop, is the duration of
 Ruckig's time-optimal trajectory from the same state under the same bounds. The planner from
 a state (sf_plan_from, sf_plan_stop) ends its search at a plan of that many samples, rounded
@@ -25,9 +25,7 @@ REL = 1e-9  # measured: worst 6e-15 over 16,000 such calls
 
 
 def least(start, target, v, a, j, stop):
-    t = _core.plan_least_time(start[0], start[1], start[2], target, v, a, j, stop)
-    assert isinstance(t, float), f"status {t}"
-    return t
+    return snapff.least_time(start, None if stop else target, v, a, j)
 
 
 def random_states(rng, n):
@@ -82,7 +80,29 @@ def test_least_time_is_ruckigs(states):
 
 def test_least_time_refuses():
     # beyond v_max, and braking the acceleration at once passes v_max: SF_E_STATE; a bound
-    # that is not finite: SF_E_LIMITS
+    # that is not finite: SF_E_LIMITS (the core's), InputError naming the value (Python's)
     assert _core.plan_least_time(0, 1.5, 0, 1, 1, 1, 1, False) == _core.E_STATE
     assert _core.plan_least_time(0, 0.9, 1, 0, 1, 1, 1, True) == _core.E_STATE
     assert _core.plan_least_time(0, 0, 0, 1, 1, 1, math.inf, False) == _core.E_LIMITS
+    with pytest.raises(snapff.InputError, match=r"start = \(0.0, 1.5, 0.0\) is outside the bounds"):
+        snapff.least_time((0.0, 1.5, 0.0), 1.0, 1.0, 1.0, 1.0)
+    with pytest.raises(snapff.InputError, match=r"j_max = inf is out of range"):
+        snapff.least_time((0.0, 0.0, 0.0), 1.0, 1.0, 1.0, math.inf)
+    with pytest.raises(snapff.InputError, match=r"target = 'x' is not a real number"):
+        snapff.least_time((0.0, 0.0, 0.0), "x", 1.0, 1.0, 1.0)
+
+
+def test_least_time_bounds_the_plans():
+    # Table I's running plan (3rd order): from each 10th sample, the plan to its own target (its
+    # rest) takes no less than the least time, and at most 3 samples more (the grid's). Where
+    # the least time is within a sample of the fastest stop's (the plan's last phases) it has
+    # a kink, and the states' rounding moves it by more than their own: from sample 800 it is
+    # 60.000007 samples where the rest takes 60. There the stop's time is the bound.
+    ts = 0.25e-3
+    table1 = snapff.plan(0.08, 0.5, 10.0, 2000.0, ts=ts)
+    for k in range(0, table1.total_samples, 10):
+        t = snapff.least_time(table1.state(k), 0.08, 0.5, 10.0, 2000.0)
+        t_stop = snapff.least_time(table1.state(k), None, 0.5, 10.0, 2000.0)
+        bound = t_stop if t - t_stop <= ts else t
+        rest = snapff.plan_from(table1.state(k), 0.08, 0.5, 10.0, 2000.0, ts=ts).total_samples
+        assert bound <= rest * ts * (1 + 1e-12) and rest <= math.ceil(t / ts) + 3, (k, t, t_stop, rest)

@@ -527,8 +527,14 @@ static void check_from(fz *z, const sf_plan *src, const sf_plan_limits *l0)
         const double tol = 2 * SF_PLAN_TOLERANCE;
         const sf_plan_start end = {0, (sf_real)(tol * (double)l.v_max), (sf_real)(tol * (double)l.a_max), 0};
         const sf_plan_start rest = {0, 0, 0, 0};
+        sf_real least_stop = -1;
         const sf_status ls = sf_plan_least_time(&s, target, &l, stop, &least);
-        FZ_CHECK(ls == SF_OK || ls == SF_E_STATE, "sf_plan_least_time: status %d", (int)ls);
+        FZ_CHECK(ls == SF_OK || ls == SF_E_STATE || ls == SF_E_LIMITS, "sf_plan_least_time: status %d", (int)ls);
+        /* within a sample of the fastest stop's time, that: there the least time has a kink
+         * (it grows as the cube root of the distance from the stop's end), where a rounding of
+         * the state or the target moves it by far more than the rounding */
+        if (ls == SF_OK && sf_plan_least_time(&s, 0, &l, 1, &least_stop) == SF_OK && least - least_stop <= l.ts)
+            least = least_stop;
         if (ls == SF_OK && sf_plan_least_time(&end, 0, &l, 1, &t_stop) == SF_OK) {
             const double way = tol * fabs((double)plan.target - (double)s.position) +
                                (double)end.velocity * (double)t_stop; /* (the stop's way, at most) */

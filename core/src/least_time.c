@@ -47,7 +47,7 @@ static double to_rest(double v, double a, double A, double J, double *dp)
     double ap = sqrt(q > 0 ? q : 0), t1, t2 = 0, t3, p, vv, aa;
     if (ap > A) {
         ap = A;
-        t2 = (q - A * A) / (A * J);
+        t2 = (q / A - A) / J;
     }
     t1 = (a + ap) / J;
     t3 = ap / J;
@@ -67,8 +67,8 @@ static double to_rest(double v, double a, double A, double J, double *dp)
 /* the first arc's time u at which vb reaches c (vb(0) <= c) */
 static double u_at(double v0, double a0, double A, double J, double c)
 {
-    const double c0 = v0 - 0.5 * a0 * a0 / J; /* vb while a < 0 (and its floor) */
-    const double top = c0 + A * A / J;        /* vb once a = +A */
+    const double c0 = v0 - 0.5 * (a0 / J) * a0; /* vb while a < 0 (and its floor) */
+    const double top = c0 + (A / J) * A;      /* vb once a = +A */
     if (c <= top) {
         const double d = J * (c - c0);
         return (sqrt(d > 0 ? d : 0) - a0) / J;
@@ -91,7 +91,7 @@ static double profile(double v0, double a0, double A, double J, double u, double
  * the cruise's into *cruise (0: none) */
 static double in_frame(double D, double v0, double a0, double V, double A, double J, double *u, double *cruise)
 {
-    const double vb0 = v0 + 0.5 * a0 * fabs(a0) / J;
+    const double vb0 = v0 + 0.5 * (a0 / J) * fabs(a0);
     double lo = vb0 >= 0 ? 0 : u_at(v0, a0, A, J, 0), hi, plo, phi, t_hi;
     int i;
     *cruise = 0;
@@ -124,7 +124,7 @@ static double in_frame(double D, double v0, double a0, double V, double A, doubl
  * acceleration at once leaves within V */
 static int keeps(double v0, double a0, double V, double A, double J)
 {
-    return fabs(v0) <= V && fabs(a0) <= A && fabs(v0 + 0.5 * a0 * fabs(a0) / J) <= V;
+    return fabs(v0) <= V && fabs(a0) <= A && fabs(v0 + 0.5 * (a0 / J) * fabs(a0)) <= V;
 }
 
 /* the least time and, where wanted (sign != NULL), its profile: the frame's sign (+1: the
@@ -146,7 +146,19 @@ static double least(double D, double v0, double a0, double V, double A, double J
             }
         }
     }
-    return best;
+    if (best < 0) {
+        /* D between the two frames' roundings of the fastest stop's end (a few ulp apart):
+         * that stop, in the frame where it starts down */
+        const double vb = v0 + 0.5 * (a0 / J) * fabs(a0), f = vb >= 0 ? 1 : -1;
+        double way;
+        best = to_rest(f * v0, f * a0, A, J, &way);
+        if (sign != NULL) {
+            *sign = f;
+            *u = 0;
+            *cruise = 0;
+        }
+    }
+    return isfinite(best) ? best : -1;
 }
 
 double sf__least_time(double D, double v0, double a0, double V, double A, double J)
@@ -175,7 +187,7 @@ int sf__least_profile(double D, double v0, double a0, double V, double A, double
     ap = sqrt(q > 0 ? q : 0);
     if (ap > A) {
         ap = A;
-        t2 = (q - A * A) / (A * J);
+        t2 = (q / A - A) / J;
     }
     t1 = (a + ap) / J;
     if (cruise > 0) { /* -J to a = 0 at +V, the cruise, -J on */
@@ -199,13 +211,26 @@ int sf__least_profile(double D, double v0, double a0, double V, double A, double
     return n;
 }
 
+double sf__least_time_near(double D, double dd, double v0, double a0, double V, double A, double J)
+{
+    const double t = least(D, v0, a0, V, A, J, NULL, NULL, NULL);
+    const double vb = v0 + 0.5 * (a0 / J) * fabs(a0);
+    double way, t_stop;
+    if (t < 0) return t;
+    /* the fastest stop and its way (in the frame where it starts down) */
+    t_stop = vb >= 0 ? to_rest(v0, a0, A, J, &way) : to_rest(-v0, -a0, A, J, &way);
+    if (vb < 0) way = -way;
+    return fabs(D - way) <= 1e6 * dd && t_stop < t ? t_stop : t;
+}
+
 double sf__least_stop_time(double v0, double a0, double V, double A, double J)
 {
-    const double vb = v0 + 0.5 * a0 * fabs(a0) / J;
-    double dp;
+    const double vb = v0 + 0.5 * (a0 / J) * fabs(a0);
+    double dp, t;
     if (!(V > 0 && A > 0 && J > 0) || !isfinite(v0 + a0 + V + A + J) || !keeps(v0, a0, V, A, J)) return -1;
     /* in the frame where the fastest change to rest starts down (vb >= 0) */
-    return vb >= 0 ? to_rest(v0, a0, A, J, &dp) : to_rest(-v0, -a0, A, J, &dp);
+    t = vb >= 0 ? to_rest(v0, a0, A, J, &dp) : to_rest(-v0, -a0, A, J, &dp);
+    return isfinite(t) ? t : -1;
 }
 
 sf_status sf_plan_least_time(const sf_plan_start *start, sf_real target, const sf_plan_limits *limits, int stop,
@@ -225,7 +250,8 @@ sf_status sf_plan_least_time(const sf_plan_start *start, sf_real target, const s
     t = stop ? sf__least_stop_time((double)start->velocity, (double)start->acceleration, V, A, J)
              : sf__least_time((double)target - (double)start->position, (double)start->velocity,
                               (double)start->acceleration, V, A, J);
-    if (!(t >= 0)) return SF_E_STATE;
+    if (!(t >= 0)) /* a start that cannot keep the bounds, or a time past double's range */
+        return keeps((double)start->velocity, (double)start->acceleration, V, A, J) ? SF_E_LIMITS : SF_E_STATE;
     *seconds = (sf_real)t;
     return SF_OK;
 }

@@ -9,6 +9,14 @@
  * finite or a bound not positive. */
 double sf__least_time(double D, double v0, double a0, double V, double A, double J);
 
+/* .. for a target anywhere within dd of D, about: the least time at D, or, where D is within
+ * 1e6 dd of the fastest stop's end, that stop's time. There the least time has a kink (it
+ * grows as the cube root of the distance from it), so that a rounding of the start or of
+ * the target by dd changes it by far more than dd: a plan through states rounded to the
+ * sample grid can come out (by 1e-5 samples, Table I at 3rd order) under the least time of
+ * the states' values. Elsewhere it is smooth, and a relative slack covers the rounding. */
+double sf__least_time_near(double D, double dd, double v0, double a0, double V, double A, double J);
+
 /* .. and its profile: up to 7 phases of jerk jerk[i] (+-J or 0) for len[i]; their count, 0
  * where sf__least_time is -1. The cruise at V (where there is one) comes where the
  * acceleration passes 0. */

@@ -3571,14 +3571,15 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
      * continuous, is one such move), less a slack for the rounding */
     if (P.L >= 3 && !P.outside[1] && !P.outside[2] && !(P.L == 4 && P.outside[3])) {
         const double t = stop ? sf__least_stop_time(P.x0[1], P.x0[2], P.B[1], P.B[2], P.B[3])
-                              : sf__least_time(P.T, P.x0[1], P.x0[2], P.B[1], P.B[2], P.B[3]);
+                              : sf__least_time_near(P.T, TOL * fabs(P.T) + P.rounding, P.x0[1], P.x0[2], P.B[1],
+                                                    P.B[2], P.B[3]);
         if (t > 0) P.lower = dmax(P.lower, ceil(t * (1 - 1e-9) - 1e-6));
     }
     /* and at 4th order, the least time to bring the velocity, acceleration and jerk to 0 (a
      * stop's, its position free, a move's too): the same problem one derivative up (velocity
      * to 0 under a_max, j_max, d_max, the velocity's bound dropped) */
     if (P.L == 4 && !P.outside[1] && !P.outside[2] && !P.outside[3]) {
-        const double t = sf__least_time(-P.x0[1], P.x0[2], P.x0[3], P.B[2], P.B[3], P.B[4]);
+        const double t = sf__least_time_near(-P.x0[1], TOL * fabs(P.x0[1]), P.x0[2], P.x0[3], P.B[2], P.B[3], P.B[4]);
         if (t > 0) P.lower = dmax(P.lower, ceil(t * (1 - 1e-9) - 1e-6));
     }
     best.found = 0;
@@ -3632,7 +3633,8 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             pf F = fast.P;
             memcpy(W, fast.W, sizeof W);
             (void)fit(&F, fast.n, &ph, W); /* its phases: the fit is deterministic */
-            if (fill(plan, &F, st, target, &ph, W, &fast.v, lim, stop)) return SF_OK;
+            if (fast.v.total <= SF_PLAN_MAX_SAMPLES && fill(plan, &F, st, target, &ph, W, &fast.v, lim, stop))
+                return SF_OK;
             fast.found = 0;
         }
     }

@@ -115,10 +115,14 @@ static void test_sweep(void)
         CHECK(p.order == order && p.from_state == 1 && p.outside == 0, "trial %d: header", trial);
         CHECK(holds(&p, &st, &l, order), "trial %d (order %d, stop %d): bounds or end", trial, order, stop);
         if (!stop) CHECK(p.target == (sf_real)target, "trial %d: target", trial);
-        if (order >= 3) { /* no plan is shorter than the continuous least time */
-            sf_real t_least = -1;
+        if (order >= 3) { /* no plan is shorter than the continuous least time (within a sample
+                           * of the fastest stop's time, that: there the least time has a kink
+                           * where a rounding of the state moves it by up to 1e-3 samples) */
+            sf_real t_least = -1, t_stop = -1;
             const sf_status ls = sf_plan_least_time(&st, target, &l, stop, &t_least);
             CHECK(ls == SF_OK || ls == SF_E_STATE, "trial %d: least time status %d", trial, (int)ls);
+            if (ls == SF_OK && sf_plan_least_time(&st, 0, &l, 1, &t_stop) == SF_OK && t_least - t_stop <= l.ts)
+                t_least = t_stop;
             if (ls == SF_OK)
                 CHECK((double)p.total_samples * l.ts >= t_least * (1 - 1e-9), "trial %d: %lld samples, under the least time %.9g s",
                       trial, (long long)p.total_samples, t_least);
@@ -173,6 +177,20 @@ static void test_least_time(void)
         const double want = 2 * V / A + A / J + (D - stop_way) / V + V / A + A / J;
         CHECK(D > stop_way && sf_plan_least_time(&st, 0.25 - D, &l, 0, &t) == SF_OK && fabs(t - want) <= 1e-12 * t,
               "from a cruise, back: %.15g s, closed form %.15g s", t, want);
+    }
+    /* a target at the fastest stop's end, between its two frames' roundings (a review's case):
+     * that stop's time, not a refusal; and bounds near double's least (1e-300) */
+    {
+        const sf_plan_limits ls = limits(1.6189870380259597, 1.071786086176638, 122.35384726529227, INFINITY, 1e-3);
+        const sf_plan_start s0 = {0, 0.8878731460789138, 1.071786086176638, 0};
+        const sf_plan_limits tiny = limits(1e-300, 1e-300, 1e-300, INFINITY, 1);
+        const sf_plan_start s1 = {0, 0, -1e-300, 0};
+        sf_real t_to = -1, t_stop = -1;
+        CHECK(sf_plan_least_time(&s0, 0.38337266066012043, &ls, 0, &t_to) == SF_OK &&
+                  sf_plan_least_time(&s0, 0, &ls, 1, &t_stop) == SF_OK && fabs(t_to - t_stop) <= 1e-12 * t_stop,
+              "target at the stop's end: %.17g s, the stop %.17g s", t_to, t_stop);
+        CHECK(sf_plan_least_time(&s1, 0, &tiny, 1, &t_stop) == SF_OK && fabs(t_stop - 1) <= 1e-12,
+              "a stop at 1e-300: %.17g s (|a| / j_max = 1 s)", t_stop);
     }
     /* refusals: *seconds unchanged */
     t = 7;

@@ -29,7 +29,7 @@ from .identify import Excitation, identify, multisine, simulate_measurement
 from .measurement import Measurement, read_measurement, write_measurement
 from .inversion import dominant_mode, plant_zeros, truncated_inverse_force, zpetc_force
 from .plant import DiscretePlant, ModalPlant, Mode, as_discrete
-from .setpoint import Profile, SampledProfile, Spectrum, SwitchedProfile, plan, plan_axes, plan_from, stop
+from .setpoint import Profile, SampledProfile, Spectrum, SwitchedProfile, least_time, plan, plan_axes, plan_from, stop
 from .simulate import Friction, SimulationResult, Summary, simulate, simulate_batch
 from .trace import Trace, read_trace, write_trace
 from .tuning import Tuner, TuningStep, tune, tune_from_trials
@@ -43,7 +43,7 @@ __all__ = [
     "Mode", "ModalPlant", "DiscretePlant", "as_discrete",
     "Controller", "Margins", "pd_lowpass", "loop_margins", "closed_loop_poles",
     "simulate", "simulate_batch", "SimulationResult", "Summary", "Friction",
-    "plan", "plan_axes", "plan_from", "stop", "Profile", "SampledProfile", "Spectrum", "SwitchedProfile",
+    "plan", "plan_axes", "plan_from", "stop", "least_time", "Profile", "SampledProfile", "Spectrum", "SwitchedProfile",
     "snap_gain", "inverse_expansion", "rigid_body_mass", "predicted_open_loop_error",
     "SnapFeedforward", "zoh_position", "feedforward_signals", "FeedforwardSignals",
     "FRF", "FrfFit", "SnapffWarning", "fit_frf", "read_frf", "write_frf",

@@ -496,6 +496,50 @@ def stop(start, v_max: float, a_max: float, j_max: float | None = None, d_max: f
 
 
 
+def least_time(start, target: float | None, v_max: float, a_max: float, j_max: float) -> float:
+    """The least time [s] of any jerk-limited move from ``start`` to rest at ``target``
+    (``target=None``: a stop, to rest anywhere), in continuous time with the jerk free to jump.
+
+    The duration a continuous-time, time-optimal generator such as Ruckig gives for the same
+    state and bounds (|v| <= v_max, |a| <= a_max, |j| <= j_max); no plan of :func:`plan_from` or
+    :func:`stop` from that state under those bounds, at 3rd or 4th order, is shorter. The start's
+    jerk is not used.
+
+    Parameters
+    ----------
+    start : tuple
+        (position [m], velocity [m/s], acceleration [m/s^2][, jerk]), or :meth:`Profile.state`.
+    target : float or None
+        Where to come to rest [m]; None for a stop.
+    v_max, a_max, j_max : float
+        Bounds [m/s, m/s^2, m/s^3], finite and > 0.
+
+    Raises
+    ------
+    InputError
+        A value out of range, or a start outside the bounds or whose acceleration takes the
+        velocity past v_max however fast it is brought to 0.
+
+    Examples
+    --------
+    >>> import snapff
+    >>> round(snapff.least_time((0.0, 0.0, 0.0), 2.0, 0.5, 4.0, 100.0), 12)  # D/V + V/A + A/J
+    4.165
+    """
+    p, v, a, _ = _start_state(start)
+    stop = target is None
+    if not stop:
+        target = check_real("target", target, unit="m")
+    bounds = [check_real(name, value, lo=0, lo_open=True, unit=unit)
+              for name, value, unit in (("v_max", v_max, "m/s"), ("a_max", a_max, "m/s^2"), ("j_max", j_max, "m/s^3"))]
+    result = _core.plan_least_time(p, v, a, 0.0 if stop else target, *bounds, stop)
+    if isinstance(result, float):
+        return result
+    raise InputError(f"start = ({p!r}, {v!r}, {a!r}) is outside the bounds or cannot keep them: |velocity| <= "
+                     f"v_max = {bounds[0]!r}, |acceleration| <= a_max = {bounds[1]!r}, and braking the acceleration "
+                     f"at j_max = {bounds[2]!r} must leave |velocity| <= v_max")
+
+
 # -- sampling and plotting, shared by Profile and SwitchedProfile ----------------------------
 
 def _sampled(profile, pre, post) -> SampledProfile:

@@ -196,10 +196,11 @@ sf_status sf_plan_stop(sf_plan *plan, const sf_plan_start *start, const sf_plan_
  *  rest anywhere), in continuous time with the jerk free to jump: |v| <= v_max, |a| <= a_max,
  *  |j| <= j_max (limits->distance, d_max and ts are not used). The duration a continuous-time,
  *  time-optimal generator such as Ruckig gives; every plan sf_plan_from or sf_plan_stop makes
- *  from that state under those bounds, of either order, takes at least this long (its jerk is
- *  constant over each sample, or continuous, and within j_max). O(1): at most 400 evaluations of
- *  a closed form. SF_OK and *seconds; SF_E_LIMITS for a bound that is not positive and finite, or
- *  a start or target that is not finite; SF_E_STATE for a start outside the bounds, or one whose
+ *  from that state under those bounds, of either order, takes at least this long, to within
+ *  what SF_PLAN_TOLERANCE at its end and bounds allows (its jerk is constant over each sample,
+ *  or continuous, and within j_max). O(1): about 400 evaluations of a closed form at most.
+ *  SF_OK and *seconds; SF_E_LIMITS for a bound that is not positive and finite, a start or
+ *  target that is not finite, or a time past double's range; SF_E_STATE for a start outside the bounds, or one whose
  *  acceleration takes the velocity past v_max however fast it is brought to 0 (then no such
  *  least time is defined: sf_plan_from brings such a start back first). *seconds unchanged on
  *  error. */
