@@ -223,6 +223,30 @@ double sf__least_time_near(double D, double dd, double v0, double a0, double V, 
     return fabs(D - way) <= 1e6 * dd && t_stop < t ? t_stop : t;
 }
 
+int sf__least_stop_profile(double v0, double a0, double V, double A, double J, double *jerk, double *len)
+{
+    const double vb = v0 + 0.5 * (a0 / J) * fabs(a0), f = vb >= 0 ? 1 : -1;
+    const double v = f * v0, a = f * a0, q = J * v + 0.5 * a * a;
+    double ap = sqrt(q > 0 ? q : 0), t2 = 0;
+    int n = 0;
+    if (!(V > 0 && A > 0 && J > 0) || !isfinite(v0 + a0 + V + A + J) || !keeps(v0, a0, V, A, J)) return 0;
+    /* in the frame where it starts down: -J to the peak -ap, held at -A where the peak would
+     * pass it, +J to 0 (as to_rest) */
+    if (ap > A) {
+        ap = A;
+        t2 = (q / A - A) / J;
+    }
+    jerk[n] = -f * J;
+    len[n++] = (a + ap) / J;
+    if (t2 > 0) {
+        jerk[n] = 0;
+        len[n++] = t2;
+    }
+    jerk[n] = f * J;
+    len[n++] = ap / J;
+    return isfinite(len[0] + len[n - 1] + t2) ? n : 0;
+}
+
 double sf__least_stop_time(double v0, double a0, double V, double A, double J)
 {
     const double vb = v0 + 0.5 * (a0 / J) * fabs(a0);

@@ -25,4 +25,7 @@ int sf__least_profile(double D, double v0, double a0, double V, double A, double
 /* .. to rest anywhere (a stop) */
 double sf__least_stop_time(double v0, double a0, double V, double A, double J);
 
+/* .. and its profile, as sf__least_profile's: up to 3 phases */
+int sf__least_stop_profile(double v0, double a0, double V, double A, double J, double *jerk, double *len);
+
 #endif

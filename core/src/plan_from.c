@@ -69,8 +69,8 @@
  * only the top derivative bounded the arcs' guide; no plan on the grid is shorter. Once the
  * best reaches it, no more starts are searched, no descent goes on and no fallback is built.
  * Before the searches, where the least time's own profile is a plan of the same template
- * (a move at 3rd order, a stop at 4th), it is laid on the grid (least_on_the_grid): where
- * that reaches the bound, it is the plan and no search runs (7 of 10 such random calls).
+ * (3rd order, a stop at 4th), it is laid on the grid (least_on_the_grid): where that
+ * reaches the bound, it is the plan and no search runs (7 of 10 such random calls).
  * Before all that, a start that is a sample of a running rest-to-rest plan to the same target
  * gets that plan's rest (rest_of_running).
  * Every loop has a fixed cap (fitted candidates per call and per start, iterations), so a
@@ -3191,8 +3191,8 @@ static int least_segments(const double *jerk, const double *dur, int n, int *seg
     return m;
 }
 
-/* The least time's profile on the grid (a move at 3rd order, or a stop at 4th: the same
- * problem one derivative up, velocity to 0 under a_max, j_max, d_max), into best: its lengths
+/* The least time's profile on the grid (a move or a stop at 3rd order, or a stop at 4th: the
+ * same problem one derivative up, velocity to 0 under a_max, j_max, d_max), into best: its lengths
  * under the bounds as they are and with x_{L-1}'s lowered by 1, 2 and 4 samples' worth of the
  * plan (room for the grid, as shaped_search's), as SHAPED segments (least_segments) with their level's rows
  * as shape_search_one takes them (a cruise at x_{L-2}'s bound, else the first hold at
@@ -3206,14 +3206,17 @@ static void least_on_the_grid(candidate *best, const pf *P)
     verdict v;
     int seg[NVAR], q, i, m, p, arcs, left, f, found = -1;
     pf T, kept;
-    const int k = P->L - 3; /* 0: a move at 3rd order; 1: a stop at 4th, one derivative up */
+    const int k = P->top == 2 ? 0 : P->L - 3; /* 0: a move or a stop at 3rd order; 1: a stop at 4th, one
+                                                 derivative up */
     for (q = 0; q < 4 && found < 1; ++q) {
         T = *P;
         B[1] = P->B[1 + k]; /* (the cruise at its bound and the arcs at B_L are the template's) */
         B[2] = P->B[2 + k] * (1 - lowered[q] / dmax(total, 1));
         B[3] = P->B[3 + k];
         m = least_segments(jerk, dur,
-                           sf__least_profile(k ? -P->x0[1] : P->T, P->x0[1 + k], P->x0[2 + k], B[1], B[2], B[3], jerk, dur),
+                           P->top == 2 ? sf__least_stop_profile(P->x0[1], P->x0[2], B[1], B[2], B[3], jerk, dur)
+                                       : sf__least_profile(k ? -P->x0[1] : P->T, P->x0[1 + k], P->x0[2 + k], B[1],
+                                                           B[2], B[3], jerk, dur),
                            seg, len);
         if (m <= 0) break;
         if (q == 0)
@@ -3553,9 +3556,9 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                         does not converge, the level and the plateau forms: shaped on its own
                         (below), so that the best of the others is shaped as it was */
     candidate unshaped[2]; /* best and extra before their shapes at the bounds */
-    candidate fast;        /* the least time's profile on the grid (a move at 3rd order, a stop
-                              at 4th): the plan where it reaches the lower bound, else taken at
-                              the end where sooner */
+    candidate fast;        /* the least time's profile on the grid (3rd order, a stop at 4th):
+                              the plan where it reaches the lower bound, else taken at the end
+                              where sooner */
     pf searched;           /* the call's problem after the searches */
     sf_status s, why = SF_OK;
     int l, variant, i, k, budget = SEARCH_BUDGET, arcs_ok[2] = {0, 0}, near_stop = 0;
@@ -3621,11 +3624,11 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             return fill(plan, &P, st, target, &fb, W, &vf, lim, stop) ? SF_OK : SF_E_LIMITS;
         }
     }
-    /* a move at 3rd order, a stop at 4th: the least time's own profile laid on the grid first;
+    /* 3rd order, a stop at 4th: the least time's own profile laid on the grid first;
      * where that reaches the lower bound, no other start can be shorter and the searches are
      * skipped */
     fast.found = 0;
-    if (P.moving && P.lower > 0 && P.top == 3) { /* (a move at 3rd order, a stop at 4th) */
+    if (P.moving && P.lower > 0 && (P.L == 3 || (P.L == 4 && stop))) { /* (3rd order, a stop at 4th) */
         least_on_the_grid(&fast, &P);
         if (fast.found && fast.v.total <= P.lower) {
             /* the plan, where its physical end holds (a level held for 1e5 samples and more
