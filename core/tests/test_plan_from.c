@@ -15,7 +15,8 @@
  *   no plan of the sweep shorter (at 4th order, nor than the least time to bring velocity,
  *   acceleration and jerk to 0, one derivative up), and its refusals (Ruckig's durations:
  *   tests/test_least_time.py); its profile (sf__least_profile), run phase by phase from
- *   random states: as long as the least time, at rest at the target, within the bounds. */
+ *   random states: as long as the least time, at rest at the target, within the bounds; and
+ *   the stop's (sf__least_stop_profile). */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -238,6 +239,19 @@ static void test_least_profile(void)
               "trial %d: ends at %.3g (of %.3g), v %.3g, a %.3g", trial, p, D, v, a);
         CHECK(vpeak <= V * (1 + 1e-12) && apeak <= A * (1 + 1e-12), "trial %d: peaks v %.17g a %.17g", trial, vpeak / V,
               apeak / A);
+        /* and the stop's (sf__least_stop_profile): as long as sf__least_stop_time, at rest */
+        T = sf__least_stop_time(v0, a0, V, A, J);
+        n = sf__least_stop_profile(v0, a0, V, A, J, jerk, len);
+        v = v0;
+        a = a0;
+        t = 0;
+        for (i = 0; i < n; ++i) {
+            v += a * len[i] + jerk[i] * len[i] * len[i] / 2;
+            a += jerk[i] * len[i];
+            t += len[i];
+        }
+        CHECK(n > 0 && fabs(t - T) <= 1e-12 * T + 1e-300 && fabs(v) <= 1e-9 * V && fabs(a) <= 1e-9 * A,
+              "trial %d: the stop's phases %.17g s of %.17g s, v %.3g, a %.3g", trial, t, T, v, a);
         ++n_ok;
     }
     CHECK(n_ok > 2000, "least profile: %d trials", n_ok);
