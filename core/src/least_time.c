@@ -39,29 +39,37 @@ static void first_arc(double v0, double a0, double A, double J, double u, double
     }
 }
 
-/* The fastest change from (v, a), vb = v + a|a|/2J >= 0, to v = a = 0: -J, a plateau at -A
- * where the peak would pass it, +J. Its time; the way it goes into *dp. */
-static double to_rest(double v, double a, double A, double J, double *dp)
+/* The fastest change from (v, a), vb = v + a|a|/2J >= 0, to v = a = 0: -J for t[0] (to the
+ * peak -ap), a plateau at -A for t[1] where the peak would pass it, +J for t[2] */
+static void rest_times(double v, double a, double A, double J, double *t)
 {
     const double q = J * v + 0.5 * a * a; /* the peak's square, without the plateau (>= 0) */
-    double ap = sqrt(q > 0 ? q : 0), t1, t2 = 0, t3, p, vv, aa;
+    double ap = sqrt(q > 0 ? q : 0);
+    t[1] = 0;
     if (ap > A) {
         ap = A;
-        t2 = (q / A - A) / J;
+        t[1] = (q / A - A) / J;
     }
-    t1 = (a + ap) / J;
-    t3 = ap / J;
-    /* -J for t1 */
-    p = v * t1 + 0.5 * a * t1 * t1 - J * t1 * t1 * t1 / 6;
-    vv = v + a * t1 - 0.5 * J * t1 * t1;
-    aa = -ap;
+    t[0] = (a + ap) / J;
+    t[2] = ap / J;
+}
+
+/* .. its time; the way it goes into *dp */
+static double to_rest(double v, double a, double A, double J, double *dp)
+{
+    double t[3], p, vv, aa;
+    rest_times(v, a, A, J, t);
+    /* -J for t[0] */
+    p = v * t[0] + 0.5 * a * t[0] * t[0] - J * t[0] * t[0] * t[0] / 6;
+    vv = v + a * t[0] - 0.5 * J * t[0] * t[0];
+    aa = -J * t[2]; /* the peak, -ap */
     /* the plateau */
-    p += vv * t2 + 0.5 * aa * t2 * t2;
-    vv += aa * t2;
-    /* +J for t3 */
-    p += vv * t3 + 0.5 * aa * t3 * t3 + J * t3 * t3 * t3 / 6;
+    p += vv * t[1] + 0.5 * aa * t[1] * t[1];
+    vv += aa * t[1];
+    /* +J for t[2] */
+    p += vv * t[2] + 0.5 * aa * t[2] * t[2] + J * t[2] * t[2] * t[2] / 6;
     *dp = p;
-    return t1 + t2 + t3;
+    return t[0] + t[1] + t[2];
 }
 
 /* the first arc's time u at which vb reaches c (vb(0) <= c) */
@@ -168,7 +176,7 @@ double sf__least_time(double D, double v0, double a0, double V, double A, double
 
 int sf__least_profile(double D, double v0, double a0, double V, double A, double J, double *jerk, double *len)
 {
-    double s = 1, u = 0, cruise = 0, v, a, p, q, ap, t1, t2 = 0;
+    double s = 1, u = 0, cruise = 0, v, a, p, t[3];
     int n = 0;
     if (least(D, v0, a0, V, A, J, &s, &u, &cruise) < 0) return 0;
     /* in the frame: +J for u (to +A, then held), -J to the peak -ap (through a = 0: the cruise
@@ -183,13 +191,7 @@ int sf__least_profile(double D, double v0, double a0, double V, double A, double
         }
     }
     first_arc(s * v0, s * a0, A, J, u, &v, &a, &p);
-    q = J * v + 0.5 * a * a;
-    ap = sqrt(q > 0 ? q : 0);
-    if (ap > A) {
-        ap = A;
-        t2 = (q / A - A) / J;
-    }
-    t1 = (a + ap) / J;
+    rest_times(v, a, A, J, t);
     if (cruise > 0) { /* -J to a = 0 at +V, the cruise, -J on */
         a = a > 0 ? a : 0;
         jerk[n] = -s * J;
@@ -197,17 +199,17 @@ int sf__least_profile(double D, double v0, double a0, double V, double A, double
         jerk[n] = 0;
         len[n++] = cruise;
         jerk[n] = -s * J;
-        len[n++] = t1 - a / J;
+        len[n++] = t[0] - a / J;
     } else {
         jerk[n] = -s * J;
-        len[n++] = t1;
+        len[n++] = t[0];
     }
-    if (t2 > 0) {
+    if (t[1] > 0) {
         jerk[n] = 0;
-        len[n++] = t2;
+        len[n++] = t[1];
     }
     jerk[n] = s * J;
-    len[n++] = ap / J;
+    len[n++] = t[2];
     return n;
 }
 
@@ -226,25 +228,20 @@ double sf__least_time_near(double D, double dd, double v0, double a0, double V, 
 int sf__least_stop_profile(double v0, double a0, double V, double A, double J, double *jerk, double *len)
 {
     const double vb = v0 + 0.5 * (a0 / J) * fabs(a0), f = vb >= 0 ? 1 : -1;
-    const double v = f * v0, a = f * a0, q = J * v + 0.5 * a * a;
-    double ap = sqrt(q > 0 ? q : 0), t2 = 0;
+    double t[3];
     int n = 0;
     if (!(V > 0 && A > 0 && J > 0) || !isfinite(v0 + a0 + V + A + J) || !keeps(v0, a0, V, A, J)) return 0;
-    /* in the frame where it starts down: -J to the peak -ap, held at -A where the peak would
-     * pass it, +J to 0 (as to_rest) */
-    if (ap > A) {
-        ap = A;
-        t2 = (q / A - A) / J;
-    }
+    /* in the frame where it starts down (as to_rest) */
+    rest_times(f * v0, f * a0, A, J, t);
     jerk[n] = -f * J;
-    len[n++] = (a + ap) / J;
-    if (t2 > 0) {
+    len[n++] = t[0];
+    if (t[1] > 0) {
         jerk[n] = 0;
-        len[n++] = t2;
+        len[n++] = t[1];
     }
     jerk[n] = f * J;
-    len[n++] = ap / J;
-    return isfinite(len[0] + len[n - 1] + t2) ? n : 0;
+    len[n++] = t[2];
+    return isfinite(t[0] + t[1] + t[2]) ? n : 0;
 }
 
 double sf__least_stop_time(double v0, double a0, double V, double A, double J)
