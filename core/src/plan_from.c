@@ -111,7 +111,7 @@
                 LEVEL2; with a plateau (pf.plat), the switch sample at 1, the last arc at
                 LEVEL2; in SHAPED, a level hold's switch sample at 1, with an x_{L-2} level
                 the last of its top + 1 arcs at LEVEL2) */
-#define FIT_ROWS 6 /* the fit's rows at most: 4 end conditions and 2 levels */
+#define FIT_ROWS 6 /* the fit's rows at most: 4 end conditions and 2 levels, or 3 and 3 */
 #define SWITCH 5
 #define LEVEL2 6
 #define ARCS_SLACK 1.5 /* the arcs' guide may pass a bound by this factor and be searched */
@@ -180,10 +180,11 @@ typedef struct pf {
     int slevel_x;   /* .. that level's state: L - 1, or L - 2 (x_{L-2} at slevel_sign B_{L-2} and
                        x_{L-1} 0 at the hold's start, two rows; the segments' top + 1 arcs all
                        free, the last's column LEVEL2) */
-    int slevel2;    /* .. and with slevel_x L - 1, 1 + the index of a later hold whose x_{L-1}
-                       level (slevel2_sign B_{L-1}) is a row too, a switch sample of free
-                       amplitude after it its column (LEVEL2): two plateaus of the
-                       acceleration at 3rd order; 0: none */
+    int slevel2;    /* .. and 1 + the index of another hold whose x_{L-1} level (slevel2_sign
+                       B_{L-1}) is a row too, a switch sample of free amplitude after it its
+                       column: with slevel_x L - 1 a later hold (LEVEL2; two plateaus of the
+                       acceleration at 3rd order), with L - 2 at top 3 any (column 4, which no
+                       arc takes there; a plateau beside a cruise); 0: none */
     double slevel2_sign;
     struct memo *memo; /* the call's candidates that did not hold (NULL: none) */
 } pf;
@@ -260,7 +261,7 @@ static int n_arcs(const pf *P) { return P->top + (P->plat > 0); }
 static int level_rows(const pf *P)
 {
     return P->level || P->plat ? 2
-           : P->arcs == SHAPED && P->slevel ? 1 + (P->slevel_x == P->L - 2 || P->slevel2 > 0) : 0;
+           : P->arcs == SHAPED && P->slevel ? 1 + (P->slevel_x == P->L - 2) + (P->slevel2 > 0) : 0;
 }
 
 static int nvars(const pf *P)
@@ -293,9 +294,9 @@ static double peak_scale(const pf *P, int l)
 typedef struct phases {
     int n, L;
     int plateau;      /* in the merged template, c3's phase (the acceleration's first plateau) */
-    int level_at[2];  /* with the holds' levels rows (pf.level), the holds' phases; with a
+    int level_at[3];  /* with the holds' levels rows (pf.level), the holds' phases; with a
                          plateau (pf.plat) or a SHAPED level hold (pf.slevel), its phase
-                         (both) */
+                         (both); a SHAPED second level's (pf.slevel2) after them */
     int rest[NPH];    /* x_rest .. x_{L-1} are 0 at the phase's start by the structure (0: none):
                          the state takes those zeros, not its rounded sums, which a long
                          cruise would multiply by its length squared */
@@ -349,13 +350,13 @@ static void expand(const pf *P, const double *n, phases *ph)
         for (i = 0; i < P->nseg; ++i) {
             const int sg = P->seg[i] > 0 ? 1 : P->seg[i] < 0 ? -1 : 0;
             if (P->slevel == i + 1) ph->level_at[0] = ph->level_at[1] = ph->n; /* the level at the hold's start */
-            if (P->slevel2 == i + 1) ph->level_at[1] = ph->n;
+            if (P->slevel2 == i + 1) ph->level_at[1 + (P->slevel_x == P->L - 2)] = ph->n;
             ph->len[ph->n] = n[i];
             ph->u0[ph->n] = sg * P->B[P->L];
             ph->n += 1;
             if (P->slevel == i + 1 || P->slevel2 == i + 1) { /* its free switch sample */
                 ph->len[ph->n] = 1;
-                ph->uw[ph->n][P->slevel == i + 1 ? 1 : LEVEL2] = 1.0;
+                ph->uw[ph->n][P->slevel == i + 1 ? 1 : P->slevel_x == P->L - 2 ? 4 : LEVEL2] = 1.0;
                 ph->n += 1;
             }
             if (sg != 0) { /* the arc's switch sample: free, or fixed */
@@ -552,7 +553,7 @@ static void run(int L, double *x, const phases *ph, int from, int to, const doub
  * each free l (from where W_l first acts; rest before). Returns how many are free, their
  * indices in cols. */
 static int responses(const pf *P, const phases *ph, const double *W, const int *is_free, double *e0,
-                     double col[NW][4], int *cols, const int *lvx, double *lv0, double lvcol[2][NW])
+                     double col[NW][4], int *cols, const int *lvx, double *lv0, double lvcol[3][NW])
 {
     double scale[NW];
     int started[NW], nc = 0, p, i, l;
@@ -719,10 +720,11 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
      * SHAPED hold at x_{L-1}'s level, x_{L-1} at its start */
     const int L = P->L, top = P->top,
               rows = (P->arcs ? top : top - 1) + level_rows(P);
-    double level[2] = {0, 0}, lv0[2] = {0, 0}, lvcol[2][NW];
-    int lvx[2] = {L - 1, L - 1}; /* the level rows' states: x_{L-1} at the holds, or at the
-                                    plateau (or a SHAPED hold at x_{L-2}'s level) x_{L-1}
-                                    (0) and x_{L-2} */
+    double level[3] = {0, 0, 0}, lv0[3] = {0, 0, 0}, lvcol[3][NW];
+    int lvx[3] = {L - 1, L - 1, L - 1}; /* the level rows' states: x_{L-1} at the holds, or at
+                                           the plateau (or a SHAPED hold at x_{L-2}'s level)
+                                           x_{L-1} (0) and x_{L-2}; a SHAPED second level's
+                                           x_{L-1} after them */
     double M[NVAR][NVAR + 1], e0[4], col[NW][4], scale[FIT_ROWS], rhs[FIT_ROWS], mult[NVAR][NVAR];
     /* is_free[l]: W[l] is a free amplitude (the peaks W_2 .. W_top, or the arcs', and the
      * fractional switch's where it is taken, or the holds' switch samples) */
@@ -758,6 +760,11 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
         is_free[1] = is_free[LEVEL2] = 1;
         lvx[1] = L - 2;
         level[1] = P->slevel_sign * P->B[L - 2];
+        if (P->slevel2) { /* and a hold at x_{L-1}'s bound (top 3: column 4 is no arc's) */
+            if (P->top > 3) return 0;
+            is_free[4] = 1;
+            level[2] = P->slevel2_sign * P->B[L - 1];
+        }
     } else if (P->arcs == SHAPED && P->slevel) {
         is_free[1] = 1;
         level[0] = P->slevel_sign * P->B[L - 1];
@@ -3192,19 +3199,22 @@ static int least_segments(const double *jerk, const double *dur, int n, int *seg
 }
 
 /* The least time's profile on the grid (a move or a stop at 3rd order, or a stop at 4th: the
- * same problem one derivative up, velocity to 0 under a_max, j_max, d_max), into best: its lengths
- * under the bounds as they are and with x_{L-1}'s lowered by 1, 2 and 4 samples' worth of the
- * plan (room for the grid, as shaped_search's), as SHAPED segments (least_segments) with their level's rows
- * as shape_search_one takes them (a cruise at x_{L-2}'s bound, else the first hold at
- * x_{L-1}'s); their roundings (shaped_best) until one holds, and the search from it with a
- * few candidates of its own (from one that does not hold, a repair took 144,000 instructions
- * a call and ended at the bound in 45 of 2061 calls). The lengths are the continuous optimum's already: no solve. */
+ * same problem one derivative up, velocity to 0 under a_max, j_max, d_max), into best: its
+ * lengths under the bounds as they are and with x_{L-1}'s lowered by 1, 2 and 4 samples' worth
+ * of the plan (room for the grid, as shaped_search's), as SHAPED segments (least_segments)
+ * with level rows: a cruise at x_{L-2}'s bound its two, and the first plateau at x_{L-1}'s
+ * (then without it, where that does not hold: with that row alone 5 of 4000 random 3rd-order
+ * calls and 11 of 4000 4th-order came out a sample longer); else the plateaus at x_{L-1}'s, up
+ * to two. Their roundings (shaped_best) until one holds, and the search from it with a few
+ * candidates of its own (from one that does not hold, a repair took 144,000 instructions a
+ * call and ended at the bound in 45 of 2061 calls). The lengths are the continuous optimum's
+ * already: no solve. */
 static void least_on_the_grid(candidate *best, const pf *P)
 {
     static const double lowered[4] = {0, 1, 2, 4};
     double jerk[8], dur[8], len[NVAR], x[4], c[NVAR], from[NVAR], B[4], total = 0, least = INF;
     verdict v;
-    int seg[NVAR], q, i, m, p, arcs, left, f, found = -1;
+    int seg[NVAR], q, i, m, p, arcs, left, f, third, with3, found = -1;
     pf T, kept;
     const int k = P->top == 2 ? 0 : P->L - 3; /* 0: a move or a stop at 3rd order; 1: a stop at 4th, one
                                                  derivative up */
@@ -3242,15 +3252,25 @@ static void least_on_the_grid(candidate *best, const pf *P)
                 T.slevel2 = p2 + 1;
                 T.slevel2_sign = sgn(x[P->L - 1]);
             }
+        } else if (p < m && P->top <= 3) { /* with the cruise's, the first plateau's: a third row */
+            const int p2 = level_hold(P, seg, len, m, P->L - 1, 1, x);
+            if (p2 < m) {
+                T.slevel2 = p2 + 1;
+                T.slevel2_sign = sgn(x[P->L - 1]);
+            }
         }
-        left = 16;
-        T.budget = &left;
-        f = shaped_best(&T, len, c, &v);
-        if (f == 1 || (f == 0 && v.worst < least)) {
-            memcpy(from, c, sizeof c);
-            least = v.worst;
-            found = f;
-            kept = T;
+        with3 = T.slevel2 > 0 && arcs > P->top;
+        for (third = with3; third >= 0 && found < 1; --third) {
+            if (with3 && !third) T.slevel2 = 0; /* (the cruise's without it, where it does not hold) */
+            left = 16;
+            T.budget = &left;
+            f = shaped_best(&T, len, c, &v);
+            if (f == 1 || (f == 0 && v.worst < least)) {
+                memcpy(from, c, sizeof c);
+                least = v.worst;
+                found = f;
+                kept = T;
+            }
         }
     }
     if (found == 1) consider_own(best, &kept, from, LEAST_BUDGET);
@@ -3852,8 +3872,14 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         }
         ease_the_steps(&best, &P);
         if (k == 0 && fast.found && (!best.found || sooner(&fast.v, &best.v))) {
-            best = fast;
-            shaped = 1;
+            /* the least time's profile where it comes sooner, and its physical end holds */
+            pf F = fast.P;
+            phases phf;
+            double Wf[NW];
+            memcpy(Wf, fast.W, sizeof Wf);
+            (void)fit(&F, fast.n, &phf, Wf); /* its phases: the fit is deterministic */
+            if (fast.v.total <= SF_PLAN_MAX_SAMPLES && fill(plan, &F, st, target, &phf, Wf, &fast.v, lim, stop))
+                return SF_OK;
         }
         if (best.found) {
             P = best.P;
