@@ -24,6 +24,12 @@
 #include "internal.h"
 #include "snapff/plan.h"
 
+/* the velocity at which braking the acceleration at once (at J) leaves (v, a): v + a|a|/2J */
+static double braked(double v, double a, double J)
+{
+    return v + 0.5 * (a / J) * fabs(a);
+}
+
 /* the state after the first arc's time u (its +J, then its plateau at +A): velocity, acceleration */
 static void first_arc(double v0, double a0, double A, double J, double u, double *v, double *a, double *p)
 {
@@ -99,7 +105,7 @@ static double profile(double v0, double a0, double A, double J, double u, double
  * the cruise's into *cruise (0: none) */
 static double in_frame(double D, double v0, double a0, double V, double A, double J, double *u, double *cruise)
 {
-    const double vb0 = v0 + 0.5 * (a0 / J) * fabs(a0);
+    const double vb0 = braked(v0, a0, J);
     double lo = vb0 >= 0 ? 0 : u_at(v0, a0, A, J, 0), hi, plo, phi, t_hi;
     int i;
     *cruise = 0;
@@ -132,7 +138,39 @@ static double in_frame(double D, double v0, double a0, double V, double A, doubl
  * acceleration at once leaves within V */
 static int keeps(double v0, double a0, double V, double A, double J)
 {
-    return fabs(v0) <= V && fabs(a0) <= A && fabs(v0 + 0.5 * (a0 / J) * fabs(a0)) <= V;
+    return fabs(v0) <= V && fabs(a0) <= A && fabs(braked(v0, a0, J)) <= V;
+}
+
+/* .. and the bounds positive and every value finite (x: the target's way, or 0) */
+static int usable(double x, double v0, double a0, double V, double A, double J)
+{
+    return V > 0 && A > 0 && J > 0 && isfinite(x + v0 + a0 + V + A + J) && keeps(v0, a0, V, A, J);
+}
+
+/* the fastest stop: its time, its way into *way, and into *frame the sign of the frame it
+ * starts down in (+1: its first arc's jerk -J) */
+static double fastest_stop(double v0, double a0, double A, double J, double *way, double *frame)
+{
+    const double f = braked(v0, a0, J) >= 0 ? 1 : -1;
+    const double t = to_rest(f * v0, f * a0, A, J, way);
+    *way *= f;
+    *frame = f;
+    return t;
+}
+
+/* the fastest change to rest after the first arc (rest_times' t, in the frame of sign s),
+ * appended to the phases at n; the new count */
+static int rest_phases(double s, const double *t, double J, double *jerk, double *len, int n)
+{
+    jerk[n] = -s * J;
+    len[n++] = t[0];
+    if (t[1] > 0) {
+        jerk[n] = 0;
+        len[n++] = t[1];
+    }
+    jerk[n] = s * J;
+    len[n++] = t[2];
+    return n;
 }
 
 /* the least time and, where wanted (sign != NULL), its profile: the frame's sign (+1: the
@@ -142,7 +180,7 @@ static double least(double D, double v0, double a0, double V, double A, double J
 {
     double t, best = -1, fu = 0, fc = 0;
     int s;
-    if (!(V > 0 && A > 0 && J > 0) || !isfinite(D + v0 + a0 + V + A + J) || !keeps(v0, a0, V, A, J)) return -1;
+    if (!usable(D, v0, a0, V, A, J)) return -1;
     for (s = 1; s >= -1; s -= 2) {
         t = in_frame(s * D, s * v0, s * a0, V, A, J, &fu, &fc);
         if (t >= 0 && (best < 0 || t < best)) {
@@ -156,10 +194,9 @@ static double least(double D, double v0, double a0, double V, double A, double J
     }
     if (best < 0) {
         /* D between the two frames' roundings of the fastest stop's end (a few ulp apart):
-         * that stop, in the frame where it starts down */
-        const double vb = v0 + 0.5 * (a0 / J) * fabs(a0), f = vb >= 0 ? 1 : -1;
-        double way;
-        best = to_rest(f * v0, f * a0, A, J, &way);
+         * that stop */
+        double way, f;
+        best = fastest_stop(v0, a0, A, J, &way, &f);
         if (sign != NULL) {
             *sign = f;
             *u = 0;
@@ -192,65 +229,40 @@ int sf__least_profile(double D, double v0, double a0, double V, double A, double
     }
     first_arc(s * v0, s * a0, A, J, u, &v, &a, &p);
     rest_times(v, a, A, J, t);
-    if (cruise > 0) { /* -J to a = 0 at +V, the cruise, -J on */
+    if (cruise > 0) { /* -J to a = 0 at +V, the cruise, then -J on */
         a = a > 0 ? a : 0;
         jerk[n] = -s * J;
         len[n++] = a / J;
         jerk[n] = 0;
         len[n++] = cruise;
-        jerk[n] = -s * J;
-        len[n++] = t[0] - a / J;
-    } else {
-        jerk[n] = -s * J;
-        len[n++] = t[0];
+        t[0] -= a / J;
     }
-    if (t[1] > 0) {
-        jerk[n] = 0;
-        len[n++] = t[1];
-    }
-    jerk[n] = s * J;
-    len[n++] = t[2];
-    return n;
+    return rest_phases(s, t, J, jerk, len, n);
 }
 
 double sf__least_time_near(double D, double dd, double v0, double a0, double V, double A, double J)
 {
     const double t = least(D, v0, a0, V, A, J, NULL, NULL, NULL);
-    const double vb = v0 + 0.5 * (a0 / J) * fabs(a0);
-    double way, t_stop;
+    double way, f, t_stop;
     if (t < 0) return t;
-    /* the fastest stop and its way (in the frame where it starts down) */
-    t_stop = vb >= 0 ? to_rest(v0, a0, A, J, &way) : to_rest(-v0, -a0, A, J, &way);
-    if (vb < 0) way = -way;
+    t_stop = fastest_stop(v0, a0, A, J, &way, &f);
     return fabs(D - way) <= 1e6 * dd && t_stop < t ? t_stop : t;
 }
 
 int sf__least_stop_profile(double v0, double a0, double V, double A, double J, double *jerk, double *len)
 {
-    const double vb = v0 + 0.5 * (a0 / J) * fabs(a0), f = vb >= 0 ? 1 : -1;
+    const double f = braked(v0, a0, J) >= 0 ? 1 : -1;
     double t[3];
-    int n = 0;
-    if (!(V > 0 && A > 0 && J > 0) || !isfinite(v0 + a0 + V + A + J) || !keeps(v0, a0, V, A, J)) return 0;
-    /* in the frame where it starts down (as to_rest) */
-    rest_times(f * v0, f * a0, A, J, t);
-    jerk[n] = -f * J;
-    len[n++] = t[0];
-    if (t[1] > 0) {
-        jerk[n] = 0;
-        len[n++] = t[1];
-    }
-    jerk[n] = f * J;
-    len[n++] = t[2];
-    return isfinite(t[0] + t[1] + t[2]) ? n : 0;
+    if (!usable(0, v0, a0, V, A, J)) return 0;
+    rest_times(f * v0, f * a0, A, J, t); /* in the frame where it starts down (fastest_stop's) */
+    return isfinite(t[0] + t[1] + t[2]) ? rest_phases(f, t, J, jerk, len, 0) : 0;
 }
 
 double sf__least_stop_time(double v0, double a0, double V, double A, double J)
 {
-    const double vb = v0 + 0.5 * (a0 / J) * fabs(a0);
-    double dp, t;
-    if (!(V > 0 && A > 0 && J > 0) || !isfinite(v0 + a0 + V + A + J) || !keeps(v0, a0, V, A, J)) return -1;
-    /* in the frame where the fastest change to rest starts down (vb >= 0) */
-    t = vb >= 0 ? to_rest(v0, a0, A, J, &dp) : to_rest(-v0, -a0, A, J, &dp);
+    double way, f, t;
+    if (!usable(0, v0, a0, V, A, J)) return -1;
+    t = fastest_stop(v0, a0, A, J, &way, &f);
     return isfinite(t) ? t : -1;
 }
 

@@ -3562,6 +3562,26 @@ static void ease_the_steps(candidate *best, const pf *P)
     }
 }
 
+/* P's lower bound raised to a least time t in samples (least_time.c; t <= 0: none), less a
+ * slack for the rounding */
+static void raise_lower(pf *P, double t)
+{
+    if (t > 0) P->lower = dmax(P->lower, ceil(t * (1 - 1e-9) - 1e-6));
+}
+
+/* The plan of candidate c, where it has at most SF_PLAN_MAX_SAMPLES samples and its physical
+ * end holds (fill); 0 with the plan unchanged otherwise */
+static int fill_candidate(sf_plan *plan, const candidate *c, const sf_plan_start *st, sf_real target,
+                          const sf_plan_limits *lim, int stop)
+{
+    pf F = c->P;
+    phases ph;
+    double W[NW];
+    memcpy(W, c->W, sizeof W);
+    (void)fit(&F, c->n, &ph, W); /* its phases: the fit is deterministic */
+    return c->v.total <= SF_PLAN_MAX_SAMPLES && fill(plan, &F, st, target, &ph, W, &c->v, lim, stop);
+}
+
 static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real target,
                            const sf_plan_limits *lim, int stop)
 {
@@ -3593,17 +3613,15 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
      * (least_time.c; a plan on the grid, its jerk constant over each sample or, at 4th order,
      * continuous, is one such move), less a slack for the rounding */
     if (P.L >= 3 && !P.outside[1] && !P.outside[2] && !(P.L == 4 && P.outside[3])) {
-        const double t = stop ? sf__least_stop_time(P.x0[1], P.x0[2], P.B[1], P.B[2], P.B[3])
-                              : sf__least_time_near(P.T, TOL * fabs(P.T) + P.rounding, P.x0[1], P.x0[2], P.B[1],
-                                                    P.B[2], P.B[3]);
-        if (t > 0) P.lower = dmax(P.lower, ceil(t * (1 - 1e-9) - 1e-6));
+        raise_lower(&P, stop ? sf__least_stop_time(P.x0[1], P.x0[2], P.B[1], P.B[2], P.B[3])
+                             : sf__least_time_near(P.T, TOL * fabs(P.T) + P.rounding, P.x0[1], P.x0[2], P.B[1],
+                                                   P.B[2], P.B[3]));
     }
     /* and at 4th order, the least time to bring the velocity, acceleration and jerk to 0 (a
      * stop's, its position free, a move's too): the same problem one derivative up (velocity
      * to 0 under a_max, j_max, d_max, the velocity's bound dropped) */
     if (P.L == 4 && !P.outside[1] && !P.outside[2] && !P.outside[3]) {
-        const double t = sf__least_time_near(-P.x0[1], TOL * fabs(P.x0[1]), P.x0[2], P.x0[3], P.B[2], P.B[3], P.B[4]);
-        if (t > 0) P.lower = dmax(P.lower, ceil(t * (1 - 1e-9) - 1e-6));
+        raise_lower(&P, sf__least_time_near(-P.x0[1], TOL * fabs(P.x0[1]), P.x0[2], P.x0[3], P.B[2], P.B[3], P.B[4]));
     }
     best.found = 0;
     extra.found = 0;
@@ -3650,14 +3668,10 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     fast.found = 0;
     if (P.moving && P.lower > 0 && (P.L == 3 || (P.L == 4 && stop))) { /* (3rd order, a stop at 4th) */
         least_on_the_grid(&fast, &P);
+        /* the plan, where its physical end holds (a level held for 1e5 samples and more may
+         * miss it: then the searches) */
         if (fast.found && fast.v.total <= P.lower) {
-            /* the plan, where its physical end holds (a level held for 1e5 samples and more
-             * may miss it: then the searches) */
-            pf F = fast.P;
-            memcpy(W, fast.W, sizeof W);
-            (void)fit(&F, fast.n, &ph, W); /* its phases: the fit is deterministic */
-            if (fast.v.total <= SF_PLAN_MAX_SAMPLES && fill(plan, &F, st, target, &ph, W, &fast.v, lim, stop))
-                return SF_OK;
+            if (fill_candidate(plan, &fast, st, target, lim, stop)) return SF_OK;
             fast.found = 0;
         }
     }
@@ -3871,16 +3885,10 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             shaped = best.found && (!was->found || sooner(&best.v, &was->v));
         }
         ease_the_steps(&best, &P);
-        if (k == 0 && fast.found && (!best.found || sooner(&fast.v, &best.v))) {
-            /* the least time's profile where it comes sooner, and its physical end holds */
-            pf F = fast.P;
-            phases phf;
-            double Wf[NW];
-            memcpy(Wf, fast.W, sizeof Wf);
-            (void)fit(&F, fast.n, &phf, Wf); /* its phases: the fit is deterministic */
-            if (fast.v.total <= SF_PLAN_MAX_SAMPLES && fill(plan, &F, st, target, &phf, Wf, &fast.v, lim, stop))
-                return SF_OK;
-        }
+        /* the least time's profile where it comes sooner, and its physical end holds */
+        if (k == 0 && fast.found && (!best.found || sooner(&fast.v, &best.v)) &&
+            fill_candidate(plan, &fast, st, target, lim, stop))
+            return SF_OK;
         if (best.found) {
             P = best.P;
             memcpy(W, best.W, sizeof W);
