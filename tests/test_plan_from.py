@@ -434,6 +434,45 @@ def test_a_restart_to_the_same_target_is_the_running_plans_rest():
     assert missed == []
 
 
+@pytest.mark.parametrize("x, bounds, ts, k", [
+    (-0.001308042885573441, (0.05456098496622555, 99.84111000548165, 66883.82771034887, 3300903.105892568),
+     0.0006480532172127375, 47),
+    (0.0004555122685447512, (0.5494677141175003, 10.07012782544204, 1444.748758629971, 16776.657478853125),
+     0.0001798358794136961, 314),
+], ids=["3-samples-to-go", "26-samples-to-go"])
+def test_a_restart_near_the_end_is_not_refused(x, bounds, ts, k):
+    # the rest run from the sampled start ends 5.6e-18 m from the target, where the rest's own
+    # excursion (1.9e-6 m) allowed 3.0e-18: refused (SF_E_LIMITS) until the end was held to the
+    # running plan's tolerance, of its whole distance (2 of 160,000 random restarts)
+    run = snapff.plan(x, *bounds, ts=ts)
+    p = snapff.plan_from(run.state(k), x, *bounds, ts=ts)
+    assert p.total_samples == run.total_samples - k
+    _holds(p, run.state(k), bounds)
+
+
+def test_a_3rd_order_restart_takes_the_fewest_samples():
+    # at 3rd order the same target gives the least time's own profile where that reaches the
+    # lower bound: as many samples as the running plan's rest, or fewer where the rest is not
+    # the fewest from there (the whole move's rounding to the grid, spent in part); never more
+    rng = np.random.default_rng(7)
+    shorter = 0
+    for _ in range(300):
+        (v, a, j, _), x = _random_move(rng)
+        run = snapff.plan(x, v, a, j, None, ts=TS)
+        k = int(rng.integers(1, run.total_samples))
+        start = run.state(k)
+        p = snapff.plan_from(start, x, v, a, j, ts=TS)
+        fewest = math.ceil(snapff.least_time(start, x, v, a, j) / TS * (1 - 1e-9) - 1e-6)
+        assert fewest <= p.total_samples <= run.total_samples - k
+        shorter += p.total_samples < run.total_samples - k
+        s = p.sample()   # (at 3rd order the start's jerk is free)
+        assert (s.position[0], s.velocity[0], s.acceleration[0]) == tuple(start)[:3]
+        for sig, b in zip((s.velocity, s.acceleration, s.jerk), (v, a, j)):
+            assert np.max(np.abs(sig)) <= b * (1 + 1e-12)
+        assert abs(p.final_position - x) <= 1e-12 * abs(x)
+    assert shorter > 0   # measured: 4 of 300 (seed 7)
+
+
 @pytest.mark.parametrize("x, bounds, k", [
     # in the acceleration, before a cruise of 163 samples: the search alone took 1273 samples
     (-0.009500971746546833, (0.06705675890616425, 7.672296464558558, 1651.1342526931182, 2082.1755876137036), 156),
