@@ -11,6 +11,9 @@
  * around the paper's), to a random target (half of the calls) or a stop (the other half); and the sampler's
  * switch to such a plan (sf_sampler_retarget), ns per call, median of repeats.
  *
+ * Same-target restarts: random samples of random running plans back to their own target, how
+ * many plans take exactly the running plan's remaining samples (N / 50 plans, at most 20000).
+ *
  *     bench_plan [N]    N inputs for the plans from a state (default 1e6; e.g. 1e4 to try) */
 #include <math.h>
 #include <stdio.h>
@@ -251,6 +254,46 @@ static void from_state_sweep(long n)
     }
 }
 
+/* Same-target restarts: 8 random samples each of `plans` random running plans (orders 3 and 4
+ * in turn, the sweep's bounds), each planned again to its own target; per order, how many
+ * plans take exactly the running plan's remaining samples, fewer, more, or are refused. The
+ * generator is seeded here, so the tally does not depend on the sweeps before it. */
+static void restart_tally(long plans)
+{
+    long tally[2][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}}; /* exact, fewer, more, refused */
+    long i;
+    int j, o;
+    xs = 0x9E3779B97F4A7C15ull;
+    for (i = 0; i < plans; ++i) {
+        sf_plan_limits l;
+        sf_plan run, p;
+        sf_plan_state s;
+        sf_plan_start st;
+        const int order = 3 + (int)(i % 2);
+        l.distance = (u01() < 0.5 ? -1 : 1) * log_uniform(1e-4, 1);
+        l.v_max = log_uniform(0.05, 5);
+        l.a_max = log_uniform(1, 100);
+        l.j_max = log_uniform(100, 1e5);
+        l.d_max = order == 4 ? log_uniform(1e4, 1e8) : (double)INFINITY;
+        l.ts = log_uniform(1e-4, 1e-3);
+        if (sf_plan_compute(&run, &l) != SF_OK) continue;
+        for (j = 0; j < 8; ++j) {
+            const int64_t k = 1 + (int64_t)(u01() * (double)(run.total_samples - 1)), left = run.total_samples - k;
+            sf_plan_eval(&run, k, &s);
+            st.position = s.position;
+            st.velocity = s.velocity;
+            st.acceleration = s.acceleration;
+            st.jerk = s.jerk;
+            o = order - 3;
+            if (sf_plan_from(&p, &st, l.distance, &l) != SF_OK) ++tally[o][3];
+            else ++tally[o][p.total_samples == left ? 0 : p.total_samples < left ? 1 : 2];
+        }
+    }
+    for (o = 0; o < 2; ++o)
+        printf("native same-target restarts, %d%s order, %ld plans x 8 samples: %ld exact, %ld fewer, %ld more, %ld refused\n",
+               o + 3, o ? "th" : "rd", (plans + 1 - o) / 2, tally[o][0], tally[o][1], tally[o][2], tally[o][3]);
+}
+
 int main(int argc, char **argv)
 {
     const long n_from = argc > 1 ? (long)atof(argv[1]) : 1000000L;
@@ -296,5 +339,6 @@ int main(int argc, char **argv)
     worst_case_sweep();
     if (n_from < 1) return 2;
     from_state_sweep(n_from);
+    restart_tally(n_from / 50 < 20000 ? n_from / 50 : 20000);
     return 0;
 }
