@@ -211,11 +211,30 @@ double sf__least_time(double D, double v0, double a0, double V, double A, double
     return least(D, v0, a0, V, A, J, NULL, NULL, NULL);
 }
 
+/* The least time t of a move to D (least's, -1: none) for a target anywhere within dd of D:
+ * the fastest stop's time where D is within 1e6 dd of its end and that stop is sooner
+ * (sf__least_time_near) */
+static double near_end(double t, double D, double dd, double v0, double a0, double A, double J)
+{
+    double way, f, t_stop;
+    if (t < 0) return t;
+    t_stop = fastest_stop(v0, a0, A, J, &way, &f);
+    return fabs(D - way) <= 1e6 * dd && t_stop < t ? t_stop : t;
+}
+
 int sf__least_profile(double D, double v0, double a0, double V, double A, double J, double *jerk, double *len)
 {
+    return sf__least_profile_near(D, 0, v0, a0, V, A, J, jerk, len, NULL);
+}
+
+int sf__least_profile_near(double D, double dd, double v0, double a0, double V, double A, double J, double *jerk,
+                           double *len, double *t_near)
+{
     double s = 1, u = 0, cruise = 0, v, a, p, t[3];
+    const double least_t = least(D, v0, a0, V, A, J, &s, &u, &cruise);
     int n = 0;
-    if (least(D, v0, a0, V, A, J, &s, &u, &cruise) < 0) return 0;
+    if (t_near != NULL) *t_near = near_end(least_t, D, dd, v0, a0, A, J);
+    if (least_t < 0) return 0;
     /* in the frame: +J for u (to +A, then held), -J to the peak -ap (through a = 0: the cruise
      * there), held at -A where the peak would pass it, +J to 0 */
     {
@@ -242,11 +261,7 @@ int sf__least_profile(double D, double v0, double a0, double V, double A, double
 
 double sf__least_time_near(double D, double dd, double v0, double a0, double V, double A, double J)
 {
-    const double t = least(D, v0, a0, V, A, J, NULL, NULL, NULL);
-    double way, f, t_stop;
-    if (t < 0) return t;
-    t_stop = fastest_stop(v0, a0, A, J, &way, &f);
-    return fabs(D - way) <= 1e6 * dd && t_stop < t ? t_stop : t;
+    return near_end(least(D, v0, a0, V, A, J, NULL, NULL, NULL), D, dd, v0, a0, A, J);
 }
 
 int sf__least_stop_profile(double v0, double a0, double V, double A, double J, double *jerk, double *len)

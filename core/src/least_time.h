@@ -22,6 +22,11 @@ double sf__least_time_near(double D, double dd, double v0, double a0, double V, 
  * acceleration passes 0. */
 int sf__least_profile(double D, double v0, double a0, double V, double A, double J, double *jerk, double *len);
 
+/* .. both at once, from one solve: the profile (its count) and, into *t_near (where not NULL),
+ * sf__least_time_near's time */
+int sf__least_profile_near(double D, double dd, double v0, double a0, double V, double A, double J, double *jerk,
+                           double *len, double *t_near);
+
 /* .. to rest anywhere (a stop) */
 double sf__least_stop_time(double v0, double a0, double V, double A, double J);
 

@@ -2609,8 +2609,9 @@ static void shaped_counts(const pf *T, const double *len, unsigned up, double *c
 /* The SHAPED candidates from segments (T->seg, len: arcs at +-B_L and holds, continuous
  * lengths) laid on the grid with their first 4 holds rounded down or up (at most 16 fits of
  * T's budget): the shortest that holds into *from (returns 1), else the one that passes its
- * bounds the least (0; -1: none fitted), its verdict in *best_v */
-static int shaped_best(pf *T, const double *len, double *from, verdict *best_v)
+ * bounds the least (0; -1: none fitted), its verdict in *best_v and its fit's peaks in
+ * from_W (where not NULL) */
+static int shaped_best(pf *T, const double *len, double *from, verdict *best_v, double *from_W)
 {
     phases ph;
     verdict v;
@@ -2624,6 +2625,7 @@ static int shaped_best(pf *T, const double *len, double *from, verdict *best_v)
         if (evaluate(T, c, &ph, W, &v) ? found < 1 || v.total < best_v->total
                                        : v.worst < INF && (found < 0 || (found == 0 && v.worst < best_v->worst))) {
             memcpy(from, c, sizeof c);
+            if (from_W != NULL) memcpy(from_W, W, sizeof W);
             *best_v = v;
             found = v.ok;
         }
@@ -2660,7 +2662,7 @@ static void shaped_search(candidate *best, pf *T, const pf *P, shaped_lengths le
         if (q == 0) total = samples;
         if (!(total >= 8)) break;
         left = 16;
-        f = shaped_best(T, len, c, &v);
+        f = shaped_best(T, len, c, &v, NULL);
         if (f == 1 || (f == 0 && v.worst < least)) {
             memcpy(from, c, sizeof c);
             least = v.worst;
@@ -3045,7 +3047,7 @@ static void near_the_stop(candidate *best, const pf *P)
         }
         shaped_template(&T, mseg, m, first);
         left = 16;
-        if (k < 3) found = shaped_best(&T, mlen, from, &bv);
+        if (k < 3) found = shaped_best(&T, mlen, from, &bv, NULL);
         if (found >= 0) consider_own(best, &T, from, NEAR_BUDGET);
         /* and solved: the lengths that end at the target with the holds at their bounds */
         {
@@ -3215,11 +3217,19 @@ static int least_segments(const double *jerk, const double *dur, int n, int *seg
  * candidates of its own (from one that does not hold, a repair took 144,000 instructions a
  * call and ended at the bound in 45 of 2061 calls). The lengths are the continuous optimum's
  * already: no solve. */
-static void least_on_the_grid(candidate *best, const pf *P)
+/* The least time's profile as the call's lower bound solved it: least_on_the_grid's first,
+ * under the bounds as they are (solved 0: not solved there; n 0: none) */
+typedef struct least_profile {
+    int solved, n;
+    double jerk[8], dur[8];
+} least_profile;
+
+static void least_on_the_grid(candidate *best, const pf *P, const least_profile *first)
 {
     static const double lowered[4] = {0, 1, 2, 4};
     double jerk[8], dur[8], len[NVAR], x[4], c[NVAR], from[NVAR], B[4], total = 0, least = INF;
-    verdict v;
+    double Wc[NW], from_W[NW];
+    verdict v, from_v;
     int seg[NVAR], q, i, m, p, arcs, left, f, third, with3, found = -1;
     pf T, kept;
     const int k = P->top == 2 ? 0 : P->L - 3; /* 0: a move or a stop at 3rd order; 1: a stop at 4th, one
@@ -3229,11 +3239,16 @@ static void least_on_the_grid(candidate *best, const pf *P)
         B[1] = P->B[1 + k]; /* (the cruise at its bound and the arcs at B_L are the template's) */
         B[2] = P->B[2 + k] * (1 - lowered[q] / dmax(total, 1));
         B[3] = P->B[3 + k];
-        m = least_segments(jerk, dur,
-                           P->top == 2 ? sf__least_stop_profile(P->x0[1], P->x0[2], B[1], B[2], B[3], jerk, dur)
-                                       : sf__least_profile(k ? -P->x0[1] : P->T, P->x0[1 + k], P->x0[2 + k], B[1],
-                                                           B[2], B[3], jerk, dur),
-                           seg, len);
+        if (q == 0 && first->solved) {
+            memcpy(jerk, first->jerk, sizeof jerk);
+            memcpy(dur, first->dur, sizeof dur);
+            m = least_segments(jerk, dur, first->n, seg, len);
+        } else
+            m = least_segments(jerk, dur,
+                               P->top == 2 ? sf__least_stop_profile(P->x0[1], P->x0[2], B[1], B[2], B[3], jerk, dur)
+                                           : sf__least_profile(k ? -P->x0[1] : P->T, P->x0[1 + k], P->x0[2 + k], B[1],
+                                                               B[2], B[3], jerk, dur),
+                               seg, len);
         if (m <= 0) break;
         if (q == 0)
             for (i = 0; i < m; ++i) total += len[i];
@@ -3270,16 +3285,27 @@ static void least_on_the_grid(candidate *best, const pf *P)
             if (with3 && !third) T.slevel2 = 0; /* (the cruise's without it, where it does not hold) */
             left = 16;
             T.budget = &left;
-            f = shaped_best(&T, len, c, &v);
+            f = shaped_best(&T, len, c, &v, Wc);
             if (f == 1 || (f == 0 && v.worst < least)) {
                 memcpy(from, c, sizeof c);
+                memcpy(from_W, Wc, sizeof Wc);
+                from_v = v;
                 least = v.worst;
                 found = f;
                 kept = T;
             }
         }
     }
-    if (found == 1) consider_own(best, &kept, from, LEAST_BUDGET);
+    if (found == 1 && from_v.total <= P->lower && (!best->found || sooner(&from_v, &best->v))) {
+        /* at the lower bound: the plan (the search from it would fit it again and stop) */
+        best->found = 1;
+        best->P = kept;
+        best->P.budget = NULL;
+        memcpy(best->n, from, sizeof from);
+        memcpy(best->W, from_W, sizeof from_W);
+        best->v = from_v;
+    } else if (found == 1)
+        consider_own(best, &kept, from, LEAST_BUDGET);
 }
 
 /* An arc of seg, len (m) in which x_{L-1} passes 0 with x_{L-2} at its bound there (within
@@ -3602,6 +3628,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
                         does not converge, the level and the plateau forms: shaped on its own
                         (below), so that the best of the others is shaped as it was */
     candidate unshaped[2]; /* best and extra before their shapes at the bounds */
+    least_profile lp;      /* the least time's profile, as the lower bound solved it */
     candidate fast;        /* the least time's profile on the grid (3rd order, a stop at 4th):
                               the plan where it reaches the lower bound, else taken at the end
                               where sooner */
@@ -3618,16 +3645,31 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     /* A lower bound: the least time of the move in continuous time with its jerk free to jump
      * (least_time.c; a plan on the grid, its jerk constant over each sample or, at 4th order,
      * continuous, is one such move), less a slack for the rounding */
+    lp.solved = 0;
     if (P.L >= 3 && !P.outside[1] && !P.outside[2] && !(P.L == 4 && P.outside[3])) {
-        raise_lower(&P, stop ? sf__least_stop_time(P.x0[1], P.x0[2], P.B[1], P.B[2], P.B[3])
-                             : sf__least_time_near(P.T, TOL * fabs(P.T) + P.rounding, P.x0[1], P.x0[2], P.B[1],
-                                                   P.B[2], P.B[3]));
+        double t;
+        if (stop)
+            t = sf__least_stop_time(P.x0[1], P.x0[2], P.B[1], P.B[2], P.B[3]);
+        else if (P.L == 3) { /* with its profile, the fast path's first (below) */
+            lp.n = sf__least_profile_near(P.T, TOL * fabs(P.T) + P.rounding, P.x0[1], P.x0[2], P.B[1], P.B[2],
+                                          P.B[3], lp.jerk, lp.dur, &t);
+            lp.solved = 1;
+        } else
+            t = sf__least_time_near(P.T, TOL * fabs(P.T) + P.rounding, P.x0[1], P.x0[2], P.B[1], P.B[2], P.B[3]);
+        raise_lower(&P, t);
     }
     /* and at 4th order, the least time to bring the velocity, acceleration and jerk to 0 (a
      * stop's, its position free, a move's too): the same problem one derivative up (velocity
-     * to 0 under a_max, j_max, d_max, the velocity's bound dropped) */
+     * to 0 under a_max, j_max, d_max, the velocity's bound dropped); a stop's with its profile */
     if (P.L == 4 && !P.outside[1] && !P.outside[2] && !P.outside[3]) {
-        raise_lower(&P, sf__least_time_near(-P.x0[1], TOL * fabs(P.x0[1]), P.x0[2], P.x0[3], P.B[2], P.B[3], P.B[4]));
+        double t;
+        if (stop) {
+            lp.n = sf__least_profile_near(-P.x0[1], TOL * fabs(P.x0[1]), P.x0[2], P.x0[3], P.B[2], P.B[3], P.B[4],
+                                          lp.jerk, lp.dur, &t);
+            lp.solved = 1;
+        } else
+            t = sf__least_time_near(-P.x0[1], TOL * fabs(P.x0[1]), P.x0[2], P.x0[3], P.B[2], P.B[3], P.B[4]);
+        raise_lower(&P, t);
     }
     best.found = 0;
     extra.found = 0;
@@ -3668,7 +3710,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
      * for the start among running plans where this one ends it. */
     fast.found = 0;
     if (P.moving && P.lower > 0 && (P.L == 3 || (P.L == 4 && stop))) { /* (3rd order, a stop at 4th) */
-        least_on_the_grid(&fast, &P);
+        least_on_the_grid(&fast, &P, &lp);
         /* the plan, where its physical end holds (a level held for 1e5 samples and more may
          * miss it: then the searches) */
         if (fast.found && fast.v.total <= P.lower) {
