@@ -121,14 +121,29 @@ static double in_frame(double D, double v0, double a0, double V, double A, doubl
         *cruise = (D - phi) / V;
         return t_hi + *cruise;
     }
-    for (i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
-        const double m = 0.5 * (lo + hi);
-        double pm;
-        (void)profile(v0, a0, A, J, m, &pm);
-        if (pm < D)
-            lo = m;
-        else
-            hi = m;
+    /* the end position rises with u: regula falsi on it, the Illinois way (the end kept twice
+     * in a row has its miss halved, so both ends close in), at the middle where the secant
+     * falls outside; to a bracket of 1e-15 of u, as a bisection's */
+    {
+        double flo = plo - D, fhi = phi - D;
+        int kept = 0; /* -1: lo kept, +1: hi kept, by the last step */
+        for (i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
+            double m = hi - fhi * ((hi - lo) / (fhi - flo)), pm, fm;
+            if (!(m > lo && m < hi)) m = 0.5 * (lo + hi);
+            (void)profile(v0, a0, A, J, m, &pm);
+            fm = pm - D;
+            if (fm < 0) {
+                lo = m;
+                flo = fm;
+                if (kept == 1) fhi *= 0.5;
+                kept = 1;
+            } else {
+                hi = m;
+                fhi = fm;
+                if (kept == -1) flo *= 0.5;
+                kept = -1;
+            }
+        }
     }
     *u = 0.5 * (lo + hi);
     return profile(v0, a0, A, J, *u, &plo);
