@@ -450,6 +450,25 @@ def test_a_restart_near_the_end_is_not_refused(x, bounds, ts, k):
     _holds(p, run.state(k), bounds)
 
 
+@pytest.mark.parametrize("x, bounds, ts, k, searched", [
+    (-0.043365215320273418, (0.09249128531521203, 8.8038118419431779, 204.21045750000729, 912962.3333363483),
+     0.00019960179704917708, 210, 2368),
+    (0.16419526753052385, (0.87241094366115157, 5.1025675054952924, 369.10879849938499, 37724.822655365024),
+     0.00027079075911780077, 1344, 78),
+    (-0.0010978230668178257, (1.7267015879342293, 13.510391261826264, 48363.143777313497, 322706.30989589007),
+     0.00085195096986054135, 6, 34),
+], ids=["in-the-acceleration", "near-the-end", "at-the-sixth-sample"])
+def test_restarts_that_only_the_bisection_on_the_scaled_miss_finds(x, bounds, ts, k, searched):
+    # the secant from every guess settled among plans of other lengths, and no scan came near:
+    # the search's plan (`searched` samples) until the bisection on the sign of the scaled
+    # acceleration's miss over the start's half of the distances (28 longer and 21 shorter of
+    # 80,000 random 4th-order restarts before it, 9 and 3 after)
+    run = snapff.plan(x, *bounds, ts=ts)
+    p = snapff.plan_from(run.state(k), x, *bounds, ts=ts)
+    assert p.total_samples == run.total_samples - k != searched
+    _holds(p, run.state(k), bounds)
+
+
 def test_a_3rd_order_restart_takes_the_fewest_samples():
     # at 3rd order the same target gives the least time's own profile where that reaches the
     # lower bound: as many samples as the running plan's rest, or fewer where the rest is not

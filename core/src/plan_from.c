@@ -2073,6 +2073,101 @@ static int running_rest_at(int L, const sf_plan_start *st, sf_real target, sf_pl
     return 0;
 }
 
+/* The state of plan run (order L) at tau seconds into its phase i, from the phase's
+ * polynomial, into x (position, velocity, acceleration, jerk) */
+static void plan_at(const sf_plan *run, int i, double tau, double *x)
+{
+    const double s = run->order == 4 ? (double)run->s0[i] : 0, j = (double)run->j0[i], a = (double)run->a0[i];
+    const double v = (double)run->v0[i];
+    x[0] = (double)run->p0[i] + tau * (v + tau * (a / 2 + tau * (j / 6 + tau * s / 24)));
+    x[1] = v + tau * (a + tau * (j / 2 + tau * s / 6));
+    x[2] = a + tau * (j + tau * s / 2);
+    x[3] = j + s * tau;
+}
+
+/* The start against plan run of distance D (its sample k the last whose way to go per
+ * velocity is at least the start's, R / v: running_sample): at the instant between k and
+ * k + 1 where that ratio is the start's, the plan scaled to the start's velocity; its
+ * acceleration less the start's, of a_max, and (order 4) its jerk's into *dj. The plans of
+ * one set of lengths are each other scaled, so this is the set's: 0 for the start's own. */
+static double scaled_miss(const sf_plan *run, double D, double R, const sf_plan_start *st, int64_t k,
+                          const double *bound, double *dj)
+{
+    const int i = sf_plan_phase_of(run, k);
+    const double h = (double)run->ts, v = (double)st->velocity, start = (double)(k - run->phase_start[i]) * h;
+    double lo = 0, hi = h, x[4], c;
+    int it;
+    *dj = 0;
+    if (i < 0 || i >= run->n_phases) return INF;
+    for (it = 0; it < 60; ++it) {
+        const double m = 0.5 * (lo + hi);
+        plan_at(run, i, start + m, x);
+        if (fabs(D - x[0]) * fabs(v) >= fabs(R) * fabs(x[1])) lo = m;
+        else hi = m;
+    }
+    plan_at(run, i, start + 0.5 * (lo + hi), x);
+    c = v / x[1];
+    if (!isfinite(c)) return INF;
+    if (run->order == 4) *dj = (c * x[3] - (double)st->jerk) / bound[2];
+    return (c * x[2] - (double)st->acceleration) / bound[1];
+}
+
+/* The start on a running plan of some distance in [lo, hi] (R the way to go: a start whose
+ * acceleration is the velocity's way is in the first half of its plan, so D is R to 2 R; one
+ * in the second half, D above 2 R): the scaled miss (scaled_miss) falls as D grows through
+ * the start's set of lengths, where it is 0, so a bisection on its sign, in log D, each
+ * distance tried as running_rest_at does (lo, hi and D signed as R). To the set's width
+ * (about 1 / (8 N) of D, N the plan's samples), then the three distances between the last
+ * two: at most about 3 + log2(8 N) + 3 plans. 1 with the start's plan in run, *D its
+ * distance, *k its sample. */
+static int bracket_running(int L, const sf_plan_start *st, sf_real target, sf_plan_limits *l, const double *bound,
+                           double R, double lo, double hi, double *D, sf_plan *run, int64_t *k)
+{
+    double mlo, mhi, dj, x, m;
+    int it, i;
+    /* the ends' signs: lo's, and hi's (beyond 2 R: hi doubled until they differ) */
+    for (i = 0; i < 2; ++i) {
+        x = i == 0 ? lo : hi;
+        *D = x;
+        if (!running_sample(run, l, x, R, (double)st->velocity, k)) return 0;
+        m = scaled_miss(run, x, R, st, *k, bound, &dj);
+        if (fabs(m) < 1e-6 && fabs(dj) < 1e-6 && running_rest_at(L, st, target, l, bound, R, D, run, k, NULL)) return 1;
+        if (i == 0) mlo = m;
+        else mhi = m;
+    }
+    for (it = 0; it < 20 && mlo * mhi > 0 && fabs(hi) > 2 * fabs(lo); ++it) { /* (a second half: D unbounded) */
+        lo = hi;
+        mlo = mhi;
+        hi *= 4;
+        *D = hi;
+        if (!running_sample(run, l, hi, R, (double)st->velocity, k)) return 0;
+        mhi = scaled_miss(run, hi, R, st, *k, bound, &dj);
+        if (fabs(mhi) < 1e-6 && fabs(dj) < 1e-6 && running_rest_at(L, st, target, l, bound, R, D, run, k, NULL)) return 1;
+    }
+    if (!(mlo * mhi < 0)) return 0;
+    for (it = 0; it < 64; ++it) {
+        const double width = 1 / (8 * (double)(run->total_samples > 1 ? run->total_samples : 1));
+        if (hi / lo - 1 <= width) break;
+        x = copysign(sqrt(fabs(lo)) * sqrt(fabs(hi)), R);
+        *D = x;
+        if (!running_sample(run, l, x, R, (double)st->velocity, k)) return 0;
+        m = scaled_miss(run, x, R, st, *k, bound, &dj);
+        if (fabs(m) < 1e-6 && fabs(dj) < 1e-6 && running_rest_at(L, st, target, l, bound, R, D, run, k, NULL)) return 1;
+        if (m * mlo > 0) {
+            lo = x;
+            mlo = m;
+        } else {
+            hi = x;
+            mhi = m;
+        }
+    }
+    for (i = 1; i <= 3; ++i) { /* (a set narrower than the last step) */
+        *D = lo + (hi - lo) * i / 4;
+        if (running_rest_at(L, st, target, l, bound, R, D, run, k, NULL)) return 1;
+    }
+    return 0;
+}
+
 /* The rest of the running rest-to-rest plan the start is a sample of, when it is one: the
  * plan sf_plan_compute gives for the same limits and some distance D to the same target.
  * D is found from the start: for given lengths a rest-to-rest plan scales with its distance,
@@ -2126,6 +2221,12 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
             if (fabs(D - Dp) <= 4 * DBL_EPSILON * fabs(D)) break;
         }
         found = running_rest_at(L, st, target, &l, bound, R, &D, &run, &k, &near);
+    }
+    /* the bisection on the scaled miss, where the start's acceleration tells the half */
+    if (!found && (double)st->acceleration != 0) {
+        const int first_half = (double)st->acceleration * v > 0;
+        found = bracket_running(L, st, target, &l, bound, R, first_half ? R : 2 * R, first_half ? 2 * R : 8 * R, &D,
+                                &run, &k);
     }
     /* the secant settled among plans of other lengths, whose sample comes near the start but
      * is not it: the distances around the first that came near, then around the least miss.

@@ -174,7 +174,7 @@ typedef struct sf_plan_start {
  * the fallback is the best), 80
  * for the holds that ease the snap's steps, 214 for the fallbacks, twice
  * for a start beyond a bound, those two again where a shaped plan's physical end misses the
- * target; and about 840 rest-to-rest plans to recognise a running one), but not
+ * target; and about 1100 rest-to-rest plans to recognise a running one), but not
  * fast: tens of us to a few ms on a PC; plan outside the real-time cycle, from the running
  * plan's state at a sample at least the planner's worst time ahead, and switch with
  * sf_sampler_retarget when the sampler gets there (examples/c/retarget.c).
