@@ -441,9 +441,10 @@ def test_a_restart_to_the_same_target_is_the_running_plans_rest():
      0.0001798358794136961, 314),
 ], ids=["3-samples-to-go", "26-samples-to-go"])
 def test_a_restart_near_the_end_is_not_refused(x, bounds, ts, k):
-    # the rest run from the sampled start ends 5.6e-18 m from the target, where the rest's own
-    # excursion (1.9e-6 m) allowed 3.0e-18: refused (SF_E_LIMITS) until the end was held to the
-    # running plan's tolerance, of its whole distance (2 of 160,000 random restarts)
+    # the rest run from the sampled start ends 5.6e-18 m from the target (at 1.3e-3 m), where
+    # the excursion (1.9e-6 m) and 4 ulp of the positions allowed 3.0e-18: refused
+    # (SF_E_LIMITS) until the end held to 16 ulp of them, as the searches do (2 of 160,000
+    # random restarts)
     run = snapff.plan(x, *bounds, ts=ts)
     p = snapff.plan_from(run.state(k), x, *bounds, ts=ts)
     assert p.total_samples == run.total_samples - k

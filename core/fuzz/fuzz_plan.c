@@ -46,8 +46,8 @@
  *       velocity, and the acceleration and jerk the order keeps);
  *       has outside bits exactly for the derivatives the start was beyond;
  *       ends at rest at the target (the asked one; a stop's own): after the move exactly; its
- *       last phase's polynomial at the target to SF_PLAN_TOLERANCE of the excursion (plus 4 ulp
- *       of the positions), its derivatives at 0 to SF_PLAN_TOLERANCE of their bounds; a plan
+ *       last phase's polynomial at the target to SF_PLAN_TOLERANCE of the excursion (plus 16 ulp
+ *       of the start's and the target's positions), its derivatives at 0 to SF_PLAN_TOLERANCE of their bounds; a plan
  *       of no samples only from the target at rest (to the same tolerance);
  *       keeps every bound (relative SF_PLAN_TOLERANCE) at every sample of a plan of up to
  *       FROM_FULL samples, and around every phase boundary and at fuzzer-chosen samples of a
@@ -415,7 +415,7 @@ static void check_from_plan(fz *z, const sf_plan *p, const sf_plan_start *s, dou
                  st.snap == 0, "after the move: not at rest at the target");
     excursion = fmax(excursion, fabs(p->target - s->position));
     FZ_CHECK(fabs(p->final_position - p->target) <=
-                 TOL * excursion + 4 * DBL_EPSILON * fmax(fabs(p->target), fabs(s->position)),
+                 TOL * excursion + 16 * DBL_EPSILON * (fabs(p->target) + fabs(s->position)),
              "last sample %.17g, target %.17g: off by %.3g of the excursion %.3g", p->final_position,
              p->target, fabs(p->final_position - p->target) / excursion, excursion);
     if (p->total_samples > 0) {

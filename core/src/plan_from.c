@@ -1857,16 +1857,15 @@ static int physical(sf_plan *plan, const pf *P, const sf_plan_start *st, const p
 
 /* The plan of the profile (phases ph, peaks W); 0 with the plan unchanged where its physical
  * values pass double's range, or its physical end misses rest at the target by more than
- * the plan's tolerance (of its excursion, of each bound or peak): bounds and a sample time
- * that meet only in samples, a move far below what a sample at v_max covers. reach: a least
- * excursion for that tolerance (0: none; the rest of a running plan: that plan's distance,
- * whose own end holds to its tolerance, and whose sampled state carries rounding of its size) */
+ * the plan's tolerance (of its excursion, of each bound or peak; and the position by 16 ulp
+ * of the start's and the target's, the search's rounding: P->rounding): bounds and a sample
+ * time that meet only in samples, a move far below what a sample at v_max covers */
 static int fill(sf_plan *plan, const pf *P, const sf_plan_start *st, sf_real target, const phases *ph,
-                const double *W, const verdict *v, const sf_plan_limits *lim, int stop, double reach)
+                const double *W, const verdict *v, const sf_plan_limits *lim, int stop)
 {
     const int L = P->L, n = ph->n > 0 ? ph->n : 1; /* at rest at the target already: one empty phase */
     const double bound[4] = {0, (double)lim->v_max, (double)lim->a_max, (double)lim->j_max};
-    double sc[5], last_x[4], excursion = dmax(stop ? 0 : fabs((double)target - (double)st->position), reach);
+    double sc[5], last_x[4], excursion = stop ? 0 : fabs((double)target - (double)st->position);
     sf_plan probe;
     int i;
     /* sc[i]: one x_i in physical units, v_max / h^(i-1) */
@@ -1877,8 +1876,7 @@ static int fill(sf_plan *plan, const pf *P, const sf_plan_start *st, sf_real tar
     if (!physical(&probe, P, st, ph, W, sc, n, 0, last_x, &excursion)) return 0;
     for (i = 1; i < L; ++i)
         if (!(fabs(last_x[i]) <= TOL * dmax(bound[i], v->peak[i] * sc[i]))) return 0;
-    if (!stop && !(fabs(last_x[0] - (double)target) <=
-                   TOL * excursion + 4 * DBL_EPSILON * dmax(fabs((double)target), fabs((double)st->position))))
+    if (!stop && !(fabs(last_x[0] - (double)target) <= TOL * excursion + P->rounding * P->unit))
         return 0;
     memset(plan, 0, sizeof *plan);
     plan->order = L;
@@ -1949,9 +1947,8 @@ static sf_status append_rest(phases *ph, double distance, const double *bound, i
 }
 
 /* Whether the phases ph (no peaks), held to the bounds as Q says (its relaxations), end at
- * rest (and at the target, to the tolerance of the excursion or of reach, in P's units, where
- * that is more: see fill): the verdict into v */
-static int holds_whole(const pf *P, pf *Q, const phases *ph, verdict *v, int stop, double btol, double reach)
+ * rest (and at the target): the verdict into v */
+static int holds_whole(const pf *P, pf *Q, const phases *ph, verdict *v, int stop, double btol)
 {
     const int L = P->L;
     const double W[NW] = {0, 0, 0, 0, 0, 0};
@@ -1967,7 +1964,7 @@ static int holds_whole(const pf *P, pf *Q, const phases *ph, verdict *v, int sto
     run(L, x, ph, 0, ph->n, W, SETTLED);
     for (i = 1; i < L; ++i)
         if (!(fabs(x[i]) <= TOL * P->B[i])) v->ok = 0;
-    if (!stop && !(fabs(x[0] - P->T) <= TOL * dmax(v->excursion, reach) + P->rounding))
+    if (!stop && !(fabs(x[0] - P->T) <= TOL * v->excursion + P->rounding))
         v->ok = 0;
     return v->ok;
 }
@@ -2182,7 +2179,7 @@ static int bracket_running(int L, const sf_plan_start *st, sf_real target, sf_pl
  * caller checks it as a whole. So a controller that replans to the target it is already
  * going to gets the plan it is running, to the sample. */
 static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target, const sf_plan_limits *lim,
-                           phases *ph, double *distance)
+                           phases *ph)
 {
     const int L = P->L;
     const double R = (double)target - (double)st->position, v = (double)st->velocity;
@@ -2257,7 +2254,6 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
     ph->L = L;
     if (!(k > 0 && k < run.total_samples)) return 0;
     append_plan(ph, &run, L, k, conv);
-    *distance = D;
     return 1;
 }
 
@@ -2299,7 +2295,7 @@ static int fallback(pf *P, phases *ph, verdict *v, int stop, int mode, sf_status
         if (!to_zero(&Q, ph, v, x)) return 0;
         if ((*why = append_rest(ph, P->T - x[0], P->B + 1, L)) != SF_OK) return 0;
         Q = *P; /* the stop's relaxations are the search's (relax_nodes) */
-        return holds_whole(P, &Q, ph, v, stop, TOL, 0);
+        return holds_whole(P, &Q, ph, v, stop, TOL);
     }
     if (L == 2) { /* the velocity to 0 in one ramp, then the move */
         memset(ph, 0, sizeof *ph);
@@ -2314,7 +2310,7 @@ static int fallback(pf *P, phases *ph, verdict *v, int stop, int mode, sf_status
         vel_end = ph->n;
         if (!stop && (*why = append_rest(ph, P->T - x[0], P->B + 1, 2)) != SF_OK) return 0;
         Q.relax[1] = P->outside[1] ? vel_end : 0;
-        return holds_whole(P, &Q, ph, v, stop, TOL, 0);
+        return holds_whole(P, &Q, ph, v, stop, TOL);
     }
     /* the acceleration to 0 */
     Q.top = L - 2;
@@ -2337,7 +2333,7 @@ static int fallback(pf *P, phases *ph, verdict *v, int stop, int mode, sf_status
     Q.relax[1] = P->outside[1] ? vel_end : 0;
     Q.relax[2] = P->outside[2] ? first : 0;
     if (L == 4) Q.relax[3] = P->outside[3] ? 1 : 0;
-    return holds_whole(P, &Q, ph, v, stop, TOL, 0);
+    return holds_whole(P, &Q, ph, v, stop, TOL);
 }
 
 /* Both fallbacks (the search's stop then the move; the acceleration, the velocity stopped in
@@ -3712,14 +3708,14 @@ static int fill_candidate(sf_plan *plan, const candidate *c, const sf_plan_start
     double W[NW];
     memcpy(W, c->W, sizeof W);
     (void)fit(&F, c->n, &ph, W); /* its phases: the fit is deterministic */
-    return c->v.total <= SF_PLAN_MAX_SAMPLES && fill(plan, &F, st, target, &ph, W, &c->v, lim, stop, 0);
+    return c->v.total <= SF_PLAN_MAX_SAMPLES && fill(plan, &F, st, target, &ph, W, &c->v, lim, stop);
 }
 
 static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real target,
                            const sf_plan_limits *lim, int stop)
 {
     pf P;
-    double g[NVAR], n[NVAR], W[NW] = {0, 0, 0, 0, 0, 0}, Wg[NW], total = 0, running = 0;
+    double g[NVAR], n[NVAR], W[NW] = {0, 0, 0, 0, 0, 0}, Wg[NW], total = 0;
     double gs[NVAR], Ws[NW] = {0, 0, 0, 0, 0, 0}; /* the guide of a stop that lands on the target */
     phases ph, fb, kept;      /* kept: the sooner fallback (a start beyond a bound's, built first) */
     verdict vf, kept_v;
@@ -3820,16 +3816,15 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         }
     }
     /* the rest of the running rest-to-rest plan the start is a sample of, where it is one (a
-     * plan from the first sample of a running plan is the plan); its end held to that plan's
-     * tolerance, of its whole distance (the start sampled from it carries rounding of that size:
-     * with the rest's own excursion alone, 2 of 160,000 random restarts were refused) */
-    if (!stop && P.moving && rest_of_running(&P, st, target, lim, &fb, &running)) {
+     * plan from the first sample of a running plan is the plan); where its physical end misses
+     * the target, the searches */
+    if (!stop && P.moving && rest_of_running(&P, st, target, lim, &fb)) {
         pf Q = P;
-        if (holds_whole(&P, &Q, &fb, &vf, 0, TOL_BOUND, fabs(running) / P.unit)) {
+        if (holds_whole(&P, &Q, &fb, &vf, 0, TOL_BOUND)) {
             Q = P;
             Q.top = 1; /* (the rest's phases carry no peaks) */
             memset(W, 0, sizeof W);
-            if (fill(plan, &Q, st, target, &fb, W, &vf, lim, stop, fabs(running))) return SF_OK;
+            if (fill(plan, &Q, st, target, &fb, W, &vf, lim, stop)) return SF_OK;
         }
     }
     if (stop || P.moving) {
@@ -4064,7 +4059,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         }
         if (!best.found) return why == SF_E_ARG ? SF_E_ARG : SF_E_STATE;
         if (!(best.v.total <= SF_PLAN_MAX_SAMPLES)) return SF_E_ARG;
-        if (fill(plan, &P, st, target, &ph, W, &best.v, lim, stop, 0)) return SF_OK;
+        if (fill(plan, &P, st, target, &ph, W, &best.v, lim, stop)) return SF_OK;
         if (!shaped) break;
     }
     return SF_E_LIMITS;

@@ -154,7 +154,7 @@ typedef struct sf_plan_start {
  * such derivatives), where the part of the plan that brings it back ends:
  * docs/online-planning.md); the plan starts exactly at
  * `start`; its last sample is `target` to SF_PLAN_TOLERANCE of the plan's excursion (plus
- * the rounding of the positions), its end derivatives 0 to SF_PLAN_TOLERANCE of their bounds
+ * 16 ulp of the start's and the target's positions), its end derivatives 0 to SF_PLAN_TOLERANCE of their bounds
  * (or of the plan's own peaks where a start beyond a bound took them further). From a
  * sample of the plan sf_plan_compute gives for these limits and some distance to `target`,
  * the planner first tries to recognise that plan and returns its rest where it does (all of
