@@ -2706,9 +2706,9 @@ static void shaped_counts(const pf *T, const double *len, unsigned up, double *c
 /* The SHAPED candidates from segments (T->seg, len: arcs at +-B_L and holds, continuous
  * lengths) laid on the grid with their first 4 holds rounded down or up (at most 16 fits of
  * T's budget): the shortest that holds into *from (returns 1), else the one that passes its
- * bounds the least (0; -1: none fitted), its verdict in *best_v and its fit's peaks in
- * from_W (where not NULL) */
-static int shaped_best(pf *T, const double *len, double *from, verdict *best_v, double *from_W)
+ * bounds the least (0; -1: none fitted), its verdict in *best_v, its fit's peaks in from_W
+ * and its phases in from_ph (where not NULL) */
+static int shaped_best(pf *T, const double *len, double *from, verdict *best_v, double *from_W, phases *from_ph)
 {
     phases ph;
     verdict v;
@@ -2723,6 +2723,7 @@ static int shaped_best(pf *T, const double *len, double *from, verdict *best_v, 
                                        : v.worst < INF && (found < 0 || (found == 0 && v.worst < best_v->worst))) {
             memcpy(from, c, sizeof c);
             if (from_W != NULL) memcpy(from_W, W, sizeof W);
+            if (from_ph != NULL) *from_ph = ph;
             *best_v = v;
             found = v.ok;
         }
@@ -2759,7 +2760,7 @@ static void shaped_search(candidate *best, pf *T, const pf *P, shaped_lengths le
         if (q == 0) total = samples;
         if (!(total >= 8)) break;
         left = 16;
-        f = shaped_best(T, len, c, &v, NULL);
+        f = shaped_best(T, len, c, &v, NULL, NULL);
         if (f == 1 || (f == 0 && v.worst < least)) {
             memcpy(from, c, sizeof c);
             least = v.worst;
@@ -3144,7 +3145,7 @@ static void near_the_stop(candidate *best, const pf *P)
         }
         shaped_template(&T, mseg, m, first);
         left = 16;
-        if (k < 3) found = shaped_best(&T, mlen, from, &bv, NULL);
+        if (k < 3) found = shaped_best(&T, mlen, from, &bv, NULL, NULL);
         if (found >= 0) consider_own(best, &T, from, NEAR_BUDGET);
         /* and solved: the lengths that end at the target with the holds at their bounds */
         {
@@ -3303,6 +3304,13 @@ static int least_segments(const double *jerk, const double *dur, int n, int *seg
     return m;
 }
 
+/* The least time's profile as the call's lower bound solved it: least_on_the_grid's first,
+ * under the bounds as they are (solved 0: not solved there; n 0: none) */
+typedef struct least_profile {
+    int solved, n;
+    double jerk[8], dur[8];
+} least_profile;
+
 /* The least time's profile on the grid (a move or a stop at 3rd order, or a stop at 4th: the
  * same problem one derivative up, velocity to 0 under a_max, j_max, d_max), into best: its
  * lengths under the bounds as they are and with x_{L-1}'s lowered by 1, 2 and 4 samples' worth
@@ -3313,20 +3321,15 @@ static int least_segments(const double *jerk, const double *dur, int n, int *seg
  * to two. Their roundings (shaped_best) until one holds, and the search from it with a few
  * candidates of its own (from one that does not hold, a repair took 144,000 instructions a
  * call and ended at the bound in 45 of 2061 calls). The lengths are the continuous optimum's
- * already: no solve. */
-/* The least time's profile as the call's lower bound solved it: least_on_the_grid's first,
- * under the bounds as they are (solved 0: not solved there; n 0: none) */
-typedef struct least_profile {
-    int solved, n;
-    double jerk[8], dur[8];
-} least_profile;
-
-static void least_on_the_grid(candidate *best, const pf *P, const least_profile *first)
+ * already: no solve. 1 where a rounding holds at the lower bound: it is *best as it is, its
+ * phases in *at_bound. */
+static int least_on_the_grid(candidate *best, const pf *P, const least_profile *first, phases *at_bound)
 {
     static const double lowered[4] = {0, 1, 2, 4};
     double jerk[8], dur[8], len[NVAR], x[4], c[NVAR], from[NVAR], B[4], total = 0, least = INF;
     double Wc[NW], from_W[NW];
     verdict v, from_v;
+    phases ph;
     int seg[NVAR], q, i, m, p, arcs, left, f, third, with3, found = -1;
     pf T, kept;
     const int k = P->top == 2 ? 0 : P->L - 3; /* 0: a move or a stop at 3rd order; 1: a stop at 4th, one
@@ -3382,10 +3385,11 @@ static void least_on_the_grid(candidate *best, const pf *P, const least_profile 
             if (with3 && !third) T.slevel2 = 0; /* (the cruise's without it, where it does not hold) */
             left = 16;
             T.budget = &left;
-            f = shaped_best(&T, len, c, &v, Wc);
+            f = shaped_best(&T, len, c, &v, Wc, &ph);
             if (f == 1 || (f == 0 && v.worst < least)) {
                 memcpy(from, c, sizeof c);
                 memcpy(from_W, Wc, sizeof Wc);
+                if (f == 1) *at_bound = ph;
                 from_v = v;
                 least = v.worst;
                 found = f;
@@ -3401,8 +3405,10 @@ static void least_on_the_grid(candidate *best, const pf *P, const least_profile 
         memcpy(best->n, from, sizeof from);
         memcpy(best->W, from_W, sizeof from_W);
         best->v = from_v;
-    } else if (found == 1)
-        consider_own(best, &kept, from, LEAST_BUDGET);
+        return 1;
+    }
+    if (found == 1) consider_own(best, &kept, from, LEAST_BUDGET);
+    return 0;
 }
 
 /* An arc of seg, len (m) in which x_{L-1} passes 0 with x_{L-2} at its bound there (within
@@ -3807,11 +3813,14 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
      * for the start among running plans where this one ends it. */
     fast.found = 0;
     if (P.moving && P.lower > 0 && (P.L == 3 || (P.L == 4 && stop))) { /* (3rd order, a stop at 4th) */
-        least_on_the_grid(&fast, &P, &lp);
+        const int at_bound = least_on_the_grid(&fast, &P, &lp, &ph);
         /* the plan, where its physical end holds (a level held for 1e5 samples and more may
-         * miss it: then the searches) */
+         * miss it: then the searches); a rounding at the bound with the phases of its fit */
         if (fast.found && fast.v.total <= P.lower) {
-            if (fill_candidate(plan, &fast, st, target, lim, stop)) return SF_OK;
+            const int filled = at_bound ? fast.v.total <= SF_PLAN_MAX_SAMPLES &&
+                                              fill(plan, &fast.P, st, target, &ph, fast.W, &fast.v, lim, stop)
+                                        : fill_candidate(plan, &fast, st, target, lim, stop);
+            if (filled) return SF_OK;
             fast.found = 0;
         }
     }
