@@ -470,6 +470,17 @@ def test_restarts_that_only_the_bisection_on_the_scaled_miss_finds(x, bounds, ts
     _holds(p, run.state(k), bounds)
 
 
+def test_a_restart_two_samples_before_a_long_cruise():
+    # acceleration 2e-12 m/s^2 there: the guess from the first arc's way (R + 0.75 v^2 / a,
+    # 3.7e11 m) is a plan sf_plan_compute refuses, which ended the search for the running plan
+    # before the other guesses and the bisection (10000003 samples, the search's, where the rest
+    # takes 10000002)
+    run = snapff.plan(10.0, 1.0, 1.0, 1.0, 1.0, ts=1e-6)
+    k = sum(run.phase_samples[:7]) - 2
+    p = snapff.plan_from(run.state(k), 10.0, 1.0, 1.0, 1.0, 1.0, ts=1e-6)
+    assert p.total_samples == run.total_samples - k == 10000002
+
+
 def test_a_3rd_order_restart_takes_the_fewest_samples():
     # at 3rd order the same target gives the least time's own profile where that reaches the
     # lower bound: as many samples as the running plan's rest, or fewer where the rest is not

@@ -2091,11 +2091,12 @@ static double scaled_miss(const sf_plan *run, double D, double R, const sf_plan_
                           const double *bound, double *dj)
 {
     const int i = sf_plan_phase_of(run, k);
-    const double h = (double)run->ts, v = (double)st->velocity, start = (double)(k - run->phase_start[i]) * h;
-    double lo = 0, hi = h, x[4], c;
+    const double h = (double)run->ts, v = (double)st->velocity;
+    double lo = 0, hi = h, x[4], c, start;
     int it;
     *dj = 0;
     if (i < 0 || i >= run->n_phases) return INF;
+    start = (double)(k - run->phase_start[i]) * h;
     for (it = 0; it < 60; ++it) {
         const double m = 0.5 * (lo + hi);
         plan_at(run, i, start + m, x);
@@ -2115,8 +2116,9 @@ static double scaled_miss(const sf_plan *run, double D, double R, const sf_plan_
  * the start's set of lengths, where it is 0, so a bisection on its sign, in log D, each
  * distance tried as running_rest_at does (lo, hi and D signed as R). To the set's width
  * (about 1 / (8 N) of D, N the plan's samples), then the three distances between the last
- * two: at most about 3 + log2(8 N) + 3 plans. 1 with the start's plan in run, *D its
- * distance, *k its sample. */
+ * two. At most 2 + 20 (hi raised, a second half) + 64 distances, 3 plans each where the miss
+ * is 0 and 1 else, and the last three's 6: about log2(8 N) + 10 plans where the ends differ
+ * at once. 1 with the start's plan in run, *D its distance, *k its sample. */
 static int bracket_running(int L, const sf_plan_start *st, sf_real target, sf_plan_limits *l, const double *bound,
                            double R, double lo, double hi, double *D, sf_plan *run, int64_t *k)
 {
@@ -2199,13 +2201,20 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
     for (g = -1; g < 14 && !found; ++g) {
         double Dp = 0, Fp = 0;
         const double a = (double)st->acceleration;
+        int planned = 1;
         if (g < 0 && !(L >= 3 && a * v > 0)) continue;
+        /* (g = -1: the way the first arc went, for a start in it; a tiny acceleration makes it
+         * far too long, a plan refused: then on to the next guess) */
         D = g < 0 ? R + (L == 3 ? 2.0 / 3.0 : 0.75) * v * v / a : guess[g] * R;
         /* the fixed point of D -> D v / v0(k(D)), by the secant method (the plain iteration
          * creeps where the lengths change with D) */
-        for (it = 0; it < 16; ++it) {
+        for (it = 0; it < 16 && planned; ++it) {
             double F, Dn;
-            if (!running_sample(&run, &l, D, R, v, &k)) return 0;
+            if (!running_sample(&run, &l, D, R, v, &k)) {
+                if (g >= 0) return 0;
+                planned = 0;
+                break;
+            }
             sf_plan_eval(&run, k, &s);
             if (!(fabs((double)s.velocity) > 0)) break;
             F = D * v / (double)s.velocity - D;
@@ -2217,10 +2226,10 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
             D = Dn;
             if (fabs(D - Dp) <= 4 * DBL_EPSILON * fabs(D)) break;
         }
-        found = running_rest_at(L, st, target, &l, bound, R, &D, &run, &k, &near);
+        if (planned) found = running_rest_at(L, st, target, &l, bound, R, &D, &run, &k, &near);
     }
     /* the bisection on the scaled miss, where the start's acceleration tells the half */
-    if (!found && (double)st->acceleration != 0) {
+    if (!found && L >= 3 && (double)st->acceleration != 0) {
         const int first_half = (double)st->acceleration * v > 0;
         found = bracket_running(L, st, target, &l, bound, R, first_half ? R : 2 * R, first_half ? 2 * R : 8 * R, &D,
                                 &run, &k);
