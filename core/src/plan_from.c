@@ -1829,7 +1829,14 @@ static int physical(sf_plan *plan, const pf *P, const sf_plan_start *st, const p
     x[3] = L >= 4 ? (double)st->jerk : 0;
     for (p = 0; p < n; ++p) {
         const double u = phase_u(ph, p, W) * sc[L], tau = ph->len[p] * h;
-        /* the start as it is until a sample has passed (1e-300 stays, not its 0 in samples) */
+        /* the start as it is until a sample has passed (1e-300 stays, not its 0 in samples);
+         * the structure's zeros are the sums' rounding taken out, so a sum far from 0 is a
+         * profile that does not hold: a step of x_i (of 4.7e-12 of what x_{i+1} changes it
+         * by in a sample at most, over 8000 random plans; 1e4 samples' worth in one from the
+         * fuzz target, at bounds 1e-16 apart) */
+        if (start > 0 && ph->rest[p] > 0 && !write)
+            for (i = ph->rest[p]; i < L; ++i)
+                if (!(fabs(x[i]) <= 1e-6 * dmin(P->B[i], P->B[i + 1]) * sc[i])) return 0;
         if (start > 0) settle(L, x, ph, p);
         start += (int64_t)ph->len[p];
         if (write) {
@@ -3734,7 +3741,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     double gs[NVAR], Ws[NW] = {0, 0, 0, 0, 0, 0}; /* the guide of a stop that lands on the target */
     phases ph, fb, kept;      /* kept: the sooner fallback (a start beyond a bound's, built first) */
     verdict vf, kept_v;
-    int kept_ok = 0, any_outside = 0;
+    int kept_ok = 0, any_outside = 0, took_fallback = 0;
     candidate best;
     candidate extra; /* the best of the starts from the holds' guides where the bang-bang one
                         does not converge, the level and the plateau forms: shaped on its own
@@ -4066,6 +4073,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         }
         if (!(best.found && best.v.total <= P.lower)) { /* the fallback, where it comes sooner */
             if (kept_ok && (!best.found || sooner(&kept_v, &best.v))) {
+                took_fallback = 1;
                 ph = kept;
                 best.v = kept_v;
                 memset(W, 0, sizeof W);
@@ -4079,6 +4087,15 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         if (!(best.v.total <= SF_PLAN_MAX_SAMPLES)) return SF_E_ARG;
         if (fill(plan, &P, st, target, &ph, W, &best.v, lim, stop)) return SF_OK;
         if (!shaped) break;
+    }
+    /* the best's physical plan does not hold (fill: a structure's zero far from its sums, at
+     * bounds many decades apart): the fallback's, where there is one and it was not that */
+    if (!kept_ok && !any_outside) kept_ok = sooner_fallback(&base, &kept, &kept_v, stop, &why, &fb);
+    if (kept_ok && !took_fallback) {
+        P = base;
+        P.top = 1;
+        memset(W, 0, sizeof W);
+        if (fill(plan, &P, st, target, &kept, W, &kept_v, lim, stop)) return SF_OK;
     }
     return SF_E_LIMITS;
 }
