@@ -917,6 +917,10 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
     for (p = 0; p < ph->n; ++p) {
         const double t = ph->len[p], u = phase_u(ph, p, W);
         int held[4], free_to_cross[4];
+        /* a structural zero far from its sum: a step of x_i the bounds forbid (physical) */
+        if (ph->rest[p] > 0)
+            for (i = ph->rest[p]; i < L; ++i)
+                if (!(fabs(x[i]) <= 1e-6 * dmin(P->B[i], P->B[i + 1]))) return;
         settle(L, x, ph, p);
         if (!(t > 0)) continue;
         for (i = 1; i < L; ++i) held[i] = back[i] || !(p < P->relax[i]);
