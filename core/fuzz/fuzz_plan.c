@@ -520,9 +520,10 @@ static void check_from(fz *z, const sf_plan *src, const sf_plan_limits *l0)
     if (plan.order >= 3 && plan.outside == 0) {
         /* (less the time the plan's tolerance at its end could save: a plan that ends within
          * it, its velocity and acceleration within 2 tolerances of their bounds and its
-         * position within 2 of its excursion plus the stop's way, is a stop from there and a
-         * move over that way short of the exact one; where a_max is 1e6 j_max ts or more, the
-         * acceleration's tolerance alone is thousands of samples) */
+         * position within 2 of its excursion, and 16 ulp of the start's and the target's
+         * positions, plus the stop's way, is a stop from there and a move over that way short
+         * of the exact one; where a_max is 1e6 j_max ts or more, the acceleration's tolerance
+         * alone is thousands of samples, and at positions of 1e300 the ulp are 1e285 m) */
         sf_real least = -1, t_stop = 0, t_way = 0;
         const double tol = 2 * SF_PLAN_TOLERANCE;
         const sf_plan_start end = {0, (sf_real)(tol * (double)l.v_max), (sf_real)(tol * (double)l.a_max), 0};
@@ -537,6 +538,7 @@ static void check_from(fz *z, const sf_plan *src, const sf_plan_limits *l0)
             least = least_stop;
         if (ls == SF_OK && sf_plan_least_time(&end, 0, &l, 1, &t_stop) == SF_OK) {
             const double way = tol * fabs((double)plan.target - (double)s.position) +
+                               16 * DBL_EPSILON * (fabs((double)plan.target) + fabs((double)s.position)) +
                                (double)end.velocity * (double)t_stop; /* (the stop's way, at most) */
             (void)sf_plan_least_time(&rest, (sf_real)way, &l, 0, &t_way);
             FZ_CHECK((double)plan.total_samples * (double)l.ts >=
