@@ -1816,11 +1816,12 @@ static void relax_nodes(pf *P)
     for (i = 1; i < P->L; ++i) P->relax[i] = P->outside[i] ? (1 << (P->L - i)) - 1 : 0;
 }
 
-/* The phases' physical states, propagated in physical units from the exact start: into
- * plan when write, else only whether every one of them is finite; the end state into end
- * and the largest distance from the start at a phase's end into *excursion. */
+/* The phases' physical states, propagated in physical units from the exact start, into
+ * plan's phase table (and its total_samples); 0 where one is not finite or a structural zero
+ * is far from its sum. The end state into end and the largest distance from the start at a
+ * phase's end into *excursion. */
 static int physical(sf_plan *plan, const pf *P, const sf_plan_start *st, const phases *ph, const double *W,
-                    const double *sc, int n, int write, double *end, double *excursion)
+                    const double *sc, int n, double *end, double *excursion)
 {
     const int L = P->L;
     const double h = (double)plan->ts;
@@ -1838,24 +1839,21 @@ static int physical(sf_plan *plan, const pf *P, const sf_plan_start *st, const p
          * profile that does not hold: a step of x_i (of 4.7e-12 of what x_{i+1} changes it
          * by in a sample at most, over 8000 random plans; 1e4 samples' worth in one from the
          * fuzz target, at bounds 1e-16 apart) */
-        if (start > 0 && ph->rest[p] > 0 && !write)
+        if (start > 0 && ph->rest[p] > 0)
             for (i = ph->rest[p]; i < L; ++i)
                 if (!(fabs(x[i]) <= 1e-6 * dmin(P->B[i], P->B[i + 1]) * sc[i])) return 0;
         if (start > 0) settle(L, x, ph, p);
-        start += (int64_t)ph->len[p];
-        if (write) {
-            plan->phase_samples[p] = (int64_t)ph->len[p];
-            plan->phase_start[p] = start - plan->phase_samples[p];
-            plan->p0[p] = (sf_real)x[0];
-            plan->v0[p] = (sf_real)x[1];
-            plan->a0[p] = (sf_real)(L == 2 ? u : x[2]);
-            plan->j0[p] = (sf_real)(L == 3 ? u : L == 4 ? x[3] : 0);
-            plan->s0[p] = (sf_real)(L == 4 ? u : 0);
-        } else if (!isfinite(u)) {
-            return 0;
-        }
-        for (i = 0; i < L && !write; ++i)
+        if (!isfinite(u)) return 0;
+        for (i = 0; i < L; ++i)
             if (!sf__finite((sf_real)x[i])) return 0;
+        start += (int64_t)ph->len[p];
+        plan->phase_samples[p] = (int64_t)ph->len[p];
+        plan->phase_start[p] = start - plan->phase_samples[p];
+        plan->p0[p] = (sf_real)x[0];
+        plan->v0[p] = (sf_real)x[1];
+        plan->a0[p] = (sf_real)(L == 2 ? u : x[2]);
+        plan->j0[p] = (sf_real)(L == 3 ? u : L == 4 ? x[3] : 0);
+        plan->s0[p] = (sf_real)(L == 4 ? u : 0);
         if (tau > 0) advance(L, x, u, tau);
         *excursion = dmax(*excursion, fabs(x[0] - (double)st->position));
     }
@@ -1871,30 +1869,28 @@ static int physical(sf_plan *plan, const pf *P, const sf_plan_start *st, const p
  * the plan's tolerance (of its excursion, of each bound or peak; and the position by 16 ulp
  * of the start's and the target's, the search's rounding: P->rounding): bounds and a sample
  * time that meet only in samples, a move far below what a sample at v_max covers */
-static int fill(sf_plan *plan, const pf *P, const sf_plan_start *st, sf_real target, const phases *ph,
+static int fill(sf_plan *dst, const pf *P, const sf_plan_start *st, sf_real target, const phases *ph,
                 const double *W, const verdict *v, const sf_plan_limits *lim, int stop)
 {
     const int L = P->L, n = ph->n > 0 ? ph->n : 1; /* at rest at the target already: one empty phase */
     const double bound[4] = {0, (double)lim->v_max, (double)lim->a_max, (double)lim->j_max};
     double sc[5], last_x[4], excursion = stop ? 0 : fabs((double)target - (double)st->position);
-    sf_plan probe;
+    sf_plan out, *const plan = &out; /* (copied to *dst once it holds) */
     int i;
     /* sc[i]: one x_i in physical units, v_max / h^(i-1) */
     sc[0] = P->unit;
     sc[1] = (double)lim->v_max;
     for (i = 2; i <= 4; ++i) sc[i] = sc[i - 1] / (double)lim->ts;
-    probe.ts = lim->ts;
-    if (!physical(&probe, P, st, ph, W, sc, n, 0, last_x, &excursion)) return 0;
+    memset(plan, 0, sizeof *plan);
+    plan->ts = lim->ts;
+    if (!physical(plan, P, st, ph, W, sc, n, last_x, &excursion)) return 0;
     for (i = 1; i < L; ++i)
         if (!(fabs(last_x[i]) <= TOL * dmax(bound[i], v->peak[i] * sc[i]))) return 0;
     if (!stop && !(fabs(last_x[0] - (double)target) <= TOL * excursion + P->rounding * P->unit))
         return 0;
-    memset(plan, 0, sizeof *plan);
     plan->order = L;
     plan->n_phases = n;
-    plan->ts = lim->ts;
     plan->from_state = 1;
-    (void)physical(plan, P, st, ph, W, sc, n, 1, last_x, &excursion);
     plan->peak_velocity = (sf_real)dmax(v->peak[1] * sc[1], fabs((double)st->velocity));
     plan->peak_acceleration = (sf_real)(L >= 3 ? dmax(v->peak[2] * sc[2], fabs((double)st->acceleration)) : v->peak[2] * sc[2]);
     plan->peak_jerk = (sf_real)(L == 4 ? dmax(v->peak[3] * sc[3], fabs((double)st->jerk)) : L == 3 ? v->peak[3] * sc[3] : INF);
@@ -1913,6 +1909,7 @@ static int fill(sf_plan *plan, const pf *P, const sf_plan_start *st, sf_real tar
         plan->target = stop ? end.position : target;
     }
     plan->distance = plan->target - plan->start_position;
+    *dst = out;
     return 1;
 }
 
