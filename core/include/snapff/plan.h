@@ -154,11 +154,13 @@ typedef struct sf_plan_start {
  * such derivatives), where the part of the plan that brings it back ends:
  * docs/online-planning.md); the plan starts exactly at
  * `start`; its last sample is `target` to SF_PLAN_TOLERANCE of the plan's excursion (plus
- * 16 ulp of the start's and the target's positions), its end derivatives 0 to SF_PLAN_TOLERANCE of their bounds
- * (or of the plan's own peaks where a start beyond a bound took them further). From a
- * sample of the plan sf_plan_compute gives for these limits and some distance to `target`,
- * the planner first tries to recognise that plan and returns its rest where it does (all of
- * Table I's samples, all of 1000 random ones: docs/online-planning.md).
+ * 16 ulp of the start's and the target's positions), its end derivatives 0 to
+ * SF_PLAN_TOLERANCE of their bounds (or of the plan's own peaks where a start beyond a bound
+ * took them further). From a sample of the plan sf_plan_compute gives for these limits and
+ * some distance to `target`, the planner tries to recognise that plan and returns its rest
+ * where it does (all of Table I's samples, about 99.5 % of 80,000 random 4th-order ones:
+ * docs/online-planning.md); at 3rd order, after the least time's own profile on the grid,
+ * which is the plan where it reaches the lower bound (as many samples as the rest, or fewer).
  *
  * The profile: one of a few templates of whole-sample phases (plan_from.c), its lengths
  * chosen by a bounded search and its peaks fitted so that the end is exact.
