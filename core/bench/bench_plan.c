@@ -12,7 +12,8 @@
  * switch to such a plan (sf_sampler_retarget), ns per call, median of repeats.
  *
  * Same-target restarts: random samples of random running plans back to their own target, how
- * many plans take exactly the running plan's remaining samples (N / 50 plans, at most 20000).
+ * many plans take exactly the running plan's remaining samples (10,000 plans of each order,
+ * 8 samples each, whatever N: about 5 s).
  *
  *     bench_plan [N]    N inputs for the plans from a state (default 1e6; e.g. 1e4 to try) */
 #include <math.h>
@@ -339,6 +340,6 @@ int main(int argc, char **argv)
     worst_case_sweep();
     if (n_from < 1) return 2;
     from_state_sweep(n_from);
-    restart_tally(n_from / 50 < 20000 ? n_from / 50 : 20000);
+    restart_tally(20000);
     return 0;
 }

@@ -46,8 +46,8 @@
  *       velocity, and the acceleration and jerk the order keeps);
  *       has outside bits exactly for the derivatives the start was beyond;
  *       ends at rest at the target (the asked one; a stop's own): after the move exactly; its
- *       last phase's polynomial at the target to SF_PLAN_TOLERANCE of the excursion (plus 16 ulp
- *       of the start's and the target's positions), its derivatives at 0 to SF_PLAN_TOLERANCE of their bounds; a plan
+ *       last phase's polynomial at the target to SF_PLAN_TOLERANCE of the excursion (plus 16
+ *       DBL_EPSILON (|start| + |target|)), its derivatives at 0 to SF_PLAN_TOLERANCE of their bounds; a plan
  *       of no samples only from the target at rest (to the same tolerance);
  *       keeps every bound (relative SF_PLAN_TOLERANCE) at every sample of a plan of up to
  *       FROM_FULL samples, and around every phase boundary and at fuzzer-chosen samples of a
@@ -520,8 +520,8 @@ static void check_from(fz *z, const sf_plan *src, const sf_plan_limits *l0)
     if (plan.order >= 3 && plan.outside == 0) {
         /* (less the time the plan's tolerance at its end could save: a plan that ends within
          * it, its velocity and acceleration within 2 tolerances of their bounds and its
-         * position within 2 of its excursion, and 16 ulp of the start's and the target's
-         * positions, plus the stop's way, is a stop from there and a move over that way short
+         * position within 2 of its excursion and 16 DBL_EPSILON (|start| + |target|), plus
+         * the stop's way, is a stop from there and a move over that way short
          * of the exact one; where a_max is 1e6 j_max ts or more, the acceleration's tolerance
          * alone is thousands of samples, and at positions of 1e300 the ulp are 1e285 m) */
         sf_real least = -1, t_stop = 0, t_way = 0;

@@ -1866,8 +1866,8 @@ static int physical(sf_plan *plan, const pf *P, const sf_plan_start *st, const p
 
 /* The plan of the profile (phases ph, peaks W); 0 with the plan unchanged where its physical
  * values pass double's range, or its physical end misses rest at the target by more than
- * the plan's tolerance (of its excursion, of each bound or peak; and the position by 16 ulp
- * of the start's and the target's, the search's rounding: P->rounding): bounds and a sample
+ * the plan's tolerance (of its excursion, of each bound or peak; and the position by 16
+ * DBL_EPSILON (|start| + |target|), the search's rounding: P->rounding): bounds and a sample
  * time that meet only in samples, a move far below what a sample at v_max covers */
 static int fill(sf_plan *dst, const pf *P, const sf_plan_start *st, sf_real target, const phases *ph,
                 const double *W, const verdict *v, const sf_plan_limits *lim, int stop)

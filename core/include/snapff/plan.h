@@ -154,7 +154,7 @@ typedef struct sf_plan_start {
  * such derivatives), where the part of the plan that brings it back ends:
  * docs/online-planning.md); the plan starts exactly at
  * `start`; its last sample is `target` to SF_PLAN_TOLERANCE of the plan's excursion (plus
- * 16 ulp of the start's and the target's positions), its end derivatives 0 to
+ * 16 DBL_EPSILON (|start| + |target|)), its end derivatives 0 to
  * SF_PLAN_TOLERANCE of their bounds (or of the plan's own peaks where a start beyond a bound
  * took them further). From a sample of the plan sf_plan_compute gives for these limits and
  * some distance to `target`, the planner tries to recognise that plan and returns its rest
@@ -177,7 +177,8 @@ typedef struct sf_plan_start {
  * for the holds that ease the snap's steps, 214 for the fallbacks, twice
  * for a start beyond a bound, those two again where a shaped plan's physical end misses the
  * target; and about 1100 rest-to-rest plans to recognise a running one), but not
- * fast: tens of us to a few ms on a PC; plan outside the real-time cycle, from the running
+ * real-time: a few us at the median, about a ms for a 4th-order retarget and a few ms at
+ * worst on a PC; plan outside the real-time cycle, from the running
  * plan's state at a sample at least the planner's worst time ahead, and switch with
  * sf_sampler_retarget when the sampler gets there (examples/c/retarget.c).
  * @return SF_OK; SF_E_ARG for null pointers or a move of more than SF_PLAN_MAX_SAMPLES
