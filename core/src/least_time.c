@@ -162,11 +162,14 @@ static int usable(double x, double v0, double a0, double V, double A, double J)
     return V > 0 && A > 0 && J > 0 && isfinite(x + v0 + a0 + V + A + J) && keeps(v0, a0, V, A, J);
 }
 
-/* the fastest stop: its time, its way into *way, and into *frame the sign of the frame it
- * starts down in (+1: its first arc's jerk -J) */
+/* the sign of the frame the fastest stop from (v0, a0) starts down in (+1: its first arc's
+ * jerk -J) */
+static double stop_frame(double v0, double a0, double J) { return braked(v0, a0, J) >= 0 ? 1 : -1; }
+
+/* the fastest stop: its time, its way into *way, and into *frame its frame (stop_frame) */
 static double fastest_stop(double v0, double a0, double A, double J, double *way, double *frame)
 {
-    const double f = braked(v0, a0, J) >= 0 ? 1 : -1;
+    const double f = stop_frame(v0, a0, J);
     const double t = to_rest(f * v0, f * a0, A, J, way);
     *way *= f;
     *frame = f;
@@ -281,7 +284,7 @@ double sf__least_time_near(double D, double dd, double v0, double a0, double V, 
 
 int sf__least_stop_profile(double v0, double a0, double V, double A, double J, double *jerk, double *len)
 {
-    const double f = braked(v0, a0, J) >= 0 ? 1 : -1;
+    const double f = stop_frame(v0, a0, J);
     double t[3];
     if (!usable(0, v0, a0, V, A, J)) return 0;
     rest_times(f * v0, f * a0, A, J, t); /* in the frame where it starts down (fastest_stop's) */

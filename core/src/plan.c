@@ -1266,10 +1266,9 @@ int sf_plan_phase_of(const sf_plan *plan, int64_t k)
     return plan->n_phases; /* not reached */
 }
 
-/* The polynomial of phase `phase` at sample k (k may be the phase's end). */
-static void eval_poly(const sf_plan *plan, int phase, int64_t k, sf_plan_state *out)
+/* The polynomial of phase `phase`, t seconds into it (at a sample: since_start). */
+static void eval_poly(const sf_plan *plan, int phase, sf_real t, sf_plan_state *out)
 {
-    const sf_real t = sf__from_i64(k - plan->phase_start[phase]) * plan->ts;
     const sf_real v = plan->v0[phase], a = plan->a0[phase], j = plan->j0[phase];
     const sf_real s = plan->s0[phase];
     out->position = plan->p0[phase] + t * (v + t * (a / 2 + t * (j / 6 + t * s / 24)));
@@ -1277,6 +1276,14 @@ static void eval_poly(const sf_plan *plan, int phase, int64_t k, sf_plan_state *
     out->acceleration = a + t * (j + t * s / 2);
     out->jerk = j + t * s;
     out->snap = s;
+}
+
+void sf__plan_poly(const sf_plan *plan, int phase, sf_real t, sf_plan_state *out) { eval_poly(plan, phase, t, out); }
+
+/* The time of sample k from the start of phase `phase` (k may be the phase's end). */
+static sf_real since_start(const sf_plan *plan, int phase, int64_t k)
+{
+    return sf__from_i64(k - plan->phase_start[phase]) * plan->ts;
 }
 
 /* The second half is the first, point-mirrored about the midpoint, sample by sample:
@@ -1300,7 +1307,7 @@ void sf_plan_eval_phase(const sf_plan *plan, int phase, int64_t k, sf_plan_state
         out->position = plan->from_state ? plan->target : plan->distance;
         out->velocity = out->acceleration = out->jerk = out->snap = 0;
     } else if (plan->from_state) {
-        eval_poly(plan, phase, k, out);
+        eval_poly(plan, phase, since_start(plan, phase, k), out);
     } else if (phase > plan->n_phases / 2) {
         /* the mirrored sample, evaluated in the phase that holds it (as sf_plan_eval does:
          * the end of phase n - 1 - phase is the start of the next non-empty one), so that the
@@ -1310,7 +1317,7 @@ void sf_plan_eval_phase(const sf_plan *plan, int phase, int64_t k, sf_plan_state
         int pm = plan->n_phases - 1 - phase;
         sf_plan_state m;
         while (pm < mid && km >= plan->phase_start[pm] + plan->phase_samples[pm]) ++pm;
-        eval_poly(plan, pm, km, &m);
+        eval_poly(plan, pm, since_start(plan, pm, km), &m);
         out->position = plan->distance - m.position;
         out->velocity = m.velocity;
         out->acceleration = -m.acceleration;
@@ -1327,7 +1334,7 @@ void sf_plan_eval_phase(const sf_plan *plan, int phase, int64_t k, sf_plan_state
             out->jerk = out->snap = 0;
         }
     } else {
-        eval_poly(plan, phase, k, out);
+        eval_poly(plan, phase, since_start(plan, phase, k), out);
     }
 }
 

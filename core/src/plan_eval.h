@@ -4,6 +4,10 @@
 
 #include "snapff/plan.h"
 
+/* The state t seconds into phase `phase` (0 .. n_phases - 1), from its polynomial as stored
+ * (not the mirrored evaluation of a rest-to-rest plan's second half): between samples too. */
+void sf__plan_poly(const sf_plan *plan, int phase, sf_real t, sf_plan_state *out);
+
 /* The plan state at sample k from the polynomial of `phase` (-1: rest at 0; n_phases: rest at
  * the target). */
 void sf_plan_eval_phase(const sf_plan *plan, int phase, int64_t k, sf_plan_state *out);

@@ -527,6 +527,21 @@ static void bake(phases *ph, const double *W)
 }
 
 /* The structure's zeros at the start of phase p (ph->rest). */
+/* Whether the structure's zeros at phase p's start (phases.rest) are the sums' rounding: each
+ * x_i it sets to 0 within 1e-6 of the smaller of its bound and what x_{i+1}'s changes it by
+ * in a sample (B in samples; sc: their physical units, NULL in samples). Else the profile
+ * does not hold: a step of x_i the bounds forbid, which a check at the samples cannot see
+ * (4.7e-12 of it at most over 8000 random plans; 1e4 samples' worth in one from the fuzz
+ * target, at bounds 1e-16 apart). */
+static int zeros_hold(const pf *P, const double *x, const phases *ph, int p, const double *sc)
+{
+    int i;
+    if (ph->rest[p] > 0)
+        for (i = ph->rest[p]; i < P->L; ++i)
+            if (!(fabs(x[i]) <= 1e-6 * dmin(P->B[i], P->B[i + 1]) * (sc != NULL ? sc[i] : 1))) return 0;
+    return 1;
+}
+
 static void settle(int L, double *x, const phases *ph, int p)
 {
     int i;
@@ -917,10 +932,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
     for (p = 0; p < ph->n; ++p) {
         const double t = ph->len[p], u = phase_u(ph, p, W);
         int held[4], free_to_cross[4];
-        /* a structural zero far from its sum: a step of x_i the bounds forbid (physical) */
-        if (ph->rest[p] > 0)
-            for (i = ph->rest[p]; i < L; ++i)
-                if (!(fabs(x[i]) <= 1e-6 * dmin(P->B[i], P->B[i + 1]))) return;
+        if (!zeros_hold(P, x, ph, p, NULL)) return;
         settle(L, x, ph, p);
         if (!(t > 0)) continue;
         for (i = 1; i < L; ++i) held[i] = back[i] || !(p < P->relax[i]);
@@ -1834,14 +1846,8 @@ static int physical(sf_plan *plan, const pf *P, const sf_plan_start *st, const p
     x[3] = L >= 4 ? (double)st->jerk : 0;
     for (p = 0; p < n; ++p) {
         const double u = phase_u(ph, p, W) * sc[L], tau = ph->len[p] * h;
-        /* the start as it is until a sample has passed (1e-300 stays, not its 0 in samples);
-         * the structure's zeros are the sums' rounding taken out, so a sum far from 0 is a
-         * profile that does not hold: a step of x_i (of 4.7e-12 of what x_{i+1} changes it
-         * by in a sample at most, over 8000 random plans; 1e4 samples' worth in one from the
-         * fuzz target, at bounds 1e-16 apart) */
-        if (start > 0 && ph->rest[p] > 0)
-            for (i = ph->rest[p]; i < L; ++i)
-                if (!(fabs(x[i]) <= 1e-6 * dmin(P->B[i], P->B[i + 1]) * sc[i])) return 0;
+        /* the start as it is until a sample has passed (1e-300 stays, not its 0 in samples) */
+        if (start > 0 && !zeros_hold(P, x, ph, p, sc)) return 0;
         if (start > 0) settle(L, x, ph, p);
         if (!isfinite(u)) return 0;
         for (i = 0; i < L; ++i)
@@ -2078,18 +2084,6 @@ static int running_rest_at(int L, const sf_plan_start *st, sf_real target, sf_pl
     return 0;
 }
 
-/* The state of plan run (order L) at tau seconds into its phase i, from the phase's
- * polynomial, into x (position, velocity, acceleration, jerk) */
-static void plan_at(const sf_plan *run, int i, double tau, double *x)
-{
-    const double s = run->order == 4 ? (double)run->s0[i] : 0, j = (double)run->j0[i], a = (double)run->a0[i];
-    const double v = (double)run->v0[i];
-    x[0] = (double)run->p0[i] + tau * (v + tau * (a / 2 + tau * (j / 6 + tau * s / 24)));
-    x[1] = v + tau * (a + tau * (j / 2 + tau * s / 6));
-    x[2] = a + tau * (j + tau * s / 2);
-    x[3] = j + s * tau;
-}
-
 /* The start against plan run of distance D (its sample k the last whose way to go per
  * velocity is at least the start's, R / v: running_sample): at the instant between k and
  * k + 1 where that ratio is the start's, the plan scaled to the start's velocity; its
@@ -2100,22 +2094,36 @@ static double scaled_miss(const sf_plan *run, double D, double R, const sf_plan_
 {
     const int i = sf_plan_phase_of(run, k);
     const double h = (double)run->ts, v = (double)st->velocity;
-    double lo = 0, hi = h, x[4], c, start;
+    double lo = 0, hi = h, c, start;
+    sf_plan_state x;
     int it;
     *dj = 0;
     if (i < 0 || i >= run->n_phases) return INF;
     start = (double)(k - run->phase_start[i]) * h;
     for (it = 0; it < 60; ++it) {
         const double m = 0.5 * (lo + hi);
-        plan_at(run, i, start + m, x);
-        if (fabs(D - x[0]) * fabs(v) >= fabs(R) * fabs(x[1])) lo = m;
+        sf__plan_poly(run, i, (sf_real)(start + m), &x);
+        if (fabs(D - (double)x.position) * fabs(v) >= fabs(R) * fabs((double)x.velocity)) lo = m;
         else hi = m;
     }
-    plan_at(run, i, start + 0.5 * (lo + hi), x);
-    c = v / x[1];
+    sf__plan_poly(run, i, (sf_real)(start + 0.5 * (lo + hi)), &x);
+    c = v / (double)x.velocity;
     if (!isfinite(c)) return INF;
-    if (run->order == 4) *dj = (c * x[3] - (double)st->jerk) / bound[2];
-    return (c * x[2] - (double)st->acceleration) / bound[1];
+    if (run->order == 4) *dj = (c * (double)x.jerk - (double)st->jerk) / bound[2];
+    return (c * (double)x.acceleration - (double)st->acceleration) / bound[1];
+}
+
+/* One distance x of bracket_running's: its plan into run and sample into *k, its scaled miss
+ * into *m; 1 where that plan (or running_rest_at's from there) has the start, *D its
+ * distance; -1 where x has no plan */
+static int probe_running(int L, const sf_plan_start *st, sf_real target, sf_plan_limits *l, const double *bound,
+                         double R, double x, double *D, sf_plan *run, int64_t *k, double *m)
+{
+    double dj;
+    *D = x;
+    if (!running_sample(run, l, x, R, (double)st->velocity, k)) return -1;
+    *m = scaled_miss(run, x, R, st, *k, bound, &dj);
+    return fabs(*m) < 1e-6 && fabs(dj) < 1e-6 && running_rest_at(L, st, target, l, bound, R, D, run, k, NULL);
 }
 
 /* The start on a running plan of some distance in [lo, hi] (R the way to go: a start whose
@@ -2130,36 +2138,24 @@ static double scaled_miss(const sf_plan *run, double D, double R, const sf_plan_
 static int bracket_running(int L, const sf_plan_start *st, sf_real target, sf_plan_limits *l, const double *bound,
                            double R, double lo, double hi, double *D, sf_plan *run, int64_t *k)
 {
-    double mlo, mhi, dj, x, m;
-    int it, i;
+    double mlo = 0, mhi = 0, m = 0;
+    int it, i, r;
     /* the ends' signs: lo's, and hi's (beyond 2 R: hi doubled until they differ) */
-    for (i = 0; i < 2; ++i) {
-        x = i == 0 ? lo : hi;
-        *D = x;
-        if (!running_sample(run, l, x, R, (double)st->velocity, k)) return 0;
-        m = scaled_miss(run, x, R, st, *k, bound, &dj);
-        if (fabs(m) < 1e-6 && fabs(dj) < 1e-6 && running_rest_at(L, st, target, l, bound, R, D, run, k, NULL)) return 1;
-        if (i == 0) mlo = m;
-        else mhi = m;
-    }
+    if ((r = probe_running(L, st, target, l, bound, R, lo, D, run, k, &mlo)) != 0 ||
+        (r = probe_running(L, st, target, l, bound, R, hi, D, run, k, &mhi)) != 0)
+        return r > 0;
     for (it = 0; it < 20 && mlo * mhi > 0 && fabs(hi) > 2 * fabs(lo); ++it) { /* (a second half: D unbounded) */
         lo = hi;
         mlo = mhi;
         hi *= 4;
-        *D = hi;
-        if (!running_sample(run, l, hi, R, (double)st->velocity, k)) return 0;
-        mhi = scaled_miss(run, hi, R, st, *k, bound, &dj);
-        if (fabs(mhi) < 1e-6 && fabs(dj) < 1e-6 && running_rest_at(L, st, target, l, bound, R, D, run, k, NULL)) return 1;
+        if ((r = probe_running(L, st, target, l, bound, R, hi, D, run, k, &mhi)) != 0) return r > 0;
     }
     if (!(mlo * mhi < 0)) return 0;
     for (it = 0; it < 64; ++it) {
         const double width = 1 / (8 * (double)(run->total_samples > 1 ? run->total_samples : 1));
+        const double x = copysign(sqrt(fabs(lo)) * sqrt(fabs(hi)), R);
         if (hi / lo - 1 <= width) break;
-        x = copysign(sqrt(fabs(lo)) * sqrt(fabs(hi)), R);
-        *D = x;
-        if (!running_sample(run, l, x, R, (double)st->velocity, k)) return 0;
-        m = scaled_miss(run, x, R, st, *k, bound, &dj);
-        if (fabs(m) < 1e-6 && fabs(dj) < 1e-6 && running_rest_at(L, st, target, l, bound, R, D, run, k, NULL)) return 1;
+        if ((r = probe_running(L, st, target, l, bound, R, x, D, run, k, &m)) != 0) return r > 0;
         if (m * mlo > 0) {
             lo = x;
             mlo = m;
@@ -2724,7 +2720,7 @@ static void shaped_counts(const pf *T, const double *len, unsigned up, double *c
  * lengths) laid on the grid with their first 4 holds rounded down or up (at most 16 fits of
  * T's budget): the shortest that holds into *from (returns 1), else the one that passes its
  * bounds the least (0; -1: none fitted), its verdict in *best_v, its fit's peaks in from_W
- * and its phases in from_ph (where not NULL) */
+ * and, where it holds, its phases in from_ph (where not NULL) */
 static int shaped_best(pf *T, const double *len, double *from, verdict *best_v, double *from_W, phases *from_ph)
 {
     phases ph;
@@ -2740,7 +2736,7 @@ static int shaped_best(pf *T, const double *len, double *from, verdict *best_v, 
                                        : v.worst < INF && (found < 0 || (found == 0 && v.worst < best_v->worst))) {
             memcpy(from, c, sizeof c);
             if (from_W != NULL) memcpy(from_W, W, sizeof W);
-            if (from_ph != NULL) *from_ph = ph;
+            if (from_ph != NULL && v.ok) *from_ph = ph; /* (only a holding one's is wanted) */
             *best_v = v;
             found = v.ok;
         }
@@ -3721,17 +3717,20 @@ static void raise_lower(pf *P, double t)
     if (t > 0) P->lower = dmax(P->lower, ceil(t * (1 - 1e-9) - 1e-6));
 }
 
-/* The plan of candidate c, where it has at most SF_PLAN_MAX_SAMPLES samples and its physical
- * end holds (fill); 0 with the plan unchanged otherwise */
-static int fill_candidate(sf_plan *plan, const candidate *c, const sf_plan_start *st, sf_real target,
-                          const sf_plan_limits *lim, int stop)
+/* The plan of candidate c (its phases ph where known, else fitted again: the fit is
+ * deterministic), where it has at most SF_PLAN_MAX_SAMPLES samples and its physical end holds
+ * (fill); 0 with the plan unchanged otherwise */
+static int fill_candidate(sf_plan *plan, const candidate *c, const phases *ph, const sf_plan_start *st,
+                          sf_real target, const sf_plan_limits *lim, int stop)
 {
-    pf F = c->P;
-    phases ph;
+    phases fitted;
     double W[NW];
     memcpy(W, c->W, sizeof W);
-    (void)fit(&F, c->n, &ph, W); /* its phases: the fit is deterministic */
-    return c->v.total <= SF_PLAN_MAX_SAMPLES && fill(plan, &F, st, target, &ph, W, &c->v, lim, stop);
+    if (ph == NULL) {
+        (void)fit(&c->P, c->n, &fitted, W);
+        ph = &fitted;
+    }
+    return c->v.total <= SF_PLAN_MAX_SAMPLES && fill(plan, &c->P, st, target, ph, W, &c->v, lim, stop);
 }
 
 static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real target,
@@ -3834,10 +3833,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         /* the plan, where its physical end holds (a level held for 1e5 samples and more may
          * miss it: then the searches); a rounding at the bound with the phases of its fit */
         if (fast.found && fast.v.total <= P.lower) {
-            const int filled = at_bound ? fast.v.total <= SF_PLAN_MAX_SAMPLES &&
-                                              fill(plan, &fast.P, st, target, &ph, fast.W, &fast.v, lim, stop)
-                                        : fill_candidate(plan, &fast, st, target, lim, stop);
-            if (filled) return SF_OK;
+            if (fill_candidate(plan, &fast, at_bound ? &ph : NULL, st, target, lim, stop)) return SF_OK;
             fast.found = 0;
         }
     }
@@ -4065,7 +4061,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         ease_the_steps(&best, &P);
         /* the least time's profile where it comes sooner, and its physical end holds */
         if (k == 0 && fast.found && (!best.found || sooner(&fast.v, &best.v)) &&
-            fill_candidate(plan, &fast, st, target, lim, stop))
+            fill_candidate(plan, &fast, NULL, st, target, lim, stop))
             return SF_OK;
         if (best.found) {
             P = best.P;
