@@ -470,6 +470,26 @@ def test_restarts_that_only_the_bisection_on_the_scaled_miss_finds(x, bounds, ts
     _holds(p, run.state(k), bounds)
 
 
+@pytest.mark.parametrize("x, bounds, ts, k, searched", [
+    (-0.0081968894240208676, (0.20787630790429615, 6.2100466573147708, 552.23445992388997, 614947.77773010067),
+     0.00049906198987124159, 82, 92),
+    (-0.0095327173989448368, (0.26075262397678489, 7.3011899521484249, 23141.819695277205, 68807.14023677785),
+     0.0006170452784922297, 33, 125),
+    (-0.1184804264779311, (1.0965745750410116, 83.816081253411085, 2154.42482361061, 1942534.0848245539),
+     0.00090147134397481786, 47, 130),
+], ids=["cruise-of-one-sample", "early", "four-samples"])
+def test_restarts_the_bisection_ends_at_another_set_of_lengths(x, bounds, ts, k, searched):
+    # short moves whose plans alternate between a sample of cruise and none as the distance
+    # grows: the scaled misses of the two kinds interleave, and the bisection's sign change was
+    # between plans of other lengths than the start's. The scan around the secant's least
+    # miss (0.022, 0.028 and 0.022 of the bounds here) finds the start's; it was taken only
+    # under 0.01, so the search planned `searched` samples
+    run = snapff.plan(x, *bounds, ts=ts)
+    p = snapff.plan_from(run.state(k), x, *bounds, ts=ts)
+    assert p.total_samples == run.total_samples - k < searched
+    _holds(p, run.state(k), bounds)
+
+
 def test_a_restart_two_samples_before_a_long_cruise():
     # acceleration 2e-12 m/s^2 there: the guess from the first arc's way (R + 0.75 v^2 / a,
     # 3.7e11 m) is a plan sf_plan_compute refuses, which ended the search for the running plan

@@ -2239,7 +2239,12 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
                                 &run, &k);
     }
     /* the secant settled among plans of other lengths, whose sample comes near the start but
-     * is not it: the distances around the first that came near, then around the least miss.
+     * is not it: the distances around the first that came near, then around the least miss
+     * where that is within 0.1 of the bounds. (The bisection above may end at sets of other
+     * lengths than the start's: the sets of a short move alternate, a sample of cruise or
+     * none, and their misses interleave. Of the 10 random 4th-order restarts of make bench's
+     * tally that came out longer, 7 had a least miss of 0.013 to 0.063, and this took none
+     * over 0.01 before.)
      * The plans of one set of lengths span about 2 / N of D (N their samples: 2.6 % at 77,
      * 0.22 % at 889 in the cases seen), and any D among them finds the start's: near the
      * centre 20 steps each way of 1 / N of its plan (at most 0.5 %), then 21 of an eighth
@@ -2250,7 +2255,7 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
     for (g = 0; g < 2 && !found; ++g) {
         const double centre = near.D[g], fine = dmin(0.005, 1 / dmax(near.samples[g], 1));
         int m, side;
-        if (centre == 0 || (g == 1 && (near.miss > 1e-2 || fabs(near.D[1] - near.D[0]) <= 0.01 * fabs(near.D[0]))))
+        if (centre == 0 || (g == 1 && (near.miss > 0.1 || fabs(near.D[1] - near.D[0]) <= 0.01 * fabs(near.D[0]))))
             continue;
         for (m = 1; m <= 91 && !found; ++m)
             for (side = -1; side <= 1 && !found; side += 2) {
