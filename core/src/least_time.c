@@ -24,6 +24,8 @@
 #include "internal.h"
 #include "snapff/plan.h"
 
+static double dmax0(double x) { return x > 0 ? x : 0; }
+
 /* the velocity at which braking the acceleration at once (at J) leaves (v, a): v + a|a|/2J */
 static double braked(double v, double a, double J)
 {
@@ -297,6 +299,293 @@ double sf__least_stop_time(double v0, double a0, double V, double A, double J)
     if (!usable(0, v0, a0, V, A, J)) return -1;
     t = fastest_stop(v0, a0, A, J, &way, &f);
     return isfinite(t) ? t : -1;
+}
+
+/* ---- 4th order: the snap bounded too (|s| <= S), the jerk continuous --------------------
+ * A lower bound on the least time of a move from (v0, a0, j0) to rest, D away: the larger of
+ *   - the least time with the velocity's bound dropped. Its time-optimal profile, in a frame
+ *     mirrored so that its first arc's snap is +S (both frames tried, the sooner taken): the
+ *     fastest raise of the acceleration to +A, held there (+S to +J, +J held, -S to a = +A
+ *     with j = 0), for a time u; then the fastest stop of (v, a, j), which is the 3rd-order
+ *     problem one derivative up (least() above on the velocity). The end position never falls
+ *     as u grows (checked over 2 x 400 values of u of each of 2046 random retargets), so one
+ *     root, by regula falsi as in_frame's. This is the 3rd-order profile's form (+J for u,
+ *     then the fastest velocity change) one derivative up.
+ *   - where the move cruises at V (its way is at least that of the fastest change to +V and
+ *     of the fastest stop from there): those two changes' times and the cruise's.
+ * Neither is proven the optimum here; against the fewest samples of the LP on a grid 4
+ * times finer (tests/lp_oracle.py) over 30 random 4th-order retargets where this bound is
+ * above the others, it came 0.02 to 0.6 of a sample under, never over. */
+
+/* (p, v, a, j) through snap s for t */
+static void chain4(double *x, double s, double t)
+{
+    x[0] += t * (x[1] + t / 2 * (x[2] + t / 3 * (x[3] + t / 4 * s)));
+    x[1] += t * (x[2] + t / 2 * (x[3] + t / 3 * s));
+    x[2] += t * (x[3] + t / 2 * s);
+    x[3] += t * s;
+}
+
+/* the snap segments of the fastest raise of the acceleration to +A from (a0, j0), its
+ * braked value a0 + j0|j0|/2S at most A, held there: +S until the jerk reaches J or the braked
+ * acceleration reaches A, the jerk held until that does, -S to j = 0; into snap/len, their
+ * count (up to 3; the hold at A after them) */
+static int raise4(double a0, double j0, double A, double J, double S, double *snap, double *len)
+{
+    const double to_J = (J - j0) / S;
+    double t1, a1, j1, t2;
+    int n = 0;
+    /* +S: the braked acceleration is a0 - j0^2/2S while j < 0, then rises as S t'^2 (t' the
+     * time since j = 0) */
+    if (j0 >= 0) {
+        const double q = a0 + 0.5 * j0 * j0 / S - A; /* (<= 0) */
+        t1 = (-j0 + sqrt(dmax0(j0 * j0 - S * q))) / S;
+    } else {
+        const double t0 = -j0 / S, q = a0 + j0 * t0 + 0.5 * S * t0 * t0 - A;
+        t1 = t0 + sqrt(dmax0(-q / S));
+    }
+    if (t1 > to_J) t1 = to_J;
+    if (!(t1 > 0)) t1 = 0;
+    j1 = t1 == to_J ? J : j0 + S * t1;
+    a1 = a0 + j0 * t1 + 0.5 * S * t1 * t1;
+    snap[n] = S;
+    len[n++] = t1;
+    /* the jerk held until the braked acceleration is A */
+    t2 = j1 > 0 ? (A - 0.5 * j1 * j1 / S - a1) / j1 : 0;
+    snap[n] = 0;
+    len[n++] = t2 > 0 ? t2 : 0;
+    snap[n] = -S;
+    len[n++] = j1 > 0 ? j1 / S : 0;
+    return n;
+}
+
+/* The profile of first arc u in the frame (x: p = 0, v, a, j of the frame): the raise for u
+ * (then held), then the fastest stop; its segments into snap/len (where not NULL), their
+ * count into *n; its time, -1 where the stop has none; the end position into *pos */
+static double arc_then_stop4(const double *x0, double A, double J, double S, double u, double *pos, double *snap,
+                             double *len, int *n)
+{
+    double rs[3], rl[3], ss[8], sl[8], x[4], left = u, t = 0;
+    int i, k = 0, m;
+    const int nr = raise4(x0[2], x0[3], A, J, S, rs, rl);
+    for (i = 0; i < 4; ++i) x[i] = x0[i];
+    for (i = 0; i < nr && left > 0; ++i) {
+        const double d = rl[i] < left ? rl[i] : left;
+        chain4(x, rs[i], d);
+        left -= d;
+        if (snap != NULL && d > 0) {
+            snap[k] = rs[i];
+            len[k++] = d;
+        }
+        if (d == rl[i]) { /* (the segment's end exactly: its rounding off the bounds) */
+            if (i == 0 && x[3] > J) x[3] = J;
+            if (i == nr - 1) {
+                x[3] = 0;
+                x[2] = A;
+            }
+        }
+    }
+    if (left > 0) { /* held at +A */
+        chain4(x, 0, left);
+        if (snap != NULL) {
+            snap[k] = 0;
+            len[k++] = left;
+        }
+    }
+    /* (the raise keeps j <= J and the braked acceleration within A: its rounding off them) */
+    if (x[3] > J) x[3] = J;
+    for (i = 0; i < 2 && braked(x[2], x[3], S) > A; ++i) x[2] -= 2 * (braked(x[2], x[3], S) - A);
+    m = sf__least_profile(-x[1], x[2], x[3], A, J, S, ss, sl);
+    if (m <= 0) return -1;
+    for (i = 0; i < m; ++i) {
+        chain4(x, ss[i], sl[i]);
+        t += sl[i];
+        if (snap != NULL) {
+            snap[k] = ss[i];
+            len[k++] = sl[i];
+        }
+    }
+    if (n != NULL) *n = k;
+    *pos = x[0];
+    return u + t;
+}
+
+/* In the frame (x0), the least time to rest at D with the velocity free, -1 where the
+ * frame has none (D short of the fastest stop's end); its first arc's time into *u */
+static double free_in_frame4(double D, const double *x0, double A, double J, double S, double *u)
+{
+    double lo = 0, hi, plo, phi, flo, fhi, t;
+    int i, kept = 0;
+    t = arc_then_stop4(x0, A, J, S, 0, &plo, NULL, NULL, NULL);
+    *u = 0;
+    if (t < 0 || D < plo) return -1;
+    if (D == plo) return t;
+    /* hi: from the stop's time, doubled until its end passes D (the way grows as u^2 once
+     * the acceleration is held) */
+    hi = t + A / J + J / S;
+    for (i = 0; i < 2100; ++i) {
+        if (arc_then_stop4(x0, A, J, S, hi, &phi, NULL, NULL, NULL) < 0) return -1;
+        if (phi >= D) break;
+        lo = hi;
+        plo = phi;
+        hi *= 2;
+    }
+    if (!(phi >= D)) return -1;
+    flo = plo - D;
+    fhi = phi - D;
+    for (i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
+        double m = hi - fhi * ((hi - lo) / (fhi - flo)), pm, fm;
+        if (!(m > lo && m < hi)) m = 0.5 * (lo + hi);
+        if (arc_then_stop4(x0, A, J, S, m, &pm, NULL, NULL, NULL) < 0) return -1;
+        fm = pm - D;
+        if (fm < 0) {
+            lo = m;
+            flo = fm;
+            if (kept == 1) fhi *= 0.5;
+            kept = 1;
+        } else {
+            hi = m;
+            fhi = fm;
+            if (kept == -1) flo *= 0.5;
+            kept = -1;
+        }
+    }
+    *u = 0.5 * (lo + hi);
+    return arc_then_stop4(x0, A, J, S, *u, &plo, NULL, NULL, NULL);
+}
+
+/* the fastest change of (v, a, j) to (v1, 0, 0) from x (p = 0): its time (-1: none), its way
+ * into *way */
+static double change4(const double *x0, double v1, double A, double J, double S, double *way)
+{
+    double ss[8], sl[8], x[4], t = 0;
+    int i, m = sf__least_profile(v1 - x0[1], x0[2], x0[3], A, J, S, ss, sl);
+    if (m <= 0) return -1;
+    for (i = 0; i < 4; ++i) x[i] = x0[i];
+    for (i = 0; i < m; ++i) {
+        chain4(x, ss[i], sl[i]);
+        t += sl[i];
+    }
+    *way = x[0];
+    return t;
+}
+
+/* the largest |v| along the segments from x (p = 0), its extremes inside them included */
+static double peak_speed4(const double *x0, const double *snap, const double *len, int n)
+{
+    double x[4], peak = fabs(x0[1]);
+    int i, k;
+    for (i = 0; i < 4; ++i) x[i] = x0[i];
+    for (i = 0; i < n; ++i) {
+        /* a(t) = a + j t + s t^2 / 2 = 0 inside: the velocity's extremes */
+        const double a = x[2], j = x[3], s = snap[i];
+        double r[2];
+        int nr = 0;
+        if (s != 0) {
+            const double disc = j * j - 2 * s * a;
+            if (disc >= 0) {
+                r[nr++] = (-j + sqrt(disc)) / s;
+                r[nr++] = (-j - sqrt(disc)) / s;
+            }
+        } else if (j != 0)
+            r[nr++] = -a / j;
+        for (k = 0; k < nr; ++k)
+            if (r[k] > 0 && r[k] < len[i]) {
+                double y[4] = {x[0], x[1], x[2], x[3]};
+                chain4(y, s, r[k]);
+                peak = peak > fabs(y[1]) ? peak : fabs(y[1]);
+            }
+        chain4(x, s, len[i]);
+        peak = peak > fabs(x[1]) ? peak : fabs(x[1]);
+    }
+    return peak;
+}
+
+/* The bound and, where snap is not NULL, the profile it is the time of (up to 16 segments of
+ * snap snap[i] for len[i], into *n; 0 where that profile passes V: the velocity-free one) */
+static double least4(double D, double dd, double v0, double a0, double j0, double V, double A, double J, double S,
+                     double *snap, double *len, int *n)
+{
+    double best = -1, f, u, stop_way, best_f = 1, best_u = 0, cruise = -1, g = 1;
+    int i, k;
+    if (n != NULL) *n = 0;
+    if (!(V > 0 && A > 0 && J > 0 && S > 0) || !isfinite(D + v0 + a0 + j0 + V + A + J + S)) return -1;
+    if (!(fabs(v0) <= V && fabs(a0) <= A && fabs(j0) <= J && fabs(a0 + 0.5 * j0 * fabs(j0) / S) <= A)) return -1;
+    /* the velocity free: the sooner frame; near the fastest stop's end (the kink, as
+     * near_end's) none: the caller's stop bound holds there */
+    {
+        const double x0[4] = {0, v0, a0, j0};
+        if (change4(x0, 0, A, J, S, &stop_way) < 0) return -1;
+        if (fabs(D - stop_way) <= 1e6 * dd) return -1;
+    }
+    for (f = 1; f >= -1; f -= 2) {
+        const double x0[4] = {0, f * v0, f * a0, f * j0};
+        const double t = free_in_frame4(f * D, x0, A, J, S, &u);
+        if (t >= 0 && (best < 0 || t < best)) {
+            best = t;
+            best_f = f;
+            best_u = u;
+        }
+    }
+    /* the cruise at V (in D's direction), where the way allows one */
+    if (D != 0) {
+        const double x0[4] = {0, (D > 0 ? 1 : -1) * v0, (D > 0 ? 1 : -1) * a0, (D > 0 ? 1 : -1) * j0}, top[4] = {0, V, 0, 0};
+        double up_way, down_way;
+        const double up = change4(x0, V, A, J, S, &up_way), down = change4(top, 0, A, J, S, &down_way);
+        g = D > 0 ? 1 : -1;
+        if (up >= 0 && down >= 0 && g * D - up_way - down_way >= 0) {
+            const double t = up + down + (g * D - up_way - down_way) / V;
+            cruise = (g * D - up_way - down_way) / V;
+            if (t > best) best = t;
+            else cruise = -1;
+        }
+    }
+    if (!isfinite(best)) return -1;
+    if (snap == NULL || !(best >= 0)) return best;
+    if (cruise >= 0) { /* up, the cruise, down */
+        const double x0[4] = {0, g * v0, g * a0, g * j0};
+        double ss[8], sl[8];
+        int m = sf__least_profile(V - g * v0, g * a0, g * j0, A, J, S, ss, sl), q = 0;
+        if (m <= 0) return best;
+        for (i = 0; i < m; ++i, ++q) {
+            snap[q] = g * ss[i];
+            len[q] = sl[i];
+        }
+        snap[q] = 0;
+        len[q++] = cruise;
+        m = sf__least_profile(-V, 0, 0, A, J, S, ss, sl);
+        if (m <= 0) return best;
+        for (i = 0; i < m; ++i, ++q) {
+            snap[q] = g * ss[i];
+            len[q] = sl[i];
+        }
+        (void)x0;
+        *n = q;
+        return best;
+    }
+    {
+        const double x0[4] = {0, best_f * v0, best_f * a0, best_f * j0};
+        double pos;
+        if (arc_then_stop4(x0, A, J, S, best_u, &pos, snap, len, &k) < 0) return best;
+        if (peak_speed4(x0, snap, len, k) > V * (1 + 1e-12)) return best; /* (not a profile of the move) */
+        for (i = 0; i < k; ++i) snap[i] *= best_f;
+        *n = k;
+    }
+    return best;
+}
+
+double sf__least_time4_near(double D, double dd, double v0, double a0, double j0, double V, double A, double J,
+                            double S)
+{
+    return least4(D, dd, v0, a0, j0, V, A, J, S, NULL, NULL, NULL);
+}
+
+int sf__least_profile4_near(double D, double dd, double v0, double a0, double j0, double V, double A, double J,
+                            double S, double *snap, double *len, double *t)
+{
+    int n = 0;
+    *t = least4(D, dd, v0, a0, j0, V, A, J, S, snap, len, &n);
+    return n;
 }
 
 sf_status sf_plan_least_time(const sf_plan_start *start, sf_real target, const sf_plan_limits *limits, int stop,

@@ -33,4 +33,21 @@ double sf__least_stop_time(double v0, double a0, double V, double A, double J);
 /* .. and its profile, as sf__least_profile's: up to 3 phases */
 int sf__least_stop_profile(double v0, double a0, double V, double A, double J, double *jerk, double *len);
 
+/* 4th order, from velocity v0, acceleration a0 and jerk j0 over D to rest, |v| <= V, |a| <= A,
+ * |j| <= J, |s| <= S: a lower bound on the least time (least_time.c: the larger of the least
+ * time with the velocity free and, where the move cruises, that of the changes to V and back);
+ * -1 where the bounds cannot be kept from the start (as sf__least_time's, and the acceleration
+ * that braking the jerk at once leaves past A), an argument is not finite or a bound not
+ * positive, or D is within 1e6 dd of the fastest stop's end (the kink of sf__least_time_near:
+ * there the stop's least time is the bound) */
+double sf__least_time4_near(double D, double dd, double v0, double a0, double j0, double V, double A, double J,
+                            double S);
+
+/* .. and the profile whose time it is, up to 16 segments of snap snap[i] (+-S or 0) for len[i]:
+ * the first arc (the acceleration's fastest raise toward +A in the sooner frame) and the
+ * fastest stop, or the fastest change to V, the cruise and the fastest stop from V; their
+ * count, 0 where there is no bound or the velocity-free profile passes V; the bound into *t */
+int sf__least_profile4_near(double D, double dd, double v0, double a0, double j0, double V, double A, double J,
+                            double S, double *snap, double *len, double *t);
+
 #endif

@@ -153,8 +153,14 @@ typedef struct pf {
     double sigma;   /* in the arcs template but SHAPED, the first arc's sign (arc_sign) */
     int moving;     /* the start's velocity, acceleration or jerk is not 0 (in physical units: in
                        samples it may underflow to 0) */
-    double lower;   /* a proven lower bound on the plan's samples (0: none): a start is not
+    double lower;   /* a lower bound on the plan's samples (0: none): a start is not
                        searched once the best found so far reaches it */
+    int smooth;     /* .. but for this template's where the best's snap steps by more than
+                       1.5 d_max within 2 samples (sooner's jump): the merged template and the
+                       plateau turn find plans of as many samples that step by less (the servo
+                       error with snap feedforward follows the snap's steps: 1.6 times the
+                       rest-to-rest peak on the reference axis where it steps from -d_max to
+                       +d_max, 1.0 with the acceleration's turn in one transition) */
     int hold;       /* in it, x_{L-1} held at its bound after arc hold - 1 (0: no hold) */
     int hold2;      /* .. and again after arc hold2 - 1 (0: no second hold; else > hold) */
     int level;      /* in the arcs template with an amplitude per arc and two holds: x_{L-1} at
@@ -898,6 +904,13 @@ static int sooner(const verdict *a, const verdict *b)
     return a->jump < b->jump - 0.25;
 }
 
+/* v is at the call's lower bound: no plan is shorter, so the searches stop; in a template
+ * that looks for smoother plans (pf.smooth) only where its snap steps by 1.5 d_max at most */
+static int at_lower(const pf *P, const verdict *v)
+{
+    return v->total <= P->lower && !(P->smooth && v->jump > 1.5);
+}
+
 static int within(double v, double b, double tol) { return fabs(v) <= b * (1.0 + tol); }
 
 /* x_i's extreme value e inside a phase: into the peaks; into the worst ratio and the
@@ -1354,9 +1367,9 @@ static int search(pf *P, double *n, double *W, verdict *best)
      * longer than the first round's) */
     for (round = 0; round < DESCENT_ROUNDS; ++round) {
         aside.total = INF;
-        for (step = 0; step < DESCENT_STEPS && !(best->total <= P->lower); ++step) {
+        for (step = 0; step < DESCENT_STEPS && !at_lower(P, best); ++step) {
             int moved = 0;
-            for (i = 0; i < nv && !(best->total <= P->lower); ++i) {
+            for (i = 0; i < nv && !at_lower(P, best); ++i) {
                 double by = 1;
                 while (take_less(P, n, i, by, n, W, best)) {
                     moved = 1;
@@ -2389,7 +2402,7 @@ static void consider(candidate *best, const pf *P, const double *n)
     candidate c;
     int seed = *P->budget < SEED_BUDGET ? *P->budget : SEED_BUDGET;
     const int given = seed;
-    if (best->found && best->v.total <= P->lower) return; /* no start can be shorter */
+    if (best->found && at_lower(P, &best->v)) return; /* no start can be shorter */
     c.P = *P;
     c.P.budget = &seed;
     memcpy(c.n, n, sizeof c.n);
@@ -2440,7 +2453,7 @@ static void consider_own(candidate *best, const pf *P, const double *n, int rese
 static void consider_extra(candidate *extra, const candidate *best, const pf *V, const double *t)
 {
     double c[NVAR];
-    if (best->found && best->v.total <= V->lower) return;
+    if (best->found && at_lower(V, &best->v)) return;
     round_up(V, t, c);
     consider_own(extra, V, c, RESERVE_BUDGET);
 }
@@ -3109,7 +3122,7 @@ static void near_the_stop(candidate *best, const pf *P)
     verdict v;
     double x[4], len[NVAR], mlen[NVAR], from[NVAR];
     int p, k, nseg = 0, arcs, left = 100, seg[NVAR], mseg[NVAR];
-    if (P->L != 4 || P->top != 4 || (best->found && best->v.total <= P->lower)) return;
+    if (P->L != 4 || P->top != 4 || (best->found && at_lower(P, &best->v))) return;
     Q.top = P->L - 1;
     Q.budget = &left;
     Q.switches = 0;
@@ -3415,7 +3428,7 @@ static int least_on_the_grid(candidate *best, const pf *P, const least_profile *
             }
         }
     }
-    if (found == 1 && from_v.total <= P->lower && (!best->found || sooner(&from_v, &best->v))) {
+    if (found == 1 && at_lower(P, &from_v) && (!best->found || sooner(&from_v, &best->v))) {
         /* at the lower bound: the plan (the search from it would fit it again and stop) */
         best->found = 1;
         best->P = kept;
@@ -3489,7 +3502,7 @@ static void guide_at_the_bounds(candidate *best, const pf *P, const pf *A, const
 {
     double len[NVAR];
     int arcs[NVAR], seg[NVAR], i, m, skip;
-    if (A->top != P->L || (best->found && best->v.total <= P->lower)) return;
+    if (A->top != P->L || (best->found && at_lower(P, &best->v))) return;
     for (i = 0; i < A->top; ++i) arcs[i] = arc_sign(A, i) > 0 ? 1 : -1;
     for (skip = 0; skip < A->top; ++skip) { /* each such arc in turn */
         m = touch_split(P, arcs, t, A->top, skip, seg, len);
@@ -3638,7 +3651,7 @@ static void shape_the_best(candidate *best, const pf *P)
 {
     phases ph;
     double W[NW];
-    if (!best->found || P->L < 3 || P->top != P->L || best->v.total <= P->lower) return;
+    if (!best->found || P->L < 3 || P->top != P->L || at_lower(P, &best->v)) return;
     if (!fit(&best->P, best->n, &ph, W)) return;
     bake(&ph, W);
     shape_phases(best, P, &ph);
@@ -3652,7 +3665,7 @@ static void shape_the_fallback(candidate *best, const pf *P, const phases *fb, c
     phases part;
     double x[4];
     int p, i, rest = 0;
-    if (P->L < 3 || P->top != P->L || !(fv->total > P->lower) || (best->found && !sooner(fv, &best->v))) return;
+    if (P->L < 3 || P->top != P->L || at_lower(P, fv) || (best->found && !sooner(fv, &best->v))) return;
     for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
     for (p = 0; p < fb->n && !rest; ++p) {
         if (fb->len[p] > 0) advance(P->L, x, fb->u0[p], fb->len[p]);
@@ -3794,6 +3807,11 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         } else
             t = sf__least_time_near(-P.x0[1], TOL * fabs(P.x0[1]), P.x0[2], P.x0[3], P.B[2], P.B[3], P.B[4]);
         raise_lower(&P, t);
+        /* and a move's with the snap bounded (least_time.c: tighter where the snap's ramps
+         * take time; within 2 samples of 95 % of random 4th-order retargets' plans) */
+        if (!stop)
+            raise_lower(&P, sf__least_time4_near(P.T, TOL * fabs(P.T) + P.rounding, P.x0[1], P.x0[2], P.x0[3], P.B[1],
+                                                 P.B[2], P.B[3], P.B[4]));
     }
     best.found = 0;
     extra.found = 0;
@@ -3837,7 +3855,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         const int at_bound = least_on_the_grid(&fast, &P, &lp, &ph);
         /* the plan, where its physical end holds (a level held for 1e5 samples and more may
          * miss it: then the searches); a rounding at the bound with the phases of its fit */
-        if (fast.found && fast.v.total <= P.lower) {
+        if (fast.found && at_lower(&P, &fast.v)) {
             if (fill_candidate(plan, &fast, at_bound ? &ph : NULL, st, target, lim, stop)) return SF_OK;
             fast.found = 0;
         }
@@ -3980,6 +3998,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             pf M = P;
             double gm[NVAR], nm[NVAR];
             M.merged = 1;
+            M.smooth = 1;
             if (merged_guide(&M, g, Wg, gm)) {
                 round_up(&M, gm, nm);
                 consider(&best, &M, nm);
@@ -4045,19 +4064,25 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     searched = P;
     /* the fallbacks, not where the best is at the lower bound (for a start beyond a bound,
      * built above) */
-    if (!(best.found && best.v.total <= P.lower) && !any_outside)
+    if (!(best.found && at_lower(&P, &best.v)) && !any_outside)
         kept_ok = sooner_fallback(&base, &kept, &kept_v, stop, &why, &fb);
     for (k = 0; k < 2; ++k) {
         int shaped = 0;
         P = searched;
         best = unshaped[0];
         extra = unshaped[1];
-        if (k == 0) {
-            shape_the_best(&best, &P);
-            if (extra.found) shape_the_best(&extra, &P);
+        if (k == 0) { /* (on past the bound for a smoother plan: pf.smooth) */
+            pf S = P;
+            S.smooth = 1;
+            shape_the_best(&best, &S);
+            if (extra.found) shape_the_best(&extra, &S);
         }
         if (extra.found && (!best.found || sooner(&extra.v, &best.v))) best = extra; /* the newer starts' best, where it comes sooner */
-        if (k == 0 && kept_ok) shape_the_fallback(&best, &P, &kept, &kept_v);
+        if (k == 0 && kept_ok) {
+            pf S = P;
+            S.smooth = 1;
+            shape_the_fallback(&best, &S, &kept, &kept_v);
+        }
         if (k == 0) { /* whether the plan taken is a shaped one */
             const candidate *was = unshaped[1].found && (!unshaped[0].found || sooner(&unshaped[1].v, &unshaped[0].v))
                                        ? &unshaped[1] : &unshaped[0];
@@ -4073,7 +4098,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             memcpy(W, best.W, sizeof W);
             (void)fit(&P, best.n, &ph, W); /* the best's phases: the fit is deterministic */
         }
-        if (!(best.found && best.v.total <= P.lower)) { /* the fallback, where it comes sooner */
+        if (!(best.found && at_lower(&P, &best.v))) { /* the fallback, where it comes sooner */
             if (kept_ok && (!best.found || sooner(&kept_v, &best.v))) {
                 took_fallback = 1;
                 ph = kept;

@@ -16,7 +16,9 @@
  *   acceleration and jerk to 0, one derivative up), and its refusals (Ruckig's durations:
  *   tests/test_least_time.py); its profile (sf__least_profile), run phase by phase from
  *   random states: as long as the least time, at rest at the target, within the bounds; and
- *   the stop's (sf__least_stop_profile). */
+ *   the stop's (sf__least_stop_profile);
+ * - the 4th-order bound (sf__least_time4_near) against the LP on a finer grid, a closed form
+ *   and its refusals. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -137,6 +139,13 @@ static void test_sweep(void)
             if (ls == SF_OK)
                 CHECK((double)p.total_samples * l.ts >= t_rest * (1 - 1e-9),
                       "trial %d: %lld samples, under the least time to rest %.9g s", trial, (long long)p.total_samples, t_rest);
+            if (!stop) { /* nor than the bound with the snap bounded (the search's own, less its slack) */
+                const double R = target - (double)st.position;
+                const double t4 = sf__least_time4_near(R, 1e-12 * fabs(R), st.velocity, st.acceleration, st.jerk, v, a, j, d);
+                if (t4 > 0)
+                    CHECK((double)p.total_samples >= t4 / l.ts * (1 - 1e-9) - 1e-6,
+                          "trial %d: %lld samples, under the 4th-order bound %.9g s", trial, (long long)p.total_samples, t4);
+            }
         }
     }
     /* measured: 1 refusal in 600 (a state 0.02 % from v_max, on a plan that keeps it) */
@@ -343,6 +352,46 @@ static void test_sampler_switch(void)
     CHECK(c.position == (sf_real)0.03 && c.velocity == 0, "comes to rest at the new target");
 }
 
+/* The 4th-order bound (sf__least_time4_near): against the fewest samples of the LP
+ * (tests/lp_oracle.py) on a grid 4 times finer, from states of random 4th-order retargets
+ * where it is above the other bounds (the first five with the velocity free, the last four
+ * where the move cruises at V): no more than a fine sample (a quarter) over it (the LP holds
+ * the bounds at its samples only), and within a sample under it (measured: 0.008 to 0.59
+ * under over 60 such cases); the closed form of a rest-to-rest move that reaches every
+ * bound, D / V + V / A + A / J + J / S; and its refusals. */
+static void test_least_time4(void)
+{
+    /* D, v0, a0, j0, V, A, J, S, ts, the LP's samples / 4 */
+    static const double c[9][10] = {
+        {5.797018984516364e-05, -0.025775450920195696, 6.5730881118762463, 0, 0.25964503315239285, 7.0341498106446405, 25065.01113700405, 3053829.5885472768, 0.00049017011641804724, 27.000},
+        {0.0016245029398318258, -0.074059382156359543, 5.1933180358663478, 967.01752706189473, 1.2669802090146591, 15.725497027114587, 1550.3036056888041, 228864.74026901962, 0.00091024554496333451, 46.750},
+        {-0.00014883306559546571, 0.0076928339786486288, -2.7154323762092365, -334.89491986721953, 4.0918799843173677, 19.206060622253812, 1099.1877614324192, 873489.19820053969, 0.00039552739696727558, 44.000},
+        {0.00031291279341644343, -0.0023485761987818879, 6.248476658249432, -10236.265415531314, 0.74487344433731328, 11.639125373105646, 47586.219805129425, 10345636.316479415, 0.00010173757069592855, 131.000},
+        {-0.00022186795167322435, -0.026411673351693796, 2.7111802782725243, 1307.0683090865014, 0.081582719767517742, 11.176706653125997, 1353.7556259071985, 7920396.8906611474, 0.0001659396228597934, 81.250},
+        {0.040149217755929764, 0.00011310645061119823, 0.38887684619108964, 891.34439687183317, 0.37198662173184255, 90.681159829855929, 28578.627837977245, 1097781.6715236832, 0.00087256249673156681, 148.250},
+        {-0.0026499923689657793, 0.010792028765789547, 21.974484258450552, 23200.564885577689, 0.19096941301093584, 63.014050039126694, 23229.890450676383, 56650838.698486306, 0.00063143532256868125, 36.500},
+        {0.0058468685136473433, 0.056957022573148539, -12.292958647647453, 0, 0.15804353163441354, 12.408507415668701, 4351.1736747551322, 3381050.1375852264, 0.00035640805068047632, 149.500},
+        {-0.016448066404356858, 0.027331717968910874, -9.4783934278887294, 2191.3476027140546, 0.34401778439103958, 81.569537036996351, 97906.315397374754, 254963.28636009991, 0.00072089532305367955, 127.250},
+    };
+    const double V = 0.08, A = 0.5, J = 10, S = 2000, D = 0.3;
+    double t;
+    int i;
+    for (i = 0; i < 9; ++i) {
+        const double h = c[i][8], lp = c[i][9];
+        t = sf__least_time4_near(c[i][0], 1e-12 * fabs(c[i][0]), c[i][1], c[i][2], c[i][3], c[i][4], c[i][5], c[i][6],
+                                 c[i][7]) / h;
+        CHECK(t <= lp + 0.25 && t >= lp - 1, "4th-order least time, case %d: %.6f samples, the LP's %.2f", i, t, lp);
+    }
+    t = sf__least_time4_near(D, 0, 0, 0, 0, V, A, J, S);
+    CHECK(fabs(t - (D / V + V / A + A / J + J / S)) <= 1e-12 * t, "4th order, rest to rest: %.15g s", t);
+    t = sf__least_time4_near(-D, 0, 0, 0, 0, V, A, J, S);
+    CHECK(fabs(t - (D / V + V / A + A / J + J / S)) <= 1e-12 * t, "4th order, rest to rest back: %.15g s", t);
+    CHECK(sf__least_time4_near(D, 0, 2 * V, 0, 0, V, A, J, S) == -1, "4th order: beyond V refused");
+    CHECK(sf__least_time4_near(D, 0, 0, 0.99 * A, J, V, A, J, S) == -1, "4th order: braked past A refused");
+    CHECK(sf__least_time4_near(D, 0, 0, 0, 0, V, A, J, INFINITY) == -1, "4th order: S infinite refused");
+    CHECK(sf__least_time4_near(NAN, 0, 0, 0, 0, V, A, J, S) == -1, "4th order: NaN refused");
+}
+
 int main(void)
 {
     test_table1_remaining();
@@ -350,6 +399,7 @@ int main(void)
     test_refusals();
     test_least_time();
     test_least_profile();
+    test_least_time4();
     test_outside();
     test_sampler_switch();
     return check_summary();
