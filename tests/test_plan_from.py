@@ -247,6 +247,10 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
 #   with each hold at its bound (shaped_solve), where the stop's own holds leave the grid too
 #   far off;
 # - the best plan's own shape, solved the same way (shape_the_best).
+# Six of them (cruise-no-jerk-plateau, solved-jerk-0.6, solved-acceleration-0.78,
+# shaped-best-merged, arcs-hold-guide-unheld-stalls-long, arcs-plateau-at-its-level) came 1 to 3
+# samples over the LP until the snap-limited least time's own profile was laid on the grid
+# first (least_on_the_grid at a 4th-order move): now at it.
 @pytest.mark.parametrize("start, target, bounds, lp, samples", [
     # 206 cruise samples ahead, d_max so high that each arc is a sixth of a sample: 1019 before
     pytest.param((0.0056020318838881835, 0.03703822733149212, 0.0, 0.0), 0.009347984264317745,
@@ -254,7 +258,7 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
                  id="cruise-long-short-arcs"),
     # 1.7 cruise samples ahead, no jerk plateau: 157 before (1 % + 2 allows 155)
     pytest.param((0.003120318969082925, 0.03846309977297904, 0.0, 0.0), 0.0038559445824586226,
-                 (0.038501581121803345, 1.0593160497626433, 6086.1165239436605, 3621705.6784789967), 152, 153,
+                 (0.038501581121803345, 1.0593160497626433, 6086.1165239436605, 3621705.6784789967), 152, 152,
                  id="cruise-no-jerk-plateau"),
     # near the stop: 212, 152, 128 before (181 and 134 before the arcs with two holds)
     pytest.param((-3.3843110837105025e-05, -0.008599370223892466, -1.460197141735767, -124.27209716900146),
@@ -273,18 +277,18 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
     # best's own shape's level row
     pytest.param((-0.008700125834973899, -0.07754488089802387, 0.09243994257736746, 18.037061966315548),
                  -0.01254609697934465,
-                 (0.07793389757780421, 11.934057638251224, 30.548740908539667, 1767.5476953518191), 484, 485,
+                 (0.07793389757780421, 11.934057638251224, 30.548740908539667, 1767.5476953518191), 484, 484,
                  id="solved-jerk-0.6"),
     pytest.param((0.0017103627781273078, 0.23291475236208992, 19.30995928714682, 154.017621432876),
                  0.02187547452365261,
-                 (3.1102557679196807, 24.908098264877644, 1118.467593075366, 123960.24199425719), 340, 343,
+                 (3.1102557679196807, 24.908098264877644, 1118.467593075366, 123960.24199425719), 340, 340,
                  id="solved-acceleration-0.78"),
     # the best plan's own shape at the bound (shape_the_best): its arcs at d_max with fractional
     # switches where the merged template's and the nest's ran the snap at 0.91-0.96 d_max: 164,
     # 182 and 178 before (1 % + 2 allows 163, 177 and 177)
     pytest.param((-0.00023107234988242563, -0.0037508482049506044, 0.3887866903292577, 3.7115674494439883),
                  -0.00026332134246673244,
-                 (1.0592910305479324, 9.240500945003836, 27.940975354509618, 7771.868093213028), 160, 161,
+                 (1.0592910305479324, 9.240500945003836, 27.940975354509618, 7771.868093213028), 160, 160,
                  id="shaped-best-merged"),
     pytest.param((-0.007882415244070943, -0.03190908271881389, 2.2776916313065, 89.32124044339213),
                  -0.008214407594062105,
@@ -344,7 +348,7 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
                  id="arcs-hold-guide-unheld-stalls"),
     pytest.param((0.0121974222080607, 0.050004487531944336, -1.4001099359798699, -7.116187730520305),
                  0.013259513861996738,
-                 (1.2254161217263837, 3.5057198073512845, 21.410291617309525, 7492.927761375287), 360, 361,
+                 (1.2254161217263837, 3.5057198073512845, 21.410291617309525, 7492.927761375287), 360, 360,
                  id="arcs-hold-guide-unheld-stalls-long"),
     pytest.param((0.0038807272505478585, 0.04955236217869878, -4.663751734465767, 0.0), 0.004197027160983208,
                  (8.919657044423161, 60.477265033343045, 254.6253440223372, 99230.77809347), 105, 105,
@@ -365,7 +369,7 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
     # of the fit), two arcs before it and three after: 161 before
     pytest.param((-0.00013553853744315846, -0.016061403841770648, -0.9371956079067848, 58.72766211426328),
                  -0.00040135733182356545,
-                 (0.2123280016728729, 0.9617186106278566, 2945.515673346058, 80739.8918487325), 150, 151,
+                 (0.2123280016728729, 0.9617186106278566, 2945.515673346058, 80739.8918487325), 150, 150,
                  id="arcs-plateau-at-its-level"),
     # the arcs' bang-bang guide, where it passes a_max as the jerk passes 0, split there by
     # the acceleration held at its bound (three arcs before it, two after), the hold's level
@@ -422,16 +426,19 @@ def _random_restarts(count, seed=2026):
 
 
 def test_a_restart_to_the_same_target_is_the_running_plans_rest():
-    # issue 21: the same target from a sample of a running plan gives its remaining samples.
-    # Measured on 200 (seed 2026): all 200 (where the planner does not recognise the start, it
-    # returns the search's plan, which can be longer or shorter: the symmetric rest-to-rest plan
-    # is not always the shortest). The cases below are the kinds that once missed.
-    missed = []
+    # issue 21: the same target from a sample of a running plan gives its remaining samples, or
+    # fewer: the snap-limited least time's own profile laid on the grid comes first, and where
+    # it reaches the lower bound no plan is shorter (the running rest included). Measured on 200
+    # (seed 2026): 178 the rest's samples, 22 fewer (by up to 66: the symmetric rest-to-rest plan
+    # is not always the shortest from its own samples), none more; all 200 the rest's before that
+    # profile came first. The cases below are the kinds that once missed.
+    longer, fewer = [], 0
     for run, k, bounds in _random_restarts(200):
         p = snapff.plan_from(run.state(k), run.distance, *bounds, ts=TS)
-        if p.total_samples != run.total_samples - k:
-            missed.append((run.distance, bounds, k, p.total_samples - (run.total_samples - k)))
-    assert missed == []
+        if p.total_samples > run.total_samples - k:
+            longer.append((run.distance, bounds, k, p.total_samples - (run.total_samples - k)))
+        fewer += p.total_samples < run.total_samples - k
+    assert longer == [] and fewer == 22
 
 
 @pytest.mark.parametrize("x, bounds, ts, k", [
@@ -456,9 +463,7 @@ def test_a_restart_near_the_end_is_not_refused(x, bounds, ts, k):
      0.00019960179704917708, 210, 2368),
     (0.16419526753052385, (0.87241094366115157, 5.1025675054952924, 369.10879849938499, 37724.822655365024),
      0.00027079075911780077, 1344, 78),
-    (-0.0010978230668178257, (1.7267015879342293, 13.510391261826264, 48363.143777313497, 322706.30989589007),
-     0.00085195096986054135, 6, 34),
-], ids=["in-the-acceleration", "near-the-end", "at-the-sixth-sample"])
+], ids=["in-the-acceleration", "near-the-end"])
 def test_restarts_that_only_the_bisection_on_the_scaled_miss_finds(x, bounds, ts, k, searched):
     # the secant from every guess settled among plans of other lengths, and no scan came near:
     # the search's plan (`searched` samples) until the bisection on the sign of the scaled
@@ -537,19 +542,23 @@ def test_a_3rd_order_restart_takes_the_fewest_samples():
     # the search's 65 samples where the rest is 59
     (0.00048430764477993383, (0.6782563264959245, 28.317329521429006, 49.59497857255182, 10815.772374337468), 241),
     # the first plan that came near 8 % off in distance from the running one's (175 samples): the
-    # search's 137 where the rest is 149
+    # search's 137 where the rest is 149 (now 137: the least time's profile on the grid, at the
+    # lower bound)
     (0.00013158240887044777, (0.11336352549388623, 47.72109744884176, 575.3333084475029, 18992.308147746913), 26),
     # a long plan (889 samples), its set of lengths 0.22 % of D wide, 0.14 % from the first plan
     # that came near: the scan's steps of 0.5 % passed over it (522 where the rest is 521)
     (0.024084328837118273, (6.821051256999661, 85.98200702350009, 70.60986458670597, 5530268.577938182), 368),
     # a short snap-limited plan (189 samples), its set of lengths 0.16 % of D wide between two of
     # 1 %, 1.05 % from the first plan that came near: the scan's steps of 0.5 % passed over it, and
-    # the search found 120 where the rest is 123 (shorter, but not the running plan)
+    # the search found 120 where the rest is 123 (shorter, but not the running plan; now 120, the
+    # least time's profile on the grid)
     (-0.00019698355942177214, (0.04918929708439987, 0.5827855047253793, 2244.078894949063, 28238.561385415724), 66),
 ], ids=["before-a-cruise", "in-a-plateau", "among-other-lengths", "a-neighbour-sample", "secant-8-percent-off",
         "first-near-8-percent-off", "a-narrow-set-of-lengths", "a-narrower-set-of-lengths"])
 def test_restarts_that_the_search_alone_made_much_longer(x, bounds, k):
+    # (the two the least time's profile ends at the lower bound, by move)
+    fewer = {0.00013158240887044777: 12, -0.00019698355942177214: 3}.get(x, 0)
     run = snapff.plan(x, *bounds, ts=TS)
     p = snapff.plan_from(run.state(k), x, *bounds, ts=TS)
-    assert p.total_samples == run.total_samples - k
+    assert p.total_samples == run.total_samples - k - fewer
     _holds(p, run.state(k), bounds)

@@ -102,6 +102,31 @@ static double profile(double v0, double a0, double A, double J, double u, double
     return u + t;
 }
 
+/* Regula falsi the Illinois way on a function rising through 0 in the bracket [lo, hi] (its
+ * values flo < 0 <= fhi): the secant's point, the middle where that falls outside; and the
+ * bracket after the value fm at m (the end kept twice in a row has its value halved, so both
+ * ends close in; kept: -1 lo kept, +1 hi kept by the last step) */
+static double falsi_point(double lo, double hi, double flo, double fhi)
+{
+    const double m = hi - fhi * ((hi - lo) / (fhi - flo));
+    return m > lo && m < hi ? m : 0.5 * (lo + hi);
+}
+
+static void falsi_update(double m, double fm, double *lo, double *hi, double *flo, double *fhi, int *kept)
+{
+    if (fm < 0) {
+        *lo = m;
+        *flo = fm;
+        if (*kept == 1) *fhi *= 0.5;
+        *kept = 1;
+    } else {
+        *hi = m;
+        *fhi = fm;
+        if (*kept == -1) *flo *= 0.5;
+        *kept = -1;
+    }
+}
+
 /* In the frame whose first arc is +J: the least time to rest at D, or -1 where this frame
  * has no profile there (D before the interval's near end); the first arc's time into *u and
  * the cruise's into *cruise (0: none) */
@@ -130,21 +155,10 @@ static double in_frame(double D, double v0, double a0, double V, double A, doubl
         double flo = plo - D, fhi = phi - D;
         int kept = 0; /* -1: lo kept, +1: hi kept, by the last step */
         for (i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
-            double m = hi - fhi * ((hi - lo) / (fhi - flo)), pm, fm;
-            if (!(m > lo && m < hi)) m = 0.5 * (lo + hi);
+            const double m = falsi_point(lo, hi, flo, fhi);
+            double pm;
             (void)profile(v0, a0, A, J, m, &pm);
-            fm = pm - D;
-            if (fm < 0) {
-                lo = m;
-                flo = fm;
-                if (kept == 1) fhi *= 0.5;
-                kept = 1;
-            } else {
-                hi = m;
-                fhi = fm;
-                if (kept == -1) flo *= 0.5;
-                kept = -1;
-            }
+            falsi_update(m, pm - D, &lo, &hi, &flo, &fhi, &kept);
         }
     }
     *u = 0.5 * (lo + hi);
@@ -421,9 +435,9 @@ static double free_in_frame4(double D, const double *x0, double A, double J, dou
     if (t < 0 || D < plo) return -1;
     if (D == plo) return t;
     /* hi: from the stop's time, doubled until its end passes D (the way grows as u^2 once
-     * the acceleration is held) */
+     * the acceleration is held; 1100 doublings span double's range) */
     hi = t + A / J + J / S;
-    for (i = 0; i < 2100; ++i) {
+    for (i = 0; i < 1100; ++i) {
         if (arc_then_stop4(x0, A, J, S, hi, &phi, NULL, NULL, NULL) < 0) return -1;
         if (phi >= D) break;
         lo = hi;
@@ -434,21 +448,10 @@ static double free_in_frame4(double D, const double *x0, double A, double J, dou
     flo = plo - D;
     fhi = phi - D;
     for (i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
-        double m = hi - fhi * ((hi - lo) / (fhi - flo)), pm, fm;
-        if (!(m > lo && m < hi)) m = 0.5 * (lo + hi);
+        const double m = falsi_point(lo, hi, flo, fhi);
+        double pm;
         if (arc_then_stop4(x0, A, J, S, m, &pm, NULL, NULL, NULL) < 0) return -1;
-        fm = pm - D;
-        if (fm < 0) {
-            lo = m;
-            flo = fm;
-            if (kept == 1) fhi *= 0.5;
-            kept = 1;
-        } else {
-            hi = m;
-            fhi = fm;
-            if (kept == -1) flo *= 0.5;
-            kept = -1;
-        }
+        falsi_update(m, pm - D, &lo, &hi, &flo, &fhi, &kept);
     }
     *u = 0.5 * (lo + hi);
     return arc_then_stop4(x0, A, J, S, *u, &plo, NULL, NULL, NULL);

@@ -904,11 +904,12 @@ static int sooner(const verdict *a, const verdict *b)
     return a->jump < b->jump - 0.25;
 }
 
-/* v is at the call's lower bound: no plan is shorter, so the searches stop; in a template
- * that looks for smoother plans (pf.smooth) only where its snap steps by 1.5 d_max at most */
+/* v is at the call's lower bound: no plan is shorter, so the searches stop; at 4th order in a
+ * template that looks for smoother plans (pf.smooth) only where its snap steps by 1.5 d_max at
+ * most */
 static int at_lower(const pf *P, const verdict *v)
 {
-    return v->total <= P->lower && !(P->smooth && v->jump > 1.5);
+    return v->total <= P->lower && !(P->smooth && P->L == 4 && v->jump > 1.5);
 }
 
 static int within(double v, double b, double tol) { return fabs(v) <= b * (1.0 + tol); }
@@ -3339,7 +3340,7 @@ static int least_segments(const double *jerk, const double *dur, int n, int *seg
  * under the bounds as they are (solved 0: not solved there; n 0: none) */
 typedef struct least_profile {
     int solved, n;
-    double jerk[8], dur[8];
+    double jerk[16], dur[16]; /* (the top derivative's: the snap's for a 4th-order move) */
 } least_profile;
 
 /* The least time's profile on the grid (a move or a stop at 3rd order, or a stop at 4th: the
@@ -3357,23 +3358,30 @@ typedef struct least_profile {
 static int least_on_the_grid(candidate *best, const pf *P, const least_profile *first, phases *at_bound)
 {
     static const double lowered[4] = {0, 1, 2, 4};
-    double jerk[8], dur[8], len[NVAR], x[4], c[NVAR], from[NVAR], B[4], total = 0, least = INF;
+    double jerk[16], dur[16], len[NVAR], x[4], c[NVAR], from[NVAR], B[4], total = 0, least = INF;
     double Wc[NW], from_W[NW];
     verdict v, from_v;
     phases ph;
     int seg[NVAR], q, i, m, p, arcs, left, f, third, with3, found = -1;
     pf T, kept;
-    const int k = P->top == 2 ? 0 : P->L - 3; /* 0: a move or a stop at 3rd order; 1: a stop at 4th, one
-                                                 derivative up */
+    const int move4 = P->L == 4 && P->top == 4; /* a 4th-order move: the snap-limited least time's */
+    const int k = P->top == 2 || move4 ? 0 : P->L - 3; /* 0: a move or a stop at 3rd order, a move at
+                                                          4th; 1: a stop at 4th, one derivative up */
     for (q = 0; q < 4 && found < 1; ++q) {
         T = *P;
         B[1] = P->B[1 + k]; /* (the cruise at its bound and the arcs at B_L are the template's) */
-        B[2] = P->B[2 + k] * (1 - lowered[q] / dmax(total, 1));
-        B[3] = P->B[3 + k];
+        B[2] = P->B[2 + k] * (move4 ? 1 : 1 - lowered[q] / dmax(total, 1));
+        B[3] = P->B[3 + k] * (move4 ? 1 - lowered[q] / dmax(total, 1) : 1); /* (x_{L-1}'s) */
         if (q == 0 && first->solved) {
             memcpy(jerk, first->jerk, sizeof jerk);
             memcpy(dur, first->dur, sizeof dur);
             m = least_segments(jerk, dur, first->n, seg, len);
+        } else if (move4) {
+            double t4;
+            m = least_segments(jerk, dur,
+                               sf__least_profile4_near(P->T, TOL * fabs(P->T) + P->rounding, P->x0[1], P->x0[2],
+                                                       P->x0[3], B[1], B[2], B[3], P->B[4], jerk, dur, &t4),
+                               seg, len);
         } else
             m = least_segments(jerk, dur,
                                P->top == 2 ? sf__least_stop_profile(P->x0[1], P->x0[2], B[1], B[2], B[3], jerk, dur)
@@ -3808,10 +3816,14 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             t = sf__least_time_near(-P.x0[1], TOL * fabs(P.x0[1]), P.x0[2], P.x0[3], P.B[2], P.B[3], P.B[4]);
         raise_lower(&P, t);
         /* and a move's with the snap bounded (least_time.c: tighter where the snap's ramps
-         * take time; within 2 samples of 95 % of random 4th-order retargets' plans) */
-        if (!stop)
-            raise_lower(&P, sf__least_time4_near(P.T, TOL * fabs(P.T) + P.rounding, P.x0[1], P.x0[2], P.x0[3], P.B[1],
-                                                 P.B[2], P.B[3], P.B[4]));
+         * take time; within 2 samples of 95 % of random 4th-order retargets' plans), with its
+         * profile */
+        if (!stop) {
+            lp.n = sf__least_profile4_near(P.T, TOL * fabs(P.T) + P.rounding, P.x0[1], P.x0[2], P.x0[3], P.B[1],
+                                           P.B[2], P.B[3], P.B[4], lp.jerk, lp.dur, &t);
+            lp.solved = 1;
+            raise_lower(&P, t);
+        }
     }
     best.found = 0;
     extra.found = 0;
@@ -3851,10 +3863,11 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
      * fewer, not always its profile; and a call to another target skips the rest's search
      * for the start among running plans where this one ends it. */
     fast.found = 0;
-    if (P.moving && P.lower > 0 && (P.L == 3 || (P.L == 4 && stop))) { /* (3rd order, a stop at 4th) */
+    if (P.moving && P.lower > 0 && (P.L == 3 || (P.L == 4 && (stop || (lp.solved && lp.n > 0))))) {
         const int at_bound = least_on_the_grid(&fast, &P, &lp, &ph);
         /* the plan, where its physical end holds (a level held for 1e5 samples and more may
-         * miss it: then the searches); a rounding at the bound with the phases of its fit */
+         * miss it: then the searches); a rounding at the bound with the phases of its fit. A
+         * 4th-order move's only where its snap steps by 1.5 d_max at most (pf.smooth) */
         if (fast.found && at_lower(&P, &fast.v)) {
             if (fill_candidate(plan, &fast, at_bound ? &ph : NULL, st, target, lim, stop)) return SF_OK;
             fast.found = 0;

@@ -18,7 +18,7 @@
  *   random states: as long as the least time, at rest at the target, within the bounds; and
  *   the stop's (sf__least_stop_profile);
  * - the 4th-order bound (sf__least_time4_near) against the LP on a finer grid, a closed form
- *   and its refusals. */
+ *   and its refusals; its profile (sf__least_profile4_near) run segment by segment. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -390,6 +390,40 @@ static void test_least_time4(void)
     CHECK(sf__least_time4_near(D, 0, 0, 0.99 * A, J, V, A, J, S) == -1, "4th order: braked past A refused");
     CHECK(sf__least_time4_near(D, 0, 0, 0, 0, V, A, J, INFINITY) == -1, "4th order: S infinite refused");
     CHECK(sf__least_time4_near(NAN, 0, 0, 0, 0, V, A, J, S) == -1, "4th order: NaN refused");
+    /* its profile (sf__least_profile4_near), run segment by segment from the nine states: as
+     * long as the bound, at rest at the target, within the bounds (8 points per segment) */
+    for (i = 0; i < 9; ++i) {
+        double sn[16], ln[16], x[4], peak[4] = {0, 0, 0, 0}, dur = 0, t4;
+        int n, k, q, m;
+        const double *b = c[i] + 4;
+        n = sf__least_profile4_near(c[i][0], 1e-12 * fabs(c[i][0]), c[i][1], c[i][2], c[i][3], b[0], b[1], b[2], b[3], sn,
+                                    ln, &t4);
+        CHECK(n > 0 && n <= 16, "4th-order profile, case %d: %d segments", i, n);
+        x[0] = 0;
+        x[1] = c[i][1];
+        x[2] = c[i][2];
+        x[3] = c[i][3];
+        for (k = 0; k < n && k < 16; ++k) {
+            CHECK(sn[k] == 0 || fabs(fabs(sn[k]) - b[3]) <= 1e-12 * b[3], "case %d: snap %g", i, sn[k]);
+            for (m = 1; m <= 8; ++m) {
+                const double tt = ln[k] * m / 8;
+                const double y[3] = {x[1] + tt * (x[2] + tt / 2 * (x[3] + tt / 3 * sn[k])), x[2] + tt * (x[3] + tt / 2 * sn[k]),
+                                     x[3] + tt * sn[k]};
+                for (q = 0; q < 3; ++q) peak[q + 1] = fmax(peak[q + 1], fabs(y[q]));
+            }
+            x[0] += ln[k] * (x[1] + ln[k] / 2 * (x[2] + ln[k] / 3 * (x[3] + ln[k] / 4 * sn[k])));
+            x[1] += ln[k] * (x[2] + ln[k] / 2 * (x[3] + ln[k] / 3 * sn[k]));
+            x[2] += ln[k] * (x[3] + ln[k] / 2 * sn[k]);
+            x[3] += ln[k] * sn[k];
+            dur += ln[k];
+        }
+        CHECK(fabs(dur - t4) <= 1e-9 * t4, "case %d: %.12g s of segments, the bound %.12g s", i, dur, t4);
+        CHECK(fabs(x[0] - c[i][0]) <= 1e-9 * fabs(c[i][0]) && fabs(x[1]) <= 1e-9 * b[0] && fabs(x[2]) <= 1e-9 * b[1] &&
+                  fabs(x[3]) <= 1e-9 * b[2],
+              "case %d: ends at %g (target %g), %g %g %g", i, x[0], c[i][0], x[1], x[2], x[3]);
+        CHECK(peak[1] <= b[0] * (1 + 1e-9) && peak[2] <= b[1] * (1 + 1e-9) && peak[3] <= b[2] * (1 + 1e-9),
+              "case %d: peaks %g %g %g of the bounds", i, peak[1] / b[0], peak[2] / b[1], peak[3] / b[2]);
+    }
 }
 
 int main(void)

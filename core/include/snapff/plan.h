@@ -159,8 +159,8 @@ typedef struct sf_plan_start {
  * took them further). From a sample of the plan sf_plan_compute gives for these limits and
  * some distance to `target`, the planner tries to recognise that plan and returns its rest
  * where it does (all of Table I's samples, about 99.5 % of 80,000 random 4th-order ones:
- * docs/online-planning.md); at 3rd order, after the least time's own profile on the grid,
- * which is the plan where it reaches the lower bound (as many samples as the rest, or fewer).
+ * docs/online-planning.md); after the least time's own profile on the grid, which is the
+ * plan where it reaches the lower bound (as many samples as the rest, or fewer).
  *
  * The profile: one of a few templates of whole-sample phases (plan_from.c), its lengths
  * chosen by a bounded search and its peaks fitted so that the end is exact.
