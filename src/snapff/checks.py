@@ -44,6 +44,10 @@ def check_real(name: str, value, *, lo=None, hi=None, lo_open=False, hi_open=Fal
     ``lo``/``hi`` bound the value (closed unless ``lo_open``/``hi_open``), ``nonzero`` refuses
     0. The message is :data:`snapff.messages.OUT_OF_RANGE`, the page's too.
     """
+    t = type(value)
+    if ((t is float or t is np.float64) and lo is None and hi is None and not nonzero
+            and (math.isfinite(value) or (allow_inf and value == value))):
+        return float(value)  # (the common case, at once: a plan from a state checks 11 values)
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, _REAL):
         why = ("a complex number; a real one is needed" if isinstance(value, (complex, np.complexfloating))
                else "not a real number")

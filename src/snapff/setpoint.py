@@ -350,16 +350,19 @@ _plan.__name__ = _plan.__qualname__ = "plan"  # its TypeErrors name plan(), as t
 plan = _core.plan_function(Profile, _plan)
 
 
+_LIMIT_FIELDS = (("distance", "m"), ("v_max", "m/s"), ("a_max", "m/s^2"), ("j_max", "m/s^3"),
+                 ("d_max", "m/s^4"), ("ts", "s"))
+
+
 def _as_floats(distance, v_max, a_max, j_max, d_max, ts):
     """The limits as the core takes them, each checked to be a real number (inf for an
     omitted bound); the core checks their ranges."""
+    given = (distance, v_max, a_max, j_max, d_max, ts)
     values = [check_real(name, value, allow_inf=True, unit=unit) if value is not None else _INF
-              for name, value, unit in (("distance", distance, "m"), ("v_max", v_max, "m/s"),
-                                        ("a_max", a_max, "m/s^2"), ("j_max", j_max, "m/s^3"),
-                                        ("d_max", d_max, "m/s^4"), ("ts", ts, "s"))]
-    for name, value in (("distance", distance), ("v_max", v_max), ("a_max", a_max), ("ts", ts)):
-        if value is None:
-            raise InputError(f"{name} = None is not a real number")
+              for (name, unit), value in zip(_LIMIT_FIELDS, given)]
+    for k in (0, 1, 2, 5):  # (j_max and d_max may be omitted)
+        if given[k] is None:
+            raise InputError(f"{_LIMIT_FIELDS[k][0]} = None is not a real number")
     return values
 
 
@@ -396,6 +399,8 @@ def _explain(status, distance, v_max, a_max, j_max, d_max, ts):
 
 def _start_state(start):
     """(position, velocity, acceleration, jerk) from a tuple of 2 to 4 reals (the missing ones 0)."""
+    if type(start) is tuple and len(start) == 4 and all(type(x) is float and math.isfinite(x) for x in start):
+        return list(start)  # (Profile.state's, at once)
     try:
         values = list(start)
     except TypeError:
