@@ -458,6 +458,19 @@ def test_a_restart_near_the_end_is_not_refused(x, bounds, ts, k):
     _holds(p, run.state(k), bounds)
 
 
+def test_a_restart_whose_rest_ends_near_the_tolerance_is_the_rest():
+    # the running plan's distance was recognised to SF_PLAN_TOLERANCE of itself, and the rest
+    # from sample 1669 of 2004 (a sixth of the move) then ended 1.07 times its own tolerance
+    # from the target: refused as the rest, and the searches planned 378 samples. The distance
+    # is now scaled to the sample's way to go (refine_running)
+    bounds = (0.36046668815680771, 23.671643395066976, 9098.0532332329349, 10321.438523829331)
+    ts, x, k = 0.00016511699280114401, 0.081781293951159739, 1669
+    run = snapff.plan(x, *bounds, ts=ts)
+    p = snapff.plan_from(run.state(k), x, *bounds, ts=ts)
+    assert run.total_samples == 2004 and p.total_samples == run.total_samples - k == 335
+    _holds(p, run.state(k), bounds)
+
+
 @pytest.mark.parametrize("x, bounds, ts, k, searched", [
     (-0.043365215320273418, (0.09249128531521203, 8.8038118419431779, 204.21045750000729, 912962.3333363483),
      0.00019960179704917708, 210, 2368),

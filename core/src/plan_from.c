@@ -2024,6 +2024,32 @@ typedef struct nearby {
     double D[2], samples[2], miss;
 } nearby;
 
+/* The running plan found (run, its distance *D, sample k the start): D scaled so that the
+ * sample's way to go is the start's R to rounding (plans of one set of lengths are each other
+ * scaled), where the plan of that distance has the same lengths. The match above holds the
+ * way to TOL of D, and the rest then ends up to that far from the target: over a rest of a
+ * twentieth of the move, 1.07 times the rest's own tolerance in one of 80,000 random restarts. */
+static void refine_running(sf_plan_limits *l, double R, double *D, sf_plan *run, int64_t k)
+{
+    sf_plan_state s;
+    sf_plan again;
+    double Dn;
+    int i, same = 1;
+    sf_plan_eval(run, k, &s);
+    Dn = *D * (R / (*D - (double)s.position));
+    if (!(isfinite(Dn) && Dn != *D && fabs(Dn - *D) <= 1e-9 * fabs(*D))) return;
+    l->distance = (sf_real)Dn;
+    if (sf_plan_compute(&again, l) != SF_OK || again.n_phases != run->n_phases) return;
+    for (i = 0; i < run->n_phases && same; ++i) same = again.phase_samples[i] == run->phase_samples[i];
+    if (!same) return;
+    sf_plan_eval(&again, k, &s);
+    if (!(fabs(R - (Dn - (double)s.position)) < fabs(R - (*D - (double)s.position)) ||
+          fabs(R - (Dn - (double)s.position)) <= 4 * DBL_EPSILON * fabs(Dn)))
+        return;
+    *D = Dn;
+    *run = again;
+}
+
 /* Whether sample *k (or a neighbour) of the plan of distance *D (into run) is the start, to
  * the plan's tolerance; up to 4 plans (2 in a scan, near NULL), D corrected between them:
  *   - where a sample's derivatives are the start's but not its way to go, the plans of a
@@ -2059,6 +2085,7 @@ static int running_rest_at(int L, const sf_plan_start *st, sf_real target, sf_pl
             if (same && fabs((double)target - *D + (double)s.position - (double)st->position) <=
                             TOL * fabs(*D) + 4 * DBL_EPSILON * (fabs((double)target) + fabs((double)st->position))) {
                 *k = kk;
+                refine_running(l, R, D, run, kk);
                 return 1;
             }
             if (same && moved == 0) {
