@@ -476,15 +476,22 @@ def test_a_restart_whose_rest_ends_near_the_tolerance_is_the_rest():
      0.00019960179704917708, 210, 2368),
     (0.16419526753052385, (0.87241094366115157, 5.1025675054952924, 369.10879849938499, 37724.822655365024),
      0.00027079075911780077, 1344, 78),
-], ids=["in-the-acceleration", "near-the-end"])
+    (-0.0010978230668178257, (1.7267015879342293, 13.510391261826264, 48363.143777313497, 322706.30989589007),
+     0.00085195096986054135, 6, 34),
+], ids=["in-the-acceleration", "near-the-end", "at-the-sixth-sample"])
 def test_restarts_that_only_the_bisection_on_the_scaled_miss_finds(x, bounds, ts, k, searched):
     # the secant from every guess settled among plans of other lengths, and no scan came near:
     # the search's plan (`searched` samples) until the bisection on the sign of the scaled
     # acceleration's miss over the start's half of the distances (28 longer and 21 shorter of
-    # 80,000 random 4th-order restarts before it, 9 and 3 after)
+    # 80,000 random 4th-order restarts before it, 9 and 3 after). From the sixth sample the
+    # search's 34 is shorter than the rest (38), and the snap-limited least time's profile on
+    # the grid now ends there at the lower bound, before the search for the running plan
     run = snapff.plan(x, *bounds, ts=ts)
     p = snapff.plan_from(run.state(k), x, *bounds, ts=ts)
-    assert p.total_samples == run.total_samples - k != searched
+    if searched < run.total_samples - k:
+        assert p.total_samples == searched
+    else:
+        assert p.total_samples == run.total_samples - k != searched
     _holds(p, run.state(k), bounds)
 
 

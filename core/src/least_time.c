@@ -327,9 +327,11 @@ double sf__least_stop_time(double v0, double a0, double V, double A, double J)
  *     then the fastest velocity change) one derivative up.
  *   - where the move cruises at V (its way is at least that of the fastest change to +V and
  *     of the fastest stop from there): those two changes' times and the cruise's.
- * Neither is proven the optimum here; against the fewest samples of the LP on a grid 4
- * times finer (tests/lp_oracle.py) over 30 random 4th-order retargets where this bound is
- * above the others, it came 0.02 to 0.6 of a sample under, never over. */
+ * Neither is proven the optimum here, and a bound above the optimum would make plans longer
+ * (the planner stops its searches at it). Against the fewest samples of the LP on a grid 4
+ * times finer (tests/lp_oracle.py) over 60 random 4th-order retargets where this bound is
+ * above the others, it came 0.008 to 0.59 of a sample under, never over; over 2046 random
+ * 4th-order retargets no plan came out longer with it than without. */
 
 /* (p, v, a, j) through snap s for t */
 static void chain4(double *x, double s, double t)
@@ -435,7 +437,8 @@ static double free_in_frame4(double D, const double *x0, double A, double J, dou
     if (t < 0 || D < plo) return -1;
     if (D == plo) return t;
     /* hi: from the stop's time, doubled until its end passes D (the way grows as u^2 once
-     * the acceleration is held; 1100 doublings span double's range) */
+     * the acceleration is held, so u as the square root of D: 1100 doublings span double's
+     * range) */
     hi = t + A / J + J / S;
     for (i = 0; i < 1100; ++i) {
         if (arc_then_stop4(x0, A, J, S, hi, &phi, NULL, NULL, NULL) < 0) return -1;

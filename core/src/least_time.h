@@ -35,11 +35,12 @@ int sf__least_stop_profile(double v0, double a0, double V, double A, double J, d
 
 /* 4th order, from velocity v0, acceleration a0 and jerk j0 over D to rest, |v| <= V, |a| <= A,
  * |j| <= J, |s| <= S: a lower bound on the least time (least_time.c: the larger of the least
- * time with the velocity free and, where the move cruises, that of the changes to V and back);
- * -1 where the bounds cannot be kept from the start (as sf__least_time's, and the acceleration
- * that braking the jerk at once leaves past A), an argument is not finite or a bound not
- * positive, or D is within 1e6 dd of the fastest stop's end (the kink of sf__least_time_near:
- * there the stop's least time is the bound) */
+ * time with the velocity free and, where the move cruises, that of the changes to V and back;
+ * not proven, checked against the LP); -1 where |v0| > V, |a0| > A, |j0| > J or the
+ * acceleration that braking the jerk at once leaves passes A (a start whose velocity must
+ * pass V is not refused here: the planner refuses it), an argument is not finite
+ * or a bound not positive, or D is within 1e6 dd of the fastest stop's end (the kink of
+ * sf__least_time_near: there the stop's least time is the bound) */
 double sf__least_time4_near(double D, double dd, double v0, double a0, double j0, double V, double A, double J,
                             double S);
 

@@ -157,7 +157,7 @@ typedef struct pf {
                        searched once the best found so far reaches it */
     int smooth;     /* .. but for this template's where the best's snap steps by more than
                        1.5 d_max within 2 samples (sooner's jump): the merged template and the
-                       plateau turn find plans of as many samples that step by less (the servo
+                       best's own shape find plans of as many samples that step by less (the servo
                        error with snap feedforward follows the snap's steps: 1.6 times the
                        rest-to-rest peak on the reference axis where it steps from -d_max to
                        +d_max, 1.0 with the acceleration's turn in one transition) */
@@ -1368,9 +1368,9 @@ static int search(pf *P, double *n, double *W, verdict *best)
      * longer than the first round's) */
     for (round = 0; round < DESCENT_ROUNDS; ++round) {
         aside.total = INF;
-        for (step = 0; step < DESCENT_STEPS && !at_lower(P, best); ++step) {
+        for (step = 0; step < DESCENT_STEPS && !(best->total <= P->lower); ++step) { /* (fewer only) */
             int moved = 0;
-            for (i = 0; i < nv && !at_lower(P, best); ++i) {
+            for (i = 0; i < nv && !(best->total <= P->lower); ++i) {
                 double by = 1;
                 while (take_less(P, n, i, by, n, W, best)) {
                     moved = 1;
@@ -2029,23 +2029,29 @@ typedef struct nearby {
  * scaled), where the plan of that distance has the same lengths. The match above holds the
  * way to TOL of D, and the rest then ends up to that far from the target: over a rest of a
  * twentieth of the move, 1.07 times the rest's own tolerance in one of 80,000 random restarts. */
-static void refine_running(sf_plan_limits *l, double R, double *D, sf_plan *run, int64_t k)
+static void refine_running(const sf_plan_start *st, sf_plan_limits *l, double R, double *D, sf_plan *run,
+                           int64_t k)
 {
-    sf_plan_state s;
+    sf_plan_state s, t;
     sf_plan again;
     double Dn;
     int i, same = 1;
+    const sf_real kept = l->distance;
     sf_plan_eval(run, k, &s);
     Dn = *D * (R / (*D - (double)s.position));
     if (!(isfinite(Dn) && Dn != *D && fabs(Dn - *D) <= 1e-9 * fabs(*D))) return;
     l->distance = (sf_real)Dn;
-    if (sf_plan_compute(&again, l) != SF_OK || again.n_phases != run->n_phases) return;
+    same = sf_plan_compute(&again, l) == SF_OK && again.n_phases == run->n_phases;
+    l->distance = kept;
     for (i = 0; i < run->n_phases && same; ++i) same = again.phase_samples[i] == run->phase_samples[i];
     if (!same) return;
-    sf_plan_eval(&again, k, &s);
-    if (!(fabs(R - (Dn - (double)s.position)) < fabs(R - (*D - (double)s.position)) ||
-          fabs(R - (Dn - (double)s.position)) <= 4 * DBL_EPSILON * fabs(Dn)))
+    /* (its sample k still the start's to the match's tolerance, its way closer) */
+    sf_plan_eval(&again, k, &t);
+    if (!(fabs((double)t.velocity - (double)st->velocity) <= TOL * (double)l->v_max &&
+          (run->order < 3 || fabs((double)t.acceleration - (double)st->acceleration) <= TOL * (double)l->a_max) &&
+          (run->order < 4 || fabs((double)t.jerk - (double)st->jerk) <= TOL * (double)l->j_max)))
         return;
+    if (!(fabs(R - (Dn - (double)t.position)) < fabs(R - (*D - (double)s.position)))) return;
     *D = Dn;
     *run = again;
 }
@@ -2085,7 +2091,7 @@ static int running_rest_at(int L, const sf_plan_start *st, sf_real target, sf_pl
             if (same && fabs((double)target - *D + (double)s.position - (double)st->position) <=
                             TOL * fabs(*D) + 4 * DBL_EPSILON * (fabs((double)target) + fabs((double)st->position))) {
                 *k = kk;
-                refine_running(l, R, D, run, kk);
+                refine_running(st, l, R, D, run, kk);
                 return 1;
             }
             if (same && moved == 0) {
@@ -3893,8 +3899,8 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     if (P.moving && P.lower > 0 && (P.L == 3 || (P.L == 4 && (stop || (lp.solved && lp.n > 0))))) {
         const int at_bound = least_on_the_grid(&fast, &P, &lp, &ph);
         /* the plan, where its physical end holds (a level held for 1e5 samples and more may
-         * miss it: then the searches); a rounding at the bound with the phases of its fit. A
-         * 4th-order move's only where its snap steps by 1.5 d_max at most (pf.smooth) */
+         * miss it: then the searches); a rounding at the bound with the phases of its fit,
+         * whatever its snap's steps (P.smooth is 0 here) */
         if (fast.found && at_lower(&P, &fast.v)) {
             if (fill_candidate(plan, &fast, at_bound ? &ph : NULL, st, target, lim, stop)) return SF_OK;
             fast.found = 0;
