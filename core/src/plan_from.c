@@ -356,6 +356,10 @@ static void expand(const pf *P, const double *n, phases *ph)
         for (i = 0; i < P->nseg; ++i) {
             const int sg = P->seg[i] > 0 ? 1 : P->seg[i] < 0 ? -1 : 0;
             if (P->slevel == i + 1) ph->level_at[0] = ph->level_at[1] = ph->n; /* the level at the hold's start */
+            /* an x_{L-2} level: x_{L-1} is 0 at the hold's start by the structure (a row of the
+             * fit, so to rounding; settled, it stays 0 through a hold of 1e7 samples and more,
+             * where its rounding would carry x_{L-2} past its bound) */
+            if (P->slevel == i + 1 && P->slevel_x == P->L - 2) ph->rest[ph->n] = P->L - 1;
             if (P->slevel2 == i + 1) ph->level_at[1 + (P->slevel_x == P->L - 2)] = ph->n;
             ph->len[ph->n] = n[i];
             ph->u0[ph->n] = sg * P->B[P->L];
