@@ -329,8 +329,8 @@ double sf__least_stop_time(double v0, double a0, double V, double A, double J)
  *     of the fastest stop from there): those two changes' times and the cruise's.
  * Neither is proven the optimum here, and a bound above the optimum would make plans longer
  * (the planner stops its searches at it). Against the fewest samples of the LP on a grid 4
- * times finer (tests/lp_oracle.py) over 60 random 4th-order retargets where this bound is
- * above the others, it came 0.008 to 0.59 of a sample under, never over; over 2046 random
+ * times finer (tests/lp_oracle.py) over 160 random 4th-order retargets where this bound is
+ * above the others, it came 0.006 to 0.59 of a sample under, never over; over 2046 random
  * 4th-order retargets no plan came out longer with it than without. */
 
 /* (p, v, a, j) through snap s for t */

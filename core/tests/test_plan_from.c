@@ -356,8 +356,8 @@ static void test_sampler_switch(void)
  * (tests/lp_oracle.py) on a grid 4 times finer, from states of random 4th-order retargets
  * where it is above the other bounds (the first five with the velocity free, the last four
  * where the move cruises at V): no more than a fine sample (a quarter) over it (the LP holds
- * the bounds at its samples only), and within a sample under it (measured: 0.008 to 0.59
- * under over 60 such cases); the closed form of a rest-to-rest move that reaches every
+ * the bounds at its samples only), and within a sample under it (measured: 0.006 to 0.59
+ * under over 160 such cases); the closed form of a rest-to-rest move that reaches every
  * bound, D / V + V / A + A / J + J / S; and its refusals. */
 static void test_least_time4(void)
 {
