@@ -83,6 +83,11 @@ def long_axis(tmp_path):
 
 @pytest.mark.parametrize("command", [["simulate"], ["compare"], ["reproduce", "--quiet"], ["tune", "--demo"]])
 def test_a_command_is_refused_with_its_memory_before_it_starts(long_axis, command, capsys):
+    # (the commands' lazy imports, matplotlib's among them, are not their work's memory: made
+    # before the count, so that the case passes alone as in the suite)
+    import snapff.paper  # noqa: F401
+    from snapff._output import pyplot_agg
+    pyplot_agg()
     old = snapff.set_memory_limit("200M")
     try:
         tracemalloc.start()
