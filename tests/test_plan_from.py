@@ -27,6 +27,15 @@ def _holds(p, start, bounds):
     assert abs(p.final_position - p.target) <= 1e-12 * max(abs(p.distance), 1e-3)
 
 
+def _restart(x, bounds, ts, k):
+    """The running plan of x under bounds, and the same target from its sample k (its start and
+    bounds held): the running plan's samples left from k, and the plan."""
+    run = snapff.plan(x, *bounds, ts=ts)
+    p = snapff.plan_from(run.state(k), x, *bounds, ts=ts)
+    _holds(p, run.state(k), bounds)
+    return run.total_samples - k, p
+
+
 @pytest.mark.parametrize("k", [0, 1, 100, 300, 434, 700, 860])
 def test_same_target_gives_the_remaining_samples(table1, k):
     p = snapff.plan_from(table1.state(k), 0.08, *B, ts=TS)
@@ -452,10 +461,8 @@ def test_a_restart_near_the_end_is_not_refused(x, bounds, ts, k):
     # the excursion (1.9e-6 m) and 4 ulp of the positions allowed 3.0e-18: refused
     # (SF_E_LIMITS) until the end held to 16 ulp of them, as the searches do (2 of 160,000
     # random restarts)
-    run = snapff.plan(x, *bounds, ts=ts)
-    p = snapff.plan_from(run.state(k), x, *bounds, ts=ts)
-    assert p.total_samples == run.total_samples - k
-    _holds(p, run.state(k), bounds)
+    left, p = _restart(x, bounds, ts, k)
+    assert p.total_samples == left
 
 
 def test_a_restart_whose_rest_ends_near_the_tolerance_is_the_rest():
@@ -465,10 +472,8 @@ def test_a_restart_whose_rest_ends_near_the_tolerance_is_the_rest():
     # is now scaled to the sample's way to go (refine_running)
     bounds = (0.36046668815680771, 23.671643395066976, 9098.0532332329349, 10321.438523829331)
     ts, x, k = 0.00016511699280114401, 0.081781293951159739, 1669
-    run = snapff.plan(x, *bounds, ts=ts)
-    p = snapff.plan_from(run.state(k), x, *bounds, ts=ts)
-    assert run.total_samples == 2004 and p.total_samples == run.total_samples - k == 335
-    _holds(p, run.state(k), bounds)
+    left, p = _restart(x, bounds, ts, k)
+    assert left + k == 2004 and p.total_samples == left == 335
 
 
 @pytest.mark.parametrize("x, bounds, ts, k, searched", [
@@ -486,13 +491,11 @@ def test_restarts_that_only_the_bisection_on_the_scaled_miss_finds(x, bounds, ts
     # 80,000 random 4th-order restarts before it, 9 and 3 after). From the sixth sample the
     # search's 34 is shorter than the rest (38), and the snap-limited least time's profile on
     # the grid now ends there at the lower bound, before the search for the running plan
-    run = snapff.plan(x, *bounds, ts=ts)
-    p = snapff.plan_from(run.state(k), x, *bounds, ts=ts)
-    if searched < run.total_samples - k:
+    left, p = _restart(x, bounds, ts, k)
+    if searched < left:
         assert p.total_samples == searched
     else:
-        assert p.total_samples == run.total_samples - k != searched
-    _holds(p, run.state(k), bounds)
+        assert p.total_samples == left != searched
 
 
 @pytest.mark.parametrize("x, bounds, ts, k, searched", [
@@ -509,10 +512,8 @@ def test_restarts_the_bisection_ends_at_another_set_of_lengths(x, bounds, ts, k,
     # between plans of other lengths than the start's. The scan around the secant's least
     # miss (0.022, 0.028 and 0.022 of the bounds here) finds the start's; it was taken only
     # under 0.01, so the search planned `searched` samples
-    run = snapff.plan(x, *bounds, ts=ts)
-    p = snapff.plan_from(run.state(k), x, *bounds, ts=ts)
-    assert p.total_samples == run.total_samples - k < searched
-    _holds(p, run.state(k), bounds)
+    left, p = _restart(x, bounds, ts, k)
+    assert p.total_samples == left < searched
 
 
 def test_a_restart_two_samples_before_a_long_cruise():
@@ -578,7 +579,5 @@ def test_a_3rd_order_restart_takes_the_fewest_samples():
 def test_restarts_that_the_search_alone_made_much_longer(x, bounds, k):
     # (the two the least time's profile ends at the lower bound, by move)
     fewer = {0.00013158240887044777: 12, -0.00019698355942177214: 3}.get(x, 0)
-    run = snapff.plan(x, *bounds, ts=TS)
-    p = snapff.plan_from(run.state(k), x, *bounds, ts=TS)
-    assert p.total_samples == run.total_samples - k - fewer
-    _holds(p, run.state(k), bounds)
+    left, p = _restart(x, bounds, TS, k)
+    assert p.total_samples == left - fewer

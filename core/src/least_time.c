@@ -21,6 +21,7 @@
  * Everything here is in the caller's units (seconds or samples alike); doubles throughout. */
 #include <math.h>
 #include "least_time.h"
+#include "chain.h"
 #include "internal.h"
 #include "snapff/plan.h"
 
@@ -333,15 +334,6 @@ double sf__least_stop_time(double v0, double a0, double V, double A, double J)
  * above the others, it came 0.006 to 0.59 of a sample under, never over; over 2046 random
  * 4th-order retargets no plan came out longer with it than without. */
 
-/* (p, v, a, j) through snap s for t */
-static void chain4(double *x, double s, double t)
-{
-    x[0] += t * (x[1] + t / 2 * (x[2] + t / 3 * (x[3] + t / 4 * s)));
-    x[1] += t * (x[2] + t / 2 * (x[3] + t / 3 * s));
-    x[2] += t * (x[3] + t / 2 * s);
-    x[3] += t * s;
-}
-
 /* the snap segments of the fastest raise of the acceleration to +A from (a0, j0), its
  * braked value a0 + j0|j0|/2S at most A, held there: +S until the jerk reaches J or the braked
  * acceleration reaches A, the jerk held until that does, -S to j = 0; into snap/len, their
@@ -375,19 +367,39 @@ static int raise4(double a0, double j0, double A, double J, double S, double *sn
     return n;
 }
 
+/* The fastest change of (v, a, j) to (v1, 0, 0) from the state x (p, v, a, j), x taken
+ * through it: its time (-1: none); where snap is not NULL its segments appended there and to
+ * len at *k */
+static double change4(double *x, double v1, double A, double J, double S, double *snap, double *len, int *k)
+{
+    double ss[8], sl[8], t = 0;
+    int i;
+    const int m = sf__least_profile(v1 - x[1], x[2], x[3], A, J, S, ss, sl);
+    if (m <= 0) return -1;
+    for (i = 0; i < m; ++i) {
+        sf__advance(4, x, ss[i], sl[i]);
+        t += sl[i];
+        if (snap != NULL) {
+            snap[*k] = ss[i];
+            len[(*k)++] = sl[i];
+        }
+    }
+    return t;
+}
+
 /* The profile of first arc u in the frame (x: p = 0, v, a, j of the frame): the raise for u
  * (then held), then the fastest stop; its segments into snap/len (where not NULL), their
  * count into *n; its time, -1 where the stop has none; the end position into *pos */
 static double arc_then_stop4(const double *x0, double A, double J, double S, double u, double *pos, double *snap,
                              double *len, int *n)
 {
-    double rs[3], rl[3], ss[8], sl[8], x[4], left = u, t = 0;
-    int i, k = 0, m;
+    double rs[3], rl[3], x[4], left = u, t;
+    int i, k = 0;
     const int nr = raise4(x0[2], x0[3], A, J, S, rs, rl);
     for (i = 0; i < 4; ++i) x[i] = x0[i];
     for (i = 0; i < nr && left > 0; ++i) {
         const double d = rl[i] < left ? rl[i] : left;
-        chain4(x, rs[i], d);
+        sf__advance(4, x, rs[i], d);
         left -= d;
         if (snap != NULL && d > 0) {
             snap[k] = rs[i];
@@ -402,7 +414,7 @@ static double arc_then_stop4(const double *x0, double A, double J, double S, dou
         }
     }
     if (left > 0) { /* held at +A */
-        chain4(x, 0, left);
+        sf__advance(4, x, 0, left);
         if (snap != NULL) {
             snap[k] = 0;
             len[k++] = left;
@@ -411,16 +423,8 @@ static double arc_then_stop4(const double *x0, double A, double J, double S, dou
     /* (the raise keeps j <= J and the braked acceleration within A: its rounding off them) */
     if (x[3] > J) x[3] = J;
     for (i = 0; i < 2 && braked(x[2], x[3], S) > A; ++i) x[2] -= 2 * (braked(x[2], x[3], S) - A);
-    m = sf__least_profile(-x[1], x[2], x[3], A, J, S, ss, sl);
-    if (m <= 0) return -1;
-    for (i = 0; i < m; ++i) {
-        chain4(x, ss[i], sl[i]);
-        t += sl[i];
-        if (snap != NULL) {
-            snap[k] = ss[i];
-            len[k++] = sl[i];
-        }
-    }
+    t = change4(x, 0, A, J, S, snap, len, &k);
+    if (t < 0) return -1;
     if (n != NULL) *n = k;
     *pos = x[0];
     return u + t;
@@ -460,21 +464,6 @@ static double free_in_frame4(double D, const double *x0, double A, double J, dou
     return arc_then_stop4(x0, A, J, S, *u, &plo, NULL, NULL, NULL);
 }
 
-/* the fastest change of (v, a, j) to (v1, 0, 0) from x (p = 0): its time (-1: none), its way
- * into *way */
-static double change4(const double *x0, double v1, double A, double J, double S, double *way)
-{
-    double ss[8], sl[8], x[4], t = 0;
-    int i, m = sf__least_profile(v1 - x0[1], x0[2], x0[3], A, J, S, ss, sl);
-    if (m <= 0) return -1;
-    for (i = 0; i < 4; ++i) x[i] = x0[i];
-    for (i = 0; i < m; ++i) {
-        chain4(x, ss[i], sl[i]);
-        t += sl[i];
-    }
-    *way = x[0];
-    return t;
-}
 
 /* the largest |v| along the segments from x (p = 0), its extremes inside them included */
 static double peak_speed4(const double *x0, const double *snap, const double *len, int n)
@@ -498,10 +487,10 @@ static double peak_speed4(const double *x0, const double *snap, const double *le
         for (k = 0; k < nr; ++k)
             if (r[k] > 0 && r[k] < len[i]) {
                 double y[4] = {x[0], x[1], x[2], x[3]};
-                chain4(y, s, r[k]);
+                sf__advance(4, y, s, r[k]);
                 peak = peak > fabs(y[1]) ? peak : fabs(y[1]);
             }
-        chain4(x, s, len[i]);
+        sf__advance(4, x, s, len[i]);
         peak = peak > fabs(x[1]) ? peak : fabs(x[1]);
     }
     return peak;
@@ -512,17 +501,18 @@ static double peak_speed4(const double *x0, const double *snap, const double *le
 static double least4(double D, double dd, double v0, double a0, double j0, double V, double A, double J, double S,
                      double *snap, double *len, int *n)
 {
-    double best = -1, f, u, stop_way, best_f = 1, best_u = 0, cruise = -1, g = 1;
-    int i, k;
+    double best = -1, f, u, best_f = 1, best_u = 0, cruise = -1;
+    const double g = D > 0 ? 1 : -1; /* the cruise's frame */
+    int i, k, q = 0;
     if (n != NULL) *n = 0;
     if (!(V > 0 && A > 0 && J > 0 && S > 0) || !isfinite(D + v0 + a0 + j0 + V + A + J + S)) return -1;
     if (!(fabs(v0) <= V && fabs(a0) <= A && fabs(j0) <= J && fabs(a0 + 0.5 * j0 * fabs(j0) / S) <= A)) return -1;
     /* the velocity free: the sooner frame; near the fastest stop's end (the kink, as
      * near_end's) none: the caller's stop bound holds there */
     {
-        const double x0[4] = {0, v0, a0, j0};
-        if (change4(x0, 0, A, J, S, &stop_way) < 0) return -1;
-        if (fabs(D - stop_way) <= 1e6 * dd) return -1;
+        double x[4] = {0, v0, a0, j0};
+        if (change4(x, 0, A, J, S, NULL, NULL, NULL) < 0) return -1;
+        if (fabs(D - x[0]) <= 1e6 * dd) return -1;
     }
     for (f = 1; f >= -1; f -= 2) {
         const double x0[4] = {0, f * v0, f * a0, f * j0};
@@ -533,39 +523,30 @@ static double least4(double D, double dd, double v0, double a0, double j0, doubl
             best_u = u;
         }
     }
-    /* the cruise at V (in D's direction), where the way allows one */
+    /* the cruise at V (in D's direction, frame g), where the way allows one; its two changes'
+     * segments (up to 7 each) with the cruise between, in the frame, where wanted */
     if (D != 0) {
-        const double x0[4] = {0, (D > 0 ? 1 : -1) * v0, (D > 0 ? 1 : -1) * a0, (D > 0 ? 1 : -1) * j0}, top[4] = {0, V, 0, 0};
-        double up_way, down_way;
-        const double up = change4(x0, V, A, J, S, &up_way), down = change4(top, 0, A, J, S, &down_way);
-        g = D > 0 ? 1 : -1;
-        if (up >= 0 && down >= 0 && g * D - up_way - down_way >= 0) {
-            const double t = up + down + (g * D - up_way - down_way) / V;
-            cruise = (g * D - up_way - down_way) / V;
-            if (t > best) best = t;
-            else cruise = -1;
+        double x[4] = {0, g * v0, g * a0, g * j0}, top[4] = {0, V, 0, 0};
+        const double up = change4(x, V, A, J, S, snap, len, &q);
+        const int at = q; /* (the cruise's segment) */
+        if (snap != NULL) {
+            snap[q] = 0;
+            len[q++] = 0;
+        }
+        if (up >= 0) {
+            const double down = change4(top, 0, A, J, S, snap, len, &q);
+            cruise = (g * D - x[0] - top[0]) / V;
+            if (down >= 0 && cruise >= 0 && up + down + cruise > best) {
+                best = up + down + cruise;
+                if (snap != NULL) len[at] = cruise;
+            } else
+                cruise = -1;
         }
     }
     if (!isfinite(best)) return -1;
     if (snap == NULL || !(best >= 0)) return best;
     if (cruise >= 0) { /* up, the cruise, down */
-        const double x0[4] = {0, g * v0, g * a0, g * j0};
-        double ss[8], sl[8];
-        int m = sf__least_profile(V - g * v0, g * a0, g * j0, A, J, S, ss, sl), q = 0;
-        if (m <= 0) return best;
-        for (i = 0; i < m; ++i, ++q) {
-            snap[q] = g * ss[i];
-            len[q] = sl[i];
-        }
-        snap[q] = 0;
-        len[q++] = cruise;
-        m = sf__least_profile(-V, 0, 0, A, J, S, ss, sl);
-        if (m <= 0) return best;
-        for (i = 0; i < m; ++i, ++q) {
-            snap[q] = g * ss[i];
-            len[q] = sl[i];
-        }
-        (void)x0;
+        for (i = 0; i < q; ++i) snap[i] *= g;
         *n = q;
         return best;
     }

@@ -83,6 +83,7 @@
 #include "internal.h"
 #include "least_time.h"
 #include "plan_eval.h"
+#include "chain.h"
 
 #define TOL (SF_PLAN_TOLERANCE - 64 * DBL_EPSILON)
 /* the searches (and a running plan's rest) hold the bounds to half the plan's tolerance in
@@ -469,54 +470,6 @@ static void expand_merged(const pf *P, const double *n, phases *ph)
     ph->n = q + 1;
 }
 
-/* One phase's steps t/k of advance(), k = 1 .. 4 (c[0] unused) */
-static void steps(double t, double *c)
-{
-    c[0] = 0;
-    c[1] = t;
-    c[2] = t * 0.5;
-    c[3] = t / 3.0;
-    c[4] = t * 0.25;
-}
-
-/* One phase of constant x_L = u, exactly (Taylor), for its steps c (steps()). */
-static void advance_by(int L, double *x, double u, const double *c)
-{
-    /* Horner for x_i(t) = x_i + t (x_{i+1} + t/2 (x_{i+2} + t/3 (... + t/(L-i) u))) (the
-     * searches spend most of their time here) */
-    double y[4];
-    int i, k;
-    if (L == 4) { /* the same sums, written out (the searches' inner loop) */
-        const double x0 = x[0], x1 = x[1], x2 = x[2], x3 = x[3];
-        x[0] = x0 + (x1 + (x2 + (x3 + u * c[4]) * c[3]) * c[2]) * c[1];
-        x[1] = x1 + (x2 + (x3 + u * c[3]) * c[2]) * c[1];
-        x[2] = x2 + (x3 + u * c[2]) * c[1];
-        x[3] = x3 + u * c[1];
-        return;
-    }
-    if (L == 3) {
-        const double x0 = x[0], x1 = x[1], x2 = x[2];
-        x[0] = x0 + (x1 + (x2 + u * c[3]) * c[2]) * c[1];
-        x[1] = x1 + (x2 + u * c[2]) * c[1];
-        x[2] = x2 + u * c[1];
-        return;
-    }
-    for (i = 0; i < L; ++i) {
-        double s = u;
-        for (k = L - i; k >= 1; --k) s = x[i + k - 1] + s * c[k];
-        y[i] = s;
-    }
-    for (i = 0; i < L; ++i) x[i] = y[i];
-}
-
-/* One phase of constant x_L = u for t samples. */
-static void advance(int L, double *x, double u, double t)
-{
-    double c[5];
-    steps(t, c);
-    advance_by(L, x, u, c);
-}
-
 /* x_L over phase p for the peaks W (W[2..top]) */
 static double phase_u(const phases *ph, int p, const double *W)
 {
@@ -536,7 +489,6 @@ static void bake(phases *ph, const double *W)
     }
 }
 
-/* The structure's zeros at the start of phase p (ph->rest). */
 /* Whether the structure's zeros at phase p's start (phases.rest) are the sums' rounding: each
  * x_i it sets to 0 within 1e-6 of the smaller of its bound and what x_{i+1}'s changes it by
  * in a sample (B in samples; sc: their physical units, NULL in samples). Else the profile
@@ -552,6 +504,7 @@ static int zeros_hold(const pf *P, const double *x, const phases *ph, int p, con
     return 1;
 }
 
+/* The structure's zeros at the start of phase p (ph->rest) set. */
 static void settle(int L, double *x, const phases *ph, int p)
 {
     int i;
@@ -569,7 +522,7 @@ static void run(int L, double *x, const phases *ph, int from, int to, const doub
     int p;
     for (p = from; p < to; ++p) {
         if (how == SETTLED) settle(L, x, ph, p);
-        if (ph->len[p] > 0) advance(L, x, phase_u(ph, p, W), ph->len[p]);
+        if (ph->len[p] > 0) sf__advance(L, x, phase_u(ph, p, W), ph->len[p]);
     }
 }
 
@@ -600,12 +553,12 @@ static int responses(const pf *P, const phases *ph, const double *W, const int *
                 for (i = 0; i < nc; ++i) lvcol[q][cols[i]] = started[cols[i]] ? col[cols[i]][lvx[q]] : 0.0;
             }
         if (!(ph->len[p] > 0)) continue;
-        steps(ph->len[p], c);
-        advance_by(P->L, e0, phase_u(ph, p, W), c);
+        sf__steps(ph->len[p], c);
+        sf__advance_by(P->L, e0, phase_u(ph, p, W), c);
         for (i = 0; i < nc; ++i) {
             l = cols[i];
             started[l] = started[l] || ph->uw[p][l] != 0;
-            if (started[l]) advance_by(P->L, col[l], ph->uw[p][l] * scale[l], c);
+            if (started[l]) sf__advance_by(P->L, col[l], ph->uw[p][l] * scale[l], c);
         }
     }
     return nc;
@@ -978,7 +931,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
                 double xc[4];
                 int q;
                 for (q = 0; q < L; ++q) xc[q] = x[q];
-                advance(L, xc, u, from[i]);
+                sf__advance(L, xc, u, from[i]);
                 extreme(&peak[i], w, 1, xc[i], P->B[i]);
             }
         }
@@ -1027,7 +980,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
                 before[i] = x[i];
                 if (relaxed && i > 0 && !back[i]) outside += t * dmax(0.0, fabs(x[i]) / P->B[i] - 1.0);
             }
-            advance(L, x, u, t);
+            sf__advance(L, x, u, t);
             total += t;
             excursion = dmax(excursion, fabs(x[0] - P->x0[0]));
             /* a derivative the start was beyond is back (and held from then on) once it is
@@ -1623,16 +1576,16 @@ static void arcs_miss(const pf *P, const double *t, const double *sc, double *F)
     for (i = 0; i < L; ++i) x[i] = P->x0[i];
     for (i = 0; i < n_arcs(P); ++i) {
         const double s = arc_sign(P, i);
-        if (t[i] > 0) advance(L, x, s * P->B[L], t[i]);
+        if (t[i] > 0) sf__advance(L, x, s * P->B[L], t[i]);
         if (P->hold == i + 1 || P->hold2 == i + 1) { /* the first hold's row and length, or the second's */
             const int r = P->top + (P->hold2 == i + 1);
             F[r] = (x[L - 1] - s * P->B[L - 1]) / P->B[L - 1];
-            if (t[r] > 0) advance(L, x, 0.0, t[r]);
+            if (t[r] > 0) sf__advance(L, x, 0.0, t[r]);
         }
         if (P->plat == i + 1) { /* the plateau's rows (x_{L-1} 0, x_{L-2} at its bound), its length */
             F[P->top] = x[L - 1] / P->B[L - 1];
             F[P->top + 1] = (x[L - 2] - P->sigma * P->B[L - 2]) / P->B[L - 2];
-            if (t[n_arcs(P)] > 0) advance(L, x, 0.0, t[n_arcs(P)]);
+            if (t[n_arcs(P)] > 0) sf__advance(L, x, 0.0, t[n_arcs(P)]);
         }
     }
     for (i = 0; i < P->top; ++i) {
@@ -1758,7 +1711,7 @@ static double least_back(const double *y, int n, const double *b)
             const double tau = ph[k][0], c = ph[k][1];
             const double f = first_fall(x[0], x[1], x[2], c, tau, b[0]);
             if (f < INF) return t + f;
-            advance(3, x, c, tau); /* the velocity's 3-chain: acceleration, jerk, snap c */
+            sf__advance(3, x, c, tau); /* the velocity's 3-chain: acceleration, jerk, snap c */
             t += tau;
         }
         return x[1] < 0 ? t + (x[0] - b[0]) / -x[1] : INF;
@@ -1878,7 +1831,7 @@ static int physical(sf_plan *plan, const pf *P, const sf_plan_start *st, const p
         plan->a0[p] = (sf_real)(L == 2 ? u : x[2]);
         plan->j0[p] = (sf_real)(L == 3 ? u : L == 4 ? x[3] : 0);
         plan->s0[p] = (sf_real)(L == 4 ? u : 0);
-        if (tau > 0) advance(L, x, u, tau);
+        if (tau > 0) sf__advance(L, x, u, tau);
         *excursion = dmax(*excursion, fabs(x[0] - (double)st->position));
     }
     plan->total_samples = start;
@@ -2927,7 +2880,7 @@ static int shaped_miss(const pf *P, const int *seg, int m, const double *len, co
                 F[r++] = (x[q] - (q == w ? level[h] : 0.0)) / P->B[q];
             h += 1;
         }
-        if (len[i] > 0) advance(L, x, seg[i] * P->B[L], len[i]);
+        if (len[i] > 0) sf__advance(L, x, seg[i] * P->B[L], len[i]);
     }
     for (i = 0; i < L; ++i) F[i] = (x[i] - (i == 0 ? P->T : 0.0)) / sc[i];
     return r;
@@ -2989,7 +2942,7 @@ static int shaped_solve_(const pf *P, const int *seg, int m, double *len)
         } else {
             any_arc = 1;
         }
-        if (len[i] > 0) advance(L, x, seg[i] * P->B[L], len[i]);
+        if (len[i] > 0) sf__advance(L, x, seg[i] * P->B[L], len[i]);
     }
     if (P->top != L || !end_scales(P, tau, sc)) return 0;
     /* to 1e-7 of the rows' scales: a guide for the grid, whose fit is exact (the iteration
@@ -3246,7 +3199,7 @@ static int without_free_holds(const pf *P, const int *seg, const double *len, in
             }
         }
         any_arc = any_arc || seg[i] != 0;
-        if (len[i] > 0) advance(L, x, seg[i] * P->B[L], len[i]);
+        if (len[i] > 0) sf__advance(L, x, seg[i] * P->B[L], len[i]);
         if (n > 0 && seg[i] != 0 && oseg[n - 1] == seg[i]) {
             olen[n - 1] += len[i];
             continue;
@@ -3266,7 +3219,7 @@ static int level_hold(const pf *P, const int *seg, const double *len, int m, int
     for (p = 0; p < m; ++p) {
         if (seg[p] == 0 && arcs >= after && held_level(P, x) == k) break;
         arcs += seg[p] != 0;
-        if (len[p] > 0) advance(P->L, x, seg[p] * P->B[P->L], len[p]);
+        if (len[p] > 0) sf__advance(P->L, x, seg[p] * P->B[P->L], len[p]);
     }
     return p;
 }
@@ -3503,7 +3456,7 @@ static int touch_split(const pf *P, const int *seg, const double *len, int m, in
         const double u = seg[i] * P->B[L], at = u != 0 ? -x[L - 1] / u : -1;
         if (!split && seg[i] != 0 && at > 0 && at < len[i] && n + 3 <= NVAR) {
             for (k = 0; k < L; ++k) y[k] = x[k];
-            advance(L, y, u, at);
+            sf__advance(L, y, u, at);
             if (fabs(y[L - 2]) > 0.98 * P->B[L - 2] && skip-- <= 0) {
                 oseg[n] = seg[i];
                 olen[n++] = at;
@@ -3512,14 +3465,14 @@ static int touch_split(const pf *P, const int *seg, const double *len, int m, in
                 oseg[n] = seg[i];
                 olen[n++] = len[i] - at;
                 split = 1;
-                if (len[i] > 0) advance(L, x, u, len[i]);
+                if (len[i] > 0) sf__advance(L, x, u, len[i]);
                 continue;
             }
         }
         if (n + 1 > NVAR) return -1;
         oseg[n] = seg[i];
         olen[n++] = len[i];
-        if (len[i] > 0) advance(L, x, u, len[i]);
+        if (len[i] > 0) sf__advance(L, x, u, len[i]);
     }
     return split ? n : -1;
 }
@@ -3713,7 +3666,7 @@ static void shape_the_fallback(candidate *best, const pf *P, const phases *fb, c
     if (P->L < 3 || P->top != P->L || at_lower(P, fv) || (best->found && !sooner(fv, &best->v))) return;
     for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
     for (p = 0; p < fb->n && !rest; ++p) {
-        if (fb->len[p] > 0) advance(P->L, x, fb->u0[p], fb->len[p]);
+        if (fb->len[p] > 0) sf__advance(P->L, x, fb->u0[p], fb->len[p]);
         for (i = 1, rest = 1; i < P->L; ++i) rest = rest && fabs(x[i]) <= 1e-9 * P->B[i];
     }
     if (!rest || p >= fb->n) return;
@@ -4118,21 +4071,18 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         kept_ok = sooner_fallback(&base, &kept, &kept_v, stop, &why, &fb);
     for (k = 0; k < 2; ++k) {
         int shaped = 0;
+        pf S; /* the shapes' problem: on past the bound for a smoother plan (pf.smooth) */
         P = searched;
         best = unshaped[0];
         extra = unshaped[1];
-        if (k == 0) { /* (on past the bound for a smoother plan: pf.smooth) */
-            pf S = P;
-            S.smooth = 1;
+        S = P;
+        S.smooth = 1;
+        if (k == 0) {
             shape_the_best(&best, &S);
             if (extra.found) shape_the_best(&extra, &S);
         }
         if (extra.found && (!best.found || sooner(&extra.v, &best.v))) best = extra; /* the newer starts' best, where it comes sooner */
-        if (k == 0 && kept_ok) {
-            pf S = P;
-            S.smooth = 1;
-            shape_the_fallback(&best, &S, &kept, &kept_v);
-        }
+        if (k == 0 && kept_ok) shape_the_fallback(&best, &S, &kept, &kept_v);
         if (k == 0) { /* whether the plan taken is a shaped one */
             const candidate *was = unshaped[1].found && (!unshaped[0].found || sooner(&unshaped[1].v, &unshaped[0].v))
                                        ? &unshaped[1] : &unshaped[0];
