@@ -127,6 +127,11 @@ NEAR_THE_STOP = [
     # the variant's guess had it at the bound; now found in the guess solved too (0.9)
     pytest.param((-0.00019797989038545174, -0.013070876133520157, 0.15045612815562776), -0.0003881689217270366,
                  (0.03180371003344876, 0.45514926681833995, 604.4139210977746), id="near-stop-held-a-max-4.9-before"),
+    # from 0.995 a_max, the target 7.8e-7 short of where the stop rests (Ruckig 194.1; an LP
+    # over the grid's jerks 195): 11.9 over before, where the least time's first arc (0.03
+    # samples) was followed by a level row at a_max that its empty hold only passed near; 0.9 now
+    pytest.param((4.760276691392119e-05, 0.004266391127960159, 0.19503502299246442), 0.00020117655307266526,
+                 (0.981538878737117, 0.19610576371978589, 18.251771860775367), id="near-stop-empty-hold-11.9-before"),
 ]
 
 

@@ -3211,13 +3211,21 @@ static int without_free_holds(const pf *P, const int *seg, const double *len, in
 }
 
 /* The first hold of SHAPED segments seg, len (m) after `after` arcs or more whose start is
- * at x_k's bound (held_level), its index, and the state at its start into x; m where none is */
+ * at x_k's bound (held_level), its index, and the state at its start into x; m where none is.
+ * A hold of no length only where x_k is at the bound itself (to 1e-6 of it: an arc that
+ * touches it), not merely over 0.9 of it: the least time's profile has such empty holds
+ * between any two arcs, and a level row there forced x_k to its bound where the profile
+ * only passes near it (a 3rd-order retarget from 0.995 a_max, its first arc 0.03 samples
+ * long: the fit took the jerk to 2.2 j_max, and the searches ended 11 samples over the
+ * LP's 195) */
 static int level_hold(const pf *P, const int *seg, const double *len, int m, int k, int after, double *x)
 {
     int p, i, arcs = 0;
     for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
     for (p = 0; p < m; ++p) {
-        if (seg[p] == 0 && arcs >= after && held_level(P, x) == k) break;
+        if (seg[p] == 0 && arcs >= after && held_level(P, x) == k &&
+            (len[p] > 0 || fabs(x[k]) >= (1 - 1e-6) * P->B[k]))
+            break;
         arcs += seg[p] != 0;
         if (len[p] > 0) sf__advance(P->L, x, seg[p] * P->B[P->L], len[p]);
     }
