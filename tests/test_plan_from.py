@@ -415,6 +415,25 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
     pytest.param((0.19415145214738397, 0.7754426446226022, 0.0, 0.0), 0.34281087335187466,
                  (0.7758639094169143, 55.748496865224276, 21.105368460530325, 553674.9451993954), 1583, 1583,
                  id="cruise-solved-to-1e-7-long"),
+    # the snap-limited least time's profile with 6 arcs (more than SHAPED holds), laid on the
+    # grid with every arc's switch sample and every plateau's level free (MANY): at the LP's
+    # count where the searches planned 120, 196, 168 and 193. The first: the jerk at +-j_max
+    # four times; the others: the acceleration at +-a_max twice
+    pytest.param((0.0004833317384404836, 0.1318177468474046, 18.181758185848913, 0.0), 0.00088665726676294388,
+                 (0.31948454584802716, 18.274807512902271, 7385.6540604509455, 8556307.1876413599), 118, 118,
+                 id="many-four-jerk-plateaus"),
+    pytest.param((3.2223860979394043e-07, 0.00027017523937017439, 0.16533584402254517, 53.211536007255916),
+                 0.00012820730510565605,
+                 (0.25991261140457839, 0.26172893254955043, 146.95064534430841, 15708.883361156744), 192, 192,
+                 id="many-two-acceleration-plateaus"),
+    pytest.param((-1.7912574484116806e-06, -0.0005524818264685948, -0.10380326955042188, -2.6918189834793367),
+                 -4.0569150615433493e-05,
+                 (0.011399832481974839, 0.10641447064781646, 56.296541561584149, 2715.916882463554), 162, 162,
+                 id="many-two-acceleration-plateaus-6-over"),
+    pytest.param((-6.755691565928915e-06, -0.0028145651885800142, -0.73878890356458748, -44.106800212811194),
+                 -0.00039053629784918832,
+                 (0.34437511316809699, 0.77252201880984361, 1798.1237279201691, 29693.932975927859), 187, 187,
+                 id="many-two-acceleration-plateaus-short-first-arc"),
 ])
 def test_newer_templates_within_the_lp_optimum(start, target, bounds, lp, samples):
     assert _within_the_lp_optimum(start, target, bounds) == (lp, samples)
@@ -438,16 +457,17 @@ def test_a_restart_to_the_same_target_is_the_running_plans_rest():
     # issue 21: the same target from a sample of a running plan gives its remaining samples, or
     # fewer: the snap-limited least time's own profile laid on the grid comes first, and where
     # it reaches the lower bound no plan is shorter (the running rest included). Measured on 200
-    # (seed 2026): 178 the rest's samples, 22 fewer (by up to 66: the symmetric rest-to-rest plan
-    # is not always the shortest from its own samples), none more; all 200 the rest's before that
-    # profile came first. The cases below are the kinds that once missed.
+    # (seed 2026): 161 the rest's samples, 39 fewer (by up to 66: the symmetric rest-to-rest plan
+    # is not always the shortest from its own samples), none more; 178 and 22 before the profiles
+    # of more arcs than SHAPED holds were laid too (MANY), all 200 the rest's before that profile
+    # came first. The cases below are the kinds that once missed.
     longer, fewer = [], 0
     for run, k, bounds in _random_restarts(200):
         p = snapff.plan_from(run.state(k), run.distance, *bounds, ts=TS)
         if p.total_samples > run.total_samples - k:
             longer.append((run.distance, bounds, k, p.total_samples - (run.total_samples - k)))
         fewer += p.total_samples < run.total_samples - k
-    assert longer == [] and fewer == 22
+    assert longer == [] and fewer == 39
 
 
 @pytest.mark.parametrize("x, bounds, ts, k", [
@@ -511,9 +531,12 @@ def test_restarts_the_bisection_ends_at_another_set_of_lengths(x, bounds, ts, k,
     # grows: the scaled misses of the two kinds interleave, and the bisection's sign change was
     # between plans of other lengths than the start's. The scan around the secant's least
     # miss (0.022, 0.028 and 0.022 of the bounds here) finds the start's; it was taken only
-    # under 0.01, so the search planned `searched` samples
+    # under 0.01, so the search planned `searched` samples. From the early one's sample the
+    # least time's profile (more arcs than SHAPED holds: MANY) now ends on the grid at the lower
+    # bound, 119 samples, before the search for the running plan
+    fewer = {-0.0095327173989448368: 4}.get(x, 0)
     left, p = _restart(x, bounds, ts, k)
-    assert p.total_samples == left < searched
+    assert p.total_samples == left - fewer < searched
 
 
 def test_a_restart_two_samples_before_a_long_cruise():
@@ -577,7 +600,8 @@ def test_a_3rd_order_restart_takes_the_fewest_samples():
 ], ids=["before-a-cruise", "in-a-plateau", "among-other-lengths", "a-neighbour-sample", "secant-8-percent-off",
         "first-near-8-percent-off", "a-narrow-set-of-lengths", "a-narrower-set-of-lengths"])
 def test_restarts_that_the_search_alone_made_much_longer(x, bounds, k):
-    # (the two the least time's profile ends at the lower bound, by move)
-    fewer = {0.00013158240887044777: 12, -0.00019698355942177214: 3}.get(x, 0)
+    # (the three the least time's profile ends at the lower bound, by move; in the plateau's, its
+    # 6 arcs laid as MANY)
+    fewer = {0.00013158240887044777: 12, -0.00019698355942177214: 3, 0.0222600835551527: 2}.get(x, 0)
     left, p = _restart(x, bounds, TS, k)
     assert p.total_samples == left - fewer

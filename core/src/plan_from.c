@@ -92,7 +92,8 @@
  * fuzzer: 70 ulp over 8.6e7 samples, 5e-13 over 2.3e13); a fallback, which appends
  * sf_plan_compute's moves, is held to the tolerance those keep */
 #define TOL_BOUND (0.5 * SF_PLAN_TOLERANCE)
-#define NVAR 10       /* count variables of a 4-node template */
+#define NVAR 16       /* count variables at most: a 4-node template's 10, MANY's segments */
+#define SHAPED_SEGS 10 /* SHAPED's segments at most (5 arcs and the holds between) */
 #define NPH SF_PLAN_MAX_PHASES
 #define INF ((double)INFINITY)
 #define DESCENT_STEPS 96
@@ -120,6 +121,7 @@
 #define SOLVES 8           /* slots of the continuous solves a call remembers (shaped_solve) */
 #define BANG 2             /* P->arcs: the arcs at their bound, a switch sample after each */
 #define SHAPED 3           /* P->arcs: as BANG, in the order and signs of P->seg, holds between */
+#define MANY 4             /* P->arcs: as SHAPED, every arc's switch sample and every level free (many_fit) */
 #define BACK_SLACK(t) (1.25 * (t) + 4) /* the deadline of a start beyond a bound (back_by) */
 #define TURN_PAIRS 8       /* a transition's whole lengths the plateau turn tries (turn_from_plateau) */
 
@@ -180,6 +182,10 @@ typedef struct pf {
                        shape_search_one) keep; top + 1 with an x_{L-2} level (slevel_x) */
     int seg[NVAR];
     double fixed_switch;
+    signed char lvl[NVAR]; /* in MANY, per hold: +-k where it holds x_k at its level (+-B_k, x_{k+1}
+                              .. x_{L-1} 0 at its start: rows of the fit, a switch sample after
+                              the hold their column), 0 a free hold (none) */
+    double many_jerk;      /* .. x_{L-1}'s level, of B_{L-1} (a profile under a lowered bound) */
     int slevel;     /* in SHAPED, 1 + the index of a hold whose x_{L-1} level (slevel_sign B_{L-1})
                        is a row of the fit, a switch sample of free amplitude after the hold
                        its column (1); 0: none */
@@ -273,7 +279,7 @@ static int level_rows(const pf *P)
 
 static int nvars(const pf *P)
 {
-    return P->arcs == SHAPED ? P->nseg
+    return P->arcs >= SHAPED ? P->nseg
            : P->arcs       ? n_arcs(P) + (P->hold > 0) + (P->hold2 > 0) + (P->plat > 0)
            : P->merged     ? MERGED_VARS
                            : off(P->top) + P->top;
@@ -284,7 +290,7 @@ static int nvars(const pf *P)
  * template S2's and R2's as R2's */
 static int weight(const pf *P, int k)
 {
-    static const int merged[MERGED_VARS] = {1, 1, 1, 1, 2, 1, 1, 2, 1};
+    static const int merged[NVAR] = {1, 1, 1, 1, 2, 1, 1, 2, 1}; /* (MERGED_VARS of them) */
     static const int nest[NVAR] = {1, 1, 1, 1, 2, 1, 1, 4, 2, 1};
     return P->arcs ? 1 : P->merged ? merged[k] : nest[k];
 }
@@ -690,6 +696,133 @@ static int relax_end(const pf *P)
 
 /* The peaks that end at the target, for whole counts n: 0 when the system has no solution
  * (a fixed peak's equation not met, a singular system). */
+/* The MANY template (4th-order moves whose least time's profile has more arcs than SHAPED
+ * holds: least_on_the_grid). Its segments as SHAPED's, arcs at +-B_L with a switch sample
+ * after each and holds between, but every arc's switch sample free and every hold at a level
+ * (pf.lvl) a set of rows: x_k at its level, x_{k+1} .. x_{L-1} 0 at the hold's start, with a
+ * switch sample after the hold. Together with the end's L rows the fit is square where every
+ * hold of the profile is at a bound, as a time-optimal one's are; elsewhere (more columns
+ * than rows, or fewer) there is none. The peaks W stay 0: the switch samples' values are the
+ * phases' constants. */
+
+/* MANY's rows at the state x (the level holds' at their starts, the end's at the end): the
+ * misses of row r (its state index xi[r], its value want[r]) over its scale sc[r] into F */
+static void many_misses(int rows, const int *xi, const int *at, const double *want, const double *sc,
+                        double states[NVAR + 1][4], double *F)
+{
+    int r;
+    for (r = 0; r < rows; ++r) F[r] = (want[r] - states[at[r]][xi[r]]) / sc[r];
+}
+
+/* the state at the start of each of MANY's level holds (obs[0 .. nobs - 1]: their phases)
+ * and at the end (states[nobs]), from the start through ph (how: AFFINE or SETTLED) */
+static void many_states(const pf *P, const phases *ph, const int *obs, int nobs, int how,
+                        double states[NVAR + 1][4])
+{
+    const double W[NW] = {0, 0, 0, 0, 0, 0, 0};
+    double x[4];
+    int i, o, from = 0;
+    for (i = 0; i < P->L; ++i) x[i] = P->x0[i];
+    for (o = 0; o <= nobs; ++o) {
+        const int to = o < nobs ? obs[o] : ph->n;
+        run(P->L, x, ph, from, to, W, how); /* (to the hold's start, before its zeros) */
+        for (i = 0; i < 4; ++i) states[o][i] = i < P->L ? x[i] : 0;
+        from = to;
+    }
+}
+
+static int many_fit(const pf *P, const double *n, phases *ph, double *W)
+{
+    const int L = P->L;
+    double M[NVAR][NVAR + 1], mult[NVAR][NVAR], want[NVAR], sc[NVAR], F[NVAR], t_at[NPH + 1];
+    double states[NVAR + 1][4];
+    int sw[NVAR], obs[NVAR], xi[NVAR], at[NVAR], perm[NVAR], nsw = 0, nobs = 0, rows = 0, i, j, k, p, r;
+    memset(ph, 0, sizeof *ph);
+    ph->L = L;
+    for (i = 0; i < NW; ++i) W[i] = 0;
+    if (P->top != L) return 0;
+    /* the phases, the switch samples' constants 0 (the unknowns), and the level rows */
+    for (i = 0; i < P->nseg; ++i) {
+        const int sg = P->seg[i], lk = P->lvl[i] < 0 ? -P->lvl[i] : P->lvl[i];
+        if (sg == 0 && lk > 0) {
+            if (nobs >= NVAR || rows + (L - lk) > NVAR - L) return 0;
+            obs[nobs] = ph->n;
+            for (k = lk; k < L; ++k) { /* x_k at its level, those above it 0 */
+                xi[rows] = k;
+                at[rows] = nobs;
+                want[rows] = k == lk ? (P->lvl[i] > 0 ? 1.0 : -1.0) * P->B[k] * (k == L - 1 ? P->many_jerk : 1.0) : 0.0;
+                sc[rows] = P->B[k];
+                rows += 1;
+            }
+            nobs += 1;
+        }
+        if (n[i] > 0) {
+            if (ph->n >= NPH) return 0;
+            ph->len[ph->n] = n[i];
+            ph->u0[ph->n] = sg * P->B[L];
+            /* a level below x_{L-1}: the ones above it 0 at its start by the structure (rows
+             * of the fit, so to rounding; settled, they stay 0 through a long hold) */
+            if (sg == 0 && lk > 0 && lk < L - 1) ph->rest[ph->n] = lk + 1;
+            ph->n += 1;
+        }
+        if (sg != 0 || lk > 0) {
+            if (ph->n >= NPH || nsw >= NVAR) return 0;
+            ph->len[ph->n] = 1;
+            sw[nsw++] = ph->n;
+            ph->n += 1;
+        }
+    }
+    for (k = 0; k < L; ++k) { /* the end: x_0 at the target, the derivatives 0 */
+        xi[rows] = k;
+        at[rows] = nobs;
+        want[rows] = k == 0 ? P->T : 0.0;
+        sc[rows] = k == 0 ? dmax(fabs(P->T - P->x0[0]), P->rounding / 1e-11) : P->B[k];
+        if (!(sc[rows] > 0)) sc[rows] = 1.0;
+        rows += 1;
+    }
+    if (rows != nsw) return 0;
+    /* the linear model: the states with the unknowns 0, and each unknown's response (a sample
+     * of B_L from rest, then the chain's drift to each row's instant) */
+    t_at[0] = 0;
+    for (p = 0; p < ph->n; ++p) t_at[p + 1] = t_at[p] + ph->len[p];
+    many_states(P, ph, obs, nobs, AFFINE, states);
+    many_misses(rows, xi, at, want, sc, states, F);
+    for (j = 0; j < nsw; ++j) {
+        double y0[4] = {0, 0, 0, 0};
+        sf__advance(L, y0, P->B[L], 1.0);
+        for (r = 0; r < rows; ++r) {
+            const double when = at[r] < nobs ? t_at[obs[at[r]]] : t_at[ph->n], dt = when - t_at[sw[j] + 1];
+            double y[4];
+            for (i = 0; i < 4; ++i) y[i] = y0[i];
+            if (dt < 0) {
+                M[r][j] = 0;
+                continue;
+            }
+            if (dt > 0) sf__advance(L, y, 0.0, dt);
+            M[r][j] = y[xi[r]] / sc[r];
+        }
+    }
+    if (!lu_factor(M, rows, nsw, perm, mult, 1e-13)) return 0;
+    lu_apply(M, perm, mult, rows, nsw, F);
+    for (j = 0; j < nsw; ++j) ph->u0[sw[j]] = F[j] * P->B[L];
+    /* two steps of refinement on the exact states (the long holds make the system
+     * ill-conditioned, as the other templates' cruise) */
+    for (k = 0; k < 2; ++k) {
+        double miss = 0;
+        many_states(P, ph, obs, nobs, SETTLED, states);
+        many_misses(rows, xi, at, want, sc, states, F);
+        for (r = 0; r < rows; ++r) miss = dmax(miss, fabs(F[r]));
+        if (!(miss > 1e-15)) break;
+        lu_apply(M, perm, mult, rows, nsw, F);
+        for (j = 0; j < nsw; ++j) ph->u0[sw[j]] += F[j] * P->B[L];
+    }
+    for (j = 0; j < nsw; ++j)
+        if (!isfinite(ph->u0[sw[j]])) return 0;
+    return 1;
+}
+
+static int many_fit(const pf *P, const double *n, phases *ph, double *W);
+
 static int fit(const pf *P, const double *n, phases *ph, double *W)
 {
     /* rows: x_{L-top} .. x_{L-2} (x_{L-1} ends at 0 by the structure), in the arcs template
@@ -711,6 +844,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     const int sw = P->arcs ? 1 : SWITCH; /* the fractional switch's column */
     /* the level forms as their makers lay them (the arcs with an amplitude per arc; the
      * levels with two holds, the plateau after the second arc without holds) */
+    if (P->arcs == MANY) return many_fit(P, n, ph, W);
     if ((P->level && !(P->arcs == 1 && P->hold && P->hold2 && !P->plat)) ||
         (P->plat && !(P->arcs == 1 && P->plat == 2 && !P->hold && !P->level && P->top == P->L)))
         return 0;
@@ -2718,7 +2852,7 @@ static void shaped_counts(const pf *T, const double *len, unsigned up, double *c
             g += c[i] + 1;
         } else {
             c[i] = dmax((up >> h++) & 1u ? ceil(end - g - 1e-6) : floor(end - g + 1e-6), 0.0);
-            g += c[i] + (T->slevel == i + 1 || T->slevel2 == i + 1); /* (a level's switch sample after it) */
+            g += c[i] + (T->slevel == i + 1 || T->slevel2 == i + 1 || (T->arcs == MANY && T->lvl[i] != 0)); /* (a level's switch sample after it) */
         }
         c[i] = dmin(c[i], SF_PLAN_MAX_SAMPLES);
         t = end;
@@ -2734,13 +2868,17 @@ static int shaped_best(pf *T, const double *len, double *from, verdict *best_v, 
 {
     phases ph;
     verdict v;
-    double c[NVAR], W[NW];
+    double c[NVAR], last[NVAR], W[NW];
     int i, holds = 0, found = -1;
     unsigned up;
     for (i = 0; i < T->nseg; ++i) holds += T->seg[i] == 0;
     memset(c, 0, sizeof c);
     for (up = 0; up < (1u << (holds < 4 ? holds : 4)) && !(found == 1 && best_v->total <= T->lower); ++up) {
         shaped_counts(T, len, up, c);
+        /* (a hold whose rounding down and up are the same count gives the last candidate
+         * again: its verdict would be the same) */
+        if (up > 0 && !memcmp(c, last, sizeof c)) continue;
+        memcpy(last, c, sizeof c);
         if (evaluate(T, c, &ph, W, &v) ? found < 1 || v.total < best_v->total
                                        : v.worst < INF && (found < 0 || (found == 0 && v.worst < best_v->worst))) {
             memcpy(from, c, sizeof c);
@@ -3007,7 +3145,7 @@ static int ramp_solve(const pf *P, const int *seg, int m, double *len)
     int aseg[NVAR];
     const int f = first_arc(seg, m);
     double alen[NVAR];
-    if (f + 1 >= m || seg[f + 1] != 0 || m + 1 > NVAR) return 0;
+    if (f + 1 >= m || seg[f + 1] != 0 || m + 1 > SHAPED_SEGS) return 0;
     memcpy(aseg, seg, sizeof(int) * (size_t)f);
     memcpy(alen, len, sizeof(double) * (size_t)f);
     aseg[f] = -seg[f];
@@ -3062,7 +3200,7 @@ static int stop_lengths(const pf *G, pf *T, const void *ctx, double *len, double
  * sign of the arc before, where only that arc's rest comes between, continues that arc (both
  * rests to the hold after it); with merge 2 also, a phase of x_L worth under a quarter of a
  * sample at B_L is part of a hold, not an arc. Returns how many segments, or -1 where they
- * are more than NVAR. */
+ * are more than SHAPED_SEGS. */
 static int to_segments(const pf *P, const phases *ph, int merge, int *seg, double *len)
 {
     int p, nseg = 0, rest_only = 0; /* rest_only: the last hold is an arc's rest alone */
@@ -3076,7 +3214,7 @@ static int to_segments(const pf *P, const phases *ph, int merge, int *seg, doubl
             len[nseg - 1] += t - at;
             continue;
         }
-        if (nseg + 2 > NVAR) return -1;
+        if (nseg + 2 > SHAPED_SEGS) return -1;
         if (!arc) { /* a hold: the last segment is one already, but before a first arc */
             if (nseg == 0) {
                 seg[0] = 0;
@@ -3142,7 +3280,7 @@ static void near_the_stop(candidate *best, const pf *P)
             mlen[m++] = len[p];
         }
         for (p = 0, arcs = 0; p < m; ++p) arcs += mseg[p] != 0;
-        if ((k == 1 || k == 2) && arcs == 3 && m < NVAR) {
+        if ((k == 1 || k == 2) && arcs == 3 && m < SHAPED_SEGS) {
             mlen[m - 1] += extra;
             mseg[m] = -mseg[m - 1];
             mlen[m++] = extra;
@@ -3151,7 +3289,7 @@ static void near_the_stop(candidate *best, const pf *P)
         }
         if (k == 3) {
             double q;
-            if (arcs != 4 || m + 2 > NVAR) continue;
+            if (arcs != 4 || m + 2 > SHAPED_SEGS) continue;
             /* (the swing: as far past 0 as the last arc came from, at most to the bound) */
             q = dmin(P->B[3] / P->B[4], mlen[m - 1]);
             mlen[m - 1] += q;
@@ -3305,7 +3443,7 @@ static void shape_search_one(candidate *best, const pf *P, const int *seg, const
  * SHAPED segments: each arc and the hold after it (0 long where none), arcs of one sign with
  * no hold between one, the hold after the last dropped (the rest). Their count; -1 where they
  * do not fit in NVAR. */
-static int least_segments(const double *jerk, const double *dur, int n, int *seg, double *len)
+static int least_segments(const double *jerk, const double *dur, int n, int max, int *seg, double *len)
 {
     int p, m = 0;
     for (p = 0; p < n; ++p) {
@@ -3324,7 +3462,7 @@ static int least_segments(const double *jerk, const double *dur, int n, int *seg
             len[m - 2] += dur[p];
             continue;
         }
-        if (m + 2 > NVAR) return -1;
+        if (m + 2 > max) return -1;
         seg[m] = sg;
         len[m++] = dur[p];
         seg[m] = 0;
@@ -3332,6 +3470,31 @@ static int least_segments(const double *jerk, const double *dur, int n, int *seg
     }
     while (m > 0 && seg[m - 1] == 0) m -= 1;
     return m;
+}
+
+/* MANY's template from the least time's segments seg, len (m; continuous, in samples): each
+ * hold's level where its start is at a bound (x_k within 1e-6 of +-B_k, x_{L-1}'s times jf
+ * for a profile under a lowered bound, the derivatives above it within 1e-6 of 0: the least
+ * time's plateaus are at the bounds to rounding), else free; no memo (its few fits) */
+static void many_template(pf *T, const int *seg, const double *len, int m, double jf)
+{
+    double x[4];
+    int i, k, q;
+    shaped_template(T, seg, m, -1);
+    T->arcs = MANY;
+    T->memo = NULL;
+    T->many_jerk = jf;
+    for (i = 0; i < T->L; ++i) x[i] = T->x0[i];
+    for (i = 0; i < m; ++i) {
+        T->lvl[i] = 0;
+        for (k = T->L - 1; k >= 1 && seg[i] == 0 && T->lvl[i] == 0; --k) {
+            const double b = T->B[k] * (k == T->L - 1 ? jf : 1.0);
+            int rest = fabs(fabs(x[k]) - b) <= 1e-6 * b;
+            for (q = k + 1; q < T->L; ++q) rest = rest && fabs(x[q]) <= 1e-6 * T->B[q];
+            if (rest) T->lvl[i] = (signed char)(x[k] > 0 ? k : -k);
+        }
+        if (len[i] > 0) sf__advance(T->L, x, seg[i] * T->B[T->L], len[i]);
+    }
 }
 
 /* The least time's profile as the call's lower bound solved it: least_on_the_grid's first,
@@ -3366,6 +3529,7 @@ static int least_on_the_grid(candidate *best, const pf *P, const least_profile *
     const int k = P->top == 2 || move4 ? 0 : P->L - 3; /* 0: a move or a stop at 3rd order, a move at
                                                           4th; 1: a stop at 4th, one derivative up */
     for (q = 0; q < 4 && found < 1; ++q) {
+        int cnt, many = 0;
         T = *P;
         B[1] = P->B[1 + k]; /* (the cruise at its bound and the arcs at B_L are the template's) */
         B[2] = P->B[2 + k] * (move4 ? 1 : 1 - lowered[q] / dmax(total, 1));
@@ -3373,48 +3537,54 @@ static int least_on_the_grid(candidate *best, const pf *P, const least_profile *
         if (q == 0 && first->solved) {
             memcpy(jerk, first->jerk, sizeof jerk);
             memcpy(dur, first->dur, sizeof dur);
-            m = least_segments(jerk, dur, first->n, seg, len);
+            cnt = first->n;
         } else if (move4) {
             double t4;
-            m = least_segments(jerk, dur,
-                               sf__least_profile4_near(P->T, TOL * fabs(P->T) + P->rounding, P->x0[1], P->x0[2],
-                                                       P->x0[3], B[1], B[2], B[3], P->B[4], jerk, dur, &t4),
-                               seg, len);
+            cnt = sf__least_profile4_near(P->T, TOL * fabs(P->T) + P->rounding, P->x0[1], P->x0[2], P->x0[3], B[1],
+                                          B[2], B[3], P->B[4], jerk, dur, &t4);
         } else
-            m = least_segments(jerk, dur,
-                               P->top == 2 ? sf__least_stop_profile(P->x0[1], P->x0[2], B[1], B[2], B[3], jerk, dur)
-                                           : sf__least_profile(k ? -P->x0[1] : P->T, P->x0[1 + k], P->x0[2 + k], B[1],
-                                                               B[2], B[3], jerk, dur),
-                               seg, len);
+            cnt = P->top == 2 ? sf__least_stop_profile(P->x0[1], P->x0[2], B[1], B[2], B[3], jerk, dur)
+                              : sf__least_profile(k ? -P->x0[1] : P->T, P->x0[1 + k], P->x0[2 + k], B[1], B[2], B[3],
+                                                  jerk, dur);
+        m = least_segments(jerk, dur, cnt, SHAPED_SEGS, seg, len);
+        /* a 4th-order move of more arcs than SHAPED holds: MANY */
+        if (move4 && (m < 0 || count_arcs(seg, m) > P->top + 1)) {
+            m = least_segments(jerk, dur, cnt, NVAR, seg, len);
+            many = 1;
+        }
         if (m <= 0) break;
         if (q == 0)
             for (i = 0; i < m; ++i) total += len[i];
         arcs = count_arcs(seg, m);
-        if (arcs < P->top || arcs > P->top + 1 || !(total >= 8)) break;
-        shaped_template(&T, seg, m, -1);
-        if (arcs == P->top + 1) {
-            p = level_hold(P, seg, len, m, P->L - 2, 2, x);
-            if (p == m) break;
-            T.slevel_x = P->L - 2;
-        } else
-            p = level_hold(P, seg, len, m, P->L - 1, 1, x);
-        if (p < m) {
-            T.slevel = p + 1;
-            T.slevel_sign = sgn(x[T.slevel_x]);
-        }
-        if (p < m && arcs == P->top) { /* and a second plateau at x_{L-1}'s bound: its row too */
-            int before = 0, p2;
-            for (i = 0; i < p; ++i) before += seg[i] != 0;
-            p2 = level_hold(P, seg, len, m, P->L - 1, before + 1, x);
-            if (p2 < m) {
-                T.slevel2 = p2 + 1;
-                T.slevel2_sign = sgn(x[P->L - 1]);
+        if ((!many && (arcs < P->top || arcs > P->top + 1)) || !(total >= 8)) break;
+        if (many)
+            many_template(&T, seg, len, m, B[3] / P->B[3]);
+        else {
+            shaped_template(&T, seg, m, -1);
+            if (arcs == P->top + 1) {
+                p = level_hold(P, seg, len, m, P->L - 2, 2, x);
+                if (p == m) break;
+                T.slevel_x = P->L - 2;
+            } else
+                p = level_hold(P, seg, len, m, P->L - 1, 1, x);
+            if (p < m) {
+                T.slevel = p + 1;
+                T.slevel_sign = sgn(x[T.slevel_x]);
             }
-        } else if (p < m && P->top <= 3) { /* with the cruise's, the first plateau's: a third row */
-            const int p2 = level_hold(P, seg, len, m, P->L - 1, 1, x);
-            if (p2 < m) {
-                T.slevel2 = p2 + 1;
-                T.slevel2_sign = sgn(x[P->L - 1]);
+            if (p < m && arcs == P->top) { /* and a second plateau at x_{L-1}'s bound: its row too */
+                int before = 0, p2;
+                for (i = 0; i < p; ++i) before += seg[i] != 0;
+                p2 = level_hold(P, seg, len, m, P->L - 1, before + 1, x);
+                if (p2 < m) {
+                    T.slevel2 = p2 + 1;
+                    T.slevel2_sign = sgn(x[P->L - 1]);
+                }
+            } else if (p < m && P->top <= 3) { /* with the cruise's, the first plateau's: a third row */
+                const int p2 = level_hold(P, seg, len, m, P->L - 1, 1, x);
+                if (p2 < m) {
+                    T.slevel2 = p2 + 1;
+                    T.slevel2_sign = sgn(x[P->L - 1]);
+                }
             }
         }
         with3 = T.slevel2 > 0 && arcs > P->top;
@@ -3462,7 +3632,7 @@ static int touch_split(const pf *P, const int *seg, const double *len, int m, in
     for (i = 0; i < L; ++i) x[i] = P->x0[i];
     for (i = 0; i < m; ++i) {
         const double u = seg[i] * P->B[L], at = u != 0 ? -x[L - 1] / u : -1;
-        if (!split && seg[i] != 0 && at > 0 && at < len[i] && n + 3 <= NVAR) {
+        if (!split && seg[i] != 0 && at > 0 && at < len[i] && n + 3 <= SHAPED_SEGS) {
             for (k = 0; k < L; ++k) y[k] = x[k];
             sf__advance(L, y, u, at);
             if (fabs(y[L - 2]) > 0.98 * P->B[L - 2] && skip-- <= 0) {
@@ -3477,7 +3647,7 @@ static int touch_split(const pf *P, const int *seg, const double *len, int m, in
                 continue;
             }
         }
-        if (n + 1 > NVAR) return -1;
+        if (n + 1 > SHAPED_SEGS) return -1;
         oseg[n] = seg[i];
         olen[n++] = len[i];
         if (len[i] > 0) sf__advance(L, x, u, len[i]);
@@ -3523,7 +3693,7 @@ static void guide_at_the_bounds(candidate *best, const pf *P, const pf *A, const
 static int opposite_first(const int *seg, const double *len, int m, int f, int *oseg, double *olen)
 {
     int p, n = 2;
-    if (f >= m || m + 2 > NVAR) return -1;
+    if (f >= m || m + 2 > SHAPED_SEGS) return -1;
     oseg[0] = -seg[f];
     olen[0] = 1;
     oseg[1] = 0;
