@@ -327,10 +327,11 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
                  id="shaped-best-small-switches-as-holds"),
     # five arcs, the first one's switch sample fixed: searched with the fixed switch its own
     # counts were laid with (shaped_search once searched them with the last lowered bounds'
-    # value): 331 before
+    # value): 331 before, 326 after; now 325, the least time's profile laid with every level a
+    # row (MANY) after SHAPED's roundings
     pytest.param((1.0670332736860735e-05, 0.0018088912432896126, 0.2047178407373702, 10.566082102573946),
                  0.0001723468395044929,
-                 (0.09601565391742069, 0.21969469417153686, 11.628839718317655, 4545.8705772553885), 325, 326,
+                 (0.09601565391742069, 0.21969469417153686, 11.628839718317655, 4545.8705772553885), 325, 325,
                  id="shaped-best-five-arcs"),
     # the arcs template with two holds, x_{L-1} at its bound one way and then the other (the
     # LP's optimum: three arcs below d_max with the jerk held at -j_max, then +j_max): 307, 106
@@ -457,17 +458,17 @@ def test_a_restart_to_the_same_target_is_the_running_plans_rest():
     # issue 21: the same target from a sample of a running plan gives its remaining samples, or
     # fewer: the snap-limited least time's own profile laid on the grid comes first, and where
     # it reaches the lower bound no plan is shorter (the running rest included). Measured on 200
-    # (seed 2026): 161 the rest's samples, 39 fewer (by up to 66: the symmetric rest-to-rest plan
+    # (seed 2026): 154 the rest's samples, 46 fewer (by up to 66: the symmetric rest-to-rest plan
     # is not always the shortest from its own samples), none more; 178 and 22 before the profiles
-    # of more arcs than SHAPED holds were laid too (MANY), all 200 the rest's before that profile
-    # came first. The cases below are the kinds that once missed.
+    # were laid with every level a row too (MANY), all 200 the rest's before that profile came
+    # first. The cases below are the kinds that once missed.
     longer, fewer = [], 0
     for run, k, bounds in _random_restarts(200):
         p = snapff.plan_from(run.state(k), run.distance, *bounds, ts=TS)
         if p.total_samples > run.total_samples - k:
             longer.append((run.distance, bounds, k, p.total_samples - (run.total_samples - k)))
         fewer += p.total_samples < run.total_samples - k
-    assert longer == [] and fewer == 39
+    assert longer == [] and fewer == 46
 
 
 @pytest.mark.parametrize("x, bounds, ts, k", [

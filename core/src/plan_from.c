@@ -740,7 +740,6 @@ static int many_fit(const pf *P, const double *n, phases *ph, double *W)
     memset(ph, 0, sizeof *ph);
     ph->L = L;
     for (i = 0; i < NW; ++i) W[i] = 0;
-    if (P->top != L) return 0;
     /* the phases, the switch samples' constants 0 (the unknowns), and the level rows */
     for (i = 0; i < P->nseg; ++i) {
         const int sg = P->seg[i], lk = P->lvl[i] < 0 ? -P->lvl[i] : P->lvl[i];
@@ -772,10 +771,10 @@ static int many_fit(const pf *P, const double *n, phases *ph, double *W)
             ph->n += 1;
         }
     }
-    for (k = 0; k < L; ++k) { /* the end: x_0 at the target, the derivatives 0 */
+    for (k = L - P->top; k < L; ++k) { /* the end: x_{L-top} at T (the position, or a stop's x_1 at 0), those above 0 */
         xi[rows] = k;
         at[rows] = nobs;
-        want[rows] = k == 0 ? P->T : 0.0;
+        want[rows] = k == L - P->top ? P->T : 0.0;
         sc[rows] = k == 0 ? dmax(fabs(P->T - P->x0[0]), P->rounding / 1e-11) : P->B[k];
         if (!(sc[rows] > 0)) sc[rows] = 1.0;
         rows += 1;
@@ -1036,7 +1035,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
     out->worst = out->excess = INF;
     for (p = 0; p < ph->n; ++p) {
         const double t = ph->len[p], u = phase_u(ph, p, W);
-        int held[4], free_to_cross[4];
+        int held[4], free_to_cross[4], crossed_in[4] = {0, 0, 0, 0}; /* x_i crossed 0 inside the phase */
         if (!zeros_hold(P, x, ph, p, NULL)) return;
         settle(L, x, ph, p);
         if (!(t > 0)) continue;
@@ -1073,10 +1072,13 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
         /* x_{L-2} is quadratic over the phase: its extremum where x_{L-1} crosses zero */
         if (L >= 3 && u != 0) {
             const double tc = -x[L - 1] / u, e = x[L - 2] + tc * x[L - 1] / 2;
-            if (tc > 0 && tc < t)
+            if (tc > 0 && tc < t) {
+                const double after = x[L - 2] + t * (x[L - 1] + t * u / 2); /* (its end) */
                 extreme(&peak[L - 2], w,
                         held[L - 2] || (free_to_cross[L - 2] && x[L - 2] * e <= 0) || tc >= from[L - 2], e,
                         P->B[L - 2]);
+                crossed_in[L - 2] = x[L - 2] * e <= 0 || e * after <= 0;
+            }
         }
         /* x_{L-3} (velocity at 4th order) is cubic: extrema where x_{L-2} = 0 */
         if (L == 4) {
@@ -1107,6 +1109,8 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
                     prev = e;
                 }
             }
+            /* (and between the last extreme and the end) */
+            crossed_in[1] = crossed || prev * (x[1] + t * (a + t * (j / 2 + t * s / 6))) <= 0;
         }
         {
             double before[4];
@@ -1119,11 +1123,13 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
             excursion = dmax(excursion, fabs(x[0] - P->x0[0]));
             /* a derivative the start was beyond is back (and held from then on) once it is
              * within its bound, those above it the start was beyond are back, and none above
-             * drives it outward; or once it has crossed 0 in the phase (it was within there) */
+             * drives it outward; or once it has crossed 0 in the phase (it was within there:
+             * twice too, back to the sign it had, as a fallback from a jerk 20 times its bound
+             * swung the velocity through 0 and back, and then to twice v_max) */
             for (i = L - 1; i >= 1; --i) {
                 int j, now = !back[i] && (within(x[i], P->B[i], P->btol) || x[i] * before[i] < 0);
                 for (j = i + 1; j < L && now; ++j) now = back[j] && x[j] * x[i] <= 0;
-                if (!back[i] && (now || x[i] * before[i] < 0 || due[i])) {
+                if (!back[i] && (now || x[i] * before[i] < 0 || crossed_in[i] || due[i])) {
                     back[i] = 1;
                     back_at[i] = total;
                 }
@@ -3516,6 +3522,13 @@ typedef struct least_profile {
  * call and ended at the bound in 45 of 2061 calls). The lengths are the continuous optimum's
  * already: no solve. 1 where a rounding holds at the lower bound: it is *best as it is, its
  * phases in *at_bound. */
+/* whether least_on_the_grid lays more roundings: in pass 0 until one holds, in pass 1 (MANY)
+ * until one holds at the lower bound */
+static int laying(int pass, int found, const pf *P, const verdict *v)
+{
+    return found < 1 || (pass == 1 && !at_lower(P, v));
+}
+
 static int least_on_the_grid(candidate *best, const pf *P, const least_profile *first, phases *at_bound)
 {
     static const double lowered[4] = {0, 1, 2, 4};
@@ -3523,84 +3536,88 @@ static int least_on_the_grid(candidate *best, const pf *P, const least_profile *
     double Wc[NW], from_W[NW];
     verdict v, from_v;
     phases ph;
-    int seg[NVAR], q, i, m, p, arcs, left, f, third, with3, found = -1;
+    int seg[NVAR], q, i, m, p, arcs, left, f, third, with3, found = -1, pass, tried_many = 0;
     pf T, kept;
     const int move4 = P->L == 4 && P->top == 4; /* a 4th-order move: the snap-limited least time's */
     const int k = P->top == 2 || move4 ? 0 : P->L - 3; /* 0: a move or a stop at 3rd order, a move at
                                                           4th; 1: a stop at 4th, one derivative up */
-    for (q = 0; q < 4 && found < 1; ++q) {
-        int cnt, many = 0;
-        T = *P;
-        B[1] = P->B[1 + k]; /* (the cruise at its bound and the arcs at B_L are the template's) */
-        B[2] = P->B[2 + k] * (move4 ? 1 : 1 - lowered[q] / dmax(total, 1));
-        B[3] = P->B[3 + k] * (move4 ? 1 - lowered[q] / dmax(total, 1) : 1); /* (x_{L-1}'s) */
-        if (q == 0 && first->solved) {
-            memcpy(jerk, first->jerk, sizeof jerk);
-            memcpy(dur, first->dur, sizeof dur);
-            cnt = first->n;
-        } else if (move4) {
-            double t4;
-            cnt = sf__least_profile4_near(P->T, TOL * fabs(P->T) + P->rounding, P->x0[1], P->x0[2], P->x0[3], B[1],
-                                          B[2], B[3], P->B[4], jerk, dur, &t4);
-        } else
-            cnt = P->top == 2 ? sf__least_stop_profile(P->x0[1], P->x0[2], B[1], B[2], B[3], jerk, dur)
-                              : sf__least_profile(k ? -P->x0[1] : P->T, P->x0[1 + k], P->x0[2 + k], B[1], B[2], B[3],
-                                                  jerk, dur);
-        m = least_segments(jerk, dur, cnt, SHAPED_SEGS, seg, len);
-        /* a 4th-order move of more arcs than SHAPED holds: MANY */
-        if (move4 && (m < 0 || count_arcs(seg, m) > P->top + 1)) {
-            m = least_segments(jerk, dur, cnt, NVAR, seg, len);
-            many = 1;
-        }
-        if (m <= 0) break;
-        if (q == 0)
-            for (i = 0; i < m; ++i) total += len[i];
-        arcs = count_arcs(seg, m);
-        if ((!many && (arcs < P->top || arcs > P->top + 1)) || !(total >= 8)) break;
-        if (many)
-            many_template(&T, seg, len, m, B[3] / P->B[3]);
-        else {
-            shaped_template(&T, seg, m, -1);
-            if (arcs == P->top + 1) {
-                p = level_hold(P, seg, len, m, P->L - 2, 2, x);
-                if (p == m) break;
-                T.slevel_x = P->L - 2;
+    for (pass = 0; pass < 2; ++pass) {
+        /* pass 1: the same profiles as MANY, where pass 0's SHAPED roundings found none at the
+         * lower bound (SHAPED's level rows are three at most, MANY's every hold at a bound); not
+         * where pass 0 took MANY already */
+        if (pass == 1 && (tried_many || (found == 1 && at_lower(P, &from_v)))) break;
+        for (q = 0, total = 0; q < 4 && laying(pass, found, P, &from_v); ++q) {
+            int cnt, many = pass;
+            T = *P;
+            B[1] = P->B[1 + k]; /* (the cruise at its bound and the arcs at B_L are the template's) */
+            B[2] = P->B[2 + k] * (move4 ? 1 : 1 - lowered[q] / dmax(total, 1));
+            B[3] = P->B[3 + k] * (move4 ? 1 - lowered[q] / dmax(total, 1) : 1); /* (x_{L-1}'s) */
+            if (q == 0 && first->solved) {
+                memcpy(jerk, first->jerk, sizeof jerk);
+                memcpy(dur, first->dur, sizeof dur);
+                cnt = first->n;
+            } else if (move4) {
+                double t4;
+                cnt = sf__least_profile4_near(P->T, TOL * fabs(P->T) + P->rounding, P->x0[1], P->x0[2], P->x0[3], B[1],
+                                              B[2], B[3], P->B[4], jerk, dur, &t4);
             } else
-                p = level_hold(P, seg, len, m, P->L - 1, 1, x);
-            if (p < m) {
-                T.slevel = p + 1;
-                T.slevel_sign = sgn(x[T.slevel_x]);
-            }
-            if (p < m && arcs == P->top) { /* and a second plateau at x_{L-1}'s bound: its row too */
-                int before = 0, p2;
-                for (i = 0; i < p; ++i) before += seg[i] != 0;
-                p2 = level_hold(P, seg, len, m, P->L - 1, before + 1, x);
-                if (p2 < m) {
-                    T.slevel2 = p2 + 1;
-                    T.slevel2_sign = sgn(x[P->L - 1]);
+                cnt = P->top == 2 ? sf__least_stop_profile(P->x0[1], P->x0[2], B[1], B[2], B[3], jerk, dur)
+                                  : sf__least_profile(k ? -P->x0[1] : P->T, P->x0[1 + k], P->x0[2 + k], B[1], B[2], B[3],
+                                                      jerk, dur);
+            m = least_segments(jerk, dur, cnt, SHAPED_SEGS, seg, len);
+            /* a 4th-order move of more arcs than SHAPED holds: MANY */
+            if (pass == 0 && move4 && (m < 0 || count_arcs(seg, m) > P->top + 1)) many = tried_many = 1;
+            if (many) m = least_segments(jerk, dur, cnt, NVAR, seg, len);
+            if (m <= 0) break;
+            if (q == 0)
+                for (i = 0; i < m; ++i) total += len[i];
+            arcs = count_arcs(seg, m);
+            if ((!many && (arcs < P->top || arcs > P->top + 1)) || !(total >= 8)) break;
+            if (many)
+                many_template(&T, seg, len, m, B[move4 ? 3 : 2] / P->B[P->L - 1]); /* (x_{L-1}'s bound, lowered) */
+            else {
+                shaped_template(&T, seg, m, -1);
+                if (arcs == P->top + 1) {
+                    p = level_hold(P, seg, len, m, P->L - 2, 2, x);
+                    if (p == m) break;
+                    T.slevel_x = P->L - 2;
+                } else
+                    p = level_hold(P, seg, len, m, P->L - 1, 1, x);
+                if (p < m) {
+                    T.slevel = p + 1;
+                    T.slevel_sign = sgn(x[T.slevel_x]);
                 }
-            } else if (p < m && P->top <= 3) { /* with the cruise's, the first plateau's: a third row */
-                const int p2 = level_hold(P, seg, len, m, P->L - 1, 1, x);
-                if (p2 < m) {
-                    T.slevel2 = p2 + 1;
-                    T.slevel2_sign = sgn(x[P->L - 1]);
+                if (p < m && arcs == P->top) { /* and a second plateau at x_{L-1}'s bound: its row too */
+                    int before = 0, p2;
+                    for (i = 0; i < p; ++i) before += seg[i] != 0;
+                    p2 = level_hold(P, seg, len, m, P->L - 1, before + 1, x);
+                    if (p2 < m) {
+                        T.slevel2 = p2 + 1;
+                        T.slevel2_sign = sgn(x[P->L - 1]);
+                    }
+                } else if (p < m && P->top <= 3) { /* with the cruise's, the first plateau's: a third row */
+                    const int p2 = level_hold(P, seg, len, m, P->L - 1, 1, x);
+                    if (p2 < m) {
+                        T.slevel2 = p2 + 1;
+                        T.slevel2_sign = sgn(x[P->L - 1]);
+                    }
                 }
             }
-        }
-        with3 = T.slevel2 > 0 && arcs > P->top;
-        for (third = with3; third >= 0 && found < 1; --third) {
-            if (with3 && !third) T.slevel2 = 0; /* (the cruise's without it, where it does not hold) */
-            left = 16;
-            T.budget = &left;
-            f = shaped_best(&T, len, c, &v, Wc, &ph);
-            if (f == 1 || (f == 0 && v.worst < least)) {
-                memcpy(from, c, sizeof c);
-                memcpy(from_W, Wc, sizeof Wc);
-                if (f == 1) *at_bound = ph;
-                from_v = v;
-                least = v.worst;
-                found = f;
-                kept = T;
+            with3 = T.slevel2 > 0 && arcs > P->top;
+            for (third = with3; third >= 0 && laying(pass, found, P, &from_v); --third) {
+                if (with3 && !third) T.slevel2 = 0; /* (the cruise's without it, where it does not hold) */
+                left = 16;
+                T.budget = &left;
+                f = shaped_best(&T, len, c, &v, Wc, &ph);
+                if ((f == 1 && (found < 1 || v.total < from_v.total)) || (f == 0 && found < 1 && v.worst < least)) {
+                    memcpy(from, c, sizeof c);
+                    memcpy(from_W, Wc, sizeof Wc);
+                    if (f == 1) *at_bound = ph;
+                    from_v = v;
+                    least = v.worst;
+                    found = f;
+                    kept = T;
+                }
             }
         }
     }
