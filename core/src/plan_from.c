@@ -578,26 +578,30 @@ static void end_state(const pf *P, const phases *ph, const double *W, double *x,
     run(P->L, x, ph, 0, ph->n, W, how);
 }
 
+/* The LU's matrices are row-major with `ld` entries a row (M and mult alike): M(r, c) is
+ * M[r * ld + c]. The callers' sizes differ (the fit's 6 rows, MANY's 16, the LM's 10). */
+#define AT(A, r, c) (A)[(r) * ld + (c)]
+
 /* LU with partial pivoting of the first nc columns of M (rows >= nc; a column past them, a
  * right-hand side, is left as it is): row swaps into perm, multipliers into mult, the upper
  * triangle in M; 0 when a pivot is not above tiny */
-static int lu_factor(double M[NVAR][NVAR + 1], int rows, int nc, int *perm, double mult[NVAR][NVAR], double tiny)
+static int lu_factor(double *M, int ld, int rows, int nc, int *perm, double *mult, double tiny)
 {
     int i, j, r;
     for (j = 0; j < nc; ++j) {
         int piv = j;
         for (r = j + 1; r < rows; ++r)
-            if (fabs(M[r][j]) > fabs(M[piv][j])) piv = r;
-        if (!(fabs(M[piv][j]) > tiny)) return 0;
+            if (fabs(AT(M, r, j)) > fabs(AT(M, piv, j))) piv = r;
+        if (!(fabs(AT(M, piv, j)) > tiny)) return 0;
         perm[j] = piv;
         for (i = 0; i < nc; ++i) {
-            const double t = M[j][i];
-            M[j][i] = M[piv][i];
-            M[piv][i] = t;
+            const double t = AT(M, j, i);
+            AT(M, j, i) = AT(M, piv, i);
+            AT(M, piv, i) = t;
         }
         for (r = j + 1; r < rows; ++r) {
-            mult[r][j] = M[r][j] / M[j][j];
-            for (i = j; i < nc; ++i) M[r][i] -= mult[r][j] * M[j][i];
+            AT(mult, r, j) = AT(M, r, j) / AT(M, j, j);
+            for (i = j; i < nc; ++i) AT(M, r, i) -= AT(mult, r, j) * AT(M, j, i);
         }
     }
     return 1;
@@ -607,21 +611,22 @@ static int lu_factor(double M[NVAR][NVAR + 1], int rows, int nc, int *perm, doub
  * swaps and eliminations in the order the factorisation made them (so the multipliers stay
  * where they were computed): the first nc entries become the solution, the rest the
  * residuals of the other rows */
-static void lu_apply(double M[NVAR][NVAR + 1], const int *perm, double mult[NVAR][NVAR], int rows, int nc, double *rhs)
+static void lu_apply(const double *M, int ld, const int *perm, const double *mult, int rows, int nc, double *rhs)
 {
     int j, r, i;
     for (j = 0; j < nc; ++j) {
         const double t = rhs[j];
         rhs[j] = rhs[perm[j]];
         rhs[perm[j]] = t;
-        for (r = j + 1; r < rows; ++r) rhs[r] -= mult[r][j] * rhs[j];
+        for (r = j + 1; r < rows; ++r) rhs[r] -= AT(mult, r, j) * rhs[j];
     }
     for (j = nc - 1; j >= 0; --j) {
         double s = rhs[j];
-        for (i = j + 1; i < nc; ++i) s -= M[j][i] * rhs[i];
-        rhs[j] = s / M[j][j];
+        for (i = j + 1; i < nc; ++i) s -= AT(M, j, i) * rhs[i];
+        rhs[j] = s / AT(M, j, j);
     }
 }
+#undef AT
 
 /* The fractional switch. Where a peak is fixed (its node empty: the start at that level's
  * plateau, or the top node's peak 0 for a stop that lands on the target) the fit is one free
@@ -734,9 +739,9 @@ static void many_states(const pf *P, const phases *ph, const int *obs, int nobs,
 static int many_fit(const pf *P, const double *n, phases *ph, double *W)
 {
     const int L = P->L;
-    double M[NVAR][NVAR + 1], mult[NVAR][NVAR], want[NVAR], sc[NVAR], F[NVAR], t_at[NPH + 1];
+    double M[NVAR][NVAR + 1], mult[NVAR][NVAR + 1], want[NVAR], sc[NVAR], F[NVAR], t_at[NPH + 1];
     double states[NVAR + 1][4];
-    int sw[NVAR], obs[NVAR], xi[NVAR], at[NVAR], perm[NVAR], nsw = 0, nobs = 0, rows = 0, i, j, k, p, r;
+    int sw[NVAR], obs[NVAR] = {0}, xi[NVAR], at[NVAR], perm[NVAR], nsw = 0, nobs = 0, rows = 0, i, j, k, p, r;
     memset(ph, 0, sizeof *ph);
     ph->L = L;
     for (i = 0; i < NW; ++i) W[i] = 0;
@@ -801,8 +806,8 @@ static int many_fit(const pf *P, const double *n, phases *ph, double *W)
             M[r][j] = y[xi[r]] / sc[r];
         }
     }
-    if (!lu_factor(M, rows, nsw, perm, mult, 1e-13)) return 0;
-    lu_apply(M, perm, mult, rows, nsw, F);
+    if (!lu_factor(&M[0][0], NVAR + 1, rows, nsw, perm, &mult[0][0], 1e-13)) return 0;
+    lu_apply(&M[0][0], NVAR + 1, perm, &mult[0][0], rows, nsw, F);
     for (j = 0; j < nsw; ++j) ph->u0[sw[j]] = F[j] * P->B[L];
     /* two steps of refinement on the exact states (the long holds make the system
      * ill-conditioned, as the other templates' cruise) */
@@ -812,7 +817,7 @@ static int many_fit(const pf *P, const double *n, phases *ph, double *W)
         many_misses(rows, xi, at, want, sc, states, F);
         for (r = 0; r < rows; ++r) miss = dmax(miss, fabs(F[r]));
         if (!(miss > 1e-15)) break;
-        lu_apply(M, perm, mult, rows, nsw, F);
+        lu_apply(&M[0][0], NVAR + 1, perm, &mult[0][0], rows, nsw, F);
         for (j = 0; j < nsw; ++j) ph->u0[sw[j]] += F[j] * P->B[L];
     }
     for (j = 0; j < nsw; ++j)
@@ -835,7 +840,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
                                            the plateau (or a SHAPED hold at x_{L-2}'s level)
                                            x_{L-1} (0) and x_{L-2}; a SHAPED second level's
                                            x_{L-1} after them */
-    double M[NVAR][NVAR + 1], e0[4], col[NW][4], scale[FIT_ROWS], rhs[FIT_ROWS], mult[NVAR][NVAR];
+    double M[FIT_ROWS][NW], e0[4], col[NW][4], scale[FIT_ROWS], rhs[FIT_ROWS], mult[FIT_ROWS][NW]; /* (nc < NW) */
     /* is_free[l]: W[l] is a free amplitude (the peaks W_2 .. W_top, or the arcs', and the
      * fractional switch's where it is taken, or the holds' switch samples) */
     int is_free[NW] = {0, 0, 0, 0, 0, 0, 0}, cols[NW], perm[FIT_ROWS] = {0, 0, 0, 0, 0, 0}, nc = 0, nfree = 0, i, j, k, l, r;
@@ -924,8 +929,8 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
     }
     /* LU with partial pivoting on the free columns (the multipliers kept for the refinement) */
     for (r = 0; r < rows; ++r) rhs[r] = M[r][nc];
-    if (!lu_factor(M, rows, nc, perm, mult, 1e-13)) return 0;
-    lu_apply(M, perm, mult, rows, nc, rhs);
+    if (!lu_factor(&M[0][0], NW, rows, nc, perm, &mult[0][0], 1e-13)) return 0;
+    lu_apply(&M[0][0], NW, perm, &mult[0][0], rows, nc, rhs);
     /* rows past the free columns: their equations must hold already */
     for (r = nc; r < rows; ++r)
         if (!(fabs(rhs[r]) <= 1e-11)) return 0;
@@ -947,7 +952,7 @@ static int fit(const pf *P, const double *n, phases *ph, double *W)
             miss = dmax(miss, fabs(rhs[r]));
         }
         if (!(miss > 1e-15)) break; /* at rounding already (and a NaN stays for the check) */
-        lu_apply(M, perm, mult, rows, nc, rhs);
+        lu_apply(&M[0][0], NW, perm, &mult[0][0], rows, nc, rhs);
         for (j = 0; j < nc; ++j) W[cols[j]] += rhs[j] * peak_scale(P, cols[j]);
     }
     for (l = 1; l < NW; ++l)
@@ -1630,7 +1635,8 @@ static int merged_guide(const pf *P, const double *g, const double *W, double *m
  * far x_{L-1} is from its bound where the hold starts */
 /* ---- Levenberg-Marquardt on a guide's lengths ------------------------------------------ */
 
-#define LM_ROWS (4 + 3 * NVAR)
+#define LM_VARS SHAPED_SEGS /* lengths at most: SHAPED's segments, the arcs' and holds' */
+#define LM_ROWS (4 + 3 * LM_VARS)
 #define LM_STALL 5 /* steps of under 1 % less sum of squares that make a stall (lm_solve) */
 
 /* a guide's misses (each row scaled) at lengths t into F; returns how many rows */
@@ -1649,11 +1655,13 @@ typedef int (*lm_miss)(const void *ctx, const double *t, double *F);
 static int lm_solve(int n, double *t, double tau, double tol, lm_miss miss, const void *ctx)
 {
     double F[LM_ROWS], lambda = 1e-3, f_was = INF;
-    const int rows = miss(ctx, t, F);
-    int i, j, k, it, stalled = 0, hold = 0;
+    int rows, i, j, k, it, stalled = 0, hold = 0;
+    if (n > LM_VARS) return 0;
+    rows = miss(ctx, t, F);
     for (it = 0; it < 40; ++it) {
-        double Jm[LM_ROWS][NVAR], A[NVAR][NVAR + 1], mult[NVAR][NVAR], d[NVAR], g[NVAR], tt[NVAR], Ft[LM_ROWS], f0 = 0, ft;
-        int tries, perm[NVAR], fr[NVAR], nf = 0; /* fr: the lengths the step moves */
+        double Jm[LM_ROWS][LM_VARS], A[LM_VARS][LM_VARS + 1], mult[LM_VARS][LM_VARS + 1], d[LM_VARS], g[LM_VARS], tt[LM_VARS];
+        double Ft[LM_ROWS], f0 = 0, ft;
+        int tries, perm[LM_VARS], fr[LM_VARS], nf = 0; /* fr: the lengths the step moves */
         for (i = 0; i < rows; ++i) f0 += F[i] * F[i];
         if (f0 <= 1e-26) return 1; /* (a NaN goes on, to fail the test below) */
         stalled = f0 > 0.99 * f_was ? stalled + 1 : 0;
@@ -1664,7 +1672,7 @@ static int lm_solve(int n, double *t, double tau, double tol, lm_miss miss, cons
             stalled = 0;
         }
         for (j = 0; j < n; ++j) {
-            double tj[NVAR], Fj[LM_ROWS];
+            double tj[LM_VARS], Fj[LM_ROWS];
             const double h = 1e-7 * dmax(t[j], tau);
             memcpy(tj, t, sizeof(double) * (size_t)n);
             tj[j] += h;
@@ -1687,8 +1695,8 @@ static int lm_solve(int n, double *t, double tau, double tol, lm_miss miss, cons
                 A[i][i] *= 1 + lambda;
                 A[i][i] += 1e-30;
             }
-            if (!lu_factor(A, nf, nf, perm, mult, 0.0)) continue;
-            lu_apply(A, perm, mult, nf, nf, g);
+            if (!lu_factor(&A[0][0], LM_VARS + 1, nf, nf, perm, &mult[0][0], 0.0)) continue;
+            lu_apply(&A[0][0], LM_VARS + 1, perm, &mult[0][0], nf, nf, g);
             memcpy(tt, t, sizeof(double) * (size_t)n);
             for (i = 0; i < nf; ++i) tt[fr[i]] = dmax(0.0, t[fr[i]] + g[i]);
             (void)miss(ctx, tt, Ft);
