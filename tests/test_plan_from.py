@@ -435,6 +435,17 @@ def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
                  -0.00039053629784918832,
                  (0.34437511316809699, 0.77252201880984361, 1798.1237279201691, 29693.932975927859), 187, 187,
                  id="many-two-acceleration-plateaus-short-first-arc"),
+    # .. where MANY's roundings pass only the snap's bound (an arc's switch sample over d_max):
+    # that arc a sample longer and a hold beside it a sample shorter (many_repair), 102 and 55
+    # before
+    pytest.param((-0.0002159636702333857, -0.00015515111121989212, 0.13734688534219958, -61.043060152088707),
+                 -0.0001840796802262433,
+                 (0.2266247188592215, 0.32127615274605581, 62.052495028234027, 207320.6742560179), 101, 101,
+                 id="many-repaired-switch-over-d-max"),
+    pytest.param((-1.1164822232317231e-07, -8.8580407793591249e-05, -0.044290203896795631, 0.0),
+                 -1.9335098057933871e-06,
+                 (0.1550000488308047, 9.3201587871926179, 12.777850614923453, 28008.096804393143), 54, 54,
+                 id="many-repaired-short"),
 ])
 def test_newer_templates_within_the_lp_optimum(start, target, bounds, lp, samples):
     assert _within_the_lp_optimum(start, target, bounds) == (lp, samples)

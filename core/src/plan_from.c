@@ -2873,11 +2873,52 @@ static void shaped_counts(const pf *T, const double *len, unsigned up, double *c
     }
 }
 
+/* MANY's rounding n (that does not hold) where an arc's switch sample passes B_L: that arc a
+ * sample longer and the nearest hold of a sample or more after it (else before it) a sample
+ * shorter, an arc at a time (at most 8 fits); the first that holds into n, v, W, ph (1), else
+ * 0 with them unchanged. The rounding lays an arc on the samples before its continuous end
+ * that the segments before it left; where the grid runs behind, the arc's switch sample must
+ * carry more than a sample (over 5015 random 4th-order retargets 389 of MANY's roundings
+ * passed only the snap's bound; this ends 102 more calls at the lower bound) */
+static int many_repair(pf *T, double *n, verdict *v, double *W, phases *ph)
+{
+    phases fp;
+    verdict cv;
+    double c[NVAR], cW[NW];
+    int i, p = 0, d, h, left = 8, *was = T->budget;
+    if (!fit(T, n, &fp, cW)) return 0;
+    T->budget = &left;
+    for (i = 0; i < T->nseg && left > 0; ++i) {
+        if (n[i] > 0) p += 1;
+        if (T->seg[i] == 0 && T->lvl[i] == 0) continue;
+        p += 1; /* (past the switch sample: fp.u0[p - 1]) */
+        if (T->seg[i] == 0 || !(fabs(fp.u0[p - 1]) > T->B[T->L] * (1 + TOL_BOUND))) continue;
+        for (d = 1; d >= -1 && left > 0; d -= 2) {
+            for (h = i + d; h >= 0 && h < T->nseg && (T->seg[h] != 0 || !(n[h] >= 1)); h += d) {
+            }
+            if (h < 0 || h >= T->nseg) continue;
+            memcpy(c, n, sizeof c);
+            c[i] += 1;
+            c[h] -= 1;
+            if (evaluate(T, c, ph, cW, &cv)) {
+                memcpy(n, c, sizeof c);
+                memcpy(W, cW, sizeof cW);
+                *v = cv;
+                T->budget = was;
+                return 1;
+            }
+        }
+    }
+    T->budget = was;
+    return 0;
+}
+
 /* The SHAPED candidates from segments (T->seg, len: arcs at +-B_L and holds, continuous
  * lengths) laid on the grid with their first 4 holds rounded down or up (at most 16 fits of
  * T's budget): the shortest that holds into *from (returns 1), else the one that passes its
  * bounds the least (0; -1: none fitted), its verdict in *best_v, its fit's peaks in from_W
- * and, where it holds, its phases in from_ph (where not NULL) */
+ * and, where it holds, its phases in from_ph (where not NULL); MANY's repaired where none
+ * holds (many_repair) */
 static int shaped_best(pf *T, const double *len, double *from, verdict *best_v, double *from_W, phases *from_ph)
 {
     phases ph;
@@ -2900,6 +2941,15 @@ static int shaped_best(pf *T, const double *len, double *from, verdict *best_v, 
             if (from_ph != NULL && v.ok) *from_ph = ph; /* (only a holding one's is wanted) */
             *best_v = v;
             found = v.ok;
+        }
+    }
+    if (T->arcs == MANY && found == 0) {
+        double rW[NW];
+        phases rph;
+        if (many_repair(T, from, best_v, rW, &rph)) {
+            found = 1;
+            if (from_W != NULL) memcpy(from_W, rW, sizeof rW);
+            if (from_ph != NULL) *from_ph = rph;
         }
     }
     return found;
