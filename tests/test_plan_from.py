@@ -111,6 +111,56 @@ def test_a_start_beyond_a_lowered_bound_is_brought_back_as_fast_as_the_others_al
     assert _samples_beyond(p, 2, bounds[1]) <= 5
 
 
+def _held_once_back(p, bounds):
+    """The rule for a start beyond a bound (as core/fuzz/fuzz_plan.c's invariant, at every
+    sample): each derivative within its bound, except one the start was beyond until the first
+    sample at which it is within, those above it the start was beyond are back, and none above
+    drives it outward. The first sample that breaks it, or None."""
+    s = p.sample(0, 0)
+    d = np.stack([np.asarray(s.velocity), np.asarray(s.acceleration), np.asarray(s.jerk)])
+    b = np.asarray(bounds[:3])[:, None]
+    outside = [name in p.outside for name in ("velocity", "acceleration", "jerk")]
+    inside = np.abs(d) <= b * (1 + 1e-9)
+    reached = [not o for o in outside]
+    for k in range(d.shape[1]):
+        for i in (2, 1, 0):
+            if reached[i]:
+                continue
+            ok = inside[i, k] and d[i, k] != 0
+            for j in range(i + 1, 3):
+                ok = ok and reached[j] and d[j, k] * d[i, k] <= 0
+            reached[i] = ok
+        for i in range(3):
+            if reached[i] and not inside[i, k]:
+                return k
+    return None
+
+
+@pytest.mark.parametrize("start, target, bounds", [
+    # the velocity crossed 0 twice in the first phase while the acceleration and the jerk were
+    # still beyond theirs, and then went on to 3 v_max as the acceleration above it forced: a
+    # plan the rule allows, which a check that took every crossing of 0 as the velocity's
+    # return refused (SF_E_STATE)
+    ((0.0, 0.030426688581439647, -7.9180997434551861, 653.22279757477497), -0.0012322037815254902,
+     (0.025195995825605142, 5.3067046856181648, 57.458638666610675, 18823.712403189245)),
+    ((0.0, -0.32703981174546765, 162.76062928517618, -4226.9156148652582), 0.0018777585526545493,
+     (0.30251775521538621, 92.710013621613243, 3620.8042619524881, 40051.203882535599)),
+], ids=["velocity-through-0-twice", "velocity-through-0-twice-back"])
+def test_a_start_beyond_its_bounds_held_from_the_sample_it_is_back(start, target, bounds):
+    p = snapff.plan_from(start, target, *bounds, ts=1e-3)
+    assert _held_once_back(p, bounds) is None
+    assert abs(p.final_position - target) <= 1e-12 * max(abs(target), 1e-3)
+
+
+def test_a_start_whose_acceleration_must_pass_its_bound_again_is_refused():
+    # 1.9 a_max with the jerk at -1.2 j_max: however fast the snap brings the jerk back, the
+    # acceleration comes within a_max and then passes -a_max (to about -1.84 a_max). The plan
+    # the check once took (735 samples) did so at sample 12, after the acceleration was back
+    with pytest.raises(snapff.SnapffError):
+        snapff.plan_from((0.0, 0.006805311575030888, 0.13276058780824235, -23.235306540240735), 0.0089648011400471125,
+                         0.018175606558598695, 0.070405991384610289, 19.166819866554064, 1027.3602679747282, ts=1e-3)
+
+
 def test_a_jerk_beyond_its_lowered_bound_is_brought_back_as_fast_as_the_snap_allows():
     # 4.4 j_max (the acceleration and velocity within theirs): back in 1.18 samples at -d_max;
     # the stop kept it beyond for 17 samples, now 5 (the deadline 1.25 x 1.18 + 4)
@@ -233,8 +283,10 @@ def test_at_the_stopping_distance_the_turn_needs_its_transitions_at_the_bounds()
 # past the target and back. The stop at the bounds after the cruise (plan_from.c:
 # cruise_at_the_bounds) takes the LP's count, or one more. Before it, from Table I's cruise (sample
 # 406), every target but those a whole cruise sample apart took about 150 samples more (402-412).
-# (0.375 mm is 3 whole cruise samples past: the control, which the nest always had)
-@pytest.mark.parametrize("beyond, lp, samples", [(0.025e-3, 255, 255), (0.1e-3, 255, 256), (0.15e-3, 256, 256),
+# (0.375 mm is 3 whole cruise samples past: the control, which the nest always had). 0.1 mm
+# takes the LP's 255 since MANY lays a least time's profile that starts on a level (the cruise
+# at v_max: its hold's switch sample, no rows at the start); 256 before.
+@pytest.mark.parametrize("beyond, lp, samples", [(0.025e-3, 255, 255), (0.1e-3, 255, 255), (0.15e-3, 256, 256),
                                                  (0.375e-3, 257, 257)])
 def test_from_table1s_cruise_just_past_its_stop(table1, beyond, lp, samples):
     start = table1.state(406)

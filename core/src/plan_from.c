@@ -68,9 +68,9 @@
  * the least time to bring velocity, acceleration and jerk to 0, one derivative up), and with
  * only the top derivative bounded the arcs' guide; no plan on the grid is shorter. Once the
  * best reaches it, no more starts are searched, no descent goes on and no fallback is built.
- * Before the searches, where the least time's own profile is a plan of the same template
- * (3rd order, a stop at 4th), it is laid on the grid (least_on_the_grid): where that
- * reaches the bound, it is the plan and no search runs (7 of 10 such random calls).
+ * Before the searches the least time's own profile is laid on the grid (least_on_the_grid:
+ * SHAPED, or MANY with every level a row): where that reaches the bound, it is the plan and
+ * no search runs (about 7 of 10 random calls from a moving state).
  * Before all that, a start that is a sample of a running rest-to-rest plan to the same target
  * gets that plan's rest (rest_of_running).
  * Every loop has a fixed cap (fitted candidates per call and per start, iterations), so a
@@ -124,6 +124,8 @@
 #define MANY 4             /* P->arcs: as SHAPED, every arc's switch sample and every level free (many_fit) */
 #define BACK_SLACK(t) (1.25 * (t) + 4) /* the deadline of a start beyond a bound (back_by) */
 #define TURN_PAIRS 8       /* a transition's whole lengths the plateau turn tries (turn_from_plateau) */
+#define RELAX_SAMPLES 2048 /* a phase in which a derivative the start was beyond comes back is checked
+                              sample by sample up to this long (check()) */
 
 static double dmax(double a, double b) { return a > b ? a : b; }
 static double dmin(double a, double b) { return a < b ? a : b; }
@@ -152,7 +154,8 @@ typedef struct pf {
     int switches;   /* the fit may take a fractional switch (add_switch) */
     int arcs;       /* the arcs template (below), not the nest: 1 an amplitude per arc, 2 (BANG)
                        the arcs at +-B_L and a switch sample after each, 3 (SHAPED) as BANG
-                       in the signs and order of seg, with holds */
+                       in the signs and order of seg, with holds; 4 (MANY) as SHAPED with
+                       every switch sample free and every level rows (many_fit) */
     double sigma;   /* in the arcs template but SHAPED, the first arc's sign (arc_sign) */
     int moving;     /* the start's velocity, acceleration or jerk is not 0 (in physical units: in
                        samples it may underflow to 0) */
@@ -699,15 +702,16 @@ static int relax_end(const pf *P)
     return e;
 }
 
-/* The peaks that end at the target, for whole counts n: 0 when the system has no solution
- * (a fixed peak's equation not met, a singular system). */
-/* The MANY template (4th-order moves whose least time's profile has more arcs than SHAPED
- * holds: least_on_the_grid). Its segments as SHAPED's, arcs at +-B_L with a switch sample
- * after each and holds between, but every arc's switch sample free and every hold at a level
- * (pf.lvl) a set of rows: x_k at its level, x_{k+1} .. x_{L-1} 0 at the hold's start, with a
- * switch sample after the hold. Together with the end's L rows the fit is square where every
- * hold of the profile is at a bound, as a time-optimal one's are; elsewhere (more columns
- * than rows, or fewer) there is none. The peaks W stay 0: the switch samples' values are the
+/* The MANY template (least_on_the_grid: the least time's profile where it has more arcs than
+ * SHAPED holds, or where SHAPED's roundings miss the lower bound). Its segments as SHAPED's,
+ * arcs at +-B_L with a switch sample after each and holds between, but every arc's switch
+ * sample free and every hold at a level (pf.lvl) a set of rows: x_k at its level, x_{k+1} ..
+ * x_{L-1} 0 at the hold's start, with a switch sample after the hold. A hold the start itself
+ * is on (before any phase) keeps its switch sample but has no rows: nothing acts before it.
+ * Together with the end's rows the fit is square where every hold of the profile is at a
+ * bound, as a time-optimal one's are; elsewhere (more columns than rows, or fewer) there is
+ * none. At most NPH phases: a long move's 8 arcs and 7 plateaus take 30, and fit only where
+ * five of them round to no samples. The peaks W stay 0: the switch samples' values are the
  * phases' constants. */
 
 /* MANY's rows at the state x (the level holds' at their starts, the end's at the end): the
@@ -748,7 +752,7 @@ static int many_fit(const pf *P, const double *n, phases *ph, double *W)
     /* the phases, the switch samples' constants 0 (the unknowns), and the level rows */
     for (i = 0; i < P->nseg; ++i) {
         const int sg = P->seg[i], lk = P->lvl[i] < 0 ? -P->lvl[i] : P->lvl[i];
-        if (sg == 0 && lk > 0) {
+        if (sg == 0 && lk > 0 && ph->n > 0) {
             if (nobs >= NVAR || rows + (L - lk) > NVAR - L) return 0;
             obs[nobs] = ph->n;
             for (k = lk; k < L; ++k) { /* x_k at its level, those above it 0 */
@@ -766,7 +770,7 @@ static int many_fit(const pf *P, const double *n, phases *ph, double *W)
             ph->u0[ph->n] = sg * P->B[L];
             /* a level below x_{L-1}: the ones above it 0 at its start by the structure (rows
              * of the fit, so to rounding; settled, they stay 0 through a long hold) */
-            if (sg == 0 && lk > 0 && lk < L - 1) ph->rest[ph->n] = lk + 1;
+            if (sg == 0 && lk > 0 && lk < L - 1 && ph->n > 0) ph->rest[ph->n] = lk + 1;
             ph->n += 1;
         }
         if (sg != 0 || lk > 0) {
@@ -825,8 +829,8 @@ static int many_fit(const pf *P, const double *n, phases *ph, double *W)
     return 1;
 }
 
-static int many_fit(const pf *P, const double *n, phases *ph, double *W);
-
+/* The peaks that end at the target, for whole counts n: 0 when the system has no solution
+ * (a fixed peak's equation not met, a singular system); MANY's: many_fit. */
 static int fit(const pf *P, const double *n, phases *ph, double *W)
 {
     /* rows: x_{L-top} .. x_{L-2} (x_{L-1} ends at 0 by the structure), in the arcs template
@@ -1019,6 +1023,80 @@ static void extreme(double *peak, double *w, int held, double e, double b)
     w[1] += dmax(0.0, fabs(e) / b - 1.0);
 }
 
+/* The first instant in (0, t] at which x_i, beyond its bound b at the start of a phase of
+ * x_L = u from state x, is back within it (x_i linear or quadratic over the phase: i = L-1,
+ * L-2); 0 where it is within at the start, INF where it stays beyond */
+static double entry_time(int L, const double *x, double u, int i, double t, double b)
+{
+    const double s = x[i] > 0 ? 1.0 : -1.0, c0 = x[i] - s * b;
+    double c1 = u, c2 = 0, r = INF;
+    if (fabs(x[i]) <= b) return 0;
+    if (i == L - 2) {
+        c1 = x[L - 1];
+        c2 = u / 2;
+    }
+    if (c2 == 0) {
+        if (c1 != 0 && -c0 / c1 > 0) r = -c0 / c1;
+    } else {
+        const double disc = c1 * c1 - 4 * c2 * c0;
+        if (disc >= 0) { /* both roots, cancellation-safe; the least positive */
+            const double q = -(c1 + (c1 >= 0 ? sqrt(disc) : -sqrt(disc))) / 2, r1 = q / c2, r2 = q != 0 ? c0 / q : INF;
+            if (r1 > 0) r = r1;
+            if (r2 > 0 && r2 < r) r = r2;
+        }
+    }
+    return r <= t ? r : INF;
+}
+
+/* Whether the velocity at 4th order (v, a, j at a phase's start, snap s), monotone over
+ * [ta, tb] and 0 in it, crosses 0 there where a sample just before would hold it to its bound
+ * (fuzz_plan.c's invariant): after `above` (the derivatives above it the start was beyond are
+ * within theirs) and with the jerk not driving it outward (j a >= 0 at the crossing: just
+ * before it v has the sign of -a). The crossing by bisection (60 steps at most). */
+static int reachable_crossing(double v, double a, double j, double s, double ta, double tb, double above)
+{
+    const double va = v + ta * (a + ta * (j / 2 + ta * s / 6));
+    double lo = ta, hi = tb, tc;
+    int k;
+    for (k = 0; k < 60 && hi - lo > 1e-12 * (1 + hi); ++k) {
+        const double m = (lo + hi) / 2, vm = v + m * (a + m * (j / 2 + m * s / 6));
+        if (vm * va > 0) lo = m;
+        else hi = m;
+    }
+    tc = (lo + hi) / 2;
+    return tc > above && (j + s * tc) * (a + tc * (j + tc * s / 2)) >= 0;
+}
+
+/* check()'s samples of a phase (x_L = u for t samples from state x, at `total` samples into
+ * the plan) in which a derivative the start was beyond may come back: each such derivative
+ * back (back, back_at) at the first sample at which it is within its bound, those above it
+ * the start was beyond are back, and none above drives it outward; every derivative back at
+ * a sample into the peaks and the worst ratio there. 0 where a value is not finite. */
+static int relaxed_samples(const pf *P, const double *x, double u, double t, double total, int *back,
+                           double *back_at, double *peak, double *w)
+{
+    const int L = P->L, n = (int)t;
+    int k, i, j;
+    for (k = 1; k <= n; ++k) {
+        double xs[4];
+        for (i = 0; i < L; ++i) xs[i] = x[i];
+        sf__advance(L, xs, u, (double)k);
+        for (i = L - 1; i >= 1; --i) {
+            int now = !back[i] && within(xs[i], P->B[i], P->btol) && xs[i] != 0;
+            for (j = i + 1; j < L && now; ++j) now = back[j] && xs[j] * xs[i] <= 0;
+            if (now) {
+                back[i] = 1;
+                back_at[i] = total + k;
+            }
+        }
+        for (i = 1; i < L; ++i) {
+            if (!isfinite(xs[i])) return 0;
+            if (back[i]) extreme(&peak[i], w, 1, xs[i], P->B[i]);
+        }
+    }
+    return 1;
+}
+
 static void check(const pf *P, const phases *ph, const double *W, verdict *out)
 {
     const int L = P->L;
@@ -1040,7 +1118,9 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
     out->worst = out->excess = INF;
     for (p = 0; p < ph->n; ++p) {
         const double t = ph->len[p], u = phase_u(ph, p, W);
-        int held[4], free_to_cross[4], crossed_in[4] = {0, 0, 0, 0}; /* x_i crossed 0 inside the phase */
+        int held[4], free_to_cross[4], sampled, crossed_in[4] = {0, 0, 0, 0}; /* x_i crossed 0 inside the phase */
+        double above[4] = {0, 0, 0, 0}; /* .. once the derivatives above it that the start was
+                                            beyond are within their bounds: from then on */
         if (!zeros_hold(P, x, ph, p, NULL)) return;
         settle(L, x, ph, p);
         if (!(t > 0)) continue;
@@ -1054,7 +1134,21 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
             free_to_cross[i] = relaxed && !held[i];
             for (j = i + 1; j < L && free_to_cross[i]; ++j) free_to_cross[i] = back[j] || !P->outside[j];
         }
+        /* A derivative the start was beyond is held to its bound from the first sample at which
+         * it is within it, the derivatives above it the start was beyond are back, and none
+         * above drives it outward (before that a higher one may carry it on, or past the other
+         * side, as far as its own bound forces: fuzz_plan.c's invariant). In a phase of up to
+         * RELAX_SAMPLES samples that is checked at each sample; in a longer one at the phase's
+         * end and at the crossings of 0 inside it (below) */
+        sampled = 0;
+        for (i = 1; i < L && relaxed && t <= RELAX_SAMPLES; ++i) sampled = sampled || !held[i];
+        for (i = 1; i < L && sampled; ++i) free_to_cross[i] = 0; /* (the samples instead, below) */
         if (!isfinite(u)) return;
+        for (i = L - 2; i >= 1 && relaxed; --i) {
+            const int j = i + 1;
+            above[i] = above[j];
+            if (!back[j] && P->outside[j]) above[i] = dmax(above[i], entry_time(L, x, u, j, t, P->B[j]));
+        }
         for (i = 0; i < 4; ++i)
             if (total - hend[i] < 2) jump = dmax(jump, fabs(u - hu[i]));
         hu[nh % 4] = u;
@@ -1073,6 +1167,8 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
                 extreme(&peak[i], w, 1, xc[i], P->B[i]);
             }
         }
+        /* (after the deadlines, which are the phase's start's: a derivative not back by then) */
+        if (sampled && !relaxed_samples(P, x, u, t, total, back, back_at, peak, w)) return;
         extreme(&peak[L], w, 1, u, P->B[L]);
         /* x_{L-2} is quadratic over the phase: its extremum where x_{L-1} crosses zero */
         if (L >= 3 && u != 0) {
@@ -1082,14 +1178,14 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
                 extreme(&peak[L - 2], w,
                         held[L - 2] || (free_to_cross[L - 2] && x[L - 2] * e <= 0) || tc >= from[L - 2], e,
                         P->B[L - 2]);
-                crossed_in[L - 2] = x[L - 2] * e <= 0 || e * after <= 0;
+                crossed_in[L - 2] = (x[L - 2] * e <= 0 && tc > above[L - 2]) || (e * after <= 0 && t > above[L - 2]);
             }
         }
         /* x_{L-3} (velocity at 4th order) is cubic: extrema where x_{L-2} = 0 */
         if (L == 4) {
             const double a = x[2], j = x[3], s = u;
-            double roots[2], prev = x[1];
-            int nr = 0, q, crossed = 0;
+            double roots[2], prev = x[1], prev_t = 0;
+            int nr = 0, q, crossed = 0, reached = 0;
             if (s != 0) {
                 const double disc = j * j - 2 * s * a;
                 if (disc >= 0) {
@@ -1110,12 +1206,19 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
                 if (tc > 0 && tc < t) {
                     /* monotone between the extremes: crossed 0 before this one */
                     crossed = crossed || prev * e <= 0;
-                    extreme(&peak[1], w, held[1] || (free_to_cross[1] && crossed) || tc >= from[1], e, P->B[1]);
+                    /* (held from a reachable crossing on, in the phase too) */
+                    reached = reached || (relaxed && !held[1] && prev * e <= 0 &&
+                                          reachable_crossing(x[1], a, j, s, prev_t, tc, above[1]));
+                    extreme(&peak[1], w, held[1] || (free_to_cross[1] && crossed) || reached || tc >= from[1], e,
+                            P->B[1]);
                     prev = e;
+                    prev_t = tc;
                 }
             }
             /* (and between the last extreme and the end) */
-            crossed_in[1] = crossed || prev * (x[1] + t * (a + t * (j / 2 + t * s / 6))) <= 0;
+            reached = reached || (relaxed && !held[1] && prev * (x[1] + t * (a + t * (j / 2 + t * s / 6))) <= 0 &&
+                                  reachable_crossing(x[1], a, j, s, prev_t, t, above[1]));
+            crossed_in[1] = reached;
         }
         {
             double before[4];
@@ -1130,11 +1233,13 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
              * within its bound, those above it the start was beyond are back, and none above
              * drives it outward; or once it has crossed 0 in the phase (it was within there:
              * twice too, back to the sign it had, as a fallback from a jerk 20 times its bound
-             * swung the velocity through 0 and back, and then to twice v_max) */
+             * swung the velocity through 0 and back, and then to twice v_max), after the
+             * derivatives above it the start was beyond came within theirs (before that, they
+             * may carry it past its bound again: entry_time) */
             for (i = L - 1; i >= 1; --i) {
                 int j, now = !back[i] && (within(x[i], P->B[i], P->btol) || x[i] * before[i] < 0);
                 for (j = i + 1; j < L && now; ++j) now = back[j] && x[j] * x[i] <= 0;
-                if (!back[i] && (now || x[i] * before[i] < 0 || crossed_in[i] || due[i])) {
+                if (!back[i] && (due[i] || (!sampled && (now || x[i] * before[i] < 0 || crossed_in[i])))) {
                     back[i] = 1;
                     back_at[i] = total;
                 }
@@ -1173,6 +1278,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
     for (i = 0; i < 5; ++i) out->peak[i] = peak[i];
 }
 
+/* (MANY's templates have no memo: the key would not tell them apart by seg and lvl) */
 static uint64_t memo_key(const pf *P, const double *n)
 {
     const int nv = nvars(P);
@@ -3506,7 +3612,7 @@ static void shape_search_one(candidate *best, const pf *P, const int *seg, const
 /* The least time's own profile (least_time.c: phases of jerk +-B_L or 0, in samples) as
  * SHAPED segments: each arc and the hold after it (0 long where none), arcs of one sign with
  * no hold between one, the hold after the last dropped (the rest). Their count; -1 where they
- * do not fit in NVAR. */
+ * are more than max. */
 static int least_segments(const double *jerk, const double *dur, int n, int max, int *seg, double *len)
 {
     int p, m = 0;
@@ -3568,10 +3674,21 @@ typedef struct least_profile {
     double jerk[16], dur[16]; /* (the top derivative's: the snap's for a 4th-order move) */
 } least_profile;
 
-/* The least time's profile on the grid (a move or a stop at 3rd order, or a stop at 4th: the
- * same problem one derivative up, velocity to 0 under a_max, j_max, d_max), into best: its
- * lengths under the bounds as they are and with x_{L-1}'s lowered by 1, 2 and 4 samples' worth
- * of the plan (room for the grid, as shaped_search's), as SHAPED segments (least_segments)
+/* whether least_on_the_grid lays more roundings: in pass 0 until one holds, in pass 1 (MANY)
+ * until one holds at the lower bound */
+static int laying(int pass, int found, const pf *P, const verdict *v)
+{
+    return found < 1 || (pass == 1 && !at_lower(P, v));
+}
+
+/* The least time's profile on the grid (a move or a stop at 3rd order, a stop at 4th: the
+ * same problem one derivative up, velocity to 0 under a_max, j_max, d_max; a move at 4th: the
+ * snap-limited least time's), into best. Pass 0 as SHAPED (a 4th-order move of more arcs than
+ * SHAPED holds as MANY); pass 1, where pass 0 found none at the lower bound and did not take
+ * MANY, the same profiles as MANY, pass 0's holding rounding searched too where a MANY one
+ * replaced it. Its lengths under the bounds as they are and with x_{L-1}'s lowered by 1, 2
+ * and 4 samples' worth of the plan (room for the grid, as shaped_search's), as SHAPED
+ * segments (least_segments)
  * with level rows: a cruise at x_{L-2}'s bound its two, and the first plateau at x_{L-1}'s
  * (then without it, where that does not hold: with that row alone 5 of 4000 random 3rd-order
  * calls and 11 of 4000 4th-order came out a sample longer); else the plateaus at x_{L-1}'s, up
@@ -3580,13 +3697,6 @@ typedef struct least_profile {
  * call and ended at the bound in 45 of 2061 calls). The lengths are the continuous optimum's
  * already: no solve. 1 where a rounding holds at the lower bound: it is *best as it is, its
  * phases in *at_bound. */
-/* whether least_on_the_grid lays more roundings: in pass 0 until one holds, in pass 1 (MANY)
- * until one holds at the lower bound */
-static int laying(int pass, int found, const pf *P, const verdict *v)
-{
-    return found < 1 || (pass == 1 && !at_lower(P, v));
-}
-
 static int least_on_the_grid(candidate *best, const pf *P, const least_profile *first, phases *at_bound)
 {
     static const double lowered[4] = {0, 1, 2, 4};
@@ -3594,8 +3704,9 @@ static int least_on_the_grid(candidate *best, const pf *P, const least_profile *
     double Wc[NW], from_W[NW];
     verdict v, from_v;
     phases ph;
-    int seg[NVAR], q, i, m, p, arcs, left, f, third, with3, found = -1, pass, tried_many = 0;
-    pf T, kept;
+    int seg[NVAR], q, i, m, p, arcs, left, f, third, with3, found = -1, pass, tried_many = 0, had0 = 0;
+    double from0[NVAR]; /* pass 0's holding rounding, where pass 1 starts (kept0 its template) */
+    pf T, kept, kept0;
     const int move4 = P->L == 4 && P->top == 4; /* a 4th-order move: the snap-limited least time's */
     const int k = P->top == 2 || move4 ? 0 : P->L - 3; /* 0: a move or a stop at 3rd order, a move at
                                                           4th; 1: a stop at 4th, one derivative up */
@@ -3604,6 +3715,11 @@ static int least_on_the_grid(candidate *best, const pf *P, const least_profile *
          * lower bound (SHAPED's level rows are three at most, MANY's every hold at a bound); not
          * where pass 0 took MANY already */
         if (pass == 1 && (tried_many || (found == 1 && at_lower(P, &from_v)))) break;
+        if (pass == 1 && found == 1) {
+            kept0 = kept;
+            memcpy(from0, from, sizeof from);
+            had0 = 1;
+        }
         for (q = 0, total = 0; q < 4 && laying(pass, found, P, &from_v); ++q) {
             int cnt, many = pass;
             T = *P;
@@ -3690,6 +3806,10 @@ static int least_on_the_grid(candidate *best, const pf *P, const least_profile *
         return 1;
     }
     if (found == 1) consider_own(best, &kept, from, LEAST_BUDGET);
+    /* and pass 0's start where a shorter MANY rounding replaced it: the search from a shorter
+     * start does not always end sooner (6 of 48,000 random 4th-order calls came out 1 or 2
+     * samples longer from the MANY start alone) */
+    if (had0 && kept.arcs != kept0.arcs) consider_own(best, &kept0, from0, LEAST_BUDGET);
     return 0;
 }
 
