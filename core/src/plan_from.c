@@ -124,7 +124,7 @@
 #define MANY 4             /* P->arcs: as SHAPED, every arc's switch sample and every level free (many_fit) */
 #define BACK_SLACK(t) (1.25 * (t) + 4) /* the deadline of a start beyond a bound (back_by) */
 #define TURN_PAIRS 8       /* a transition's whole lengths the plateau turn tries (turn_from_plateau) */
-#define RELAX_SAMPLES 2048 /* a phase in which a derivative the start was beyond comes back is checked
+#define RELAX_SAMPLES 256 /* a phase in which a derivative the start was beyond comes back is checked
                               sample by sample up to this long (check()) */
 
 static double dmax(double a, double b) { return a > b ? a : b; }
@@ -1175,10 +1175,20 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
             const double tc = -x[L - 1] / u, e = x[L - 2] + tc * x[L - 1] / 2;
             if (tc > 0 && tc < t) {
                 const double after = x[L - 2] + t * (x[L - 1] + t * u / 2); /* (its end) */
+                /* (in a phase too long for the samples: x_{L-2} back where it comes within its
+                 * bound, moving inward, after the derivative above it came back; or at that
+                 * instant where it is within then: its extremum after that counts) */
+                double reach = INF;
+                if (relaxed && !sampled && !held[L - 2] && P->outside[L - 2]) {
+                    const double te = entry_time(L, x, u, L - 2, t, P->B[L - 2]), ta = above[L - 2];
+                    if (te >= ta) reach = te;
+                    else if (ta <= t && fabs(x[L - 2] + ta * (x[L - 1] + ta * u / 2)) <= P->B[L - 2]) reach = ta;
+                }
                 extreme(&peak[L - 2], w,
-                        held[L - 2] || (free_to_cross[L - 2] && x[L - 2] * e <= 0) || tc >= from[L - 2], e,
-                        P->B[L - 2]);
-                crossed_in[L - 2] = (x[L - 2] * e <= 0 && tc > above[L - 2]) || (e * after <= 0 && t > above[L - 2]);
+                        held[L - 2] || (free_to_cross[L - 2] && x[L - 2] * e <= 0) || tc >= from[L - 2] || tc > reach,
+                        e, P->B[L - 2]);
+                crossed_in[L - 2] = (x[L - 2] * e <= 0 && tc > above[L - 2]) || (e * after <= 0 && t > above[L - 2]) ||
+                                    reach <= t;
             }
         }
         /* x_{L-3} (velocity at 4th order) is cubic: extrema where x_{L-2} = 0 */
