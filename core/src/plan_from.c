@@ -1067,6 +1067,16 @@ static int reachable_crossing(double v, double a, double j, double s, double ta,
     return tc > above && (j + s * tc) * (a + tc * (j + tc * s / 2)) >= 0;
 }
 
+/* Whether the derivatives above x_i (in state x) are back (back[]: those the start was beyond
+ * that came within) and none drives x_i outward: a derivative the start was beyond is back
+ * once it is within its bound and this holds (check(), relaxed_samples) */
+static int above_lets_back(int L, const double *x, const int *back, int i)
+{
+    int j, ok = 1;
+    for (j = i + 1; j < L && ok; ++j) ok = back[j] && x[j] * x[i] <= 0;
+    return ok;
+}
+
 /* check()'s samples of a phase (x_L = u for t samples from state x, at `total` samples into
  * the plan) in which a derivative the start was beyond may come back: each such derivative
  * back (back, back_at) at the first sample at which it is within its bound, those above it
@@ -1076,15 +1086,13 @@ static int relaxed_samples(const pf *P, const double *x, double u, double t, dou
                            double *back_at, double *peak, double *w)
 {
     const int L = P->L, n = (int)t;
-    int k, i, j;
+    int k, i;
     for (k = 1; k <= n; ++k) {
         double xs[4];
         for (i = 0; i < L; ++i) xs[i] = x[i];
         sf__advance(L, xs, u, (double)k);
         for (i = L - 1; i >= 1; --i) {
-            int now = !back[i] && within(xs[i], P->B[i], P->btol) && xs[i] != 0;
-            for (j = i + 1; j < L && now; ++j) now = back[j] && xs[j] * xs[i] <= 0;
-            if (now) {
+            if (!back[i] && within(xs[i], P->B[i], P->btol) && xs[i] != 0 && above_lets_back(L, xs, back, i)) {
                 back[i] = 1;
                 back_at[i] = total + k;
             }
@@ -1247,8 +1255,8 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
              * derivatives above it the start was beyond came within theirs (before that, they
              * may carry it past its bound again: entry_time) */
             for (i = L - 1; i >= 1; --i) {
-                int j, now = !back[i] && (within(x[i], P->B[i], P->btol) || x[i] * before[i] < 0);
-                for (j = i + 1; j < L && now; ++j) now = back[j] && x[j] * x[i] <= 0;
+                const int now = !back[i] && (within(x[i], P->B[i], P->btol) || x[i] * before[i] < 0) &&
+                                above_lets_back(L, x, back, i);
                 if (!back[i] && (due[i] || (!sampled && (now || x[i] * before[i] < 0 || crossed_in[i])))) {
                     back[i] = 1;
                     back_at[i] = total;
