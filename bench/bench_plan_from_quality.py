@@ -11,6 +11,9 @@
   and acceleration plateaus, the cruise and the transitions between), half of the targets
   within 5 % of the move of where a stop from there comes to rest, a quarter within 20 % of
   the running target, a quarter anywhere within twice the move;
+- where a plan is over 1 % + 2 samples of that LP (which holds the bounds at the samples
+  only), the LP with |a| and |v| held at 7 instants within each sample too, as the planner
+  holds them: still a lower bound on the plan's samples, and a tighter one;
 - from a cruise (a = j = 0), targets within 3 cruise samples of the stop's rest point;
 - 3rd-order retargets against Ruckig (continuous-time, time-optimal), half of the targets near
   the stop's rest point, held to the issue's 4 samples.
@@ -91,7 +94,7 @@ def main(n_lp: int = 200) -> None:
           f"(median {np.median(d[d > 0]) if lo else 0:.0f}, max {d.max():.0f} samples), {sh} shorter "
           f"(down to {d.min():.0f}), {rf} refused; bounds to {w:.12f}")
 
-    over, rows = 0, []
+    rows = []
     while len(rows) < n_lp:
         bounds = random_bounds(rng)
         x = 10 ** rng.uniform(-6, 0) * rng.choice([-1, 1])
@@ -103,13 +106,8 @@ def main(n_lp: int = 200) -> None:
         p = snapff.plan_from(start, target, *bounds, ts=TS)
         lp = fewest_samples(start, target, p.total_samples, v_max=bounds[0], a_max=bounds[1],
                             j_max=bounds[2], d_max=bounds[3], ts=TS)
-        rows.append((p.total_samples, lp))
-        over += p.total_samples > math.floor(1.01 * lp) + 2
-    extra = np.array([a - b for a, b in rows])
-    ratio = np.array([a / b for a, b in rows])
-    print(f"random retargets against the LP ({n_lp}): {over} over 1 % + 2 samples; samples over the LP "
-          f"median {np.median(extra):.0f}, p90 {np.percentile(extra, 90):.0f}, max {extra.max()}; "
-          f"ratio max {ratio.max():.3f}")
+        rows.append((p.total_samples, lp, (start, target, bounds)))
+    report("random retargets against the LP", rows)
     report("states phase by phase, targets near the stop, the running target, anywhere, against the LP",
            lp_rows(phase_uniform(rng, n_lp)))
     report("from a cruise, targets within 3 cruise samples of the stop, against the LP",
@@ -162,16 +160,27 @@ def lp_rows(cases):
         p = snapff.plan_from(start, target, *bounds, ts=TS)
         lp = fewest_samples(start, target, p.total_samples, v_max=bounds[0], a_max=bounds[1],
                             j_max=bounds[2], d_max=bounds[3], ts=TS)
-        rows.append((p.total_samples, lp))
+        rows.append((p.total_samples, lp, (start, target, bounds)))
     return rows
 
 
+def over_the_lp(samples, lp):
+    return samples > math.floor(1.01 * lp) + 2
+
+
 def report(name, rows):
-    extra = np.array([a - b for a, b in rows])
-    over = sum(a > math.floor(1.01 * b) + 2 for a, b in rows)
-    print(f"{name} ({len(rows)}): {over} over 1 % + 2 samples; samples over the LP median "
+    """rows: (plan's samples, LP's, case); where a plan is over 1 % + 2 of the LP, the LP
+    with the bounds within the samples too (which the planner holds) for it"""
+    extra = np.array([a - b for a, b, _ in rows])
+    over = [(a, b, case) for a, b, case in rows if over_the_lp(a, b)]
+    print(f"{name} ({len(rows)}): {len(over)} over 1 % + 2 samples; samples over the LP median "
           f"{np.median(extra):.0f}, p90 {np.percentile(extra, 90):.0f}, max {extra.max()}; "
-          f"ratio max {max(a / b for a, b in rows):.3f}")
+          f"ratio max {max(a / b for a, b, _ in rows):.3f}")
+    for a, b, (start, target, bounds) in over:
+        within = fewest_samples(start, target, a, v_max=bounds[0], a_max=bounds[1], j_max=bounds[2],
+                                d_max=bounds[3], ts=TS, between=8)
+        print(f"  over: {a} samples, the LP {b}; with the bounds within the samples too {within} "
+              f"({'over' if over_the_lp(a, within) else 'within'} 1 % + 2 of that)")
 
 
 def phase_uniform(rng, n):

@@ -3,15 +3,48 @@ constant over each sample, |s| <= d_max, and |j|, |a|, |v| within their bounds a
 from a state (position, velocity, acceleration, jerk) to rest at a target. For a given count it
 is a linear feasibility problem over the snap sequence; this solves it sparse (the states as
 variables, scaled by their bounds, the snap as s / d_max) with scipy's HiGHS interior-point
-method (the simplex failed numerically on it), and bisects on the count."""
+method (the simplex failed numerically on it), and bisects on the count.
+
+The issue's oracle holds the bounds at the samples only. The planner holds them between
+samples too, where the acceleration and velocity (quadratic and cubic in time within a sample)
+may pass them: ``between=M`` holds |a| and |v| at M - 1 evenly spaced instants within each
+sample as well. That is still a relaxation of the planner's constraint (so still a lower bound
+on its count), and a tighter one: on one phase-by-phase retarget the samples-only optimum (90)
+passes a_max by 1.5-2 % between samples, and with M = 8 or 32 the fewest are 91."""
 import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import linprog
 
 
-def feasible(start, target, n, *, v_max, a_max, j_max, d_max, ts) -> bool:
+def _within_samples(n, x_start, sc, d_max, h, between):
+    """The rows |a(t)|, |v(t)| <= 1 (scaled) at t = h m / between, m = 1 .. between - 1, within
+    each of the n samples, over the variables of :func:`feasible` (A_ub, b_ub)."""
+    rows, cols, vals, rhs = [], [], [], []
+    r = 0
+    for m in range(1, between):
+        t = h * m / between
+        phi = np.array([[1, t, t ** 2 / 2, t ** 3 / 6], [0, 1, t, t ** 2 / 2], [0, 0, 1, t]])
+        b_t = np.array([t ** 4 / 24, t ** 3 / 6, t ** 2 / 2])
+        for k in range(n):                            # within sample k, from the state at k
+            for c in (1, 2):                          # the velocity, the acceleration
+                const, coef = 0.0, {k: b_t[c] * d_max / sc[c]}
+                for cc in range(c, 4):
+                    if k == 0:
+                        const += phi[c, cc] * x_start[cc] / sc[c]
+                    else:
+                        coef[n + 4 * (k - 1) + cc] = phi[c, cc] * sc[cc] / sc[c]
+                for sign in (1.0, -1.0):
+                    for col, v in coef.items():
+                        rows.append(r); cols.append(col); vals.append(sign * v)
+                    rhs.append(1.0 - sign * const)
+                    r += 1
+    return sp.csr_matrix((vals, (rows, cols)), shape=(r, 5 * n)), np.array(rhs)
+
+
+def feasible(start, target, n, *, v_max, a_max, j_max, d_max, ts, between=0) -> bool:
     """Whether n samples of constant snap can take ``start`` = (p, v, a, j) to rest at ``target``
-    within the bounds at every sample."""
+    within the bounds at every sample (and, with ``between`` = M > 1, at M - 1 instants within
+    each sample)."""
     p0, v0, a0, j0 = (float(x) for x in start)
     sc = np.array([max(abs(target - p0), abs(p0), 1e-12), v_max, a_max, j_max])   # scales of p, v, a, j
     h = ts
@@ -38,8 +71,9 @@ def feasible(start, target, n, *, v_max, a_max, j_max, d_max, ts) -> bool:
     ub = np.r_[np.full(n, 1.0), np.tile([np.inf, 1.0, 1.0, 1.0], n)]
     end = n + 4 * (n - 1) + np.arange(4)              # at rest at the target
     lb[end] = ub[end] = [target / sc[0], 0.0, 0.0, 0.0]
-    res = linprog(np.zeros(nx), A_eq=a_eq, b_eq=np.array(rhs), bounds=np.column_stack([lb, ub]),
-                  method="highs-ipm")
+    a_ub, b_ub = _within_samples(n, x_start, sc, d_max, h, between) if between > 1 else (None, None)
+    res = linprog(np.zeros(nx), A_ub=a_ub, b_ub=b_ub, A_eq=a_eq, b_eq=np.array(rhs),
+                  bounds=np.column_stack([lb, ub]), method="highs-ipm")
     return res.status == 0
 
 

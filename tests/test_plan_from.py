@@ -503,6 +503,23 @@ def test_newer_templates_within_the_lp_optimum(start, target, bounds, lp, sample
     assert _within_the_lp_optimum(start, target, bounds) == (lp, samples)
 
 
+def test_the_lp_at_the_samples_only_passes_a_bound_between_them():
+    """A phase-by-phase retarget (the quality bench's one over 1 % + 2 of the samples-only LP):
+    the LP's 90 samples pass a_max by 1.5-2 % between samples, which the planner may not. With
+    |a| and |v| held at 7 instants within each sample too the fewest are 91 (32 instants: 91),
+    and the plan's 93 are within 1 % + 2 of those."""
+    start = (0.0003554957531458063, 0.04004378487033856, -0.14592329743214782, -1167.386379457182)
+    target = 0.0006526639053915878
+    bounds = (6.611334912787108, 2.6359453488694107, 7030.088282271604, 6577254.202565275)
+    kw = dict(zip(("v_max", "a_max", "j_max", "d_max"), bounds), ts=TS)
+    p = snapff.plan_from(start, target, *bounds, ts=TS)
+    _holds(p, start, bounds)
+    assert fewest_samples(start, target, p.total_samples, **kw) == 90
+    between = fewest_samples(start, target, p.total_samples, between=8, **kw)
+    assert between == 91
+    assert p.total_samples == 93 <= math.floor(1.01 * between) + 2
+
+
 # -- the running plan's own rest, from random samples of random running plans ------------------
 
 def _random_restarts(count, seed=2026):
