@@ -106,6 +106,10 @@
 #define SHAPE_BUDGET 120   /* .. and for the search from the best plan's own shape at the bound
                               (shape_the_best; its roundings take 4 x 16 more) */
 #define LEAST_BUDGET 16    /* .. and for the search from the least time's own profile on the grid */
+#define CLOSE_ENOUGH 2     /* samples over the lower bound at which the least time's profile on
+                              the grid is the plan, without the searches (the issue's tolerance:
+                              1 % + 2 over the grid optimum at 4th order, 4 over the continuous
+                              time-optimal at 3rd; the lower bound is below both) */
 #define EASE_BUDGET 80     /* .. and for the lengths that ease x_L's steps (ease_the_steps) */
 #define NW 7 /* amplitudes: peaks W_2 .. W_4 at 2..4, the fractional switch at SWITCH (the
                 arcs': their last arc at SWITCH, the switch at 1; with their holds' levels
@@ -4266,6 +4270,12 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
             if (fill(plan, &Q, st, target, &fb, W, &vf, lim, stop)) return SF_OK;
         }
     }
+    /* the least time's profile on the grid within CLOSE_ENOUGH samples of the lower bound:
+     * the plan. The searches after it take 0.1-2 ms; over 20,000 random calls (bench_plan's
+     * mix) 2010 ended here that searched before, 71 of them 1 or 2 samples longer than the
+     * searches made them (the rest the same) */
+    if (fast.found && fast.v.total <= P.lower + CLOSE_ENOUGH && fill_candidate(plan, &fast, NULL, st, target, lim, stop))
+        return SF_OK;
     if (stop || P.moving) {
         /* A lower bound: with only the top derivative bounded (x_L within +-B_L; the other
          * bounds dropped) the time-optimal profile of the integrator chain is bang-bang with
