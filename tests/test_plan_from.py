@@ -503,6 +503,28 @@ def test_newer_templates_within_the_lp_optimum(start, target, bounds, lp, sample
     assert _within_the_lp_optimum(start, target, bounds) == (lp, samples)
 
 
+# MANY's roundings repaired in steps (many_repair): a switch sample over d_max, an arc's own or a
+# hold's (which starts the arc after it), that arc a sample longer and a hold beside it a
+# sample shorter, on from the least over while none holds. One arc's step alone planned 115,
+# 112 and 129 (bench_plan's mix, its sample times)
+@pytest.mark.parametrize("start, target, bounds, ts, lp", [
+    pytest.param((-0.00013867218330317044, -0.05082523220977308, -12.428122598075815, -1520.6519780271574),
+                 0.017698363838767283, (4.415002299541999, 45.713331499830474, 1526.7257890352266, 2633346.411082371),
+                 0.0007783705546892265, 114, id="a-hold-switch-over-then-an-arc"),
+    pytest.param((-0.00015466056249670423, -0.0616550509732602, -12.320842174215656, 0.0), 0.0003620436059393632,
+                 (0.0815222173492754, 12.648259295822625, 17373.987967151726, 72273730.68590647),
+                 0.00021294154679150554, 109, id="repaired-three-shorter"),
+    pytest.param((-0.000198151628880539, -0.03197766419262095, -2.6138713563061406, 0.0), 0.00275127205475552,
+                 (0.1514982529236489, 2.6420415964891926, 640.219562141178, 622820.0389334746),
+                 0.000764614527496559, 127, id="repaired-two-shorter"),
+])
+def test_many_repaired_in_steps_at_the_lp_optimum(start, target, bounds, ts, lp):
+    p = snapff.plan_from(start, target, *bounds, ts=ts)
+    _holds(p, start, bounds)
+    assert fewest_samples(start, target, p.total_samples, **dict(zip(("v_max", "a_max", "j_max", "d_max"), bounds)),
+                          ts=ts) == lp == p.total_samples
+
+
 def test_the_lp_at_the_samples_only_passes_a_bound_between_them():
     """A phase-by-phase retarget (the quality bench's one over 1 % + 2 of the samples-only LP):
     the LP's 90 samples pass a_max by 1.5-2 % between samples, which the planner may not. With

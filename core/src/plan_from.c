@@ -99,6 +99,7 @@
 #define DESCENT_STEPS 96
 #define DESCENT_ROUNDS 4
 #define REPAIR_STEPS 40
+#define REPAIR_FITS 16 /* many_repair's fits at most */
 #define SEARCH_BUDGET 700 /* fitted candidates per call at most, over all its searches */
 #define SEED_BUDGET 250    /* .. and per search */
 #define RESERVE_BUDGET 60  /* .. and for each late start (consider_own: the call's may be gone) */
@@ -3001,44 +3002,57 @@ static void shaped_counts(const pf *T, const double *len, unsigned up, double *c
     }
 }
 
-/* MANY's rounding n (that does not hold) where an arc's switch sample passes B_L: that arc a
- * sample longer and the nearest hold of a sample or more after it (else before it) a sample
- * shorter, an arc at a time (at most 8 fits); the first that holds into n, v, W, ph (1), else
- * 0 with them unchanged. The rounding lays an arc on the samples before its continuous end
- * that the segments before it left; where the grid runs behind, the arc's switch sample must
- * carry more than a sample (over 5015 random 4th-order retargets 389 of MANY's roundings
- * passed only the snap's bound; this ends 102 more calls at the lower bound) */
+/* MANY's rounding n (that does not hold) where a switch sample passes B_L: the arc it belongs
+ * to (an arc's own, or the next arc's where it follows a hold: the hold's switch sample starts
+ * that arc) a sample longer and the nearest hold of a sample or more after it (else before
+ * it) a sample shorter. Each step tries every such arc; where none holds, the next step goes on
+ * from the one that passed its bounds the least, while that is less than before (at most
+ * REPAIR_FITS fits). The first that holds into n, v, W, ph (1), else 0 with them unchanged.
+ * The rounding lays an arc on the samples before its continuous end that the segments before
+ * it left; where the grid runs behind, the arc's switch sample must carry more than a sample
+ * (over 5015 random 4th-order retargets 389 of MANY's roundings passed only the snap's bound;
+ * one step ended 102 more calls at the lower bound) */
 static int many_repair(pf *T, double *n, verdict *v, double *W, phases *ph)
 {
     phases fp;
     verdict cv;
-    double c[NVAR], cW[NW];
-    int i, p = 0, d, h, left = 8, *was = T->budget;
-    if (!fit(T, n, &fp, cW)) return 0;
+    double cur[NVAR], next[NVAR], c[NVAR], cW[NW], worst = v->worst;
+    int i, p, d, h, a, left = REPAIR_FITS, *was = T->budget, found = 0;
+    memcpy(cur, n, sizeof cur);
     T->budget = &left;
-    for (i = 0; i < T->nseg && left > 0; ++i) {
-        if (n[i] > 0) p += 1;
-        if (T->seg[i] == 0 && T->lvl[i] == 0) continue;
-        p += 1; /* (past the switch sample: fp.u0[p - 1]) */
-        if (T->seg[i] == 0 || !(fabs(fp.u0[p - 1]) > T->B[T->L] * (1 + TOL_BOUND))) continue;
-        for (d = 1; d >= -1 && left > 0; d -= 2) {
-            for (h = i + d; h >= 0 && h < T->nseg && (T->seg[h] != 0 || !(n[h] >= 1)); h += d) {
+    while (!found && left > 0 && fit(T, cur, &fp, cW)) {
+        double step_worst = INF;
+        for (i = 0, p = 0; i < T->nseg && left > 0 && !found; ++i) {
+            if (cur[i] > 0) p += 1;
+            if (T->seg[i] == 0 && T->lvl[i] == 0) continue;
+            p += 1; /* (past the switch sample: fp.u0[p - 1]) */
+            if (!(fabs(fp.u0[p - 1]) > T->B[T->L] * (1 + TOL_BOUND))) continue;
+            for (a = i; a < T->nseg && T->seg[a] == 0; ++a) { /* (a hold's: the arc after it) */
             }
-            if (h < 0 || h >= T->nseg) continue;
-            memcpy(c, n, sizeof c);
-            c[i] += 1;
-            c[h] -= 1;
-            if (evaluate(T, c, ph, cW, &cv)) {
-                memcpy(n, c, sizeof c);
-                memcpy(W, cW, sizeof cW);
-                *v = cv;
-                T->budget = was;
-                return 1;
+            for (d = 1; d >= -1 && a < T->nseg && left > 0 && !found; d -= 2) {
+                for (h = a + d; h >= 0 && h < T->nseg && (T->seg[h] != 0 || !(cur[h] >= 1)); h += d) {
+                }
+                if (h < 0 || h >= T->nseg) continue;
+                memcpy(c, cur, sizeof c);
+                c[a] += 1;
+                c[h] -= 1;
+                found = evaluate(T, c, ph, cW, &cv);
+                if (found) {
+                    memcpy(n, c, sizeof c);
+                    memcpy(W, cW, sizeof cW);
+                    *v = cv;
+                } else if (cv.worst < step_worst) {
+                    step_worst = cv.worst;
+                    memcpy(next, c, sizeof next);
+                }
             }
         }
+        if (found || !(step_worst < worst)) break;
+        worst = step_worst;
+        memcpy(cur, next, sizeof cur);
     }
     T->budget = was;
-    return 0;
+    return found;
 }
 
 /* The SHAPED candidates from segments (T->seg, len: arcs at +-B_L and holds, continuous
