@@ -517,6 +517,23 @@ def test_newer_templates_within_the_lp_optimum(start, target, bounds, lp, sample
     pytest.param((-0.000198151628880539, -0.03197766419262095, -2.6138713563061406, 0.0), 0.00275127205475552,
                  (0.1514982529236489, 2.6420415964891926, 640.219562141178, 622820.0389334746),
                  0.000764614527496559, 127, id="repaired-two-shorter"),
+    # the snap's bound far above the jerk's (a full swing of the jerk in under a tenth of a
+    # sample): a level's switch sample and the next arc's are one transition of two samples,
+    # the hold half a sample shorter (shaped_counts); 69 and 40 before
+    pytest.param((6.788729546693324e-05, 0.00934278587787912, 0.14330420324111137, -139.21108177831877),
+                 0.00013026384870023708, (0.3274188840071027, 40.30467751822102, 143.99660968684873, 38857112.85592755),
+                 0.000411760906992478, 68, id="a-jerk-swing-in-a-fraction-of-a-sample"),
+    pytest.param((-0.0002910699319203784, -0.0007567215649505716, 0.7441821641034608, -370.8042785754558),
+                 -0.0005957051832910442, (1.2681330051826754, 92.34402111598577, 409.5656219370584, 12525086.027632445),
+                 0.0008027762429952928, 39, id="a-jerk-swing-in-a-fraction-of-a-sample-short"),
+    # four arcs at d_max and no hold: the last arc's switch sample passed d_max at the lower
+    # bound; that arc a sample longer (a sample more) holds; 30 and 41 before
+    pytest.param((2.511902141625594e-06, 0.003504948915962159, 3.302159840754437, 1576.2925519048965),
+                 -0.00020796772907866358, (0.7158090652381154, 4.174661177941673, 77569.56370785112, 2079306.112385192),
+                 0.0008379560854395683, 28, id="arcs-alone-the-last-a-sample-longer"),
+    pytest.param((-2.3869825265222717e-06, -0.004088163979656845, -4.971665675179807, -3274.9723369489393),
+                 0.0006278180040569263, (1.2077429448089667, 8.506087957077627, 44271.31070182862, 2183331.7041237624),
+                 0.0007590393389111123, 39, id="arcs-alone-a-sample-longer-two-shorter"),
 ])
 def test_many_repaired_in_steps_at_the_lp_optimum(start, target, bounds, ts, lp):
     p = snapff.plan_from(start, target, *bounds, ts=ts)
@@ -560,8 +577,9 @@ def test_a_restart_to_the_same_target_is_the_running_plans_rest():
     # issue 21: the same target from a sample of a running plan gives its remaining samples, or
     # fewer: the snap-limited least time's own profile laid on the grid comes first, and where
     # it reaches the lower bound no plan is shorter (the running rest included). Measured on 200
-    # (seed 2026): 154 the rest's samples, 46 fewer (by up to 66: the symmetric rest-to-rest plan
-    # is not always the shortest from its own samples), none more; 178 and 22 before the profiles
+    # (seed 2026): 152 the rest's samples, 48 fewer (by up to 66: the symmetric rest-to-rest plan
+    # is not always the shortest from its own samples), none more; 154 and 46 before MANY's
+    # roundings were repaired in steps and by a sample more, 178 and 22 before the profiles
     # were laid with every level a row too (MANY), all 200 the rest's before that profile came
     # first. The cases below are the kinds that once missed.
     longer, fewer = [], 0
@@ -570,7 +588,7 @@ def test_a_restart_to_the_same_target_is_the_running_plans_rest():
         if p.total_samples > run.total_samples - k:
             longer.append((run.distance, bounds, k, p.total_samples - (run.total_samples - k)))
         fewer += p.total_samples < run.total_samples - k
-    assert longer == [] and fewer == 46
+    assert longer == [] and fewer == 48
 
 
 @pytest.mark.parametrize("x, bounds, ts, k", [

@@ -2994,7 +2994,13 @@ static void shaped_counts(const pf *T, const double *len, unsigned up, double *c
             c[i] = dmax(floor(end - g + 1e-6), 0.0);
             g += c[i] + 1;
         } else {
-            c[i] = dmax((up >> h++) & 1u ? ceil(end - g - 1e-6) : floor(end - g + 1e-6), 0.0);
+            /* a MANY level before an arc under a sample: its switch sample and the arc's are
+             * one transition of two samples, x_{L-1} taking a free value between (its bound
+             * held) where the continuous arc's middle falls 0.5 to 1.5 samples into them; so
+             * the hold ends where that puts them */
+            const double early = T->arcs == MANY && T->lvl[i] != 0 && i + 1 < T->nseg && len[i + 1] < 1
+                                     ? 0.5 - len[i + 1] / 2 : 0.0;
+            c[i] = dmax((up >> h++) & 1u ? ceil(end - early - g - 1e-6) : floor(end - early - g + 1e-6), 0.0);
             g += c[i] + (T->slevel == i + 1 || T->slevel2 == i + 1 || (T->arcs == MANY && T->lvl[i] != 0)); /* (a level's switch sample after it) */
         }
         c[i] = dmin(c[i], SF_PLAN_MAX_SAMPLES);
@@ -3012,6 +3018,16 @@ static void shaped_counts(const pf *T, const double *len, unsigned up, double *c
  * it left; where the grid runs behind, the arc's switch sample must carry more than a sample
  * (over 5015 random 4th-order retargets 389 of MANY's roundings passed only the snap's bound;
  * one step ended 102 more calls at the lower bound) */
+/* the hold of T nearest to a in direction dir (+-1) of counts cur a sample or more long; -1
+ * where there is none */
+static int nearest(const pf *T, const double *cur, int a, int dir)
+{
+    int h;
+    for (h = a + dir; h >= 0 && h < T->nseg; h += dir)
+        if (T->seg[h] == 0 && cur[h] >= 1) return h;
+    return -1;
+}
+
 static int many_repair(pf *T, double *n, verdict *v, double *W, phases *ph)
 {
     phases fp;
@@ -3029,13 +3045,15 @@ static int many_repair(pf *T, double *n, verdict *v, double *W, phases *ph)
             if (!(fabs(fp.u0[p - 1]) > T->B[T->L] * (1 + TOL_BOUND))) continue;
             for (a = i; a < T->nseg && T->seg[a] == 0; ++a) { /* (a hold's: the arc after it) */
             }
-            for (d = 1; d >= -1 && a < T->nseg && left > 0 && !found; d -= 2) {
-                for (h = a + d; h >= 0 && h < T->nseg && (T->seg[h] != 0 || !(cur[h] >= 1)); h += d) {
-                }
-                if (h < 0 || h >= T->nseg) continue;
+            for (d = 0; d < 3 && a < T->nseg && left > 0 && !found; ++d) {
+                /* the donor: the nearest hold after a, before it, or none (a sample more: a
+                 * profile of arcs alone, at the lower bound, whose last switch sample passed
+                 * d_max by 4 % holds with that arc a sample longer) */
+                h = d < 2 ? nearest(T, cur, a, d ? -1 : 1) : -1;
+                if (d < 2 && h < 0) continue;
                 memcpy(c, cur, sizeof c);
                 c[a] += 1;
-                c[h] -= 1;
+                if (h >= 0) c[h] -= 1;
                 found = evaluate(T, c, ph, cW, &cv);
                 if (found) {
                     memcpy(n, c, sizeof c);
@@ -3735,7 +3753,12 @@ static int laying(int pass, int found, const pf *P, const verdict *v)
  * phases in *at_bound. */
 static int least_on_the_grid(candidate *best, const pf *P, const least_profile *first, phases *at_bound)
 {
-    static const double lowered[4] = {0, 1, 2, 4};
+    /* the bound lowered by 0, 1, 2 and 4 samples' worth of the plan; then, for a 4th-order
+     * move (q 4, 5), the bounds as they are and the longest hold 1 and 2 samples longer (room
+     * where the profile has a cruise, which takes up a lowered bound's time: over bench_plan's
+     * 20,000-call mix 61 4th-order retargets came out shorter; for stops it took a quarter
+     * more time for 1 plan) */
+    static const double lowered[6] = {0, 1, 2, 4, 0, 0};
     double jerk[16], dur[16], len[NVAR], x[4], c[NVAR], from[NVAR], B[4], total = 0, least = INF;
     double Wc[NW], from_W[NW];
     verdict v, from_v;
@@ -3756,13 +3779,13 @@ static int least_on_the_grid(candidate *best, const pf *P, const least_profile *
             memcpy(from0, from, sizeof from);
             had0 = 1;
         }
-        for (q = 0, total = 0; q < 4 && laying(pass, found, P, &from_v); ++q) {
+        for (q = 0, total = 0; q < (move4 ? 6 : 4) && laying(pass, found, P, &from_v); ++q) {
             int cnt, many = pass;
             T = *P;
             B[1] = P->B[1 + k]; /* (the cruise at its bound and the arcs at B_L are the template's) */
             B[2] = P->B[2 + k] * (move4 ? 1 : 1 - lowered[q] / dmax(total, 1));
             B[3] = P->B[3 + k] * (move4 ? 1 - lowered[q] / dmax(total, 1) : 1); /* (x_{L-1}'s) */
-            if (q == 0 && first->solved) {
+            if ((q == 0 || q >= 4) && first->solved) {
                 memcpy(jerk, first->jerk, sizeof jerk);
                 memcpy(dur, first->dur, sizeof dur);
                 cnt = first->n;
@@ -3781,6 +3804,13 @@ static int least_on_the_grid(candidate *best, const pf *P, const least_profile *
             if (m <= 0) break;
             if (q == 0)
                 for (i = 0; i < m; ++i) total += len[i];
+            if (q >= 4) { /* the longest hold q - 3 samples longer */
+                int h = -1;
+                for (i = 0; i < m; ++i)
+                    if (seg[i] == 0 && (h < 0 || len[i] > len[h])) h = i;
+                if (h < 0) break;
+                len[h] += q - 3;
+            }
             arcs = count_arcs(seg, m);
             if ((!many && (arcs < P->top || arcs > P->top + 1)) || !(total >= 8)) break;
             if (many)
