@@ -9,7 +9,7 @@ the axis's feedforward (``AxisConfig.run``). Prints the share within 1.5x and th
 with the new plan's phases and, for each, the least peak error any profile of as many samples
 from the same state could have (a linear program over the snap sequence: the error is linear
 in it; its optimum chatters, the snap alternating sample by sample, which a plan of at most
-25 phases cannot). Seeded: the same cases every run. Takes about a minute.
+32 phases cannot). Seeded: the same cases every run. Takes about a minute.
 ``python bench/bench_retarget_servo.py [N]``.
 """
 

@@ -577,9 +577,11 @@ def test_a_restart_to_the_same_target_is_the_running_plans_rest():
     # issue 21: the same target from a sample of a running plan gives its remaining samples, or
     # fewer: the snap-limited least time's own profile laid on the grid comes first, and where
     # it reaches the lower bound no plan is shorter (the running rest included). Measured on 200
-    # (seed 2026): 152 the rest's samples, 48 fewer (by up to 66: the symmetric rest-to-rest plan
-    # is not always the shortest from its own samples), none more; 154 and 46 before MANY's
-    # roundings were repaired in steps and by a sample more, 178 and 22 before the profiles
+    # (seed 2026): 153 the rest's samples, 47 fewer (by up to 66: the symmetric rest-to-rest plan
+    # is not always the shortest from its own samples), none more; 152 and 48 before plans held
+    # 32 phases and a MANY plan that steps its snap at a cruise of under 2 samples was no longer
+    # taken before the searches (steps_at_a_cruise), 154 and 46 before MANY's roundings were
+    # repaired in steps and by a sample more, 178 and 22 before the profiles
     # were laid with every level a row too (MANY), all 200 the rest's before that profile came
     # first. The cases below are the kinds that once missed.
     longer, fewer = [], 0
@@ -588,7 +590,7 @@ def test_a_restart_to_the_same_target_is_the_running_plans_rest():
         if p.total_samples > run.total_samples - k:
             longer.append((run.distance, bounds, k, p.total_samples - (run.total_samples - k)))
         fewer += p.total_samples < run.total_samples - k
-    assert longer == [] and fewer == 48
+    assert longer == [] and fewer == 47
 
 
 @pytest.mark.parametrize("x, bounds, ts, k", [

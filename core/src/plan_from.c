@@ -2663,6 +2663,23 @@ typedef struct candidate {
     verdict v;
 } candidate;
 
+/* c is MANY's rounding (the least time's profile on the grid) whose x_L steps by over 1.5 B_L
+ * within 2 samples where it cruises (a level of x_1) for under 2 samples: the two velocity
+ * changes meet with x_L stepping from -B_L to +B_L, which a servo loop with snap feedforward
+ * sees (on the reference axis a retarget mid-cruise came to 1.55x the rest-to-rest move's
+ * peak error; the searches' plan of as many samples, its cruise eased to 2 samples by
+ * ease_the_steps, 1.38x). Such a plan is not taken before the searches. (Laying that cruise
+ * 2 samples long in MANY itself, its samples from any one or two other holds, held in none of
+ * 21 fits there.) */
+static int steps_at_a_cruise(const candidate *c)
+{
+    int i;
+    if (!c->found || c->P.arcs != MANY || c->P.L != 4 || !(c->v.jump > 1.5)) return 0;
+    for (i = 0; i < c->P.nseg; ++i)
+        if (c->P.seg[i] == 0 && (c->P.lvl[i] == 1 || c->P.lvl[i] == -1) && c->n[i] < 2) return 1;
+    return 0;
+}
+
 /* the search from the counts n of template P, into best if shorter: at most SEED_BUDGET
  * fitted candidates, taken from the call's budget */
 static void consider(candidate *best, const pf *P, const double *n)
@@ -4297,7 +4314,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
         /* the plan, where its physical end holds (a level held for 1e5 samples and more may
          * miss it: then the searches); a rounding at the bound with the phases of its fit,
          * whatever its snap's steps (P.smooth is 0 here) */
-        if (fast.found && at_lower(&P, &fast.v)) {
+        if (fast.found && at_lower(&P, &fast.v) && !steps_at_a_cruise(&fast)) {
             if (fill_candidate(plan, &fast, at_bound ? &ph : NULL, st, target, lim, stop)) return SF_OK;
             fast.found = 0;
         }
@@ -4318,7 +4335,8 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
      * the plan. The searches after it take 0.1-2 ms; over 20,000 random calls (bench_plan's
      * mix) 2010 ended here that searched before, 71 of them 1 or 2 samples longer than the
      * searches made them (the rest the same) */
-    if (fast.found && fast.v.total <= P.lower + CLOSE_ENOUGH && fill_candidate(plan, &fast, NULL, st, target, lim, stop))
+    if (fast.found && fast.v.total <= P.lower + CLOSE_ENOUGH && !steps_at_a_cruise(&fast) &&
+        fill_candidate(plan, &fast, NULL, st, target, lim, stop))
         return SF_OK;
     if (stop || P.moving) {
         /* A lower bound: with only the top derivative bounded (x_L within +-B_L; the other

@@ -43,8 +43,9 @@ extern "C" {
 #endif
 
 /** Most phases of a plan: 15 in a 4th-order rest-to-rest move; a plan from a state
- *  (sf_plan_from) may hold up to 25 (a stop, then a rest-to-rest move). */
-#define SF_PLAN_MAX_PHASES 25
+ *  (sf_plan_from) may hold up to 32 (a stop, then a rest-to-rest move: 25; the snap-limited
+ *  least time's profile of a long move, 8 arcs and 7 plateaus with a switch sample each: 30). */
+#define SF_PLAN_MAX_PHASES 32
 
 /** Relative tolerance of the bounds (every derivative within bound (1 + tolerance), the
  *  rounding included) and of the end position. */
