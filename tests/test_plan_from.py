@@ -608,6 +608,22 @@ def test_a_restart_near_the_end_is_not_refused(x, bounds, ts, k):
     assert p.total_samples == left
 
 
+@pytest.mark.parametrize("x, bounds, ts, k", [
+    (0.0004955818348561316, (0.7803366208538298, 1.825155911312819, 2371.8526345935784, 439839.6950011564),
+     0.0004887691288088406, 69),
+    (-0.0683331512181497, (3.3159362532870063, 6.247064691834626, 50425.60106795703, 1025104.9083502812),
+     0.00023156913467753336, 917),
+], ids=["9-of-78-to-go", "9-of-926-to-go"])
+def test_a_restart_in_the_last_samples_is_the_rest(x, bounds, ts, k):
+    # the running plan is not recognised there (rest_of_running: the way to go is 1/99 and
+    # 1/90,000 of the move); the least time's profile on the grid held 1 and 2 samples over
+    # the lower bound, which the rest is at, and was taken without the searches (CLOSE_ENOUGH)
+    # until that needed a lower bound of 32 samples (CLOSE_ENOUGH_FROM): 5 of bench_plan's
+    # 80,000 4th-order restarts came out longer than the rest
+    left, p = _restart(x, bounds, ts, k)
+    assert p.total_samples == left == 9
+
+
 def test_a_restart_whose_rest_ends_near_the_tolerance_is_the_rest():
     # the running plan's distance was recognised to SF_PLAN_TOLERANCE of itself, and the rest
     # from sample 1669 of 2004 (a sixth of the move) then ended 1.07 times its own tolerance

@@ -110,7 +110,10 @@
 #define CLOSE_ENOUGH 2     /* samples over the lower bound at which the least time's profile on
                               the grid is the plan, without the searches (the issue's tolerance:
                               1 % + 2 over the grid optimum at 4th order, 4 over the continuous
-                              time-optimal at 3rd; the lower bound is below both) */
+                              time-optimal at 3rd; the lower bound is below both) .. */
+#define CLOSE_ENOUGH_FROM 32 /* .. in plans of this lower bound and more: near the end of a running
+                                plan (9 to 20 samples left) its rest is not always recognised
+                                (rest_of_running), and the searches find it */
 #define EASE_BUDGET 80     /* .. and for the lengths that ease x_L's steps (ease_the_steps) */
 #define NW 7 /* amplitudes: peaks W_2 .. W_4 at 2..4, the fractional switch at SWITCH (the
                 arcs': their last arc at SWITCH, the switch at 1; with their holds' levels
@@ -4335,7 +4338,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
      * the plan. The searches after it take 0.1-2 ms; over 20,000 random calls (bench_plan's
      * mix) 2010 ended here that searched before, 71 of them 1 or 2 samples longer than the
      * searches made them (the rest the same) */
-    if (fast.found && fast.v.total <= P.lower + CLOSE_ENOUGH && !steps_at_a_cruise(&fast) &&
+    if (fast.found && fast.v.total <= P.lower + CLOSE_ENOUGH && P.lower >= CLOSE_ENOUGH_FROM && !steps_at_a_cruise(&fast) &&
         fill_candidate(plan, &fast, NULL, st, target, lim, stop))
         return SF_OK;
     if (stop || P.moving) {
