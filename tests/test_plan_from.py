@@ -542,6 +542,19 @@ def test_many_repaired_in_steps_at_the_lp_optimum(start, target, bounds, ts, lp)
                           ts=ts) == lp == p.total_samples
 
 
+def test_many_without_the_early_ends_where_none_holds_with_them():
+    """A retarget from a cruise (the snap's bound a little above the jerk's: a swing in 1.5
+    samples): with its levels' early ends MANY's roundings take one hold a sample short and
+    none holds; without them (shaped_best's second pass) one holds at the lower bound, 2259
+    samples, where the searches took 2260 (and 1.6 ms)."""
+    start = (0.08166263056088277, 0.12594907866488247, 0.0, 0.0)
+    bounds = (0.12599142242732703, 2.125530806145121, 817.997413230707, 3625119.17482705)
+    ts = 0.00029899845494075827
+    p = snapff.plan_from(start, 0.01579960812538267, *bounds, ts=ts)
+    _holds(p, start, bounds)
+    assert p.total_samples == 2259
+
+
 def test_the_lp_at_the_samples_only_passes_a_bound_between_them():
     """A phase-by-phase retarget (the quality bench's one over 1 % + 2 of the samples-only LP):
     the LP's 90 samples pass a_max by 1.5-2 % between samples, which the planner may not. With

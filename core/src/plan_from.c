@@ -718,9 +718,8 @@ static int relax_end(const pf *P)
  * is on (before any phase) keeps its switch sample but has no rows: nothing acts before it.
  * Together with the end's rows the fit is square where every hold of the profile is at a
  * bound, as a time-optimal one's are; elsewhere (more columns than rows, or fewer) there is
- * none. At most NPH phases: a long move's 8 arcs and 7 plateaus take 30, and fit only where
- * five of them round to no samples. The peaks W stay 0: the switch samples' values are the
- * phases' constants. */
+ * none. At most NPH phases: a long move's 8 arcs and 7 plateaus take 30 (SF_PLAN_MAX_PHASES
+ * is 32). The peaks W stay 0: the switch samples' values are the phases' constants. */
 
 /* MANY's rows at the state x (the level holds' at their starts, the end's at the end): the
  * misses of row r (its state index xi[r], its value want[r]) over its scale sc[r] into F */
@@ -3004,7 +3003,7 @@ static void turn_from_plateau(candidate *best, const pf *M)
  * stays within a sample or two of the continuous profile (a sample at each hold's end; an
  * arc under a sample still takes its switch sample), where rounding each length on its own
  * drifts by up to a sample per arc (short arcs). */
-static void shaped_counts(const pf *T, const double *len, unsigned up, double *c)
+static void shaped_counts(const pf *T, const double *len, unsigned up, int early_ends, double *c)
 {
     double t = 0, g = 0; /* the continuous and the grid's time at a segment's start */
     int i, h = 0;
@@ -3018,7 +3017,7 @@ static void shaped_counts(const pf *T, const double *len, unsigned up, double *c
              * one transition of two samples, x_{L-1} taking a free value between (its bound
              * held) where the continuous arc's middle falls 0.5 to 1.5 samples into them; so
              * the hold ends where that puts them */
-            const double early = T->arcs == MANY && T->lvl[i] != 0 && i + 1 < T->nseg && len[i + 1] < 1
+            const double early = early_ends && T->arcs == MANY && T->lvl[i] != 0 && i + 1 < T->nseg && len[i + 1] < 1
                                      ? 0.5 - len[i + 1] / 2 : 0.0;
             c[i] = dmax((up >> h++) & 1u ? ceil(end - early - g - 1e-6) : floor(end - early - g + 1e-6), 0.0);
             g += c[i] + (T->slevel == i + 1 || T->slevel2 == i + 1 || (T->arcs == MANY && T->lvl[i] != 0)); /* (a level's switch sample after it) */
@@ -3030,10 +3029,12 @@ static void shaped_counts(const pf *T, const double *len, unsigned up, double *c
 
 /* MANY's rounding n (that does not hold) where a switch sample passes B_L: the arc it belongs
  * to (an arc's own, or the next arc's where it follows a hold: the hold's switch sample starts
- * that arc) a sample longer and the nearest hold of a sample or more after it (else before
- * it) a sample shorter. Each step tries every such arc; where none holds, the next step goes on
- * from the one that passed its bounds the least, while that is less than before (at most
- * REPAIR_FITS fits). The first that holds into n, v, W, ph (1), else 0 with them unchanged.
+ * that arc) a sample longer and the nearest hold of a sample or more after it, or before it,
+ * a sample shorter, or, where those do not hold, none (a sample more). Each step tries every
+ * such arc; where none holds, the next step goes on from the one that passed its bounds the
+ * least, while that is less than before (at most REPAIR_FITS fits of candidates, and a fit of
+ * the step's start each). The first that holds into n, v, W, ph (1), else 0 with n, v and W
+ * unchanged (ph is its scratch).
  * The rounding lays an arc on the samples before its continuous end that the segments before
  * it left; where the grid runs behind, the arc's switch sample must carry more than a sample
  * (over 5015 random 4th-order retargets 389 of MANY's roundings passed only the snap's bound;
@@ -3050,22 +3051,25 @@ static int nearest(const pf *T, const double *cur, int a, int dir)
 
 static int many_repair(pf *T, double *n, verdict *v, double *W, phases *ph)
 {
-    phases fp;
     verdict cv;
     double cur[NVAR], next[NVAR], c[NVAR], cW[NW], worst = v->worst;
-    int i, p, d, h, a, left = REPAIR_FITS, *was = T->budget, found = 0;
+    int i, p, d, h, a, q, na, arcs[NVAR], left = REPAIR_FITS, *was = T->budget, found = 0;
     memcpy(cur, n, sizeof cur);
     T->budget = &left;
-    while (!found && left > 0 && fit(T, cur, &fp, cW)) {
+    while (!found && left > 0 && fit(T, cur, ph, cW)) {
         double step_worst = INF;
-        for (i = 0, p = 0; i < T->nseg && left > 0 && !found; ++i) {
+        /* the arcs to lengthen, each once (ph is the scratch: the fit of cur, then the tries) */
+        for (i = 0, p = 0, na = 0; i < T->nseg; ++i) {
             if (cur[i] > 0) p += 1;
             if (T->seg[i] == 0 && T->lvl[i] == 0) continue;
-            p += 1; /* (past the switch sample: fp.u0[p - 1]) */
-            if (!(fabs(fp.u0[p - 1]) > T->B[T->L] * (1 + TOL_BOUND))) continue;
+            p += 1; /* (past the switch sample: ph->u0[p - 1]) */
+            if (!(fabs(ph->u0[p - 1]) > T->B[T->L] * (1 + TOL_BOUND))) continue;
             for (a = i; a < T->nseg && T->seg[a] == 0; ++a) { /* (a hold's: the arc after it) */
             }
-            for (d = 0; d < 3 && a < T->nseg && left > 0 && !found; ++d) {
+            if (a < T->nseg && (na == 0 || arcs[na - 1] != a)) arcs[na++] = a;
+        }
+        for (q = 0; q < na && left > 0 && !found; ++q)
+            for (d = 0, a = arcs[q]; d < 3 && left > 0 && !found; ++d) {
                 /* the donor: the nearest hold after a, before it, or none (a sample more: a
                  * profile of arcs alone, at the lower bound, whose last switch sample passed
                  * d_max by 4 % holds with that arc a sample longer) */
@@ -3084,7 +3088,6 @@ static int many_repair(pf *T, double *n, verdict *v, double *W, phases *ph)
                     memcpy(next, c, sizeof next);
                 }
             }
-        }
         if (found || !(step_worst < worst)) break;
         worst = step_worst;
         memcpy(cur, next, sizeof cur);
@@ -3095,43 +3098,39 @@ static int many_repair(pf *T, double *n, verdict *v, double *W, phases *ph)
 
 /* The SHAPED candidates from segments (T->seg, len: arcs at +-B_L and holds, continuous
  * lengths) laid on the grid with their first 4 holds rounded down or up (at most 16 fits of
- * T's budget): the shortest that holds into *from (returns 1), else the one that passes its
- * bounds the least (0; -1: none fitted), its verdict in *best_v, its fit's peaks in from_W
- * and, where it holds, its phases in from_ph (where not NULL); MANY's repaired where none
- * holds (many_repair) */
+ * T's budget; MANY's twice, 32): the shortest that holds into *from (returns 1), else the one
+ * that passes its bounds the least (0; -1: none fitted), its verdict in *best_v, its fit's
+ * peaks in from_W and, where it holds, its phases in from_ph (where not NULL). (MANY's that
+ * do not hold are repaired by the caller: many_repair, whose frame is then not on
+ * shaped_search's chain) */
 static int shaped_best(pf *T, const double *len, double *from, verdict *best_v, double *from_W, phases *from_ph)
 {
     phases ph;
     verdict v;
     double c[NVAR], last[NVAR], W[NW];
-    int i, holds = 0, found = -1;
+    int i, holds = 0, found = -1, early;
     unsigned up;
     for (i = 0; i < T->nseg; ++i) holds += T->seg[i] == 0;
     memset(c, 0, sizeof c);
-    for (up = 0; up < (1u << (holds < 4 ? holds : 4)) && !(found == 1 && best_v->total <= T->lower); ++up) {
-        shaped_counts(T, len, up, c);
-        /* (a hold whose rounding down and up are the same count gives the last candidate
-         * again: its verdict would be the same) */
-        if (up > 0 && !memcmp(c, last, sizeof c)) continue;
-        memcpy(last, c, sizeof c);
-        if (evaluate(T, c, &ph, W, &v) ? found < 1 || v.total < best_v->total
-                                       : v.worst < INF && (found < 0 || (found == 0 && v.worst < best_v->worst))) {
-            memcpy(from, c, sizeof c);
-            if (from_W != NULL) memcpy(from_W, W, sizeof W);
-            if (from_ph != NULL && v.ok) *from_ph = ph; /* (only a holding one's is wanted) */
-            *best_v = v;
-            found = v.ok;
+    /* (MANY: with its levels' early ends, then, where none holds, without them: the first
+     * four holds' roundings up do not reach a later hold's rounding down without the early
+     * end, which held in 29 of the bench mix's calls) */
+    for (early = T->arcs == MANY; early >= 0 && found < 1; --early)
+        for (up = 0; up < (1u << (holds < 4 ? holds : 4)) && !(found == 1 && best_v->total <= T->lower); ++up) {
+            shaped_counts(T, len, up, early, c);
+            /* (a hold whose rounding down and up are the same count gives the last candidate
+             * again: its verdict would be the same) */
+            if (up > 0 && !memcmp(c, last, sizeof c)) continue;
+            memcpy(last, c, sizeof c);
+            if (evaluate(T, c, &ph, W, &v) ? found < 1 || v.total < best_v->total
+                                           : v.worst < INF && (found < 0 || (found == 0 && v.worst < best_v->worst))) {
+                memcpy(from, c, sizeof c);
+                if (from_W != NULL) memcpy(from_W, W, sizeof W);
+                if (from_ph != NULL && v.ok) *from_ph = ph; /* (only a holding one's is wanted) */
+                *best_v = v;
+                found = v.ok;
+            }
         }
-    }
-    if (T->arcs == MANY && found == 0) {
-        double rW[NW];
-        phases rph;
-        if (many_repair(T, from, best_v, rW, &rph)) {
-            found = 1;
-            if (from_W != NULL) memcpy(from_W, rW, sizeof rW);
-            if (from_ph != NULL) *from_ph = rph;
-        }
-    }
     return found;
 }
 
@@ -3866,9 +3865,10 @@ static int least_on_the_grid(candidate *best, const pf *P, const least_profile *
             with3 = T.slevel2 > 0 && arcs > P->top;
             for (third = with3; third >= 0 && laying(pass, found, P, &from_v); --third) {
                 if (with3 && !third) T.slevel2 = 0; /* (the cruise's without it, where it does not hold) */
-                left = 16;
+                left = T.arcs == MANY ? 32 : 16;
                 T.budget = &left;
                 f = shaped_best(&T, len, c, &v, Wc, &ph);
+                if (f == 0 && T.arcs == MANY && many_repair(&T, c, &v, Wc, &ph)) f = 1;
                 if ((f == 1 && (found < 1 || v.total < from_v.total)) || (f == 0 && found < 1 && v.worst < least)) {
                     memcpy(from, c, sizeof c);
                     memcpy(from_W, Wc, sizeof Wc);
@@ -4312,11 +4312,13 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
      * fewer, not always its profile; and a call to another target skips the rest's search
      * for the start among running plans where this one ends it. */
     fast.found = 0;
+    fast.v.total = INF; /* (not read while not found; gcc -O2 cannot tell once inlined) */
+    fast.v.outside = fast.v.jump = 0;
     if (P.moving && P.lower > 0 && (P.L == 3 || (P.L == 4 && (stop || (lp.solved && lp.n > 0))))) {
         const int at_bound = least_on_the_grid(&fast, &P, &lp, &ph);
         /* the plan, where its physical end holds (a level held for 1e5 samples and more may
          * miss it: then the searches); a rounding at the bound with the phases of its fit,
-         * whatever its snap's steps (P.smooth is 0 here) */
+         * whatever its snap's steps (P.smooth is 0 here), but not one that steps at a cruise */
         if (fast.found && at_lower(&P, &fast.v) && !steps_at_a_cruise(&fast)) {
             if (fill_candidate(plan, &fast, at_bound ? &ph : NULL, st, target, lim, stop)) return SF_OK;
             fast.found = 0;
@@ -4336,8 +4338,13 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
     }
     /* the least time's profile on the grid within CLOSE_ENOUGH samples of the lower bound:
      * the plan. The searches after it take 0.1-2 ms; over 20,000 random calls (bench_plan's
-     * mix) 2010 ended here that searched before, 71 of them 1 or 2 samples longer than the
-     * searches made them (the rest the same) */
+     * mix) 2010 ended here that searched before when it came in (2377 with the repairs after
+     * it), 71 of them 1 or 2 samples longer than the searches made them (the rest the same).
+     * Whatever its snap's steps, as at the bound (the searches smooth them: pf.smooth); 61 of
+     * the 20,000 then step by over 1.5 d_max where the searches' plan of as many samples did
+     * not; holding those to the searches took 13 % more time over the 4th-order retargets and
+     * left the servo bench as it was (996 of 1000 within 1.5x). Not a MANY plan that steps at a
+     * cruise (steps_at_a_cruise) */
     if (fast.found && fast.v.total <= P.lower + CLOSE_ENOUGH && P.lower >= CLOSE_ENOUGH_FROM && !steps_at_a_cruise(&fast) &&
         fill_candidate(plan, &fast, NULL, st, target, lim, stop))
         return SF_OK;
