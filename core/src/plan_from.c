@@ -1093,11 +1093,15 @@ static int relaxed_samples(const pf *P, const double *x, double u, double t, dou
                            double *back_at, double *peak, double *w)
 {
     const int L = P->L, n = (int)t;
+    double xs[4], c[5];
     int k, i;
+    /* a sample at a time (the state's rounding over 256 samples is some 1e-14 of it, the bounds'
+     * tolerance 1e-9): a third fewer instructions than from the phase's start each time, which
+     * kept a start 2x beyond v_max under bounds of 1e-5 inside the fuzz target's CPU limit */
+    sf__steps(1.0, c);
+    for (i = 0; i < 4; ++i) xs[i] = x[i]; /* (all four: check() sets them) */
     for (k = 1; k <= n; ++k) {
-        double xs[4];
-        for (i = 0; i < L; ++i) xs[i] = x[i];
-        sf__advance(L, xs, u, (double)k);
+        sf__advance_by(L, xs, u, c);
         for (i = L - 1; i >= 1; --i) {
             if (!back[i] && within(xs[i], P->B[i], P->btol) && xs[i] != 0 && above_lets_back(L, xs, back, i)) {
                 back[i] = 1;
@@ -1124,7 +1128,7 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
      * (or to the rest after the plan): the last 4 phases' x_L and end */
     double jump = 0, hu[4] = {0, 0, 0, 0}, hend[4] = {-INF, -INF, -INF, -INF};
     int nh = 0;
-    for (i = 0; i < L; ++i) x[i] = P->x0[i];
+    for (i = 0; i < 4; ++i) x[i] = i < L ? P->x0[i] : 0.0; /* (all four: relaxed_samples copies them) */
     for (i = 1; i < L; ++i) {
         back[i] = !P->relax[i];
         relaxed = relaxed || !back[i];
@@ -1247,10 +1251,12 @@ static void check(const pf *P, const phases *ph, const double *W, verdict *out)
         }
         {
             double before[4];
-            for (i = 0; i < L; ++i) {
-                before[i] = x[i];
-                if (relaxed && i > 0 && !back[i]) outside += t * dmax(0.0, fabs(x[i]) / P->B[i] - 1.0);
-            }
+            before[0] = x[0];
+            before[1] = x[1];
+            before[2] = x[2];
+            before[3] = x[3];
+            for (i = 1; i < L && relaxed; ++i)
+                if (!back[i]) outside += t * dmax(0.0, fabs(x[i]) / P->B[i] - 1.0);
             sf__advance(L, x, u, t);
             total += t;
             excursion = dmax(excursion, fabs(x[0] - P->x0[0]));
