@@ -350,6 +350,7 @@ _plan.__name__ = _plan.__qualname__ = "plan"  # its TypeErrors name plan(), as t
 plan = _core.plan_function(Profile, _plan)
 
 
+_FLOATS = (float, np.float64)
 _LIMIT_FIELDS = (("distance", "m"), ("v_max", "m/s"), ("a_max", "m/s^2"), ("j_max", "m/s^3"),
                  ("d_max", "m/s^4"), ("ts", "s"))
 
@@ -357,6 +358,13 @@ _LIMIT_FIELDS = (("distance", "m"), ("v_max", "m/s"), ("a_max", "m/s^2"), ("j_ma
 def _as_floats(distance, v_max, a_max, j_max, d_max, ts):
     """The limits as the core takes them, each checked to be a real number (inf for an
     omitted bound); the core checks their ranges."""
+    # (the common case, at once: floats, none NaN; a sixth of a 3rd-order stop's time from Python)
+    if (type(distance) in _FLOATS and type(v_max) in _FLOATS and type(a_max) in _FLOATS and type(ts) in _FLOATS
+            and (j_max is None or type(j_max) in _FLOATS) and (d_max is None or type(d_max) in _FLOATS)
+            and distance == distance and v_max == v_max and a_max == a_max and ts == ts
+            and j_max == j_max and d_max == d_max):
+        return [float(distance), float(v_max), float(a_max), _INF if j_max is None else float(j_max),
+                _INF if d_max is None else float(d_max), float(ts)]
     given = (distance, v_max, a_max, j_max, d_max, ts)
     values = [check_real(name, value, allow_inf=True, unit=unit) if value is not None else _INF
               for (name, unit), value in zip(_LIMIT_FIELDS, given)]
