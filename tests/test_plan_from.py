@@ -757,3 +757,24 @@ def test_restarts_that_the_search_alone_made_much_longer(x, bounds, k):
     fewer = {0.00013158240887044777: 12, -0.00019698355942177214: 3, 0.0222600835551527: 2}.get(x, 0)
     left, p = _restart(x, bounds, TS, k)
     assert p.total_samples == left - fewer
+
+
+def test_the_limits_as_floats_numpy_floats_and_ints_plan_alike_and_nan_is_named():
+    # the limits' check takes floats and numpy floats at once (setpoint._as_floats), ints and
+    # others through check_real: the same plan, and a NaN names its field
+    start = snapff.plan(0.08, *B, ts=TS).state(300)
+    as_float = snapff.plan_from(start, 0.05, *B, ts=TS)
+    as_numpy = snapff.plan_from(start, 0.05, *(np.float64(b) for b in B), ts=np.float64(TS))
+    as_int = snapff.plan_from(start, 0.05, 0.5, 10, 2000, 1000000, ts=TS)
+    assert as_float.total_samples == as_numpy.total_samples == as_int.total_samples
+    assert np.array_equal(as_float.sample().position, as_numpy.sample().position)
+    assert np.array_equal(as_float.sample().position, as_int.sample().position)
+    for i, name in enumerate(("v_max", "a_max", "j_max", "d_max")):
+        bad = list(B)
+        bad[i] = float("nan")
+        with pytest.raises(snapff.SnapffError, match=name):
+            snapff.plan_from(start, 0.05, *bad, ts=TS)
+        with pytest.raises(snapff.SnapffError, match=name):
+            snapff.stop(start, *bad, ts=TS)
+    with pytest.raises(snapff.SnapffError, match="ts"):
+        snapff.stop(start, *B, ts=float("nan"))
