@@ -111,9 +111,11 @@
                               the grid is the plan, without the searches (the issue's tolerance:
                               1 % + 2 over the grid optimum at 4th order, 4 over the continuous
                               time-optimal at 3rd; the lower bound is below both) .. */
-#define CLOSE_ENOUGH_FROM 32 /* .. in plans of this lower bound and more: near the end of a running
-                                plan (9 to 20 samples left) its rest is not always recognised
-                                (rest_of_running), and the searches find it */
+#define CLOSE_ENOUGH_FROM 32 /* .. in plans of this lower bound and more where the start moves
+                                toward the target (as a sample of a running plan to it does):
+                                near the end of a running plan (9 to 20 samples left) its rest
+                                is not always recognised (rest_of_running), and the searches
+                                find it; any stop */
 #define EASE_BUDGET 80     /* .. and for the lengths that ease x_L's steps (ease_the_steps) */
 #define NW 7 /* amplitudes: peaks W_2 .. W_4 at 2..4, the fractional switch at SWITCH (the
                 arcs': their last arc at SWITCH, the switch at 1; with their holds' levels
@@ -4351,7 +4353,8 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
      * not; holding those to the searches took 13 % more time over the 4th-order retargets and
      * left the servo bench as it was (996 of 1000 within 1.5x). Not a MANY plan that steps at a
      * cruise (steps_at_a_cruise) */
-    if (fast.found && fast.v.total <= P.lower + CLOSE_ENOUGH && P.lower >= CLOSE_ENOUGH_FROM && !steps_at_a_cruise(&fast) &&
+    if (fast.found && fast.v.total <= P.lower + CLOSE_ENOUGH && !steps_at_a_cruise(&fast) &&
+        (P.lower >= CLOSE_ENOUGH_FROM || stop || !(((double)target - (double)st->position) * (double)st->velocity > 0)) &&
         fill_candidate(plan, &fast, NULL, st, target, lim, stop))
         return SF_OK;
     if (stop || P.moving) {
