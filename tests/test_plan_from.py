@@ -213,11 +213,11 @@ def _random_retargets(count, seed=21):
     return cases
 
 
-def _within_the_lp_optimum(start, target, bounds):
+def _within_the_lp_optimum(start, target, bounds, ts=TS):
     """The plan from start to target, held to 1 % + 2 samples of the LP's fewest and to its
     bounds; (the LP's count, the plan's)."""
-    p = snapff.plan_from(start, target, *bounds, ts=TS)
-    n = fewest_samples(start, target, p.total_samples, **dict(zip(("v_max", "a_max", "j_max", "d_max"), bounds)), ts=TS)
+    p = snapff.plan_from(start, target, *bounds, ts=ts)
+    n = fewest_samples(start, target, p.total_samples, **dict(zip(("v_max", "a_max", "j_max", "d_max"), bounds)), ts=ts)
     assert n <= p.total_samples <= math.floor(1.01 * n) + 2
     _holds(p, start, bounds)
     return n, p.total_samples
@@ -536,10 +536,7 @@ def test_newer_templates_within_the_lp_optimum(start, target, bounds, lp, sample
                  0.0007590393389111123, 39, id="arcs-alone-a-sample-longer-two-shorter"),
 ])
 def test_many_repaired_in_steps_at_the_lp_optimum(start, target, bounds, ts, lp):
-    p = snapff.plan_from(start, target, *bounds, ts=ts)
-    _holds(p, start, bounds)
-    assert fewest_samples(start, target, p.total_samples, **dict(zip(("v_max", "a_max", "j_max", "d_max"), bounds)),
-                          ts=ts) == lp == p.total_samples
+    assert _within_the_lp_optimum(start, target, bounds, ts) == (lp, lp)
 
 
 def test_many_without_the_early_ends_where_none_holds_with_them():

@@ -70,9 +70,10 @@
  * best reaches it, no more starts are searched, no descent goes on and no fallback is built.
  * Before the searches the least time's own profile is laid on the grid (least_on_the_grid:
  * SHAPED, or MANY with every level a row): where that reaches the bound, it is the plan and
- * no search runs (about 7 of 10 random calls from a moving state).
- * Before all that, a start that is a sample of a running rest-to-rest plan to the same target
- * gets that plan's rest (rest_of_running).
+ * no search runs. Next, a start that is a sample of a running rest-to-rest plan to the same
+ * target gets that plan's rest (rest_of_running). Then the profile on the grid within
+ * CLOSE_ENOUGH samples of the bound is the plan too (86-97 % of random calls from a moving
+ * state end at one of the two, by kind).
  * Every loop has a fixed cap (fitted candidates per call and per start, iterations), so a
  * call is bounded whatever its input; the call remembers the candidates that did not hold
  * and its continuous solves (memo), as the searches come back to them. */
@@ -2462,6 +2463,12 @@ static int bracket_running(int L, const sf_plan_start *st, sf_real target, sf_pl
     return 0;
 }
 
+/* the start moves toward the target (as a sample of a running plan to it does) */
+static int toward_target(const sf_plan_start *st, sf_real target)
+{
+    return ((double)target - (double)st->position) * (double)st->velocity > 0;
+}
+
 /* The rest of the running rest-to-rest plan the start is a sample of, when it is one: the
  * plan sf_plan_compute gives for the same limits and some distance D to the same target.
  * D is found from the start: for given lengths a rest-to-rest plan scales with its distance,
@@ -2492,7 +2499,7 @@ static int rest_of_running(const pf *P, const sf_plan_start *st, sf_real target,
     nearby near = {{0, 0}, {0, 0}, INF};
     int64_t k = 0;
     int g, it, found = 0;
-    if (!(R * v > 0) || P->outside[1] || P->outside[2] || P->outside[3]) return 0;
+    if (!toward_target(st, target) || P->outside[1] || P->outside[2] || P->outside[3]) return 0;
     for (g = -1; g < 14 && !found; ++g) {
         double Dp = 0, Fp = 0;
         const double a = (double)st->acceleration;
@@ -3035,6 +3042,16 @@ static void shaped_counts(const pf *T, const double *len, unsigned up, int early
     }
 }
 
+/* the hold of T nearest to a in direction dir (+-1) of counts cur a sample or more long; -1
+ * where there is none */
+static int nearest(const pf *T, const double *cur, int a, int dir)
+{
+    int h;
+    for (h = a + dir; h >= 0 && h < T->nseg; h += dir)
+        if (T->seg[h] == 0 && cur[h] >= 1) return h;
+    return -1;
+}
+
 /* MANY's rounding n (that does not hold) where a switch sample passes B_L: the arc it belongs
  * to (an arc's own, or the next arc's where it follows a hold: the hold's switch sample starts
  * that arc) a sample longer and the nearest hold of a sample or more after it, or before it,
@@ -3047,16 +3064,6 @@ static void shaped_counts(const pf *T, const double *len, unsigned up, int early
  * it left; where the grid runs behind, the arc's switch sample must carry more than a sample
  * (over 5015 random 4th-order retargets 389 of MANY's roundings passed only the snap's bound;
  * one step ended 102 more calls at the lower bound) */
-/* the hold of T nearest to a in direction dir (+-1) of counts cur a sample or more long; -1
- * where there is none */
-static int nearest(const pf *T, const double *cur, int a, int dir)
-{
-    int h;
-    for (h = a + dir; h >= 0 && h < T->nseg; h += dir)
-        if (T->seg[h] == 0 && cur[h] >= 1) return h;
-    return -1;
-}
-
 static int many_repair(pf *T, double *n, verdict *v, double *W, phases *ph)
 {
     verdict cv;
@@ -4354,7 +4361,7 @@ static sf_status plan_from(sf_plan *plan, const sf_plan_start *st, sf_real targe
      * left the servo bench as it was (996 of 1000 within 1.5x). Not a MANY plan that steps at a
      * cruise (steps_at_a_cruise) */
     if (fast.found && fast.v.total <= P.lower + CLOSE_ENOUGH && !steps_at_a_cruise(&fast) &&
-        (P.lower >= CLOSE_ENOUGH_FROM || stop || !(((double)target - (double)st->position) * (double)st->velocity > 0)) &&
+        (P.lower >= CLOSE_ENOUGH_FROM || stop || !toward_target(st, target)) &&
         fill_candidate(plan, &fast, NULL, st, target, lim, stop))
         return SF_OK;
     if (stop || P.moving) {
