@@ -33,14 +33,17 @@ static double braked(double v, double a, double J)
     return v + 0.5 * (a / J) * fabs(a);
 }
 
-/* the state after the first arc's time u (its +J, then its plateau at +A): velocity, acceleration */
-static void first_arc(double v0, double a0, double A, double J, double u, double *v, double *a, double *p)
+/* the state after the first arc's time u (its +J, then its plateau at +A): velocity,
+ * acceleration, position; and the acceleration's rate in u (J, 0 on the plateau; the
+ * velocity's is the acceleration, the position's the velocity) */
+static void first_arc(double v0, double a0, double A, double J, double u, double *v, double *a, double *p, double *da)
 {
     const double t1 = (A - a0) / J; /* time to +A */
     const double t = u < t1 ? u : t1;
     *a = a0 + J * t;
     *v = v0 + a0 * t + 0.5 * J * t * t;
     *p = v0 * t + 0.5 * a0 * t * t + J * t * t * t / 6;
+    *da = u < t1 ? J : 0;
     if (u > t1) {
         const double h = u - t1;
         *p += *v * h + 0.5 * A * h * h;
@@ -49,35 +52,48 @@ static void first_arc(double v0, double a0, double A, double J, double u, double
 }
 
 /* The fastest change from (v, a), vb = v + a|a|/2J >= 0, to v = a = 0: -J for t[0] (to the
- * peak -ap), a plateau at -A for t[1] where the peak would pass it, +J for t[2] */
-static void rest_times(double v, double a, double A, double J, double *t)
+ * peak -ap), a plateau at -A for t[1] where the peak would pass it, +J for t[2]; and the
+ * times' rates dt along a change (dv, da) of the state (NaN at a peak of 0, where they are
+ * not finite) */
+static void rest_times(double v, double a, double dv, double da, double A, double J, double *t, double *dt)
 {
-    const double q = J * v + 0.5 * a * a; /* the peak's square, without the plateau (>= 0) */
-    double ap = sqrt(q > 0 ? q : 0);
-    t[1] = 0;
+    const double q = J * v + 0.5 * a * a, dq = J * dv + a * da; /* the peak's square, without the plateau (>= 0) */
+    double ap = sqrt(q > 0 ? q : 0), dap = q > 0 ? 0.5 * dq / ap : (double)NAN;
+    t[1] = dt[1] = 0;
     if (ap > A) {
         ap = A;
+        dap = 0;
         t[1] = (q / A - A) / J;
+        dt[1] = dq / (A * J);
     }
     t[0] = (a + ap) / J;
+    dt[0] = (da + dap) / J;
     t[2] = ap / J;
+    dt[2] = dap / J;
 }
 
-/* .. its time; the way it goes into *dp */
-static double to_rest(double v, double a, double A, double J, double *dp)
+/* .. its time; the way it goes into *dp, and that way's rate along (dv, da) into *ddp */
+static double to_rest(double v, double a, double dv, double da, double A, double J, double *dp, double *ddp)
 {
-    double t[3], p, vv, aa;
-    rest_times(v, a, A, J, t);
+    double t[3], dt[3], p, vv, aa, d, dvv, daa;
+    rest_times(v, a, dv, da, A, J, t, dt);
     /* -J for t[0] */
     p = v * t[0] + 0.5 * a * t[0] * t[0] - J * t[0] * t[0] * t[0] / 6;
+    d = dv * t[0] + v * dt[0] + 0.5 * da * t[0] * t[0] + a * t[0] * dt[0] - 0.5 * J * t[0] * t[0] * dt[0];
     vv = v + a * t[0] - 0.5 * J * t[0] * t[0];
+    dvv = dv + da * t[0] + a * dt[0] - J * t[0] * dt[0];
     aa = -J * t[2]; /* the peak, -ap */
+    daa = -J * dt[2];
     /* the plateau */
     p += vv * t[1] + 0.5 * aa * t[1] * t[1];
+    d += dvv * t[1] + vv * dt[1] + 0.5 * daa * t[1] * t[1] + aa * t[1] * dt[1];
     vv += aa * t[1];
+    dvv += daa * t[1] + aa * dt[1];
     /* +J for t[2] */
     p += vv * t[2] + 0.5 * aa * t[2] * t[2] + J * t[2] * t[2] * t[2] / 6;
+    d += dvv * t[2] + vv * dt[2] + 0.5 * daa * t[2] * t[2] + aa * t[2] * dt[2] + 0.5 * J * t[2] * t[2] * dt[2];
     *dp = p;
+    *ddp = d;
     return t[0] + t[1] + t[2];
 }
 
@@ -93,13 +109,15 @@ static double u_at(double v0, double a0, double A, double J, double c)
     return (A - a0) / J + (c - top) / A;
 }
 
-/* the profile of first arc u: its end position (from 0) and time */
-static double profile(double v0, double a0, double A, double J, double u, double *pos)
+/* the profile of first arc u: its end position (from 0) and that position's rate in u (NaN
+ * where it is not finite), and its time */
+static double profile(double v0, double a0, double A, double J, double u, double *pos, double *rate)
 {
-    double v, a, p, dp, t;
-    first_arc(v0, a0, A, J, u, &v, &a, &p);
-    t = to_rest(v, a, A, J, &dp);
+    double v, a, p, da, dp, ddp, t;
+    first_arc(v0, a0, A, J, u, &v, &a, &p, &da);
+    t = to_rest(v, a, a, da, A, J, &dp, &ddp);
     *pos = p + dp;
+    *rate = v + ddp;
     return u + t;
 }
 
@@ -134,36 +152,46 @@ static void falsi_update(double m, double fm, double *lo, double *hi, double *fl
 static double in_frame(double D, double v0, double a0, double V, double A, double J, double *u, double *cruise)
 {
     const double vb0 = braked(v0, a0, J);
-    double lo = vb0 >= 0 ? 0 : u_at(v0, a0, A, J, 0), hi, plo, phi, t_hi;
+    double lo = vb0 >= 0 ? 0 : u_at(v0, a0, A, J, 0), hi, plo, phi, t_hi, rate;
     int i;
     *cruise = 0;
     if (vb0 > V) return -1; /* (the caller refuses such starts) */
     hi = u_at(v0, a0, A, J, V);
     if (hi < lo) hi = lo;
     *u = lo;
-    t_hi = profile(v0, a0, A, J, lo, &plo);
+    t_hi = profile(v0, a0, A, J, lo, &plo, &rate);
     if (D <= plo) return D == plo ? t_hi : -1;
-    t_hi = profile(v0, a0, A, J, hi, &phi);
+    t_hi = profile(v0, a0, A, J, hi, &phi, &rate);
     if (D >= phi) { /* the cruise at +V */
         *u = hi;
         *cruise = (D - phi) / V;
         return t_hi + *cruise;
     }
-    /* the end position rises with u: regula falsi on it, the Illinois way (the end kept twice
-     * in a row has its miss halved, so both ends close in), at the middle where the secant
-     * falls outside; to a bracket of 1e-15 of u, as a bisection's */
+    /* the end position rises with u: Newton's method on it (the position's rate in u is
+     * profile's), from the secant's point of the bracket, kept in the bracket: where a step
+     * leaves it, or the miss did not halve (at the kinks: where the acceleration reaches +A,
+     * where the peak reaches -A), the bracket's middle; to a step of 1e-15 of u (as a
+     * bisection's bracket): 6 profiles where the regula falsi took 13 (the median of bench_plan's mix) */
     {
-        double flo = plo - D, fhi = phi - D;
-        int kept = 0; /* -1: lo kept, +1: hi kept, by the last step */
-        for (i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
-            const double m = falsi_point(lo, hi, flo, fhi);
-            double pm;
-            (void)profile(v0, a0, A, J, m, &pm);
-            falsi_update(m, pm - D, &lo, &hi, &flo, &fhi, &kept);
+        double m = falsi_point(lo, hi, plo - D, phi - D), last = (double)INFINITY, t = t_hi;
+        for (i = 0; i < 200; ++i) {
+            double pm, fm, next;
+            t = profile(v0, a0, A, J, m, &pm, &rate);
+            fm = pm - D;
+            if (fm < 0) lo = m;
+            else hi = m;
+            if (fm == 0 || !(hi - lo > 1e-15 * hi)) break;
+            next = m - fm / rate;
+            /* (within u's rounding; or a step within 1e-12 of u where the miss no longer falls:
+             * at the rounding of the position's terms) */
+            if (fabs(next - m) <= (fabs(fm) <= 0.5 * last ? 1e-15 : 1e-12) * hi) break;
+            if (!(next > lo && next < hi) || !(fabs(fm) <= 0.5 * last)) next = 0.5 * (lo + hi);
+            last = fabs(fm);
+            m = next;
         }
+        *u = m;
+        return t;
     }
-    *u = 0.5 * (lo + hi);
-    return profile(v0, a0, A, J, *u, &plo);
 }
 
 /* where the bounds can be kept from (v0, a0): within them, and the velocity that braking the
@@ -187,7 +215,8 @@ static double stop_frame(double v0, double a0, double J) { return braked(v0, a0,
 static double fastest_stop(double v0, double a0, double A, double J, double *way, double *frame)
 {
     const double f = stop_frame(v0, a0, J);
-    const double t = to_rest(f * v0, f * a0, A, J, way);
+    double rate;
+    const double t = to_rest(f * v0, f * a0, 0, 0, A, J, way, &rate);
     *way *= f;
     *frame = f;
     return t;
@@ -265,7 +294,7 @@ int sf__least_profile(double D, double v0, double a0, double V, double A, double
 int sf__least_profile_near(double D, double dd, double v0, double a0, double V, double A, double J, double *jerk,
                            double *len, double *t_near)
 {
-    double s = 1, u = 0, cruise = 0, v, a, p, t[3];
+    double s = 1, u = 0, cruise = 0, v, a, p, da, t[3], dt[3];
     const double least_t = least(D, v0, a0, V, A, J, &s, &u, &cruise);
     int n = 0;
     if (t_near != NULL) *t_near = near_end(least_t, D, dd, v0, a0, A, J);
@@ -281,8 +310,8 @@ int sf__least_profile_near(double D, double dd, double v0, double a0, double V, 
             len[n++] = u - to_a;
         }
     }
-    first_arc(s * v0, s * a0, A, J, u, &v, &a, &p);
-    rest_times(v, a, A, J, t);
+    first_arc(s * v0, s * a0, A, J, u, &v, &a, &p, &da);
+    rest_times(v, a, 0, 0, A, J, t, dt);
     if (cruise > 0) { /* -J to a = 0 at +V, the cruise, then -J on */
         a = a > 0 ? a : 0;
         jerk[n] = -s * J;
@@ -302,9 +331,9 @@ double sf__least_time_near(double D, double dd, double v0, double a0, double V, 
 int sf__least_stop_profile(double v0, double a0, double V, double A, double J, double *jerk, double *len)
 {
     const double f = stop_frame(v0, a0, J);
-    double t[3];
+    double t[3], dt[3];
     if (!usable(0, v0, a0, V, A, J)) return 0;
-    rest_times(f * v0, f * a0, A, J, t); /* in the frame where it starts down (fastest_stop's) */
+    rest_times(f * v0, f * a0, 0, 0, A, J, t, dt); /* in the frame where it starts down (fastest_stop's) */
     return isfinite(t[0] + t[1] + t[2]) ? rest_phases(f, t, J, jerk, len, 0) : 0;
 }
 
