@@ -332,6 +332,21 @@ typedef struct phases {
     double uw[NPH][NW];
 } phases;
 
+/* src into dst, its first src->n phases only (the phases after n are never read: every
+ * maker of phases clears them or writes whole rows; a whole copy is 2.4 kB) */
+static void copy_phases(phases *dst, const phases *src)
+{
+    const size_t n = (size_t)(src->n > 0 ? src->n : 0);
+    dst->n = src->n;
+    dst->L = src->L;
+    dst->plateau = src->plateau;
+    memcpy(dst->level_at, src->level_at, sizeof dst->level_at);
+    memcpy(dst->rest, src->rest, n * sizeof dst->rest[0]);
+    memcpy(dst->len, src->len, n * sizeof dst->len[0]);
+    memcpy(dst->u0, src->u0, n * sizeof dst->u0[0]);
+    memcpy(dst->uw, src->uw, n * sizeof dst->uw[0]);
+}
+
 /* R_m's x_L pattern and its lengths, from its count variables v; its amplitude per unit
  * peak: R_m moves the first state of the m-chain by -W with x_L = k W pattern[i] */
 static int r_phases(int m, const double *v, double *len, double *pat, double *k)
@@ -678,7 +693,9 @@ static int add_switch(phases *ph, int col, int relax_end, int at)
     /* not before the phases a start beyond a bound is relaxed in (check() counts them by
      * index, which the split would shift) */
     if (p < settle_at || p < relax_end || p < 0 || ph->n + 2 > NPH) return 0;
-    out = *ph;
+    out.L = ph->L;
+    out.plateau = ph->plateau;
+    memcpy(out.level_at, ph->level_at, sizeof out.level_at);
     out.n = 0;
     for (i = 0; i < ph->n; ++i) {
         const int k = out.n;
@@ -701,7 +718,7 @@ static int add_switch(phases *ph, int col, int relax_end, int at)
             out.uw[one][col] = i == p ? 1.0 : -1.0;
         }
     }
-    *ph = out;
+    copy_phases(ph, &out);
     return 1;
 }
 
@@ -2662,7 +2679,7 @@ static int sooner_fallback(pf *P, phases *ph, verdict *v, int stop, sf_status *w
     int k, found = 0;
     for (k = 1; k >= 0; --k)
         if (fallback(P, f, &w, stop, k, why) && (!found || sooner(&w, v))) {
-            *ph = *f;
+            copy_phases(ph, f);
             *v = w;
             found = 1;
         }
@@ -3141,7 +3158,7 @@ static int shaped_best(pf *T, const double *len, double *from, verdict *best_v, 
                                            : v.worst < INF && (found < 0 || (found == 0 && v.worst < best_v->worst))) {
                 memcpy(from, c, sizeof c);
                 if (from_W != NULL) memcpy(from_W, W, sizeof W);
-                if (from_ph != NULL && v.ok) *from_ph = ph; /* (only a holding one's is wanted) */
+                if (from_ph != NULL && v.ok) copy_phases(from_ph, &ph); /* (only a holding one's is wanted) */
                 *best_v = v;
                 found = v.ok;
             }
@@ -3887,7 +3904,7 @@ static int least_on_the_grid(candidate *best, const pf *P, const least_profile *
                 if ((f == 1 && (found < 1 || v.total < from_v.total)) || (f == 0 && found < 1 && v.worst < least)) {
                     memcpy(from, c, sizeof c);
                     memcpy(from_W, Wc, sizeof Wc);
-                    if (f == 1) *at_bound = ph;
+                    if (f == 1) copy_phases(at_bound, &ph);
                     from_v = v;
                     least = v.worst;
                     found = f;
