@@ -238,51 +238,57 @@ static int rest_phases(double s, const double *t, double J, double *jerk, double
 }
 
 /* the least time and, where wanted (sign != NULL), its profile: the frame's sign (+1: the
- * first arc's jerk +J), its first arc's time u and its cruise's */
+ * first arc's jerk +J), its first arc's time u and its cruise's; and the fastest stop's time
+ * and way (*stop_t, *stop_way; near_end's) */
 static double least(double D, double v0, double a0, double V, double A, double J, double *sign, double *u,
-                    double *cruise)
+                    double *cruise, double *stop_t, double *stop_way)
 {
-    double t, best = -1, fu = 0, fc = 0;
+    double t, fu = 0, fc = 0, way, f;
     int s;
+    *stop_t = -1;
     if (!usable(D, v0, a0, V, A, J)) return -1;
-    for (s = 1; s >= -1; s -= 2) {
+    *stop_t = fastest_stop(v0, a0, A, J, &way, &f);
+    *stop_way = way;
+    /* the frame: the end position rises with the first arc's time from the fastest stop's
+     * end (u = lo), so a target past that end (in the frame's direction) is the +J frame's
+     * and one short of it the other's; the other frame too where the first has none there
+     * (D within the two frames' roundings of that end) */
+    s = D >= way ? 1 : -1;
+    t = in_frame(s * D, s * v0, s * a0, V, A, J, &fu, &fc);
+    if (t < 0) {
+        s = -s;
         t = in_frame(s * D, s * v0, s * a0, V, A, J, &fu, &fc);
-        if (t >= 0 && (best < 0 || t < best)) {
-            best = t;
-            if (sign != NULL) {
-                *sign = s;
-                *u = fu;
-                *cruise = fc;
-            }
-        }
     }
-    if (best < 0) {
+    if (t >= 0 && sign != NULL) {
+        *sign = s;
+        *u = fu;
+        *cruise = fc;
+    }
+    if (t < 0) {
         /* D between the two frames' roundings of the fastest stop's end (a few ulp apart):
          * that stop */
-        double way, f;
-        best = fastest_stop(v0, a0, A, J, &way, &f);
+        t = *stop_t;
         if (sign != NULL) {
             *sign = f;
             *u = 0;
             *cruise = 0;
         }
     }
-    return isfinite(best) ? best : -1;
+    return isfinite(t) ? t : -1;
 }
 
 double sf__least_time(double D, double v0, double a0, double V, double A, double J)
 {
-    return least(D, v0, a0, V, A, J, NULL, NULL, NULL);
+    double stop_t, stop_way;
+    return least(D, v0, a0, V, A, J, NULL, NULL, NULL, &stop_t, &stop_way);
 }
 
 /* The least time t of a move to D (least's, -1: none) for a target anywhere within dd of D:
- * the fastest stop's time where D is within 1e6 dd of its end and that stop is sooner
- * (sf__least_time_near) */
-static double near_end(double t, double D, double dd, double v0, double a0, double A, double J)
+ * the fastest stop's time (t_stop, its way to its end) where D is within 1e6 dd of its end and
+ * that stop is sooner (sf__least_time_near) */
+static double near_end(double t, double D, double dd, double t_stop, double way)
 {
-    double way, f, t_stop;
     if (t < 0) return t;
-    t_stop = fastest_stop(v0, a0, A, J, &way, &f);
     return fabs(D - way) <= 1e6 * dd && t_stop < t ? t_stop : t;
 }
 
@@ -294,10 +300,10 @@ int sf__least_profile(double D, double v0, double a0, double V, double A, double
 int sf__least_profile_near(double D, double dd, double v0, double a0, double V, double A, double J, double *jerk,
                            double *len, double *t_near)
 {
-    double s = 1, u = 0, cruise = 0, v, a, p, da, t[3], dt[3];
-    const double least_t = least(D, v0, a0, V, A, J, &s, &u, &cruise);
+    double s = 1, u = 0, cruise = 0, v, a, p, da, t[3], dt[3], stop_t, stop_way;
+    const double least_t = least(D, v0, a0, V, A, J, &s, &u, &cruise, &stop_t, &stop_way);
     int n = 0;
-    if (t_near != NULL) *t_near = near_end(least_t, D, dd, v0, a0, A, J);
+    if (t_near != NULL) *t_near = near_end(least_t, D, dd, stop_t, stop_way);
     if (least_t < 0) return 0;
     /* in the frame: +J for u (to +A, then held), -J to the peak -ap (through a = 0: the cruise
      * there), held at -A where the peak would pass it, +J to 0 */
@@ -325,7 +331,9 @@ int sf__least_profile_near(double D, double dd, double v0, double a0, double V, 
 
 double sf__least_time_near(double D, double dd, double v0, double a0, double V, double A, double J)
 {
-    return near_end(least(D, v0, a0, V, A, J, NULL, NULL, NULL), D, dd, v0, a0, A, J);
+    double stop_t, stop_way;
+    const double t = least(D, v0, a0, V, A, J, NULL, NULL, NULL, &stop_t, &stop_way);
+    return near_end(t, D, dd, stop_t, stop_way);
 }
 
 int sf__least_stop_profile(double v0, double a0, double V, double A, double J, double *jerk, double *len)
