@@ -19,6 +19,7 @@
  * bounds.
  *
  * Everything here is in the caller's units (seconds or samples alike); doubles throughout. */
+#include <float.h>
 #include <math.h>
 #include "least_time.h"
 #include "chain.h"
@@ -26,6 +27,7 @@
 #include "snapff/plan.h"
 
 static double dmax0(double x) { return x > 0 ? x : 0; }
+static double dmin(double a, double b) { return a < b ? a : b; }
 
 /* the velocity at which braking the acceleration at once (at J) leaves (v, a): v + a|a|/2J */
 static double braked(double v, double a, double J)
@@ -121,29 +123,86 @@ static double profile(double v0, double a0, double A, double J, double u, double
     return u + t;
 }
 
-/* Regula falsi the Illinois way on a function rising through 0 in the bracket [lo, hi] (its
- * values flo < 0 <= fhi): the secant's point, the middle where that falls outside; and the
- * bracket after the value fm at m (the end kept twice in a row has its value halved, so both
- * ends close in; kept: -1 lo kept, +1 hi kept by the last step) */
-static double falsi_point(double lo, double hi, double flo, double fhi)
+/* The secant's point of the bracket [lo, hi] of a function rising through 0 (its values flo <
+ * 0 <= fhi), the middle where that falls outside (in_frame's first point) */
+static double secant_point(double lo, double hi, double flo, double fhi)
 {
     const double m = hi - fhi * ((hi - lo) / (fhi - flo));
     return m > lo && m < hi ? m : 0.5 * (lo + hi);
 }
 
-static void falsi_update(double m, double fm, double *lo, double *hi, double *flo, double *fhi, int *kept)
+/* Brent's method on a function f rising through 0 in the bracket [a, b] (fa < 0 <= fb): inverse
+ * quadratic interpolation or the secant where they fall well inside the bracket and keep it
+ * shrinking, the middle where not; to a bracket of 2e-15 of its end. f(ctx, x, &t) is the
+ * miss at x (NaN where x has no profile: the search fails) and t what the caller wants at the
+ * root (ta, tb: at a and b), returned there with the root in *x; -1 where the search fails */
+typedef double (*rising_miss)(const void *ctx, double x, double *t);
+
+/* brent_root's bisection step from b toward c: to the middle, or to the geometric mean where
+ * both are positive and a factor of 4 or more apart (a bracket that spans decades, its near
+ * end flat: in one of bench_plan's calls [0.14, 6615] around 36, halved from its far end 8
+ * times) */
+static double mid(double b, double c)
 {
-    if (fm < 0) {
-        *lo = m;
-        *flo = fm;
-        if (*kept == 1) *fhi *= 0.5;
-        *kept = 1;
-    } else {
-        *hi = m;
-        *fhi = fm;
-        if (*kept == -1) *flo *= 0.5;
-        *kept = -1;
+    return b > 0 && c > 0 && (c > 4 * b || b > 4 * c) ? sqrt(b * c) - b : 0.5 * (c - b);
+}
+static double brent_root(rising_miss f, const void *ctx, double a, double b, double fa, double fb, double ta,
+                         double tb, double *x)
+{
+    double c = a, fc = fa, tc = ta, d = b - a, e = d;
+    int i;
+    for (i = 0; i < 200; ++i) {
+        double tol, m;
+        if ((fb > 0 && fc > 0) || (fb < 0 && fc < 0)) { /* c: the bracket's other end */
+            c = a;
+            fc = fa;
+            tc = ta;
+            d = e = b - a;
+        }
+        if (fabs(fc) < fabs(fb)) { /* b: the better end */
+            double r = b;
+            a = b;
+            b = c;
+            c = r;
+            fa = fb;
+            fb = fc;
+            fc = fa;
+            ta = tb;
+            tb = tc;
+            tc = ta;
+        }
+        tol = 1e-15 * fabs(b);
+        m = 0.5 * (c - b);
+        if (fb == 0 || fabs(m) <= tol) break;
+        if (fabs(e) >= tol && fabs(fa) > fabs(fb)) {
+            const double s = fb / fa;
+            double p, q;
+            if (a == c) { /* the secant */
+                p = 2 * m * s;
+                q = 1 - s;
+            } else { /* inverse quadratic interpolation through a, b, c */
+                const double qa = fa / fc, r = fb / fc;
+                p = s * (2 * m * qa * (qa - r) - (b - a) * (r - 1));
+                q = (qa - 1) * (r - 1) * (s - 1);
+            }
+            if (p > 0) q = -q;
+            else p = -p;
+            if (2 * p < dmin(3 * m * q - fabs(tol * q), fabs(e * q))) {
+                e = d;
+                d = p / q;
+            } else
+                d = e = mid(b, c);
+        } else
+            d = e = mid(b, c);
+        a = b;
+        fa = fb;
+        ta = tb;
+        b += fabs(d) > tol ? d : m > 0 ? tol : -tol;
+        fb = f(ctx, b, &tb);
+        if (isnan(fb)) return -1;
     }
+    *x = b;
+    return tb;
 }
 
 /* In the frame whose first arc is +J: the least time to rest at D, or -1 where this frame
@@ -173,7 +232,7 @@ static double in_frame(double D, double v0, double a0, double V, double A, doubl
      * where the peak reaches -A), the bracket's middle; to a step of 1e-15 of u (as a
      * bisection's bracket): 6 profiles where the regula falsi took 13 (the median of bench_plan's mix) */
     {
-        double m = falsi_point(lo, hi, plo - D, phi - D), last = (double)INFINITY, t = t_hi;
+        double m = secant_point(lo, hi, plo - D, phi - D), last = (double)INFINITY, t = t_hi;
         for (i = 0; i < 200; ++i) {
             double pm, fm, next;
             t = profile(v0, a0, A, J, m, &pm, &rate);
@@ -469,36 +528,47 @@ static double arc_then_stop4(const double *x0, double A, double J, double S, dou
 
 /* In the frame (x0), the least time to rest at D with the velocity free, -1 where the
  * frame has none (D short of the fastest stop's end); its first arc's time into *u */
+/* arc_then_stop4's end position's miss of D (brent_root's f; NaN where it has no profile) */
+typedef struct arc4 {
+    const double *x0;
+    double A, J, S, D;
+} arc4;
+
+static double arc4_miss(const void *ctx, double u, double *t)
+{
+    const arc4 *c = (const arc4 *)ctx;
+    double pos;
+    *t = arc_then_stop4(c->x0, c->A, c->J, c->S, u, &pos, NULL, NULL, NULL);
+    return *t < 0 ? (double)NAN : pos - c->D;
+}
+
 static double free_in_frame4(double D, const double *x0, double A, double J, double S, double *u)
 {
-    double lo = 0, hi, plo, phi, flo, fhi, t;
-    int i, kept = 0;
+    const arc4 ctx = {x0, A, J, S, D};
+    double lo = 0, hi, plo, phi, t, t_lo, t_hi = -1;
+    int i;
     t = arc_then_stop4(x0, A, J, S, 0, &plo, NULL, NULL, NULL);
     *u = 0;
     if (t < 0 || D < plo) return -1;
     if (D == plo) return t;
+    t_lo = t;
     /* hi: from the stop's time, doubled until its end passes D (the way grows as u^2 once
      * the acceleration is held, so u as the square root of D: 1100 doublings span double's
      * range) */
     hi = t + A / J + J / S;
     for (i = 0; i < 1100; ++i) {
-        if (arc_then_stop4(x0, A, J, S, hi, &phi, NULL, NULL, NULL) < 0) return -1;
+        t_hi = arc_then_stop4(x0, A, J, S, hi, &phi, NULL, NULL, NULL);
+        if (t_hi < 0) return -1;
         if (phi >= D) break;
         lo = hi;
         plo = phi;
+        t_lo = t_hi;
         hi *= 2;
     }
     if (!(phi >= D)) return -1;
-    flo = plo - D;
-    fhi = phi - D;
-    for (i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
-        const double m = falsi_point(lo, hi, flo, fhi);
-        double pm;
-        if (arc_then_stop4(x0, A, J, S, m, &pm, NULL, NULL, NULL) < 0) return -1;
-        falsi_update(m, pm - D, &lo, &hi, &flo, &fhi, &kept);
-    }
-    *u = 0.5 * (lo + hi);
-    return arc_then_stop4(x0, A, J, S, *u, &plo, NULL, NULL, NULL);
+    /* the end position rises with u (the interval's near end may be flat for a while, the far
+     * one far off): Brent's method, 7 to 9 profiles where the regula falsi took 9 to 49 */
+    return brent_root(arc4_miss, &ctx, lo, hi, plo - D, phi - D, t_lo, t_hi, u);
 }
 
 
