@@ -136,7 +136,7 @@ static double secant_point(double lo, double hi, double flo, double fhi)
  * shrinking, the middle where not; to a bracket of 2e-15 of its end. f(ctx, x, &t) is the
  * miss at x (NaN where x has no profile: the search fails) and t what the caller wants at the
  * root (ta, tb: at a and b), returned there with the root in *x; -1 where the search fails */
-typedef double (*rising_miss)(const void *ctx, double x, double *t);
+typedef double (*rising_miss)(void *ctx, double x, double *t);
 
 /* brent_root's bisection step from b toward c: to the middle, or to the geometric mean where
  * both are positive and a factor of 4 or more apart (a bracket that spans decades, its near
@@ -146,7 +146,7 @@ static double mid(double b, double c)
 {
     return b > 0 && c > 0 && (c > 4 * b || b > 4 * c) ? sqrt(b * c) - b : 0.5 * (c - b);
 }
-static double brent_root(rising_miss f, const void *ctx, double a, double b, double fa, double fb, double ta,
+static double brent_root(rising_miss f, void *ctx, double a, double b, double fa, double fb, double ta,
                          double tb, double *x)
 {
     double c = a, fc = fa, tc = ta, d = b - a, e = d;
@@ -207,8 +207,11 @@ static double brent_root(rising_miss f, const void *ctx, double a, double b, dou
 
 /* In the frame whose first arc is +J: the least time to rest at D, or -1 where this frame
  * has no profile there (D before the interval's near end); the first arc's time into *u and
- * the cruise's into *cruise (0: none) */
-static double in_frame(double D, double v0, double a0, double V, double A, double J, double *u, double *cruise)
+ * the cruise's into *cruise (0: none). hint (where not NULL): a guess of the first arc's time,
+ * Newton's start where it is inside the bracket, and the time found (a caller that solves
+ * nearby problems in turn: change4's, from brent_root's points) */
+static double in_frame(double D, double v0, double a0, double V, double A, double J, double *u, double *cruise,
+                       double *hint)
 {
     const double vb0 = braked(v0, a0, J);
     double lo = vb0 >= 0 ? 0 : u_at(v0, a0, A, J, 0), hi, plo, phi, t_hi, rate;
@@ -232,7 +235,8 @@ static double in_frame(double D, double v0, double a0, double V, double A, doubl
      * where the peak reaches -A), the bracket's middle; to a step of 1e-15 of u (as a
      * bisection's bracket): 6 profiles where the regula falsi took 13 (the median of bench_plan's mix) */
     {
-        double m = secant_point(lo, hi, plo - D, phi - D), last = (double)INFINITY, t = t_hi;
+        double m = hint != NULL && *hint > lo && *hint < hi ? *hint : secant_point(lo, hi, plo - D, phi - D);
+        double last = (double)INFINITY, t = t_hi;
         for (i = 0; i < 200; ++i) {
             double pm, fm, next;
             t = profile(v0, a0, A, J, m, &pm, &rate);
@@ -249,6 +253,7 @@ static double in_frame(double D, double v0, double a0, double V, double A, doubl
             m = next;
         }
         *u = m;
+        if (hint != NULL) *hint = m;
         return t;
     }
 }
@@ -300,7 +305,7 @@ static int rest_phases(double s, const double *t, double J, double *jerk, double
  * first arc's jerk +J), its first arc's time u and its cruise's; and the fastest stop's time
  * and way (*stop_t, *stop_way; near_end's) */
 static double least(double D, double v0, double a0, double V, double A, double J, double *sign, double *u,
-                    double *cruise, double *stop_t, double *stop_way)
+                    double *cruise, double *stop_t, double *stop_way, double *hint)
 {
     double t, fu = 0, fc = 0, way, f;
     int s;
@@ -313,10 +318,10 @@ static double least(double D, double v0, double a0, double V, double A, double J
      * and one short of it the other's; the other frame too where the first has none there
      * (D within the two frames' roundings of that end) */
     s = D >= way ? 1 : -1;
-    t = in_frame(s * D, s * v0, s * a0, V, A, J, &fu, &fc);
+    t = in_frame(s * D, s * v0, s * a0, V, A, J, &fu, &fc, hint);
     if (t < 0) {
         s = -s;
-        t = in_frame(s * D, s * v0, s * a0, V, A, J, &fu, &fc);
+        t = in_frame(s * D, s * v0, s * a0, V, A, J, &fu, &fc, hint);
     }
     if (t >= 0 && sign != NULL) {
         *sign = s;
@@ -339,7 +344,7 @@ static double least(double D, double v0, double a0, double V, double A, double J
 double sf__least_time(double D, double v0, double a0, double V, double A, double J)
 {
     double stop_t, stop_way;
-    return least(D, v0, a0, V, A, J, NULL, NULL, NULL, &stop_t, &stop_way);
+    return least(D, v0, a0, V, A, J, NULL, NULL, NULL, &stop_t, &stop_way, NULL);
 }
 
 /* The least time t of a move to D (least's, -1: none) for a target anywhere within dd of D:
@@ -351,16 +356,12 @@ static double near_end(double t, double D, double dd, double t_stop, double way)
     return fabs(D - way) <= 1e6 * dd && t_stop < t ? t_stop : t;
 }
 
-int sf__least_profile(double D, double v0, double a0, double V, double A, double J, double *jerk, double *len)
-{
-    return sf__least_profile_near(D, 0, v0, a0, V, A, J, jerk, len, NULL);
-}
-
-int sf__least_profile_near(double D, double dd, double v0, double a0, double V, double A, double J, double *jerk,
-                           double *len, double *t_near)
+/* sf__least_profile_near's, with in_frame's hint */
+static int profile_near(double D, double dd, double v0, double a0, double V, double A, double J, double *jerk,
+                        double *len, double *t_near, double *hint)
 {
     double s = 1, u = 0, cruise = 0, v, a, p, da, t[3], dt[3], stop_t, stop_way;
-    const double least_t = least(D, v0, a0, V, A, J, &s, &u, &cruise, &stop_t, &stop_way);
+    const double least_t = least(D, v0, a0, V, A, J, &s, &u, &cruise, &stop_t, &stop_way, hint);
     int n = 0;
     if (t_near != NULL) *t_near = near_end(least_t, D, dd, stop_t, stop_way);
     if (least_t < 0) return 0;
@@ -388,10 +389,21 @@ int sf__least_profile_near(double D, double dd, double v0, double a0, double V, 
     return rest_phases(s, t, J, jerk, len, n);
 }
 
+int sf__least_profile(double D, double v0, double a0, double V, double A, double J, double *jerk, double *len)
+{
+    return profile_near(D, 0, v0, a0, V, A, J, jerk, len, NULL, NULL);
+}
+
+int sf__least_profile_near(double D, double dd, double v0, double a0, double V, double A, double J, double *jerk,
+                           double *len, double *t_near)
+{
+    return profile_near(D, dd, v0, a0, V, A, J, jerk, len, t_near, NULL);
+}
+
 double sf__least_time_near(double D, double dd, double v0, double a0, double V, double A, double J)
 {
     double stop_t, stop_way;
-    const double t = least(D, v0, a0, V, A, J, NULL, NULL, NULL, &stop_t, &stop_way);
+    const double t = least(D, v0, a0, V, A, J, NULL, NULL, NULL, &stop_t, &stop_way, NULL);
     return near_end(t, D, dd, stop_t, stop_way);
 }
 
@@ -466,11 +478,12 @@ static int raise4(double a0, double j0, double A, double J, double S, double *sn
 /* The fastest change of (v, a, j) to (v1, 0, 0) from the state x (p, v, a, j), x taken
  * through it: its time (-1: none); where snap is not NULL its segments appended there and to
  * len at *k */
-static double change4(double *x, double v1, double A, double J, double S, double *snap, double *len, int *k)
+static double change4(double *x, double v1, double A, double J, double S, double *snap, double *len, int *k,
+                      double *hint)
 {
     double ss[8], sl[8], t = 0;
     int i;
-    const int m = sf__least_profile(v1 - x[1], x[2], x[3], A, J, S, ss, sl);
+    const int m = profile_near(v1 - x[1], 0, x[2], x[3], A, J, S, ss, sl, NULL, hint);
     if (m <= 0) return -1;
     for (i = 0; i < m; ++i) {
         sf__advance(4, x, ss[i], sl[i]);
@@ -487,7 +500,7 @@ static double change4(double *x, double v1, double A, double J, double S, double
  * (then held), then the fastest stop; its segments into snap/len (where not NULL), their
  * count into *n; its time, -1 where the stop has none; the end position into *pos */
 static double arc_then_stop4(const double *x0, double A, double J, double S, double u, double *pos, double *snap,
-                             double *len, int *n)
+                             double *len, int *n, double *hint)
 {
     double rs[3], rl[3], x[4], left = u, t;
     int i, k = 0;
@@ -519,7 +532,7 @@ static double arc_then_stop4(const double *x0, double A, double J, double S, dou
     /* (the raise keeps j <= J and the braked acceleration within A: its rounding off them) */
     if (x[3] > J) x[3] = J;
     for (i = 0; i < 2 && braked(x[2], x[3], S) > A; ++i) x[2] -= 2 * (braked(x[2], x[3], S) - A);
-    t = change4(x, 0, A, J, S, snap, len, &k);
+    t = change4(x, 0, A, J, S, snap, len, &k, hint);
     if (t < 0) return -1;
     if (n != NULL) *n = k;
     *pos = x[0];
@@ -532,22 +545,23 @@ static double arc_then_stop4(const double *x0, double A, double J, double S, dou
 typedef struct arc4 {
     const double *x0;
     double A, J, S, D;
+    double hint; /* the last stop's first arc (in_frame's hint) */
 } arc4;
 
-static double arc4_miss(const void *ctx, double u, double *t)
+static double arc4_miss(void *ctx, double u, double *t)
 {
-    const arc4 *c = (const arc4 *)ctx;
+    arc4 *c = (arc4 *)ctx;
     double pos;
-    *t = arc_then_stop4(c->x0, c->A, c->J, c->S, u, &pos, NULL, NULL, NULL);
+    *t = arc_then_stop4(c->x0, c->A, c->J, c->S, u, &pos, NULL, NULL, NULL, &c->hint);
     return *t < 0 ? (double)NAN : pos - c->D;
 }
 
 static double free_in_frame4(double D, const double *x0, double A, double J, double S, double *u)
 {
-    const arc4 ctx = {x0, A, J, S, D};
+    arc4 ctx = {x0, A, J, S, D, -1};
     double lo = 0, hi, plo, phi, t, t_lo, t_hi = -1;
     int i;
-    t = arc_then_stop4(x0, A, J, S, 0, &plo, NULL, NULL, NULL);
+    t = arc_then_stop4(x0, A, J, S, 0, &plo, NULL, NULL, NULL, &ctx.hint);
     *u = 0;
     if (t < 0 || D < plo) return -1;
     if (D == plo) return t;
@@ -557,7 +571,7 @@ static double free_in_frame4(double D, const double *x0, double A, double J, dou
      * range) */
     hi = t + A / J + J / S;
     for (i = 0; i < 1100; ++i) {
-        t_hi = arc_then_stop4(x0, A, J, S, hi, &phi, NULL, NULL, NULL);
+        t_hi = arc_then_stop4(x0, A, J, S, hi, &phi, NULL, NULL, NULL, &ctx.hint);
         if (t_hi < 0) return -1;
         if (phi >= D) break;
         lo = hi;
@@ -618,7 +632,7 @@ static double least4(double D, double dd, double v0, double a0, double j0, doubl
      * near_end's) none: the caller's stop bound holds there */
     {
         double x[4] = {0, v0, a0, j0};
-        if (change4(x, 0, A, J, S, NULL, NULL, NULL) < 0) return -1;
+        if (change4(x, 0, A, J, S, NULL, NULL, NULL, NULL) < 0) return -1;
         if (fabs(D - x[0]) <= 1e6 * dd) return -1;
     }
     for (f = 1; f >= -1; f -= 2) {
@@ -634,14 +648,14 @@ static double least4(double D, double dd, double v0, double a0, double j0, doubl
      * segments (up to 7 each) with the cruise between, in the frame, where wanted */
     if (D != 0) {
         double x[4] = {0, g * v0, g * a0, g * j0}, top[4] = {0, V, 0, 0};
-        const double up = change4(x, V, A, J, S, snap, len, &q);
+        const double up = change4(x, V, A, J, S, snap, len, &q, NULL);
         const int at = q; /* (the cruise's segment) */
         if (snap != NULL) {
             snap[q] = 0;
             len[q++] = 0;
         }
         if (up >= 0) {
-            const double down = change4(top, 0, A, J, S, snap, len, &q);
+            const double down = change4(top, 0, A, J, S, snap, len, &q, NULL);
             cruise = (g * D - x[0] - top[0]) / V;
             if (down >= 0 && cruise >= 0 && up + down + cruise > best) {
                 best = up + down + cruise;
@@ -660,7 +674,7 @@ static double least4(double D, double dd, double v0, double a0, double j0, doubl
     {
         const double x0[4] = {0, best_f * v0, best_f * a0, best_f * j0};
         double pos;
-        if (arc_then_stop4(x0, A, J, S, best_u, &pos, snap, len, &k) < 0) return best;
+        if (arc_then_stop4(x0, A, J, S, best_u, &pos, snap, len, &k, NULL) < 0) return best;
         if (peak_speed4(x0, snap, len, k) > V * (1 + 1e-12)) return best; /* (not a profile of the move) */
         for (i = 0; i < k; ++i) snap[i] *= best_f;
         *n = k;
