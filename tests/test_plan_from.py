@@ -552,6 +552,21 @@ def test_many_without_the_early_ends_where_none_holds_with_them():
     assert p.total_samples == 2259
 
 
+def test_many_keeps_its_least_miss_of_the_refinement_steps():
+    """A retarget from a cruise at v_max with a cruise of 1297 samples after it: MANY's rounding
+    at the lower bound meets the end to 4.7e-14 of v_max before its refinement, whose steps
+    (at the solve's rounding, the structure's zeros at the cruise not in its linear model) took
+    it to 1.4e-12, past the plan's tolerance of 1e-12; the searches then took 1358 samples (1.2
+    ms). With the least miss of the steps kept the rounding holds: 1357, the lower bound and the
+    LP's fewest (tests/lp_oracle.py, at the samples and between them alike)."""
+    start = (0.420770667405863, 0.10645218660417051, 0.0, 0.0)
+    bounds = (0.10645366631165863, 97.88453146624443, 84897.5615691951, 20309159.994607553)
+    ts = 0.00021299023850475705
+    p = snapff.plan_from(start, 0.3910491182522338, *bounds, ts=ts)
+    _holds(p, start, bounds)
+    assert p.total_samples == 1357
+
+
 def test_the_lp_at_the_samples_only_passes_a_bound_between_them():
     """A phase-by-phase retarget (the quality bench's one over 1 % + 2 of the samples-only LP):
     the LP's 90 samples pass a_max by 1.5-2 % between samples, which the planner may not. With

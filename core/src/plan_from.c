@@ -771,7 +771,7 @@ static int many_fit(const pf *P, const double *n, phases *ph, double *W)
 {
     const int L = P->L;
     double M[NVAR][NVAR + 1], mult[NVAR][NVAR + 1], want[NVAR], sc[NVAR], F[NVAR], t_at[NPH + 1];
-    double states[NVAR + 1][4];
+    double states[NVAR + 1][4], best[NVAR], least;
     int sw[NVAR], obs[NVAR] = {0}, xi[NVAR], at[NVAR], perm[NVAR], nsw = 0, nobs = 0, rows = 0, i, j, k, p, r;
     memset(ph, 0, sizeof *ph);
     ph->L = L;
@@ -840,17 +840,25 @@ static int many_fit(const pf *P, const double *n, phases *ph, double *W)
     if (!lu_factor(&M[0][0], NVAR + 1, rows, nsw, perm, &mult[0][0], 1e-13)) return 0;
     lu_apply(&M[0][0], NVAR + 1, perm, &mult[0][0], rows, nsw, F);
     for (j = 0; j < nsw; ++j) ph->u0[sw[j]] = F[j] * P->B[L];
-    /* two steps of refinement on the exact states (the long holds make the system
-     * ill-conditioned, as the other templates' cruise) */
-    for (k = 0; k < 2; ++k) {
+    /* up to three steps of refinement on the exact states (the long holds make the system
+     * ill-conditioned, as the other templates' cruise), the least miss of them kept: at the
+     * solve's rounding a step can raise it (the structure's zeros at a level, which the linear
+     * model does not have: 4.7e-14, then 2.2e-13 and 1.4e-12 of v_max at the end after a cruise
+     * of 1297 samples, past the plan's tolerance of 1e-12) */
+    for (k = 0, least = INF; k < 4; ++k) {
         double miss = 0;
         many_states(P, ph, obs, nobs, SETTLED, states);
         many_misses(rows, xi, at, want, sc, states, F);
         for (r = 0; r < rows; ++r) miss = dmax(miss, fabs(F[r]));
-        if (!(miss > 1e-15)) break;
+        if (miss < least) {
+            least = miss;
+            for (j = 0; j < nsw; ++j) best[j] = ph->u0[sw[j]];
+        }
+        if (!(miss > 1e-15) || k == 3) break;
         lu_apply(&M[0][0], NVAR + 1, perm, &mult[0][0], rows, nsw, F);
         for (j = 0; j < nsw; ++j) ph->u0[sw[j]] += F[j] * P->B[L];
     }
+    for (j = 0; j < nsw && least < INF; ++j) ph->u0[sw[j]] = best[j];
     for (j = 0; j < nsw; ++j)
         if (!isfinite(ph->u0[sw[j]])) return 0;
     return 1;
