@@ -539,32 +539,28 @@ def test_many_repaired_in_steps_at_the_lp_optimum(start, target, bounds, ts, lp)
     assert _within_the_lp_optimum(start, target, bounds, ts) == (lp, lp)
 
 
-def test_many_without_the_early_ends_where_none_holds_with_them():
-    """A retarget from a cruise (the snap's bound a little above the jerk's: a swing in 1.5
-    samples): with its levels' early ends MANY's roundings take one hold a sample short and
-    none holds; without them (shaped_best's second pass) one holds at the lower bound, 2259
-    samples, where the searches took 2260 (and 1.6 ms)."""
-    start = (0.08166263056088277, 0.12594907866488247, 0.0, 0.0)
-    bounds = (0.12599142242732703, 2.125530806145121, 817.997413230707, 3625119.17482705)
-    ts = 0.00029899845494075827
-    p = snapff.plan_from(start, 0.01579960812538267, *bounds, ts=ts)
+@pytest.mark.parametrize("start, target, bounds, ts, samples", [
+    # A retarget from a cruise (the snap's bound a little above the jerk's: a swing in 1.5
+    # samples): with its levels' early ends MANY's roundings take one hold a sample short and
+    # none holds; without them (shaped_best's second pass) one holds at the lower bound, 2259
+    # samples, where the searches took 2260 (and 1.6 ms).
+    pytest.param((0.08166263056088277, 0.12594907866488247, 0.0, 0.0), 0.01579960812538267,
+                 (0.12599142242732703, 2.125530806145121, 817.997413230707, 3625119.17482705),
+                 0.00029899845494075827, 2259, id="many-without-the-early-ends"),
+    # A retarget from a cruise at v_max with a cruise of 1297 samples after it: MANY's rounding
+    # at the lower bound meets the end to 4.7e-14 of v_max before its refinement, whose steps
+    # (at the solve's rounding, the structure's zeros at the cruise not in its linear model)
+    # took it to 1.4e-12, past the plan's tolerance of 1e-12; the searches then took 1358
+    # samples (1.2 ms). With the least miss of the steps kept the rounding holds: 1357, the
+    # lower bound and the LP's fewest (tests/lp_oracle.py, at the samples and between them).
+    pytest.param((0.420770667405863, 0.10645218660417051, 0.0, 0.0), 0.3910491182522338,
+                 (0.10645366631165863, 97.88453146624443, 84897.5615691951, 20309159.994607553),
+                 0.00021299023850475705, 1357, id="many-keeps-its-least-miss"),
+])
+def test_many_rounding_at_the_lower_bound(start, target, bounds, ts, samples):
+    p = snapff.plan_from(start, target, *bounds, ts=ts)
     _holds(p, start, bounds)
-    assert p.total_samples == 2259
-
-
-def test_many_keeps_its_least_miss_of_the_refinement_steps():
-    """A retarget from a cruise at v_max with a cruise of 1297 samples after it: MANY's rounding
-    at the lower bound meets the end to 4.7e-14 of v_max before its refinement, whose steps
-    (at the solve's rounding, the structure's zeros at the cruise not in its linear model) took
-    it to 1.4e-12, past the plan's tolerance of 1e-12; the searches then took 1358 samples (1.2
-    ms). With the least miss of the steps kept the rounding holds: 1357, the lower bound and the
-    LP's fewest (tests/lp_oracle.py, at the samples and between them alike)."""
-    start = (0.420770667405863, 0.10645218660417051, 0.0, 0.0)
-    bounds = (0.10645366631165863, 97.88453146624443, 84897.5615691951, 20309159.994607553)
-    ts = 0.00021299023850475705
-    p = snapff.plan_from(start, 0.3910491182522338, *bounds, ts=ts)
-    _holds(p, start, bounds)
-    assert p.total_samples == 1357
+    assert p.total_samples == samples
 
 
 def test_the_lp_at_the_samples_only_passes_a_bound_between_them():
