@@ -332,11 +332,12 @@ typedef struct phases {
     double uw[NPH][NW];
 } phases;
 
-/* src into dst, its first src->n phases only (the phases after n are never read: every
- * maker of phases clears them or writes whole rows; a whole copy is 2.4 kB) */
+/* src into dst, its first src->n phases only, or its first where it has none (fill takes that
+ * one as the empty phase of a plan at rest at the target); no phase after those is read:
+ * every maker of phases clears them or writes whole rows (a whole copy is 2.4 kB) */
 static void copy_phases(phases *dst, const phases *src)
 {
-    const size_t n = (size_t)(src->n > 0 ? src->n : 0);
+    const size_t n = (size_t)(src->n > 0 ? src->n : 1);
     dst->n = src->n;
     dst->L = src->L;
     dst->plateau = src->plateau;
