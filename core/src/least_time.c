@@ -4,8 +4,8 @@
  * or at 4th order continuous and under J as well), so it takes at least this time: the
  * planner from a state (plan_from.c) stops its search at a plan of ceil(this / ts) samples.
  *
- * The time-optimal profile, in a frame mirrored so that its first arc's jerk is +J (both
- * frames are tried, the shorter taken):
+ * The time-optimal profile, in a frame mirrored so that its first arc's jerk is +J (the frame
+ * a target past the fastest stop's end has; least()):
  *   1. +J for a time u, the acceleration held at +A once it gets there (u the time of both);
  *   2. the fastest velocity change from there to rest: -J, a plateau at -A where it reaches
  *      it, +J to a = 0 at v = 0;
@@ -13,13 +13,12 @@
  * velocity the acceleration is brought to 0 at from the state after 1,
  *   vb(u) = v(u) + a(u)|a(u)| / 2J,
  * never falls as u grows, so the u whose profile keeps 0 <= vb <= V are one interval, and the
- * end position rises with u across it: one root, found by bisection; a target beyond the
- * interval's far end takes the cruise. Checked against Ruckig (tests/test_least_time.py):
+ * end position rises with u across it: one root, found by Newton's method (in_frame); a
+ * target beyond the interval's far end takes the cruise. Checked against Ruckig (tests/test_least_time.py):
  * the same duration to 1e-9 over random states of random plans and over random states in the
  * bounds.
  *
  * Everything here is in the caller's units (seconds or samples alike); doubles throughout. */
-#include <float.h>
 #include <math.h>
 #include "least_time.h"
 #include "chain.h"
@@ -131,21 +130,22 @@ static double secant_point(double lo, double hi, double flo, double fhi)
     return m > lo && m < hi ? m : 0.5 * (lo + hi);
 }
 
-/* Brent's method on a function f rising through 0 in the bracket [a, b] (fa < 0 <= fb): inverse
- * quadratic interpolation or the secant where they fall well inside the bracket and keep it
- * shrinking, the middle where not; to a bracket of 2e-15 of its end. f(ctx, x, &t) is the
- * miss at x (NaN where x has no profile: the search fails) and t what the caller wants at the
- * root (ta, tb: at a and b), returned there with the root in *x; -1 where the search fails */
-typedef double (*rising_miss)(void *ctx, double x, double *t);
-
 /* brent_root's bisection step from b toward c: to the middle, or to the geometric mean where
  * both are positive and a factor of 4 or more apart (a bracket that spans decades, its near
  * end flat: in one of bench_plan's calls [0.14, 6615] around 36, halved from its far end 8
- * times) */
+ * times; the roots apart, as b c can pass double's range) */
 static double mid(double b, double c)
 {
-    return b > 0 && c > 0 && (c > 4 * b || b > 4 * c) ? sqrt(b * c) - b : 0.5 * (c - b);
+    return b > 0 && c > 0 && (c > 4 * b || b > 4 * c) ? sqrt(b) * sqrt(c) - b : 0.5 * (c - b);
 }
+
+/* Brent's method on a function f rising through 0 in the bracket [a, b] (fa < 0 <= fb): inverse
+ * quadratic interpolation or the secant where they fall well inside the bracket and keep it
+ * shrinking, the middle where not; to a bracket of 2e-15 of its end, 200 evaluations at most.
+ * f(ctx, x, &t) is the miss at x (NaN where x has no profile: the search fails) and t what the
+ * caller wants at the root (ta, tb: at a and b), returned there with the root in *x; -1 where
+ * the search fails or does not converge */
+typedef double (*rising_miss)(void *ctx, double x, double *t);
 static double brent_root(rising_miss f, void *ctx, double a, double b, double fa, double fb, double ta,
                          double tb, double *x)
 {
@@ -173,7 +173,10 @@ static double brent_root(rising_miss f, void *ctx, double a, double b, double fa
         }
         tol = 1e-15 * fabs(b);
         m = 0.5 * (c - b);
-        if (fb == 0 || fabs(m) <= tol) break;
+        if (fb == 0 || fabs(m) <= tol) {
+            *x = b;
+            return tb;
+        }
         if (fabs(e) >= tol && fabs(fa) > fabs(fb)) {
             const double s = fb / fa;
             double p, q;
@@ -201,8 +204,7 @@ static double brent_root(rising_miss f, void *ctx, double a, double b, double fa
         fb = f(ctx, b, &tb);
         if (isnan(fb)) return -1;
     }
-    *x = b;
-    return tb;
+    return -1;
 }
 
 /* In the frame whose first arc is +J: the least time to rest at D, or -1 where this frame
@@ -210,19 +212,34 @@ static double brent_root(rising_miss f, void *ctx, double a, double b, double fa
  * the cruise's into *cruise (0: none). hint (where not NULL): a guess of the first arc's time,
  * Newton's start where it is inside the bracket, and the time found (a caller that solves
  * nearby problems in turn: change4's, from brent_root's points) */
+/* the end position's miss of D at first arc u (brent_root's f, in_frame's fallback) */
+typedef struct arc3 {
+    double v0, a0, A, J, D;
+} arc3;
+
+static double arc3_miss(void *ctx, double u, double *t)
+{
+    const arc3 *c = (const arc3 *)ctx;
+    double pos, rate;
+    *t = profile(c->v0, c->a0, c->A, c->J, u, &pos, &rate);
+    return pos - c->D;
+}
+
+#define NEWTON_STEPS 16 /* in_frame's Newton steps before Brent's method takes over */
+
 static double in_frame(double D, double v0, double a0, double V, double A, double J, double *u, double *cruise,
                        double *hint)
 {
     const double vb0 = braked(v0, a0, J);
-    double lo = vb0 >= 0 ? 0 : u_at(v0, a0, A, J, 0), hi, plo, phi, t_hi, rate;
+    double lo = vb0 >= 0 ? 0 : u_at(v0, a0, A, J, 0), hi, plo, phi, t_lo, t_hi, rate;
     int i;
     *cruise = 0;
     if (vb0 > V) return -1; /* (the caller refuses such starts) */
     hi = u_at(v0, a0, A, J, V);
     if (hi < lo) hi = lo;
     *u = lo;
-    t_hi = profile(v0, a0, A, J, lo, &plo, &rate);
-    if (D <= plo) return D == plo ? t_hi : -1;
+    t_lo = profile(v0, a0, A, J, lo, &plo, &rate);
+    if (D <= plo) return D == plo ? t_lo : -1;
     t_hi = profile(v0, a0, A, J, hi, &phi, &rate);
     if (D >= phi) { /* the cruise at +V */
         *u = hi;
@@ -231,30 +248,44 @@ static double in_frame(double D, double v0, double a0, double V, double A, doubl
     }
     /* the end position rises with u: Newton's method on it (the position's rate in u is
      * profile's), from the secant's point of the bracket, kept in the bracket: where a step
-     * leaves it, or the miss did not halve (at the kinks: where the acceleration reaches +A,
-     * where the peak reaches -A), the bracket's middle; to a step of 1e-15 of u (as a
-     * bisection's bracket): 6 profiles where the regula falsi took 13 (the median of bench_plan's mix) */
+     * leaves it, or a Newton step's miss did not halve (at the kinks: where the acceleration
+     * reaches +A, where the peak reaches -A), the bracket's middle; to a step of 1e-15 of u
+     * (as a bisection's bracket), or of 1e-12 where a Newton step's miss no longer falls (the
+     * rounding of the position's terms): 6 profiles where the regula falsi took 13 (the
+     * median of bench_plan's mix). Where NEWTON_STEPS do not get there (a flat start: from
+     * rest the position grows as u^3, and Newton's steps shrink u by a third each), Brent's
+     * method on the bracket */
     {
+        arc3 ctx = {v0, a0, A, J, D};
         double m = hint != NULL && *hint > lo && *hint < hi ? *hint : secant_point(lo, hi, plo - D, phi - D);
-        double last = (double)INFINITY, t = t_hi;
-        for (i = 0; i < 200; ++i) {
-            double pm, fm, next;
-            t = profile(v0, a0, A, J, m, &pm, &rate);
+        double last = (double)INFINITY, flo = plo - D, fhi = phi - D;
+        int bisected = 0;
+        for (i = 0; i < NEWTON_STEPS; ++i) {
+            double pm, fm, next, t = profile(v0, a0, A, J, m, &pm, &rate);
             fm = pm - D;
-            if (fm < 0) lo = m;
-            else hi = m;
-            if (fm == 0 || !(hi - lo > 1e-15 * hi)) break;
+            if (isnan(fm)) return -1;
+            if (fm < 0) {
+                lo = m;
+                flo = fm;
+                t_lo = t;
+            } else {
+                hi = m;
+                fhi = fm;
+                t_hi = t;
+            }
             next = m - fm / rate;
-            /* (within u's rounding; or a step within 1e-12 of u where the miss no longer falls:
-             * at the rounding of the position's terms) */
-            if (fabs(next - m) <= (fabs(fm) <= 0.5 * last ? 1e-15 : 1e-12) * hi) break;
-            if (!(next > lo && next < hi) || !(fabs(fm) <= 0.5 * last)) next = 0.5 * (lo + hi);
+            if (fm == 0 || !(hi - lo > 1e-15 * hi) ||
+                fabs(next - m) <= (bisected || fabs(fm) <= 0.5 * last ? 1e-15 : 1e-12) * m) {
+                *u = m;
+                if (hint != NULL) *hint = m;
+                return t;
+            }
+            bisected = !(next > lo && next < hi) || (!bisected && !(fabs(fm) <= 0.5 * last));
+            if (bisected) next = 0.5 * (lo + hi);
             last = fabs(fm);
             m = next;
         }
-        *u = m;
-        if (hint != NULL) *hint = m;
-        return t;
+        return brent_root(arc3_miss, &ctx, lo, hi, flo, fhi, t_lo, t_hi, u);
     }
 }
 
@@ -319,7 +350,7 @@ static double least(double D, double v0, double a0, double V, double A, double J
      * (D within the two frames' roundings of that end) */
     s = D >= way ? 1 : -1;
     t = in_frame(s * D, s * v0, s * a0, V, A, J, &fu, &fc, hint);
-    if (t < 0) {
+    if (!(t >= 0)) { /* (NaN too) */
         s = -s;
         t = in_frame(s * D, s * v0, s * a0, V, A, J, &fu, &fc, hint);
     }
@@ -328,7 +359,7 @@ static double least(double D, double v0, double a0, double V, double A, double J
         *u = fu;
         *cruise = fc;
     }
-    if (t < 0) {
+    if (!(t >= 0)) {
         /* D between the two frames' roundings of the fastest stop's end (a few ulp apart):
          * that stop */
         t = *stop_t;
@@ -432,7 +463,7 @@ double sf__least_stop_time(double v0, double a0, double V, double A, double J)
  *     with j = 0), for a time u; then the fastest stop of (v, a, j), which is the 3rd-order
  *     problem one derivative up (least() above on the velocity). The end position never falls
  *     as u grows (checked over 2 x 400 values of u of each of 2046 random retargets), so one
- *     root, by regula falsi as in_frame's. This is the 3rd-order profile's form (+J for u,
+ *     root, by Brent's method (free_in_frame4). This is the 3rd-order profile's form (+J for u,
  *     then the fastest velocity change) one derivative up.
  *   - where the move cruises at V (its way is at least that of the fastest change to +V and
  *     of the fastest stop from there): those two changes' times and the cruise's.
@@ -532,6 +563,7 @@ static double arc_then_stop4(const double *x0, double A, double J, double S, dou
     /* (the raise keeps j <= J and the braked acceleration within A: its rounding off them) */
     if (x[3] > J) x[3] = J;
     for (i = 0; i < 2 && braked(x[2], x[3], S) > A; ++i) x[2] -= 2 * (braked(x[2], x[3], S) - A);
+    for (i = 0; i < 2 && braked(x[2], x[3], S) < -A; ++i) x[2] += 2 * (-A - braked(x[2], x[3], S));
     t = change4(x, 0, A, J, S, snap, len, &k, hint);
     if (t < 0) return -1;
     if (n != NULL) *n = k;
@@ -539,8 +571,6 @@ static double arc_then_stop4(const double *x0, double A, double J, double S, dou
     return u + t;
 }
 
-/* In the frame (x0), the least time to rest at D with the velocity free, -1 where the
- * frame has none (D short of the fastest stop's end); its first arc's time into *u */
 /* arc_then_stop4's end position's miss of D (brent_root's f; NaN where it has no profile) */
 typedef struct arc4 {
     const double *x0;
@@ -556,6 +586,8 @@ static double arc4_miss(void *ctx, double u, double *t)
     return *t < 0 ? (double)NAN : pos - c->D;
 }
 
+/* In the frame (x0), the least time to rest at D with the velocity free, -1 where the
+ * frame has none (D short of the fastest stop's end); its first arc's time into *u */
 static double free_in_frame4(double D, const double *x0, double A, double J, double S, double *u)
 {
     arc4 ctx = {x0, A, J, S, D, -1};

@@ -170,6 +170,14 @@ static void test_least_time(void)
     D = 1e-4;
     CHECK(sf_plan_least_time(&st, 0.25 + D, &l, 0, &t) == SF_OK && fabs(t - 4 * cbrt(D / (2 * J))) <= 1e-12 * t,
           "rest to rest, short: %.15g s, closed form %.15g s", t, 4 * cbrt(D / (2 * J)));
+    /* .. and far shorter, down to 1e-200 m: from rest the way grows as the first arc's time
+     * cubed, and Newton's steps shrink that time by a third each (in_frame's Brent takes over
+     * after 16; with Newton's 200 steps alone, 1e-120 m and less came out 1.3e-36 s) */
+    for (D = 1e-20; D > 1e-201; D *= 1e-20) {
+        const sf_plan_start at0 = {0, 0, 0, 0};
+        CHECK(sf_plan_least_time(&at0, D, &l, 0, &t) == SF_OK && fabs(t - 4 * cbrt(D / (2 * J))) <= 1e-12 * t,
+              "rest to rest over %.3g m: %.15g s, closed form %.15g s", D, t, 4 * cbrt(D / (2 * J)));
+    }
     /* a stop from a cruise at v0 > A^2/J: v0/A + A/J; from rest: 0 */
     v0 = 0.3;
     st.velocity = -v0;
