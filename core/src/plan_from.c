@@ -850,7 +850,7 @@ static int many_fit(const pf *P, const double *n, phases *ph, double *W)
         double miss = 0;
         many_states(P, ph, obs, nobs, SETTLED, states);
         many_misses(rows, xi, at, want, sc, states, F);
-        for (r = 0; r < rows; ++r) miss = dmax(miss, fabs(F[r]));
+        for (r = 0; r < rows && !isnan(miss); ++r) miss = isnan(F[r]) ? F[r] : dmax(miss, fabs(F[r])); /* (NaN: not kept) */
         if (miss < least) {
             least = miss;
             for (j = 0; j < nsw; ++j) best[j] = ph->u0[sw[j]];
