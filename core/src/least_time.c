@@ -207,11 +207,6 @@ static double brent_root(rising_miss f, void *ctx, double a, double b, double fa
     return -1;
 }
 
-/* In the frame whose first arc is +J: the least time to rest at D, or -1 where this frame
- * has no profile there (D before the interval's near end); the first arc's time into *u and
- * the cruise's into *cruise (0: none). hint (where not NULL): a guess of the first arc's time,
- * Newton's start where it is inside the bracket, and the time found (a caller that solves
- * nearby problems in turn: change4's, from brent_root's points) */
 /* the end position's miss of D at first arc u (brent_root's f, in_frame's fallback) */
 typedef struct arc3 {
     double v0, a0, A, J, D;
@@ -227,6 +222,11 @@ static double arc3_miss(void *ctx, double u, double *t)
 
 #define NEWTON_STEPS 16 /* in_frame's Newton steps before Brent's method takes over */
 
+/* In the frame whose first arc is +J: the least time to rest at D, or -1 where this frame
+ * has no profile there (D before the interval's near end); the first arc's time into *u and
+ * the cruise's into *cruise (0: none). hint (where not NULL): a guess of the first arc's time,
+ * Newton's start where it is inside the bracket, and the time found (a caller that solves
+ * nearby problems in turn: change4's, from brent_root's points) */
 static double in_frame(double D, double v0, double a0, double V, double A, double J, double *u, double *cruise,
                        double *hint)
 {
@@ -354,12 +354,13 @@ static double least(double D, double v0, double a0, double V, double A, double J
         s = -s;
         t = in_frame(s * D, s * v0, s * a0, V, A, J, &fu, &fc, hint);
     }
-    if (t >= 0 && sign != NULL) {
-        *sign = s;
-        *u = fu;
-        *cruise = fc;
-    }
-    if (!(t >= 0)) {
+    if (t >= 0) {
+        if (sign != NULL) {
+            *sign = s;
+            *u = fu;
+            *cruise = fc;
+        }
+    } else {
         /* D between the two frames' roundings of the fastest stop's end (a few ulp apart):
          * that stop */
         t = *stop_t;
@@ -654,28 +655,29 @@ static double peak_speed4(const double *x0, const double *snap, const double *le
 static double least4(double D, double dd, double v0, double a0, double j0, double V, double A, double J, double S,
                      double *snap, double *len, int *n)
 {
-    double best = -1, f, u, best_f = 1, best_u = 0, cruise = -1;
+    double best = -1, f, u = 0, best_f = 1, best_u = 0, cruise = -1;
     const double g = D > 0 ? 1 : -1; /* the cruise's frame */
     int i, k, q = 0;
     if (n != NULL) *n = 0;
     if (!(V > 0 && A > 0 && J > 0 && S > 0) || !isfinite(D + v0 + a0 + j0 + V + A + J + S)) return -1;
     if (!(fabs(v0) <= V && fabs(a0) <= A && fabs(j0) <= J && fabs(a0 + 0.5 * j0 * fabs(j0) / S) <= A)) return -1;
-    /* the velocity free: the sooner frame; near the fastest stop's end (the kink, as
-     * near_end's) none: the caller's stop bound holds there */
+    /* the velocity free: near the fastest stop's end (the kink, as near_end's) none: the
+     * caller's stop bound holds there. Else the frame as least()'s: the end position rises
+     * with the first arc's time from that stop's end, so a target past it is the +S frame's;
+     * the other frame where the first has none */
     {
         double x[4] = {0, v0, a0, j0};
         if (change4(x, 0, A, J, S, NULL, NULL, NULL, NULL) < 0) return -1;
         if (fabs(D - x[0]) <= 1e6 * dd) return -1;
+        f = D >= x[0] ? 1 : -1;
     }
-    for (f = 1; f >= -1; f -= 2) {
+    for (i = 0; i < 2 && !(best >= 0); ++i, f = -f) {
         const double x0[4] = {0, f * v0, f * a0, f * j0};
-        const double t = free_in_frame4(f * D, x0, A, J, S, &u);
-        if (t >= 0 && (best < 0 || t < best)) {
-            best = t;
-            best_f = f;
-            best_u = u;
-        }
+        best = free_in_frame4(f * D, x0, A, J, S, &u);
+        best_f = f;
+        best_u = u;
     }
+    if (!(best >= 0)) best = -1;
     /* the cruise at V (in D's direction, frame g), where the way allows one; its two changes'
      * segments (up to 7 each) with the cruise between, in the frame, where wanted */
     if (D != 0) {
